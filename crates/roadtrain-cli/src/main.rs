@@ -1,0 +1,198 @@
+//! `roadtrain`: the command-line test bench.
+
+mod output;
+mod spec;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use roadtrain::driver::{SpeedControl, SpeedController};
+use roadtrain::sim::{simulate, Inputs, Method, Settings};
+use roadtrain::trajectory::StopReason;
+use roadtrain::vehicle::{self, presets, Combination};
+
+/// Planar dynamics of multi-unit road trains: drive a combination, get its time histories.
+#[derive(Parser)]
+#[command(name = "roadtrain", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Drive a vehicle with an open-loop steer input and write the time histories as CSV.
+    Simulate(SimulateArgs),
+    /// List the shipped presets, one line each.
+    Presets,
+    /// Print a preset's TOML (copy it to make your own vehicle file).
+    Preset {
+        /// Preset name (see `roadtrain presets`).
+        name: String,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    /// Adaptive Dormand–Prince 5(4).
+    Dp5,
+    /// Fixed-step classic Runge–Kutta (step from --step).
+    Rk4,
+}
+
+#[derive(clap::Args)]
+struct SimulateArgs {
+    /// Preset name or path to a vehicle TOML file [default: the EMS preset].
+    vehicle: Option<String>,
+    /// Driver road-wheel angle: const:2deg | step:amp=2deg,start=1s |
+    /// ramp:amp=5deg,rate=1deg/s,start=1s | sine:amp=2deg,freq=0.4Hz[,start=0s] |
+    /// single-sine:amp=1.5deg,freq=0.4Hz,start=1s | file:steer.csv (columns t_s and steer_rad or steer_deg).
+    #[arg(long, default_value = "const:0deg")]
+    steer: String,
+    /// Speed [km/h]: initial speed, and the target the speed controller holds.
+    #[arg(long)]
+    speed: f64,
+    /// Roll freely from --speed instead of holding it (no drive force).
+    #[arg(long)]
+    free_rolling: bool,
+    /// Simulated time [s].
+    #[arg(long)]
+    duration: f64,
+    /// Output sample interval [s].
+    #[arg(long, default_value_t = 0.01)]
+    dt: f64,
+    /// Time stepper.
+    #[arg(long, value_enum, default_value = "dp5")]
+    method: MethodArg,
+    /// RK4 step [s].
+    #[arg(long, default_value_t = 0.001)]
+    step: f64,
+    /// DP5 relative tolerance.
+    #[arg(long, default_value_t = 1e-6)]
+    rtol: f64,
+    /// DP5 absolute tolerance.
+    #[arg(long, default_value_t = 1e-8)]
+    atol: f64,
+    /// Articulation angle that ends the run as a jackknife [deg].
+    #[arg(long, default_value_t = 90.0)]
+    jackknife_deg: f64,
+    /// Road friction scale applied to every tyre's friction coefficient [-].
+    #[arg(long, default_value_t = 1.0)]
+    mu: f64,
+    /// Output CSV file.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Presets => {
+            for p in presets::PRESETS {
+                let default = if p.name == presets::DEFAULT {
+                    " (default)"
+                } else {
+                    ""
+                };
+                println!("{:<30} {}{default}", p.name, p.summary);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Preset { name } => match presets::find(&name) {
+            Some(p) => {
+                print!("{}", p.toml);
+                Ok(ExitCode::SUCCESS)
+            }
+            None => bail!("no preset `{name}` (see `roadtrain presets`)"),
+        },
+        Command::Simulate(args) => simulate_command(args),
+    }
+}
+
+/// A preset name or a path to a TOML file.
+fn load_vehicle(arg: Option<&str>) -> Result<Combination> {
+    let name = arg.unwrap_or(presets::DEFAULT);
+    if let Some(result) = presets::load(name) {
+        return Ok(result?);
+    }
+    let path = Path::new(name);
+    if !path.exists() {
+        bail!("`{name}` is neither a preset (see `roadtrain presets`) nor a file");
+    }
+    let src = std::fs::read_to_string(path).with_context(|| format!("cannot read `{name}`"))?;
+    Ok(vehicle::from_toml(&src, name)?)
+}
+
+fn positive(what: &str, v: f64) -> Result<f64> {
+    if !(v.is_finite() && v > 0.0) {
+        bail!("{what} = {v} must be a positive number");
+    }
+    Ok(v)
+}
+
+fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
+    let combination = load_vehicle(a.vehicle.as_deref())?;
+    let steer = spec::steer(&a.steer)?;
+    let speed = positive("--speed", a.speed)? / 3.6;
+    let mut settings = Settings::new(positive("--duration", a.duration)?);
+    settings.output_interval = positive("--dt", a.dt)?;
+    settings.jackknife_limit = positive("--jackknife-deg", a.jackknife_deg)?.to_radians();
+    settings.friction_scale = positive("--mu", a.mu)?;
+    settings.method = match a.method {
+        MethodArg::Rk4 => Method::Rk4 {
+            h: positive("--step", a.step)?,
+        },
+        MethodArg::Dp5 => Method::DormandPrince {
+            rtol: positive("--rtol", a.rtol)?,
+            atol: positive("--atol", a.atol)?,
+            h_max: 0.05,
+        },
+    };
+    let control = if a.free_rolling {
+        SpeedControl::FreeRolling
+    } else {
+        if !combination
+            .units
+            .iter()
+            .any(|u| u.axles.iter().any(|x| x.driven))
+        {
+            bail!(
+                "`{}` has no driven axle, so it cannot hold --speed; add --free-rolling",
+                combination.name
+            );
+        }
+        SpeedControl::Hold { target: speed }
+    };
+    let inputs = Inputs {
+        steer,
+        speed: SpeedController::new(control),
+        initial_speed: speed,
+    };
+    let trajectory = simulate(&combination, &inputs, &settings);
+    output::write_csv(&a.out, &trajectory)?;
+    eprintln!(
+        "{}: {} samples to {} ({}; t = {:.3} s, {} right-hand-side evaluations)",
+        combination.name,
+        trajectory.len(),
+        a.out.display(),
+        trajectory.stop,
+        trajectory.stop_time,
+        trajectory.n_rhs
+    );
+    Ok(match trajectory.stop {
+        StopReason::Diverged { .. } => ExitCode::from(3),
+        _ => ExitCode::SUCCESS,
+    })
+}

@@ -1,0 +1,239 @@
+//! Parsing the command line's input specs, with units at the edge: angles `2deg` / `0.03rad`,
+//! times `1s` / `500ms`, frequencies `0.4Hz`, rates `5deg/s`.
+
+use anyhow::{anyhow, bail, Context, Result};
+use roadtrain::driver::SteerInput;
+
+/// Splits `value` into number and unit suffix.
+fn number_unit(value: &str) -> Result<(f64, &str)> {
+    let value = value.trim();
+    let end = value
+        .find(|c: char| !(c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E')))
+        .unwrap_or(value.len());
+    // An exponent marker directly before a unit letter ("2e" in "2deg") is not part of it.
+    let (mut num, mut unit) = value.split_at(end);
+    if num.ends_with(['e', 'E']) && !unit.is_empty() {
+        num = &value[..end - 1];
+        unit = &value[end - 1..];
+    }
+    let x: f64 = num
+        .parse()
+        .with_context(|| format!("`{value}` does not start with a number"))?;
+    if !x.is_finite() {
+        bail!("`{value}` is not a finite number");
+    }
+    Ok((x, unit))
+}
+
+/// An angle in rad from `2deg` or `0.03rad`.
+pub fn angle(value: &str) -> Result<f64> {
+    match number_unit(value)? {
+        (x, "deg") => Ok(x.to_radians()),
+        (x, "rad") => Ok(x),
+        (_, u) => bail!("`{value}`: an angle needs the unit deg or rad (got `{u}`)"),
+    }
+}
+
+/// A time in s from `1s` or `500ms`.
+pub fn time(value: &str) -> Result<f64> {
+    match number_unit(value)? {
+        (x, "s") => Ok(x),
+        (x, "ms") => Ok(x / 1000.0),
+        (_, u) => bail!("`{value}`: a time needs the unit s or ms (got `{u}`)"),
+    }
+}
+
+/// A frequency in Hz from `0.4Hz`.
+pub fn frequency(value: &str) -> Result<f64> {
+    match number_unit(value)? {
+        (x, "Hz") if x > 0.0 => Ok(x),
+        (_, "Hz") => bail!("`{value}`: a frequency must be positive"),
+        (_, u) => bail!("`{value}`: a frequency needs the unit Hz (got `{u}`)"),
+    }
+}
+
+/// An angular rate in rad/s from `5deg/s` or `0.1rad/s`.
+pub fn rate(value: &str) -> Result<f64> {
+    let r = match number_unit(value)? {
+        (x, "deg/s") => x.to_radians(),
+        (x, "rad/s") => x,
+        (_, u) => bail!("`{value}`: a steer rate needs the unit deg/s or rad/s (got `{u}`)"),
+    };
+    if r <= 0.0 {
+        bail!("`{value}`: a steer rate must be positive");
+    }
+    Ok(r)
+}
+
+/// Named parameters `a=1,b=2` of a spec, each used at most once; unknown names are errors.
+struct Params<'a> {
+    spec: &'a str,
+    items: Vec<(&'a str, &'a str)>,
+}
+
+impl<'a> Params<'a> {
+    fn new(spec: &'a str, body: &'a str, allowed: &[&str]) -> Result<Self> {
+        let mut items = Vec::new();
+        for part in body.split(',').filter(|p| !p.trim().is_empty()) {
+            let (k, v) = part
+                .split_once('=')
+                .ok_or_else(|| anyhow!("steer spec `{spec}`: `{part}` is not name=value"))?;
+            let k = k.trim();
+            if !allowed.contains(&k) {
+                bail!(
+                    "steer spec `{spec}`: unknown parameter `{k}` (expected {})",
+                    allowed.join(", ")
+                );
+            }
+            items.push((k, v.trim()));
+        }
+        Ok(Params { spec, items })
+    }
+
+    fn get(&self, key: &str) -> Option<&'a str> {
+        self.items.iter().find(|(k, _)| *k == key).map(|(_, v)| *v)
+    }
+
+    fn required(&self, key: &str) -> Result<&'a str> {
+        self.get(key)
+            .ok_or_else(|| anyhow!("steer spec `{}` needs `{key}=`", self.spec))
+    }
+
+    fn start(&self) -> Result<f64> {
+        self.get("start").map_or(Ok(0.0), time)
+    }
+}
+
+/// Parses a steer spec: `const:2deg`, `step:amp=2deg,start=1s`,
+/// `ramp:amp=5deg,rate=1deg/s,start=1s`, `sine:amp=2deg,freq=0.4Hz[,start=1s]`,
+/// `single-sine:amp=1.5deg,freq=0.4Hz,start=1s`, `file:steer.csv`.
+pub fn steer(spec: &str) -> Result<SteerInput> {
+    let (kind, body) = spec.split_once(':').unwrap_or((spec, ""));
+    let with = |e: anyhow::Error| e.context(format!("in steer spec `{spec}`"));
+    Ok(match kind {
+        "const" => SteerInput::Constant {
+            angle: angle(body).map_err(with)?,
+        },
+        "step" => {
+            let p = Params::new(spec, body, &["amp", "start"])?;
+            SteerInput::Step {
+                angle: angle(p.required("amp")?)?,
+                start: p.start()?,
+            }
+        }
+        "ramp" => {
+            let p = Params::new(spec, body, &["amp", "rate", "start"])?;
+            SteerInput::Ramp {
+                angle: angle(p.required("amp")?)?,
+                rate: rate(p.required("rate")?)?,
+                start: p.start()?,
+            }
+        }
+        "sine" | "single-sine" => {
+            let p = Params::new(spec, body, &["amp", "freq", "start"])?;
+            let amplitude = angle(p.required("amp")?)?;
+            let frequency = frequency(p.required("freq")?)?;
+            let start = p.start()?;
+            if kind == "sine" {
+                SteerInput::Sine {
+                    amplitude,
+                    frequency,
+                    start,
+                }
+            } else {
+                SteerInput::SingleSine {
+                    amplitude,
+                    frequency,
+                    start,
+                }
+            }
+        }
+        "file" => steer_table(body)?,
+        _ => bail!(
+            "steer spec `{spec}`: unknown kind `{kind}` (expected const, step, ramp, sine, single-sine or file)"
+        ),
+    })
+}
+
+/// Reads a steer table: CSV with a header `t_s` and `steer_rad` or `steer_deg`.
+fn steer_table(path: &str) -> Result<SteerInput> {
+    let mut reader = csv::Reader::from_path(path)
+        .with_context(|| format!("cannot read steer table `{path}`"))?;
+    let headers = reader
+        .headers()
+        .with_context(|| format!("{path}: no header line"))?
+        .clone();
+    let col = |name: &str| headers.iter().position(|h| h.trim() == name);
+    let t_col = col("t_s").ok_or_else(|| anyhow!("{path}: needs a column `t_s`"))?;
+    let (a_col, scale) = match (col("steer_rad"), col("steer_deg")) {
+        (Some(c), _) => (c, 1.0),
+        (None, Some(c)) => (c, 1f64.to_radians()),
+        _ => bail!("{path}: needs a column `steer_rad` or `steer_deg`"),
+    };
+    let (mut time, mut angle) = (Vec::new(), Vec::new());
+    for (k, record) in reader.records().enumerate() {
+        let line = k + 2;
+        let record = record.with_context(|| format!("{path}:{line}: malformed row"))?;
+        let field = |c: usize, what: &str| -> Result<f64> {
+            let v = record.get(c).unwrap_or("").trim();
+            let x: f64 = v
+                .parse()
+                .with_context(|| format!("{path}:{line}: {what} = `{v}` is not a number"))?;
+            if !x.is_finite() {
+                bail!("{path}:{line}: {what} = {v} must be finite");
+            }
+            Ok(x)
+        };
+        let t = field(t_col, "t_s")?;
+        if let Some(&prev) = time.last() {
+            if t <= prev {
+                bail!("{path}:{line}: t_s = {t} must increase (previous {prev})");
+            }
+        }
+        time.push(t);
+        angle.push(field(a_col, headers.get(a_col).unwrap_or(""))? * scale);
+    }
+    if time.is_empty() {
+        bail!("{path}: the steer table has no rows");
+    }
+    Ok(SteerInput::Table { time, angle })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specs_parse_with_units() {
+        assert_eq!(
+            steer("const:2deg").unwrap(),
+            SteerInput::Constant {
+                angle: 2f64.to_radians()
+            }
+        );
+        assert_eq!(
+            steer("single-sine:amp=1.5deg,freq=0.4Hz,start=1s").unwrap(),
+            SteerInput::SingleSine {
+                amplitude: 1.5f64.to_radians(),
+                frequency: 0.4,
+                start: 1.0
+            }
+        );
+        assert_eq!(
+            steer("sine:amp=0.01rad,freq=500ms")
+                .unwrap_err()
+                .to_string(),
+            "`500ms`: a frequency needs the unit Hz (got `ms`)"
+        );
+        assert!(steer("const:2")
+            .unwrap_err()
+            .to_string()
+            .contains("in steer spec `const:2`"));
+        assert!(steer("sine:amp=2deg,frq=1Hz")
+            .unwrap_err()
+            .to_string()
+            .contains("unknown parameter `frq`"));
+        assert!(steer("wobble:1deg").is_err());
+        assert_eq!(time("2e-1s").unwrap(), 0.2);
+    }
+}

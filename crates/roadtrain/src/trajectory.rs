@@ -1,0 +1,99 @@
+//! Recorded time series of a simulation: a struct of named columns, each with its unit, plus
+//! the events met and why the run stopped. `docs/output-columns.md` lists every column.
+
+/// One recorded channel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// Name with the unit in it, e.g. `unit1_ay_m_s2`.
+    pub name: String,
+    /// SI unit, e.g. `m/s²`.
+    pub unit: &'static str,
+    /// Samples, one per recorded time.
+    pub values: Vec<f64>,
+}
+
+/// Why a simulation ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StopReason {
+    /// Reached the requested end time.
+    EndTime,
+    /// An articulation angle passed the jackknife limit.
+    Jackknife {
+        /// Hinge (1 = first coupling).
+        hinge: usize,
+        /// The limit \[rad\].
+        limit: f64,
+    },
+    /// The towing unit's forward speed fell to the stop speed.
+    Stopped {
+        /// Stop speed \[m/s\].
+        speed: f64,
+    },
+    /// The solution stopped being finite or the step size collapsed.
+    Diverged {
+        /// What the integrator reported.
+        reason: String,
+    },
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StopReason::EndTime => write!(f, "reached the end time"),
+            StopReason::Jackknife { hinge, limit } => write!(
+                f,
+                "jackknife: articulation angle {hinge} passed ±{:.1}°",
+                limit.to_degrees()
+            ),
+            StopReason::Stopped { speed } => {
+                write!(f, "stopped: forward speed fell to {speed} m/s")
+            }
+            StopReason::Diverged { reason } => write!(f, "diverged: {reason}"),
+        }
+    }
+}
+
+/// A recorded run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// Columns; the first is `t_s`.
+    pub columns: Vec<Column>,
+    /// Why the run ended.
+    pub stop: StopReason,
+    /// Time at which it ended \[s\].
+    pub stop_time: f64,
+    /// Right-hand-side evaluations used.
+    pub n_rhs: usize,
+}
+
+impl Trajectory {
+    /// Column by name.
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.columns
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.values.as_slice())
+    }
+
+    /// Column by name; panics with the name if it does not exist (for tests and tools that
+    /// build the name themselves).
+    pub fn get(&self, name: &str) -> &[f64] {
+        self.column(name)
+            .unwrap_or_else(|| panic!("no column `{name}` in the trajectory"))
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.columns.first().map_or(0, |c| c.values.len())
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Last value of a column.
+    pub fn last(&self, name: &str) -> f64 {
+        *self.get(name).last().expect("non-empty trajectory")
+    }
+}

@@ -1,0 +1,618 @@
+//! Reading a vehicle file: TOML → [`VehicleSpec`] → validation → [`Combination`].
+//!
+//! Every broken rule is reported, all at once, as `file:line: path = value: rule`, where the
+//! line is that of the offending key in the file (found from the parser's spans).
+
+use std::fmt;
+
+use toml::de::{DeTable, DeValue};
+
+use super::spec::{AxleSpec, CouplingSpec, SteeringKind, TyreLayout, TyreModelKind, VehicleSpec};
+use super::{Axle, Body, Combination, Coupling, Side, Steering, Unit, Wheel};
+use crate::loads::{static_loads, UnitStatics};
+use crate::tyre::{LinearTyre, Tyre};
+
+/// One problem with a vehicle file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct VehicleError {
+    /// File name as given by the caller.
+    pub file: String,
+    /// 1-based line of the offending key, if known.
+    pub line: Option<usize>,
+    /// 1-based column, given for syntax and type errors.
+    pub column: Option<usize>,
+    /// Field path, e.g. `units[1].axles[0].x_m` (empty for the whole file).
+    pub path: String,
+    /// What is wrong, with the value where there is one.
+    pub message: String,
+}
+
+impl fmt::Display for VehicleError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if let Some(line) = self.line {
+            write!(f, ":{line}")?;
+            if let Some(col) = self.column {
+                write!(f, ":{col}")?;
+            }
+        }
+        if self.path.is_empty() {
+            write!(f, ": {}", self.message)
+        } else {
+            write!(f, ": {}{}", self.path, self.message)
+        }
+    }
+}
+
+/// All the problems found in one vehicle file.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub struct VehicleErrors(pub Vec<VehicleError>);
+
+impl fmt::Display for VehicleErrors {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (k, e) in self.0.iter().enumerate() {
+            if k > 0 {
+                writeln!(f)?;
+            }
+            write!(f, "{e}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Parses, validates and builds a combination from TOML text. `file` names the source in
+/// messages.
+pub fn from_toml(src: &str, file: &str) -> Result<Combination, VehicleErrors> {
+    let spec = parse(src, file)?;
+    let mut ctx = Checker {
+        file,
+        src,
+        errors: Vec::new(),
+    };
+    validate(&spec, &mut ctx);
+    if !ctx.errors.is_empty() {
+        return Err(VehicleErrors(ctx.errors));
+    }
+    build(spec, &mut ctx).map_err(|()| VehicleErrors(ctx.errors))
+}
+
+fn parse(src: &str, file: &str) -> Result<VehicleSpec, VehicleErrors> {
+    let located = |span: Option<std::ops::Range<usize>>, path: String, message: String| {
+        let (line, column) = match span {
+            Some(s) => {
+                let (l, c) = line_col(src, s.start);
+                (Some(l), Some(c))
+            }
+            None => (None, None),
+        };
+        VehicleErrors(vec![VehicleError {
+            file: file.to_string(),
+            line,
+            column,
+            path,
+            message,
+        }])
+    };
+    let de = toml::de::Deserializer::parse(src)
+        .map_err(|e| located(e.span(), String::new(), e.message().to_string()))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let path = if path == "." { String::new() } else { path };
+        let inner = e.into_inner();
+        let sep = if path.is_empty() { "" } else { ": " };
+        located(inner.span(), path, format!("{sep}{}", inner.message()))
+    })
+}
+
+/// 1-based line and column of byte offset `at`.
+fn line_col(src: &str, at: usize) -> (usize, usize) {
+    let before = &src[..at.min(src.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |p| p + 1) + 1;
+    (line, column)
+}
+
+/// Line of the key at `path` (`units[1].axles[0].x_m`), or of the deepest part that exists.
+fn line_of(src: &str, path: &str) -> Option<usize> {
+    let doc = DeTable::parse(src).ok()?;
+    let mut table: &DeTable = doc.get_ref();
+    let mut best: Option<usize> = None;
+    for part in path.split('.') {
+        let (key, index) = match part.split_once('[') {
+            Some((k, rest)) => (k, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (part, None),
+        };
+        let (k, v) = table.get_key_value(key)?;
+        best = Some(line_col(src, k.span().start).0);
+        let mut value = v.get_ref();
+        if let Some(i) = index {
+            let DeValue::Array(items) = value else {
+                return best;
+            };
+            let item = items.get(i)?;
+            best = Some(line_col(src, item.span().start).0);
+            value = item.get_ref();
+        }
+        match value {
+            DeValue::Table(t) => table = t,
+            _ => return best,
+        }
+    }
+    best
+}
+
+struct Checker<'a> {
+    file: &'a str,
+    src: &'a str,
+    errors: Vec<VehicleError>,
+}
+
+impl Checker<'_> {
+    /// Records a broken rule at `path`.
+    fn fail(&mut self, path: &str, message: String) {
+        self.errors.push(VehicleError {
+            file: self.file.to_string(),
+            line: line_of(self.src, path),
+            column: None,
+            path: path.to_string(),
+            message,
+        });
+    }
+
+    /// A number must be finite; returns whether it is.
+    fn finite(&mut self, path: &str, v: f64) -> bool {
+        if v.is_finite() {
+            true
+        } else {
+            self.fail(path, format!(" = {v}: must be a finite number"));
+            false
+        }
+    }
+
+    fn positive(&mut self, path: &str, v: f64, what: &str) {
+        if self.finite(path, v) && v <= 0.0 {
+            self.fail(path, format!(" = {v}: {what} must be positive"));
+        }
+    }
+
+    fn non_negative(&mut self, path: &str, v: f64, what: &str) {
+        if self.finite(path, v) && v < 0.0 {
+            self.fail(path, format!(" = {v}: {what} must not be negative"));
+        }
+    }
+
+    /// A station must lie on the body, 0 … length.
+    fn on_body(&mut self, path: &str, x: f64, length: f64, what: &str) {
+        if self.finite(path, x) && length.is_finite() && !(0.0..=length).contains(&x) {
+            self.fail(
+                path,
+                format!(" = {x}: the {what} lies outside the unit's body (0 … {length} m)"),
+            );
+        }
+    }
+}
+
+fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
+    if spec.name.trim().is_empty() {
+        ctx.fail("name", " = \"\": the vehicle needs a name".into());
+    }
+    if spec.units.is_empty() {
+        ctx.fail("units", ": a combination needs at least one unit".into());
+    }
+    let n = spec.units.len();
+    for (i, u) in spec.units.iter().enumerate() {
+        let p = format!("units[{i}]");
+        if u.name.trim().is_empty() {
+            ctx.fail(
+                &format!("{p}.name"),
+                " = \"\": every unit needs a name".into(),
+            );
+        }
+        if spec.units[..i].iter().any(|o| o.name == u.name) {
+            ctx.fail(
+                &format!("{p}.name"),
+                format!(" = \"{}\": unit names must be unique", u.name),
+            );
+        }
+        ctx.positive(&format!("{p}.mass_kg"), u.mass_kg, "the mass");
+        ctx.positive(
+            &format!("{p}.yaw_inertia_kg_m2"),
+            u.yaw_inertia_kg_m2,
+            "the yaw inertia",
+        );
+        ctx.positive(
+            &format!("{p}.body.length_m"),
+            u.body.length_m,
+            "the body length",
+        );
+        ctx.positive(
+            &format!("{p}.body.width_m"),
+            u.body.width_m,
+            "the body width",
+        );
+        ctx.non_negative(
+            &format!("{p}.cog_height_m"),
+            u.cog_height_m,
+            "the CoG height",
+        );
+        let len = u.body.length_m;
+        ctx.on_body(&format!("{p}.cog_x_m"), u.cog_x_m, len, "centre of gravity");
+
+        validate_couplings(spec, i, ctx);
+        for (name, c) in [
+            ("front_coupling", &u.front_coupling),
+            ("rear_coupling", &u.rear_coupling),
+        ] {
+            if let Some(c) = c {
+                ctx.on_body(&format!("{p}.{name}.x_m"), c.x_m, len, "coupling");
+                ctx.non_negative(
+                    &format!("{p}.{name}.height_m"),
+                    c.height_m,
+                    "the coupling height",
+                );
+            }
+        }
+
+        if u.axles.is_empty() {
+            ctx.fail(
+                &format!("{p}.axles"),
+                ": a unit needs at least one axle".into(),
+            );
+        }
+        for (k, a) in u.axles.iter().enumerate() {
+            validate_axle(&format!("{p}.axles[{k}]"), a, i, n, len, ctx);
+        }
+    }
+}
+
+fn validate_couplings(spec: &VehicleSpec, i: usize, ctx: &mut Checker) {
+    let u = &spec.units[i];
+    let p = format!("units[{i}]");
+    match (&u.front_coupling, i) {
+        (Some(_), 0) => ctx.fail(
+            &format!("{p}.front_coupling"),
+            ": the towing unit (the first) has nothing ahead to couple to".into(),
+        ),
+        (None, i) if i > 0 => ctx.fail(
+            &format!("{p}.front_coupling"),
+            format!(
+                ": a towed unit needs a front coupling to `{}`",
+                spec.units[i - 1].name
+            ),
+        ),
+        (Some(f), _) if f.kind.is_rear_half() => ctx.fail(
+            &format!("{p}.front_coupling.kind"),
+            format!(
+                " = \"{}\": a front coupling is a kingpin, drawbar_eye or rigid_drawbar",
+                f.kind.name()
+            ),
+        ),
+        _ => {}
+    }
+    if let Some(r) = &u.rear_coupling {
+        if !r.kind.is_rear_half() {
+            ctx.fail(
+                &format!("{p}.rear_coupling.kind"),
+                format!(
+                    " = \"{}\": a rear coupling is a fifth_wheel or hitch",
+                    r.kind.name()
+                ),
+            );
+        }
+    }
+    if let Some(next) = spec.units.get(i + 1) {
+        match (&u.rear_coupling, &next.front_coupling) {
+            (None, _) => ctx.fail(
+                &format!("{p}.rear_coupling"),
+                format!(
+                    ": `{}` tows `{}` and needs a rear coupling",
+                    u.name, next.name
+                ),
+            ),
+            (Some(r), Some(f))
+                if r.kind.is_rear_half()
+                    && !f.kind.is_rear_half()
+                    && !r.kind.mates_with(f.kind) =>
+            {
+                ctx.fail(
+                        &format!("units[{}].front_coupling.kind", i + 1),
+                        format!(
+                            " = \"{}\": does not mate with the {} at the rear of `{}` (a fifth_wheel takes a kingpin; a hitch takes a drawbar_eye or rigid_drawbar)",
+                            f.kind.name(),
+                            r.kind.name(),
+                            u.name
+                        ),
+                    );
+            }
+            _ => {}
+        }
+    }
+}
+
+fn validate_axle(p: &str, a: &AxleSpec, unit: usize, n_units: usize, len: f64, ctx: &mut Checker) {
+    ctx.on_body(&format!("{p}.x_m"), a.x_m, len, "axle");
+    ctx.positive(
+        &format!("{p}.half_track_m"),
+        a.half_track_m,
+        "the half track",
+    );
+    ctx.non_negative(
+        &format!("{p}.scrub_radius_m"),
+        a.scrub_radius_m,
+        "the scrub radius",
+    );
+    match (a.tyres, a.dual_spacing_m) {
+        (TyreLayout::Dual, None) => ctx.fail(
+            &format!("{p}.tyres"),
+            " = \"dual\": dual tyres need dual_spacing_m".into(),
+        ),
+        (TyreLayout::Dual, Some(s)) => {
+            let q = format!("{p}.dual_spacing_m");
+            ctx.positive(&q, s, "the twin spacing");
+            if s.is_finite()
+                && a.half_track_m.is_finite()
+                && s / 2.0 >= a.half_track_m + a.scrub_radius_m
+            {
+                ctx.fail(
+                    &q,
+                    format!(" = {s}: the inner twin tyres would cross the centre line"),
+                );
+            }
+        }
+        (TyreLayout::Single, Some(s)) => ctx.fail(
+            &format!("{p}.dual_spacing_m"),
+            format!(" = {s}: only dual tyres have a twin spacing (set tyres = \"dual\")"),
+        ),
+        (TyreLayout::Single, None) => {}
+    }
+    match a.steering {
+        SteeringKind::Driver if unit > 0 => ctx.fail(
+            &format!("{p}.steering"),
+            " = \"driver\": the driver steers only the towing unit; a steered axle on a towed unit needs a steering law (steering = \"command\" with command_hinge and command_ratio)".into(),
+        ),
+        SteeringKind::Command => match (a.command_hinge, a.command_ratio) {
+            (Some(h), Some(r)) => {
+                if h == 0 || h >= n_units {
+                    ctx.fail(
+                        &format!("{p}.command_hinge"),
+                        format!(" = {h}: hinges are numbered 1 … {} (1 = the first coupling)", n_units - 1),
+                    );
+                }
+                ctx.finite(&format!("{p}.command_ratio"), r);
+            }
+            _ => ctx.fail(
+                &format!("{p}.steering"),
+                " = \"command\": a command-steered axle needs its steering law, command_hinge and command_ratio".into(),
+            ),
+        },
+        _ => {}
+    }
+    if a.steering != SteeringKind::Command
+        && (a.command_hinge.is_some() || a.command_ratio.is_some())
+    {
+        ctx.fail(
+            &format!("{p}.command_hinge"),
+            ": command_hinge and command_ratio apply only to steering = \"command\"".into(),
+        );
+    }
+    if a.steering != SteeringKind::Driver
+        && (a.ackermann.is_some() || a.steer_wheelbase_m.is_some())
+    {
+        ctx.fail(
+            &format!("{p}.ackermann"),
+            ": ackermann and steer_wheelbase_m apply only to steering = \"driver\"".into(),
+        );
+    }
+    if let Some(l) = a.steer_wheelbase_m {
+        ctx.positive(
+            &format!("{p}.steer_wheelbase_m"),
+            l,
+            "the steering wheelbase",
+        );
+    }
+    match (&a.group, a.load_share) {
+        (None, Some(s)) => ctx.fail(
+            &format!("{p}.load_share"),
+            format!(" = {s}: load_share applies only to axles in a group"),
+        ),
+        (_, Some(s)) => ctx.positive(&format!("{p}.load_share"), s, "the load share"),
+        _ => {}
+    }
+    let t = &a.tyre;
+    match t.model {
+        TyreModelKind::Linear => {
+            ctx.positive(
+                &format!("{p}.tyre.cornering_stiffness_n_per_rad"),
+                t.cornering_stiffness_n_per_rad,
+                "the cornering stiffness",
+            );
+            ctx.positive(
+                &format!("{p}.tyre.friction_coefficient"),
+                t.friction_coefficient,
+                "the friction coefficient",
+            );
+        }
+    }
+}
+
+/// Builds the simulation form from a validated spec (stations relative to each CoG).
+fn build(spec: VehicleSpec, ctx: &mut Checker) -> Result<Combination, ()> {
+    let coupling = |c: &Option<CouplingSpec>, cog: f64| {
+        c.map(|c| Coupling {
+            kind: c.kind,
+            x: cog - c.x_m,
+            height: c.height_m,
+        })
+    };
+    let mut units: Vec<Unit> = Vec::with_capacity(spec.units.len());
+    let mut statics = Vec::with_capacity(spec.units.len());
+    for u in &spec.units {
+        let cog = u.cog_x_m;
+        // Axles front to rear, remembering the file order for group ids.
+        let mut order: Vec<usize> = (0..u.axles.len()).collect();
+        order.sort_by(|&a, &b| u.axles[a].x_m.total_cmp(&u.axles[b].x_m));
+        let mut group_names: Vec<&str> = Vec::new();
+        let mut axles = Vec::with_capacity(u.axles.len());
+        let mut support = Vec::with_capacity(u.axles.len());
+        for &k in &order {
+            let a = &u.axles[k];
+            let id = match &a.group {
+                Some(g) => match group_names.iter().position(|n| n == g) {
+                    Some(p) => p,
+                    None => {
+                        group_names.push(g);
+                        group_names.len() - 1
+                    }
+                },
+                None => {
+                    group_names.push("");
+                    group_names.len() - 1
+                }
+            };
+            support.push((cog - a.x_m, id, a.load_share.unwrap_or(1.0)));
+            axles.push(Axle {
+                x: cog - a.x_m,
+                half_track: a.half_track_m,
+                layout: a.tyres,
+                dual_spacing: a.dual_spacing_m.unwrap_or(0.0),
+                steering: Steering::Fixed,
+                scrub_radius: a.scrub_radius_m,
+                driven: a.driven,
+                braked: a.braked,
+                tyre: Tyre::Linear(LinearTyre {
+                    cornering_stiffness: a.tyre.cornering_stiffness_n_per_rad,
+                    friction_coefficient: a.tyre.friction_coefficient,
+                }),
+                static_load: 0.0,
+            });
+        }
+        let front = coupling(&u.front_coupling, cog);
+        statics.push(UnitStatics {
+            mass: u.mass_kg,
+            front_support: front
+                .filter(|c| c.kind.carries_vertical_load())
+                .map(|c| c.x),
+            rear_coupling: coupling(&u.rear_coupling, cog).map(|c| c.x),
+            axles: support,
+        });
+        units.push(Unit {
+            name: u.name.clone(),
+            mass: u.mass_kg,
+            yaw_inertia: u.yaw_inertia_kg_m2,
+            cog_height: u.cog_height_m,
+            body: Body {
+                front: cog,
+                rear: cog - u.body.length_m,
+                half_width: u.body.width_m / 2.0,
+            },
+            front_coupling: front,
+            rear_coupling: coupling(&u.rear_coupling, cog),
+            axles,
+        });
+    }
+    let loads = match static_loads(&statics) {
+        Ok(l) => l,
+        Err(e) => {
+            ctx.fail(
+                &format!("units[{}].axles", e.unit),
+                format!(": {}", e.message),
+            );
+            return Err(());
+        }
+    };
+    // Steering laws need the static loads (default Ackermann wheelbase).
+    for (i, u) in spec.units.iter().enumerate() {
+        let mut order: Vec<usize> = (0..u.axles.len()).collect();
+        order.sort_by(|&a, &b| u.axles[a].x_m.total_cmp(&u.axles[b].x_m));
+        let unit = &mut units[i];
+        for slot in 0..order.len() {
+            unit.axles[slot].static_load = loads.axle_loads[i][slot];
+        }
+        // Load-weighted centre of the fixed axles: the default Ackermann reference.
+        let (sum_w, sum_wx) = order
+            .iter()
+            .zip(&unit.axles)
+            .filter(|(&k, _)| u.axles[k].steering == SteeringKind::Fixed)
+            .fold((0.0, 0.0), |(w, wx), (_, a)| {
+                (w + a.static_load, wx + a.static_load * a.x)
+            });
+        for (slot, &k) in order.iter().enumerate() {
+            let a = &u.axles[k];
+            unit.axles[slot].steering = match a.steering {
+                SteeringKind::Fixed => Steering::Fixed,
+                SteeringKind::Command => Steering::Command {
+                    hinge: a.command_hinge.unwrap_or(1),
+                    ratio: a.command_ratio.unwrap_or(0.0),
+                },
+                SteeringKind::Driver if !a.ackermann.unwrap_or(true) => Steering::Driver {
+                    ackermann_wheelbase: None,
+                },
+                SteeringKind::Driver => {
+                    let l = match a.steer_wheelbase_m {
+                        Some(l) => l,
+                        None if sum_w > 0.0 => unit.axles[slot].x - sum_wx / sum_w,
+                        None => {
+                            ctx.fail(
+                                &format!("units[{i}].axles[{k}].ackermann"),
+                                ": Ackermann steering needs steer_wheelbase_m when the unit has no fixed axle".into(),
+                            );
+                            return Err(());
+                        }
+                    };
+                    if l <= 0.0 {
+                        ctx.fail(
+                            &format!("units[{i}].axles[{k}].steer_wheelbase_m"),
+                            format!(" = {l}: the Ackermann wheelbase must be positive (the steered axle must lie ahead of the fixed axles)"),
+                        );
+                        return Err(());
+                    }
+                    Steering::Driver {
+                        ackermann_wheelbase: Some(l),
+                    }
+                }
+            };
+        }
+    }
+    let wheels = wheels_of(&units);
+    Ok(Combination {
+        name: spec.name.clone(),
+        description: spec.description.clone(),
+        units,
+        wheels,
+        spec,
+    })
+}
+
+/// Tyre positions of all units, as mirror pairs (outer pair first), with static loads.
+fn wheels_of(units: &[Unit]) -> Vec<Wheel> {
+    let mut wheels = Vec::new();
+    for (i, u) in units.iter().enumerate() {
+        for (k, a) in u.axles.iter().enumerate() {
+            let per_side = match a.layout {
+                TyreLayout::Single => 1,
+                TyreLayout::Dual => 2,
+            };
+            let load = a.static_load / (2 * per_side) as f64;
+            let tyres: &[(&str, f64)] = match a.layout {
+                TyreLayout::Single => &[("", 0.0)],
+                TyreLayout::Dual => &[("o", 0.5), ("i", -0.5)],
+            };
+            for &(tag, twin) in tyres {
+                for side in [Side::Left, Side::Right] {
+                    let s = side.sign();
+                    let letter = if side == Side::Left { "l" } else { "r" };
+                    wheels.push(Wheel {
+                        name: format!("{}_a{}_{letter}{tag}", u.name, k + 1),
+                        unit: i,
+                        axle: k,
+                        side,
+                        pivot: [a.x, s * a.half_track],
+                        lateral_offset: s * (a.scrub_radius + twin * a.dual_spacing),
+                        static_load: load,
+                    });
+                }
+            }
+        }
+    }
+    wheels
+}

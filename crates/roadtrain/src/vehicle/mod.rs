@@ -1,0 +1,207 @@
+//! The vehicle: a combination of N ≥ 1 rigid units joined by yaw hinges (model.md §4.1).
+//!
+//! [`spec`] is the file format; [`Combination`] is the validated, simulation-ready form in
+//! which every station is relative to its unit's centre of gravity, x forward, y left
+//! (model.md §1.1). [`load`] reads and validates TOML; [`presets`] are the shipped files.
+
+pub mod load;
+pub mod presets;
+pub mod spec;
+
+pub use load::{from_toml, VehicleError, VehicleErrors};
+pub use spec::{CouplingKind, SteeringKind, TyreLayout, VehicleSpec};
+
+use crate::tyre::Tyre;
+
+/// A validated combination of units.
+#[derive(Debug, Clone)]
+pub struct Combination {
+    /// Identifier from the vehicle file.
+    pub name: String,
+    /// One line for humans.
+    pub description: String,
+    /// Units from the towing unit (index 0) to the rear.
+    pub units: Vec<Unit>,
+    /// Every tyre of the combination, grouped by unit and axle. Within an axle the tyres come
+    /// as mirror pairs (left, right), outer pair first; sums over wheels add the two members
+    /// of a pair first, which makes a mirrored manoeuvre give the mirrored result exactly.
+    pub wheels: Vec<Wheel>,
+    /// The file this combination came from, as read.
+    pub spec: VehicleSpec,
+}
+
+/// One rigid unit.
+#[derive(Debug, Clone)]
+pub struct Unit {
+    /// Unit name.
+    pub name: String,
+    /// Mass \[kg\].
+    pub mass: f64,
+    /// Yaw inertia about the centre of gravity \[kg·m²\].
+    pub yaw_inertia: f64,
+    /// Centre-of-gravity height \[m\].
+    pub cog_height: f64,
+    /// Body outline relative to the centre of gravity.
+    pub body: Body,
+    /// Front coupling (towed units).
+    pub front_coupling: Option<Coupling>,
+    /// Rear coupling (units that tow).
+    pub rear_coupling: Option<Coupling>,
+    /// Axles of the unit, front to rear.
+    pub axles: Vec<Axle>,
+}
+
+/// Rectangular body outline, stations relative to the unit's centre of gravity.
+#[derive(Debug, Clone, Copy)]
+pub struct Body {
+    /// Front face, forward of the centre of gravity \[m\].
+    pub front: f64,
+    /// Rear face (negative: behind the centre of gravity) \[m\].
+    pub rear: f64,
+    /// Half of the overall width \[m\].
+    pub half_width: f64,
+}
+
+/// A coupling half at a station on the unit's axis.
+#[derive(Debug, Clone, Copy)]
+pub struct Coupling {
+    /// Kind of coupling half.
+    pub kind: CouplingKind,
+    /// Station relative to the centre of gravity, forward positive \[m\].
+    pub x: f64,
+    /// Height above ground \[m\].
+    pub height: f64,
+}
+
+/// How an axle's road-wheel angles are set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Steering {
+    /// Never steered.
+    Fixed,
+    /// The driver's road-wheel angle δ; with `ackermann_wheelbase` the left and right angles
+    /// follow Ackermann geometry (the paper's θ0 and θ0′), otherwise both equal δ.
+    Driver {
+        /// Wheelbase of the Ackermann geometry \[m\], `None` for parallel steer.
+        ackermann_wheelbase: Option<f64>,
+    },
+    /// Road-wheel angle = `ratio` × articulation angle of hinge `hinge` (1-based).
+    Command {
+        /// Hinge index, 1 = the first coupling.
+        hinge: usize,
+        /// Road-wheel angle per articulation angle \[rad/rad\].
+        ratio: f64,
+    },
+}
+
+/// One axle, stations relative to the unit's centre of gravity.
+#[derive(Debug, Clone)]
+pub struct Axle {
+    /// Station, forward positive \[m\].
+    pub x: f64,
+    /// Kingpin (or tyre / twin-pair centre) lateral distance \[m\].
+    pub half_track: f64,
+    /// Single or dual tyres per side.
+    pub layout: TyreLayout,
+    /// Twin spacing \[m\] (0 for singles).
+    pub dual_spacing: f64,
+    /// Steering law.
+    pub steering: Steering,
+    /// Scrub radius \[m\].
+    pub scrub_radius: f64,
+    /// Driven axle.
+    pub driven: bool,
+    /// Braked axle.
+    pub braked: bool,
+    /// The tyre on every wheel position of the axle.
+    pub tyre: Tyre,
+    /// Static vertical load on the whole axle \[N\] (loads.rs).
+    pub static_load: f64,
+}
+
+/// Side of the vehicle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// Port, y > 0.
+    Left,
+    /// Starboard, y < 0.
+    Right,
+}
+
+impl Side {
+    /// +1 for left, −1 for right (model.md §4.1 σ_w).
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        }
+    }
+}
+
+/// One tyre position.
+#[derive(Debug, Clone)]
+pub struct Wheel {
+    /// Column name stem, e.g. `truck_a1_l`, `truck_a2_lo` (outer) / `truck_a2_li` (inner).
+    pub name: String,
+    /// Index of the unit.
+    pub unit: usize,
+    /// Index of the axle within the unit.
+    pub axle: usize,
+    /// Side.
+    pub side: Side,
+    /// Steering pivot (kingpin) in the unit frame relative to the centre of gravity \[m\].
+    pub pivot: [f64; 2],
+    /// Offset of the contact point from the pivot along the wheel's own lateral axis \[m\]:
+    /// side × (scrub radius ± half the twin spacing). Contact = pivot + offset·(−sin δ, cos δ)
+    /// (model.md §4.2).
+    pub lateral_offset: f64,
+    /// Static vertical load on this tyre \[N\].
+    pub static_load: f64,
+}
+
+impl Combination {
+    /// Number of units N.
+    pub fn n_units(&self) -> usize {
+        self.units.len()
+    }
+
+    /// Total mass \[kg\].
+    pub fn total_mass(&self) -> f64 {
+        self.units.iter().map(|u| u.mass).sum()
+    }
+
+    /// Axle of a wheel.
+    pub fn axle_of(&self, wheel: &Wheel) -> &Axle {
+        &self.units[wheel.unit].axles[wheel.axle]
+    }
+
+    /// Road-wheel angles of every wheel for driver angle `delta` and articulation angles `phi`
+    /// (`phi[j-1]` is hinge j), written into `out` (one per wheel).
+    pub fn steer_angles(&self, delta: f64, phi: &[f64], out: &mut [f64]) {
+        for (w, angle) in self.wheels.iter().zip(out.iter_mut()) {
+            let axle = self.axle_of(w);
+            *angle = match axle.steering {
+                Steering::Fixed => 0.0,
+                Steering::Driver {
+                    ackermann_wheelbase: None,
+                } => delta,
+                Steering::Driver {
+                    ackermann_wheelbase: Some(l),
+                } => ackermann_angle(delta, l, w.pivot[1]),
+                Steering::Command { hinge, ratio } => ratio * phi[hinge - 1],
+            };
+        }
+    }
+
+    /// Index of a unit by name.
+    pub fn unit_index(&self, name: &str) -> Option<usize> {
+        self.units.iter().position(|u| u.name == name)
+    }
+}
+
+/// Ackermann road-wheel angle of a wheel whose kingpin is at lateral `y` (left positive) for
+/// the bicycle angle `delta` and steering wheelbase `l`: cot δ_w = cot δ − y / l, written with
+/// `atan2` so it stays defined through 90°. Odd in (delta, y) exactly.
+pub fn ackermann_angle(delta: f64, l: f64, y: f64) -> f64 {
+    let (s, c) = delta.sin_cos();
+    (l * s).atan2(l * c - y * s)
+}

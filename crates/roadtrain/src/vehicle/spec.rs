@@ -1,0 +1,220 @@
+//! The vehicle file as written by people: TOML, every length in metres measured **rearward
+//! from the front of the unit's body**, so a station reads like a tape measure along the unit.
+//! `docs/vehicle-format.md` documents every key; [`super::Combination`] is the validated,
+//! simulation-ready form (stations relative to each unit's centre of gravity, forward positive).
+
+use serde::{Deserialize, Serialize};
+
+/// A whole combination: the towing unit first, then each towed unit in order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// Short identifier, used in reports and file names.
+    pub name: String,
+    /// One line for humans.
+    #[serde(default)]
+    pub description: String,
+    /// Units from the front (towing unit) to the rear.
+    pub units: Vec<UnitSpec>,
+}
+
+/// One rigid unit of the chain: truck, tractor, dolly, semitrailer, trailer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UnitSpec {
+    /// Unique name of the unit (`truck`, `dolly`, `semitrailer`).
+    pub name: String,
+    /// Mass \[kg\].
+    pub mass_kg: f64,
+    /// Yaw moment of inertia about the vertical axis through the centre of gravity \[kg·m²\].
+    pub yaw_inertia_kg_m2: f64,
+    /// Station of the centre of gravity \[m\], rearward from the body front.
+    pub cog_x_m: f64,
+    /// Height of the centre of gravity above the ground \[m\].
+    pub cog_height_m: f64,
+    /// Plan-view body outline used for swept paths.
+    pub body: BodySpec,
+    /// Coupling at the front of a towed unit (kingpin or drawbar eye); absent on the towing unit.
+    #[serde(default)]
+    pub front_coupling: Option<CouplingSpec>,
+    /// Coupling at the rear of a towing unit (fifth wheel or hitch); absent on the last unit.
+    #[serde(default)]
+    pub rear_coupling: Option<CouplingSpec>,
+    /// Axles, in any order.
+    pub axles: Vec<AxleSpec>,
+}
+
+/// Rectangular plan-view outline of a unit's body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Overall length \[m\]; the body spans stations 0 … `length_m`.
+    pub length_m: f64,
+    /// Overall width \[m\], centred on the unit's longitudinal axis.
+    pub width_m: f64,
+}
+
+/// Kind of a coupling half. A fifth wheel takes a kingpin; a hitch takes a drawbar eye.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CouplingKind {
+    /// Rear of a towing unit: carries the vertical load of the kingpin that sits on it.
+    FifthWheel,
+    /// Front of a semitrailer: rests on a fifth wheel.
+    Kingpin,
+    /// Rear of a towing unit: a pin or jaw for a drawbar eye.
+    Hitch,
+    /// Front of a full-trailer dolly: a hinged drawbar, carries no vertical load.
+    DrawbarEye,
+    /// Front of a centre-axle trailer: a rigid drawbar that carries vertical load.
+    RigidDrawbar,
+}
+
+impl CouplingKind {
+    /// Whether this half sits at the rear of a towing unit.
+    pub fn is_rear_half(self) -> bool {
+        matches!(self, CouplingKind::FifthWheel | CouplingKind::Hitch)
+    }
+
+    /// Whether a rear half `self` accepts the front half `front`.
+    pub fn mates_with(self, front: CouplingKind) -> bool {
+        matches!(
+            (self, front),
+            (CouplingKind::FifthWheel, CouplingKind::Kingpin)
+                | (CouplingKind::Hitch, CouplingKind::DrawbarEye)
+                | (CouplingKind::Hitch, CouplingKind::RigidDrawbar)
+        )
+    }
+
+    /// Whether a front half of this kind transmits vertical load to the towing unit.
+    pub fn carries_vertical_load(self) -> bool {
+        matches!(self, CouplingKind::Kingpin | CouplingKind::RigidDrawbar)
+    }
+
+    /// The name used in vehicle files.
+    pub fn name(self) -> &'static str {
+        match self {
+            CouplingKind::FifthWheel => "fifth_wheel",
+            CouplingKind::Kingpin => "kingpin",
+            CouplingKind::Hitch => "hitch",
+            CouplingKind::DrawbarEye => "drawbar_eye",
+            CouplingKind::RigidDrawbar => "rigid_drawbar",
+        }
+    }
+}
+
+/// One coupling half.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingSpec {
+    /// What kind of coupling half this is.
+    pub kind: CouplingKind,
+    /// Station of the hinge \[m\], rearward from the body front.
+    pub x_m: f64,
+    /// Height of the hinge above the ground \[m\] (used by load transfer).
+    #[serde(default)]
+    pub height_m: f64,
+}
+
+/// Tyres on each side of an axle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TyreLayout {
+    /// One tyre per side.
+    #[default]
+    Single,
+    /// Twin tyres per side, `dual_spacing_m` apart centre to centre.
+    Dual,
+}
+
+/// How an axle is steered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SteeringKind {
+    /// Not steered.
+    #[default]
+    Fixed,
+    /// Steered by the driver's road-wheel angle (towing unit only).
+    Driver,
+    /// Command steer: road-wheel angle = `command_ratio` × articulation angle of `command_hinge`.
+    Command,
+}
+
+/// One axle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AxleSpec {
+    /// Station of the axle \[m\], rearward from the body front.
+    pub x_m: f64,
+    /// Lateral distance from the centre line to the steering axis (kingpin) at the ground, or
+    /// to the tyre centre (single) or twin-pair centre (dual) of an unsteered axle \[m\].
+    pub half_track_m: f64,
+    /// Single or dual tyres per side.
+    #[serde(default)]
+    pub tyres: TyreLayout,
+    /// Centre-to-centre spacing of twin tyres \[m\] (dual only).
+    #[serde(default)]
+    pub dual_spacing_m: Option<f64>,
+    /// How the axle is steered.
+    #[serde(default)]
+    pub steering: SteeringKind,
+    /// Driver-steered: left and right angles from Ackermann geometry (default true).
+    #[serde(default)]
+    pub ackermann: Option<bool>,
+    /// Driver-steered with Ackermann: wheelbase of the Ackermann geometry \[m\]; default: the
+    /// distance to the load-weighted centre of the unit's fixed axles.
+    #[serde(default)]
+    pub steer_wheelbase_m: Option<f64>,
+    /// Command steer: the hinge (1 = first coupling) whose articulation angle drives the axle.
+    #[serde(default)]
+    pub command_hinge: Option<usize>,
+    /// Command steer: road-wheel angle per articulation angle \[rad/rad\].
+    #[serde(default)]
+    pub command_ratio: Option<f64>,
+    /// Kingpin offset at the ground (scrub radius), outboard positive \[m\].
+    #[serde(default)]
+    pub scrub_radius_m: f64,
+    /// Whether the axle is driven.
+    #[serde(default)]
+    pub driven: bool,
+    /// Whether the axle has brakes.
+    #[serde(default = "yes")]
+    pub braked: bool,
+    /// Axles with the same group name share their group's static load by `load_share`.
+    #[serde(default)]
+    pub group: Option<String>,
+    /// Relative share of the group's static load (default 1).
+    #[serde(default)]
+    pub load_share: Option<f64>,
+    /// The tyre fitted to every wheel position of this axle.
+    pub tyre: TyreSpec,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// Tyre model names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TyreModelKind {
+    /// Linear cornering stiffness, saturated at the friction limit.
+    Linear,
+}
+
+/// Tyre parameters, per tyre.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TyreSpec {
+    /// Which tyre model.
+    pub model: TyreModelKind,
+    /// Cornering stiffness of one tyre \[N/rad\].
+    pub cornering_stiffness_n_per_rad: f64,
+    /// Peak friction coefficient of the tyre on the reference road \[-\] (default 0.8).
+    #[serde(default = "default_friction")]
+    pub friction_coefficient: f64,
+}
+
+fn default_friction() -> f64 {
+    0.8
+}
