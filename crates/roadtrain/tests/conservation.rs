@@ -1,0 +1,235 @@
+//! Free coasting of the seed chain with every tyre force off (model.md §4.8, §6.3): kinetic
+//! energy, world linear momentum and angular momentum about the world origin are conserved;
+//! RK4 converges at 4th order; our Dormand–Prince agrees with the `differential-equations`
+//! crate's DOPRI5 and with the fixture's DOP853 end state.
+
+use std::cell::RefCell;
+
+use differential_equations::prelude::*;
+use roadtrain::chain::{Motion, Pose, MAX_DOF, MAX_UNITS};
+use roadtrain::dynamics::{Dynamics, UnitLoad};
+use roadtrain::integrate::{DormandPrince, OdeSystem, Rk4, Stepper};
+use roadtrain::vehicle::presets;
+use serde_json::Value;
+
+const N: usize = 3;
+const LEN: usize = 2 * N + 4;
+
+/// y = (x, y, ϑ0, φ1, φ2, v0, u0, ω0, φ̇1, φ̇2) with no applied force.
+struct FreeChain {
+    dynamics: RefCell<Dynamics>,
+}
+
+fn blank_pose() -> (Pose, Motion) {
+    (
+        Pose {
+            n: 0,
+            psi: [0.0; MAX_UNITS],
+            cos: [0.0; MAX_UNITS],
+            sin: [0.0; MAX_UNITS],
+            com: [[0.0; 2]; MAX_UNITS],
+            hinge: [[0.0; 2]; MAX_UNITS],
+        },
+        Motion {
+            com_velocity: [[0.0; 2]; MAX_UNITS],
+            yaw_rate: [0.0; MAX_UNITS],
+        },
+    )
+}
+
+impl FreeChain {
+    fn new() -> Self {
+        let c = presets::load("seed-fixture").unwrap().unwrap();
+        FreeChain {
+            dynamics: RefCell::new(Dynamics::of(&c)),
+        }
+    }
+
+    fn eval(&self, y: &[f64], d: &mut [f64]) {
+        let mut dynamics = self.dynamics.borrow_mut();
+        let (mut pose, mut motion) = blank_pose();
+        let s = &y[N + 2..];
+        dynamics.chain().pose(&y[3..N + 2], &mut pose);
+        dynamics.chain().motion(&pose, s, &mut motion);
+        let q = [0.0; MAX_DOF];
+        let mut sdot = [0.0; MAX_DOF];
+        let loads = [UnitLoad::default(); MAX_UNITS];
+        let mut qv = q;
+        dynamics.generalised_forces(&pose, &loads, &mut qv);
+        dynamics
+            .accelerations(&pose, s, &motion, &qv, &mut sdot)
+            .unwrap();
+        let (sn, cs) = y[2].sin_cos();
+        d[0] = s[0] * cs - s[1] * sn;
+        d[1] = s[0] * sn + s[1] * cs;
+        d[2] = s[2];
+        d[3..N + 2].copy_from_slice(&s[3..]);
+        d[N + 2..].copy_from_slice(&sdot[..N + 2]);
+    }
+
+    /// (T, P_x, P_y, H) in the world frame.
+    fn invariants(&self, y: &[f64]) -> [f64; 4] {
+        let dynamics = self.dynamics.borrow();
+        let (mut pose, mut motion) = blank_pose();
+        dynamics.chain().pose(&y[3..N + 2], &mut pose);
+        dynamics.chain().motion(&pose, &y[N + 2..], &mut motion);
+        let (sn, cs) = y[2].sin_cos();
+        let world = |v: [f64; 2]| [cs * v[0] - sn * v[1], sn * v[0] + cs * v[1]];
+        let (mut px, mut py, mut h) = (0.0, 0.0, 0.0);
+        for i in 0..N {
+            let m = dynamics.mass(i);
+            let r = world(pose.com[i]);
+            let r = [y[0] + r[0], y[1] + r[1]];
+            let v = world(motion.com_velocity[i]);
+            px += m * v[0];
+            py += m * v[1];
+            h += m * (r[0] * v[1] - r[1] * v[0]) + dynamics.yaw_inertia(i) * motion.yaw_rate[i];
+        }
+        [dynamics.kinetic_energy(&motion), px, py, h]
+    }
+}
+
+impl OdeSystem for FreeChain {
+    fn rhs(&mut self, _t: f64, y: &[f64], d: &mut [f64]) {
+        self.eval(y, d);
+    }
+}
+
+impl ODE<f64, [f64; LEN]> for FreeChain {
+    fn diff(&self, _t: f64, y: &[f64; LEN], d: &mut [f64; LEN]) {
+        self.eval(y, d);
+    }
+}
+
+fn fixture() -> Value {
+    let v: Value = serde_json::from_str(include_str!("data/eom-fixtures.json")).unwrap();
+    v["energy_momentum_check"].clone()
+}
+
+fn state(v: &Value) -> [f64; LEN] {
+    let g = |k: &str| v[k].as_f64().unwrap();
+    [
+        g("x"),
+        g("y"),
+        g("theta0"),
+        g("phi1"),
+        g("phi2"),
+        g("v0"),
+        g("u0"),
+        g("omega0"),
+        g("phidot1"),
+        g("phidot2"),
+    ]
+}
+
+fn run(
+    stepper: &mut dyn Stepper,
+    sys: &mut FreeChain,
+    y0: &[f64],
+    end: f64,
+    mut each: impl FnMut(&[f64]),
+) -> Vec<f64> {
+    stepper.init(sys, 0.0, y0);
+    while stepper.t() < end {
+        stepper.step(sys, end).unwrap();
+        each(stepper.y());
+    }
+    stepper.y().to_vec()
+}
+
+fn rel_drift(sys: &FreeChain, y0: &[f64], y: &[f64]) -> [f64; 3] {
+    let a = sys.invariants(y0);
+    let b = sys.invariants(y);
+    let p0 = a[1].hypot(a[2]);
+    [
+        ((b[0] - a[0]) / a[0]).abs(),
+        (b[1] - a[1]).hypot(b[2] - a[2]) / p0,
+        ((b[3] - a[3]) / a[3]).abs(),
+    ]
+}
+
+#[test]
+fn free_coasting_conserves_energy_and_momenta() {
+    let fx = fixture();
+    let y0 = state(&fx["initial_state"]);
+    let mut sys = FreeChain::new();
+    let mut dp = DormandPrince::new(LEN, 1e-12, 1e-12);
+    let mut worst = [0.0f64; 3];
+    let yf = run(&mut dp, &mut sys, &y0, 20.0, |y| {
+        let d = rel_drift(&FreeChain::new(), &y0, y);
+        for k in 0..3 {
+            worst[k] = worst[k].max(d[k]);
+        }
+    });
+    assert!(worst[0] < 1e-9, "energy drift {:.2e}", worst[0]);
+    assert!(worst[1] < 1e-9, "linear momentum drift {:.2e}", worst[1]);
+    assert!(worst[2] < 1e-9, "angular momentum drift {:.2e}", worst[2]);
+
+    // The fixture's DOP853 end state (the articulation swings through ±0.68 rad on the way).
+    let want = state(&fx["runs"][0]["final_state"]);
+    for k in 0..LEN {
+        assert!(
+            (yf[k] - want[k]).abs() < 1e-6 * (1.0 + want[k].abs()),
+            "final state {k}: {} vs {}",
+            yf[k],
+            want[k]
+        );
+    }
+}
+
+#[test]
+fn rk4_converges_at_fourth_order() {
+    let fx = fixture();
+    let y0 = state(&fx["initial_state"]);
+    let mut sys = FreeChain::new();
+    let reference = run(
+        &mut DormandPrince::new(LEN, 1e-13, 1e-13),
+        &mut sys,
+        &y0,
+        5.0,
+        |_| {},
+    );
+    let err = |h: f64, sys: &mut FreeChain| {
+        let y = run(&mut Rk4::new(LEN, h), sys, &y0, 5.0, |_| {});
+        (3..LEN)
+            .map(|k| (y[k] - reference[k]).abs())
+            .fold(0.0, f64::max)
+    };
+    let e1 = err(0.01, &mut sys);
+    let e2 = err(0.005, &mut sys);
+    let ratio = e1 / e2;
+    assert!(
+        (13.0..19.0).contains(&ratio),
+        "halving dt cut the error {ratio:.2}× (want ≈16)"
+    );
+    // And RK4 at 1 ms conserves energy to the fixture's level.
+    let y = run(&mut Rk4::new(LEN, 0.001), &mut sys, &y0, 20.0, |_| {});
+    assert!(rel_drift(&sys, &y0, &y)[0] < 1e-10);
+}
+
+#[test]
+fn dormand_prince_agrees_with_the_differential_equations_crate() {
+    let fx = fixture();
+    let y0 = state(&fx["initial_state"]);
+    let mut sys = FreeChain::new();
+    let ours = run(
+        &mut DormandPrince::new(LEN, 1e-10, 1e-10),
+        &mut sys,
+        &y0,
+        10.0,
+        |_| {},
+    );
+    let theirs = IVP::ode(&sys, 0.0, 10.0, y0)
+        .method(ExplicitRungeKutta::dopri5().rtol(1e-10).atol(1e-10))
+        .solve()
+        .unwrap();
+    let yt = theirs.y.last().unwrap();
+    for k in 0..LEN {
+        assert!(
+            (ours[k] - yt[k]).abs() < 1e-7 * (1.0 + yt[k].abs()),
+            "component {k}: {} vs {}",
+            ours[k],
+            yt[k]
+        );
+    }
+}
