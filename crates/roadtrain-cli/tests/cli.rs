@@ -1,0 +1,137 @@
+//! The `roadtrain` binary end to end.
+
+use std::process::Command;
+
+fn roadtrain() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+}
+
+#[test]
+fn simulate_writes_the_documented_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.csv");
+    let status = roadtrain()
+        .args([
+            "simulate",
+            "--steer",
+            "single-sine:amp=1.5deg,freq=0.4Hz,start=1s",
+            "--speed",
+            "80",
+            "--duration",
+            "5",
+            "--out",
+        ])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let text = std::fs::read_to_string(&out).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    for col in [
+        "t_s",
+        "steer_rad",
+        "unit0_x_m",
+        "unit2_y_m",
+        "unit1_heading_rad",
+        "unit2_yaw_rate_rad_s",
+        "unit2_ay_m_s2",
+        "unit0_vx_m_s",
+        "phi1_rad",
+        "phi2_rad",
+        "wheel_truck_a1_l_fy_n",
+        "wheel_truck_a2_lo_fz_n",
+        "wheel_semitrailer_a3_r_slip_rad",
+    ] {
+        assert!(header.contains(&col), "missing column {col}");
+    }
+    assert_eq!(text.lines().count(), 1 + 501);
+    // Same input, same bytes.
+    let again = dir.path().join("again.csv");
+    roadtrain()
+        .args([
+            "simulate",
+            "--steer",
+            "single-sine:amp=1.5deg,freq=0.4Hz,start=1s",
+            "--speed",
+            "80",
+            "--duration",
+            "5",
+            "--out",
+        ])
+        .arg(&again)
+        .status()
+        .unwrap();
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&again).unwrap());
+}
+
+#[test]
+fn a_bad_vehicle_file_fails_cleanly_without_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let toml = String::from_utf8(
+        roadtrain()
+            .args(["preset", "tractor-semitrailer"])
+            .output()
+            .unwrap()
+            .stdout,
+    )
+    .unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, toml.replace("x_m = 10.61", "x_m = 14.2")).unwrap();
+    let out = dir.path().join("run.csv");
+    let result = roadtrain()
+        .arg("simulate")
+        .arg(&bad)
+        .args(["--speed", "80", "--duration", "1", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!result.status.success());
+    let err = String::from_utf8(result.stderr).unwrap();
+    assert!(
+        err.contains(
+            "units[1].axles[2].x_m = 14.2: the axle lies outside the unit's body (0 … 13.6 m)"
+        ),
+        "{err}"
+    );
+    assert!(err.contains("bad.toml:"), "{err}");
+    assert!(!out.exists());
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "no stray files"
+    );
+}
+
+#[test]
+fn presets_are_listed_and_printable() {
+    let list = String::from_utf8(roadtrain().arg("presets").output().unwrap().stdout).unwrap();
+    assert_eq!(list.lines().count(), 3);
+    assert!(list
+        .lines()
+        .next()
+        .unwrap()
+        .starts_with("ems-truck-dolly-semitrailer"));
+    let missing = roadtrain().args(["preset", "nope"]).output().unwrap();
+    assert!(!missing.status.success());
+}
+
+#[test]
+fn bad_steer_specs_are_refused() {
+    let result = roadtrain()
+        .args([
+            "simulate",
+            "--steer",
+            "sine:amp=2,freq=0.4Hz",
+            "--speed",
+            "80",
+            "--duration",
+            "1",
+            "--out",
+            "never.csv",
+        ])
+        .output()
+        .unwrap();
+    assert!(!result.status.success());
+    let err = String::from_utf8(result.stderr).unwrap();
+    assert!(err.contains("an angle needs the unit deg or rad"), "{err}");
+}

@@ -1,0 +1,317 @@
+//! Vehicle files: the presets load with their documented static loads, and every validation
+//! rule reports file, line, field path and the rule broken.
+
+use roadtrain::loads::GRAVITY;
+use roadtrain::vehicle::{ackermann_angle, from_toml, presets, Steering};
+
+/// A small valid file; tests break one thing at a time.
+const BASE: &str = r#"name = "base"
+[[units]]
+name = "tractor"
+mass_kg = 7500.0
+yaw_inertia_kg_m2 = 28000.0
+cog_x_m = 2.87
+cog_height_m = 1.0
+body = { length_m = 5.9, width_m = 2.55 }
+rear_coupling = { kind = "fifth_wheel", x_m = 4.75 }
+
+[[units.axles]]
+x_m = 1.45
+half_track_m = 0.95
+steering = "driver"
+tyre = { model = "linear", cornering_stiffness_n_per_rad = 200000.0 }
+
+[[units.axles]]
+x_m = 5.25
+half_track_m = 0.915
+driven = true
+tyre = { model = "linear", cornering_stiffness_n_per_rad = 195000.0 }
+
+[[units]]
+name = "semitrailer"
+mass_kg = 32500.0
+yaw_inertia_kg_m2 = 510000.0
+cog_x_m = 6.812
+cog_height_m = 1.95
+body = { length_m = 13.6, width_m = 2.55 }
+front_coupling = { kind = "kingpin", x_m = 1.60 }
+
+[[units.axles]]
+x_m = 9.30
+half_track_m = 1.025
+tyre = { model = "linear", cornering_stiffness_n_per_rad = 225500.0 }
+"#;
+
+/// The error text for `src`, which must be rejected.
+fn error(src: &str) -> String {
+    match from_toml(src, "vehicle.toml") {
+        Ok(_) => panic!("accepted:\n{src}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// Replaces the first occurrence of `from` after the `nth` match of `anchor`.
+fn edit(anchor: &str, nth: usize, from: &str, to: &str) -> String {
+    let start = BASE.match_indices(anchor).nth(nth).expect("anchor").0;
+    let at = start + BASE[start..].find(from).expect("text to replace");
+    format!("{}{}{}", &BASE[..at], to, &BASE[at + from.len()..])
+}
+
+fn line_of(src: &str, needle: &str) -> usize {
+    src[..src.find(needle).unwrap()].matches('\n').count() + 1
+}
+
+#[test]
+fn the_base_file_is_valid() {
+    let c = from_toml(BASE, "vehicle.toml").unwrap();
+    assert_eq!(c.n_units(), 2);
+    assert_eq!(c.wheels.len(), 6);
+}
+
+#[test]
+fn axle_outside_the_body() {
+    let src = edit("[[units.axles]]", 2, "x_m = 9.30", "x_m = 14.2");
+    let line = line_of(&src, "x_m = 14.2");
+    assert_eq!(
+        error(&src),
+        format!("vehicle.toml:{line}: units[1].axles[0].x_m = 14.2: the axle lies outside the unit's body (0 … 13.6 m)")
+    );
+}
+
+#[test]
+fn coupling_outside_the_body() {
+    let src = edit("rear_coupling", 0, "x_m = 4.75", "x_m = 6.5");
+    let e = error(&src);
+    let line = line_of(&src, "rear_coupling");
+    assert_eq!(
+        e,
+        format!("vehicle.toml:{line}: units[0].rear_coupling.x_m = 6.5: the coupling lies outside the unit's body (0 … 5.9 m)")
+    );
+}
+
+#[test]
+fn non_positive_mass_and_inertia() {
+    let src = edit("mass_kg", 1, "32500.0", "0.0");
+    let line = line_of(&src, "mass_kg = 0.0");
+    assert!(error(&src).contains(&format!(
+        "vehicle.toml:{line}: units[1].mass_kg = 0: the mass must be positive"
+    )));
+    let src = edit("yaw_inertia", 0, "28000.0", "-5.0");
+    assert!(
+        error(&src).contains("units[0].yaw_inertia_kg_m2 = -5: the yaw inertia must be positive")
+    );
+}
+
+#[test]
+fn unit_without_axles() {
+    let cut = BASE.rfind("[[units.axles]]").unwrap();
+    let src = format!("{}axles = []\n", &BASE[..cut]).replace(
+        "front_coupling = { kind = \"kingpin\", x_m = 1.60 }\n",
+        "front_coupling = { kind = \"kingpin\", x_m = 1.60 }\naxles = []\n",
+    );
+    let src = src.trim_end_matches("axles = []\n").to_string();
+    let line = line_of(&src, "axles = []");
+    assert_eq!(
+        error(&src),
+        format!("vehicle.toml:{line}: units[1].axles: a unit needs at least one axle")
+    );
+    // Leaving the key out altogether is reported by the parser.
+    let e = error(&BASE[..cut]);
+    assert!(e.contains("units[1]: missing field `axles`"), "{e}");
+}
+
+#[test]
+fn couplings_that_do_not_mate() {
+    let src = edit("front_coupling", 0, "\"kingpin\"", "\"drawbar_eye\"");
+    let line = line_of(&src, "front_coupling");
+    assert_eq!(
+        error(&src),
+        format!("vehicle.toml:{line}: units[1].front_coupling.kind = \"drawbar_eye\": does not mate with the fifth_wheel at the rear of `tractor` (a fifth_wheel takes a kingpin; a hitch takes a drawbar_eye or rigid_drawbar)")
+    );
+    let src = edit(
+        "rear_coupling",
+        0,
+        "rear_coupling = { kind = \"fifth_wheel\", x_m = 4.75 }\n",
+        "",
+    );
+    assert!(error(&src).contains(
+        "units[0].rear_coupling: `tractor` tows `semitrailer` and needs a rear coupling"
+    ));
+}
+
+#[test]
+fn steered_trailer_axle_needs_a_steering_law() {
+    let src = edit(
+        "[[units.axles]]",
+        2,
+        "half_track_m = 1.025",
+        "half_track_m = 1.025\nsteering = \"driver\"",
+    );
+    let line = line_of(&src, "steering = \"driver\"\ntyre = { model = \"linear\", cornering_stiffness_n_per_rad = 225500.0");
+    let e = error(&src);
+    assert!(e.starts_with(&format!("vehicle.toml:{line}: units[1].axles[0].steering = \"driver\": the driver steers only the towing unit")), "{e}");
+    let src = edit(
+        "[[units.axles]]",
+        2,
+        "half_track_m = 1.025",
+        "half_track_m = 1.025\nsteering = \"command\"",
+    );
+    assert!(error(&src).contains("units[1].axles[0].steering = \"command\": a command-steered axle needs its steering law, command_hinge and command_ratio"));
+    // With the law it is accepted and follows the articulation angle.
+    let src = edit(
+        "[[units.axles]]",
+        2,
+        "half_track_m = 1.025",
+        "half_track_m = 1.025\nsteering = \"command\"\ncommand_hinge = 1\ncommand_ratio = -0.4",
+    );
+    let c = from_toml(&src, "vehicle.toml").unwrap();
+    assert_eq!(
+        c.units[1].axles[0].steering,
+        Steering::Command {
+            hinge: 1,
+            ratio: -0.4
+        }
+    );
+    let mut angles = vec![0.0; c.wheels.len()];
+    c.steer_angles(0.0, &[0.1], &mut angles);
+    assert!((angles[4] + 0.04).abs() < 1e-15);
+}
+
+#[test]
+fn nan_and_infinite_numbers() {
+    let src = edit("cog_height_m", 0, "1.0", "nan");
+    let line = line_of(&src, "cog_height_m = nan");
+    assert!(error(&src).contains(&format!(
+        "vehicle.toml:{line}: units[0].cog_height_m = NaN: must be a finite number"
+    )));
+    let src = edit("half_track_m", 1, "0.915", "inf");
+    assert!(error(&src).contains("units[0].axles[1].half_track_m = inf: must be a finite number"));
+}
+
+#[test]
+fn unknown_keys_and_wrong_types() {
+    let src = edit("cog_x_m", 0, "cog_x_m", "cog_z_m = 1.0\ncog_x_m");
+    let line = line_of(&src, "cog_z_m");
+    let e = error(&src);
+    assert!(e.starts_with(&format!("vehicle.toml:{line}:1: units[0].cog_z_m: unknown field `cog_z_m`, expected one of `name`, `mass_kg`")), "{e}");
+    let src = edit("mass_kg", 0, "7500.0", "\"heavy\"");
+    let line = line_of(&src, "\"heavy\"");
+    let e = error(&src);
+    assert!(e.starts_with(&format!("vehicle.toml:{line}:")), "{e}");
+    assert!(
+        e.contains("units[0].mass_kg: invalid type: string \"heavy\", expected f64"),
+        "{e}"
+    );
+}
+
+#[test]
+fn malformed_toml_reports_line_and_column() {
+    let src = BASE.replace("mass_kg = 7500.0", "mass_kg = = 7500.0");
+    let line = line_of(&src, "mass_kg = =");
+    let e = error(&src);
+    assert!(e.starts_with(&format!("vehicle.toml:{line}:11: ")), "{e}");
+}
+
+#[test]
+fn statically_indeterminate_and_impossible_units() {
+    // Three separate supports on the tractor.
+    let src = edit("[[units.axles]]", 1, "[[units.axles]]", "[[units.axles]]\nx_m = 4.0\nhalf_track_m = 0.9\ntyre = { model = \"linear\", cornering_stiffness_n_per_rad = 1.0e5 }\n\n[[units.axles]]");
+    assert!(error(&src).contains(
+        "units[0].axles: the unit has 3 separate supports and is statically indeterminate"
+    ));
+    // A centre of gravity behind a drawbar trailer's only axle.
+    let src = edit("front_coupling", 0, "\"kingpin\"", "\"drawbar_eye\"")
+        .replace("\"fifth_wheel\"", "\"hitch\"");
+    assert!(error(&src).contains("it cannot stand"));
+}
+
+#[test]
+fn dual_tyres_need_their_spacing() {
+    let src = edit(
+        "half_track_m",
+        1,
+        "half_track_m = 0.915",
+        "half_track_m = 0.915\ntyres = \"dual\"",
+    );
+    assert!(
+        error(&src).contains("units[0].axles[1].tyres = \"dual\": dual tyres need dual_spacing_m")
+    );
+}
+
+#[test]
+fn all_problems_are_reported_together() {
+    let src = edit("mass_kg", 1, "32500.0", "-1.0").replace("x_m = 9.30", "x_m = 20.0");
+    let e = error(&src);
+    assert_eq!(e.lines().count(), 2, "{e}");
+}
+
+#[test]
+fn presets_load_with_their_documented_axle_loads() {
+    let tonnes = |n: f64| n / GRAVITY / 1000.0;
+    let ems = presets::load("ems-truck-dolly-semitrailer")
+        .unwrap()
+        .unwrap();
+    let loads: Vec<Vec<f64>> = ems
+        .units
+        .iter()
+        .map(|u| u.axles.iter().map(|a| tonnes(a.static_load)).collect())
+        .collect();
+    let want = [vec![7.5, 11.0, 6.5], vec![6.5, 6.5], vec![22.0 / 3.0; 3]];
+    for (got, want) in loads.iter().zip(&want) {
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs() < 1e-3, "EMS axle loads {loads:?}");
+        }
+    }
+    assert_eq!(ems.wheels.len(), 20);
+    assert!((ems.total_mass() - 60000.0).abs() < 1e-9);
+    // Overall length 25.25 m from the stations (front of truck to rear of semitrailer,
+    // coupled straight).
+    let u = &ems.units;
+    let length = (u[0].body.front - u[0].rear_coupling.unwrap().x)
+        + (u[1].front_coupling.unwrap().x - u[1].rear_coupling.unwrap().x)
+        + (u[2].front_coupling.unwrap().x - u[2].body.rear);
+    assert!((length - 25.25).abs() < 1e-9, "length {length}");
+
+    let ts = presets::load("tractor-semitrailer").unwrap().unwrap();
+    let t: Vec<f64> = ts.units[0]
+        .axles
+        .iter()
+        .map(|a| tonnes(a.static_load))
+        .collect();
+    assert!(
+        (t[0] - 6.1).abs() < 0.05 && (t[1] - 11.9).abs() < 0.05,
+        "{t:?}"
+    );
+    assert!(presets::load("seed-fixture").unwrap().is_ok());
+    // Every wheel's static load adds up to the weight.
+    for p in presets::PRESETS {
+        let c = presets::load(p.name).unwrap().unwrap();
+        let sum: f64 = c.wheels.iter().map(|w| w.static_load).sum();
+        assert!((sum - c.total_mass() * GRAVITY).abs() < 1e-6, "{}", p.name);
+    }
+}
+
+#[test]
+fn ackermann_angles_turn_the_inner_wheel_more() {
+    let ems = presets::load("ems-truck-dolly-semitrailer")
+        .unwrap()
+        .unwrap();
+    let Steering::Driver {
+        ackermann_wheelbase: Some(l),
+    } = ems.units[0].axles[0].steering
+    else {
+        panic!("EMS steer axle is Ackermann-steered");
+    };
+    // Default wheelbase: to the load-weighted centre of the fixed axles, 5.101 m.
+    assert!((l - (11.0 * 4.60 + 6.5 * 5.95) / 17.5).abs() < 1e-9);
+    let mut angles = vec![0.0; ems.wheels.len()];
+    ems.steer_angles(0.2, &[0.0, 0.0], &mut angles);
+    let (left, right) = (angles[0], angles[1]);
+    assert!(left > 0.2 && right < 0.2);
+    // Both wheel axes pass through one turn centre on the line of the reference axle.
+    let y = 0.95;
+    let centre = l / 0.2f64.tan();
+    assert!((l / left.tan() - (centre - y)).abs() < 1e-9);
+    assert!((l / right.tan() - (centre + y)).abs() < 1e-9);
+    assert_eq!(ackermann_angle(-0.2, l, -y), -left);
+}
