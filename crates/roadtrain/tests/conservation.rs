@@ -161,12 +161,20 @@ fn free_coasting_conserves_energy_and_momenta() {
             worst[k] = worst[k].max(d[k]);
         }
     });
+    eprintln!(
+        "free coasting 20 s, DP5 1e-12: max rel drift T {:.2e}, P {:.2e}, H {:.2e}",
+        worst[0], worst[1], worst[2]
+    );
     assert!(worst[0] < 1e-9, "energy drift {:.2e}", worst[0]);
     assert!(worst[1] < 1e-9, "linear momentum drift {:.2e}", worst[1]);
     assert!(worst[2] < 1e-9, "angular momentum drift {:.2e}", worst[2]);
 
     // The fixture's DOP853 end state (the articulation swings through ±0.68 rad on the way).
     let want = state(&fx["runs"][0]["final_state"]);
+    let dev = (0..LEN)
+        .map(|k| (yf[k] - want[k]).abs() / (1.0 + want[k].abs()))
+        .fold(0.0, f64::max);
+    eprintln!("end state vs fixture DOP853: max scaled difference {dev:.2e}");
     for k in 0..LEN {
         assert!(
             (yf[k] - want[k]).abs() < 1e-6 * (1.0 + want[k].abs()),
@@ -198,6 +206,7 @@ fn rk4_converges_at_fourth_order() {
     let e1 = err(0.01, &mut sys);
     let e2 = err(0.005, &mut sys);
     let ratio = e1 / e2;
+    eprintln!("RK4 free coasting 5 s: error {e1:.2e} (10 ms) / {e2:.2e} (5 ms), ratio {ratio:.2}");
     assert!(
         (13.0..19.0).contains(&ratio),
         "halving dt cut the error {ratio:.2}× (want ≈16)"
@@ -224,6 +233,10 @@ fn dormand_prince_agrees_with_the_differential_equations_crate() {
         .solve()
         .unwrap();
     let yt = theirs.y.last().unwrap();
+    let worst = (0..LEN)
+        .map(|k| (ours[k] - yt[k]).abs() / (1.0 + yt[k].abs()))
+        .fold(0.0, f64::max);
+    eprintln!("DP5 vs differential-equations DOPRI5 after 10 s: max scaled difference {worst:.2e}");
     for k in 0..LEN {
         assert!(
             (ours[k] - yt[k]).abs() < 1e-7 * (1.0 + yt[k].abs()),

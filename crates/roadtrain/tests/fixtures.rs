@@ -26,6 +26,18 @@ fn vecf(v: &Value) -> Vec<f64> {
 /// Relative error with a floor scale, so entries that should be 0 compare absolutely against
 /// the size of the quantity.
 fn assert_close(what: &str, got: &[f64], want: &[f64], rel: f64) {
+    let worst = got
+        .iter()
+        .zip(want)
+        .map(|(g, w)| {
+            (g - w).abs()
+                / w.abs()
+                    .max(want.iter().fold(0.0f64, |m, v| m.max(v.abs())) * 1e-6)
+        })
+        .fold(0.0, f64::max);
+    if worst > 1e-13 {
+        eprintln!("{what}: max rel err {worst:.1e}");
+    }
     let scale = want.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
     for (k, (g, w)) in got.iter().zip(want).enumerate() {
         let err = (g - w).abs() / w.abs().max(scale * 1e-6);

@@ -1,0 +1,55 @@
+//! `rhs_ems`: one right-hand-side evaluation of the EMS preset (20 linear tyres), in a
+//! turning, articulated state. `lane_change_10s`: 10 s of an 80 km/h single-sine steer at the
+//! default integrator settings, 100 Hz output.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use roadtrain::driver::{SpeedControl, SpeedController, SteerInput};
+use roadtrain::integrate::OdeSystem;
+use roadtrain::sim::{simulate, Inputs, Model, Settings};
+use roadtrain::vehicle::presets;
+use std::hint::black_box;
+
+fn inputs(steer: SteerInput) -> Inputs {
+    Inputs {
+        steer,
+        speed: SpeedController::new(SpeedControl::Hold { target: 80.0 / 3.6 }),
+        initial_speed: 80.0 / 3.6,
+    }
+}
+
+fn rhs_ems(c: &mut Criterion) {
+    let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let mut model = Model::new(&ems, &inputs(SteerInput::Constant { angle: 0.03 }), 1.0);
+    let mut y = model.initial_state(80.0 / 3.6);
+    // x, y, ϑ0, φ1, φ2, v0, u0, ω0, φ̇1, φ̇2, ∫e
+    y[3] = 0.05;
+    y[4] = -0.03;
+    y[6] = 0.2;
+    y[7] = 0.1;
+    y[8] = 0.02;
+    y[9] = -0.01;
+    let mut dy = vec![0.0; y.len()];
+    c.bench_function("rhs_ems", |b| {
+        b.iter(|| {
+            model.rhs(black_box(1.0), black_box(&y), &mut dy);
+            black_box(dy[5])
+        })
+    });
+}
+
+fn lane_change_10s(c: &mut Criterion) {
+    let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let steer = SteerInput::SingleSine {
+        amplitude: 1.5f64.to_radians(),
+        frequency: 0.4,
+        start: 1.0,
+    };
+    let inputs = inputs(steer);
+    let settings = Settings::new(10.0);
+    c.bench_function("lane_change_10s", |b| {
+        b.iter(|| black_box(simulate(&ems, &inputs, &settings).n_rhs))
+    });
+}
+
+criterion_group!(benches, rhs_ems, lane_change_10s);
+criterion_main!(benches);

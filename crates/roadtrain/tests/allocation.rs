@@ -1,0 +1,66 @@
+//! The hot path allocates nothing: a counting global allocator watches the right-hand side
+//! and the integrator steps of both methods on the EMS preset.
+#![allow(unsafe_code)] // a GlobalAlloc implementation is unsafe by definition
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use roadtrain::driver::{SpeedControl, SpeedController, SteerInput};
+use roadtrain::integrate::{DormandPrince, OdeSystem, Rk4, Stepper};
+use roadtrain::sim::{Inputs, Model};
+use roadtrain::vehicle::presets;
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn rhs_and_steps_do_not_allocate() {
+    let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let inputs = Inputs {
+        steer: SteerInput::Sine {
+            amplitude: 0.03,
+            frequency: 0.4,
+            start: 0.0,
+        },
+        speed: SpeedController::new(SpeedControl::Hold { target: 20.0 }),
+        initial_speed: 20.0,
+    };
+    let mut model = Model::new(&ems, &inputs, 1.0);
+    let y0 = model.initial_state(20.0);
+    let mut dy = vec![0.0; y0.len()];
+    let mut dp = DormandPrince::new(y0.len(), 1e-6, 1e-8);
+    dp.h_max = 0.01;
+    let mut rk = Rk4::new(y0.len(), 0.005);
+    dp.init(&mut model, 0.0, &y0);
+    rk.init(&mut model, 0.0, &y0);
+    let mut out = vec![0.0; y0.len()];
+
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    for k in 0..200 {
+        model.rhs(k as f64 * 0.01, &y0, &mut dy);
+        dp.step(&mut model, 100.0).unwrap();
+        dp.dense(dp.t(), &mut out);
+        rk.step(&mut model, 100.0).unwrap();
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(
+        after - before,
+        0,
+        "the hot path allocated {} times",
+        after - before
+    );
+    assert!(dp.t() > 1.0 && rk.t() > 0.9);
+}
