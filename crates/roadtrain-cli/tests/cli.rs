@@ -135,3 +135,52 @@ fn bad_steer_specs_are_refused() {
     let err = String::from_utf8(result.stderr).unwrap();
     assert!(err.contains("an angle needs the unit deg or rad"), "{err}");
 }
+
+#[test]
+fn steer_tables_are_read_from_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let table = dir.path().join("steer.csv");
+    std::fs::write(&table, "t_s,steer_deg\n0,0\n1,2\n2,0\n").unwrap();
+    let out = dir.path().join("run.csv");
+    let status = roadtrain()
+        .args([
+            "simulate",
+            "--speed",
+            "60",
+            "--duration",
+            "3",
+            "--dt",
+            "0.5",
+            "--steer",
+        ])
+        .arg(format!("file:{}", table.display()))
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let text = std::fs::read_to_string(&out).unwrap();
+    let steer: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    let want = [0.0, 1.0, 2.0, 1.0, 0.0, 0.0, 0.0].map(|d: f64| d.to_radians());
+    assert_eq!(steer.len(), want.len());
+    for (s, w) in steer.iter().zip(want) {
+        assert!((s - w).abs() < 1e-9, "{steer:?}");
+    }
+    // A table whose times do not increase is refused with its line.
+    std::fs::write(&table, "t_s,steer_deg\n0,0\n0,2\n").unwrap();
+    let result = roadtrain()
+        .args(["simulate", "--speed", "60", "--duration", "3", "--steer"])
+        .arg(format!("file:{}", table.display()))
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!result.status.success());
+    assert!(String::from_utf8(result.stderr)
+        .unwrap()
+        .contains("steer.csv:3: t_s = 0 must increase"));
+}

@@ -546,6 +546,30 @@ mod tests {
         assert!((ratio - 16.0).abs() < 1.0, "ratio {ratio}");
     }
 
+    /// ẏ = y², y(0) = 1 blows up at t = 1: the stepper must report it, not return NaN.
+    struct BlowUp;
+    impl OdeSystem for BlowUp {
+        fn rhs(&mut self, _t: f64, y: &[f64], d: &mut [f64]) {
+            d[0] = y[0] * y[0];
+        }
+    }
+
+    #[test]
+    fn a_finite_time_blow_up_is_reported() {
+        let mut s = DormandPrince::new(1, 1e-8, 1e-8);
+        s.init(&mut BlowUp, 0.0, &[1.0]);
+        let err = loop {
+            if let Err(e) = s.step(&mut BlowUp, 2.0) {
+                break e;
+            }
+            assert!(s.y()[0].is_finite());
+        };
+        let t = match err {
+            StepError::StepTooSmall { t, .. } | StepError::NonFinite { t } => t,
+        };
+        assert!((t - 1.0).abs() < 1e-3, "stopped at t = {t}");
+    }
+
     #[test]
     fn root_location() {
         let r = locate_root(0.0, 3.0, 1.0, 3f64.cos(), 1e-12, f64::cos);
