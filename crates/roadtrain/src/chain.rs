@@ -52,6 +52,20 @@ pub struct Pose {
     pub hinge: [Vec2; MAX_UNITS],
 }
 
+impl Default for Pose {
+    /// The pose of a straight chain before [`Chain::pose`] fills it.
+    fn default() -> Self {
+        Pose {
+            n: 0,
+            psi: [0.0; MAX_UNITS],
+            cos: [1.0; MAX_UNITS],
+            sin: [0.0; MAX_UNITS],
+            com: [[0.0; 2]; MAX_UNITS],
+            hinge: [[0.0; 2]; MAX_UNITS],
+        }
+    }
+}
+
 impl Pose {
     /// Rotates a unit-frame vector of unit i into the tractor frame: R_i p.
     #[inline]
@@ -76,7 +90,7 @@ impl Pose {
 }
 
 /// Velocities of every unit for one state.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 pub struct Motion {
     /// V_Ci, tractor frame \[m/s\].
     pub com_velocity: [Vec2; MAX_UNITS],

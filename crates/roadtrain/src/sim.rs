@@ -126,14 +126,6 @@ impl Model {
             .iter()
             .map(|w| combination.axle_of(w).driven)
             .collect();
-        let chain_dummy = Pose {
-            n,
-            psi: [0.0; MAX_UNITS],
-            cos: [1.0; MAX_UNITS],
-            sin: [0.0; MAX_UNITS],
-            com: [[0.0; 2]; MAX_UNITS],
-            hinge: [[0.0; 2]; MAX_UNITS],
-        };
         Model {
             n,
             dynamics: Dynamics::of(combination),
@@ -145,11 +137,8 @@ impl Model {
             n_driven: driven.iter().filter(|&&d| d).count(),
             driven,
             input_time_limit: f64::INFINITY,
-            pose: chain_dummy,
-            motion: Motion {
-                com_velocity: [[0.0; 2]; MAX_UNITS],
-                yaw_rate: [0.0; MAX_UNITS],
-            },
+            pose: Pose::default(),
+            motion: Motion::default(),
             loads: [UnitLoad::default(); MAX_UNITS],
             steer: vec![0.0; nw],
             fz: combination.wheels.iter().map(|w| w.static_load).collect(),

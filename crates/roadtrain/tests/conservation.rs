@@ -21,20 +21,7 @@ struct FreeChain {
 }
 
 fn blank_pose() -> (Pose, Motion) {
-    (
-        Pose {
-            n: 0,
-            psi: [0.0; MAX_UNITS],
-            cos: [0.0; MAX_UNITS],
-            sin: [0.0; MAX_UNITS],
-            com: [[0.0; 2]; MAX_UNITS],
-            hinge: [[0.0; 2]; MAX_UNITS],
-        },
-        Motion {
-            com_velocity: [[0.0; 2]; MAX_UNITS],
-            yaw_rate: [0.0; MAX_UNITS],
-        },
-    )
+    (Pose::default(), Motion::default())
 }
 
 impl FreeChain {

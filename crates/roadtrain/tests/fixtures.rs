@@ -118,18 +118,8 @@ fn evaluate(
     s: &[f64],
 ) -> Evaluated {
     let n = dynamics.chain().n_dof();
-    let mut pose = Pose {
-        n: 0,
-        psi: [0.0; MAX_UNITS],
-        cos: [0.0; MAX_UNITS],
-        sin: [0.0; MAX_UNITS],
-        com: [[0.0; 2]; MAX_UNITS],
-        hinge: [[0.0; 2]; MAX_UNITS],
-    };
-    let mut motion = Motion {
-        com_velocity: [[0.0; 2]; MAX_UNITS],
-        yaw_rate: [0.0; MAX_UNITS],
-    };
+    let mut pose = Pose::default();
+    let mut motion = Motion::default();
     dynamics.chain().pose(phi, &mut pose);
     dynamics.chain().motion(&pose, s, &mut motion);
     let (loads, kin) = apply_forces(wheels, case, &pose, &motion);
