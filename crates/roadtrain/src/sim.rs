@@ -249,6 +249,7 @@ impl OdeSystem for Model {
 struct Recorder {
     columns: Vec<Column>,
     scratch: Vec<f64>,
+    row: Vec<f64>,
 }
 
 impl Recorder {
@@ -298,6 +299,7 @@ impl Recorder {
                 })
                 .collect(),
             scratch: vec![0.0; state_len],
+            row: Vec::new(),
         }
     }
 
@@ -312,7 +314,8 @@ impl Recorder {
         let mut coupling = [[0.0; 2]; MAX_UNITS];
         d.coupling_forces(&acc, &model.loads, &mut coupling);
         let (sin0, cos0) = y[2].sin_cos();
-        let mut row: Vec<f64> = Vec::with_capacity(self.columns.len());
+        let row = &mut self.row;
+        row.clear();
         row.push(t);
         row.push(model.delta);
         let pose = &model.pose;
@@ -345,7 +348,7 @@ impl Recorder {
         }
         row.push(model.drive_force);
         row.push(d.kinetic_energy(&model.motion));
-        for (c, v) in self.columns.iter_mut().zip(row) {
+        for (c, &v) in self.columns.iter_mut().zip(row.iter()) {
             c.values.push(v);
         }
     }
