@@ -6,11 +6,9 @@ fn roadtrain() -> Command {
     Command::new(env!("CARGO_BIN_EXE_roadtrain"))
 }
 
-#[test]
-fn simulate_writes_the_documented_columns() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("run.csv");
-    let status = roadtrain()
+/// The 5 s lane change of the README, written to `out`.
+fn lane_change_to(out: &std::path::Path) -> std::process::ExitStatus {
+    roadtrain()
         .args([
             "simulate",
             "--steer",
@@ -21,10 +19,16 @@ fn simulate_writes_the_documented_columns() {
             "5",
             "--out",
         ])
-        .arg(&out)
+        .arg(out)
         .status()
-        .unwrap();
-    assert!(status.success());
+        .unwrap()
+}
+
+#[test]
+fn simulate_writes_the_documented_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run.csv");
+    assert!(lane_change_to(&out).success());
     let text = std::fs::read_to_string(&out).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     for col in [
@@ -47,20 +51,7 @@ fn simulate_writes_the_documented_columns() {
     assert_eq!(text.lines().count(), 1 + 501);
     // Same input, same bytes.
     let again = dir.path().join("again.csv");
-    roadtrain()
-        .args([
-            "simulate",
-            "--steer",
-            "single-sine:amp=1.5deg,freq=0.4Hz,start=1s",
-            "--speed",
-            "80",
-            "--duration",
-            "5",
-            "--out",
-        ])
-        .arg(&again)
-        .status()
-        .unwrap();
+    assert!(lane_change_to(&again).success());
     assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&again).unwrap());
 }
 

@@ -33,8 +33,9 @@ pub enum Method {
 }
 
 impl Default for Method {
-    /// DP5(4), rtol 1e-6, atol 1e-8, steps ≤ 50 ms: articulation angles within 1e-5 rad of a
-    /// converged solution on the 80 km/h lane change (tests/simulation.rs).
+    /// DP5(4), rtol 1e-6, atol 1e-8, steps ≤ 50 ms: on the 80 km/h lane change the
+    /// articulation angles stay within 1e-4 rad of a converged solution (tests/simulation.rs;
+    /// measured 7.5e-9 rad).
     fn default() -> Self {
         Method::DormandPrince {
             rtol: 1e-6,

@@ -444,17 +444,24 @@ fn build(spec: VehicleSpec, ctx: &mut Checker) -> Result<Combination, ()> {
             height: c.height_m,
         })
     };
+    // Per unit, the file indices of its axles from front to rear.
+    let orders: Vec<Vec<usize>> = spec
+        .units
+        .iter()
+        .map(|u| {
+            let mut order: Vec<usize> = (0..u.axles.len()).collect();
+            order.sort_by(|&a, &b| u.axles[a].x_m.total_cmp(&u.axles[b].x_m));
+            order
+        })
+        .collect();
     let mut units: Vec<Unit> = Vec::with_capacity(spec.units.len());
     let mut statics = Vec::with_capacity(spec.units.len());
-    for u in &spec.units {
+    for (u, order) in spec.units.iter().zip(&orders) {
         let cog = u.cog_x_m;
-        // Axles front to rear, remembering the file order for group ids.
-        let mut order: Vec<usize> = (0..u.axles.len()).collect();
-        order.sort_by(|&a, &b| u.axles[a].x_m.total_cmp(&u.axles[b].x_m));
         let mut group_names: Vec<&str> = Vec::new();
         let mut axles = Vec::with_capacity(u.axles.len());
         let mut support = Vec::with_capacity(u.axles.len());
-        for &k in &order {
+        for &k in order {
             let a = &u.axles[k];
             let id = match &a.group {
                 Some(g) => match group_names.iter().position(|n| n == g) {
@@ -487,12 +494,13 @@ fn build(spec: VehicleSpec, ctx: &mut Checker) -> Result<Combination, ()> {
             });
         }
         let front = coupling(&u.front_coupling, cog);
+        let rear = coupling(&u.rear_coupling, cog);
         statics.push(UnitStatics {
             mass: u.mass_kg,
             front_support: front
                 .filter(|c| c.kind.carries_vertical_load())
                 .map(|c| c.x),
-            rear_coupling: coupling(&u.rear_coupling, cog).map(|c| c.x),
+            rear_coupling: rear.map(|c| c.x),
             axles: support,
         });
         units.push(Unit {
@@ -506,7 +514,7 @@ fn build(spec: VehicleSpec, ctx: &mut Checker) -> Result<Combination, ()> {
                 half_width: u.body.width_m / 2.0,
             },
             front_coupling: front,
-            rear_coupling: coupling(&u.rear_coupling, cog),
+            rear_coupling: rear,
             axles,
         });
     }
@@ -521,9 +529,7 @@ fn build(spec: VehicleSpec, ctx: &mut Checker) -> Result<Combination, ()> {
         }
     };
     // Steering laws need the static loads (default Ackermann wheelbase).
-    for (i, u) in spec.units.iter().enumerate() {
-        let mut order: Vec<usize> = (0..u.axles.len()).collect();
-        order.sort_by(|&a, &b| u.axles[a].x_m.total_cmp(&u.axles[b].x_m));
+    for (i, (u, order)) in spec.units.iter().zip(&orders).enumerate() {
         let unit = &mut units[i];
         for slot in 0..order.len() {
             unit.axles[slot].static_load = loads.axle_loads[i][slot];
