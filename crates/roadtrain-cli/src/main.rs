@@ -176,6 +176,7 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         SpeedControl::Hold { target: speed }
     };
     let inputs = Inputs {
+        brakes: Vec::new(),
         steer,
         speed: SpeedController::new(control),
         initial_speed: speed,

@@ -11,6 +11,7 @@ use std::hint::black_box;
 
 fn inputs(steer: SteerInput) -> Inputs {
     Inputs {
+        brakes: Vec::new(),
         steer,
         speed: SpeedController::new(SpeedControl::Hold { target: 80.0 / 3.6 }),
         initial_speed: 80.0 / 3.6,
@@ -19,7 +20,11 @@ fn inputs(steer: SteerInput) -> Inputs {
 
 fn rhs_ems(c: &mut Criterion) {
     let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
-    let mut model = Model::new(&ems, &inputs(SteerInput::Constant { angle: 0.03 }), 1.0);
+    let mut model = Model::new(
+        &ems,
+        &inputs(SteerInput::Constant { angle: 0.03 }),
+        &Settings::new(1.0),
+    );
     let mut y = model.initial_state(80.0 / 3.6);
     // x, y, ϑ0, φ1, φ2, v0, u0, ω0, φ̇1, φ̇2, ∫e
     y[3] = 0.05;

@@ -7,22 +7,30 @@
 
 use crate::chain::{cross, Motion, Pose, Vec2, MAX_UNITS};
 use crate::dynamics::UnitLoad;
-use crate::tyre::{SlipState, Tyre, TyreForces, TyreModel};
-use crate::vehicle::Combination;
+use crate::tyre::{SlipState, Tyre, TyreForces};
+use crate::vehicle::{Combination, Side};
 
-/// Per-wheel state of the last evaluation, kept for recording.
+/// Speed below which slips without relaxation are referred to this speed instead of |V_x|
+/// \[m/s\] (only used with a relaxation length of 0).
+pub const LOW_SPEED: f64 = 0.5;
+
+/// Per-wheel state of the last evaluation, kept for recording and load transfer.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct WheelState {
     /// Road-wheel angle \[rad\].
     pub steer: f64,
     /// Contact point relative to C0, tractor frame \[m\].
     pub contact: Vec2,
+    /// Contact-point velocity in the wheel frame \[m/s\].
+    pub velocity: Vec2,
     /// Slip state (wheel frame).
     pub slip: SlipState,
     /// Vertical load \[N\].
     pub fz: f64,
     /// Tyre forces (wheel frame).
     pub forces: TyreForces,
+    /// Lateral tyre force in the frame of the wheel's unit \[N\].
+    pub unit_lateral: f64,
 }
 
 /// Wheel data laid out for the hot loop, and the per-wheel results.
@@ -31,9 +39,27 @@ pub struct WheelForces {
     unit: Vec<usize>,
     pivot: Vec<Vec2>,
     offset: Vec<f64>,
+    left: Vec<bool>,
     tyre: Vec<Tyre>,
+    sigma_long: Vec<f64>,
+    sigma_lat: Vec<f64>,
     /// Results of the last [`WheelForces::evaluate`], one per wheel.
     pub state: Vec<WheelState>,
+}
+
+/// Per-wheel inputs of one evaluation.
+#[derive(Debug, Clone, Copy)]
+pub struct WheelInputs<'a> {
+    /// Road-wheel angle of each wheel \[rad\].
+    pub steer: &'a [f64],
+    /// Vertical load of each wheel \[N\].
+    pub fz: &'a [f64],
+    /// Circumferential speed Ω·r_e of each wheel \[m/s\].
+    pub rolling_speed: &'a [f64],
+    /// Tyre deflections (u, v) of each wheel, interleaved \[m\] (relaxation states).
+    pub deflection: &'a [f64],
+    /// Road friction scale of each wheel \[-\].
+    pub friction: &'a [f64],
 }
 
 impl WheelForces {
@@ -43,7 +69,18 @@ impl WheelForces {
             unit: c.wheels.iter().map(|w| w.unit).collect(),
             pivot: c.wheels.iter().map(|w| w.pivot).collect(),
             offset: c.wheels.iter().map(|w| w.lateral_offset).collect(),
+            left: c.wheels.iter().map(|w| w.side == Side::Left).collect(),
             tyre: c.wheels.iter().map(|w| c.axle_of(w).tyre.clone()).collect(),
+            sigma_long: c
+                .wheels
+                .iter()
+                .map(|w| c.axle_of(w).wheel.relaxation_longitudinal)
+                .collect(),
+            sigma_lat: c
+                .wheels
+                .iter()
+                .map(|w| c.axle_of(w).wheel.relaxation_lateral)
+                .collect(),
             state: vec![WheelState::default(); c.wheels.len()],
         }
     }
@@ -58,63 +95,47 @@ impl WheelForces {
         self.unit.is_empty()
     }
 
-    /// Evaluates every tyre and sums per unit. `steer`, `fz` and `demand` hold per wheel the
-    /// road-wheel angle \[rad\], vertical load \[N\] and longitudinal force demand \[N\].
-    /// Wheels come in mirror pairs; each pair is summed before it is added to its unit.
-    #[allow(clippy::too_many_arguments)]
+    /// Evaluates every tyre, sums per unit into `loads` and writes the deflection rates
+    /// (u̇, v̇ per wheel, interleaved) into `deflection_rate`. Wheels come in mirror pairs;
+    /// each pair is summed before it is added to its unit.
     pub fn evaluate(
         &mut self,
         pose: &Pose,
         motion: &Motion,
-        steer: &[f64],
-        fz: &[f64],
-        demand: &[f64],
-        friction_scale: f64,
+        inputs: &WheelInputs,
         loads: &mut [UnitLoad; MAX_UNITS],
+        deflection_rate: &mut [f64],
     ) {
         *loads = [UnitLoad::default(); MAX_UNITS];
         let n = self.len();
         let mut w = 0;
-        while w + 1 < n {
-            let a = self.wheel(w, pose, motion, steer[w], fz[w], demand[w], friction_scale);
-            let b = self.wheel(
-                w + 1,
-                pose,
-                motion,
-                steer[w + 1],
-                fz[w + 1],
-                demand[w + 1],
-                friction_scale,
-            );
+        while w < n {
+            let a = self.wheel(w, pose, motion, inputs, deflection_rate);
+            let b = if w + 1 < n {
+                self.wheel(w + 1, pose, motion, inputs, deflection_rate)
+            } else {
+                ([0.0; 2], 0.0)
+            };
             let l = &mut loads[self.unit[w]];
             l.force[0] += a.0[0] + b.0[0];
             l.force[1] += a.0[1] + b.0[1];
             l.moment += a.1 + b.1;
             w += 2;
         }
-        if w < n {
-            let a = self.wheel(w, pose, motion, steer[w], fz[w], demand[w], friction_scale);
-            let l = &mut loads[self.unit[w]];
-            l.force[0] += a.0[0];
-            l.force[1] += a.0[1];
-            l.moment += a.1;
-        }
     }
 
     /// One wheel: returns its force (tractor frame) and moment about C0.
-    #[allow(clippy::too_many_arguments)]
     #[inline]
     fn wheel(
         &mut self,
         w: usize,
         pose: &Pose,
         motion: &Motion,
-        delta: f64,
-        fz: f64,
-        demand: f64,
-        friction_scale: f64,
+        inputs: &WheelInputs,
+        deflection_rate: &mut [f64],
     ) -> (Vec2, f64) {
         let i = self.unit[w];
+        let delta = inputs.steer[w];
         let (sd, cd) = if delta == 0.0 {
             (0.0, 1.0)
         } else {
@@ -124,15 +145,42 @@ impl WheelForces {
         let v = motion.point_velocity(pose, i, rho);
         let heading = wheel_heading(pose, i, sd, cd);
         let [vx, vy] = rotate_into(heading, v);
-        let slip = SlipState::from_velocity(vx, vy, demand);
-        let f = self.tyre[w].forces(&slip, fz, friction_scale);
+        let rolling = inputs.rolling_speed[w];
+        let (u, dv) = (inputs.deflection[2 * w], inputs.deflection[2 * w + 1]);
+        let steady = SlipState::steady(vx, vy, rolling, LOW_SPEED);
+        // First-order relaxation (Pacejka 2006 §7.2): σ_κ u̇ … u̇ = −V_sx − |V_x| u/σ_κ,
+        // v̇ = −V_sy − |V_x| v/σ_α; κ' = u/σ_κ, tan α' = v/σ_α.
+        let (sk, sa) = (self.sigma_long[w], self.sigma_lat[w]);
+        let slip_ratio = if sk > 0.0 {
+            deflection_rate[2 * w] = (rolling - vx) - vx.abs() * u / sk;
+            u / sk
+        } else {
+            deflection_rate[2 * w] = 0.0;
+            steady.slip_ratio
+        };
+        let tan_slip_angle = if sa > 0.0 {
+            deflection_rate[2 * w + 1] = -vy - vx.abs() * dv / sa;
+            dv / sa
+        } else {
+            deflection_rate[2 * w + 1] = 0.0;
+            steady.tan_slip_angle
+        };
+        let slip = SlipState {
+            vx,
+            slip_ratio,
+            tan_slip_angle,
+        };
+        let fz = inputs.fz[w];
+        let f = self.tyre[w].forces_on_side(self.left[w], &slip, fz, inputs.friction[w]);
         let force = rotate_out(heading, [f.longitudinal, f.lateral]);
         self.state[w] = WheelState {
             steer: delta,
             contact: rho,
+            velocity: [vx, vy],
             slip,
             fz,
             forces: f,
+            unit_lateral: f.longitudinal * sd + f.lateral * cd,
         };
         (force, cross(rho, force) + f.aligning_moment)
     }

@@ -223,8 +223,17 @@ const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
 
+/// Root mean square of values whose squares are in `squares`, summed smallest first (the
+/// order of the components does not matter); reorders `squares`.
+fn rms(squares: &mut [f64]) -> f64 {
+    squares.sort_unstable_by(f64::total_cmp);
+    (squares.iter().sum::<f64>() / squares.len() as f64).sqrt()
+}
+
 /// Adaptive Dormand–Prince 5(4) with error-per-step control on the mixed norm
-/// sqrt(mean((err_i / (atol + rtol·max|y_i|))²)), a PI step-size controller (β = 0.04) and
+/// sqrt(mean((err_i / (atol + rtol·max|y_i|))²)) — summed in sorted order, so the norm does not
+/// depend on the order of the state components (a mirrored run, whose left and right wheel
+/// states trade places, takes exactly the mirrored steps) — a PI step-size controller (β = 0.04) and
 /// first-same-as-last stages: 6 evaluations per accepted step.
 #[derive(Debug, Clone)]
 pub struct DormandPrince {
@@ -243,6 +252,7 @@ pub struct DormandPrince {
     k: [Vec<f64>; 7],
     y_new: Vec<f64>,
     tmp: Vec<f64>,
+    squares: Vec<f64>,
     cont: [Vec<f64>; 5],
     err_prev: f64,
     n_rhs: usize,
@@ -268,6 +278,7 @@ impl DormandPrince {
             k: std::array::from_fn(|_| z.clone()),
             y_new: z.clone(),
             tmp: z.clone(),
+            squares: z.clone(),
             cont: std::array::from_fn(|_| z.clone()),
             err_prev: 1e-4,
             n_rhs: 0,
@@ -282,14 +293,16 @@ impl DormandPrince {
 
     /// Initial step size (Hairer's HINIT).
     fn initial_step(&mut self, sys: &mut dyn OdeSystem) -> f64 {
-        let n = self.y.len() as f64;
-        let (mut d0, mut d1) = (0.0, 0.0);
         for i in 0..self.y.len() {
             let sk = self.scale(self.y[i], self.y[i]);
-            d0 += (self.y[i] / sk).powi(2);
-            d1 += (self.k[0][i] / sk).powi(2);
+            self.squares[i] = (self.y[i] / sk).powi(2);
         }
-        let (d0, d1) = ((d0 / n).sqrt(), (d1 / n).sqrt());
+        let d0 = rms(&mut self.squares);
+        for i in 0..self.y.len() {
+            let sk = self.scale(self.y[i], self.y[i]);
+            self.squares[i] = (self.k[0][i] / sk).powi(2);
+        }
+        let d1 = rms(&mut self.squares);
         let h0 = if d0 < 1e-10 || d1 < 1e-10 {
             1e-6
         } else {
@@ -301,12 +314,11 @@ impl DormandPrince {
         }
         sys.rhs(self.t + h0, &self.tmp, &mut self.k[1]);
         self.n_rhs += 1;
-        let mut d2 = 0.0;
         for i in 0..self.y.len() {
             let sk = self.scale(self.y[i], self.y[i]);
-            d2 += ((self.k[1][i] - self.k[0][i]) / sk).powi(2);
+            self.squares[i] = ((self.k[1][i] - self.k[0][i]) / sk).powi(2);
         }
-        let d2 = (d2 / n).sqrt() / h0;
+        let d2 = rms(&mut self.squares) / h0;
         let h1 = if d1.max(d2) <= 1e-15 {
             (h0 * 1e-3).max(1e-6)
         } else {
@@ -370,14 +382,13 @@ impl Stepper for DormandPrince {
             }
             sys.rhs(t_new, &self.y_new, k7);
             self.n_rhs += 6;
-            let mut err = 0.0;
             for i in 0..n {
                 let e = h
                     * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
                 let sk = self.atol + self.rtol * y[i].abs().max(self.y_new[i].abs());
-                err += (e / sk).powi(2);
+                self.squares[i] = (e / sk).powi(2);
             }
-            let err = (err / n as f64).sqrt();
+            let err = rms(&mut self.squares);
             if !err.is_finite() {
                 // Retry with a much smaller step; give up below h_min.
                 self.n_rejected += 1;

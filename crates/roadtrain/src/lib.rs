@@ -8,9 +8,11 @@
 //! The flow: [`vehicle`] (file → validated [`vehicle::Combination`]) → [`sim::simulate`]
 //! (inputs, time stepping, events) → [`trajectory::Trajectory`] (named columns with units).
 //! The physics lives in [`chain`] (kinematics), [`dynamics`] (equations of motion),
-//! [`forces`] and [`tyre`] (tyre forces), [`loads`] (normal loads) and [`integrate`].
+//! [`forces`] and [`tyre`] (tyre forces), [`loads`] (normal loads), [`drive`] (wheel spin,
+//! traction and brakes) and [`integrate`].
 
 pub mod chain;
+pub mod drive;
 pub mod driver;
 pub mod dynamics;
 pub mod forces;

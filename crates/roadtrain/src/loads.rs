@@ -1,5 +1,5 @@
-//! Normal loads. For now the static distribution through the chain; the dynamic transfer
-//! (longitudinal and lateral, roll) arrives with the force-model issue.
+//! Normal loads: the static distribution through the chain, and the quasi-static transfer
+//! along the axles (pitch) and across them (roll) in manoeuvres ([`LoadTransfer`]).
 //!
 //! Statics of the chain, solved from the last unit forward: each unit carries its own weight
 //! and the vertical load of the coupling behind it (a kingpin or rigid drawbar rests on the
@@ -9,6 +9,9 @@
 //! to `load_share` (an equalising suspension). The vertical force and pitch-moment balance
 //! then determine two supports; a unit with more is statically indeterminate and must group
 //! its axles, and a unit with one support must have it under its load centre.
+
+use crate::chain::{Vec2, MAX_UNITS};
+use crate::vehicle::{Combination, CouplingKind, TyreLayout, Unit};
 
 /// Standard gravity used throughout \[m/s²\] (the value of the equation-of-motion fixtures).
 pub const GRAVITY: f64 = 9.81;
@@ -46,17 +49,33 @@ pub struct StaticsError {
 
 /// Solves the statics of the chain (see the module documentation).
 pub fn static_loads(units: &[UnitStatics]) -> Result<StaticLoads, StaticsError> {
+    let weights: Vec<f64> = units.iter().map(|u| u.mass * GRAVITY).collect();
+    solve(units, &weights, &vec![0.0; units.len()], true)
+}
+
+/// Vertical support reactions of the chain for downward loads `weights` \[N\] at each unit's
+/// centre of gravity and nose-down pitch moments `moments` \[N·m\] on each unit. With `check`,
+/// a support that would pull, or a single support off the load centre, is an error; without
+/// it the solution is the linear one (used for load-transfer influence coefficients), and a
+/// unit on one support passes its moment on to no one.
+fn solve(
+    units: &[UnitStatics],
+    weights: &[f64],
+    moments: &[f64],
+    check: bool,
+) -> Result<StaticLoads, StaticsError> {
     let n = units.len();
     let mut axle_loads = vec![Vec::new(); n];
     let mut coupling_loads = vec![0.0; n];
     let mut load_from_behind = 0.0;
     for i in (0..n).rev() {
         let u = &units[i];
-        let weight = u.mass * GRAVITY;
+        let weight = weights[i];
         let rear_x = u.rear_coupling.unwrap_or(0.0);
-        // Downward loads and their moment about the centre of gravity (x forward, sum F·x).
+        // Downward loads and their moment about the centre of gravity (x forward, sum F·x),
+        // plus the nose-down moment: Σ R·x = Σ F·x + M.
         let total = weight + load_from_behind;
-        let moment = load_from_behind * rear_x;
+        let moment = load_from_behind * rear_x + moments[i];
 
         // Supports: groups of axles, then the front coupling.
         let mut groups: Vec<(usize, f64, f64)> = Vec::new(); // (id, Σ share, Σ share·x)
@@ -76,7 +95,7 @@ pub fn static_loads(units: &[UnitStatics]) -> Result<StaticLoads, StaticsError> 
         let reactions = match support_x.len() {
             1 => {
                 let centre = moment / total;
-                if (support_x[0] - centre).abs() > 1e-3 {
+                if check && (support_x[0] - centre).abs() > 1e-3 {
                     return Err(StaticsError {
                         unit: i,
                         message: format!(
@@ -109,7 +128,7 @@ pub fn static_loads(units: &[UnitStatics]) -> Result<StaticLoads, StaticsError> 
                 })
             }
         };
-        if let Some(bad) = reactions.iter().find(|&&r| r <= 0.0) {
+        if let Some(bad) = reactions.iter().find(|&&r| check && r <= 0.0) {
             return Err(StaticsError {
                 unit: i,
                 message: format!(
@@ -136,6 +155,249 @@ pub fn static_loads(units: &[UnitStatics]) -> Result<StaticLoads, StaticsError> 
         axle_loads,
         coupling_loads,
     })
+}
+
+/// Quasi-static load transfer (`docs/model.md` §6).
+///
+/// **Along the axles.** Each unit's horizontal forces above the ground pitch it: the
+/// d'Alembert force −m a_x at the CoG height h and the coupling forces F_c at their heights
+/// h_c give the nose-down moment M_i = Σ_c F_c,x h_c − m_i a_x,i h_i, which the chain's
+/// supports take as in the static solution. The axle loads are linear in the M_i; the
+/// influence coefficients ∂N_k/∂M_i are found once from the static solver.
+///
+/// **Across the axles.** Units joined by a fifth wheel roll together (a roll-coupled group; a
+/// drawbar does not couple roll). Each unit's sprung mass rolls about its roll axis, at the
+/// static-load-weighted mean height h_ra of its axles' roll centres, d = h − h_ra below the
+/// CoG. The group's roll angle φ (positive rolling to the right) balances
+/// Σ_k K_k φ = Σ_i [m_i a_y,i d_i + m_i g d_i φ − Σ_c F_c,y (h_c − h_ra,i)],
+/// and axle k of track t_k, roll stiffness K_k and roll centre z_k shifts
+/// Δ_k = (K_k φ + F_y,k z_k)/t_k from its left to its right wheels (F_y,k: the axle's
+/// lateral tyre force). Twin tyres share their side's load equally.
+#[derive(Debug, Clone)]
+pub struct LoadTransfer {
+    axles: Vec<AxleTransfer>,
+    units: Vec<UnitTransfer>,
+    group_stiffness: Vec<f64>,
+    group_mgd: Vec<f64>,
+    /// Per wheel: global axle index, side sign (+1 left), share of the side's load.
+    wheel_axle: Vec<(usize, f64, f64)>,
+}
+
+#[derive(Debug, Clone)]
+struct AxleTransfer {
+    unit: usize,
+    static_load: f64,
+    track: f64,
+    roll_stiffness: f64,
+    roll_centre: f64,
+    influence: [f64; MAX_UNITS],
+}
+
+#[derive(Debug, Clone)]
+struct UnitTransfer {
+    mass: f64,
+    cog_height: f64,
+    front_height: f64,
+    rear_height: f64,
+    roll_axis: f64,
+    group: usize,
+}
+
+/// Inputs of the quasi-static transfer for one unit, all in the unit's own frame.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct UnitForces {
+    /// Acceleration of the centre of gravity \[m/s²\].
+    pub acceleration: Vec2,
+    /// Force on the unit at its front coupling \[N\].
+    pub front_coupling: Vec2,
+    /// Force on the unit at its rear coupling \[N\].
+    pub rear_coupling: Vec2,
+}
+
+impl LoadTransfer {
+    /// Precomputes the transfer for a combination; an error if a roll-coupled group has less
+    /// roll stiffness than its own overturning gravity moment (it would fall over standing).
+    pub fn new(c: &Combination) -> Result<Self, StaticsError> {
+        let statics: Vec<UnitStatics> = c.units.iter().map(UnitStatics::of).collect();
+        let n = c.n_units();
+        let mut influence = vec![vec![Vec::new(); n]; n];
+        for i in 0..n {
+            let mut m = vec![0.0; n];
+            m[i] = 1.0;
+            influence[i] = solve(&statics, &vec![0.0; n], &m, false)?.axle_loads;
+        }
+        let mut group = 0;
+        let mut units = Vec::with_capacity(n);
+        let mut axles = Vec::new();
+        for (i, u) in c.units.iter().enumerate() {
+            if i > 0
+                && !u
+                    .front_coupling
+                    .is_some_and(|f| f.kind == CouplingKind::Kingpin)
+            {
+                group += 1;
+            }
+            let load: f64 = u.axles.iter().map(|a| a.static_load).sum();
+            let roll_axis = u
+                .axles
+                .iter()
+                .map(|a| a.static_load * a.roll_centre_height)
+                .sum::<f64>()
+                / load;
+            units.push(UnitTransfer {
+                mass: u.mass,
+                cog_height: u.cog_height,
+                front_height: u.front_coupling.map_or(0.0, |f| f.height),
+                rear_height: u.rear_coupling.map_or(0.0, |f| f.height),
+                roll_axis,
+                group,
+            });
+            for (k, a) in u.axles.iter().enumerate() {
+                let mut inf = [0.0; MAX_UNITS];
+                for (j, row) in influence.iter().enumerate() {
+                    inf[j] = row[i][k];
+                }
+                axles.push(AxleTransfer {
+                    unit: i,
+                    static_load: a.static_load,
+                    track: c.track(i, k),
+                    roll_stiffness: a.roll_stiffness,
+                    roll_centre: a.roll_centre_height,
+                    influence: inf,
+                });
+            }
+        }
+        let n_groups = group + 1;
+        let mut group_stiffness = vec![0.0; n_groups];
+        let mut group_mgd = vec![0.0; n_groups];
+        for a in &axles {
+            group_stiffness[units[a.unit].group] += a.roll_stiffness;
+        }
+        for u in &units {
+            group_mgd[u.group] += u.mass * GRAVITY * (u.cog_height - u.roll_axis);
+        }
+        if let Some(g) = (0..n_groups).find(|&g| group_stiffness[g] <= group_mgd[g]) {
+            let unit = units.iter().position(|u| u.group == g).unwrap_or(0);
+            return Err(StaticsError {
+                unit,
+                message: format!(
+                    "the roll stiffness of the roll-coupled units from this one on ({:.0} N·m/rad) does not exceed their gravity roll moment m·g·(h − h_roll axis) = {:.0} N·m/rad: they would roll over standing still",
+                    group_stiffness[g], group_mgd[g]
+                ),
+            });
+        }
+        let mut base = vec![0; n];
+        for i in 1..n {
+            base[i] = base[i - 1] + c.units[i - 1].axles.len();
+        }
+        let wheel_axle = c
+            .wheels
+            .iter()
+            .map(|w| {
+                let per_side = match c.axle_of(w).layout {
+                    TyreLayout::Single => 1.0,
+                    TyreLayout::Dual => 0.5,
+                };
+                (base[w.unit] + w.axle, w.side.sign(), per_side)
+            })
+            .collect();
+        Ok(LoadTransfer {
+            axles,
+            units,
+            group_stiffness,
+            group_mgd,
+            wheel_axle,
+        })
+    }
+
+    /// Number of axles.
+    pub fn n_axles(&self) -> usize {
+        self.axles.len()
+    }
+
+    /// Number of roll-coupled groups.
+    pub fn n_groups(&self) -> usize {
+        self.group_stiffness.len()
+    }
+
+    /// Roll-coupled group of each axle.
+    pub fn axle_group(&self, k: usize) -> usize {
+        self.units[self.axles[k].unit].group
+    }
+
+    /// Static load of axle k \[N\].
+    pub fn static_load(&self, k: usize) -> f64 {
+        self.axles[k].static_load
+    }
+
+    /// Quasi-static axle loads `load` \[N\] and side transfers `transfer` \[N\] (to the right
+    /// wheels, from the left) for the unit forces `units` and the lateral tyre force of each
+    /// axle `axle_fy` \[N\] (unit frame); the groups' roll angles into `roll` \[rad\].
+    pub fn quasi_static(
+        &self,
+        units: &[UnitForces],
+        axle_fy: &[f64],
+        load: &mut [f64],
+        transfer: &mut [f64],
+        roll: &mut [f64; MAX_UNITS],
+    ) {
+        let mut pitch = [0.0; MAX_UNITS];
+        let mut roll_moment = [0.0; MAX_UNITS];
+        for (i, (u, f)) in self.units.iter().zip(units).enumerate() {
+            pitch[i] = f.front_coupling[0] * u.front_height + f.rear_coupling[0] * u.rear_height
+                - u.mass * f.acceleration[0] * u.cog_height;
+            roll_moment[u.group] += u.mass * f.acceleration[1] * (u.cog_height - u.roll_axis)
+                - f.front_coupling[1] * (u.front_height - u.roll_axis)
+                - f.rear_coupling[1] * (u.rear_height - u.roll_axis);
+        }
+        for g in 0..self.n_groups() {
+            roll[g] = roll_moment[g] / (self.group_stiffness[g] - self.group_mgd[g]);
+        }
+        for (k, a) in self.axles.iter().enumerate() {
+            let mut n = a.static_load;
+            for (i, p) in pitch.iter().enumerate().take(self.units.len()) {
+                n += a.influence[i] * p;
+            }
+            load[k] = n;
+            transfer[k] = (a.roll_stiffness * roll[self.units[a.unit].group]
+                + axle_fy[k] * a.roll_centre)
+                / a.track;
+        }
+    }
+
+    /// Tyre loads from axle loads and side transfers: each side carries N/2 ∓ Δ, bounded so
+    /// that no tyre pulls (a lifted side carries 0 and the other the whole axle load).
+    pub fn wheel_loads(&self, load: &[f64], transfer: &[f64], fz: &mut [f64]) {
+        for (f, &(k, sign, share)) in fz.iter_mut().zip(&self.wheel_axle) {
+            let n = load[k].max(0.0);
+            let d = transfer[k].clamp(-0.5 * n, 0.5 * n);
+            *f = share * (0.5 * n - sign * d);
+        }
+    }
+
+    /// Global axle index of each wheel.
+    pub fn wheel_axle(&self, w: usize) -> usize {
+        self.wheel_axle[w].0
+    }
+}
+
+impl UnitStatics {
+    /// The static-load view of a built unit.
+    pub fn of(u: &Unit) -> Self {
+        UnitStatics {
+            mass: u.mass,
+            front_support: u
+                .front_coupling
+                .filter(|c| c.kind.carries_vertical_load())
+                .map(|c| c.x),
+            rear_coupling: u.rear_coupling.map(|c| c.x),
+            axles: u
+                .axles
+                .iter()
+                .map(|a| (a.x, a.support_group, a.load_share))
+                .collect(),
+        }
+    }
 }
 
 #[cfg(test)]

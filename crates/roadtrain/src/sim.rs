@@ -1,16 +1,19 @@
 //! The simulation: a combination, its inputs and an end time in; a [`Trajectory`] out.
 //!
-//! State y = (x, y, ϑ0, φ1 … φ_{N−1}, v0, u0, ω0, φ̇1 … φ̇_{N−1}, ∫e): the world position and
-//! heading of the towing unit's centre of gravity (Eq. 3), the articulation angles, the
-//! generalised speeds and the speed controller's integral. The right-hand side is
-//! [`Model::rhs`]; it allocates nothing.
+//! State y (`docs/model.md` §8): the world position and heading of the towing unit's centre
+//! of gravity (Eq. 3), the articulation angles, the generalised speeds, the speed
+//! controller's integral; then the spin speed Ω of every hub (`drive.rs`), the tyre
+//! deflections (u, v) of every wheel (relaxation), and the lagged load of every axle and its
+//! side transfer (`loads.rs`). The right-hand side is [`Model::rhs`]; it allocates nothing.
 
 use crate::chain::{Motion, Pose, Vec2, MAX_DOF, MAX_UNITS};
+use crate::drive::{spin_acceleration, BrakeApplication, Driveline};
 use crate::driver::{SpeedController, SteerInput};
 use crate::dynamics::{Dynamics, UnitLoad};
-use crate::forces::WheelForces;
+use crate::forces::{WheelForces, WheelInputs};
 use crate::integrate::{locate_root, DormandPrince, OdeSystem, Rk4, StepError, Stepper};
-use crate::trajectory::{Column, StopReason, Trajectory};
+use crate::loads::{LoadTransfer, UnitForces};
+use crate::trajectory::{Column, Event, StopReason, Trajectory};
 use crate::vehicle::Combination;
 
 /// Time-stepping method.
@@ -33,14 +36,43 @@ pub enum Method {
 }
 
 impl Default for Method {
-    /// DP5(4), rtol 1e-6, atol 1e-8, steps ≤ 50 ms: on the 80 km/h lane change the
-    /// articulation angles stay within 1e-4 rad of a converged solution (tests/simulation.rs;
-    /// measured 7.5e-9 rad).
+    /// DP5(4), rtol 1e-6, atol 1e-8, steps ≤ 50 ms: on the 80 km/h lane change with the full
+    /// force model the articulation angles stay within 1e-4 rad of a converged solution
+    /// (tests/simulation.rs and tests/force_model.rs check it).
     fn default() -> Self {
         Method::DormandPrince {
             rtol: 1e-6,
             atol: 1e-8,
             h_max: 0.05,
+        }
+    }
+}
+
+/// How the normal loads follow the motion (the algebraic loop of `docs/model.md` §6.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LoadSolve {
+    /// Static loads only: no transfer.
+    Static,
+    /// Each axle's load and side transfer follow their quasi-static values through a
+    /// first-order lag of `time_constant` \[s\]: state variables, so the right-hand side stays
+    /// explicit and cheap.
+    Lagged {
+        /// Time constant \[s\].
+        time_constant: f64,
+    },
+    /// Fixed-point iteration inside every right-hand-side evaluation until the loads change
+    /// by less than `tolerance` \[N\]: the reference the lag is tested against.
+    Iterated {
+        /// Convergence tolerance on every axle load and transfer \[N\].
+        tolerance: f64,
+    },
+}
+
+impl Default for LoadSolve {
+    /// Lagged with τ = 10 ms.
+    fn default() -> Self {
+        LoadSolve::Lagged {
+            time_constant: 0.01,
         }
     }
 }
@@ -52,6 +84,8 @@ pub struct Inputs {
     pub steer: SteerInput,
     /// Longitudinal control.
     pub speed: SpeedController,
+    /// Brake applications on top of the speed controller's.
+    pub brakes: Vec<BrakeApplication>,
     /// Forward speed of every unit at t = 0 \[m/s\] (the combination starts straight).
     pub initial_speed: f64,
 }
@@ -65,17 +99,21 @@ pub struct Settings {
     pub output_interval: f64,
     /// Time stepper.
     pub method: Method,
-    /// Articulation-angle magnitude that ends the run as a jackknife \[rad\].
+    /// Articulation-angle magnitude that ends the run as a jackknife or trailer swing \[rad\].
     pub jackknife_limit: f64,
     /// Forward speed at which the run ends as stopped \[m/s\].
     pub stop_speed: f64,
     /// Road friction scale applied to every tyre's friction coefficient \[-\].
     pub friction_scale: f64,
+    /// Normal-load model.
+    pub loads: LoadSolve,
+    /// End the run at the first wheel lift (otherwise it is recorded as an event).
+    pub stop_on_wheel_lift: bool,
 }
 
 impl Settings {
     /// Defaults for a run of `duration` s: samples every 10 ms, default method, jackknife at
-    /// 90°, stop below 0.1 m/s, friction scale 1.
+    /// 90°, stop below 0.1 m/s, friction scale 1, lagged load transfer, wheel lift recorded.
     pub fn new(duration: f64) -> Self {
         Settings {
             duration,
@@ -84,6 +122,37 @@ impl Settings {
             jackknife_limit: std::f64::consts::FRAC_PI_2,
             stop_speed: 0.1,
             friction_scale: 1.0,
+            loads: LoadSolve::default(),
+            stop_on_wheel_lift: false,
+        }
+    }
+}
+
+/// Where each part of the state vector starts.
+#[derive(Debug, Clone, Copy)]
+struct Layout {
+    integral: usize,
+    spin: usize,
+    deflection: usize,
+    load: usize,
+    transfer: usize,
+    len: usize,
+}
+
+impl Layout {
+    fn new(n: usize, hubs: usize, wheels: usize, axles: usize) -> Self {
+        let integral = 2 * n + 4;
+        let spin = integral + 1;
+        let deflection = spin + hubs;
+        let load = deflection + 2 * wheels;
+        let transfer = load + axles;
+        Layout {
+            integral,
+            spin,
+            deflection,
+            load,
+            transfer,
+            len: transfer + axles,
         }
     }
 }
@@ -92,15 +161,18 @@ impl Settings {
 #[derive(Debug, Clone)]
 pub struct Model {
     n: usize,
+    layout: Layout,
     dynamics: Dynamics,
     wheels: WheelForces,
+    transfer: LoadTransfer,
+    driveline: Driveline,
     combination: Combination,
     steer_input: SteerInput,
     speed: SpeedController,
-    friction_scale: f64,
+    load_solve: LoadSolve,
     total_mass: f64,
-    driven: Vec<bool>,
-    n_driven: usize,
+    /// Per brake application, the full torque on every hub \[N·m\].
+    brakes: Vec<(BrakeApplication, Vec<f64>)>,
     /// Inputs are evaluated no later than this (the left limit at the next breakpoint).
     input_time_limit: f64,
     // Results of the last evaluation.
@@ -109,59 +181,108 @@ pub struct Model {
     loads: [UnitLoad; MAX_UNITS],
     steer: Vec<f64>,
     fz: Vec<f64>,
-    demand: Vec<f64>,
+    friction: Vec<f64>,
+    rolling_speed: Vec<f64>,
+    deflection_rate: Vec<f64>,
+    hub_drive: Vec<f64>,
+    hub_brake: Vec<f64>,
+    hub_fx: Vec<f64>,
+    axle_fy: Vec<f64>,
+    axle_load: Vec<f64>,
+    axle_transfer: Vec<f64>,
+    qs_load: Vec<f64>,
+    qs_transfer: Vec<f64>,
+    roll: [f64; MAX_UNITS],
+    unit_forces: [UnitForces; MAX_UNITS],
+    acc: [Vec2; MAX_UNITS],
+    coupling: [Vec2; MAX_UNITS],
     q: [f64; MAX_DOF],
     sdot: [f64; MAX_DOF],
     delta: f64,
     drive_force: f64,
+    load_iterations: usize,
     singular: bool,
 }
 
 impl Model {
     /// Right-hand side for a combination driven by `inputs`.
-    pub fn new(combination: &Combination, inputs: &Inputs, friction_scale: f64) -> Self {
+    ///
+    /// # Panics
+    /// If the combination's roll model is unstable, which validation rules out for
+    /// combinations read from vehicle files.
+    pub fn new(combination: &Combination, inputs: &Inputs, settings: &Settings) -> Self {
         let n = combination.n_units();
         let nw = combination.wheels.len();
-        let driven: Vec<bool> = combination
-            .wheels
+        let transfer = LoadTransfer::new(combination).expect("validated combination");
+        let driveline = Driveline::new(combination);
+        let na = transfer.n_axles();
+        let nh = driveline.len();
+        let brakes = inputs
+            .brakes
             .iter()
-            .map(|w| combination.axle_of(w).driven)
+            .map(|b| (*b, driveline.hubs.iter().map(|h| b.torque(h)).collect()))
             .collect();
+        let static_loads: Vec<f64> = (0..na).map(|k| transfer.static_load(k)).collect();
         Model {
             n,
+            layout: Layout::new(n, nh, nw, na),
             dynamics: Dynamics::of(combination),
             wheels: WheelForces::new(combination),
             steer_input: inputs.steer.clone(),
             speed: inputs.speed,
-            friction_scale,
+            load_solve: settings.loads,
             total_mass: combination.total_mass(),
-            n_driven: driven.iter().filter(|&&d| d).count(),
-            driven,
+            brakes,
             input_time_limit: f64::INFINITY,
             pose: Pose::default(),
             motion: Motion::default(),
             loads: [UnitLoad::default(); MAX_UNITS],
             steer: vec![0.0; nw],
             fz: combination.wheels.iter().map(|w| w.static_load).collect(),
-            demand: vec![0.0; nw],
+            friction: vec![settings.friction_scale; nw],
+            rolling_speed: vec![0.0; nw],
+            deflection_rate: vec![0.0; 2 * nw],
+            hub_drive: vec![0.0; nh],
+            hub_brake: vec![0.0; nh],
+            hub_fx: vec![0.0; nh],
+            axle_fy: vec![0.0; na],
+            axle_load: static_loads.clone(),
+            axle_transfer: vec![0.0; na],
+            qs_load: static_loads,
+            qs_transfer: vec![0.0; na],
+            roll: [0.0; MAX_UNITS],
+            unit_forces: [UnitForces::default(); MAX_UNITS],
+            acc: [[0.0; 2]; MAX_UNITS],
+            coupling: [[0.0; 2]; MAX_UNITS],
             q: [0.0; MAX_DOF],
             sdot: [0.0; MAX_DOF],
             delta: 0.0,
             drive_force: 0.0,
+            load_iterations: 0,
             singular: false,
+            transfer,
+            driveline,
             combination: combination.clone(),
         }
     }
 
-    /// Length of the state vector, 2N + 5.
+    /// Length of the state vector.
     pub fn state_len(&self) -> usize {
-        2 * self.n + 5
+        self.layout.len
     }
 
-    /// Initial state: at the origin, heading along +x, straight, every unit at `speed`.
+    /// Initial state: at the origin, heading along +x, straight, every unit at `speed`,
+    /// wheels rolling freely, tyres undeflected, static loads.
     pub fn initial_state(&self, speed: f64) -> Vec<f64> {
-        let mut y = vec![0.0; self.state_len()];
+        let l = self.layout;
+        let mut y = vec![0.0; l.len];
         y[self.n + 2] = speed;
+        for (h, hub) in self.driveline.hubs.iter().enumerate() {
+            y[l.spin + h] = speed / hub.radius;
+        }
+        for k in 0..self.transfer.n_axles() {
+            y[l.load + k] = self.transfer.static_load(k);
+        }
         y
     }
 
@@ -180,16 +301,97 @@ impl Model {
         &self.loads
     }
 
+    /// The hubs.
+    pub fn driveline(&self) -> &Driveline {
+        &self.driveline
+    }
+
+    /// Axle loads \[N\] and side transfers \[N\] used in the last evaluation.
+    pub fn axle_loads(&self) -> (&[f64], &[f64]) {
+        (&self.axle_load, &self.axle_transfer)
+    }
+
+    /// Load iterations of the last evaluation (1 unless [`LoadSolve::Iterated`]).
+    pub fn load_iterations(&self) -> usize {
+        self.load_iterations
+    }
+
     fn speeds<'a>(&self, y: &'a [f64]) -> &'a [f64] {
         &y[self.n + 2..2 * self.n + 4]
+    }
+
+    /// Tyre forces for the current loads, then the accelerations and the quasi-static loads
+    /// they imply (into `qs_load`, `qs_transfer`).
+    fn forces_and_accelerations(&mut self, y: &[f64]) {
+        let n = self.n;
+        let l = self.layout;
+        let s = &y[n + 2..2 * n + 4];
+        self.transfer
+            .wheel_loads(&self.axle_load, &self.axle_transfer, &mut self.fz);
+        let inputs = WheelInputs {
+            steer: &self.steer,
+            fz: &self.fz,
+            rolling_speed: &self.rolling_speed,
+            deflection: &y[l.deflection..l.load],
+            friction: &self.friction,
+        };
+        self.wheels.evaluate(
+            &self.pose,
+            &self.motion,
+            &inputs,
+            &mut self.loads,
+            &mut self.deflection_rate,
+        );
+        self.dynamics
+            .generalised_forces(&self.pose, &self.loads, &mut self.q);
+        let q = self.q;
+        self.singular = self
+            .dynamics
+            .accelerations(&self.pose, s, &self.motion, &q, &mut self.sdot)
+            .is_err();
+        if matches!(self.load_solve, LoadSolve::Static) {
+            return;
+        }
+        self.dynamics
+            .com_accelerations(&self.pose, s, &self.sdot, &self.motion, &mut self.acc);
+        self.dynamics
+            .coupling_forces(&self.acc, &self.loads, &mut self.coupling);
+        for i in 0..n {
+            let front = if i > 0 { self.coupling[i] } else { [0.0; 2] };
+            let rear = if i + 1 < n {
+                [-self.coupling[i + 1][0], -self.coupling[i + 1][1]]
+            } else {
+                [0.0; 2]
+            };
+            self.unit_forces[i] = UnitForces {
+                acceleration: self.pose.to_unit(i, self.acc[i]),
+                front_coupling: self.pose.to_unit(i, front),
+                rear_coupling: self.pose.to_unit(i, rear),
+            };
+        }
+        // Mirror pairs are added first, so a mirrored manoeuvre gives the mirrored sums exactly.
+        self.axle_fy.fill(0.0);
+        for (w, pair) in self.wheels.state.chunks(2).enumerate() {
+            let sum: f64 = pair.iter().map(|st| st.unit_lateral).sum();
+            self.axle_fy[self.transfer.wheel_axle(2 * w)] += sum;
+        }
+        self.transfer.quasi_static(
+            &self.unit_forces[..n],
+            &self.axle_fy,
+            &mut self.qs_load,
+            &mut self.qs_transfer,
+            &mut self.roll,
+        );
     }
 }
 
 impl OdeSystem for Model {
-    /// ẏ (model.md §4.7 and Eq. 3): pose → velocities → steer angles → tyre forces →
-    /// generalised forces → Cholesky solve.
+    /// ẏ (model.md §4.7, Eq. 3, and §5–7): pose → velocities → steer angles → torques →
+    /// loads → tyre forces → generalised forces → Cholesky solve → spin, deflection and load
+    /// rates.
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
         let n = self.n;
+        let l = self.layout;
         let phi = &y[3..n + 2];
         let s = &y[n + 2..2 * n + 4];
         let chain = self.dynamics.chain();
@@ -205,32 +407,60 @@ impl OdeSystem for Model {
         self.delta = self.steer_input.angle(t_in);
         self.combination
             .steer_angles(self.delta, phi, &mut self.steer);
-        let (force, integral_rate) = self.speed.demand(s[0], y[2 * n + 4], self.total_mass);
+
+        // Torques on the hubs: the speed controller's traction or service braking, then the
+        // brake applications.
+        let (force, integral_rate) = self.speed.demand(s[0], y[l.integral], self.total_mass);
         self.drive_force = force;
-        let per_wheel = if self.n_driven > 0 {
-            force / self.n_driven as f64
-        } else {
-            0.0
-        };
-        for (d, &driven) in self.demand.iter_mut().zip(&self.driven) {
-            *d = if driven { per_wheel } else { 0.0 };
+        let dl = &self.driveline;
+        for (h, hub) in dl.hubs.iter().enumerate() {
+            self.hub_drive[h] = if force > 0.0 && hub.driven {
+                force * hub.radius / dl.n_driven as f64
+            } else {
+                0.0
+            };
+            let mut brake = if force < 0.0 && hub.braked && dl.braked_load > 0.0 {
+                -force * hub.radius * hub.static_load / dl.braked_load
+            } else {
+                0.0
+            };
+            for (b, torque) in &self.brakes {
+                brake += b.fraction(t_in) * torque[h];
+            }
+            self.hub_brake[h] = brake.min(hub.max_brake_torque);
+            let omega = y[l.spin + h].max(0.0);
+            for &w in &hub.wheels[..hub.n_wheels] {
+                self.rolling_speed[w] = omega * hub.radius;
+            }
         }
-        self.wheels.evaluate(
-            &self.pose,
-            &self.motion,
-            &self.steer,
-            &self.fz,
-            &self.demand,
-            self.friction_scale,
-            &mut self.loads,
-        );
-        self.dynamics
-            .generalised_forces(&self.pose, &self.loads, &mut self.q);
-        let q = self.q;
-        self.singular = self
-            .dynamics
-            .accelerations(&self.pose, s, &self.motion, &q, &mut self.sdot)
-            .is_err();
+
+        // Loads: the lag states, or iterate to the quasi-static solution.
+        match self.load_solve {
+            LoadSolve::Static | LoadSolve::Iterated { .. } => {}
+            LoadSolve::Lagged { .. } => {
+                self.axle_load.copy_from_slice(&y[l.load..l.transfer]);
+                self.axle_transfer.copy_from_slice(&y[l.transfer..l.len]);
+            }
+        }
+        self.forces_and_accelerations(y);
+        self.load_iterations = 1;
+        if let LoadSolve::Iterated { tolerance } = self.load_solve {
+            while self.load_iterations < 100 {
+                let change = self
+                    .qs_load
+                    .iter()
+                    .zip(&self.axle_load)
+                    .chain(self.qs_transfer.iter().zip(&self.axle_transfer))
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                if change <= tolerance {
+                    break;
+                }
+                self.axle_load.copy_from_slice(&self.qs_load);
+                self.axle_transfer.copy_from_slice(&self.qs_transfer);
+                self.forces_and_accelerations(y);
+                self.load_iterations += 1;
+            }
+        }
 
         let (sin, cos) = y[2].sin_cos();
         dydt[0] = s[0] * cos - s[1] * sin;
@@ -242,7 +472,30 @@ impl OdeSystem for Model {
         } else {
             dydt[n + 2..2 * n + 4].copy_from_slice(&self.sdot[..n + 2]);
         }
-        dydt[2 * n + 4] = integral_rate;
+        dydt[l.integral] = integral_rate;
+        for (h, hub) in self.driveline.hubs.iter().enumerate() {
+            let mut fx = 0.0;
+            let mut fz = 0.0;
+            for &w in &hub.wheels[..hub.n_wheels] {
+                fx += self.wheels.state[w].forces.longitudinal;
+                fz += self.fz[w];
+            }
+            self.hub_fx[h] = fx;
+            let resist = self.hub_brake[h] + hub.rolling_resistance * fz * hub.radius;
+            dydt[l.spin + h] = spin_acceleration(hub, y[l.spin + h], self.hub_drive[h], resist, fx);
+        }
+        dydt[l.deflection..l.load].copy_from_slice(&self.deflection_rate);
+        match self.load_solve {
+            LoadSolve::Lagged { time_constant } => {
+                let na = self.transfer.n_axles();
+                for k in 0..na {
+                    dydt[l.load + k] = (self.qs_load[k] - y[l.load + k]) / time_constant;
+                    dydt[l.transfer + k] =
+                        (self.qs_transfer[k] - y[l.transfer + k]) / time_constant;
+                }
+            }
+            _ => dydt[l.load..l.len].fill(0.0),
+        }
     }
 }
 
@@ -253,8 +506,17 @@ struct Recorder {
     row: Vec<f64>,
 }
 
+/// `unit_a{k}` label of every axle, global order.
+fn axle_labels(c: &Combination) -> Vec<String> {
+    c.units
+        .iter()
+        .flat_map(|u| (1..=u.axles.len()).map(move |k| format!("{}_a{k}", u.name)))
+        .collect()
+}
+
 impl Recorder {
-    fn new(c: &Combination, state_len: usize) -> Self {
+    fn new(model: &Model) -> Self {
+        let c = &model.combination;
         let mut cols: Vec<(String, &'static str)> =
             vec![("t_s".into(), "s"), ("steer_rad".into(), "rad")];
         for i in 0..c.n_units() {
@@ -284,11 +546,45 @@ impl Recorder {
                 ("fy_n", "N"),
                 ("fz_n", "N"),
                 ("slip_rad", "rad"),
+                ("slip_ratio", "-"),
             ] {
                 cols.push((format!("wheel_{}_{q}", w.name), u));
             }
         }
+        let labels = axle_labels(c);
+        for h in &model.driveline.hubs {
+            let side = match h.side {
+                Some(crate::vehicle::Side::Left) => "_l",
+                Some(crate::vehicle::Side::Right) => "_r",
+                None => "",
+            };
+            cols.push((
+                format!(
+                    "hub_{}_a{}{side}_omega_rad_s",
+                    c.units[h.unit].name,
+                    h.axle + 1
+                ),
+                "rad/s",
+            ));
+            cols.push((
+                format!(
+                    "hub_{}_a{}{side}_brake_n_m",
+                    c.units[h.unit].name,
+                    h.axle + 1
+                ),
+                "N·m",
+            ));
+        }
+        for a in &labels {
+            cols.push((format!("axle_{a}_fz_n"), "N"));
+            cols.push((format!("axle_{a}_ltr"), "-"));
+        }
+        for g in 0..model.transfer.n_groups() {
+            cols.push((format!("roll_group{g}_ltr"), "-"));
+            cols.push((format!("roll_group{g}_roll_rad"), "rad"));
+        }
         cols.push(("drive_force_n".into(), "N"));
+        cols.push(("speed_error_integral_m".into(), "m"));
         cols.push(("kinetic_energy_j".into(), "J"));
         Recorder {
             columns: cols
@@ -299,7 +595,7 @@ impl Recorder {
                     values: Vec::new(),
                 })
                 .collect(),
-            scratch: vec![0.0; state_len],
+            scratch: vec![0.0; model.state_len()],
             row: Vec::new(),
         }
     }
@@ -345,9 +641,31 @@ impl Recorder {
             row.push(w.forces.longitudinal);
             row.push(w.forces.lateral);
             row.push(w.fz);
-            row.push(w.slip.slip_angle);
+            row.push(w.slip.slip_angle());
+            row.push(w.slip.slip_ratio);
+        }
+        let l = model.layout;
+        for h in 0..model.driveline.len() {
+            row.push(y[l.spin + h]);
+            row.push(model.hub_brake[h]);
+        }
+        let (load, transfer) = (&model.axle_load, &model.axle_transfer);
+        let ng = model.transfer.n_groups();
+        let mut group = [(0.0, 0.0); MAX_UNITS];
+        for k in 0..load.len() {
+            let (right, left) = axle_sides(load[k], transfer[k]);
+            row.push(left + right);
+            row.push(ltr(left, right));
+            let g = &mut group[model.transfer.axle_group(k)];
+            g.0 += left;
+            g.1 += right;
+        }
+        for (g, &(left, right)) in group.iter().enumerate().take(ng) {
+            row.push(ltr(left, right));
+            row.push(model.roll[g]);
         }
         row.push(model.drive_force);
+        row.push(y[l.integral]);
         row.push(d.kinetic_energy(&model.motion));
         for (c, &v) in self.columns.iter_mut().zip(row.iter()) {
             c.values.push(v);
@@ -355,9 +673,25 @@ impl Recorder {
     }
 }
 
+/// (right, left) side loads of an axle with load `n` and transfer `d` to the right \[N\].
+fn axle_sides(n: f64, d: f64) -> (f64, f64) {
+    let n = n.max(0.0);
+    let d = d.clamp(-0.5 * n, 0.5 * n);
+    (0.5 * n + d, 0.5 * n - d)
+}
+
+/// Load transfer ratio (F_z,right − F_z,left)/(F_z,right + F_z,left): ±1 when a side lifts.
+fn ltr(left: f64, right: f64) -> f64 {
+    if left + right > 0.0 {
+        (right - left) / (left + right)
+    } else {
+        0.0
+    }
+}
+
 /// Simulates `combination` driven by `inputs` for `settings.duration` seconds.
 pub fn simulate(combination: &Combination, inputs: &Inputs, settings: &Settings) -> Trajectory {
-    let mut model = Model::new(combination, inputs, settings.friction_scale);
+    let mut model = Model::new(combination, inputs, settings);
     let y0 = model.initial_state(inputs.initial_speed);
     let len = model.state_len();
     let mut stepper: Box<dyn Stepper> = match settings.method {
@@ -371,8 +705,55 @@ pub fn simulate(combination: &Combination, inputs: &Inputs, settings: &Settings)
     run(&mut model, stepper.as_mut(), &y0, inputs, settings)
 }
 
+/// The event functions of a run, positive while nothing has happened: one per hinge
+/// (articulation limit), the stop speed, and two per axle (wheel lift on the left / right)
+/// with lagged loads.
+struct Events {
+    n: usize,
+    n_axles: usize,
+    load: usize,
+    transfer: usize,
+    jackknife_limit: f64,
+    stop_speed: f64,
+}
+
+impl Events {
+    fn count(&self) -> usize {
+        self.n + 2 * self.n_axles
+    }
+
+    fn value(&self, y: &[f64], which: usize) -> f64 {
+        let n = self.n;
+        if which < n - 1 {
+            self.jackknife_limit - y[3 + which].abs()
+        } else if which == n - 1 {
+            y[n + 2] - self.stop_speed
+        } else {
+            let (k, side) = self.lift(which);
+            let left = side == "left";
+            let (half, d) = (0.5 * y[self.load + k], y[self.transfer + k]);
+            if left {
+                half - d
+            } else {
+                half + d
+            }
+        }
+    }
+
+    fn is_wheel_lift(&self, which: usize) -> bool {
+        which >= self.n
+    }
+
+    /// Axle and side of a wheel-lift event function.
+    fn lift(&self, which: usize) -> (usize, &'static str) {
+        let k = which - self.n;
+        (k / 2, if k.is_multiple_of(2) { "left" } else { "right" })
+    }
+}
+
 /// The stepping loop: steps onto input breakpoints, samples on a fixed grid from the dense
-/// output, and locates stop events (jackknife, stop speed) on the dense output.
+/// output, and locates events on the dense output: articulation limit and stop speed end the
+/// run; wheel lift is recorded (or ends it with `stop_on_wheel_lift`).
 fn run(
     model: &mut Model,
     stepper: &mut dyn Stepper,
@@ -383,33 +764,41 @@ fn run(
     let n = model.n;
     let end = settings.duration;
     let dt = settings.output_interval;
-    let mut recorder = Recorder::new(&model.combination, y0.len());
-    let mut breaks: Vec<f64> = inputs
-        .steer
-        .breakpoints()
-        .into_iter()
-        .filter(|&b| b > 0.0 && b < end)
-        .collect();
+    let mut recorder = Recorder::new(model);
+    let mut breaks: Vec<f64> = inputs.steer.breakpoints();
+    for b in &inputs.brakes {
+        breaks.extend(b.breakpoints());
+    }
+    breaks.retain(|&b| b > 0.0 && b < end);
     breaks.sort_by(f64::total_cmp);
     breaks.dedup();
     let mut next_break = 0;
+    let labels = axle_labels(&model.combination);
+    let l = model.layout;
+    let events = Events {
+        n,
+        n_axles: if matches!(settings.loads, LoadSolve::Lagged { .. }) {
+            labels.len()
+        } else {
+            0
+        },
+        load: l.load,
+        transfer: l.transfer,
+        jackknife_limit: settings.jackknife_limit,
+        stop_speed: settings.stop_speed,
+    };
+    let mut lifted = vec![false; events.count()];
+    let mut log: Vec<Event> = Vec::new();
 
     let mut buf = vec![0.0; y0.len()];
     model.input_time_limit = breaks.first().copied().unwrap_or(f64::INFINITY);
     stepper.init(model, 0.0, y0);
     recorder.record(model, 0.0, y0);
     let mut k_sample = 1usize;
+    let mut n_steps = 0usize;
     let mut stop = StopReason::EndTime;
     let mut stop_time = end;
 
-    // Event functions: positive while running.
-    let event_value = |y: &[f64], which: usize| -> f64 {
-        if which < n - 1 {
-            settings.jackknife_limit - y[3 + which].abs()
-        } else {
-            y[n + 2] - settings.stop_speed
-        }
-    };
     while stepper.t() < end {
         let limit = breaks.get(next_break).copied().unwrap_or(end).min(end);
         model.input_time_limit = if limit < end { limit } else { f64::INFINITY };
@@ -422,6 +811,7 @@ fn run(
             };
             break;
         }
+        n_steps += 1;
         let (t0, t1) = (stepper.t_prev(), stepper.t());
         if let Some(bad) = stepper
             .y()
@@ -434,28 +824,45 @@ fn run(
             stop_time = t1;
             break;
         }
-        // Earliest event in this step.
+        // Earliest stop event in this step, and every wheel lift that starts in it.
         let mut first: Option<(f64, usize)> = None;
-        for which in 0..n {
-            let g1 = event_value(stepper.y(), which);
-            if g1 >= 0.0 {
+        let mut lifts: Vec<(f64, usize)> = Vec::new();
+        for which in 0..events.count() {
+            let g1 = events.value(stepper.y(), which);
+            let flag = events.is_wheel_lift(which);
+            if g1 > 0.0 || (flag && lifted[which]) {
+                if flag && g1 > 0.0 {
+                    lifted[which] = false;
+                }
                 continue;
             }
             stepper.dense(t0, &mut buf);
-            let g0 = event_value(&buf, which);
+            let g0 = events.value(&buf, which);
             let te = if g0 <= 0.0 {
                 t0
             } else {
                 locate_root(t0, t1, g0, g1, 1e-9, |t| {
                     stepper.dense(t, &mut buf);
-                    event_value(&buf, which)
+                    events.value(&buf, which)
                 })
             };
-            if first.is_none_or(|(t, _)| te < t) {
+            if flag && !settings.stop_on_wheel_lift {
+                lifted[which] = true;
+                lifts.push((te, which));
+            } else if first.is_none_or(|(t, _)| te < t) {
                 first = Some((te, which));
             }
         }
         let t_upto = first.map_or(t1, |(te, _)| te);
+        lifts.retain(|&(te, _)| te <= t_upto);
+        lifts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        for (te, which) in lifts {
+            let (k, side) = events.lift(which);
+            log.push(Event {
+                time: te,
+                what: format!("wheel lift: axle {}, {side} side", labels[k]),
+            });
+        }
         while (k_sample as f64) * dt <= t_upto + 1e-12 * end.max(1.0) {
             let ts = (k_sample as f64 * dt).min(end);
             stepper.dense(ts, &mut buf);
@@ -466,13 +873,28 @@ fn run(
             stepper.dense(te, &mut buf);
             recorder.record(model, te, &buf);
             stop = if which < n - 1 {
-                StopReason::Jackknife {
-                    hinge: which + 1,
-                    limit: settings.jackknife_limit,
+                // Who swung: compare the heading change of the units either side of the hinge.
+                let heading = |i: usize| buf[2] + model.pose.psi[i];
+                let (front, rear) = (heading(which).abs(), heading(which + 1).abs());
+                if front > rear {
+                    StopReason::Jackknife {
+                        hinge: which + 1,
+                        limit: settings.jackknife_limit,
+                    }
+                } else {
+                    StopReason::TrailerSwing {
+                        hinge: which + 1,
+                        limit: settings.jackknife_limit,
+                    }
                 }
-            } else {
+            } else if which == n - 1 {
                 StopReason::Stopped {
                     speed: settings.stop_speed,
+                }
+            } else {
+                let (k, side) = events.lift(which);
+                StopReason::WheelLift {
+                    detail: format!("axle {}, {side} side", labels[k]),
                 }
             };
             stop_time = te;
@@ -489,11 +911,18 @@ fn run(
         if last < end - 1e-12 {
             recorder.record(model, end, stepper.y());
         }
+    } else {
+        log.push(Event {
+            time: stop_time,
+            what: stop.to_string(),
+        });
     }
     Trajectory {
         columns: recorder.columns,
         stop,
         stop_time,
+        events: log,
         n_rhs: stepper.n_rhs(),
+        n_steps,
     }
 }

@@ -17,12 +17,26 @@ pub struct Column {
 pub enum StopReason {
     /// Reached the requested end time.
     EndTime,
-    /// An articulation angle passed the jackknife limit.
+    /// An articulation angle passed the limit with the towing side of the hinge turned
+    /// further than the towed side: the unit ahead folds round (jackknife).
     Jackknife {
         /// Hinge (1 = first coupling).
         hinge: usize,
         /// The limit \[rad\].
         limit: f64,
+    },
+    /// An articulation angle passed the limit with the towed unit turned further than the
+    /// unit ahead: the trailer swings out.
+    TrailerSwing {
+        /// Hinge (1 = first coupling).
+        hinge: usize,
+        /// The limit \[rad\].
+        limit: f64,
+    },
+    /// A wheel lifted and the run was set to stop on wheel lift.
+    WheelLift {
+        /// What lifted.
+        detail: String,
     },
     /// The towing unit's forward speed fell to the stop speed.
     Stopped {
@@ -45,12 +59,27 @@ impl std::fmt::Display for StopReason {
                 "jackknife: articulation angle {hinge} passed ±{:.1}°",
                 limit.to_degrees()
             ),
+            StopReason::TrailerSwing { hinge, limit } => write!(
+                f,
+                "trailer swing: articulation angle {hinge} passed ±{:.1}° with the towed unit swinging out",
+                limit.to_degrees()
+            ),
+            StopReason::WheelLift { detail } => write!(f, "wheel lift: {detail}"),
             StopReason::Stopped { speed } => {
                 write!(f, "stopped: forward speed fell to {speed} m/s")
             }
             StopReason::Diverged { reason } => write!(f, "diverged: {reason}"),
         }
     }
+}
+
+/// Something that happened during a run without (necessarily) ending it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Event {
+    /// When \[s\].
+    pub time: f64,
+    /// What, in words: e.g. "wheel lift: semitrailer axle 3, left".
+    pub what: String,
 }
 
 /// A recorded run.
@@ -62,8 +91,12 @@ pub struct Trajectory {
     pub stop: StopReason,
     /// Time at which it ended \[s\].
     pub stop_time: f64,
+    /// Events met, in time order (the stop event included).
+    pub events: Vec<Event>,
     /// Right-hand-side evaluations used.
     pub n_rhs: usize,
+    /// Integration steps taken.
+    pub n_steps: usize,
 }
 
 impl Trajectory {

@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use roadtrain::driver::{SpeedControl, SpeedController, SteerInput};
 use roadtrain::integrate::{DormandPrince, OdeSystem, Rk4, Stepper};
-use roadtrain::sim::{Inputs, Model};
+use roadtrain::sim::{Inputs, Model, Settings};
 use roadtrain::vehicle::presets;
 
 struct Counting;
@@ -30,6 +30,7 @@ static GLOBAL: Counting = Counting;
 fn rhs_and_steps_do_not_allocate() {
     let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
     let inputs = Inputs {
+        brakes: Vec::new(),
         steer: SteerInput::Sine {
             amplitude: 0.03,
             frequency: 0.4,
@@ -38,7 +39,7 @@ fn rhs_and_steps_do_not_allocate() {
         speed: SpeedController::new(SpeedControl::Hold { target: 20.0 }),
         initial_speed: 20.0,
     };
-    let mut model = Model::new(&ems, &inputs, 1.0);
+    let mut model = Model::new(&ems, &inputs, &Settings::new(1.0));
     let y0 = model.initial_state(20.0);
     let mut dy = vec![0.0; y0.len()];
     let mut dp = DormandPrince::new(y0.len(), 1e-6, 1e-8);

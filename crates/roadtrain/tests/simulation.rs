@@ -13,6 +13,7 @@ fn ems() -> Combination {
 
 fn hold(kmh: f64, steer: SteerInput) -> Inputs {
     Inputs {
+        brakes: Vec::new(),
         steer,
         speed: SpeedController::new(SpeedControl::Hold { target: kmh / 3.6 }),
         initial_speed: kmh / 3.6,
@@ -42,8 +43,11 @@ fn zero_steer_stays_straight() {
             .fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(worst < 1e-9, "unit {i} drifted {worst} m sideways");
     }
-    // And it travels 20 s × 80 km/h.
-    assert!((t.last("unit0_x_m") - 20.0 * 80.0 / 3.6).abs() < 0.05);
+    // And it travels 20 s × 80 km/h, less the distance the speed controller has lost while
+    // its integral built up against rolling resistance: x(T) = v·T − ∫(v − v0) dt.
+    let lost = t.last("speed_error_integral_m");
+    assert!(lost > 0.0);
+    assert!((t.last("unit0_x_m") + lost - 20.0 * 80.0 / 3.6).abs() < 1e-6);
 }
 
 #[test]
@@ -66,7 +70,9 @@ fn mirrored_steer_gives_the_mirrored_trajectory_exactly() {
             "phi",
             "steer",
             "_fy_",
-            "slip",
+            "slip_rad",
+            "_ltr",
+            "roll_rad",
         ]
         .iter()
         .any(|k| col.name.contains(k));
@@ -89,13 +95,16 @@ fn mirrored_steer_gives_the_mirrored_trajectory_exactly() {
     assert!(left.last("unit2_y_m").abs() > 1.0);
 }
 
-/// The mirror image of a wheel column name (`_l`/`_r`, `_lo`/`_ro`, `_li`/`_ri`).
+/// The mirror image of a wheel or hub column name (`_l`/`_r`, `_lo`/`_ro`, `_li`/`_ri`).
 fn mirror_name(name: &str) -> String {
-    let Some(rest) = name.strip_prefix("wheel_") else {
+    let Some((prefix, rest)) = ["wheel_", "hub_"]
+        .iter()
+        .find_map(|p| name.strip_prefix(p).map(|r| (*p, r)))
+    else {
         return name.to_string();
     };
     let parts: Vec<&str> = rest.split('_').collect();
-    // wheel_{unit}_a{k}_{side}_{quantity...}
+    // {wheel|hub}_{unit}_a{k}_{side}_{quantity...}
     let mut out: Vec<String> = parts.iter().map(|p| p.to_string()).collect();
     for p in out.iter_mut() {
         if let Some(tail) = p
@@ -110,7 +119,7 @@ fn mirror_name(name: &str) -> String {
             *p = format!("l{tail}");
         }
     }
-    format!("wheel_{}", out.join("_"))
+    format!("{prefix}{}", out.join("_"))
 }
 
 fn max_articulation_error(a: &Trajectory, b: &Trajectory) -> f64 {
@@ -139,13 +148,13 @@ fn default_settings_are_accurate_on_the_lane_change() {
     let err = max_articulation_error(&default, &reference);
     eprintln!("lane change, default DP5 vs converged: max |Δφ| = {err:.2e} rad");
     assert!(err < 1e-4, "articulation error {err:.2e} rad");
-    // RK4 at 1 ms agrees as well, and halving its step shrinks the difference.
+    // RK4 agrees as well, and halving its step shrinks the difference.
     let mut rk = Settings::new(10.0);
-    rk.method = Method::Rk4 { h: 0.02 };
+    rk.method = Method::Rk4 { h: 0.004 };
     let e2 = max_articulation_error(&simulate(&c, &inputs, &rk), &reference);
-    rk.method = Method::Rk4 { h: 0.01 };
+    rk.method = Method::Rk4 { h: 0.002 };
     let e1 = max_articulation_error(&simulate(&c, &inputs, &rk), &reference);
-    eprintln!("lane change, RK4 20 ms / 10 ms: {e2:.2e} / {e1:.2e} rad");
+    eprintln!("lane change, RK4 4 ms / 2 ms: {e2:.2e} / {e1:.2e} rad");
     assert!(
         e1 < 1e-4 && e1 < e2 / 10.0,
         "RK4 errors {e2:.2e} → {e1:.2e}"
@@ -188,6 +197,7 @@ fn jackknife_and_stop_end_the_run_with_reason_and_time() {
     }
     // Free rolling through a tight turn scrubs the speed away.
     let free = Inputs {
+        brakes: Vec::new(),
         steer: SteerInput::Constant { angle: 0.3 },
         speed: SpeedController::new(SpeedControl::FreeRolling),
         initial_speed: 3.0,

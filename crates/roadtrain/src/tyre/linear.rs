@@ -1,13 +1,15 @@
-//! Linear tyre: lateral force C·α, longitudinal force as demanded, both bounded by the
-//! friction circle: |F_long| ≤ μF_z first, then |F_lat| ≤ sqrt((μF_z)² − F_long²).
+//! Linear tyre: F_x = K_x·κ, F_y = C_α·tan α, the resultant bounded by the friction circle
+//! μF_z (scaled down along its own direction when it would exceed it).
 
 use super::{SlipState, TyreForces, TyreModel};
 
-/// Linear cornering stiffness with a friction limit.
+/// Linear slip stiffnesses with a friction limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LinearTyre {
     /// Cornering stiffness \[N/rad\].
     pub cornering_stiffness: f64,
+    /// Longitudinal slip stiffness \[N\] (force per unit slip ratio).
+    pub longitudinal_stiffness: f64,
     /// Peak friction coefficient on the reference road \[-\].
     pub friction_coefficient: f64,
 }
@@ -16,17 +18,23 @@ impl TyreModel for LinearTyre {
     #[inline]
     fn forces(&self, slip: &SlipState, fz: f64, friction_scale: f64) -> TyreForces {
         let limit = (self.friction_coefficient * friction_scale * fz).max(0.0);
-        let longitudinal = slip.longitudinal_demand.clamp(-limit, limit);
-        let lateral_limit = (limit * limit - longitudinal * longitudinal)
-            .max(0.0)
-            .sqrt();
-        let lateral =
-            (self.cornering_stiffness * slip.slip_angle).clamp(-lateral_limit, lateral_limit);
+        let fx = self.longitudinal_stiffness * slip.slip_ratio;
+        let fy = self.cornering_stiffness * slip.tan_slip_angle;
+        let r = fx.hypot(fy);
+        let scale = if r > limit { limit / r } else { 1.0 };
         TyreForces {
-            longitudinal,
-            lateral,
+            longitudinal: fx * scale,
+            lateral: fy * scale,
             aligning_moment: 0.0,
         }
+    }
+
+    fn longitudinal_stiffness(&self, _fz: f64) -> f64 {
+        self.longitudinal_stiffness
+    }
+
+    fn cornering_stiffness(&self, _fz: f64) -> f64 {
+        self.cornering_stiffness
     }
 }
 
@@ -36,27 +44,32 @@ mod tests {
 
     const TYRE: LinearTyre = LinearTyre {
         cornering_stiffness: 200_000.0,
+        longitudinal_stiffness: 180_000.0,
         friction_coefficient: 0.8,
     };
 
     #[test]
     fn small_slip_is_linear_and_restoring() {
         // Contact sliding to the right (vy < 0) gives a force to the left.
-        let s = SlipState::from_velocity(20.0, -0.02, 0.0);
+        let s = SlipState::steady(20.0, -0.02, 20.0, 0.1);
         let f = TYRE.forces(&s, 30_000.0, 1.0);
-        let alpha = (0.02f64).atan2(20.0);
-        assert!((f.lateral - 200_000.0 * alpha).abs() < 1e-9);
+        assert!((f.lateral - 200_000.0 * 0.02 / 20.0).abs() < 1e-9);
         assert!(f.lateral > 0.0);
+        // Wheel turning faster than it travels: traction.
+        let s = SlipState::steady(20.0, 0.0, 20.02, 0.1);
+        let f = TYRE.forces(&s, 30_000.0, 1.0);
+        assert!((f.longitudinal - 180_000.0 * 0.001).abs() < 1e-6);
     }
 
     #[test]
     fn friction_circle_bounds_the_resultant() {
-        let s = SlipState::from_velocity(5.0, -3.0, 20_000.0);
+        let s = SlipState::steady(5.0, -3.0, 6.0, 0.1);
         let f = TYRE.forces(&s, 30_000.0, 1.0);
         let resultant = f.longitudinal.hypot(f.lateral);
         assert!((resultant - 0.8 * 30_000.0).abs() < 1e-6);
-        assert_eq!(f.longitudinal, 20_000.0);
-        // A lower friction scale lowers the bound in proportion.
+        // Direction kept: the ratio of the components is the ratio of the linear forces.
+        let ratio = (180_000.0 * 0.2) / (200_000.0 * 0.6);
+        assert!((f.longitudinal / f.lateral - ratio).abs() < 1e-12);
         let f = TYRE.forces(&s, 30_000.0, 0.5);
         assert!((f.longitudinal.hypot(f.lateral) - 0.4 * 30_000.0).abs() < 1e-6);
     }
@@ -64,7 +77,7 @@ mod tests {
     #[test]
     fn reversing_contact_still_restores() {
         // Slip angle uses |vx|, so the force opposes the lateral sliding either way.
-        let f = TYRE.forces(&SlipState::from_velocity(-1.0, 0.01, 0.0), 30_000.0, 1.0);
+        let f = TYRE.forces(&SlipState::steady(-1.0, 0.01, -1.0, 0.1), 30_000.0, 1.0);
         assert!(f.lateral < 0.0);
     }
 }

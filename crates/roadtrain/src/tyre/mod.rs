@@ -1,35 +1,50 @@
-//! Tyre force models behind one trait, [`TyreModel`]: the slip state of the contact patch and
-//! its vertical load in, forces in the wheel frame out. The longitudinal force of this issue
-//! is a demand from the speed controller that the tyre realises within its friction limit;
-//! wheel-spin slip arrives with the force-model issue and plugs in through [`SlipState`].
+//! Tyre force models behind one trait, [`TyreModel`]: the slip of the contact patch and its
+//! vertical load in, forces in the wheel frame out.
+//!
+//! Conventions (ISO 8855 axes: x along the wheel heading, y to its left, z up):
+//! - longitudinal slip κ = −V_sx/|V_x|, V_sx = V_x − Ω·r_e (positive when driving);
+//! - slip angle α with tan α = −V_y/|V_x|: positive α gives a force to the left.
+//!
+//! With tyre relaxation (`crate::drive`) κ and tan α are the deflection-based transient slips,
+//! defined at a standstill too. Every model is odd in α for a tyre that is its own mirror image;
+//! a measured tyre is mirrored for the other side of the vehicle by [`Tyre::forces_on_side`].
 
+mod brush;
 mod linear;
+pub mod magic_formula;
+pub mod tir;
 
+pub use brush::BrushTyre;
 pub use linear::LinearTyre;
+pub use magic_formula::MagicFormula;
 
-/// Kinematic state of one contact patch, in the wheel frame (x along the wheel heading,
-/// y to its left).
+/// Slip state of one contact patch (wheel frame).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct SlipState {
-    /// Contact-point velocity along the wheel heading \[m/s\].
+    /// Forward speed of the contact point along the wheel heading \[m/s\] (its sign says
+    /// whether the wheel rolls forward).
     pub vx: f64,
-    /// Contact-point velocity across the wheel, to the left \[m/s\].
-    pub vy: f64,
-    /// Slip angle α = atan2(−vy, |vx|) \[rad\]; positive α gives a force to the left.
-    pub slip_angle: f64,
-    /// Longitudinal force asked of the tyre by the driveline \[N\] (forward positive).
-    pub longitudinal_demand: f64,
+    /// Longitudinal slip κ \[-\].
+    pub slip_ratio: f64,
+    /// tan α, the tangent of the slip angle \[-\]; the Magic Formula's α* (Pacejka 2012 eq. 4.E3).
+    pub tan_slip_angle: f64,
 }
 
 impl SlipState {
-    /// Slip state from a contact velocity in the wheel frame.
-    pub fn from_velocity(vx: f64, vy: f64, longitudinal_demand: f64) -> Self {
+    /// Steady-state slips from contact velocities (vx, vy) and the wheel's circumferential
+    /// speed Ω·r_e, with |V_x| bounded below by `v_low` \[m/s\].
+    pub fn steady(vx: f64, vy: f64, rolling_speed: f64, v_low: f64) -> Self {
+        let den = vx.abs().max(v_low);
         SlipState {
             vx,
-            vy,
-            slip_angle: (-vy).atan2(vx.abs()),
-            longitudinal_demand,
+            slip_ratio: (rolling_speed - vx) / den,
+            tan_slip_angle: -vy / den,
         }
+    }
+
+    /// Slip angle α \[rad\].
+    pub fn slip_angle(&self) -> f64 {
+        self.tan_slip_angle.atan()
     }
 }
 
@@ -40,15 +55,21 @@ pub struct TyreForces {
     pub longitudinal: f64,
     /// Lateral force, to the left \[N\] (the paper's Y).
     pub lateral: f64,
-    /// Aligning moment about the vertical axis \[N·m\].
+    /// Aligning moment about the vertical axis, anticlockwise seen from above \[N·m\].
     pub aligning_moment: f64,
 }
 
 /// A tyre force model.
 pub trait TyreModel {
-    /// Forces for slip state `slip`, vertical load `fz` \[N\] and road friction scale
-    /// `friction_scale` (1 = the tyre's reference road). Must not allocate.
+    /// Forces for slip state `slip`, vertical load `fz` \[N\] (≤ 0: no contact, no force) and
+    /// road friction scale `friction_scale` (1 = the tyre's reference road). Must not allocate.
     fn forces(&self, slip: &SlipState, fz: f64, friction_scale: f64) -> TyreForces;
+
+    /// Longitudinal slip stiffness ∂F_x/∂κ at zero slip and load `fz` \[N\].
+    fn longitudinal_stiffness(&self, fz: f64) -> f64;
+
+    /// Cornering stiffness ∂F_y/∂α at zero slip and load `fz` \[N/rad\] (positive).
+    fn cornering_stiffness(&self, fz: f64) -> f64;
 }
 
 /// The tyre models a vehicle file can name (enum dispatch keeps the hot path inlinable).
@@ -56,13 +77,68 @@ pub trait TyreModel {
 pub enum Tyre {
     /// Linear, friction-limited.
     Linear(LinearTyre),
+    /// Brush (Fiala) with combined slip.
+    Brush(BrushTyre),
+    /// Pacejka Magic Formula 5.2 from a `.tir` file (boxed: it carries ~120 coefficients).
+    MagicFormula(Box<MagicFormula>),
+}
+
+impl Tyre {
+    /// Forces of the tyre fitted on side `left` (true) or right. A tyre is described as
+    /// mounted on the left; on the right it is its mirror image: F_y(α) → −F_y(−α),
+    /// M_z(α) → −M_z(−α) (MF-Tyre's TYRESIDE convention). Models that are odd in α give the
+    /// same result either way.
+    #[inline]
+    pub fn forces_on_side(
+        &self,
+        left: bool,
+        slip: &SlipState,
+        fz: f64,
+        friction_scale: f64,
+    ) -> TyreForces {
+        if left {
+            self.forces(slip, fz, friction_scale)
+        } else {
+            let mirrored = SlipState {
+                tan_slip_angle: -slip.tan_slip_angle,
+                ..*slip
+            };
+            let f = self.forces(&mirrored, fz, friction_scale);
+            TyreForces {
+                longitudinal: f.longitudinal,
+                lateral: -f.lateral,
+                aligning_moment: -f.aligning_moment,
+            }
+        }
+    }
 }
 
 impl TyreModel for Tyre {
     #[inline]
     fn forces(&self, slip: &SlipState, fz: f64, friction_scale: f64) -> TyreForces {
+        if fz <= 0.0 {
+            return TyreForces::default();
+        }
         match self {
             Tyre::Linear(t) => t.forces(slip, fz, friction_scale),
+            Tyre::Brush(t) => t.forces(slip, fz, friction_scale),
+            Tyre::MagicFormula(t) => t.forces(slip, fz, friction_scale),
+        }
+    }
+
+    fn longitudinal_stiffness(&self, fz: f64) -> f64 {
+        match self {
+            Tyre::Linear(t) => t.longitudinal_stiffness(fz),
+            Tyre::Brush(t) => t.longitudinal_stiffness(fz),
+            Tyre::MagicFormula(t) => t.longitudinal_stiffness(fz),
+        }
+    }
+
+    fn cornering_stiffness(&self, fz: f64) -> f64 {
+        match self {
+            Tyre::Linear(t) => t.cornering_stiffness(fz),
+            Tyre::Brush(t) => t.cornering_stiffness(fz),
+            Tyre::MagicFormula(t) => t.cornering_stiffness(fz),
         }
     }
 }

@@ -7,10 +7,14 @@ use std::fmt;
 
 use toml::de::{DeTable, DeValue};
 
-use super::spec::{AxleSpec, CouplingSpec, SteeringKind, TyreLayout, TyreModelKind, VehicleSpec};
-use super::{Axle, Body, Combination, Coupling, Side, Steering, Unit, Wheel};
-use crate::loads::{static_loads, UnitStatics};
-use crate::tyre::{LinearTyre, Tyre};
+use std::collections::BTreeMap;
+
+use super::spec::{
+    AxleSpec, CouplingSpec, SteeringKind, TyreLayout, TyreModelKind, TyreSpec, VehicleSpec,
+};
+use super::{Axle, Body, Combination, Coupling, Side, Steering, Unit, Wheel, WheelData};
+use crate::loads::{static_loads, LoadTransfer, UnitStatics};
+use crate::tyre::{BrushTyre, LinearTyre, MagicFormula, Tyre};
 
 /// One problem with a vehicle file.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -61,8 +65,24 @@ impl fmt::Display for VehicleErrors {
 }
 
 /// Parses, validates and builds a combination from TOML text. `file` names the source in
-/// messages.
+/// messages. Tyre files are looked up among the shipped tyres ([`super::presets::tyre_file`]).
 pub fn from_toml(src: &str, file: &str) -> Result<Combination, VehicleErrors> {
+    from_toml_with(src, file, &|name| {
+        super::presets::tyre_file(name)
+            .map(str::to_string)
+            .ok_or_else(|| format!("no shipped tyre file `{name}`"))
+    })
+}
+
+/// Reads tyre property files named in a vehicle file: the text, or why it cannot be read.
+pub type TyreSource<'a> = &'a dyn Fn(&str) -> Result<String, String>;
+
+/// As [`from_toml`], with `tyres` supplying the text of each `.tir` file named.
+pub fn from_toml_with(
+    src: &str,
+    file: &str,
+    tyres: TyreSource,
+) -> Result<Combination, VehicleErrors> {
     let spec = parse(src, file)?;
     let mut ctx = Checker {
         file,
@@ -73,7 +93,7 @@ pub fn from_toml(src: &str, file: &str) -> Result<Combination, VehicleErrors> {
     if !ctx.errors.is_empty() {
         return Err(VehicleErrors(ctx.errors));
     }
-    build(spec, &mut ctx).map_err(|()| VehicleErrors(ctx.errors))
+    build(spec, tyres, &mut ctx).map_err(|()| VehicleErrors(ctx.errors))
 }
 
 fn parse(src: &str, file: &str) -> Result<VehicleSpec, VehicleErrors> {
@@ -418,25 +438,199 @@ fn validate_axle(p: &str, a: &AxleSpec, unit: usize, n_units: usize, len: f64, c
         (_, Some(s)) => ctx.positive(&format!("{p}.load_share"), s, "the load share"),
         _ => {}
     }
-    let t = &a.tyre;
-    match t.model {
-        TyreModelKind::Linear => {
-            ctx.positive(
-                &format!("{p}.tyre.cornering_stiffness_n_per_rad"),
-                t.cornering_stiffness_n_per_rad,
-                "the cornering stiffness",
-            );
-            ctx.positive(
-                &format!("{p}.tyre.friction_coefficient"),
-                t.friction_coefficient,
-                "the friction coefficient",
+    ctx.positive(
+        &format!("{p}.roll_stiffness_n_m_per_rad"),
+        a.roll_stiffness_n_m_per_rad,
+        "the roll stiffness",
+    );
+    ctx.non_negative(
+        &format!("{p}.roll_centre_height_m"),
+        a.roll_centre_height_m,
+        "the roll-centre height",
+    );
+    if let Some(t) = a.max_brake_torque_n_m {
+        ctx.non_negative(&format!("{p}.max_brake_torque_n_m"), t, "the brake torque");
+    }
+    validate_tyre(&format!("{p}.tyre"), &a.tyre.spec(), ctx);
+}
+
+fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
+    let (allowed, model): (&[&str], &str) = match t.model {
+        TyreModelKind::Linear => (&["cornering", "longitudinal"], "linear"),
+        TyreModelKind::Brush => (&["cornering", "longitudinal", "brush"], "brush"),
+        TyreModelKind::MagicFormula => (&["file", "scale"], "magic_formula"),
+    };
+    let given = [
+        (
+            "cornering",
+            "cornering_stiffness_n_per_rad",
+            t.cornering_stiffness_n_per_rad.is_some(),
+        ),
+        (
+            "longitudinal",
+            "longitudinal_stiffness_n",
+            t.longitudinal_stiffness_n.is_some(),
+        ),
+        ("brush", "nominal_load_n", t.nominal_load_n.is_some()),
+        ("brush", "load_exponent", t.load_exponent.is_some()),
+        ("file", "file", t.file.is_some()),
+        ("scale", "friction_scale", t.friction_scale != 1.0),
+    ];
+    for (kind, key, present) in given {
+        if present && !allowed.contains(&kind) {
+            ctx.fail(
+                &format!("{p}.{key}"),
+                format!(": does not apply to model = \"{model}\""),
             );
         }
     }
+    match t.model {
+        TyreModelKind::Linear | TyreModelKind::Brush => {
+            match t.cornering_stiffness_n_per_rad {
+                Some(c) => ctx.positive(
+                    &format!("{p}.cornering_stiffness_n_per_rad"),
+                    c,
+                    "the cornering stiffness",
+                ),
+                None => ctx.fail(
+                    &format!("{p}.cornering_stiffness_n_per_rad"),
+                    format!(": missing; model = \"{model}\" needs the cornering stiffness"),
+                ),
+            }
+            if let Some(k) = t.longitudinal_stiffness_n {
+                ctx.positive(
+                    &format!("{p}.longitudinal_stiffness_n"),
+                    k,
+                    "the slip stiffness",
+                );
+            }
+            ctx.positive(
+                &format!("{p}.friction_coefficient"),
+                t.friction_coefficient,
+                "the friction coefficient",
+            );
+            if let Some(f) = t.nominal_load_n {
+                ctx.positive(&format!("{p}.nominal_load_n"), f, "the nominal load");
+            }
+            if let Some(e) = t.load_exponent {
+                if ctx.finite(&format!("{p}.load_exponent"), e) && !(0.0..=2.0).contains(&e) {
+                    ctx.fail(
+                        &format!("{p}.load_exponent"),
+                        format!(" = {e}: must lie in 0 … 2"),
+                    );
+                }
+            }
+        }
+        TyreModelKind::MagicFormula => {
+            if t.file.is_none() {
+                ctx.fail(
+                    &format!("{p}.file"),
+                    ": missing; model = \"magic_formula\" needs its .tir file".into(),
+                );
+            }
+            ctx.positive(
+                &format!("{p}.friction_scale"),
+                t.friction_scale,
+                "the friction scale",
+            );
+        }
+    }
+    if let Some(r) = t.rolling_radius_m {
+        ctx.positive(&format!("{p}.rolling_radius_m"), r, "the rolling radius");
+    }
+    ctx.positive(
+        &format!("{p}.spin_inertia_kg_m2"),
+        t.spin_inertia_kg_m2,
+        "the spin inertia",
+    );
+    ctx.non_negative(
+        &format!("{p}.rolling_resistance"),
+        t.rolling_resistance,
+        "the rolling resistance",
+    );
+    ctx.non_negative(
+        &format!("{p}.relaxation_length_lateral_m"),
+        t.relaxation_length_lateral_m,
+        "the relaxation length",
+    );
+    ctx.non_negative(
+        &format!("{p}.relaxation_length_longitudinal_m"),
+        t.relaxation_length_longitudinal_m,
+        "the relaxation length",
+    );
+}
+
+/// The tyre model and wheel data of an axle whose tyres carry `static_load` \[N\] each.
+/// `parsed` caches Magic Formula files by name.
+fn build_tyre(
+    p: &str,
+    t: &TyreSpec,
+    static_load: f64,
+    tyres: TyreSource,
+    parsed: &mut BTreeMap<String, MagicFormula>,
+    ctx: &mut Checker,
+) -> Option<(Tyre, WheelData)> {
+    let mut radius = 0.5;
+    let tyre = match t.model {
+        TyreModelKind::Linear => {
+            let c = t.cornering_stiffness_n_per_rad.unwrap_or(0.0);
+            Tyre::Linear(LinearTyre {
+                cornering_stiffness: c,
+                longitudinal_stiffness: t.longitudinal_stiffness_n.unwrap_or(0.95 * c),
+                friction_coefficient: t.friction_coefficient,
+            })
+        }
+        TyreModelKind::Brush => {
+            let c = t.cornering_stiffness_n_per_rad.unwrap_or(0.0);
+            Tyre::Brush(BrushTyre {
+                cornering_stiffness: c,
+                longitudinal_stiffness: t.longitudinal_stiffness_n.unwrap_or(0.95 * c),
+                nominal_load: t.nominal_load_n.unwrap_or(static_load),
+                load_exponent: t.load_exponent.unwrap_or(0.8),
+                friction_coefficient: t.friction_coefficient,
+            })
+        }
+        TyreModelKind::MagicFormula => {
+            let name = t.file.clone().unwrap_or_default();
+            if !parsed.contains_key(&name) {
+                let text = match tyres(&name) {
+                    Ok(text) => text,
+                    Err(e) => {
+                        ctx.fail(&format!("{p}.file"), format!(" = \"{name}\": {e}"));
+                        return None;
+                    }
+                };
+                match MagicFormula::from_tir(&text) {
+                    Ok(mf) => {
+                        parsed.insert(name.clone(), mf);
+                    }
+                    Err(e) => {
+                        ctx.fail(&format!("{p}.file"), format!(" = \"{name}\": {e}"));
+                        return None;
+                    }
+                }
+            }
+            let mut mf = parsed[&name].clone();
+            mf.c.LMUX *= t.friction_scale;
+            mf.c.LMUY *= t.friction_scale;
+            radius = mf.default_rolling_radius();
+            Tyre::MagicFormula(Box::new(mf))
+        }
+    };
+    Some((
+        tyre,
+        WheelData {
+            rolling_radius: t.rolling_radius_m.unwrap_or(radius),
+            spin_inertia: t.spin_inertia_kg_m2,
+            rolling_resistance: t.rolling_resistance,
+            relaxation_lateral: t.relaxation_length_lateral_m,
+            relaxation_longitudinal: t.relaxation_length_longitudinal_m,
+        },
+    ))
 }
 
 /// Builds the simulation form from a validated spec (stations relative to each CoG).
-fn build(spec: VehicleSpec, ctx: &mut Checker) -> Result<Combination, ()> {
+fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Combination, ()> {
     let coupling = |c: &Option<CouplingSpec>, cog: f64| {
         c.map(|c| Coupling {
             kind: c.kind,
@@ -486,10 +680,25 @@ fn build(spec: VehicleSpec, ctx: &mut Checker) -> Result<Combination, ()> {
                 scrub_radius: a.scrub_radius_m,
                 driven: a.driven,
                 braked: a.braked,
+                support_group: id,
+                load_share: a.load_share.unwrap_or(1.0),
+                differential: a.differential,
+                max_brake_torque: a.max_brake_torque_n_m.unwrap_or(f64::INFINITY),
+                roll_stiffness: a.roll_stiffness_n_m_per_rad,
+                roll_centre_height: a.roll_centre_height_m,
+                // Set once the static loads are known (a brush tyre's default nominal load).
                 tyre: Tyre::Linear(LinearTyre {
-                    cornering_stiffness: a.tyre.cornering_stiffness_n_per_rad,
-                    friction_coefficient: a.tyre.friction_coefficient,
+                    cornering_stiffness: 0.0,
+                    longitudinal_stiffness: 0.0,
+                    friction_coefficient: 0.0,
                 }),
+                wheel: WheelData {
+                    rolling_radius: 0.5,
+                    spin_inertia: 1.0,
+                    rolling_resistance: 0.0,
+                    relaxation_lateral: 0.0,
+                    relaxation_longitudinal: 0.0,
+                },
                 static_load: 0.0,
             });
         }
@@ -528,11 +737,35 @@ fn build(spec: VehicleSpec, ctx: &mut Checker) -> Result<Combination, ()> {
             return Err(());
         }
     };
-    // Steering laws need the static loads (default Ackermann wheelbase).
+    // Tyres and steering laws need the static loads (brush nominal load, Ackermann wheelbase).
+    let mut parsed = BTreeMap::new();
+    let mut tyre_failed = false;
     for (i, (u, order)) in spec.units.iter().zip(&orders).enumerate() {
         let unit = &mut units[i];
-        for slot in 0..order.len() {
-            unit.axles[slot].static_load = loads.axle_loads[i][slot];
+        for (slot, &k) in order.iter().enumerate() {
+            let axle = &mut unit.axles[slot];
+            axle.static_load = loads.axle_loads[i][slot];
+            let per_tyre = axle.static_load
+                / if axle.layout == TyreLayout::Dual {
+                    4.0
+                } else {
+                    2.0
+                };
+            let path = format!("units[{i}].axles[{k}].tyre");
+            match build_tyre(
+                &path,
+                &u.axles[k].tyre.spec(),
+                per_tyre,
+                tyres,
+                &mut parsed,
+                ctx,
+            ) {
+                Some((t, w)) => {
+                    axle.tyre = t;
+                    axle.wheel = w;
+                }
+                None => tyre_failed = true,
+            }
         }
         // Load-weighted centre of the fixed axles: the default Ackermann reference.
         let (sum_w, sum_wx) = order
@@ -579,14 +812,25 @@ fn build(spec: VehicleSpec, ctx: &mut Checker) -> Result<Combination, ()> {
             };
         }
     }
+    if tyre_failed {
+        return Err(());
+    }
     let wheels = wheels_of(&units);
-    Ok(Combination {
+    let combination = Combination {
         name: spec.name.clone(),
         description: spec.description.clone(),
         units,
         wheels,
         spec,
-    })
+    };
+    if let Err(e) = LoadTransfer::new(&combination) {
+        ctx.fail(
+            &format!("units[{}].axles", e.unit),
+            format!(": {}", e.message),
+        );
+        return Err(());
+    }
+    Ok(combination)
 }
 
 /// Tyre positions of all units, as mirror pairs (outer pair first), with static loads.

@@ -9,7 +9,7 @@ pub mod presets;
 pub mod spec;
 
 pub use load::{from_toml, VehicleError, VehicleErrors};
-pub use spec::{CouplingKind, SteeringKind, TyreLayout, VehicleSpec};
+pub use spec::{CouplingKind, Differential, SteeringKind, TyreLayout, VehicleSpec};
 
 use crate::tyre::Tyre;
 
@@ -112,10 +112,39 @@ pub struct Axle {
     pub driven: bool,
     /// Braked axle.
     pub braked: bool,
+    /// Static support group within the unit (axles of a tandem share one id).
+    pub support_group: usize,
+    /// Share of the group's static load \[-\].
+    pub load_share: f64,
+    /// Driven axle: its differential.
+    pub differential: Differential,
+    /// Largest brake torque of one hub \[N·m\] (∞: no limit).
+    pub max_brake_torque: f64,
+    /// Suspension roll stiffness \[N·m/rad\].
+    pub roll_stiffness: f64,
+    /// Roll-centre height \[m\].
+    pub roll_centre_height: f64,
     /// The tyre on every wheel position of the axle.
     pub tyre: Tyre,
+    /// Wheel data of that tyre (radius, inertia, rolling resistance, relaxation).
+    pub wheel: WheelData,
     /// Static vertical load on the whole axle \[N\] (loads.rs).
     pub static_load: f64,
+}
+
+/// Rotational and transient data of one tyre position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WheelData {
+    /// Effective rolling radius r_e \[m\].
+    pub rolling_radius: f64,
+    /// Spin inertia \[kg·m²\].
+    pub spin_inertia: f64,
+    /// Rolling-resistance coefficient f_r \[-\].
+    pub rolling_resistance: f64,
+    /// Lateral relaxation length σ_α \[m\] (0: none).
+    pub relaxation_lateral: f64,
+    /// Longitudinal relaxation length σ_κ \[m\] (0: none).
+    pub relaxation_longitudinal: f64,
 }
 
 /// Side of the vehicle.
@@ -190,6 +219,13 @@ impl Combination {
                 Steering::Command { hinge, ratio } => ratio * phi[hinge - 1],
             };
         }
+    }
+
+    /// Track of an axle: distance between the left and right contact centres (twin-pair
+    /// centres for duals) at zero steer \[m\].
+    pub fn track(&self, unit: usize, axle: usize) -> f64 {
+        let a = &self.units[unit].axles[axle];
+        2.0 * (a.half_track + a.scrub_radius)
     }
 
     /// Index of a unit by name.

@@ -44,3 +44,15 @@ pub fn find(name: &str) -> Option<&'static Preset> {
 pub fn load(name: &str) -> Option<Result<Combination, VehicleErrors>> {
     find(name).map(|p| from_toml(p.toml, &format!("presets/{}.toml", p.name)))
 }
+
+/// The shipped tyre property files (`presets/tyres/`): file name and text.
+pub const TYRE_FILES: &[(&str, &str)] = &[(
+    "335_65R22_5_G275MSA_95psi.tir",
+    include_str!("../../../../presets/tyres/335_65R22_5_G275MSA_95psi.tir"),
+)];
+
+/// A shipped tyre file by name (a leading `tyres/` is allowed).
+pub fn tyre_file(name: &str) -> Option<&'static str> {
+    let name = name.strip_prefix("tyres/").unwrap_or(name);
+    TYRE_FILES.iter().find(|t| t.0 == name).map(|t| t.1)
+}

@@ -186,8 +186,20 @@ pub struct AxleSpec {
     /// Relative share of the group's static load (default 1).
     #[serde(default)]
     pub load_share: Option<f64>,
+    /// Driven axle: open or locked differential (default open).
+    #[serde(default)]
+    pub differential: Differential,
+    /// Largest brake torque one hub (one side) can apply \[N·m\] (default: no limit).
+    #[serde(default)]
+    pub max_brake_torque_n_m: Option<f64>,
+    /// Roll stiffness of the axle's suspension \[N·m/rad\] (default 1.0e6).
+    #[serde(default = "default_roll_stiffness")]
+    pub roll_stiffness_n_m_per_rad: f64,
+    /// Height of the axle's roll centre above the ground \[m\] (default 0.7).
+    #[serde(default = "default_roll_centre")]
+    pub roll_centre_height_m: f64,
     /// The tyre fitted to every wheel position of this axle.
-    pub tyre: TyreSpec,
+    pub tyre: TyreField,
 }
 
 fn yes() -> bool {
@@ -198,23 +210,160 @@ fn yes() -> bool {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TyreModelKind {
-    /// Linear cornering stiffness, saturated at the friction limit.
+    /// Linear slip stiffnesses, saturated at the friction circle.
     Linear,
+    /// Brush (Fiala) model with combined slip and load-dependent stiffness.
+    Brush,
+    /// Pacejka Magic Formula 5.2 from a `.tir` file (`file`).
+    MagicFormula,
 }
 
-/// Tyre parameters, per tyre.
+/// The `tyre` key of an axle: a `.tir` file name (Magic Formula with default wheel data) or a
+/// table of parameters.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum TyreField {
+    /// `tyre = "file.tir"`.
+    File(String),
+    /// `tyre = { model = …, … }`.
+    Spec(TyreSpec),
+}
+
+impl TyreField {
+    /// The parameters, a bare file name read as a Magic Formula tyre with default wheel data.
+    pub fn spec(&self) -> TyreSpec {
+        match self {
+            TyreField::Spec(s) => s.clone(),
+            TyreField::File(f) => TyreSpec {
+                file: Some(f.clone()),
+                ..TyreSpec::of(TyreModelKind::MagicFormula)
+            },
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for TyreField {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = TyreField;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a .tir file name or a table of tyre parameters")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<TyreField, E> {
+                Ok(TyreField::File(v.to_string()))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, m: A) -> Result<TyreField, A::Error> {
+                TyreSpec::deserialize(serde::de::value::MapAccessDeserializer::new(m))
+                    .map(TyreField::Spec)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// Tyre parameters, per tyre. Which keys apply depends on `model`; `docs/vehicle-format.md`
+/// lists them with their defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TyreSpec {
     /// Which tyre model.
     pub model: TyreModelKind,
-    /// Cornering stiffness of one tyre \[N/rad\].
-    pub cornering_stiffness_n_per_rad: f64,
-    /// Peak friction coefficient of the tyre on the reference road \[-\] (default 0.8).
+    /// Magic Formula: the `.tir` file, relative to the vehicle file (or a shipped tyre's name).
+    #[serde(default)]
+    pub file: Option<String>,
+    /// Linear / brush: cornering stiffness of one tyre \[N/rad\] (brush: at `nominal_load_n`).
+    #[serde(default)]
+    pub cornering_stiffness_n_per_rad: Option<f64>,
+    /// Linear / brush: longitudinal slip stiffness \[N per unit slip\]; default 0.95 × the
+    /// cornering stiffness per radian.
+    #[serde(default)]
+    pub longitudinal_stiffness_n: Option<f64>,
+    /// Linear / brush: peak friction coefficient on the vehicle file's road \[-\] (default 0.8).
     #[serde(default = "default_friction")]
     pub friction_coefficient: f64,
+    /// Brush: load at which the stiffnesses are given \[N\] (default: the static tyre load).
+    #[serde(default)]
+    pub nominal_load_n: Option<f64>,
+    /// Brush: exponent p of K(F_z) = K_nom·(F_z/F_nom)^p \[-\] (default 0.8).
+    #[serde(default)]
+    pub load_exponent: Option<f64>,
+    /// Magic Formula: road friction relative to the file's test surface, multiplying LMUX and
+    /// LMUY \[-\] (default 1).
+    #[serde(default = "one")]
+    pub friction_scale: f64,
+    /// Effective rolling radius r_e \[m\] (default: Magic Formula UNLOADED_RADIUS − F_z,nom/(3
+    /// VERTICAL_STIFFNESS); others 0.5 m).
+    #[serde(default)]
+    pub rolling_radius_m: Option<f64>,
+    /// Spin inertia of the wheel with its share of brake and hub \[kg·m²\] (default 12).
+    #[serde(default = "default_spin_inertia")]
+    pub spin_inertia_kg_m2: f64,
+    /// Rolling-resistance coefficient f_r: torque f_r·F_z·r_e against rolling \[-\]
+    /// (default 0.006).
+    #[serde(default = "default_rolling_resistance")]
+    pub rolling_resistance: f64,
+    /// Lateral relaxation length σ_α \[m\] (default 0.6; 0 = no lag).
+    #[serde(default = "default_sigma_lateral")]
+    pub relaxation_length_lateral_m: f64,
+    /// Longitudinal relaxation length σ_κ \[m\] (default 0.3; 0 = no lag).
+    #[serde(default = "default_sigma_longitudinal")]
+    pub relaxation_length_longitudinal_m: f64,
+}
+
+impl TyreSpec {
+    /// Every optional key at its default.
+    pub fn of(model: TyreModelKind) -> Self {
+        TyreSpec {
+            model,
+            file: None,
+            cornering_stiffness_n_per_rad: None,
+            longitudinal_stiffness_n: None,
+            friction_coefficient: default_friction(),
+            nominal_load_n: None,
+            load_exponent: None,
+            friction_scale: 1.0,
+            rolling_radius_m: None,
+            spin_inertia_kg_m2: default_spin_inertia(),
+            rolling_resistance: default_rolling_resistance(),
+            relaxation_length_lateral_m: default_sigma_lateral(),
+            relaxation_length_longitudinal_m: default_sigma_longitudinal(),
+        }
+    }
 }
 
 fn default_friction() -> f64 {
     0.8
+}
+fn one() -> f64 {
+    1.0
+}
+fn default_spin_inertia() -> f64 {
+    12.0
+}
+fn default_rolling_resistance() -> f64 {
+    0.006
+}
+fn default_sigma_lateral() -> f64 {
+    0.6
+}
+fn default_sigma_longitudinal() -> f64 {
+    0.3
+}
+fn default_roll_stiffness() -> f64 {
+    1.0e6
+}
+fn default_roll_centre() -> f64 {
+    0.7
+}
+
+/// Differential of a driven axle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Differential {
+    /// Open: equal torque to the left and right hub, which spin freely of each other.
+    #[default]
+    Open,
+    /// Locked: the axle's hubs turn together (one spin degree of freedom).
+    Locked,
 }

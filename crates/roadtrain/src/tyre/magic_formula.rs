@@ -1,0 +1,348 @@
+//! Pacejka Magic Formula 5.2 (Pacejka 2006, *Tyre and Vehicle Dynamics*, 2nd ed., §4.3.2,
+//! eqs. 4.E1–4.E71; the TNO MF-Tyre 5.x `.tir` parameter names), steady-state forces and
+//! aligning moment for pure and combined slip, read from a `.tir` file.
+//!
+//! The planar model has no camber, so γ = 0: the camber coefficients are read but have no
+//! effect, and no turn slip (ζ_i = 1). In the MF sign convention (ISO W-axes) the slip angle
+//! is α_MF = −α of [`super::SlipState`] (tan α_MF = V_y/|V_x|, so that PKY1 < 0 gives a
+//! restoring force); forces and M_z are then in the same axes as ours.
+//!
+//! Combined slip (USE_MODE 4) follows the file: Pacejka's weighting functions G_xα, G_yκ with
+//! the R-coefficients (4.E50–4.E67), or, when `FE_METHOD = 'YES'`, the friction ellipse built on
+//! the resultant practical slip (documented in `docs/model.md` §5): with shifted slips
+//! κ_s = κ + S_Hx and a_s = tan α_MF + S_Hy, ρ = |(κ_s, a_s)|,
+//! F_x = (|κ_s|/ρ)·F̂_x(sgn κ_s·ρ) + S_Vx and F_y = (|a_s|/ρ)·F̂_y(sgn a_s·ρ) + S_Vy,
+//! F̂ being the pure-slip sine curves without their vertical shift. USE_MODE 3 uses the pure
+//! forces unchanged.
+//!
+//! Road friction scales the peak friction: λ*_μx = LMUX·μ_road, λ*_μy = LMUY·μ_road
+//! (eqs. 4.E7, 4.E13 with λ'_μ = λ*_μ), which leaves the cornering and slip stiffnesses alone.
+
+use super::tir::{TirError, TirFile};
+use super::{SlipState, TyreForces, TyreModel};
+use std::f64::consts::FRAC_2_PI;
+
+macro_rules! coefficients {
+    ($( $section:literal : required [$($req:ident),* $(,)?] optional [$($opt:ident),* $(,)?] ; )*) => {
+        /// The MF 5.2 coefficients used (names as in the `.tir` file; SI units).
+        #[allow(non_snake_case, missing_docs)]
+        #[derive(Debug, Clone, PartialEq)]
+        pub struct Coefficients { $($(pub $req: f64,)* $(pub $opt: f64,)*)* }
+
+        impl Coefficients {
+            /// Reads the coefficients: each required one must be present; optional ones
+            /// default to 0, scaling factors (`L…`) to 1.
+            fn from_tir(f: &TirFile) -> Result<Self, TirError> {
+                let mut missing: Vec<String> = Vec::new();
+                let mut need = |key: &str, section: &str| match f.number(key) {
+                    Some(v) => v,
+                    None => {
+                        missing.push(format!("{key} in [{section}]"));
+                        f64::NAN
+                    }
+                };
+                let c = Coefficients {
+                    $($($req: need(stringify!($req), $section),)*
+                      $($opt: f.number(stringify!($opt)).unwrap_or(if $section == "SCALING_COEFFICIENTS" { 1.0 } else { 0.0 }),)*)*
+                };
+                if missing.is_empty() {
+                    Ok(c)
+                } else {
+                    Err(TirError { line: None, message: format!("missing required coefficient{} {}", if missing.len() > 1 { "s" } else { "" }, missing.join(", ")) })
+                }
+            }
+        }
+    };
+}
+
+coefficients! {
+    "VERTICAL": required [FNOMIN] optional [VERTICAL_STIFFNESS];
+    "DIMENSION": required [UNLOADED_RADIUS] optional [];
+    "SCALING_COEFFICIENTS": required [] optional [LFZO, LCX, LMUX, LEX, LKX, LHX, LVX, LCY, LMUY, LEY,
+        LKY, LHY, LVY, LTR, LRES, LXAL, LYKA, LVYKA, LS];
+    "LONGITUDINAL_COEFFICIENTS": required [PCX1, PDX1, PDX2, PEX1, PEX2, PEX3, PEX4, PKX1, PKX2, PKX3,
+        PHX1, PHX2, PVX1, PVX2] optional [RBX1, RBX2, RCX1, REX1, REX2, RHX1];
+    "LATERAL_COEFFICIENTS": required [PCY1, PDY1, PDY2, PEY1, PEY2, PEY3, PKY1, PKY2, PHY1, PHY2,
+        PVY1, PVY2] optional [RBY1, RBY2, RBY3, RCY1, REY1, REY2, RHY1, RHY2, RVY1, RVY2, RVY4,
+        RVY5, RVY6];
+    "ALIGNING_COEFFICIENTS": required [QBZ1, QBZ2, QBZ3, QBZ9, QCZ1, QDZ1, QDZ2, QDZ6, QDZ7, QEZ1,
+        QEZ2, QEZ3, QEZ4, QHZ1, QHZ2] optional [QBZ10, SSZ1, SSZ2];
+}
+
+/// How combined slip is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Combination {
+    /// USE_MODE 3: the pure-slip forces, uncombined.
+    Uncombined,
+    /// Pacejka's weighting functions (eqs. 4.E50–4.E67).
+    Weighting,
+    /// `FE_METHOD = 'YES'`: friction ellipse on the resultant practical slip.
+    FrictionEllipse,
+}
+
+/// A Magic Formula 5.2 tyre.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MagicFormula {
+    /// Coefficients from the file.
+    pub c: Coefficients,
+    /// Combined-slip method.
+    pub combination: Combination,
+}
+
+/// Intermediate values of the pure-slip formulas at one load.
+#[derive(Debug, Clone, Copy)]
+struct Load {
+    fz: f64,
+    dfz: f64,
+    fz0: f64,
+}
+
+impl MagicFormula {
+    /// Reads a `.tir` file's text. `PROPERTY_FILE_FORMAT` must be 'MF_05' or 'MF_5.2'.
+    pub fn from_tir(src: &str) -> Result<MagicFormula, TirError> {
+        let f = TirFile::parse(src)?;
+        match f.text("PROPERTY_FILE_FORMAT").map(str::to_ascii_uppercase) {
+            Some(v) if v == "MF_05" || v == "MF_5.2" => {}
+            Some(v) => {
+                return Err(TirError {
+                    line: f
+                        .sections
+                        .get("MODEL")
+                        .and_then(|m| m.get("PROPERTY_FILE_FORMAT"))
+                        .map(|x| x.1),
+                    message: format!(
+                        "PROPERTY_FILE_FORMAT = '{v}': this reader implements 'MF_05' / 'MF_5.2'"
+                    ),
+                })
+            }
+            None => {
+                return Err(TirError {
+                    line: None,
+                    message: "missing PROPERTY_FILE_FORMAT in [MODEL]".into(),
+                })
+            }
+        }
+        let use_mode = f.number("USE_MODE").unwrap_or(4.0) as i64 % 10;
+        let fe = f
+            .text("FE_METHOD")
+            .is_some_and(|v| v.eq_ignore_ascii_case("yes"));
+        let combination = match (use_mode, fe) {
+            (4, true) => Combination::FrictionEllipse,
+            (4, false) => Combination::Weighting,
+            _ => Combination::Uncombined,
+        };
+        Ok(MagicFormula {
+            c: Coefficients::from_tir(&f)?,
+            combination,
+        })
+    }
+
+    /// Effective rolling radius at the nominal load, r_e ≈ R0 − δ/3 with the deflection
+    /// δ = FNOMIN/VERTICAL_STIFFNESS (Pacejka 2006 §8.2 for radial tyres); R0 without stiffness.
+    pub fn default_rolling_radius(&self) -> f64 {
+        let c = &self.c;
+        if c.VERTICAL_STIFFNESS > 0.0 {
+            c.UNLOADED_RADIUS - c.FNOMIN / (3.0 * c.VERTICAL_STIFFNESS)
+        } else {
+            c.UNLOADED_RADIUS
+        }
+    }
+
+    /// Peak friction coefficients (μ_x, μ_y) of pure slip at load `fz` on the file's surface.
+    pub fn peak_friction(&self, fz: f64) -> (f64, f64) {
+        let c = &self.c;
+        let l = self.load(fz);
+        (
+            ((c.PDX1 + c.PDX2 * l.dfz) * c.LMUX).abs(),
+            ((c.PDY1 + c.PDY2 * l.dfz) * c.LMUY).abs(),
+        )
+    }
+
+    fn load(&self, fz: f64) -> Load {
+        let fz0 = self.c.FNOMIN * self.c.LFZO;
+        Load {
+            fz,
+            dfz: (fz - fz0) / fz0,
+            fz0,
+        }
+    }
+
+    /// Longitudinal slip stiffness K_xκ = F_z(PKX1 + PKX2 df_z)·exp(PKX3 df_z)·LKX (4.E15).
+    fn kx(&self, l: &Load) -> f64 {
+        let c = &self.c;
+        l.fz * (c.PKX1 + c.PKX2 * l.dfz) * (c.PKX3 * l.dfz).exp() * c.LKX
+    }
+
+    /// Cornering stiffness K_yα = PKY1·F'_z0·sin(2 atan(F_z/(PKY2·F'_z0)))·LKY (4.E25, γ = 0).
+    fn ky(&self, l: &Load) -> f64 {
+        let c = &self.c;
+        c.PKY1 * l.fz0 * (2.0 * (l.fz / (c.PKY2 * l.fz0)).atan()).sin() * c.LKY
+    }
+
+    /// Pure longitudinal force at slip κ (4.E9–4.E18): (F_x0, S_Hx, S_Vx, sine part at x).
+    fn fx0_parts(&self, l: &Load, kappa: f64, mu: f64) -> (f64, f64, f64) {
+        let c = &self.c;
+        let shx = (c.PHX1 + c.PHX2 * l.dfz) * c.LHX;
+        let svx = l.fz * (c.PVX1 + c.PVX2 * l.dfz) * c.LVX * c.LMUX * mu;
+        let core = self.fx0_core(l, kappa + shx, mu);
+        (core + svx, shx, svx)
+    }
+
+    /// D_x sin(C_x atan(B_x x − E_x(B_x x − atan(B_x x)))) at shifted slip x.
+    fn fx0_core(&self, l: &Load, x: f64, mu: f64) -> f64 {
+        let c = &self.c;
+        let cx = c.PCX1 * c.LCX;
+        let dx = (c.PDX1 + c.PDX2 * l.dfz) * c.LMUX * mu * l.fz;
+        let ex = ((c.PEX1 + c.PEX2 * l.dfz + c.PEX3 * l.dfz * l.dfz)
+            * (1.0 - c.PEX4 * x.signum())
+            * c.LEX)
+            .min(1.0);
+        let bx = self.kx(l) / (cx * dx);
+        let bxx = bx * x;
+        dx * (cx * (bxx - ex * (bxx - bxx.atan())).atan()).sin()
+    }
+
+    /// Pure lateral force parts at α* = tan α_MF (4.E19–4.E30): (F_y0, S_Hy, S_Vy).
+    fn fy0_parts(&self, l: &Load, alpha: f64, mu: f64) -> (f64, f64, f64) {
+        let c = &self.c;
+        let shy = (c.PHY1 + c.PHY2 * l.dfz) * c.LHY;
+        let svy = l.fz * (c.PVY1 + c.PVY2 * l.dfz) * c.LVY * c.LMUY * mu;
+        let core = self.fy0_core(l, alpha + shy, mu);
+        (core + svy, shy, svy)
+    }
+
+    /// D_y sin(C_y atan(B_y x − E_y(B_y x − atan(B_y x)))) at shifted slip x.
+    fn fy0_core(&self, l: &Load, x: f64, mu: f64) -> f64 {
+        let c = &self.c;
+        let cy = c.PCY1 * c.LCY;
+        let dy = (c.PDY1 + c.PDY2 * l.dfz) * c.LMUY * mu * l.fz;
+        let ey = ((c.PEY1 + c.PEY2 * l.dfz) * (1.0 - c.PEY3 * x.signum()) * c.LEY).min(1.0);
+        let by = self.ky(l) / (cy * dy);
+        let byx = by * x;
+        dy * (cy * (byx - ey * (byx - byx.atan())).atan()).sin()
+    }
+
+    /// Forces and moment in the MF convention: slip κ, α* = tan α_MF, load F_z, road μ.
+    pub fn evaluate(&self, kappa: f64, alpha: f64, fz: f64, mu: f64) -> TyreForces {
+        let c = &self.c;
+        let l = self.load(fz);
+        let (fx0, shx, svx) = self.fx0_parts(&l, kappa, mu);
+        let (fy0, shy, svy) = self.fy0_parts(&l, alpha, mu);
+        let (fx, fy, svyk) = match self.combination {
+            Combination::Uncombined => (fx0, fy0, 0.0),
+            Combination::Weighting => {
+                // 4.E50–4.E57: G_xα.
+                let shxa = c.RHX1;
+                let a_s = alpha + shxa;
+                let bxa = c.RBX1 * (c.RBX2 * kappa).atan().cos() * c.LXAL;
+                let cxa = c.RCX1;
+                let exa = (c.REX1 + c.REX2 * l.dfz).min(1.0);
+                let g =
+                    |x: f64| (cxa * (bxa * x - exa * (bxa * x - (bxa * x).atan())).atan()).cos();
+                let fx = fx0 * g(a_s) / g(shxa);
+                // 4.E58–4.E67: G_yκ and S_Vyκ.
+                let mu_y = (c.PDY1 + c.PDY2 * l.dfz) * c.LMUY * mu;
+                let dvyk = mu_y * fz * (c.RVY1 + c.RVY2 * l.dfz) * (c.RVY4 * alpha).atan().cos();
+                let svyk = dvyk * (c.RVY5 * (c.RVY6 * kappa).atan()).sin() * c.LVYKA;
+                let shyk = c.RHY1 + c.RHY2 * l.dfz;
+                let k_s = kappa + shyk;
+                let byk = c.RBY1 * (c.RBY2 * (alpha - c.RBY3)).atan().cos() * c.LYKA;
+                let cyk = c.RCY1;
+                let eyk = (c.REY1 + c.REY2 * l.dfz).min(1.0);
+                let g =
+                    |x: f64| (cyk * (byk * x - eyk * (byk * x - (byk * x).atan())).atan()).cos();
+                (fx, fy0 * g(k_s) / g(shyk) + svyk, svyk)
+            }
+            Combination::FrictionEllipse => {
+                let k_s = kappa + shx;
+                let a_s = alpha + shy;
+                let rho = k_s.hypot(a_s);
+                if rho == 0.0 {
+                    (svx, svy, 0.0)
+                } else {
+                    let fx = k_s.abs() / rho * self.fx0_core(&l, k_s.signum() * rho, mu) + svx;
+                    let fy = a_s.abs() / rho * self.fy0_core(&l, a_s.signum() * rho, mu) + svy;
+                    (fx, fy, 0.0)
+                }
+            }
+        };
+        TyreForces {
+            longitudinal: fx,
+            lateral: fy,
+            aligning_moment: self.mz(&l, kappa, alpha, fx, fy, fy0, svyk, shy, svy, mu),
+        }
+    }
+
+    /// Aligning moment (4.E31–4.E49 pure, 4.E71–4.E78 combined), γ = 0.
+    #[allow(clippy::too_many_arguments)]
+    fn mz(
+        &self,
+        l: &Load,
+        kappa: f64,
+        alpha: f64,
+        fx: f64,
+        fy: f64,
+        fy0: f64,
+        svyk: f64,
+        shy: f64,
+        svy: f64,
+        mu: f64,
+    ) -> f64 {
+        let c = &self.c;
+        let (fz, dfz, r0) = (l.fz, l.dfz, c.UNLOADED_RADIUS);
+        let cos_a = 1.0 / (1.0 + alpha * alpha).sqrt();
+        let lmuy = c.LMUY * mu;
+        let sht = c.QHZ1 + c.QHZ2 * dfz;
+        let alpha_t = alpha + sht;
+        let ky = self.ky(l);
+        let shf = shy + svy / ky;
+        let alpha_r = alpha + shf;
+        let bt = (c.QBZ1 + c.QBZ2 * dfz + c.QBZ3 * dfz * dfz) * c.LKY / lmuy;
+        let ct = c.QCZ1;
+        let dt = fz * (c.QDZ1 + c.QDZ2 * dfz) * c.LTR * r0 / l.fz0;
+        let et = ((c.QEZ1 + c.QEZ2 * dfz + c.QEZ3 * dfz * dfz)
+            * (1.0 + c.QEZ4 * FRAC_2_PI * (bt * ct * alpha_t).atan()))
+        .min(1.0);
+        let cy = c.PCY1 * c.LCY;
+        let dy = (c.PDY1 + c.PDY2 * dfz) * lmuy * fz;
+        let by = ky / (cy * dy);
+        let br = c.QBZ9 * c.LKY / lmuy + c.QBZ10 * by * cy;
+        let dr = fz * r0 * (c.QDZ6 + c.QDZ7 * dfz) * c.LRES * lmuy * cos_a;
+        let trail =
+            |a: f64| dt * (ct * (bt * a - et * (bt * a - (bt * a).atan())).atan()).cos() * cos_a;
+        let residual = |a: f64| dr * (br * a).atan().cos();
+        match self.combination {
+            Combination::Uncombined => -trail(alpha_t) * fy0 + residual(alpha_r),
+            _ => {
+                let r = self.kx(l) / ky;
+                let eq = |a: f64| (a * a + r * r * kappa * kappa).sqrt().atan() * a.signum();
+                let s = r0 * (c.SSZ1 + c.SSZ2 * fy / l.fz0) * c.LS;
+                -trail(eq(alpha_t)) * (fy - svyk) + residual(eq(alpha_r)) + s * fx
+            }
+        }
+    }
+}
+
+impl TyreModel for MagicFormula {
+    #[inline]
+    fn forces(&self, slip: &SlipState, fz: f64, friction_scale: f64) -> TyreForces {
+        let f = self.evaluate(slip.slip_ratio, -slip.tan_slip_angle, fz, friction_scale);
+        if slip.vx < 0.0 {
+            // Rolling backwards: the trail lies ahead of the contact (sgn V_x in 4.E42).
+            TyreForces {
+                aligning_moment: -f.aligning_moment,
+                ..f
+            }
+        } else {
+            f
+        }
+    }
+
+    fn longitudinal_stiffness(&self, fz: f64) -> f64 {
+        self.kx(&self.load(fz))
+    }
+
+    fn cornering_stiffness(&self, fz: f64) -> f64 {
+        self.ky(&self.load(fz)).abs()
+    }
+}
