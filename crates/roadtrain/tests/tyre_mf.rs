@@ -1,0 +1,346 @@
+//! The Magic Formula 5.2 implementation against an independent evaluation of the published
+//! equations (Pacejka 2006, §4.3.2, eqs. 4.E1–4.E78 with γ = 0), written here from the
+//! formulas with the coefficients read by a separate minimal reader of the shipped `.tir`.
+
+use std::collections::HashMap;
+
+use roadtrain::tyre::magic_formula::Combination;
+use roadtrain::tyre::{MagicFormula, SlipState, TyreModel};
+
+const TIR: &str = include_str!("../../../presets/tyres/335_65R22_5_G275MSA_95psi.tir");
+const LOADS: [f64; 4] = [10e3, 20e3, 29.9e3, 40e3];
+
+/// `KEY = number` lines of the file (the file is SI; comments after `$`).
+fn coefficients() -> HashMap<String, f64> {
+    let mut m = HashMap::new();
+    for line in TIR.lines() {
+        let line = line.split('$').next().unwrap();
+        if let Some((k, v)) = line.split_once('=') {
+            if let Ok(x) = v.trim().parse::<f64>() {
+                m.insert(k.trim().to_string(), x);
+            }
+        }
+    }
+    m
+}
+
+struct Mf52 {
+    p: HashMap<String, f64>,
+}
+
+impl Mf52 {
+    fn c(&self, k: &str) -> f64 {
+        // Absent optional coefficients are 0, absent scaling factors 1.
+        *self
+            .p
+            .get(k)
+            .unwrap_or(if k.starts_with('L') { &1.0 } else { &0.0 })
+    }
+
+    fn dfz(&self, fz: f64) -> f64 {
+        let fz0 = self.c("FNOMIN") * self.c("LFZO");
+        (fz - fz0) / fz0
+    }
+
+    /// 4.E9–4.E18.
+    fn fx0(&self, kappa: f64, fz: f64) -> f64 {
+        let dfz = self.dfz(fz);
+        let shx = (self.c("PHX1") + self.c("PHX2") * dfz) * self.c("LHX");
+        let kx = kappa + shx;
+        let cx = self.c("PCX1") * self.c("LCX");
+        let mux = (self.c("PDX1") + self.c("PDX2") * dfz) * self.c("LMUX");
+        let dx = mux * fz;
+        let ex = (self.c("PEX1") + self.c("PEX2") * dfz + self.c("PEX3") * dfz * dfz)
+            * (1.0 - self.c("PEX4") * kx.signum())
+            * self.c("LEX");
+        let kxk = fz
+            * (self.c("PKX1") + self.c("PKX2") * dfz)
+            * (self.c("PKX3") * dfz).exp()
+            * self.c("LKX");
+        let bx = kxk / (cx * dx);
+        let svx = fz * (self.c("PVX1") + self.c("PVX2") * dfz) * self.c("LVX") * self.c("LMUX");
+        dx * (cx * (bx * kx - ex * (bx * kx - (bx * kx).atan())).atan()).sin() + svx
+    }
+
+    fn ky(&self, fz: f64) -> f64 {
+        let fz0 = self.c("FNOMIN") * self.c("LFZO");
+        self.c("PKY1") * fz0 * (2.0 * (fz / (self.c("PKY2") * fz0)).atan()).sin() * self.c("LKY")
+    }
+
+    /// 4.E19–4.E30 (α* = tan α).
+    fn fy0(&self, alpha: f64, fz: f64) -> f64 {
+        let dfz = self.dfz(fz);
+        let shy = (self.c("PHY1") + self.c("PHY2") * dfz) * self.c("LHY");
+        let ay = alpha + shy;
+        let cy = self.c("PCY1") * self.c("LCY");
+        let muy = (self.c("PDY1") + self.c("PDY2") * dfz) * self.c("LMUY");
+        let dy = muy * fz;
+        let ey = (self.c("PEY1") + self.c("PEY2") * dfz)
+            * (1.0 - self.c("PEY3") * ay.signum())
+            * self.c("LEY");
+        let by = self.ky(fz) / (cy * dy);
+        let svy = fz * (self.c("PVY1") + self.c("PVY2") * dfz) * self.c("LVY") * self.c("LMUY");
+        dy * (cy * (by * ay - ey * (by * ay - (by * ay).atan())).atan()).sin() + svy
+    }
+
+    /// 4.E50–4.E57.
+    fn fx(&self, kappa: f64, alpha: f64, fz: f64) -> f64 {
+        let dfz = self.dfz(fz);
+        let shxa = self.c("RHX1");
+        let bxa = self.c("RBX1") * (self.c("RBX2") * kappa).atan().cos() * self.c("LXAL");
+        let cxa = self.c("RCX1");
+        let exa = self.c("REX1") + self.c("REX2") * dfz;
+        let a_s = alpha + shxa;
+        let gxa0 = (cxa * (bxa * shxa - exa * (bxa * shxa - (bxa * shxa).atan())).atan()).cos();
+        let gxa = (cxa * (bxa * a_s - exa * (bxa * a_s - (bxa * a_s).atan())).atan()).cos() / gxa0;
+        gxa * self.fx0(kappa, fz)
+    }
+
+    /// 4.E58–4.E67.
+    fn fy(&self, kappa: f64, alpha: f64, fz: f64) -> f64 {
+        let dfz = self.dfz(fz);
+        let muy = (self.c("PDY1") + self.c("PDY2") * dfz) * self.c("LMUY");
+        let dvyk = muy
+            * fz
+            * (self.c("RVY1") + self.c("RVY2") * dfz)
+            * (self.c("RVY4") * alpha).atan().cos();
+        let svyk =
+            dvyk * (self.c("RVY5") * (self.c("RVY6") * kappa).atan()).sin() * self.c("LVYKA");
+        let shyk = self.c("RHY1") + self.c("RHY2") * dfz;
+        let ks = kappa + shyk;
+        let byk = self.c("RBY1")
+            * (self.c("RBY2") * (alpha - self.c("RBY3"))).atan().cos()
+            * self.c("LYKA");
+        let cyk = self.c("RCY1");
+        let eyk = self.c("REY1") + self.c("REY2") * dfz;
+        let g0 = (cyk * (byk * shyk - eyk * (byk * shyk - (byk * shyk).atan())).atan()).cos();
+        let g = (cyk * (byk * ks - eyk * (byk * ks - (byk * ks).atan())).atan()).cos() / g0;
+        g * self.fy0(alpha, fz) + svyk
+    }
+
+    /// 4.E31–4.E49 and 4.E71–4.E78: combined aligning moment, given the combined forces.
+    fn mz(&self, kappa: f64, alpha: f64, fz: f64, fx: f64, fy: f64, svyk: f64) -> f64 {
+        let dfz = self.dfz(fz);
+        let fz0 = self.c("FNOMIN") * self.c("LFZO");
+        let r0 = self.c("UNLOADED_RADIUS");
+        let cos_a = (1.0 / (1.0 + alpha * alpha)).sqrt();
+        let sht = self.c("QHZ1") + self.c("QHZ2") * dfz;
+        let shy = (self.c("PHY1") + self.c("PHY2") * dfz) * self.c("LHY");
+        let svy = fz * (self.c("PVY1") + self.c("PVY2") * dfz) * self.c("LVY") * self.c("LMUY");
+        let ky = self.ky(fz);
+        let shf = shy + svy / ky;
+        let at = alpha + sht;
+        let ar = alpha + shf;
+        let kx = fz
+            * (self.c("PKX1") + self.c("PKX2") * dfz)
+            * (self.c("PKX3") * dfz).exp()
+            * self.c("LKX");
+        let at_eq = (at * at + (kx / ky).powi(2) * kappa * kappa).sqrt().atan() * at.signum();
+        let ar_eq = (ar * ar + (kx / ky).powi(2) * kappa * kappa).sqrt().atan() * ar.signum();
+        let bt = (self.c("QBZ1") + self.c("QBZ2") * dfz + self.c("QBZ3") * dfz * dfz)
+            * self.c("LKY")
+            / self.c("LMUY");
+        let ct = self.c("QCZ1");
+        let dt = fz * (self.c("QDZ1") + self.c("QDZ2") * dfz) * self.c("LTR") * r0 / fz0;
+        let et = (self.c("QEZ1") + self.c("QEZ2") * dfz + self.c("QEZ3") * dfz * dfz)
+            * (1.0 + self.c("QEZ4") * 2.0 / std::f64::consts::PI * (bt * ct * at).atan());
+        let t =
+            dt * (ct * (bt * at_eq - et * (bt * at_eq - (bt * at_eq).atan())).atan()).cos() * cos_a;
+        let cy = self.c("PCY1") * self.c("LCY");
+        let dy = (self.c("PDY1") + self.c("PDY2") * dfz) * self.c("LMUY") * fz;
+        let br = self.c("QBZ9") * self.c("LKY") / self.c("LMUY")
+            + self.c("QBZ10") * (ky / (cy * dy)) * cy;
+        let dr = fz
+            * r0
+            * (self.c("QDZ6") + self.c("QDZ7") * dfz)
+            * self.c("LRES")
+            * self.c("LMUY")
+            * cos_a;
+        let mzr = dr * (br * ar_eq).atan().cos();
+        let s = r0 * (self.c("SSZ1") + self.c("SSZ2") * fy / fz0) * self.c("LS");
+        -t * (fy - svyk) + mzr + s * fx
+    }
+}
+
+fn close(a: f64, b: f64, what: &str) {
+    assert!(
+        (a - b).abs() <= 1e-9 * b.abs().max(1.0),
+        "{what}: implementation {a} vs formula {b}"
+    );
+}
+
+fn library(combination: Combination) -> MagicFormula {
+    let mut mf = MagicFormula::from_tir(TIR).unwrap();
+    mf.combination = combination;
+    mf
+}
+
+#[test]
+fn pure_slip_matches_the_published_equations() {
+    let reference = Mf52 { p: coefficients() };
+    let mf = library(Combination::Uncombined);
+    for fz in LOADS {
+        for k in -40..=40 {
+            let kappa = k as f64 * 0.02;
+            close(
+                mf.evaluate(kappa, 0.0, fz, 1.0).longitudinal,
+                reference.fx0(kappa, fz),
+                "Fx0",
+            );
+            let alpha = (k as f64 * 0.4f64).to_radians().tan();
+            close(
+                mf.evaluate(0.0, alpha, fz, 1.0).lateral,
+                reference.fy0(alpha, fz),
+                "Fy0",
+            );
+        }
+    }
+}
+
+#[test]
+fn combined_slip_matches_the_published_equations() {
+    let reference = Mf52 { p: coefficients() };
+    let mf = library(Combination::Weighting);
+    for fz in LOADS {
+        for k in -10..=10 {
+            for a in -8..=8 {
+                let kappa = k as f64 * 0.05;
+                let alpha = (a as f64 * 1.5f64).to_radians().tan();
+                let f = mf.evaluate(kappa, alpha, fz, 1.0);
+                let fx = reference.fx(kappa, alpha, fz);
+                let fy = reference.fy(kappa, alpha, fz);
+                close(f.longitudinal, fx, "Fx");
+                close(f.lateral, fy, "Fy");
+                // This file has no κ-induced side force: S_Vyκ = 0 (RVY1..6 = 0).
+                close(
+                    f.aligning_moment,
+                    reference.mz(kappa, alpha, fz, fx, fy, 0.0),
+                    "Mz",
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn friction_ellipse_combines_on_the_resultant_slip() {
+    // FE_METHOD = 'YES' (this file): F = (|s_i|/ρ)·F̂_i(sgn s_i·ρ) + S_V on the shifted slips.
+    let reference = Mf52 { p: coefficients() };
+    let mf = MagicFormula::from_tir(TIR).unwrap();
+    assert_eq!(mf.combination, Combination::FrictionEllipse);
+    let c = coefficients();
+    for fz in LOADS {
+        let dfz = reference.dfz(fz);
+        let shy = c["PHY1"] + c["PHY2"] * dfz;
+        let svy = fz * (c["PVY1"] + c["PVY2"] * dfz);
+        for (kappa, alpha) in [(-0.1, 0.05), (0.2, -0.1), (-1.0, 0.02), (0.03, 0.2)] {
+            let a_s: f64 = alpha + shy;
+            let rho = (kappa * kappa + a_s * a_s).sqrt();
+            // Pure curves at the resultant slip, shift-free: F̂_y(x) = F_y0(x − S_Hy) − S_Vy.
+            let fx = kappa.abs() / rho * reference.fx0(kappa.signum() * rho, fz);
+            let fy = a_s.abs() / rho * (reference.fy0(a_s.signum() * rho - shy, fz) - svy) + svy;
+            let f = mf.evaluate(kappa, alpha, fz, 1.0);
+            close(f.longitudinal, fx, "FE Fx");
+            close(f.lateral, fy, "FE Fy");
+        }
+        // A locked wheel slides: its side force is bounded by μ_y F_z times the sideways share
+        // of the slip, |a_s|/ρ — far below the rolling tyre's K_y·tan α.
+        let a_s: f64 = 0.05 + shy;
+        let locked = mf.evaluate(-1.0, 0.05, fz, 1.0).lateral - svy;
+        let mu_y = (c["PDY1"] + c["PDY2"] * dfz).abs();
+        let bound = mu_y * fz * a_s.abs() / (1.0 + a_s * a_s).sqrt();
+        assert!(locked.abs() <= bound, "locked {locked} vs bound {bound}");
+        let rolling = mf.evaluate(0.0, 0.05, fz, 1.0).lateral.abs();
+        // μ_y F_z / K_y is 0.15 … 0.19 over these loads.
+        assert!(bound < 0.25 * rolling, "bound {bound} vs rolling {rolling}");
+    }
+}
+
+#[test]
+fn cornering_stiffness_is_the_pky_formula() {
+    let mf = MagicFormula::from_tir(TIR).unwrap();
+    let c = coefficients();
+    for fz in LOADS {
+        let ky =
+            (c["PKY1"] * c["FNOMIN"] * (2.0 * (fz / (c["PKY2"] * c["FNOMIN"])).atan()).sin()).abs();
+        close(mf.cornering_stiffness(fz), ky, "K_y");
+        // And it is the slope of the pure curve at its shifted origin.
+        let mf = library(Combination::Uncombined);
+        let dfz = (fz - c["FNOMIN"]) / c["FNOMIN"];
+        let a0 = -(c["PHY1"] + c["PHY2"] * dfz);
+        let h = 1e-6;
+        let slope = (mf.evaluate(0.0, a0 + h, fz, 1.0).lateral
+            - mf.evaluate(0.0, a0 - h, fz, 1.0).lateral)
+            / (2.0 * h);
+        assert!(
+            (slope.abs() / ky - 1.0).abs() < 1e-6,
+            "slope {slope} vs K_y {ky}"
+        );
+    }
+    // standards.md §4.4: ≈ 199.4 kN/rad at 29.9 kN.
+    assert!((mf.cornering_stiffness(29.9e3) / 199.4e3 - 1.0).abs() < 5e-4);
+}
+
+#[test]
+fn road_friction_scales_the_peak_not_the_stiffness() {
+    let mf = MagicFormula::from_tir(TIR).unwrap();
+    let s = |alpha: f64| SlipState {
+        vx: 20.0,
+        slip_ratio: 0.0,
+        tan_slip_angle: alpha,
+    };
+    let fz = 30e3;
+    // This tyre's curve (C_y = 0.55) rises to its asymptote D_y sin(C_y π/2) without a peak:
+    // compare at full sliding.
+    let sliding = |mu: f64| mf.forces(&s(1e6), fz, mu).lateral;
+    let ratio = sliding(0.5) / sliding(1.0);
+    assert!((ratio - 0.5).abs() < 1e-3, "sliding ratio {ratio}");
+    // Small-slip force barely changes.
+    let small =
+        |mu: f64| mf.forces(&s(1e-3), fz, mu).lateral - mf.forces(&s(-1e-3), fz, mu).lateral;
+    assert!((small(0.5) / small(1.0) - 1.0).abs() < 0.01);
+}
+
+#[test]
+fn our_slip_angle_convention_gives_restoring_forces() {
+    // Contact sliding to the right (tan α > 0 in roadtrain's convention) pushes left.
+    let mf = MagicFormula::from_tir(TIR).unwrap();
+    let f = mf.forces(
+        &SlipState {
+            vx: 20.0,
+            slip_ratio: 0.0,
+            tan_slip_angle: 0.05,
+        },
+        30e3,
+        1.0,
+    );
+    assert!(f.lateral > 0.0);
+    // And the aligning moment turns the wheel towards its velocity (clockwise, negative).
+    assert!(f.aligning_moment < 0.0);
+    // Driving slip pushes forward.
+    let f = mf.forces(
+        &SlipState {
+            vx: 20.0,
+            slip_ratio: 0.05,
+            tan_slip_angle: 0.0,
+        },
+        30e3,
+        1.0,
+    );
+    assert!(f.longitudinal > 0.0);
+}
+
+#[test]
+fn reader_reports_missing_coefficients_by_name() {
+    let broken = TIR.replace("PKY2 ", "XKY2 ").replace("PCX1 ", "XCX1 ");
+    let e = MagicFormula::from_tir(&broken).unwrap_err().to_string();
+    assert!(
+        e.contains("PCX1 in [LONGITUDINAL_COEFFICIENTS]")
+            && e.contains("PKY2 in [LATERAL_COEFFICIENTS]"),
+        "{e}"
+    );
+    let e = MagicFormula::from_tir(&TIR.replace("'MF_05'", "'MF_6.1'"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("MF_6.1"), "{e}");
+}
