@@ -53,12 +53,14 @@ impl Default for Method {
 pub enum LoadSolve {
     /// Static loads only: no transfer.
     Static,
-    /// Each axle's load and side transfer follow their quasi-static values through a
-    /// first-order lag of `time_constant` \[s\]: state variables, so the right-hand side stays
-    /// explicit and cheap.
+    /// Each axle's load and side transfer are state variables that follow the quasi-static
+    /// values through a first-order lag of `time_constant` \[s\]; the tyres see the lagged
+    /// loads improved by `corrections` fixed-point passes (0: the lagged loads themselves).
     Lagged {
         /// Time constant \[s\].
         time_constant: f64,
+        /// Fixed-point passes from the lagged loads in each evaluation.
+        corrections: usize,
     },
     /// Fixed-point iteration inside every right-hand-side evaluation until the loads change
     /// by less than `tolerance` \[N\]: the reference the lag is tested against.
@@ -69,10 +71,11 @@ pub enum LoadSolve {
 }
 
 impl Default for LoadSolve {
-    /// Lagged with τ = 10 ms.
+    /// Lagged with τ = 20 ms and one correction pass.
     fn default() -> Self {
         LoadSolve::Lagged {
-            time_constant: 0.01,
+            time_constant: 0.02,
+            corrections: 1,
         }
     }
 }
@@ -410,7 +413,9 @@ impl OdeSystem for Model {
 
         // Torques on the hubs: the speed controller's traction or service braking, then the
         // brake applications.
-        let (force, integral_rate) = self.speed.demand(s[0], y[l.integral], self.total_mass);
+        let (force, integral_rate) = self
+            .speed
+            .demand(t_in, s[0], y[l.integral], self.total_mass);
         self.drive_force = force;
         let dl = &self.driveline;
         for (h, hub) in dl.hubs.iter().enumerate() {
@@ -444,6 +449,14 @@ impl OdeSystem for Model {
         }
         self.forces_and_accelerations(y);
         self.load_iterations = 1;
+        if let LoadSolve::Lagged { corrections, .. } = self.load_solve {
+            for _ in 0..corrections {
+                self.axle_load.copy_from_slice(&self.qs_load);
+                self.axle_transfer.copy_from_slice(&self.qs_transfer);
+                self.forces_and_accelerations(y);
+                self.load_iterations += 1;
+            }
+        }
         if let LoadSolve::Iterated { tolerance } = self.load_solve {
             while self.load_iterations < 100 {
                 let change = self
@@ -486,7 +499,7 @@ impl OdeSystem for Model {
         }
         dydt[l.deflection..l.load].copy_from_slice(&self.deflection_rate);
         match self.load_solve {
-            LoadSolve::Lagged { time_constant } => {
+            LoadSolve::Lagged { time_constant, .. } => {
                 let na = self.transfer.n_axles();
                 for k in 0..na {
                     dydt[l.load + k] = (self.qs_load[k] - y[l.load + k]) / time_constant;

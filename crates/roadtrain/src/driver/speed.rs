@@ -1,7 +1,7 @@
-//! Longitudinal control for this issue: either hold a target speed with a PI controller that
-//! commands a total tractive force shared equally by the driven wheels, or roll freely (no
-//! longitudinal tyre force at all). The force-model issue replaces the direct force with
-//! traction and brake torques on spinning wheels.
+//! Longitudinal control: a PI controller follows a speed profile (a constant target or a
+//! ramp) by commanding a total longitudinal force, which `sim.rs` turns into traction torque
+//! on the driven hubs or brake torque on the braked hubs (`drive.rs`); or the combination
+//! rolls freely (no drive, no brake).
 
 /// What the longitudinal controller does.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -11,7 +11,14 @@ pub enum SpeedControl {
         /// Target speed \[m/s\].
         target: f64,
     },
-    /// No drive or brake force: the combination rolls from its initial speed.
+    /// Follow target(t) = `from` + `rate`·t \[m/s\] (a slow ramp gives quasi-steady tests).
+    Ramp {
+        /// Target at t = 0 \[m/s\].
+        from: f64,
+        /// Rate of change of the target \[m/s²\].
+        rate: f64,
+    },
+    /// No drive or brake torque: the combination rolls from its initial speed.
     FreeRolling,
 }
 
@@ -40,19 +47,19 @@ impl SpeedController {
         }
     }
 
-    /// Total tractive force demand \[N\] and the rate of the integral state, for speed `v0`
-    /// \[m/s\], integral state `integral` \[m\] and total mass `mass` \[kg\].
-    pub fn demand(&self, v0: f64, integral: f64, mass: f64) -> (f64, f64) {
-        match self.control {
-            SpeedControl::FreeRolling => (0.0, 0.0),
-            SpeedControl::Hold { target } => {
-                let e = target - v0;
-                let raw = mass * (self.kp * e + self.ki * integral);
-                let limit = mass * self.max_acceleration;
-                let force = raw.clamp(-limit, limit);
-                let winding_up = (raw > limit && e > 0.0) || (raw < -limit && e < 0.0);
-                (force, if winding_up { 0.0 } else { e })
-            }
-        }
+    /// Total longitudinal force demand \[N\] and the rate of the integral state, at time `t`
+    /// \[s\], for speed `v0` \[m/s\], integral state `integral` \[m\] and total mass `mass` \[kg\].
+    pub fn demand(&self, t: f64, v0: f64, integral: f64, mass: f64) -> (f64, f64) {
+        let target = match self.control {
+            SpeedControl::FreeRolling => return (0.0, 0.0),
+            SpeedControl::Hold { target } => target,
+            SpeedControl::Ramp { from, rate } => from + rate * t,
+        };
+        let e = target - v0;
+        let raw = mass * (self.kp * e + self.ki * integral);
+        let limit = mass * self.max_acceleration;
+        let force = raw.clamp(-limit, limit);
+        let winding_up = (raw > limit && e > 0.0) || (raw < -limit && e < 0.0);
+        (force, if winding_up { 0.0 } else { e })
     }
 }

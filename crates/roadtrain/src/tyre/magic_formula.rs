@@ -89,12 +89,26 @@ pub struct MagicFormula {
     pub combination: Combination,
 }
 
-/// Intermediate values of the pure-slip formulas at one load.
+/// The load- and road-dependent factors of the formulas, computed once per evaluation.
 #[derive(Debug, Clone, Copy)]
 struct Load {
     fz: f64,
     dfz: f64,
     fz0: f64,
+    /// K_xκ, C_x, D_x, E_x polynomial (before the sign factor), S_Hx, S_Vx.
+    kx: f64,
+    cx: f64,
+    dx: f64,
+    ex: f64,
+    shx: f64,
+    svx: f64,
+    /// K_yα (negative for a left tyre in ISO axes), C_y, D_y, E_y polynomial, S_Hy, S_Vy.
+    ky: f64,
+    cy: f64,
+    dy: f64,
+    ey: f64,
+    shy: f64,
+    svy: f64,
 }
 
 impl MagicFormula {
@@ -150,126 +164,99 @@ impl MagicFormula {
 
     /// Peak friction coefficients (μ_x, μ_y) of pure slip at load `fz` on the file's surface.
     pub fn peak_friction(&self, fz: f64) -> (f64, f64) {
-        let c = &self.c;
-        let l = self.load(fz);
-        (
-            ((c.PDX1 + c.PDX2 * l.dfz) * c.LMUX).abs(),
-            ((c.PDY1 + c.PDY2 * l.dfz) * c.LMUY).abs(),
-        )
+        let l = self.load(fz, 1.0);
+        ((l.dx / fz).abs(), (l.dy / fz).abs())
     }
 
-    fn load(&self, fz: f64) -> Load {
-        let fz0 = self.c.FNOMIN * self.c.LFZO;
+    /// The load-dependent factors at load `fz` and road friction `mu` (4.E1–4.E30, γ = 0).
+    fn load(&self, fz: f64, mu: f64) -> Load {
+        let c = &self.c;
+        let fz0 = c.FNOMIN * c.LFZO;
+        let dfz = (fz - fz0) / fz0;
         Load {
             fz,
-            dfz: (fz - fz0) / fz0,
+            dfz,
             fz0,
+            kx: fz * (c.PKX1 + c.PKX2 * dfz) * (c.PKX3 * dfz).exp() * c.LKX,
+            cx: c.PCX1 * c.LCX,
+            dx: (c.PDX1 + c.PDX2 * dfz) * c.LMUX * mu * fz,
+            ex: (c.PEX1 + c.PEX2 * dfz + c.PEX3 * dfz * dfz) * c.LEX,
+            shx: (c.PHX1 + c.PHX2 * dfz) * c.LHX,
+            svx: fz * (c.PVX1 + c.PVX2 * dfz) * c.LVX * c.LMUX * mu,
+            ky: c.PKY1 * fz0 * (2.0 * (fz / (c.PKY2 * fz0)).atan()).sin() * c.LKY,
+            cy: c.PCY1 * c.LCY,
+            dy: (c.PDY1 + c.PDY2 * dfz) * c.LMUY * mu * fz,
+            ey: (c.PEY1 + c.PEY2 * dfz) * c.LEY,
+            shy: (c.PHY1 + c.PHY2 * dfz) * c.LHY,
+            svy: fz * (c.PVY1 + c.PVY2 * dfz) * c.LVY * c.LMUY * mu,
         }
     }
 
-    /// Longitudinal slip stiffness K_xκ = F_z(PKX1 + PKX2 df_z)·exp(PKX3 df_z)·LKX (4.E15).
-    fn kx(&self, l: &Load) -> f64 {
-        let c = &self.c;
-        l.fz * (c.PKX1 + c.PKX2 * l.dfz) * (c.PKX3 * l.dfz).exp() * c.LKX
+    /// D_x sin(C_x atan(B_x x − E_x(B_x x − atan(B_x x)))) at shifted slip x (4.E9–4.E18).
+    #[inline]
+    fn fx0_core(&self, l: &Load, x: f64) -> f64 {
+        let ex = (l.ex * (1.0 - self.c.PEX4 * x.signum())).min(1.0);
+        let bxx = l.kx / (l.cx * l.dx) * x;
+        l.dx * (l.cx * (bxx - ex * (bxx - bxx.atan())).atan()).sin()
     }
 
-    /// Cornering stiffness K_yα = PKY1·F'_z0·sin(2 atan(F_z/(PKY2·F'_z0)))·LKY (4.E25, γ = 0).
-    fn ky(&self, l: &Load) -> f64 {
-        let c = &self.c;
-        c.PKY1 * l.fz0 * (2.0 * (l.fz / (c.PKY2 * l.fz0)).atan()).sin() * c.LKY
-    }
-
-    /// Pure longitudinal force at slip κ (4.E9–4.E18): (F_x0, S_Hx, S_Vx, sine part at x).
-    fn fx0_parts(&self, l: &Load, kappa: f64, mu: f64) -> (f64, f64, f64) {
-        let c = &self.c;
-        let shx = (c.PHX1 + c.PHX2 * l.dfz) * c.LHX;
-        let svx = l.fz * (c.PVX1 + c.PVX2 * l.dfz) * c.LVX * c.LMUX * mu;
-        let core = self.fx0_core(l, kappa + shx, mu);
-        (core + svx, shx, svx)
-    }
-
-    /// D_x sin(C_x atan(B_x x − E_x(B_x x − atan(B_x x)))) at shifted slip x.
-    fn fx0_core(&self, l: &Load, x: f64, mu: f64) -> f64 {
-        let c = &self.c;
-        let cx = c.PCX1 * c.LCX;
-        let dx = (c.PDX1 + c.PDX2 * l.dfz) * c.LMUX * mu * l.fz;
-        let ex = ((c.PEX1 + c.PEX2 * l.dfz + c.PEX3 * l.dfz * l.dfz)
-            * (1.0 - c.PEX4 * x.signum())
-            * c.LEX)
-            .min(1.0);
-        let bx = self.kx(l) / (cx * dx);
-        let bxx = bx * x;
-        dx * (cx * (bxx - ex * (bxx - bxx.atan())).atan()).sin()
-    }
-
-    /// Pure lateral force parts at α* = tan α_MF (4.E19–4.E30): (F_y0, S_Hy, S_Vy).
-    fn fy0_parts(&self, l: &Load, alpha: f64, mu: f64) -> (f64, f64, f64) {
-        let c = &self.c;
-        let shy = (c.PHY1 + c.PHY2 * l.dfz) * c.LHY;
-        let svy = l.fz * (c.PVY1 + c.PVY2 * l.dfz) * c.LVY * c.LMUY * mu;
-        let core = self.fy0_core(l, alpha + shy, mu);
-        (core + svy, shy, svy)
-    }
-
-    /// D_y sin(C_y atan(B_y x − E_y(B_y x − atan(B_y x)))) at shifted slip x.
-    fn fy0_core(&self, l: &Load, x: f64, mu: f64) -> f64 {
-        let c = &self.c;
-        let cy = c.PCY1 * c.LCY;
-        let dy = (c.PDY1 + c.PDY2 * l.dfz) * c.LMUY * mu * l.fz;
-        let ey = ((c.PEY1 + c.PEY2 * l.dfz) * (1.0 - c.PEY3 * x.signum()) * c.LEY).min(1.0);
-        let by = self.ky(l) / (cy * dy);
-        let byx = by * x;
-        dy * (cy * (byx - ey * (byx - byx.atan())).atan()).sin()
+    /// D_y sin(C_y atan(B_y x − E_y(B_y x − atan(B_y x)))) at shifted slip x (4.E19–4.E30).
+    #[inline]
+    fn fy0_core(&self, l: &Load, x: f64) -> f64 {
+        let ey = (l.ey * (1.0 - self.c.PEY3 * x.signum())).min(1.0);
+        let byx = l.ky / (l.cy * l.dy) * x;
+        l.dy * (l.cy * (byx - ey * (byx - byx.atan())).atan()).sin()
     }
 
     /// Forces and moment in the MF convention: slip κ, α* = tan α_MF, load F_z, road μ.
     pub fn evaluate(&self, kappa: f64, alpha: f64, fz: f64, mu: f64) -> TyreForces {
         let c = &self.c;
-        let l = self.load(fz);
-        let (fx0, shx, svx) = self.fx0_parts(&l, kappa, mu);
-        let (fy0, shy, svy) = self.fy0_parts(&l, alpha, mu);
-        let (fx, fy, svyk) = match self.combination {
-            Combination::Uncombined => (fx0, fy0, 0.0),
+        let l = self.load(fz, mu);
+        let (fx, fy, fy0, svyk) = match self.combination {
+            Combination::Uncombined => {
+                let fy0 = self.fy0_core(&l, alpha + l.shy) + l.svy;
+                (self.fx0_core(&l, kappa + l.shx) + l.svx, fy0, fy0, 0.0)
+            }
             Combination::Weighting => {
+                let fx0 = self.fx0_core(&l, kappa + l.shx) + l.svx;
+                let fy0 = self.fy0_core(&l, alpha + l.shy) + l.svy;
                 // 4.E50–4.E57: G_xα.
                 let shxa = c.RHX1;
-                let a_s = alpha + shxa;
-                let bxa = c.RBX1 * (c.RBX2 * kappa).atan().cos() * c.LXAL;
+                let bxa = c.RBX1 * cos_atan(c.RBX2 * kappa) * c.LXAL;
                 let cxa = c.RCX1;
                 let exa = (c.REX1 + c.REX2 * l.dfz).min(1.0);
                 let g =
                     |x: f64| (cxa * (bxa * x - exa * (bxa * x - (bxa * x).atan())).atan()).cos();
-                let fx = fx0 * g(a_s) / g(shxa);
+                let fx = fx0 * g(alpha + shxa) / g(shxa);
                 // 4.E58–4.E67: G_yκ and S_Vyκ.
-                let mu_y = (c.PDY1 + c.PDY2 * l.dfz) * c.LMUY * mu;
-                let dvyk = mu_y * fz * (c.RVY1 + c.RVY2 * l.dfz) * (c.RVY4 * alpha).atan().cos();
+                let mu_y = l.dy / fz;
+                let dvyk = mu_y * fz * (c.RVY1 + c.RVY2 * l.dfz) * cos_atan(c.RVY4 * alpha);
                 let svyk = dvyk * (c.RVY5 * (c.RVY6 * kappa).atan()).sin() * c.LVYKA;
                 let shyk = c.RHY1 + c.RHY2 * l.dfz;
-                let k_s = kappa + shyk;
-                let byk = c.RBY1 * (c.RBY2 * (alpha - c.RBY3)).atan().cos() * c.LYKA;
+                let byk = c.RBY1 * cos_atan(c.RBY2 * (alpha - c.RBY3)) * c.LYKA;
                 let cyk = c.RCY1;
                 let eyk = (c.REY1 + c.REY2 * l.dfz).min(1.0);
                 let g =
                     |x: f64| (cyk * (byk * x - eyk * (byk * x - (byk * x).atan())).atan()).cos();
-                (fx, fy0 * g(k_s) / g(shyk) + svyk, svyk)
+                (fx, fy0 * g(kappa + shyk) / g(shyk) + svyk, fy0, svyk)
             }
             Combination::FrictionEllipse => {
-                let k_s = kappa + shx;
-                let a_s = alpha + shy;
+                let k_s = kappa + l.shx;
+                let a_s = alpha + l.shy;
                 let rho = k_s.hypot(a_s);
                 if rho == 0.0 {
-                    (svx, svy, 0.0)
+                    (l.svx, l.svy, l.svy, 0.0)
                 } else {
-                    let fx = k_s.abs() / rho * self.fx0_core(&l, k_s.signum() * rho, mu) + svx;
-                    let fy = a_s.abs() / rho * self.fy0_core(&l, a_s.signum() * rho, mu) + svy;
-                    (fx, fy, 0.0)
+                    let fx = k_s.abs() / rho * self.fx0_core(&l, k_s.signum() * rho) + l.svx;
+                    let fy = a_s.abs() / rho * self.fy0_core(&l, a_s.signum() * rho) + l.svy;
+                    (fx, fy, fy, 0.0)
                 }
             }
         };
         TyreForces {
             longitudinal: fx,
             lateral: fy,
-            aligning_moment: self.mz(&l, kappa, alpha, fx, fy, fy0, svyk, shy, svy, mu),
+            aligning_moment: self.mz(&l, kappa, alpha, fx, fy, fy0, svyk, mu),
         }
     }
 
@@ -284,43 +271,41 @@ impl MagicFormula {
         fy: f64,
         fy0: f64,
         svyk: f64,
-        shy: f64,
-        svy: f64,
         mu: f64,
     ) -> f64 {
         let c = &self.c;
         let (fz, dfz, r0) = (l.fz, l.dfz, c.UNLOADED_RADIUS);
-        let cos_a = 1.0 / (1.0 + alpha * alpha).sqrt();
+        let cos_a = cos_atan(alpha);
         let lmuy = c.LMUY * mu;
-        let sht = c.QHZ1 + c.QHZ2 * dfz;
-        let alpha_t = alpha + sht;
-        let ky = self.ky(l);
-        let shf = shy + svy / ky;
-        let alpha_r = alpha + shf;
+        let alpha_t = alpha + c.QHZ1 + c.QHZ2 * dfz;
+        let alpha_r = alpha + l.shy + l.svy / l.ky;
         let bt = (c.QBZ1 + c.QBZ2 * dfz + c.QBZ3 * dfz * dfz) * c.LKY / lmuy;
         let ct = c.QCZ1;
         let dt = fz * (c.QDZ1 + c.QDZ2 * dfz) * c.LTR * r0 / l.fz0;
         let et = ((c.QEZ1 + c.QEZ2 * dfz + c.QEZ3 * dfz * dfz)
             * (1.0 + c.QEZ4 * FRAC_2_PI * (bt * ct * alpha_t).atan()))
         .min(1.0);
-        let cy = c.PCY1 * c.LCY;
-        let dy = (c.PDY1 + c.PDY2 * dfz) * lmuy * fz;
-        let by = ky / (cy * dy);
-        let br = c.QBZ9 * c.LKY / lmuy + c.QBZ10 * by * cy;
+        let br = c.QBZ9 * c.LKY / lmuy + c.QBZ10 * l.ky / l.dy;
         let dr = fz * r0 * (c.QDZ6 + c.QDZ7 * dfz) * c.LRES * lmuy * cos_a;
         let trail =
             |a: f64| dt * (ct * (bt * a - et * (bt * a - (bt * a).atan())).atan()).cos() * cos_a;
-        let residual = |a: f64| dr * (br * a).atan().cos();
+        let residual = |a: f64| dr * cos_atan(br * a);
         match self.combination {
             Combination::Uncombined => -trail(alpha_t) * fy0 + residual(alpha_r),
             _ => {
-                let r = self.kx(l) / ky;
+                let r = l.kx / l.ky;
                 let eq = |a: f64| (a * a + r * r * kappa * kappa).sqrt().atan() * a.signum();
                 let s = r0 * (c.SSZ1 + c.SSZ2 * fy / l.fz0) * c.LS;
                 -trail(eq(alpha_t)) * (fy - svyk) + residual(eq(alpha_r)) + s * fx
             }
         }
     }
+}
+
+/// cos(atan(x)) = 1/√(1 + x²).
+#[inline]
+fn cos_atan(x: f64) -> f64 {
+    1.0 / (1.0 + x * x).sqrt()
 }
 
 impl TyreModel for MagicFormula {
@@ -339,10 +324,10 @@ impl TyreModel for MagicFormula {
     }
 
     fn longitudinal_stiffness(&self, fz: f64) -> f64 {
-        self.kx(&self.load(fz))
+        self.load(fz, 1.0).kx
     }
 
     fn cornering_stiffness(&self, fz: f64) -> f64 {
-        self.ky(&self.load(fz)).abs()
+        self.load(fz, 1.0).ky.abs()
     }
 }
