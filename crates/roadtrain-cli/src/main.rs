@@ -78,9 +78,16 @@ struct SimulateArgs {
     /// Articulation angle that ends the run as a jackknife [deg].
     #[arg(long, default_value_t = 90.0)]
     jackknife_deg: f64,
-    /// Road friction scale applied to every tyre's friction coefficient [-].
+    /// Road friction scale applied to every tyre's friction [-] (1 = the road each tyre is
+    /// described on in the vehicle file; the presets describe a dry road, μ ≈ 0.8).
     #[arg(long, default_value_t = 1.0)]
     mu: f64,
+    /// Brake application TARGET:LEVEL@START[/RAMP], repeatable: TARGET = all | towing |
+    /// trailer | UNIT[.aK] with an optional -left / -right; LEVEL = 0.4g | 3m/s2 | 8000Nm (per
+    /// hub) | lock. The driver leaves the throttle from the first brake start.
+    /// Examples: all:0.4g@2s, trailer-left:0.2g@1s/0.5s, truck.a2:lock@3s.
+    #[arg(long)]
+    brake: Vec<String>,
     /// Output CSV file.
     #[arg(long)]
     out: PathBuf,
@@ -132,7 +139,19 @@ fn load_vehicle(arg: Option<&str>) -> Result<Combination> {
         bail!("`{name}` is neither a preset (see `roadtrain presets`) nor a file");
     }
     let src = std::fs::read_to_string(path).with_context(|| format!("cannot read `{name}`"))?;
-    Ok(vehicle::from_toml(&src, name)?)
+    // Tyre files: relative to the vehicle file, else the shipped ones.
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let tyres = move |file: &str| -> std::result::Result<String, String> {
+        let p = dir.join(file);
+        if p.exists() {
+            std::fs::read_to_string(&p).map_err(|e| format!("cannot read `{}`: {e}", p.display()))
+        } else {
+            presets::tyre_file(file).map(str::to_string).ok_or_else(|| {
+                format!("no file `{}` and no shipped tyre of that name", p.display())
+            })
+        }
+    };
+    Ok(vehicle::from_toml_with(&src, name, &tyres)?)
 }
 
 fn positive(what: &str, v: f64) -> Result<f64> {
@@ -175,8 +194,13 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         }
         SpeedControl::Hold { target: speed }
     };
+    let brakes = a
+        .brake
+        .iter()
+        .map(|b| spec::brake(b, &combination))
+        .collect::<Result<Vec<_>>>()?;
     let inputs = Inputs {
-        brakes: Vec::new(),
+        brakes,
         steer,
         speed: SpeedController::new(control),
         initial_speed: speed,
@@ -192,6 +216,9 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         trajectory.stop_time,
         trajectory.n_rhs
     );
+    for e in &trajectory.events {
+        eprintln!("  t = {:.3} s: {}", e.time, e.what);
+    }
     Ok(match trajectory.stop {
         StopReason::Diverged { .. } => ExitCode::from(3),
         _ => ExitCode::SUCCESS,

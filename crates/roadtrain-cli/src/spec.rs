@@ -2,7 +2,10 @@
 //! times `1s` / `500ms`, frequencies `0.4Hz`, rates `5deg/s`.
 
 use anyhow::{anyhow, bail, Context, Result};
+use roadtrain::drive::{BrakeApplication, BrakeLevel, BrakeUnits};
 use roadtrain::driver::SteerInput;
+use roadtrain::loads::GRAVITY;
+use roadtrain::vehicle::{Combination, Side};
 
 /// Splits `value` into number and unit suffix.
 fn number_unit(value: &str) -> Result<(f64, &str)> {
@@ -197,6 +200,91 @@ fn steer_table(path: &str) -> Result<SteerInput> {
         bail!("{path}: the steer table has no rows");
     }
     Ok(SteerInput::Table { time, angle })
+}
+
+/// A brake application `TARGET:LEVEL@START[/RAMP]`:
+/// TARGET = `all` | `towing` | `trailer` (every towed unit) | a unit name, optionally with an
+/// axle `.aK` (1 = front) and a side `-left` / `-right`; LEVEL = a deceleration `0.4g` or
+/// `3m/s2` (load-proportional torque per hub), a torque per hub `8000Nm`, or `lock`;
+/// START and RAMP are times (`2s`, `300ms`). Example: `semitrailer.a3-left:lock@1.5s`.
+pub fn brake(spec: &str, c: &Combination) -> Result<BrakeApplication> {
+    let fail = |why: String| anyhow!("--brake `{spec}`: {why}");
+    let (target, rest) = spec
+        .split_once(':')
+        .ok_or_else(|| fail("expected TARGET:LEVEL@START, e.g. all:0.4g@2s".into()))?;
+    let (level, timing) = rest
+        .split_once('@')
+        .ok_or_else(|| fail("expected LEVEL@START after the target, e.g. 0.4g@2s".into()))?;
+    let (target, side) = match target.rsplit_once('-') {
+        Some((t, "left")) => (t, Some(Side::Left)),
+        Some((t, "right")) => (t, Some(Side::Right)),
+        _ => (target, None),
+    };
+    let (unit, axle) = match target.split_once(".a") {
+        Some((u, k)) => {
+            let k: usize = k
+                .parse()
+                .map_err(|_| fail(format!("axle `a{k}` must be a number, a1 = the front axle")))?;
+            (u, Some(k))
+        }
+        None => (target, None),
+    };
+    let units = match unit {
+        "all" => BrakeUnits::All,
+        "towing" => BrakeUnits::Towing,
+        "trailer" | "trailers" | "towed" => BrakeUnits::Towed,
+        name => match c.unit_index(name) {
+            Some(i) => BrakeUnits::Unit(i),
+            None => {
+                let names: Vec<&str> = c.units.iter().map(|u| u.name.as_str()).collect();
+                return Err(fail(format!(
+                    "no unit `{name}`; targets are all, towing, trailer or one of {}",
+                    names.join(", ")
+                )));
+            }
+        },
+    };
+    let axle = match (axle, units) {
+        (None, _) => None,
+        (Some(k), BrakeUnits::Unit(i)) => {
+            let n = c.units[i].axles.len();
+            if k == 0 || k > n {
+                return Err(fail(format!("unit `{unit}` has axles a1 … a{n}")));
+            }
+            Some(k - 1)
+        }
+        (Some(_), _) => return Err(fail("an axle `.aK` needs a unit name".into())),
+    };
+    let level = if level == "lock" {
+        BrakeLevel::Lock
+    } else {
+        match number_unit(level)? {
+            (x, "g") if x >= 0.0 => BrakeLevel::Deceleration(x * GRAVITY),
+            (x, "m/s2") if x >= 0.0 => BrakeLevel::Deceleration(x),
+            (x, "Nm") if x >= 0.0 => BrakeLevel::Torque(x),
+            (_, "g" | "m/s2" | "Nm") => return Err(fail("the level must not be negative".into())),
+            (_, u) => {
+                return Err(fail(format!(
+                    "level unit `{u}`: use g, m/s2, Nm or the word lock"
+                )))
+            }
+        }
+    };
+    let (start, ramp) = match timing.split_once('/') {
+        Some((s, r)) => (time(s)?, time(r)?),
+        None => (time(timing)?, 0.0),
+    };
+    if start < 0.0 || ramp < 0.0 {
+        return Err(fail("start and ramp must not be negative".into()));
+    }
+    Ok(BrakeApplication {
+        units,
+        axle,
+        side,
+        level,
+        start,
+        ramp,
+    })
 }
 
 #[cfg(test)]

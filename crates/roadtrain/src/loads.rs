@@ -365,11 +365,41 @@ impl LoadTransfer {
         }
     }
 
+    /// Axle loads a tyre can carry: an axle whose quasi-static load would pull (N < 0: it
+    /// lifts, pitching its unit) carries 0, and the unit's other axles share the difference in
+    /// proportion to their loads, so each unit keeps its vertical balance (and ΣF_z = weight).
+    /// The lift itself is an event (`sim.rs`).
+    pub fn effective_loads(&self, load: &[f64], out: &mut [f64]) {
+        let scale = self.lift_scales(load);
+        for ((a, &n), o) in self.axles.iter().zip(load).zip(out.iter_mut()) {
+            *o = n.max(0.0) * scale[a.unit];
+        }
+    }
+
+    /// Per unit, the factor on its non-negative axle loads that restores its total.
+    fn lift_scales(&self, load: &[f64]) -> [f64; MAX_UNITS] {
+        let mut total = [0.0; MAX_UNITS];
+        let mut positive = [0.0; MAX_UNITS];
+        for (a, &n) in self.axles.iter().zip(load) {
+            total[a.unit] += n;
+            positive[a.unit] += n.max(0.0);
+        }
+        std::array::from_fn(|u| {
+            if positive[u] > 0.0 {
+                total[u].max(0.0) / positive[u]
+            } else {
+                0.0
+            }
+        })
+    }
+
     /// Tyre loads from axle loads and side transfers: each side carries N/2 ∓ Δ, bounded so
-    /// that no tyre pulls (a lifted side carries 0 and the other the whole axle load).
+    /// that no tyre pulls (a lifted side carries 0 and the other the whole axle load), with N
+    /// from [`LoadTransfer::effective_loads`].
     pub fn wheel_loads(&self, load: &[f64], transfer: &[f64], fz: &mut [f64]) {
+        let scale = self.lift_scales(load);
         for (f, &(k, sign, share)) in fz.iter_mut().zip(&self.wheel_axle) {
-            let n = load[k].max(0.0);
+            let n = load[k].max(0.0) * scale[self.axles[k].unit];
             let d = transfer[k].clamp(-0.5 * n, 0.5 * n);
             *f = share * (0.5 * n - sign * d);
         }

@@ -87,7 +87,8 @@ pub struct Inputs {
     pub steer: SteerInput,
     /// Longitudinal control.
     pub speed: SpeedController,
-    /// Brake applications on top of the speed controller's.
+    /// Brake applications. From the first one's start the speed controller is released (the
+    /// driver leaves the throttle): no traction, no controller braking.
     pub brakes: Vec<BrakeApplication>,
     /// Forward speed of every unit at t = 0 \[m/s\] (the combination starts straight).
     pub initial_speed: f64,
@@ -178,6 +179,8 @@ pub struct Model {
     brakes: Vec<(BrakeApplication, Vec<f64>)>,
     /// Inputs are evaluated no later than this (the left limit at the next breakpoint).
     input_time_limit: f64,
+    /// The speed controller is released from this time on (first brake application) \[s\].
+    release_time: f64,
     // Results of the last evaluation.
     pose: Pose,
     motion: Motion,
@@ -237,6 +240,11 @@ impl Model {
             total_mass: combination.total_mass(),
             brakes,
             input_time_limit: f64::INFINITY,
+            release_time: inputs
+                .brakes
+                .iter()
+                .map(|b| b.start)
+                .fold(f64::INFINITY, f64::min),
             pose: Pose::default(),
             motion: Motion::default(),
             loads: [UnitLoad::default(); MAX_UNITS],
@@ -413,9 +421,12 @@ impl OdeSystem for Model {
 
         // Torques on the hubs: the speed controller's traction or service braking, then the
         // brake applications.
-        let (force, integral_rate) = self
-            .speed
-            .demand(t_in, s[0], y[l.integral], self.total_mass);
+        let (force, integral_rate) = if t_in >= self.release_time {
+            (0.0, 0.0)
+        } else {
+            self.speed
+                .demand(t_in, s[0], y[l.integral], self.total_mass)
+        };
         self.drive_force = force;
         let dl = &self.driveline;
         for (h, hub) in dl.hubs.iter().enumerate() {
@@ -516,6 +527,7 @@ impl OdeSystem for Model {
 struct Recorder {
     columns: Vec<Column>,
     scratch: Vec<f64>,
+    effective: Vec<f64>,
     row: Vec<f64>,
 }
 
@@ -609,6 +621,7 @@ impl Recorder {
                 })
                 .collect(),
             scratch: vec![0.0; model.state_len()],
+            effective: vec![0.0; model.transfer.n_axles()],
             row: Vec::new(),
         }
     }
@@ -662,7 +675,10 @@ impl Recorder {
             row.push(y[l.spin + h]);
             row.push(model.hub_brake[h]);
         }
-        let (load, transfer) = (&model.axle_load, &model.axle_transfer);
+        model
+            .transfer
+            .effective_loads(&model.axle_load, &mut self.effective);
+        let (load, transfer) = (&self.effective, &model.axle_transfer);
         let ng = model.transfer.n_groups();
         let mut group = [(0.0, 0.0); MAX_UNITS];
         for k in 0..load.len() {

@@ -8,7 +8,7 @@ pub mod load;
 pub mod presets;
 pub mod spec;
 
-pub use load::{from_toml, VehicleError, VehicleErrors};
+pub use load::{from_toml, from_toml_with, TyreSource, VehicleError, VehicleErrors};
 pub use spec::{CouplingKind, Differential, SteeringKind, TyreLayout, VehicleSpec};
 
 use crate::tyre::Tyre;
