@@ -175,3 +175,108 @@ fn steer_tables_are_read_from_csv() {
         .unwrap()
         .contains("steer.csv:3: t_s = 0 must increase"));
 }
+
+#[test]
+fn brake_specs_brake_and_bad_ones_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("brake.csv");
+    let o = roadtrain()
+        .args([
+            "simulate",
+            "--speed",
+            "60",
+            "--duration",
+            "10",
+            "--brake",
+            "all:0.3g@1s/0.2s",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains("stopped: forward speed fell to 0.1 m/s"),
+        "{err}"
+    );
+    // Brake torque shows in the hub columns from 1 s on.
+    let text = std::fs::read_to_string(&out).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| h.starts_with("hub_semitrailer_a1_l_brake"))
+        .unwrap();
+    let at = |t: usize| -> f64 {
+        text.lines()
+            .nth(t + 1)
+            .unwrap()
+            .split(',')
+            .nth(col)
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    assert_eq!(at(50), 0.0);
+    assert!(at(200) > 0.0);
+    for (spec, why) in [
+        ("rear:0.3g@1s", "no unit `rear`"),
+        ("truck.a9:0.3g@1s", "unit `truck` has axles a1 … a3"),
+        ("all:0.3@1s", "level unit"),
+        ("all:0.3g", "expected LEVEL@START"),
+        ("trailer-left:-1g@1s", "must not be negative"),
+    ] {
+        let o = roadtrain()
+            .args([
+                "simulate",
+                "--speed",
+                "60",
+                "--duration",
+                "1",
+                "--brake",
+                spec,
+                "--out",
+            ])
+            .arg(dir.path().join("x.csv"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(why), "{spec}: {err}");
+        assert!(!dir.path().join("x.csv").exists());
+    }
+}
+
+#[test]
+fn tyre_files_are_read_beside_the_vehicle_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let preset = roadtrain()
+        .args(["preset", "tractor-semitrailer"])
+        .output()
+        .unwrap();
+    let toml = String::from_utf8(preset.stdout).unwrap().replace(
+        "file = \"335_65R22_5_G275MSA_95psi.tir\"",
+        "file = \"my.tir\"",
+    );
+    std::fs::write(dir.path().join("v.toml"), &toml).unwrap();
+    let run = |dir: &std::path::Path| {
+        roadtrain()
+            .args(["simulate"])
+            .arg(dir.join("v.toml"))
+            .args(["--speed", "50", "--duration", "1", "--out"])
+            .arg(dir.join("o.csv"))
+            .output()
+            .unwrap()
+    };
+    let o = run(dir.path());
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("tyre.file = \"my.tir\": no file") && err.contains("v.toml:"),
+        "{err}"
+    );
+    let tir = include_str!("../../../presets/tyres/335_65R22_5_G275MSA_95psi.tir");
+    std::fs::write(dir.path().join("my.tir"), tir).unwrap();
+    let o = run(dir.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -26,7 +26,8 @@ fn rhs_ems(c: &mut Criterion) {
         &Settings::new(1.0),
     );
     let mut y = model.initial_state(80.0 / 3.6);
-    // x, y, ϑ0, φ1, φ2, v0, u0, ω0, φ̇1, φ̇2, ∫e
+    // x, y, ϑ0, φ1, φ2, v0, u0, ω0, φ̇1, φ̇2, ∫e, then hub speeds, tyre deflections and loads:
+    // a turning, articulated state with the full force model (MF tyres, one load correction).
     y[3] = 0.05;
     y[4] = -0.03;
     y[6] = 0.2;
@@ -42,7 +43,9 @@ fn rhs_ems(c: &mut Criterion) {
     });
 }
 
-fn lane_change_10s(c: &mut Criterion) {
+/// The 80 km/h single-sine lane change with the full force model (Magic Formula tyres, load
+/// transfer, wheel spin, relaxation) at the default integrator settings.
+fn lane_change_10s_mf(c: &mut Criterion) {
     let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
     let steer = SteerInput::SingleSine {
         amplitude: 1.5f64.to_radians(),
@@ -51,10 +54,22 @@ fn lane_change_10s(c: &mut Criterion) {
     };
     let inputs = inputs(steer);
     let settings = Settings::new(10.0);
-    c.bench_function("lane_change_10s", |b| {
+    c.bench_function("lane_change_10s_mf", |b| {
         b.iter(|| black_box(simulate(&ems, &inputs, &settings).n_rhs))
     });
 }
 
-criterion_group!(benches, rhs_ems, lane_change_10s);
+/// 60 s on a tight circle at 5 km/h: walking speed, where the tyre modes set the step.
+fn low_speed_circle_60s(c: &mut Criterion) {
+    let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let mut inputs = inputs(SteerInput::Constant { angle: 0.3 });
+    inputs.speed = SpeedController::new(SpeedControl::Hold { target: 5.0 / 3.6 });
+    inputs.initial_speed = 5.0 / 3.6;
+    let settings = Settings::new(60.0);
+    c.bench_function("low_speed_circle_60s", |b| {
+        b.iter(|| black_box(simulate(&ems, &inputs, &settings).n_rhs))
+    });
+}
+
+criterion_group!(benches, rhs_ems, lane_change_10s_mf, low_speed_circle_60s);
 criterion_main!(benches);

@@ -490,3 +490,85 @@ fn relaxation_keeps_walking_speed_steps_large() {
     );
     assert!(mean > 5e-3, "mean step {mean} s");
 }
+
+#[test]
+fn braking_moves_load_forward_by_m_a_h_over_l() {
+    let h = 1.6;
+    let c = rigid_truck(h);
+    let inputs = Inputs {
+        brakes: vec![BrakeApplication {
+            units: BrakeUnits::All,
+            axle: None,
+            side: None,
+            level: BrakeLevel::Deceleration(0.3 * GRAVITY),
+            start: 0.5,
+            ramp: 0.0,
+        }],
+        ..hold(60.0, SteerInput::Constant { angle: 0.0 })
+    };
+    let t = simulate(&c, &inputs, &Settings::new(3.0));
+    // Quasi-static pitch of one unit: ΔN_front = −m a_x h / L (L = 5 m), whatever the tyres.
+    let k = t.len() - 1;
+    let ax = t.get("unit0_ax_m_s2")[k];
+    assert!((ax / (-0.3 * GRAVITY) - 1.0).abs() < 0.05, "a_x {ax}");
+    let front = t.get("axle_truck_a1_fz_n")[k] - c.units[0].axles[0].static_load;
+    let rear = t.get("axle_truck_a2_fz_n")[k] - c.units[0].axles[1].static_load;
+    let expected = -18000.0 * ax * h / 5.0;
+    assert!(
+        (front / expected - 1.0).abs() < 1e-6,
+        "ΔN_front {front} vs {expected}"
+    );
+    assert!((front + rear).abs() < 1e-6 * expected);
+}
+
+#[test]
+fn open_differentials_split_torque_locked_ones_split_speed() {
+    let p = presets::find("tractor-semitrailer").unwrap();
+    let locked_src = p.toml.replacen(
+        "driven = true",
+        "driven = true\ndifferential = \"locked\"",
+        1,
+    );
+    let open = ems_like(p.toml);
+    let locked = ems_like(&locked_src);
+    let run = |c: &Combination| {
+        simulate(
+            c,
+            &hold(15.0, SteerInput::Constant { angle: 0.15 }),
+            &Settings::new(40.0),
+        )
+    };
+    let (to, tl) = (run(&open), run(&locked));
+    let fx = |t: &Trajectory, side: &str| {
+        t.last(&format!("wheel_tractor_a2_{side}o_fx_n"))
+            + t.last(&format!("wheel_tractor_a2_{side}i_fx_n"))
+    };
+    // Open: equal torque, so in steady state the drive force plus the rolling resistance
+    // f_r F_z (f_r = 0.006, the default) is equal left and right.
+    let fz = |t: &Trajectory, side: &str| {
+        t.last(&format!("wheel_tractor_a2_{side}o_fz_n"))
+            + t.last(&format!("wheel_tractor_a2_{side}i_fz_n"))
+    };
+    let l = fx(&to, "l") + 0.006 * fz(&to, "l");
+    let r = fx(&to, "r") + 0.006 * fz(&to, "r");
+    assert!(
+        (l - r).abs() < 1e-3 * (l + r).abs(),
+        "open: left {l} right {r}"
+    );
+    assert!(to.column("hub_tractor_a2_l_omega_rad_s").is_some());
+    // Locked: one spin speed; the inner (left) wheels travel slower, slip more and push more.
+    assert!(tl.column("hub_tractor_a2_omega_rad_s").is_some());
+    let (l, r) = (fx(&tl, "l"), fx(&tl, "r"));
+    assert!(l > r + 500.0, "locked: left {l} right {r}");
+    let dk = tl.last("wheel_tractor_a2_lo_slip_ratio") - tl.last("wheel_tractor_a2_ro_slip_ratio");
+    // κ_l − κ_r ≈ ω·(y_l − y_r)/u for the outer twins, 2 × 1.085 m apart.
+    let predicted = tl.last("unit0_yaw_rate_rad_s") * 2.17 / tl.last("unit0_vx_m_s");
+    assert!(
+        (dk / predicted - 1.0).abs() < 0.05,
+        "Δκ {dk} vs {predicted}"
+    );
+}
+
+fn ems_like(src: &str) -> Combination {
+    from_toml(src, "vehicle.toml").unwrap()
+}

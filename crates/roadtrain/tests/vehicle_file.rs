@@ -315,3 +315,100 @@ fn ackermann_angles_turn_the_inner_wheel_more() {
     assert!((l / right.tan() - (centre + y)).abs() < 1e-9);
     assert_eq!(ackermann_angle(-0.2, l, -y), -left);
 }
+
+#[test]
+fn tyre_files_and_tyre_models() {
+    use roadtrain::tyre::Tyre;
+    use roadtrain::vehicle::from_toml_with;
+    let tir = "335_65R22_5_G275MSA_95psi.tir";
+    // A bare file name is a Magic Formula tyre with default wheel data.
+    let src = edit(
+        "x_m = 5.25",
+        0,
+        r#"tyre = { model = "linear", cornering_stiffness_n_per_rad = 195000.0 }"#,
+        &format!(r#"tyre = "{tir}""#),
+    );
+    let c = from_toml(&src, "v.toml").unwrap();
+    let drive = &c.units[0].axles[1];
+    assert!(matches!(drive.tyre, Tyre::MagicFormula(_)));
+    // r_e = R0 − F_nom/(3 k_z) = 0.499 − 29912/(3·848550).
+    assert!((drive.wheel.rolling_radius - (0.499 - 29912.0 / (3.0 * 848550.0))).abs() < 1e-12);
+    // Unknown file: the field and the file are named.
+    let e = error(&src.replace(tir, "nope.tir"));
+    assert!(
+        e.contains("units[0].axles[1].tyre.file = \"nope.tir\"") && e.contains("no shipped tyre"),
+        "{e}"
+    );
+    // A malformed .tir names its line.
+    let broken = presets::tyre_file(tir)
+        .unwrap()
+        .replace("PKY1                  =", "PKY1");
+    let e = from_toml_with(&src, "v.toml", &|_| Ok(broken.clone()))
+        .unwrap_err()
+        .to_string();
+    let line = broken.lines().position(|l| l.starts_with("PKY1")).unwrap() + 1;
+    assert!(
+        e.contains(&format!("line {line}: expected `KEY = value`")),
+        "{e}"
+    );
+    // Keys of another model are refused, required ones demanded.
+    let e = error(&src.replace(
+        &format!(r#"tyre = "{tir}""#),
+        &format!(r#"tyre = {{ model = "magic_formula", file = "{tir}", cornering_stiffness_n_per_rad = 1.0 }}"#),
+    ));
+    assert!(
+        e.contains("cornering_stiffness_n_per_rad: does not apply to model = \"magic_formula\""),
+        "{e}"
+    );
+    let e = error(&edit(
+        "x_m = 9.30",
+        0,
+        "model = \"linear\", cornering_stiffness_n_per_rad = 225500.0",
+        "model = \"brush\"",
+    ));
+    assert!(
+        e.contains("units[1].axles[0].tyre.cornering_stiffness_n_per_rad: missing"),
+        "{e}"
+    );
+    let e = error(&edit(
+        "x_m = 9.30",
+        0,
+        "225500.0 }",
+        "225500.0, relaxation_length_lateral_m = -0.1 }",
+    ));
+    assert!(
+        e.contains(
+            "relaxation_length_lateral_m = -0.1: the relaxation length must not be negative"
+        ),
+        "{e}"
+    );
+}
+
+#[test]
+fn roll_data_is_validated() {
+    let e = error(&edit(
+        "x_m = 9.30",
+        0,
+        "half_track_m = 1.025",
+        "half_track_m = 1.025\nroll_stiffness_n_m_per_rad = 0.0",
+    ));
+    assert!(
+        e.contains("roll_stiffness_n_m_per_rad = 0: the roll stiffness must be positive"),
+        "{e}"
+    );
+    // Soft enough to fall over standing: the roll-coupled tractor + semitrailer is rejected.
+    let soft = BASE.replace(
+        "half_track_m = 1.025",
+        "half_track_m = 1.025\nroll_stiffness_n_m_per_rad = 1000.0",
+    );
+    let soft = soft.replace(
+        "half_track_m = 0.95\n",
+        "half_track_m = 0.95\nroll_stiffness_n_m_per_rad = 1000.0\n",
+    );
+    let soft = soft.replace(
+        "half_track_m = 0.915\n",
+        "half_track_m = 0.915\nroll_stiffness_n_m_per_rad = 1000.0\n",
+    );
+    let e = error(&soft);
+    assert!(e.contains("would roll over standing still"), "{e}");
+}
