@@ -1,5 +1,5 @@
 //! Traction, free rolling and braking: the wheels' spin degrees of freedom and the torques
-//! on them (`docs/model.md` §7).
+//! on them (`docs/model.md`, "Traction, free rolling and braking").
 //!
 //! A **hub** is one spin degree of freedom: the tyres on one side of an axle (a twin pair
 //! turns together), or, on a driven axle with a locked differential, every tyre of the axle.

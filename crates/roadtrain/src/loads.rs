@@ -157,7 +157,7 @@ fn solve(
     })
 }
 
-/// Quasi-static load transfer (`docs/model.md` §6).
+/// Quasi-static load transfer (`docs/model.md`, "Normal loads").
 ///
 /// **Along the axles.** Each unit's horizontal forces above the ground pitch it: the
 /// d'Alembert force −m a_x at the CoG height h and the coupling forces F_c at their heights

@@ -1,6 +1,6 @@
 //! The simulation: a combination, its inputs and an end time in; a [`Trajectory`] out.
 //!
-//! State y (`docs/model.md` §8): the world position and heading of the towing unit's centre
+//! State y (`docs/model.md`, "State and integration"): the world position and heading of the towing unit's centre
 //! of gravity (Eq. 3), the articulation angles, the generalised speeds, the speed
 //! controller's integral; then the spin speed Ω of every hub (`drive.rs`), the tyre
 //! deflections (u, v) of every wheel (relaxation), and the lagged load of every axle and its
@@ -48,7 +48,7 @@ impl Default for Method {
     }
 }
 
-/// How the normal loads follow the motion (the algebraic loop of `docs/model.md` §6.3).
+/// How the normal loads follow the motion (the algebraic loop, `docs/model.md`, "Normal loads").
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum LoadSolve {
     /// Static loads only: no transfer.
@@ -63,7 +63,8 @@ pub enum LoadSolve {
         corrections: usize,
     },
     /// Fixed-point iteration inside every right-hand-side evaluation until the loads change
-    /// by less than `tolerance` \[N\]: the reference the lag is tested against.
+    /// by less than `tolerance` \[N\] (at most 100 passes): the reference the lag is tested
+    /// against.
     Iterated {
         /// Convergence tolerance on every axle load and transfer \[N\].
         tolerance: f64,
@@ -192,7 +193,6 @@ pub struct Model {
     deflection_rate: Vec<f64>,
     hub_drive: Vec<f64>,
     hub_brake: Vec<f64>,
-    hub_fx: Vec<f64>,
     axle_fy: Vec<f64>,
     axle_load: Vec<f64>,
     axle_transfer: Vec<f64>,
@@ -206,7 +206,6 @@ pub struct Model {
     sdot: [f64; MAX_DOF],
     delta: f64,
     drive_force: f64,
-    load_iterations: usize,
     singular: bool,
 }
 
@@ -255,7 +254,6 @@ impl Model {
             deflection_rate: vec![0.0; 2 * nw],
             hub_drive: vec![0.0; nh],
             hub_brake: vec![0.0; nh],
-            hub_fx: vec![0.0; nh],
             axle_fy: vec![0.0; na],
             axle_load: static_loads.clone(),
             axle_transfer: vec![0.0; na],
@@ -269,7 +267,6 @@ impl Model {
             sdot: [0.0; MAX_DOF],
             delta: 0.0,
             drive_force: 0.0,
-            load_iterations: 0,
             singular: false,
             transfer,
             driveline,
@@ -320,11 +317,6 @@ impl Model {
     /// Axle loads \[N\] and side transfers \[N\] used in the last evaluation.
     pub fn axle_loads(&self) -> (&[f64], &[f64]) {
         (&self.axle_load, &self.axle_transfer)
-    }
-
-    /// Load iterations of the last evaluation (1 unless [`LoadSolve::Iterated`]).
-    pub fn load_iterations(&self) -> usize {
-        self.load_iterations
     }
 
     fn speeds<'a>(&self, y: &'a [f64]) -> &'a [f64] {
@@ -397,7 +389,7 @@ impl Model {
 }
 
 impl OdeSystem for Model {
-    /// ẏ (model.md §4.7, Eq. 3, and §5–7): pose → velocities → steer angles → torques →
+    /// ẏ (shared model.md §4.7, Eq. 3; docs/model.md on forces, loads, drive): pose → velocities → steer angles → torques →
     /// loads → tyre forces → generalised forces → Cholesky solve → spin, deflection and load
     /// rates.
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
@@ -459,17 +451,15 @@ impl OdeSystem for Model {
             }
         }
         self.forces_and_accelerations(y);
-        self.load_iterations = 1;
         if let LoadSolve::Lagged { corrections, .. } = self.load_solve {
             for _ in 0..corrections {
                 self.axle_load.copy_from_slice(&self.qs_load);
                 self.axle_transfer.copy_from_slice(&self.qs_transfer);
                 self.forces_and_accelerations(y);
-                self.load_iterations += 1;
             }
         }
         if let LoadSolve::Iterated { tolerance } = self.load_solve {
-            while self.load_iterations < 100 {
+            for _ in 0..100 {
                 let change = self
                     .qs_load
                     .iter()
@@ -482,7 +472,6 @@ impl OdeSystem for Model {
                 self.axle_load.copy_from_slice(&self.qs_load);
                 self.axle_transfer.copy_from_slice(&self.qs_transfer);
                 self.forces_and_accelerations(y);
-                self.load_iterations += 1;
             }
         }
 
@@ -504,7 +493,6 @@ impl OdeSystem for Model {
                 fx += self.wheels.state[w].forces.longitudinal;
                 fz += self.fz[w];
             }
-            self.hub_fx[h] = fx;
             let resist = self.hub_brake[h] + hub.rolling_resistance * fz * hub.radius;
             dydt[l.spin + h] = spin_acceleration(hub, y[l.spin + h], self.hub_drive[h], resist, fx);
         }

@@ -9,7 +9,7 @@
 //!
 //! Combined slip (USE_MODE 4) follows the file: Pacejka's weighting functions G_xα, G_yκ with
 //! the R-coefficients (4.E50–4.E67), or, when `FE_METHOD = 'YES'`, the friction ellipse built on
-//! the resultant practical slip (documented in `docs/model.md` §5): with shifted slips
+//! the resultant practical slip (`docs/model.md`, "Tyres", says why): with shifted slips
 //! κ_s = κ + S_Hx and a_s = tan α_MF + S_Hy, ρ = |(κ_s, a_s)|,
 //! F_x = (|κ_s|/ρ)·F̂_x(sgn κ_s·ρ) + S_Vx and F_y = (|a_s|/ρ)·F̂_y(sgn a_s·ρ) + S_Vy,
 //! F̂ being the pure-slip sine curves without their vertical shift. USE_MODE 3 uses the pure
