@@ -183,7 +183,11 @@ impl MagicFormula {
             ex: (c.PEX1 + c.PEX2 * dfz + c.PEX3 * dfz * dfz) * c.LEX,
             shx: (c.PHX1 + c.PHX2 * dfz) * c.LHX,
             svx: fz * (c.PVX1 + c.PVX2 * dfz) * c.LVX * c.LMUX * mu,
-            ky: c.PKY1 * fz0 * (2.0 * (fz / (c.PKY2 * fz0)).atan()).sin() * c.LKY,
+            // sin(2 atan x) = 2x/(1 + x²).
+            ky: {
+                let x = fz / (c.PKY2 * fz0);
+                c.PKY1 * fz0 * (2.0 * x / (1.0 + x * x)) * c.LKY
+            },
             cy: c.PCY1 * c.LCY,
             dy: (c.PDY1 + c.PDY2 * dfz) * c.LMUY * mu * fz,
             ey: (c.PEY1 + c.PEY2 * dfz) * c.LEY,
@@ -243,7 +247,7 @@ impl MagicFormula {
             Combination::FrictionEllipse => {
                 let k_s = kappa + l.shx;
                 let a_s = alpha + l.shy;
-                let rho = k_s.hypot(a_s);
+                let rho = (k_s * k_s + a_s * a_s).sqrt();
                 if rho == 0.0 {
                     (l.svx, l.svy, l.svy, 0.0)
                 } else {
