@@ -201,6 +201,7 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         .collect::<Result<Vec<_>>>()?;
     let inputs = Inputs {
         brakes,
+        driver: None,
         steer,
         speed: SpeedController::new(control),
         initial_speed: speed,

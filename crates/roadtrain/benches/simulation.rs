@@ -12,6 +12,7 @@ use std::hint::black_box;
 fn inputs(steer: SteerInput) -> Inputs {
     Inputs {
         brakes: Vec::new(),
+        driver: None,
         steer,
         speed: SpeedController::new(SpeedControl::Hold { target: 80.0 / 3.6 }),
         initial_speed: 80.0 / 3.6,

@@ -8,7 +8,7 @@
 
 use crate::chain::{Motion, Pose, Vec2, MAX_DOF, MAX_UNITS};
 use crate::drive::{spin_acceleration, BrakeApplication, Driveline};
-use crate::driver::{SpeedController, SteerInput};
+use crate::driver::{DriverOutput, PathFollower, ReferencePoint, SpeedController, SteerInput};
 use crate::dynamics::{Dynamics, UnitLoad};
 use crate::forces::{WheelForces, WheelInputs};
 use crate::integrate::{locate_root, DormandPrince, OdeSystem, Rk4, StepError, Stepper};
@@ -84,8 +84,10 @@ impl Default for LoadSolve {
 /// What drives the vehicle.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Inputs {
-    /// Driver's road-wheel angle.
+    /// Driver's road-wheel angle, open loop (ignored when `driver` is given).
     pub steer: SteerInput,
+    /// Closed-loop path-following driver, instead of `steer`.
+    pub driver: Option<PathFollower>,
     /// Longitudinal control.
     pub speed: SpeedController,
     /// Brake applications. From the first one's start the speed controller is released (the
@@ -133,6 +135,83 @@ impl Settings {
     }
 }
 
+/// The path follower resolved against a combination.
+#[derive(Debug, Clone)]
+struct Follower {
+    law: PathFollower,
+    /// Steering wheelbase L \[m\].
+    wheelbase: f64,
+    /// Nominal reference point relative to the steer-axle centre (unit frame) \[m\].
+    relative: Vec2,
+    /// Reference point at t = 0 (world): the origin of the path's frame \[m\].
+    origin: Vec2,
+    /// Steer-axle station (unit frame, relative to the CoG) \[m\].
+    axle_x: f64,
+    /// Outer steer tyre: wheel index, pivot, offset to its outer edge (signed) \[m\].
+    edge: Option<(usize, Vec2, f64)>,
+    /// Body corner (unit frame) \[m\].
+    corner: Option<Vec2>,
+}
+
+impl Follower {
+    /// # Panics
+    /// If the towing unit has no driver-steered axle (the manoeuvres check this first).
+    fn new(c: &Combination, law: &PathFollower) -> Self {
+        let (k, wheelbase) = c
+            .driver_axle()
+            .expect("a path follower needs a driver-steered axle on the towing unit");
+        let u = &c.units[0];
+        let a = &u.axles[k];
+        let (edge, corner) = match law.reference {
+            ReferencePoint::SteerAxleCentre => (None, None),
+            ReferencePoint::OuterSteerTyreEdge { side } => {
+                let w = c
+                    .wheels
+                    .iter()
+                    .position(|w| w.unit == 0 && w.axle == k && w.side == side)
+                    .expect("the steer axle has a wheel on each side");
+                let sg = side.sign();
+                (
+                    Some((
+                        w,
+                        [a.x, sg * a.half_track],
+                        sg * (a.scrub_radius + a.dual_spacing / 2.0 + a.wheel.width / 2.0),
+                    )),
+                    None,
+                )
+            }
+            ReferencePoint::OuterFrontCorner { side } => {
+                (None, Some([u.body.front, side.sign() * u.body.half_width]))
+            }
+        };
+        let mut f = Follower {
+            law: law.clone(),
+            wheelbase,
+            relative: [0.0; 2],
+            origin: [0.0; 2],
+            axle_x: a.x,
+            edge,
+            corner,
+        };
+        let p0 = f.point(&vec![0.0; c.wheels.len()]);
+        f.relative = [p0[0] - a.x, p0[1]];
+        f.origin = p0;
+        f
+    }
+
+    /// The reference point in the unit frame for road-wheel angles `steer` (per wheel).
+    fn point(&self, steer: &[f64]) -> Vec2 {
+        if let Some((w, pivot, offset)) = self.edge {
+            let (sd, cd) = steer[w].sin_cos();
+            crate::forces::contact_point(pivot, offset, sd, cd)
+        } else if let Some(c) = self.corner {
+            c
+        } else {
+            [self.axle_x, 0.0]
+        }
+    }
+}
+
 /// Where each part of the state vector starts.
 #[derive(Debug, Clone, Copy)]
 struct Layout {
@@ -141,6 +220,8 @@ struct Layout {
     deflection: usize,
     load: usize,
     transfer: usize,
+    /// Driver states: path station s, ∫e, actual road-wheel angle.
+    driver: usize,
     len: usize,
 }
 
@@ -157,7 +238,8 @@ impl Layout {
             deflection,
             load,
             transfer,
-            len: transfer + axles,
+            driver: transfer + axles,
+            len: transfer + axles + 3,
         }
     }
 }
@@ -182,6 +264,12 @@ pub struct Model {
     input_time_limit: f64,
     /// The speed controller is released from this time on (first brake application) \[s\].
     release_time: f64,
+    follower: Option<Follower>,
+    /// Station of the driver-steered axle of the towing unit, if any \[m\].
+    steer_axle_x: Option<f64>,
+    driver_out: DriverOutput,
+    /// Reference point of the last evaluation, world frame \[m\].
+    driver_point: Vec2,
     // Results of the last evaluation.
     pose: Pose,
     motion: Motion,
@@ -244,6 +332,15 @@ impl Model {
                 .iter()
                 .map(|b| b.start)
                 .fold(f64::INFINITY, f64::min),
+            follower: inputs
+                .driver
+                .as_ref()
+                .map(|f| Follower::new(combination, f)),
+            steer_axle_x: combination
+                .driver_axle()
+                .map(|(k, _)| combination.units[0].axles[k].x),
+            driver_out: DriverOutput::default(),
+            driver_point: [0.0; 2],
             pose: Pose::default(),
             motion: Motion::default(),
             loads: [UnitLoad::default(); MAX_UNITS],
@@ -407,9 +504,35 @@ impl OdeSystem for Model {
         } else {
             t
         };
-        self.delta = self.steer_input.angle(t_in);
+        self.delta = match self.follower {
+            Some(_) => y[l.driver + 2],
+            None => self.steer_input.angle(t_in),
+        };
         self.combination
             .steer_angles(self.delta, phi, &mut self.steer);
+        if let Some(f) = &self.follower {
+            let rho = f.point(&self.steer);
+            let rho = self.pose.point(0, rho);
+            let v = self.motion.point_velocity(&self.pose, 0, rho);
+            let (sin, cos) = y[2].sin_cos();
+            let world = [
+                y[0] + cos * rho[0] - sin * rho[1],
+                y[1] + sin * rho[0] + cos * rho[1],
+            ];
+            self.driver_point = world;
+            let vw = [cos * v[0] - sin * v[1], sin * v[0] + cos * v[1]];
+            let p = [world[0] - f.origin[0], world[1] - f.origin[1]];
+            self.driver_out = f.law.command(
+                p,
+                vw,
+                y[2],
+                y[l.driver],
+                y[l.driver + 1],
+                f.wheelbase,
+                f.relative[0],
+                f.relative[1],
+            );
+        }
 
         // Torques on the hubs: the speed controller's traction or service braking, then the
         // brake applications.
@@ -447,7 +570,7 @@ impl OdeSystem for Model {
             LoadSolve::Static | LoadSolve::Iterated { .. } => {}
             LoadSolve::Lagged { .. } => {
                 self.axle_load.copy_from_slice(&y[l.load..l.transfer]);
-                self.axle_transfer.copy_from_slice(&y[l.transfer..l.len]);
+                self.axle_transfer.copy_from_slice(&y[l.transfer..l.driver]);
             }
         }
         self.forces_and_accelerations(y);
@@ -506,7 +629,17 @@ impl OdeSystem for Model {
                         (self.qs_transfer[k] - y[l.transfer + k]) / time_constant;
                 }
             }
-            _ => dydt[l.load..l.len].fill(0.0),
+            _ => dydt[l.load..l.driver].fill(0.0),
+        }
+        match &self.follower {
+            Some(f) => {
+                dydt[l.driver] = self.driver_out.station_rate;
+                dydt[l.driver + 1] = self.driver_out.lateral_error;
+                dydt[l.driver + 2] = f
+                    .law
+                    .actuator_rate(y[l.driver + 2], self.driver_out.command);
+            }
+            None => dydt[l.driver..l.len].fill(0.0),
         }
     }
 }
@@ -596,6 +729,18 @@ impl Recorder {
             cols.push((format!("roll_group{g}_ltr"), "-"));
             cols.push((format!("roll_group{g}_roll_rad"), "rad"));
         }
+        if model.steer_axle_x.is_some() {
+            cols.push(("steer_axle_x_m".into(), "m"));
+            cols.push(("steer_axle_y_m".into(), "m"));
+            cols.push(("steer_axle_ay_m_s2".into(), "m/s²"));
+        }
+        if model.follower.is_some() {
+            cols.push(("driver_ref_x_m".into(), "m"));
+            cols.push(("driver_ref_y_m".into(), "m"));
+            cols.push(("driver_lateral_error_m".into(), "m"));
+            cols.push(("driver_station_m".into(), "m"));
+            cols.push(("steer_command_rad".into(), "rad"));
+        }
         cols.push(("drive_force_n".into(), "N"));
         cols.push(("speed_error_integral_m".into(), "m"));
         cols.push(("kinetic_energy_j".into(), "J"));
@@ -680,6 +825,23 @@ impl Recorder {
         for (g, &(left, right)) in group.iter().enumerate().take(ng) {
             row.push(ltr(left, right));
             row.push(model.roll[g]);
+        }
+        if let Some(x) = model.steer_axle_x {
+            // The steer-axle centre: position, and lateral acceleration in the unit frame,
+            // a_P = a_C0 + ω̇ z×r − ω² r.
+            let r = [x, 0.0];
+            row.push(y[0] + cos0 * r[0] - sin0 * r[1]);
+            row.push(y[1] + sin0 * r[0] + cos0 * r[1]);
+            let w = model.motion.yaw_rate[0];
+            let wdot = model.sdot[2];
+            row.push(acc[0][1] + wdot * r[0] - w * w * r[1]);
+        }
+        if model.follower.is_some() {
+            row.push(model.driver_point[0]);
+            row.push(model.driver_point[1]);
+            row.push(model.driver_out.lateral_error);
+            row.push(y[l.driver]);
+            row.push(model.driver_out.command);
         }
         row.push(model.drive_force);
         row.push(y[l.integral]);

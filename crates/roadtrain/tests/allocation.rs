@@ -31,6 +31,7 @@ fn rhs_and_steps_do_not_allocate() {
     let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
     let inputs = Inputs {
         brakes: Vec::new(),
+        driver: None,
         steer: SteerInput::Sine {
             amplitude: 0.03,
             frequency: 0.4,

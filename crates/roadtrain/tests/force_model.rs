@@ -15,6 +15,7 @@ fn ems() -> Combination {
 fn hold(kmh: f64, steer: SteerInput) -> Inputs {
     Inputs {
         brakes: Vec::new(),
+        driver: None,
         steer,
         speed: SpeedController::new(SpeedControl::Hold { target: kmh / 3.6 }),
         initial_speed: kmh / 3.6,
@@ -184,6 +185,7 @@ fn a_high_cog_lifts_a_wheel_at_the_predicted_lateral_acceleration() {
     // A slow speed ramp on a constant steer: quasi-steady a_y growing at ~0.03 m/s³.
     let inputs = Inputs {
         brakes: Vec::new(),
+        driver: None,
         steer: SteerInput::Constant { angle: 0.1 },
         speed: SpeedController::new(SpeedControl::Ramp {
             from: 8.0,
@@ -361,6 +363,7 @@ fn traction_on_a_low_friction_drive_axle_is_capped_by_friction() {
     // Ask for far more than it can give: the controller saturates at 2 m/s².
     let inputs = Inputs {
         brakes: Vec::new(),
+        driver: None,
         steer: SteerInput::Constant { angle: 0.0 },
         speed: SpeedController::new(SpeedControl::Hold { target: 30.0 }),
         initial_speed: 5.0,

@@ -14,6 +14,7 @@ fn ems() -> Combination {
 fn hold(kmh: f64, steer: SteerInput) -> Inputs {
     Inputs {
         brakes: Vec::new(),
+        driver: None,
         steer,
         speed: SpeedController::new(SpeedControl::Hold { target: kmh / 3.6 }),
         initial_speed: kmh / 3.6,
@@ -68,7 +69,9 @@ fn mirrored_steer_gives_the_mirrored_trajectory_exactly() {
             "_vy_",
             "_ay_",
             "phi",
-            "steer",
+            "steer_rad",
+            "steer_axle_y",
+            "steer_axle_ay",
             "_fy_",
             "slip_rad",
             "_ltr",
@@ -198,6 +201,7 @@ fn jackknife_and_stop_end_the_run_with_reason_and_time() {
     // Free rolling through a tight turn scrubs the speed away.
     let free = Inputs {
         brakes: Vec::new(),
+        driver: None,
         steer: SteerInput::Constant { angle: 0.3 },
         speed: SpeedController::new(SpeedControl::FreeRolling),
         initial_speed: 3.0,

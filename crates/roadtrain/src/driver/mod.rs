@@ -1,9 +1,13 @@
-//! What drives the vehicle: the road-wheel steer angle as a function of time ([`steer`]) and
-//! the longitudinal force from a speed controller ([`speed`]). The path-following driver
-//! arrives with the manoeuvre issue.
+//! What drives the vehicle: the road-wheel steer angle as a function of time ([`steer`]) or
+//! from a path-following driver ([`follow`] on a [`path`]), and the longitudinal force from a
+//! speed controller ([`speed`]).
 
+pub mod follow;
+pub mod path;
 pub mod speed;
 pub mod steer;
 
+pub use follow::{DriverOutput, PathFollower, ReferencePoint};
+pub use path::{Path, PathPoint};
 pub use speed::{SpeedControl, SpeedController};
-pub use steer::SteerInput;
+pub use steer::{PulseShape, SteerInput};

@@ -3,6 +3,27 @@
 
 use std::f64::consts::TAU;
 
+/// Number of sine lines of [`SteerInput::Random`].
+pub const RANDOM_LINES: usize = 40;
+
+/// Shape of a steer pulse.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PulseShape {
+    /// Linear up to the peak at mid-duration, linear down.
+    Triangle,
+    /// sin(π τ/D).
+    HalfSine,
+}
+
+/// SplitMix64: the `k`-th number of the sequence from `seed`, as a fraction in [0, 1).
+fn splitmix(seed: u64, k: u64) -> f64 {
+    let mut z = seed.wrapping_add(0x9E37_79B9_7F4A_7C15u64.wrapping_mul(k + 1));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
+}
+
 /// A road-wheel angle as a function of time. Angles in rad, times in s, frequencies in Hz.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SteerInput {
@@ -43,6 +64,50 @@ pub enum SteerInput {
         amplitude: f64,
         /// Frequency \[Hz\].
         frequency: f64,
+        /// Start time \[s\].
+        start: f64,
+    },
+    /// One pulse of `duration` from `start`, zero before and after: a triangle (peak at the
+    /// middle) or a half sine (ISO 14791 pulse steer).
+    Pulse {
+        /// Triangle or half sine.
+        shape: PulseShape,
+        /// Peak angle \[rad\].
+        amplitude: f64,
+        /// Duration \[s\].
+        duration: f64,
+        /// Start time \[s\].
+        start: f64,
+    },
+    /// A linear sine sweep (chirp) from `f0` to `f1` over `duration` from `start`:
+    /// δ = A sin(2π (f0 τ + (f1 − f0) τ²/(2 D))), zero outside.
+    SineSweep {
+        /// Amplitude \[rad\].
+        amplitude: f64,
+        /// Start frequency \[Hz\].
+        f0: f64,
+        /// End frequency \[Hz\].
+        f1: f64,
+        /// Duration \[s\].
+        duration: f64,
+        /// Start time \[s\].
+        start: f64,
+    },
+    /// Pseudo-random steer (ISO 14791): a sum of `RANDOM_LINES` sines at log-spaced frequencies
+    /// from `f_min` to `f_max` with equal amplitudes and phases drawn from `seed`
+    /// (SplitMix64), scaled to the RMS `amplitude`; faded in and out over 1 s; zero outside
+    /// [start, start + duration]. The same seed gives the same input everywhere.
+    Random {
+        /// RMS angle \[rad\].
+        amplitude: f64,
+        /// Lowest frequency \[Hz\].
+        f_min: f64,
+        /// Highest frequency \[Hz\].
+        f_max: f64,
+        /// Seed of the phases.
+        seed: u64,
+        /// Duration \[s\].
+        duration: f64,
         /// Start time \[s\].
         start: f64,
     },
@@ -94,6 +159,62 @@ impl SteerInput {
                     0.0
                 }
             }
+            SteerInput::Pulse {
+                shape,
+                amplitude,
+                duration,
+                start,
+            } => {
+                let tau = (t - start) / duration;
+                if !(0.0..=1.0).contains(&tau) {
+                    0.0
+                } else {
+                    amplitude
+                        * match shape {
+                            PulseShape::Triangle => 1.0 - (2.0 * tau - 1.0).abs(),
+                            PulseShape::HalfSine => (std::f64::consts::PI * tau).sin(),
+                        }
+                }
+            }
+            SteerInput::SineSweep {
+                amplitude,
+                f0,
+                f1,
+                duration,
+                start,
+            } => {
+                let tau = t - start;
+                if !(0.0..=duration).contains(&tau) {
+                    0.0
+                } else {
+                    amplitude * (TAU * (f0 * tau + (f1 - f0) * tau * tau / (2.0 * duration))).sin()
+                }
+            }
+            SteerInput::Random {
+                amplitude,
+                f_min,
+                f_max,
+                seed,
+                duration,
+                start,
+            } => {
+                let tau = t - start;
+                if !(0.0..=duration).contains(&tau) {
+                    return 0.0;
+                }
+                let n = RANDOM_LINES;
+                // Equal lines of amplitude a have RMS a·sqrt(n/2).
+                let a = amplitude / (n as f64 / 2.0).sqrt();
+                let ratio = f_max / f_min;
+                let sum: f64 = (0..n)
+                    .map(|k| {
+                        let f = f_min * ratio.powf(k as f64 / (n - 1) as f64);
+                        (TAU * (f * tau + splitmix(seed, k as u64))).sin()
+                    })
+                    .sum();
+                let fade = (tau.min(duration - tau)).clamp(0.0, 1.0);
+                a * sum * fade
+            }
             SteerInput::Table {
                 ref time,
                 ref angle,
@@ -101,19 +222,27 @@ impl SteerInput {
         }
     }
 
-    /// The same input with the sign of every angle reversed (the mirror manoeuvre).
-    pub fn mirrored(&self) -> SteerInput {
+    /// The same input with every angle multiplied by `k` (k = 1/ratio turns a
+    /// steering-wheel angle into a road-wheel angle).
+    pub fn scaled(&self, k: f64) -> SteerInput {
         let mut m = self.clone();
         match &mut m {
             SteerInput::Constant { angle }
             | SteerInput::Step { angle, .. }
-            | SteerInput::Ramp { angle, .. } => *angle = -*angle,
-            SteerInput::Sine { amplitude, .. } | SteerInput::SingleSine { amplitude, .. } => {
-                *amplitude = -*amplitude
-            }
-            SteerInput::Table { angle, .. } => angle.iter_mut().for_each(|a| *a = -*a),
+            | SteerInput::Ramp { angle, .. } => *angle *= k,
+            SteerInput::Sine { amplitude, .. }
+            | SteerInput::SingleSine { amplitude, .. }
+            | SteerInput::Pulse { amplitude, .. }
+            | SteerInput::SineSweep { amplitude, .. }
+            | SteerInput::Random { amplitude, .. } => *amplitude *= k,
+            SteerInput::Table { angle, .. } => angle.iter_mut().for_each(|a| *a *= k),
         }
         m
+    }
+
+    /// The same input with the sign of every angle reversed (the mirror manoeuvre).
+    pub fn mirrored(&self) -> SteerInput {
+        self.scaled(-1.0)
     }
 
     /// Times at which the input has a kink or a jump (integrators step onto them).
@@ -125,6 +254,20 @@ impl SteerInput {
             SteerInput::SingleSine {
                 frequency, start, ..
             } => vec![*start, start + 1.0 / frequency],
+            SteerInput::Pulse {
+                duration, start, ..
+            } => vec![*start, start + duration / 2.0, start + duration],
+            SteerInput::SineSweep {
+                duration, start, ..
+            } => vec![*start, start + duration],
+            SteerInput::Random {
+                duration, start, ..
+            } => vec![
+                *start,
+                start + 1.0,
+                start + duration - 1.0,
+                start + duration,
+            ],
             SteerInput::Table { time, .. } => time.clone(),
         }
     }
@@ -158,6 +301,58 @@ mod tests {
         assert!((s.angle(2.5) + 0.1).abs() < 1e-12);
         assert_eq!(s.angle(3.1), 0.0);
         assert_eq!(s.mirrored().angle(1.5), -s.angle(1.5));
+    }
+
+    #[test]
+    fn pulses_sweeps_and_random_steer() {
+        let p = SteerInput::Pulse {
+            shape: PulseShape::Triangle,
+            amplitude: 0.1,
+            duration: 0.4,
+            start: 1.0,
+        };
+        assert_eq!(p.angle(0.99), 0.0);
+        assert!((p.angle(1.2) - 0.1).abs() < 1e-12);
+        assert!((p.angle(1.1) - 0.05).abs() < 1e-12);
+        assert_eq!(p.angle(1.41), 0.0);
+        let h = SteerInput::Pulse {
+            shape: PulseShape::HalfSine,
+            amplitude: 0.1,
+            duration: 0.4,
+            start: 1.0,
+        };
+        assert!((h.angle(1.2) - 0.1).abs() < 1e-12);
+        // The sweep's instantaneous frequency goes from f0 to f1: count zero crossings.
+        let w = SteerInput::SineSweep {
+            amplitude: 1.0,
+            f0: 0.1,
+            f1: 2.0,
+            duration: 20.0,
+            start: 0.0,
+        };
+        let crossings = (1..20000)
+            .filter(|&k| w.angle(k as f64 * 1e-3) * w.angle((k - 1) as f64 * 1e-3) < 0.0)
+            .count();
+        // Phase at the end: 2π (0.1·20 + 1.9·20/2) = 2π·21 → 42 half-cycles.
+        assert!((crossings as i64 - 42).abs() <= 1, "{crossings}");
+        // Random: RMS near the amplitude away from the fades; reproducible; seed matters.
+        let r = |seed| SteerInput::Random {
+            amplitude: 0.01,
+            f_min: 0.1,
+            f_max: 2.0,
+            seed,
+            duration: 200.0,
+            start: 0.0,
+        };
+        let rms = ((0..190000)
+            .map(|k| r(7).angle(5.0 + k as f64 * 1e-3).powi(2))
+            .sum::<f64>()
+            / 190000.0)
+            .sqrt();
+        assert!((rms / 0.01 - 1.0).abs() < 0.05, "rms {rms}");
+        assert_eq!(r(7).angle(12.3), r(7).angle(12.3));
+        assert_ne!(r(7).angle(12.3), r(8).angle(12.3));
+        assert_eq!(r(7).scaled(0.5).angle(3.0), 0.5 * r(7).angle(3.0));
     }
 
     #[test]

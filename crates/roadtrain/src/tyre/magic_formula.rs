@@ -57,7 +57,7 @@ macro_rules! coefficients {
 
 coefficients! {
     "VERTICAL": required [FNOMIN] optional [VERTICAL_STIFFNESS];
-    "DIMENSION": required [UNLOADED_RADIUS] optional [];
+    "DIMENSION": required [UNLOADED_RADIUS] optional [WIDTH];
     "SCALING_COEFFICIENTS": required [] optional [LFZO, LCX, LMUX, LEX, LKX, LHX, LVX, LCY, LMUY, LEY,
         LKY, LHY, LVY, LTR, LRES, LXAL, LYKA, LVYKA, LS];
     "LONGITUDINAL_COEFFICIENTS": required [PCX1, PDX1, PDX2, PEX1, PEX2, PEX3, PEX4, PKX1, PKX2, PKX3,

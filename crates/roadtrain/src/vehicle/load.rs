@@ -538,6 +538,9 @@ fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
     if let Some(r) = t.rolling_radius_m {
         ctx.positive(&format!("{p}.rolling_radius_m"), r, "the rolling radius");
     }
+    if let Some(w) = t.width_m {
+        ctx.positive(&format!("{p}.width_m"), w, "the tyre width");
+    }
     ctx.positive(
         &format!("{p}.spin_inertia_kg_m2"),
         t.spin_inertia_kg_m2,
@@ -571,6 +574,7 @@ fn build_tyre(
     ctx: &mut Checker,
 ) -> Option<(Tyre, WheelData)> {
     let mut radius = 0.5;
+    let mut width = 0.3;
     let tyre = match t.model {
         TyreModelKind::Linear => {
             let c = t.cornering_stiffness_n_per_rad.unwrap_or(0.0);
@@ -614,6 +618,9 @@ fn build_tyre(
             mf.c.LMUX *= t.friction_scale;
             mf.c.LMUY *= t.friction_scale;
             radius = mf.default_rolling_radius();
+            if mf.c.WIDTH > 0.0 {
+                width = mf.c.WIDTH;
+            }
             Tyre::MagicFormula(Box::new(mf))
         }
     };
@@ -621,6 +628,7 @@ fn build_tyre(
         tyre,
         WheelData {
             rolling_radius: t.rolling_radius_m.unwrap_or(radius),
+            width: t.width_m.unwrap_or(width),
             spin_inertia: t.spin_inertia_kg_m2,
             rolling_resistance: t.rolling_resistance,
             relaxation_lateral: t.relaxation_length_lateral_m,
@@ -694,6 +702,7 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
                 }),
                 wheel: WheelData {
                     rolling_radius: 0.5,
+                    width: 0.3,
                     spin_inertia: 1.0,
                     rolling_resistance: 0.0,
                     relaxation_lateral: 0.0,

@@ -137,6 +137,8 @@ pub struct Axle {
 pub struct WheelData {
     /// Effective rolling radius r_e \[m\].
     pub rolling_radius: f64,
+    /// Section width of the tyre \[m\].
+    pub width: f64,
     /// Spin inertia \[kg·m²\].
     pub spin_inertia: f64,
     /// Rolling-resistance coefficient f_r \[-\].
@@ -226,6 +228,37 @@ impl Combination {
     pub fn track(&self, unit: usize, axle: usize) -> f64 {
         let a = &self.units[unit].axles[axle];
         2.0 * (a.half_track + a.scrub_radius)
+    }
+
+    /// The driver-steered axle of the towing unit and its steering wheelbase L \[m\]: the
+    /// Ackermann wheelbase, or the distance to the load-weighted centre of the unit's fixed
+    /// axles (the effective rear axle of kinematic turning).
+    pub fn driver_axle(&self) -> Option<(usize, f64)> {
+        let u = &self.units[0];
+        let k = u
+            .axles
+            .iter()
+            .position(|a| matches!(a.steering, Steering::Driver { .. }))?;
+        let l = match u.axles[k].steering {
+            Steering::Driver {
+                ackermann_wheelbase: Some(l),
+            } => l,
+            _ => {
+                let (w, wx) = u
+                    .axles
+                    .iter()
+                    .filter(|a| a.steering == Steering::Fixed)
+                    .fold((0.0, 0.0), |(w, wx), a| {
+                        (w + a.static_load, wx + a.static_load * a.x)
+                    });
+                if w > 0.0 {
+                    u.axles[k].x - wx / w
+                } else {
+                    return None;
+                }
+            }
+        };
+        Some((k, l))
     }
 
     /// Index of a unit by name.

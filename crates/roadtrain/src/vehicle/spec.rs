@@ -296,6 +296,10 @@ pub struct TyreSpec {
     /// VERTICAL_STIFFNESS); others 0.5 m).
     #[serde(default)]
     pub rolling_radius_m: Option<f64>,
+    /// Section width of the tyre \[m\] (default: Magic Formula WIDTH; others 0.3 m); places
+    /// the tyre's edges for swept paths and the driver's reference point.
+    #[serde(default)]
+    pub width_m: Option<f64>,
     /// Spin inertia of the wheel with its share of brake and hub \[kg·m²\] (default 12).
     #[serde(default = "default_spin_inertia")]
     pub spin_inertia_kg_m2: f64,
@@ -324,6 +328,7 @@ impl TyreSpec {
             load_exponent: None,
             friction_scale: 1.0,
             rolling_radius_m: None,
+            width_m: None,
             spin_inertia_kg_m2: default_spin_inertia(),
             rolling_resistance: default_rolling_resistance(),
             relaxation_length_lateral_m: default_sigma_lateral(),

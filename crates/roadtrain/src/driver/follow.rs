@@ -1,0 +1,157 @@
+//! The closed-loop driver: steers the driver-steered axle so that a chosen reference point of
+//! the towing unit follows a path (`docs/model.md`, "Driver").
+//!
+//! The law is a Stanley-type controller on the reference point P, in Frenet coordinates of the
+//! path (arc length s, lateral error e, left positive). The wanted direction of P's velocity is
+//! χ = ψ_path(s + v T_p) − atan((k_e e + k_i ∫e)/(v + v_s)): the path heading a preview time
+//! ahead, turned towards the path so that e decays at the rate k_e. The steer angle that gives
+//! P that direction in kinematic (no-slip) turning about the effective rear axle, L behind the
+//! steer axle, with P at (x_P ahead of the steer axle, y_P to the left):
+//! δ = atan2(L sin θ, y_P sin θ + (L + x_P) cos θ), θ = χ − ψ_0 (so P at the steer-axle centre
+//! gets δ = θ). The integral removes the steady error that tyre slip and tandem scrub leave.
+//! The steering actuator follows with time constant τ, at most `max_rate`, within ±`max_angle`.
+//!
+//! s is a state with ṡ = (V_P·t + k_s (P − path(s))·t)/(1 − κ e): the Frenet rate plus a
+//! correction that keeps path(s) the foot of P, so no search is needed in the right-hand side.
+
+use super::path::{wrap, Path};
+use crate::chain::Vec2;
+use crate::vehicle::Side;
+
+/// Which point of the towing unit follows the path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ReferencePoint {
+    /// Centre of the driver-steered axle.
+    SteerAxleCentre,
+    /// Outer edge of the outer steer tyre; `side` is the outer side (the right in a left turn).
+    OuterSteerTyreEdge {
+        /// Outer side.
+        side: Side,
+    },
+    /// Outer front corner of the body.
+    OuterFrontCorner {
+        /// Outer side.
+        side: Side,
+    },
+}
+
+/// The path-following driver's parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathFollower {
+    /// The path, in a frame whose origin is the reference point at t = 0 with +X the
+    /// towing unit's initial heading (the path should start there, heading along +X).
+    pub path: Path,
+    /// The point that follows it.
+    pub reference: ReferencePoint,
+    /// Lateral-error gain k_e \[1/s\] (default 1).
+    pub lateral_gain: f64,
+    /// Integral gain k_i \[1/s²\] (default 0.3).
+    pub integral_gain: f64,
+    /// Preview time T_p \[s\] (default 0.2).
+    pub preview_time: f64,
+    /// Softening speed v_s \[m/s\] (default 1).
+    pub soft_speed: f64,
+    /// Projection gain k_s \[1/s\] (default 5).
+    pub projection_gain: f64,
+    /// Steering lock, road-wheel angle \[rad\] (default 45°).
+    pub max_angle: f64,
+    /// Largest steering rate, road-wheel \[rad/s\] (default 0.5 ≈ 29°/s).
+    pub max_rate: f64,
+    /// Actuator time constant τ \[s\] (default 0.05).
+    pub time_constant: f64,
+}
+
+impl PathFollower {
+    /// A follower of `path` by `reference` with the default gains and limits.
+    pub fn new(path: Path, reference: ReferencePoint) -> Self {
+        PathFollower {
+            path,
+            reference,
+            lateral_gain: 1.0,
+            integral_gain: 0.3,
+            preview_time: 0.2,
+            soft_speed: 1.0,
+            projection_gain: 5.0,
+            max_angle: 45f64.to_radians(),
+            max_rate: 0.5,
+            time_constant: 0.05,
+        }
+    }
+
+    /// The mirror-image manoeuvre: the path mirrored and the outer side swapped.
+    pub fn mirrored(&self) -> Self {
+        let flip = |s: Side| match s {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        };
+        PathFollower {
+            path: self.path.mirrored(),
+            reference: match self.reference {
+                ReferencePoint::SteerAxleCentre => ReferencePoint::SteerAxleCentre,
+                ReferencePoint::OuterSteerTyreEdge { side } => {
+                    ReferencePoint::OuterSteerTyreEdge { side: flip(side) }
+                }
+                ReferencePoint::OuterFrontCorner { side } => {
+                    ReferencePoint::OuterFrontCorner { side: flip(side) }
+                }
+            },
+            ..self.clone()
+        }
+    }
+}
+
+/// What the driver outputs in one evaluation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DriverOutput {
+    /// Commanded road-wheel angle, within the lock \[rad\].
+    pub command: f64,
+    /// ṡ \[m/s\].
+    pub station_rate: f64,
+    /// Lateral error e of the reference point, left of the path positive \[m\].
+    pub lateral_error: f64,
+}
+
+impl PathFollower {
+    /// The control law. `p`, `v`: world position (in the path's frame) and velocity of the
+    /// reference point; `heading`: the towing unit's world heading; `s`, `integral`: the
+    /// driver's states; `wheelbase` L and (`x_p`, `y_p`) the reference point relative to the
+    /// steer-axle centre (unit frame).
+    #[allow(clippy::too_many_arguments)]
+    pub fn command(
+        &self,
+        p: Vec2,
+        v: Vec2,
+        heading: f64,
+        s: f64,
+        integral: f64,
+        wheelbase: f64,
+        x_p: f64,
+        y_p: f64,
+    ) -> DriverOutput {
+        let q = self.path.at(s);
+        let (c, sn) = (q.heading.cos(), q.heading.sin());
+        let (dx, dy) = (p[0] - q.x, p[1] - q.y);
+        let along = dx * c + dy * sn;
+        let e = -dx * sn + dy * c;
+        let speed = v[0].hypot(v[1]);
+        let station_rate = (v[0] * c + v[1] * sn + self.projection_gain * along)
+            / (1.0 - q.curvature * e).max(0.1);
+        let ahead = self.path.at(s + speed * self.preview_time).heading;
+        let chi = ahead
+            - ((self.lateral_gain * e + self.integral_gain * integral) / (speed + self.soft_speed))
+                .atan();
+        let theta = wrap(chi - heading);
+        let (st, ct) = theta.sin_cos();
+        let delta = (wheelbase * st).atan2(y_p * st + (wheelbase + x_p) * ct);
+        DriverOutput {
+            command: delta.clamp(-self.max_angle, self.max_angle),
+            station_rate,
+            lateral_error: e,
+        }
+    }
+
+    /// Rate of the actual road-wheel angle `delta` towards the command \[rad/s\].
+    pub fn actuator_rate(&self, delta: f64, command: f64) -> f64 {
+        ((command - delta) / self.time_constant).clamp(-self.max_rate, self.max_rate)
+    }
+}

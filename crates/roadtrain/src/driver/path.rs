@@ -1,0 +1,439 @@
+//! Paths for the driver to follow: straight, arc and clothoid segments joined tangentially,
+//! or a polyline of waypoints, parameterised by arc length s with heading and curvature
+//! (world frame, heading counter-clockwise from +X, curvature positive turning left).
+//!
+//! Straights and arcs are evaluated exactly; clothoids, waypoint polylines and parametric
+//! curves are tabulated at a fine uniform arc-length step (positions integrated from the
+//! heading with Simpson's rule) and interpolated. Beyond either end a path continues as the
+//! straight line of its end tangent, so a driver can run on past it.
+
+/// A point of a path.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct PathPoint {
+    /// World X \[m\].
+    pub x: f64,
+    /// World Y \[m\].
+    pub y: f64,
+    /// Heading \[rad\].
+    pub heading: f64,
+    /// Curvature \[1/m\], positive to the left.
+    pub curvature: f64,
+}
+
+/// One piece of a path, starting at arc length `s0` of the whole path.
+#[derive(Debug, Clone, PartialEq)]
+enum Piece {
+    /// Straight line (curvature 0) or circular arc (constant curvature) from `start`.
+    Arc { start: PathPoint, length: f64 },
+    /// Tabulated at step `ds`: points at s = 0, ds, 2 ds, …
+    Table { ds: f64, points: Vec<PathPoint> },
+}
+
+impl Piece {
+    fn length(&self) -> f64 {
+        match self {
+            Piece::Arc { length, .. } => *length,
+            Piece::Table { ds, points } => ds * (points.len() - 1) as f64,
+        }
+    }
+
+    fn at(&self, s: f64) -> PathPoint {
+        match self {
+            Piece::Arc { start, .. } => along(start, s),
+            Piece::Table { ds, points } => {
+                let n = points.len() - 1;
+                let k = ((s / ds).floor().max(0.0) as usize).min(n - 1);
+                let f = s - k as f64 * ds;
+                let (a, b) = (&points[k], &points[k + 1]);
+                let curvature = a.curvature + (b.curvature - a.curvature) * f / ds;
+                // Heading by the trapezoid of the curvature from the sample, position by
+                // the midpoint heading: second order between samples.
+                let heading = a.heading + f * (a.curvature + 0.5 * (curvature - a.curvature));
+                let mid = 0.5 * (a.heading + heading);
+                PathPoint {
+                    x: a.x + f * mid.cos(),
+                    y: a.y + f * mid.sin(),
+                    heading,
+                    curvature,
+                }
+            }
+        }
+    }
+}
+
+/// The point `s` along a constant-curvature piece from `p` (s may be negative).
+fn along(p: &PathPoint, s: f64) -> PathPoint {
+    let k = p.curvature;
+    let heading = p.heading + k * s;
+    let (x, y) = if k.abs() * s.abs() < 1e-9 {
+        (p.x + s * p.heading.cos(), p.y + s * p.heading.sin())
+    } else {
+        (
+            p.x + (heading.sin() - p.heading.sin()) / k,
+            p.y - (heading.cos() - p.heading.cos()) / k,
+        )
+    };
+    PathPoint {
+        x,
+        y,
+        heading,
+        curvature: k,
+    }
+}
+
+/// A path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Path {
+    pieces: Vec<(f64, Piece)>,
+    length: f64,
+}
+
+/// Why a path cannot be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct PathError(pub String);
+
+/// Builds a path piece by piece from a start pose.
+#[derive(Debug, Clone)]
+pub struct PathBuilder {
+    end: PathPoint,
+    pieces: Vec<(f64, Piece)>,
+    length: f64,
+}
+
+/// Arc-length step of tabulated pieces \[m\].
+const TABLE_STEP: f64 = 0.05;
+
+impl PathBuilder {
+    fn push(&mut self, piece: Piece) -> &mut Self {
+        let l = piece.length();
+        self.end = piece.at(l);
+        self.pieces.push((self.length, piece));
+        self.length += l;
+        self
+    }
+
+    /// A straight of `length` \[m\].
+    pub fn straight(&mut self, length: f64) -> &mut Self {
+        let start = PathPoint {
+            curvature: 0.0,
+            ..self.end
+        };
+        self.push(Piece::Arc { start, length })
+    }
+
+    /// An arc of `radius` \[m\] turning through `angle` \[rad\] (positive: left).
+    pub fn arc(&mut self, radius: f64, angle: f64) -> &mut Self {
+        let start = PathPoint {
+            curvature: angle.signum() / radius,
+            ..self.end
+        };
+        self.push(Piece::Arc {
+            start,
+            length: radius * angle.abs(),
+        })
+    }
+
+    /// A clothoid of `length` \[m\] whose curvature goes linearly from the current end's to
+    /// `curvature` \[1/m\].
+    pub fn clothoid(&mut self, length: f64, curvature: f64) -> &mut Self {
+        let k0 = self.end.curvature;
+        self.curve(length, |s| k0 + (curvature - k0) * s / length)
+    }
+
+    /// A piece of `length` \[m\] with curvature κ(s) \[1/m\], tabulated.
+    pub fn curve(&mut self, length: f64, kappa: impl Fn(f64) -> f64) -> &mut Self {
+        let n = ((length / TABLE_STEP).ceil() as usize).max(1);
+        let ds = length / n as f64;
+        let mut points = Vec::with_capacity(n + 1);
+        let mut p = PathPoint {
+            curvature: kappa(0.0),
+            ..self.end
+        };
+        points.push(p);
+        for k in 0..n {
+            let (s0, s1) = (k as f64 * ds, (k + 1) as f64 * ds);
+            let (k0, km, k1) = (kappa(s0), kappa(0.5 * (s0 + s1)), kappa(s1));
+            // Heading by Simpson on κ; position by Simpson on (cos, sin) of the heading.
+            let hm = p.heading + ds * (5.0 * k0 + 8.0 * km - k1) / 24.0;
+            let h1 = p.heading + ds * (k0 + 4.0 * km + k1) / 6.0;
+            let x = p.x + ds * (p.heading.cos() + 4.0 * hm.cos() + h1.cos()) / 6.0;
+            let y = p.y + ds * (p.heading.sin() + 4.0 * hm.sin() + h1.sin()) / 6.0;
+            p = PathPoint {
+                x,
+                y,
+                heading: h1,
+                curvature: k1,
+            };
+            points.push(p);
+        }
+        self.push(Piece::Table { ds, points })
+    }
+
+    /// The current end of the path.
+    pub fn end(&self) -> PathPoint {
+        self.end
+    }
+
+    /// The finished path.
+    pub fn build(&self) -> Path {
+        Path {
+            pieces: self.pieces.clone(),
+            length: self.length,
+        }
+    }
+}
+
+impl Path {
+    /// Starts a path at (x, y) with `heading` \[rad\].
+    pub fn builder(x: f64, y: f64, heading: f64) -> PathBuilder {
+        PathBuilder {
+            end: PathPoint {
+                x,
+                y,
+                heading,
+                curvature: 0.0,
+            },
+            pieces: Vec::new(),
+            length: 0.0,
+        }
+    }
+
+    /// A path through waypoints (x, y) \[m\]: the polyline's arc length, with heading and
+    /// curvature from the circle through each point and its neighbours, tabulated.
+    pub fn from_waypoints(points: &[(f64, f64)]) -> Result<Path, PathError> {
+        if points.len() < 2 {
+            return Err(PathError("a path needs at least two waypoints".into()));
+        }
+        for (k, w) in points.windows(2).enumerate() {
+            if (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) < 1e-6 {
+                return Err(PathError(format!(
+                    "waypoints {} and {} coincide",
+                    k + 1,
+                    k + 2
+                )));
+            }
+        }
+        // Heading of each chord; curvature at each interior point: turn of the chords over
+        // the mean chord length.
+        let chord: Vec<(f64, f64)> = points
+            .windows(2)
+            .map(|w| {
+                let (dx, dy) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
+                (dy.atan2(dx), dx.hypot(dy))
+            })
+            .collect();
+        let mut s = vec![0.0];
+        for c in &chord {
+            s.push(s.last().unwrap() + c.1);
+        }
+        let mut kappa = vec![0.0; points.len()];
+        for k in 1..points.len() - 1 {
+            let turn = wrap(chord[k].0 - chord[k - 1].0);
+            kappa[k] = turn / (0.5 * (chord[k].1 + chord[k - 1].1));
+        }
+        let total = *s.last().unwrap();
+        let kappa_at = |q: f64| {
+            let k = s.partition_point(|&v| v <= q).clamp(1, s.len() - 1);
+            let f = (q - s[k - 1]) / (s[k] - s[k - 1]);
+            kappa[k - 1] + (kappa[k] - kappa[k - 1]) * f
+        };
+        let mut b = Path::builder(points[0].0, points[0].1, chord[0].0);
+        b.curve(total, kappa_at);
+        Ok(b.build())
+    }
+
+    /// Length \[m\].
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
+    /// The point at arc length `s` \[m\]; beyond the ends, on the end tangents.
+    pub fn at(&self, s: f64) -> PathPoint {
+        if s <= 0.0 {
+            let p = self
+                .pieces
+                .first()
+                .map_or(PathPoint::default(), |(_, q)| q.at(0.0));
+            return along(
+                &PathPoint {
+                    curvature: 0.0,
+                    ..p
+                },
+                s,
+            );
+        }
+        if s >= self.length {
+            let (s0, last) = self.pieces.last().expect("a path has pieces");
+            let p = last.at(self.length - s0);
+            return along(
+                &PathPoint {
+                    curvature: 0.0,
+                    ..p
+                },
+                s - self.length,
+            );
+        }
+        let k = self.pieces.partition_point(|(s0, _)| *s0 <= s) - 1;
+        let (s0, piece) = &self.pieces[k];
+        piece.at(s - s0)
+    }
+
+    /// Arc length and signed lateral offset (left positive) of the point of the path nearest
+    /// to (x, y), searched within `window` \[m\] of `hint` \[m\].
+    pub fn project(&self, x: f64, y: f64, hint: f64, window: f64) -> (f64, f64) {
+        let mut best = (hint, f64::INFINITY);
+        let n = (2.0 * window / 0.25).ceil() as usize;
+        for k in 0..=n {
+            let s = hint - window + k as f64 * (2.0 * window / n as f64);
+            let p = self.at(s);
+            let d = (x - p.x).hypot(y - p.y);
+            if d < best.1 {
+                best = (s, d);
+            }
+        }
+        // Refine: Newton on the tangential offset.
+        let mut s = best.0;
+        for _ in 0..20 {
+            let p = self.at(s);
+            let (dx, dy) = (x - p.x, y - p.y);
+            let (c, sn) = (p.heading.cos(), p.heading.sin());
+            let t = dx * c + dy * sn;
+            let e = -dx * sn + dy * c;
+            let step = t / (1.0 - p.curvature * e);
+            s += step;
+            if step.abs() < 1e-12 {
+                break;
+            }
+        }
+        let p = self.at(s);
+        let e = -(x - p.x) * p.heading.sin() + (y - p.y) * p.heading.cos();
+        (s, e)
+    }
+
+    /// The mirror image in the X axis (left turns become right turns).
+    pub fn mirrored(&self) -> Path {
+        let m = |p: &PathPoint| PathPoint {
+            x: p.x,
+            y: -p.y,
+            heading: -p.heading,
+            curvature: -p.curvature,
+        };
+        Path {
+            pieces: self
+                .pieces
+                .iter()
+                .map(|(s0, piece)| {
+                    let q = match piece {
+                        Piece::Arc { start, length } => Piece::Arc {
+                            start: m(start),
+                            length: *length,
+                        },
+                        Piece::Table { ds, points } => Piece::Table {
+                            ds: *ds,
+                            points: points.iter().map(m).collect(),
+                        },
+                    };
+                    (*s0, q)
+                })
+                .collect(),
+            length: self.length,
+        }
+    }
+}
+
+/// An angle wrapped to (−π, π].
+pub fn wrap(a: f64) -> f64 {
+    let r = a.rem_euclid(std::f64::consts::TAU);
+    if r > std::f64::consts::PI {
+        r - std::f64::consts::TAU
+    } else {
+        r
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::{FRAC_PI_2, PI};
+
+    #[test]
+    fn straight_arc_straight_is_continuous_and_exact() {
+        let p = Path::builder(0.0, 0.0, 0.0)
+            .straight(10.0)
+            .arc(12.5, FRAC_PI_2)
+            .straight(5.0)
+            .build();
+        assert!((p.length() - (15.0 + 12.5 * FRAC_PI_2)).abs() < 1e-12);
+        let end = p.at(p.length());
+        assert!((end.x - 22.5).abs() < 1e-12 && (end.y - 17.5).abs() < 1e-12);
+        assert!((end.heading - FRAC_PI_2).abs() < 1e-12);
+        let mid = p.at(10.0 + 12.5 * FRAC_PI_2 / 2.0);
+        let r = (mid.x - 10.0).hypot(mid.y - 12.5);
+        assert!((r - 12.5).abs() < 1e-12 && (mid.curvature - 0.08).abs() < 1e-15);
+        // Past the end: on the tangent.
+        let beyond = p.at(p.length() + 3.0);
+        assert!((beyond.x - 22.5).abs() < 1e-12 && (beyond.y - 20.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_tabulated_circle_closes_on_itself() {
+        let mut b = Path::builder(0.0, 0.0, 0.0);
+        b.curve(2.0 * PI * 10.0, |_| 0.1);
+        let p = b.build();
+        // Simpson at 5 cm steps: a few 1e-8 m over the 63 m circumference.
+        let end = p.at(p.length());
+        assert!(end.x.abs() < 1e-7 && end.y.abs() < 1e-7, "{end:?}");
+        let q = p.at(5.0 * PI + 0.013);
+        assert!(((q.x).hypot(q.y - 10.0) - 10.0).abs() < 1e-8);
+    }
+
+    #[test]
+    fn clothoid_curvature_is_linear_and_heading_its_integral() {
+        let p = Path::builder(0.0, 0.0, 0.0).clothoid(20.0, 0.1).build();
+        let q = p.at(10.0);
+        assert!((q.curvature - 0.05).abs() < 1e-12);
+        assert!((q.heading - 0.5 * 0.05 * 10.0).abs() < 1e-12);
+        assert!((p.at(20.0).heading - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn projection_finds_offset_and_station() {
+        let p = Path::builder(0.0, 0.0, 0.0)
+            .straight(10.0)
+            .arc(12.5, FRAC_PI_2)
+            .build();
+        // A point 0.3 m outside the arc halfway round.
+        let a = FRAC_PI_2 / 2.0;
+        let (x, y) = (10.0 + 12.8 * a.sin(), 12.5 - 12.8 * a.cos());
+        let (s, e) = p.project(x, y, 15.0, 10.0);
+        assert!((s - (10.0 + 12.5 * a)).abs() < 1e-9, "{s}");
+        assert!((e + 0.3).abs() < 1e-9, "{e}");
+    }
+
+    #[test]
+    fn waypoints_of_a_circle_give_its_curvature() {
+        let pts: Vec<(f64, f64)> = (0..=90)
+            .map(|k| {
+                let a = (k as f64).to_radians();
+                (20.0 * a.sin(), 20.0 - 20.0 * a.cos())
+            })
+            .collect();
+        let p = Path::from_waypoints(&pts).unwrap();
+        let q = p.at(p.length() / 2.0);
+        assert!((q.curvature - 0.05).abs() < 1e-3, "{}", q.curvature);
+        assert!(Path::from_waypoints(&[(0.0, 0.0)]).is_err());
+        assert!(Path::from_waypoints(&[(0.0, 0.0), (0.0, 0.0)]).is_err());
+    }
+
+    #[test]
+    fn mirroring_flips_the_turn() {
+        let p = Path::builder(0.0, 0.0, 0.0)
+            .straight(5.0)
+            .arc(10.0, 1.0)
+            .build();
+        let m = p.mirrored();
+        let (a, b) = (p.at(12.0), m.at(12.0));
+        assert_eq!((a.x, a.y, a.heading), (b.x, -b.y, -b.heading));
+    }
+}
