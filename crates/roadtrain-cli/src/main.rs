@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use roadtrain::driver::{SpeedControl, SpeedController};
+use roadtrain::manoeuvre;
 use roadtrain::sim::{simulate, Inputs, Method, Settings};
 use roadtrain::trajectory::StopReason;
 use roadtrain::vehicle::{self, presets, Combination};
@@ -23,8 +24,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Drive a vehicle with an open-loop steer input and write the time histories as CSV.
-    Simulate(SimulateArgs),
+    /// Drive a vehicle through a standard manoeuvre (--manoeuvre) or an open-loop steer input,
+    /// and write the time histories as CSV (and its events beside it).
+    Simulate(Box<SimulateArgs>),
+    /// List the manoeuvres of the catalogue with their parameters, units and defaults.
+    Manoeuvres,
     /// List the shipped presets, one line each.
     Presets,
     /// Print a preset's TOML (copy it to make your own vehicle file).
@@ -46,6 +50,13 @@ enum MethodArg {
 struct SimulateArgs {
     /// Preset name or path to a vehicle TOML file [default: the EMS preset].
     vehicle: Option<String>,
+    /// A manoeuvre of the catalogue (see `roadtrain manoeuvres`); replaces --steer, --speed
+    /// and --duration.
+    #[arg(long)]
+    manoeuvre: Option<String>,
+    /// Set a manoeuvre parameter, KEY=VALUE (repeatable), e.g. --set speed_kmh=80.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
     /// Driver road-wheel angle: const:2deg | step:amp=2deg,start=1s |
     /// ramp:amp=5deg,rate=1deg/s,start=1s | sine:amp=2deg,freq=0.4Hz[,start=0s] |
     /// single-sine:amp=1.5deg,freq=0.4Hz,start=1s | file:steer.csv (columns t_s and steer_rad or steer_deg).
@@ -53,13 +64,13 @@ struct SimulateArgs {
     steer: String,
     /// Speed [km/h]: initial speed, and the target the speed controller holds.
     #[arg(long)]
-    speed: f64,
+    speed: Option<f64>,
     /// Roll freely from --speed instead of holding it (no drive force).
     #[arg(long)]
     free_rolling: bool,
-    /// Simulated time [s].
+    /// Simulated time [s] [default with a manoeuvre: the manoeuvre's].
     #[arg(long)]
-    duration: f64,
+    duration: Option<f64>,
     /// Output sample interval [s].
     #[arg(long, default_value_t = 0.01)]
     dt: f64,
@@ -124,7 +135,24 @@ fn run(cli: Cli) -> Result<ExitCode> {
             }
             None => bail!("no preset `{name}` (see `roadtrain presets`)"),
         },
-        Command::Simulate(args) => simulate_command(args),
+        Command::Simulate(args) => simulate_command(*args),
+        Command::Manoeuvres => {
+            for m in manoeuvre::CATALOGUE {
+                println!("{}\n    {}", m.name, m.summary);
+                for p in m.all_params() {
+                    println!(
+                        "    {:<16} {:>8} {:<5} {}",
+                        p.key,
+                        format!("{}", p.default),
+                        p.unit,
+                        p.doc
+                    );
+                }
+                println!();
+            }
+            println!("Defaults marked [M] are from memory of the standard, not confirmed: set them with --set KEY=VALUE.");
+            Ok(ExitCode::SUCCESS)
+        }
     }
 }
 
@@ -154,31 +182,16 @@ fn load_vehicle(arg: Option<&str>) -> Result<Combination> {
     Ok(vehicle::from_toml_with(&src, name, &tyres)?)
 }
 
-fn positive(what: &str, v: f64) -> Result<f64> {
-    if !(v.is_finite() && v > 0.0) {
-        bail!("{what} = {v} must be a positive number");
-    }
-    Ok(v)
-}
-
-fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
-    let combination = load_vehicle(a.vehicle.as_deref())?;
+/// Inputs and settings of an open-loop run from --steer, --speed, --duration.
+fn open_loop_run(a: &SimulateArgs, combination: &Combination) -> Result<(Inputs, Settings)> {
     let steer = spec::steer(&a.steer)?;
-    let speed = positive("--speed", a.speed)? / 3.6;
-    let mut settings = Settings::new(positive("--duration", a.duration)?);
-    settings.output_interval = positive("--dt", a.dt)?;
-    settings.jackknife_limit = positive("--jackknife-deg", a.jackknife_deg)?.to_radians();
-    settings.friction_scale = positive("--mu", a.mu)?;
-    settings.method = match a.method {
-        MethodArg::Rk4 => Method::Rk4 {
-            h: positive("--step", a.step)?,
-        },
-        MethodArg::Dp5 => Method::DormandPrince {
-            rtol: positive("--rtol", a.rtol)?,
-            atol: positive("--atol", a.atol)?,
-            h_max: 0.05,
-        },
-    };
+    let speed = positive(
+        "--speed",
+        a.speed.context("--speed is needed without a --manoeuvre")?,
+    )? / 3.6;
+    let duration = a
+        .duration
+        .context("--duration is needed without a --manoeuvre")?;
     let control = if a.free_rolling {
         SpeedControl::FreeRolling
     } else {
@@ -194,20 +207,78 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         }
         SpeedControl::Hold { target: speed }
     };
-    let brakes = a
-        .brake
-        .iter()
-        .map(|b| spec::brake(b, &combination))
-        .collect::<Result<Vec<_>>>()?;
-    let inputs = Inputs {
-        brakes,
-        driver: None,
-        steer,
-        speed: SpeedController::new(control),
-        initial_speed: speed,
+    Ok((
+        Inputs {
+            brakes: Vec::new(),
+            driver: None,
+            steer,
+            speed: SpeedController::new(control),
+            initial_speed: speed,
+        },
+        Settings::new(positive("--duration", duration)?),
+    ))
+}
+
+fn positive(what: &str, v: f64) -> Result<f64> {
+    if !(v.is_finite() && v > 0.0) {
+        bail!("{what} = {v} must be a positive number");
+    }
+    Ok(v)
+}
+
+fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
+    let combination = load_vehicle(a.vehicle.as_deref())?;
+    let (inputs, mut settings) = match &a.manoeuvre {
+        Some(name) => {
+            let m = manoeuvre::find(name).with_context(|| {
+                let names: Vec<&str> = manoeuvre::CATALOGUE.iter().map(|m| m.name).collect();
+                format!(
+                    "no manoeuvre `{name}`; the catalogue has {}",
+                    names.join(", ")
+                )
+            })?;
+            if a.speed.is_some() || a.steer != "const:0deg" || a.free_rolling {
+                bail!("--manoeuvre sets steer and speed itself: use --set speed_kmh=… instead of --speed, --steer or --free-rolling");
+            }
+            let sets = a
+                .set
+                .iter()
+                .map(|kv| spec::key_value(kv))
+                .collect::<Result<Vec<_>>>()?;
+            let run = m.prepare(&combination, &m.values(&sets)?)?;
+            (run.inputs, run.settings)
+        }
+        None => {
+            if !a.set.is_empty() {
+                bail!("--set applies to a --manoeuvre");
+            }
+            open_loop_run(&a, &combination)?
+        }
     };
+    if let Some(d) = a.duration {
+        settings.duration = positive("--duration", d)?;
+    }
+    settings.output_interval = positive("--dt", a.dt)?;
+    settings.jackknife_limit = positive("--jackknife-deg", a.jackknife_deg)?.to_radians();
+    settings.friction_scale *= positive("--mu", a.mu)?;
+    settings.method = match a.method {
+        MethodArg::Rk4 => Method::Rk4 {
+            h: positive("--step", a.step)?,
+        },
+        MethodArg::Dp5 => Method::DormandPrince {
+            rtol: positive("--rtol", a.rtol)?,
+            atol: positive("--atol", a.atol)?,
+            h_max: 0.05,
+        },
+    };
+    let mut inputs = inputs;
+    for b in &a.brake {
+        inputs.brakes.push(spec::brake(b, &combination)?);
+    }
     let trajectory = simulate(&combination, &inputs, &settings);
     output::write_csv(&a.out, &trajectory)?;
+    let events = output::events_path(&a.out);
+    output::write_events(&events, &trajectory)?;
     eprintln!(
         "{}: {} samples to {} ({}; t = {:.3} s, {} right-hand-side evaluations)",
         combination.name,

@@ -287,6 +287,17 @@ pub fn brake(spec: &str, c: &Combination) -> Result<BrakeApplication> {
     })
 }
 
+/// A manoeuvre setting `KEY=VALUE` (a plain number in the key's unit).
+pub fn key_value(spec: &str) -> Result<(String, f64)> {
+    let (k, v) = spec
+        .split_once('=')
+        .ok_or_else(|| anyhow!("--set `{spec}`: expected KEY=VALUE, e.g. speed_kmh=80"))?;
+    let x: f64 = v.trim().parse().map_err(|_| {
+        anyhow!("--set `{spec}`: `{v}` is not a number (the unit is in the key's name)")
+    })?;
+    Ok((k.trim().to_string(), x))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -18,6 +18,7 @@ pub mod dynamics;
 pub mod forces;
 pub mod integrate;
 pub mod loads;
+pub mod manoeuvre;
 pub mod sim;
 pub mod trajectory;
 pub mod tyre;

@@ -342,14 +342,10 @@ impl Path {
     }
 }
 
-/// An angle wrapped to (−π, π].
+/// An angle wrapped to [−π, π]: a − 2π·round(a/2π), odd in a and exact for |a| < π.
 pub fn wrap(a: f64) -> f64 {
-    let r = a.rem_euclid(std::f64::consts::TAU);
-    if r > std::f64::consts::PI {
-        r - std::f64::consts::TAU
-    } else {
-        r
-    }
+    let tau = std::f64::consts::TAU;
+    a - tau * (a / tau).round()
 }
 
 #[cfg(test)]

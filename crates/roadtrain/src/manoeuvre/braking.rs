@@ -1,0 +1,77 @@
+//! Braking: straight, and in a turn (the combination's directional behaviour under braking).
+
+use super::{
+    following, open_loop, positive, settings, Manoeuvre, ManoeuvreError, Param, Run, Values,
+};
+use crate::drive::{BrakeApplication, BrakeLevel, BrakeUnits};
+use crate::driver::{Path, ReferencePoint, SteerInput};
+use crate::loads::GRAVITY;
+use crate::vehicle::Combination;
+
+/// Straight-line braking to a stop.
+pub const STRAIGHT_BRAKING: Manoeuvre = Manoeuvre {
+    name: "straight-braking",
+    summary: "straight-line braking: from 80 km/h, every braked wheel at a load-proportional 0.5 g demand, ramped in 0.3 s, to a stop (stopping distance, wheel lock, load transfer)",
+    params: &[
+        Param { key: "speed_kmh", unit: "km/h", default: 80.0, doc: "initial speed" },
+        Param { key: "decel_g", unit: "g", default: 0.5, doc: "brake demand as a deceleration" },
+        Param { key: "ramp_s", unit: "s", default: 0.3, doc: "brake rise time" },
+        Param { key: "start_s", unit: "s", default: 1.0, doc: "brake application time" },
+    ],
+    build: straight_braking,
+};
+
+fn brake(v: &Values, name: &str) -> Result<BrakeApplication, ManoeuvreError> {
+    Ok(BrakeApplication {
+        units: BrakeUnits::All,
+        axle: None,
+        side: None,
+        level: BrakeLevel::Deceleration(positive(name, v, "decel_g")? * GRAVITY),
+        start: v.get("start_s").max(0.0),
+        ramp: v.get("ramp_s").max(0.0),
+    })
+}
+
+fn straight_braking(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
+    let speed = positive(name, v, "speed_kmh")? / 3.6;
+    let mut inputs = open_loop(c, name, SteerInput::Constant { angle: 0.0 }, speed)?;
+    inputs.brakes.push(brake(v, name)?);
+    // Long enough to stop at a third of the demand.
+    let duration = v.get("start_s").max(0.0) + 3.0 * speed / (v.get("decel_g") * GRAVITY) + 2.0;
+    Ok(Run {
+        inputs,
+        settings: settings(duration, v),
+    })
+}
+
+/// Braking while the driver holds a curve.
+pub const BRAKE_IN_TURN: Manoeuvre = Manoeuvre {
+    name: "brake-in-turn",
+    summary: "brake in a turn: the steer-axle centre on R = 150 m at 60 km/h (1.9 m/s²), then every braked wheel at 0.3 g while the driver holds the curve, to a stop",
+    params: &[
+        Param { key: "radius_m", unit: "m", default: 150.0, doc: "radius of the steer axle's path" },
+        Param { key: "speed_kmh", unit: "km/h", default: 60.0, doc: "initial speed" },
+        Param { key: "decel_g", unit: "g", default: 0.3, doc: "brake demand as a deceleration" },
+        Param { key: "ramp_s", unit: "s", default: 0.3, doc: "brake rise time" },
+        Param { key: "start_s", unit: "s", default: 6.0, doc: "brake application time (after the combination has settled on the curve)" },
+    ],
+    build: brake_in_turn,
+};
+
+fn brake_in_turn(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
+    let radius = positive(name, v, "radius_m")?;
+    let speed = positive(name, v, "speed_kmh")? / 3.6;
+    let start = v.get("start_s").max(0.0);
+    let entry = 10.0;
+    let arc = speed * (start + 2.0 * speed / (v.get("decel_g") * GRAVITY) + 5.0);
+    let mut b = Path::builder(0.0, 0.0, 0.0);
+    b.straight(entry)
+        .arc(radius, v.get("direction") * arc / radius);
+    let mut inputs = following(c, name, b.build(), ReferencePoint::SteerAxleCentre, speed)?;
+    inputs.brakes.push(brake(v, name)?);
+    let duration = start + 3.0 * speed / (v.get("decel_g") * GRAVITY) + 2.0;
+    Ok(Run {
+        inputs,
+        settings: settings(duration, v),
+    })
+}

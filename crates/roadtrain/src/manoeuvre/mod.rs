@@ -1,0 +1,274 @@
+//! The test catalogue: standard manoeuvres, each a small file that turns named parameters into
+//! the inputs, driver and settings of a run (`docs/manoeuvres.md` lists them with their
+//! sources). Defaults come from `shared/design/standards.md` §1–2; values marked [M] there are
+//! from memory of the standard, not confirmed: every parameter can be overridden.
+
+mod braking;
+mod lane_change;
+mod low_speed;
+mod open_loop;
+mod steady_circle;
+
+use std::collections::BTreeMap;
+
+use crate::driver::{
+    Path, PathFollower, ReferencePoint, SpeedControl, SpeedController, SteerInput,
+};
+use crate::sim::{simulate, Inputs, Settings};
+use crate::trajectory::Trajectory;
+use crate::vehicle::{Combination, Side};
+
+/// One parameter of a manoeuvre.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Param {
+    /// Key for `--set key=value`; its unit is in the name.
+    pub key: &'static str,
+    /// Unit, for listings.
+    pub unit: &'static str,
+    /// Default value.
+    pub default: f64,
+    /// What it is, and where the default comes from.
+    pub doc: &'static str,
+}
+
+/// Parameter values of one run: every key of the manoeuvre, defaults replaced by settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Values(BTreeMap<&'static str, f64>);
+
+impl Values {
+    /// The value of `key`.
+    ///
+    /// # Panics
+    /// If `key` is not a parameter of the manoeuvre (a programming error).
+    pub fn get(&self, key: &str) -> f64 {
+        *self
+            .0
+            .get(key)
+            .unwrap_or_else(|| panic!("manoeuvre parameter `{key}` is not declared"))
+    }
+}
+
+/// Why a manoeuvre cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("manoeuvre `{manoeuvre}`: {message}")]
+pub struct ManoeuvreError {
+    /// Manoeuvre name.
+    pub manoeuvre: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+/// A prepared run.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// Inputs (steer or driver, speed control, brakes).
+    pub inputs: Inputs,
+    /// Settings (duration, events, friction).
+    pub settings: Settings,
+}
+
+/// A manoeuvre of the catalogue.
+#[derive(Debug, Clone, Copy)]
+pub struct Manoeuvre {
+    /// Name on the command line.
+    pub name: &'static str,
+    /// One line: what it is and which standard.
+    pub summary: &'static str,
+    /// Its parameters.
+    pub params: &'static [Param],
+    build: fn(&Combination, &Values, &str) -> Result<Run, ManoeuvreError>,
+}
+
+/// Parameters every manoeuvre shares.
+const COMMON: [Param; 2] = [
+    Param {
+        key: "direction",
+        unit: "-",
+        default: 1.0,
+        doc: "+1 turns (or steers first) left, −1 right",
+    },
+    Param {
+        key: "mu",
+        unit: "-",
+        default: 1.0,
+        doc: "road friction scale on every tyre (1 = the vehicle file's road)",
+    },
+];
+
+/// The catalogue, in the order `roadtrain manoeuvres` lists it.
+pub const CATALOGUE: &[Manoeuvre] = &[
+    low_speed::PBS_LOW_SPEED_TURN,
+    low_speed::EU_TURNING_CIRCLE,
+    lane_change::PBS_LANE_CHANGE,
+    lane_change::ISO14791_LANE_CHANGE,
+    open_loop::PULSE_STEER,
+    steady_circle::STEADY_CIRCLE,
+    open_loop::STEP_STEER,
+    open_loop::SINE_SWEEP,
+    open_loop::RANDOM_STEER,
+    braking::STRAIGHT_BRAKING,
+    braking::BRAKE_IN_TURN,
+];
+
+/// A manoeuvre by name.
+pub fn find(name: &str) -> Option<&'static Manoeuvre> {
+    CATALOGUE.iter().find(|m| m.name == name)
+}
+
+impl Manoeuvre {
+    /// Every parameter: the manoeuvre's own, then the common ones.
+    pub fn all_params(&self) -> impl Iterator<Item = &Param> {
+        self.params.iter().chain(COMMON.iter())
+    }
+
+    fn error(&self, message: String) -> ManoeuvreError {
+        ManoeuvreError {
+            manoeuvre: self.name.to_string(),
+            message,
+        }
+    }
+
+    /// Parameter values: the defaults with `sets` (key, value) applied; an unknown key is an
+    /// error that lists the valid ones.
+    pub fn values(&self, sets: &[(String, f64)]) -> Result<Values, ManoeuvreError> {
+        let mut v: BTreeMap<&'static str, f64> =
+            self.all_params().map(|p| (p.key, p.default)).collect();
+        for (key, value) in sets {
+            match self.all_params().find(|p| p.key == key) {
+                Some(p) => {
+                    if !value.is_finite() {
+                        return Err(self.error(format!("{key} = {value} must be a finite number")));
+                    }
+                    v.insert(p.key, *value);
+                }
+                None => {
+                    let keys: Vec<&str> = self.all_params().map(|p| p.key).collect();
+                    return Err(self.error(format!(
+                        "no parameter `{key}`; its parameters are {}",
+                        keys.join(", ")
+                    )));
+                }
+            }
+        }
+        let d = v["direction"];
+        if d != 1.0 && d != -1.0 {
+            return Err(self.error(format!("direction = {d} must be 1 (left) or -1 (right)")));
+        }
+        if v["mu"] <= 0.0 {
+            return Err(self.error(format!("mu = {} must be positive", v["mu"])));
+        }
+        Ok(Values(v))
+    }
+
+    /// The run for combination `c` with values `v`.
+    pub fn prepare(&self, c: &Combination, v: &Values) -> Result<Run, ManoeuvreError> {
+        (self.build)(c, v, self.name)
+    }
+
+    /// Prepares and simulates.
+    pub fn run(&self, c: &Combination, v: &Values) -> Result<Trajectory, ManoeuvreError> {
+        let run = self.prepare(c, v)?;
+        Ok(simulate(c, &run.inputs, &run.settings))
+    }
+}
+
+/// A value that must be positive.
+fn positive(name: &str, v: &Values, key: &str) -> Result<f64, ManoeuvreError> {
+    let x = v.get(key);
+    if x > 0.0 {
+        Ok(x)
+    } else {
+        Err(ManoeuvreError {
+            manoeuvre: name.to_string(),
+            message: format!("{key} = {x} must be positive"),
+        })
+    }
+}
+
+/// Inputs holding `speed` \[m/s\] with open-loop `steer`.
+fn open_loop(
+    c: &Combination,
+    name: &str,
+    steer: SteerInput,
+    speed: f64,
+) -> Result<Inputs, ManoeuvreError> {
+    Ok(Inputs {
+        steer,
+        driver: None,
+        speed: SpeedController::new(hold(c, name, speed)?),
+        brakes: Vec::new(),
+        initial_speed: speed,
+    })
+}
+
+/// Holding a speed needs a driven axle.
+fn hold(c: &Combination, name: &str, speed: f64) -> Result<SpeedControl, ManoeuvreError> {
+    if c.units.iter().any(|u| u.axles.iter().any(|a| a.driven)) {
+        Ok(SpeedControl::Hold { target: speed })
+    } else {
+        Err(ManoeuvreError {
+            manoeuvre: name.to_string(),
+            message: format!("`{}` has no driven axle to hold the speed with", c.name),
+        })
+    }
+}
+
+/// Inputs with the path follower on `path` by `reference`, holding `speed` \[m/s\].
+fn following(
+    c: &Combination,
+    name: &str,
+    path: Path,
+    reference: ReferencePoint,
+    speed: f64,
+) -> Result<Inputs, ManoeuvreError> {
+    if c.driver_axle().is_none() {
+        return Err(ManoeuvreError {
+            manoeuvre: name.to_string(),
+            message: format!(
+                "`{}` has no driver-steered axle on its towing unit to follow a path with",
+                c.name
+            ),
+        });
+    }
+    Ok(Inputs {
+        steer: SteerInput::Constant { angle: 0.0 },
+        driver: Some(PathFollower::new(path, reference)),
+        speed: SpeedController::new(hold(c, name, speed)?),
+        brakes: Vec::new(),
+        initial_speed: speed,
+    })
+}
+
+/// The outer side of a turn in `direction` (+1 left).
+fn outer(direction: f64) -> Side {
+    if direction > 0.0 {
+        Side::Right
+    } else {
+        Side::Left
+    }
+}
+
+/// Overall length of the combination, front of the first body to the rear of the last,
+/// straight \[m\].
+pub fn overall_length(c: &Combination) -> f64 {
+    let mut front = c.units[0].body.front;
+    let mut x = 0.0; // station of the current unit's CoG along the straight combination
+    let mut rear = f64::INFINITY;
+    for (i, u) in c.units.iter().enumerate() {
+        if i > 0 {
+            let prev = &c.units[i - 1];
+            let hinge = x + prev.rear_coupling.map_or(0.0, |k| k.x);
+            x = hinge - u.front_coupling.map_or(0.0, |k| k.x);
+        }
+        front = front.max(x + u.body.front);
+        rear = rear.min(x + u.body.rear);
+    }
+    front - rear
+}
+
+/// Settings of `duration` s with the shared defaults and the road friction of `v`.
+fn settings(duration: f64, v: &Values) -> Settings {
+    let mut s = Settings::new(duration);
+    s.friction_scale = v.get("mu");
+    s
+}
