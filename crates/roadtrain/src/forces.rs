@@ -7,7 +7,7 @@
 
 use crate::chain::{cross, Motion, Pose, Vec2, MAX_UNITS};
 use crate::dynamics::UnitLoad;
-use crate::tyre::{SlipState, Tyre, TyreForces};
+use crate::tyre::{SlipState, Tyre, TyreForces, TyreModel};
 use crate::vehicle::{Combination, Side};
 
 /// Speed below which slips without relaxation are referred to this speed instead of |V_x|
@@ -83,6 +83,19 @@ impl WheelForces {
                 .collect(),
             state: vec![WheelState::default(); c.wheels.len()],
         }
+    }
+
+    /// Friction use of wheel `w` in the last evaluation, on the friction ellipse:
+    /// √((F_x/μ_x F_z)² + (F_y/μ_y F_z)²), μ the tyre's peaks at that load on this road
+    /// (0 for an unloaded tyre).
+    pub fn friction_use(&self, w: usize, friction_scale: f64) -> f64 {
+        let st = &self.state[w];
+        if st.fz <= 0.0 {
+            return 0.0;
+        }
+        let (mx, my) = self.tyre[w].peak_friction(st.fz);
+        let d = friction_scale * st.fz;
+        (st.forces.longitudinal / (mx * d)).hypot(st.forces.lateral / (my * d))
     }
 
     /// Number of wheels.

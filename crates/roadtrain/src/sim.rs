@@ -693,6 +693,7 @@ impl Recorder {
                 ("fz_n", "N"),
                 ("slip_rad", "rad"),
                 ("slip_ratio", "-"),
+                ("friction_use", "-"),
             ] {
                 cols.push((format!("wheel_{}_{q}", w.name), u));
             }
@@ -795,13 +796,14 @@ impl Recorder {
             row.push(f[0]);
             row.push(f[1]);
         }
-        for w in &model.wheels.state {
+        for (k, w) in model.wheels.state.iter().enumerate() {
             row.push(w.steer);
             row.push(w.forces.longitudinal);
             row.push(w.forces.lateral);
             row.push(w.fz);
             row.push(w.slip.slip_angle());
             row.push(w.slip.slip_ratio);
+            row.push(model.wheels.friction_use(k, model.friction[k]));
         }
         let l = model.layout;
         for h in 0..model.driveline.len() {
@@ -883,6 +885,9 @@ pub fn simulate(combination: &Combination, inputs: &Inputs, settings: &Settings)
     };
     run(&mut model, stepper.as_mut(), &y0, inputs, settings)
 }
+
+/// Friction use at which a tyre counts as saturated.
+const SATURATION: f64 = 0.99;
 
 /// The event functions of a run, positive while nothing has happened: one per hinge
 /// (articulation limit), the stop speed, and two per axle (wheel lift on the left / right)
@@ -967,6 +972,7 @@ fn run(
         stop_speed: settings.stop_speed,
     };
     let mut lifted = vec![false; events.count()];
+    let mut saturated = vec![[false; 3]; model.combination.wheels.len()];
     let mut log: Vec<Event> = Vec::new();
 
     let mut buf = vec![0.0; y0.len()];
@@ -1047,6 +1053,41 @@ fn run(
             stepper.dense(ts, &mut buf);
             recorder.record(model, ts, &buf);
             k_sample += 1;
+            // Tyre saturation, wheel lock and wheel spin, checked at the samples: each flagged
+            // once per episode (until the tyre has recovered).
+            for (w, flags) in saturated.iter_mut().enumerate() {
+                let use_ = model.wheels.friction_use(w, model.friction[w]);
+                let kappa = model.wheels.state[w].slip.slip_ratio;
+                let name = &model.combination.wheels[w].name;
+                let checks = [
+                    (
+                        use_ >= SATURATION,
+                        use_ < 0.9,
+                        format!(
+                            "tyre saturation: wheel {name} at {:.0} % of its friction",
+                            100.0 * use_
+                        ),
+                    ),
+                    (
+                        kappa <= -0.9,
+                        kappa > -0.5,
+                        format!("wheel lock: wheel {name} (slip {kappa:.2})"),
+                    ),
+                    (
+                        kappa >= 0.5,
+                        kappa < 0.2,
+                        format!("wheel spin: wheel {name} (slip {kappa:.2})"),
+                    ),
+                ];
+                for (flag, (on, off, what)) in flags.iter_mut().zip(checks) {
+                    if on && !*flag {
+                        *flag = true;
+                        log.push(Event { time: ts, what });
+                    } else if off {
+                        *flag = false;
+                    }
+                }
+            }
         }
         if let Some((te, which)) = first {
             stepper.dense(te, &mut buf);

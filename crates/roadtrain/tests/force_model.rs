@@ -388,7 +388,7 @@ fn traction_on_a_low_friction_drive_axle_is_capped_by_friction() {
             .iter()
             .map(|w| {
                 let fz = t.get(&format!("wheel_{w}_fz_n"))[k];
-                mf.peak_friction(fz).0 * 0.15 * fz
+                mf.peak_friction_xy(fz).0 * 0.15 * fz
             })
             .sum();
         assert!(

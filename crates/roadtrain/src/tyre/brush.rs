@@ -78,6 +78,10 @@ impl TyreModel for BrushTyre {
     fn cornering_stiffness(&self, fz: f64) -> f64 {
         self.load_factor(fz) * self.cornering_stiffness
     }
+
+    fn peak_friction(&self, _fz: f64) -> (f64, f64) {
+        (self.friction_coefficient, self.friction_coefficient)
+    }
 }
 
 #[cfg(test)]

@@ -36,6 +36,10 @@ impl TyreModel for LinearTyre {
     fn cornering_stiffness(&self, _fz: f64) -> f64 {
         self.cornering_stiffness
     }
+
+    fn peak_friction(&self, _fz: f64) -> (f64, f64) {
+        (self.friction_coefficient, self.friction_coefficient)
+    }
 }
 
 #[cfg(test)]

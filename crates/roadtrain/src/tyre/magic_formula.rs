@@ -163,7 +163,7 @@ impl MagicFormula {
     }
 
     /// Peak friction coefficients (μ_x, μ_y) of pure slip at load `fz` on the file's surface.
-    pub fn peak_friction(&self, fz: f64) -> (f64, f64) {
+    pub fn peak_friction_xy(&self, fz: f64) -> (f64, f64) {
         let l = self.load(fz, 1.0);
         ((l.dx / fz).abs(), (l.dy / fz).abs())
     }
@@ -333,5 +333,11 @@ impl TyreModel for MagicFormula {
 
     fn cornering_stiffness(&self, fz: f64) -> f64 {
         self.load(fz, 1.0).ky.abs()
+    }
+
+    /// |D_x|/F_z and |D_y|/F_z (a curve with C < 1 approaches D sin(C π/2) without a peak;
+    /// D bounds it either way).
+    fn peak_friction(&self, fz: f64) -> (f64, f64) {
+        self.peak_friction_xy(fz)
     }
 }

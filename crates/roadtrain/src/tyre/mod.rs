@@ -70,6 +70,10 @@ pub trait TyreModel {
 
     /// Cornering stiffness ∂F_y/∂α at zero slip and load `fz` \[N/rad\] (positive).
     fn cornering_stiffness(&self, fz: f64) -> f64;
+
+    /// Peak friction coefficients (longitudinal, lateral) at load `fz` on the tyre's
+    /// reference road \[-\].
+    fn peak_friction(&self, fz: f64) -> (f64, f64);
 }
 
 /// The tyre models a vehicle file can name (enum dispatch keeps the hot path inlinable).
@@ -139,6 +143,14 @@ impl TyreModel for Tyre {
             Tyre::Linear(t) => t.cornering_stiffness(fz),
             Tyre::Brush(t) => t.cornering_stiffness(fz),
             Tyre::MagicFormula(t) => t.cornering_stiffness(fz),
+        }
+    }
+
+    fn peak_friction(&self, fz: f64) -> (f64, f64) {
+        match self {
+            Tyre::Linear(t) => t.peak_friction(fz),
+            Tyre::Brush(t) => t.peak_friction(fz),
+            Tyre::MagicFormula(t) => t.peak_friction(fz),
         }
     }
 }
