@@ -8,11 +8,11 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use roadtrain::driver::{SpeedControl, SpeedController};
+use roadtrain::driver::{PathFollower, ReferencePoint, SpeedControl, SpeedController};
 use roadtrain::manoeuvre;
 use roadtrain::sim::{simulate, Inputs, Method, Settings};
 use roadtrain::trajectory::StopReason;
-use roadtrain::vehicle::{self, presets, Combination};
+use roadtrain::vehicle::{self, presets, Combination, Side};
 
 /// Planar dynamics of multi-unit road trains: drive a combination, get its time histories.
 #[derive(Parser)]
@@ -46,6 +46,20 @@ enum MethodArg {
     Rk4,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum ReferenceArg {
+    /// Centre of the steer axle.
+    SteerAxle,
+    /// Outer edge of the right steer tyre (the outer one in a left turn).
+    RightTyreEdge,
+    /// Outer edge of the left steer tyre.
+    LeftTyreEdge,
+    /// Right front corner of the body.
+    RightFrontCorner,
+    /// Left front corner of the body.
+    LeftFrontCorner,
+}
+
 #[derive(clap::Args)]
 struct SimulateArgs {
     /// Preset name or path to a vehicle TOML file [default: the EMS preset].
@@ -65,6 +79,16 @@ struct SimulateArgs {
     /// Speed [km/h]: initial speed, and the target the speed controller holds.
     #[arg(long)]
     speed: Option<f64>,
+    /// The --steer angles are steering-wheel angles: divide them by this ratio [-] (e.g. 20).
+    #[arg(long)]
+    steering_ratio: Option<f64>,
+    /// Follow a path instead of --steer: a CSV of waypoints (columns x_m, y_m) in the frame
+    /// where the reference point starts at (0, 0) heading along +x.
+    #[arg(long)]
+    path: Option<PathBuf>,
+    /// The point that follows --path.
+    #[arg(long, value_enum, default_value = "steer-axle")]
+    reference: ReferenceArg,
     /// Roll freely from --speed instead of holding it (no drive force).
     #[arg(long)]
     free_rolling: bool,
@@ -184,7 +208,43 @@ fn load_vehicle(arg: Option<&str>) -> Result<Combination> {
 
 /// Inputs and settings of an open-loop run from --steer, --speed, --duration.
 fn open_loop_run(a: &SimulateArgs, combination: &Combination) -> Result<(Inputs, Settings)> {
-    let steer = spec::steer(&a.steer)?;
+    let mut steer = spec::steer(&a.steer)?;
+    if let Some(r) = a.steering_ratio {
+        steer = steer.scaled(1.0 / positive("--steering-ratio", r)?);
+    }
+    let driver = match &a.path {
+        None => None,
+        Some(p) => {
+            if a.steer != "const:0deg" {
+                bail!("--path and --steer exclude each other");
+            }
+            if combination.driver_axle().is_none() {
+                bail!(
+                    "`{}` has no driver-steered axle to follow --path with",
+                    combination.name
+                );
+            }
+            let reference = match a.reference {
+                ReferenceArg::SteerAxle => ReferencePoint::SteerAxleCentre,
+                ReferenceArg::RightTyreEdge => {
+                    ReferencePoint::OuterSteerTyreEdge { side: Side::Right }
+                }
+                ReferenceArg::LeftTyreEdge => {
+                    ReferencePoint::OuterSteerTyreEdge { side: Side::Left }
+                }
+                ReferenceArg::RightFrontCorner => {
+                    ReferencePoint::OuterFrontCorner { side: Side::Right }
+                }
+                ReferenceArg::LeftFrontCorner => {
+                    ReferencePoint::OuterFrontCorner { side: Side::Left }
+                }
+            };
+            Some(PathFollower::new(
+                spec::waypoints(&p.to_string_lossy())?,
+                reference,
+            ))
+        }
+    };
     let speed = positive(
         "--speed",
         a.speed.context("--speed is needed without a --manoeuvre")?,
@@ -210,7 +270,7 @@ fn open_loop_run(a: &SimulateArgs, combination: &Combination) -> Result<(Inputs,
     Ok((
         Inputs {
             brakes: Vec::new(),
-            driver: None,
+            driver,
             steer,
             speed: SpeedController::new(control),
             initial_speed: speed,

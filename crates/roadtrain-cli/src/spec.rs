@@ -3,7 +3,7 @@
 
 use anyhow::{anyhow, bail, Context, Result};
 use roadtrain::drive::{BrakeApplication, BrakeLevel, BrakeUnits};
-use roadtrain::driver::SteerInput;
+use roadtrain::driver::{Path, SteerInput};
 use roadtrain::loads::GRAVITY;
 use roadtrain::vehicle::{Combination, Side};
 
@@ -285,6 +285,40 @@ pub fn brake(spec: &str, c: &Combination) -> Result<BrakeApplication> {
         start,
         ramp,
     })
+}
+
+/// A path from a CSV of waypoints with columns `x_m`, `y_m`.
+pub fn waypoints(path: &str) -> Result<Path> {
+    let mut reader =
+        csv::Reader::from_path(path).with_context(|| format!("cannot read path `{path}`"))?;
+    let headers = reader
+        .headers()
+        .with_context(|| format!("{path}: no header line"))?
+        .clone();
+    let col = |name: &str| {
+        headers
+            .iter()
+            .position(|h| h.trim() == name)
+            .ok_or_else(|| anyhow!("{path}: needs columns `x_m` and `y_m`"))
+    };
+    let (xc, yc) = (col("x_m")?, col("y_m")?);
+    let mut points = Vec::new();
+    for (k, record) in reader.records().enumerate() {
+        let line = k + 2;
+        let record = record.with_context(|| format!("{path}:{line}: malformed row"))?;
+        let field = |c: usize, what: &str| -> Result<f64> {
+            let v = record.get(c).unwrap_or("").trim();
+            let x: f64 = v
+                .parse()
+                .with_context(|| format!("{path}:{line}: {what} = `{v}` is not a number"))?;
+            if !x.is_finite() {
+                bail!("{path}:{line}: {what} = {v} must be finite");
+            }
+            Ok(x)
+        };
+        points.push((field(xc, "x_m")?, field(yc, "y_m")?));
+    }
+    Path::from_waypoints(&points).map_err(|e| anyhow!("{path}: {e}"))
 }
 
 /// A manoeuvre setting `KEY=VALUE` (a plain number in the key's unit).

@@ -280,3 +280,123 @@ fn tyre_files_are_read_beside_the_vehicle_file() {
     let o = run(dir.path());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+#[test]
+fn manoeuvres_are_listed_and_run_with_settings() {
+    let o = roadtrain().arg("manoeuvres").output().unwrap();
+    assert!(o.status.success());
+    let list = String::from_utf8(o.stdout).unwrap();
+    for name in [
+        "pbs-low-speed-turn",
+        "eu-turning-circle",
+        "pbs-lane-change",
+        "iso14791-lane-change",
+        "pulse-steer",
+        "steady-circle",
+        "step-steer",
+        "sine-sweep",
+        "random-steer",
+        "straight-braking",
+        "brake-in-turn",
+    ] {
+        assert!(list.contains(name), "{name} missing from the list");
+    }
+    assert!(list.contains("speed_kmh") && list.contains("km/h") && list.contains("[M]"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("brake.csv");
+    let o = roadtrain()
+        .args([
+            "simulate",
+            "--manoeuvre",
+            "straight-braking",
+            "--set",
+            "speed_kmh=50",
+            "--set",
+            "decel_g=0.3",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("stopped"), "{err}");
+    // The events are recorded beside the time histories.
+    let events = std::fs::read_to_string(dir.path().join("brake.events.csv")).unwrap();
+    assert!(
+        events.starts_with("t_s,event\n") && events.contains("stopped: forward speed fell"),
+        "{events}"
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    let first: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let v = header.iter().position(|h| *h == "unit0_vx_m_s").unwrap();
+    assert!((first[v].parse::<f64>().unwrap() - 50.0 / 3.6).abs() < 1e-9);
+    // A wrong key names the valid ones; --speed does not mix with a manoeuvre.
+    for (args, why) in [
+        (
+            vec!["--manoeuvre", "pulse-steer", "--set", "speed=80"],
+            "speed_kmh",
+        ),
+        (
+            vec!["--manoeuvre", "pulse-steer", "--set", "speed_kmh"],
+            "KEY=VALUE",
+        ),
+        (
+            vec!["--manoeuvre", "pulse-steer", "--speed", "80"],
+            "--set speed_kmh",
+        ),
+        (vec!["--manoeuvre", "no-such"], "no manoeuvre `no-such`"),
+    ] {
+        let o = roadtrain()
+            .arg("simulate")
+            .args(&args)
+            .arg("--out")
+            .arg(dir.path().join("x.csv"))
+            .output()
+            .unwrap();
+        assert!(!o.status.success());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(why), "{args:?}: {err}");
+        assert!(!dir.path().join("x.csv").exists());
+    }
+}
+
+#[test]
+fn a_waypoint_path_is_followed() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut csv = String::from("x_m,y_m\n");
+    for k in 0..=120 {
+        let x = k as f64;
+        csv.push_str(&format!(
+            "{x},{}\n",
+            if x < 40.0 {
+                0.0
+            } else {
+                0.02 * (x - 40.0).powi(2) / 2.0
+            }
+        ));
+    }
+    std::fs::write(dir.path().join("path.csv"), csv).unwrap();
+    let out = dir.path().join("run.csv");
+    let o = roadtrain()
+        .args(["simulate", "--path"])
+        .arg(dir.path().join("path.csv"))
+        .args(["--speed", "20", "--duration", "12", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let e = header
+        .iter()
+        .position(|h| *h == "driver_lateral_error_m")
+        .unwrap();
+    let worst = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(e).unwrap().parse::<f64>().unwrap().abs())
+        .fold(0.0f64, f64::max);
+    assert!(worst < 0.3, "lateral error {worst} m");
+}
