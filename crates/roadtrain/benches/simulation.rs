@@ -72,5 +72,34 @@ fn low_speed_circle_60s(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, rhs_ems, lane_change_10s_mf, low_speed_circle_60s);
+/// Every manoeuvre of the catalogue on the EMS preset with the full force model, run in
+/// parallel (rayon; this machine has 2 cores), at the catalogue's defaults.
+fn standard_suite(c: &mut Criterion) {
+    use rayon::prelude::*;
+    use roadtrain::manoeuvre::CATALOGUE;
+    let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let mut group = c.benchmark_group("suite");
+    group.sample_size(10);
+    group.bench_function("standard_suite", |b| {
+        b.iter(|| {
+            let n: usize = CATALOGUE
+                .par_iter()
+                .map(|m| {
+                    let v = m.values(&[]).unwrap();
+                    m.run(&ems, &v).unwrap().len()
+                })
+                .sum();
+            black_box(n)
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    rhs_ems,
+    lane_change_10s_mf,
+    low_speed_circle_60s,
+    standard_suite
+);
 criterion_main!(benches);

@@ -649,6 +649,8 @@ struct Recorder {
     columns: Vec<Column>,
     scratch: Vec<f64>,
     effective: Vec<f64>,
+    /// Friction use of every wheel at the last sample.
+    friction_use: Vec<f64>,
     row: Vec<f64>,
 }
 
@@ -756,6 +758,7 @@ impl Recorder {
                 .collect(),
             scratch: vec![0.0; model.state_len()],
             effective: vec![0.0; model.transfer.n_axles()],
+            friction_use: vec![0.0; c.wheels.len()],
             row: Vec::new(),
         }
     }
@@ -803,7 +806,9 @@ impl Recorder {
             row.push(w.fz);
             row.push(w.slip.slip_angle());
             row.push(w.slip.slip_ratio);
-            row.push(model.wheels.friction_use(k, model.friction[k]));
+            let use_ = model.wheels.friction_use(k, model.friction[k]);
+            self.friction_use[k] = use_;
+            row.push(use_);
         }
         let l = model.layout;
         for h in 0..model.driveline.len() {
@@ -1056,32 +1061,25 @@ fn run(
             // Tyre saturation, wheel lock and wheel spin, checked at the samples: each flagged
             // once per episode (until the tyre has recovered).
             for (w, flags) in saturated.iter_mut().enumerate() {
-                let use_ = model.wheels.friction_use(w, model.friction[w]);
+                let use_ = recorder.friction_use[w];
                 let kappa = model.wheels.state[w].slip.slip_ratio;
                 let name = &model.combination.wheels[w].name;
                 let checks = [
-                    (
-                        use_ >= SATURATION,
-                        use_ < 0.9,
-                        format!(
-                            "tyre saturation: wheel {name} at {:.0} % of its friction",
-                            100.0 * use_
-                        ),
-                    ),
-                    (
-                        kappa <= -0.9,
-                        kappa > -0.5,
-                        format!("wheel lock: wheel {name} (slip {kappa:.2})"),
-                    ),
-                    (
-                        kappa >= 0.5,
-                        kappa < 0.2,
-                        format!("wheel spin: wheel {name} (slip {kappa:.2})"),
-                    ),
+                    (use_ >= SATURATION, use_ < 0.9),
+                    (kappa <= -0.9, kappa > -0.5),
+                    (kappa >= 0.5, kappa < 0.2),
                 ];
-                for (flag, (on, off, what)) in flags.iter_mut().zip(checks) {
+                for (kind, (flag, (on, off))) in flags.iter_mut().zip(checks).enumerate() {
                     if on && !*flag {
                         *flag = true;
+                        let what = match kind {
+                            0 => format!(
+                                "tyre saturation: wheel {name} at {:.0} % of its friction",
+                                100.0 * use_
+                            ),
+                            1 => format!("wheel lock: wheel {name} (slip {kappa:.2})"),
+                            _ => format!("wheel spin: wheel {name} (slip {kappa:.2})"),
+                        };
                         log.push(Event { time: ts, what });
                     } else if off {
                         *flag = false;

@@ -114,9 +114,11 @@ fn sine_sweep(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreE
         start,
     };
     let speed = positive(name, v, "speed_kmh")? / 3.6;
+    let mut settings = settings(start + sweep + 2.0, v);
+    settings.output_interval = 0.02; // 25 samples per period at 2 Hz
     Ok(Run {
         inputs: open_loop(c, name, steer, speed)?,
-        settings: settings(start + sweep + 2.0, v),
+        settings,
     })
 }
 
@@ -153,8 +155,10 @@ fn random_steer(c: &Combination, v: &Values, name: &str) -> Result<Run, Manoeuvr
         start: 1.0,
     };
     let speed = positive(name, v, "speed_kmh")? / 3.6;
+    let mut settings = settings(duration + 3.0, v);
+    settings.output_interval = 0.02; // 25 samples per period at 2 Hz
     Ok(Run {
         inputs: open_loop(c, name, steer, speed)?,
-        settings: settings(duration + 3.0, v),
+        settings,
     })
 }

@@ -41,8 +41,7 @@ fn steady_circle(c: &Combination, v: &Values, name: &str) -> Result<Run, Manoeuv
         .arc(radius, v.get("direction") * (distance / radius + 1.0));
     let mut inputs = following(c, name, b.build(), ReferencePoint::SteerAxleCentre, v0)?;
     inputs.speed = SpeedController::new(SpeedControl::Ramp { from: v0, rate });
-    Ok(Run {
-        inputs,
-        settings: settings(duration, v),
-    })
+    let mut settings = settings(duration, v);
+    settings.output_interval = 0.05; // quasi-steady
+    Ok(Run { inputs, settings })
 }
