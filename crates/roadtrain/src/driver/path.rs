@@ -311,6 +311,75 @@ impl Path {
         (s, e)
     }
 
+    /// The parallel path at lateral offset `d` \[m\] (left positive): every point moved by d
+    /// along the left normal, curvature κ/(1 − κd), arc length rescaled by (1 − κd). An offset
+    /// that reaches a centre of curvature (κd ≥ 1) is an error.
+    pub fn offset(&self, d: f64) -> Result<Path, PathError> {
+        let shift = |p: &PathPoint| -> Result<PathPoint, PathError> {
+            let f = 1.0 - p.curvature * d;
+            if f <= 0.0 {
+                return Err(PathError(format!(
+                    "an offset of {d} m reaches the centre of a curve of radius {:.3} m",
+                    1.0 / p.curvature.abs()
+                )));
+            }
+            Ok(PathPoint {
+                x: p.x - d * p.heading.sin(),
+                y: p.y + d * p.heading.cos(),
+                heading: p.heading,
+                curvature: p.curvature / f,
+            })
+        };
+        let mut pieces = Vec::with_capacity(self.pieces.len());
+        let mut s0 = 0.0;
+        for (_, piece) in &self.pieces {
+            let q = match piece {
+                Piece::Arc { start, length } => Piece::Arc {
+                    start: shift(start)?,
+                    length: length * (1.0 - start.curvature * d),
+                },
+                Piece::Table { points, .. } => {
+                    // Rescale the stations by the local (1 − κd), then resample uniformly.
+                    let shifted: Vec<PathPoint> =
+                        points.iter().map(&shift).collect::<Result<_, _>>()?;
+                    let length = piece.length();
+                    let n = points.len() - 1;
+                    let ds_old = length / n as f64;
+                    let mut s_new = vec![0.0];
+                    for k in 0..n {
+                        let f0 = 1.0 - points[k].curvature * d;
+                        let f1 = 1.0 - points[k + 1].curvature * d;
+                        s_new.push(s_new[k] + 0.5 * (f0 + f1) * ds_old);
+                    }
+                    let total = s_new[n];
+                    let ds = total / n as f64;
+                    let resampled = (0..=n)
+                        .map(|j| {
+                            let target = j as f64 * ds;
+                            let k = s_new.partition_point(|&v| v <= target).clamp(1, n);
+                            let f = (target - s_new[k - 1]) / (s_new[k] - s_new[k - 1]);
+                            let (a, b) = (&shifted[k - 1], &shifted[k]);
+                            PathPoint {
+                                x: a.x + (b.x - a.x) * f,
+                                y: a.y + (b.y - a.y) * f,
+                                heading: a.heading + (b.heading - a.heading) * f,
+                                curvature: a.curvature + (b.curvature - a.curvature) * f,
+                            }
+                        })
+                        .collect();
+                    Piece::Table {
+                        ds,
+                        points: resampled,
+                    }
+                }
+            };
+            let l = q.length();
+            pieces.push((s0, q));
+            s0 += l;
+        }
+        Ok(Path { pieces, length: s0 })
+    }
+
     /// The mirror image in the X axis (left turns become right turns).
     pub fn mirrored(&self) -> Path {
         let m = |p: &PathPoint| PathPoint {
@@ -420,6 +489,27 @@ mod tests {
         assert!((q.curvature - 0.05).abs() < 1e-3, "{}", q.curvature);
         assert!(Path::from_waypoints(&[(0.0, 0.0)]).is_err());
         assert!(Path::from_waypoints(&[(0.0, 0.0), (0.0, 0.0)]).is_err());
+    }
+
+    #[test]
+    fn offsets_are_parallel() {
+        let p = Path::builder(0.0, 0.0, 0.0)
+            .straight(10.0)
+            .arc(12.5, FRAC_PI_2)
+            .build();
+        // 1 m to the left: inside the left turn, radius 11.5 m.
+        let q = p.offset(1.0).unwrap();
+        assert!((q.length() - (10.0 + 11.5 * FRAC_PI_2)).abs() < 1e-12);
+        let end = q.at(q.length());
+        assert!((end.x - (10.0 + 11.5)).abs() < 1e-12 && (end.y - 12.5).abs() < 1e-12);
+        assert!(p.offset(13.0).is_err());
+        // A tabulated circle offset outwards keeps its centre.
+        let mut b = Path::builder(0.0, 0.0, 0.0);
+        b.curve(10.0, |_| 0.1);
+        let q = b.build().offset(-2.0).unwrap();
+        let m = q.at(q.length() / 2.0);
+        assert!((m.x.hypot(m.y - 10.0) - 12.0).abs() < 1e-6, "{m:?}");
+        assert!((m.curvature - 1.0 / 12.0).abs() < 1e-9);
     }
 
     #[test]
