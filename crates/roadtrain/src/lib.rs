@@ -19,6 +19,7 @@ pub mod forces;
 pub mod integrate;
 pub mod loads;
 pub mod manoeuvre;
+pub mod measure;
 pub mod sim;
 pub mod trajectory;
 pub mod tyre;

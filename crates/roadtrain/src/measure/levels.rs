@@ -1,0 +1,90 @@
+//! Limits: the Australian PBS levels 1–4 and the EU ring (standards.md §2.2, §1.6). PBS
+//! thresholds marked [M] in standards.md are remembered, not confirmed in a retrieved copy of
+//! the NTC rules: `CONFIRMED` says which are.
+
+/// How a measure is judged.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Limit {
+    /// PBS levels 1–4: the value must not exceed the level's threshold (lower is better).
+    LevelsAtMost([f64; 4]),
+    /// One threshold the value must not exceed.
+    AtMost(f64),
+    /// One threshold the value must reach.
+    AtLeast(f64),
+}
+
+/// A judged value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Verdict {
+    /// The limit applied (for levels: the best level met, or level 4's if none).
+    pub limit: Option<f64>,
+    /// Best PBS level met (1 … 4), for level-graded measures.
+    pub level: Option<u8>,
+    /// Whether the value meets the limit.
+    pub pass: Option<bool>,
+}
+
+impl Limit {
+    /// The verdict on `value`.
+    pub fn judge(&self, value: f64) -> Verdict {
+        match *self {
+            Limit::LevelsAtMost(t) => match t.iter().position(|&l| value <= l) {
+                Some(k) => Verdict {
+                    limit: Some(t[k]),
+                    level: Some(k as u8 + 1),
+                    pass: Some(true),
+                },
+                None => Verdict {
+                    limit: Some(t[3]),
+                    level: None,
+                    pass: Some(false),
+                },
+            },
+            Limit::AtMost(l) => Verdict {
+                limit: Some(l),
+                level: None,
+                pass: Some(value <= l),
+            },
+            Limit::AtLeast(l) => Verdict {
+                limit: Some(l),
+                level: None,
+                pass: Some(value >= l),
+            },
+        }
+    }
+}
+
+/// PBS low-speed swept path, levels 1–4 \[m\] [M].
+pub const LSSP: Limit = Limit::LevelsAtMost([7.4, 8.7, 10.6, 13.7]);
+/// PBS frontal swing of a prime mover (truck) \[m\] [M].
+pub const FRONTAL_SWING: Limit = Limit::AtMost(0.7);
+/// PBS frontal swing of a semitrailer: maximum of difference \[m\] [M].
+pub const FRONTAL_SWING_MOD: Limit = Limit::AtMost(0.4);
+/// PBS frontal swing of a semitrailer: difference of maxima \[m\] [M].
+pub const FRONTAL_SWING_DOM: Limit = Limit::AtMost(0.2);
+/// PBS tail swing, levels 1–4 \[m\] [M].
+pub const TAIL_SWING: Limit = Limit::LevelsAtMost([0.30, 0.35, 0.35, 0.50]);
+/// PBS steer-tyre friction demand \[-\] [M].
+pub const STEER_TYRE_FRICTION: Limit = Limit::AtMost(0.80);
+/// PBS static rollover threshold \[g\] [M].
+pub const SRT: Limit = Limit::AtLeast(0.35);
+/// PBS rearward amplification: ≤ 5.7 × SRT of the rearmost roll-coupled unit (in g) [M].
+pub fn rearward_amplification(srt_g: f64) -> Limit {
+    Limit::AtMost(5.7 * srt_g)
+}
+/// PBS high-speed transient off-tracking, levels 1–4 \[m\] [M].
+pub const HSTO: Limit = Limit::LevelsAtMost([0.6, 0.8, 1.0, 1.2]);
+/// PBS yaw damping coefficient \[-\] [M].
+pub const YAW_DAMPING: Limit = Limit::AtLeast(0.15);
+/// EU ring: inner radius \[m\] (97/27/EC).
+pub const EU_INNER_RADIUS: Limit = Limit::AtLeast(5.30);
+/// EU ring: outer radius \[m\] (97/27/EC).
+pub const EU_OUTER_RADIUS: Limit = Limit::AtMost(12.50);
+/// EU ring: swing-out beyond the entry tangent \[m\] (StVZO §32d, EU 1230/2012 [M]).
+pub const EU_TAIL_SWING: Limit = Limit::AtMost(0.80);
+
+/// Whether a limit's value was confirmed in a retrieved source (standards.md tags [S]): the
+/// EU ring radii are; the PBS thresholds and the EU 0.80 m tail swing are [M].
+pub fn confirmed(id: &str) -> bool {
+    matches!(id, "eu_ring_inner_radius" | "eu_ring_outer_radius")
+}

@@ -1,0 +1,163 @@
+//! Performance measures, read from recorded trajectories (never re-running physics), each in
+//! a small file citing the standard (`shared/design/standards.md` §2.3 numbering).
+//!
+//! [`Geometry`] turns the recorded unit positions into world positions of body corners and
+//! tyre edges; the measure files use it. [`levels`] holds the PBS and EU limits.
+
+mod damping;
+mod gradients;
+pub mod levels;
+mod offtracking;
+mod rearward;
+mod ring;
+mod srt;
+mod swept;
+mod swing;
+
+pub use damping::{peaks_after, yaw_damping, yaw_damping_of};
+pub use gradients::{gradient, SteadyGradients};
+pub use offtracking::{high_speed_offtracking, low_speed_offtracking};
+pub use rearward::{hsto, rearward_amplification, rearward_amplification_yaw};
+pub use ring::{eu_ring, RingMeasures};
+pub use srt::static_rollover_threshold;
+pub use swept::{swept_path, SweptPath};
+pub use swing::{frontal_swing, steer_tyre_friction_demand, tail_swing, FrontalSwing};
+
+use crate::chain::Vec2;
+use crate::driver::Path;
+use crate::trajectory::Trajectory;
+use crate::vehicle::{Combination, Side};
+
+/// World positions of points of the combination at the samples of a trajectory.
+#[derive(Debug, Clone)]
+pub struct Geometry<'a> {
+    /// The combination.
+    pub combination: &'a Combination,
+    x: Vec<&'a [f64]>,
+    y: Vec<&'a [f64]>,
+    heading: Vec<&'a [f64]>,
+    steer: Vec<&'a [f64]>,
+}
+
+impl<'a> Geometry<'a> {
+    /// The geometry of `c` along `t`.
+    pub fn new(c: &'a Combination, t: &'a Trajectory) -> Self {
+        let n = c.n_units();
+        Geometry {
+            combination: c,
+            x: (0..n).map(|i| t.get(&format!("unit{i}_x_m"))).collect(),
+            y: (0..n).map(|i| t.get(&format!("unit{i}_y_m"))).collect(),
+            heading: (0..n)
+                .map(|i| t.get(&format!("unit{i}_heading_rad")))
+                .collect(),
+            steer: c
+                .wheels
+                .iter()
+                .map(|w| t.get(&format!("wheel_{}_steer_rad", w.name)))
+                .collect(),
+        }
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.x.first().map_or(0, |x| x.len())
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// World position at sample `k` of the point `p` of unit `i` (unit frame, from its CoG).
+    pub fn point(&self, k: usize, i: usize, p: Vec2) -> Vec2 {
+        let (s, c) = self.heading[i][k].sin_cos();
+        [
+            self.x[i][k] + c * p[0] - s * p[1],
+            self.y[i][k] + s * p[0] + c * p[1],
+        ]
+    }
+
+    /// The four body corners of unit `i` (unit frame): front-left, front-right, rear-right,
+    /// rear-left.
+    pub fn corners(&self, i: usize) -> [Vec2; 4] {
+        let b = &self.combination.units[i].body;
+        [
+            [b.front, b.half_width],
+            [b.front, -b.half_width],
+            [b.rear, -b.half_width],
+            [b.rear, b.half_width],
+        ]
+    }
+
+    /// Body corner of unit `i` on `side`, front or rear (unit frame).
+    pub fn corner(&self, i: usize, front: bool, side: Side) -> Vec2 {
+        let b = &self.combination.units[i].body;
+        [
+            if front { b.front } else { b.rear },
+            side.sign() * b.half_width,
+        ]
+    }
+
+    /// Outer and inner edge of tyre `w` at sample `k` (world), outer = away from the unit's
+    /// centre line.
+    pub fn tyre_edges(&self, k: usize, w: usize) -> (Vec2, Vec2) {
+        let c = self.combination;
+        let wheel = &c.wheels[w];
+        let half = c.axle_of(wheel).wheel.width / 2.0;
+        let (sd, cd) = self.steer[w][k].sin_cos();
+        let axis = [-sd, cd];
+        let sg = wheel.side.sign();
+        let contact = [
+            wheel.pivot[0] + wheel.lateral_offset * axis[0],
+            wheel.pivot[1] + wheel.lateral_offset * axis[1],
+        ];
+        let outer = [
+            contact[0] + sg * half * axis[0],
+            contact[1] + sg * half * axis[1],
+        ];
+        let inner = [
+            contact[0] - sg * half * axis[0],
+            contact[1] - sg * half * axis[1],
+        ];
+        (
+            self.point(k, wheel.unit, outer),
+            self.point(k, wheel.unit, inner),
+        )
+    }
+}
+
+/// A path placed in the world: `path` in its own frame, whose origin is `origin` with the
+/// same axes (the driver's frame: the reference point at t = 0, heading +X).
+#[derive(Debug, Clone, Copy)]
+pub struct PlacedPath<'a> {
+    /// The path.
+    pub path: &'a Path,
+    /// Where its frame's origin lies in the world \[m\].
+    pub origin: Vec2,
+}
+
+impl PlacedPath<'_> {
+    /// Station and signed lateral offset (left positive) of world point `p`, near station
+    /// `hint`.
+    pub fn project(&self, p: Vec2, hint: f64) -> (f64, f64) {
+        self.path
+            .project(p[0] - self.origin[0], p[1] - self.origin[1], hint, 6.0)
+    }
+
+    /// World point at station `s`.
+    pub fn at(&self, s: f64) -> Vec2 {
+        let q = self.path.at(s);
+        [q.x + self.origin[0], q.y + self.origin[1]]
+    }
+
+    /// World left normal at station `s`.
+    pub fn normal(&self, s: f64) -> Vec2 {
+        let h = self.path.at(s).heading;
+        [-h.sin(), h.cos()]
+    }
+}
+
+/// Largest absolute value of a column.
+pub fn peak(t: &Trajectory, column: &str) -> f64 {
+    t.get(column).iter().fold(0.0f64, |m, v| m.max(v.abs()))
+}

@@ -1,0 +1,66 @@
+//! EU turning circle (standards.md §1.6; Directive 97/27/EC Annex I §7.6, 96/53/EC, StVZO
+//! §32d): the swept annulus of a 360° turn with the outer front corner on R = 12.5 m.
+
+use super::Geometry;
+use crate::chain::Vec2;
+
+/// The ring's measures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RingMeasures {
+    /// Smallest distance from the circle's centre reached by any point of a towed unit's body
+    /// (or of the towing unit, for a single unit) \[m\]; EU: ≥ 5.30 m.
+    pub inner_radius: f64,
+    /// Largest distance reached by any point of the towing unit's body \[m\]; EU: ≤ 12.50 m.
+    pub outer_radius: f64,
+    /// Their difference, the swept annulus \[m\]; EU: ≤ 7.20 m.
+    pub annulus: f64,
+    /// Largest excursion of any body point beyond the entry tangent, outwards, while entering
+    /// \[m\]; EU: ≤ 0.80 m.
+    pub tail_swing: f64,
+}
+
+/// Distance from `c` to the rectangle of a unit's body at sample `k` (0 inside).
+fn distance_to_body(g: &Geometry, k: usize, i: usize, c: Vec2) -> f64 {
+    // In the unit frame the body is [rear, front] × [−w, w].
+    let centre = g.point(k, i, [0.0, 0.0]);
+    let ahead = g.point(k, i, [1.0, 0.0]);
+    let (cx, sx) = (ahead[0] - centre[0], ahead[1] - centre[1]);
+    let (dx, dy) = (c[0] - centre[0], c[1] - centre[1]);
+    let (lx, ly) = (cx * dx + sx * dy, -sx * dx + cx * dy);
+    let b = &g.combination.units[i].body;
+    let ex = (b.rear - lx).max(lx - b.front).max(0.0);
+    let ey = (ly.abs() - b.half_width).max(0.0);
+    ex.hypot(ey)
+}
+
+/// Measures of a ring run: `centre` of the circle, `tangent_y` the world Y of the entry
+/// tangent (the outer side of the combination at the start), `direction` +1 for a left turn.
+pub fn eu_ring(g: &Geometry, centre: Vec2, tangent_y: f64, direction: f64) -> RingMeasures {
+    let n = g.combination.n_units();
+    let towed = if n > 1 { 1..n } else { 0..1 };
+    let (mut inner, mut outer, mut swing) = (f64::INFINITY, 0.0f64, 0.0f64);
+    for k in 0..g.len() {
+        for i in towed.clone() {
+            inner = inner.min(distance_to_body(g, k, i, centre));
+        }
+        for i in 0..n {
+            for corner in g.corners(i) {
+                let p = g.point(k, i, corner);
+                if i == 0 {
+                    outer = outer.max((p[0] - centre[0]).hypot(p[1] - centre[1]));
+                }
+                // Beyond the tangent, outwards, before the vehicle has passed the entry
+                // (points ahead of the circle's centre along X are on the circle proper).
+                if p[0] <= centre[0] {
+                    swing = swing.max(-direction * (p[1] - tangent_y));
+                }
+            }
+        }
+    }
+    RingMeasures {
+        inner_radius: inner,
+        outer_radius: outer,
+        annulus: outer - inner,
+        tail_swing: swing,
+    }
+}
