@@ -44,7 +44,7 @@ pub fn static_rollover_threshold(c: &Combination) -> Option<(f64, usize)> {
     let first_unit = (0..n)
         .find(|&i| {
             let k = c.units[..i].iter().map(|u| u.axles.len()).sum::<usize>();
-            c.units[i].axles.len() > 0 && transfer.axle_group(k) == group
+            !c.units[i].axles.is_empty() && transfer.axle_group(k) == group
         })
         .unwrap_or(n - 1);
     let mut k = 0;
