@@ -1,7 +1,10 @@
 //! `roadtrain`: the command-line test bench.
 
+mod assess;
 mod output;
+mod report;
 mod spec;
+mod svg;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -29,6 +32,16 @@ enum Command {
     Simulate(Box<SimulateArgs>),
     /// List the manoeuvres of the catalogue with their parameters, units and defaults.
     Manoeuvres,
+    /// Assess a vehicle: run the manoeuvres the PBS, EU and ISO measures need, print the
+    /// measures with their limits and levels, and write summary.json, the time histories,
+    /// report.html and the swept paths into a directory.
+    Assess {
+        /// Preset name or path to a vehicle TOML file [default: the EMS preset].
+        vehicle: Option<String>,
+        /// Output directory.
+        #[arg(long, default_value = "assessment")]
+        out: PathBuf,
+    },
     /// List the shipped presets, one line each.
     Presets,
     /// Print a preset's TOML (copy it to make your own vehicle file).
@@ -160,6 +173,19 @@ fn run(cli: Cli) -> Result<ExitCode> {
             None => bail!("no preset `{name}` (see `roadtrain presets`)"),
         },
         Command::Simulate(args) => simulate_command(*args),
+        Command::Assess { vehicle, out } => {
+            let c = load_vehicle(vehicle.as_deref())?;
+            let start = std::time::Instant::now();
+            let a = assess::assess(&c, &out)?;
+            print!("{}", assess::table(&a));
+            eprintln!(
+                "{}: assessed in {:.1} s; summary.json, report.html, time histories and swept paths in {}",
+                c.name,
+                start.elapsed().as_secs_f64(),
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Manoeuvres => {
             for m in manoeuvre::CATALOGUE {
                 println!("{}\n    {}", m.name, m.summary);

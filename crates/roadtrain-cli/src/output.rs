@@ -39,6 +39,14 @@ pub fn write_csv(path: &Path, trajectory: &Trajectory) -> Result<()> {
     })
 }
 
+/// Writes a text file atomically.
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
+    atomic(path, |file| {
+        file.write_all(text.as_bytes())?;
+        Ok(())
+    })
+}
+
 /// `run.csv` → `run.events.csv`.
 pub fn events_path(out: &Path) -> std::path::PathBuf {
     let stem = out

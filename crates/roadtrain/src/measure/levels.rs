@@ -1,6 +1,6 @@
 //! Limits: the Australian PBS levels 1–4 and the EU ring (standards.md §2.2, §1.6). PBS
 //! thresholds marked [M] in standards.md are remembered, not confirmed in a retrieved copy of
-//! the NTC rules: `CONFIRMED` says which are.
+//! the NTC rules; [`confirmed`] says which limits are.
 
 /// How a measure is judged.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -80,11 +80,15 @@ pub const YAW_DAMPING: Limit = Limit::AtLeast(0.15);
 pub const EU_INNER_RADIUS: Limit = Limit::AtLeast(5.30);
 /// EU ring: outer radius \[m\] (97/27/EC).
 pub const EU_OUTER_RADIUS: Limit = Limit::AtMost(12.50);
-/// EU ring: swing-out beyond the entry tangent \[m\] (StVZO §32d, EU 1230/2012 [M]).
+/// EU ring: swing-out beyond the entry tangent \[m\] (StVZO §32d; the same in EU 1230/2012 [M]).
 pub const EU_TAIL_SWING: Limit = Limit::AtMost(0.80);
 
 /// Whether a limit's value was confirmed in a retrieved source (standards.md tags [S]): the
-/// EU ring radii are; the PBS thresholds and the EU 0.80 m tail swing are [M].
+/// EU ring's radii and annulus (97/27/EC, StVZO §32d) and its 0.80 m swing-out (StVZO §32d)
+/// are; the PBS thresholds are [M].
 pub fn confirmed(id: &str) -> bool {
-    matches!(id, "eu_ring_inner_radius" | "eu_ring_outer_radius")
+    matches!(
+        id,
+        "eu_ring_inner_radius" | "eu_ring_outer_radius" | "eu_ring_annulus" | "eu_tail_swing"
+    )
 }

@@ -4,6 +4,7 @@
 //! [`Geometry`] turns the recorded unit positions into world positions of body corners and
 //! tyre edges; the measure files use it. [`levels`] holds the PBS and EU limits.
 
+pub mod assessment;
 mod damping;
 mod gradients;
 pub mod levels;

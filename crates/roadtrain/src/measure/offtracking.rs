@@ -22,9 +22,10 @@ fn offtracking_at(g: &Geometry, k: usize, centre: Vec2) -> Option<f64> {
     Some(r(steer) - r(rear))
 }
 
-/// Low-speed steady off-tracking at the end of a ring run about `centre` \[m\].
-pub fn low_speed_offtracking(g: &Geometry, centre: Vec2) -> Option<f64> {
-    offtracking_at(g, g.len().checked_sub(1)?, centre)
+/// Low-speed steady off-tracking at sample `k` (the end of a ring's circle) about `centre`
+/// \[m\].
+pub fn low_speed_offtracking(g: &Geometry, k: usize, centre: Vec2) -> Option<f64> {
+    offtracking_at(g, k, centre)
 }
 
 /// High-speed steady off-tracking on a circle about `centre` at the first sample whose

@@ -10,7 +10,9 @@ pub struct RingMeasures {
     /// Smallest distance from the circle's centre reached by any point of a towed unit's body
     /// (or of the towing unit, for a single unit) \[m\]; EU: ≥ 5.30 m.
     pub inner_radius: f64,
-    /// Largest distance reached by any point of the towing unit's body \[m\]; EU: ≤ 12.50 m.
+    /// Largest distance reached by any point of the towing unit's body, referred to the guided
+    /// corner's nominal radius (r_point − r_corner + R): what sticks out beyond the corner the
+    /// driver holds on R \[m\]; EU: ≤ 12.50 m.
     pub outer_radius: f64,
     /// Their difference, the swept annulus \[m\]; EU: ≤ 7.20 m.
     pub annulus: f64,
@@ -34,23 +36,43 @@ fn distance_to_body(g: &Geometry, k: usize, i: usize, c: Vec2) -> f64 {
 }
 
 /// Measures of a ring run: `centre` of the circle, `tangent_y` the world Y of the entry
-/// tangent (the outer side of the combination at the start), `direction` +1 for a left turn.
-pub fn eu_ring(g: &Geometry, centre: Vec2, tangent_y: f64, direction: f64) -> RingMeasures {
+/// tangent (the outer side of the combination at the start), `direction` +1 for a left turn;
+/// `on_circle[k]` tells the samples of the 360° (the radii are taken there, the swing-out
+/// until the circle's end); `radius` the circle's on which the outer front corner is guided.
+pub fn eu_ring(
+    g: &Geometry,
+    centre: Vec2,
+    tangent_y: f64,
+    direction: f64,
+    on_circle: &[bool],
+    radius: f64,
+) -> RingMeasures {
+    let side = if direction > 0.0 {
+        crate::vehicle::Side::Right
+    } else {
+        crate::vehicle::Side::Left
+    };
+    let guided = g.corner(0, true, side);
     let n = g.combination.n_units();
     let towed = if n > 1 { 1..n } else { 0..1 };
     let (mut inner, mut outer, mut swing) = (f64::INFINITY, 0.0f64, 0.0f64);
-    for k in 0..g.len() {
-        for i in towed.clone() {
-            inner = inner.min(distance_to_body(g, k, i, centre));
+    let last = on_circle.iter().rposition(|&b| b).unwrap_or(0);
+    for k in 0..=last.min(g.len().saturating_sub(1)) {
+        if on_circle[k] {
+            for i in towed.clone() {
+                inner = inner.min(distance_to_body(g, k, i, centre));
+            }
         }
         for i in 0..n {
             for corner in g.corners(i) {
                 let p = g.point(k, i, corner);
-                if i == 0 {
-                    outer = outer.max((p[0] - centre[0]).hypot(p[1] - centre[1]));
+                if i == 0 && on_circle[k] {
+                    let q = g.point(k, 0, guided);
+                    let r_guided = (q[0] - centre[0]).hypot(q[1] - centre[1]);
+                    let r = (p[0] - centre[0]).hypot(p[1] - centre[1]);
+                    outer = outer.max(r - r_guided + radius);
                 }
-                // Beyond the tangent, outwards, before the vehicle has passed the entry
-                // (points ahead of the circle's centre along X are on the circle proper).
+                // Beyond the entry tangent, outwards, on the entry side of the circle.
                 if p[0] <= centre[0] {
                     swing = swing.max(-direction * (p[1] - tangent_y));
                 }

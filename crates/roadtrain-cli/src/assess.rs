@@ -1,0 +1,158 @@
+//! `roadtrain assess`: runs the manoeuvres the measures need in parallel, prints the measures
+//! table and writes the assessment directory (summary.json, CSVs, report, swept paths).
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use roadtrain::manoeuvre::{self, Run};
+use roadtrain::measure::assessment::{Assessment, MeasureValue, MANOEUVRES};
+use roadtrain::trajectory::Trajectory;
+use roadtrain::vehicle::Combination;
+use serde_json::{json, Map, Value};
+
+use crate::{output, report};
+
+/// One manoeuvre's run and result.
+pub struct Done {
+    /// Manoeuvre name.
+    pub name: &'static str,
+    /// The run's inputs and settings.
+    pub run: Run,
+    /// The trajectory.
+    pub trajectory: Trajectory,
+}
+
+/// Runs the assessment of `c` into `dir`.
+pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
+    let bar = ProgressBar::new(MANOEUVRES.len() as u64).with_style(
+        ProgressStyle::with_template(
+            "{spinner} {msg:<22} [{bar:30}] {pos}/{len} manoeuvres, {elapsed}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message(c.name.clone());
+    let done: Vec<Result<Done>> = MANOEUVRES
+        .par_iter()
+        .progress_with(bar.clone())
+        .map(|&name| {
+            let m = manoeuvre::find(name).expect("catalogue manoeuvre");
+            let run = m.prepare(c, &m.values(&[])?)?;
+            let trajectory = roadtrain::sim::simulate(c, &run.inputs, &run.settings);
+            Ok(Done {
+                name,
+                run,
+                trajectory,
+            })
+        })
+        .collect();
+    bar.finish_and_clear();
+    let done = done.into_iter().collect::<Result<Vec<_>>>()?;
+    let assessment = Assessment::new(
+        c,
+        |name| {
+            done.iter()
+                .find(|d| d.name == name)
+                .map(|d| (&d.run, &d.trajectory))
+        },
+        1.0,
+    );
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+    for d in &done {
+        output::write_csv(&dir.join(format!("{}.csv", d.name)), &d.trajectory)?;
+        output::write_events(&dir.join(format!("{}.events.csv", d.name)), &d.trajectory)?;
+    }
+    for (name, swept) in &assessment.swept {
+        output::write_text(
+            &dir.join(format!("swept-path-{name}.svg")),
+            &report::swept_svg(c, swept, done.iter().find(|d| d.name == *name)),
+        )?;
+        output::write_text(
+            &dir.join(format!("swept-path-{name}.geojson")),
+            &report::swept_geojson(swept),
+        )?;
+    }
+    output::write_text(
+        &dir.join("summary.json"),
+        &serde_json::to_string_pretty(&summary(c, &assessment, &done))?,
+    )?;
+    output::write_text(
+        &dir.join("report.html"),
+        &report::html(c, &assessment, &done),
+    )?;
+    Ok(assessment)
+}
+
+/// One measure as the summary's object.
+fn measure_json(m: &MeasureValue) -> Value {
+    json!({
+        "value": m.value,
+        "unit": m.unit,
+        "limit": m.verdict.limit,
+        "level": m.verdict.level,
+        "pass": m.verdict.pass,
+        "limit_confirmed": m.limit_confirmed,
+        "name": m.name,
+        "manoeuvre": m.manoeuvre,
+        "how": m.how,
+    })
+}
+
+/// The summary document (`docs/summary.schema.json`).
+pub fn summary(c: &Combination, a: &Assessment, done: &[Done]) -> Value {
+    let mut measures = Map::new();
+    for m in &a.measures {
+        measures.insert(m.id.to_string(), measure_json(m));
+    }
+    let mut manoeuvres = Map::new();
+    for d in done {
+        let t = &d.trajectory;
+        manoeuvres.insert(
+            d.name.to_string(),
+            json!({
+                "csv": format!("{}.csv", d.name),
+                "events_csv": format!("{}.events.csv", d.name),
+                "duration_s": t.stop_time,
+                "stop": t.stop.to_string(),
+                "events": t.events.iter().map(|e| json!({"t_s": e.time, "event": e.what})).collect::<Vec<_>>(),
+            }),
+        );
+    }
+    json!({
+        "vehicle": c.name,
+        "description": c.description,
+        "measures": measures,
+        "manoeuvres": manoeuvres,
+    })
+}
+
+/// The measures table for the terminal.
+pub fn table(a: &Assessment) -> String {
+    let mut s = format!(
+        "{:<44} {:>10} {:<11} {:>8} {:>5}  {}\n",
+        "measure", "value", "unit", "limit", "level", "verdict"
+    );
+    for m in &a.measures {
+        let limit = m.verdict.limit.map_or("–".to_string(), |l| {
+            format!("{}", (l * 1000.0).round() / 1000.0)
+        });
+        let level = m.verdict.level.map_or("–".to_string(), |l| format!("L{l}"));
+        let verdict = match m.verdict.pass {
+            Some(true) => "pass",
+            Some(false) => "FAIL",
+            None => "",
+        };
+        let tbc = if m.verdict.limit.is_some() && !m.limit_confirmed {
+            " (limit to be confirmed)"
+        } else {
+            ""
+        };
+        s.push_str(&format!(
+            "{:<44} {:>10.3} {:<11} {:>8} {:>5}  {verdict}{tbc}\n",
+            m.name, m.value, m.unit, limit, level
+        ));
+    }
+    s
+}

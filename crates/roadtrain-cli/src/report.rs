@@ -1,0 +1,417 @@
+//! The assessment report: one self-contained HTML file (inline CSS, SVG and a little script,
+//! no network), and the swept-path SVG and GeoJSON files.
+
+use std::fmt::Write;
+
+use roadtrain::measure::assessment::Assessment;
+use roadtrain::measure::{Geometry, SweptPath};
+use roadtrain::trajectory::Trajectory;
+use roadtrain::vehicle::Combination;
+
+use crate::assess::Done;
+use crate::svg::{esc, line_chart, Plan, Series, COLOURS};
+
+type Pts = Vec<(f64, f64)>;
+
+/// Outline of unit `i` at sample `k` (world).
+fn outline(g: &Geometry, k: usize, i: usize) -> Pts {
+    g.corners(i)
+        .iter()
+        .map(|&c| {
+            let p = g.point(k, i, c);
+            (p[0], p[1])
+        })
+        .collect()
+}
+
+/// Plan view of a run: CoG paths of every unit, outlines every `every` seconds, and the swept
+/// envelope when given.
+fn plan(c: &Combination, t: &Trajectory, swept: Option<&SweptPath>, every: f64) -> Plan {
+    let g = Geometry::new(c, t);
+    let mut p = Plan {
+        lines: Vec::new(),
+        polygons: Vec::new(),
+        labels: Vec::new(),
+    };
+    if let Some(s) = swept {
+        let mut area: Pts = s.outer.iter().map(|q| (q[0], q[1])).collect();
+        area.extend(s.inner.iter().rev().map(|q| (q[0], q[1])));
+        p.polygons.push((area, "#9ecae1".into(), "#deebf7".into()));
+        p.lines.push((
+            s.body_outer.iter().map(|q| (q[0], q[1])).collect(),
+            "#e6550d".into(),
+            1.0,
+            true,
+        ));
+        p.lines.push((
+            s.body_inner.iter().map(|q| (q[0], q[1])).collect(),
+            "#e6550d".into(),
+            1.0,
+            true,
+        ));
+    }
+    let time = t.get("t_s");
+    let mut next = 0.0;
+    for k in 0..g.len() {
+        if time[k] + 1e-9 >= next {
+            for i in 0..c.n_units() {
+                p.polygons
+                    .push((outline(&g, k, i), "#555".into(), "none".into()));
+            }
+            next += every;
+        }
+    }
+    for i in 0..c.n_units() {
+        let pts: Pts = t
+            .get(&format!("unit{i}_x_m"))
+            .iter()
+            .zip(t.get(&format!("unit{i}_y_m")))
+            .map(|(x, y)| (*x, *y))
+            .collect();
+        p.lines
+            .push((pts, COLOURS[i % COLOURS.len()].into(), 1.5, false));
+    }
+    if let (Some(x), Some(y)) = (t.column("driver_ref_x_m"), t.column("driver_ref_y_m")) {
+        p.lines.push((
+            x.iter().zip(y).map(|(a, b)| (*a, *b)).collect(),
+            "#000".into(),
+            0.8,
+            true,
+        ));
+    }
+    p
+}
+
+/// The swept-path drawing of a low-speed manoeuvre.
+pub fn swept_svg(c: &Combination, swept: &SweptPath, done: Option<&Done>) -> String {
+    let p = match done {
+        Some(d) => plan(c, &d.trajectory, Some(swept), 8.0),
+        None => Plan {
+            lines: Vec::new(),
+            polygons: Vec::new(),
+            labels: Vec::new(),
+        },
+    };
+    let svg = p.svg(
+        &format!("swept path, LSSP {:.2} m", swept.width),
+        900.0,
+        "swept",
+    );
+    format!("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n{svg}\n")
+}
+
+/// The swept path as GeoJSON in local metres (X along the initial heading, Y to its left):
+/// the tyre envelope as a polygon and its two edges as lines.
+pub fn swept_geojson(swept: &SweptPath) -> String {
+    let line =
+        |v: &[[f64; 2]]| serde_json::json!(v.iter().map(|p| [p[0], p[1]]).collect::<Vec<_>>());
+    let mut ring: Vec<[f64; 2]> = swept.outer.clone();
+    ring.extend(swept.inner.iter().rev());
+    if let Some(&first) = ring.first() {
+        ring.push(first);
+    }
+    let doc = serde_json::json!({
+        "type": "FeatureCollection",
+        "properties": {"coordinates": "local metres: x along the combination's initial heading, y to its left", "lssp_m": swept.width},
+        "features": [
+            {"type": "Feature", "properties": {"name": "tyre swept area"}, "geometry": {"type": "Polygon", "coordinates": [line(&ring)]}},
+            {"type": "Feature", "properties": {"name": "outer envelope (tyres)"}, "geometry": {"type": "LineString", "coordinates": line(&swept.outer)}},
+            {"type": "Feature", "properties": {"name": "inner envelope (tyres)"}, "geometry": {"type": "LineString", "coordinates": line(&swept.inner)}},
+            {"type": "Feature", "properties": {"name": "outer envelope (bodies)"}, "geometry": {"type": "LineString", "coordinates": line(&swept.body_outer)}},
+            {"type": "Feature", "properties": {"name": "inner envelope (bodies)"}, "geometry": {"type": "LineString", "coordinates": line(&swept.body_inner)}}
+        ]
+    });
+    serde_json::to_string_pretty(&doc).expect("serialisable")
+}
+
+/// Time plots of a run.
+fn charts(c: &Combination, t: &Trajectory) -> String {
+    let time = t.get("t_s");
+    let series = |cols: Vec<(String, String)>, scale: f64| -> Vec<Series> {
+        cols.into_iter()
+            .enumerate()
+            .filter_map(|(k, (col, name))| {
+                t.column(&col).map(|v| Series {
+                    name,
+                    points: time.iter().zip(v).map(|(a, b)| (*a, b * scale)).collect(),
+                    colour: COLOURS[k % COLOURS.len()],
+                })
+            })
+            .collect()
+    };
+    let n = c.n_units();
+    let mut s = String::new();
+    s.push_str(&line_chart(
+        "articulation angles",
+        "t [s]",
+        "φ [deg]",
+        &series(
+            (1..n)
+                .map(|j| (format!("phi{j}_rad"), format!("φ{j}")))
+                .collect(),
+            57.29577951308232,
+        ),
+    ));
+    s.push_str(&line_chart(
+        "lateral acceleration",
+        "t [s]",
+        "a_y [m/s²]",
+        &series(
+            (0..n)
+                .map(|i| (format!("unit{i}_ay_m_s2"), c.units[i].name.clone()))
+                .chain(std::iter::once((
+                    "steer_axle_ay_m_s2".into(),
+                    "steer axle".into(),
+                )))
+                .collect(),
+            1.0,
+        ),
+    ));
+    s.push_str(&line_chart(
+        "yaw rates",
+        "t [s]",
+        "ω [deg/s]",
+        &series(
+            (0..n)
+                .map(|i| (format!("unit{i}_yaw_rate_rad_s"), c.units[i].name.clone()))
+                .collect(),
+            57.29577951308232,
+        ),
+    ));
+    let axles: Vec<(String, String)> = c
+        .units
+        .iter()
+        .flat_map(|u| {
+            (1..=u.axles.len()).map(move |k| {
+                (
+                    format!("axle_{}_a{k}_fz_n", u.name),
+                    format!("{} a{k}", u.name),
+                )
+            })
+        })
+        .collect();
+    s.push_str(&line_chart(
+        "axle loads",
+        "t [s]",
+        "F_z [kN]",
+        &series(axles, 1e-3),
+    ));
+    s
+}
+
+/// Animation data of a run: frames of (x, y, heading) per unit, at most ~400.
+fn animation(c: &Combination, t: &Trajectory, id: &str) -> String {
+    let n = t.len();
+    let stride = (n / 400).max(1);
+    let mut frames = Vec::new();
+    for k in (0..n).step_by(stride) {
+        let f: Vec<f64> = (0..c.n_units())
+            .flat_map(|i| {
+                [
+                    t.get(&format!("unit{i}_x_m"))[k],
+                    t.get(&format!("unit{i}_y_m"))[k],
+                    t.get(&format!("unit{i}_heading_rad"))[k],
+                ]
+            })
+            .collect();
+        frames.push(serde_json::json!({"t": t.get("t_s")[k], "u": f}));
+    }
+    let bodies: Vec<[f64; 3]> = c
+        .units
+        .iter()
+        .map(|u| [u.body.front, u.body.rear, u.body.half_width])
+        .collect();
+    let data = serde_json::json!({"plan": id, "bodies": bodies, "frames": frames});
+    format!(
+        r#"<div class="anim" data-anim='{}'><button type="button" class="play">play</button> <input type="range" class="scrub" min="0" max="{}" value="0"> <span class="clock">0.0 s</span></div>"#,
+        esc(&data.to_string()).replace('\'', "&#39;"),
+        frames.len() - 1
+    )
+}
+
+/// A top view of the combination, straight, with its main dimensions.
+fn vehicle_drawing(c: &Combination) -> String {
+    let mut p = Plan {
+        lines: Vec::new(),
+        polygons: Vec::new(),
+        labels: Vec::new(),
+    };
+    let mut x = 0.0; // CoG station of the current unit, along −X from the first unit's CoG
+    let mut front_end = f64::NEG_INFINITY;
+    let mut rear_end = f64::INFINITY;
+    for (i, u) in c.units.iter().enumerate() {
+        if i > 0 {
+            let prev = &c.units[i - 1];
+            let hinge = x + prev.rear_coupling.map_or(0.0, |k| k.x);
+            x = hinge - u.front_coupling.map_or(0.0, |k| k.x);
+            p.labels.push((
+                (hinge - 0.3, -2.2 - 0.6 * (i % 2) as f64),
+                format!("coupling {i}"),
+            ));
+            p.polygons.push((
+                vec![
+                    (hinge - 0.15, -0.15),
+                    (hinge + 0.15, -0.15),
+                    (hinge + 0.15, 0.15),
+                    (hinge - 0.15, 0.15),
+                ],
+                "#000".into(),
+                "#000".into(),
+            ));
+        }
+        let b = &u.body;
+        let w = b.half_width;
+        p.polygons.push((
+            vec![
+                (x + b.front, w),
+                (x + b.front, -w),
+                (x + b.rear, -w),
+                (x + b.rear, w),
+            ],
+            COLOURS[i % COLOURS.len()].into(),
+            "none".into(),
+        ));
+        front_end = front_end.max(x + b.front);
+        rear_end = rear_end.min(x + b.rear);
+        for (k, a) in u.axles.iter().enumerate() {
+            let ht = a.half_track + a.scrub_radius;
+            p.lines.push((
+                vec![(x + a.x, ht), (x + a.x, -ht)],
+                "#333".into(),
+                1.0,
+                false,
+            ));
+            for s in [1.0, -1.0] {
+                p.polygons.push((
+                    vec![
+                        (x + a.x - 0.5, s * ht - 0.15),
+                        (x + a.x + 0.5, s * ht - 0.15),
+                        (x + a.x + 0.5, s * ht + 0.15),
+                        (x + a.x - 0.5, s * ht + 0.15),
+                    ],
+                    "#333".into(),
+                    "#333".into(),
+                ));
+            }
+            p.labels.push((
+                (x + a.x - 0.4, w + 0.5 + 0.5 * (k % 2) as f64),
+                format!("{:.2}", a.x - u.axles[0].x),
+            ));
+        }
+        p.labels.push((
+            (x + b.rear + 0.3, -w - 1.0),
+            format!(
+                "{}: {:.2} m, {:.1} t",
+                u.name,
+                b.front - b.rear,
+                u.mass / 1000.0
+            ),
+        ));
+    }
+    p.lines.push((
+        vec![(rear_end, -3.8), (front_end, -3.8)],
+        "#000".into(),
+        1.0,
+        false,
+    ));
+    p.labels.push((
+        ((front_end + rear_end) / 2.0 - 2.0, -4.4),
+        format!("overall {:.2} m", front_end - rear_end),
+    ));
+    p.svg(
+        &format!(
+            "{}: top view, axle stations from each unit's first axle [m]",
+            c.name
+        ),
+        900.0,
+        "vehicle",
+    )
+}
+
+const STYLE: &str = r#"body{font-family:system-ui,sans-serif;margin:2em;max-width:1000px;color:#222}
+table{border-collapse:collapse;margin:1em 0}th,td{padding:.3em .6em;border-bottom:1px solid #ddd;text-align:left}
+td.num{text-align:right;font-variant-numeric:tabular-nums}tr.pass td.v{background:#d9f2d9}tr.fail td.v{background:#f8d0d0}tr.info td.v{background:#eee}
+.tbc{color:#a60;font-size:.85em}svg{max-width:100%;height:auto;display:block;margin:.5em 0}.title{font-weight:600;font-size:13px}.tick{font-size:10px;fill:#444}
+.label{font-size:11px}.legend{font-size:10px}.anim{margin:.3em 0 1em}h2{margin-top:2em;border-bottom:2px solid #333}"#;
+
+const SCRIPT: &str = r#"(function(){
+document.querySelectorAll('.anim').forEach(function(box){
+ var d=JSON.parse(box.getAttribute('data-anim'));var svg=document.getElementById(d.plan);if(!svg)return;
+ var x0=+svg.dataset.x0,y0=+svg.dataset.y0,s=+svg.dataset.scale,h=+svg.dataset.height,ns='http://www.w3.org/2000/svg';
+ var polys=d.bodies.map(function(){var p=document.createElementNS(ns,'polygon');p.setAttribute('fill','rgba(230,85,13,.35)');p.setAttribute('stroke','#e6550d');svg.appendChild(p);return p;});
+ var scrub=box.querySelector('.scrub'),clock=box.querySelector('.clock'),btn=box.querySelector('.play'),timer=null;
+ function draw(k){var f=d.frames[k];d.bodies.forEach(function(b,i){var x=f.u[3*i],y=f.u[3*i+1],a=f.u[3*i+2],c=Math.cos(a),sn=Math.sin(a);
+  var pts=[[b[0],b[2]],[b[0],-b[2]],[b[1],-b[2]],[b[1],b[2]]].map(function(q){var X=x+c*q[0]-sn*q[1],Y=y+sn*q[0]+c*q[1];return((X-x0)*s).toFixed(1)+','+(h-(Y-y0)*s).toFixed(1);});
+  polys[i].setAttribute('points',pts.join(' '));});clock.textContent=f.t.toFixed(1)+' s';}
+ scrub.addEventListener('input',function(){draw(+scrub.value);});
+ btn.addEventListener('click',function(){if(timer){clearInterval(timer);timer=null;btn.textContent='play';return;}
+  btn.textContent='pause';timer=setInterval(function(){var k=+scrub.value+1;if(k>=d.frames.length){k=0;}scrub.value=k;draw(k);},40);});
+ draw(0);});})();"#;
+
+/// The report.
+pub fn html(c: &Combination, a: &Assessment, done: &[Done]) -> String {
+    let mut s = String::new();
+    let _ = write!(s, "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>roadtrain assessment: {}</title><style>{STYLE}</style></head><body>", esc(&c.name));
+    let _ = write!(
+        s,
+        "<h1>Assessment of <code>{}</code></h1><p>{}</p>",
+        esc(&c.name),
+        esc(&c.description)
+    );
+    s.push_str(r#"<h2 id="measures">Measures</h2><table id="measures-table"><thead><tr><th>measure</th><th>value</th><th>unit</th><th>limit</th><th>PBS level</th><th>verdict</th><th>from</th></tr></thead><tbody>"#);
+    for m in &a.measures {
+        let (class, verdict) = match m.verdict.pass {
+            Some(true) => ("pass", "pass"),
+            Some(false) => ("fail", "fail"),
+            None => ("info", "–"),
+        };
+        let tbc = if m.verdict.limit.is_some() && !m.limit_confirmed {
+            r#" <span class="tbc">to be confirmed</span>"#
+        } else {
+            ""
+        };
+        let _ = write!(
+            s,
+            r#"<tr class="{class}"><td title="{}">{}</td><td class="num v">{:.3}</td><td>{}</td><td class="num">{}{tbc}</td><td>{}</td><td class="v">{verdict}</td><td>{}</td></tr>"#,
+            esc(&m.how),
+            esc(m.name),
+            m.value,
+            esc(m.unit),
+            m.verdict.limit.map_or("–".into(), |l| format!(
+                "{}",
+                (l * 1000.0).round() / 1000.0
+            )),
+            m.verdict.level.map_or("–".into(), |l| format!("L{l}")),
+            esc(m.manoeuvre)
+        );
+    }
+    s.push_str("</tbody></table><p class=\"tbc\">PBS thresholds are remembered values of the NTC 2008 rules, to be confirmed against the rules (standards.md §2.2); the EU ring radii are confirmed.</p>");
+    s.push_str("<h2 id=\"vehicle\">Vehicle</h2>");
+    s.push_str(&vehicle_drawing(c));
+    for (k, d) in done.iter().enumerate() {
+        let swept = a.swept.iter().find(|(n, _)| *n == d.name).map(|(_, s)| s);
+        let id = format!("plan{k}");
+        let _ = write!(
+            s,
+            "<h2 id=\"{}\">{}</h2><p>{} — ends: {}</p>",
+            esc(d.name),
+            esc(d.name),
+            esc(roadtrain::manoeuvre::find(d.name).map_or("", |m| m.summary)),
+            esc(&d.trajectory.stop.to_string())
+        );
+        let every = if d.trajectory.stop_time > 40.0 {
+            8.0
+        } else {
+            2.0
+        };
+        s.push_str(&plan(c, &d.trajectory, swept, every).svg(
+            &format!("{}: paths of the units", d.name),
+            900.0,
+            &id,
+        ));
+        s.push_str(&animation(c, &d.trajectory, &id));
+        s.push_str(&charts(c, &d.trajectory));
+    }
+    let _ = writeln!(s, "<script>{SCRIPT}</script></body></html>");
+    s
+}

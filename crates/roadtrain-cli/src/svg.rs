@@ -1,0 +1,276 @@
+//! Small SVG plots written by hand: line charts with axes, ticks and a legend, and plan views
+//! with equal scales. Text is plain SVG text, so no font is needed to write them.
+
+use std::fmt::Write;
+
+/// Colours of successive series.
+pub const COLOURS: [&str; 8] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2",
+];
+
+/// A series: name and points.
+pub struct Series<'a> {
+    /// Legend entry.
+    pub name: String,
+    /// Points (x, y).
+    pub points: Vec<(f64, f64)>,
+    /// Colour.
+    pub colour: &'a str,
+}
+
+/// Ticks at 1, 2 or 5 × 10^k covering [lo, hi].
+fn ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let span = (hi - lo).max(1e-12);
+    let raw = span / 5.0;
+    let mag = 10f64.powf(raw.log10().floor());
+    let step = [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|s| span / s <= 7.0)
+        .unwrap_or(10.0 * mag);
+    let mut t = (lo / step).ceil() * step;
+    let mut out = Vec::new();
+    while t <= hi + 1e-9 * span {
+        out.push(if t.abs() < 1e-12 * span { 0.0 } else { t });
+        t += step;
+    }
+    out
+}
+
+fn fmt_tick(v: f64) -> String {
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.to_string()
+    }
+}
+
+/// Escapes text for XML.
+pub fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// A line chart.
+pub fn line_chart(title: &str, x_label: &str, y_label: &str, series: &[Series]) -> String {
+    let (w, h) = (640.0, 300.0);
+    let (l, r, t, b) = (64.0, 16.0, 28.0, 44.0);
+    let pts = series.iter().flat_map(|s| s.points.iter());
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, y) in pts {
+        if x.is_finite() && y.is_finite() {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+    }
+    if !x0.is_finite() {
+        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    }
+    if y1 - y0 < 1e-12 {
+        y0 -= 1.0;
+        y1 += 1.0;
+    }
+    let pad = 0.05 * (y1 - y0);
+    let (y0, y1) = (y0 - pad, y1 + pad);
+    let sx = |x: f64| l + (x - x0) / (x1 - x0).max(1e-12) * (w - l - r);
+    let sy = |y: f64| h - b - (y - y0) / (y1 - y0) * (h - t - b);
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r#"<svg class="chart" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" role="img"><title>{}</title>"#,
+        esc(title)
+    );
+    let _ = write!(
+        s,
+        r#"<text x="{}" y="18" class="title">{}</text>"#,
+        l,
+        esc(title)
+    );
+    for tx in ticks(x0, x1) {
+        let px = sx(tx);
+        let _ = write!(
+            s,
+            r##"<line x1="{px:.1}" y1="{:.1}" x2="{px:.1}" y2="{:.1}" stroke="#eee"/><text x="{px:.1}" y="{:.1}" class="tick" text-anchor="middle">{}</text>"##,
+            t,
+            h - b,
+            h - b + 14.0,
+            fmt_tick(tx)
+        );
+    }
+    for ty in ticks(y0, y1) {
+        let py = sy(ty);
+        let _ = write!(
+            s,
+            r##"<line x1="{l}" y1="{py:.1}" x2="{:.1}" y2="{py:.1}" stroke="#eee"/><text x="{:.1}" y="{:.1}" class="tick" text-anchor="end">{}</text>"##,
+            w - r,
+            l - 4.0,
+            py + 4.0,
+            fmt_tick(ty)
+        );
+    }
+    let _ = write!(
+        s,
+        r##"<rect x="{l}" y="{t}" width="{:.1}" height="{:.1}" fill="none" stroke="#999"/>"##,
+        w - l - r,
+        h - t - b
+    );
+    let _ = write!(
+        s,
+        r#"<text x="{:.1}" y="{:.1}" class="label" text-anchor="middle">{}</text>"#,
+        (l + w - r) / 2.0,
+        h - 8.0,
+        esc(x_label)
+    );
+    let _ = write!(
+        s,
+        r#"<text transform="translate(14 {:.1}) rotate(-90)" class="label" text-anchor="middle">{}</text>"#,
+        (t + h - b) / 2.0,
+        esc(y_label)
+    );
+    for (k, ser) in series.iter().enumerate() {
+        let mut d = String::new();
+        // Decimate to ~800 points.
+        let stride = (ser.points.len() / 800).max(1);
+        for (j, &(x, y)) in ser.points.iter().step_by(stride).enumerate() {
+            let _ = write!(
+                d,
+                "{}{:.1},{:.1}",
+                if j == 0 { "M" } else { "L" },
+                sx(x),
+                sy(y)
+            );
+        }
+        let _ = write!(
+            s,
+            r#"<path d="{d}" fill="none" stroke="{}" stroke-width="1.5"/>"#,
+            ser.colour
+        );
+        let ly = t + 14.0 + 14.0 * k as f64;
+        let _ = write!(
+            s,
+            r#"<line x1="{:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{}" stroke-width="2"/><text x="{:.1}" y="{:.1}" class="legend">{}</text>"#,
+            w - r - 150.0,
+            w - r - 132.0,
+            ser.colour,
+            w - r - 128.0,
+            ly + 4.0,
+            esc(&ser.name)
+        );
+    }
+    s.push_str("</svg>");
+    s
+}
+
+/// An open polyline of a plan: points, colour, stroke width, dashed.
+pub type Line = (Vec<(f64, f64)>, String, f64, bool);
+
+/// A closed polygon of a plan: points, stroke colour, fill.
+pub type Polygon = (Vec<(f64, f64)>, String, String);
+
+/// A plan view: equal scales, Y up.
+pub struct Plan {
+    /// Open polylines.
+    pub lines: Vec<Line>,
+    /// Closed polygons.
+    pub polygons: Vec<Polygon>,
+    /// Labels: position, text.
+    pub labels: Vec<((f64, f64), String)>,
+}
+
+impl Plan {
+    /// The SVG, `width` pixels wide, with a metre scale bar; the id lets scripts find it.
+    pub fn svg(&self, title: &str, width: f64, id: &str) -> String {
+        let all = self
+            .lines
+            .iter()
+            .flat_map(|l| l.0.iter())
+            .chain(self.polygons.iter().flat_map(|p| p.0.iter()));
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &(x, y) in all {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        if !x0.is_finite() {
+            (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+        }
+        let m = 2.0;
+        let (x0, x1, y0, y1) = (x0 - m, x1 + m, y0 - m, y1 + m);
+        let scale = width / (x1 - x0);
+        let height = ((y1 - y0) * scale).clamp(120.0, 900.0);
+        let scale = scale.min(height / (y1 - y0));
+        let tx = |x: f64| (x - x0) * scale;
+        let ty = |y: f64| height - (y - y0) * scale;
+        let mut s = String::new();
+        let _ = write!(
+            s,
+            r#"<svg class="plan" id="{id}" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width:.0} {height:.0}" data-x0="{x0}" data-y0="{y0}" data-scale="{scale}" data-height="{height}" role="img"><title>{}</title>"#,
+            esc(title)
+        );
+        for (pts, fill_stroke, fill) in &self.polygons {
+            let d: Vec<String> = pts
+                .iter()
+                .map(|&(x, y)| format!("{:.2},{:.2}", tx(x), ty(y)))
+                .collect();
+            let _ = write!(
+                s,
+                r#"<polygon points="{}" fill="{fill}" stroke="{fill_stroke}" stroke-width="0.8"/>"#,
+                d.join(" ")
+            );
+        }
+        for (pts, colour, w, dash) in &self.lines {
+            let d: Vec<String> = pts
+                .iter()
+                .map(|&(x, y)| format!("{:.2},{:.2}", tx(x), ty(y)))
+                .collect();
+            let dash = if *dash {
+                r#" stroke-dasharray="6 4""#
+            } else {
+                ""
+            };
+            let _ = write!(
+                s,
+                r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="{w}"{dash}/>"#,
+                d.join(" ")
+            );
+        }
+        for ((x, y), text) in &self.labels {
+            let _ = write!(
+                s,
+                r#"<text x="{:.1}" y="{:.1}" class="tick">{}</text>"#,
+                tx(*x),
+                ty(*y),
+                esc(text)
+            );
+        }
+        // Scale bar: 5 m.
+        let bar = 5.0 * scale;
+        let _ = write!(
+            s,
+            r##"<line x1="10" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#333" stroke-width="2"/><text x="10" y="{:.1}" class="tick">5 m</text>"##,
+            height - 10.0,
+            10.0 + bar,
+            height - 10.0,
+            height - 14.0
+        );
+        s.push_str("</svg>");
+        s
+    }
+}
