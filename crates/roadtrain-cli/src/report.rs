@@ -295,7 +295,7 @@ fn vehicle_drawing(c: &Combination) -> String {
             }
             p.labels.push((
                 (x + a.x - 0.4, w + 0.5 + 0.5 * (k % 2) as f64),
-                format!("{:.2}", a.x - u.axles[0].x),
+                format!("{:.2}", u.axles[0].x - a.x),
             ));
         }
         p.labels.push((
@@ -320,7 +320,7 @@ fn vehicle_drawing(c: &Combination) -> String {
     ));
     p.svg(
         &format!(
-            "{}: top view, axle stations from each unit's first axle [m]",
+            "{}: top view; axle distances behind each unit's first axle [m]",
             c.name
         ),
         900.0,

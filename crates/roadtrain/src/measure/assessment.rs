@@ -250,6 +250,7 @@ impl Assessment {
                     "eu-turning-circle",
                     "any body point outside the tangent line while entering".into(),
                 );
+                swept.push(("eu-turning-circle", swept_path(&g, &p, direction)));
                 let end = on.iter().rposition(|&x| x).unwrap_or(0);
                 if let Some(o) = low_speed_offtracking(&g, end, centre) {
                     push(

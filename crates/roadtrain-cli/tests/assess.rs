@@ -1,0 +1,151 @@
+//! `roadtrain assess` end to end: every file, the summary against the shipped schema, the EU
+//! ring against its closed form, and the report in a headless browser.
+
+use std::path::Path;
+use std::process::Command;
+
+fn assess(vehicle: Option<&str>, out: &Path) -> String {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_roadtrain"));
+    cmd.arg("assess");
+    if let Some(v) = vehicle {
+        cmd.arg(v);
+    }
+    let o = cmd.arg("--out").arg(out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8(o.stdout).unwrap()
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn assess_writes_every_file_and_a_valid_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let table = assess(None, dir.path());
+    assert!(
+        table.contains("low-speed swept path") && table.contains("static rollover threshold"),
+        "{table}"
+    );
+    for f in [
+        "summary.json",
+        "report.html",
+        "pbs-low-speed-turn.csv",
+        "eu-turning-circle.csv",
+        "pbs-lane-change.csv",
+        "iso14791-lane-change.csv",
+        "pulse-steer.csv",
+        "steady-circle.csv",
+        "pbs-low-speed-turn.events.csv",
+        "swept-path-pbs-low-speed-turn.svg",
+        "swept-path-pbs-low-speed-turn.geojson",
+        "swept-path-eu-turning-circle.svg",
+        "swept-path-eu-turning-circle.geojson",
+    ] {
+        assert!(dir.path().join(f).exists(), "{f} missing");
+    }
+    let s = summary(dir.path());
+    let schema: serde_json::Value =
+        serde_json::from_str(include_str!("../../../docs/summary.schema.json")).unwrap();
+    let validator = jsonschema::validator_for(&schema).unwrap();
+    let errors: Vec<String> = validator.iter_errors(&s).map(|e| e.to_string()).collect();
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(s["vehicle"], "ems-truck-dolly-semitrailer");
+    // The GeoJSON parses and closes its polygon.
+    let g: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("swept-path-pbs-low-speed-turn.geojson")).unwrap(),
+    )
+    .unwrap();
+    let ring = g["features"][0]["geometry"]["coordinates"][0]
+        .as_array()
+        .unwrap();
+    assert_eq!(ring.first(), ring.last());
+    // The report is one file: no external references.
+    let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    assert!(!html.contains("src=\"http") && !html.contains("href=\"http"));
+    assert!(html.contains("id=\"measures-table\"") && html.contains("<svg"));
+}
+
+#[test]
+fn eu_ring_of_the_tractor_semitrailer_matches_the_closed_form() {
+    // standards.md §3.1.6: the outer front corner (FOH 1.45 m ahead of the front axle, 1.275 m
+    // out) on 12.5 m puts the drive axle on ρ1 = √(12.5² − (L1 + FOH)²) − 1.275; the
+    // semitrailer's inner side then runs at √(ρ1² + e² − L2²) − 1.275, with L1 = 3.80 m, the
+    // fifth wheel e = 0.50 m ahead of the drive axle and L2 = 7.70 m to the tridem centre.
+    let dir = tempfile::tempdir().unwrap();
+    assess(Some("tractor-semitrailer"), dir.path());
+    let s = summary(dir.path());
+    let measured = s["measures"]["eu_ring_inner_radius"]["value"]
+        .as_f64()
+        .unwrap();
+    let rho1 = (12.5f64.powi(2) - (3.80f64 + 1.45).powi(2)).sqrt() - 1.275;
+    let inner = (rho1 * rho1 + 0.5f64.powi(2) - 7.70f64.powi(2)).sqrt() - 1.275;
+    eprintln!("EU ring inner radius: measured {measured:.4} m, closed form {inner:.4} m");
+    assert!((measured - inner).abs() < 0.05, "{measured} vs {inner}");
+}
+
+/// Chromium, if the machine has it.
+fn chromium() -> Option<&'static str> {
+    ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .find(|p| Path::new(p).exists())
+}
+
+#[test]
+fn the_report_opens_in_a_headless_browser_without_errors() {
+    let Some(browser) = chromium() else {
+        // .ci/run installs Chromium and requires this test; elsewhere it is optional.
+        assert!(
+            std::env::var_os("ROADTRAIN_REQUIRE_BROWSER").is_none(),
+            "ROADTRAIN_REQUIRE_BROWSER is set but no Chromium was found"
+        );
+        eprintln!("skipped: no Chromium on this machine (apt-get install chromium)");
+        return;
+    };
+    // Kept under target/ so people can look at the report and its screenshot.
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("assessment");
+    assess(None, &dir);
+    let report = dir.join("report.html").canonicalize().unwrap();
+    let url = format!("file://{}", report.display());
+    let profile = tempfile::tempdir().unwrap();
+    let flags = [
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+    ];
+    let run = |extra: &[&str]| {
+        Command::new(browser)
+            .args(flags)
+            .arg(format!("--user-data-dir={}", profile.path().display()))
+            .args(extra)
+            .arg(&url)
+            .output()
+            .unwrap()
+    };
+    // The DOM after the scripts ran, and every console message on stderr.
+    let o = run(&["--enable-logging=stderr", "--v=0", "--dump-dom"]);
+    assert!(o.status.success());
+    let log = String::from_utf8_lossy(&o.stderr);
+    let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
+    assert!(console.is_empty(), "console messages: {console:?}");
+    let dom = String::from_utf8_lossy(&o.stdout);
+    assert!(dom.contains("id=\"measures-table\""));
+    assert!(dom.matches("<svg").count() >= 6 * 5 + 1, "plots missing");
+    // The animation script drew the combination into the first plan.
+    assert!(
+        dom.contains("rgba(230,85,13,.35)"),
+        "animation did not draw"
+    );
+    let shot = dir.join("report.png");
+    let o = run(&[
+        "--window-size=1100,3000",
+        &format!("--screenshot={}", shot.display()),
+    ]);
+    assert!(o.status.success() && shot.exists());
+    eprintln!("report and screenshot: {}", dir.display());
+}
