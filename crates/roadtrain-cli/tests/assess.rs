@@ -135,7 +135,8 @@ fn the_report_opens_in_a_headless_browser_without_errors() {
     assert!(console.is_empty(), "console messages: {console:?}");
     let dom = String::from_utf8_lossy(&o.stdout);
     assert!(dom.contains("id=\"measures-table\""));
-    assert!(dom.matches("<svg").count() >= 6 * 5 + 1, "plots missing");
+    // Six manoeuvres × (a plan and four charts), and the vehicle drawing.
+    assert!(dom.matches("<svg").count() > 6 * 5, "plots missing");
     // The animation script drew the combination into the first plan.
     assert!(
         dom.contains("rgba(230,85,13,.35)"),
