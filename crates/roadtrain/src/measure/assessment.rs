@@ -335,6 +335,15 @@ impl Assessment {
                     "dδ/da_y of the steer angle against the steer-axle a_y, 0.5 … 2.5 m/s²".into(),
                 );
                 for (j, v) in gr.articulation.iter().enumerate() {
+                    let name: &'static str = [
+                        "articulation-angle gradient, hinge 1",
+                        "articulation-angle gradient, hinge 2",
+                        "articulation-angle gradient, hinge 3",
+                        "articulation-angle gradient, hinge 4",
+                        "articulation-angle gradient, hinge 5",
+                        "articulation-angle gradient, hinge 6",
+                        "articulation-angle gradient, hinge 7",
+                    ][j.min(6)];
                     let id: &'static str = [
                         "articulation_gradient_1",
                         "articulation_gradient_2",
@@ -346,7 +355,7 @@ impl Assessment {
                     ][j.min(6)];
                     push(
                         id,
-                        "articulation-angle gradient",
+                        name,
                         v.to_degrees(),
                         "deg/(m/s²)",
                         None,

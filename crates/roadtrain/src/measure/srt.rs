@@ -47,19 +47,20 @@ pub fn static_rollover_threshold(c: &Combination) -> Option<(f64, usize)> {
             !c.units[i].axles.is_empty() && transfer.axle_group(k) == group
         })
         .unwrap_or(n - 1);
+    let (mut half_load, mut rate) = (0.0, 0.0);
     let mut k = 0;
-    let mut srt: Option<f64> = None;
     for (i, u) in c.units.iter().enumerate() {
         for a in &u.axles {
-            if transfer.axle_group(k) == group
+            if i >= first_unit
+                && transfer.axle_group(k) == group
                 && !matches!(a.steering, Steering::Driver { .. })
-                && i >= first_unit
             {
-                let lift = 0.5 * transfer.static_load(k) / delta[k];
-                srt = Some(srt.map_or(lift, |s: f64| s.max(lift)));
+                half_load += 0.5 * transfer.static_load(k);
+                rate += delta[k];
             }
             k += 1;
         }
     }
+    let srt = (rate > 0.0).then(|| half_load / rate);
     srt.map(|s| (s, first_unit))
 }
