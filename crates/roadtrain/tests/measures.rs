@@ -301,3 +301,41 @@ fn levels_grade_and_limits_judge() {
     assert_eq!(SRT.judge(0.4).pass, Some(true));
     assert_eq!(SRT.judge(0.3).pass, Some(false));
 }
+
+#[test]
+fn ring_and_offtracking_of_a_unit_on_a_circle() {
+    // The truck with its rear axle (2 m behind the CoG) on radius ρ = 8 m about (0, 8),
+    // heading tangent there, all the way round. Its body spans x ∈ [−6, 2] about the axle
+    // and |y| ≤ 1.25: nearest point to the centre ρ − 1.25 (the inner side abreast of the
+    // axle), farthest the outer front corner √((ρ + 1.25)² + 6²).
+    let c = truck();
+    let rho: f64 = 8.0;
+    let n = 720;
+    let theta = |k: usize| 2.0 * PI * k as f64 / n as f64;
+    let axle = |k: usize| [rho * theta(k).sin(), rho - rho * theta(k).cos()];
+    let t = poses(
+        &c,
+        n,
+        |k| {
+            let a = axle(k);
+            [a[0] + 2.0 * theta(k).cos(), a[1] + 2.0 * theta(k).sin()]
+        },
+        theta,
+    );
+    let g = Geometry::new(&c, &t);
+    let centre = [0.0, rho];
+    let outer_corner = (rho + 1.25).hypot(6.0);
+    let on = vec![true; n];
+    // Guided on its own radius: nothing sticks out beyond the corner.
+    let r = measure::eu_ring(&g, centre, -1.25, 1.0, &on, outer_corner);
+    assert!(
+        (r.inner_radius - (rho - 1.25)).abs() < 1e-9,
+        "{}",
+        r.inner_radius
+    );
+    assert!((r.outer_radius - outer_corner).abs() < 1e-9);
+    assert!((r.annulus - (outer_corner - rho + 1.25)).abs() < 1e-9);
+    // Off-tracking of a single unit: steer axle (5 m ahead of the axle) on √(ρ² + 5²).
+    let o = measure::low_speed_offtracking(&g, n - 1, centre).unwrap();
+    assert!((o - ((rho * rho + 25.0).sqrt() - rho)).abs() < 1e-9, "{o}");
+}
