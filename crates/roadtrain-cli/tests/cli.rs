@@ -400,3 +400,45 @@ fn a_waypoint_path_is_followed() {
         .fold(0.0f64, f64::max);
     assert!(worst < 0.3, "lateral error {worst} m");
 }
+
+#[test]
+fn steering_ratio_scales_steering_wheel_angles() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |extra: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        let o = roadtrain()
+            .args([
+                "simulate",
+                "--speed",
+                "50",
+                "--duration",
+                "2",
+                "--dt",
+                "0.5",
+            ])
+            .args(extra)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = std::fs::read_to_string(out).unwrap();
+        let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+        let k = header.iter().position(|h| *h == "steer_rad").unwrap();
+        text.lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .nth(k)
+            .unwrap()
+            .parse::<f64>()
+            .unwrap()
+    };
+    let road = run(&["--steer", "const:1deg"], "a.csv");
+    let wheel = run(
+        &["--steer", "const:20deg", "--steering-ratio", "20"],
+        "b.csv",
+    );
+    assert!((road - 1f64.to_radians()).abs() < 1e-15);
+    assert!((wheel - road).abs() < 1e-15, "{wheel} vs {road}");
+}

@@ -575,3 +575,40 @@ fn open_differentials_split_torque_locked_ones_split_speed() {
 fn ems_like(src: &str) -> Combination {
     from_toml(src, "vehicle.toml").unwrap()
 }
+
+#[test]
+fn brake_torque_limits_and_lock_events() {
+    // Locking every wheel from 60 km/h: each one is reported locked, once.
+    let c = ems();
+    let inputs = Inputs {
+        brakes: vec![lock(BrakeUnits::All, None, 1.0)],
+        ..hold(60.0, SteerInput::Constant { angle: 0.0 })
+    };
+    let t = simulate(&c, &inputs, &Settings::new(10.0));
+    let locks = t
+        .events
+        .iter()
+        .filter(|e| e.what.starts_with("wheel lock"))
+        .count();
+    assert_eq!(locks, c.wheels.len(), "{:?}", t.events);
+    // With the semitrailer's brakes limited to 2 kN·m per hub, a lock demand cannot lock
+    // them (μF_z r_e ≈ 0.6 × 36 kN × 0.49 m ≈ 10 kN·m): the torque stays at the limit.
+    let p = presets::find(presets::DEFAULT).unwrap();
+    let src = p.toml.replace(
+        "group = \"tridem\"",
+        "group = \"tridem\"\nmax_brake_torque_n_m = 2000.0",
+    );
+    let limited = from_toml(&src, "limited.toml").unwrap();
+    let inputs = Inputs {
+        brakes: vec![lock(BrakeUnits::Unit(2), None, 1.0)],
+        ..hold(60.0, SteerInput::Constant { angle: 0.0 })
+    };
+    let t = simulate(&limited, &inputs, &Settings::new(4.0));
+    assert!(
+        !t.events.iter().any(|e| e.what.starts_with("wheel lock")),
+        "{:?}",
+        t.events
+    );
+    assert_eq!(t.last("hub_semitrailer_a1_l_brake_n_m"), 2000.0);
+    assert!(t.last("wheel_semitrailer_a1_l_slip_ratio") > -0.1);
+}
