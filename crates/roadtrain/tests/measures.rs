@@ -212,10 +212,11 @@ fn rearward_amplification_and_hsto_of_known_signals() {
         .iter()
         .map(|&t| 1.8 * 1.47 * (w * (t - 0.4)).sin() * ((0.4..2.9).contains(&t)) as i32 as f64)
         .collect();
-    // The last unit's CoG: heading 0, lateral position rising to 1.464 + 0.3 m then settling.
+    // The last unit's CoG: heading 0, lateral position rising to 1.464 + 0.3 m (at X ≈ 4.3 m,
+    // where the steer axle ran at 1.464 m) then settling.
     let y_last: Vec<f64> = time
         .iter()
-        .map(|&t| 1.464 + 0.3 * (-(t - 5.0f64).powi(2)).exp())
+        .map(|&t| 1.464 + 0.3 * (-(t - 8.0f64).powi(2)).exp())
         .collect();
     let mut cols = vec![
         ("t_s", time.clone()),
@@ -230,6 +231,7 @@ fn rearward_amplification_and_hsto_of_known_signals() {
             time.iter().map(|&t| 0.13 * (w * t).sin()).collect(),
         ),
         ("steer_axle_y_m", vec![1.464; n]),
+        ("steer_axle_x_m", time.iter().map(|t| t + 3.0).collect()),
         ("unit1_y_m", y_last),
     ];
     for i in 0..2 {

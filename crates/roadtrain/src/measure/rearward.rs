@@ -16,8 +16,9 @@ pub fn rearward_amplification_yaw(t: &Trajectory, n_units: usize) -> f64 {
 }
 
 /// High-speed transient off-tracking (§2.3.8): how far the path of the last unit's rearmost
-/// axle overshoots the steer axle's final lateral offset, max_t(d·y_last) − d·y_steer(end), with
-/// d the sign of the lane change; ≥ 0 \[m\].
+/// axle runs outside the path of the steer axle, max_x d·(y_last(x) − y_steer(x)), both paths
+/// taken as functions of the road coordinate X (the steer axle's interpolated at the last
+/// axle's X), d the sign of the lane change; ≥ 0 \[m\].
 pub fn hsto(g: &Geometry, t: &Trajectory) -> f64 {
     let c = g.combination;
     let last = c.n_units() - 1;
@@ -26,10 +27,22 @@ pub fn hsto(g: &Geometry, t: &Trajectory) -> f64 {
         .iter()
         .map(|a| a.x)
         .fold(f64::INFINITY, f64::min);
-    let y_end = t.last("steer_axle_y_m");
-    let d = y_end.signum();
-    let worst = (0..g.len())
-        .map(|k| d * g.point(k, last, [axle, 0.0])[1])
-        .fold(f64::NEG_INFINITY, f64::max);
-    (worst - d * y_end).max(0.0)
+    let (sx, sy) = (t.get("steer_axle_x_m"), t.get("steer_axle_y_m"));
+    let d = sy[sy.len() - 1].signum();
+    let mut j = 0;
+    let mut worst = 0.0f64;
+    for k in 0..g.len() {
+        let p = g.point(k, last, [axle, 0.0]);
+        // The steer axle passed this X earlier: advance to the bracketing samples.
+        while j + 1 < sx.len() && sx[j + 1] < p[0] {
+            j += 1;
+        }
+        if j + 1 >= sx.len() || sx[j] > p[0] {
+            continue;
+        }
+        let f = (p[0] - sx[j]) / (sx[j + 1] - sx[j]);
+        let ys = sy[j] + f * (sy[j + 1] - sy[j]);
+        worst = worst.max(d * (p[1] - ys));
+    }
+    worst
 }
