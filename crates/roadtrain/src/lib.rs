@@ -17,6 +17,7 @@ pub mod driver;
 pub mod dynamics;
 pub mod forces;
 pub mod integrate;
+pub mod linear;
 pub mod loads;
 pub mod manoeuvre;
 pub mod measure;

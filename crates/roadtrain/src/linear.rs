@@ -1,0 +1,301 @@
+//! Linear analysis tools for the stability issue: balancing, eigenvalues and modes, the
+//! critical (zero-damping) speed, ISO 14791's extrapolated zero-damping speed, and frequency
+//! responses of a state-space model ẋ = A x + B u, y = C x + D u.
+//!
+//! These work on any (A, B, C, D); the linearisation of the road-train model that feeds them
+//! is the stability issue's next step (its note says how).
+
+use nalgebra::{Complex, DMatrix, DVector, Schur};
+
+/// Why an analysis failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct LinearError(pub String);
+
+/// Parlett–Reinsch balancing (radix 2): a diagonal similarity D⁻¹ A D whose rows and columns
+/// have comparable norms, so that the eigenvalues of badly scaled matrices (mixed units: m,
+/// rad, N) come out accurately. Returns the balanced matrix and the diagonal of D (powers of
+/// two: no rounding is introduced).
+pub fn balance(a: &DMatrix<f64>) -> (DMatrix<f64>, Vec<f64>) {
+    let n = a.nrows();
+    let mut m = a.clone();
+    let mut d = vec![1.0; n];
+    let radix = 2.0f64;
+    // Each sweep moves the row/column norms closer; a few sweeps suffice (cap for safety).
+    for _ in 0..100 {
+        let mut converged = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += m[(j, i)].abs();
+                    r += m[(i, j)].abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let (mut cc, mut rr) = (c, r);
+            while cc < rr / radix {
+                cc *= radix;
+                rr /= radix;
+                f *= radix;
+            }
+            while cc >= rr * radix {
+                cc /= radix;
+                rr *= radix;
+                f /= radix;
+            }
+            if (cc + rr) < 0.95 * s {
+                converged = false;
+                d[i] *= f;
+                for j in 0..n {
+                    m[(i, j)] /= f;
+                    m[(j, i)] *= f;
+                }
+            }
+        }
+        if converged {
+            break;
+        }
+    }
+    (m, d)
+}
+
+/// One eigen-mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    /// The eigenvalue λ \[1/s\].
+    pub eigenvalue: Complex<f64>,
+    /// Damped frequency |Im λ|/2π \[Hz\].
+    pub frequency: f64,
+    /// Undamped natural frequency |λ| \[rad/s\].
+    pub natural_frequency: f64,
+    /// Damping ratio −Re λ / |λ| \[-\] (1 for a real stable eigenvalue, negative if unstable).
+    pub damping: f64,
+}
+
+impl Mode {
+    /// The mode of eigenvalue `l`.
+    pub fn of(l: Complex<f64>) -> Mode {
+        let wn = l.norm();
+        Mode {
+            eigenvalue: l,
+            frequency: l.im.abs() / std::f64::consts::TAU,
+            natural_frequency: wn,
+            damping: if wn > 0.0 { -l.re / wn } else { 1.0 },
+        }
+    }
+}
+
+/// Eigenvalues of `a` after balancing (real Schur form), sorted by real part then imaginary
+/// part; an error for non-finite input or when the Schur iteration does not converge.
+pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, LinearError> {
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(LinearError("the matrix has non-finite entries".into()));
+    }
+    let (b, _) = balance(a);
+    let schur = Schur::try_new(b, 1e-15, 10_000)
+        .ok_or_else(|| LinearError("the Schur iteration did not converge".into()))?;
+    let mut l: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    l.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
+    Ok(l)
+}
+
+/// The oscillatory modes (Im λ > 0, one of each conjugate pair) and real modes of `a`.
+pub fn modes(a: &DMatrix<f64>) -> Result<Vec<Mode>, LinearError> {
+    Ok(eigenvalues(a)?
+        .into_iter()
+        .filter(|l| l.im >= 0.0)
+        .map(Mode::of)
+        .collect())
+}
+
+/// The least-damped oscillatory mode, if any.
+pub fn least_damped(modes: &[Mode]) -> Option<Mode> {
+    modes
+        .iter()
+        .filter(|m| m.eigenvalue.im > 0.0)
+        .copied()
+        .min_by(|a, b| a.damping.total_cmp(&b.damping))
+}
+
+/// The speed in [lo, hi] where `damping(u)` (the least damping at speed u) crosses zero, by
+/// bisection refined with the secant (Illinois) rule to `tol`; `None` if it does not change
+/// sign there.
+pub fn critical_speed(
+    mut damping: impl FnMut(f64) -> f64,
+    lo: f64,
+    hi: f64,
+    tol: f64,
+) -> Option<f64> {
+    let (mut a, mut b) = (lo, hi);
+    let (mut fa, mut fb) = (damping(a), damping(b));
+    if fa == 0.0 {
+        return Some(a);
+    }
+    if fa.signum() == fb.signum() {
+        return None;
+    }
+    let mut side = 0;
+    for _ in 0..200 {
+        let c = (a * fb - b * fa) / (fb - fa);
+        let fc = damping(c);
+        if fc == 0.0 || (b - a).abs() < tol {
+            return Some(c);
+        }
+        if fc.signum() == fb.signum() {
+            b = c;
+            fb = fc;
+            if side == -1 {
+                fa /= 2.0;
+            }
+            side = -1;
+        } else {
+            a = c;
+            fa = fc;
+            if side == 1 {
+                fb /= 2.0;
+            }
+            side = 1;
+        }
+    }
+    Some(0.5 * (a + b))
+}
+
+/// ISO 14791's zero-damping speed: the least-squares line through (speed, damping) points
+/// extrapolated to zero damping; `None` if the damping does not fall with speed.
+pub fn extrapolated_zero_damping_speed(points: &[(f64, f64)]) -> Option<f64> {
+    let n = points.len() as f64;
+    if points.len() < 2 {
+        return None;
+    }
+    let (mx, my) = (
+        points.iter().map(|p| p.0).sum::<f64>() / n,
+        points.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let slope = sxy / sxx;
+    (slope < 0.0).then(|| mx - my / slope)
+}
+
+/// Frequency response H(j2πf) = C (j2πf I − A)⁻¹ B + D of a single-input system, one
+/// complex gain per output.
+pub fn frequency_response(
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    c: &DMatrix<f64>,
+    d: &DVector<f64>,
+    f: f64,
+) -> Result<Vec<Complex<f64>>, LinearError> {
+    let n = a.nrows();
+    let w = std::f64::consts::TAU * f;
+    let m = DMatrix::from_fn(n, n, |i, j| {
+        Complex::new(-a[(i, j)], if i == j { w } else { 0.0 })
+    });
+    let rhs = DVector::from_fn(n, |i, _| Complex::new(b[i], 0.0));
+    let x = m
+        .lu()
+        .solve(&rhs)
+        .ok_or_else(|| LinearError(format!("jωI − A is singular at {f} Hz")))?;
+    Ok((0..c.nrows())
+        .map(|k| {
+            let mut y = Complex::new(d[k], 0.0);
+            for i in 0..n {
+                y += x[i] * c[(k, i)];
+            }
+            y
+        })
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn second_order(wn: f64, zeta: f64) -> DMatrix<f64> {
+        DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -wn * wn, -2.0 * zeta * wn])
+    }
+
+    #[test]
+    fn a_second_order_system_gives_its_damping_and_frequency() {
+        let m = modes(&second_order(3.0, 0.2)).unwrap();
+        let l = least_damped(&m).unwrap();
+        assert!((l.damping - 0.2).abs() < 1e-12);
+        assert!((l.natural_frequency - 3.0).abs() < 1e-12);
+        let fd = 3.0 * (1.0f64 - 0.04).sqrt() / std::f64::consts::TAU;
+        assert!((l.frequency - fd).abs() < 1e-12);
+    }
+
+    #[test]
+    fn eigenvalues_do_not_depend_on_units() {
+        // A badly scaled system: a trailer-like mode in rad and a deflection in µm, coupled.
+        let a = DMatrix::from_row_slice(
+            4,
+            4,
+            &[
+                0.0, 1.0, 0.0, 0.0, //
+                -40.0, -1.5, 2.0e6, 0.0, //
+                0.0, 0.0, 0.0, 1.0, //
+                3.0e-6, 0.0, -900.0, -30.0,
+            ],
+        );
+        let base = eigenvalues(&a).unwrap();
+        // The same system in other units: x' = S x, A' = S A S⁻¹.
+        let s = [1.0, 1.0e-3, 1.0e6, 1.0e9];
+        let scaled = DMatrix::from_fn(4, 4, |i, j| s[i] * a[(i, j)] / s[j]);
+        let other = eigenvalues(&scaled).unwrap();
+        for (x, y) in base.iter().zip(&other) {
+            assert!((x - y).norm() <= 1e-9 * x.norm().max(1.0), "{x} vs {y}");
+        }
+        // Balancing brings the row and column norms together.
+        let (b, d) = balance(&scaled);
+        assert!(d.iter().all(|v| v.log2().fract() == 0.0));
+        let norms: Vec<f64> = (0..4)
+            .map(|i| b.row(i).abs().sum() + b.column(i).abs().sum())
+            .collect();
+        let spread = norms.iter().fold(0.0f64, |m, v| m.max(*v))
+            / norms.iter().fold(f64::INFINITY, |m, v| m.min(*v));
+        assert!(spread < 1e4, "{norms:?}");
+        assert!(eigenvalues(&DMatrix::from_element(2, 2, f64::NAN)).is_err());
+    }
+
+    #[test]
+    fn frequency_response_of_a_first_order_lag() {
+        // ẋ = (u − x)/τ, y = x: H = 1/(1 + jωτ).
+        let tau = 0.3;
+        let a = DMatrix::from_element(1, 1, -1.0 / tau);
+        let b = DVector::from_element(1, 1.0 / tau);
+        let c = DMatrix::from_element(1, 1, 1.0);
+        let d = DVector::from_element(1, 0.0);
+        for f in [0.1, 0.5, 2.0] {
+            let h = frequency_response(&a, &b, &c, &d, f).unwrap()[0];
+            let w = std::f64::consts::TAU * f;
+            let want = Complex::new(1.0, 0.0) / Complex::new(1.0, w * tau);
+            assert!((h - want).norm() < 1e-14, "{f}: {h} vs {want}");
+        }
+    }
+
+    #[test]
+    fn zero_damping_speeds() {
+        let z = |u: f64| 0.3 - 0.003 * u;
+        let c = critical_speed(z, 20.0, 140.0, 1e-10).unwrap();
+        assert!((c - 100.0).abs() < 1e-8, "{c}");
+        assert_eq!(critical_speed(z, 20.0, 60.0, 1e-10), None);
+        // A curved damping law: the root of ζ = 0.4 − (u/80)² is 80·√0.4.
+        let c = critical_speed(|u| 0.4 - (u / 80.0).powi(2), 10.0, 140.0, 1e-12).unwrap();
+        assert!((c - 80.0 * 0.4f64.sqrt()).abs() < 1e-8);
+        let pts: Vec<(f64, f64)> = [60.0, 70.0, 80.0, 90.0]
+            .iter()
+            .map(|&u| (u, z(u)))
+            .collect();
+        assert!((extrapolated_zero_damping_speed(&pts).unwrap() - 100.0).abs() < 1e-9);
+        assert_eq!(
+            extrapolated_zero_damping_speed(&[(60.0, 0.1), (80.0, 0.2)]),
+            None
+        );
+    }
+}
