@@ -337,11 +337,11 @@ td.num{text-align:right;font-variant-numeric:tabular-nums}tr.pass td.v{backgroun
 const SCRIPT: &str = r#"(function(){
 document.querySelectorAll('.anim').forEach(function(box){
  var d=JSON.parse(box.getAttribute('data-anim'));var svg=document.getElementById(d.plan);if(!svg)return;
- var x0=+svg.dataset.x0,y0=+svg.dataset.y0,s=+svg.dataset.scale,h=+svg.dataset.height,ns='http://www.w3.org/2000/svg';
+ var x0=+svg.dataset.x0,y0=+svg.dataset.y0,s=+svg.dataset.scale,sy=+svg.dataset.yscale,h=+svg.dataset.height,ns='http://www.w3.org/2000/svg';
  var polys=d.bodies.map(function(){var p=document.createElementNS(ns,'polygon');p.setAttribute('fill','rgba(230,85,13,.35)');p.setAttribute('stroke','#e6550d');svg.appendChild(p);return p;});
  var scrub=box.querySelector('.scrub'),clock=box.querySelector('.clock'),btn=box.querySelector('.play'),timer=null;
  function draw(k){var f=d.frames[k];d.bodies.forEach(function(b,i){var x=f.u[3*i],y=f.u[3*i+1],a=f.u[3*i+2],c=Math.cos(a),sn=Math.sin(a);
-  var pts=[[b[0],b[2]],[b[0],-b[2]],[b[1],-b[2]],[b[1],b[2]]].map(function(q){var X=x+c*q[0]-sn*q[1],Y=y+sn*q[0]+c*q[1];return((X-x0)*s).toFixed(1)+','+(h-(Y-y0)*s).toFixed(1);});
+  var pts=[[b[0],b[2]],[b[0],-b[2]],[b[1],-b[2]],[b[1],b[2]]].map(function(q){var X=x+c*q[0]-sn*q[1],Y=y+sn*q[0]+c*q[1];return((X-x0)*s).toFixed(1)+','+(h-(Y-y0)*sy).toFixed(1);});
   polys[i].setAttribute('points',pts.join(' '));});clock.textContent=f.t.toFixed(1)+' s';}
  scrub.addEventListener('input',function(){draw(+scrub.value);});
  btn.addEventListener('click',function(){if(timer){clearInterval(timer);timer=null;btn.textContent='play';return;}

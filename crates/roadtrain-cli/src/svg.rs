@@ -190,6 +190,8 @@ pub struct Plan {
 
 impl Plan {
     /// The SVG, `width` pixels wide, with a metre scale bar; the id lets scripts find it.
+    /// Scales are equal unless the drawing would be flatter than 160 px (a lane change): then
+    /// the lateral scale is exaggerated and the drawing says by how much.
     pub fn svg(&self, title: &str, width: f64, id: &str) -> String {
         let all = self
             .lines
@@ -213,17 +215,33 @@ impl Plan {
         }
         let m = 2.0;
         let (x0, x1, y0, y1) = (x0 - m, x1 + m, y0 - m, y1 + m);
-        let scale = width / (x1 - x0);
-        let height = ((y1 - y0) * scale).clamp(120.0, 900.0);
-        let scale = scale.min(height / (y1 - y0));
+        let mut scale = width / (x1 - x0);
+        let natural = (y1 - y0) * scale;
+        if natural > 900.0 {
+            scale *= 900.0 / natural;
+        }
+        let exaggeration = if natural < 160.0 {
+            (160.0 / natural).floor().max(1.0)
+        } else {
+            1.0
+        };
+        let yscale = scale * exaggeration;
+        let height = (y1 - y0) * yscale;
         let tx = |x: f64| (x - x0) * scale;
-        let ty = |y: f64| height - (y - y0) * scale;
+        let ty = |y: f64| height - (y - y0) * yscale;
         let mut s = String::new();
         let _ = write!(
             s,
-            r#"<svg class="plan" id="{id}" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width:.0} {height:.0}" data-x0="{x0}" data-y0="{y0}" data-scale="{scale}" data-height="{height}" role="img"><title>{}</title>"#,
+            r#"<svg class="plan" id="{id}" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width:.0} {height:.0}" data-x0="{x0}" data-y0="{y0}" data-scale="{scale}" data-yscale="{yscale}" data-height="{height}" role="img"><title>{}</title>"#,
             esc(title)
         );
+        if exaggeration > 1.0 {
+            let _ = write!(
+                s,
+                r#"<text x="{:.0}" y="14" class="tick" text-anchor="end">lateral scale ×{exaggeration:.0}</text>"#,
+                width - 6.0
+            );
+        }
         for (pts, fill_stroke, fill) in &self.polygons {
             let d: Vec<String> = pts
                 .iter()
