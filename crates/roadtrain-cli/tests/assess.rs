@@ -51,6 +51,8 @@ fn assess_writes_every_file_and_a_valid_summary() {
     let errors: Vec<String> = validator.iter_errors(&s).map(|e| e.to_string()).collect();
     assert!(errors.is_empty(), "{errors:?}");
     assert_eq!(s["vehicle"], "ems-truck-dolly-semitrailer");
+    // The EMS's sway oscillates: its yaw damping is there too.
+    assert!(s["measures"]["yaw_damping"]["value"].as_f64().unwrap() > 0.0);
     // The GeoJSON parses and closes its polygon.
     let g: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(dir.path().join("swept-path-pbs-low-speed-turn.geojson")).unwrap(),

@@ -54,9 +54,12 @@ pub fn yaw_damping_of(peaks: &[f64]) -> Option<f64> {
 }
 
 /// YDC of a pulse-steer run: the least ζ over the articulation angles after `t0` (the end of
-/// the pulse), using peaks down to 5 % of the largest.
+/// the pulse), using peaks down to 5 % of the largest; a single unit's yaw rate instead.
 pub fn yaw_damping(t: &Trajectory, n_units: usize, t0: f64) -> Option<f64> {
     let time = t.get("t_s");
+    if n_units == 1 {
+        return yaw_damping_of(&peaks_after(time, t.get("unit0_yaw_rate_rad_s"), t0, 0.05));
+    }
     (1..n_units)
         .filter_map(|j| yaw_damping_of(&peaks_after(time, t.get(&format!("phi{j}_rad")), t0, 0.05)))
         .reduce(f64::min)
