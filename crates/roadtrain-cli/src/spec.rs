@@ -177,16 +177,7 @@ fn steer_table(path: &str) -> Result<SteerInput> {
     for (k, record) in reader.records().enumerate() {
         let line = k + 2;
         let record = record.with_context(|| format!("{path}:{line}: malformed row"))?;
-        let field = |c: usize, what: &str| -> Result<f64> {
-            let v = record.get(c).unwrap_or("").trim();
-            let x: f64 = v
-                .parse()
-                .with_context(|| format!("{path}:{line}: {what} = `{v}` is not a number"))?;
-            if !x.is_finite() {
-                bail!("{path}:{line}: {what} = {v} must be finite");
-            }
-            Ok(x)
-        };
+        let field = |c: usize, what: &str| csv_number(&record, c, path, line, what);
         let t = field(t_col, "t_s")?;
         if let Some(&prev) = time.last() {
             if t <= prev {
@@ -287,6 +278,24 @@ pub fn brake(spec: &str, c: &Combination) -> Result<BrakeApplication> {
     })
 }
 
+/// Field `c` of a CSV row as a finite number; errors name the file, line and column.
+fn csv_number(
+    record: &csv::StringRecord,
+    c: usize,
+    path: &str,
+    line: usize,
+    what: &str,
+) -> Result<f64> {
+    let v = record.get(c).unwrap_or("").trim();
+    let x: f64 = v
+        .parse()
+        .with_context(|| format!("{path}:{line}: {what} = `{v}` is not a number"))?;
+    if !x.is_finite() {
+        bail!("{path}:{line}: {what} = {v} must be finite");
+    }
+    Ok(x)
+}
+
 /// A path from a CSV of waypoints with columns `x_m`, `y_m`.
 pub fn waypoints(path: &str) -> Result<Path> {
     let mut reader =
@@ -306,16 +315,7 @@ pub fn waypoints(path: &str) -> Result<Path> {
     for (k, record) in reader.records().enumerate() {
         let line = k + 2;
         let record = record.with_context(|| format!("{path}:{line}: malformed row"))?;
-        let field = |c: usize, what: &str| -> Result<f64> {
-            let v = record.get(c).unwrap_or("").trim();
-            let x: f64 = v
-                .parse()
-                .with_context(|| format!("{path}:{line}: {what} = `{v}` is not a number"))?;
-            if !x.is_finite() {
-                bail!("{path}:{line}: {what} = {v} must be finite");
-            }
-            Ok(x)
-        };
+        let field = |c: usize, what: &str| csv_number(&record, c, path, line, what);
         points.push((field(xc, "x_m")?, field(yc, "y_m")?));
     }
     Path::from_waypoints(&points).map_err(|e| anyhow!("{path}: {e}"))

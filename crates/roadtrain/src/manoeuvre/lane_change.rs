@@ -3,11 +3,11 @@
 use std::f64::consts::TAU;
 
 use super::{
-    following, open_loop, positive, settings, Manoeuvre, ManoeuvreError, Param, Run, Values,
+    calibrated, following, open_loop, positive, settings, Manoeuvre, ManoeuvreError, Param, Run,
+    Values,
 };
 use crate::driver::{Path, ReferencePoint, SteerInput};
 use crate::loads::GRAVITY;
-use crate::sim::simulate;
 use crate::vehicle::Combination;
 
 /// PBS / SAE J2179 lane change: the steer axle follows a path whose lateral acceleration is
@@ -77,25 +77,14 @@ fn iso_lane_change(c: &Combination, v: &Values, name: &str) -> Result<Run, Manoe
             settings: settings(duration, v),
         })
     };
-    let given = v.get("amplitude_deg");
-    if given != 0.0 {
-        return make(v.get("direction") * given.to_radians());
-    }
     let target = positive(name, v, "ay_first_m_s2")?;
-    // The response is nearly linear at these levels: scale a trial amplitude, then correct
-    // once more (secant through the origin).
-    let mut amplitude = 0.5f64.to_radians();
-    for _ in 0..2 {
-        let run = make(amplitude)?;
-        let t = simulate(c, &run.inputs, &run.settings);
-        let peak = t
-            .get("unit0_ay_m_s2")
-            .iter()
-            .fold(0.0f64, |m, a| m.max(a.abs()));
-        if peak <= 0.0 {
-            break;
-        }
-        amplitude *= target / peak;
-    }
-    make(v.get("direction") * amplitude)
+    calibrated(
+        c,
+        v,
+        v.get("amplitude_deg"),
+        target,
+        0.5f64.to_radians(),
+        make,
+        |t| crate::measure::peak(t, "unit0_ay_m_s2"),
+    )
 }

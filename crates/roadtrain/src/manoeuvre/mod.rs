@@ -266,6 +266,34 @@ pub fn overall_length(c: &Combination) -> f64 {
     front - rear
 }
 
+/// An open-loop steer amplitude: `given` (≠ 0, in degrees, signed by `direction`), or else
+/// found so that `response` of a run reaches `target`: the response is nearly linear at test
+/// levels, so a trial amplitude `trial` \[rad\] is scaled by target/response, and corrected
+/// once more the same way. `make` builds the run for an amplitude.
+fn calibrated(
+    c: &Combination,
+    v: &Values,
+    given: f64,
+    target: f64,
+    trial: f64,
+    make: impl Fn(f64) -> Result<Run, ManoeuvreError>,
+    response: impl Fn(&Trajectory) -> f64,
+) -> Result<Run, ManoeuvreError> {
+    if given != 0.0 {
+        return make(v.get("direction") * given.to_radians());
+    }
+    let mut amplitude = trial;
+    for _ in 0..2 {
+        let run = make(amplitude)?;
+        let r = response(&simulate(c, &run.inputs, &run.settings));
+        if r <= 0.0 {
+            break;
+        }
+        amplitude *= target / r;
+    }
+    make(v.get("direction") * amplitude)
+}
+
 /// Settings of `duration` s with the shared defaults and the road friction of `v`.
 fn settings(duration: f64, v: &Values) -> Settings {
     let mut s = Settings::new(duration);

@@ -1,9 +1,10 @@
 //! Open-loop steer tests at speed (standards.md §1.1, §1.4): pulse, step, sine sweep and
 //! pseudo-random steer (ISO 14791, ISO 14793).
 
-use super::{open_loop, positive, settings, Manoeuvre, ManoeuvreError, Param, Run, Values};
+use super::{
+    calibrated, open_loop, positive, settings, Manoeuvre, ManoeuvreError, Param, Run, Values,
+};
 use crate::driver::{PulseShape, SteerInput};
-use crate::sim::simulate;
 use crate::vehicle::Combination;
 
 /// Pulse steer for the yaw damping of the free decay.
@@ -70,22 +71,16 @@ fn step_steer(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreE
             settings: settings(duration, v),
         })
     };
-    let given = v.get("amplitude_deg");
-    if given != 0.0 {
-        return make(v.get("direction") * given.to_radians());
-    }
     let target = positive(name, v, "ay_m_s2")?;
-    let mut angle = 1f64.to_radians();
-    for _ in 0..2 {
-        let run = make(angle)?;
-        let t = simulate(c, &run.inputs, &run.settings);
-        let steady = t.last("unit0_ay_m_s2").abs();
-        if steady <= 0.0 {
-            break;
-        }
-        angle *= target / steady;
-    }
-    make(v.get("direction") * angle)
+    calibrated(
+        c,
+        v,
+        v.get("amplitude_deg"),
+        target,
+        1f64.to_radians(),
+        make,
+        |t| t.last("unit0_ay_m_s2").abs(),
+    )
 }
 
 /// Sine sweep for frequency responses.
