@@ -11,7 +11,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
-use roadtrain::driver::{PathFollower, ReferencePoint, SpeedControl, SpeedController};
+use roadtrain::driver::{PathFollower, ReferencePoint, SpeedControl};
 use roadtrain::manoeuvre;
 use roadtrain::sim::{simulate, Inputs, Method, Settings};
 use roadtrain::trajectory::StopReason;
@@ -295,11 +295,8 @@ fn open_loop_run(a: &SimulateArgs, combination: &Combination) -> Result<(Inputs,
     };
     Ok((
         Inputs {
-            brakes: Vec::new(),
             driver,
-            steer,
-            speed: SpeedController::new(control),
-            initial_speed: speed,
+            ..Inputs::new(steer, control, speed)
         },
         Settings::new(positive("--duration", duration)?),
     ))

@@ -10,13 +10,7 @@ use roadtrain::vehicle::presets;
 use std::hint::black_box;
 
 fn inputs(steer: SteerInput) -> Inputs {
-    Inputs {
-        brakes: Vec::new(),
-        driver: None,
-        steer,
-        speed: SpeedController::new(SpeedControl::Hold { target: 80.0 / 3.6 }),
-        initial_speed: 80.0 / 3.6,
-    }
+    Inputs::new(steer, SpeedControl::Hold { target: 80.0 / 3.6 }, 80.0 / 3.6)
 }
 
 fn rhs_ems(c: &mut Criterion) {

@@ -21,8 +21,6 @@ pub struct WheelState {
     pub steer: f64,
     /// Contact point relative to C0, tractor frame \[m\].
     pub contact: Vec2,
-    /// Contact-point velocity in the wheel frame \[m/s\].
-    pub velocity: Vec2,
     /// Slip state (wheel frame).
     pub slip: SlipState,
     /// Vertical load \[N\].
@@ -189,7 +187,6 @@ impl WheelForces {
         self.state[w] = WheelState {
             steer: delta,
             contact: rho,
-            velocity: [vx, vy],
             slip,
             fz,
             forces: f,

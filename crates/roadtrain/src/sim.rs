@@ -8,7 +8,9 @@
 
 use crate::chain::{Motion, Pose, Vec2, MAX_DOF, MAX_UNITS};
 use crate::drive::{spin_acceleration, BrakeApplication, Driveline};
-use crate::driver::{DriverOutput, PathFollower, ReferencePoint, SpeedController, SteerInput};
+use crate::driver::{
+    DriverOutput, PathFollower, ReferencePoint, SpeedControl, SpeedController, SteerInput,
+};
 use crate::dynamics::{Dynamics, UnitLoad};
 use crate::forces::{WheelForces, WheelInputs};
 use crate::integrate::{locate_root, DormandPrince, OdeSystem, Rk4, StepError, Stepper};
@@ -95,6 +97,20 @@ pub struct Inputs {
     pub brakes: Vec<BrakeApplication>,
     /// Forward speed of every unit at t = 0 \[m/s\] (the combination starts straight).
     pub initial_speed: f64,
+}
+
+impl Inputs {
+    /// Open-loop `steer` under speed `control`, starting at `initial_speed` \[m/s\], no
+    /// brake applications, no path-following driver.
+    pub fn new(steer: SteerInput, control: SpeedControl, initial_speed: f64) -> Self {
+        Inputs {
+            steer,
+            driver: None,
+            speed: SpeedController::new(control),
+            brakes: Vec::new(),
+            initial_speed,
+        }
+    }
 }
 
 /// Run settings.
@@ -404,16 +420,6 @@ impl Model {
     /// Unit resultants of the last evaluation.
     pub fn loads(&self) -> &[UnitLoad; MAX_UNITS] {
         &self.loads
-    }
-
-    /// The hubs.
-    pub fn driveline(&self) -> &Driveline {
-        &self.driveline
-    }
-
-    /// Axle loads \[N\] and side transfers \[N\] used in the last evaluation.
-    pub fn axle_loads(&self) -> (&[f64], &[f64]) {
-        (&self.axle_load, &self.axle_transfer)
     }
 
     fn speeds<'a>(&self, y: &'a [f64]) -> &'a [f64] {

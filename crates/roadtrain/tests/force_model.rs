@@ -13,13 +13,7 @@ fn ems() -> Combination {
 }
 
 fn hold(kmh: f64, steer: SteerInput) -> Inputs {
-    Inputs {
-        brakes: Vec::new(),
-        driver: None,
-        steer,
-        speed: SpeedController::new(SpeedControl::Hold { target: kmh / 3.6 }),
-        initial_speed: kmh / 3.6,
-    }
+    Inputs::new(steer, SpeedControl::Hold { target: kmh / 3.6 }, kmh / 3.6)
 }
 
 /// A two-axle rigid truck: 18 t, CoG 3.0 m behind the front axle (wheelbase 5.0 m), roll
@@ -532,8 +526,8 @@ fn open_differentials_split_torque_locked_ones_split_speed() {
         "driven = true\ndifferential = \"locked\"",
         1,
     );
-    let open = ems_like(p.toml);
-    let locked = ems_like(&locked_src);
+    let open = from_toml(p.toml, "vehicle.toml").unwrap();
+    let locked = from_toml(&locked_src, "vehicle.toml").unwrap();
     let run = |c: &Combination| {
         simulate(
             c,
@@ -570,10 +564,6 @@ fn open_differentials_split_torque_locked_ones_split_speed() {
         (dk / predicted - 1.0).abs() < 0.05,
         "Δκ {dk} vs {predicted}"
     );
-}
-
-fn ems_like(src: &str) -> Combination {
-    from_toml(src, "vehicle.toml").unwrap()
 }
 
 #[test]

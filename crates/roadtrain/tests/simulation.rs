@@ -12,13 +12,7 @@ fn ems() -> Combination {
 }
 
 fn hold(kmh: f64, steer: SteerInput) -> Inputs {
-    Inputs {
-        brakes: Vec::new(),
-        driver: None,
-        steer,
-        speed: SpeedController::new(SpeedControl::Hold { target: kmh / 3.6 }),
-        initial_speed: kmh / 3.6,
-    }
+    Inputs::new(steer, SpeedControl::Hold { target: kmh / 3.6 }, kmh / 3.6)
 }
 
 fn lane_change() -> SteerInput {

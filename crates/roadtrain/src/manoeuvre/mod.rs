@@ -11,9 +11,7 @@ mod steady_circle;
 
 use std::collections::BTreeMap;
 
-use crate::driver::{
-    Path, PathFollower, ReferencePoint, SpeedControl, SpeedController, SteerInput,
-};
+use crate::driver::{Path, PathFollower, ReferencePoint, SpeedControl, SteerInput};
 use crate::sim::{simulate, Inputs, Settings};
 use crate::trajectory::Trajectory;
 use crate::vehicle::{Combination, Side};
@@ -192,13 +190,7 @@ fn open_loop(
     steer: SteerInput,
     speed: f64,
 ) -> Result<Inputs, ManoeuvreError> {
-    Ok(Inputs {
-        steer,
-        driver: None,
-        speed: SpeedController::new(hold(c, name, speed)?),
-        brakes: Vec::new(),
-        initial_speed: speed,
-    })
+    Ok(Inputs::new(steer, hold(c, name, speed)?, speed))
 }
 
 /// Holding a speed needs a driven axle.
@@ -231,11 +223,12 @@ fn following(
         });
     }
     Ok(Inputs {
-        steer: SteerInput::Constant { angle: 0.0 },
         driver: Some(PathFollower::new(path, reference)),
-        speed: SpeedController::new(hold(c, name, speed)?),
-        brakes: Vec::new(),
-        initial_speed: speed,
+        ..Inputs::new(
+            SteerInput::Constant { angle: 0.0 },
+            hold(c, name, speed)?,
+            speed,
+        )
     })
 }
 
