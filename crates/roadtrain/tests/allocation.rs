@@ -1,11 +1,13 @@
 //! The hot path allocates nothing: a counting global allocator watches the right-hand side
-//! and the integrator steps of both methods on the EMS preset.
+//! and the integrator steps of both methods on the EMS preset. It counts on the test's own
+//! thread only: the test harness's threads allocate when they like.
 #![allow(unsafe_code)] // a GlobalAlloc implementation is unsafe by definition
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use roadtrain::driver::{SpeedControl, SpeedController, SteerInput};
+use roadtrain::driver::{SpeedControl, SteerInput};
 use roadtrain::integrate::{DormandPrince, OdeSystem, Rk4, Stepper};
 use roadtrain::sim::{Inputs, Model, Settings};
 use roadtrain::vehicle::presets;
@@ -13,9 +15,16 @@ use roadtrain::vehicle::presets;
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Whether allocations on this thread are counted (const-initialised: no allocation).
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        if COUNTING.with(Cell::get) {
+            ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        }
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -29,17 +38,12 @@ static GLOBAL: Counting = Counting;
 #[test]
 fn rhs_and_steps_do_not_allocate() {
     let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
-    let inputs = Inputs {
-        brakes: Vec::new(),
-        driver: None,
-        steer: SteerInput::Sine {
-            amplitude: 0.03,
-            frequency: 0.4,
-            start: 0.0,
-        },
-        speed: SpeedController::new(SpeedControl::Hold { target: 20.0 }),
-        initial_speed: 20.0,
+    let steer = SteerInput::Sine {
+        amplitude: 0.03,
+        frequency: 0.4,
+        start: 0.0,
     };
+    let inputs = Inputs::new(steer, SpeedControl::Hold { target: 20.0 }, 20.0);
     let mut model = Model::new(&ems, &inputs, &Settings::new(1.0));
     let y0 = model.initial_state(20.0);
     let mut dy = vec![0.0; y0.len()];
@@ -51,12 +55,14 @@ fn rhs_and_steps_do_not_allocate() {
     let mut out = vec![0.0; y0.len()];
 
     let before = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
     for k in 0..200 {
         model.rhs(k as f64 * 0.01, &y0, &mut dy);
         dp.step(&mut model, 100.0).unwrap();
         dp.dense(dp.t(), &mut out);
         rk.step(&mut model, 100.0).unwrap();
     }
+    COUNTING.with(|c| c.set(false));
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert_eq!(
         after - before,
