@@ -106,6 +106,11 @@ impl WheelForces {
         self.unit.is_empty()
     }
 
+    /// Whether wheel `w`'s tyre has (longitudinal, lateral) relaxation states.
+    pub fn relaxes(&self, w: usize) -> (bool, bool) {
+        (self.sigma_long[w] > 0.0, self.sigma_lat[w] > 0.0)
+    }
+
     /// Evaluates every tyre, sums per unit into `loads` and writes the deflection rates
     /// (u̇, v̇ per wheel, interleaved) into `deflection_rate`. Wheels come in mirror pairs;
     /// each pair is summed before it is added to its unit.

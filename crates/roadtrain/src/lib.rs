@@ -22,6 +22,7 @@ pub mod loads;
 pub mod manoeuvre;
 pub mod measure;
 pub mod sim;
+pub mod stability;
 pub mod trajectory;
 pub mod tyre;
 pub mod vehicle;

@@ -97,8 +97,19 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, LinearError> {
         return Err(LinearError("the matrix has non-finite entries".into()));
     }
     let (b, _) = balance(a);
-    let schur = Schur::try_new(b, 1e-15, 10_000)
-        .ok_or_else(|| LinearError("the Schur iteration did not converge".into()))?;
+    // nalgebra's Francis iteration can stall on a particular matrix (its shifts cycle); a
+    // different deflation tolerance or the unbalanced matrix then converges. The tolerances
+    // stay near machine precision, so the eigenvalues are as accurate either way.
+    let schur = [
+        (&b, 1e-15),
+        (&b, 1e-13),
+        (a, 1e-15),
+        (&b, 1e-12),
+        (a, 1e-12),
+    ]
+    .into_iter()
+    .find_map(|(m, eps)| Schur::try_new(m.clone(), eps, 10_000))
+    .ok_or_else(|| LinearError("the Schur iteration did not converge".into()))?;
     let mut l: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
     l.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
     Ok(l)

@@ -228,6 +228,37 @@ impl Follower {
     }
 }
 
+/// What one entry of the state vector is (`docs/model.md`, the state vector).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StateKind {
+    /// World position x or y of the towing unit's origin \[m\] (ignorable).
+    Position,
+    /// Heading ψ of the towing unit \[rad\] (ignorable).
+    Heading,
+    /// Articulation angle φ_j of hinge j (1 = between units 0 and 1) \[rad\].
+    Articulation(usize),
+    /// Forward speed of the towing unit \[m/s\].
+    ForwardSpeed,
+    /// Lateral speed of the towing unit's origin \[m/s\].
+    LateralSpeed,
+    /// Yaw rate of the towing unit \[rad/s\].
+    YawRate,
+    /// Articulation rate φ̇_j \[rad/s\].
+    ArticulationRate(usize),
+    /// Integral of the speed controller's error \[m\].
+    SpeedIntegral,
+    /// Spin speed of hub h \[rad/s\].
+    WheelSpin(usize),
+    /// Relaxation deflection (longitudinal, lateral) of wheel w \[m\].
+    TyreDeflection(usize),
+    /// Lagged load of axle k \[N\].
+    AxleLoad(usize),
+    /// Lagged lateral load transfer of axle k \[N\].
+    LoadTransfer(usize),
+    /// Path-follower states (station, ∫e, road-wheel angle).
+    Driver,
+}
+
 /// Where each part of the state vector starts.
 #[derive(Debug, Clone, Copy)]
 struct Layout {
@@ -420,6 +451,89 @@ impl Model {
     /// Unit resultants of the last evaluation.
     pub fn loads(&self) -> &[UnitLoad; MAX_UNITS] {
         &self.loads
+    }
+
+    /// Number of units.
+    pub fn n_units(&self) -> usize {
+        self.n
+    }
+
+    /// Replaces the steer input (the linearisation perturbs a constant steer angle).
+    pub fn set_steer_input(&mut self, steer: SteerInput) {
+        self.steer_input = steer;
+    }
+
+    /// What each entry of the state vector is.
+    pub fn state_kinds(&self) -> Vec<StateKind> {
+        let n = self.n;
+        let l = self.layout;
+        let mut k = vec![StateKind::Position, StateKind::Position, StateKind::Heading];
+        k.extend((1..n).map(StateKind::Articulation));
+        k.extend([
+            StateKind::ForwardSpeed,
+            StateKind::LateralSpeed,
+            StateKind::YawRate,
+        ]);
+        k.extend((1..n).map(StateKind::ArticulationRate));
+        k.push(StateKind::SpeedIntegral);
+        k.extend((0..self.driveline.len()).map(StateKind::WheelSpin));
+        k.extend((0..2 * self.wheels.len()).map(|i| StateKind::TyreDeflection(i / 2)));
+        k.extend((0..self.transfer.n_axles()).map(StateKind::AxleLoad));
+        k.extend((0..self.transfer.n_axles()).map(StateKind::LoadTransfer));
+        k.extend([StateKind::Driver; 3]);
+        debug_assert_eq!(k.len(), l.len);
+        k
+    }
+
+    /// Which states these inputs and settings never change (their rate is identically zero):
+    /// deflections of tyres without relaxation, the load states unless the loads lag, the
+    /// driver's states without a path follower, the speed integral when rolling freely.
+    pub fn frozen_states(&self) -> Vec<bool> {
+        let l = self.layout;
+        let mut frozen = vec![false; l.len];
+        frozen[l.integral] = matches!(self.speed.control, SpeedControl::FreeRolling);
+        for w in 0..self.wheels.len() {
+            let (long, lat) = self.wheels.relaxes(w);
+            frozen[l.deflection + 2 * w] = !long;
+            frozen[l.deflection + 2 * w + 1] = !lat;
+        }
+        let lagged = matches!(self.load_solve, LoadSolve::Lagged { .. });
+        frozen[l.load..l.driver].fill(!lagged);
+        frozen[l.driver..l.len].fill(self.follower.is_none());
+        frozen
+    }
+
+    /// Names of the [`Model::responses`], with units.
+    pub fn response_names(&self) -> Vec<String> {
+        let n = self.n;
+        let mut names: Vec<String> = (0..n).map(|i| format!("unit{i}_yaw_rate_rad_s")).collect();
+        names.extend((0..n).map(|i| format!("unit{i}_ay_m_s2")));
+        names.extend((1..n).map(|j| format!("articulation{j}_rad")));
+        names.push("steer_axle_ay_m_s2".into());
+        names
+    }
+
+    /// Evaluates the model at (t, y): writes ẏ into `rates` and the responses into `out`
+    /// ([`Model::response_names`]' length): the yaw rate of every unit, the lateral
+    /// acceleration of every unit's CoG in its own frame, every articulation angle, and the
+    /// lateral acceleration of the towing unit's driver-steered axle centre (its origin if it
+    /// has none).
+    pub fn responses(&mut self, t: f64, y: &[f64], rates: &mut [f64], out: &mut [f64]) {
+        self.rhs(t, y, rates);
+        let n = self.n;
+        let s = &y[n + 2..2 * n + 4];
+        let mut acc: [Vec2; MAX_UNITS] = [[0.0; 2]; MAX_UNITS];
+        self.dynamics
+            .com_accelerations(&self.pose, s, &self.sdot, &self.motion, &mut acc);
+        for i in 0..n {
+            out[i] = self.motion.yaw_rate[i];
+            out[n + i] = self.pose.to_unit(i, acc[i])[1];
+        }
+        for j in 1..n {
+            out[2 * n + j - 1] = y[2 + j];
+        }
+        let x = self.steer_axle_x.unwrap_or(0.0);
+        out[3 * n - 1] = acc[0][1] + self.sdot[2] * x;
     }
 
     fn speeds<'a>(&self, y: &'a [f64]) -> &'a [f64] {
@@ -881,11 +995,28 @@ fn ltr(left: f64, right: f64) -> f64 {
     }
 }
 
-/// Simulates `combination` driven by `inputs` for `settings.duration` seconds.
+/// Simulates `combination` driven by `inputs` for `settings.duration` seconds, from
+/// straight running at `inputs.initial_speed` ([`Model::initial_state`]).
 pub fn simulate(combination: &Combination, inputs: &Inputs, settings: &Settings) -> Trajectory {
-    let mut model = Model::new(combination, inputs, settings);
+    let model = Model::new(combination, inputs, settings);
     let y0 = model.initial_state(inputs.initial_speed);
+    simulate_from(combination, inputs, settings, &y0)
+}
+
+/// Simulates from the state `y0` (laid out as [`Model::state_kinds`] says; e.g. an
+/// equilibrium found by `stability::equilibrium`).
+///
+/// # Panics
+/// If `y0` does not have [`Model::state_len`] entries.
+pub fn simulate_from(
+    combination: &Combination,
+    inputs: &Inputs,
+    settings: &Settings,
+    y0: &[f64],
+) -> Trajectory {
+    let mut model = Model::new(combination, inputs, settings);
     let len = model.state_len();
+    assert_eq!(y0.len(), len, "the initial state has the wrong length");
     let mut stepper: Box<dyn Stepper> = match settings.method {
         Method::Rk4 { h } => Box::new(Rk4::new(len, h)),
         Method::DormandPrince { rtol, atol, h_max } => {
@@ -894,7 +1025,7 @@ pub fn simulate(combination: &Combination, inputs: &Inputs, settings: &Settings)
             Box::new(dp)
         }
     };
-    run(&mut model, stepper.as_mut(), &y0, inputs, settings)
+    run(&mut model, stepper.as_mut(), y0, inputs, settings)
 }
 
 /// Friction use at which a tyre counts as saturated.

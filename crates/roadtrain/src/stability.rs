@@ -1,0 +1,673 @@
+//! Stability of the nonlinear model linearised about an operating point — straight running
+//! or a steady turn at a held speed (`docs/stability.md`):
+//!
+//! 1. [`equilibrium`]: the steady state, by Newton's method on the non-ignorable states
+//!    (continuation in the steer angle for a turn);
+//! 2. [`linearise`]: ẋ = A x + B δ, y = C x + D δ about it, with x every state the motion
+//!    changes except the ignorable position and heading, δ the driver's road-wheel angle and
+//!    y the [`Model::responses`] (yaw rates, CoG lateral accelerations, articulation angles);
+//! 3. [`Linearisation::modes`]: eigenvalues with participation factors, so each mode is named
+//!    by the states it lives in (which hinge dominates);
+//! 4. [`Linearisation::frequency_response`], [`Linearisation::rwa_peak`] and
+//!    [`steady_state`]: steer → yaw rate and lateral acceleration of every unit, rearward
+//!    amplification RWA(f), yaw-rate gain, understeer and articulation gradients;
+//! 5. [`critical_speed`]: the speed where the least stable chain mode crosses Re λ = 0.
+//!
+//! The Jacobian is taken from the same right-hand side that the simulations integrate, by
+//! central differences with one Richardson extrapolation (error O(h⁴)); steps are set per
+//! kind of state from its physical scale (`jacobian_steps`).
+
+use nalgebra::{Complex, DMatrix, DVector};
+
+use crate::driver::{SpeedControl, SteerInput};
+use crate::linear::{self, LinearError, Mode};
+use crate::sim::{Inputs, Model, Settings, StateKind};
+use crate::vehicle::Combination;
+
+/// Where to linearise: the towing unit's forward speed and the road-wheel angle of the
+/// driver-steered wheels (0 for straight running).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OperatingPoint {
+    /// Forward speed of the towing unit \[m/s\].
+    pub speed: f64,
+    /// Road-wheel angle \[rad\] (positive: a left turn).
+    pub steer: f64,
+}
+
+impl OperatingPoint {
+    /// Straight running at `speed` \[m/s\].
+    pub fn straight(speed: f64) -> Self {
+        OperatingPoint { speed, steer: 0.0 }
+    }
+}
+
+/// Why an analysis failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StabilityError {
+    /// Newton's method found no steady state.
+    #[error("no steady state at {speed_kmh:.1} km/h with {steer_deg:.3}° steer: {reason}")]
+    NoEquilibrium {
+        /// Speed \[km/h\].
+        speed_kmh: f64,
+        /// Road-wheel angle \[deg\].
+        steer_deg: f64,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The linear algebra failed.
+    #[error(transparent)]
+    Linear(#[from] LinearError),
+}
+
+/// A group of states that a mode can live in (participation factors are summed per group).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Group {
+    /// Lateral speed and yaw rate of the towing unit.
+    TowingUnit,
+    /// Articulation angle and rate of hinge j (1 = between units 0 and 1).
+    Hinge(usize),
+    /// Forward speed and the speed controller's integral.
+    Speed,
+    /// Wheel spin.
+    WheelSpin,
+    /// Tyre relaxation deflections.
+    TyreLag,
+    /// Lagged axle loads and load transfers.
+    LoadLag,
+}
+
+impl Group {
+    fn of(kind: StateKind) -> Group {
+        match kind {
+            StateKind::LateralSpeed | StateKind::YawRate => Group::TowingUnit,
+            StateKind::Articulation(j) | StateKind::ArticulationRate(j) => Group::Hinge(j),
+            StateKind::ForwardSpeed | StateKind::SpeedIntegral => Group::Speed,
+            StateKind::WheelSpin(_) => Group::WheelSpin,
+            StateKind::TyreDeflection(_) => Group::TyreLag,
+            StateKind::AxleLoad(_) | StateKind::LoadTransfer(_) => Group::LoadLag,
+            StateKind::Position | StateKind::Heading | StateKind::Driver => {
+                unreachable!("ignorable or frozen states are not kept")
+            }
+        }
+    }
+
+    /// Whether the group belongs to the articulated chain's lateral motion (v, ω, φ, φ̇).
+    pub fn is_chain(self) -> bool {
+        matches!(self, Group::TowingUnit | Group::Hinge(_))
+    }
+
+    /// A readable name, using the units' names (e.g. "hinge 1 (truck–dolly)").
+    pub fn label(self, c: &Combination) -> String {
+        match self {
+            Group::TowingUnit => format!("yaw/sideslip ({})", c.units[0].name),
+            Group::Hinge(j) => format!("hinge {j} ({}–{})", c.units[j - 1].name, c.units[j].name),
+            Group::Speed => "forward speed".into(),
+            Group::WheelSpin => "wheel spin".into(),
+            Group::TyreLag => "tyre lag".into(),
+            Group::LoadLag => "load lag".into(),
+        }
+    }
+}
+
+/// One eigen-mode with its participation factors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeShape {
+    /// Eigenvalue, frequency and damping.
+    pub mode: Mode,
+    /// Participation p_g = Σ_{i∈g} |w_i v_i| / Σ_i |w_i v_i| of each group of states, v and w
+    /// the right and left eigenvectors (Pérez-Arriaga et al. 1982); invariant under a change
+    /// of units of the states. Sorted by group.
+    pub participation: Vec<(Group, f64)>,
+    /// The group with the largest participation.
+    pub dominant: Group,
+    /// Participation of the chain's lateral states (v, ω, φ, φ̇) \[-\].
+    pub chain_share: f64,
+}
+
+impl ModeShape {
+    /// Whether the chain's lateral states carry at least half the mode.
+    pub fn is_chain(&self) -> bool {
+        self.chain_share >= 0.5
+    }
+}
+
+/// The linear model ẋ = A x + B δ, y = C x + D δ about an operating point.
+#[derive(Debug, Clone)]
+pub struct Linearisation {
+    /// Where it was taken.
+    pub point: OperatingPoint,
+    /// The steady state, full state vector ([`Model::state_kinds`] layout).
+    pub equilibrium: Vec<f64>,
+    /// The steady responses ([`Linearisation::outputs`]) at the equilibrium.
+    pub equilibrium_responses: Vec<f64>,
+    /// Index in the full state vector of each state of x.
+    pub states: Vec<usize>,
+    /// What each state of x is.
+    pub kinds: Vec<StateKind>,
+    /// ∂ẋ/∂x (SI units of the states, per second).
+    pub a: DMatrix<f64>,
+    /// ∂ẋ/∂δ (per radian of road-wheel angle).
+    pub b: DVector<f64>,
+    /// ∂y/∂x.
+    pub c: DMatrix<f64>,
+    /// ∂y/∂δ.
+    pub d: DVector<f64>,
+    /// Names of the outputs y, with units ([`Model::response_names`]).
+    pub outputs: Vec<String>,
+    /// Number of units.
+    pub n_units: usize,
+}
+
+/// The model held at `point.speed` with the constant steer `point.steer`, default settings.
+pub fn model(c: &Combination, point: OperatingPoint) -> Model {
+    let inputs = Inputs::new(
+        SteerInput::Constant { angle: point.steer },
+        SpeedControl::Hold {
+            target: point.speed,
+        },
+        point.speed,
+    );
+    Model::new(c, &inputs, &Settings::new(1.0))
+}
+
+/// The states x of the linear model: all but the ignorable position and heading and the
+/// states these settings never change.
+fn kept_states(model: &Model) -> Vec<usize> {
+    let frozen = model.frozen_states();
+    model
+        .state_kinds()
+        .iter()
+        .enumerate()
+        .filter(|(i, k)| !frozen[*i] && !matches!(k, StateKind::Position | StateKind::Heading))
+        .map(|(i, _)| i)
+        .collect()
+}
+
+/// Finite-difference step of each kept state: 10⁻³ of the range over which the model is
+/// close to linear in it (1 % slip for speeds and deflections, 0.01 rad for angles, 1 % of
+/// the static load for loads).
+fn jacobian_steps(model: &Model, y: &[f64], kept: &[usize], speed: f64) -> Vec<f64> {
+    let kinds = model.state_kinds();
+    let u = speed.abs().max(1.0);
+    kept.iter()
+        .map(|&i| {
+            let range = match kinds[i] {
+                StateKind::Articulation(_) => 0.01,
+                StateKind::ForwardSpeed | StateKind::LateralSpeed | StateKind::SpeedIntegral => {
+                    0.01 * u
+                }
+                // 1 % slip at a 10 m lever.
+                StateKind::YawRate | StateKind::ArticulationRate(_) => 0.001 * u,
+                StateKind::WheelSpin(_) => 0.01 * y[i].abs().max(1.0),
+                StateKind::TyreDeflection(_) => 1e-3,
+                StateKind::AxleLoad(_) => 0.01 * y[i].abs().max(1e3),
+                StateKind::LoadTransfer(_) => 100.0,
+                StateKind::Position | StateKind::Heading | StateKind::Driver => 1.0,
+            };
+            1e-3 * range
+        })
+        .collect()
+}
+
+/// Evaluations of (ẋ_kept, y) at perturbed states and steer angles.
+struct Evaluator<'a> {
+    model: &'a mut Model,
+    kept: &'a [usize],
+    rates: Vec<f64>,
+    out: Vec<f64>,
+}
+
+impl Evaluator<'_> {
+    fn new<'a>(model: &'a mut Model, kept: &'a [usize]) -> Evaluator<'a> {
+        let len = model.state_len();
+        let m = model.response_names().len();
+        Evaluator {
+            model,
+            kept,
+            rates: vec![0.0; len],
+            out: vec![0.0; m],
+        }
+    }
+
+    /// (ẋ_kept, y) at state `y` and steer `steer`.
+    fn eval(&mut self, y: &[f64], steer: f64) -> (Vec<f64>, Vec<f64>) {
+        self.model
+            .set_steer_input(SteerInput::Constant { angle: steer });
+        self.model.responses(0.0, y, &mut self.rates, &mut self.out);
+        (
+            self.kept.iter().map(|&i| self.rates[i]).collect(),
+            self.out.clone(),
+        )
+    }
+
+    /// Central difference of (ẋ_kept, y) along `dir` (a state index, or the steer when
+    /// `None`) with step h; with `richardson`, (4 D(h/2) − D(h))/3.
+    fn derivative(
+        &mut self,
+        y: &[f64],
+        steer: f64,
+        dir: Option<usize>,
+        h: f64,
+        richardson: bool,
+    ) -> (Vec<f64>, Vec<f64>) {
+        let mut central = |h: f64| {
+            let mut yp = y.to_vec();
+            let mut ym = y.to_vec();
+            let (mut sp, mut sm) = (steer, steer);
+            match dir {
+                Some(i) => {
+                    yp[i] += h;
+                    ym[i] -= h;
+                }
+                None => {
+                    sp += h;
+                    sm -= h;
+                }
+            }
+            let (fp, gp) = self.eval(&yp, sp);
+            let (fm, gm) = self.eval(&ym, sm);
+            let d = |p: &[f64], m: &[f64]| -> Vec<f64> {
+                p.iter().zip(m).map(|(a, b)| (a - b) / (2.0 * h)).collect()
+            };
+            (d(&fp, &fm), d(&gp, &gm))
+        };
+        let (f1, g1) = central(h);
+        if !richardson {
+            return (f1, g1);
+        }
+        let (f2, g2) = central(0.5 * h);
+        let r = |a: &[f64], b: &[f64]| -> Vec<f64> {
+            a.iter().zip(b).map(|(a, b)| (4.0 * b - a) / 3.0).collect()
+        };
+        (r(&f1, &f2), r(&g1, &g2))
+    }
+
+    /// (A, B, C, D) at (y, steer).
+    fn jacobian(
+        &mut self,
+        y: &[f64],
+        steer: f64,
+        steps: &[f64],
+        richardson: bool,
+    ) -> (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>) {
+        let n = self.kept.len();
+        let m = self.out.len();
+        let mut a = DMatrix::zeros(n, n);
+        let mut c = DMatrix::zeros(m, n);
+        for (j, &i) in self.kept.to_vec().iter().enumerate() {
+            let (f, g) = self.derivative(y, steer, Some(i), steps[j], richardson);
+            a.column_mut(j).copy_from_slice(&f);
+            c.column_mut(j).copy_from_slice(&g);
+        }
+        let (f, g) = self.derivative(y, steer, None, 1e-5, richardson);
+        (a, DVector::from_vec(f), c, DVector::from_vec(g))
+    }
+}
+
+/// The steady state at `point`: Newton's method on ẋ_kept = 0 from straight running at the
+/// speed, stepping the steer angle up in 0.1° steps for a turn. Returns the full state.
+pub fn equilibrium(c: &Combination, point: OperatingPoint) -> Result<Vec<f64>, StabilityError> {
+    let mut model = model(c, point);
+    let kept = kept_states(&model);
+    let mut y = model.initial_state(point.speed);
+    let fail = |reason: String| StabilityError::NoEquilibrium {
+        speed_kmh: point.speed * 3.6,
+        steer_deg: point.steer.to_degrees(),
+        reason,
+    };
+    let stages = (point.steer.abs() / 0.1f64.to_radians()).ceil().max(1.0) as usize;
+    for stage in 1..=stages {
+        let steer = point.steer * stage as f64 / stages as f64;
+        let mut converged = false;
+        for _ in 0..40 {
+            let steps = jacobian_steps(&model, &y, &kept, point.speed);
+            let mut ev = Evaluator::new(&mut model, &kept);
+            let (f, _) = ev.eval(&y, steer);
+            if f.iter().any(|v| !v.is_finite()) {
+                return Err(fail("the right-hand side is not finite".into()));
+            }
+            let (a, ..) = ev.jacobian(&y, steer, &steps, false);
+            let dx = a
+                .full_piv_lu()
+                .solve(&DVector::from_vec(f))
+                .ok_or_else(|| fail("the Jacobian is singular".into()))?;
+            // Size of the step relative to each state's finite-difference step.
+            let size = dx
+                .iter()
+                .zip(&steps)
+                .fold(0.0f64, |m, (d, h)| m.max((d / h).abs()));
+            for (j, &i) in kept.iter().enumerate() {
+                y[i] -= dx[j];
+            }
+            if !size.is_finite() {
+                return Err(fail("Newton's method diverged".into()));
+            }
+            if size < 1e-6 {
+                converged = true;
+                break;
+            }
+        }
+        if !converged {
+            return Err(fail(
+                "Newton's method did not converge in 40 iterations".into(),
+            ));
+        }
+    }
+    Ok(y)
+}
+
+/// The linear model about the steady state at `point`.
+pub fn linearise(c: &Combination, point: OperatingPoint) -> Result<Linearisation, StabilityError> {
+    linearise_with_step_factor(c, point, 1.0)
+}
+
+/// [`linearise`] with every finite-difference step multiplied by `factor` (to check that
+/// the result does not depend on the step).
+pub fn linearise_with_step_factor(
+    c: &Combination,
+    point: OperatingPoint,
+    factor: f64,
+) -> Result<Linearisation, StabilityError> {
+    let y = equilibrium(c, point)?;
+    let mut model = model(c, point);
+    let kept = kept_states(&model);
+    let kinds_all = model.state_kinds();
+    let steps: Vec<f64> = jacobian_steps(&model, &y, &kept, point.speed)
+        .iter()
+        .map(|h| h * factor)
+        .collect();
+    let outputs = model.response_names();
+    let n_units = model.n_units();
+    let mut ev = Evaluator::new(&mut model, &kept);
+    let (_, responses) = ev.eval(&y, point.steer);
+    let (a, b, cm, d) = ev.jacobian(&y, point.steer, &steps, true);
+    Ok(Linearisation {
+        point,
+        equilibrium: y,
+        equilibrium_responses: responses,
+        kinds: kept.iter().map(|&i| kinds_all[i]).collect(),
+        states: kept,
+        a,
+        b,
+        c: cm,
+        d,
+        outputs,
+        n_units,
+    })
+}
+
+type ComplexVector = DVector<Complex<f64>>;
+
+/// Right and left eigenvectors for eigenvalue `l` of `m` by inverse iteration.
+fn eigenvectors(m: &DMatrix<f64>, l: Complex<f64>) -> Option<(ComplexVector, ComplexVector)> {
+    let n = m.nrows();
+    let shift = l + Complex::new(1.0, 1.0) * (1e-10 * l.norm().max(1.0));
+    let iterate = |t: bool| -> Option<DVector<Complex<f64>>> {
+        let lu = DMatrix::from_fn(n, n, |i, j| {
+            let v = if t { m[(j, i)] } else { m[(i, j)] };
+            Complex::new(v, 0.0)
+                - if i == j {
+                    shift
+                } else {
+                    Complex::new(0.0, 0.0)
+                }
+        })
+        .lu();
+        let mut x = DVector::from_fn(n, |i, _| Complex::new(1.0, 0.1 * i as f64));
+        for _ in 0..3 {
+            x = lu.solve(&x)?;
+            let norm = x.norm();
+            if !(norm.is_finite() && norm > 0.0) {
+                return None;
+            }
+            x /= Complex::new(norm, 0.0);
+        }
+        Some(x)
+    };
+    Some((iterate(false)?, iterate(true)?))
+}
+
+impl Linearisation {
+    /// Every mode (one of each conjugate pair), sorted as [`linear::eigenvalues`] sorts, with
+    /// participation factors.
+    pub fn modes(&self) -> Result<Vec<ModeShape>, StabilityError> {
+        let (balanced, _) = linear::balance(&self.a);
+        let groups: Vec<Group> = self.kinds.iter().map(|&k| Group::of(k)).collect();
+        let mut out = Vec::new();
+        for l in linear::eigenvalues(&self.a)? {
+            if l.im < 0.0 {
+                continue;
+            }
+            let (v, w) = eigenvectors(&balanced, l)
+                .ok_or_else(|| LinearError(format!("no eigenvector for λ = {l}")))?;
+            let p: Vec<f64> = (0..v.len()).map(|i| (v[i] * w[i]).norm()).collect();
+            let total: f64 = p.iter().sum();
+            let mut participation: Vec<(Group, f64)> = Vec::new();
+            for (g, pi) in groups.iter().zip(&p) {
+                let share = pi / total;
+                match participation.iter_mut().find(|(h, _)| h == g) {
+                    Some(e) => e.1 += share,
+                    None => participation.push((*g, share)),
+                }
+            }
+            participation.sort_by_key(|e| e.0);
+            let dominant = participation
+                .iter()
+                .max_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|e| e.0)
+                .unwrap_or(Group::TowingUnit);
+            let chain_share = participation
+                .iter()
+                .filter(|e| e.0.is_chain())
+                .map(|e| e.1)
+                .sum();
+            out.push(ModeShape {
+                mode: Mode::of(l),
+                participation,
+                dominant,
+                chain_share,
+            });
+        }
+        Ok(out)
+    }
+
+    /// Index of output `name` in [`Linearisation::outputs`].
+    pub fn output(&self, name: &str) -> Option<usize> {
+        self.outputs.iter().position(|o| o == name)
+    }
+
+    /// H(j2πf) of every output per radian of road-wheel angle.
+    pub fn frequency_response(&self, f: f64) -> Result<Vec<Complex<f64>>, StabilityError> {
+        Ok(linear::frequency_response(
+            &self.a, &self.b, &self.c, &self.d, f,
+        )?)
+    }
+
+    /// Rearward amplification of lateral acceleration RWA(f) = |H_ay,last| / |H_ay,first|
+    /// (CoG of the last and the first unit; ISO 14791's frequency-response form).
+    pub fn rwa(&self, f: f64) -> Result<f64, StabilityError> {
+        let h = self.frequency_response(f)?;
+        let n = self.n_units;
+        Ok(h[2 * n - 1].norm() / h[n].norm())
+    }
+
+    /// Rearward amplification of yaw rate |H_r,last| / |H_r,first| (ISO 14791's variant).
+    pub fn rwa_yaw(&self, f: f64) -> Result<f64, StabilityError> {
+        let h = self.frequency_response(f)?;
+        Ok(h[self.n_units - 1].norm() / h[0].norm())
+    }
+
+    /// The peak of RWA(f) on [f_lo, f_hi] \[Hz\]: (frequency \[Hz\], RWA): a scan on 200
+    /// logarithmically spaced frequencies, refined by golden-section search.
+    pub fn rwa_peak(&self, f_lo: f64, f_hi: f64) -> Result<(f64, f64), StabilityError> {
+        let k = 200;
+        let grid: Vec<f64> = (0..=k)
+            .map(|i| f_lo * (f_hi / f_lo).powf(i as f64 / k as f64))
+            .collect();
+        let mut best = 0;
+        let mut values = Vec::with_capacity(grid.len());
+        for (i, &f) in grid.iter().enumerate() {
+            values.push(self.rwa(f)?);
+            if values[i] > values[best] {
+                best = i;
+            }
+        }
+        let (mut a, mut b) = (grid[best.saturating_sub(1)], grid[(best + 1).min(k)]);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+        let (mut f1, mut f2) = (self.rwa(x1)?, self.rwa(x2)?);
+        while b - a > 1e-7 * b {
+            if f1 > f2 {
+                b = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = b - g * (b - a);
+                f1 = self.rwa(x1)?;
+            } else {
+                a = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = a + g * (b - a);
+                f2 = self.rwa(x2)?;
+            }
+        }
+        let f = 0.5 * (a + b);
+        Ok((f, self.rwa(f)?.max(values[best])))
+    }
+
+    /// Steady-state gain of every output per radian of road-wheel angle, D − C A⁻¹ B.
+    pub fn steady_gains(&self) -> Result<Vec<f64>, StabilityError> {
+        let x = self
+            .a
+            .clone()
+            .full_piv_lu()
+            .solve(&self.b)
+            .ok_or_else(|| LinearError("A is singular: no steady state".into()))?;
+        Ok((0..self.c.nrows())
+            .map(|k| self.d[k] - self.c.row(k).dot(&x.transpose()))
+            .collect())
+    }
+
+    /// The chain's modes (see [`ModeShape::is_chain`]).
+    pub fn chain_modes(&self) -> Result<Vec<ModeShape>, StabilityError> {
+        Ok(self.modes()?.into_iter().filter(|m| m.is_chain()).collect())
+    }
+}
+
+/// The least-damped oscillatory chain mode, if any.
+pub fn least_damped(modes: &[ModeShape]) -> Option<&ModeShape> {
+    modes
+        .iter()
+        .filter(|m| m.is_chain() && m.mode.eigenvalue.im > 0.0)
+        .min_by(|a, b| a.mode.damping.total_cmp(&b.mode.damping))
+}
+
+/// The largest real part of the chain's eigenvalues \[1/s\]: negative while straight running
+/// is stable, zero at the critical speed (flutter or divergence alike).
+pub fn largest_growth_rate(modes: &[ModeShape]) -> f64 {
+    modes
+        .iter()
+        .filter(|m| m.is_chain())
+        .map(|m| m.mode.eigenvalue.re)
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// The critical speed of straight running in [lo, hi] \[m/s\]: where the largest real part
+/// of the chain's eigenvalues crosses zero (Illinois root finding to 1 mm/s); `None` if
+/// straight running is stable (or unstable) over the whole interval.
+pub fn critical_speed(c: &Combination, lo: f64, hi: f64) -> Result<Option<f64>, StabilityError> {
+    let mut error = None;
+    let mut margin = |u: f64| -> f64 {
+        match linearise(c, OperatingPoint::straight(u)).and_then(|l| l.modes()) {
+            Ok(m) => -largest_growth_rate(&m),
+            Err(e) => {
+                error.get_or_insert(e);
+                f64::NAN
+            }
+        }
+    };
+    let u = linear::critical_speed(&mut margin, lo, hi, 1e-3);
+    match error {
+        Some(e) => Err(e),
+        None => Ok(u),
+    }
+}
+
+/// Steady-state coefficients of the linear model at speed u (SAE J670 forms, at constant
+/// radius): δ = L_eq/R + K a_y and φ_j = A_j/R + B_j a_y, with a_y = u r the towing unit's
+/// lateral acceleration. Two linearisations (u and 0.8 u) separate the 1/R and a_y terms.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SteadyState {
+    /// Speed \[m/s\].
+    pub speed: f64,
+    /// Yaw-rate gain r/δ of the towing unit \[1/s\].
+    pub yaw_rate_gain: f64,
+    /// Lateral-acceleration gain a_y/δ \[m/s² per rad\].
+    pub lateral_acceleration_gain: f64,
+    /// Equivalent wheelbase L_eq \[m\].
+    pub equivalent_wheelbase: f64,
+    /// Understeer gradient K \[rad/(m/s²)\].
+    pub understeer_gradient: f64,
+    /// Kinematic articulation A_j per unit curvature \[m\], hinge 1 first.
+    pub articulation_per_curvature: Vec<f64>,
+    /// Articulation-angle gradient B_j \[rad/(m/s²)\], hinge 1 first.
+    pub articulation_gradient: Vec<f64>,
+}
+
+/// The [`SteadyState`] coefficients at `speed` \[m/s\].
+pub fn steady_state(c: &Combination, speed: f64) -> Result<SteadyState, StabilityError> {
+    let gains = |u: f64| -> Result<Vec<f64>, StabilityError> {
+        linearise(c, OperatingPoint::straight(u))?.steady_gains()
+    };
+    let (u1, u2) = (speed, 0.8 * speed);
+    let (g1, g2) = (gains(u1)?, gains(u2)?);
+    let n = c.n_units();
+    // 1/G_a = L/u² + K with G_a = u G_r.
+    let (ia1, ia2) = (1.0 / (u1 * g1[0]), 1.0 / (u2 * g2[0]));
+    let l = (ia1 - ia2) / (1.0 / (u1 * u1) - 1.0 / (u2 * u2));
+    let k = ia1 - l / (u1 * u1);
+    let mut per_curvature = Vec::new();
+    let mut gradient = Vec::new();
+    for j in 1..n {
+        // G_φ/G_r = A/u + B u.
+        let (q1, q2) = (g1[2 * n + j - 1] / g1[0], g2[2 * n + j - 1] / g2[0]);
+        let b = (q1 * u1 - q2 * u2) / (u1 * u1 - u2 * u2);
+        per_curvature.push(q1 * u1 - b * u1 * u1);
+        gradient.push(b);
+    }
+    Ok(SteadyState {
+        speed,
+        yaw_rate_gain: g1[0],
+        lateral_acceleration_gain: u1 * g1[0],
+        equivalent_wheelbase: l,
+        understeer_gradient: k,
+        articulation_per_curvature: per_curvature,
+        articulation_gradient: gradient,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::integrate::OdeSystem;
+    use crate::vehicle::presets;
+
+    fn ems() -> Combination {
+        presets::load(presets::DEFAULT).unwrap().unwrap()
+    }
+
+    #[test]
+    fn straight_running_is_an_equilibrium_of_the_ems() {
+        let c = ems();
+        let y = equilibrium(&c, OperatingPoint::straight(80.0 / 3.6)).unwrap();
+        let mut m = model(&c, OperatingPoint::straight(80.0 / 3.6));
+        let mut rates = vec![0.0; y.len()];
+        m.rhs(0.0, &y, &mut rates);
+        let n = c.n_units();
+        assert!((y[n + 2] - 80.0 / 3.6).abs() < 1e-9);
+        // Every rate but the ignorable x is zero (to rounding of the largest terms).
+        for (i, r) in rates.iter().enumerate().skip(1) {
+            assert!(r.abs() < 1e-6, "state {i}: rate {r}");
+        }
+    }
+}
