@@ -1,5 +1,6 @@
 //! `roadtrain assess`: runs the manoeuvres the measures need in parallel, prints the measures
-//! table and writes the assessment directory (summary.json, CSVs, report, swept paths).
+//! table and writes the assessment directory (summary.json, CSVs, report, swept paths), with
+//! the linear stability study (`roadtrain stability` at 20–140 km/h in 10 km/h steps).
 
 use std::path::Path;
 
@@ -12,7 +13,7 @@ use roadtrain::trajectory::Trajectory;
 use roadtrain::vehicle::Combination;
 use serde_json::{json, Map, Value};
 
-use crate::{output, report};
+use crate::{output, report, stability};
 
 /// One manoeuvre's run and result.
 pub struct Done {
@@ -34,22 +35,15 @@ pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
         .progress_chars("=> "),
     );
     bar.set_message(c.name.clone());
-    let done: Vec<Result<Done>> = MANOEUVRES
-        .par_iter()
-        .progress_with(bar.clone())
-        .map(|&name| {
-            let m = manoeuvre::find(name).expect("catalogue manoeuvre");
-            let run = m.prepare(c, &m.values(&[])?)?;
-            let trajectory = roadtrain::sim::simulate(c, &run.inputs, &run.settings);
-            Ok(Done {
-                name,
-                run,
-                trajectory,
-            })
-        })
-        .collect();
+    // The manoeuvres and the linear stability study (20–140 km/h) run side by side.
+    let speeds: Vec<f64> = (2..=14).map(|k| 10.0 * k as f64).collect();
+    let (done, study) = rayon::join(
+        || run_manoeuvres(c, &bar),
+        || stability::study(c, &speeds, 80.0),
+    );
     bar.finish_and_clear();
-    let done = done.into_iter().collect::<Result<Vec<_>>>()?;
+    let done = done?;
+    let study = study?;
     let assessment = Assessment::new(
         c,
         |name| {
@@ -74,15 +68,35 @@ pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
             &report::swept_geojson(swept),
         )?;
     }
+    stability::write(c, &study, dir)?;
     output::write_text(
         &dir.join("summary.json"),
         &serde_json::to_string_pretty(&summary(c, &assessment, &done))?,
     )?;
     output::write_text(
         &dir.join("report.html"),
-        &report::html(c, &assessment, &done),
+        &report::html(c, &assessment, &done, &stability::html_section(c, &study)?),
     )?;
     Ok(assessment)
+}
+
+/// Runs the assessment's manoeuvres in parallel, ticking `bar`.
+fn run_manoeuvres(c: &Combination, bar: &ProgressBar) -> Result<Vec<Done>> {
+    let done: Vec<Result<Done>> = MANOEUVRES
+        .par_iter()
+        .progress_with(bar.clone())
+        .map(|&name| {
+            let m = manoeuvre::find(name).expect("catalogue manoeuvre");
+            let run = m.prepare(c, &m.values(&[])?)?;
+            let trajectory = roadtrain::sim::simulate(c, &run.inputs, &run.settings);
+            Ok(Done {
+                name,
+                run,
+                trajectory,
+            })
+        })
+        .collect();
+    done.into_iter().collect()
 }
 
 /// One measure as the summary's object.
@@ -125,6 +139,7 @@ pub fn summary(c: &Combination, a: &Assessment, done: &[Done]) -> Value {
         "description": c.description,
         "measures": measures,
         "manoeuvres": manoeuvres,
+        "stability": "stability.json",
     })
 }
 

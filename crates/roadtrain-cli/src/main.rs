@@ -4,6 +4,7 @@ mod assess;
 mod output;
 mod report;
 mod spec;
+mod stability;
 mod svg;
 
 use std::path::{Path, PathBuf};
@@ -40,6 +41,23 @@ enum Command {
         vehicle: Option<String>,
         /// Output directory.
         #[arg(long, default_value = "assessment")]
+        out: PathBuf,
+    },
+    /// Linear stability of a vehicle: modes of straight running against speed (with the
+    /// hinge that dominates each), the critical speed, rearward amplification against steer
+    /// frequency and the steady-state gains; writes eigenvalues.csv, frequency-response.csv,
+    /// stability.json and SVG plots into a directory.
+    Stability {
+        /// Preset name or path to a vehicle TOML file [default: the EMS preset].
+        vehicle: Option<String>,
+        /// Speeds FROM:TO:STEP [km/h], inclusive.
+        #[arg(long, default_value = "20:140:5")]
+        speeds: String,
+        /// Speed of the frequency response and the steady-state gains [km/h] (ISO 14791: 80).
+        #[arg(long, default_value_t = 80.0)]
+        response_speed: f64,
+        /// Output directory.
+        #[arg(long, default_value = "stability")]
         out: PathBuf,
     },
     /// List the shipped presets, one line each.
@@ -181,6 +199,28 @@ fn run(cli: Cli) -> Result<ExitCode> {
             eprintln!(
                 "{}: assessed in {:.1} s; summary.json, report.html, time histories and swept paths in {}",
                 c.name,
+                start.elapsed().as_secs_f64(),
+                out.display()
+            );
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Stability {
+            vehicle,
+            speeds,
+            response_speed,
+            out,
+        } => {
+            let c = load_vehicle(vehicle.as_deref())?;
+            let speeds = stability::parse_speeds(&speeds)?;
+            let response_speed = positive("--response-speed", response_speed)?;
+            let start = std::time::Instant::now();
+            let s = stability::study(&c, &speeds, response_speed)?;
+            stability::write(&c, &s, &out)?;
+            print!("{}", stability::table(&c, &s));
+            eprintln!(
+                "{}: {} speeds analysed in {:.1} s; eigenvalues.csv, frequency-response.csv, stability.json and plots in {}",
+                c.name,
+                speeds.len(),
                 start.elapsed().as_secs_f64(),
                 out.display()
             );

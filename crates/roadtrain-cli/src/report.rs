@@ -349,7 +349,7 @@ document.querySelectorAll('.anim').forEach(function(box){
  draw(0);});})();"#;
 
 /// The report.
-pub fn html(c: &Combination, a: &Assessment, done: &[Done]) -> String {
+pub fn html(c: &Combination, a: &Assessment, done: &[Done], stability: &str) -> String {
     let mut s = String::new();
     let _ = write!(s, "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>roadtrain assessment: {}</title><style>{STYLE}</style></head><body>", esc(&c.name));
     let _ = write!(
@@ -388,6 +388,7 @@ pub fn html(c: &Combination, a: &Assessment, done: &[Done]) -> String {
     s.push_str("</tbody></table><p class=\"tbc\">PBS thresholds are remembered values of the NTC 2008 rules, to be confirmed against the rules (standards.md §2.2); the EU ring radii are confirmed.</p>");
     s.push_str("<h2 id=\"vehicle\">Vehicle</h2>");
     s.push_str(&vehicle_drawing(c));
+    s.push_str(stability);
     for (k, d) in done.iter().enumerate() {
         let swept = a.swept.iter().find(|(n, _)| *n == d.name).map(|(_, s)| s);
         let id = format!("plan{k}");

@@ -57,9 +57,24 @@ pub fn esc(s: &str) -> String {
 
 /// A line chart.
 pub fn line_chart(title: &str, x_label: &str, y_label: &str, series: &[Series]) -> String {
+    chart(title, x_label, y_label, series, &[])
+}
+
+/// A chart of `lines` (polylines) and `markers` (one dot per point), sharing the axes and
+/// the legend.
+pub fn chart(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    lines: &[Series],
+    markers: &[Series],
+) -> String {
     let (w, h) = (640.0, 300.0);
     let (l, r, t, b) = (64.0, 16.0, 28.0, 44.0);
-    let pts = series.iter().flat_map(|s| s.points.iter());
+    let pts = lines
+        .iter()
+        .chain(markers.iter())
+        .flat_map(|s| s.points.iter());
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -138,7 +153,44 @@ pub fn line_chart(title: &str, x_label: &str, y_label: &str, series: &[Series]) 
         (t + h - b) / 2.0,
         esc(y_label)
     );
-    for (k, ser) in series.iter().enumerate() {
+    // The legend in the top right corner, as wide as its longest entry (≈ 5.5 px a letter).
+    let longest = lines
+        .iter()
+        .chain(markers.iter())
+        .map(|s| s.name.chars().count())
+        .max()
+        .unwrap_or(0);
+    let legend_x = w - r - 26.0 - 5.5 * longest as f64;
+    for (k, ser) in lines.iter().chain(markers.iter()).enumerate() {
+        let is_marker = k >= lines.len();
+        let ly = t + 14.0 + 14.0 * k as f64;
+        let _ = write!(
+            s,
+            r#"<line x1="{:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{}" stroke-width="{}"/><text x="{:.1}" y="{:.1}" class="legend">{}</text>"#,
+            legend_x,
+            legend_x + 18.0,
+            ser.colour,
+            if is_marker { 5 } else { 2 },
+            legend_x + 22.0,
+            ly + 4.0,
+            esc(&ser.name)
+        );
+        if is_marker {
+            for &(x, y) in ser
+                .points
+                .iter()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
+            {
+                let _ = write!(
+                    s,
+                    r#"<circle cx="{:.1}" cy="{:.1}" r="2.5" fill="{}"/>"#,
+                    sx(x),
+                    sy(y),
+                    ser.colour
+                );
+            }
+            continue;
+        }
         let mut d = String::new();
         // Decimate to ~800 points.
         let stride = (ser.points.len() / 800).max(1);
@@ -155,17 +207,6 @@ pub fn line_chart(title: &str, x_label: &str, y_label: &str, series: &[Series]) 
             s,
             r#"<path d="{d}" fill="none" stroke="{}" stroke-width="1.5"/>"#,
             ser.colour
-        );
-        let ly = t + 14.0 + 14.0 * k as f64;
-        let _ = write!(
-            s,
-            r#"<line x1="{:.1}" y1="{ly:.1}" x2="{:.1}" y2="{ly:.1}" stroke="{}" stroke-width="2"/><text x="{:.1}" y="{:.1}" class="legend">{}</text>"#,
-            w - r - 150.0,
-            w - r - 132.0,
-            ser.colour,
-            w - r - 128.0,
-            ly + 4.0,
-            esc(&ser.name)
         );
     }
     s.push_str("</svg>");

@@ -41,6 +41,12 @@ fn assess_writes_every_file_and_a_valid_summary() {
         "swept-path-pbs-low-speed-turn.geojson",
         "swept-path-eu-turning-circle.svg",
         "swept-path-eu-turning-circle.geojson",
+        "stability.json",
+        "eigenvalues.csv",
+        "frequency-response.csv",
+        "root-locus.svg",
+        "damping.svg",
+        "rwa.svg",
     ] {
         assert!(dir.path().join(f).exists(), "{f} missing");
     }
@@ -137,8 +143,10 @@ fn the_report_opens_in_a_headless_browser_without_errors() {
     assert!(console.is_empty(), "console messages: {console:?}");
     let dom = String::from_utf8_lossy(&o.stdout);
     assert!(dom.contains("id=\"measures-table\""));
-    // Six manoeuvres × (a plan and four charts), and the vehicle drawing.
-    assert!(dom.matches("<svg").count() > 6 * 5, "plots missing");
+    // Six manoeuvres × (a plan and four charts), the vehicle drawing and the three
+    // stability plots.
+    assert!(dom.matches("<svg").count() > 6 * 5 + 3, "plots missing");
+    assert!(dom.contains("id=\"stability-table\"") && dom.contains("Root locus"));
     // The animation script drew the combination into the first plan.
     assert!(
         dom.contains("rgba(230,85,13,.35)"),

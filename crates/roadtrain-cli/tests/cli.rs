@@ -442,3 +442,72 @@ fn steering_ratio_scales_steering_wheel_angles() {
     assert!((road - 1f64.to_radians()).abs() < 1e-15);
     assert!((wheel - road).abs() < 1e-15, "{wheel} vs {road}");
 }
+
+#[test]
+fn stability_writes_its_files_and_a_valid_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = roadtrain()
+        .args([
+            "stability",
+            "tractor-semitrailer",
+            "--speeds",
+            "60:120:20",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert!(table.contains("hinge 1 (tractor–semitrailer)"), "{table}");
+    for f in [
+        "eigenvalues.csv",
+        "frequency-response.csv",
+        "stability.json",
+        "root-locus.svg",
+        "damping.svg",
+        "rwa.svg",
+    ] {
+        assert!(dir.path().join(f).exists(), "{f} missing");
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("stability.json")).unwrap())
+            .unwrap();
+    let schema: serde_json::Value =
+        serde_json::from_str(include_str!("../../../docs/stability.schema.json")).unwrap();
+    let validator = jsonschema::validator_for(&schema).unwrap();
+    let errors: Vec<String> = validator.iter_errors(&s).map(|e| e.to_string()).collect();
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(
+        s["speeds_kmh"],
+        serde_json::json!([60.0, 80.0, 100.0, 120.0])
+    );
+    // Its damping falls with speed.
+    let z = |k: &str| s["least_damping"][k].as_f64().unwrap();
+    assert!(z("80") > z("88") && z("88") > z("100") && z("100") > 0.0);
+    // eigenvalues.csv: a header with units, and one row per mode per speed.
+    let csv = std::fs::read_to_string(dir.path().join("eigenvalues.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(lines
+        .next()
+        .unwrap()
+        .starts_with("speed_kmh,real_1_s,imag_rad_s,frequency_hz"));
+    assert!(lines.all(|l| l.split(',').count() == 9));
+}
+
+#[test]
+fn stability_rejects_a_bad_speed_range() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = roadtrain()
+        .args(["stability", "--speeds", "140:20:5", "--out"])
+        .arg(dir.path().join("s"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--speeds `140:20:5`") && err.contains("FROM ≤ TO"),
+        "{err}"
+    );
+    assert!(!dir.path().join("s").exists(), "nothing is written");
+}

@@ -120,6 +120,9 @@ pub struct ModeShape {
     pub participation: Vec<(Group, f64)>,
     /// The group with the largest participation.
     pub dominant: Group,
+    /// The chain group (towing unit or a hinge) with the largest participation: the joint
+    /// that dominates the mode's motion of the chain.
+    pub dominant_joint: Group,
     /// Participation of the chain's lateral states (v, ω, φ, φ̇) \[-\].
     pub chain_share: f64,
 }
@@ -456,6 +459,12 @@ impl Linearisation {
                 .max_by(|a, b| a.1.total_cmp(&b.1))
                 .map(|e| e.0)
                 .unwrap_or(Group::TowingUnit);
+            let dominant_joint = participation
+                .iter()
+                .filter(|e| e.0.is_chain())
+                .max_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|e| e.0)
+                .unwrap_or(Group::TowingUnit);
             let chain_share = participation
                 .iter()
                 .filter(|e| e.0.is_chain())
@@ -465,6 +474,7 @@ impl Linearisation {
                 mode: Mode::of(l),
                 participation,
                 dominant,
+                dominant_joint,
                 chain_share,
             });
         }

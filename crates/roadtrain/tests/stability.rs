@@ -387,3 +387,31 @@ fn the_jacobian_does_not_depend_on_the_difference_step() {
         "{ld:?} vs {lc:?}"
     );
 }
+
+#[test]
+fn the_steady_gains_match_nonlinear_steady_turns_at_small_steer() {
+    // The linear model's D − C A⁻¹ B against the central difference of two steady turns
+    // (±0.001 rad, a_y ≈ ±0.075 m/s²) found by Newton's method on the nonlinear model.
+    let c = ems();
+    let u = 80.0 / 3.6;
+    let gains = linearise(&c, OperatingPoint::straight(u))
+        .unwrap()
+        .steady_gains()
+        .unwrap();
+    let turn = |steer: f64| {
+        linearise(&c, OperatingPoint { speed: u, steer })
+            .unwrap()
+            .equilibrium_responses
+    };
+    let (left, right) = (turn(0.001), turn(-0.001));
+    let names = linearise(&c, OperatingPoint::straight(u)).unwrap().outputs;
+    for (k, name) in names.iter().enumerate() {
+        let nonlinear = (left[k] - right[k]) / 0.002;
+        eprintln!("{name}: linear {} nonlinear {nonlinear}", gains[k]);
+        assert!(
+            (nonlinear / gains[k] - 1.0).abs() < 1e-3,
+            "{name}: linear {} vs nonlinear {nonlinear}",
+            gains[k]
+        );
+    }
+}

@@ -1,0 +1,490 @@
+//! `roadtrain stability`: the linear picture of a vehicle — modes against speed, the
+//! critical speed, rearward amplification against frequency, steady-state gains — written as
+//! `eigenvalues.csv`, `frequency-response.csv`, `stability.json` and three SVG plots, and as
+//! a section of the `assess` report.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+use rayon::prelude::*;
+use roadtrain::linear;
+use roadtrain::stability::{
+    self, least_damped, linearise, steady_state, Linearisation, ModeShape, OperatingPoint,
+    SteadyState,
+};
+use roadtrain::vehicle::Combination;
+use serde_json::{json, Map, Value};
+
+use crate::output;
+use crate::svg::{self, esc, Series, COLOURS};
+
+/// Speeds at which the least damping is reported (km/h): ISO 14791's 80, PBS's 88, and 100.
+pub const REPORT_SPEEDS_KMH: [f64; 3] = [80.0, 88.0, 100.0];
+
+/// Frequency range of the rearward-amplification scan \[Hz\].
+const RWA_RANGE_HZ: (f64, f64) = (0.05, 3.0);
+
+/// The modes at one speed.
+pub struct AtSpeed {
+    /// Speed \[km/h\].
+    pub speed_kmh: f64,
+    /// Every mode, one of each conjugate pair.
+    pub modes: Vec<ModeShape>,
+}
+
+/// The whole study.
+pub struct Study {
+    /// Modes at each analysed speed.
+    pub speeds: Vec<AtSpeed>,
+    /// Least damping of the chain's oscillatory modes at [`REPORT_SPEEDS_KMH`].
+    pub least_damping: Vec<(f64, Option<f64>)>,
+    /// Critical speed of straight running within the analysed range \[km/h\].
+    pub critical_speed_kmh: Option<f64>,
+    /// ISO 14791's extrapolated zero-damping speed from the analysed speeds ≥ 80 km/h \[km/h\].
+    pub extrapolated_kmh: Option<f64>,
+    /// Speed of the frequency response \[km/h\].
+    pub response_speed_kmh: f64,
+    /// The linear model at that speed.
+    pub response_model: Linearisation,
+    /// RWA(f) peak: (frequency \[Hz\], value).
+    pub rwa_peak: (f64, f64),
+    /// Steady-state coefficients at the response speed.
+    pub steady: SteadyState,
+}
+
+/// Parses `FROM:TO:STEP` (km/h, inclusive) into the list of speeds.
+pub fn parse_speeds(spec: &str) -> Result<Vec<f64>> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    let bad = || format!("--speeds `{spec}`: expected FROM:TO:STEP in km/h, e.g. 20:140:5");
+    if parts.len() != 3 {
+        bail!(bad());
+    }
+    let v: Vec<f64> = parts
+        .iter()
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
+        .with_context(bad)?;
+    let (from, to, step) = (v[0], v[1], v[2]);
+    if !(from > 0.0 && to >= from && step > 0.0 && from.is_finite() && to.is_finite()) {
+        bail!("--speeds `{spec}`: needs 0 < FROM ≤ TO and STEP > 0 (km/h)");
+    }
+    let n = ((to - from) / step + 1e-9).floor() as usize;
+    if n > 1000 {
+        bail!(
+            "--speeds `{spec}`: {} speeds is too many (at most 1001)",
+            n + 1
+        );
+    }
+    Ok((0..=n).map(|k| from + step * k as f64).collect())
+}
+
+fn modes_at(c: &Combination, kmh: f64) -> Result<Vec<ModeShape>> {
+    let lin = linearise(c, OperatingPoint::straight(kmh / 3.6))
+        .with_context(|| format!("linearising at {kmh} km/h"))?;
+    Ok(lin.modes()?)
+}
+
+/// Runs the study: modes at every speed of `speeds_kmh` (in parallel), the critical speed,
+/// the least damping at the report speeds, and the frequency response at `response_kmh`.
+pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64) -> Result<Study> {
+    let speeds: Vec<AtSpeed> = speeds_kmh
+        .par_iter()
+        .map(|&kmh| {
+            Ok(AtSpeed {
+                speed_kmh: kmh,
+                modes: modes_at(c, kmh)?,
+            })
+        })
+        .collect::<Result<_>>()?;
+    let least_damping = REPORT_SPEEDS_KMH
+        .par_iter()
+        .map(|&kmh| {
+            let least = |m: &[ModeShape]| least_damped(m).map(|m| m.mode.damping);
+            Ok(match speeds.iter().find(|a| a.speed_kmh == kmh) {
+                Some(a) => (kmh, least(&a.modes)),
+                None => (kmh, least(&modes_at(c, kmh)?)),
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    // The first speed at which a chain mode grows, refined between it and the one before.
+    let growth: Vec<f64> = speeds
+        .iter()
+        .map(|s| stability::largest_growth_rate(&s.modes))
+        .collect();
+    let critical_speed_kmh = match growth.iter().position(|&g| g >= 0.0) {
+        Some(0) => Some(speeds[0].speed_kmh),
+        Some(k) => {
+            stability::critical_speed(c, speeds[k - 1].speed_kmh / 3.6, speeds[k].speed_kmh / 3.6)?
+                .map(|u| u * 3.6)
+        }
+        None => None,
+    };
+    let points: Vec<(f64, f64)> = speeds
+        .iter()
+        .filter(|s| s.speed_kmh >= 80.0)
+        .filter_map(|s| least_damped(&s.modes).map(|m| (s.speed_kmh, m.mode.damping)))
+        .collect();
+    let extrapolated_kmh = linear::extrapolated_zero_damping_speed(&points);
+    let response_model = linearise(c, OperatingPoint::straight(response_kmh / 3.6))?;
+    let rwa_peak = response_model.rwa_peak(RWA_RANGE_HZ.0, RWA_RANGE_HZ.1)?;
+    let steady = steady_state(c, response_kmh / 3.6)?;
+    Ok(Study {
+        speeds,
+        least_damping,
+        critical_speed_kmh,
+        extrapolated_kmh,
+        response_speed_kmh: response_kmh,
+        response_model,
+        rwa_peak,
+        steady,
+    })
+}
+
+/// `stability.json` (`docs/stability.schema.json`).
+pub fn json(c: &Combination, s: &Study) -> Value {
+    let mut least = Map::new();
+    for (kmh, z) in &s.least_damping {
+        least.insert(format!("{kmh}"), json!(z));
+    }
+    let st = &s.steady;
+    json!({
+        "vehicle": c.name,
+        "speeds_kmh": s.speeds.iter().map(|a| a.speed_kmh).collect::<Vec<_>>(),
+        "critical_speed_kmh": s.critical_speed_kmh,
+        "extrapolated_zero_damping_speed_kmh": s.extrapolated_kmh,
+        "least_damping": least,
+        "rwa_peak": {
+            "value": s.rwa_peak.1,
+            "frequency_hz": s.rwa_peak.0,
+            "speed_kmh": s.response_speed_kmh,
+        },
+        "steady_state": {
+            "speed_kmh": s.response_speed_kmh,
+            "yaw_rate_gain_1_s": st.yaw_rate_gain,
+            "lateral_acceleration_gain_m_s2_per_rad": st.lateral_acceleration_gain,
+            "equivalent_wheelbase_m": st.equivalent_wheelbase,
+            "understeer_gradient_deg_per_m_s2": st.understeer_gradient.to_degrees(),
+            "articulation_gradient_deg_per_m_s2": st.articulation_gradient.iter().map(|g| g.to_degrees()).collect::<Vec<_>>(),
+            "articulation_per_curvature_m": st.articulation_per_curvature,
+        },
+        "files": {
+            "eigenvalues": "eigenvalues.csv",
+            "frequency_response": "frequency-response.csv",
+            "root_locus": "root-locus.svg",
+            "damping": "damping.svg",
+            "rwa": "rwa.svg",
+        },
+    })
+}
+
+/// `eigenvalues.csv`: one row per mode per speed.
+fn eigenvalues_csv(c: &Combination, s: &Study) -> String {
+    let mut out = String::from(
+        "speed_kmh,real_1_s,imag_rad_s,frequency_hz,natural_frequency_rad_s,damping,dominant_joint,dominant_states,chain_participation\n",
+    );
+    for a in &s.speeds {
+        for m in &a.modes {
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{},{},{},{},{}",
+                a.speed_kmh,
+                m.mode.eigenvalue.re,
+                m.mode.eigenvalue.im,
+                m.mode.frequency,
+                m.mode.natural_frequency,
+                m.mode.damping,
+                m.dominant_joint.label(c),
+                m.dominant.label(c),
+                m.chain_share
+            );
+        }
+    }
+    out
+}
+
+/// Frequencies of the response table and plots: 0.05–3 Hz, 150 logarithmic steps.
+fn frequencies() -> Vec<f64> {
+    let (lo, hi) = RWA_RANGE_HZ;
+    (0..=150)
+        .map(|k| lo * (hi / lo).powf(k as f64 / 150.0))
+        .collect()
+}
+
+/// `frequency-response.csv`: gain and phase of every output, RWA of a_y and of yaw rate.
+fn response_csv(s: &Study) -> Result<String> {
+    let l = &s.response_model;
+    let mut out = String::from("frequency_hz");
+    for name in &l.outputs {
+        let (base, unit) = split_unit(name);
+        let _ = write!(out, ",{base}_gain_{unit}_per_rad,{base}_phase_deg");
+    }
+    out.push_str(",rwa_ay,rwa_yaw_rate\n");
+    for f in frequencies() {
+        let h = l.frequency_response(f)?;
+        let _ = write!(out, "{f}");
+        for z in &h {
+            let _ = write!(out, ",{},{}", z.norm(), z.arg().to_degrees());
+        }
+        let _ = writeln!(out, ",{},{}", l.rwa(f)?, l.rwa_yaw(f)?);
+    }
+    Ok(out)
+}
+
+/// `unit0_yaw_rate_rad_s` → (`unit0_yaw_rate`, `rad_s`).
+fn split_unit(name: &str) -> (&str, &str) {
+    for unit in ["_rad_s", "_m_s2", "_rad"] {
+        if let Some(base) = name.strip_suffix(unit) {
+            return (base, &unit[1..]);
+        }
+    }
+    (name, "1")
+}
+
+/// The chain's modes as scatter series, one per dominant group.
+fn by_group(
+    c: &Combination,
+    s: &Study,
+    point: impl Fn(f64, &ModeShape) -> Option<(f64, f64)>,
+) -> Vec<Series<'static>> {
+    let mut series: Vec<(stability::Group, Series<'static>)> = Vec::new();
+    for a in &s.speeds {
+        for m in a.modes.iter().filter(|m| m.is_chain()) {
+            let Some(p) = point(a.speed_kmh, m) else {
+                continue;
+            };
+            match series.iter_mut().find(|(g, _)| *g == m.dominant_joint) {
+                Some((_, ser)) => ser.points.push(p),
+                None => series.push((
+                    m.dominant_joint,
+                    Series {
+                        name: m.dominant_joint.label(c),
+                        points: vec![p],
+                        colour: COLOURS[series.len() % COLOURS.len()],
+                    },
+                )),
+            }
+        }
+    }
+    series.sort_by_key(|e| e.0);
+    series.into_iter().map(|e| e.1).collect()
+}
+
+/// Root locus: the chain's eigenvalues at every analysed speed.
+pub fn root_locus_svg(c: &Combination, s: &Study) -> String {
+    let (lo, hi) = speed_range(s);
+    svg::chart(
+        &format!("Root locus of the chain's modes, {lo}–{hi} km/h"),
+        "real part [1/s]",
+        "imaginary part [rad/s]",
+        &[],
+        &by_group(c, s, |_, m| {
+            Some((m.mode.eigenvalue.re, m.mode.eigenvalue.im))
+        }),
+    )
+}
+
+fn speed_range(s: &Study) -> (f64, f64) {
+    (
+        s.speeds.first().map_or(0.0, |a| a.speed_kmh),
+        s.speeds.last().map_or(0.0, |a| a.speed_kmh),
+    )
+}
+
+/// Damping ratio of the chain's oscillatory modes against speed, with the least damping and
+/// the PBS yaw-damping limit 0.15.
+pub fn damping_svg(c: &Combination, s: &Study) -> String {
+    let least: Vec<(f64, f64)> = s
+        .speeds
+        .iter()
+        .filter_map(|a| least_damped(&a.modes).map(|m| (a.speed_kmh, m.mode.damping)))
+        .collect();
+    let (lo, hi) = speed_range(s);
+    let lines = [
+        Series {
+            name: "least damping".into(),
+            points: least,
+            colour: "#333",
+        },
+        Series {
+            name: "PBS YDC limit 0.15".into(),
+            points: vec![(lo, 0.15), (hi, 0.15)],
+            colour: "#aaa",
+        },
+    ];
+    svg::chart(
+        "Damping ratio of the chain's oscillatory modes",
+        "speed [km/h]",
+        "damping ratio [-]",
+        &lines,
+        &by_group(c, s, |u, m| {
+            (m.mode.eigenvalue.im > 0.0).then_some((u, m.mode.damping))
+        }),
+    )
+}
+
+/// RWA(f) of lateral acceleration and of yaw rate at the response speed.
+pub fn rwa_svg(s: &Study) -> Result<String> {
+    let l = &s.response_model;
+    let f = frequencies();
+    let ay = f
+        .iter()
+        .map(|&f| Ok((f, l.rwa(f)?)))
+        .collect::<Result<Vec<_>>>()?;
+    let yaw = f
+        .iter()
+        .map(|&f| Ok((f, l.rwa_yaw(f)?)))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(svg::line_chart(
+        &format!(
+            "Rearward amplification at {} km/h: peak {:.3} at {:.3} Hz",
+            s.response_speed_kmh, s.rwa_peak.1, s.rwa_peak.0
+        ),
+        "steer frequency [Hz]",
+        "RWA, last unit / first unit [-]",
+        &[
+            Series {
+                name: "lateral acceleration (CoG)".into(),
+                points: ay,
+                colour: COLOURS[0],
+            },
+            Series {
+                name: "yaw rate".into(),
+                points: yaw,
+                colour: COLOURS[1],
+            },
+        ],
+    ))
+}
+
+/// Writes the study's files into `dir`.
+pub fn write(c: &Combination, s: &Study, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+    output::write_text(&dir.join("eigenvalues.csv"), &eigenvalues_csv(c, s))?;
+    output::write_text(&dir.join("frequency-response.csv"), &response_csv(s)?)?;
+    output::write_text(&dir.join("root-locus.svg"), &root_locus_svg(c, s))?;
+    output::write_text(&dir.join("damping.svg"), &damping_svg(c, s))?;
+    output::write_text(&dir.join("rwa.svg"), &rwa_svg(s)?)?;
+    output::write_text(
+        &dir.join("stability.json"),
+        &serde_json::to_string_pretty(&json(c, s))?,
+    )?;
+    Ok(())
+}
+
+fn fmt_opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("none".into(), |v| format!("{v:.digits$}"))
+}
+
+/// The terminal summary.
+pub fn table(c: &Combination, s: &Study) -> String {
+    let mut out = format!(
+        "{:>9} {:>10} {:>9}  {}\n",
+        "speed", "frequency", "damping", "least-damped chain mode"
+    );
+    for a in &s.speeds {
+        match least_damped(&a.modes) {
+            Some(m) => {
+                let _ = writeln!(
+                    out,
+                    "{:>5} km/h {:>7.3} Hz {:>9.3}  {}",
+                    a.speed_kmh,
+                    m.mode.frequency,
+                    m.mode.damping,
+                    m.dominant_joint.label(c)
+                );
+            }
+            None => {
+                let _ = writeln!(out, "{:>5} km/h  no oscillatory chain mode", a.speed_kmh);
+            }
+        }
+    }
+    let (lo, hi) = speed_range(s);
+    let _ = writeln!(
+        out,
+        "critical speed (zero damping) in {lo}–{hi} km/h: {}",
+        fmt_opt(s.critical_speed_kmh, 1)
+    );
+    let _ = writeln!(
+        out,
+        "ISO 14791 extrapolated zero-damping speed: {} km/h",
+        fmt_opt(s.extrapolated_kmh, 1)
+    );
+    for (kmh, z) in &s.least_damping {
+        let _ = writeln!(out, "least damping at {kmh} km/h: {}", fmt_opt(*z, 3));
+    }
+    let _ = writeln!(
+        out,
+        "RWA peak at {} km/h: {:.3} at {:.3} Hz",
+        s.response_speed_kmh, s.rwa_peak.1, s.rwa_peak.0
+    );
+    let st = &s.steady;
+    let _ = writeln!(
+        out,
+        "steady state at {} km/h: yaw-rate gain {:.3} 1/s, understeer gradient {:.3} deg/(m/s²), equivalent wheelbase {:.2} m",
+        s.response_speed_kmh,
+        st.yaw_rate_gain,
+        st.understeer_gradient.to_degrees(),
+        st.equivalent_wheelbase
+    );
+    out
+}
+
+/// The report section: the numbers and the three plots.
+pub fn html_section(c: &Combination, s: &Study) -> Result<String> {
+    let mut h = String::from(r#"<h2 id="stability">Stability (linearised)</h2>"#);
+    let (lo, hi) = speed_range(s);
+    let _ = write!(
+        h,
+        "<p>The nonlinear model linearised about straight running at {lo}–{hi} km/h; modes are named by the states that carry them (participation factors).</p><table id=\"stability-table\"><tbody>"
+    );
+    let mut row = |k: &str, v: String| {
+        let _ = write!(
+            h,
+            "<tr><td>{}</td><td class=\"num\">{}</td></tr>",
+            esc(k),
+            esc(&v)
+        );
+    };
+    row(
+        &format!("critical speed in {lo}–{hi} km/h"),
+        fmt_opt(s.critical_speed_kmh, 1) + " km/h",
+    );
+    row(
+        "ISO 14791 extrapolated zero-damping speed",
+        fmt_opt(s.extrapolated_kmh, 1) + " km/h",
+    );
+    for (kmh, z) in &s.least_damping {
+        row(&format!("least damping at {kmh} km/h"), fmt_opt(*z, 3));
+    }
+    row(
+        &format!("RWA peak at {} km/h", s.response_speed_kmh),
+        format!("{:.3} at {:.3} Hz", s.rwa_peak.1, s.rwa_peak.0),
+    );
+    row(
+        "understeer gradient (linear)",
+        format!(
+            "{:.3} deg/(m/s²)",
+            s.steady.understeer_gradient.to_degrees()
+        ),
+    );
+    h.push_str("</tbody></table>");
+    h.push_str(&root_locus_svg(c, s));
+    h.push_str(&damping_svg(c, s));
+    h.push_str(&rwa_svg(s)?);
+    Ok(h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn speed_lists_are_inclusive_and_checked() {
+        assert_eq!(parse_speeds("20:40:10").unwrap(), vec![20.0, 30.0, 40.0]);
+        assert_eq!(parse_speeds("80:80:5").unwrap(), vec![80.0]);
+        for bad in ["20:140", "a:b:c", "0:10:1", "50:40:5", "10:20:0"] {
+            assert!(parse_speeds(bad).is_err(), "{bad}");
+        }
+    }
+}
