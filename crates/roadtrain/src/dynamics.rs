@@ -2,35 +2,45 @@
 //! evaluated in the tractor frame. This is the corrected model — not the paper's Eq. (14),
 //! whose first three rows drop the trailer inertia (erratum E10).
 //!
-//! All work is on fixed-size arrays and one reused matrix: nothing allocates per call.
+//! All work is on fixed-size arrays: nothing allocates per call. State-dependent quantities
+//! are generic over the number type ([`Scalar`]).
 
-use nalgebra::{DMatrix, DVector};
-
-use crate::chain::{cross, Chain, Motion, Pose, Vec2, MAX_DOF, MAX_UNITS};
+use crate::chain::{cross, zero, Chain, Motion, Pose, Vec2, MAX_DOF, MAX_UNITS, V2};
+use crate::scalar::Scalar;
 use crate::vehicle::Combination;
 
 /// Resultant of the applied (tyre) forces on one unit, in the tractor frame.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct UnitLoad {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UnitLoad<T = f64> {
     /// Σ F_w over the unit's wheels \[N\].
-    pub force: Vec2,
+    pub force: V2<T>,
     /// Σ ρ_w × F_w about C0, plus any pure yaw moments on the unit \[N·m\].
-    pub moment: f64,
+    pub moment: T,
 }
+
+impl<T: Scalar> Default for UnitLoad<T> {
+    fn default() -> Self {
+        UnitLoad {
+            force: zero(),
+            moment: T::of(0.0),
+        }
+    }
+}
+
+/// A mass matrix (n ≤ [`MAX_DOF`]), row-major in a fixed array.
+pub type MassMatrix<T = f64> = [[T; MAX_DOF]; MAX_DOF];
 
 /// The mass matrix was not positive definite (non-finite input).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("the mass matrix is not positive definite (non-finite state?)")]
 pub struct SingularMassMatrix;
 
-/// Inertia of the chain and the solver workspace.
+/// Inertia of the chain.
 #[derive(Debug, Clone)]
 pub struct Dynamics {
     chain: Chain,
     mass: [f64; MAX_UNITS],
     inertia: [f64; MAX_UNITS],
-    m: DMatrix<f64>,
-    rhs: DVector<f64>,
 }
 
 impl Dynamics {
@@ -40,8 +50,6 @@ impl Dynamics {
         assert_eq!(mass.len(), n);
         assert_eq!(inertia.len(), n);
         let mut d = Dynamics {
-            m: DMatrix::zeros(n + 2, n + 2),
-            rhs: DVector::zeros(n + 2),
             chain,
             mass: [0.0; MAX_UNITS],
             inertia: [0.0; MAX_UNITS],
@@ -77,42 +85,44 @@ impl Dynamics {
     }
 
     /// Mass matrix M(φ) = Σ_i m_i J_Ciᵀ J_Ci + I_i w_iᵀ w_i (model.md §4.4) into `out`
-    /// (n × n, n = N + 2).
-    pub fn mass_matrix(&self, pose: &Pose, out: &mut DMatrix<f64>) {
+    /// (its leading n × n block, n = N + 2).
+    pub fn mass_matrix<T: Scalar>(&self, pose: &Pose<T>, out: &mut MassMatrix<T>) {
         let n = self.chain.n_dof();
-        out.fill(0.0);
-        let mut cols = [[0.0; 2]; MAX_DOF];
+        for row in out.iter_mut().take(n) {
+            row[..n].fill(T::of(0.0));
+        }
+        let mut cols = [zero(); MAX_DOF];
         for i in 0..self.chain.n_units() {
             self.chain.jacobian(pose, i, pose.com[i], &mut cols);
             let (m, inertia) = (self.mass[i], self.inertia[i]);
             for a in 0..n {
                 let wa = angular_row(i, a);
                 for b in a..n {
-                    let v = m * (cols[a][0] * cols[b][0] + cols[a][1] * cols[b][1])
+                    let v = (cols[a][0] * cols[b][0] + cols[a][1] * cols[b][1]) * m
                         + inertia * wa * angular_row(i, b);
-                    out[(a, b)] += v;
+                    out[a][b] += v;
                 }
             }
         }
         for a in 0..n {
             for b in 0..a {
-                out[(a, b)] = out[(b, a)];
+                out[a][b] = out[b][a];
             }
         }
     }
 
     /// Bias b(φ, s) = Σ_i m_i J_Ciᵀ β_i (model.md §4.5) into `out`.
-    pub fn bias(&self, pose: &Pose, s: &[f64], motion: &Motion, out: &mut [f64]) {
+    pub fn bias<T: Scalar>(&self, pose: &Pose<T>, s: &[T], motion: &Motion<T>, out: &mut [T]) {
         let n = self.chain.n_dof();
-        let mut beta = [[0.0; 2]; MAX_UNITS];
+        let mut beta = [zero(); MAX_UNITS];
         self.chain.bias_accelerations(pose, s, motion, &mut beta);
-        out[..n].fill(0.0);
-        let mut cols = [[0.0; 2]; MAX_DOF];
+        out[..n].fill(T::of(0.0));
+        let mut cols = [zero(); MAX_DOF];
         for i in 0..self.chain.n_units() {
             self.chain.jacobian(pose, i, pose.com[i], &mut cols);
             let m = self.mass[i];
             for a in 0..n {
-                out[a] += m * (cols[a][0] * beta[i][0] + cols[a][1] * beta[i][1]);
+                out[a] += (cols[a][0] * beta[i][0] + cols[a][1] * beta[i][1]) * m;
             }
         }
     }
@@ -120,9 +130,14 @@ impl Dynamics {
     /// Generalised forces Q = Σ_w J_wᵀ F_w (model.md §4.6) from the per-unit resultants:
     /// Q_v0 = ΣF_x, Q_u0 = ΣF_y, Q_ω0 = Σ moments about C0,
     /// Q_φ̇j = −Σ_{i≥j} (moment_i − ρ_Kj × F_i).
-    pub fn generalised_forces(&self, pose: &Pose, loads: &[UnitLoad], q: &mut [f64]) {
+    pub fn generalised_forces<T: Scalar>(
+        &self,
+        pose: &Pose<T>,
+        loads: &[UnitLoad<T>],
+        q: &mut [T],
+    ) {
         let n_units = self.chain.n_units();
-        let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
+        let (mut fx, mut fy, mut mz) = (T::of(0.0), T::of(0.0), T::of(0.0));
         for l in &loads[..n_units] {
             fx += l.force[0];
             fy += l.force[1];
@@ -133,7 +148,7 @@ impl Dynamics {
         q[2] = mz;
         for j in 1..n_units {
             let k = pose.hinge[j];
-            let mut about_k = 0.0;
+            let mut about_k = T::of(0.0);
             for l in &loads[j..n_units] {
                 about_k += l.moment - cross(k, l.force);
             }
@@ -142,47 +157,40 @@ impl Dynamics {
     }
 
     /// Solves M ṡ = Q − b for ṡ (Cholesky), model.md §4.7. `q` holds Q on entry.
-    pub fn accelerations(
-        &mut self,
-        pose: &Pose,
-        s: &[f64],
-        motion: &Motion,
-        q: &[f64],
-        sdot: &mut [f64],
+    pub fn accelerations<T: Scalar>(
+        &self,
+        pose: &Pose<T>,
+        s: &[T],
+        motion: &Motion<T>,
+        q: &[T],
+        sdot: &mut [T],
     ) -> Result<(), SingularMassMatrix> {
         let n = self.chain.n_dof();
-        let mut b = [0.0; MAX_DOF];
+        let mut b = [T::of(0.0); MAX_DOF];
         self.bias(pose, s, motion, &mut b);
-        let mut m = std::mem::replace(&mut self.m, DMatrix::zeros(0, 0));
+        let mut m = [[T::of(0.0); MAX_DOF]; MAX_DOF];
         self.mass_matrix(pose, &mut m);
         for a in 0..n {
-            self.rhs[a] = q[a] - b[a];
+            sdot[a] = q[a] - b[a];
         }
-        let Some(chol) = nalgebra::Cholesky::new(m) else {
-            self.m = DMatrix::zeros(n, n);
-            return Err(SingularMassMatrix);
-        };
-        chol.solve_mut(&mut self.rhs);
-        self.m = chol.unpack_dirty();
-        sdot[..n].copy_from_slice(&self.rhs.as_slice()[..n]);
-        Ok(())
+        cholesky_solve(&mut m, n, sdot)
     }
 
     /// Accelerations of every centre of gravity, a_Ci = J_Ci ṡ + β_i (tractor frame).
-    pub fn com_accelerations(
+    pub fn com_accelerations<T: Scalar>(
         &self,
-        pose: &Pose,
-        s: &[f64],
-        sdot: &[f64],
-        motion: &Motion,
-        out: &mut [Vec2; MAX_UNITS],
+        pose: &Pose<T>,
+        s: &[T],
+        sdot: &[T],
+        motion: &Motion<T>,
+        out: &mut [V2<T>; MAX_UNITS],
     ) {
         let n = self.chain.n_dof();
         self.chain.bias_accelerations(pose, s, motion, out);
-        let mut cols = [[0.0; 2]; MAX_DOF];
+        let mut cols = [zero(); MAX_DOF];
         for (i, a) in out.iter_mut().enumerate().take(self.chain.n_units()) {
             self.chain.jacobian(pose, i, pose.com[i], &mut cols);
-            for (c, sd) in cols[..n].iter().zip(&sdot[..n]) {
+            for (c, &sd) in cols[..n].iter().zip(&sdot[..n]) {
                 a[0] += c[0] * sd;
                 a[1] += c[1] * sd;
             }
@@ -191,18 +199,18 @@ impl Dynamics {
 
     /// Coupling forces Λ_j = Σ_{i≥j} (m_i a_Ci − F_i), the force unit j−1 exerts on unit j
     /// at hinge j, tractor frame (model.md §4.8). `out[0]` is unused (zero).
-    pub fn coupling_forces(
+    pub fn coupling_forces<T: Scalar>(
         &self,
-        accelerations: &[Vec2; MAX_UNITS],
-        loads: &[UnitLoad],
-        out: &mut [Vec2; MAX_UNITS],
+        accelerations: &[V2<T>; MAX_UNITS],
+        loads: &[UnitLoad<T>],
+        out: &mut [V2<T>; MAX_UNITS],
     ) {
         let n = self.chain.n_units();
-        let mut acc = [0.0, 0.0];
-        out[0] = [0.0, 0.0];
+        let mut acc = zero::<T>();
+        out[0] = zero();
         for i in (1..n).rev() {
-            acc[0] += self.mass[i] * accelerations[i][0] - loads[i].force[0];
-            acc[1] += self.mass[i] * accelerations[i][1] - loads[i].force[1];
+            acc[0] += accelerations[i][0] * self.mass[i] - loads[i].force[0];
+            acc[1] += accelerations[i][1] * self.mass[i] - loads[i].force[1];
             out[i] = acc;
         }
     }
@@ -217,6 +225,49 @@ impl Dynamics {
             })
             .sum()
     }
+}
+
+/// Solves M x = b in place (`b` → x) by Cholesky factorisation of the leading n × n block
+/// of `m` (overwritten): M = L Lᵀ, then forward and back substitution. Fails unless M is
+/// positive definite.
+fn cholesky_solve<T: Scalar>(
+    m: &mut MassMatrix<T>,
+    n: usize,
+    b: &mut [T],
+) -> Result<(), SingularMassMatrix> {
+    for j in 0..n {
+        let mut d = m[j][j];
+        for k in 0..j {
+            d -= m[j][k] * m[j][k];
+        }
+        if d.re() <= 0.0 || !d.is_finite() {
+            return Err(SingularMassMatrix);
+        }
+        let d = d.sqrt();
+        m[j][j] = d;
+        for i in j + 1..n {
+            let mut v = m[i][j];
+            for k in 0..j {
+                v -= m[i][k] * m[j][k];
+            }
+            m[i][j] = v / d;
+        }
+    }
+    for i in 0..n {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= m[i][k] * b[k];
+        }
+        b[i] = v / m[i][i];
+    }
+    for i in (0..n).rev() {
+        let mut v = b[i];
+        for k in i + 1..n {
+            v -= m[k][i] * b[k];
+        }
+        b[i] = v / m[i][i];
+    }
+    Ok(())
 }
 
 /// Entry a of w_i, the angular-rate row of unit i: ω_i = ω0 − Σ_{j≤i} φ̇_j.

@@ -3,8 +3,6 @@
 //! RK4 converges at 4th order; our Dormand–Prince agrees with the `differential-equations`
 //! crate's DOPRI5 and with the fixture's DOP853 end state.
 
-use std::cell::RefCell;
-
 use differential_equations::prelude::*;
 use roadtrain::chain::{Motion, Pose, MAX_DOF, MAX_UNITS};
 use roadtrain::dynamics::{Dynamics, UnitLoad};
@@ -17,7 +15,7 @@ const LEN: usize = 2 * N + 4;
 
 /// y = (x, y, ϑ0, φ1, φ2, v0, u0, ω0, φ̇1, φ̇2) with no applied force.
 struct FreeChain {
-    dynamics: RefCell<Dynamics>,
+    dynamics: Dynamics,
 }
 
 fn blank_pose() -> (Pose, Motion) {
@@ -28,12 +26,12 @@ impl FreeChain {
     fn new() -> Self {
         let c = presets::load("seed-fixture").unwrap().unwrap();
         FreeChain {
-            dynamics: RefCell::new(Dynamics::of(&c)),
+            dynamics: Dynamics::of(&c),
         }
     }
 
     fn eval(&self, y: &[f64], d: &mut [f64]) {
-        let mut dynamics = self.dynamics.borrow_mut();
+        let dynamics = &self.dynamics;
         let (mut pose, mut motion) = blank_pose();
         let s = &y[N + 2..];
         dynamics.chain().pose(&y[3..N + 2], &mut pose);
@@ -56,7 +54,7 @@ impl FreeChain {
 
     /// (T, P_x, P_y, H) in the world frame.
     fn invariants(&self, y: &[f64]) -> [f64; 4] {
-        let dynamics = self.dynamics.borrow();
+        let dynamics = &self.dynamics;
         let (mut pose, mut motion) = blank_pose();
         dynamics.chain().pose(&y[3..N + 2], &mut pose);
         dynamics.chain().motion(&pose, &y[N + 2..], &mut motion);

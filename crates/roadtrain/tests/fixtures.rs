@@ -5,7 +5,7 @@
 //! equations as a negative control.
 
 use nalgebra::DMatrix;
-use roadtrain::chain::{Chain, Motion, Pose, Vec2, MAX_UNITS};
+use roadtrain::chain::{Chain, Motion, Pose, Vec2, MAX_DOF, MAX_UNITS};
 use roadtrain::dynamics::{Dynamics, UnitLoad};
 use roadtrain::forces::{contact_point, rotate_into, rotate_out, wheel_heading};
 use roadtrain::vehicle::{presets, Side};
@@ -123,8 +123,9 @@ fn evaluate(
     dynamics.chain().pose(phi, &mut pose);
     dynamics.chain().motion(&pose, s, &mut motion);
     let (loads, kin) = apply_forces(wheels, case, &pose, &motion);
-    let mut m = DMatrix::zeros(n, n);
-    dynamics.mass_matrix(&pose, &mut m);
+    let mut block = [[0.0; MAX_DOF]; MAX_DOF];
+    dynamics.mass_matrix(&pose, &mut block);
+    let m = DMatrix::from_fn(n, n, |a, b| block[a][b]);
     let mut bias = vec![0.0; n];
     dynamics.bias(&pose, s, &motion, &mut bias);
     let mut q = vec![0.0; n];
