@@ -5,8 +5,9 @@
 //! cos δ) in the unit frame; contact velocity V_w in the wheel frame R(ψ_i + δ_w)ᵀ V_w gives
 //! the slip state; the tyre model gives (F_long, F_lat); F_w = R(ψ_i + δ_w)(F_long, F_lat).
 
-use crate::chain::{cross, Motion, Pose, Vec2, MAX_UNITS};
+use crate::chain::{cross, zero, Motion, Pose, Vec2, MAX_UNITS, V2};
 use crate::dynamics::UnitLoad;
+use crate::scalar::Scalar;
 use crate::tyre::{SlipState, Tyre, TyreForces, TyreModel};
 use crate::vehicle::{Combination, Side};
 
@@ -15,25 +16,38 @@ use crate::vehicle::{Combination, Side};
 pub const LOW_SPEED: f64 = 0.5;
 
 /// Per-wheel state of the last evaluation, kept for recording and load transfer.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct WheelState {
+#[derive(Debug, Clone, Copy)]
+pub struct WheelState<T = f64> {
     /// Road-wheel angle \[rad\].
-    pub steer: f64,
+    pub steer: T,
     /// Contact point relative to C0, tractor frame \[m\].
-    pub contact: Vec2,
+    pub contact: V2<T>,
     /// Slip state (wheel frame).
-    pub slip: SlipState,
+    pub slip: SlipState<T>,
     /// Vertical load \[N\].
-    pub fz: f64,
+    pub fz: T,
     /// Tyre forces (wheel frame).
-    pub forces: TyreForces,
+    pub forces: TyreForces<T>,
     /// Lateral tyre force in the frame of the wheel's unit \[N\].
-    pub unit_lateral: f64,
+    pub unit_lateral: T,
+}
+
+impl<T: Scalar> Default for WheelState<T> {
+    fn default() -> Self {
+        WheelState {
+            steer: T::of(0.0),
+            contact: zero(),
+            slip: SlipState::default(),
+            fz: T::of(0.0),
+            forces: TyreForces::default(),
+            unit_lateral: T::of(0.0),
+        }
+    }
 }
 
 /// Wheel data laid out for the hot loop, and the per-wheel results.
 #[derive(Debug, Clone)]
-pub struct WheelForces {
+pub struct WheelForces<T = f64> {
     unit: Vec<usize>,
     pivot: Vec<Vec2>,
     offset: Vec<f64>,
@@ -42,25 +56,25 @@ pub struct WheelForces {
     sigma_long: Vec<f64>,
     sigma_lat: Vec<f64>,
     /// Results of the last [`WheelForces::evaluate`], one per wheel.
-    pub state: Vec<WheelState>,
+    pub state: Vec<WheelState<T>>,
 }
 
 /// Per-wheel inputs of one evaluation.
 #[derive(Debug, Clone, Copy)]
-pub struct WheelInputs<'a> {
+pub struct WheelInputs<'a, T = f64> {
     /// Road-wheel angle of each wheel \[rad\].
-    pub steer: &'a [f64],
+    pub steer: &'a [T],
     /// Vertical load of each wheel \[N\].
-    pub fz: &'a [f64],
+    pub fz: &'a [T],
     /// Circumferential speed Ω·r_e of each wheel \[m/s\].
-    pub rolling_speed: &'a [f64],
+    pub rolling_speed: &'a [T],
     /// Tyre deflections (u, v) of each wheel, interleaved \[m\] (relaxation states).
-    pub deflection: &'a [f64],
+    pub deflection: &'a [T],
     /// Road friction scale of each wheel \[-\].
     pub friction: &'a [f64],
 }
 
-impl WheelForces {
+impl<T: Scalar> WheelForces<T> {
     /// Workspace for the wheels of a combination.
     pub fn new(c: &Combination) -> Self {
         WheelForces {
@@ -83,19 +97,6 @@ impl WheelForces {
         }
     }
 
-    /// Friction use of wheel `w` in the last evaluation, on the friction ellipse:
-    /// √((F_x/μ_x F_z)² + (F_y/μ_y F_z)²), μ the tyre's peaks at that load on this road
-    /// (0 for an unloaded tyre).
-    pub fn friction_use(&self, w: usize, friction_scale: f64) -> f64 {
-        let st = &self.state[w];
-        if st.fz <= 0.0 {
-            return 0.0;
-        }
-        let (mx, my) = self.tyre[w].peak_friction(st.fz);
-        let d = friction_scale * st.fz;
-        (st.forces.longitudinal / (mx * d)).hypot(st.forces.lateral / (my * d))
-    }
-
     /// Number of wheels.
     pub fn len(&self) -> usize {
         self.unit.len()
@@ -116,11 +117,11 @@ impl WheelForces {
     /// each pair is summed before it is added to its unit.
     pub fn evaluate(
         &mut self,
-        pose: &Pose,
-        motion: &Motion,
-        inputs: &WheelInputs,
-        loads: &mut [UnitLoad; MAX_UNITS],
-        deflection_rate: &mut [f64],
+        pose: &Pose<T>,
+        motion: &Motion<T>,
+        inputs: &WheelInputs<T>,
+        loads: &mut [UnitLoad<T>; MAX_UNITS],
+        deflection_rate: &mut [T],
     ) {
         *loads = [UnitLoad::default(); MAX_UNITS];
         let n = self.len();
@@ -130,7 +131,7 @@ impl WheelForces {
             let b = if w + 1 < n {
                 self.wheel(w + 1, pose, motion, inputs, deflection_rate)
             } else {
-                ([0.0; 2], 0.0)
+                (zero(), T::of(0.0))
             };
             let l = &mut loads[self.unit[w]];
             l.force[0] += a.0[0] + b.0[0];
@@ -145,15 +146,15 @@ impl WheelForces {
     fn wheel(
         &mut self,
         w: usize,
-        pose: &Pose,
-        motion: &Motion,
-        inputs: &WheelInputs,
-        deflection_rate: &mut [f64],
-    ) -> (Vec2, f64) {
+        pose: &Pose<T>,
+        motion: &Motion<T>,
+        inputs: &WheelInputs<T>,
+        deflection_rate: &mut [T],
+    ) -> (V2<T>, T) {
         let i = self.unit[w];
         let delta = inputs.steer[w];
-        let (sd, cd) = if delta == 0.0 {
-            (0.0, 1.0)
+        let (sd, cd) = if delta.is_zero_constant() {
+            (T::of(0.0), T::of(1.0))
         } else {
             delta.sin_cos()
         };
@@ -171,14 +172,14 @@ impl WheelForces {
             deflection_rate[2 * w] = (rolling - vx) - vx.abs() * u / sk;
             u / sk
         } else {
-            deflection_rate[2 * w] = 0.0;
+            deflection_rate[2 * w] = T::of(0.0);
             steady.slip_ratio
         };
         let tan_slip_angle = if sa > 0.0 {
             deflection_rate[2 * w + 1] = -vy - vx.abs() * dv / sa;
             dv / sa
         } else {
-            deflection_rate[2 * w + 1] = 0.0;
+            deflection_rate[2 * w + 1] = T::of(0.0);
             steady.tan_slip_angle
         };
         let slip = SlipState {
@@ -203,13 +204,16 @@ impl WheelForces {
 
 /// Contact point in the unit frame: pivot + offset·(−sin δ, cos δ), given (sin δ, cos δ).
 #[inline]
-pub fn contact_point(pivot: Vec2, offset: f64, sin_delta: f64, cos_delta: f64) -> Vec2 {
-    [pivot[0] - offset * sin_delta, pivot[1] + offset * cos_delta]
+pub fn contact_point<T: Scalar>(pivot: Vec2, offset: f64, sin_delta: T, cos_delta: T) -> V2<T> {
+    [
+        T::of(pivot[0]) - sin_delta * offset,
+        T::of(pivot[1]) + cos_delta * offset,
+    ]
 }
 
 /// (cos, sin) of the wheel heading ψ_i + δ in the tractor frame.
 #[inline]
-pub fn wheel_heading(pose: &Pose, i: usize, sin_delta: f64, cos_delta: f64) -> Vec2 {
+pub fn wheel_heading<T: Scalar>(pose: &Pose<T>, i: usize, sin_delta: T, cos_delta: T) -> V2<T> {
     [
         pose.cos[i] * cos_delta - pose.sin[i] * sin_delta,
         pose.sin[i] * cos_delta + pose.cos[i] * sin_delta,
@@ -218,14 +222,29 @@ pub fn wheel_heading(pose: &Pose, i: usize, sin_delta: f64, cos_delta: f64) -> V
 
 /// A tractor-frame vector in the wheel frame whose heading is (cos, sin).
 #[inline]
-pub fn rotate_into(heading: Vec2, v: Vec2) -> Vec2 {
+pub fn rotate_into<T: Scalar>(heading: V2<T>, v: V2<T>) -> V2<T> {
     let [c, s] = heading;
     [c * v[0] + s * v[1], -s * v[0] + c * v[1]]
 }
 
 /// A wheel-frame vector in the tractor frame.
 #[inline]
-pub fn rotate_out(heading: Vec2, f: Vec2) -> Vec2 {
+pub fn rotate_out<T: Scalar>(heading: V2<T>, f: V2<T>) -> V2<T> {
     let [c, s] = heading;
     [c * f[0] - s * f[1], s * f[0] + c * f[1]]
+}
+
+impl WheelForces<f64> {
+    /// Friction use of wheel `w` in the last evaluation, on the friction ellipse:
+    /// √((F_x/μ_x F_z)² + (F_y/μ_y F_z)²), μ the tyre's peaks at that load on this road
+    /// (0 for an unloaded tyre).
+    pub fn friction_use(&self, w: usize, friction_scale: f64) -> f64 {
+        let st = &self.state[w];
+        if st.fz <= 0.0 {
+            return 0.0;
+        }
+        let (mx, my) = self.tyre[w].peak_friction(st.fz);
+        let d = friction_scale * st.fz;
+        (st.forces.longitudinal / (mx * d)).hypot(st.forces.lateral / (my * d))
+    }
 }

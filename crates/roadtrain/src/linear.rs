@@ -110,9 +110,39 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, LinearError> {
     .into_iter()
     .find_map(|(m, eps)| Schur::try_new(m.clone(), eps, 10_000))
     .ok_or_else(|| LinearError("the Schur iteration did not converge".into()))?;
-    let mut l: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    let mut l = quasi_triangular_eigenvalues(&schur.unpack().1);
     l.sort_by(|x, y| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im)));
     Ok(l)
+}
+
+/// Eigenvalues of a real quasi-triangular (Schur) matrix: its 1 × 1 diagonal entries and the
+/// roots of its 2 × 2 diagonal blocks, λ = (a + d)/2 ± √((a − d)²/4 + bc), real when the
+/// discriminant is not negative.
+fn quasi_triangular_eigenvalues(t: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    let n = t.nrows();
+    let mut l = Vec::with_capacity(n);
+    let mut i = 0;
+    while i < n {
+        if i + 1 < n && t[(i + 1, i)] != 0.0 {
+            let (a, b, c, d) = (t[(i, i)], t[(i, i + 1)], t[(i + 1, i)], t[(i + 1, i + 1)]);
+            let mean = 0.5 * (a + d);
+            let disc = 0.25 * (a - d) * (a - d) + b * c;
+            if disc >= 0.0 {
+                let r = disc.sqrt();
+                l.push(Complex::new(mean + r, 0.0));
+                l.push(Complex::new(mean - r, 0.0));
+            } else {
+                let r = (-disc).sqrt();
+                l.push(Complex::new(mean, r));
+                l.push(Complex::new(mean, -r));
+            }
+            i += 2;
+        } else {
+            l.push(Complex::new(t[(i, i)], 0.0));
+            i += 1;
+        }
+    }
+    l
 }
 
 /// The oscillatory modes (Im λ > 0, one of each conjugate pair) and real modes of `a`.

@@ -105,6 +105,9 @@ pub trait Scalar:
             self
         }
     }
+    /// Whether this is exactly the constant 0 (value and derivative), so that work on it can
+    /// be skipped.
+    fn is_zero_constant(self) -> bool;
     /// Whether the value is finite.
     fn is_finite(self) -> bool {
         self.re().is_finite()
@@ -201,6 +204,10 @@ impl Scalar for f64 {
         f64::is_finite(self)
     }
     #[inline]
+    fn is_zero_constant(self) -> bool {
+        self == 0.0
+    }
+    #[inline]
     fn copysign(self, sign: f64) -> Self {
         f64::copysign(self, sign)
     }
@@ -252,6 +259,9 @@ impl Scalar for Dual {
         } else {
             self
         }
+    }
+    fn is_zero_constant(self) -> bool {
+        self.re == 0.0 && self.eps == 0.0
     }
 }
 

@@ -11,6 +11,7 @@
 //! contact half-length a growing with load (p ≈ 0.7–1 for truck tyres).
 
 use super::{SlipState, TyreForces, TyreModel};
+use crate::scalar::Scalar;
 
 /// Brush model parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,19 +29,19 @@ pub struct BrushTyre {
 }
 
 impl BrushTyre {
-    fn load_factor(&self, fz: f64) -> f64 {
+    fn load_factor<T: Scalar>(&self, fz: T) -> T {
         (fz / self.nominal_load).powf(self.load_exponent)
     }
 }
 
 impl TyreModel for BrushTyre {
-    fn forces(&self, slip: &SlipState, fz: f64, friction_scale: f64) -> TyreForces {
-        let mu_fz = self.friction_coefficient * friction_scale * fz;
+    fn forces<T: Scalar>(&self, slip: &SlipState<T>, fz: T, friction_scale: f64) -> TyreForces<T> {
+        let mu_fz = fz * (self.friction_coefficient * friction_scale);
         if mu_fz <= 0.0 {
             return TyreForces::default();
         }
         let k = self.load_factor(fz);
-        let one_plus = 1.0 + slip.slip_ratio;
+        let one_plus = slip.slip_ratio + 1.0;
         let (fx, fy) = if one_plus > 1e-9 {
             (
                 k * self.longitudinal_stiffness * slip.slip_ratio / one_plus,
@@ -49,17 +50,23 @@ impl TyreModel for BrushTyre {
         } else {
             // Locked or spinning backwards: full sliding along the slip direction.
             let r = slip.slip_ratio.hypot(slip.tan_slip_angle);
-            let s = 4.0 * mu_fz / r.max(1e-300);
+            let s = mu_fz * 4.0 / r.max(T::of(1e-300));
             (slip.slip_ratio * s, slip.tan_slip_angle * s)
         };
-        let lambda = fx.hypot(fy);
-        if lambda == 0.0 {
-            return TyreForces::default();
+        if fx.re() == 0.0 && fy.re() == 0.0 {
+            // Zero slip: the forces are linear in the slips here (their derivatives are the
+            // stiffnesses), and |f| has no derivative.
+            return TyreForces {
+                longitudinal: fx,
+                lateral: fy,
+                aligning_moment: T::of(0.0),
+            };
         }
-        let f = if lambda < 3.0 * mu_fz {
-            let q = lambda / (3.0 * mu_fz);
+        let lambda = fx.hypot(fy);
+        let f = if lambda < mu_fz * 3.0 {
+            let q = lambda / (mu_fz * 3.0);
             // λ(1 − q + q²/3) is the Fiala cubic written to round no higher than μF_z.
-            lambda * (1.0 - q + q * q / 3.0)
+            lambda * (q * q / 3.0 - q + 1.0)
         } else {
             mu_fz
         };
@@ -67,7 +74,7 @@ impl TyreModel for BrushTyre {
         TyreForces {
             longitudinal: fx * s,
             lateral: fy * s,
-            aligning_moment: 0.0,
+            aligning_moment: T::of(0.0),
         }
     }
 

@@ -2,6 +2,7 @@
 //! μF_z (scaled down along its own direction when it would exceed it).
 
 use super::{SlipState, TyreForces, TyreModel};
+use crate::scalar::Scalar;
 
 /// Linear slip stiffnesses with a friction limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,16 +17,21 @@ pub struct LinearTyre {
 
 impl TyreModel for LinearTyre {
     #[inline]
-    fn forces(&self, slip: &SlipState, fz: f64, friction_scale: f64) -> TyreForces {
-        let limit = (self.friction_coefficient * friction_scale * fz).max(0.0);
-        let fx = self.longitudinal_stiffness * slip.slip_ratio;
-        let fy = self.cornering_stiffness * slip.tan_slip_angle;
-        let r = fx.hypot(fy);
-        let scale = if r > limit { limit / r } else { 1.0 };
+    fn forces<T: Scalar>(&self, slip: &SlipState<T>, fz: T, friction_scale: f64) -> TyreForces<T> {
+        let limit = (fz * (self.friction_coefficient * friction_scale)).max(T::of(0.0));
+        let fx = slip.slip_ratio * self.longitudinal_stiffness;
+        let fy = slip.tan_slip_angle * self.cornering_stiffness;
+        // The resultant only where it limits (its derivative is undefined at zero slip).
+        let (fx, fy) = if fx.re().hypot(fy.re()) > limit.re() {
+            let scale = limit / fx.hypot(fy);
+            (fx * scale, fy * scale)
+        } else {
+            (fx, fy)
+        };
         TyreForces {
-            longitudinal: fx * scale,
-            lateral: fy * scale,
-            aligning_moment: 0.0,
+            longitudinal: fx,
+            lateral: fy,
+            aligning_moment: T::of(0.0),
         }
     }
 

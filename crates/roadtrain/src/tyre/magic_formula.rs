@@ -20,6 +20,7 @@
 
 use super::tir::{TirError, TirFile};
 use super::{SlipState, TyreForces, TyreModel};
+use crate::scalar::Scalar;
 use std::f64::consts::FRAC_2_PI;
 
 macro_rules! coefficients {
@@ -91,24 +92,36 @@ pub struct MagicFormula {
 
 /// The load- and road-dependent factors of the formulas, computed once per evaluation.
 #[derive(Debug, Clone, Copy)]
-struct Load {
-    fz: f64,
-    dfz: f64,
+struct Load<T> {
+    fz: T,
+    dfz: T,
     fz0: f64,
     /// K_xκ, C_x, D_x, E_x polynomial (before the sign factor), S_Hx, S_Vx.
-    kx: f64,
+    kx: T,
     cx: f64,
-    dx: f64,
-    ex: f64,
-    shx: f64,
-    svx: f64,
+    dx: T,
+    ex: T,
+    shx: T,
+    svx: T,
     /// K_yα (negative for a left tyre in ISO axes), C_y, D_y, E_y polynomial, S_Hy, S_Vy.
-    ky: f64,
+    ky: T,
     cy: f64,
-    dy: f64,
-    ey: f64,
-    shy: f64,
-    svy: f64,
+    dy: T,
+    ey: T,
+    shy: T,
+    svy: T,
+}
+
+/// a + b·x.
+#[inline]
+fn lin<T: Scalar>(a: f64, b: f64, x: T) -> T {
+    x * b + a
+}
+
+/// a + b·x + c·x².
+#[inline]
+fn quad<T: Scalar>(a: f64, b: f64, c: f64, x: T) -> T {
+    (x * c + b) * x + a
 }
 
 impl MagicFormula {
@@ -169,7 +182,7 @@ impl MagicFormula {
     }
 
     /// The load-dependent factors at load `fz` and road friction `mu` (4.E1–4.E30, γ = 0).
-    fn load(&self, fz: f64, mu: f64) -> Load {
+    fn load<T: Scalar>(&self, fz: T, mu: f64) -> Load<T> {
         let c = &self.c;
         let fz0 = c.FNOMIN * c.LFZO;
         let dfz = (fz - fz0) / fz0;
@@ -177,83 +190,93 @@ impl MagicFormula {
             fz,
             dfz,
             fz0,
-            kx: fz * (c.PKX1 + c.PKX2 * dfz) * (c.PKX3 * dfz).exp() * c.LKX,
+            kx: fz * lin(c.PKX1, c.PKX2, dfz) * (dfz * c.PKX3).exp() * c.LKX,
             cx: c.PCX1 * c.LCX,
-            dx: (c.PDX1 + c.PDX2 * dfz) * c.LMUX * mu * fz,
-            ex: (c.PEX1 + c.PEX2 * dfz + c.PEX3 * dfz * dfz) * c.LEX,
-            shx: (c.PHX1 + c.PHX2 * dfz) * c.LHX,
-            svx: fz * (c.PVX1 + c.PVX2 * dfz) * c.LVX * c.LMUX * mu,
+            dx: lin(c.PDX1, c.PDX2, dfz) * fz * (c.LMUX * mu),
+            ex: quad(c.PEX1, c.PEX2, c.PEX3, dfz) * c.LEX,
+            shx: lin(c.PHX1, c.PHX2, dfz) * c.LHX,
+            svx: fz * lin(c.PVX1, c.PVX2, dfz) * (c.LVX * c.LMUX * mu),
             // sin(2 atan x) = 2x/(1 + x²).
             ky: {
                 let x = fz / (c.PKY2 * fz0);
-                c.PKY1 * fz0 * (2.0 * x / (1.0 + x * x)) * c.LKY
+                x * 2.0 / (x * x + 1.0) * (c.PKY1 * fz0 * c.LKY)
             },
             cy: c.PCY1 * c.LCY,
-            dy: (c.PDY1 + c.PDY2 * dfz) * c.LMUY * mu * fz,
-            ey: (c.PEY1 + c.PEY2 * dfz) * c.LEY,
-            shy: (c.PHY1 + c.PHY2 * dfz) * c.LHY,
-            svy: fz * (c.PVY1 + c.PVY2 * dfz) * c.LVY * c.LMUY * mu,
+            dy: lin(c.PDY1, c.PDY2, dfz) * fz * (c.LMUY * mu),
+            ey: lin(c.PEY1, c.PEY2, dfz) * c.LEY,
+            shy: lin(c.PHY1, c.PHY2, dfz) * c.LHY,
+            svy: fz * lin(c.PVY1, c.PVY2, dfz) * (c.LVY * c.LMUY * mu),
         }
     }
 
     /// D_x sin(C_x atan(B_x x − E_x(B_x x − atan(B_x x)))) at shifted slip x (4.E9–4.E18).
     #[inline]
-    fn fx0_core(&self, l: &Load, x: f64) -> f64 {
-        let ex = (l.ex * (1.0 - self.c.PEX4 * x.signum())).min(1.0);
-        let bxx = l.kx / (l.cx * l.dx) * x;
-        l.dx * (l.cx * (bxx - ex * (bxx - bxx.atan())).atan()).sin()
+    fn fx0_core<T: Scalar>(&self, l: &Load<T>, x: T) -> T {
+        let ex = (l.ex * (1.0 - self.c.PEX4 * x.signum())).min(T::of(1.0));
+        let bxx = l.kx / (l.dx * l.cx) * x;
+        l.dx * ((bxx - ex * (bxx - bxx.atan())).atan() * l.cx).sin()
     }
 
     /// D_y sin(C_y atan(B_y x − E_y(B_y x − atan(B_y x)))) at shifted slip x (4.E19–4.E30).
     #[inline]
-    fn fy0_core(&self, l: &Load, x: f64) -> f64 {
-        let ey = (l.ey * (1.0 - self.c.PEY3 * x.signum())).min(1.0);
-        let byx = l.ky / (l.cy * l.dy) * x;
-        l.dy * (l.cy * (byx - ey * (byx - byx.atan())).atan()).sin()
+    fn fy0_core<T: Scalar>(&self, l: &Load<T>, x: T) -> T {
+        let ey = (l.ey * (1.0 - self.c.PEY3 * x.signum())).min(T::of(1.0));
+        let byx = l.ky / (l.dy * l.cy) * x;
+        l.dy * ((byx - ey * (byx - byx.atan())).atan() * l.cy).sin()
     }
 
     /// Forces and moment in the MF convention: slip κ, α* = tan α_MF, load F_z, road μ.
-    pub fn evaluate(&self, kappa: f64, alpha: f64, fz: f64, mu: f64) -> TyreForces {
+    pub fn evaluate<T: Scalar>(&self, kappa: T, alpha: T, fz: T, mu: f64) -> TyreForces<T> {
         let c = &self.c;
         let l = self.load(fz, mu);
+        let zero = T::of(0.0);
+        // cos(C atan(B x − E(B x − atan(B x)))), the weighting functions' shape (4.E53, 4.E61).
+        let weight = |b: T, cc: f64, e: T, x: T| -> T {
+            let bx = b * x;
+            ((bx - e * (bx - bx.atan())).atan() * cc).cos()
+        };
         let (fx, fy, fy0, svyk) = match self.combination {
             Combination::Uncombined => {
                 let fy0 = self.fy0_core(&l, alpha + l.shy) + l.svy;
-                (self.fx0_core(&l, kappa + l.shx) + l.svx, fy0, fy0, 0.0)
+                (self.fx0_core(&l, kappa + l.shx) + l.svx, fy0, fy0, zero)
             }
             Combination::Weighting => {
                 let fx0 = self.fx0_core(&l, kappa + l.shx) + l.svx;
                 let fy0 = self.fy0_core(&l, alpha + l.shy) + l.svy;
                 // 4.E50–4.E57: G_xα.
-                let shxa = c.RHX1;
-                let bxa = c.RBX1 * cos_atan(c.RBX2 * kappa) * c.LXAL;
-                let cxa = c.RCX1;
-                let exa = (c.REX1 + c.REX2 * l.dfz).min(1.0);
-                let g =
-                    |x: f64| (cxa * (bxa * x - exa * (bxa * x - (bxa * x).atan())).atan()).cos();
-                let fx = fx0 * g(alpha + shxa) / g(shxa);
+                let shxa = T::of(c.RHX1);
+                let bxa = cos_atan(kappa * c.RBX2) * (c.RBX1 * c.LXAL);
+                let exa = lin(c.REX1, c.REX2, l.dfz).min(T::of(1.0));
+                let fx =
+                    fx0 * weight(bxa, c.RCX1, exa, alpha + shxa) / weight(bxa, c.RCX1, exa, shxa);
                 // 4.E58–4.E67: G_yκ and S_Vyκ.
                 let mu_y = l.dy / fz;
-                let dvyk = mu_y * fz * (c.RVY1 + c.RVY2 * l.dfz) * cos_atan(c.RVY4 * alpha);
-                let svyk = dvyk * (c.RVY5 * (c.RVY6 * kappa).atan()).sin() * c.LVYKA;
-                let shyk = c.RHY1 + c.RHY2 * l.dfz;
-                let byk = c.RBY1 * cos_atan(c.RBY2 * (alpha - c.RBY3)) * c.LYKA;
-                let cyk = c.RCY1;
-                let eyk = (c.REY1 + c.REY2 * l.dfz).min(1.0);
-                let g =
-                    |x: f64| (cyk * (byk * x - eyk * (byk * x - (byk * x).atan())).atan()).cos();
-                (fx, fy0 * g(kappa + shyk) / g(shyk) + svyk, fy0, svyk)
+                let dvyk = mu_y * fz * lin(c.RVY1, c.RVY2, l.dfz) * cos_atan(alpha * c.RVY4);
+                let svyk = dvyk * ((kappa * c.RVY6).atan() * c.RVY5).sin() * c.LVYKA;
+                let shyk = lin(c.RHY1, c.RHY2, l.dfz);
+                let byk = cos_atan((alpha - c.RBY3) * c.RBY2) * (c.RBY1 * c.LYKA);
+                let eyk = lin(c.REY1, c.REY2, l.dfz).min(T::of(1.0));
+                let fy = fy0 * weight(byk, c.RCY1, eyk, kappa + shyk)
+                    / weight(byk, c.RCY1, eyk, shyk)
+                    + svyk;
+                (fx, fy, fy0, svyk)
             }
             Combination::FrictionEllipse => {
                 let k_s = kappa + l.shx;
                 let a_s = alpha + l.shy;
-                let rho = (k_s * k_s + a_s * a_s).sqrt();
-                if rho == 0.0 {
-                    (l.svx, l.svy, l.svy, 0.0)
+                if k_s.re() == 0.0 && a_s.re() == 0.0 {
+                    // No resultant slip: the force is the vertical shift, and its slope the
+                    // pure-slip stiffness along each slip (|ρ| has no derivative here).
+                    let fx = l.svx + k_s * (l.kx);
+                    let fy = l.svy + a_s * (l.ky);
+                    (fx, fy, fy, zero)
                 } else {
-                    let fx = k_s.abs() / rho * self.fx0_core(&l, k_s.signum() * rho) + l.svx;
-                    let fy = a_s.abs() / rho * self.fy0_core(&l, a_s.signum() * rho) + l.svy;
-                    (fx, fy, fy, 0.0)
+                    let rho = (k_s * k_s + a_s * a_s).sqrt();
+                    let fx =
+                        k_s.abs() / rho * self.fx0_core(&l, rho.copysign(k_s.signum())) + l.svx;
+                    let fy =
+                        a_s.abs() / rho * self.fy0_core(&l, rho.copysign(a_s.signum())) + l.svy;
+                    (fx, fy, fy, zero)
                 }
             }
         };
@@ -266,40 +289,52 @@ impl MagicFormula {
 
     /// Aligning moment (4.E31–4.E49 pure, 4.E71–4.E78 combined), γ = 0.
     #[allow(clippy::too_many_arguments)]
-    fn mz(
+    fn mz<T: Scalar>(
         &self,
-        l: &Load,
-        kappa: f64,
-        alpha: f64,
-        fx: f64,
-        fy: f64,
-        fy0: f64,
-        svyk: f64,
+        l: &Load<T>,
+        kappa: T,
+        alpha: T,
+        fx: T,
+        fy: T,
+        fy0: T,
+        svyk: T,
         mu: f64,
-    ) -> f64 {
+    ) -> T {
         let c = &self.c;
         let (fz, dfz, r0) = (l.fz, l.dfz, c.UNLOADED_RADIUS);
         let cos_a = cos_atan(alpha);
         let lmuy = c.LMUY * mu;
-        let alpha_t = alpha + c.QHZ1 + c.QHZ2 * dfz;
+        let alpha_t = alpha + lin(c.QHZ1, c.QHZ2, dfz);
         let alpha_r = alpha + l.shy + l.svy / l.ky;
-        let bt = (c.QBZ1 + c.QBZ2 * dfz + c.QBZ3 * dfz * dfz) * c.LKY / lmuy;
+        let bt = quad(c.QBZ1, c.QBZ2, c.QBZ3, dfz) * (c.LKY / lmuy);
         let ct = c.QCZ1;
-        let dt = fz * (c.QDZ1 + c.QDZ2 * dfz) * c.LTR * r0 / l.fz0;
-        let et = ((c.QEZ1 + c.QEZ2 * dfz + c.QEZ3 * dfz * dfz)
-            * (1.0 + c.QEZ4 * FRAC_2_PI * (bt * ct * alpha_t).atan()))
-        .min(1.0);
-        let br = c.QBZ9 * c.LKY / lmuy + c.QBZ10 * l.ky / l.dy;
-        let dr = fz * r0 * (c.QDZ6 + c.QDZ7 * dfz) * c.LRES * lmuy * cos_a;
-        let trail =
-            |a: f64| dt * (ct * (bt * a - et * (bt * a - (bt * a).atan())).atan()).cos() * cos_a;
-        let residual = |a: f64| dr * cos_atan(br * a);
+        let dt = fz * lin(c.QDZ1, c.QDZ2, dfz) * (c.LTR * r0 / l.fz0);
+        let et = (quad(c.QEZ1, c.QEZ2, c.QEZ3, dfz)
+            * ((bt * alpha_t * ct).atan() * (c.QEZ4 * FRAC_2_PI) + 1.0))
+            .min(T::of(1.0));
+        let br = l.ky / l.dy * c.QBZ10 + c.QBZ9 * c.LKY / lmuy;
+        let dr = fz * lin(c.QDZ6, c.QDZ7, dfz) * (r0 * c.LRES * lmuy) * cos_a;
+        let trail = |a: T| -> T {
+            let ba = bt * a;
+            dt * ((ba - et * (ba - ba.atan())).atan() * ct).cos() * cos_a
+        };
+        let residual = |a: T| dr * cos_atan(br * a);
         match self.combination {
             Combination::Uncombined => -trail(alpha_t) * fy0 + residual(alpha_r),
             _ => {
                 let r = l.kx / l.ky;
-                let eq = |a: f64| (a * a + r * r * kappa * kappa).sqrt().atan() * a.signum();
-                let s = r0 * (c.SSZ1 + c.SSZ2 * fy / l.fz0) * c.LS;
+                // α_eq = atan(√(α² + r²κ²))·sgn α (4.E77–4.E78); at α = κ = 0 it is α.
+                let eq = |a: T| -> T {
+                    if a.re() == 0.0 && kappa.re() == 0.0 {
+                        a
+                    } else {
+                        (a * a + r * r * kappa * kappa)
+                            .sqrt()
+                            .atan()
+                            .copysign(a.signum())
+                    }
+                };
+                let s = lin(c.SSZ1, c.SSZ2, fy / l.fz0) * (r0 * c.LS);
                 -trail(eq(alpha_t)) * (fy - svyk) + residual(eq(alpha_r)) + s * fx
             }
         }
@@ -308,13 +343,13 @@ impl MagicFormula {
 
 /// cos(atan(x)) = 1/√(1 + x²).
 #[inline]
-fn cos_atan(x: f64) -> f64 {
-    1.0 / (1.0 + x * x).sqrt()
+fn cos_atan<T: Scalar>(x: T) -> T {
+    T::of(1.0) / (x * x + 1.0).sqrt()
 }
 
 impl TyreModel for MagicFormula {
     #[inline]
-    fn forces(&self, slip: &SlipState, fz: f64, friction_scale: f64) -> TyreForces {
+    fn forces<T: Scalar>(&self, slip: &SlipState<T>, fz: T, friction_scale: f64) -> TyreForces<T> {
         let f = self.evaluate(slip.slip_ratio, -slip.tan_slip_angle, fz, friction_scale);
         if slip.vx < 0.0 {
             // Rolling backwards: the trail lies ahead of the contact (sgn V_x in 4.E42).

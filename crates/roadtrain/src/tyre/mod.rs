@@ -18,23 +18,35 @@ pub use brush::BrushTyre;
 pub use linear::LinearTyre;
 pub use magic_formula::MagicFormula;
 
+use crate::scalar::Scalar;
+
 /// Slip state of one contact patch (wheel frame).
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct SlipState {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlipState<T = f64> {
     /// Forward speed of the contact point along the wheel heading \[m/s\] (its sign says
     /// whether the wheel rolls forward).
-    pub vx: f64,
+    pub vx: T,
     /// Longitudinal slip κ \[-\].
-    pub slip_ratio: f64,
+    pub slip_ratio: T,
     /// tan α, the tangent of the slip angle \[-\]; the Magic Formula's α* (Pacejka 2012 eq. 4.E3).
-    pub tan_slip_angle: f64,
+    pub tan_slip_angle: T,
 }
 
-impl SlipState {
+impl<T: Scalar> Default for SlipState<T> {
+    fn default() -> Self {
+        SlipState {
+            vx: T::of(0.0),
+            slip_ratio: T::of(0.0),
+            tan_slip_angle: T::of(0.0),
+        }
+    }
+}
+
+impl<T: Scalar> SlipState<T> {
     /// Steady-state slips from contact velocities (vx, vy) and the wheel's circumferential
     /// speed Ω·r_e, with |V_x| bounded below by `v_low` \[m/s\].
-    pub fn steady(vx: f64, vy: f64, rolling_speed: f64, v_low: f64) -> Self {
-        let den = vx.abs().max(v_low);
+    pub fn steady(vx: T, vy: T, rolling_speed: T, v_low: f64) -> Self {
+        let den = vx.abs().max(T::of(v_low));
         SlipState {
             vx,
             slip_ratio: (rolling_speed - vx) / den,
@@ -43,27 +55,37 @@ impl SlipState {
     }
 
     /// Slip angle α \[rad\].
-    pub fn slip_angle(&self) -> f64 {
+    pub fn slip_angle(&self) -> T {
         self.tan_slip_angle.atan()
     }
 }
 
 /// Forces of the road on the tyre, in the wheel frame.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct TyreForces {
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TyreForces<T = f64> {
     /// Longitudinal force, forward positive \[N\] (the paper's −X).
-    pub longitudinal: f64,
+    pub longitudinal: T,
     /// Lateral force, to the left \[N\] (the paper's Y).
-    pub lateral: f64,
+    pub lateral: T,
     /// Aligning moment about the vertical axis, anticlockwise seen from above \[N·m\].
-    pub aligning_moment: f64,
+    pub aligning_moment: T,
+}
+
+impl<T: Scalar> Default for TyreForces<T> {
+    fn default() -> Self {
+        TyreForces {
+            longitudinal: T::of(0.0),
+            lateral: T::of(0.0),
+            aligning_moment: T::of(0.0),
+        }
+    }
 }
 
 /// A tyre force model.
 pub trait TyreModel {
     /// Forces for slip state `slip`, vertical load `fz` \[N\] (≤ 0: no contact, no force) and
     /// road friction scale `friction_scale` (1 = the tyre's reference road). Must not allocate.
-    fn forces(&self, slip: &SlipState, fz: f64, friction_scale: f64) -> TyreForces;
+    fn forces<T: Scalar>(&self, slip: &SlipState<T>, fz: T, friction_scale: f64) -> TyreForces<T>;
 
     /// Longitudinal slip stiffness ∂F_x/∂κ at zero slip and load `fz` \[N\].
     fn longitudinal_stiffness(&self, fz: f64) -> f64;
@@ -93,13 +115,13 @@ impl Tyre {
     /// M_z(α) → −M_z(−α) (MF-Tyre's TYRESIDE convention). Models that are odd in α give the
     /// same result either way.
     #[inline]
-    pub fn forces_on_side(
+    pub fn forces_on_side<T: Scalar>(
         &self,
         left: bool,
-        slip: &SlipState,
-        fz: f64,
+        slip: &SlipState<T>,
+        fz: T,
         friction_scale: f64,
-    ) -> TyreForces {
+    ) -> TyreForces<T> {
         if left {
             self.forces(slip, fz, friction_scale)
         } else {
@@ -119,7 +141,7 @@ impl Tyre {
 
 impl TyreModel for Tyre {
     #[inline]
-    fn forces(&self, slip: &SlipState, fz: f64, friction_scale: f64) -> TyreForces {
+    fn forces<T: Scalar>(&self, slip: &SlipState<T>, fz: T, friction_scale: f64) -> TyreForces<T> {
         if fz <= 0.0 {
             return TyreForces::default();
         }
