@@ -15,7 +15,7 @@ fn inputs(steer: SteerInput) -> Inputs {
 
 fn rhs_ems(c: &mut Criterion) {
     let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
-    let mut model = Model::new(
+    let mut model: Model = Model::new(
         &ems,
         &inputs(SteerInput::Constant { angle: 0.03 }),
         &Settings::new(1.0),

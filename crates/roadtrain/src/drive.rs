@@ -14,6 +14,7 @@
 //! balance, which on its own decelerates the combination at a.
 
 use crate::loads::GRAVITY;
+use crate::scalar::Scalar;
 use crate::vehicle::{Combination, Differential, Side};
 
 /// One spin degree of freedom.
@@ -127,13 +128,13 @@ impl Driveline {
 /// \[N·m\], resisting torque `resist` ≥ 0 \[N·m\] (brake and rolling resistance), tyre
 /// longitudinal forces summing to `fx` \[N\] (module documentation).
 #[inline]
-pub fn spin_acceleration(hub: &Hub, omega: f64, drive: f64, resist: f64, fx: f64) -> f64 {
-    let net = drive - hub.radius * fx;
+pub fn spin_acceleration<T: Scalar>(hub: &Hub, omega: T, drive: T, resist: T, fx: T) -> T {
+    let net = drive - fx * hub.radius;
     if omega > 0.0 {
         (net - resist) / hub.inertia
     } else {
         // At rest: held by the resisting torque unless the net torque overcomes it.
-        (net - resist).max(0.0) / hub.inertia
+        (net - resist).max(T::of(0.0)) / hub.inertia
     }
 }
 

@@ -10,7 +10,8 @@
 //! then determine two supports; a unit with more is statically indeterminate and must group
 //! its axles, and a unit with one support must have it under its load centre.
 
-use crate::chain::{Vec2, MAX_UNITS};
+use crate::chain::{zero, MAX_UNITS, V2};
+use crate::scalar::Scalar;
 use crate::vehicle::{Combination, CouplingKind, TyreLayout, Unit};
 
 /// Standard gravity used throughout \[m/s²\] (the value of the equation-of-motion fixtures).
@@ -204,14 +205,24 @@ struct UnitTransfer {
 }
 
 /// Inputs of the quasi-static transfer for one unit, all in the unit's own frame.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct UnitForces {
+#[derive(Debug, Clone, Copy)]
+pub struct UnitForces<T = f64> {
     /// Acceleration of the centre of gravity \[m/s²\].
-    pub acceleration: Vec2,
+    pub acceleration: V2<T>,
     /// Force on the unit at its front coupling \[N\].
-    pub front_coupling: Vec2,
+    pub front_coupling: V2<T>,
     /// Force on the unit at its rear coupling \[N\].
-    pub rear_coupling: Vec2,
+    pub rear_coupling: V2<T>,
+}
+
+impl<T: Scalar> Default for UnitForces<T> {
+    fn default() -> Self {
+        UnitForces {
+            acceleration: zero(),
+            front_coupling: zero(),
+            rear_coupling: zero(),
+        }
+    }
 }
 
 impl LoadTransfer {
@@ -333,20 +344,20 @@ impl LoadTransfer {
     /// Quasi-static axle loads `load` \[N\] and side transfers `transfer` \[N\] (to the right
     /// wheels, from the left) for the unit forces `units` and the lateral tyre force of each
     /// axle `axle_fy` \[N\] (unit frame); the groups' roll angles into `roll` \[rad\].
-    pub fn quasi_static(
+    pub fn quasi_static<T: Scalar>(
         &self,
-        units: &[UnitForces],
-        axle_fy: &[f64],
-        load: &mut [f64],
-        transfer: &mut [f64],
-        roll: &mut [f64; MAX_UNITS],
+        units: &[UnitForces<T>],
+        axle_fy: &[T],
+        load: &mut [T],
+        transfer: &mut [T],
+        roll: &mut [T; MAX_UNITS],
     ) {
-        let mut pitch = [0.0; MAX_UNITS];
-        let mut roll_moment = [0.0; MAX_UNITS];
+        let mut pitch = [T::of(0.0); MAX_UNITS];
+        let mut roll_moment = [T::of(0.0); MAX_UNITS];
         for (i, (u, f)) in self.units.iter().zip(units).enumerate() {
             pitch[i] = f.front_coupling[0] * u.front_height + f.rear_coupling[0] * u.rear_height
-                - u.mass * f.acceleration[0] * u.cog_height;
-            roll_moment[u.group] += u.mass * f.acceleration[1] * (u.cog_height - u.roll_axis)
+                - f.acceleration[0] * u.mass * u.cog_height;
+            roll_moment[u.group] += f.acceleration[1] * u.mass * (u.cog_height - u.roll_axis)
                 - f.front_coupling[1] * (u.front_height - u.roll_axis)
                 - f.rear_coupling[1] * (u.rear_height - u.roll_axis);
         }
@@ -354,12 +365,12 @@ impl LoadTransfer {
             roll[g] = roll_moment[g] / (self.group_stiffness[g] - self.group_mgd[g]);
         }
         for (k, a) in self.axles.iter().enumerate() {
-            let mut n = a.static_load;
-            for (i, p) in pitch.iter().enumerate().take(self.units.len()) {
-                n += a.influence[i] * p;
+            let mut n = T::of(a.static_load);
+            for (i, &p) in pitch.iter().enumerate().take(self.units.len()) {
+                n += p * a.influence[i];
             }
             load[k] = n;
-            transfer[k] = (a.roll_stiffness * roll[self.units[a.unit].group]
+            transfer[k] = (roll[self.units[a.unit].group] * a.roll_stiffness
                 + axle_fy[k] * a.roll_centre)
                 / a.track;
         }
@@ -369,26 +380,27 @@ impl LoadTransfer {
     /// lifts, pitching its unit) carries 0, and the unit's other axles share the difference in
     /// proportion to their loads, so each unit keeps its vertical balance (and ΣF_z = weight).
     /// The lift itself is an event (`sim.rs`).
-    pub fn effective_loads(&self, load: &[f64], out: &mut [f64]) {
+    pub fn effective_loads<T: Scalar>(&self, load: &[T], out: &mut [T]) {
         let scale = self.lift_scales(load);
         for ((a, &n), o) in self.axles.iter().zip(load).zip(out.iter_mut()) {
-            *o = n.max(0.0) * scale[a.unit];
+            *o = n.max(T::of(0.0)) * scale[a.unit];
         }
     }
 
     /// Per unit, the factor on its non-negative axle loads that restores its total.
-    fn lift_scales(&self, load: &[f64]) -> [f64; MAX_UNITS] {
-        let mut total = [0.0; MAX_UNITS];
-        let mut positive = [0.0; MAX_UNITS];
+    fn lift_scales<T: Scalar>(&self, load: &[T]) -> [T; MAX_UNITS] {
+        let zero = T::of(0.0);
+        let mut total = [zero; MAX_UNITS];
+        let mut positive = [zero; MAX_UNITS];
         for (a, &n) in self.axles.iter().zip(load) {
             total[a.unit] += n;
-            positive[a.unit] += n.max(0.0);
+            positive[a.unit] += n.max(zero);
         }
         std::array::from_fn(|u| {
             if positive[u] > 0.0 {
-                total[u].max(0.0) / positive[u]
+                total[u].max(zero) / positive[u]
             } else {
-                0.0
+                zero
             }
         })
     }
@@ -396,12 +408,12 @@ impl LoadTransfer {
     /// Tyre loads from axle loads and side transfers: each side carries N/2 ∓ Δ, bounded so
     /// that no tyre pulls (a lifted side carries 0 and the other the whole axle load), with N
     /// from [`LoadTransfer::effective_loads`].
-    pub fn wheel_loads(&self, load: &[f64], transfer: &[f64], fz: &mut [f64]) {
+    pub fn wheel_loads<T: Scalar>(&self, load: &[T], transfer: &[T], fz: &mut [T]) {
         let scale = self.lift_scales(load);
         for (f, &(k, sign, share)) in fz.iter_mut().zip(&self.wheel_axle) {
-            let n = load[k].max(0.0) * scale[self.axles[k].unit];
-            let d = transfer[k].clamp(-0.5 * n, 0.5 * n);
-            *f = share * (0.5 * n - sign * d);
+            let n = load[k].max(T::of(0.0)) * scale[self.axles[k].unit];
+            let d = transfer[k].max(n * -0.5).min(n * 0.5);
+            *f = (n * 0.5 - d * sign) * share;
         }
     }
 

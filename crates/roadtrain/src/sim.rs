@@ -6,7 +6,7 @@
 //! deflections (u, v) of every wheel (relaxation), and the lagged load of every axle and its
 //! side transfer (`loads.rs`). The right-hand side is [`Model::rhs`]; it allocates nothing.
 
-use crate::chain::{Motion, Pose, Vec2, MAX_DOF, MAX_UNITS};
+use crate::chain::{lift, zero, Motion, Pose, Vec2, MAX_DOF, MAX_UNITS, V2};
 use crate::drive::{spin_acceleration, BrakeApplication, Driveline};
 use crate::driver::{
     DriverOutput, PathFollower, ReferencePoint, SpeedControl, SpeedController, SteerInput,
@@ -15,6 +15,7 @@ use crate::dynamics::{Dynamics, UnitLoad};
 use crate::forces::{WheelForces, WheelInputs};
 use crate::integrate::{locate_root, DormandPrince, OdeSystem, Rk4, StepError, Stepper};
 use crate::loads::{LoadTransfer, UnitForces};
+use crate::scalar::Scalar;
 use crate::trajectory::{Column, Event, StopReason, Trajectory};
 use crate::vehicle::Combination;
 
@@ -209,16 +210,16 @@ impl Follower {
             edge,
             corner,
         };
-        let p0 = f.point(&vec![0.0; c.wheels.len()]);
+        let p0 = f.point(&vec![0.0f64; c.wheels.len()]);
         f.relative = [p0[0] - a.x, p0[1]];
         f.origin = p0;
         f
     }
 
     /// The reference point in the unit frame for road-wheel angles `steer` (per wheel).
-    fn point(&self, steer: &[f64]) -> Vec2 {
+    fn point<T: Scalar>(&self, steer: &[T]) -> Vec2 {
         if let Some((w, pivot, offset)) = self.edge {
-            let (sd, cd) = steer[w].sin_cos();
+            let (sd, cd) = steer[w].re().sin_cos();
             crate::forces::contact_point(pivot, offset, sd, cd)
         } else if let Some(c) = self.corner {
             c
@@ -291,13 +292,15 @@ impl Layout {
     }
 }
 
-/// The right-hand side: the vehicle, its inputs and all working memory.
+/// The right-hand side: the vehicle, its inputs and all working memory. `T` is the number
+/// type of the state ([`Scalar`]): `f64` to simulate, [`crate::scalar::Dual`] for the exact
+/// Jacobian of the linearisation.
 #[derive(Debug, Clone)]
-pub struct Model {
+pub struct Model<T = f64> {
     n: usize,
     layout: Layout,
     dynamics: Dynamics,
-    wheels: WheelForces,
+    wheels: WheelForces<T>,
     transfer: LoadTransfer,
     driveline: Driveline,
     combination: Combination,
@@ -317,34 +320,36 @@ pub struct Model {
     driver_out: DriverOutput,
     /// Reference point of the last evaluation, world frame \[m\].
     driver_point: Vec2,
+    /// Added to the steer input's angle (the linearisation's derivative along δ) \[rad\].
+    steer_offset: T,
     // Results of the last evaluation.
-    pose: Pose,
-    motion: Motion,
-    loads: [UnitLoad; MAX_UNITS],
-    steer: Vec<f64>,
-    fz: Vec<f64>,
+    pose: Pose<T>,
+    motion: Motion<T>,
+    loads: [UnitLoad<T>; MAX_UNITS],
+    steer: Vec<T>,
+    fz: Vec<T>,
     friction: Vec<f64>,
-    rolling_speed: Vec<f64>,
-    deflection_rate: Vec<f64>,
-    hub_drive: Vec<f64>,
-    hub_brake: Vec<f64>,
-    axle_fy: Vec<f64>,
-    axle_load: Vec<f64>,
-    axle_transfer: Vec<f64>,
-    qs_load: Vec<f64>,
-    qs_transfer: Vec<f64>,
-    roll: [f64; MAX_UNITS],
-    unit_forces: [UnitForces; MAX_UNITS],
-    acc: [Vec2; MAX_UNITS],
-    coupling: [Vec2; MAX_UNITS],
-    q: [f64; MAX_DOF],
-    sdot: [f64; MAX_DOF],
-    delta: f64,
-    drive_force: f64,
+    rolling_speed: Vec<T>,
+    deflection_rate: Vec<T>,
+    hub_drive: Vec<T>,
+    hub_brake: Vec<T>,
+    axle_fy: Vec<T>,
+    axle_load: Vec<T>,
+    axle_transfer: Vec<T>,
+    qs_load: Vec<T>,
+    qs_transfer: Vec<T>,
+    roll: [T; MAX_UNITS],
+    unit_forces: [UnitForces<T>; MAX_UNITS],
+    acc: [V2<T>; MAX_UNITS],
+    coupling: [V2<T>; MAX_UNITS],
+    q: [T; MAX_DOF],
+    sdot: [T; MAX_DOF],
+    delta: T,
+    drive_force: T,
     singular: bool,
 }
 
-impl Model {
+impl<T: Scalar> Model<T> {
     /// Right-hand side for a combination driven by `inputs`.
     ///
     /// # Panics
@@ -362,7 +367,8 @@ impl Model {
             .iter()
             .map(|b| (*b, driveline.hubs.iter().map(|h| b.torque(h)).collect()))
             .collect();
-        let static_loads: Vec<f64> = (0..na).map(|k| transfer.static_load(k)).collect();
+        let static_loads: Vec<T> = (0..na).map(|k| T::of(transfer.static_load(k))).collect();
+        let zero = T::of(0.0);
         Model {
             n,
             layout: Layout::new(n, nh, nw, na),
@@ -388,29 +394,34 @@ impl Model {
                 .map(|(k, _)| combination.units[0].axles[k].x),
             driver_out: DriverOutput::default(),
             driver_point: [0.0; 2],
+            steer_offset: zero,
             pose: Pose::default(),
             motion: Motion::default(),
             loads: [UnitLoad::default(); MAX_UNITS],
-            steer: vec![0.0; nw],
-            fz: combination.wheels.iter().map(|w| w.static_load).collect(),
+            steer: vec![zero; nw],
+            fz: combination
+                .wheels
+                .iter()
+                .map(|w| T::of(w.static_load))
+                .collect(),
             friction: vec![settings.friction_scale; nw],
-            rolling_speed: vec![0.0; nw],
-            deflection_rate: vec![0.0; 2 * nw],
-            hub_drive: vec![0.0; nh],
-            hub_brake: vec![0.0; nh],
-            axle_fy: vec![0.0; na],
+            rolling_speed: vec![zero; nw],
+            deflection_rate: vec![zero; 2 * nw],
+            hub_drive: vec![zero; nh],
+            hub_brake: vec![zero; nh],
+            axle_fy: vec![zero; na],
             axle_load: static_loads.clone(),
-            axle_transfer: vec![0.0; na],
+            axle_transfer: vec![zero; na],
             qs_load: static_loads,
-            qs_transfer: vec![0.0; na],
-            roll: [0.0; MAX_UNITS],
+            qs_transfer: vec![zero; na],
+            roll: [zero; MAX_UNITS],
             unit_forces: [UnitForces::default(); MAX_UNITS],
-            acc: [[0.0; 2]; MAX_UNITS],
-            coupling: [[0.0; 2]; MAX_UNITS],
-            q: [0.0; MAX_DOF],
-            sdot: [0.0; MAX_DOF],
-            delta: 0.0,
-            drive_force: 0.0,
+            acc: [[zero; 2]; MAX_UNITS],
+            coupling: [[zero; 2]; MAX_UNITS],
+            q: [zero; MAX_DOF],
+            sdot: [zero; MAX_DOF],
+            delta: zero,
+            drive_force: zero,
             singular: false,
             transfer,
             driveline,
@@ -444,12 +455,12 @@ impl Model {
     }
 
     /// Wheel results of the last evaluation.
-    pub fn wheels(&self) -> &WheelForces {
+    pub fn wheels(&self) -> &WheelForces<T> {
         &self.wheels
     }
 
     /// Unit resultants of the last evaluation.
-    pub fn loads(&self) -> &[UnitLoad; MAX_UNITS] {
+    pub fn loads(&self) -> &[UnitLoad<T>; MAX_UNITS] {
         &self.loads
     }
 
@@ -461,6 +472,12 @@ impl Model {
     /// Replaces the steer input (the linearisation perturbs a constant steer angle).
     pub fn set_steer_input(&mut self, steer: SteerInput) {
         self.steer_input = steer;
+    }
+
+    /// Adds `offset` to the steer input's road-wheel angle (with a dual number: the direction
+    /// of the derivative along δ) \[rad\].
+    pub fn set_steer_offset(&mut self, offset: T) {
+        self.steer_offset = offset;
     }
 
     /// What each entry of the state vector is.
@@ -518,11 +535,11 @@ impl Model {
     /// acceleration of every unit's CoG in its own frame, every articulation angle, and the
     /// lateral acceleration of the towing unit's driver-steered axle centre (its origin if it
     /// has none).
-    pub fn responses(&mut self, t: f64, y: &[f64], rates: &mut [f64], out: &mut [f64]) {
-        self.rhs(t, y, rates);
+    pub fn responses(&mut self, t: f64, y: &[T], rates: &mut [T], out: &mut [T]) {
+        self.evaluate(t, y, rates);
         let n = self.n;
         let s = &y[n + 2..2 * n + 4];
-        let mut acc: [Vec2; MAX_UNITS] = [[0.0; 2]; MAX_UNITS];
+        let mut acc: [V2<T>; MAX_UNITS] = [zero(); MAX_UNITS];
         self.dynamics
             .com_accelerations(&self.pose, s, &self.sdot, &self.motion, &mut acc);
         for i in 0..n {
@@ -536,13 +553,13 @@ impl Model {
         out[3 * n - 1] = acc[0][1] + self.sdot[2] * x;
     }
 
-    fn speeds<'a>(&self, y: &'a [f64]) -> &'a [f64] {
+    fn speeds<'a>(&self, y: &'a [T]) -> &'a [T] {
         &y[self.n + 2..2 * self.n + 4]
     }
 
     /// Tyre forces for the current loads, then the accelerations and the quasi-static loads
     /// they imply (into `qs_load`, `qs_transfer`).
-    fn forces_and_accelerations(&mut self, y: &[f64]) {
+    fn forces_and_accelerations(&mut self, y: &[T]) {
         let n = self.n;
         let l = self.layout;
         let s = &y[n + 2..2 * n + 4];
@@ -577,11 +594,11 @@ impl Model {
         self.dynamics
             .coupling_forces(&self.acc, &self.loads, &mut self.coupling);
         for i in 0..n {
-            let front = if i > 0 { self.coupling[i] } else { [0.0; 2] };
+            let front = if i > 0 { self.coupling[i] } else { zero() };
             let rear = if i + 1 < n {
                 [-self.coupling[i + 1][0], -self.coupling[i + 1][1]]
             } else {
-                [0.0; 2]
+                zero()
             };
             self.unit_forces[i] = UnitForces {
                 acceleration: self.pose.to_unit(i, self.acc[i]),
@@ -590,9 +607,11 @@ impl Model {
             };
         }
         // Mirror pairs are added first, so a mirrored manoeuvre gives the mirrored sums exactly.
-        self.axle_fy.fill(0.0);
+        self.axle_fy.fill(T::of(0.0));
         for (w, pair) in self.wheels.state.chunks(2).enumerate() {
-            let sum: f64 = pair.iter().map(|st| st.unit_lateral).sum();
+            let sum = pair
+                .iter()
+                .fold(T::of(0.0), |sum, st| sum + st.unit_lateral);
             self.axle_fy[self.transfer.wheel_axle(2 * w)] += sum;
         }
         self.transfer.quasi_static(
@@ -606,10 +625,17 @@ impl Model {
 }
 
 impl OdeSystem for Model {
-    /// ẏ (shared model.md §4.7, Eq. 3; docs/model.md on forces, loads, drive): pose → velocities → steer angles → torques →
-    /// loads → tyre forces → generalised forces → Cholesky solve → spin, deflection and load
-    /// rates.
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        self.evaluate(t, y, dydt);
+    }
+}
+
+impl<T: Scalar> Model<T> {
+    /// ẏ (shared model.md §4.7, Eq. 3; docs/model.md on forces, loads, drive): pose →
+    /// velocities → steer angles → torques → loads → tyre forces → generalised forces →
+    /// Cholesky solve → spin, deflection and load rates. The path follower works on the
+    /// values only (a linearisation is of the vehicle under open-loop steer).
+    pub fn evaluate(&mut self, t: f64, y: &[T], dydt: &mut [T]) {
         let n = self.n;
         let l = self.layout;
         let phi = &y[3..n + 2];
@@ -626,18 +652,20 @@ impl OdeSystem for Model {
         };
         self.delta = match self.follower {
             Some(_) => y[l.driver + 2],
-            None => self.steer_input.angle(t_in),
+            None => self.steer_offset + self.steer_input.angle(t_in),
         };
         self.combination
             .steer_angles(self.delta, phi, &mut self.steer);
         if let Some(f) = &self.follower {
-            let rho = f.point(&self.steer);
+            let rho = lift::<T>(f.point(&self.steer));
             let rho = self.pose.point(0, rho);
             let v = self.motion.point_velocity(&self.pose, 0, rho);
-            let (sin, cos) = y[2].sin_cos();
+            let (rho, v) = ([rho[0].re(), rho[1].re()], [v[0].re(), v[1].re()]);
+            let (sin, cos) = y[2].re().sin_cos();
+            let (x0, y0) = (y[0].re(), y[1].re());
             let world = [
-                y[0] + cos * rho[0] - sin * rho[1],
-                y[1] + sin * rho[0] + cos * rho[1],
+                x0 + cos * rho[0] - sin * rho[1],
+                y0 + sin * rho[0] + cos * rho[1],
             ];
             self.driver_point = world;
             let vw = [cos * v[0] - sin * v[1], sin * v[0] + cos * v[1]];
@@ -645,9 +673,9 @@ impl OdeSystem for Model {
             self.driver_out = f.law.command(
                 p,
                 vw,
-                y[2],
-                y[l.driver],
-                y[l.driver + 1],
+                y[2].re(),
+                y[l.driver].re(),
+                y[l.driver + 1].re(),
                 f.wheelbase,
                 f.relative[0],
                 f.relative[1],
@@ -657,7 +685,7 @@ impl OdeSystem for Model {
         // Torques on the hubs: the speed controller's traction or service braking, then the
         // brake applications.
         let (force, integral_rate) = if t_in >= self.release_time {
-            (0.0, 0.0)
+            (T::of(0.0), T::of(0.0))
         } else {
             self.speed
                 .demand(t_in, s[0], y[l.integral], self.total_mass)
@@ -668,18 +696,18 @@ impl OdeSystem for Model {
             self.hub_drive[h] = if force > 0.0 && hub.driven {
                 force * hub.radius / dl.n_driven as f64
             } else {
-                0.0
+                T::of(0.0)
             };
             let mut brake = if force < 0.0 && hub.braked && dl.braked_load > 0.0 {
                 -force * hub.radius * hub.static_load / dl.braked_load
             } else {
-                0.0
+                T::of(0.0)
             };
             for (b, torque) in &self.brakes {
                 brake += b.fraction(t_in) * torque[h];
             }
-            self.hub_brake[h] = brake.min(hub.max_brake_torque);
-            let omega = y[l.spin + h].max(0.0);
+            self.hub_brake[h] = brake.min(T::of(hub.max_brake_torque));
+            let omega = y[l.spin + h].max(T::of(0.0));
             for &w in &hub.wheels[..hub.n_wheels] {
                 self.rolling_speed[w] = omega * hub.radius;
             }
@@ -708,7 +736,7 @@ impl OdeSystem for Model {
                     .iter()
                     .zip(&self.axle_load)
                     .chain(self.qs_transfer.iter().zip(&self.axle_transfer))
-                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                    .fold(0.0f64, |m, (&a, &b)| m.max((a - b).re().abs()));
                 if change <= tolerance {
                     break;
                 }
@@ -724,19 +752,19 @@ impl OdeSystem for Model {
         dydt[2] = s[2];
         dydt[3..n + 2].copy_from_slice(&s[3..]);
         if self.singular {
-            dydt[n + 2..2 * n + 4].fill(f64::NAN);
+            dydt[n + 2..2 * n + 4].fill(T::of(f64::NAN));
         } else {
             dydt[n + 2..2 * n + 4].copy_from_slice(&self.sdot[..n + 2]);
         }
         dydt[l.integral] = integral_rate;
         for (h, hub) in self.driveline.hubs.iter().enumerate() {
-            let mut fx = 0.0;
-            let mut fz = 0.0;
+            let mut fx = T::of(0.0);
+            let mut fz = T::of(0.0);
             for &w in &hub.wheels[..hub.n_wheels] {
                 fx += self.wheels.state[w].forces.longitudinal;
                 fz += self.fz[w];
             }
-            let resist = self.hub_brake[h] + hub.rolling_resistance * fz * hub.radius;
+            let resist = self.hub_brake[h] + fz * hub.rolling_resistance * hub.radius;
             dydt[l.spin + h] = spin_acceleration(hub, y[l.spin + h], self.hub_drive[h], resist, fx);
         }
         dydt[l.deflection..l.load].copy_from_slice(&self.deflection_rate);
@@ -749,17 +777,18 @@ impl OdeSystem for Model {
                         (self.qs_transfer[k] - y[l.transfer + k]) / time_constant;
                 }
             }
-            _ => dydt[l.load..l.driver].fill(0.0),
+            _ => dydt[l.load..l.driver].fill(T::of(0.0)),
         }
         match &self.follower {
             Some(f) => {
-                dydt[l.driver] = self.driver_out.station_rate;
-                dydt[l.driver + 1] = self.driver_out.lateral_error;
-                dydt[l.driver + 2] = f
-                    .law
-                    .actuator_rate(y[l.driver + 2], self.driver_out.command);
+                dydt[l.driver] = T::of(self.driver_out.station_rate);
+                dydt[l.driver + 1] = T::of(self.driver_out.lateral_error);
+                dydt[l.driver + 2] = T::of(
+                    f.law
+                        .actuator_rate(y[l.driver + 2].re(), self.driver_out.command),
+                );
             }
-            None => dydt[l.driver..l.len].fill(0.0),
+            None => dydt[l.driver..l.len].fill(T::of(0.0)),
         }
     }
 }
@@ -998,7 +1027,7 @@ fn ltr(left: f64, right: f64) -> f64 {
 /// Simulates `combination` driven by `inputs` for `settings.duration` seconds, from
 /// straight running at `inputs.initial_speed` ([`Model::initial_state`]).
 pub fn simulate(combination: &Combination, inputs: &Inputs, settings: &Settings) -> Trajectory {
-    let model = Model::new(combination, inputs, settings);
+    let model: Model = Model::new(combination, inputs, settings);
     let y0 = model.initial_state(inputs.initial_speed);
     simulate_from(combination, inputs, settings, &y0)
 }
@@ -1014,7 +1043,7 @@ pub fn simulate_from(
     settings: &Settings,
     y0: &[f64],
 ) -> Trajectory {
-    let mut model = Model::new(combination, inputs, settings);
+    let mut model: Model = Model::new(combination, inputs, settings);
     let len = model.state_len();
     assert_eq!(y0.len(), len, "the initial state has the wrong length");
     let mut stepper: Box<dyn Stepper> = match settings.method {

@@ -44,7 +44,7 @@ fn rhs_and_steps_do_not_allocate() {
         start: 0.0,
     };
     let inputs = Inputs::new(steer, SpeedControl::Hold { target: 20.0 }, 20.0);
-    let mut model = Model::new(&ems, &inputs, &Settings::new(1.0));
+    let mut model: Model = Model::new(&ems, &inputs, &Settings::new(1.0));
     let y0 = model.initial_state(20.0);
     let mut dy = vec![0.0; y0.len()];
     let mut dp = DormandPrince::new(y0.len(), 1e-6, 1e-8);

@@ -3,6 +3,8 @@
 //! on the driven hubs or brake torque on the braked hubs (`drive.rs`); or the combination
 //! rolls freely (no drive, no brake).
 
+use crate::scalar::Scalar;
+
 /// What the longitudinal controller does.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SpeedControl {
@@ -49,17 +51,17 @@ impl SpeedController {
 
     /// Total longitudinal force demand \[N\] and the rate of the integral state, at time `t`
     /// \[s\], for speed `v0` \[m/s\], integral state `integral` \[m\] and total mass `mass` \[kg\].
-    pub fn demand(&self, t: f64, v0: f64, integral: f64, mass: f64) -> (f64, f64) {
+    pub fn demand<T: Scalar>(&self, t: f64, v0: T, integral: T, mass: f64) -> (T, T) {
         let target = match self.control {
-            SpeedControl::FreeRolling => return (0.0, 0.0),
+            SpeedControl::FreeRolling => return (T::of(0.0), T::of(0.0)),
             SpeedControl::Hold { target } => target,
             SpeedControl::Ramp { from, rate } => from + rate * t,
         };
-        let e = target - v0;
-        let raw = mass * (self.kp * e + self.ki * integral);
+        let e = -v0 + target;
+        let raw = (e * self.kp + integral * self.ki) * mass;
         let limit = mass * self.max_acceleration;
         let force = raw.clamp(-limit, limit);
         let winding_up = (raw > limit && e > 0.0) || (raw < -limit && e < 0.0);
-        (force, if winding_up { 0.0 } else { e })
+        (force, if winding_up { T::of(0.0) } else { e })
     }
 }

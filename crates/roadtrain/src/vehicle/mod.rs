@@ -11,6 +11,7 @@ pub mod spec;
 pub use load::{from_toml, from_toml_with, TyreSource, VehicleError, VehicleErrors};
 pub use spec::{CouplingKind, Differential, SteeringKind, TyreLayout, VehicleSpec};
 
+use crate::scalar::Scalar;
 use crate::tyre::Tyre;
 
 /// A validated combination of units.
@@ -207,18 +208,18 @@ impl Combination {
 
     /// Road-wheel angles of every wheel for driver angle `delta` and articulation angles `phi`
     /// (`phi[j-1]` is hinge j), written into `out` (one per wheel).
-    pub fn steer_angles(&self, delta: f64, phi: &[f64], out: &mut [f64]) {
+    pub fn steer_angles<T: Scalar>(&self, delta: T, phi: &[T], out: &mut [T]) {
         for (w, angle) in self.wheels.iter().zip(out.iter_mut()) {
             let axle = self.axle_of(w);
             *angle = match axle.steering {
-                Steering::Fixed => 0.0,
+                Steering::Fixed => T::of(0.0),
                 Steering::Driver {
                     ackermann_wheelbase: None,
                 } => delta,
                 Steering::Driver {
                     ackermann_wheelbase: Some(l),
                 } => ackermann_angle(delta, l, w.pivot[1]),
-                Steering::Command { hinge, ratio } => ratio * phi[hinge - 1],
+                Steering::Command { hinge, ratio } => phi[hinge - 1] * ratio,
             };
         }
     }
@@ -270,7 +271,7 @@ impl Combination {
 /// Ackermann road-wheel angle of a wheel whose kingpin is at lateral `y` (left positive) for
 /// the bicycle angle `delta` and steering wheelbase `l`: cot δ_w = cot δ − y / l, written with
 /// `atan2` so it stays defined through 90°. Odd in (delta, y) exactly.
-pub fn ackermann_angle(delta: f64, l: f64, y: f64) -> f64 {
+pub fn ackermann_angle<T: Scalar>(delta: T, l: f64, y: f64) -> T {
     let (s, c) = delta.sin_cos();
-    (l * s).atan2(l * c - y * s)
+    (s * l).atan2(c * l - s * y)
 }
