@@ -693,7 +693,8 @@ impl<T: Scalar> Model<T> {
         self.drive_force = force;
         let dl = &self.driveline;
         for (h, hub) in dl.hubs.iter().enumerate() {
-            self.hub_drive[h] = if force > 0.0 && hub.driven {
+            // At F = 0 exactly both branches give 0; the traction side carries the derivative.
+            self.hub_drive[h] = if force >= 0.0 && hub.driven {
                 force * hub.radius / dl.n_driven as f64
             } else {
                 T::of(0.0)

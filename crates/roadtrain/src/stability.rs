@@ -13,14 +13,16 @@
 //!    amplification RWA(f), yaw-rate gain, understeer and articulation gradients;
 //! 5. [`critical_speed`]: the speed where the least stable chain mode crosses Re λ = 0.
 //!
-//! The Jacobian is taken from the same right-hand side that the simulations integrate, by
-//! central differences with one Richardson extrapolation (error O(h⁴)); steps are set per
-//! kind of state from its physical scale (`jacobian_steps`).
+//! The Jacobian is exact: the same right-hand side that the simulations integrate is
+//! evaluated in forward-mode dual numbers ([`crate::scalar::Dual`]), one evaluation per state
+//! (and one for δ) giving one column to rounding. [`linearise_by_differences`] takes it by
+//! central differences with one Richardson extrapolation instead, as a cross-check.
 
 use nalgebra::{Complex, DMatrix, DVector};
 
 use crate::driver::{SpeedControl, SteerInput};
 use crate::linear::{self, LinearError, Mode};
+use crate::scalar::{parts, variable, Dual, Scalar};
 use crate::sim::{Inputs, Model, Settings, StateKind};
 use crate::vehicle::Combination;
 
@@ -162,7 +164,7 @@ pub struct Linearisation {
 }
 
 /// The model held at `point.speed` with the constant steer `point.steer`, default settings.
-pub fn model(c: &Combination, point: OperatingPoint) -> Model {
+pub fn model<T: Scalar>(c: &Combination, point: OperatingPoint) -> Model<T> {
     let inputs = Inputs::new(
         SteerInput::Constant { angle: point.steer },
         SpeedControl::Hold {
@@ -175,7 +177,7 @@ pub fn model(c: &Combination, point: OperatingPoint) -> Model {
 
 /// The states x of the linear model: all but the ignorable position and heading and the
 /// states these settings never change.
-fn kept_states(model: &Model) -> Vec<usize> {
+fn kept_states<T: Scalar>(model: &Model<T>) -> Vec<usize> {
     let frozen = model.frozen_states();
     model
         .state_kinds()
@@ -186,10 +188,10 @@ fn kept_states(model: &Model) -> Vec<usize> {
         .collect()
 }
 
-/// Finite-difference step of each kept state: 10⁻³ of the range over which the model is
-/// close to linear in it (1 % slip for speeds and deflections, 0.01 rad for angles, 1 % of
+/// Scale of each kept state for finite differences and Newton's convergence test: 10⁻³ of
+/// the range over which the model is close to linear in it (1 % slip for speeds and deflections, 0.01 rad for angles, 1 % of
 /// the static load for loads).
-fn jacobian_steps(model: &Model, y: &[f64], kept: &[usize], speed: f64) -> Vec<f64> {
+fn jacobian_steps<T: Scalar>(model: &Model<T>, y: &[f64], kept: &[usize], speed: f64) -> Vec<f64> {
     let kinds = model.state_kinds();
     let u = speed.abs().max(1.0);
     kept.iter()
@@ -212,19 +214,99 @@ fn jacobian_steps(model: &Model, y: &[f64], kept: &[usize], speed: f64) -> Vec<f
         .collect()
 }
 
-/// Evaluations of (ẋ_kept, y) at perturbed states and steer angles.
-struct Evaluator<'a> {
+/// The exact (A, B, C, D): the model in dual numbers, seeded along one state (or δ) at a time.
+struct Exact<'a> {
+    model: Model<Dual>,
+    kept: &'a [usize],
+    y: Vec<Dual>,
+    rates: Vec<Dual>,
+    out: Vec<Dual>,
+}
+
+/// Values and derivatives of (ẋ_kept, y) along one direction.
+struct Column {
+    f: Vec<f64>,
+    df: Vec<f64>,
+    g: Vec<f64>,
+    dg: Vec<f64>,
+}
+
+impl Exact<'_> {
+    fn new<'a>(c: &Combination, point: OperatingPoint, kept: &'a [usize]) -> Exact<'a> {
+        let model: Model<Dual> = model(c, point);
+        let len = model.state_len();
+        let m = model.response_names().len();
+        Exact {
+            model,
+            kept,
+            y: vec![Dual::of(0.0); len],
+            rates: vec![Dual::of(0.0); len],
+            out: vec![Dual::of(0.0); m],
+        }
+    }
+
+    /// (ẋ_kept, y) and their derivatives at state `y`, steer `steer`, along the state `dir`
+    /// (or δ when `None`).
+    fn column(&mut self, y: &[f64], steer: f64, dir: Option<usize>) -> Column {
+        for (d, &v) in self.y.iter_mut().zip(y) {
+            *d = Dual::of(v);
+        }
+        let mut offset = Dual::of(0.0);
+        match dir {
+            Some(i) => self.y[i] = variable(y[i], 1.0),
+            None => offset = variable(0.0, 1.0),
+        }
+        self.model
+            .set_steer_input(SteerInput::Constant { angle: steer });
+        self.model.set_steer_offset(offset);
+        self.model
+            .responses(0.0, &self.y, &mut self.rates, &mut self.out);
+        let f: Vec<(f64, f64)> = self.kept.iter().map(|&i| parts(self.rates[i])).collect();
+        let g: Vec<(f64, f64)> = self.out.iter().map(|&o| parts(o)).collect();
+        Column {
+            f: f.iter().map(|p| p.0).collect(),
+            df: f.iter().map(|p| p.1).collect(),
+            g: g.iter().map(|p| p.0).collect(),
+            dg: g.iter().map(|p| p.1).collect(),
+        }
+    }
+
+    /// (ẋ_kept, y) at (y, steer).
+    fn eval(&mut self, y: &[f64], steer: f64) -> (Vec<f64>, Vec<f64>) {
+        let c = self.column(y, steer, None);
+        (c.f, c.g)
+    }
+
+    /// (A, B, C, D) at (y, steer).
+    fn jacobian(&mut self, y: &[f64], steer: f64) -> Abcd {
+        let n = self.kept.len();
+        let m = self.out.len();
+        let mut a = DMatrix::zeros(n, n);
+        let mut c = DMatrix::zeros(m, n);
+        for (j, &i) in self.kept.iter().enumerate() {
+            let col = self.column(y, steer, Some(i));
+            a.column_mut(j).copy_from_slice(&col.df);
+            c.column_mut(j).copy_from_slice(&col.dg);
+        }
+        let col = self.column(y, steer, None);
+        (a, DVector::from_vec(col.df), c, DVector::from_vec(col.dg))
+    }
+}
+
+/// Central differences of (ẋ_kept, y) at perturbed states and steer angles (the cross-check
+/// of [`Exact`]).
+struct Differences<'a> {
     model: &'a mut Model,
     kept: &'a [usize],
     rates: Vec<f64>,
     out: Vec<f64>,
 }
 
-impl Evaluator<'_> {
-    fn new<'a>(model: &'a mut Model, kept: &'a [usize]) -> Evaluator<'a> {
+impl Differences<'_> {
+    fn new<'a>(model: &'a mut Model, kept: &'a [usize]) -> Differences<'a> {
         let len = model.state_len();
         let m = model.response_names().len();
-        Evaluator {
+        Differences {
             model,
             kept,
             rates: vec![0.0; len],
@@ -310,9 +392,10 @@ impl Evaluator<'_> {
 /// The steady state at `point`: Newton's method on ẋ_kept = 0 from straight running at the
 /// speed, stepping the steer angle up in 0.1° steps for a turn. Returns the full state.
 pub fn equilibrium(c: &Combination, point: OperatingPoint) -> Result<Vec<f64>, StabilityError> {
-    let mut model = model(c, point);
-    let kept = kept_states(&model);
-    let mut y = model.initial_state(point.speed);
+    let start: Model = model(c, point);
+    let kept = kept_states(&start);
+    let mut y = start.initial_state(point.speed);
+    let mut ev = Exact::new(c, point, &kept);
     let fail = |reason: String| StabilityError::NoEquilibrium {
         speed_kmh: point.speed * 3.6,
         steer_deg: point.steer.to_degrees(),
@@ -323,18 +406,17 @@ pub fn equilibrium(c: &Combination, point: OperatingPoint) -> Result<Vec<f64>, S
         let steer = point.steer * stage as f64 / stages as f64;
         let mut converged = false;
         for _ in 0..40 {
-            let steps = jacobian_steps(&model, &y, &kept, point.speed);
-            let mut ev = Evaluator::new(&mut model, &kept);
+            let steps = jacobian_steps(&start, &y, &kept, point.speed);
             let (f, _) = ev.eval(&y, steer);
             if f.iter().any(|v| !v.is_finite()) {
                 return Err(fail("the right-hand side is not finite".into()));
             }
-            let (a, ..) = ev.jacobian(&y, steer, &steps, false);
+            let (a, ..) = ev.jacobian(&y, steer);
             let dx = a
                 .full_piv_lu()
                 .solve(&DVector::from_vec(f))
                 .ok_or_else(|| fail("the Jacobian is singular".into()))?;
-            // Size of the step relative to each state's finite-difference step.
+            // Size of the step relative to each state's scale.
             let size = dx
                 .iter()
                 .zip(&steps)
@@ -359,32 +441,50 @@ pub fn equilibrium(c: &Combination, point: OperatingPoint) -> Result<Vec<f64>, S
     Ok(y)
 }
 
-/// The linear model about the steady state at `point`.
+/// The linear model about the steady state at `point`, with the exact Jacobian.
 pub fn linearise(c: &Combination, point: OperatingPoint) -> Result<Linearisation, StabilityError> {
-    linearise_with_step_factor(c, point, 1.0)
+    let y = equilibrium(c, point)?;
+    let probe: Model = model(c, point);
+    let kept = kept_states(&probe);
+    let mut ev = Exact::new(c, point, &kept);
+    let (_, responses) = ev.eval(&y, point.steer);
+    let abcd = ev.jacobian(&y, point.steer);
+    Ok(assemble(&probe, point, y, responses, kept, abcd))
 }
 
-/// [`linearise`] with every finite-difference step multiplied by `factor` (to check that
-/// the result does not depend on the step).
-pub fn linearise_with_step_factor(
+/// [`linearise`] with the Jacobian by Richardson-extrapolated central differences, every
+/// step (`jacobian_steps`) multiplied by `factor`: the cross-check of the exact one.
+pub fn linearise_by_differences(
     c: &Combination,
     point: OperatingPoint,
     factor: f64,
 ) -> Result<Linearisation, StabilityError> {
     let y = equilibrium(c, point)?;
-    let mut model = model(c, point);
-    let kept = kept_states(&model);
-    let kinds_all = model.state_kinds();
-    let steps: Vec<f64> = jacobian_steps(&model, &y, &kept, point.speed)
+    let mut probe: Model = model(c, point);
+    let kept = kept_states(&probe);
+    let steps: Vec<f64> = jacobian_steps(&probe, &y, &kept, point.speed)
         .iter()
         .map(|h| h * factor)
         .collect();
-    let outputs = model.response_names();
-    let n_units = model.n_units();
-    let mut ev = Evaluator::new(&mut model, &kept);
+    let mut ev = Differences::new(&mut probe, &kept);
     let (_, responses) = ev.eval(&y, point.steer);
-    let (a, b, cm, d) = ev.jacobian(&y, point.steer, &steps, true);
-    Ok(Linearisation {
+    let abcd = ev.jacobian(&y, point.steer, &steps, true);
+    Ok(assemble(&probe, point, y, responses, kept, abcd))
+}
+
+/// (A, B, C, D).
+type Abcd = (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>);
+
+fn assemble(
+    model: &Model,
+    point: OperatingPoint,
+    y: Vec<f64>,
+    responses: Vec<f64>,
+    kept: Vec<usize>,
+    (a, b, c, d): Abcd,
+) -> Linearisation {
+    let kinds_all = model.state_kinds();
+    Linearisation {
         point,
         equilibrium: y,
         equilibrium_responses: responses,
@@ -392,11 +492,11 @@ pub fn linearise_with_step_factor(
         states: kept,
         a,
         b,
-        c: cm,
+        c,
         d,
-        outputs,
-        n_units,
-    })
+        outputs: model.response_names(),
+        n_units: model.n_units(),
+    }
 }
 
 type ComplexVector = DVector<Complex<f64>>;
@@ -670,7 +770,7 @@ mod tests {
     fn straight_running_is_an_equilibrium_of_the_ems() {
         let c = ems();
         let y = equilibrium(&c, OperatingPoint::straight(80.0 / 3.6)).unwrap();
-        let mut m = model(&c, OperatingPoint::straight(80.0 / 3.6));
+        let mut m: Model = model(&c, OperatingPoint::straight(80.0 / 3.6));
         let mut rates = vec![0.0; y.len()];
         m.rhs(0.0, &y, &mut rates);
         let n = c.n_units();

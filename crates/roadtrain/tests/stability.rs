@@ -9,8 +9,8 @@ use roadtrain::manoeuvre;
 use roadtrain::measure::{peaks_after, yaw_damping_of};
 use roadtrain::sim::{simulate_from, Inputs, Settings};
 use roadtrain::stability::{
-    critical_speed, equilibrium, least_damped, linearise, steady_state, Group, Linearisation,
-    OperatingPoint,
+    critical_speed, equilibrium, least_damped, linearise, linearise_by_differences, steady_state,
+    Group, Linearisation, OperatingPoint,
 };
 use roadtrain::vehicle::{from_toml, presets, Combination};
 
@@ -324,9 +324,30 @@ fn eigenvalues_do_not_depend_on_the_units_of_the_states() {
     let s: Vec<f64> = (0..n).map(|i| 10f64.powi((i % 9) as i32 - 4)).collect();
     let scaled = DMatrix::from_fn(n, n, |i, j| s[i] * lin.a[(i, j)] / s[j]);
     let (a, b) = (eigenvalues(&lin), linear::eigenvalues(&scaled).unwrap());
-    for (x, y) in a.iter().zip(&b) {
-        assert!((x - y).norm() < 1e-8 * x.norm().max(1.0), "{x} vs {y}");
+    // Identical tyres give clusters of equal eigenvalues (−u/σ of every tyre), which no
+    // algorithm resolves to better than a root of the rounding error; every simple eigenvalue
+    // must come back to 1e-8 (the chain's modes among them).
+    let mut simple = 0;
+    for x in &a {
+        let gap = a
+            .iter()
+            .filter(|y| *y != x)
+            .map(|y| (x - y).norm())
+            .fold(f64::INFINITY, f64::min);
+        if gap < 1e-3 * x.norm().max(1.0) {
+            continue;
+        }
+        simple += 1;
+        let nearest = b
+            .iter()
+            .map(|y| (x - y).norm())
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest < 1e-8 * x.norm().max(1.0), "{x}: nearest {nearest}");
     }
+    let chain = least_damped(&lin.modes().unwrap()).unwrap().mode.eigenvalue;
+    assert!(b.iter().any(|y| (chain - y).norm() < 1e-9 * chain.norm()));
+    eprintln!("{simple} of {} eigenvalues are simple", a.len());
+    assert!(simple >= 20);
 }
 
 #[test]
@@ -367,25 +388,53 @@ fn left_and_right_steady_turns_have_the_same_modes() {
     assert!(l != s);
 }
 
+/// Largest entry of |X − Y| relative to the largest entry of its row of X (rows of A, B, C
+/// and D span N, m/s², rad/s² … so each is compared on its own scale).
+fn row_error(x: &DMatrix<f64>, y: &DMatrix<f64>) -> f64 {
+    (0..x.nrows())
+        .map(|i| {
+            let scale = x.row(i).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            let err = (x.row(i) - y.row(i))
+                .iter()
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            if scale > 0.0 {
+                err / scale
+            } else {
+                err
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
 #[test]
-fn the_jacobian_does_not_depend_on_the_difference_step() {
-    // Richardson-extrapolated central differences: halving the steps (inside linearise the
-    // error is O(h⁴)) leaves the chain's eigenvalues unchanged to 1e-6 relative. Checked by
-    // comparing with plain central differences of the right-hand side at 10× the step.
+fn the_exact_jacobian_matches_central_differences() {
+    // The dual-number Jacobian against Richardson-extrapolated central differences of the
+    // same right-hand side, at two step sizes, on the EMS (MF tyres, relaxation, load lag,
+    // wheel spin) in straight running and in a 1.5 m/s² turn.
     let c = ems();
-    let lin = linearise(&c, OperatingPoint::straight(88.0 / 3.6)).unwrap();
-    let ld = least_damped(&lin.modes().unwrap()).unwrap().mode;
-    let crude = roadtrain::stability::linearise_with_step_factor(
-        &c,
+    for point in [
         OperatingPoint::straight(88.0 / 3.6),
-        10.0,
-    )
-    .unwrap();
-    let lc = least_damped(&crude.modes().unwrap()).unwrap().mode;
-    assert!(
-        (ld.eigenvalue - lc.eigenvalue).norm() < 1e-6 * ld.eigenvalue.norm(),
-        "{ld:?} vs {lc:?}"
-    );
+        OperatingPoint {
+            speed: 70.0 / 3.6,
+            steer: 0.025,
+        },
+    ] {
+        let exact = linearise(&c, point).unwrap();
+        for factor in [1.0, 10.0] {
+            let fd = linearise_by_differences(&c, point, factor).unwrap();
+            let ea = row_error(&exact.a, &fd.a);
+            let ec = row_error(&exact.c, &fd.c);
+            let eb = (&exact.b - &fd.b).amax() / exact.b.amax();
+            let ed = (&exact.d - &fd.d).amax() / exact.d.amax().max(1e-300);
+            eprintln!("{point:?}, steps ×{factor}: A {ea:.1e}, B {eb:.1e}, C {ec:.1e}, D {ed:.1e}");
+            assert!(ea < 1e-6 && eb < 1e-6 && ec < 1e-6 && ed < 1e-6);
+            let (l, m) = (
+                least_damped(&exact.modes().unwrap()).unwrap().mode,
+                least_damped(&fd.modes().unwrap()).unwrap().mode,
+            );
+            assert!((l.eigenvalue - m.eigenvalue).norm() < 1e-7 * l.eigenvalue.norm());
+        }
+    }
 }
 
 #[test]
