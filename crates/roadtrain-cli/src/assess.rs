@@ -39,7 +39,7 @@ pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
     let speeds: Vec<f64> = (2..=14).map(|k| 10.0 * k as f64).collect();
     let (done, study) = rayon::join(
         || run_manoeuvres(c, &bar),
-        || stability::study(c, &speeds, 80.0),
+        || stability::study(c, &speeds, 80.0, 0.0),
     );
     bar.finish_and_clear();
     let done = done?;

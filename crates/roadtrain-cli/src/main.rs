@@ -56,6 +56,10 @@ enum Command {
         /// Speed of the frequency response and the steady-state gains [km/h] (ISO 14791: 80).
         #[arg(long, default_value_t = 80.0)]
         response_speed: f64,
+        /// Linearise about steady turns at this lateral acceleration of the towing unit
+        /// [m/s², positive left] instead of straight running.
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+        ay: f64,
         /// Output directory.
         #[arg(long, default_value = "stability")]
         out: PathBuf,
@@ -208,13 +212,17 @@ fn run(cli: Cli) -> Result<ExitCode> {
             vehicle,
             speeds,
             response_speed,
+            ay,
             out,
         } => {
             let c = load_vehicle(vehicle.as_deref())?;
             let speeds = stability::parse_speeds(&speeds)?;
             let response_speed = positive("--response-speed", response_speed)?;
+            if !ay.is_finite() {
+                bail!("--ay = {ay} must be a number (m/s²)");
+            }
             let start = std::time::Instant::now();
-            let s = stability::study(&c, &speeds, response_speed)?;
+            let s = stability::study(&c, &speeds, response_speed, ay)?;
             stability::write(&c, &s, &out)?;
             print!("{}", stability::table(&c, &s));
             eprintln!(

@@ -35,6 +35,8 @@ pub struct AtSpeed {
 
 /// The whole study.
 pub struct Study {
+    /// Lateral acceleration of the steady turns analysed (0: straight running) \[m/s²\].
+    pub lateral_acceleration: f64,
     /// Modes at each analysed speed.
     pub speeds: Vec<AtSpeed>,
     /// Least damping of the chain's oscillatory modes at [`REPORT_SPEEDS_KMH`].
@@ -79,21 +81,24 @@ pub fn parse_speeds(spec: &str) -> Result<Vec<f64>> {
     Ok((0..=n).map(|k| from + step * k as f64).collect())
 }
 
-fn modes_at(c: &Combination, kmh: f64) -> Result<Vec<ModeShape>> {
-    let lin = linearise(c, OperatingPoint::straight(kmh / 3.6))
-        .with_context(|| format!("linearising at {kmh} km/h"))?;
+fn modes_at(c: &Combination, kmh: f64, ay: f64) -> Result<Vec<ModeShape>> {
+    let lin = OperatingPoint::turn(c, kmh / 3.6, ay)
+        .and_then(|p| linearise(c, p))
+        .with_context(|| format!("linearising at {kmh} km/h, a_y = {ay} m/s²"))?;
     Ok(lin.modes()?)
 }
 
-/// Runs the study: modes at every speed of `speeds_kmh` (in parallel), the critical speed,
-/// the least damping at the report speeds, and the frequency response at `response_kmh`.
-pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64) -> Result<Study> {
+/// Runs the study about straight running (`ay` = 0) or steady turns at lateral acceleration
+/// `ay` \[m/s²\]: modes at every speed of `speeds_kmh` (in parallel), the critical speed, the
+/// least damping at the report speeds, and the frequency response at `response_kmh`; the
+/// steady-state gains are those of straight running.
+pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64, ay: f64) -> Result<Study> {
     let speeds: Vec<AtSpeed> = speeds_kmh
         .par_iter()
         .map(|&kmh| {
             Ok(AtSpeed {
                 speed_kmh: kmh,
-                modes: modes_at(c, kmh)?,
+                modes: modes_at(c, kmh, ay)?,
             })
         })
         .collect::<Result<_>>()?;
@@ -103,7 +108,7 @@ pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64) -> Result<S
             let least = |m: &[ModeShape]| least_damped(m).map(|m| m.mode.damping);
             Ok(match speeds.iter().find(|a| a.speed_kmh == kmh) {
                 Some(a) => (kmh, least(&a.modes)),
-                None => (kmh, least(&modes_at(c, kmh)?)),
+                None => (kmh, least(&modes_at(c, kmh, ay)?)),
             })
         })
         .collect::<Result<Vec<_>>>()?;
@@ -114,10 +119,13 @@ pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64) -> Result<S
         .collect();
     let critical_speed_kmh = match growth.iter().position(|&g| g >= 0.0) {
         Some(0) => Some(speeds[0].speed_kmh),
-        Some(k) => {
-            stability::critical_speed(c, speeds[k - 1].speed_kmh / 3.6, speeds[k].speed_kmh / 3.6)?
-                .map(|u| u * 3.6)
-        }
+        Some(k) => stability::critical_speed(
+            c,
+            speeds[k - 1].speed_kmh / 3.6,
+            speeds[k].speed_kmh / 3.6,
+            ay,
+        )?
+        .map(|u| u * 3.6),
         None => None,
     };
     let points: Vec<(f64, f64)> = speeds
@@ -126,10 +134,11 @@ pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64) -> Result<S
         .filter_map(|s| least_damped(&s.modes).map(|m| (s.speed_kmh, m.mode.damping)))
         .collect();
     let extrapolated_kmh = linear::extrapolated_zero_damping_speed(&points);
-    let response_model = linearise(c, OperatingPoint::straight(response_kmh / 3.6))?;
+    let response_model = linearise(c, OperatingPoint::turn(c, response_kmh / 3.6, ay)?)?;
     let rwa_peak = response_model.rwa_peak(RWA_RANGE_HZ.0, RWA_RANGE_HZ.1)?;
     let steady = steady_state(c, response_kmh / 3.6)?;
     Ok(Study {
+        lateral_acceleration: ay,
         speeds,
         least_damping,
         critical_speed_kmh,
@@ -150,6 +159,7 @@ pub fn json(c: &Combination, s: &Study) -> Value {
     let st = &s.steady;
     json!({
         "vehicle": c.name,
+        "lateral_acceleration_m_s2": s.lateral_acceleration,
         "speeds_kmh": s.speeds.iter().map(|a| a.speed_kmh).collect::<Vec<_>>(),
         "critical_speed_kmh": s.critical_speed_kmh,
         "extrapolated_zero_damping_speed_kmh": s.extrapolated_kmh,
@@ -377,10 +387,32 @@ fn fmt_opt(v: Option<f64>, digits: usize) -> String {
 }
 
 /// The terminal summary.
+/// What the study linearised about, in words.
+fn about(s: &Study) -> String {
+    if s.lateral_acceleration == 0.0 {
+        "straight running".into()
+    } else {
+        format!(
+            "steady turns at a_y = {} m/s² ({})",
+            s.lateral_acceleration,
+            if s.lateral_acceleration > 0.0 {
+                "left"
+            } else {
+                "right"
+            }
+        )
+    }
+}
+
 pub fn table(c: &Combination, s: &Study) -> String {
     let mut out = format!(
-        "{:>9} {:>10} {:>9}  {}\n",
-        "speed", "frequency", "damping", "least-damped chain mode"
+        "{}, linearised about {}\n{:>9} {:>10} {:>9}  {}\n",
+        c.name,
+        about(s),
+        "speed",
+        "frequency",
+        "damping",
+        "least-damped chain mode"
     );
     for a in &s.speeds {
         match least_damped(&a.modes) {
@@ -436,7 +468,8 @@ pub fn html_section(c: &Combination, s: &Study) -> Result<String> {
     let (lo, hi) = speed_range(s);
     let _ = write!(
         h,
-        "<p>The nonlinear model linearised about straight running at {lo}–{hi} km/h; modes are named by the states that carry them (participation factors).</p><table id=\"stability-table\"><tbody>"
+        "<p>The nonlinear model linearised (exact Jacobian) about {} at {lo}–{hi} km/h; modes are named by the states that carry them (participation factors).</p><table id=\"stability-table\"><tbody>",
+        esc(&about(s))
     );
     let mut row = |k: &str, v: String| {
         let _ = write!(

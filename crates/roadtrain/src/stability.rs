@@ -41,6 +41,50 @@ impl OperatingPoint {
     pub fn straight(speed: f64) -> Self {
         OperatingPoint { speed, steer: 0.0 }
     }
+
+    /// The steady turn at `speed` \[m/s\] in which the towing unit's lateral acceleration is
+    /// `ay` \[m/s²\] (positive: a left turn): the steer angle by the secant method on the
+    /// steady states, from the linear steady-state gain, to 10⁻⁶ relative.
+    pub fn turn(c: &Combination, speed: f64, ay: f64) -> Result<Self, StabilityError> {
+        if ay == 0.0 {
+            return Ok(Self::straight(speed));
+        }
+        let fail = |reason: String| StabilityError::NoEquilibrium {
+            speed_kmh: speed * 3.6,
+            steer_deg: f64::NAN,
+            reason,
+        };
+        let straight = linearise(c, Self::straight(speed))?;
+        let k = straight
+            .output("unit0_ay_m_s2")
+            .expect("a lateral-acceleration response");
+        let gain = straight.steady_gains()?[k];
+        let ay_at = |steer: f64| -> Result<f64, StabilityError> {
+            let y = equilibrium(c, OperatingPoint { speed, steer })?;
+            let mut m: Model = model(c, OperatingPoint { speed, steer });
+            let mut rates = vec![0.0; y.len()];
+            let mut out = vec![0.0; m.response_names().len()];
+            m.responses(0.0, &y, &mut rates, &mut out);
+            Ok(out[k] - ay)
+        };
+        let (mut x0, mut x1) = (0.0, ay / gain);
+        let (mut f0, mut f1) = (-ay, ay_at(x1)?);
+        for _ in 0..30 {
+            if f1.abs() <= 1e-6 * ay.abs() {
+                return Ok(OperatingPoint { speed, steer: x1 });
+            }
+            let x2 = x1 - f1 * (x1 - x0) / (f1 - f0);
+            if !x2.is_finite() || x2.abs() > 1.0 {
+                break;
+            }
+            (x0, f0) = (x1, f1);
+            x1 = x2;
+            f1 = ay_at(x1)?;
+        }
+        Err(fail(format!(
+            "no steady turn with a lateral acceleration of {ay} m/s² (the tyres may not hold it)"
+        )))
+    }
 }
 
 /// Why an analysis failed.
@@ -390,7 +434,8 @@ impl Differences<'_> {
 }
 
 /// The steady state at `point`: Newton's method on ẋ_kept = 0 from straight running at the
-/// speed, stepping the steer angle up in 0.1° steps for a turn. Returns the full state.
+/// speed; for a turn, continuation in the steer angle with steps that halve when Newton's
+/// method fails and double when it succeeds. Returns the full state.
 pub fn equilibrium(c: &Combination, point: OperatingPoint) -> Result<Vec<f64>, StabilityError> {
     let start: Model = model(c, point);
     let kept = kept_states(&start);
@@ -401,44 +446,70 @@ pub fn equilibrium(c: &Combination, point: OperatingPoint) -> Result<Vec<f64>, S
         steer_deg: point.steer.to_degrees(),
         reason,
     };
-    let stages = (point.steer.abs() / 0.1f64.to_radians()).ceil().max(1.0) as usize;
-    for stage in 1..=stages {
-        let steer = point.steer * stage as f64 / stages as f64;
-        let mut converged = false;
-        for _ in 0..40 {
-            let steps = jacobian_steps(&start, &y, &kept, point.speed);
-            let (f, _) = ev.eval(&y, steer);
-            if f.iter().any(|v| !v.is_finite()) {
-                return Err(fail("the right-hand side is not finite".into()));
+    let (mut reached, mut step) = (0.0, point.steer);
+    loop {
+        let target = if (point.steer - reached).abs() <= step.abs() {
+            point.steer
+        } else {
+            reached + step
+        };
+        match newton(&mut ev, &start, &kept, &y, target, point.speed) {
+            Ok(next) => {
+                y = next;
+                reached = target;
+                if reached == point.steer {
+                    return Ok(y);
+                }
+                step *= 2.0;
             }
-            let (a, ..) = ev.jacobian(&y, steer);
-            let dx = a
-                .full_piv_lu()
-                .solve(&DVector::from_vec(f))
-                .ok_or_else(|| fail("the Jacobian is singular".into()))?;
-            // Size of the step relative to each state's scale.
-            let size = dx
-                .iter()
-                .zip(&steps)
-                .fold(0.0f64, |m, (d, h)| m.max((d / h).abs()));
-            for (j, &i) in kept.iter().enumerate() {
-                y[i] -= dx[j];
+            Err(reason) => {
+                if point.steer == 0.0 || step.abs() < 1e-7 {
+                    return Err(fail(reason));
+                }
+                step *= 0.5;
             }
-            if !size.is_finite() {
-                return Err(fail("Newton's method diverged".into()));
-            }
-            if size < 1e-6 {
-                converged = true;
-                break;
-            }
-        }
-        if !converged {
-            return Err(fail(
-                "Newton's method did not converge in 40 iterations".into(),
-            ));
         }
     }
-    Ok(y)
+}
+
+/// Newton's method from `y` for the steady state at steer `steer`: at most 30 iterations,
+/// converged when no state moves by more than 10⁻⁶ of its scale (`jacobian_steps`).
+fn newton(
+    ev: &mut Exact,
+    start: &Model,
+    kept: &[usize],
+    y: &[f64],
+    steer: f64,
+    speed: f64,
+) -> Result<Vec<f64>, String> {
+    let mut y = y.to_vec();
+    for _ in 0..30 {
+        let steps = jacobian_steps(start, &y, kept, speed);
+        let (f, _) = ev.eval(&y, steer);
+        if f.iter().any(|v| !v.is_finite()) {
+            return Err("the right-hand side is not finite".into());
+        }
+        let (a, ..) = ev.jacobian(&y, steer);
+        let dx = a
+            .full_piv_lu()
+            .solve(&DVector::from_vec(f))
+            .ok_or_else(|| "the Jacobian is singular".to_string())?;
+        // Size of the step relative to each state's scale.
+        let size = dx
+            .iter()
+            .zip(&steps)
+            .fold(0.0f64, |m, (d, h)| m.max((d / h).abs()));
+        if !size.is_finite() {
+            return Err("Newton's method diverged".into());
+        }
+        for (j, &i) in kept.iter().enumerate() {
+            y[i] -= dx[j];
+        }
+        if size < 1e-6 {
+            return Ok(y);
+        }
+    }
+    Err("Newton's method did not converge in 30 iterations".into())
 }
 
 /// The linear model about the steady state at `point`, with the exact Jacobian.
@@ -682,13 +753,22 @@ pub fn largest_growth_rate(modes: &[ModeShape]) -> f64 {
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
-/// The critical speed of straight running in [lo, hi] \[m/s\]: where the largest real part
-/// of the chain's eigenvalues crosses zero (Illinois root finding to 1 mm/s); `None` if
-/// straight running is stable (or unstable) over the whole interval.
-pub fn critical_speed(c: &Combination, lo: f64, hi: f64) -> Result<Option<f64>, StabilityError> {
+/// The critical speed in [lo, hi] \[m/s\] of straight running (`ay` = 0) or of steady
+/// turning at lateral acceleration `ay` \[m/s²\]: where the largest real part of the chain's
+/// eigenvalues crosses zero (Illinois root finding to 1 mm/s); `None` if the motion is stable
+/// (or unstable) over the whole interval.
+pub fn critical_speed(
+    c: &Combination,
+    lo: f64,
+    hi: f64,
+    ay: f64,
+) -> Result<Option<f64>, StabilityError> {
     let mut error = None;
     let mut margin = |u: f64| -> f64 {
-        match linearise(c, OperatingPoint::straight(u)).and_then(|l| l.modes()) {
+        match OperatingPoint::turn(c, u, ay)
+            .and_then(|p| linearise(c, p))
+            .and_then(|l| l.modes())
+        {
             Ok(m) => -largest_growth_rate(&m),
             Err(e) => {
                 error.get_or_insert(e);

@@ -68,7 +68,7 @@ fn an_oversteering_truck_diverges_at_the_closed_form_critical_speed() {
     assert!(k < 0.0);
     let want = (-5.0 / k).sqrt();
     let c = rigid(front, rear);
-    let got = critical_speed(&c, 5.0, 40.0).unwrap().unwrap();
+    let got = critical_speed(&c, 5.0, 40.0, 0.0).unwrap().unwrap();
     eprintln!("critical speed {got} m/s, closed form {want} m/s");
     assert!(
         (got / want - 1.0).abs() < 1e-3,
@@ -463,4 +463,23 @@ fn the_steady_gains_match_nonlinear_steady_turns_at_small_steer() {
             gains[k]
         );
     }
+}
+
+#[test]
+fn a_steady_turn_is_found_for_a_lateral_acceleration() {
+    let c = ems();
+    let u = 80.0 / 3.6;
+    let point = OperatingPoint::turn(&c, u, 2.0).unwrap();
+    let lin = linearise(&c, point).unwrap();
+    let ay = lin.equilibrium_responses[lin.output("unit0_ay_m_s2").unwrap()];
+    assert!((ay - 2.0).abs() < 2e-6, "a_y {ay}");
+    // Every unit turns at the same rate in a steady turn, and its a_y is u·r.
+    let r: Vec<f64> = (0..3)
+        .map(|i| lin.equilibrium_responses[lin.output(&format!("unit{i}_yaw_rate_rad_s")).unwrap()])
+        .collect();
+    assert!(r.iter().all(|x| (x - r[0]).abs() < 1e-9 * r[0]));
+    assert!((ay / (u * r[0]) - 1.0).abs() < 1e-6);
+    // Mirror image: the right turn needs the opposite steer angle.
+    let right = OperatingPoint::turn(&c, u, -2.0).unwrap();
+    assert!((right.steer + point.steer).abs() < 1e-6 * point.steer);
 }
