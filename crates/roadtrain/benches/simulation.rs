@@ -1,11 +1,13 @@
 //! `rhs_ems`: one right-hand-side evaluation of the EMS preset (20 linear tyres), in a
 //! turning, articulated state. `lane_change_10s`: 10 s of an 80 km/h single-sine steer at the
-//! default integrator settings, 100 Hz output.
+//! default integrator settings, 100 Hz output. `stability/linearise_ems` and `modes_ems`:
+//! the linear model of the EMS at 80 km/h and its modes.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use roadtrain::driver::{SpeedControl, SpeedController, SteerInput};
 use roadtrain::integrate::OdeSystem;
 use roadtrain::sim::{simulate, Inputs, Model, Settings};
+use roadtrain::stability::{linearise, OperatingPoint};
 use roadtrain::vehicle::presets;
 use std::hint::black_box;
 
@@ -89,11 +91,30 @@ fn standard_suite(c: &mut Criterion) {
     group.finish();
 }
 
+/// Linearising the EMS about straight running at 80 km/h: Newton's method for the steady
+/// state, then the exact Jacobian (one dual-number evaluation per state); and the modes with
+/// their participation factors.
+fn linearise_ems(c: &mut Criterion) {
+    let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let point = OperatingPoint::straight(80.0 / 3.6);
+    let mut group = c.benchmark_group("stability");
+    group.sample_size(20);
+    group.bench_function("linearise_ems", |b| {
+        b.iter(|| black_box(linearise(&ems, point).unwrap().a[(0, 0)]))
+    });
+    let lin = linearise(&ems, point).unwrap();
+    group.bench_function("modes_ems", |b| {
+        b.iter(|| black_box(lin.modes().unwrap().len()))
+    });
+    group.finish();
+}
+
 criterion_group!(
     benches,
     rhs_ems,
     lane_change_10s_mf,
     low_speed_circle_60s,
-    standard_suite
+    standard_suite,
+    linearise_ems
 );
 criterion_main!(benches);
