@@ -2,8 +2,7 @@
 //! critical (zero-damping) speed, ISO 14791's extrapolated zero-damping speed, and frequency
 //! responses of a state-space model ẋ = A x + B u, y = C x + D u.
 //!
-//! These work on any (A, B, C, D); the linearisation of the road-train model that feeds them
-//! is the stability issue's next step (its note says how).
+//! These work on any (A, B, C, D); `stability.rs` builds them from the road-train model.
 
 use nalgebra::{Complex, DMatrix, DVector, Schur};
 

@@ -232,10 +232,10 @@ fn kept_states<T: Scalar>(model: &Model<T>) -> Vec<usize> {
         .collect()
 }
 
-/// Scale of each kept state for finite differences and Newton's convergence test: 10⁻³ of
-/// the range over which the model is close to linear in it (1 % slip for speeds and deflections, 0.01 rad for angles, 1 % of
-/// the static load for loads).
-fn jacobian_steps<T: Scalar>(model: &Model<T>, y: &[f64], kept: &[usize], speed: f64) -> Vec<f64> {
+/// Scale of each kept state, for the finite-difference steps and Newton's convergence test:
+/// 10⁻³ of the range over which the model is close to linear in it (1 % slip for speeds and
+/// deflections, 0.01 rad for angles, 1 % of the static load for loads).
+fn state_scales<T: Scalar>(model: &Model<T>, y: &[f64], kept: &[usize], speed: f64) -> Vec<f64> {
     let kinds = model.state_kinds();
     let u = speed.abs().max(1.0);
     kept.iter()
@@ -473,7 +473,7 @@ pub fn equilibrium(c: &Combination, point: OperatingPoint) -> Result<Vec<f64>, S
 }
 
 /// Newton's method from `y` for the steady state at steer `steer`: at most 30 iterations,
-/// converged when no state moves by more than 10⁻⁶ of its scale (`jacobian_steps`).
+/// converged when no state moves by more than 10⁻⁶ of its scale (`state_scales`).
 fn newton(
     ev: &mut Exact,
     start: &Model,
@@ -484,7 +484,7 @@ fn newton(
 ) -> Result<Vec<f64>, String> {
     let mut y = y.to_vec();
     for _ in 0..30 {
-        let steps = jacobian_steps(start, &y, kept, speed);
+        let steps = state_scales(start, &y, kept, speed);
         let (f, _) = ev.eval(&y, steer);
         if f.iter().any(|v| !v.is_finite()) {
             return Err("the right-hand side is not finite".into());
@@ -524,7 +524,7 @@ pub fn linearise(c: &Combination, point: OperatingPoint) -> Result<Linearisation
 }
 
 /// [`linearise`] with the Jacobian by Richardson-extrapolated central differences, every
-/// step (`jacobian_steps`) multiplied by `factor`: the cross-check of the exact one.
+/// step (`state_scales`) multiplied by `factor`: the cross-check of the exact one.
 pub fn linearise_by_differences(
     c: &Combination,
     point: OperatingPoint,
@@ -533,7 +533,7 @@ pub fn linearise_by_differences(
     let y = equilibrium(c, point)?;
     let mut probe: Model = model(c, point);
     let kept = kept_states(&probe);
-    let steps: Vec<f64> = jacobian_steps(&probe, &y, &kept, point.speed)
+    let steps: Vec<f64> = state_scales(&probe, &y, &kept, point.speed)
         .iter()
         .map(|h| h * factor)
         .collect();
