@@ -6,6 +6,7 @@ mod report;
 mod spec;
 mod stability;
 mod svg;
+mod sweep;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -62,6 +63,35 @@ enum Command {
         ay: f64,
         /// Output directory.
         #[arg(long, default_value = "stability")]
+        out: PathBuf,
+    },
+    /// Sweep vehicle-file fields over grids (every combination a case) or, with --sensitivity,
+    /// vary each by ±10 % one at a time; run a manoeuvre or the assessment per case, in
+    /// parallel, and write the measures as CSV with plots (docs/sweeps.md).
+    Sweep {
+        /// Preset name or path to a vehicle TOML file [default: the EMS preset].
+        vehicle: Option<String>,
+        /// KEY=FROM:TO:STEP or KEY=V1,V2,… (KEY alone with --sensitivity); repeatable. Keys
+        /// address any numeric field: `units.dolly.axles[0].x_m`, `units.truck.mass_kg`.
+        #[arg(long = "vary", required = true)]
+        vary: Vec<String>,
+        /// Run this manoeuvre per case (see `roadtrain manoeuvres`).
+        #[arg(long, conflicts_with = "assess", required_unless_present = "assess")]
+        manoeuvre: Option<String>,
+        /// Manoeuvre parameter KEY=VALUE (repeatable).
+        #[arg(long = "set")]
+        set: Vec<String>,
+        /// Run the whole assessment per case.
+        #[arg(long)]
+        assess: bool,
+        /// One-at-a-time sensitivity: the base vehicle and each key at −10 % and +10 %.
+        #[arg(long)]
+        sensitivity: bool,
+        /// Run only shard K of N (every N-th case from case K − 1); merge the shards' CSVs.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Output directory.
+        #[arg(long, default_value = "sweep")]
         out: PathBuf,
     },
     /// List the shipped presets, one line each.
@@ -234,6 +264,66 @@ fn run(cli: Cli) -> Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
+        Command::Sweep {
+            vehicle,
+            vary,
+            manoeuvre,
+            set,
+            assess,
+            sensitivity,
+            shard,
+            out,
+        } => {
+            let source = VehicleSource::open(vehicle.as_deref())?;
+            let vary = vary
+                .iter()
+                .map(|v| {
+                    if sensitivity && !v.contains('=') {
+                        Ok(roadtrain::sweep::Vary {
+                            key: v.trim().to_string(),
+                            values: Vec::new(),
+                        })
+                    } else {
+                        Ok(roadtrain::sweep::Vary::parse(v)?)
+                    }
+                })
+                .collect::<Result<Vec<_>>>()?;
+            let job = match (manoeuvre, assess) {
+                (Some(name), false) => {
+                    if manoeuvre::find(&name).is_none() {
+                        bail!("no manoeuvre `{name}` (see `roadtrain manoeuvres`)");
+                    }
+                    roadtrain::sweep::Job::Manoeuvre {
+                        name,
+                        sets: set
+                            .iter()
+                            .map(|kv| spec::key_value(kv))
+                            .collect::<Result<Vec<_>>>()?,
+                    }
+                }
+                _ => {
+                    if !set.is_empty() {
+                        bail!("--set applies to a --manoeuvre");
+                    }
+                    roadtrain::sweep::Job::Assess
+                }
+            };
+            let shard = shard.as_deref().map(sweep::parse_shard).transpose()?;
+            if sensitivity && shard.is_some() {
+                bail!("--sensitivity runs 2 cases per key: it does not take --shard");
+            }
+            let start = std::time::Instant::now();
+            let plan = sweep::Plan {
+                source: &source,
+                vary,
+                job,
+                sensitivity,
+                shard,
+            };
+            let summary = sweep::sweep(&plan, &out)?;
+            eprintln!("{summary} ({:.1} s)", start.elapsed().as_secs_f64());
+            Ok(ExitCode::SUCCESS)
+        }
         Command::Manoeuvres => {
             for m in manoeuvre::CATALOGUE {
                 println!("{}\n    {}", m.name, m.summary);
@@ -254,30 +344,73 @@ fn run(cli: Cli) -> Result<ExitCode> {
     }
 }
 
+/// A vehicle file's text, the name it is reported under, and the directory its tyre files
+/// are looked up in first (none for a preset).
+pub struct VehicleSource {
+    /// The TOML text.
+    pub text: String,
+    /// File name for messages (`presets/NAME.toml` for a preset).
+    pub file: String,
+    dir: Option<PathBuf>,
+}
+
+impl VehicleSource {
+    /// A preset name or a path to a TOML file [default: the EMS preset].
+    pub fn open(arg: Option<&str>) -> Result<Self> {
+        let name = arg.unwrap_or(presets::DEFAULT);
+        if let Some(p) = presets::find(name) {
+            return Ok(VehicleSource {
+                text: p.toml.to_string(),
+                file: format!("presets/{}.toml", p.name),
+                dir: None,
+            });
+        }
+        let path = Path::new(name);
+        if !path.exists() {
+            bail!("`{name}` is neither a preset (see `roadtrain presets`) nor a file");
+        }
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("cannot read `{name}`"))?;
+        Ok(VehicleSource {
+            text,
+            file: name.to_string(),
+            dir: Some(path.parent().unwrap_or(Path::new(".")).to_path_buf()),
+        })
+    }
+
+    /// The text of a tyre file named in the vehicle file: beside the vehicle file, else a
+    /// shipped one.
+    pub fn tyre(&self, file: &str) -> std::result::Result<String, String> {
+        if let Some(dir) = &self.dir {
+            let p = dir.join(file);
+            if p.exists() {
+                return std::fs::read_to_string(&p)
+                    .map_err(|e| format!("cannot read `{}`: {e}", p.display()));
+            }
+        }
+        presets::tyre_file(file)
+            .map(str::to_string)
+            .ok_or_else(|| match &self.dir {
+                Some(dir) => format!(
+                    "no file `{}` and no shipped tyre of that name",
+                    dir.join(file).display()
+                ),
+                None => format!("no shipped tyre file `{file}`"),
+            })
+    }
+
+    /// Builds the combination from `text` (the file's text, or a varied copy of it).
+    pub fn build(&self, text: &str) -> Result<Combination> {
+        Ok(vehicle::from_toml_with(text, &self.file, &|f| {
+            self.tyre(f)
+        })?)
+    }
+}
+
 /// A preset name or a path to a TOML file.
 fn load_vehicle(arg: Option<&str>) -> Result<Combination> {
-    let name = arg.unwrap_or(presets::DEFAULT);
-    if let Some(result) = presets::load(name) {
-        return Ok(result?);
-    }
-    let path = Path::new(name);
-    if !path.exists() {
-        bail!("`{name}` is neither a preset (see `roadtrain presets`) nor a file");
-    }
-    let src = std::fs::read_to_string(path).with_context(|| format!("cannot read `{name}`"))?;
-    // Tyre files: relative to the vehicle file, else the shipped ones.
-    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-    let tyres = move |file: &str| -> std::result::Result<String, String> {
-        let p = dir.join(file);
-        if p.exists() {
-            std::fs::read_to_string(&p).map_err(|e| format!("cannot read `{}`: {e}", p.display()))
-        } else {
-            presets::tyre_file(file).map(str::to_string).ok_or_else(|| {
-                format!("no file `{}` and no shipped tyre of that name", p.display())
-            })
-        }
-    };
-    Ok(vehicle::from_toml_with(&src, name, &tyres)?)
+    let source = VehicleSource::open(arg)?;
+    source.build(&source.text)
 }
 
 /// Inputs and settings of an open-loop run from --steer, --speed, --duration.

@@ -333,3 +333,78 @@ impl Plan {
         s
     }
 }
+
+/// A tornado chart: per item a bar for its low and its high change (percent), items sorted by
+/// their largest change, the largest on top.
+pub fn tornado(title: &str, items: &[(String, f64, f64)]) -> String {
+    let mut items: Vec<&(String, f64, f64)> = items.iter().collect();
+    let size = |i: &(String, f64, f64)| {
+        let m = i.1.abs().max(i.2.abs());
+        if m.is_finite() {
+            m
+        } else {
+            0.0
+        }
+    };
+    items.sort_by(|a, b| size(b).total_cmp(&size(a)));
+    let longest = items.iter().map(|i| i.0.chars().count()).max().unwrap_or(0) as f64;
+    let l = 16.0 + 5.5 * longest;
+    let (w, row, t, b) = (l + 420.0, 22.0, 44.0, 36.0);
+    let h = t + b + row * items.len() as f64;
+    let span = items.iter().map(|&i| size(i)).fold(1e-9, f64::max);
+    let x0 = l + 200.0;
+    let sx = |v: f64| x0 + v / span * 190.0;
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r#"<svg class="chart" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w:.0} {h:.0}" role="img"><title>{t_}</title><text x="8" y="18" class="title">{t_}</text>"#,
+        t_ = esc(title)
+    );
+    let _ = write!(
+        s,
+        r##"<rect x="{:.1}" y="26" width="10" height="10" fill="{}"/><text x="{:.1}" y="35" class="legend">key −10 %</text><rect x="{:.1}" y="26" width="10" height="10" fill="{}"/><text x="{:.1}" y="35" class="legend">key +10 %</text>"##,
+        l,
+        COLOURS[0],
+        l + 14.0,
+        l + 90.0,
+        COLOURS[1],
+        l + 104.0
+    );
+    for (k, (name, lo, hi)) in items.iter().enumerate() {
+        let y = t + row * k as f64;
+        let _ = write!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" class="tick" text-anchor="end">{}</text>"#,
+            l - 6.0,
+            y + 14.0,
+            esc(name)
+        );
+        for (v, colour, dy) in [(lo, COLOURS[0], 3.0), (hi, COLOURS[1], 11.0)] {
+            if !v.is_finite() {
+                continue;
+            }
+            let (a, b2) = (sx(v.min(0.0)), sx(v.max(0.0)));
+            let _ = write!(
+                s,
+                r#"<rect x="{a:.1}" y="{:.1}" width="{:.1}" height="7" fill="{colour}"><title>{v:.3} %</title></rect>"#,
+                y + dy,
+                (b2 - a).max(0.5)
+            );
+        }
+    }
+    let _ = write!(
+        s,
+        r##"<line x1="{x0:.1}" y1="{t:.1}" x2="{x0:.1}" y2="{:.1}" stroke="#333"/><text x="{:.1}" y="{:.1}" class="tick" text-anchor="middle">{}</text><text x="{x0:.1}" y="{:.1}" class="tick" text-anchor="middle">0</text><text x="{:.1}" y="{:.1}" class="tick" text-anchor="middle">{}</text><text x="{x0:.1}" y="{:.1}" class="label" text-anchor="middle">change of the measure [%]</text>"##,
+        h - b,
+        sx(-span),
+        h - b + 14.0,
+        fmt_tick(-span),
+        h - b + 14.0,
+        sx(span),
+        h - b + 14.0,
+        fmt_tick(span),
+        h - 6.0
+    );
+    s.push_str("</svg>");
+    s
+}

@@ -511,3 +511,120 @@ fn stability_rejects_a_bad_speed_range() {
     );
     assert!(!dir.path().join("s").exists(), "nothing is written");
 }
+
+/// Runs `roadtrain sweep` with `args` into `out`; panics with its stderr on failure.
+fn sweep_to(out: &std::path::Path, args: &[&str]) {
+    let o = roadtrain()
+        .arg("sweep")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+#[test]
+fn a_sweep_in_four_shards_merges_to_the_same_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = [
+        "tractor-semitrailer",
+        "--vary",
+        "units.semitrailer.cog_x_m=5.5:7.0:0.5",
+        "--vary",
+        "units.tractor.rear_coupling.x_m=4.3,4.5",
+        "--manoeuvre",
+        "pulse-steer",
+        "--set",
+        "duration_s=6",
+    ];
+    let whole = dir.path().join("whole");
+    sweep_to(&whole, &grid);
+    let text = std::fs::read_to_string(whole.join("sweep.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1 + 8, "{text}");
+    assert!(lines[0]
+        .starts_with("case,units.semitrailer.cog_x_m,units.tractor.rear_coupling.x_m,status"));
+    assert!(
+        lines[1..].iter().all(|l| l.split(',').nth(3) == Some("ok")),
+        "{text}"
+    );
+    assert!(whole.join("plots/peak_phi1_rad.svg").exists());
+    // The merge documented in docs/sweeps.md: one header, every shard's rows, by case number.
+    let mut rows: Vec<String> = Vec::new();
+    let mut header = None;
+    for k in 1..=4 {
+        let shard = dir.path().join(format!("shard{k}"));
+        let mut args = grid.to_vec();
+        let spec = format!("{k}/4");
+        args.extend(["--shard", &spec]);
+        sweep_to(&shard, &args);
+        let t = std::fs::read_to_string(shard.join(format!("sweep-shard-{k}-of-4.csv"))).unwrap();
+        let mut ls = t.lines();
+        header.get_or_insert(ls.next().unwrap().to_string());
+        rows.extend(ls.map(str::to_string));
+    }
+    rows.sort_by_key(|l| l.split(',').next().unwrap().parse::<usize>().unwrap());
+    let merged = format!("{}\n{}\n", header.unwrap(), rows.join("\n"));
+    assert_eq!(
+        merged, text,
+        "shards must merge to the whole sweep, bit for bit"
+    );
+}
+
+#[test]
+fn sensitivity_writes_a_tornado_per_measure() {
+    let dir = tempfile::tempdir().unwrap();
+    sweep_to(
+        dir.path(),
+        &[
+            "tractor-semitrailer",
+            "--vary",
+            "units.semitrailer.cog_x_m",
+            "--vary",
+            "units.semitrailer.mass_kg",
+            "--sensitivity",
+            "--manoeuvre",
+            "pulse-steer",
+            "--set",
+            "duration_s=6",
+        ],
+    );
+    let t = std::fs::read_to_string(dir.path().join("sensitivity.csv")).unwrap();
+    let row = t
+        .lines()
+        .find(|l| l.starts_with("units.semitrailer.mass_kg,") && l.contains(",peak_phi1_rad,"))
+        .unwrap();
+    let f: Vec<&str> = row.split(',').collect();
+    let (base, lo, hi): (f64, f64, f64) = (
+        f[1].parse().unwrap(),
+        f[2].parse().unwrap(),
+        f[3].parse().unwrap(),
+    );
+    assert!((lo / base - 0.9).abs() < 1e-12 && (hi / base - 1.1).abs() < 1e-12);
+    assert!(dir.path().join("tornado/peak_phi1_rad.svg").exists());
+}
+
+#[test]
+fn an_unknown_sweep_key_names_the_nearest_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = roadtrain()
+        .args([
+            "sweep",
+            "--vary",
+            "units.dolly.axle[0].x_m=3:3.2:0.1",
+            "--manoeuvre",
+            "pbs-lane-change",
+            "--out",
+        ])
+        .arg(dir.path().join("s"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("no `axle`") && err.contains("nearest valid keys: units.dolly.axles[0].x_m"),
+        "{err}"
+    );
+    assert!(!dir.path().join("s").exists());
+}

@@ -24,6 +24,7 @@ pub mod measure;
 pub mod scalar;
 pub mod sim;
 pub mod stability;
+pub mod sweep;
 pub mod trajectory;
 pub mod tyre;
 pub mod vehicle;

@@ -4,6 +4,7 @@
 //! which every station is relative to its unit's centre of gravity, x forward, y left
 //! (model.md §1.1). [`load`] reads and validates TOML; [`presets`] are the shipped files.
 
+pub mod edit;
 pub mod load;
 pub mod presets;
 pub mod spec;

@@ -1,0 +1,322 @@
+//! `roadtrain sweep`: parameter sweeps and one-at-a-time sensitivity over vehicle-file fields,
+//! in parallel, into CSV and SVG (`docs/sweeps.md`).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
+use rayon::prelude::*;
+use roadtrain::sweep::{self, Case, Job, Row, Vary};
+
+use crate::svg::{self, Series, COLOURS};
+use crate::{output, VehicleSource};
+
+/// Parses `K/N` (1 ≤ K ≤ N).
+pub fn parse_shard(spec: &str) -> Result<(usize, usize)> {
+    let bad = || format!("--shard `{spec}`: expected K/N with 1 ≤ K ≤ N, e.g. 2/4");
+    let (k, n) = spec.split_once('/').with_context(bad)?;
+    let (k, n): (usize, usize) = (
+        k.trim().parse().with_context(bad)?,
+        n.trim().parse().with_context(bad)?,
+    );
+    if k == 0 || k > n {
+        bail!(bad());
+    }
+    Ok((k, n))
+}
+
+/// What to run and where.
+pub struct Plan<'a> {
+    /// The vehicle.
+    pub source: &'a VehicleSource,
+    /// Varied keys.
+    pub vary: Vec<Vary>,
+    /// Per case: a manoeuvre or the assessment.
+    pub job: Job,
+    /// One-at-a-time ±10 % sensitivity instead of the grid.
+    pub sensitivity: bool,
+    /// Shard (K, N), 1-based.
+    pub shard: Option<(usize, usize)>,
+}
+
+fn progress(n: usize) -> ProgressBar {
+    ProgressBar::new(n as u64).with_style(
+        ProgressStyle::with_template(
+            "{spinner} [{bar:30}] {pos}/{len} cases, {elapsed}, eta {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    )
+}
+
+/// Runs the cases in parallel; a case that fails keeps its place with the error as status.
+fn run(plan: &Plan, cases: &[Case]) -> Vec<std::result::Result<Row, String>> {
+    let tyres = |f: &str| plan.source.tyre(f);
+    let bar = progress(cases.len());
+    let rows = cases
+        .par_iter()
+        .progress_with(bar.clone())
+        .map(|case| {
+            sweep::run_case(
+                &plan.source.text,
+                &plan.source.file,
+                &tyres,
+                &plan.vary,
+                case,
+                &plan.job,
+            )
+            .map_err(|e| e.to_string())
+        })
+        .collect();
+    bar.finish_and_clear();
+    rows
+}
+
+/// The measure columns: those of the vehicle as given (its base case) plus the yaw damping,
+/// which only some cases have. Every shard computes the same list.
+fn measure_columns(plan: &Plan) -> Result<Vec<String>> {
+    let tyres = |f: &str| plan.source.tyre(f);
+    let base = Case {
+        index: 0,
+        values: Vec::new(),
+    };
+    let row = sweep::run_case(
+        &plan.source.text,
+        &plan.source.file,
+        &tyres,
+        &[],
+        &base,
+        &plan.job,
+    )
+    .context("the vehicle as given (before any change) does not run")?;
+    let mut cols = sweep::columns(&[row]);
+    let damping = sweep::measure_column("yaw_damping", "-");
+    let has_pulse = match &plan.job {
+        Job::Assess => true,
+        Job::Manoeuvre { name, .. } => name == "pulse-steer",
+    };
+    if has_pulse && !cols.contains(&damping) {
+        cols.push(damping);
+    }
+    Ok(cols)
+}
+
+fn csv_number(v: f64) -> String {
+    if v.is_finite() {
+        v.to_string()
+    } else {
+        String::new()
+    }
+}
+
+fn csv_text(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// The sweep's CSV: `case`, the keys, `status`, `stops`, `events`, then the measures.
+fn sweep_csv(
+    vary: &[Vary],
+    cases: &[Case],
+    rows: &[std::result::Result<Row, String>],
+    cols: &[String],
+) -> String {
+    let mut out = String::from("case");
+    for v in vary {
+        let _ = write!(out, ",{}", v.key);
+    }
+    out.push_str(",status,stops,events");
+    for c in cols {
+        let _ = write!(out, ",{c}");
+    }
+    out.push('\n');
+    for (case, row) in cases.iter().zip(rows) {
+        let _ = write!(out, "{}", case.index);
+        for v in &case.values {
+            let _ = write!(out, ",{v}");
+        }
+        match row {
+            Ok(r) => {
+                let _ = write!(out, ",ok,{},{}", csv_text(&r.stops), r.events);
+                for c in cols {
+                    let v = r
+                        .measures
+                        .iter()
+                        .find(|(n, _)| n == c)
+                        .map_or(f64::NAN, |m| m.1);
+                    let _ = write!(out, ",{}", csv_number(v));
+                }
+            }
+            Err(e) => {
+                let _ = write!(out, ",{},,", csv_text(&format!("error: {e}")));
+                for _ in cols {
+                    out.push(',');
+                }
+            }
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// One plot per measure against the first key, a line per combination of the other keys'
+/// values (at most 8).
+fn plots(
+    dir: &Path,
+    vary: &[Vary],
+    cases: &[Case],
+    rows: &[std::result::Result<Row, String>],
+    cols: &[String],
+) -> Result<()> {
+    let dir = dir.join("plots");
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+    for col in cols {
+        let mut series: Vec<Series> = Vec::new();
+        for (case, row) in cases.iter().zip(rows) {
+            let Ok(r) = row else { continue };
+            let Some(&(_, v)) = r.measures.iter().find(|(n, _)| n == col) else {
+                continue;
+            };
+            let others: Vec<String> = vary
+                .iter()
+                .zip(&case.values)
+                .skip(1)
+                .map(|(k, x)| format!("{} = {x}", k.key))
+                .collect();
+            let name = if others.is_empty() {
+                col.clone()
+            } else {
+                others.join(", ")
+            };
+            let n = series.len();
+            match series.iter_mut().find(|s| s.name == name) {
+                Some(s) => s.points.push((case.values[0], v)),
+                None if n < 8 => series.push(Series {
+                    colour: COLOURS[n % COLOURS.len()],
+                    name,
+                    points: vec![(case.values[0], v)],
+                }),
+                None => {}
+            }
+        }
+        output::write_text(
+            &dir.join(format!("{col}.svg")),
+            &svg::line_chart(col, &vary[0].key, col, &series),
+        )?;
+    }
+    Ok(())
+}
+
+/// One measure's tornado: its name and per key the changes (percent) at −10 % and +10 %.
+type Tornado = (String, Vec<(String, f64, f64)>);
+
+/// The sensitivity table: per key and measure, the base value and the values at −10 % / +10 %
+/// of the key, with the changes in percent of the base measure.
+fn sensitivity_csv(
+    vary: &[Vary],
+    cases: &[Case],
+    rows: &[std::result::Result<Row, String>],
+    cols: &[String],
+) -> (String, Vec<Tornado>) {
+    let value = |k: usize, col: &str| -> f64 {
+        rows[k]
+            .as_ref()
+            .ok()
+            .and_then(|r| r.measures.iter().find(|(n, _)| n == col))
+            .map_or(f64::NAN, |m| m.1)
+    };
+    let mut out = String::from(
+        "key,key_base,key_minus_10pct,key_plus_10pct,measure,base,at_minus_10pct,at_plus_10pct,change_minus_10pct_percent,change_plus_10pct_percent\n",
+    );
+    let mut tornado: Vec<Tornado> = cols.iter().map(|c| (c.clone(), Vec::new())).collect();
+    for (k, v) in vary.iter().enumerate() {
+        let (lo, hi) = (1 + 2 * k, 2 + 2 * k);
+        for (ci, col) in cols.iter().enumerate() {
+            let (b, l, h) = (value(0, col), value(lo, col), value(hi, col));
+            let pct = |x: f64| 100.0 * (x - b) / b.abs();
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{col},{},{},{},{},{}",
+                v.key,
+                cases[0].values[k],
+                cases[lo].values[k],
+                cases[hi].values[k],
+                csv_number(b),
+                csv_number(l),
+                csv_number(h),
+                csv_number(pct(l)),
+                csv_number(pct(h))
+            );
+            tornado[ci].1.push((v.key.clone(), pct(l), pct(h)));
+        }
+    }
+    (out, tornado)
+}
+
+/// Runs the plan and writes its files into `dir`; returns a summary line.
+pub fn sweep(plan: &Plan, dir: &Path) -> Result<String> {
+    let tyres = |f: &str| plan.source.tyre(f);
+    sweep::check_keys(&plan.source.text, &plan.source.file, &tyres, &plan.vary)?;
+    let cols = measure_columns(plan)?;
+    let mut cases = if plan.sensitivity {
+        let keys: Vec<String> = plan.vary.iter().map(|v| v.key.clone()).collect();
+        sweep::sensitivity_cases(&plan.source.text, &keys)?
+    } else {
+        sweep::cases(&plan.vary)
+    };
+    let total = cases.len();
+    if let Some((k, n)) = plan.shard {
+        cases = sweep::shard(cases, k, n);
+    }
+    let rows = run(plan, &cases);
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+    let failed = rows.iter().filter(|r| r.is_err()).count();
+    let name = match plan.shard {
+        Some((k, n)) => format!("sweep-shard-{k}-of-{n}.csv"),
+        None if plan.sensitivity => "sensitivity-cases.csv".to_string(),
+        None => "sweep.csv".to_string(),
+    };
+    output::write_text(
+        &dir.join(&name),
+        &sweep_csv(&plan.vary, &cases, &rows, &cols),
+    )?;
+    if plan.sensitivity {
+        let (table, tornado) = sensitivity_csv(&plan.vary, &cases, &rows, &cols);
+        output::write_text(&dir.join("sensitivity.csv"), &table)?;
+        let tdir = dir.join("tornado");
+        std::fs::create_dir_all(&tdir)
+            .with_context(|| format!("cannot create `{}`", tdir.display()))?;
+        for (col, bars) in &tornado {
+            output::write_text(
+                &tdir.join(format!("{col}.svg")),
+                &svg::tornado(&format!("{col}: change for ±10 % of each key"), bars),
+            )?;
+        }
+    } else if plan.shard.is_none() {
+        plots(dir, &plan.vary, &cases, &rows, &cols)?;
+    }
+    Ok(format!(
+        "{} of {total} cases run{}, {failed} failed; {name} in {}",
+        cases.len(),
+        plan.shard
+            .map_or(String::new(), |(k, n)| format!(" (shard {k} of {n})")),
+        dir.display()
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shards_parse() {
+        assert_eq!(parse_shard("2/4").unwrap(), (2, 4));
+        for bad in ["0/4", "5/4", "2", "a/b"] {
+            assert!(parse_shard(bad).is_err(), "{bad}");
+        }
+    }
+}

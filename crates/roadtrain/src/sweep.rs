@@ -1,0 +1,439 @@
+//! Parameter sweeps: vehicle-file fields varied over grids ([`Vary`]), every combination a
+//! case ([`cases`]), each case run through one manoeuvre or the whole assessment
+//! ([`run_case`]) into a row of measures. Cases are numbered, so any subset of them — a shard
+//! ([`shard`]) — gives the same rows as the whole sweep; merging shards is concatenating
+//! their rows and sorting by case number.
+//!
+//! One-at-a-time sensitivity ([`sensitivity_cases`]) evaluates the base vehicle and each key
+//! at −10 % and +10 % of its base value, the form the PBS assessment rules ask for.
+
+use crate::manoeuvre::{self, ManoeuvreError, Run};
+use crate::measure::assessment::{Assessment, MANOEUVRES};
+use crate::trajectory::Trajectory;
+use crate::vehicle::edit::{self, KeyError};
+use crate::vehicle::{from_toml_with, Combination, VehicleErrors};
+
+/// One varied key and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vary {
+    /// Vehicle-file key ([`crate::vehicle::edit`]).
+    pub key: String,
+    /// Values, in order.
+    pub values: Vec<f64>,
+}
+
+/// Why a sweep could not be set up or a case failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// A `--vary` specification that does not parse.
+    #[error("--vary `{spec}`: {message}")]
+    Spec {
+        /// The specification.
+        spec: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A key that addresses no numeric field.
+    #[error("--vary key `{key}`: {error}", key = .0.key, error = .0)]
+    Key(KeyError),
+    /// The varied vehicle file is invalid.
+    #[error("case {case} ({values}): {errors}")]
+    Vehicle {
+        /// Case number.
+        case: usize,
+        /// The case's values, `key = value`.
+        values: String,
+        /// The validation errors.
+        errors: VehicleErrors,
+    },
+    /// The manoeuvre could not be set up.
+    #[error("case {case}: {error}")]
+    Manoeuvre {
+        /// Case number.
+        case: usize,
+        /// The error.
+        error: ManoeuvreError,
+    },
+}
+
+impl From<KeyError> for SweepError {
+    fn from(e: KeyError) -> Self {
+        SweepError::Key(e)
+    }
+}
+
+impl Vary {
+    /// Parses `KEY=FROM:TO:STEP` (inclusive, in the key's unit) or `KEY=V1,V2,…`.
+    pub fn parse(spec: &str) -> Result<Vary, SweepError> {
+        let bad = |message: &str| SweepError::Spec {
+            spec: spec.to_string(),
+            message: message.to_string(),
+        };
+        let (key, range) = spec
+            .split_once('=')
+            .ok_or_else(|| bad("expected KEY=FROM:TO:STEP or KEY=V1,V2,…"))?;
+        let key = key.trim();
+        if key.is_empty() {
+            return Err(bad("the key is empty"));
+        }
+        let number = |s: &str| -> Result<f64, SweepError> {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| bad(&format!("`{}` is not a number", s.trim())))
+        };
+        let values = if range.contains(':') {
+            let p: Vec<&str> = range.split(':').collect();
+            if p.len() != 3 {
+                return Err(bad("a range is FROM:TO:STEP"));
+            }
+            let (from, to, step) = (number(p[0])?, number(p[1])?, number(p[2])?);
+            if step <= 0.0 || to < from {
+                return Err(bad("a range needs FROM ≤ TO and STEP > 0"));
+            }
+            let n = ((to - from) / step + 1e-9).floor() as usize;
+            if n >= 100_000 {
+                return Err(bad("more than 100 000 values"));
+            }
+            (0..=n).map(|k| from + step * k as f64).collect()
+        } else {
+            range
+                .split(',')
+                .map(number)
+                .collect::<Result<Vec<_>, _>>()?
+        };
+        Ok(Vary {
+            key: key.to_string(),
+            values,
+        })
+    }
+}
+
+/// One case: its number and one value per varied key.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// Case number, from 0 in [`cases`] order.
+    pub index: usize,
+    /// Value of each key, in the order of the keys.
+    pub values: Vec<f64>,
+}
+
+/// Every combination of the keys' values (the last key varies fastest).
+pub fn cases(vary: &[Vary]) -> Vec<Case> {
+    let total: usize = vary.iter().map(|v| v.values.len()).product();
+    (0..total)
+        .map(|index| {
+            let mut rest = index;
+            let mut values = vec![0.0; vary.len()];
+            for (k, v) in vary.iter().enumerate().rev() {
+                values[k] = v.values[rest % v.values.len()];
+                rest /= v.values.len();
+            }
+            Case { index, values }
+        })
+        .collect()
+}
+
+/// Shard `k` of `n` (1-based): every n-th case, starting with case k − 1.
+pub fn shard(cases: Vec<Case>, k: usize, n: usize) -> Vec<Case> {
+    cases.into_iter().filter(|c| c.index % n == k - 1).collect()
+}
+
+/// The base case, then each key at 0.9× and 1.1× its base value in the file (others at
+/// base), for one-at-a-time sensitivity. Values per key in the order of `keys`.
+pub fn sensitivity_cases(src: &str, keys: &[String]) -> Result<Vec<Case>, SweepError> {
+    let base: Vec<f64> = keys
+        .iter()
+        .map(|k| {
+            edit::get_number(src, k).ok_or_else(|| {
+                SweepError::Key(KeyError {
+                    key: k.clone(),
+                    message: "sensitivity needs the key's value in the file".into(),
+                    suggestions: edit::nearest(src, k),
+                })
+            })
+        })
+        .collect::<Result<_, _>>()?;
+    let mut out = vec![Case {
+        index: 0,
+        values: base.clone(),
+    }];
+    for k in 0..keys.len() {
+        for f in [0.9, 1.1] {
+            let mut values = base.clone();
+            values[k] *= f;
+            out.push(Case {
+                index: out.len(),
+                values,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// What each case runs.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Job {
+    /// One catalogue manoeuvre with parameter settings.
+    Manoeuvre {
+        /// Catalogue name.
+        name: String,
+        /// `key = value` settings.
+        sets: Vec<(String, f64)>,
+    },
+    /// The assessment's manoeuvres and every measure.
+    Assess,
+}
+
+/// The result of one case: named values (units in the names) and the runs' stop reasons and
+/// event counts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Case number.
+    pub index: usize,
+    /// Value of each key.
+    pub values: Vec<f64>,
+    /// Measure columns: (name with unit, value); NaN where a measure does not exist.
+    pub measures: Vec<(String, f64)>,
+    /// How each run ended (manoeuvre: reason), joined by `; `.
+    pub stops: String,
+    /// Number of events recorded over the case's runs.
+    pub events: usize,
+}
+
+/// A measure's column name: its ID and its unit (`lssp_m`, `srt_g`,
+/// `understeer_gradient_deg_per_m_s2`; dimensionless measures end in `_1`).
+pub fn measure_column(id: &str, unit: &str) -> String {
+    let u = match unit {
+        "-" | "" => "1".to_string(),
+        u => u
+            .replace("/(", "_per_")
+            .replace('/', "_")
+            .replace(['(', ')'], "")
+            .replace('²', "2")
+            .replace('·', "_")
+            .replace(' ', ""),
+    };
+    format!("{id}_{u}")
+}
+
+/// The vehicle file with the case's values set.
+pub fn case_source(src: &str, vary: &[Vary], case: &Case) -> Result<String, SweepError> {
+    let mut text = src.to_string();
+    for (v, &x) in vary.iter().zip(&case.values) {
+        text = edit::set_number(&text, &v.key, x)?.0;
+    }
+    Ok(text)
+}
+
+/// Checks that every key addresses a field the vehicle file accepts: set to its current or
+/// (absent keys) a neutral value, the file must still validate, else the error names the
+/// nearest valid keys.
+pub fn check_keys(
+    src: &str,
+    file: &str,
+    tyres: &(dyn Fn(&str) -> Result<String, String> + Sync),
+    vary: &[Vary],
+) -> Result<(), SweepError> {
+    for v in vary {
+        let Some(x) = edit::get_number(src, &v.key).or(v.values.first().copied()) else {
+            return Err(SweepError::Key(KeyError {
+                key: v.key.clone(),
+                message: "no value of this key in the vehicle file".into(),
+                suggestions: edit::nearest(src, &v.key),
+            }));
+        };
+        let (text, added) = edit::set_number(src, &v.key, x)?;
+        if added {
+            if let Err(e) = from_toml_with(&text, file, tyres) {
+                let mut e = e;
+                for x in &mut e.0 {
+                    x.line = None;
+                    x.column = None;
+                }
+                return Err(SweepError::Key(KeyError {
+                    key: v.key.clone(),
+                    message: format!("not a field of the vehicle file ({e})"),
+                    suggestions: edit::nearest(src, &v.key),
+                }));
+            }
+        }
+    }
+    Ok(())
+}
+
+fn assessment_runs(
+    c: &Combination,
+    case: usize,
+) -> Result<Vec<(&'static str, Run, Trajectory)>, SweepError> {
+    MANOEUVRES
+        .iter()
+        .map(|&name| {
+            let m = manoeuvre::find(name).expect("catalogue manoeuvre");
+            let run = m
+                .values(&[])
+                .and_then(|v| m.prepare(c, &v))
+                .map_err(|error| SweepError::Manoeuvre { case, error })?;
+            let t = crate::sim::simulate(c, &run.inputs, &run.settings);
+            Ok((name, run, t))
+        })
+        .collect()
+}
+
+/// Peak |x| of the run's main signals: articulation angles, yaw rates and lateral
+/// accelerations of every unit.
+fn peaks(c: &Combination, t: &Trajectory, out: &mut Vec<(String, f64)>) {
+    let peak = |col: &str| {
+        t.column(col)
+            .map_or(f64::NAN, |x| x.iter().fold(0.0f64, |m, v| m.max(v.abs())))
+    };
+    for j in 1..c.n_units() {
+        out.push((format!("peak_phi{j}_rad"), peak(&format!("phi{j}_rad"))));
+    }
+    for i in 0..c.n_units() {
+        out.push((
+            format!("peak_unit{i}_yaw_rate_rad_s"),
+            peak(&format!("unit{i}_yaw_rate_rad_s")),
+        ));
+        out.push((
+            format!("peak_unit{i}_ay_m_s2"),
+            peak(&format!("unit{i}_ay_m_s2")),
+        ));
+    }
+}
+
+/// Runs one case: the varied vehicle file is validated and built, then `job` is run on it.
+/// `all_measures` lists the measure columns every row carries (from [`columns`]), so that rows
+/// line up when a measure is missing in some case.
+pub fn run_case(
+    src: &str,
+    file: &str,
+    tyres: &(dyn Fn(&str) -> Result<String, String> + Sync),
+    vary: &[Vary],
+    case: &Case,
+    job: &Job,
+) -> Result<Row, SweepError> {
+    let text = case_source(src, vary, case)?;
+    let c = from_toml_with(&text, file, tyres).map_err(|mut errors| {
+        // Line numbers would point into the varied copy, not the user's file.
+        for e in &mut errors.0 {
+            e.line = None;
+            e.column = None;
+        }
+        SweepError::Vehicle {
+            case: case.index,
+            values: vary
+                .iter()
+                .zip(&case.values)
+                .map(|(v, x)| format!("{} = {x}", v.key))
+                .collect::<Vec<_>>()
+                .join(", "),
+            errors,
+        }
+    })?;
+    let runs: Vec<(&'static str, Run, Trajectory)> = match job {
+        Job::Assess => assessment_runs(&c, case.index)?,
+        Job::Manoeuvre { name, sets } => {
+            let m = manoeuvre::find(name).ok_or_else(|| SweepError::Spec {
+                spec: name.clone(),
+                message: "no such manoeuvre (see `roadtrain manoeuvres`)".into(),
+            })?;
+            let run = m
+                .values(sets)
+                .and_then(|v| m.prepare(&c, &v))
+                .map_err(|error| SweepError::Manoeuvre {
+                    case: case.index,
+                    error,
+                })?;
+            let t = crate::sim::simulate(&c, &run.inputs, &run.settings);
+            vec![(m.name, run, t)]
+        }
+    };
+    let a = Assessment::new(
+        &c,
+        |name| runs.iter().find(|r| r.0 == name).map(|r| (&r.1, &r.2)),
+        1.0,
+    );
+    let mut measures: Vec<(String, f64)> = a
+        .measures
+        .iter()
+        .map(|m| (measure_column(m.id, m.unit), m.value))
+        .collect();
+    if let Job::Manoeuvre { .. } = job {
+        peaks(&c, &runs[0].2, &mut measures);
+    }
+    Ok(Row {
+        index: case.index,
+        values: case.values.clone(),
+        measures,
+        stops: runs
+            .iter()
+            .map(|r| format!("{}: {}", r.0, r.2.stop))
+            .collect::<Vec<_>>()
+            .join("; "),
+        events: runs.iter().map(|r| r.2.events.len()).sum(),
+    })
+}
+
+/// The measure columns of a set of rows, in first-seen order.
+pub fn columns(rows: &[Row]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for r in rows {
+        for (name, _) in &r.measures {
+            if !out.contains(name) {
+                out.push(name.clone());
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_and_lists_parse() {
+        let v = Vary::parse("units.dolly.axles[0].x_m=3.0:3.4:0.2").unwrap();
+        assert_eq!(v.key, "units.dolly.axles[0].x_m");
+        assert_eq!(v.values.len(), 3);
+        assert!((v.values[2] - 3.4).abs() < 1e-12);
+        assert_eq!(Vary::parse("mass_kg=1,2.5").unwrap().values, vec![1.0, 2.5]);
+        for bad in ["x", "=1", "x=1:2", "x=2:1:0.5", "x=1:2:0", "x=a"] {
+            assert!(Vary::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn cases_cover_the_grid_and_shards_partition_it() {
+        let vary = vec![
+            Vary {
+                key: "a".into(),
+                values: vec![1.0, 2.0],
+            },
+            Vary {
+                key: "b".into(),
+                values: vec![10.0, 20.0, 30.0],
+            },
+        ];
+        let all = cases(&vary);
+        assert_eq!(all.len(), 6);
+        assert_eq!(all[1].values, vec![1.0, 20.0]);
+        assert_eq!(all[5].values, vec![2.0, 30.0]);
+        let mut merged: Vec<Case> = (1..=4).flat_map(|k| shard(all.clone(), k, 4)).collect();
+        merged.sort_by_key(|c| c.index);
+        assert_eq!(merged, all);
+    }
+
+    #[test]
+    fn measure_columns_carry_units() {
+        assert_eq!(measure_column("lssp", "m"), "lssp_m");
+        assert_eq!(measure_column("srt", "g"), "srt_g");
+        assert_eq!(measure_column("yaw_damping", "-"), "yaw_damping_1");
+        assert_eq!(
+            measure_column("understeer_gradient", "deg/(m/s²)"),
+            "understeer_gradient_deg_per_m_s2"
+        );
+    }
+}

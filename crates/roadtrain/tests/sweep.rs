@@ -1,0 +1,82 @@
+//! Sweeps: a key set to its own value changes nothing; a varied value reaches the physics.
+
+use roadtrain::manoeuvre;
+use roadtrain::measure::assessment::Assessment;
+use roadtrain::sweep::{cases, run_case, Case, Job, Vary};
+use roadtrain::vehicle::{edit, presets};
+
+fn shipped(f: &str) -> Result<String, String> {
+    presets::tyre_file(f)
+        .map(str::to_string)
+        .ok_or_else(|| format!("no tyre {f}"))
+}
+
+#[test]
+fn a_key_at_its_own_value_gives_the_unvaried_results_bit_for_bit() {
+    let p = presets::find(presets::DEFAULT).unwrap();
+    let own = edit::get_number(p.toml, "units.semitrailer.cog_x_m").unwrap();
+    let vary = vec![Vary {
+        key: "units.semitrailer.cog_x_m".into(),
+        values: vec![own],
+    }];
+    let job = Job::Manoeuvre {
+        name: "pbs-lane-change".into(),
+        sets: Vec::new(),
+    };
+    let row = run_case(p.toml, "ems.toml", &shipped, &vary, &cases(&vary)[0], &job).unwrap();
+    // The same manoeuvre on the preset as shipped.
+    let c = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let m = manoeuvre::find("pbs-lane-change").unwrap();
+    let run = m.prepare(&c, &m.values(&[]).unwrap()).unwrap();
+    let t = roadtrain::sim::simulate(&c, &run.inputs, &run.settings);
+    let a = Assessment::new(&c, |n| (n == "pbs-lane-change").then_some((&run, &t)), 1.0);
+    let ra = a
+        .measures
+        .iter()
+        .find(|m| m.id == "rearward_amplification")
+        .unwrap()
+        .value;
+    let got = row
+        .measures
+        .iter()
+        .find(|m| m.0 == "rearward_amplification_1")
+        .unwrap()
+        .1;
+    assert_eq!(got.to_bits(), ra.to_bits());
+}
+
+#[test]
+fn a_varied_field_reaches_the_vehicle() {
+    // Moving the semitrailer's CoG back loads the kingpin less and the tridem more: its
+    // static kingpin load W(L − x)/L changes, which the dolly's axle loads show.
+    let p = presets::find(presets::DEFAULT).unwrap();
+    let vary = vec![Vary {
+        key: "units.semitrailer.cog_x_m".into(),
+        values: vec![6.0, 7.5],
+    }];
+    let text = |x: f64| {
+        edit::set_number(p.toml, "units.semitrailer.cog_x_m", x)
+            .unwrap()
+            .0
+    };
+    let load = |x: f64| {
+        let c = roadtrain::vehicle::from_toml(&text(x), "ems.toml").unwrap();
+        c.units[1].axles[0].static_load
+    };
+    assert!(load(6.0) > load(7.5));
+    let job = Job::Manoeuvre {
+        name: "pulse-steer".into(),
+        sets: vec![("duration_s".into(), 4.0)],
+    };
+    let rows: Vec<_> = [0, 1]
+        .iter()
+        .map(|&i| {
+            let case = Case {
+                index: i,
+                values: vec![vary[0].values[i]],
+            };
+            run_case(p.toml, "ems.toml", &shipped, &vary, &case, &job).unwrap()
+        })
+        .collect();
+    assert_ne!(rows[0].measures, rows[1].measures);
+}
