@@ -96,7 +96,10 @@ fn a_bad_vehicle_file_fails_cleanly_without_output() {
 #[test]
 fn presets_are_listed_and_printable() {
     let list = String::from_utf8(roadtrain().arg("presets").output().unwrap().stdout).unwrap();
-    assert_eq!(list.lines().count(), 3);
+    assert_eq!(
+        list.lines().count(),
+        roadtrain::vehicle::presets::PRESETS.len()
+    );
     assert!(list
         .lines()
         .next()

@@ -490,10 +490,42 @@ fn newton(
             return Err("the right-hand side is not finite".into());
         }
         let (a, ..) = ev.jacobian(&y, steer);
-        let dx = a
-            .full_piv_lu()
-            .solve(&DVector::from_vec(f))
-            .ok_or_else(|| "the Jacobian is singular".to_string())?;
+        // Converged when no rate is more than 10⁻¹⁰ of what moving every state by its scale
+        // would change it by (a residual test: at a critical speed the step along the
+        // singular direction is arbitrary, the residual is not).
+        let residual = (0..a.nrows())
+            .map(|i| {
+                let reach: f64 = (0..a.ncols()).map(|j| (a[(i, j)] * steps[j]).abs()).sum();
+                if reach > 0.0 {
+                    f[i].abs() / reach
+                } else {
+                    0.0
+                }
+            })
+            .fold(0.0f64, f64::max);
+        if residual < 1e-10 {
+            return Ok(y);
+        }
+        let f = DVector::from_vec(f);
+        let dx = match a.clone().full_piv_lu().solve(&f) {
+            Some(dx) if dx.iter().zip(&steps).all(|(d, h)| (d / h).abs() < 1e9) => dx,
+            // Singular, or nearly (a real eigenvalue at 0: divergence at a critical speed):
+            // least squares through the SVD of the row- and column-scaled Jacobian, which
+            // still gives the step in the other directions.
+            _ => {
+                let rows: Vec<f64> = (0..a.nrows())
+                    .map(|i| 1.0 / a.row(i).amax().max(f64::MIN_POSITIVE))
+                    .collect();
+                let scaled =
+                    DMatrix::from_fn(a.nrows(), a.ncols(), |i, j| a[(i, j)] * rows[i] * steps[j]);
+                let rhs = DVector::from_fn(f.len(), |i, _| f[i] * rows[i]);
+                let z = scaled
+                    .svd(true, true)
+                    .solve(&rhs, 1e-10)
+                    .map_err(|e| format!("the Jacobian's SVD failed: {e}"))?;
+                DVector::from_fn(z.len(), |j, _| z[j] * steps[j])
+            }
+        };
         // Size of the step relative to each state's scale.
         let size = dx
             .iter()

@@ -2,7 +2,7 @@
 
 use super::{from_toml, Combination, VehicleErrors};
 
-/// A shipped preset: name, one-line summary, TOML text.
+/// A shipped preset: name, one-line summary, TOML text, documented static axle loads.
 #[derive(Debug, Clone, Copy)]
 pub struct Preset {
     /// Name used on the command line.
@@ -11,6 +11,9 @@ pub struct Preset {
     pub summary: &'static str,
     /// The vehicle file.
     pub toml: &'static str,
+    /// The static axle loads its header documents, per unit, front axle first \[t\] (to
+    /// 0.01 t).
+    pub axle_loads_t: &'static [&'static [f64]],
 }
 
 /// The default vehicle everywhere: the paper's layout.
@@ -22,16 +25,73 @@ pub const PRESETS: &[Preset] = &[
         name: "ems-truck-dolly-semitrailer",
         summary: "EMS 25.25 m / 60 t: 6x2 truck + 2-axle dolly + 3-axle semitrailer (the paper's layout; standards.md §4.2-4.4)",
         toml: include_str!("../../../../presets/ems-truck-dolly-semitrailer.toml"),
+        axle_loads_t: &[&[7.5, 11.0, 6.5], &[6.5, 6.5], &[7.33, 7.33, 7.33]],
     },
     Preset {
-        name: "seed-fixture",
-        summary: "the parameter set of the equation-of-motion fixtures (model.md §6.1): tractor + dolly + semitrailer",
-        toml: include_str!("../../../../presets/seed-fixture.toml"),
+        name: "ems-steered-semitrailer-axle",
+        summary: "the EMS with its semitrailer's rear axle command-steered by the dolly–semitrailer angle (the paper's θ2)",
+        toml: include_str!("../../../../presets/ems-steered-semitrailer-axle.toml"),
+        axle_loads_t: &[&[7.5, 11.0, 6.5], &[6.5, 6.5], &[7.33, 7.33, 7.33]],
+    },
+    Preset {
+        name: "ems-steered-dolly",
+        summary: "the EMS with both dolly axles command-steered by the drawbar angle",
+        toml: include_str!("../../../../presets/ems-steered-dolly.toml"),
+        axle_loads_t: &[&[7.5, 11.0, 6.5], &[6.5, 6.5], &[7.33, 7.33, 7.33]],
     },
     Preset {
         name: "tractor-semitrailer",
         summary: "4x2 tractor + 13.6 m 3-axle semitrailer, 40 t",
         toml: include_str!("../../../../presets/tractor-semitrailer.toml"),
+        axle_loads_t: &[&[6.08, 11.92], &[7.33, 7.33, 7.33]],
+    },
+    Preset {
+        name: "tractor-semitrailer-6x2",
+        summary: "6x2 tractor + 13.6 m 3-axle semitrailer, 40.9 t",
+        toml: include_str!("../../../../presets/tractor-semitrailer-6x2.toml"),
+        axle_loads_t: &[&[5.96, 7.83, 5.11], &[7.33, 7.33, 7.33]],
+    },
+    Preset {
+        name: "a-double",
+        summary: "A-double (OpenPBS Adouble6x4): 6x4 tractor + semitrailer + dolly + semitrailer, 79.9 t",
+        toml: include_str!("../../../../presets/a-double.toml"),
+        axle_loads_t: &[&[7.32, 8.5, 8.5], &[6.21, 6.21, 6.21], &[10.04, 6.54], &[6.8, 6.8, 6.8]],
+    },
+    Preset {
+        name: "b-double",
+        summary: "B-double: 6x4 tractor + link trailer + semitrailer, 62.5 t",
+        toml: include_str!("../../../../presets/b-double.toml"),
+        axle_loads_t: &[&[6.19, 5.26, 5.26], &[7.61, 7.61, 7.61], &[7.65, 7.65, 7.65]],
+    },
+    Preset {
+        name: "truck-centre-axle-trailer",
+        summary: "6x2 truck + centre-axle trailer (rigid drawbar), 43 t",
+        toml: include_str!("../../../../presets/truck-centre-axle-trailer.toml"),
+        axle_loads_t: &[&[7.21, 11.5, 6.79], &[8.75, 8.75]],
+    },
+    Preset {
+        name: "truck-full-trailer",
+        summary: "6x2 truck + full trailer (drawbar dolly with turntable), 47.5 t",
+        toml: include_str!("../../../../presets/truck-full-trailer.toml"),
+        axle_loads_t: &[&[7.5, 11.0, 6.5], &[5.18, 5.18], &[6.07, 6.07]],
+    },
+    Preset {
+        name: "nordic-truck-dolly-semitrailer",
+        summary: "Nordic 6x2 truck + dolly + semitrailer (OpenPBS NordicCombination), 63 t, 23.55 m",
+        toml: include_str!("../../../../presets/nordic-truck-dolly-semitrailer.toml"),
+        axle_loads_t: &[&[7.5, 9.25, 9.25], &[10.04, 6.54], &[6.8, 6.8, 6.8]],
+    },
+    Preset {
+        name: "ghandriz-a-double",
+        summary: "A-double of Ghandriz et al. 2020 (standards.md §4.6.2), 60.25 t, linear tyres",
+        toml: include_str!("../../../../presets/ghandriz-a-double.toml"),
+        axle_loads_t: &[&[7.18, 10.41], &[14.66], &[6.68, 4.64], &[16.68]],
+    },
+    Preset {
+        name: "seed-fixture",
+        summary: "the parameter set of the equation-of-motion fixtures (model.md §6.1): tractor + dolly + semitrailer",
+        toml: include_str!("../../../../presets/seed-fixture.toml"),
+        axle_loads_t: &[],
     },
 ];
 

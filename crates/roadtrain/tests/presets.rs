@@ -1,0 +1,229 @@
+//! The layout library: every preset validates, carries the static axle loads its header
+//! documents, runs the whole assessment with only the events its layout explains, and the
+//! presets rank by low-speed off-tracking as the sum-of-squares formula predicts.
+
+use rayon::prelude::*;
+use roadtrain::loads::GRAVITY;
+use roadtrain::manoeuvre;
+use roadtrain::measure::assessment::{Assessment, MANOEUVRES};
+use roadtrain::vehicle::{presets, Combination, Steering};
+
+/// Events a preset's layout explains, as (manoeuvre, event kind): every other event fails the
+/// test.
+fn expected_events(preset: &str) -> &'static [(&'static str, &'static str)] {
+    match preset {
+        // A 6x2's single driven axle spins its inner wheel near the top of the steady-circle
+        // ramp (docs/manoeuvres.md: the EMS does above 3.3 m/s²; this tractor's drive axle
+        // carries 7.8 t).
+        "tractor-semitrailer-6x2" => &[("steady-circle", "wheel spin")],
+        // The 12.5 m ring is far inside what a 28–32 m A-double can turn: its last hinge
+        // folds past 90°.
+        "a-double" => &[("eu-turning-circle", "jackknife")],
+        "ghandriz-a-double" => &[
+            ("eu-turning-circle", "jackknife"),
+            ("eu-turning-circle", "tyre saturation"),
+            ("pbs-low-speed-turn", "tyre saturation"),
+            ("steady-circle", "tyre saturation"),
+        ],
+        // Two tridems scrubbing on the ring (its rear tridem pivots almost on the spot), and
+        // the tandem drive's inner wheels at the top of the steady-circle ramp.
+        "b-double" => &[
+            ("eu-turning-circle", "wheel spin"),
+            ("steady-circle", "wheel spin"),
+        ],
+        _ => &[],
+    }
+}
+
+/// Per manoeuvre: its name, how it ended, its events.
+type Outcome = (&'static str, String, Vec<String>);
+
+fn assess(c: &Combination) -> (Assessment, Vec<Outcome>) {
+    let runs: Vec<_> = MANOEUVRES
+        .iter()
+        .map(|&name| {
+            let m = manoeuvre::find(name).unwrap();
+            let run = m.prepare(c, &m.values(&[]).unwrap()).unwrap();
+            let t = roadtrain::sim::simulate(c, &run.inputs, &run.settings);
+            (name, run, t)
+        })
+        .collect();
+    let a = Assessment::new(
+        c,
+        |n| runs.iter().find(|r| r.0 == n).map(|r| (&r.1, &r.2)),
+        1.0,
+    );
+    let events = runs
+        .iter()
+        .map(|(n, _, t)| {
+            (
+                *n,
+                t.stop.to_string(),
+                t.events.iter().map(|e| e.what.clone()).collect(),
+            )
+        })
+        .collect();
+    (a, events)
+}
+
+#[test]
+fn every_preset_validates_with_its_documented_axle_loads() {
+    for p in presets::PRESETS {
+        let c = presets::load(p.name).unwrap().unwrap();
+        let weight: f64 = c.wheels.iter().map(|w| w.static_load).sum();
+        assert!(
+            (weight / GRAVITY - c.total_mass()).abs() < 1e-6,
+            "{}",
+            p.name
+        );
+        if p.axle_loads_t.is_empty() {
+            continue;
+        }
+        assert_eq!(p.axle_loads_t.len(), c.n_units(), "{}", p.name);
+        for (u, want) in c.units.iter().zip(p.axle_loads_t) {
+            let got: Vec<f64> = u
+                .axles
+                .iter()
+                .map(|a| a.static_load / GRAVITY / 1000.0)
+                .collect();
+            assert_eq!(got.len(), want.len(), "{} {}", p.name, u.name);
+            for (g, w) in got.iter().zip(*want) {
+                assert!(
+                    (g - w).abs() < 0.006,
+                    "{} {}: {got:?} vs documented {want:?}",
+                    p.name,
+                    u.name
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn every_preset_runs_the_assessment_with_only_the_events_its_layout_explains() {
+    let failures: Vec<String> = presets::PRESETS
+        .par_iter()
+        .filter(|p| p.name != "seed-fixture")
+        .flat_map(|p| {
+            let c = presets::load(p.name).unwrap().unwrap();
+            let (a, runs) = assess(&c);
+            let allowed = expected_events(p.name);
+            let mut bad = Vec::new();
+            for (m, stop, events) in &runs {
+                for e in events {
+                    let kind = e.split(':').next().unwrap();
+                    if !allowed.contains(&(*m, kind)) {
+                        bad.push(format!("{}: {m}: unexpected event `{e}`", p.name));
+                    }
+                }
+                let jackknife_allowed = allowed.contains(&(*m, "jackknife"));
+                if stop != "reached the end time"
+                    && !(jackknife_allowed && stop.starts_with("jackknife"))
+                {
+                    bad.push(format!("{}: {m} ended: {stop}", p.name));
+                }
+            }
+            // Every measure is a number, and the ones every layout has are there.
+            for id in [
+                "lssp",
+                "tail_swing",
+                "rearward_amplification",
+                "hsto",
+                "srt",
+            ] {
+                if !a.measures.iter().any(|m| m.id == id && m.value.is_finite()) {
+                    bad.push(format!("{}: no {id}", p.name));
+                }
+            }
+            bad
+        })
+        .collect();
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// The sum-of-squares prediction of low-speed off-tracking's driver, D = Σ L_i² − Σ c_i²:
+/// the last axle runs on √(R² − D) when the steer axle runs on R (standards.md §3.1.1), with
+/// L_i from each unit's steering point (steer axle, front coupling) to its effective rear
+/// axle (the static-load-weighted centre of its fixed axles) and c_i from there to its rear
+/// coupling.
+fn sum_of_squares(c: &Combination) -> f64 {
+    let mut d = 0.0;
+    for (i, u) in c.units.iter().enumerate() {
+        let fixed: Vec<_> = u
+            .axles
+            .iter()
+            .filter(|a| a.steering == Steering::Fixed)
+            .collect();
+        let w: f64 = fixed.iter().map(|a| a.static_load).sum();
+        let rear = fixed.iter().map(|a| a.static_load * a.x).sum::<f64>() / w;
+        let front = if i == 0 {
+            u.axles
+                .iter()
+                .find(|a| matches!(a.steering, Steering::Driver { .. }))
+                .unwrap()
+                .x
+        } else {
+            u.front_coupling.unwrap().x
+        };
+        d += (rear - front).powi(2);
+        if let Some(k) = u.rear_coupling {
+            d -= (k.x - rear).powi(2);
+        }
+    }
+    d
+}
+
+#[test]
+fn presets_rank_by_low_speed_offtracking_as_the_sum_of_squares_predicts() {
+    // Fixed-axle layouts that complete the EU ring (command-steered axles are outside the
+    // formula; the A-doubles fold up in the ring).
+    let names = [
+        "ems-truck-dolly-semitrailer",
+        "tractor-semitrailer",
+        "tractor-semitrailer-6x2",
+        "b-double",
+        "truck-centre-axle-trailer",
+        "truck-full-trailer",
+        "nordic-truck-dolly-semitrailer",
+    ];
+    let mut rows: Vec<(&str, f64, f64)> = names
+        .par_iter()
+        .map(|name| {
+            let c = presets::load(name).unwrap().unwrap();
+            let m = manoeuvre::find("eu-turning-circle").unwrap();
+            let run = m.prepare(&c, &m.values(&[]).unwrap()).unwrap();
+            let t = roadtrain::sim::simulate(&c, &run.inputs, &run.settings);
+            let a = Assessment::new(
+                &c,
+                |n| (n == "eu-turning-circle").then_some((&run, &t)),
+                1.0,
+            );
+            let ot = a
+                .measures
+                .iter()
+                .find(|m| m.id == "low_speed_offtracking")
+                .unwrap()
+                .value;
+            (*name, sum_of_squares(&c), ot)
+        })
+        .collect();
+    rows.sort_by(|a, b| a.1.total_cmp(&b.1));
+    for r in &rows {
+        eprintln!(
+            "{:<32} Σ L² − Σ c² = {:6.1} m²   off-tracking {:.2} m",
+            r.0, r.1, r.2
+        );
+    }
+    for w in rows.windows(2) {
+        assert!(
+            w[0].2 < w[1].2,
+            "{} (D = {:.1} m²) off-tracks {:.2} m, not less than {} (D = {:.1} m²): {:.2} m",
+            w[0].0,
+            w[0].1,
+            w[0].2,
+            w[1].0,
+            w[1].1,
+            w[1].2
+        );
+    }
+}
