@@ -81,7 +81,7 @@ pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
 }
 
 /// Runs the assessment's manoeuvres in parallel, ticking `bar`.
-fn run_manoeuvres(c: &Combination, bar: &ProgressBar) -> Result<Vec<Done>> {
+pub fn run_manoeuvres(c: &Combination, bar: &ProgressBar) -> Result<Vec<Done>> {
     let done: Vec<Result<Done>> = MANOEUVRES
         .par_iter()
         .progress_with(bar.clone())

@@ -1,6 +1,7 @@
 //! `roadtrain`: the command-line test bench.
 
 mod assess;
+mod compare;
 mod output;
 mod report;
 mod spec;
@@ -92,6 +93,17 @@ enum Command {
         shard: Option<String>,
         /// Output directory.
         #[arg(long, default_value = "sweep")]
+        out: PathBuf,
+    },
+    /// Assess several vehicles and put them side by side: the measures table on the terminal,
+    /// compare.csv, and compare.html with the swept paths overlaid and a bar chart of each
+    /// measure against its limit.
+    Compare {
+        /// Presets or vehicle TOML files (two or more; `all` for every shipped layout).
+        #[arg(required = true)]
+        vehicles: Vec<String>,
+        /// Output directory.
+        #[arg(long, default_value = "comparison")]
         out: PathBuf,
     },
     /// List the shipped presets, one line each.
@@ -322,6 +334,35 @@ fn run(cli: Cli) -> Result<ExitCode> {
             };
             let summary = sweep::sweep(&plan, &out)?;
             eprintln!("{summary} ({:.1} s)", start.elapsed().as_secs_f64());
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Compare { vehicles, out } => {
+            let names: Vec<String> = if vehicles.len() == 1 && vehicles[0] == "all" {
+                presets::PRESETS
+                    .iter()
+                    .filter(|p| p.name != "seed-fixture")
+                    .map(|p| p.name.to_string())
+                    .collect()
+            } else {
+                vehicles
+            };
+            if names.len() < 2 {
+                bail!("compare needs two or more vehicles (or `all`)");
+            }
+            let vehicles = names
+                .iter()
+                .map(|n| Ok((n.clone(), load_vehicle(Some(n))?)))
+                .collect::<Result<Vec<_>>>()?;
+            let start = std::time::Instant::now();
+            let entries = compare::run(&vehicles)?;
+            compare::write(&entries, &out)?;
+            print!("{}", compare::table(&entries));
+            eprintln!(
+                "{} vehicles assessed in {:.1} s; compare.csv and compare.html in {}",
+                entries.len(),
+                start.elapsed().as_secs_f64(),
+                out.display()
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::Manoeuvres => {

@@ -328,7 +328,8 @@ fn vehicle_drawing(c: &Combination) -> String {
     )
 }
 
-const STYLE: &str = r#"body{font-family:system-ui,sans-serif;margin:2em;max-width:1000px;color:#222}
+/// The reports' style sheet.
+pub const STYLE: &str = r#"body{font-family:system-ui,sans-serif;margin:2em;max-width:1000px;color:#222}
 table{border-collapse:collapse;margin:1em 0}th,td{padding:.3em .6em;border-bottom:1px solid #ddd;text-align:left}
 td.num{text-align:right;font-variant-numeric:tabular-nums}tr.pass td.v{background:#d9f2d9}tr.fail td.v{background:#f8d0d0}tr.info td.v{background:#eee}
 .tbc{color:#a60;font-size:.85em}svg{max-width:100%;height:auto;display:block;margin:.5em 0}.title{font-weight:600;font-size:13px}.tick{font-size:10px;fill:#444}

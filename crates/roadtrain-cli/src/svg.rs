@@ -4,8 +4,9 @@
 use std::fmt::Write;
 
 /// Colours of successive series.
-pub const COLOURS: [&str; 8] = [
+pub const COLOURS: [&str; 12] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2",
+    "#bcbd22", "#7f7f7f", "#393b79", "#e7ba52",
 ];
 
 /// A series: name and points.
@@ -405,6 +406,63 @@ pub fn tornado(title: &str, items: &[(String, f64, f64)]) -> String {
         fmt_tick(span),
         h - 6.0
     );
+    s.push_str("</svg>");
+    s
+}
+
+/// A horizontal bar chart: one bar per item (label, value, colour, verdict), the value
+/// printed at its end (✗ when it fails), and the limit as a dashed line.
+pub fn bars(
+    title: &str,
+    items: &[(String, f64, &str, Option<bool>)],
+    limit: Option<f64>,
+) -> String {
+    let longest = items.iter().map(|i| i.0.chars().count()).max().unwrap_or(0) as f64;
+    let l = 16.0 + 5.5 * longest;
+    let (w, row, t, b) = (l + 460.0, 20.0, 30.0, 30.0);
+    let h = t + b + row * items.len() as f64;
+    let values = items
+        .iter()
+        .map(|i| i.1)
+        .chain(limit)
+        .filter(|v| v.is_finite());
+    let (lo, hi) = values.fold((0.0f64, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    let span = (hi - lo).max(1e-9);
+    let sx = |v: f64| l + (v - lo) / span * 380.0;
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        r#"<svg class="chart" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w:.0} {h:.0}" role="img"><title>{t_}</title><text x="8" y="18" class="title">{t_}</text>"#,
+        t_ = esc(title)
+    );
+    for (k, (name, v, colour, pass)) in items.iter().enumerate() {
+        let y = t + row * k as f64;
+        let (a, b2) = (sx(v.min(0.0)), sx(v.max(0.0)));
+        let mark = if *pass == Some(false) { " ✗" } else { "" };
+        let _ = write!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" class="tick" text-anchor="end">{}</text><rect x="{a:.1}" y="{:.1}" width="{:.1}" height="12" fill="{colour}"/><text x="{:.1}" y="{:.1}" class="tick">{}{mark}</text>"#,
+            l - 6.0,
+            y + 11.0,
+            esc(name),
+            y + 2.0,
+            (b2 - a).max(0.5),
+            b2 + 4.0,
+            y + 11.0,
+            fmt_tick((v * 1000.0).round() / 1000.0)
+        );
+    }
+    if let Some(lim) = limit.filter(|v| v.is_finite()) {
+        let x = sx(lim);
+        let _ = write!(
+            s,
+            r##"<line x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#333" stroke-dasharray="4 3"/><text x="{x:.1}" y="{:.1}" class="tick" text-anchor="middle">limit {}</text>"##,
+            t - 4.0,
+            h - b + 4.0,
+            h - b + 16.0,
+            fmt_tick((lim * 1000.0).round() / 1000.0)
+        );
+    }
     s.push_str("</svg>");
     s
 }

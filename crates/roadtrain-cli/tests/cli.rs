@@ -631,3 +631,44 @@ fn an_unknown_sweep_key_names_the_nearest_ones() {
     );
     assert!(!dir.path().join("s").exists());
 }
+
+#[test]
+fn compare_puts_two_vehicles_side_by_side() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = roadtrain()
+        .args([
+            "compare",
+            "tractor-semitrailer",
+            "truck-centre-axle-trailer",
+            "--out",
+        ])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8(o.stdout).unwrap();
+    let header = table.lines().next().unwrap();
+    assert!(header.contains("tractor-semitrailer") && header.contains("truck-centre-axle-trailer"));
+    assert!(table.contains("low-speed swept path") && table.contains("least damping at 88 km/h"));
+    let csv = std::fs::read_to_string(dir.path().join("compare.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "measure_id,measure,unit,limit,tractor-semitrailer,tractor-semitrailer_verdict,truck-centre-axle-trailer,truck-centre-axle-trailer_verdict"
+    );
+    let lssp: Vec<&str> = lines
+        .find(|l| l.starts_with("lssp,"))
+        .unwrap()
+        .split(',')
+        .collect();
+    assert!(lssp[4].parse::<f64>().unwrap() > 3.0 && lssp[6].parse::<f64>().unwrap() > 3.0);
+    let html = std::fs::read_to_string(dir.path().join("compare.html")).unwrap();
+    assert!(html.contains("id=\"compare-table\"") && html.contains("overlay-pbs-low-speed-turn"));
+    assert!(!html.contains("src=\"http"));
+    let one = roadtrain()
+        .args(["compare", "tractor-semitrailer", "--out"])
+        .arg(dir.path().join("x"))
+        .output()
+        .unwrap();
+    assert!(!one.status.success());
+}
