@@ -107,6 +107,12 @@ impl<T: Scalar> WheelForces<T> {
         self.unit.is_empty()
     }
 
+    /// Lateral offset of wheel `w`'s contact from its steering pivot, along the wheel's axis
+    /// (left positive) \[m\].
+    pub fn lateral_offset(&self, w: usize) -> f64 {
+        self.offset[w]
+    }
+
     /// Whether wheel `w`'s tyre has (longitudinal, lateral) relaxation states.
     pub fn relaxes(&self, w: usize) -> (bool, bool) {
         (self.sigma_long[w] > 0.0, self.sigma_lat[w] > 0.0)

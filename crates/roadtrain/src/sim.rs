@@ -17,7 +17,7 @@ use crate::integrate::{locate_root, DormandPrince, OdeSystem, Rk4, StepError, St
 use crate::loads::{LoadTransfer, UnitForces};
 use crate::scalar::Scalar;
 use crate::trajectory::{Column, Event, StopReason, Trajectory};
-use crate::vehicle::Combination;
+use crate::vehicle::{Combination, SelfSteering, Steering};
 
 /// Time-stepping method.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -256,6 +256,8 @@ pub enum StateKind {
     AxleLoad(usize),
     /// Lagged lateral load transfer of axle k \[N\].
     LoadTransfer(usize),
+    /// Road-wheel angle of self-steering axle k \[rad\].
+    AxleSteer(usize),
     /// Path-follower states (station, ∫e, road-wheel angle).
     Driver,
 }
@@ -268,26 +270,30 @@ struct Layout {
     deflection: usize,
     load: usize,
     transfer: usize,
+    /// Road-wheel angle of each self-steering axle.
+    castor: usize,
     /// Driver states: path station s, ∫e, actual road-wheel angle.
     driver: usize,
     len: usize,
 }
 
 impl Layout {
-    fn new(n: usize, hubs: usize, wheels: usize, axles: usize) -> Self {
+    fn new(n: usize, hubs: usize, wheels: usize, axles: usize, castors: usize) -> Self {
         let integral = 2 * n + 4;
         let spin = integral + 1;
         let deflection = spin + hubs;
         let load = deflection + 2 * wheels;
         let transfer = load + axles;
+        let castor = transfer + axles;
         Layout {
             integral,
             spin,
             deflection,
             load,
             transfer,
-            driver: transfer + axles,
-            len: transfer + axles + 3,
+            castor,
+            driver: castor + castors,
+            len: castor + castors + 3,
         }
     }
 }
@@ -317,6 +323,8 @@ pub struct Model<T = f64> {
     follower: Option<Follower>,
     /// Station of the driver-steered axle of the towing unit, if any \[m\].
     steer_axle_x: Option<f64>,
+    /// Self-steering axles: their law and their wheels.
+    castors: Vec<(SelfSteering, Vec<usize>)>,
     driver_out: DriverOutput,
     /// Reference point of the last evaluation, world frame \[m\].
     driver_point: Vec2,
@@ -368,10 +376,23 @@ impl<T: Scalar> Model<T> {
             .map(|b| (*b, driveline.hubs.iter().map(|h| b.torque(h)).collect()))
             .collect();
         let static_loads: Vec<T> = (0..na).map(|k| T::of(transfer.static_load(k))).collect();
+        let mut castors: Vec<(SelfSteering, Vec<usize>)> = Vec::new();
+        for (i, u) in combination.units.iter().enumerate() {
+            for (k, a) in u.axles.iter().enumerate() {
+                if let Steering::SelfSteering(law) = a.steering {
+                    let wheels = (0..nw)
+                        .filter(|&w| {
+                            combination.wheels[w].unit == i && combination.wheels[w].axle == k
+                        })
+                        .collect();
+                    castors.push((law, wheels));
+                }
+            }
+        }
         let zero = T::of(0.0);
         Model {
             n,
-            layout: Layout::new(n, nh, nw, na),
+            layout: Layout::new(n, nh, nw, na, castors.len()),
             dynamics: Dynamics::of(combination),
             wheels: WheelForces::new(combination),
             steer_input: inputs.steer.clone(),
@@ -392,6 +413,7 @@ impl<T: Scalar> Model<T> {
             steer_axle_x: combination
                 .driver_axle()
                 .map(|(k, _)| combination.units[0].axles[k].x),
+            castors,
             driver_out: DriverOutput::default(),
             driver_point: [0.0; 2],
             steer_offset: zero,
@@ -497,6 +519,7 @@ impl<T: Scalar> Model<T> {
         k.extend((0..2 * self.wheels.len()).map(|i| StateKind::TyreDeflection(i / 2)));
         k.extend((0..self.transfer.n_axles()).map(StateKind::AxleLoad));
         k.extend((0..self.transfer.n_axles()).map(StateKind::LoadTransfer));
+        k.extend((0..self.castors.len()).map(StateKind::AxleSteer));
         k.extend([StateKind::Driver; 3]);
         debug_assert_eq!(k.len(), l.len);
         k
@@ -515,7 +538,7 @@ impl<T: Scalar> Model<T> {
             frozen[l.deflection + 2 * w + 1] = !lat;
         }
         let lagged = matches!(self.load_solve, LoadSolve::Lagged { .. });
-        frozen[l.load..l.driver].fill(!lagged);
+        frozen[l.load..l.castor].fill(!lagged);
         frozen[l.driver..l.len].fill(self.follower.is_none());
         frozen
     }
@@ -655,7 +678,7 @@ impl<T: Scalar> Model<T> {
             None => self.steer_offset + self.steer_input.angle(t_in),
         };
         self.combination
-            .steer_angles(self.delta, phi, &mut self.steer);
+            .steer_angles(self.delta, phi, &y[l.castor..l.driver], &mut self.steer);
         if let Some(f) = &self.follower {
             let rho = lift::<T>(f.point(&self.steer));
             let rho = self.pose.point(0, rho);
@@ -719,7 +742,7 @@ impl<T: Scalar> Model<T> {
             LoadSolve::Static | LoadSolve::Iterated { .. } => {}
             LoadSolve::Lagged { .. } => {
                 self.axle_load.copy_from_slice(&y[l.load..l.transfer]);
-                self.axle_transfer.copy_from_slice(&y[l.transfer..l.driver]);
+                self.axle_transfer.copy_from_slice(&y[l.transfer..l.castor]);
             }
         }
         self.forces_and_accelerations(y);
@@ -778,7 +801,25 @@ impl<T: Scalar> Model<T> {
                         (self.qs_transfer[k] - y[l.transfer + k]) / time_constant;
                 }
             }
-            _ => dydt[l.load..l.driver].fill(T::of(0.0)),
+            _ => dydt[l.load..l.castor].fill(T::of(0.0)),
+        }
+        // Self-steering axles: d·δ̇ = Σ_w (M_z − t F_y − o F_x) − K δ, held at the lock.
+        for (k, (law, wheels)) in self.castors.iter().enumerate() {
+            let delta = y[l.castor + k];
+            let kingpin = |w: usize| {
+                let f = &self.wheels.state[w].forces;
+                f.aligning_moment
+                    - f.lateral * law.trail
+                    - f.longitudinal * self.wheels.lateral_offset(w)
+            };
+            // Mirror pairs first, then the spring: a mirrored run gives the negated sum exactly.
+            let mut moment = T::of(0.0);
+            for pair in wheels.chunks(2) {
+                moment += pair.iter().fold(T::of(0.0), |m, &w| m + kingpin(w));
+            }
+            let rate = (moment - delta * law.stiffness) / law.damping;
+            let at_lock = (delta >= law.lock && rate > 0.0) || (delta <= -law.lock && rate < 0.0);
+            dydt[l.castor + k] = if at_lock { T::of(0.0) } else { rate };
         }
         match &self.follower {
             Some(f) => {

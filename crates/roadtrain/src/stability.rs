@@ -120,6 +120,8 @@ pub enum Group {
     TyreLag,
     /// Lagged axle loads and load transfers.
     LoadLag,
+    /// Self-steering axles' angles.
+    SelfSteer,
 }
 
 impl Group {
@@ -131,6 +133,7 @@ impl Group {
             StateKind::WheelSpin(_) => Group::WheelSpin,
             StateKind::TyreDeflection(_) => Group::TyreLag,
             StateKind::AxleLoad(_) | StateKind::LoadTransfer(_) => Group::LoadLag,
+            StateKind::AxleSteer(_) => Group::SelfSteer,
             StateKind::Position | StateKind::Heading | StateKind::Driver => {
                 unreachable!("ignorable or frozen states are not kept")
             }
@@ -151,6 +154,7 @@ impl Group {
             Group::WheelSpin => "wheel spin".into(),
             Group::TyreLag => "tyre lag".into(),
             Group::LoadLag => "load lag".into(),
+            Group::SelfSteer => "self-steering axle".into(),
         }
     }
 }
@@ -251,6 +255,7 @@ fn state_scales<T: Scalar>(model: &Model<T>, y: &[f64], kept: &[usize], speed: f
                 StateKind::TyreDeflection(_) => 1e-3,
                 StateKind::AxleLoad(_) => 0.01 * y[i].abs().max(1e3),
                 StateKind::LoadTransfer(_) => 100.0,
+                StateKind::AxleSteer(_) => 0.01,
                 StateKind::Position | StateKind::Heading | StateKind::Driver => 1.0,
             };
             1e-3 * range

@@ -173,7 +173,7 @@ fn steered_trailer_axle_needs_a_steering_law() {
         }
     );
     let mut angles = vec![0.0; c.wheels.len()];
-    c.steer_angles(0.0, &[0.1], &mut angles);
+    c.steer_angles(0.0, &[0.1], &[], &mut angles);
     assert!((angles[4] + 0.04).abs() < 1e-15);
 }
 
@@ -305,7 +305,7 @@ fn ackermann_angles_turn_the_inner_wheel_more() {
     // Default wheelbase: to the load-weighted centre of the fixed axles, 5.101 m.
     assert!((l - (11.0 * 4.60 + 6.5 * 5.95) / 17.5).abs() < 1e-9);
     let mut angles = vec![0.0; ems.wheels.len()];
-    ems.steer_angles(0.2, &[0.0, 0.0], &mut angles);
+    ems.steer_angles(0.2, &[0.0, 0.0], &[], &mut angles);
     let (left, right) = (angles[0], angles[1]);
     assert!(left > 0.2 && right < 0.2);
     // Both wheel axes pass through one turn centre on the line of the reference axle.

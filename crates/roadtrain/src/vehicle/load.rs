@@ -12,7 +12,9 @@ use std::collections::BTreeMap;
 use super::spec::{
     AxleSpec, CouplingSpec, SteeringKind, TyreLayout, TyreModelKind, TyreSpec, VehicleSpec,
 };
-use super::{Axle, Body, Combination, Coupling, Side, Steering, Unit, Wheel, WheelData};
+use super::{
+    Axle, Body, Combination, Coupling, SelfSteering, Side, Steering, Unit, Wheel, WheelData,
+};
 use crate::loads::{static_loads, LoadTransfer, UnitStatics};
 use crate::tyre::{BrushTyre, LinearTyre, MagicFormula, Tyre};
 
@@ -407,6 +409,41 @@ fn validate_axle(p: &str, a: &AxleSpec, unit: usize, n_units: usize, len: f64, c
         },
         _ => {}
     }
+    if a.steering == SteeringKind::SelfSteering {
+        for (key, v) in [
+            ("castor_trail_m", a.castor_trail_m),
+            ("steer_damping_n_m_s_per_rad", a.steer_damping_n_m_s_per_rad),
+            ("steer_lock_deg", a.steer_lock_deg),
+        ] {
+            if let Some(v) = v {
+                ctx.positive(&format!("{p}.{key}"), v, "this self-steering parameter");
+            }
+        }
+        if let Some(k) = a.centring_stiffness_n_m_per_rad {
+            ctx.non_negative(
+                &format!("{p}.centring_stiffness_n_m_per_rad"),
+                k,
+                "the centring stiffness",
+            );
+        }
+        if let Some(l) = a.steer_lock_deg {
+            if l >= 90.0 {
+                ctx.fail(
+                    &format!("{p}.steer_lock_deg"),
+                    format!(" = {l}: the steering lock must be below 90°"),
+                );
+            }
+        }
+    } else if a.castor_trail_m.is_some()
+        || a.centring_stiffness_n_m_per_rad.is_some()
+        || a.steer_damping_n_m_s_per_rad.is_some()
+        || a.steer_lock_deg.is_some()
+    {
+        ctx.fail(
+            &format!("{p}.castor_trail_m"),
+            ": castor_trail_m, centring_stiffness_n_m_per_rad, steer_damping_n_m_s_per_rad and steer_lock_deg apply only to steering = \"self\"".into(),
+        );
+    }
     if a.steering != SteeringKind::Command
         && (a.command_hinge.is_some() || a.command_ratio.is_some())
     {
@@ -749,6 +786,7 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
     // Tyres and steering laws need the static loads (brush nominal load, Ackermann wheelbase).
     let mut parsed = BTreeMap::new();
     let mut tyre_failed = false;
+    let mut self_steering = 0;
     for (i, (u, order)) in spec.units.iter().zip(&orders).enumerate() {
         let unit = &mut units[i];
         for (slot, &k) in order.iter().enumerate() {
@@ -792,6 +830,16 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
                     hinge: a.command_hinge.unwrap_or(1),
                     ratio: a.command_ratio.unwrap_or(0.0),
                 },
+                SteeringKind::SelfSteering => {
+                    self_steering += 1;
+                    Steering::SelfSteering(SelfSteering {
+                        index: self_steering - 1,
+                        trail: a.castor_trail_m.unwrap_or(0.15),
+                        stiffness: a.centring_stiffness_n_m_per_rad.unwrap_or(2.0e4),
+                        damping: a.steer_damping_n_m_s_per_rad.unwrap_or(5.0e3),
+                        lock: a.steer_lock_deg.unwrap_or(20.0).to_radians(),
+                    })
+                }
                 SteeringKind::Driver if !a.ackermann.unwrap_or(true) => Steering::Driver {
                     ackermann_wheelbase: None,
                 },

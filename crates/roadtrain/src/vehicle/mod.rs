@@ -93,6 +93,24 @@ pub enum Steering {
         /// Road-wheel angle per articulation angle \[rad/rad\].
         ratio: f64,
     },
+    /// A self-steering (castor) axle: its angle is a state (`docs/model.md`, self-steering
+    /// axles).
+    SelfSteering(SelfSteering),
+}
+
+/// A self-steering axle's parameters: d·δ̇ = Σ_w (M_z − t F_y − o F_x) − K δ within ±lock.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SelfSteering {
+    /// Which self-steering axle of the combination (0-based, in unit and axle order).
+    pub index: usize,
+    /// Castor trail t \[m\].
+    pub trail: f64,
+    /// Centring stiffness K \[N·m/rad\].
+    pub stiffness: f64,
+    /// Steering damping d \[N·m·s/rad\].
+    pub damping: f64,
+    /// Largest angle either way \[rad\].
+    pub lock: f64,
 }
 
 /// One axle, stations relative to the unit's centre of gravity.
@@ -209,7 +227,7 @@ impl Combination {
 
     /// Road-wheel angles of every wheel for driver angle `delta` and articulation angles `phi`
     /// (`phi[j-1]` is hinge j), written into `out` (one per wheel).
-    pub fn steer_angles<T: Scalar>(&self, delta: T, phi: &[T], out: &mut [T]) {
+    pub fn steer_angles<T: Scalar>(&self, delta: T, phi: &[T], self_steer: &[T], out: &mut [T]) {
         for (w, angle) in self.wheels.iter().zip(out.iter_mut()) {
             let axle = self.axle_of(w);
             *angle = match axle.steering {
@@ -221,6 +239,7 @@ impl Combination {
                     ackermann_wheelbase: Some(l),
                 } => ackermann_angle(delta, l, w.pivot[1]),
                 Steering::Command { hinge, ratio } => phi[hinge - 1] * ratio,
+                Steering::SelfSteering(a) => self_steer[a.index],
             };
         }
     }

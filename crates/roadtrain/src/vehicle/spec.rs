@@ -138,6 +138,10 @@ pub enum SteeringKind {
     Driver,
     /// Command steer: road-wheel angle = `command_ratio` × articulation angle of `command_hinge`.
     Command,
+    /// Self-steering (castor) axle: the tyres' side forces acting at the castor trail steer it
+    /// against a centring spring and a damper.
+    #[serde(rename = "self")]
+    SelfSteering,
 }
 
 /// One axle.
@@ -171,6 +175,19 @@ pub struct AxleSpec {
     /// Command steer: road-wheel angle per articulation angle \[rad/rad\].
     #[serde(default)]
     pub command_ratio: Option<f64>,
+    /// Self-steering: castor trail, the lever of the tyres' side forces about the kingpins
+    /// \[m\] (default 0.15).
+    #[serde(default)]
+    pub castor_trail_m: Option<f64>,
+    /// Self-steering: centring stiffness of the axle's steering \[N·m/rad\] (default 2.0e4).
+    #[serde(default)]
+    pub centring_stiffness_n_m_per_rad: Option<f64>,
+    /// Self-steering: steering damper \[N·m·s/rad\] (default 5.0e3).
+    #[serde(default)]
+    pub steer_damping_n_m_s_per_rad: Option<f64>,
+    /// Self-steering: largest road-wheel angle either way \[deg\] (default 20).
+    #[serde(default)]
+    pub steer_lock_deg: Option<f64>,
     /// Kingpin offset at the ground (scrub radius), outboard positive \[m\].
     #[serde(default)]
     pub scrub_radius_m: f64,
