@@ -8,6 +8,7 @@ mod spec;
 mod stability;
 mod svg;
 mod sweep;
+mod table;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -91,6 +92,9 @@ enum Command {
         /// Run only shard K of N (every N-th case from case K − 1); merge the shards' CSVs.
         #[arg(long)]
         shard: Option<String>,
+        /// Format of the cases' table (parquet needs the `parquet` cargo feature).
+        #[arg(long, value_enum, default_value = "csv")]
+        format: sweep::Format,
         /// Output directory.
         #[arg(long, default_value = "sweep")]
         out: PathBuf,
@@ -284,6 +288,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             assess,
             sensitivity,
             shard,
+            format,
             out,
         } => {
             let source = VehicleSource::open(vehicle.as_deref())?;
@@ -331,6 +336,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 job,
                 sensitivity,
                 shard,
+                format,
             };
             let summary = sweep::sweep(&plan, &out)?;
             eprintln!("{summary} ({:.1} s)", start.elapsed().as_secs_f64());

@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use roadtrain::trajectory::Trajectory;
 
 /// Writes `write` into a temporary file beside `path`, then renames it into place.
-fn atomic(path: &Path, write: impl FnOnce(&mut std::fs::File) -> Result<()>) -> Result<()> {
+pub fn write_with(path: &Path, write: impl FnOnce(&mut std::fs::File) -> Result<()>) -> Result<()> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
@@ -25,7 +25,7 @@ fn atomic(path: &Path, write: impl FnOnce(&mut std::fs::File) -> Result<()>) -> 
 /// Writes the trajectory as CSV: one header line of column names (units in the names), one
 /// row per sample; numbers in the shortest form that reads back bit-identical.
 pub fn write_csv(path: &Path, trajectory: &Trajectory) -> Result<()> {
-    atomic(path, |file| {
+    write_with(path, |file| {
         let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
         w.write_record(trajectory.columns.iter().map(|c| c.name.as_str()))?;
         let mut row = Vec::with_capacity(trajectory.columns.len());
@@ -41,7 +41,7 @@ pub fn write_csv(path: &Path, trajectory: &Trajectory) -> Result<()> {
 
 /// Writes a text file atomically.
 pub fn write_text(path: &Path, text: &str) -> Result<()> {
-    atomic(path, |file| {
+    write_with(path, |file| {
         file.write_all(text.as_bytes())?;
         Ok(())
     })
@@ -58,7 +58,7 @@ pub fn events_path(out: &Path) -> std::path::PathBuf {
 
 /// Writes the run's events (time and what happened, the stop reason last) as CSV.
 pub fn write_events(path: &Path, trajectory: &Trajectory) -> Result<()> {
-    atomic(path, |file| {
+    write_with(path, |file| {
         let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
         w.write_record(["t_s", "event"])?;
         for e in &trajectory.events {

@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use roadtrain::sweep::{self, Case, Job, Row, Vary};
 
 use crate::svg::{self, Series, COLOURS};
+use crate::table::{Table, Values};
 use crate::{output, VehicleSource};
 
 /// Parses `K/N` (1 ≤ K ≤ N).
@@ -38,6 +39,27 @@ pub struct Plan<'a> {
     pub sensitivity: bool,
     /// Shard (K, N), 1-based.
     pub shard: Option<(usize, usize)>,
+    /// File format of the cases' table.
+    pub format: Format,
+}
+
+/// File format of the sweep's table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// Comma-separated text.
+    Csv,
+    /// Apache Parquet (needs the `parquet` cargo feature).
+    Parquet,
+}
+
+#[cfg(feature = "parquet")]
+fn write_parquet(table: &Table, path: &Path) -> Result<()> {
+    table.write_parquet(path)
+}
+
+#[cfg(not(feature = "parquet"))]
+fn write_parquet(_table: &Table, _path: &Path) -> Result<()> {
+    bail!("this roadtrain was built without Parquet: cargo build --release --features parquet")
 }
 
 fn progress(n: usize) -> ProgressBar {
@@ -110,57 +132,62 @@ fn csv_number(v: f64) -> String {
     }
 }
 
-fn csv_text(s: &str) -> String {
-    if s.contains([',', '"', '\n']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
-}
-
-/// The sweep's CSV: `case`, the keys, `status`, `stops`, `events`, then the measures.
-fn sweep_csv(
+/// The sweep's table: `case`, the keys, `status`, `stops`, `events`, then the measures.
+fn sweep_table(
     vary: &[Vary],
     cases: &[Case],
     rows: &[std::result::Result<Row, String>],
     cols: &[String],
-) -> String {
-    let mut out = String::from("case");
-    for v in vary {
-        let _ = write!(out, ",{}", v.key);
+) -> Table {
+    let mut columns: Vec<(String, Values)> = vec![(
+        "case".into(),
+        Values::Int(cases.iter().map(|c| c.index as i64).collect()),
+    )];
+    for (k, v) in vary.iter().enumerate() {
+        columns.push((
+            v.key.clone(),
+            Values::Float(cases.iter().map(|c| Some(c.values[k])).collect()),
+        ));
     }
-    out.push_str(",status,stops,events");
+    let text = |f: &dyn Fn(&std::result::Result<Row, String>) -> String| {
+        Values::Text(rows.iter().map(f).collect())
+    };
+    columns.push((
+        "status".into(),
+        text(&|r| match r {
+            Ok(_) => "ok".to_string(),
+            Err(e) => format!("error: {e}"),
+        }),
+    ));
+    columns.push((
+        "stops".into(),
+        text(&|r| r.as_ref().map_or(String::new(), |r| r.stops.clone())),
+    ));
+    columns.push((
+        "events".into(),
+        Values::Int(
+            rows.iter()
+                .map(|r| r.as_ref().map_or(0, |r| r.events as i64))
+                .collect(),
+        ),
+    ));
     for c in cols {
-        let _ = write!(out, ",{c}");
+        columns.push((
+            c.clone(),
+            Values::Float(
+                rows.iter()
+                    .map(|r| {
+                        r.as_ref()
+                            .ok()
+                            .and_then(|r| r.measures.iter().find(|(n, _)| n == c))
+                            .map(|m| m.1)
+                            .filter(|v| v.is_finite())
+                    })
+                    .collect(),
+            ),
+        ));
     }
-    out.push('\n');
-    for (case, row) in cases.iter().zip(rows) {
-        let _ = write!(out, "{}", case.index);
-        for v in &case.values {
-            let _ = write!(out, ",{v}");
-        }
-        match row {
-            Ok(r) => {
-                let _ = write!(out, ",ok,{},{}", csv_text(&r.stops), r.events);
-                for c in cols {
-                    let v = r
-                        .measures
-                        .iter()
-                        .find(|(n, _)| n == c)
-                        .map_or(f64::NAN, |m| m.1);
-                    let _ = write!(out, ",{}", csv_number(v));
-                }
-            }
-            Err(e) => {
-                let _ = write!(out, ",{},,", csv_text(&format!("error: {e}")));
-                for _ in cols {
-                    out.push(',');
-                }
-            }
-        }
-        out.push('\n');
-    }
-    out
+    Table { columns }
 }
 
 /// One plot per measure against the first key, a line per combination of the other keys'
@@ -275,15 +302,24 @@ pub fn sweep(plan: &Plan, dir: &Path) -> Result<String> {
     let rows = run(plan, &cases);
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
     let failed = rows.iter().filter(|r| r.is_err()).count();
-    let name = match plan.shard {
-        Some((k, n)) => format!("sweep-shard-{k}-of-{n}.csv"),
-        None if plan.sensitivity => "sensitivity-cases.csv".to_string(),
-        None => "sweep.csv".to_string(),
+    let stem = match plan.shard {
+        Some((k, n)) => format!("sweep-shard-{k}-of-{n}"),
+        None if plan.sensitivity => "sensitivity-cases".to_string(),
+        None => "sweep".to_string(),
     };
-    output::write_text(
-        &dir.join(&name),
-        &sweep_csv(&plan.vary, &cases, &rows, &cols),
-    )?;
+    let table = sweep_table(&plan.vary, &cases, &rows, &cols);
+    let name = match plan.format {
+        Format::Csv => {
+            let name = format!("{stem}.csv");
+            table.write_csv(&dir.join(&name))?;
+            name
+        }
+        Format::Parquet => {
+            let name = format!("{stem}.parquet");
+            write_parquet(&table, &dir.join(&name))?;
+            name
+        }
+    };
     if plan.sensitivity {
         let (table, tornado) = sensitivity_csv(&plan.vary, &cases, &rows, &cols);
         output::write_text(&dir.join("sensitivity.csv"), &table)?;

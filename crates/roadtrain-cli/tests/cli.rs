@@ -672,3 +672,45 @@ fn compare_puts_two_vehicles_side_by_side() {
         .unwrap();
     assert!(!one.status.success());
 }
+
+#[cfg(feature = "parquet")]
+#[test]
+fn a_sweep_writes_the_same_table_as_parquet() {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    use parquet::record::RowAccessor;
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "tractor-semitrailer",
+        "--vary",
+        "units.semitrailer.cog_x_m=6.0,6.5,7.0",
+        "--manoeuvre",
+        "pulse-steer",
+        "--set",
+        "duration_s=4",
+    ];
+    sweep_to(&dir.path().join("csv"), &args);
+    let mut with = args.to_vec();
+    with.extend(["--format", "parquet"]);
+    sweep_to(&dir.path().join("pq"), &with);
+    let csv = std::fs::read_to_string(dir.path().join("csv/sweep.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let file = std::fs::File::open(dir.path().join("pq/sweep.parquet")).unwrap();
+    let reader = SerializedFileReader::new(file).unwrap();
+    let schema = reader.metadata().file_metadata().schema_descr();
+    let names: Vec<&str> = schema.columns().iter().map(|c| c.name()).collect();
+    assert_eq!(names, header);
+    assert_eq!(reader.metadata().file_metadata().num_rows(), 3);
+    // The φ1 peaks, row by row, as in the CSV.
+    let k = header.iter().position(|h| *h == "peak_phi1_rad").unwrap();
+    let from_csv: Vec<f64> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+        .collect();
+    let from_parquet: Vec<f64> = reader
+        .get_row_iter(None)
+        .unwrap()
+        .map(|r| r.unwrap().get_double(k).unwrap())
+        .collect();
+    assert_eq!(from_csv, from_parquet);
+}
