@@ -9,6 +9,10 @@ pub const COLOURS: [&str; 12] = [
     "#bcbd22", "#7f7f7f", "#393b79", "#e7ba52",
 ];
 
+/// Text styles of the charts, inside each SVG so that a chart written as its own file looks
+/// as it does in a report.
+const STYLE: &str = "<style>.title{font:600 13px sans-serif}.tick{font:10px sans-serif;fill:#444}.label{font:11px sans-serif}.legend{font:10px sans-serif}</style>";
+
 /// A series: name and points.
 pub struct Series<'a> {
     /// Legend entry.
@@ -107,6 +111,7 @@ pub fn chart(
         r#"<svg class="chart" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" role="img"><title>{}</title>"#,
         esc(title)
     );
+    s.push_str(STYLE);
     let _ = write!(
         s,
         r#"<text x="{}" y="18" class="title">{}</text>"#,
@@ -361,6 +366,7 @@ pub fn tornado(title: &str, items: &[(String, f64, f64)]) -> String {
         r#"<svg class="chart" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w:.0} {h:.0}" role="img"><title>{t_}</title><text x="8" y="18" class="title">{t_}</text>"#,
         t_ = esc(title)
     );
+    s.push_str(STYLE);
     let _ = write!(
         s,
         r##"<rect x="{:.1}" y="26" width="10" height="10" fill="{}"/><text x="{:.1}" y="35" class="legend">key −10 %</text><rect x="{:.1}" y="26" width="10" height="10" fill="{}"/><text x="{:.1}" y="35" class="legend">key +10 %</text>"##,
@@ -435,6 +441,7 @@ pub fn bars(
         r#"<svg class="chart" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w:.0} {h:.0}" role="img"><title>{t_}</title><text x="8" y="18" class="title">{t_}</text>"#,
         t_ = esc(title)
     );
+    s.push_str(STYLE);
     for (k, (name, v, colour, pass)) in items.iter().enumerate() {
         let y = t + row * k as f64;
         let (a, b2) = (sx(v.min(0.0)), sx(v.max(0.0)));
