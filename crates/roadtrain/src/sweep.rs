@@ -227,9 +227,9 @@ pub fn case_source(src: &str, vary: &[Vary], case: &Case) -> Result<String, Swee
     Ok(text)
 }
 
-/// Checks that every key addresses a field the vehicle file accepts: set to its current or
-/// (absent keys) a neutral value, the file must still validate, else the error names the
-/// nearest valid keys.
+/// Checks that every key addresses a field the vehicle file accepts: a key absent from the
+/// file is set to its first value, and the file must not call it an unknown field; the error
+/// names the nearest valid keys.
 pub fn check_keys(
     src: &str,
     file: &str,
@@ -246,8 +246,11 @@ pub fn check_keys(
         };
         let (text, added) = edit::set_number(src, &v.key, x)?;
         if added {
-            if let Err(e) = from_toml_with(&text, file, tyres) {
-                let mut e = e;
+            // Only an unknown field is the key's fault; a bad value shows in its case's row.
+            let unknown =
+                |e: &VehicleErrors| e.0.iter().any(|x| x.message.contains("unknown field"));
+            if let Err(e) = from_toml_with(&text, file, tyres).map_err(|e| (unknown(&e), e)) {
+                let (true, mut e) = e else { continue };
                 for x in &mut e.0 {
                     x.line = None;
                     x.column = None;
