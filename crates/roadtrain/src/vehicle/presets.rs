@@ -46,6 +46,12 @@ pub const PRESETS: &[Preset] = &[
         axle_loads_t: &[&[6.08, 11.92], &[7.33, 7.33, 7.33]],
     },
     Preset {
+        name: "tractor-semitrailer-self-steering",
+        summary: "the 4x2 tractor–semitrailer with a self-steering (castor) rear semitrailer axle",
+        toml: include_str!("../../../../presets/tractor-semitrailer-self-steering.toml"),
+        axle_loads_t: &[&[6.08, 11.92], &[7.33, 7.33, 7.33]],
+    },
+    Preset {
         name: "tractor-semitrailer-6x2",
         summary: "6x2 tractor + 13.6 m 3-axle semitrailer, 40.9 t",
         toml: include_str!("../../../../presets/tractor-semitrailer-6x2.toml"),
