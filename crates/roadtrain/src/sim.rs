@@ -325,6 +325,8 @@ pub struct Model<T = f64> {
     steer_axle_x: Option<f64>,
     /// Self-steering axles: their law and their wheels.
     castors: Vec<(SelfSteering, Vec<usize>)>,
+    /// Road-wheel angle of each self-steering axle in this evaluation (0 while locked).
+    castor_angle: Vec<T>,
     driver_out: DriverOutput,
     /// Reference point of the last evaluation, world frame \[m\].
     driver_point: Vec2,
@@ -413,6 +415,7 @@ impl<T: Scalar> Model<T> {
             steer_axle_x: combination
                 .driver_axle()
                 .map(|(k, _)| combination.units[0].axles[k].x),
+            castor_angle: vec![zero; castors.len()],
             castors,
             driver_out: DriverOutput::default(),
             driver_point: [0.0; 2],
@@ -677,8 +680,16 @@ impl<T: Scalar> Model<T> {
             Some(_) => y[l.driver + 2],
             None => self.steer_offset + self.steer_input.angle(t_in),
         };
+        let locked = |law: &SelfSteering| s[0].re().abs() > law.lock_speed;
+        for (k, (law, _)) in self.castors.iter().enumerate() {
+            self.castor_angle[k] = if locked(law) {
+                T::of(0.0)
+            } else {
+                y[l.castor + k]
+            };
+        }
         self.combination
-            .steer_angles(self.delta, phi, &y[l.castor..l.driver], &mut self.steer);
+            .steer_angles(self.delta, phi, &self.castor_angle, &mut self.steer);
         if let Some(f) = &self.follower {
             let rho = lift::<T>(f.point(&self.steer));
             let rho = self.pose.point(0, rho);
@@ -819,7 +830,13 @@ impl<T: Scalar> Model<T> {
             }
             let rate = (moment - delta * law.stiffness) / law.damping;
             let at_lock = (delta >= law.lock && rate > 0.0) || (delta <= -law.lock && rate < 0.0);
-            dydt[l.castor + k] = if at_lock { T::of(0.0) } else { rate };
+            dydt[l.castor + k] = if s[0].re().abs() > law.lock_speed {
+                -delta / 0.1
+            } else if at_lock {
+                T::of(0.0)
+            } else {
+                rate
+            };
         }
         match &self.follower {
             Some(f) => {

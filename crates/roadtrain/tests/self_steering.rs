@@ -8,13 +8,19 @@ use roadtrain::vehicle::{from_toml, presets, Combination};
 
 /// The 4x2 tractor–semitrailer preset with the rear axle of its tridem self-steering.
 fn with_self_steering(stiffness: f64) -> Combination {
+    with_self_steering_locked(stiffness, None)
+}
+
+/// The same, locked straight above `lock_kmh`.
+fn with_self_steering_locked(stiffness: f64, lock_kmh: Option<f64>) -> Combination {
     let src = presets::find("tractor-semitrailer").unwrap().toml;
     let at = src.rfind("x_m = 10.61").unwrap();
     let (head, tail) = src.split_at(at);
     let tail = tail.replacen(
         "group = \"tridem\"\n",
         &format!(
-            "group = \"tridem\"\nsteering = \"self\"\ncastor_trail_m = 0.15\ncentring_stiffness_n_m_per_rad = {stiffness:.1}\nsteer_damping_n_m_s_per_rad = 5000.0\nsteer_lock_deg = 25.0\n"
+            "group = \"tridem\"\nsteering = \"self\"\ncastor_trail_m = 0.15\ncentring_stiffness_n_m_per_rad = {stiffness:.1}\nsteer_damping_n_m_s_per_rad = 5000.0\nsteer_lock_deg = 25.0\n{}",
+            lock_kmh.map_or(String::new(), |v| format!("steer_lock_speed_kmh = {v:.1}\n"))
         ),
         1,
     );
@@ -97,4 +103,33 @@ fn self_steering_mirrors_exactly() {
             assert!(*x == -y, "{col}: {x} vs {y}");
         }
     }
+}
+
+#[test]
+fn locked_at_speed_it_is_a_fixed_axle() {
+    // The PBS lane change at 88 km/h with the axle locked above 30 km/h against the same
+    // vehicle with a fixed axle: the same motion (the extra, idle state only changes the
+    // integrator's error norm).
+    let m = roadtrain::manoeuvre::find("pbs-lane-change").unwrap();
+    let run = |c: &Combination| {
+        let r = m.prepare(c, &m.values(&[]).unwrap()).unwrap();
+        simulate(c, &r.inputs, &r.settings)
+    };
+    let fixed = run(&presets::load("tractor-semitrailer").unwrap().unwrap());
+    let locked = run(&with_self_steering_locked(2e4, Some(30.0)));
+    let free = run(&with_self_steering(2e4));
+    let diff = |a: &Trajectory, b: &Trajectory| {
+        a.get("phi1_rad")
+            .iter()
+            .zip(b.get("phi1_rad"))
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+    };
+    let (d_locked, d_free) = (diff(&fixed, &locked), diff(&fixed, &free));
+    eprintln!("max |Δφ1| against the fixed axle: locked {d_locked:.2e}, free {d_free:.2e} rad");
+    assert!(locked
+        .get("wheel_semitrailer_a3_l_steer_rad")
+        .iter()
+        .all(|d| *d == 0.0));
+    assert!(d_locked < 1e-6, "{d_locked}");
+    assert!(d_free > 1e-3, "{d_free}");
 }

@@ -414,6 +414,7 @@ fn validate_axle(p: &str, a: &AxleSpec, unit: usize, n_units: usize, len: f64, c
             ("castor_trail_m", a.castor_trail_m),
             ("steer_damping_n_m_s_per_rad", a.steer_damping_n_m_s_per_rad),
             ("steer_lock_deg", a.steer_lock_deg),
+            ("steer_lock_speed_kmh", a.steer_lock_speed_kmh),
         ] {
             if let Some(v) = v {
                 ctx.positive(&format!("{p}.{key}"), v, "this self-steering parameter");
@@ -438,10 +439,11 @@ fn validate_axle(p: &str, a: &AxleSpec, unit: usize, n_units: usize, len: f64, c
         || a.centring_stiffness_n_m_per_rad.is_some()
         || a.steer_damping_n_m_s_per_rad.is_some()
         || a.steer_lock_deg.is_some()
+        || a.steer_lock_speed_kmh.is_some()
     {
         ctx.fail(
             &format!("{p}.castor_trail_m"),
-            ": castor_trail_m, centring_stiffness_n_m_per_rad, steer_damping_n_m_s_per_rad and steer_lock_deg apply only to steering = \"self\"".into(),
+            ": castor_trail_m, centring_stiffness_n_m_per_rad, steer_damping_n_m_s_per_rad, steer_lock_deg and steer_lock_speed_kmh apply only to steering = \"self\"".into(),
         );
     }
     if a.steering != SteeringKind::Command
@@ -838,6 +840,7 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
                         stiffness: a.centring_stiffness_n_m_per_rad.unwrap_or(2.0e4),
                         damping: a.steer_damping_n_m_s_per_rad.unwrap_or(5.0e3),
                         lock: a.steer_lock_deg.unwrap_or(20.0).to_radians(),
+                        lock_speed: a.steer_lock_speed_kmh.map_or(f64::INFINITY, |v| v / 3.6),
                     })
                 }
                 SteeringKind::Driver if !a.ackermann.unwrap_or(true) => Steering::Driver {

@@ -98,7 +98,8 @@ pub enum Steering {
     SelfSteering(SelfSteering),
 }
 
-/// A self-steering axle's parameters: d·δ̇ = Σ_w (M_z − t F_y − o F_x) − K δ within ±lock.
+/// A self-steering axle's parameters: d·δ̇ = Σ_w (M_z − t F_y − o F_x) − K δ within ±lock;
+/// locked straight (road-wheel angle 0, δ relaxing to 0 in 0.1 s) above `lock_speed`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SelfSteering {
     /// Which self-steering axle of the combination (0-based, in unit and axle order).
@@ -111,6 +112,9 @@ pub struct SelfSteering {
     pub damping: f64,
     /// Largest angle either way \[rad\].
     pub lock: f64,
+    /// Forward speed of the towing unit above which the axle is locked straight \[m/s\]
+    /// (infinite: never).
+    pub lock_speed: f64,
 }
 
 /// One axle, stations relative to the unit's centre of gravity.

@@ -188,6 +188,10 @@ pub struct AxleSpec {
     /// Self-steering: largest road-wheel angle either way \[deg\] (default 20).
     #[serde(default)]
     pub steer_lock_deg: Option<f64>,
+    /// Self-steering: above this forward speed of the towing unit the axle is locked straight
+    /// \[km/h\] (default: never locked).
+    #[serde(default)]
+    pub steer_lock_speed_kmh: Option<f64>,
     /// Kingpin offset at the ground (scrub radius), outboard positive \[m\].
     #[serde(default)]
     pub scrub_radius_m: f64,
