@@ -13,7 +13,7 @@ use roadtrain::trajectory::Trajectory;
 use roadtrain::vehicle::Combination;
 use serde_json::{json, Map, Value};
 
-use crate::{output, report, stability};
+use crate::{output, report, stability, svg};
 
 /// One manoeuvre's run and result.
 pub struct Done {
@@ -43,7 +43,12 @@ pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
     );
     bar.finish_and_clear();
     let done = done?;
-    let study = study?;
+    // A vehicle the linearisation cannot handle still gets its assessment; the report says why
+    // its stability section is missing.
+    let study = study.map_err(|e| format!("{e:#}"));
+    if let Err(e) = &study {
+        eprintln!("warning: no stability study for {}: {e}", c.name);
+    }
     let assessment = Assessment::new(
         c,
         |name| {
@@ -68,14 +73,23 @@ pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
             &report::swept_geojson(swept),
         )?;
     }
-    stability::write(c, &study, dir)?;
+    let section = match &study {
+        Ok(s) => {
+            stability::write(c, s, dir)?;
+            stability::html_section(c, s)?
+        }
+        Err(e) => format!(
+            "<h2 id=\"stability\">Stability (linearised)</h2><p class=\"tbc\">The linear stability study failed: {}</p>",
+            svg::esc(e)
+        ),
+    };
     output::write_text(
         &dir.join("summary.json"),
-        &serde_json::to_string_pretty(&summary(c, &assessment, &done))?,
+        &serde_json::to_string_pretty(&summary(c, &assessment, &done, study.is_ok()))?,
     )?;
     output::write_text(
         &dir.join("report.html"),
-        &report::html(c, &assessment, &done, &stability::html_section(c, &study)?),
+        &report::html(c, &assessment, &done, &section),
     )?;
     Ok(assessment)
 }
@@ -115,7 +129,7 @@ fn measure_json(m: &MeasureValue) -> Value {
 }
 
 /// The summary document (`docs/summary.schema.json`).
-pub fn summary(c: &Combination, a: &Assessment, done: &[Done]) -> Value {
+pub fn summary(c: &Combination, a: &Assessment, done: &[Done], stability: bool) -> Value {
     let mut measures = Map::new();
     for m in &a.measures {
         measures.insert(m.id.to_string(), measure_json(m));
@@ -139,7 +153,7 @@ pub fn summary(c: &Combination, a: &Assessment, done: &[Done]) -> Value {
         "description": c.description,
         "measures": measures,
         "manoeuvres": manoeuvres,
-        "stability": "stability.json",
+        "stability": if stability { json!("stability.json") } else { Value::Null },
     })
 }
 
