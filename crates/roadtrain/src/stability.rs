@@ -635,6 +635,28 @@ fn eigenvectors(m: &DMatrix<f64>, l: Complex<f64>) -> Option<(ComplexVector, Com
         }
         Some(x)
     };
+    if l.im == 0.0 {
+        // A real eigenvalue has real eigenvectors: the same iteration in real arithmetic.
+        let shift = l.re + 1e-10 * l.re.abs().max(1.0);
+        let real = |t: bool| -> Option<ComplexVector> {
+            let lu = DMatrix::from_fn(n, n, |i, j| {
+                let v = if t { m[(j, i)] } else { m[(i, j)] };
+                v - if i == j { shift } else { 0.0 }
+            })
+            .lu();
+            let mut x = DVector::from_fn(n, |i, _| 1.0 + 0.1 * i as f64);
+            for _ in 0..3 {
+                x = lu.solve(&x)?;
+                let norm = x.norm();
+                if !(norm.is_finite() && norm > 0.0) {
+                    return None;
+                }
+                x /= norm;
+            }
+            Some(x.map(|v| Complex::new(v, 0.0)))
+        };
+        return Some((real(false)?, real(true)?));
+    }
     Some((iterate(false)?, iterate(true)?))
 }
 
