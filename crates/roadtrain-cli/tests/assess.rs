@@ -160,3 +160,53 @@ fn the_report_opens_in_a_headless_browser_without_errors() {
     assert!(o.status.success() && shot.exists());
     eprintln!("report and screenshot: {}", dir.display());
 }
+
+#[test]
+fn the_comparison_opens_in_a_headless_browser_without_errors() {
+    let Some(browser) = chromium() else {
+        assert!(
+            std::env::var_os("ROADTRAIN_REQUIRE_BROWSER").is_none(),
+            "ROADTRAIN_REQUIRE_BROWSER is set but no Chromium was found"
+        );
+        eprintln!("skipped: no Chromium on this machine (apt-get install chromium)");
+        return;
+    };
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("comparison");
+    let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .args([
+            "compare",
+            "tractor-semitrailer",
+            "tractor-semitrailer-self-steering",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let page = dir.join("compare.html").canonicalize().unwrap();
+    let profile = tempfile::tempdir().unwrap();
+    let o = Command::new(browser)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--dump-dom",
+        ])
+        .arg(format!("--user-data-dir={}", profile.path().display()))
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let log = String::from_utf8_lossy(&o.stderr);
+    let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
+    assert!(console.is_empty(), "console messages: {console:?}");
+    let dom = String::from_utf8_lossy(&o.stdout);
+    assert!(dom.contains("id=\"compare-table\""));
+    // Two overlays (PBS turn, EU ring) and one bar chart per measure.
+    assert!(dom.matches("<svg").count() > 2 + 15, "plots missing");
+    assert!(dom.contains("tractor-semitrailer-self-steering"));
+}
