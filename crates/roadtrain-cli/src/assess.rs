@@ -7,23 +7,14 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use roadtrain::manoeuvre::{self, Run};
-use roadtrain::measure::assessment::{Assessment, MeasureValue, MANOEUVRES};
-use roadtrain::trajectory::Trajectory;
+use roadtrain::measure::assessment::{Assessment, ManoeuvreRun, MeasureValue, MANOEUVRES};
 use roadtrain::vehicle::Combination;
 use serde_json::{json, Map, Value};
 
 use crate::{output, report, stability, svg};
 
 /// One manoeuvre's run and result.
-pub struct Done {
-    /// Manoeuvre name.
-    pub name: &'static str,
-    /// The run's inputs and settings.
-    pub run: Run,
-    /// The trajectory.
-    pub trajectory: Trajectory,
-}
+pub type Done = ManoeuvreRun;
 
 /// Runs the assessment of `c` into `dir`.
 pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
@@ -49,15 +40,7 @@ pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
     if let Err(e) = &study {
         eprintln!("warning: no stability study for {}: {e}", c.name);
     }
-    let assessment = Assessment::new(
-        c,
-        |name| {
-            done.iter()
-                .find(|d| d.name == name)
-                .map(|d| (&d.run, &d.trajectory))
-        },
-        1.0,
-    );
+    let assessment = Assessment::of_runs(c, &done);
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
     for d in &done {
         output::write_csv(&dir.join(format!("{}.csv", d.name)), &d.trajectory)?;
@@ -99,16 +82,7 @@ pub fn run_manoeuvres(c: &Combination, bar: &ProgressBar) -> Result<Vec<Done>> {
     let done: Vec<Result<Done>> = MANOEUVRES
         .par_iter()
         .progress_with(bar.clone())
-        .map(|&name| {
-            let m = manoeuvre::find(name).expect("catalogue manoeuvre");
-            let run = m.prepare(c, &m.values(&[])?)?;
-            let trajectory = roadtrain::sim::simulate(c, &run.inputs, &run.settings);
-            Ok(Done {
-                name,
-                run,
-                trajectory,
-            })
-        })
+        .map(|&name| Ok(ManoeuvreRun::new(c, name)?))
         .collect();
     done.into_iter().collect()
 }

@@ -38,15 +38,7 @@ pub fn run(vehicles: &[(String, Combination)]) -> Result<Vec<Entry>> {
         .map(|(label, c)| {
             let done =
                 assess::run_manoeuvres(c, &bar).with_context(|| format!("assessing `{label}`"))?;
-            let assessment = Assessment::new(
-                c,
-                |name| {
-                    done.iter()
-                        .find(|d| d.name == name)
-                        .map(|d| (&d.run, &d.trajectory))
-                },
-                1.0,
-            );
+            let assessment = Assessment::of_runs(c, &done);
             let damping_88 = linearise(c, OperatingPoint::straight(88.0 / 3.6))
                 .and_then(|l| l.modes())
                 .ok()

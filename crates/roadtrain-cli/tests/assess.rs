@@ -92,56 +92,80 @@ fn eu_ring_of_the_tractor_semitrailer_matches_the_closed_form() {
     assert!((measured - inner).abs() < 0.05, "{measured} vs {inner}");
 }
 
-/// Chromium, if the machine has it.
+/// Chromium, if the machine has it; `None` (the test is skipped) only where `.ci/run` does not
+/// require it.
 fn chromium() -> Option<&'static str> {
-    ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+    let found = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
         .into_iter()
-        .find(|p| Path::new(p).exists())
-}
-
-#[test]
-fn the_report_opens_in_a_headless_browser_without_errors() {
-    let Some(browser) = chromium() else {
-        // .ci/run installs Chromium and requires this test; elsewhere it is optional.
+        .find(|p| Path::new(p).exists());
+    if found.is_none() {
+        // .ci/run installs Chromium and requires the browser tests; elsewhere they are optional.
         assert!(
             std::env::var_os("ROADTRAIN_REQUIRE_BROWSER").is_none(),
             "ROADTRAIN_REQUIRE_BROWSER is set but no Chromium was found"
         );
         eprintln!("skipped: no Chromium on this machine (apt-get install chromium)");
+    }
+    found
+}
+
+/// A headless Chromium on the page `page`, with its own profile.
+struct Browser {
+    path: &'static str,
+    url: String,
+    profile: tempfile::TempDir,
+}
+
+impl Browser {
+    fn new(path: &'static str, page: &Path) -> Self {
+        Browser {
+            path,
+            url: format!("file://{}", page.canonicalize().unwrap().display()),
+            profile: tempfile::tempdir().unwrap(),
+        }
+    }
+
+    fn run(&self, extra: &[&str]) -> std::process::Output {
+        let flags = [
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+        ];
+        Command::new(self.path)
+            .args(flags)
+            .arg(format!("--user-data-dir={}", self.profile.path().display()))
+            .args(extra)
+            .arg(&self.url)
+            .output()
+            .unwrap()
+    }
+
+    /// The DOM after the scripts ran; fails on any console message.
+    fn dom_without_console_messages(&self) -> String {
+        let o = self.run(&["--enable-logging=stderr", "--v=0", "--dump-dom"]);
+        assert!(o.status.success());
+        let log = String::from_utf8_lossy(&o.stderr);
+        let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
+        assert!(console.is_empty(), "console messages: {console:?}");
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    }
+}
+
+#[test]
+fn the_report_opens_in_a_headless_browser_without_errors() {
+    let Some(browser) = chromium() else {
         return;
     };
     // Kept under target/ so people can look at the report and its screenshot.
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("assessment");
     assess(None, &dir);
-    let report = dir.join("report.html").canonicalize().unwrap();
-    let url = format!("file://{}", report.display());
-    let profile = tempfile::tempdir().unwrap();
-    let flags = [
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--disable-quic",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-    ];
-    let run = |extra: &[&str]| {
-        Command::new(browser)
-            .args(flags)
-            .arg(format!("--user-data-dir={}", profile.path().display()))
-            .args(extra)
-            .arg(&url)
-            .output()
-            .unwrap()
-    };
-    // The DOM after the scripts ran, and every console message on stderr.
-    let o = run(&["--enable-logging=stderr", "--v=0", "--dump-dom"]);
-    assert!(o.status.success());
-    let log = String::from_utf8_lossy(&o.stderr);
-    let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
-    assert!(console.is_empty(), "console messages: {console:?}");
-    let dom = String::from_utf8_lossy(&o.stdout);
+    let browser = Browser::new(browser, &dir.join("report.html"));
+    let dom = browser.dom_without_console_messages();
     assert!(dom.contains("id=\"measures-table\""));
     // Six manoeuvres × (a plan and four charts), the vehicle drawing and the three
     // stability plots.
@@ -153,7 +177,7 @@ fn the_report_opens_in_a_headless_browser_without_errors() {
         "animation did not draw"
     );
     let shot = dir.join("report.png");
-    let o = run(&[
+    let o = browser.run(&[
         "--window-size=1100,3000",
         &format!("--screenshot={}", shot.display()),
     ]);
@@ -164,11 +188,6 @@ fn the_report_opens_in_a_headless_browser_without_errors() {
 #[test]
 fn the_comparison_opens_in_a_headless_browser_without_errors() {
     let Some(browser) = chromium() else {
-        assert!(
-            std::env::var_os("ROADTRAIN_REQUIRE_BROWSER").is_none(),
-            "ROADTRAIN_REQUIRE_BROWSER is set but no Chromium was found"
-        );
-        eprintln!("skipped: no Chromium on this machine (apt-get install chromium)");
         return;
     };
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("comparison");
@@ -183,28 +202,7 @@ fn the_comparison_opens_in_a_headless_browser_without_errors() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let page = dir.join("compare.html").canonicalize().unwrap();
-    let profile = tempfile::tempdir().unwrap();
-    let o = Command::new(browser)
-        .args([
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--enable-logging=stderr",
-            "--v=0",
-            "--dump-dom",
-        ])
-        .arg(format!("--user-data-dir={}", profile.path().display()))
-        .arg(format!("file://{}", page.display()))
-        .output()
-        .unwrap();
-    assert!(o.status.success());
-    let log = String::from_utf8_lossy(&o.stderr);
-    let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
-    assert!(console.is_empty(), "console messages: {console:?}");
-    let dom = String::from_utf8_lossy(&o.stdout);
+    let dom = Browser::new(browser, &dir.join("compare.html")).dom_without_console_messages();
     assert!(dom.contains("id=\"compare-table\""));
     // Two overlays (PBS turn, EU ring) and one bar chart per measure.
     assert!(dom.matches("<svg").count() > 2 + 15, "plots missing");

@@ -7,8 +7,8 @@
 //! One-at-a-time sensitivity ([`sensitivity_cases`]) evaluates the base vehicle and each key
 //! at −10 % and +10 % of its base value, the form the PBS assessment rules ask for.
 
-use crate::manoeuvre::{self, ManoeuvreError, Run};
-use crate::measure::assessment::{Assessment, MANOEUVRES};
+use crate::manoeuvre::{self, ManoeuvreError};
+use crate::measure::assessment::{run_manoeuvres, Assessment, ManoeuvreRun};
 use crate::trajectory::Trajectory;
 use crate::vehicle::edit::{self, KeyError};
 use crate::vehicle::{from_toml_with, Combination, VehicleErrors};
@@ -266,24 +266,6 @@ pub fn check_keys(
     Ok(())
 }
 
-fn assessment_runs(
-    c: &Combination,
-    case: usize,
-) -> Result<Vec<(&'static str, Run, Trajectory)>, SweepError> {
-    MANOEUVRES
-        .iter()
-        .map(|&name| {
-            let m = manoeuvre::find(name).expect("catalogue manoeuvre");
-            let run = m
-                .values(&[])
-                .and_then(|v| m.prepare(c, &v))
-                .map_err(|error| SweepError::Manoeuvre { case, error })?;
-            let t = crate::sim::simulate(c, &run.inputs, &run.settings);
-            Ok((name, run, t))
-        })
-        .collect()
-}
-
 /// Peak |x| of the run's main signals: articulation angles, yaw rates and lateral
 /// accelerations of every unit.
 fn peaks(c: &Combination, t: &Trajectory, out: &mut Vec<(String, f64)>) {
@@ -335,8 +317,11 @@ pub fn run_case(
             errors,
         }
     })?;
-    let runs: Vec<(&'static str, Run, Trajectory)> = match job {
-        Job::Assess => assessment_runs(&c, case.index)?,
+    let runs: Vec<ManoeuvreRun> = match job {
+        Job::Assess => run_manoeuvres(&c).map_err(|error| SweepError::Manoeuvre {
+            case: case.index,
+            error,
+        })?,
         Job::Manoeuvre { name, sets } => {
             let m = manoeuvre::find(name).ok_or_else(|| SweepError::Spec {
                 spec: name.clone(),
@@ -349,22 +334,22 @@ pub fn run_case(
                     case: case.index,
                     error,
                 })?;
-            let t = crate::sim::simulate(&c, &run.inputs, &run.settings);
-            vec![(m.name, run, t)]
+            let trajectory = crate::sim::simulate(&c, &run.inputs, &run.settings);
+            vec![ManoeuvreRun {
+                name: m.name,
+                run,
+                trajectory,
+            }]
         }
     };
-    let a = Assessment::new(
-        &c,
-        |name| runs.iter().find(|r| r.0 == name).map(|r| (&r.1, &r.2)),
-        1.0,
-    );
+    let a = Assessment::of_runs(&c, &runs);
     let mut measures: Vec<(String, f64)> = a
         .measures
         .iter()
         .map(|m| (measure_column(m.id, m.unit), m.value))
         .collect();
     if let Job::Manoeuvre { .. } = job {
-        peaks(&c, &runs[0].2, &mut measures);
+        peaks(&c, &runs[0].trajectory, &mut measures);
     }
     Ok(Row {
         index: case.index,
@@ -372,10 +357,10 @@ pub fn run_case(
         measures,
         stops: runs
             .iter()
-            .map(|r| format!("{}: {}", r.0, r.2.stop))
+            .map(|r| format!("{}: {}", r.name, r.trajectory.stop))
             .collect::<Vec<_>>()
             .join("; "),
-        events: runs.iter().map(|r| r.2.events.len()).sum(),
+        events: runs.iter().map(|r| r.trajectory.events.len()).sum(),
     })
 }
 

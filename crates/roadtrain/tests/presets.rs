@@ -4,8 +4,7 @@
 
 use rayon::prelude::*;
 use roadtrain::loads::GRAVITY;
-use roadtrain::manoeuvre;
-use roadtrain::measure::assessment::{Assessment, MANOEUVRES};
+use roadtrain::measure::assessment::{run_manoeuvres, Assessment, ManoeuvreRun};
 use roadtrain::vehicle::{presets, Combination, Steering};
 
 /// Events a preset's layout explains, as (manoeuvre, event kind): every other event fails the
@@ -39,31 +38,18 @@ fn expected_events(preset: &str) -> &'static [(&'static str, &'static str)] {
 type Outcome = (&'static str, String, Vec<String>);
 
 fn assess(c: &Combination) -> (Assessment, Vec<Outcome>) {
-    let runs: Vec<_> = MANOEUVRES
-        .iter()
-        .map(|&name| {
-            let m = manoeuvre::find(name).unwrap();
-            let run = m.prepare(c, &m.values(&[]).unwrap()).unwrap();
-            let t = roadtrain::sim::simulate(c, &run.inputs, &run.settings);
-            (name, run, t)
-        })
-        .collect();
-    let a = Assessment::new(
-        c,
-        |n| runs.iter().find(|r| r.0 == n).map(|r| (&r.1, &r.2)),
-        1.0,
-    );
+    let runs = run_manoeuvres(c).unwrap();
     let events = runs
         .iter()
-        .map(|(n, _, t)| {
+        .map(|r| {
             (
-                *n,
-                t.stop.to_string(),
-                t.events.iter().map(|e| e.what.clone()).collect(),
+                r.name,
+                r.trajectory.stop.to_string(),
+                r.trajectory.events.iter().map(|e| e.what.clone()).collect(),
             )
         })
         .collect();
-    (a, events)
+    (Assessment::of_runs(c, &runs), events)
 }
 
 #[test]
@@ -190,14 +176,8 @@ fn presets_rank_by_low_speed_offtracking_as_the_sum_of_squares_predicts() {
         .par_iter()
         .map(|name| {
             let c = presets::load(name).unwrap().unwrap();
-            let m = manoeuvre::find("eu-turning-circle").unwrap();
-            let run = m.prepare(&c, &m.values(&[]).unwrap()).unwrap();
-            let t = roadtrain::sim::simulate(&c, &run.inputs, &run.settings);
-            let a = Assessment::new(
-                &c,
-                |n| (n == "eu-turning-circle").then_some((&run, &t)),
-                1.0,
-            );
+            let ring = ManoeuvreRun::new(&c, "eu-turning-circle").unwrap();
+            let a = Assessment::of_runs(&c, &[ring]);
             let ot = a
                 .measures
                 .iter()

@@ -1,7 +1,6 @@
 //! Sweeps: a key set to its own value changes nothing; a varied value reaches the physics.
 
-use roadtrain::manoeuvre;
-use roadtrain::measure::assessment::Assessment;
+use roadtrain::measure::assessment::{Assessment, ManoeuvreRun};
 use roadtrain::sweep::{cases, run_case, Case, Job, Vary};
 use roadtrain::vehicle::{edit, presets};
 
@@ -26,10 +25,8 @@ fn a_key_at_its_own_value_gives_the_unvaried_results_bit_for_bit() {
     let row = run_case(p.toml, "ems.toml", &shipped, &vary, &cases(&vary)[0], &job).unwrap();
     // The same manoeuvre on the preset as shipped.
     let c = presets::load(presets::DEFAULT).unwrap().unwrap();
-    let m = manoeuvre::find("pbs-lane-change").unwrap();
-    let run = m.prepare(&c, &m.values(&[]).unwrap()).unwrap();
-    let t = roadtrain::sim::simulate(&c, &run.inputs, &run.settings);
-    let a = Assessment::new(&c, |n| (n == "pbs-lane-change").then_some((&run, &t)), 1.0);
+    let lane_change = ManoeuvreRun::new(&c, "pbs-lane-change").unwrap();
+    let a = Assessment::of_runs(&c, &[lane_change]);
     let ra = a
         .measures
         .iter()

@@ -10,7 +10,7 @@ use super::{
 };
 use crate::chain::Vec2;
 use crate::loads::GRAVITY;
-use crate::manoeuvre::Run;
+use crate::manoeuvre::{self, ManoeuvreError, Run};
 use crate::trajectory::Trajectory;
 use crate::vehicle::Combination;
 
@@ -89,7 +89,56 @@ fn arc_centre(p: &PlacedPath) -> Vec2 {
     [q[0] + n[0] / k, q[1] + n[1] / k]
 }
 
+/// One manoeuvre of an assessment: its name, inputs and settings, and trajectory.
+#[derive(Debug, Clone)]
+pub struct ManoeuvreRun {
+    /// Catalogue name.
+    pub name: &'static str,
+    /// The run's inputs and settings.
+    pub run: Run,
+    /// The trajectory.
+    pub trajectory: Trajectory,
+}
+
+impl ManoeuvreRun {
+    /// Runs the catalogue manoeuvre `name` at its defaults on `c`.
+    ///
+    /// # Panics
+    /// If `name` is not in the catalogue.
+    pub fn new(c: &Combination, name: &'static str) -> Result<Self, ManoeuvreError> {
+        let m = manoeuvre::find(name).expect("catalogue manoeuvre");
+        let run = m.prepare(c, &m.values(&[])?)?;
+        let trajectory = crate::sim::simulate(c, &run.inputs, &run.settings);
+        Ok(ManoeuvreRun {
+            name,
+            run,
+            trajectory,
+        })
+    }
+}
+
+/// The [`MANOEUVRES`] on `c`, one after another.
+pub fn run_manoeuvres(c: &Combination) -> Result<Vec<ManoeuvreRun>, ManoeuvreError> {
+    MANOEUVRES
+        .iter()
+        .map(|&name| ManoeuvreRun::new(c, name))
+        .collect()
+}
+
 impl Assessment {
+    /// The measures of `runs` (each manoeuvre's measures where it was run), left turns.
+    pub fn of_runs(c: &Combination, runs: &[ManoeuvreRun]) -> Assessment {
+        Assessment::new(
+            c,
+            |name| {
+                runs.iter()
+                    .find(|r| r.name == name)
+                    .map(|r| (&r.run, &r.trajectory))
+            },
+            1.0,
+        )
+    }
+
     /// Computes every measure from the runs of [`MANOEUVRES`], looked up by name (a missing
     /// run drops its measures), with the turn `direction` the runs used (+1 left).
     pub fn new<'a>(
