@@ -13,6 +13,19 @@ pub const COLOURS: [&str; 12] = [
 /// as it does in a report.
 const STYLE: &str = "<style>.title{font:600 13px sans-serif}.tick{font:10px sans-serif;fill:#444}.label{font:11px sans-serif}.legend{font:10px sans-serif}</style>";
 
+/// The opening of a chart `w` × `h` px with its accessible title and the text styles.
+fn open_chart(w: f64, h: f64, title: &str) -> String {
+    format!(
+        r#"<svg class="chart" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w:.0} {h:.0}" role="img"><title>{}</title>{STYLE}"#,
+        esc(title)
+    )
+}
+
+/// Width of a column of labels at 10 px (≈ 5.5 px a letter), with room for a gap.
+fn label_margin<'a>(labels: impl Iterator<Item = &'a str>) -> f64 {
+    16.0 + 5.5 * labels.map(|l| l.chars().count()).max().unwrap_or(0) as f64
+}
+
 /// A series: name and points.
 pub struct Series<'a> {
     /// Legend entry.
@@ -105,13 +118,7 @@ pub fn chart(
     let (y0, y1) = (y0 - pad, y1 + pad);
     let sx = |x: f64| l + (x - x0) / (x1 - x0).max(1e-12) * (w - l - r);
     let sy = |y: f64| h - b - (y - y0) / (y1 - y0) * (h - t - b);
-    let mut s = String::new();
-    let _ = write!(
-        s,
-        r#"<svg class="chart" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w} {h}" role="img"><title>{}</title>"#,
-        esc(title)
-    );
-    s.push_str(STYLE);
+    let mut s = open_chart(w, h, title);
     let _ = write!(
         s,
         r#"<text x="{}" y="18" class="title">{}</text>"#,
@@ -353,20 +360,18 @@ pub fn tornado(title: &str, items: &[(String, f64, f64)]) -> String {
         }
     };
     items.sort_by(|a, b| size(b).total_cmp(&size(a)));
-    let longest = items.iter().map(|i| i.0.chars().count()).max().unwrap_or(0) as f64;
-    let l = 16.0 + 5.5 * longest;
+    let l = label_margin(items.iter().map(|i| i.0.as_str()));
     let (w, row, t, b) = (l + 420.0, 22.0, 44.0, 36.0);
     let h = t + b + row * items.len() as f64;
     let span = items.iter().map(|&i| size(i)).fold(1e-9, f64::max);
     let x0 = l + 200.0;
     let sx = |v: f64| x0 + v / span * 190.0;
-    let mut s = String::new();
+    let mut s = open_chart(w, h, title);
     let _ = write!(
         s,
-        r#"<svg class="chart" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w:.0} {h:.0}" role="img"><title>{t_}</title><text x="8" y="18" class="title">{t_}</text>"#,
-        t_ = esc(title)
+        r#"<text x="8" y="18" class="title">{}</text>"#,
+        esc(title)
     );
-    s.push_str(STYLE);
     let _ = write!(
         s,
         r##"<rect x="{:.1}" y="26" width="10" height="10" fill="{}"/><text x="{:.1}" y="35" class="legend">key −10 %</text><rect x="{:.1}" y="26" width="10" height="10" fill="{}"/><text x="{:.1}" y="35" class="legend">key +10 %</text>"##,
@@ -423,8 +428,7 @@ pub fn bars(
     items: &[(String, f64, &str, Option<bool>)],
     limit: Option<f64>,
 ) -> String {
-    let longest = items.iter().map(|i| i.0.chars().count()).max().unwrap_or(0) as f64;
-    let l = 16.0 + 5.5 * longest;
+    let l = label_margin(items.iter().map(|i| i.0.as_str()));
     let (w, row, t, b) = (l + 460.0, 20.0, 30.0, 30.0);
     let h = t + b + row * items.len() as f64;
     let values = items
@@ -435,13 +439,12 @@ pub fn bars(
     let (lo, hi) = values.fold((0.0f64, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
     let span = (hi - lo).max(1e-9);
     let sx = |v: f64| l + (v - lo) / span * 380.0;
-    let mut s = String::new();
+    let mut s = open_chart(w, h, title);
     let _ = write!(
         s,
-        r#"<svg class="chart" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {w:.0} {h:.0}" role="img"><title>{t_}</title><text x="8" y="18" class="title">{t_}</text>"#,
-        t_ = esc(title)
+        r#"<text x="8" y="18" class="title">{}</text>"#,
+        esc(title)
     );
-    s.push_str(STYLE);
     for (k, (name, v, colour, pass)) in items.iter().enumerate() {
         let y = t + row * k as f64;
         let (a, b2) = (sx(v.min(0.0)), sx(v.max(0.0)));
