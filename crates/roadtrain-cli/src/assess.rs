@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use roadtrain::measure::assessment::{Assessment, ManoeuvreRun, MeasureValue, MANOEUVRES};
+use roadtrain::measure::assessment::{Assessment, ManoeuvreRun, MeasureValue, Outcome, MANOEUVRES};
 use roadtrain::vehicle::Combination;
 use serde_json::{json, Map, Value};
 
@@ -89,12 +89,20 @@ pub fn run_manoeuvres(c: &Combination, bar: &ProgressBar) -> Result<Vec<Done>> {
 
 /// One measure as the summary's object.
 fn measure_json(m: &MeasureValue) -> Value {
+    let v = m.verdict();
+    let (status, why) = match &m.outcome {
+        Outcome::Measured { .. } => ("measured", Value::Null),
+        Outcome::DidNotComplete(e) => ("did_not_complete", json!(e.to_string())),
+        Outcome::NotMeasured { why } => ("not_measured", json!(why)),
+    };
     json!({
-        "value": m.value,
+        "status": status,
+        "why": why,
+        "value": m.value(),
         "unit": m.unit,
-        "limit": m.verdict.limit,
-        "level": m.verdict.level,
-        "pass": m.verdict.pass,
+        "limit": v.limit,
+        "level": v.level,
+        "pass": v.pass,
         "limit_confirmed": m.limit_confirmed,
         "name": m.name,
         "manoeuvre": m.manoeuvre,
@@ -124,6 +132,7 @@ pub fn summary(c: &Combination, a: &Assessment, done: &[Done], stability: bool) 
     }
     json!({
         "vehicle": c.name,
+        "complete": a.complete(),
         "description": c.description,
         "measures": measures,
         "manoeuvres": manoeuvres,
@@ -138,23 +147,29 @@ pub fn table(a: &Assessment) -> String {
         "measure", "value", "unit", "limit", "level", "verdict"
     );
     for m in &a.measures {
-        let limit = m.verdict.limit.map_or("–".to_string(), |l| {
+        let v = m.verdict();
+        let limit = v.limit.map_or("–".to_string(), |l| {
             format!("{}", (l * 1000.0).round() / 1000.0)
         });
-        let level = m.verdict.level.map_or("–".to_string(), |l| format!("L{l}"));
-        let verdict = match m.verdict.pass {
-            Some(true) => "pass",
-            Some(false) => "FAIL",
-            None => "",
-        };
-        let tbc = if m.verdict.limit.is_some() && !m.limit_confirmed {
-            " (limit to be confirmed)"
-        } else {
-            ""
+        let level = v.level.map_or("–".to_string(), |l| format!("L{l}"));
+        let value = m.value().map_or("–".to_string(), |x| format!("{x:.3}"));
+        let note = match &m.outcome {
+            Outcome::Measured { .. } if v.limit.is_some() && !m.limit_confirmed => {
+                " (limit to be confirmed)".to_string()
+            }
+            Outcome::Measured { .. } => String::new(),
+            Outcome::DidNotComplete(e) => {
+                format!(" ({}: {} at t = {:.3} s)", m.manoeuvre, e.reason, e.time)
+            }
+            Outcome::NotMeasured { why } => format!(" ({why})"),
         };
         s.push_str(&format!(
-            "{:<44} {:>10.3} {:<11} {:>8} {:>5}  {verdict}{tbc}\n",
-            m.name, m.value, m.unit, limit, level
+            "{:<44} {value:>10} {:<11} {:>8} {:>5}  {}{note}\n",
+            m.name,
+            m.unit,
+            limit,
+            level,
+            m.verdict_word()
         ));
     }
     s

@@ -8,7 +8,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
-use roadtrain::measure::assessment::{Assessment, MeasureValue};
+use roadtrain::measure::assessment::{Assessment, MeasureValue, Outcome};
 use roadtrain::measure::SweptPath;
 use roadtrain::stability::{least_damped, linearise, OperatingPoint};
 use roadtrain::vehicle::Combination;
@@ -71,11 +71,12 @@ fn find<'a>(e: &'a Entry, id: &str) -> Option<&'a MeasureValue> {
 }
 
 fn verdict(m: &MeasureValue) -> &'static str {
-    match m.verdict.pass {
-        Some(true) => "pass",
-        Some(false) => "FAIL",
-        None => "",
-    }
+    m.verdict_word()
+}
+
+/// The value to three decimals, or "–" without one.
+fn value3(m: &MeasureValue) -> String {
+    m.value().map_or("–".to_string(), |v| format!("{v:.3}"))
 }
 
 /// The side-by-side table for the terminal.
@@ -99,7 +100,7 @@ pub fn table(entries: &[Entry]) -> String {
         let _ = write!(s, "{:<40} {:<11}", first.name, first.unit);
         for e in entries {
             let cell = find(e, id).map_or("–".to_string(), |m| {
-                format!("{:.3} {}", m.value, verdict(m))
+                format!("{} {}", value3(m), verdict(m))
                     .trim_end()
                     .to_string()
             });
@@ -135,7 +136,7 @@ pub fn csv(entries: &[Entry]) -> String {
         let first = entries.iter().find_map(|e| find(e, id)).expect("a measure");
         let limit = entries
             .iter()
-            .find_map(|e| find(e, id).and_then(|m| m.verdict.limit))
+            .find_map(|e| find(e, id).and_then(|m| m.verdict().limit))
             .map_or(String::new(), |l| l.to_string());
         let _ = write!(
             s,
@@ -146,7 +147,8 @@ pub fn csv(entries: &[Entry]) -> String {
         for e in entries {
             match find(e, id) {
                 Some(m) => {
-                    let _ = write!(s, ",{},{}", m.value, verdict(m));
+                    let value = m.value().map_or(String::new(), |v| v.to_string());
+                    let _ = write!(s, ",{value},{}", verdict(m));
                 }
                 None => s.push_str(",,"),
             }
@@ -223,7 +225,7 @@ pub fn html(entries: &[Entry]) -> String {
         let first = entries.iter().find_map(|e| find(e, id)).expect("a measure");
         let limit = entries
             .iter()
-            .find_map(|e| find(e, id).and_then(|m| m.verdict.limit))
+            .find_map(|e| find(e, id).and_then(|m| m.verdict().limit))
             .map_or("–".into(), |l| {
                 format!("{}", (l * 1000.0).round() / 1000.0)
             });
@@ -237,12 +239,24 @@ pub fn html(entries: &[Entry]) -> String {
         for e in entries {
             match find(e, id) {
                 Some(m) => {
-                    let class = match m.verdict.pass {
-                        Some(true) => "pass",
-                        Some(false) => "fail",
-                        None => "info",
+                    let (class, title) = match (&m.outcome, m.verdict().pass) {
+                        (Outcome::DidNotComplete(e), _) => ("dnc", e.to_string()),
+                        (Outcome::NotMeasured { why }, _) => {
+                            ("info", format!("not measured: {why}"))
+                        }
+                        (_, Some(true)) => ("pass", "pass".into()),
+                        (_, Some(false)) => ("fail", "fail".into()),
+                        (_, None) => ("info", String::new()),
                     };
-                    let _ = write!(s, "<td class=\"num v {class}\">{:.3}</td>", m.value);
+                    let cell = match &m.outcome {
+                        Outcome::DidNotComplete(_) => "did not complete".to_string(),
+                        _ => value3(m),
+                    };
+                    let _ = write!(
+                        s,
+                        "<td class=\"num v {class}\" title=\"{}\">{cell}</td>",
+                        esc(&title)
+                    );
                 }
                 None => s.push_str("<td>–</td>"),
             }
@@ -257,7 +271,7 @@ pub fn html(entries: &[Entry]) -> String {
             e.damping_88.map_or("–".to_string(), |z| format!("{z:.3}"))
         );
     }
-    s.push_str("</tr></tbody></table></div><style>td.v.pass{background:#d9f2d9}td.v.fail{background:#f8d0d0}td.v.info{background:#eee}</style>");
+    s.push_str("</tr></tbody></table></div><style>td.v.pass{background:#d9f2d9}td.v.fail{background:#f8d0d0}td.v.info{background:#eee}td.v.dnc{background:#f3e0b5}</style>");
     s.push_str("<h2 id=\"swept\">Swept paths</h2>");
     for m in ["pbs-low-speed-turn", "eu-turning-circle"] {
         if let Some(svg) = overlay(entries, m) {
@@ -271,19 +285,18 @@ pub fn html(entries: &[Entry]) -> String {
             .iter()
             .enumerate()
             .filter_map(|(k, e)| {
-                find(e, id).map(|m| {
-                    (
-                        e.label.clone(),
-                        m.value,
-                        COLOURS[k % COLOURS.len()],
-                        m.verdict.pass,
-                    )
-                })
+                let m = find(e, id)?;
+                Some((
+                    e.label.clone(),
+                    m.value()?,
+                    COLOURS[k % COLOURS.len()],
+                    m.verdict().pass,
+                ))
             })
             .collect();
         let limit = entries
             .iter()
-            .find_map(|e| find(e, id).and_then(|m| m.verdict.limit));
+            .find_map(|e| find(e, id).and_then(|m| m.verdict().limit));
         s.push_str(&svg::bars(
             &format!("{} [{}]", first.name, first.unit),
             &items,

@@ -209,6 +209,10 @@ struct SimulateArgs {
     out: PathBuf,
 }
 
+/// Exit status of a run that diverged, or of an assessment or comparison with a manoeuvre that
+/// did not complete.
+const INCOMPLETE: u8 = 3;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
@@ -252,6 +256,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 start.elapsed().as_secs_f64(),
                 out.display()
             );
+            if !a.complete() {
+                eprintln!("error: the assessment is incomplete: some manoeuvres did not complete, so their measures have no value and no verdict");
+                return Ok(ExitCode::from(INCOMPLETE));
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Stability {
@@ -369,6 +377,18 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 start.elapsed().as_secs_f64(),
                 out.display()
             );
+            let incomplete: Vec<&str> = entries
+                .iter()
+                .filter(|e| !e.assessment.complete())
+                .map(|e| e.label.as_str())
+                .collect();
+            if !incomplete.is_empty() {
+                eprintln!(
+                    "error: incomplete assessments (a manoeuvre did not complete): {}",
+                    incomplete.join(", ")
+                );
+                return Ok(ExitCode::from(INCOMPLETE));
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Manoeuvres => {
@@ -603,7 +623,7 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         eprintln!("  t = {:.3} s: {}", e.time, e.what);
     }
     Ok(match trajectory.stop {
-        StopReason::Diverged { .. } => ExitCode::from(3),
+        StopReason::Diverged { .. } => ExitCode::from(INCOMPLETE),
         _ => ExitCode::SUCCESS,
     })
 }

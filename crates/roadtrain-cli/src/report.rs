@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use roadtrain::measure::assessment::Assessment;
+use roadtrain::measure::assessment::{Assessment, Outcome};
 use roadtrain::measure::{Geometry, SweptPath};
 use roadtrain::trajectory::Trajectory;
 use roadtrain::vehicle::Combination;
@@ -331,7 +331,7 @@ fn vehicle_drawing(c: &Combination) -> String {
 /// The reports' style sheet.
 pub const STYLE: &str = r#"body{font-family:system-ui,sans-serif;margin:2em;max-width:1000px;color:#222}
 table{border-collapse:collapse;margin:1em 0}th,td{padding:.3em .6em;border-bottom:1px solid #ddd;text-align:left}
-td.num{text-align:right;font-variant-numeric:tabular-nums}tr.pass td.v{background:#d9f2d9}tr.fail td.v{background:#f8d0d0}tr.info td.v{background:#eee}
+td.num{text-align:right;font-variant-numeric:tabular-nums}tr.pass td.v{background:#d9f2d9}tr.fail td.v{background:#f8d0d0}tr.info td.v{background:#eee}tr.dnc td.v{background:#f3e0b5}
 .tbc{color:#a60;font-size:.85em}svg{max-width:100%;height:auto;display:block;margin:.5em 0}.title{font-weight:600;font-size:13px}.tick{font-size:10px;fill:#444}
 .label{font-size:11px}.legend{font-size:10px}.anim{margin:.3em 0 1em}h2{margin-top:2em;border-bottom:2px solid #333}"#;
 
@@ -361,28 +361,32 @@ pub fn html(c: &Combination, a: &Assessment, done: &[Done], stability: &str) -> 
     );
     s.push_str(r#"<h2 id="measures">Measures</h2><table id="measures-table"><thead><tr><th>measure</th><th>value</th><th>unit</th><th>limit</th><th>PBS level</th><th>verdict</th><th>from</th></tr></thead><tbody>"#);
     for m in &a.measures {
-        let (class, verdict) = match m.verdict.pass {
-            Some(true) => ("pass", "pass"),
-            Some(false) => ("fail", "fail"),
-            None => ("info", "–"),
+        let v = m.verdict();
+        let (class, verdict) = match (&m.outcome, v.pass) {
+            (Outcome::DidNotComplete(e), _) => ("dnc", format!("did not complete: {e}")),
+            (Outcome::NotMeasured { why }, _) => ("info", format!("not measured: {why}")),
+            (_, Some(true)) => ("pass", "pass".into()),
+            (_, Some(false)) => ("fail", "fail".into()),
+            (_, None) => ("info", "–".into()),
         };
-        let tbc = if m.verdict.limit.is_some() && !m.limit_confirmed {
+        let tbc = if v.limit.is_some() && !m.limit_confirmed {
             r#" <span class="tbc">to be confirmed</span>"#
         } else {
             ""
         };
         let _ = write!(
             s,
-            r#"<tr class="{class}"><td title="{}">{}</td><td class="num v">{:.3}</td><td>{}</td><td class="num">{}{tbc}</td><td>{}</td><td class="v">{verdict}</td><td>{}</td></tr>"#,
+            r#"<tr class="{class}"><td title="{}">{}</td><td class="num v">{}</td><td>{}</td><td class="num">{}{tbc}</td><td>{}</td><td class="v">{}</td><td>{}</td></tr>"#,
             esc(&m.how),
             esc(m.name),
-            m.value,
+            m.value().map_or("–".into(), |x| format!("{x:.3}")),
             esc(m.unit),
-            m.verdict.limit.map_or("–".into(), |l| format!(
+            v.limit.map_or("–".into(), |l| format!(
                 "{}",
                 (l * 1000.0).round() / 1000.0
             )),
-            m.verdict.level.map_or("–".into(), |l| format!("L{l}")),
+            v.level.map_or("–".into(), |l| format!("L{l}")),
+            esc(&verdict),
             esc(m.manoeuvre)
         );
     }

@@ -155,7 +155,8 @@ fn sweep_table(
     columns.push((
         "status".into(),
         text(&|r| match r {
-            Ok(_) => "ok".to_string(),
+            Ok(r) if r.incomplete.is_empty() => "ok".to_string(),
+            Ok(r) => r.incomplete.clone(),
             Err(e) => format!("error: {e}"),
         }),
     ));

@@ -92,6 +92,73 @@ fn eu_ring_of_the_tractor_semitrailer_matches_the_closed_form() {
     assert!((measured - inner).abs() < 0.05, "{measured} vs {inner}");
 }
 
+#[test]
+fn a_manoeuvre_that_does_not_complete_gives_no_verdict_and_a_failing_exit() {
+    // The tractor–semitrailer on glare ice (friction scale 0.08, μ ≈ 0.09): at 88 km/h the
+    // lane changes and the steady circle end early (the combination slides to a stop or
+    // jackknifes), while the walking-speed turns complete.
+    let dir = tempfile::tempdir().unwrap();
+    let vehicle = dir.path().join("ice.toml");
+    let text = roadtrain::vehicle::presets::find("tractor-semitrailer")
+        .unwrap()
+        .toml
+        .replace("friction_scale = 0.714", "friction_scale = 0.08");
+    std::fs::write(&vehicle, text).unwrap();
+    let out = dir.path().join("a");
+    let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .arg("assess")
+        .arg(&vehicle)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(3), "{table}");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("incomplete"));
+    let s = summary(&out);
+    let schema: serde_json::Value =
+        serde_json::from_str(include_str!("../../../docs/summary.schema.json")).unwrap();
+    let validator = jsonschema::validator_for(&schema).unwrap();
+    let errors: Vec<String> = validator.iter_errors(&s).map(|e| e.to_string()).collect();
+    assert!(errors.is_empty(), "{errors:?}");
+    assert_eq!(s["complete"], false);
+    let mut broken = 0;
+    for (name, m) in s["manoeuvres"].as_object().unwrap() {
+        let completed = m["stop"] == "reached the end time";
+        for (id, v) in s["measures"].as_object().unwrap() {
+            if v["manoeuvre"] != name.as_str() {
+                continue;
+            }
+            if completed {
+                assert_eq!(v["status"], "measured", "{id}: {v}");
+            } else {
+                broken += 1;
+                assert_eq!(v["status"], "did_not_complete", "{id}");
+                assert!(v["value"].is_null() && v["pass"].is_null(), "{id}: {v}");
+                assert!(v["why"]
+                    .as_str()
+                    .unwrap()
+                    .contains(m["stop"].as_str().unwrap()));
+            }
+        }
+    }
+    assert!(
+        broken >= 3,
+        "the lane changes should not complete on ice: {table}"
+    );
+    // The terminal table says so on every such line, and never "pass" there.
+    let dnc: Vec<&str> = table
+        .lines()
+        .filter(|l| l.contains("did not complete"))
+        .collect();
+    assert_eq!(dnc.len(), broken, "{table}");
+    assert!(dnc
+        .iter()
+        .all(|l| l.split_whitespace().all(|w| w != "pass" && w != "FAIL")));
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(html.contains("did not complete"));
+}
+
 /// Chromium, if the machine has it; `None` (the test is skipped) only where `.ci/run` does not
 /// require it.
 fn chromium() -> Option<&'static str> {

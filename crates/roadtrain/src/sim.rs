@@ -651,7 +651,13 @@ impl<T: Scalar> Model<T> {
 }
 
 impl OdeSystem for Model {
+    /// A state that is not finite gives a non-finite rate without being evaluated: the
+    /// integrator then ends the run as diverged before any driver or path code sees it.
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
+        if y.iter().any(|v| !v.is_finite()) {
+            dydt.fill(f64::NAN);
+            return;
+        }
         self.evaluate(t, y, dydt);
     }
 }
@@ -971,8 +977,9 @@ impl Recorder {
         }
     }
 
-    /// Evaluates the model at (t, y) and appends one row.
-    fn record(&mut self, model: &mut Model, t: f64, y: &[f64]) {
+    /// Evaluates the model at (t, y) and appends one row; a row with a value that is not
+    /// finite is not appended, and the name of its first such column is returned.
+    fn record(&mut self, model: &mut Model, t: f64, y: &[f64]) -> Option<&str> {
         model.rhs(t, y, &mut self.scratch);
         let n = model.n;
         let s = model.speeds(y);
@@ -1061,9 +1068,13 @@ impl Recorder {
         row.push(model.drive_force);
         row.push(y[l.integral]);
         row.push(d.kinetic_energy(&model.motion));
+        if let Some(bad) = row.iter().position(|v| !v.is_finite()) {
+            return Some(self.columns[bad].name.as_str());
+        }
         for (c, &v) in self.columns.iter_mut().zip(row.iter()) {
             c.values.push(v);
         }
+        None
     }
 }
 
@@ -1208,13 +1219,20 @@ fn run(
     let mut buf = vec![0.0; y0.len()];
     model.input_time_limit = breaks.first().copied().unwrap_or(f64::INFINITY);
     stepper.init(model, 0.0, y0);
-    recorder.record(model, 0.0, y0);
     let mut k_sample = 1usize;
     let mut n_steps = 0usize;
     let mut stop = StopReason::EndTime;
     let mut stop_time = end;
+    // A recorded value that is not finite ends the run as diverged at its sample.
+    let not_finite = |column: &str, t: f64| StopReason::Diverged {
+        reason: format!("the output `{column}` is not finite at t = {t:.6} s"),
+    };
+    if let Some(bad) = recorder.record(model, 0.0, y0) {
+        stop = not_finite(bad, 0.0);
+        stop_time = 0.0;
+    }
 
-    while stepper.t() < end {
+    while matches!(stop, StopReason::EndTime) && stepper.t() < end {
         let limit = breaks.get(next_break).copied().unwrap_or(end).min(end);
         model.input_time_limit = if limit < end { limit } else { f64::INFINITY };
         if let Err(e) = stepper.step(model, limit) {
@@ -1281,7 +1299,11 @@ fn run(
         while (k_sample as f64) * dt <= t_upto + 1e-12 * end.max(1.0) {
             let ts = (k_sample as f64 * dt).min(end);
             stepper.dense(ts, &mut buf);
-            recorder.record(model, ts, &buf);
+            if let Some(bad) = recorder.record(model, ts, &buf) {
+                stop = not_finite(bad, ts);
+                stop_time = ts;
+                break;
+            }
             k_sample += 1;
             // Tyre saturation, wheel lock and wheel spin, checked at the samples: each flagged
             // once per episode (until the tyre has recovered).
@@ -1312,9 +1334,16 @@ fn run(
                 }
             }
         }
+        if !matches!(stop, StopReason::EndTime) {
+            break;
+        }
         if let Some((te, which)) = first {
             stepper.dense(te, &mut buf);
-            recorder.record(model, te, &buf);
+            if let Some(bad) = recorder.record(model, te, &buf) {
+                stop = not_finite(bad, te);
+                stop_time = te;
+                break;
+            }
             stop = if which < n - 1 {
                 // Who swung: compare the heading change of the units either side of the hinge.
                 let heading = |i: usize| buf[2] + model.pose.psi[i];
@@ -1352,9 +1381,13 @@ fn run(
     if matches!(stop, StopReason::EndTime) {
         let last = recorder.columns[0].values.last().copied().unwrap_or(0.0);
         if last < end - 1e-12 {
-            recorder.record(model, end, stepper.y());
+            if let Some(bad) = recorder.record(model, end, stepper.y()) {
+                stop = not_finite(bad, end);
+                stop_time = end;
+            }
         }
-    } else {
+    }
+    if !matches!(stop, StopReason::EndTime) {
         log.push(Event {
             time: stop_time,
             what: stop.to_string(),

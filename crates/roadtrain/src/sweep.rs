@@ -8,7 +8,7 @@
 //! at −10 % and +10 % of its base value, the form the PBS assessment rules ask for.
 
 use crate::manoeuvre::{self, ManoeuvreError};
-use crate::measure::assessment::{run_manoeuvres, Assessment, ManoeuvreRun};
+use crate::measure::assessment::{completion, run_manoeuvres, Assessment, ManoeuvreRun};
 use crate::trajectory::Trajectory;
 use crate::vehicle::edit::{self, KeyError};
 use crate::vehicle::{from_toml_with, Combination, VehicleErrors};
@@ -198,6 +198,9 @@ pub struct Row {
     pub measures: Vec<(String, f64)>,
     /// How each run ended (manoeuvre: reason), joined by `; `.
     pub stops: String,
+    /// The runs that did not complete (manoeuvre: reason at time), joined by `; `; empty when
+    /// all did. Their measures are NaN: no value, no verdict.
+    pub incomplete: String,
     /// Number of events recorded over the case's runs.
     pub events: usize,
 }
@@ -346,10 +349,23 @@ pub fn run_case(
     let mut measures: Vec<(String, f64)> = a
         .measures
         .iter()
-        .map(|m| (measure_column(m.id, m.unit), m.value))
+        .map(|m| (measure_column(m.id, m.unit), m.value().unwrap_or(f64::NAN)))
+        .collect();
+    let incomplete: Vec<String> = runs
+        .iter()
+        .filter_map(|r| {
+            let e = completion(&r.trajectory).err()?;
+            Some(format!("{}: {e}", r.name))
+        })
         .collect();
     if let Job::Manoeuvre { .. } = job {
+        let from = measures.len();
         peaks(&c, &runs[0].trajectory, &mut measures);
+        if !incomplete.is_empty() {
+            for m in &mut measures[from..] {
+                m.1 = f64::NAN;
+            }
+        }
     }
     Ok(Row {
         index: case.index,
@@ -360,6 +376,7 @@ pub fn run_case(
             .map(|r| format!("{}: {}", r.name, r.trajectory.stop))
             .collect::<Vec<_>>()
             .join("; "),
+        incomplete: incomplete.join("; "),
         events: runs.iter().map(|r| r.trajectory.events.len()).sum(),
     })
 }

@@ -125,6 +125,17 @@ impl Trajectory {
         self.len() == 0
     }
 
+    /// The first recorded value that is not finite: its column's name and the time.
+    pub fn first_non_finite(&self) -> Option<(&str, f64)> {
+        let time = &self.columns.first()?.values;
+        let (k, c) = self
+            .columns
+            .iter()
+            .filter_map(|c| Some((c.values.iter().position(|v| !v.is_finite())?, c)))
+            .min_by_key(|(k, _)| *k)?;
+        Some((c.name.as_str(), time[k]))
+    }
+
     /// Last value of a column.
     pub fn last(&self, name: &str) -> f64 {
         *self.get(name).last().expect("non-empty trajectory")

@@ -117,7 +117,7 @@ fn every_preset_runs_the_assessment_with_only_the_events_its_layout_explains() {
                 "hsto",
                 "srt",
             ] {
-                if !a.measures.iter().any(|m| m.id == id && m.value.is_finite()) {
+                if !a.measures.iter().any(|m| m.id == id && m.value().is_some()) {
                     bad.push(format!("{}: no {id}", p.name));
                 }
             }
@@ -183,7 +183,8 @@ fn presets_rank_by_low_speed_offtracking_as_the_sum_of_squares_predicts() {
                 .iter()
                 .find(|m| m.id == "low_speed_offtracking")
                 .unwrap()
-                .value;
+                .value()
+                .unwrap();
             (*name, sum_of_squares(&c), ot)
         })
         .collect();

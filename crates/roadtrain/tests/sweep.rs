@@ -32,7 +32,8 @@ fn a_key_at_its_own_value_gives_the_unvaried_results_bit_for_bit() {
         .iter()
         .find(|m| m.id == "rearward_amplification")
         .unwrap()
-        .value;
+        .value()
+        .unwrap();
     let got = row
         .measures
         .iter()

@@ -250,7 +250,8 @@ impl Path {
 
     /// The point at arc length `s` \[m\]; beyond the ends, on the end tangents.
     pub fn at(&self, s: f64) -> PathPoint {
-        if s <= 0.0 {
+        // A station that is not a number is taken as the start, never as an index.
+        if s.is_nan() || s <= 0.0 {
             let p = self
                 .pieces
                 .first()
