@@ -17,7 +17,8 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use roadtrain::driver::{PathFollower, ReferencePoint, SpeedControl};
 use roadtrain::manoeuvre;
-use roadtrain::sim::{simulate, Inputs, Method, Settings};
+use roadtrain::number::short;
+use roadtrain::sim::{output_columns, simulate_streaming, Inputs, Method, Settings};
 use roadtrain::trajectory::StopReason;
 use roadtrain::vehicle::{self, presets, Combination, Side};
 
@@ -155,8 +156,9 @@ struct SimulateArgs {
     /// Driver road-wheel angle: const:2deg | step:amp=2deg,start=1s |
     /// ramp:amp=5deg,rate=1deg/s,start=1s | sine:amp=2deg,freq=0.4Hz[,start=0s] |
     /// single-sine:amp=1.5deg,freq=0.4Hz,start=1s | file:steer.csv (columns t_s and steer_rad or steer_deg).
-    #[arg(long, default_value = "const:0deg")]
-    steer: String,
+    /// [default: const:0deg]
+    #[arg(long)]
+    steer: Option<String>,
     /// Speed [km/h]: initial speed, and the target the speed controller holds.
     #[arg(long)]
     speed: Option<f64>,
@@ -167,9 +169,9 @@ struct SimulateArgs {
     /// where the reference point starts at (0, 0) heading along +x.
     #[arg(long)]
     path: Option<PathBuf>,
-    /// The point that follows --path.
-    #[arg(long, value_enum, default_value = "steer-axle")]
-    reference: ReferenceArg,
+    /// The point that follows --path [default: steer-axle].
+    #[arg(long, value_enum)]
+    reference: Option<ReferenceArg>,
     /// Roll freely from --speed instead of holding it (no drive force).
     #[arg(long)]
     free_rolling: bool,
@@ -182,15 +184,15 @@ struct SimulateArgs {
     /// Time stepper.
     #[arg(long, value_enum, default_value = "dp5")]
     method: MethodArg,
-    /// RK4 step [s].
-    #[arg(long, default_value_t = 0.001)]
-    step: f64,
-    /// DP5 relative tolerance.
-    #[arg(long, default_value_t = 1e-6)]
-    rtol: f64,
-    /// DP5 absolute tolerance.
-    #[arg(long, default_value_t = 1e-8)]
-    atol: f64,
+    /// RK4 step [s] (1e-5 … 0.05) [default: 0.001].
+    #[arg(long)]
+    step: Option<f64>,
+    /// DP5 relative tolerance (1e-12 … 0.1) [default: 1e-6].
+    #[arg(long)]
+    rtol: Option<f64>,
+    /// DP5 absolute tolerance (1e-14 … 1) [default: 1e-8].
+    #[arg(long)]
+    atol: Option<f64>,
     /// Articulation angle that ends the run as a jackknife [deg].
     #[arg(long, default_value_t = 90.0)]
     jackknife_deg: f64,
@@ -215,6 +217,7 @@ const INCOMPLETE: u8 = 3;
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    output::on_signal_clean_up();
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
@@ -233,13 +236,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 } else {
                     ""
                 };
-                println!("{:<30} {}{default}", p.name, p.summary);
+                say(&format!("{:<30} {}{default}\n", p.name, p.summary))?;
             }
             Ok(ExitCode::SUCCESS)
         }
         Command::Preset { name } => match presets::find(&name) {
             Some(p) => {
-                print!("{}", p.toml);
+                say(p.toml)?;
                 Ok(ExitCode::SUCCESS)
             }
             None => bail!("no preset `{name}` (see `roadtrain presets`)"),
@@ -248,8 +251,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Assess { vehicle, out } => {
             let c = load_vehicle(vehicle.as_deref())?;
             let start = std::time::Instant::now();
-            let a = assess::assess(&c, &out)?;
-            print!("{}", assess::table(&a));
+            let dir = output::OutDir::create(&out)?;
+            let a = assess::assess(&c, dir.path())?;
+            dir.commit()?;
+            say(&assess::table(&a))?;
             eprintln!(
                 "{}: assessed in {:.1} s; summary.json, report.html, time histories and swept paths in {}",
                 c.name,
@@ -276,9 +281,17 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 bail!("--ay = {ay} must be a number (m/s²)");
             }
             let start = std::time::Instant::now();
-            let s = stability::study(&c, &speeds, response_speed, ay)?;
-            stability::write(&c, &s, &out)?;
-            print!("{}", stability::table(&c, &s));
+            let s = stability::study(&c, &speeds, response_speed, ay).with_context(|| {
+                format!(
+                    "the stability study of `{}` ({}) failed",
+                    c.name,
+                    vehicle.as_deref().unwrap_or(presets::DEFAULT)
+                )
+            })?;
+            let dir = output::OutDir::create(&out)?;
+            stability::write(&c, &s, dir.path())?;
+            dir.commit()?;
+            say(&stability::table(&c, &s))?;
             eprintln!(
                 "{}: {} speeds analysed in {:.1} s; eigenvalues.csv, frequency-response.csv, stability.json and plots in {}",
                 c.name,
@@ -300,6 +313,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             out,
         } => {
             let source = VehicleSource::open(vehicle.as_deref())?;
+            warn_about(&source.build(&source.text)?);
             let vary = vary
                 .iter()
                 .map(|v| {
@@ -346,7 +360,17 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 shard,
                 format,
             };
-            let summary = sweep::sweep(&plan, &out)?;
+            // Shards write their one file each into a shared directory; a whole sweep swaps
+            // its directory in at the end.
+            let summary = if plan.shard.is_some() {
+                sweep::sweep(&plan, &out)?
+            } else {
+                let dir = output::OutDir::create(&out)?;
+                let summary = sweep::sweep(&plan, dir.path())?;
+                let built = dir_name(&dir);
+                dir.commit()?;
+                summary.replace(&built, &out.display().to_string())
+            };
             eprintln!("{summary} ({:.1} s)", start.elapsed().as_secs_f64());
             Ok(ExitCode::SUCCESS)
         }
@@ -369,8 +393,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 .collect::<Result<Vec<_>>>()?;
             let start = std::time::Instant::now();
             let entries = compare::run(&vehicles)?;
-            compare::write(&entries, &out)?;
-            print!("{}", compare::table(&entries));
+            let dir = output::OutDir::create(&out)?;
+            compare::write(&entries, dir.path())?;
+            dir.commit()?;
+            say(&compare::table(&entries))?;
             eprintln!(
                 "{} vehicles assessed in {:.1} s; compare.csv and compare.html in {}",
                 entries.len(),
@@ -392,23 +418,39 @@ fn run(cli: Cli) -> Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Manoeuvres => {
+            let mut text = String::new();
             for m in manoeuvre::CATALOGUE {
-                println!("{}\n    {}", m.name, m.summary);
+                text.push_str(&format!("{}\n    {}\n", m.name, m.summary));
                 for p in m.all_params() {
-                    println!(
-                        "    {:<16} {:>8} {:<5} {}",
+                    text.push_str(&format!(
+                        "    {:<16} {:>8} {:<5} {}\n",
                         p.key,
                         format!("{}", p.default),
                         p.unit,
                         p.doc
-                    );
+                    ));
                 }
-                println!();
+                text.push('\n');
             }
-            println!("Defaults marked [M] are from memory of the standard, not confirmed: set them with --set KEY=VALUE.");
+            text.push_str("Defaults marked [M] are from memory of the standard, not confirmed: set them with --set KEY=VALUE.\n");
+            say(&text)?;
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// Writes `text` to standard output; a closed pipe or a full disk is an error, not a panic.
+fn say(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .context("cannot write to standard output")
+}
+
+/// The directory an [`output::OutDir`] is being built in, as messages show it.
+fn dir_name(dir: &output::OutDir) -> String {
+    dir.path().display().to_string()
 }
 
 /// A vehicle file's text, the name it is reported under, and the directory its tyre files
@@ -474,22 +516,38 @@ impl VehicleSource {
     }
 }
 
-/// A preset name or a path to a TOML file.
+/// A preset name or a path to a TOML file; what the loader found unusual is printed as
+/// warnings.
 fn load_vehicle(arg: Option<&str>) -> Result<Combination> {
     let source = VehicleSource::open(arg)?;
-    source.build(&source.text)
+    let c = source.build(&source.text)?;
+    warn_about(&c);
+    Ok(c)
+}
+
+/// Prints the loader's warnings about `c`.
+fn warn_about(c: &Combination) {
+    for w in &c.warnings {
+        eprintln!("warning: {w}");
+    }
 }
 
 /// Inputs and settings of an open-loop run from --steer, --speed, --duration.
 fn open_loop_run(a: &SimulateArgs, combination: &Combination) -> Result<(Inputs, Settings)> {
-    let mut steer = spec::steer(&a.steer)?;
+    let mut steer = spec::steer(a.steer.as_deref().unwrap_or("const:0deg"))?;
     if let Some(r) = a.steering_ratio {
-        steer = steer.scaled(1.0 / positive("--steering-ratio", r)?);
+        if a.path.is_some() {
+            bail!("--steering-ratio scales --steer and has no effect with --path");
+        }
+        steer = steer.scaled(1.0 / within("--steering-ratio", r, (1.0, 100.0), "")?);
+    }
+    if a.reference.is_some() && a.path.is_none() {
+        bail!("--reference chooses the point that follows --path: it needs --path");
     }
     let driver = match &a.path {
         None => None,
         Some(p) => {
-            if a.steer != "const:0deg" {
+            if a.steer.is_some() {
                 bail!("--path and --steer exclude each other");
             }
             if combination.driver_axle().is_none() {
@@ -498,7 +556,7 @@ fn open_loop_run(a: &SimulateArgs, combination: &Combination) -> Result<(Inputs,
                     combination.name
                 );
             }
-            let reference = match a.reference {
+            let reference = match a.reference.unwrap_or(ReferenceArg::SteerAxle) {
                 ReferenceArg::SteerAxle => ReferencePoint::SteerAxleCentre,
                 ReferenceArg::RightTyreEdge => {
                     ReferencePoint::OuterSteerTyreEdge { side: Side::Right }
@@ -519,9 +577,11 @@ fn open_loop_run(a: &SimulateArgs, combination: &Combination) -> Result<(Inputs,
             ))
         }
     };
-    let speed = positive(
+    let speed = within(
         "--speed",
         a.speed.context("--speed is needed without a --manoeuvre")?,
+        (0.1, 250.0),
+        "km/h",
     )? / 3.6;
     let duration = a
         .duration
@@ -546,13 +606,31 @@ fn open_loop_run(a: &SimulateArgs, combination: &Combination) -> Result<(Inputs,
             driver,
             ..Inputs::new(steer, control, speed)
         },
-        Settings::new(positive("--duration", duration)?),
+        Settings::new(within("--duration", duration, MAX_DURATION, "s")?),
     ))
 }
 
+/// Simulated time a run may ask for \[s\].
+const MAX_DURATION: (f64, f64) = (1e-3, 1e4);
+/// Samples a run may write.
+const MAX_SAMPLES: f64 = 1e6;
+
 fn positive(what: &str, v: f64) -> Result<f64> {
     if !(v.is_finite() && v > 0.0) {
-        bail!("{what} = {v} must be a positive number");
+        bail!("{what} = {} must be a positive number", short(v));
+    }
+    Ok(v)
+}
+
+/// `v` if it lies within `lo … hi` (in `unit`).
+fn within(what: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64> {
+    if !(v.is_finite() && (lo..=hi).contains(&v)) {
+        bail!(
+            "{what} = {}: must lie within {} … {} {unit}",
+            short(v),
+            short(lo),
+            short(hi)
+        );
     }
     Ok(v)
 }
@@ -568,8 +646,17 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
                     names.join(", ")
                 )
             })?;
-            if a.speed.is_some() || a.steer != "const:0deg" || a.free_rolling {
+            if a.speed.is_some() || a.steer.is_some() || a.free_rolling {
                 bail!("--manoeuvre sets steer and speed itself: use --set speed_kmh=… instead of --speed, --steer or --free-rolling");
+            }
+            for (flag, given) in [
+                ("--path", a.path.is_some()),
+                ("--reference", a.reference.is_some()),
+                ("--steering-ratio", a.steering_ratio.is_some()),
+            ] {
+                if given {
+                    bail!("{flag} has no effect with --manoeuvre, which drives the vehicle itself");
+                }
             }
             let sets = a
                 .set
@@ -587,33 +674,73 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         }
     };
     if let Some(d) = a.duration {
-        settings.duration = positive("--duration", d)?;
+        settings.duration = within("--duration", d, MAX_DURATION, "s")?;
     }
-    settings.output_interval = positive("--dt", a.dt)?;
-    settings.jackknife_limit = positive("--jackknife-deg", a.jackknife_deg)?.to_radians();
-    settings.friction_scale *= positive("--mu", a.mu)?;
+    settings.output_interval = within("--dt", a.dt, (1e-4, 10.0), "s")?;
+    if settings.duration / settings.output_interval > MAX_SAMPLES {
+        bail!(
+            "--duration {} s at --dt {} s would write {} samples; at most {} (raise --dt)",
+            short(settings.duration),
+            short(settings.output_interval),
+            short((settings.duration / settings.output_interval).ceil()),
+            short(MAX_SAMPLES)
+        );
+    }
+    settings.jackknife_limit =
+        within("--jackknife-deg", a.jackknife_deg, (1.0, 180.0), "°")?.to_radians();
+    settings.friction_scale *= within("--mu", a.mu, (1e-3, 3.0), "")?;
     settings.method = match a.method {
-        MethodArg::Rk4 => Method::Rk4 {
-            h: positive("--step", a.step)?,
-        },
-        MethodArg::Dp5 => Method::DormandPrince {
-            rtol: positive("--rtol", a.rtol)?,
-            atol: positive("--atol", a.atol)?,
-            h_max: 0.05,
-        },
+        MethodArg::Rk4 => {
+            if a.rtol.is_some() || a.atol.is_some() {
+                bail!("--rtol and --atol set the error control of --method dp5; RK4 takes a fixed --step");
+            }
+            // Tyre relaxation and the load lag have time constants down to ≈ 10–20 ms.
+            Method::Rk4 {
+                h: within("--step", a.step.unwrap_or(0.001), (1e-5, 0.05), "s")?,
+            }
+        }
+        MethodArg::Dp5 => {
+            if a.step.is_some() {
+                bail!("--step is the fixed step of --method rk4; DP5 chooses its own (set --rtol, --atol)");
+            }
+            Method::DormandPrince {
+                rtol: within("--rtol", a.rtol.unwrap_or(1e-6), (1e-12, 0.1), "")?,
+                atol: within("--atol", a.atol.unwrap_or(1e-8), (1e-14, 1.0), "")?,
+                h_max: 0.05,
+            }
+        }
     };
     let mut inputs = inputs;
     for b in &a.brake {
         inputs.brakes.push(spec::brake(b, &combination)?);
     }
-    let trajectory = simulate(&combination, &inputs, &settings);
-    output::write_csv(&a.out, &trajectory)?;
+    // The samples go to the file as the run goes: memory does not grow with the duration.
+    let columns = output_columns(&combination, &inputs, &settings);
+    let mut done = None;
+    output::write_with(&a.out, |file| {
+        let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
+        w.write_record(columns.iter().map(|c| c.name.as_str()))?;
+        let mut cells: Vec<String> = Vec::with_capacity(columns.len());
+        let mut sink = |row: &[f64]| {
+            cells.clear();
+            cells.extend(row.iter().map(|v| v.to_string()));
+            w.write_record(&cells).map_err(|e| e.to_string())
+        };
+        let t = simulate_streaming(&combination, &inputs, &settings, &mut sink);
+        w.flush()?;
+        if let StopReason::Interrupted { reason } = &t.stop {
+            bail!("{reason}");
+        }
+        done = Some(t);
+        Ok(())
+    })?;
+    let trajectory = done.expect("the run finished");
     let events = output::events_path(&a.out);
     output::write_events(&events, &trajectory)?;
     eprintln!(
         "{}: {} samples to {} ({}; t = {:.3} s, {} right-hand-side evaluations)",
         combination.name,
-        trajectory.len(),
+        trajectory.samples,
         a.out.display(),
         trajectory.stop,
         trajectory.stop_time,
@@ -623,7 +750,7 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         eprintln!("  t = {:.3} s: {}", e.time, e.what);
     }
     Ok(match trajectory.stop {
-        StopReason::Diverged { .. } => ExitCode::from(INCOMPLETE),
+        StopReason::Diverged { .. } | StopReason::Budget { .. } => ExitCode::from(INCOMPLETE),
         _ => ExitCode::SUCCESS,
     })
 }

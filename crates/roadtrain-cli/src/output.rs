@@ -1,25 +1,232 @@
-//! Writing results: to a temporary file beside the target, renamed into place only when
-//! complete, so a failed run never leaves a half-written file.
+//! Writing results safely.
+//!
+//! - A file is written to a hidden temporary file beside the target and renamed into place only
+//!   when complete, so a failed run never leaves a half-written file. Only a regular file with
+//!   no other hard link is replaced: a directory, device, FIFO, socket or symbolic link at the
+//!   path is refused (`docs/output-columns.md`, "Where output goes").
+//! - New files get mode 0666 less the umask (0644 under the usual 022), as any program's.
+//! - A directory of results (`assess`, `stability`, `sweep`, `compare`) is built in a hidden
+//!   sibling and swapped in whole ([`OutDir`]): a reader sees the old directory or the new one,
+//!   never a mix. An existing directory is replaced only if roadtrain wrote it (it holds
+//!   [`MARKER`]) or it is empty.
+//! - SIGINT, SIGTERM and SIGHUP remove the temporary files and directories in progress, then
+//!   end the program with status 130 ([`on_signal_clean_up`]).
 
 use std::io::Write;
-use std::path::Path;
+use std::os::unix::fs::{MetadataExt, PermissionsExt};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use roadtrain::trajectory::Trajectory;
+
+/// The file roadtrain leaves in every results directory it writes.
+pub const MARKER: &str = ".roadtrain";
+
+/// Temporary files and directories being written, removed if a signal ends the program.
+static IN_PROGRESS: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn track(path: &Path) {
+    if let Ok(mut v) = IN_PROGRESS.lock() {
+        v.push(path.to_path_buf());
+    }
+}
+
+fn untrack(path: &Path) {
+    if let Ok(mut v) = IN_PROGRESS.lock() {
+        v.retain(|p| p != path);
+    }
+}
+
+/// Installs the handler that removes the temporary output in progress on SIGINT, SIGTERM or
+/// SIGHUP and exits with status 130.
+pub fn on_signal_clean_up() {
+    let installed = ctrlc::set_handler(|| {
+        if let Ok(v) = IN_PROGRESS.lock() {
+            for p in v.iter() {
+                let _ = if p.is_dir() {
+                    std::fs::remove_dir_all(p)
+                } else {
+                    std::fs::remove_file(p)
+                };
+            }
+        }
+        eprintln!("roadtrain: interrupted; temporary output removed");
+        std::process::exit(130);
+    });
+    if let Err(e) = installed {
+        eprintln!(
+            "warning: no signal handler ({e}): an interrupted run may leave hidden temporary files"
+        );
+    }
+}
+
+/// What kind of thing is at `path`, in words, if it is not a regular file.
+fn not_regular(meta: &std::fs::Metadata) -> Option<&'static str> {
+    let t = meta.file_type();
+    if t.is_file() {
+        None
+    } else if t.is_symlink() {
+        Some("a symbolic link")
+    } else if t.is_dir() {
+        Some("a directory")
+    } else {
+        Some("a device, FIFO or socket")
+    }
+}
+
+/// Refuses to replace anything at `path` but a regular file with a single link.
+fn check_replaceable(path: &Path) -> Result<()> {
+    match std::fs::symlink_metadata(path) {
+        Err(_) => Ok(()),
+        Ok(meta) => {
+            if let Some(kind) = not_regular(&meta) {
+                bail!(
+                    "`{}` is {kind}: roadtrain writes only regular files and does not replace anything else",
+                    path.display()
+                );
+            }
+            if meta.nlink() > 1 {
+                bail!(
+                    "`{}` has {} hard links: replacing it would break them; remove it or write elsewhere",
+                    path.display(),
+                    meta.nlink()
+                );
+            }
+            Ok(())
+        }
+    }
+}
+
+fn parent_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+fn hidden_prefix(path: &Path) -> String {
+    let name = path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    format!(".{name}.")
+}
 
 /// Writes `write` into a temporary file beside `path`, then renames it into place.
 pub fn write_with(path: &Path, write: impl FnOnce(&mut std::fs::File) -> Result<()>) -> Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)
+    check_replaceable(path)?;
+    let dir = parent_of(path);
+    let mut tmp = tempfile::Builder::new()
+        .prefix(&hidden_prefix(path))
+        .suffix(".tmp")
+        .permissions(std::fs::Permissions::from_mode(0o666))
+        .tempfile_in(dir)
         .with_context(|| format!("cannot create a file in `{}`", dir.display()))?;
-    write(tmp.as_file_mut())?;
-    tmp.as_file_mut().flush()?;
-    tmp.persist(path)
-        .with_context(|| format!("cannot write `{}`", path.display()))?;
-    Ok(())
+    track(tmp.path());
+    let result = write(tmp.as_file_mut())
+        .and_then(|()| Ok(tmp.as_file_mut().flush()?))
+        .with_context(|| format!("cannot write `{}`", path.display()));
+    let tmp_path = tmp.path().to_path_buf();
+    let result = result.and_then(|()| {
+        tmp.persist(path)
+            .map(|_| ())
+            .with_context(|| format!("cannot write `{}`", path.display()))
+    });
+    untrack(&tmp_path);
+    result
+}
+
+/// A results directory being built: files go into [`OutDir::path`], a hidden sibling of the
+/// target, which [`OutDir::commit`] swaps in for the target. Dropped without a commit, it is
+/// removed.
+pub struct OutDir {
+    target: PathBuf,
+    tmp: Option<tempfile::TempDir>,
+}
+
+impl OutDir {
+    /// Starts a results directory at `target`: refused if `target` is something other than a
+    /// directory, or a directory roadtrain did not write that is not empty.
+    pub fn create(target: &Path) -> Result<Self> {
+        if let Ok(meta) = std::fs::symlink_metadata(target) {
+            if !meta.file_type().is_dir() {
+                bail!(
+                    "`{}` exists and is not a directory: choose another --out",
+                    target.display()
+                );
+            }
+            let ours = target.join(MARKER).is_file();
+            let empty = std::fs::read_dir(target)
+                .with_context(|| format!("cannot read `{}`", target.display()))?
+                .next()
+                .is_none();
+            if !ours && !empty {
+                bail!(
+                    "`{}` is a directory roadtrain did not write (it has no {MARKER} file) and is not empty: choose another --out, or empty it",
+                    target.display()
+                );
+            }
+        }
+        let parent = parent_of(target);
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("cannot create `{}`", parent.display()))?;
+        let tmp = tempfile::Builder::new()
+            .prefix(&hidden_prefix(target))
+            .suffix(".tmp")
+            .permissions(std::fs::Permissions::from_mode(0o777))
+            .tempdir_in(parent)
+            .with_context(|| format!("cannot create a directory in `{}`", parent.display()))?;
+        track(tmp.path());
+        Ok(OutDir {
+            target: target.to_path_buf(),
+            tmp: Some(tmp),
+        })
+    }
+
+    /// Where to write the directory's files.
+    pub fn path(&self) -> &Path {
+        self.tmp.as_ref().map_or(&self.target, |t| t.path())
+    }
+
+    /// Swaps the finished directory in for the target (the old one, if any, is removed).
+    pub fn commit(mut self) -> Result<()> {
+        let tmp = self.tmp.take().expect("not yet committed");
+        write_text(&tmp.path().join(MARKER), "written by roadtrain\n")?;
+        let built = tmp.keep();
+        let old = if self.target.exists() {
+            let old = parent_of(&self.target).join(format!(
+                "{}old-{}",
+                hidden_prefix(&self.target),
+                std::process::id()
+            ));
+            std::fs::rename(&self.target, &old)
+                .with_context(|| format!("cannot replace `{}`", self.target.display()))?;
+            Some(old)
+        } else {
+            None
+        };
+        let swapped = std::fs::rename(&built, &self.target)
+            .with_context(|| format!("cannot write `{}`", self.target.display()));
+        untrack(&built);
+        if swapped.is_err() {
+            let _ = std::fs::remove_dir_all(&built);
+        }
+        swapped?;
+        if let Some(old) = old {
+            std::fs::remove_dir_all(&old)
+                .with_context(|| format!("cannot remove the old `{}`", old.display()))?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for OutDir {
+    fn drop(&mut self) {
+        if let Some(t) = &self.tmp {
+            untrack(t.path());
+        }
+    }
 }
 
 /// Writes the trajectory as CSV: one header line of column names (units in the names), one

@@ -21,6 +21,7 @@ pub mod linear;
 pub mod loads;
 pub mod manoeuvre;
 pub mod measure;
+pub mod number;
 pub mod scalar;
 pub mod sim;
 pub mod stability;

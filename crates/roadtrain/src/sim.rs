@@ -133,11 +133,20 @@ pub struct Settings {
     pub loads: LoadSolve,
     /// End the run at the first wheel lift (otherwise it is recorded as an event).
     pub stop_on_wheel_lift: bool,
+    /// Integration steps after which the run ends as [`StopReason::Budget`]: a stiff or
+    /// absurd input ends in seconds with a reason instead of crawling for hours.
+    pub step_budget: usize,
 }
+
+/// Recorded values a run keeps in memory before it ends as [`StopReason::Budget`] (400 MB of
+/// samples); [`simulate_streaming`] keeps none.
+pub const MAX_VALUES_IN_MEMORY: usize = 50_000_000;
 
 impl Settings {
     /// Defaults for a run of `duration` s: samples every 10 ms, default method, jackknife at
-    /// 90°, stop below 0.1 m/s, friction scale 1, lagged load transfer, wheel lift recorded.
+    /// 90°, stop below 0.1 m/s, friction scale 1, lagged load transfer, wheel lift recorded,
+    /// a budget of 500 000 steps (the standard manoeuvres take a few thousand; at the
+    /// default step limit of 50 ms it covers 25 000 s).
     pub fn new(duration: f64) -> Self {
         Settings {
             duration,
@@ -148,6 +157,7 @@ impl Settings {
             friction_scale: 1.0,
             loads: LoadSolve::default(),
             stop_on_wheel_lift: false,
+            step_budget: 500_000,
         }
     }
 }
@@ -858,14 +868,23 @@ impl<T: Scalar> Model<T> {
     }
 }
 
-/// Records the output columns (see `docs/output-columns.md`).
-struct Recorder {
+/// Where a streamed run's samples go, one row at a time (the columns of
+/// [`Trajectory::columns`], in order); an error ends the run as [`StopReason::Interrupted`].
+pub type Sink<'s> = &'s mut dyn FnMut(&[f64]) -> Result<(), String>;
+
+/// Records the output columns (see `docs/output-columns.md`): kept in memory, or passed to a
+/// sink.
+struct Recorder<'s> {
     columns: Vec<Column>,
     scratch: Vec<f64>,
     effective: Vec<f64>,
     /// Friction use of every wheel at the last sample.
     friction_use: Vec<f64>,
     row: Vec<f64>,
+    sink: Option<Sink<'s>>,
+    /// Samples recorded so far, and the time of the last.
+    samples: usize,
+    last_t: f64,
 }
 
 /// `unit_a{k}` label of every axle, global order.
@@ -876,8 +895,8 @@ fn axle_labels(c: &Combination) -> Vec<String> {
         .collect()
 }
 
-impl Recorder {
-    fn new(model: &Model) -> Self {
+impl<'s> Recorder<'s> {
+    fn new(model: &Model, sink: Option<Sink<'s>>) -> Self {
         let c = &model.combination;
         let mut cols: Vec<(String, &'static str)> =
             vec![("t_s".into(), "s"), ("steer_rad".into(), "rad")];
@@ -974,12 +993,16 @@ impl Recorder {
             effective: vec![0.0; model.transfer.n_axles()],
             friction_use: vec![0.0; c.wheels.len()],
             row: Vec::new(),
+            sink,
+            samples: 0,
+            last_t: f64::NEG_INFINITY,
         }
     }
 
-    /// Evaluates the model at (t, y) and appends one row; a row with a value that is not
-    /// finite is not appended, and the name of its first such column is returned.
-    fn record(&mut self, model: &mut Model, t: f64, y: &[f64]) -> Option<&str> {
+    /// Evaluates the model at (t, y) and appends one row (or passes it to the sink). A row
+    /// with a value that is not finite is not recorded: the run ends as diverged, naming its
+    /// first such column; so does a failed sink (interrupted) or a full memory budget.
+    fn record(&mut self, model: &mut Model, t: f64, y: &[f64]) -> Result<(), StopReason> {
         model.rhs(t, y, &mut self.scratch);
         let n = model.n;
         let s = model.speeds(y);
@@ -1069,12 +1092,33 @@ impl Recorder {
         row.push(y[l.integral]);
         row.push(d.kinetic_energy(&model.motion));
         if let Some(bad) = row.iter().position(|v| !v.is_finite()) {
-            return Some(self.columns[bad].name.as_str());
+            return Err(StopReason::Diverged {
+                reason: format!(
+                    "the output `{}` is not finite at t = {t:.6} s",
+                    self.columns[bad].name
+                ),
+            });
         }
-        for (c, &v) in self.columns.iter_mut().zip(row.iter()) {
-            c.values.push(v);
+        match &mut self.sink {
+            Some(sink) => sink(row).map_err(|reason| StopReason::Interrupted { reason })?,
+            None => {
+                if (self.samples + 1) * row.len() > MAX_VALUES_IN_MEMORY {
+                    return Err(StopReason::Budget {
+                        what: format!(
+                            "{} samples of {} columns fill the in-memory output ({MAX_VALUES_IN_MEMORY} values); record less often or stream the output",
+                            self.samples,
+                            row.len()
+                        ),
+                    });
+                }
+                for (c, &v) in self.columns.iter_mut().zip(row.iter()) {
+                    c.values.push(v);
+                }
+            }
         }
-        None
+        self.samples += 1;
+        self.last_t = t;
+        Ok(())
     }
 }
 
@@ -1113,6 +1157,41 @@ pub fn simulate_from(
     settings: &Settings,
     y0: &[f64],
 ) -> Trajectory {
+    simulate_into(combination, inputs, settings, y0, None)
+}
+
+/// The output columns (names with units) a run of `combination` under `inputs` and
+/// `settings` records, in order (`docs/output-columns.md`).
+pub fn output_columns(
+    combination: &Combination,
+    inputs: &Inputs,
+    settings: &Settings,
+) -> Vec<Column> {
+    let model: Model = Model::new(combination, inputs, settings);
+    Recorder::new(&model, None).columns
+}
+
+/// Simulates like [`simulate`], passing every sample to `sink` as it is recorded instead of
+/// keeping it: memory does not grow with the duration. The trajectory returned has the column
+/// names and units, no values.
+pub fn simulate_streaming(
+    combination: &Combination,
+    inputs: &Inputs,
+    settings: &Settings,
+    sink: Sink<'_>,
+) -> Trajectory {
+    let model: Model = Model::new(combination, inputs, settings);
+    let y0 = model.initial_state(inputs.initial_speed);
+    simulate_into(combination, inputs, settings, &y0, Some(sink))
+}
+
+fn simulate_into(
+    combination: &Combination,
+    inputs: &Inputs,
+    settings: &Settings,
+    y0: &[f64],
+    sink: Option<Sink<'_>>,
+) -> Trajectory {
     let mut model: Model = Model::new(combination, inputs, settings);
     let len = model.state_len();
     assert_eq!(y0.len(), len, "the initial state has the wrong length");
@@ -1124,7 +1203,7 @@ pub fn simulate_from(
             Box::new(dp)
         }
     };
-    run(&mut model, stepper.as_mut(), y0, inputs, settings)
+    run(&mut model, stepper.as_mut(), y0, inputs, settings, sink)
 }
 
 /// Friction use at which a tyre counts as saturated.
@@ -1185,11 +1264,12 @@ fn run(
     y0: &[f64],
     inputs: &Inputs,
     settings: &Settings,
+    sink: Option<Sink<'_>>,
 ) -> Trajectory {
     let n = model.n;
     let end = settings.duration;
     let dt = settings.output_interval;
-    let mut recorder = Recorder::new(model);
+    let mut recorder = Recorder::new(model, sink);
     let mut breaks: Vec<f64> = inputs.steer.breakpoints();
     for b in &inputs.brakes {
         breaks.extend(b.breakpoints());
@@ -1223,16 +1303,22 @@ fn run(
     let mut n_steps = 0usize;
     let mut stop = StopReason::EndTime;
     let mut stop_time = end;
-    // A recorded value that is not finite ends the run as diverged at its sample.
-    let not_finite = |column: &str, t: f64| StopReason::Diverged {
-        reason: format!("the output `{column}` is not finite at t = {t:.6} s"),
-    };
-    if let Some(bad) = recorder.record(model, 0.0, y0) {
-        stop = not_finite(bad, 0.0);
+    if let Err(s) = recorder.record(model, 0.0, y0) {
+        stop = s;
         stop_time = 0.0;
     }
 
     while matches!(stop, StopReason::EndTime) && stepper.t() < end {
+        if n_steps >= settings.step_budget {
+            stop = StopReason::Budget {
+                what: format!(
+                    "{n_steps} integration steps (the run's step budget) reached at t = {:.6} s",
+                    stepper.t()
+                ),
+            };
+            stop_time = stepper.t();
+            break;
+        }
         let limit = breaks.get(next_break).copied().unwrap_or(end).min(end);
         model.input_time_limit = if limit < end { limit } else { f64::INFINITY };
         if let Err(e) = stepper.step(model, limit) {
@@ -1299,8 +1385,8 @@ fn run(
         while (k_sample as f64) * dt <= t_upto + 1e-12 * end.max(1.0) {
             let ts = (k_sample as f64 * dt).min(end);
             stepper.dense(ts, &mut buf);
-            if let Some(bad) = recorder.record(model, ts, &buf) {
-                stop = not_finite(bad, ts);
+            if let Err(s) = recorder.record(model, ts, &buf) {
+                stop = s;
                 stop_time = ts;
                 break;
             }
@@ -1339,8 +1425,8 @@ fn run(
         }
         if let Some((te, which)) = first {
             stepper.dense(te, &mut buf);
-            if let Some(bad) = recorder.record(model, te, &buf) {
-                stop = not_finite(bad, te);
+            if let Err(s) = recorder.record(model, te, &buf) {
+                stop = s;
                 stop_time = te;
                 break;
             }
@@ -1378,13 +1464,10 @@ fn run(
             stepper.restart(model);
         }
     }
-    if matches!(stop, StopReason::EndTime) {
-        let last = recorder.columns[0].values.last().copied().unwrap_or(0.0);
-        if last < end - 1e-12 {
-            if let Some(bad) = recorder.record(model, end, stepper.y()) {
-                stop = not_finite(bad, end);
-                stop_time = end;
-            }
+    if matches!(stop, StopReason::EndTime) && recorder.last_t < end - 1e-12 {
+        if let Err(s) = recorder.record(model, end, stepper.y()) {
+            stop = s;
+            stop_time = end;
         }
     }
     if !matches!(stop, StopReason::EndTime) {
@@ -1394,6 +1477,7 @@ fn run(
         });
     }
     Trajectory {
+        samples: recorder.samples,
         columns: recorder.columns,
         stop,
         stop_time,

@@ -48,6 +48,18 @@ pub enum StopReason {
         /// What the integrator reported.
         reason: String,
     },
+    /// The run used up its step budget or its in-memory output budget
+    /// ([`crate::sim::Settings::step_budget`], [`crate::sim::MAX_VALUES_IN_MEMORY`]).
+    Budget {
+        /// Which budget, in words.
+        what: String,
+    },
+    /// The caller stopped the run: its output sink failed (a full disk, a closed pipe) or a
+    /// signal asked it to stop.
+    Interrupted {
+        /// Why, in words.
+        reason: String,
+    },
 }
 
 impl std::fmt::Display for StopReason {
@@ -69,6 +81,8 @@ impl std::fmt::Display for StopReason {
                 write!(f, "stopped: forward speed fell to {speed} m/s")
             }
             StopReason::Diverged { reason } => write!(f, "diverged: {reason}"),
+            StopReason::Budget { what } => write!(f, "budget exhausted: {what}"),
+            StopReason::Interrupted { reason } => write!(f, "interrupted: {reason}"),
         }
     }
 }
@@ -85,8 +99,11 @@ pub struct Event {
 /// A recorded run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
-    /// Columns; the first is `t_s`.
+    /// Columns; the first is `t_s`. A streamed run ([`crate::sim::simulate_streaming`]) has
+    /// the names and units only: its samples went to the sink.
     pub columns: Vec<Column>,
+    /// Samples recorded (kept in `columns`, or streamed).
+    pub samples: usize,
     /// Why the run ended.
     pub stop: StopReason,
     /// Time at which it ended \[s\].

@@ -39,6 +39,7 @@ tyre = { model = "linear", cornering_stiffness_n_per_rad = 2e5, width_m = 0.3 }
 
 /// A trajectory of the given columns.
 fn trajectory(columns: Vec<(&str, Vec<f64>)>) -> Trajectory {
+    let n = columns.first().map_or(0, |c| c.1.len());
     Trajectory {
         columns: columns
             .into_iter()
@@ -49,6 +50,7 @@ fn trajectory(columns: Vec<(&str, Vec<f64>)>) -> Trajectory {
             })
             .collect(),
         stop: StopReason::EndTime,
+        samples: n,
         stop_time: 0.0,
         events: Vec::new(),
         n_rhs: 0,

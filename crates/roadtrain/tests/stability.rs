@@ -135,6 +135,7 @@ fn trailer_behind_a_heavy_truck() -> (Combination, f64, f64, f64) {
     let src = format!(
         r#"
 name = "heavy-truck-and-trailer"
+idealised = true
 [[units]]
 name = "truck"
 mass_kg = 2.0e7

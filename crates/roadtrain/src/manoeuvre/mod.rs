@@ -12,6 +12,7 @@ mod steady_circle;
 use std::collections::BTreeMap;
 
 use crate::driver::{Path, PathFollower, ReferencePoint, SpeedControl, SteerInput};
+use crate::number::short;
 use crate::sim::{simulate, Inputs, Settings};
 use crate::trajectory::Trajectory;
 use crate::vehicle::{Combination, Side};
@@ -137,6 +138,16 @@ impl Manoeuvre {
                     if !value.is_finite() {
                         return Err(self.error(format!("{key} = {value} must be a finite number")));
                     }
+                    let (lo, hi) = param_range(p.key);
+                    if !(lo..=hi).contains(value) {
+                        return Err(self.error(format!(
+                            "{key} = {}: must lie within {} … {} {}",
+                            short(*value),
+                            short(lo),
+                            short(hi),
+                            p.unit
+                        )));
+                    }
                     v.insert(p.key, *value);
                 }
                 None => {
@@ -167,6 +178,27 @@ impl Manoeuvre {
     pub fn run(&self, c: &Combination, v: &Values) -> Result<Trajectory, ManoeuvreError> {
         let run = self.prepare(c, v)?;
         Ok(simulate(c, &run.inputs, &run.settings))
+    }
+}
+
+/// The values a parameter may take, by the unit in its key: speeds up to 250 km/h, times up
+/// to 10 000 s, lengths up to 100 km, steer amplitudes up to 45°, turns up to ten circles,
+/// frequencies up to 20 Hz, accelerations up to 2 g, friction scales up to 3.
+fn param_range(key: &str) -> (f64, f64) {
+    match key {
+        "direction" => (-1.0, 1.0),
+        "mu" => (1e-3, 3.0),
+        "seed" => (0.0, 9.0e15),
+        "half_sine" => (0.0, 1.0),
+        "turn_deg" => (0.0, 3600.0),
+        k if k.ends_with("_kmh") => (0.0, 250.0),
+        k if k.ends_with("_s") => (0.0, 1.0e4),
+        k if k.ends_with("_m") => (0.0, 1.0e5),
+        k if k.ends_with("_deg") => (-45.0, 45.0),
+        k if k.ends_with("_hz") => (0.0, 20.0),
+        k if k.ends_with("_g") => (0.0, 2.0),
+        k if k.ends_with("_m_s2") => (0.0, 20.0),
+        _ => (-1.0e6, 1.0e6),
     }
 }
 

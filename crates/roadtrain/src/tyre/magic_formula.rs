@@ -20,6 +20,7 @@
 
 use super::tir::{TirError, TirFile};
 use super::{SlipState, TyreForces, TyreModel};
+use crate::number::short;
 use crate::scalar::Scalar;
 use std::f64::consts::FRAC_2_PI;
 
@@ -69,6 +70,15 @@ coefficients! {
     "ALIGNING_COEFFICIENTS": required [QBZ1, QBZ2, QBZ3, QBZ9, QCZ1, QDZ1, QDZ2, QDZ6, QDZ7, QEZ1,
         QEZ2, QEZ3, QEZ4, QHZ1, QHZ2] optional [QBZ10, SSZ1, SSZ2];
 }
+
+/// The ranges of road tyres that [`MagicFormula::from_tir`] accepts, from a 0.15 m
+/// wheelbarrow-size tyre to a 1.5 m earthmover's: unloaded radius \[m\], nominal load \[N\],
+/// peak friction, cornering stiffness per load \[1/rad\], slip stiffness per load.
+const TIR_RADIUS: (f64, f64) = (0.15, 1.5);
+const TIR_LOAD: (f64, f64) = (500.0, 2.0e5);
+const TIR_FRICTION: (f64, f64) = (0.1, 3.0);
+const TIR_CORNERING: (f64, f64) = (1.0, 60.0);
+const TIR_SLIP: (f64, f64) = (1.0, 100.0);
 
 /// How combined slip is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -158,10 +168,208 @@ impl MagicFormula {
             (4, false) => Combination::Weighting,
             _ => Combination::Uncombined,
         };
-        Ok(MagicFormula {
+        let mf = MagicFormula {
             c: Coefficients::from_tir(&f)?,
             combination,
-        })
+        };
+        mf.check(&f)?;
+        Ok(mf)
+    }
+
+    /// The sign and positivity rules of the coefficients, then a sanity check of the tyre they
+    /// make at its nominal load (radius, load, cornering stiffness per load, peak friction), so
+    /// that a zero typed for a coefficient or a wrong `[UNITS]` is caught.
+    fn check(&self, f: &TirFile) -> Result<(), TirError> {
+        let c = &self.c;
+        let fail = |key: &str, message: String| TirError {
+            line: f.line(key),
+            message: format!("{key} = {}: {message}", short(f.number(key).unwrap_or(0.0))),
+        };
+        let rules: [(&str, f64, bool, &str); 20] = [
+            (
+                "FNOMIN",
+                c.FNOMIN,
+                c.FNOMIN > 0.0,
+                "the nominal load must be positive",
+            ),
+            (
+                "UNLOADED_RADIUS",
+                c.UNLOADED_RADIUS,
+                c.UNLOADED_RADIUS > 0.0,
+                "the radius must be positive",
+            ),
+            (
+                "WIDTH",
+                c.WIDTH,
+                c.WIDTH >= 0.0,
+                "the width must not be negative",
+            ),
+            (
+                "VERTICAL_STIFFNESS",
+                c.VERTICAL_STIFFNESS,
+                c.VERTICAL_STIFFNESS >= 0.0,
+                "the vertical stiffness must not be negative",
+            ),
+            (
+                "LFZO",
+                c.LFZO,
+                c.LFZO > 0.0,
+                "the nominal-load scale must be positive",
+            ),
+            (
+                "LMUX",
+                c.LMUX,
+                c.LMUX > 0.0,
+                "the friction scale must be positive",
+            ),
+            (
+                "LMUY",
+                c.LMUY,
+                c.LMUY > 0.0,
+                "the friction scale must be positive",
+            ),
+            (
+                "LCX",
+                c.LCX,
+                c.LCX > 0.0,
+                "the shape scale must be positive",
+            ),
+            (
+                "LCY",
+                c.LCY,
+                c.LCY > 0.0,
+                "the shape scale must be positive",
+            ),
+            (
+                "LKX",
+                c.LKX,
+                c.LKX > 0.0,
+                "the slip-stiffness scale must be positive",
+            ),
+            (
+                "LKY",
+                c.LKY,
+                c.LKY > 0.0,
+                "the cornering-stiffness scale must be positive",
+            ),
+            (
+                "PCX1",
+                c.PCX1,
+                c.PCX1 > 0.0,
+                "the shape factor C_x must be positive",
+            ),
+            (
+                "PCY1",
+                c.PCY1,
+                c.PCY1 > 0.0,
+                "the shape factor C_y must be positive",
+            ),
+            (
+                "PDX1",
+                c.PDX1,
+                c.PDX1 != 0.0,
+                "the friction μ_x at the nominal load must not be 0",
+            ),
+            (
+                "PDY1",
+                c.PDY1,
+                c.PDY1 != 0.0,
+                "the friction μ_y at the nominal load must not be 0",
+            ),
+            (
+                "PKX1",
+                c.PKX1,
+                c.PKX1 != 0.0,
+                "the slip stiffness K_x/F_z must not be 0",
+            ),
+            (
+                "PKY1",
+                c.PKY1,
+                c.PKY1 != 0.0,
+                "the cornering stiffness K_y/F_z0 must not be 0",
+            ),
+            (
+                "PKY2",
+                c.PKY2,
+                c.PKY2 != 0.0,
+                "the load of the cornering-stiffness peak (PKY2 × FNOMIN) must not be 0",
+            ),
+            ("QBZ1", c.QBZ1, c.QBZ1.is_finite(), "must be finite"),
+            ("QDZ1", c.QDZ1, c.QDZ1.is_finite(), "must be finite"),
+        ];
+        for (key, _, ok, rule) in rules {
+            if !ok {
+                return Err(fail(key, rule.into()));
+            }
+        }
+        let sane = |key: &str, what: &str, v: f64, (lo, hi): (f64, f64), unit: &str, hint: &str| {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(TirError {
+                    line: f.line(key),
+                    message: format!(
+                        "{what} {} {unit} lies outside {} … {} {unit}, the range of road tyres{hint}",
+                        short(v),
+                        short(lo),
+                        short(hi)
+                    ),
+                })
+            }
+        };
+        sane(
+            "UNLOADED_RADIUS",
+            "the unloaded radius",
+            c.UNLOADED_RADIUS,
+            TIR_RADIUS,
+            "m",
+            ": is [UNITS] LENGTH right?",
+        )?;
+        sane(
+            "FNOMIN",
+            "the nominal load",
+            c.FNOMIN,
+            TIR_LOAD,
+            "N",
+            ": is [UNITS] FORCE right?",
+        )?;
+        let fz = c.FNOMIN;
+        let (mux, muy) = self.peak_friction_xy(fz);
+        sane(
+            "PDX1",
+            "the peak friction μ_x at the nominal load",
+            mux,
+            TIR_FRICTION,
+            "",
+            "",
+        )?;
+        sane(
+            "PDY1",
+            "the peak friction μ_y at the nominal load",
+            muy,
+            TIR_FRICTION,
+            "",
+            "",
+        )?;
+        let ky = self.load(fz, 1.0).ky.abs() / fz;
+        sane(
+            "PKY1",
+            "the cornering stiffness per load K_y/F_z at the nominal load",
+            ky,
+            TIR_CORNERING,
+            "1/rad",
+            "",
+        )?;
+        let kx = self.load(fz, 1.0).kx.abs() / fz;
+        sane(
+            "PKX1",
+            "the slip stiffness per load K_x/F_z at the nominal load",
+            kx,
+            TIR_SLIP,
+            "",
+            "",
+        )?;
+        Ok(())
     }
 
     /// Effective rolling radius at the nominal load, r_e ≈ R0 − δ/3 with the deflection

@@ -141,12 +141,22 @@ impl TirFile {
                     .ok_or_else(|| err(line, format!("{key}: unterminated string {value}")))?;
                 TirValue::Text(s.to_string())
             } else {
-                TirValue::Number(value.parse::<f64>().map_err(|_| {
+                let x = value.parse::<f64>().map_err(|_| {
                     err(
                         line,
-                        format!("{key} = `{value}` is neither a number nor a quoted string"),
+                        format!(
+                            "{key} = `{}` is neither a number nor a quoted string",
+                            clip(value)
+                        ),
                     )
-                })?)
+                })?;
+                if !x.is_finite() {
+                    return Err(err(
+                        line,
+                        format!("{key} = {value}: must be a finite number"),
+                    ));
+                }
+                TirValue::Number(x)
             };
             file.sections
                 .get_mut(sec)
@@ -195,6 +205,11 @@ impl TirFile {
         Ok(())
     }
 
+    /// Line of `key` in the file.
+    pub fn line(&self, key: &str) -> Option<usize> {
+        self.sections.values().find_map(|s| s.get(key).map(|v| v.1))
+    }
+
     /// A number anywhere in the file (keys are unique across the sections MF uses).
     pub fn number(&self, key: &str) -> Option<f64> {
         self.sections.values().find_map(|s| match s.get(key) {
@@ -213,6 +228,14 @@ impl TirFile {
 }
 
 /// Drops a trailing `$` or `!` comment outside quotes.
+/// At most 40 characters of `s`, for quoting input in messages.
+fn clip(s: &str) -> String {
+    match s.char_indices().nth(40) {
+        Some((i, _)) => format!("{}…", &s[..i]),
+        None => s.to_string(),
+    }
+}
+
 fn strip_comment(line: &str) -> &str {
     let mut quoted = false;
     for (i, c) in line.char_indices() {

@@ -15,7 +15,9 @@ use super::spec::{
 use super::{
     Axle, Body, Combination, Coupling, SelfSteering, Side, Steering, Unit, Wheel, WheelData,
 };
+use crate::chain::MAX_UNITS;
 use crate::loads::{static_loads, LoadTransfer, UnitStatics};
+use crate::number::short;
 use crate::tyre::{BrushTyre, LinearTyre, MagicFormula, Tyre};
 
 /// One problem with a vehicle file.
@@ -90,12 +92,17 @@ pub fn from_toml_with(
         file,
         src,
         errors: Vec::new(),
+        warnings: Vec::new(),
+        idealised: spec.idealised,
     };
     validate(&spec, &mut ctx);
+    validate_plausibility(&spec, &mut ctx);
     if !ctx.errors.is_empty() {
         return Err(VehicleErrors(ctx.errors));
     }
-    build(spec, tyres, &mut ctx).map_err(|()| VehicleErrors(ctx.errors))
+    let mut c = build(spec, tyres, &mut ctx).map_err(|()| VehicleErrors(ctx.errors.clone()))?;
+    c.warnings = ctx.warnings;
+    Ok(c)
 }
 
 fn parse(src: &str, file: &str) -> Result<VehicleSpec, VehicleErrors> {
@@ -167,18 +174,92 @@ struct Checker<'a> {
     file: &'a str,
     src: &'a str,
     errors: Vec<VehicleError>,
+    warnings: Vec<VehicleError>,
+    /// Out-of-range values are warnings only (`idealised = true`).
+    idealised: bool,
+}
+
+/// A range of plausible values of a field (docs/vehicle-format.md, "Plausibility"): outside
+/// `possible` the file is refused, outside `usual` it is accepted with a warning.
+#[derive(Clone, Copy)]
+struct Plausible {
+    possible: (f64, f64),
+    usual: (f64, f64),
+    unit: &'static str,
+}
+
+const fn plausible(possible: (f64, f64), usual: (f64, f64), unit: &'static str) -> Plausible {
+    Plausible {
+        possible,
+        usual,
+        unit,
+    }
 }
 
 impl Checker<'_> {
-    /// Records a broken rule at `path`.
-    fn fail(&mut self, path: &str, message: String) {
-        self.errors.push(VehicleError {
+    fn at(&self, path: &str, message: String) -> VehicleError {
+        VehicleError {
             file: self.file.to_string(),
             line: line_of(self.src, path),
             column: None,
             path: path.to_string(),
             message,
-        });
+        }
+    }
+
+    /// Records a broken rule at `path`.
+    fn fail(&mut self, path: &str, message: String) {
+        let e = self.at(path, message);
+        self.errors.push(e);
+    }
+
+    /// Records a value outside its physical range: an error, or a warning in an idealised
+    /// file.
+    fn implausible(&mut self, path: &str, message: String) {
+        if self.idealised {
+            self.warn(path, format!("{message} (accepted: the file is idealised)"));
+        } else {
+            self.fail(path, message);
+        }
+    }
+
+    /// Records something unusual but possible at `path`.
+    fn warn(&mut self, path: &str, message: String) {
+        let e = self.at(path, message);
+        self.warnings.push(e);
+    }
+
+    /// Checks `v` against its plausible range, unless `path` already broke a rule.
+    fn plausible(&mut self, path: &str, v: f64, what: &str, range: Plausible) {
+        if !v.is_finite() || self.errors.iter().any(|e| e.path == path) {
+            return;
+        }
+        let Plausible {
+            possible: (lo, hi),
+            usual: (ulo, uhi),
+            unit,
+        } = range;
+        if !(lo..=hi).contains(&v) {
+            self.implausible(
+                path,
+                format!(
+                    " = {}: {what} must lie within {} … {} {unit}",
+                    short(v),
+                    short(lo),
+                    short(hi)
+                ),
+            );
+        } else if !(ulo..=uhi).contains(&v) {
+            self.warn(
+                path,
+                format!(
+                    " = {}: {what} is unusual (usually {} … {} {unit})",
+                    short(v),
+                    short(ulo),
+                    short(uhi)
+                ),
+            );
+        }
     }
 
     /// A number must be finite; returns whether it is.
@@ -186,20 +267,23 @@ impl Checker<'_> {
         if v.is_finite() {
             true
         } else {
-            self.fail(path, format!(" = {v}: must be a finite number"));
+            self.fail(path, format!(" = {}: must be a finite number", short(v)));
             false
         }
     }
 
     fn positive(&mut self, path: &str, v: f64, what: &str) {
         if self.finite(path, v) && v <= 0.0 {
-            self.fail(path, format!(" = {v}: {what} must be positive"));
+            self.fail(path, format!(" = {}: {what} must be positive", short(v)));
         }
     }
 
     fn non_negative(&mut self, path: &str, v: f64, what: &str) {
         if self.finite(path, v) && v < 0.0 {
-            self.fail(path, format!(" = {v}: {what} must not be negative"));
+            self.fail(
+                path,
+                format!(" = {}: {what} must not be negative", short(v)),
+            );
         }
     }
 
@@ -208,7 +292,11 @@ impl Checker<'_> {
         if self.finite(path, x) && length.is_finite() && !(0.0..=length).contains(&x) {
             self.fail(
                 path,
-                format!(" = {x}: the {what} lies outside the unit's body (0 … {length} m)"),
+                format!(
+                    " = {}: the {what} lies outside the unit's body (0 … {} m)",
+                    short(x),
+                    short(length)
+                ),
             );
         }
     }
@@ -283,6 +371,298 @@ fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
         }
         for (k, a) in u.axles.iter().enumerate() {
             validate_axle(&format!("{p}.axles[{k}]"), a, i, n, len, ctx);
+        }
+    }
+}
+
+// Plausible ranges of the vehicle file's fields (docs/vehicle-format.md, "Plausibility").
+const MASS: Plausible = plausible((50.0, 2.0e5), (500.0, 6.0e4), "kg");
+const BODY_LENGTH: Plausible = plausible((0.5, 40.0), (1.5, 20.0), "m");
+const BODY_WIDTH: Plausible = plausible((0.5, 5.0), (1.8, 2.6), "m");
+const COG_HEIGHT: Plausible = plausible((0.0, 5.0), (0.3, 3.0), "m");
+const COUPLING_HEIGHT: Plausible = plausible((0.0, 3.0), (0.3, 1.6), "m");
+const HALF_TRACK: Plausible = plausible((0.2, 2.0), (0.6, 1.3), "m");
+const SCRUB_RADIUS: Plausible = plausible((0.0, 0.5), (0.0, 0.2), "m");
+const DUAL_SPACING: Plausible = plausible((0.05, 1.0), (0.25, 0.45), "m");
+const ROLL_STIFFNESS: Plausible = plausible((1.0, 1.0e9), (1.0e4, 5.0e7), "N·m/rad");
+const ROLL_CENTRE: Plausible = plausible((0.0, 3.0), (0.2, 1.5), "m");
+const BRAKE_TORQUE: Plausible = plausible((0.0, 1.0e6), (0.0, 1.0e5), "N·m");
+const STEER_WHEELBASE: Plausible = plausible((0.5, 30.0), (1.5, 15.0), "m");
+const COMMAND_RATIO: Plausible = plausible((-10.0, 10.0), (-2.0, 2.0), "");
+const CASTOR_TRAIL: Plausible = plausible((1e-3, 1.0), (0.02, 0.4), "m");
+const CENTRING: Plausible = plausible((0.0, 1.0e8), (0.0, 1.0e6), "N·m/rad");
+const STEER_DAMPING: Plausible = plausible((0.0, 1.0e7), (0.0, 1.0e5), "N·m·s/rad");
+const LOCK_SPEED: Plausible = plausible((0.0, 200.0), (0.0, 100.0), "km/h");
+const LOAD_SHARE: Plausible = plausible((1e-3, 1e3), (0.05, 50.0), "");
+const FRICTION_SCALE: Plausible = plausible((1e-3, 3.0), (0.05, 1.5), "");
+const FRICTION: Plausible = plausible((1e-3, 3.0), (0.05, 1.5), "");
+const CORNERING: Plausible = plausible((100.0, 1.0e7), (2.0e4, 2.0e6), "N/rad");
+const SLIP_STIFFNESS: Plausible = plausible((100.0, 1.0e8), (2.0e4, 5.0e6), "N");
+const NOMINAL_LOAD: Plausible = plausible((10.0, 2.0e5), (1.0e3, 6.0e4), "N");
+const ROLLING_RADIUS: Plausible = plausible((0.1, 2.0), (0.25, 0.7), "m");
+const TYRE_WIDTH: Plausible = plausible((0.05, 1.5), (0.15, 0.5), "m");
+const SPIN_INERTIA: Plausible = plausible((1e-3, 1.0e3), (1.0, 100.0), "kg·m²");
+const ROLLING_RESISTANCE: Plausible = plausible((0.0, 0.1), (0.0, 0.02), "");
+/// Relaxation lengths: 0 (no lag) or this.
+const RELAXATION: Plausible = plausible((0.02, 10.0), (0.1, 3.0), "m");
+/// Radius of gyration √(I/m) over the body length.
+const GYRATION: Plausible = plausible((0.02, 1.0), (0.1, 0.6), "× the body length");
+/// A unit's mass over the whole combination's.
+const MASS_SHARE: f64 = 1e-3;
+/// Below this share of the combination's mass a unit's mass draws a warning.
+const MASS_SHARE_USUAL: f64 = 0.02;
+
+/// Physical ranges of every field, and the ratios between fields and units: impossible values
+/// are errors, unusual ones warnings.
+fn validate_plausibility(spec: &VehicleSpec, ctx: &mut Checker) {
+    let n = spec.units.len();
+    if n > MAX_UNITS {
+        ctx.fail(
+            "units",
+            format!(": {n} units: a combination has at most {MAX_UNITS} (the towing unit and {} towed units)", MAX_UNITS - 1),
+        );
+    }
+    let total: f64 = spec.units.iter().map(|u| u.mass_kg).sum();
+    for (i, u) in spec.units.iter().enumerate() {
+        let p = format!("units[{i}]");
+        ctx.plausible(&format!("{p}.mass_kg"), u.mass_kg, "the mass", MASS);
+        let q = format!("{p}.mass_kg");
+        if total.is_finite() && u.mass_kg.is_finite() && !ctx.errors.iter().any(|e| e.path == q) {
+            let share = u.mass_kg / total;
+            if share < MASS_SHARE {
+                ctx.implausible(&q, format!(" = {}: the unit carries {} of the combination's {} kg; below {} the chain's equations lose their precision", short(u.mass_kg), short(share), short(total), short(MASS_SHARE)));
+            } else if share < MASS_SHARE_USUAL {
+                ctx.warn(
+                    &q,
+                    format!(
+                        " = {}: the unit carries only {} of the combination's {} kg",
+                        short(u.mass_kg),
+                        short(share),
+                        short(total)
+                    ),
+                );
+            }
+        }
+        ctx.plausible(
+            &format!("{p}.body.length_m"),
+            u.body.length_m,
+            "the body length",
+            BODY_LENGTH,
+        );
+        ctx.plausible(
+            &format!("{p}.body.width_m"),
+            u.body.width_m,
+            "the body width",
+            BODY_WIDTH,
+        );
+        ctx.plausible(
+            &format!("{p}.cog_height_m"),
+            u.cog_height_m,
+            "the CoG height",
+            COG_HEIGHT,
+        );
+        let (m, inertia, len) = (u.mass_kg, u.yaw_inertia_kg_m2, u.body.length_m);
+        if m > 0.0 && inertia > 0.0 && len > 0.0 && (m * inertia * len).is_finite() {
+            let k = (inertia / m).sqrt();
+            let (r, (lo, hi), (ulo, uhi)) = (k / len, GYRATION.possible, GYRATION.usual);
+            let said = format!(
+                " = {}: the radius of gyration √(I/m) = {} m is {} × the body length ({} m)",
+                short(inertia),
+                short(k),
+                short(r),
+                short(len)
+            );
+            let q = format!("{p}.yaw_inertia_kg_m2");
+            if !(lo..=hi).contains(&r) {
+                ctx.implausible(
+                    &q,
+                    format!("{said}; it must lie within {} … {}", short(lo), short(hi)),
+                );
+            } else if !(ulo..=uhi).contains(&r) {
+                ctx.warn(
+                    &q,
+                    format!(
+                        "{said}, which is unusual (usually {} … {})",
+                        short(ulo),
+                        short(uhi)
+                    ),
+                );
+            }
+        }
+        for (name, c) in [
+            ("front_coupling", &u.front_coupling),
+            ("rear_coupling", &u.rear_coupling),
+        ] {
+            if let Some(c) = c {
+                ctx.plausible(
+                    &format!("{p}.{name}.height_m"),
+                    c.height_m,
+                    "the coupling height",
+                    COUPLING_HEIGHT,
+                );
+            }
+        }
+        for (k, a) in u.axles.iter().enumerate() {
+            let p = format!("{p}.axles[{k}]");
+            ctx.plausible(
+                &format!("{p}.half_track_m"),
+                a.half_track_m,
+                "the half track",
+                HALF_TRACK,
+            );
+            ctx.plausible(
+                &format!("{p}.scrub_radius_m"),
+                a.scrub_radius_m,
+                "the scrub radius",
+                SCRUB_RADIUS,
+            );
+            if let Some(d) = a.dual_spacing_m {
+                ctx.plausible(
+                    &format!("{p}.dual_spacing_m"),
+                    d,
+                    "the twin spacing",
+                    DUAL_SPACING,
+                );
+            }
+            ctx.plausible(
+                &format!("{p}.roll_stiffness_n_m_per_rad"),
+                a.roll_stiffness_n_m_per_rad,
+                "the roll stiffness",
+                ROLL_STIFFNESS,
+            );
+            ctx.plausible(
+                &format!("{p}.roll_centre_height_m"),
+                a.roll_centre_height_m,
+                "the roll-centre height",
+                ROLL_CENTRE,
+            );
+            let optional = [
+                (
+                    "max_brake_torque_n_m",
+                    a.max_brake_torque_n_m,
+                    "the brake torque",
+                    BRAKE_TORQUE,
+                ),
+                (
+                    "steer_wheelbase_m",
+                    a.steer_wheelbase_m,
+                    "the steering wheelbase",
+                    STEER_WHEELBASE,
+                ),
+                (
+                    "command_ratio",
+                    a.command_ratio,
+                    "the command-steer ratio",
+                    COMMAND_RATIO,
+                ),
+                (
+                    "castor_trail_m",
+                    a.castor_trail_m,
+                    "the castor trail",
+                    CASTOR_TRAIL,
+                ),
+                (
+                    "centring_stiffness_n_m_per_rad",
+                    a.centring_stiffness_n_m_per_rad,
+                    "the centring stiffness",
+                    CENTRING,
+                ),
+                (
+                    "steer_damping_n_m_s_per_rad",
+                    a.steer_damping_n_m_s_per_rad,
+                    "the steering damper",
+                    STEER_DAMPING,
+                ),
+                (
+                    "steer_lock_speed_kmh",
+                    a.steer_lock_speed_kmh,
+                    "the lock speed",
+                    LOCK_SPEED,
+                ),
+                ("load_share", a.load_share, "the load share", LOAD_SHARE),
+            ];
+            for (key, v, what, range) in optional {
+                if let Some(v) = v {
+                    ctx.plausible(&format!("{p}.{key}"), v, what, range);
+                }
+            }
+            let t = a.tyre.spec();
+            let p = format!("{p}.tyre");
+            if t.model == TyreModelKind::MagicFormula {
+                ctx.plausible(
+                    &format!("{p}.friction_scale"),
+                    t.friction_scale,
+                    "the friction scale",
+                    FRICTION_SCALE,
+                );
+            } else {
+                ctx.plausible(
+                    &format!("{p}.friction_coefficient"),
+                    t.friction_coefficient,
+                    "the friction coefficient",
+                    FRICTION,
+                );
+            }
+            let optional = [
+                (
+                    "cornering_stiffness_n_per_rad",
+                    t.cornering_stiffness_n_per_rad,
+                    "the cornering stiffness",
+                    CORNERING,
+                ),
+                (
+                    "longitudinal_stiffness_n",
+                    t.longitudinal_stiffness_n,
+                    "the slip stiffness",
+                    SLIP_STIFFNESS,
+                ),
+                (
+                    "nominal_load_n",
+                    t.nominal_load_n,
+                    "the nominal load",
+                    NOMINAL_LOAD,
+                ),
+                (
+                    "rolling_radius_m",
+                    t.rolling_radius_m,
+                    "the rolling radius",
+                    ROLLING_RADIUS,
+                ),
+                ("width_m", t.width_m, "the tyre width", TYRE_WIDTH),
+            ];
+            for (key, v, what, range) in optional {
+                if let Some(v) = v {
+                    ctx.plausible(&format!("{p}.{key}"), v, what, range);
+                }
+            }
+            ctx.plausible(
+                &format!("{p}.spin_inertia_kg_m2"),
+                t.spin_inertia_kg_m2,
+                "the spin inertia",
+                SPIN_INERTIA,
+            );
+            ctx.plausible(
+                &format!("{p}.rolling_resistance"),
+                t.rolling_resistance,
+                "the rolling resistance",
+                ROLLING_RESISTANCE,
+            );
+            for (key, v) in [
+                ("relaxation_length_lateral_m", t.relaxation_length_lateral_m),
+                (
+                    "relaxation_length_longitudinal_m",
+                    t.relaxation_length_longitudinal_m,
+                ),
+            ] {
+                if v != 0.0 {
+                    ctx.plausible(
+                        &format!("{p}.{key}"),
+                        v,
+                        "the relaxation length (0: none)",
+                        RELAXATION,
+                    );
+                }
+            }
         }
     }
 }
@@ -377,13 +757,19 @@ fn validate_axle(p: &str, a: &AxleSpec, unit: usize, n_units: usize, len: f64, c
             {
                 ctx.fail(
                     &q,
-                    format!(" = {s}: the inner twin tyres would cross the centre line"),
+                    format!(
+                        " = {}: the inner twin tyres would cross the centre line",
+                        short(s)
+                    ),
                 );
             }
         }
         (TyreLayout::Single, Some(s)) => ctx.fail(
             &format!("{p}.dual_spacing_m"),
-            format!(" = {s}: only dual tyres have a twin spacing (set tyres = \"dual\")"),
+            format!(
+                " = {}: only dual tyres have a twin spacing (set tyres = \"dual\")",
+                short(s)
+            ),
         ),
         (TyreLayout::Single, None) => {}
     }
@@ -431,7 +817,7 @@ fn validate_axle(p: &str, a: &AxleSpec, unit: usize, n_units: usize, len: f64, c
             if l >= 90.0 {
                 ctx.fail(
                     &format!("{p}.steer_lock_deg"),
-                    format!(" = {l}: the steering lock must be below 90°"),
+                    format!(" = {}: the steering lock must be below 90°", short(l)),
                 );
             }
         }
@@ -472,7 +858,10 @@ fn validate_axle(p: &str, a: &AxleSpec, unit: usize, n_units: usize, len: f64, c
     match (&a.group, a.load_share) {
         (None, Some(s)) => ctx.fail(
             &format!("{p}.load_share"),
-            format!(" = {s}: load_share applies only to axles in a group"),
+            format!(
+                " = {}: load_share applies only to axles in a group",
+                short(s)
+            ),
         ),
         (_, Some(s)) => ctx.positive(&format!("{p}.load_share"), s, "the load share"),
         _ => {}
@@ -555,7 +944,7 @@ fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
                 if ctx.finite(&format!("{p}.load_exponent"), e) && !(0.0..=2.0).contains(&e) {
                     ctx.fail(
                         &format!("{p}.load_exponent"),
-                        format!(" = {e}: must lie in 0 … 2"),
+                        format!(" = {}: must lie in 0 … 2", short(e)),
                     );
                 }
             }
@@ -603,13 +992,14 @@ fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
 }
 
 /// The tyre model and wheel data of an axle whose tyres carry `static_load` \[N\] each.
-/// `parsed` caches Magic Formula files by name.
+/// `parsed` caches Magic Formula files by name (`None`: the file was refused, and said so
+/// once).
 fn build_tyre(
     p: &str,
     t: &TyreSpec,
     static_load: f64,
     tyres: TyreSource,
-    parsed: &mut BTreeMap<String, MagicFormula>,
+    parsed: &mut BTreeMap<String, Option<MagicFormula>>,
     ctx: &mut Checker,
 ) -> Option<(Tyre, WheelData)> {
     let mut radius = 0.5;
@@ -636,24 +1026,14 @@ fn build_tyre(
         TyreModelKind::MagicFormula => {
             let name = t.file.clone().unwrap_or_default();
             if !parsed.contains_key(&name) {
-                let text = match tyres(&name) {
-                    Ok(text) => text,
-                    Err(e) => {
-                        ctx.fail(&format!("{p}.file"), format!(" = \"{name}\": {e}"));
-                        return None;
-                    }
-                };
-                match MagicFormula::from_tir(&text) {
-                    Ok(mf) => {
-                        parsed.insert(name.clone(), mf);
-                    }
-                    Err(e) => {
-                        ctx.fail(&format!("{p}.file"), format!(" = \"{name}\": {e}"));
-                        return None;
-                    }
+                let read = tyres(&name)
+                    .and_then(|text| MagicFormula::from_tir(&text).map_err(|e| e.to_string()));
+                if let Err(e) = &read {
+                    ctx.fail(&format!("{p}.file"), format!(" = \"{name}\": {e}"));
                 }
+                parsed.insert(name.clone(), read.ok());
             }
-            let mut mf = parsed[&name].clone();
+            let mut mf = parsed[&name].clone()?;
             mf.c.LMUX *= t.friction_scale;
             mf.c.LMUY *= t.friction_scale;
             radius = mf.default_rolling_radius();
@@ -861,7 +1241,7 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
                     if l <= 0.0 {
                         ctx.fail(
                             &format!("units[{i}].axles[{k}].steer_wheelbase_m"),
-                            format!(" = {l}: the Ackermann wheelbase must be positive (the steered axle must lie ahead of the fixed axles)"),
+                            format!(" = {}: the Ackermann wheelbase must be positive (the steered axle must lie ahead of the fixed axles)", short(l)),
                         );
                         return Err(());
                     }
@@ -882,6 +1262,7 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
         units,
         wheels,
         spec,
+        warnings: Vec::new(),
     };
     if let Err(e) = LoadTransfer::new(&combination) {
         ctx.fail(

@@ -30,6 +30,8 @@ pub struct Combination {
     pub wheels: Vec<Wheel>,
     /// The file this combination came from, as read.
     pub spec: VehicleSpec,
+    /// What the loader found unusual but possible (docs/vehicle-format.md, "Plausibility").
+    pub warnings: Vec<load::VehicleError>,
 }
 
 /// One rigid unit.

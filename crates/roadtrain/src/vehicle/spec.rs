@@ -14,6 +14,12 @@ pub struct VehicleSpec {
     /// One line for humans.
     #[serde(default)]
     pub description: String,
+    /// The file describes an idealised model for checking the equations (a tow vehicle a
+    /// thousand times heavier than its trailer, near-rigid tyres): values outside the
+    /// physical ranges of docs/vehicle-format.md ("Plausibility") are warnings instead of
+    /// errors. Finiteness, signs and geometry are checked as always.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub idealised: bool,
     /// Units from the front (towing unit) to the rear.
     pub units: Vec<UnitSpec>,
 }
