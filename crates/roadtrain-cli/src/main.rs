@@ -4,11 +4,12 @@ mod assess;
 mod compare;
 mod output;
 mod report;
-mod spec;
 mod stability;
 mod svg;
 mod sweep;
 mod table;
+
+use roadtrain_cli::{spec, text};
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -478,8 +479,7 @@ impl VehicleSource {
         if !path.exists() {
             bail!("`{name}` is neither a preset (see `roadtrain presets`) nor a file");
         }
-        let text =
-            std::fs::read_to_string(path).with_context(|| format!("cannot read `{name}`"))?;
+        let text = text::read(path)?;
         Ok(VehicleSource {
             text,
             file: name.to_string(),
@@ -493,8 +493,7 @@ impl VehicleSource {
         if let Some(dir) = &self.dir {
             let p = dir.join(file);
             if p.exists() {
-                return std::fs::read_to_string(&p)
-                    .map_err(|e| format!("cannot read `{}`: {e}", p.display()));
+                return text::read(&p).map_err(|e| format!("{e:#}"));
             }
         }
         presets::tyre_file(file)

@@ -5,7 +5,16 @@ use anyhow::{anyhow, bail, Context, Result};
 use roadtrain::drive::{BrakeApplication, BrakeLevel, BrakeUnits};
 use roadtrain::driver::{Path, SteerInput};
 use roadtrain::loads::GRAVITY;
+use roadtrain::number::short;
 use roadtrain::vehicle::{Combination, Side};
+
+/// At most 40 characters of `s`, for quoting input in messages.
+fn clip(s: &str) -> String {
+    match s.char_indices().nth(40) {
+        Some((i, _)) => format!("{}…", &s[..i]),
+        None => s.to_string(),
+    }
+}
 
 /// Splits `value` into number and unit suffix.
 fn number_unit(value: &str) -> Result<(f64, &str)> {
@@ -21,50 +30,84 @@ fn number_unit(value: &str) -> Result<(f64, &str)> {
     }
     let x: f64 = num
         .parse()
-        .with_context(|| format!("`{value}` does not start with a number"))?;
+        .with_context(|| format!("`{}` does not start with a number", clip(value)))?;
     if !x.is_finite() {
-        bail!("`{value}` is not a finite number");
+        bail!("`{}` is not a finite number", clip(value));
     }
     Ok((x, unit))
 }
 
-/// An angle in rad from `2deg` or `0.03rad`.
+/// `x` if it lies within `lo … hi`, else an error quoting `value` and the range in `unit`.
+fn bounded(value: &str, x: f64, (lo, hi): (f64, f64), what: &str, unit: &str) -> Result<f64> {
+    if (lo..=hi).contains(&x) {
+        Ok(x)
+    } else {
+        bail!(
+            "`{}`: {what} must lie within {} … {} {unit}",
+            clip(value),
+            short(lo),
+            short(hi)
+        )
+    }
+}
+
+/// An angle in rad from `2deg` or `0.03rad`: a road-wheel angle within ±90°.
 pub fn angle(value: &str) -> Result<f64> {
-    match number_unit(value)? {
-        (x, "deg") => Ok(x.to_radians()),
-        (x, "rad") => Ok(x),
-        (_, u) => bail!("`{value}`: an angle needs the unit deg or rad (got `{u}`)"),
-    }
+    let a = match number_unit(value)? {
+        (x, "deg") => x.to_radians(),
+        (x, "rad") => x,
+        (_, u) => bail!(
+            "`{}`: an angle needs the unit deg or rad (got `{}`)",
+            clip(value),
+            clip(u)
+        ),
+    };
+    bounded(value, a.to_degrees(), (-90.0, 90.0), "an angle", "°")?;
+    Ok(a)
 }
 
-/// A time in s from `1s` or `500ms`.
+/// A time in s from `1s` or `500ms`, within 0 … 10 000 s.
 pub fn time(value: &str) -> Result<f64> {
-    match number_unit(value)? {
-        (x, "s") => Ok(x),
-        (x, "ms") => Ok(x / 1000.0),
-        (_, u) => bail!("`{value}`: a time needs the unit s or ms (got `{u}`)"),
-    }
+    let t = match number_unit(value)? {
+        (x, "s") => x,
+        (x, "ms") => x / 1000.0,
+        (_, u) => bail!(
+            "`{}`: a time needs the unit s or ms (got `{}`)",
+            clip(value),
+            clip(u)
+        ),
+    };
+    bounded(value, t, (0.0, 1e4), "a time", "s")
 }
 
-/// A frequency in Hz from `0.4Hz`.
+/// A frequency in Hz from `0.4Hz`, positive and at most 50 Hz.
 pub fn frequency(value: &str) -> Result<f64> {
     match number_unit(value)? {
-        (x, "Hz") if x > 0.0 => Ok(x),
-        (_, "Hz") => bail!("`{value}`: a frequency must be positive"),
-        (_, u) => bail!("`{value}`: a frequency needs the unit Hz (got `{u}`)"),
+        (x, "Hz") if x > 0.0 => bounded(value, x, (0.0, 50.0), "a frequency", "Hz"),
+        (_, "Hz") => bail!("`{}`: a frequency must be positive", clip(value)),
+        (_, u) => bail!(
+            "`{}`: a frequency needs the unit Hz (got `{}`)",
+            clip(value),
+            clip(u)
+        ),
     }
 }
 
-/// An angular rate in rad/s from `5deg/s` or `0.1rad/s`.
+/// An angular rate in rad/s from `5deg/s` or `0.1rad/s`, positive and at most 1000°/s.
 pub fn rate(value: &str) -> Result<f64> {
     let r = match number_unit(value)? {
         (x, "deg/s") => x.to_radians(),
         (x, "rad/s") => x,
-        (_, u) => bail!("`{value}`: a steer rate needs the unit deg/s or rad/s (got `{u}`)"),
+        (_, u) => bail!(
+            "`{}`: a steer rate needs the unit deg/s or rad/s (got `{}`)",
+            clip(value),
+            clip(u)
+        ),
     };
     if r <= 0.0 {
-        bail!("`{value}`: a steer rate must be positive");
+        bail!("`{}`: a steer rate must be positive", clip(value));
     }
+    bounded(value, r.to_degrees(), (0.0, 1000.0), "a steer rate", "°/s")?;
     Ok(r)
 }
 
@@ -78,13 +121,19 @@ impl<'a> Params<'a> {
     fn new(spec: &'a str, body: &'a str, allowed: &[&str]) -> Result<Self> {
         let mut items = Vec::new();
         for part in body.split(',').filter(|p| !p.trim().is_empty()) {
-            let (k, v) = part
-                .split_once('=')
-                .ok_or_else(|| anyhow!("steer spec `{spec}`: `{part}` is not name=value"))?;
+            let (k, v) = part.split_once('=').ok_or_else(|| {
+                anyhow!(
+                    "steer spec `{}`: `{}` is not name=value",
+                    clip(spec),
+                    clip(part)
+                )
+            })?;
             let k = k.trim();
             if !allowed.contains(&k) {
                 bail!(
-                    "steer spec `{spec}`: unknown parameter `{k}` (expected {})",
+                    "steer spec `{}`: unknown parameter `{}` (expected {})",
+                    clip(spec),
+                    clip(k),
                     allowed.join(", ")
                 );
             }
@@ -99,7 +148,7 @@ impl<'a> Params<'a> {
 
     fn required(&self, key: &str) -> Result<&'a str> {
         self.get(key)
-            .ok_or_else(|| anyhow!("steer spec `{}` needs `{key}=`", self.spec))
+            .ok_or_else(|| anyhow!("steer spec `{}` needs `{key}=`", clip(self.spec)))
     }
 
     fn start(&self) -> Result<f64> {
@@ -112,7 +161,7 @@ impl<'a> Params<'a> {
 /// `single-sine:amp=1.5deg,freq=0.4Hz,start=1s`, `file:steer.csv`.
 pub fn steer(spec: &str) -> Result<SteerInput> {
     let (kind, body) = spec.split_once(':').unwrap_or((spec, ""));
-    let with = |e: anyhow::Error| e.context(format!("in steer spec `{spec}`"));
+    let with = |e: anyhow::Error| e.context(format!("in steer spec `{}`", clip(spec)));
     Ok(match kind {
         "const" => SteerInput::Constant {
             angle: angle(body).map_err(with)?,
@@ -153,15 +202,29 @@ pub fn steer(spec: &str) -> Result<SteerInput> {
         }
         "file" => steer_table(body)?,
         _ => bail!(
-            "steer spec `{spec}`: unknown kind `{kind}` (expected const, step, ramp, sine, single-sine or file)"
+            "steer spec `{}`: unknown kind `{}` (expected const, step, ramp, sine, single-sine or file)",
+            clip(spec),
+            clip(kind)
         ),
     })
 }
 
 /// Reads a steer table: CSV with a header `t_s` and `steer_rad` or `steer_deg`.
 fn steer_table(path: &str) -> Result<SteerInput> {
-    let mut reader = csv::Reader::from_path(path)
+    let text = crate::text::read(std::path::Path::new(path))
         .with_context(|| format!("cannot read steer table `{path}`"))?;
+    steer_table_from(&text, path)
+}
+
+/// Rows a steer table may have.
+pub const MAX_TABLE_ROWS: usize = 100_000;
+/// The closest two rows of a steer table may be \[s\] (each row is a breakpoint the
+/// integrator steps onto).
+pub const MIN_TABLE_STEP: f64 = 1e-3;
+
+/// A steer table from the CSV `text` of the file `path` (for messages).
+pub fn steer_table_from(text: &str, path: &str) -> Result<SteerInput> {
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
     let headers = reader
         .headers()
         .with_context(|| format!("{path}: no header line"))?
@@ -179,13 +242,34 @@ fn steer_table(path: &str) -> Result<SteerInput> {
         let record = record.with_context(|| format!("{path}:{line}: malformed row"))?;
         let field = |c: usize, what: &str| csv_number(&record, c, path, line, what);
         let t = field(t_col, "t_s")?;
+        if !(0.0..=1e4).contains(&t) {
+            bail!(
+                "{path}:{line}: t_s = {}: must lie within 0 … 10000 s",
+                short(t)
+            );
+        }
         if let Some(&prev) = time.last() {
-            if t <= prev {
-                bail!("{path}:{line}: t_s = {t} must increase (previous {prev})");
+            if t < prev + MIN_TABLE_STEP {
+                bail!(
+                    "{path}:{line}: t_s = {}: the times must increase by at least {MIN_TABLE_STEP} s (previous {})",
+                    short(t),
+                    short(prev)
+                );
             }
         }
+        if time.len() == MAX_TABLE_ROWS {
+            bail!("{path}:{line}: a steer table has at most {MAX_TABLE_ROWS} rows");
+        }
         time.push(t);
-        angle.push(field(a_col, headers.get(a_col).unwrap_or(""))? * scale);
+        let a = field(a_col, headers.get(a_col).unwrap_or(""))? * scale;
+        if a.abs() > std::f64::consts::FRAC_PI_2 {
+            bail!(
+                "{path}:{line}: {} = {}: a road-wheel angle lies within ±90°",
+                headers.get(a_col).unwrap_or(""),
+                short(a / scale)
+            );
+        }
+        angle.push(a);
     }
     if time.is_empty() {
         bail!("{path}: the steer table has no rows");
@@ -199,7 +283,7 @@ fn steer_table(path: &str) -> Result<SteerInput> {
 /// `3m/s2` (load-proportional torque per hub), a torque per hub `8000Nm`, or `lock`;
 /// START and RAMP are times (`2s`, `300ms`). Example: `semitrailer.a3-left:lock@1.5s`.
 pub fn brake(spec: &str, c: &Combination) -> Result<BrakeApplication> {
-    let fail = |why: String| anyhow!("--brake `{spec}`: {why}");
+    let fail = |why: String| anyhow!("--brake `{}`: {why}", clip(spec));
     let (target, rest) = spec
         .split_once(':')
         .ok_or_else(|| fail("expected TARGET:LEVEL@START, e.g. all:0.4g@2s".into()))?;
@@ -250,9 +334,14 @@ pub fn brake(spec: &str, c: &Combination) -> Result<BrakeApplication> {
         BrakeLevel::Lock
     } else {
         match number_unit(level)? {
-            (x, "g") if x >= 0.0 => BrakeLevel::Deceleration(x * GRAVITY),
-            (x, "m/s2") if x >= 0.0 => BrakeLevel::Deceleration(x),
-            (x, "Nm") if x >= 0.0 => BrakeLevel::Torque(x),
+            (x, "g") if (0.0..=2.0).contains(&x) => BrakeLevel::Deceleration(x * GRAVITY),
+            (x, "m/s2") if (0.0..=20.0).contains(&x) => BrakeLevel::Deceleration(x),
+            (x, "Nm") if (0.0..=1e6).contains(&x) => BrakeLevel::Torque(x),
+            (x, "g" | "m/s2" | "Nm") if x > 0.0 => {
+                return Err(fail(
+                    "the level lies within 0 … 2 g (20 m/s2) or 0 … 1e6 Nm per hub".into(),
+                ))
+            }
             (_, "g" | "m/s2" | "Nm") => return Err(fail("the level must not be negative".into())),
             (_, u) => {
                 return Err(fail(format!(
@@ -289,17 +378,23 @@ fn csv_number(
     let v = record.get(c).unwrap_or("").trim();
     let x: f64 = v
         .parse()
-        .with_context(|| format!("{path}:{line}: {what} = `{v}` is not a number"))?;
+        .with_context(|| format!("{path}:{line}: {what} = `{}` is not a number", clip(v)))?;
     if !x.is_finite() {
-        bail!("{path}:{line}: {what} = {v} must be finite");
+        bail!("{path}:{line}: {what} = {} must be finite", clip(v));
     }
     Ok(x)
 }
 
 /// A path from a CSV of waypoints with columns `x_m`, `y_m`.
 pub fn waypoints(path: &str) -> Result<Path> {
-    let mut reader =
-        csv::Reader::from_path(path).with_context(|| format!("cannot read path `{path}`"))?;
+    let text = crate::text::read(std::path::Path::new(path))
+        .with_context(|| format!("cannot read path `{path}`"))?;
+    waypoints_from(&text, path)
+}
+
+/// A path from the CSV `text` of waypoints of the file `path` (for messages).
+pub fn waypoints_from(text: &str, path: &str) -> Result<Path> {
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
     let headers = reader
         .headers()
         .with_context(|| format!("{path}: no header line"))?
@@ -316,6 +411,12 @@ pub fn waypoints(path: &str) -> Result<Path> {
         let line = k + 2;
         let record = record.with_context(|| format!("{path}:{line}: malformed row"))?;
         let field = |c: usize, what: &str| csv_number(&record, c, path, line, what);
+        if points.len() == roadtrain::driver::MAX_WAYPOINTS {
+            bail!(
+                "{path}:{line}: a path has at most {} waypoints",
+                roadtrain::driver::MAX_WAYPOINTS
+            );
+        }
         points.push((field(xc, "x_m")?, field(yc, "y_m")?));
     }
     Path::from_waypoints(&points).map_err(|e| anyhow!("{path}: {e}"))
@@ -323,11 +424,18 @@ pub fn waypoints(path: &str) -> Result<Path> {
 
 /// A manoeuvre setting `KEY=VALUE` (a plain number in the key's unit).
 pub fn key_value(spec: &str) -> Result<(String, f64)> {
-    let (k, v) = spec
-        .split_once('=')
-        .ok_or_else(|| anyhow!("--set `{spec}`: expected KEY=VALUE, e.g. speed_kmh=80"))?;
+    let (k, v) = spec.split_once('=').ok_or_else(|| {
+        anyhow!(
+            "--set `{}`: expected KEY=VALUE, e.g. speed_kmh=80",
+            clip(spec)
+        )
+    })?;
     let x: f64 = v.trim().parse().map_err(|_| {
-        anyhow!("--set `{spec}`: `{v}` is not a number (the unit is in the key's name)")
+        anyhow!(
+            "--set `{}`: `{}` is not a number (the unit is in the key's name)",
+            clip(spec),
+            clip(v)
+        )
     })?;
     Ok((k.trim().to_string(), x))
 }

@@ -38,7 +38,12 @@ pub struct Series<'a> {
 
 /// Ticks at 1, 2 or 5 × 10^k covering [lo, hi].
 fn ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let span = (hi - lo).max(1e-12);
+    if !(lo.is_finite() && hi.is_finite()) || hi < lo {
+        return Vec::new();
+    }
+    // A span that is zero or below the numbers' own resolution gets a span of its own, so
+    // that the step is resolvable at this magnitude.
+    let span = (hi - lo).max(1e-9 * lo.abs().max(hi.abs()).max(1.0));
     let raw = span / 5.0;
     let mag = 10f64.powf(raw.log10().floor());
     let step = [1.0, 2.0, 5.0, 10.0]
@@ -46,13 +51,20 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
         .map(|m| m * mag)
         .find(|s| span / s <= 7.0)
         .unwrap_or(10.0 * mag);
-    let mut t = (lo / step).ceil() * step;
-    let mut out = Vec::new();
-    while t <= hi + 1e-9 * span {
-        out.push(if t.abs() < 1e-12 * span { 0.0 } else { t });
-        t += step;
-    }
-    out
+    // Whole multiples of the step, counted (never accumulated), at most a dozen.
+    let first = (lo / step).ceil();
+    let last = ((hi + 1e-9 * span) / step).floor();
+    let n = (last - first).clamp(-1.0, 11.0) as i64;
+    (0..=n)
+        .map(|k| {
+            let t = (first + k as f64) * step;
+            if t.abs() < 1e-12 * span {
+                0.0
+            } else {
+                t
+            }
+        })
+        .collect()
 }
 
 fn fmt_tick(v: f64) -> String {

@@ -80,15 +80,19 @@ fn run(plan: &Plan, cases: &[Case]) -> Vec<std::result::Result<Row, String>> {
         .par_iter()
         .progress_with(bar.clone())
         .map(|case| {
-            sweep::run_case(
-                &plan.source.text,
-                &plan.source.file,
-                &tyres,
-                &plan.vary,
-                case,
-                &plan.job,
-            )
-            .map_err(|e| e.to_string())
+            // A defect that panics in one case costs that case its row, not the sweep.
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                sweep::run_case(
+                    &plan.source.text,
+                    &plan.source.file,
+                    &tyres,
+                    &plan.vary,
+                    case,
+                    &plan.job,
+                )
+                .map_err(|e| e.to_string())
+            }))
+            .unwrap_or_else(|_| Err("internal error: this case panicked (please report it)".into()))
         })
         .collect();
     bar.finish_and_clear();
@@ -294,7 +298,7 @@ pub fn sweep(plan: &Plan, dir: &Path) -> Result<String> {
         let keys: Vec<String> = plan.vary.iter().map(|v| v.key.clone()).collect();
         sweep::sensitivity_cases(&plan.source.text, &keys)?
     } else {
-        sweep::cases(&plan.vary)
+        sweep::cases(&plan.vary)?
     };
     let total = cases.len();
     if let Some((k, n)) = plan.shard {

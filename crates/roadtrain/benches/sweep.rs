@@ -14,7 +14,7 @@ fn lane_change_1000(c: &mut Criterion) {
         key: "units.semitrailer.cog_x_m".into(),
         values: (0..1000).map(|k| 6.0 + 1.5 * k as f64 / 999.0).collect(),
     }];
-    let all = cases(&vary);
+    let all = cases(&vary).unwrap();
     let job = Job::Manoeuvre {
         name: "pbs-lane-change".into(),
         sets: Vec::new(),

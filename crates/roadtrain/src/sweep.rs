@@ -54,7 +54,16 @@ pub enum SweepError {
         /// The error.
         error: ManoeuvreError,
     },
+    /// The grid has more cases than a sweep runs.
+    #[error("the grid has {cases} cases; a sweep runs at most {MAX_CASES} (split it, or use fewer values)")]
+    TooLarge {
+        /// The number of cases, in short form (it may not fit a machine word).
+        cases: String,
+    },
 }
+
+/// The most cases a sweep runs (at ≈ 40 lane changes per second on 2 cores, 40 minutes).
+pub const MAX_CASES: usize = 100_000;
 
 impl From<KeyError> for SweepError {
     fn from(e: KeyError) -> Self {
@@ -62,11 +71,19 @@ impl From<KeyError> for SweepError {
     }
 }
 
+/// At most 60 characters of `s`, for quoting input in messages.
+fn clip(s: &str) -> String {
+    match s.char_indices().nth(60) {
+        Some((i, _)) => format!("{}…", &s[..i]),
+        None => s.to_string(),
+    }
+}
+
 impl Vary {
     /// Parses `KEY=FROM:TO:STEP` (inclusive, in the key's unit) or `KEY=V1,V2,…`.
     pub fn parse(spec: &str) -> Result<Vary, SweepError> {
         let bad = |message: &str| SweepError::Spec {
-            spec: spec.to_string(),
+            spec: clip(spec),
             message: message.to_string(),
         };
         let (key, range) = spec
@@ -81,7 +98,7 @@ impl Vary {
                 .parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| bad(&format!("`{}` is not a number", s.trim())))
+                .ok_or_else(|| bad(&format!("`{}` is not a number", clip(s.trim()))))
         };
         let values = if range.contains(':') {
             let p: Vec<&str> = range.split(':').collect();
@@ -92,16 +109,21 @@ impl Vary {
             if step <= 0.0 || to < from {
                 return Err(bad("a range needs FROM ≤ TO and STEP > 0"));
             }
-            let n = ((to - from) / step + 1e-9).floor() as usize;
-            if n >= 100_000 {
-                return Err(bad("more than 100 000 values"));
+            let n = ((to - from) / step + 1e-9).floor();
+            if n.is_nan() || n >= MAX_CASES as f64 {
+                return Err(bad(&format!("more than {MAX_CASES} values")));
             }
+            let n = n as usize;
             (0..=n).map(|k| from + step * k as f64).collect()
         } else {
-            range
+            let values = range
                 .split(',')
                 .map(number)
-                .collect::<Result<Vec<_>, _>>()?
+                .collect::<Result<Vec<_>, _>>()?;
+            if values.len() > MAX_CASES {
+                return Err(bad(&format!("more than {MAX_CASES} values")));
+            }
+            values
         };
         Ok(Vary {
             key: key.to_string(),
@@ -120,9 +142,18 @@ pub struct Case {
 }
 
 /// Every combination of the keys' values (the last key varies fastest).
-pub fn cases(vary: &[Vary]) -> Vec<Case> {
-    let total: usize = vary.iter().map(|v| v.values.len()).product();
-    (0..total)
+///
+/// # Errors
+/// [`SweepError::TooLarge`] beyond [`MAX_CASES`] (the product is checked, never wrapped).
+pub fn cases(vary: &[Vary]) -> Result<Vec<Case>, SweepError> {
+    let total = vary
+        .iter()
+        .try_fold(1usize, |n, v| n.checked_mul(v.values.len()))
+        .filter(|&n| n <= MAX_CASES)
+        .ok_or_else(|| SweepError::TooLarge {
+            cases: crate::number::short(vary.iter().map(|v| v.values.len() as f64).product()),
+        })?;
+    Ok((0..total)
         .map(|index| {
             let mut rest = index;
             let mut values = vec![0.0; vary.len()];
@@ -132,7 +163,7 @@ pub fn cases(vary: &[Vary]) -> Vec<Case> {
             }
             Case { index, values }
         })
-        .collect()
+        .collect())
 }
 
 /// Shard `k` of `n` (1-based): every n-th case, starting with case k − 1.
@@ -422,7 +453,7 @@ mod tests {
                 values: vec![10.0, 20.0, 30.0],
             },
         ];
-        let all = cases(&vary);
+        let all = cases(&vary).unwrap();
         assert_eq!(all.len(), 6);
         assert_eq!(all[1].values, vec![1.0, 20.0]);
         assert_eq!(all[5].values, vec![2.0, 30.0]);

@@ -22,7 +22,15 @@ fn a_key_at_its_own_value_gives_the_unvaried_results_bit_for_bit() {
         name: "pbs-lane-change".into(),
         sets: Vec::new(),
     };
-    let row = run_case(p.toml, "ems.toml", &shipped, &vary, &cases(&vary)[0], &job).unwrap();
+    let row = run_case(
+        p.toml,
+        "ems.toml",
+        &shipped,
+        &vary,
+        &cases(&vary).unwrap()[0],
+        &job,
+    )
+    .unwrap();
     // The same manoeuvre on the preset as shipped.
     let c = presets::load(presets::DEFAULT).unwrap().unwrap();
     let lane_change = ManoeuvreRun::new(&c, "pbs-lane-change").unwrap();

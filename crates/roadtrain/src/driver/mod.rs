@@ -8,6 +8,6 @@ pub mod speed;
 pub mod steer;
 
 pub use follow::{DriverOutput, PathFollower, ReferencePoint};
-pub use path::{Path, PathPoint};
+pub use path::{Path, PathPoint, MAX_WAYPOINTS};
 pub use speed::{SpeedControl, SpeedController};
 pub use steer::{PulseShape, SteerInput};

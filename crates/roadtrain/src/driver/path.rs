@@ -7,6 +7,8 @@
 //! heading with Simpson's rule) and interpolated. Beyond either end a path continues as the
 //! straight line of its end tangent, so a driver can run on past it.
 
+use crate::number::short;
+
 /// A point of a path.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PathPoint {
@@ -87,6 +89,13 @@ pub struct Path {
     pieces: Vec<(f64, Piece)>,
     length: f64,
 }
+
+/// Waypoints a path may have.
+pub const MAX_WAYPOINTS: usize = 100_000;
+/// How far a waypoint may lie from the path's origin \[m\].
+pub const MAX_COORDINATE: f64 = 1.0e5;
+/// The longest path \[m\].
+pub const MAX_LENGTH: f64 = 2.0e5;
 
 /// Why a path cannot be made.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -205,6 +214,24 @@ impl Path {
         if points.len() < 2 {
             return Err(PathError("a path needs at least two waypoints".into()));
         }
+        if points.len() > MAX_WAYPOINTS {
+            return Err(PathError(format!(
+                "{} waypoints: a path has at most {MAX_WAYPOINTS}",
+                points.len()
+            )));
+        }
+        if let Some(k) = points
+            .iter()
+            .position(|p| !(p.0.abs() <= MAX_COORDINATE && p.1.abs() <= MAX_COORDINATE))
+        {
+            return Err(PathError(format!(
+                "waypoint {} = ({}, {}) m lies beyond ±{} m of the start",
+                k + 1,
+                short(points[k].0),
+                short(points[k].1),
+                short(MAX_COORDINATE)
+            )));
+        }
         for (k, w) in points.windows(2).enumerate() {
             if (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) < 1e-6 {
                 return Err(PathError(format!(
@@ -226,6 +253,14 @@ impl Path {
         let mut s = vec![0.0];
         for c in &chord {
             s.push(s.last().unwrap() + c.1);
+        }
+        let length = s.last().copied().unwrap_or(0.0);
+        if length > MAX_LENGTH {
+            return Err(PathError(format!(
+                "the waypoints make a path {} km long; a path is at most {} km",
+                short(length / 1e3),
+                short(MAX_LENGTH / 1e3)
+            )));
         }
         let mut kappa = vec![0.0; points.len()];
         for k in 1..points.len() - 1 {

@@ -275,10 +275,11 @@ impl SteerInput {
 
 /// Linear interpolation in a table with strictly increasing `x`, clamped at both ends.
 fn interpolate(x: &[f64], y: &[f64], t: f64) -> f64 {
-    match x.iter().position(|&xi| xi > t) {
-        Some(0) => y[0],
-        None => *y.last().unwrap_or(&0.0),
-        Some(k) => {
+    // Binary search: the first row after t.
+    match x.partition_point(|&xi| xi <= t) {
+        0 => y.first().copied().unwrap_or(0.0),
+        k if k == x.len() => *y.last().unwrap_or(&0.0),
+        k => {
             let f = (t - x[k - 1]) / (x[k] - x[k - 1]);
             y[k - 1] + f * (y[k] - y[k - 1])
         }

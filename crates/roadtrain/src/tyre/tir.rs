@@ -89,6 +89,14 @@ fn unit_factor(kind: &str, name: &str) -> Option<f64> {
 impl TirFile {
     /// Parses the text of a `.tir` file.
     pub fn parse(src: &str) -> Result<TirFile, TirError> {
+        let src = src.strip_prefix('\u{feff}').unwrap_or(src);
+        if let Some(at) = src.find('\0') {
+            let line = src[..at].matches('\n').count() + 1;
+            return Err(err(
+                line,
+                format!("a NUL byte at byte {at}: this is not a text file"),
+            ));
+        }
         let mut file = TirFile::default();
         let mut section: Option<String> = None;
         for (k, raw) in src.lines().enumerate() {

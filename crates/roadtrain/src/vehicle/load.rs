@@ -87,6 +87,17 @@ pub fn from_toml_with(
     file: &str,
     tyres: TyreSource,
 ) -> Result<Combination, VehicleErrors> {
+    // A byte-order mark is not part of the text; a NUL byte means it is not text at all.
+    let src = src.strip_prefix('\u{feff}').unwrap_or(src);
+    if let Some(at) = src.find('\0') {
+        return Err(VehicleErrors(vec![VehicleError {
+            file: file.to_string(),
+            line: Some(line_col(src, at).0),
+            column: None,
+            path: String::new(),
+            message: format!("a NUL byte at byte {at}: this is not a text file"),
+        }]));
+    }
     let spec = parse(src, file)?;
     let mut ctx = Checker {
         file,
