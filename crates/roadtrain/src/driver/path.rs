@@ -286,7 +286,8 @@ impl Path {
     /// The point at arc length `s` \[m\]; beyond the ends, on the end tangents.
     pub fn at(&self, s: f64) -> PathPoint {
         // A station that is not a number is taken as the start, never as an index.
-        if s.is_nan() || s <= 0.0 {
+        let s = if s.is_nan() { 0.0 } else { s };
+        if s <= 0.0 {
             let p = self
                 .pieces
                 .first()

@@ -369,6 +369,45 @@ impl MagicFormula {
             "",
             "",
         )?;
+        // The whole curve, not only its nominal point: combined slips at 0.25 … 2 × FNOMIN
+        // must give finite forces within the friction band.
+        let slips = [-1.0, -0.3, -0.1, -0.02, 0.0, 0.02, 0.1, 0.3, 1.0];
+        for load in [0.25, 0.5, 1.0, 1.5, 2.0] {
+            let fz = load * c.FNOMIN;
+            for kappa in slips {
+                for tan_alpha in slips {
+                    let slip = SlipState {
+                        vx: 10.0,
+                        slip_ratio: kappa,
+                        tan_slip_angle: tan_alpha,
+                    };
+                    let f = self.forces(&slip, fz, 1.0);
+                    let ratio = f.longitudinal.hypot(f.lateral) / fz;
+                    let arm = f.aligning_moment.abs() / (fz * c.UNLOADED_RADIUS);
+                    if arm.is_nan() || arm > 1.0 {
+                        return Err(TirError {
+                            line: None,
+                            message: format!(
+                                "at F_z = {} N, κ = {kappa}, tan α = {tan_alpha} the coefficients give an aligning moment of {} × F_z × UNLOADED_RADIUS (a road tyre's trail is a fraction of its radius): check the [ALIGNING_COEFFICIENTS]",
+                                short(fz),
+                                short(arm)
+                            ),
+                        });
+                    }
+                    if ratio.is_nan() || ratio > TIR_FRICTION.1 {
+                        return Err(TirError {
+                            line: None,
+                            message: format!(
+                                "at F_z = {} N, κ = {kappa}, tan α = {tan_alpha} the coefficients give a force of {} × F_z (a road tyre stays below {}): check the [LONGITUDINAL_COEFFICIENTS] and [LATERAL_COEFFICIENTS]",
+                                short(fz),
+                                short(ratio),
+                                short(TIR_FRICTION.1)
+                            ),
+                        });
+                    }
+                }
+            }
+        }
         Ok(())
     }
 
