@@ -1,6 +1,9 @@
 //! Parsing the command line's input specs, with units at the edge: angles `2deg` / `0.03rad`,
 //! times `1s` / `500ms`, frequencies `0.4Hz`, rates `5deg/s`.
 
+// Input-driven code: no indexing that can panic on any input (fuzzed: fuzz/).
+#![deny(clippy::indexing_slicing)]
+
 use anyhow::{anyhow, bail, Context, Result};
 use roadtrain::drive::{BrakeApplication, BrakeLevel, BrakeUnits};
 use roadtrain::driver::{Path, SteerInput};
@@ -322,7 +325,7 @@ pub fn brake(spec: &str, c: &Combination) -> Result<BrakeApplication> {
     let axle = match (axle, units) {
         (None, _) => None,
         (Some(k), BrakeUnits::Unit(i)) => {
-            let n = c.units[i].axles.len();
+            let n = c.units.get(i).map_or(0, |u| u.axles.len());
             if k == 0 || k > n {
                 return Err(fail(format!("unit `{unit}` has axles a1 … a{n}")));
             }
@@ -441,6 +444,7 @@ pub fn key_value(spec: &str) -> Result<(String, f64)> {
 }
 
 #[cfg(test)]
+#[allow(clippy::indexing_slicing)]
 mod tests {
     use super::*;
 

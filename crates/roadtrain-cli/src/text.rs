@@ -1,6 +1,9 @@
 //! Reading input files as text, once and clearly: bounded in size, a UTF-8 byte-order mark
 //! dropped, a NUL byte or invalid UTF-8 refused with where it is.
 
+// Input-driven code: no indexing that can panic on any input (fuzzed: fuzz/).
+#![deny(clippy::indexing_slicing)]
+
 use anyhow::{bail, Context, Result};
 
 /// The largest input file read \[bytes\] (vehicle files, tyre files and tables are far smaller).
@@ -28,7 +31,7 @@ pub fn read(path: &std::path::Path) -> Result<String> {
 /// or invalid UTF-8 is an error naming `name`, the line and the byte offset.
 pub fn from_bytes(bytes: &[u8], name: &str) -> Result<String> {
     let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
-    let line_of = |at: usize| bytes[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+    let line_of = |at: usize| bytes.iter().take(at).filter(|&&b| b == b'\n').count() + 1;
     if let Some(at) = bytes.iter().position(|&b| b == 0) {
         bail!(
             "{name}:{}: a NUL byte at byte {at}: this is not a text file",
@@ -46,6 +49,7 @@ pub fn from_bytes(bytes: &[u8], name: &str) -> Result<String> {
 }
 
 #[cfg(test)]
+#[allow(clippy::indexing_slicing)]
 mod tests {
     use super::from_bytes;
 

@@ -7,6 +7,9 @@
 //! One-at-a-time sensitivity ([`sensitivity_cases`]) evaluates the base vehicle and each key
 //! at −10 % and +10 % of its base value, the form the PBS assessment rules ask for.
 
+// Input-driven code: no indexing that can panic on any input (fuzzed: fuzz/).
+#![deny(clippy::indexing_slicing)]
+
 use crate::manoeuvre::{self, ManoeuvreError};
 use crate::measure::assessment::{completion, run_manoeuvres, Assessment, ManoeuvreRun};
 use crate::trajectory::Trajectory;
@@ -102,10 +105,10 @@ impl Vary {
         };
         let values = if range.contains(':') {
             let p: Vec<&str> = range.split(':').collect();
-            if p.len() != 3 {
+            let &[from, to, step] = p.as_slice() else {
                 return Err(bad("a range is FROM:TO:STEP"));
-            }
-            let (from, to, step) = (number(p[0])?, number(p[1])?, number(p[2])?);
+            };
+            let (from, to, step) = (number(from)?, number(to)?, number(step)?);
             if step <= 0.0 || to < from {
                 return Err(bad("a range needs FROM ≤ TO and STEP > 0"));
             }
@@ -157,8 +160,13 @@ pub fn cases(vary: &[Vary]) -> Result<Vec<Case>, SweepError> {
         .map(|index| {
             let mut rest = index;
             let mut values = vec![0.0; vary.len()];
-            for (k, v) in vary.iter().enumerate().rev() {
-                values[k] = v.values[rest % v.values.len()];
+            for (x, v) in values.iter_mut().zip(vary).rev() {
+                // Every key has values: the product is not 0 here.
+                *x = v
+                    .values
+                    .get(rest % v.values.len())
+                    .copied()
+                    .unwrap_or(f64::NAN);
                 rest /= v.values.len();
             }
             Case { index, values }
@@ -193,7 +201,9 @@ pub fn sensitivity_cases(src: &str, keys: &[String]) -> Result<Vec<Case>, SweepE
     for k in 0..keys.len() {
         for f in [0.9, 1.1] {
             let mut values = base.clone();
-            values[k] *= f;
+            if let Some(x) = values.get_mut(k) {
+                *x *= f;
+            }
             out.push(Case {
                 index: out.len(),
                 values,
@@ -391,9 +401,11 @@ pub fn run_case(
         .collect();
     if let Job::Manoeuvre { .. } = job {
         let from = measures.len();
-        peaks(&c, &runs[0].trajectory, &mut measures);
+        if let Some(r) = runs.first() {
+            peaks(&c, &r.trajectory, &mut measures);
+        }
         if !incomplete.is_empty() {
-            for m in &mut measures[from..] {
+            for m in measures.iter_mut().skip(from) {
                 m.1 = f64::NAN;
             }
         }
@@ -426,6 +438,7 @@ pub fn columns(rows: &[Row]) -> Vec<String> {
 }
 
 #[cfg(test)]
+#[allow(clippy::indexing_slicing)]
 mod tests {
     use super::*;
 

@@ -3,6 +3,9 @@
 //! `[BOTTOMING_CURVE]`, …) whose rows are numbers. Values with a dimension are converted to SI
 //! by the `[UNITS]` section.
 
+// Input-driven code: no indexing that can panic on any input (fuzzed: fuzz/).
+#![deny(clippy::indexing_slicing)]
+
 use std::collections::BTreeMap;
 
 /// A value of a `.tir` key.
@@ -179,9 +182,9 @@ impl TirFile {
     fn apply_units(&mut self) -> Result<(), TirError> {
         let mut factors = [1.0; 5];
         if let Some(units) = self.sections.get("UNITS") {
-            for (i, kind) in ["LENGTH", "FORCE", "ANGLE", "MASS", "TIME"]
-                .iter()
-                .enumerate()
+            for (factor, kind) in factors
+                .iter_mut()
+                .zip(["LENGTH", "FORCE", "ANGLE", "MASS", "TIME"].iter())
             {
                 if let Some((v, line)) = units.get(*kind) {
                     let TirValue::Text(name) = v else {
@@ -190,7 +193,7 @@ impl TirFile {
                             format!("[UNITS] {kind} must be a quoted unit name"),
                         ));
                     };
-                    factors[i] = unit_factor(kind, name).ok_or_else(|| {
+                    *factor = unit_factor(kind, name).ok_or_else(|| {
                         err(
                             *line,
                             format!("[UNITS] {kind} = '{name}' is not a unit this reader knows"),
@@ -206,7 +209,11 @@ impl TirFile {
             for (key, (value, _)) in keys.iter_mut() {
                 if let TirValue::Number(x) = value {
                     let d = dimension(key);
-                    *x *= (0..5).map(|i| factors[i].powi(d[i])).product::<f64>();
+                    *x *= factors
+                        .iter()
+                        .zip(d)
+                        .map(|(f, p)| f.powi(p))
+                        .product::<f64>();
                 }
             }
         }
@@ -257,6 +264,7 @@ fn strip_comment(line: &str) -> &str {
 }
 
 #[cfg(test)]
+#[allow(clippy::indexing_slicing)]
 mod tests {
     use super::*;
 

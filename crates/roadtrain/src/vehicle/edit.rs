@@ -5,6 +5,9 @@
 //! Editing works on the TOML document, before validation, so a changed value goes through every
 //! check a hand-edited file would.
 
+// Input-driven code: no indexing that can panic on any input (fuzzed: fuzz/).
+#![deny(clippy::indexing_slicing)]
+
 use toml::{Table, Value};
 
 /// A key that does not address a numeric field of the file.
@@ -105,11 +108,12 @@ fn walk(v: &Value, path: &str, units: bool, out: &mut Vec<String>) {
 pub fn get_number(src: &str, key: &str) -> Option<f64> {
     let doc: Table = src.parse().ok()?;
     let steps = parse_key(key)?;
-    let mut v: &Value = doc.get(match &steps[0] {
+    let (first, rest) = steps.split_first()?;
+    let mut v: &Value = doc.get(match first {
         Step::Field(f) => f.as_str(),
         _ => return None,
     })?;
-    for s in &steps[1..] {
+    for s in rest {
         v = match s {
             Step::Field(f) => v.get(f.as_str())?,
             Step::Index(i) => v.as_array()?.get(*i)?,
@@ -199,6 +203,7 @@ pub fn nearest(src: &str, key: &str) -> Vec<String> {
 }
 
 #[cfg(test)]
+#[allow(clippy::indexing_slicing)]
 mod tests {
     use super::*;
 

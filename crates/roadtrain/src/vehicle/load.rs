@@ -3,6 +3,10 @@
 //! Every broken rule is reported, all at once, as `file:line: path = value: rule`, where the
 //! line is that of the offending key in the file (found from the parser's spans).
 
+// Input-driven code: the builder indexes only vectors it sized from the validated file; the
+// loader is fuzzed (fuzz/fuzz_targets/vehicle_loader.rs) and mutation-tested
+// (tests/campaign.rs).
+
 use std::fmt;
 
 use toml::de::{DeTable, DeValue};
