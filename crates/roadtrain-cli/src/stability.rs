@@ -82,10 +82,12 @@ pub fn parse_speeds(spec: &str) -> Result<Vec<f64>> {
 }
 
 fn modes_at(c: &Combination, kmh: f64, ay: f64) -> Result<Vec<ModeShape>> {
+    let at = || format!("linearising at {kmh} km/h, a_y = {ay} m/s²");
     let lin = OperatingPoint::turn(c, kmh / 3.6, ay)
         .and_then(|p| linearise(c, p))
-        .with_context(|| format!("linearising at {kmh} km/h, a_y = {ay} m/s²"))?;
-    Ok(lin.modes()?)
+        .with_context(at)?;
+    lin.modes()
+        .with_context(|| format!("the modes at {kmh} km/h, a_y = {ay} m/s²"))
 }
 
 /// Runs the study about straight running (`ay` = 0) or steady turns at lateral acceleration
@@ -124,7 +126,14 @@ pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64, ay: f64) ->
             speeds[k - 1].speed_kmh / 3.6,
             speeds[k].speed_kmh / 3.6,
             ay,
-        )?
+        )
+        .with_context(|| {
+            format!(
+                "the critical-speed search between {} and {} km/h",
+                speeds[k - 1].speed_kmh,
+                speeds[k].speed_kmh
+            )
+        })?
         .map(|u| u * 3.6),
         None => None,
     };
@@ -134,9 +143,15 @@ pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64, ay: f64) ->
         .filter_map(|s| least_damped(&s.modes).map(|m| (s.speed_kmh, m.mode.damping)))
         .collect();
     let extrapolated_kmh = linear::extrapolated_zero_damping_speed(&points);
-    let response_model = linearise(c, OperatingPoint::turn(c, response_kmh / 3.6, ay)?)?;
-    let rwa_peak = response_model.rwa_peak(RWA_RANGE_HZ.0, RWA_RANGE_HZ.1)?;
-    let steady = steady_state(c, response_kmh / 3.6)?;
+    let at = || format!("the frequency response at {response_kmh} km/h, a_y = {ay} m/s²");
+    let response_model = OperatingPoint::turn(c, response_kmh / 3.6, ay)
+        .and_then(|p| linearise(c, p))
+        .with_context(at)?;
+    let rwa_peak = response_model
+        .rwa_peak(RWA_RANGE_HZ.0, RWA_RANGE_HZ.1)
+        .with_context(at)?;
+    let steady = steady_state(c, response_kmh / 3.6)
+        .with_context(|| format!("the steady-state gains at {response_kmh} km/h"))?;
     Ok(Study {
         lateral_acceleration: ay,
         speeds,
