@@ -121,7 +121,7 @@ fn result_directories_are_swapped_in_whole_and_never_clobber_foreign_ones() {
 fn a_signal_removes_the_temporary_output() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let mut child = roadtrain()
+    let child = roadtrain()
         .args([
             "simulate",
             "--speed",
