@@ -8,16 +8,8 @@ use anyhow::{anyhow, bail, Context, Result};
 use roadtrain::drive::{BrakeApplication, BrakeLevel, BrakeUnits};
 use roadtrain::driver::{Path, SteerInput};
 use roadtrain::loads::GRAVITY;
-use roadtrain::number::short;
+use roadtrain::number::{clip, short};
 use roadtrain::vehicle::{Combination, Side};
-
-/// At most 40 characters of `s`, for quoting input in messages.
-fn clip(s: &str) -> String {
-    match s.char_indices().nth(40) {
-        Some((i, _)) => format!("{}…", &s[..i]),
-        None => s.to_string(),
-    }
-}
 
 /// Splits `value` into number and unit suffix.
 fn number_unit(value: &str) -> Result<(f64, &str)> {
@@ -33,9 +25,9 @@ fn number_unit(value: &str) -> Result<(f64, &str)> {
     }
     let x: f64 = num
         .parse()
-        .with_context(|| format!("`{}` does not start with a number", clip(value)))?;
+        .with_context(|| format!("`{}` does not start with a number", clip(value, 40)))?;
     if !x.is_finite() {
-        bail!("`{}` is not a finite number", clip(value));
+        bail!("`{}` is not a finite number", clip(value, 40));
     }
     Ok((x, unit))
 }
@@ -47,7 +39,7 @@ fn bounded(value: &str, x: f64, (lo, hi): (f64, f64), what: &str, unit: &str) ->
     } else {
         bail!(
             "`{}`: {what} must lie within {} … {} {unit}",
-            clip(value),
+            clip(value, 40),
             short(lo),
             short(hi)
         )
@@ -61,8 +53,8 @@ pub fn angle(value: &str) -> Result<f64> {
         (x, "rad") => x,
         (_, u) => bail!(
             "`{}`: an angle needs the unit deg or rad (got `{}`)",
-            clip(value),
-            clip(u)
+            clip(value, 40),
+            clip(u, 40)
         ),
     };
     bounded(value, a.to_degrees(), (-90.0, 90.0), "an angle", "°")?;
@@ -76,8 +68,8 @@ pub fn time(value: &str) -> Result<f64> {
         (x, "ms") => x / 1000.0,
         (_, u) => bail!(
             "`{}`: a time needs the unit s or ms (got `{}`)",
-            clip(value),
-            clip(u)
+            clip(value, 40),
+            clip(u, 40)
         ),
     };
     bounded(value, t, (0.0, 1e4), "a time", "s")
@@ -87,11 +79,11 @@ pub fn time(value: &str) -> Result<f64> {
 pub fn frequency(value: &str) -> Result<f64> {
     match number_unit(value)? {
         (x, "Hz") if x > 0.0 => bounded(value, x, (0.0, 50.0), "a frequency", "Hz"),
-        (_, "Hz") => bail!("`{}`: a frequency must be positive", clip(value)),
+        (_, "Hz") => bail!("`{}`: a frequency must be positive", clip(value, 40)),
         (_, u) => bail!(
             "`{}`: a frequency needs the unit Hz (got `{}`)",
-            clip(value),
-            clip(u)
+            clip(value, 40),
+            clip(u, 40)
         ),
     }
 }
@@ -103,12 +95,12 @@ pub fn rate(value: &str) -> Result<f64> {
         (x, "rad/s") => x,
         (_, u) => bail!(
             "`{}`: a steer rate needs the unit deg/s or rad/s (got `{}`)",
-            clip(value),
-            clip(u)
+            clip(value, 40),
+            clip(u, 40)
         ),
     };
     if r <= 0.0 {
-        bail!("`{}`: a steer rate must be positive", clip(value));
+        bail!("`{}`: a steer rate must be positive", clip(value, 40));
     }
     bounded(value, r.to_degrees(), (0.0, 1000.0), "a steer rate", "°/s")?;
     Ok(r)
@@ -127,16 +119,16 @@ impl<'a> Params<'a> {
             let (k, v) = part.split_once('=').ok_or_else(|| {
                 anyhow!(
                     "steer spec `{}`: `{}` is not name=value",
-                    clip(spec),
-                    clip(part)
+                    clip(spec, 40),
+                    clip(part, 40)
                 )
             })?;
             let k = k.trim();
             if !allowed.contains(&k) {
                 bail!(
                     "steer spec `{}`: unknown parameter `{}` (expected {})",
-                    clip(spec),
-                    clip(k),
+                    clip(spec, 40),
+                    clip(k, 40),
                     allowed.join(", ")
                 );
             }
@@ -151,7 +143,7 @@ impl<'a> Params<'a> {
 
     fn required(&self, key: &str) -> Result<&'a str> {
         self.get(key)
-            .ok_or_else(|| anyhow!("steer spec `{}` needs `{key}=`", clip(self.spec)))
+            .ok_or_else(|| anyhow!("steer spec `{}` needs `{key}=`", clip(self.spec, 40)))
     }
 
     fn start(&self) -> Result<f64> {
@@ -164,7 +156,7 @@ impl<'a> Params<'a> {
 /// `single-sine:amp=1.5deg,freq=0.4Hz,start=1s`, `file:steer.csv`.
 pub fn steer(spec: &str) -> Result<SteerInput> {
     let (kind, body) = spec.split_once(':').unwrap_or((spec, ""));
-    let with = |e: anyhow::Error| e.context(format!("in steer spec `{}`", clip(spec)));
+    let with = |e: anyhow::Error| e.context(format!("in steer spec `{}`", clip(spec, 40)));
     Ok(match kind {
         "const" => SteerInput::Constant {
             angle: angle(body).map_err(with)?,
@@ -206,8 +198,8 @@ pub fn steer(spec: &str) -> Result<SteerInput> {
         "file" => steer_table(body)?,
         _ => bail!(
             "steer spec `{}`: unknown kind `{}` (expected const, step, ramp, sine, single-sine or file)",
-            clip(spec),
-            clip(kind)
+            clip(spec, 40),
+            clip(kind, 40)
         ),
     })
 }
@@ -286,7 +278,7 @@ pub fn steer_table_from(text: &str, path: &str) -> Result<SteerInput> {
 /// `3m/s2` (load-proportional torque per hub), a torque per hub `8000Nm`, or `lock`;
 /// START and RAMP are times (`2s`, `300ms`). Example: `semitrailer.a3-left:lock@1.5s`.
 pub fn brake(spec: &str, c: &Combination) -> Result<BrakeApplication> {
-    let fail = |why: String| anyhow!("--brake `{}`: {why}", clip(spec));
+    let fail = |why: String| anyhow!("--brake `{}`: {why}", clip(spec, 40));
     let (target, rest) = spec
         .split_once(':')
         .ok_or_else(|| fail("expected TARGET:LEVEL@START, e.g. all:0.4g@2s".into()))?;
@@ -381,9 +373,9 @@ fn csv_number(
     let v = record.get(c).unwrap_or("").trim();
     let x: f64 = v
         .parse()
-        .with_context(|| format!("{path}:{line}: {what} = `{}` is not a number", clip(v)))?;
+        .with_context(|| format!("{path}:{line}: {what} = `{}` is not a number", clip(v, 40)))?;
     if !x.is_finite() {
-        bail!("{path}:{line}: {what} = {} must be finite", clip(v));
+        bail!("{path}:{line}: {what} = {} must be finite", clip(v, 40));
     }
     Ok(x)
 }
@@ -430,14 +422,14 @@ pub fn key_value(spec: &str) -> Result<(String, f64)> {
     let (k, v) = spec.split_once('=').ok_or_else(|| {
         anyhow!(
             "--set `{}`: expected KEY=VALUE, e.g. speed_kmh=80",
-            clip(spec)
+            clip(spec, 40)
         )
     })?;
     let x: f64 = v.trim().parse().map_err(|_| {
         anyhow!(
             "--set `{}`: `{}` is not a number (the unit is in the key's name)",
-            clip(spec),
-            clip(v)
+            clip(spec, 40),
+            clip(v, 40)
         )
     })?;
     Ok((k.trim().to_string(), x))

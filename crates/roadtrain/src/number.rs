@@ -1,4 +1,4 @@
-//! Numbers in messages: short, whatever their size.
+//! Numbers and quoted input in messages: short, whatever their size.
 
 /// `v` with at most six significant digits, in scientific form outside 1e-3 … 1e6
 /// (`1e30`, `2.5e-7`, `0.3`, `14.2`), so that an error never quotes a 300-digit number.
@@ -31,9 +31,23 @@ pub fn short(v: f64) -> String {
     }
 }
 
+/// At most `n` characters of `s`, with `…` when cut: how messages quote user input.
+pub fn clip(s: &str, n: usize) -> String {
+    match s.char_indices().nth(n) {
+        Some((i, _)) => format!("{}…", s.get(..i).unwrap_or_default()),
+        None => s.to_string(),
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::short;
+    use super::{clip, short};
+
+    #[test]
+    fn quoted_input_is_clipped() {
+        assert_eq!(clip("abc", 5), "abc");
+        assert_eq!(clip("ééééééé", 3), "ééé…");
+    }
 
     #[test]
     fn numbers_are_short_at_any_size() {

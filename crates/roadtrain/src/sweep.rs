@@ -12,6 +12,7 @@
 
 use crate::manoeuvre::{self, ManoeuvreError};
 use crate::measure::assessment::{completion, run_manoeuvres, Assessment, ManoeuvreRun};
+use crate::number::clip;
 use crate::trajectory::Trajectory;
 use crate::vehicle::edit::{self, KeyError};
 use crate::vehicle::{from_toml_with, Combination, VehicleErrors};
@@ -74,19 +75,11 @@ impl From<KeyError> for SweepError {
     }
 }
 
-/// At most 60 characters of `s`, for quoting input in messages.
-fn clip(s: &str) -> String {
-    match s.char_indices().nth(60) {
-        Some((i, _)) => format!("{}…", &s[..i]),
-        None => s.to_string(),
-    }
-}
-
 impl Vary {
     /// Parses `KEY=FROM:TO:STEP` (inclusive, in the key's unit) or `KEY=V1,V2,…`.
     pub fn parse(spec: &str) -> Result<Vary, SweepError> {
         let bad = |message: &str| SweepError::Spec {
-            spec: clip(spec),
+            spec: clip(spec, 60),
             message: message.to_string(),
         };
         let (key, range) = spec
@@ -101,7 +94,7 @@ impl Vary {
                 .parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| bad(&format!("`{}` is not a number", clip(s.trim()))))
+                .ok_or_else(|| bad(&format!("`{}` is not a number", clip(s.trim(), 60))))
         };
         let values = if range.contains(':') {
             let p: Vec<&str> = range.split(':').collect();

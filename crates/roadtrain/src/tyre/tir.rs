@@ -6,6 +6,7 @@
 // Input-driven code: no indexing that can panic on any input (fuzzed: fuzz/).
 #![deny(clippy::indexing_slicing)]
 
+use crate::number::clip;
 use std::collections::BTreeMap;
 
 /// A value of a `.tir` key.
@@ -157,7 +158,7 @@ impl TirFile {
                         line,
                         format!(
                             "{key} = `{}` is neither a number nor a quoted string",
-                            clip(value)
+                            clip(value, 40)
                         ),
                     )
                 })?;
@@ -196,7 +197,10 @@ impl TirFile {
                     *factor = unit_factor(kind, name).ok_or_else(|| {
                         err(
                             *line,
-                            format!("[UNITS] {kind} = '{name}' is not a unit this reader knows"),
+                            format!(
+                                "[UNITS] {kind} = '{}' is not a unit this reader knows",
+                                clip(name, 40)
+                            ),
                         )
                     })?;
                 }
@@ -243,14 +247,6 @@ impl TirFile {
 }
 
 /// Drops a trailing `$` or `!` comment outside quotes.
-/// At most 40 characters of `s`, for quoting input in messages.
-fn clip(s: &str) -> String {
-    match s.char_indices().nth(40) {
-        Some((i, _)) => format!("{}…", &s[..i]),
-        None => s.to_string(),
-    }
-}
-
 fn strip_comment(line: &str) -> &str {
     let mut quoted = false;
     for (i, c) in line.char_indices() {
