@@ -388,7 +388,7 @@ pub fn run_case(
     let incomplete: Vec<String> = runs
         .iter()
         .filter_map(|r| {
-            let e = completion(&r.trajectory).err()?;
+            let e = completion(r.name, &r.trajectory).err()?;
             Some(format!("{}: {e}", r.name))
         })
         .collect();

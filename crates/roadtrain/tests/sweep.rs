@@ -86,3 +86,62 @@ fn a_varied_field_reaches_the_vehicle() {
         .collect();
     assert_ne!(rows[0].measures, rows[1].measures);
 }
+
+#[test]
+fn a_braking_test_that_ends_at_a_standstill_is_complete_and_a_broken_run_is_not() {
+    let p = presets::find("tractor-semitrailer").unwrap();
+    let vary = vec![Vary {
+        key: "units.semitrailer.axles[0].tyre.friction_scale".into(),
+        values: vec![0.714, 0.08],
+    }];
+    let all = cases(&vary).unwrap();
+    let braking = Job::Manoeuvre {
+        name: "straight-braking".into(),
+        sets: Vec::new(),
+    };
+    let row = run_case(p.toml, "ts.toml", &shipped, &vary, &all[0], &braking).unwrap();
+    assert!(row.stops.contains("stopped"), "{}", row.stops);
+    assert_eq!(row.incomplete, "");
+    assert!(
+        row.measures.iter().all(|m| m.1.is_finite()),
+        "{:?}",
+        row.measures
+    );
+    // The lane change on glare ice does not complete: its measures are NaN (empty cells).
+    let vary = vec![Vary {
+        key: "units.tractor.axles[0].tyre.friction_scale".into(),
+        values: vec![0.08],
+    }];
+    let text = p
+        .toml
+        .replace("friction_scale = 0.714", "friction_scale = 0.08");
+    let lane_change = Job::Manoeuvre {
+        name: "pbs-lane-change".into(),
+        sets: Vec::new(),
+    };
+    let row = run_case(
+        &text,
+        "ice.toml",
+        &shipped,
+        &vary,
+        &cases(&vary).unwrap()[0],
+        &lane_change,
+    )
+    .unwrap();
+    assert!(
+        row.incomplete.contains("pbs-lane-change: did not complete"),
+        "{}",
+        row.incomplete
+    );
+    let ra = row
+        .measures
+        .iter()
+        .find(|m| m.0 == "rearward_amplification_1")
+        .unwrap();
+    assert!(ra.1.is_nan());
+    assert!(row
+        .measures
+        .iter()
+        .filter(|m| m.0.starts_with("peak_"))
+        .all(|m| m.1.is_nan()));
+}

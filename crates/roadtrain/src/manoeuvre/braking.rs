@@ -1,7 +1,7 @@
 //! Braking: straight, and in a turn (the combination's directional behaviour under braking).
 
 use super::{
-    following, open_loop, positive, settings, Manoeuvre, ManoeuvreError, Param, Run, Values,
+    following, open_loop, positive, settings, End, Manoeuvre, ManoeuvreError, Param, Run, Values,
 };
 use crate::drive::{BrakeApplication, BrakeLevel, BrakeUnits};
 use crate::driver::{Path, ReferencePoint, SteerInput};
@@ -18,6 +18,7 @@ pub const STRAIGHT_BRAKING: Manoeuvre = Manoeuvre {
         Param { key: "ramp_s", unit: "s", default: 0.3, doc: "brake rise time" },
         Param { key: "start_s", unit: "s", default: 1.0, doc: "brake application time" },
     ],
+    end: End::Standstill,
     build: straight_braking,
 };
 
@@ -55,6 +56,7 @@ pub const BRAKE_IN_TURN: Manoeuvre = Manoeuvre {
         Param { key: "ramp_s", unit: "s", default: 0.3, doc: "brake rise time" },
         Param { key: "start_s", unit: "s", default: 6.0, doc: "brake application time (after the combination has settled on the curve)" },
     ],
+    end: End::Standstill,
     build: brake_in_turn,
 };
 

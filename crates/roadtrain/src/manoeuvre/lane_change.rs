@@ -3,8 +3,8 @@
 use std::f64::consts::TAU;
 
 use super::{
-    calibrated, following, open_loop, positive, settings, Manoeuvre, ManoeuvreError, Param, Run,
-    Values,
+    calibrated, following, open_loop, positive, settings, End, Manoeuvre, ManoeuvreError, Param,
+    Run, Values,
 };
 use crate::driver::{Path, ReferencePoint, SteerInput};
 use crate::loads::GRAVITY;
@@ -22,6 +22,7 @@ pub const PBS_LANE_CHANGE: Manoeuvre = Manoeuvre {
         Param { key: "lead_s", unit: "s", default: 2.0, doc: "straight running before the lane change" },
         Param { key: "settle_s", unit: "s", default: 8.0, doc: "straight running after it" },
     ],
+    end: End::EndTime,
     build: pbs_lane_change,
 };
 
@@ -58,6 +59,7 @@ pub const ISO14791_LANE_CHANGE: Manoeuvre = Manoeuvre {
         Param { key: "start_s", unit: "s", default: 1.0, doc: "start of the sine" },
         Param { key: "settle_s", unit: "s", default: 8.0, doc: "running after it" },
     ],
+    end: End::EndTime,
     build: iso_lane_change,
 };
 

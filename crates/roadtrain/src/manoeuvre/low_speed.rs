@@ -2,8 +2,8 @@
 //! ring, driven by the path follower at walking speed.
 
 use super::{
-    following, outer, overall_length, positive, settings, Manoeuvre, ManoeuvreError, Param, Run,
-    Values,
+    following, outer, overall_length, positive, settings, End, Manoeuvre, ManoeuvreError, Param,
+    Run, Values,
 };
 use crate::driver::{Path, ReferencePoint};
 use crate::vehicle::Combination;
@@ -19,6 +19,7 @@ pub const PBS_LOW_SPEED_TURN: Manoeuvre = Manoeuvre {
         Param { key: "entry_m", unit: "m", default: 0.0, doc: "straight before the arc; 0: the combination's length + 10 m, so the whole vehicle starts on it" },
         Param { key: "exit_m", unit: "m", default: 0.0, doc: "straight after the arc; 0: three combination lengths, for the last unit to settle" },
     ],
+    end: End::EndTime,
     build: pbs_low_speed_turn,
 };
 
@@ -45,6 +46,7 @@ pub const EU_TURNING_CIRCLE: Manoeuvre = Manoeuvre {
         Param { key: "entry_m", unit: "m", default: 0.0, doc: "tangent straight before the circle; 0: the combination's length + 10 m" },
         Param { key: "exit_m", unit: "m", default: 5.0, doc: "straight after the circle" },
     ],
+    end: End::EndTime,
     build: eu_turning_circle,
 };
 

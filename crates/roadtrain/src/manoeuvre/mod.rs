@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 use crate::driver::{Path, PathFollower, ReferencePoint, SpeedControl, SteerInput};
 use crate::number::short;
 use crate::sim::{simulate, Inputs, Settings};
-use crate::trajectory::Trajectory;
+use crate::trajectory::{StopReason, Trajectory};
 use crate::vehicle::{Combination, Side};
 
 /// One parameter of a manoeuvre.
@@ -75,7 +75,18 @@ pub struct Manoeuvre {
     pub summary: &'static str,
     /// Its parameters.
     pub params: &'static [Param],
+    /// How a run of it ends when it completes.
+    pub end: End,
     build: fn(&Combination, &Values, &str) -> Result<Run, ManoeuvreError>,
+}
+
+/// How a manoeuvre's run ends when it completes; any other end means it did not complete.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum End {
+    /// At its end time.
+    EndTime,
+    /// At a standstill (the braking tests), or at its end time.
+    Standstill,
 }
 
 /// Parameters every manoeuvre shares.
@@ -172,6 +183,15 @@ impl Manoeuvre {
     /// The run for combination `c` with values `v`.
     pub fn prepare(&self, c: &Combination, v: &Values) -> Result<Run, ManoeuvreError> {
         (self.build)(c, v, self.name)
+    }
+
+    /// Whether `t` is a completed run of this manoeuvre (see [`End`]).
+    pub fn completed(&self, t: &Trajectory) -> bool {
+        match t.stop {
+            StopReason::EndTime => true,
+            StopReason::Stopped { .. } => self.end == End::Standstill,
+            _ => false,
+        }
     }
 
     /// Prepares and simulates.

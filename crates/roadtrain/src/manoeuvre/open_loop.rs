@@ -2,7 +2,7 @@
 //! pseudo-random steer (ISO 14791, ISO 14793).
 
 use super::{
-    calibrated, open_loop, positive, settings, Manoeuvre, ManoeuvreError, Param, Run, Values,
+    calibrated, open_loop, positive, settings, End, Manoeuvre, ManoeuvreError, Param, Run, Values,
 };
 use crate::driver::{PulseShape, SteerInput};
 use crate::vehicle::Combination;
@@ -19,6 +19,7 @@ pub const PULSE_STEER: Manoeuvre = Manoeuvre {
         Param { key: "start_s", unit: "s", default: 1.0, doc: "start of the pulse" },
         Param { key: "duration_s", unit: "s", default: 15.0, doc: "length of the run" },
     ],
+    end: End::EndTime,
     build: pulse_steer,
 };
 
@@ -52,6 +53,7 @@ pub const STEP_STEER: Manoeuvre = Manoeuvre {
         Param { key: "start_s", unit: "s", default: 1.0, doc: "start of the ramp" },
         Param { key: "duration_s", unit: "s", default: 10.0, doc: "length of the run" },
     ],
+    end: End::EndTime,
     build: step_steer,
 };
 
@@ -95,6 +97,7 @@ pub const SINE_SWEEP: Manoeuvre = Manoeuvre {
         Param { key: "sweep_s", unit: "s", default: 40.0, doc: "sweep duration" },
         Param { key: "start_s", unit: "s", default: 1.0, doc: "start of the sweep" },
     ],
+    end: End::EndTime,
     build: sine_sweep,
 };
 
@@ -129,6 +132,7 @@ pub const RANDOM_STEER: Manoeuvre = Manoeuvre {
         Param { key: "seed", unit: "-", default: 1.0, doc: "seed of the phases (a whole number)" },
         Param { key: "steer_s", unit: "s", default: 60.0, doc: "duration of the random steer" },
     ],
+    end: End::EndTime,
     build: random_steer,
 };
 

@@ -1,6 +1,6 @@
 //! ISO 14792 steady-state circular test, constant radius (standards.md §1.3).
 
-use super::{following, positive, settings, Manoeuvre, ManoeuvreError, Param, Run, Values};
+use super::{following, positive, settings, End, Manoeuvre, ManoeuvreError, Param, Run, Values};
 use crate::driver::{Path, ReferencePoint, SpeedControl, SpeedController};
 use crate::vehicle::Combination;
 
@@ -15,6 +15,7 @@ pub const STEADY_CIRCLE: Manoeuvre = Manoeuvre {
         Param { key: "rate_m_s2", unit: "m/s²", default: 0.2, doc: "rate of the speed ramp (quasi-steady: d(a_y)/dt = 2 v a / R ≤ 0.1 m/s³)" },
         Param { key: "entry_m", unit: "m", default: 20.0, doc: "straight before the circle" },
     ],
+    end: End::EndTime,
     build: steady_circle,
 };
 

@@ -312,9 +312,12 @@ pub struct Assessment {
     pub swept: Vec<(&'static str, SweptPath)>,
 }
 
-/// Whether a run completed: it reached its end time with every recorded value finite.
-pub fn completion(t: &Trajectory) -> Result<(), DidNotComplete> {
-    if !matches!(t.stop, StopReason::EndTime) {
+/// Whether a run of the manoeuvre `name` completed: it ended as the manoeuvre ends (its end
+/// time; a standstill for the braking tests) with every recorded value finite.
+pub fn completion(name: &str, t: &Trajectory) -> Result<(), DidNotComplete> {
+    let ended_well =
+        manoeuvre::find(name).map_or(matches!(t.stop, StopReason::EndTime), |m| m.completed(t));
+    if !ended_well {
         return Err(DidNotComplete {
             reason: t.stop.to_string(),
             time: t.stop_time,
@@ -448,7 +451,7 @@ impl Assessment {
         let mut ended: Vec<(&'static str, Result<(), DidNotComplete>)> = vec![("static", Ok(()))];
         let mut completed = |name: &'static str| {
             let r = run(name)?;
-            let status = completion(r.1);
+            let status = completion(name, r.1);
             let ok = status.is_ok();
             ended.push((name, status));
             ok.then_some(r)
