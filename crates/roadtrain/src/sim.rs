@@ -1337,8 +1337,12 @@ fn run(
             .iter()
             .position(|v| !v.is_finite() || v.abs() > 1e12)
         {
+            let kind = model.state_kinds().get(bad).copied();
             stop = StopReason::Diverged {
-                reason: format!("state component {bad} became non-finite or unbounded between t = {t0:.6} s and {t1:.6} s"),
+                reason: format!(
+                    "state {bad} ({}) became non-finite or unbounded between t = {t0:.6} s and {t1:.6} s",
+                    kind.map_or("?".to_string(), |k| format!("{k:?}"))
+                ),
             };
             stop_time = t1;
             break;
