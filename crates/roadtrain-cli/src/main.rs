@@ -59,7 +59,7 @@ enum Command {
         #[arg(long, default_value = "20:140:5")]
         speeds: String,
         /// Speed of the frequency response and the steady-state gains [km/h] (ISO 14791: 80).
-        #[arg(long, default_value_t = 80.0)]
+        #[arg(long, allow_negative_numbers = true, default_value_t = 80.0)]
         response_speed: f64,
         /// Linearise about steady turns at this lateral acceleration of the towing unit
         /// [m/s², positive left] instead of straight running.
@@ -161,10 +161,10 @@ struct SimulateArgs {
     #[arg(long)]
     steer: Option<String>,
     /// Speed [km/h]: initial speed, and the target the speed controller holds.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     speed: Option<f64>,
     /// The --steer angles are steering-wheel angles: divide them by this ratio [-] (e.g. 20).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     steering_ratio: Option<f64>,
     /// Follow a path instead of --steer: a CSV of waypoints (columns x_m, y_m) in the frame
     /// where the reference point starts at (0, 0) heading along +x.
@@ -177,29 +177,29 @@ struct SimulateArgs {
     #[arg(long)]
     free_rolling: bool,
     /// Simulated time [s] [default with a manoeuvre: the manoeuvre's].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     duration: Option<f64>,
     /// Output sample interval [s].
-    #[arg(long, default_value_t = 0.01)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 0.01)]
     dt: f64,
     /// Time stepper.
     #[arg(long, value_enum, default_value = "dp5")]
     method: MethodArg,
     /// RK4 step [s] (1e-5 … 0.05) [default: 0.001].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     step: Option<f64>,
     /// DP5 relative tolerance (1e-12 … 0.1) [default: 1e-6].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     rtol: Option<f64>,
     /// DP5 absolute tolerance (1e-14 … 1) [default: 1e-8].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     atol: Option<f64>,
     /// Articulation angle that ends the run as a jackknife [deg].
-    #[arg(long, default_value_t = 90.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 90.0)]
     jackknife_deg: f64,
     /// Road friction scale applied to every tyre's friction [-] (1 = the road each tyre is
     /// described on in the vehicle file; the presets describe a dry road, μ ≈ 0.8).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
     mu: f64,
     /// Brake application TARGET:LEVEL@START[/RAMP], repeatable: TARGET = all | towing |
     /// trailer | UNIT[.aK] with an optional -left / -right; LEVEL = 0.4g | 3m/s2 | 8000Nm (per

@@ -159,7 +159,33 @@ fn a_signal_removes_the_temporary_output() {
 fn absurd_values_and_idle_flags_are_refused_naming_the_flag() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let cases: [(&[&str], &str); 12] = [
+    let cases: [(&[&str], &str); 14] = [
+        (
+            &[
+                "simulate",
+                "--speed",
+                "80",
+                "--duration",
+                "-1",
+                "--out",
+                "x.csv",
+            ],
+            "--duration = -1",
+        ),
+        (
+            &[
+                "simulate",
+                "--speed",
+                "80",
+                "--duration",
+                "1",
+                "--mu",
+                "-1",
+                "--out",
+                "x.csv",
+            ],
+            "--mu = -1",
+        ),
         (
             &[
                 "simulate",
