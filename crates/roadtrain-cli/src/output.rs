@@ -210,7 +210,11 @@ impl OutDir {
             .with_context(|| format!("cannot write `{}`", self.target.display()));
         untrack(&built);
         if swapped.is_err() {
+            // Put the old directory back: a failed swap leaves what was there.
             let _ = std::fs::remove_dir_all(&built);
+            if let Some(old) = &old {
+                let _ = std::fs::rename(old, &self.target);
+            }
         }
         swapped?;
         if let Some(old) = old {
