@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use roadtrain::measure::assessment::{Assessment, ManoeuvreRun, MeasureValue, Outcome, MANOEUVRES};
+use roadtrain::measure::levels::LimitSource;
 use roadtrain::vehicle::Combination;
 use serde_json::{json, Map, Value};
 
@@ -103,7 +104,8 @@ fn measure_json(m: &MeasureValue) -> Value {
         "limit": v.limit,
         "level": v.level,
         "pass": v.pass,
-        "limit_confirmed": m.limit_confirmed,
+        "limit_confirmed": m.limit_source != LimitSource::ToBeConfirmed,
+        "limit_source": m.limit_source.words(),
         "name": m.name,
         "manoeuvre": m.manoeuvre,
         "how": m.how,
@@ -154,8 +156,10 @@ pub fn table(a: &Assessment) -> String {
         let level = v.level.map_or("–".to_string(), |l| format!("L{l}"));
         let value = m.value().map_or("–".to_string(), |x| format!("{x:.3}"));
         let note = match &m.outcome {
-            Outcome::Measured { .. } if v.limit.is_some() && !m.limit_confirmed => {
-                " (limit to be confirmed)".to_string()
+            Outcome::Measured { .. }
+                if v.limit.is_some() && m.limit_source != LimitSource::Primary =>
+            {
+                format!(" (limit: {})", m.limit_source.words())
             }
             Outcome::Measured { .. } => String::new(),
             Outcome::DidNotComplete(e) => {

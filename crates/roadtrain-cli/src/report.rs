@@ -369,10 +369,10 @@ pub fn html(c: &Combination, a: &Assessment, done: &[Done], stability: &str) -> 
             (_, Some(false)) => ("fail", "fail".into()),
             (_, None) => ("info", "–".into()),
         };
-        let tbc = if v.limit.is_some() && !m.limit_confirmed {
-            r#" <span class="tbc">to be confirmed</span>"#
-        } else {
-            ""
+        let tbc = match m.limit_source {
+            _ if v.limit.is_none() => String::new(),
+            roadtrain::measure::levels::LimitSource::Primary => String::new(),
+            s => format!(r#" <span class="tbc">{}</span>"#, s.words()),
         };
         let _ = write!(
             s,
@@ -390,7 +390,7 @@ pub fn html(c: &Combination, a: &Assessment, done: &[Done], stability: &str) -> 
             esc(m.manoeuvre)
         );
     }
-    s.push_str("</tbody></table><p class=\"tbc\">PBS thresholds are remembered values of the NTC 2008 rules, to be confirmed against the rules (standards.md §2.2); the EU ring radii are confirmed.</p>");
+    s.push_str("</tbody></table><p class=\"tbc\">The EU ring radii are read in the directives; the PBS thresholds agree with a secondary source (a published PBS assessment tool citing the NTC rules), except the semitrailer frontal swings, which are to be confirmed, as is the EU 0.80 m swing-out (docs/standards.md).</p>");
     s.push_str("<h2 id=\"vehicle\">Vehicle</h2>");
     s.push_str(&vehicle_drawing(c));
     s.push_str(stability);

@@ -76,7 +76,7 @@ fn assess_writes_every_file_and_a_valid_summary() {
 
 #[test]
 fn eu_ring_of_the_tractor_semitrailer_matches_the_closed_form() {
-    // standards.md §3.1.6: the outer front corner (FOH 1.45 m ahead of the front axle, 1.275 m
+    // Closed form C6 of docs/validation.md: the outer front corner (FOH 1.45 m ahead of the front axle, 1.275 m
     // out) on 12.5 m puts the drive axle on ρ1 = √(12.5² − (L1 + FOH)²) − 1.275; the
     // semitrailer's inner side then runs at √(ρ1² + e² − L2²) − 1.275, with L1 = 3.80 m, the
     // fifth wheel e = 0.50 m ahead of the drive axle and L2 = 7.70 m to the tridem centre.

@@ -673,7 +673,7 @@ impl OdeSystem for Model {
 }
 
 impl<T: Scalar> Model<T> {
-    /// ẏ (shared model.md §4.7, Eq. 3; docs/model.md on forces, loads, drive): pose →
+    /// ẏ (docs/model.md: state, forces, loads, drive; the paper's Eq. 3): pose →
     /// velocities → steer angles → torques → loads → tyre forces → generalised forces →
     /// Cholesky solve → spin, deflection and load rates. The path follower works on the
     /// values only (a linearisation is of the vehicle under open-loop steer).

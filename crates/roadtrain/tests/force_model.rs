@@ -66,7 +66,7 @@ fn static_loads_balance_and_match_a_hand_calculation() {
     let c = ems();
     let total: f64 = c.wheels.iter().map(|w| w.static_load).sum();
     assert!((total / (c.total_mass() * GRAVITY) - 1.0).abs() < 1e-12);
-    // Hand calculation (standards.md §4.2–4.3): the semitrailer's 32 t sits 5.29375 m behind
+    // Hand calculation from the preset's geometry: the semitrailer's 32 t sits 5.29375 m behind
     // the kingpin, its tridem centre 7.70 m behind it: kingpin load W·(7.70 − 5.29375)/7.70.
     let kingpin = 32000.0 * GRAVITY * (7.70 - 5.29375) / 7.70;
     let semi: f64 = c.units[2].axles.iter().map(|a| a.static_load).sum();

@@ -114,7 +114,7 @@ half_track_m = 1.0
 
 #[test]
 fn low_speed_turn_reproduces_the_tractrix_integration() {
-    // standards.md §3.1.2: each unit's front point P moves; its axle, L behind, follows
+    // docs/validation.md, closed form C2: each unit's front point P moves; its axle, L behind, follows
     // dθ/dt = (v_P·n)/L; its rear coupling H = P − (L + c) e is the next unit's P.
     let c = single_axle_units();
     let t = run(&c, "pbs-low-speed-turn", &[]);

@@ -128,7 +128,7 @@ fn every_preset_runs_the_assessment_with_only_the_events_its_layout_explains() {
 }
 
 /// The sum-of-squares prediction of low-speed off-tracking's driver, D = Σ L_i² − Σ c_i²:
-/// the last axle runs on √(R² − D) when the steer axle runs on R (standards.md §3.1.1), with
+/// the last axle runs on √(R² − D) when the steer axle runs on R (docs/validation.md, closed form C1), with
 /// L_i from each unit's steering point (steer axle, front coupling) to its effective rear
 /// axle (the static-load-weighted centre of its fixed axles) and c_i from there to its rear
 /// coupling.

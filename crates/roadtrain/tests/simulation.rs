@@ -1,6 +1,6 @@
 //! End-to-end physics of `simulate`: straight running, mirror symmetry, integrator accuracy at
 //! the default settings, stop events, and low-speed off-tracking against the closed-form
-//! sum-of-squares result (standards.md §3.1.1).
+//! sum-of-squares result (docs/validation.md, closed form C1).
 
 use roadtrain::driver::{SpeedControl, SpeedController, SteerInput};
 use roadtrain::sim::{simulate, Inputs, Method, Settings};

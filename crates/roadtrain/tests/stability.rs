@@ -1,4 +1,4 @@
-//! The linearised model against closed forms (standards.md §3.1.3, §3.1.5), against
+//! The linearised model against closed forms (docs/validation.md, C3 and C5), against
 //! small-amplitude nonlinear simulations, and for invariance under a change of units.
 
 use nalgebra::DMatrix;

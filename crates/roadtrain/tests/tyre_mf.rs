@@ -277,7 +277,7 @@ fn cornering_stiffness_is_the_pky_formula() {
             "slope {slope} vs K_y {ky}"
         );
     }
-    // standards.md §4.4: ≈ 199.4 kN/rad at 29.9 kN.
+    // The shipped file's PKY1 and PKY2 at FNOMIN: ≈ 199.4 kN/rad at 29.9 kN.
     assert!((mf.cornering_stiffness(29.9e3) / 199.4e3 - 1.0).abs() < 5e-4);
 }
 

@@ -1,4 +1,4 @@
-//! Single lane changes at speed (standards.md §1.1–1.2, §2.3.7–8).
+//! Single lane changes at speed (docs/standards.md).
 
 use std::f64::consts::TAU;
 

@@ -1,4 +1,4 @@
-//! Low-speed turns (standards.md §2.2–2.3, §1.6): the PBS 90° turn and the EU 12.5 / 5.3 m
+//! Low-speed turns (docs/standards.md): the PBS 90° turn and the EU 12.5 / 5.3 m
 //! ring, driven by the path follower at walking speed.
 
 use super::{

@@ -1,6 +1,6 @@
 //! The test catalogue: standard manoeuvres, each a small file that turns named parameters into
 //! the inputs, driver and settings of a run (`docs/manoeuvres.md` lists them with their
-//! sources). Defaults come from `shared/design/standards.md` §1–2; values marked \[M\] there are
+//! sources). Defaults and their sources are in `docs/standards.md`; values marked \[M\] are
 //! from memory of the standard, not confirmed: every parameter can be overridden.
 
 mod braking;

@@ -1,4 +1,4 @@
-//! Open-loop steer tests at speed (standards.md §1.1, §1.4): pulse, step, sine sweep and
+//! Open-loop steer tests at speed (docs/standards.md): pulse, step, sine sweep and
 //! pseudo-random steer (ISO 14791, ISO 14793).
 
 use super::{

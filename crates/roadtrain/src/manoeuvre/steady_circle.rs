@@ -1,4 +1,4 @@
-//! ISO 14792 steady-state circular test, constant radius (standards.md §1.3).
+//! ISO 14792 steady-state circular test, constant radius (docs/standards.md).
 
 use super::{following, positive, settings, End, Manoeuvre, ManoeuvreError, Param, Run, Values};
 use crate::driver::{Path, ReferencePoint, SpeedControl, SpeedController};

@@ -150,8 +150,8 @@ pub struct MeasureValue {
     pub unit: &'static str,
     /// The value and verdict, or why there is none.
     pub outcome: Outcome,
-    /// Whether the limit is confirmed in a retrieved source (else: "to be confirmed").
-    pub limit_confirmed: bool,
+    /// Where the limit's value stands.
+    pub limit_source: levels::LimitSource,
     /// The manoeuvre it comes from (`static` for SRT).
     pub manoeuvre: &'static str,
     /// How it was obtained, in one line.
@@ -567,7 +567,7 @@ impl Assessment {
                     name: d.name,
                     unit: d.unit,
                     outcome,
-                    limit_confirmed: levels::confirmed(d.id),
+                    limit_source: levels::source(d.id),
                     manoeuvre: d.manoeuvre,
                     how,
                 })

@@ -1,4 +1,4 @@
-//! Yaw damping coefficient from the free decay after a pulse steer (standards.md §2.3.9;
+//! Yaw damping coefficient from the free decay after a pulse steer (docs/measures.md;
 //! NTC PBS 2008 YDC, ISO 14791).
 //!
 //! Successive extremes of an articulation angle, half a period apart with alternating sign,

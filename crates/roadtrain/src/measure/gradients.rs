@@ -1,5 +1,5 @@
 //! Steady-state gradients from a constant-radius circle with rising speed (ISO 14792;
-//! standards.md §1.3): understeer gradient U = dδ/da_y − d(L/R)/da_y (the second term is zero
+//! docs/standards.md): understeer gradient U = dδ/da_y − d(L/R)/da_y (the second term is zero
 //! at constant radius) and each articulation angle's gradient dφ_j/da_y, by least squares over
 //! a range of lateral acceleration.
 

@@ -1,6 +1,7 @@
-//! Limits: the Australian PBS levels 1–4 and the EU ring (standards.md §2.2, §1.6). PBS
-//! thresholds marked \[M\] in standards.md are remembered, not confirmed in a retrieved copy of
-//! the NTC rules; [`confirmed`] says which limits are.
+//! Limits: the Australian PBS levels 1–4 and the EU ring (`docs/standards.md`). The NTC rules'
+//! own tables could not be read; the PBS thresholds agree with a secondary source, a PBS
+//! assessment post-processor that cites the rules' clauses, except the semitrailer frontal
+//! swings; [`source`] says where each limit stands.
 
 /// How a measure is judged.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,41 +55,63 @@ impl Limit {
     }
 }
 
-/// PBS low-speed swept path, levels 1–4 \[m\] \[M\].
+/// PBS low-speed swept path, levels 1–4 \[m\] .
 pub const LSSP: Limit = Limit::LevelsAtMost([7.4, 8.7, 10.6, 13.7]);
-/// PBS frontal swing of a prime mover (truck) \[m\] \[M\].
+/// PBS frontal swing of a prime mover (truck) \[m\] .
 pub const FRONTAL_SWING: Limit = Limit::AtMost(0.7);
-/// PBS frontal swing of a semitrailer: maximum of difference \[m\] \[M\].
+/// PBS frontal swing of a semitrailer: maximum of difference \[m\] .
 pub const FRONTAL_SWING_MOD: Limit = Limit::AtMost(0.4);
-/// PBS frontal swing of a semitrailer: difference of maxima \[m\] \[M\].
+/// PBS frontal swing of a semitrailer: difference of maxima \[m\] .
 pub const FRONTAL_SWING_DOM: Limit = Limit::AtMost(0.2);
-/// PBS tail swing, levels 1–4 \[m\] \[M\].
+/// PBS tail swing, levels 1–4 \[m\] .
 pub const TAIL_SWING: Limit = Limit::LevelsAtMost([0.30, 0.35, 0.35, 0.50]);
-/// PBS steer-tyre friction demand \[-\] \[M\].
+/// PBS steer-tyre friction demand \[-\] .
 pub const STEER_TYRE_FRICTION: Limit = Limit::AtMost(0.80);
-/// PBS static rollover threshold \[g\] \[M\].
+/// PBS static rollover threshold \[g\] .
 pub const SRT: Limit = Limit::AtLeast(0.35);
-/// PBS rearward amplification: ≤ 5.7 × SRT of the rearmost roll-coupled unit (in g) \[M\].
+/// PBS rearward amplification: ≤ 5.7 × SRT of the rearmost roll-coupled unit (in g) .
 pub fn rearward_amplification(srt_g: f64) -> Limit {
     Limit::AtMost(5.7 * srt_g)
 }
-/// PBS high-speed transient off-tracking, levels 1–4 \[m\] \[M\].
+/// PBS high-speed transient off-tracking, levels 1–4 \[m\] .
 pub const HSTO: Limit = Limit::LevelsAtMost([0.6, 0.8, 1.0, 1.2]);
-/// PBS yaw damping coefficient \[-\] \[M\].
+/// PBS yaw damping coefficient \[-\] .
 pub const YAW_DAMPING: Limit = Limit::AtLeast(0.15);
 /// EU ring: inner radius \[m\] (97/27/EC).
 pub const EU_INNER_RADIUS: Limit = Limit::AtLeast(5.30);
 /// EU ring: outer radius \[m\] (97/27/EC).
 pub const EU_OUTER_RADIUS: Limit = Limit::AtMost(12.50);
-/// EU ring: swing-out beyond the entry tangent \[m\] (StVZO §32d; the same in EU 1230/2012 \[M\]).
+/// EU ring: swing-out beyond the entry tangent \[m\] (StVZO §32d; the same in EU 1230/2012 ).
 pub const EU_TAIL_SWING: Limit = Limit::AtMost(0.80);
 
-/// Whether a limit's value was confirmed in a retrieved source (standards.md tags \[S\]): the
-/// EU ring's radii and annulus (97/27/EC, StVZO §32d) and its 0.80 m swing-out (StVZO §32d)
-/// are; the PBS thresholds are \[M\].
-pub fn confirmed(id: &str) -> bool {
-    matches!(
-        id,
-        "eu_ring_inner_radius" | "eu_ring_outer_radius" | "eu_ring_annulus" | "eu_tail_swing"
-    )
+/// Where a limit's value stands (`docs/standards.md`, "Sources").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LimitSource {
+    /// Read in the regulation itself (the EU ring: 96/53/EC Annex I 1.5, 97/27/EC Annex I 7.6.1).
+    Primary,
+    /// The rules' tables could not be read, but a public assessor's tool that cites them gives
+    /// the same value (the PBS thresholds).
+    Secondary,
+    /// No source read agrees (the semitrailer MoD/DoM; the EU 0.80 m swing-out for lorries).
+    ToBeConfirmed,
+}
+
+impl LimitSource {
+    /// In words, for reports and summary.json.
+    pub fn words(self) -> &'static str {
+        match self {
+            LimitSource::Primary => "primary source",
+            LimitSource::Secondary => "secondary source",
+            LimitSource::ToBeConfirmed => "to be confirmed",
+        }
+    }
+}
+
+/// Where the limit of measure `id` stands.
+pub fn source(id: &str) -> LimitSource {
+    match id {
+        "eu_ring_inner_radius" | "eu_ring_outer_radius" | "eu_ring_annulus" => LimitSource::Primary,
+        "frontal_swing_mod" | "frontal_swing_dom" | "eu_tail_swing" => LimitSource::ToBeConfirmed,
+        _ => LimitSource::Secondary,
+    }
 }

@@ -1,5 +1,5 @@
 //! Performance measures, read from recorded trajectories (never re-running physics), each in
-//! a small file citing the standard (`shared/design/standards.md` §2.3 numbering).
+//! a small file citing the standard (`docs/measures.md`).
 //!
 //! [`Geometry`] turns the recorded unit positions into world positions of body corners and
 //! tyre edges; the measure files use it. [`levels`] holds the PBS and EU limits.

@@ -1,4 +1,4 @@
-//! Steady off-tracking (standards.md §3.1.1, §3.1.4; RTAC high-speed off-tracking): the
+//! Steady off-tracking (docs/validation.md, closed forms C1 and C4; RTAC high-speed off-tracking): the
 //! difference between the path radii of the steer-axle centre and the last unit's rearmost
 //! axle centre, in a steady turn about a known centre.
 

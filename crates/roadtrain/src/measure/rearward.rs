@@ -1,5 +1,5 @@
 //! Rearward amplification and high-speed transient off-tracking of a lane change
-//! (standards.md §2.3.7–2.3.8; SAE J2179, NTC PBS 2008, ISO 14791).
+//! (docs/measures.md; SAE J2179, NTC PBS 2008, ISO 14791).
 
 use super::{peak, Geometry};
 use crate::trajectory::Trajectory;

@@ -1,4 +1,4 @@
-//! EU turning circle (standards.md §1.6; Directive 97/27/EC Annex I §7.6, 96/53/EC, StVZO
+//! EU turning circle (docs/standards.md; Directive 97/27/EC Annex I §7.6, 96/53/EC, StVZO
 //! §32d): the swept annulus of a 360° turn with the outer front corner on R = 12.5 m.
 
 use super::Geometry;

@@ -1,8 +1,8 @@
-//! Static rollover threshold (standards.md §2.3.6; NTC PBS 2008 SRT), from the quasi-static
+//! Static rollover threshold (docs/measures.md; NTC PBS 2008 SRT), from the quasi-static
 //! roll model of `loads.rs`.
 //!
 //! In a steady turn every axle's lateral force is its static load × a_y/g and a coupling's
-//! lateral force its vertical load × a_y/g (standards.md §3.1.3), so each axle's side transfer
+//! lateral force its vertical load × a_y/g (docs/validation.md, closed form C3), so each axle's side transfer
 //! Δ_k grows linearly with a_y: Δ_k = a_y Δ'_k. The inner wheels of axle k lift at
 //! a_k = (N_k/2)/Δ'_k. SRT is the a_y at which every axle of the rearmost roll-coupled unit
 //! (except a steer axle) has lifted: the largest a_k among them. The model stays linear up

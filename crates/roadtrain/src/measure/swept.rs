@@ -1,4 +1,4 @@
-//! Low-speed swept path (standards.md §2.3.1; NTC PBS 2008, LSSP): the envelope of every tyre
+//! Low-speed swept path (docs/measures.md; NTC PBS 2008, LSSP): the envelope of every tyre
 //! of the combination along the manoeuvre, measured across the path the outer steer tyre's
 //! outer edge follows.
 //!

@@ -1,5 +1,5 @@
 //! Frontal swing, tail swing and steer-tyre friction demand of the PBS low-speed turn
-//! (standards.md §2.3.2–2.3.4; NTC PBS 2008).
+//! (docs/measures.md; NTC PBS 2008).
 
 use super::{Geometry, PlacedPath};
 use crate::trajectory::Trajectory;

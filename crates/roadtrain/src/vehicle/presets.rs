@@ -23,7 +23,7 @@ pub const DEFAULT: &str = "ems-truck-dolly-semitrailer";
 pub const PRESETS: &[Preset] = &[
     Preset {
         name: "ems-truck-dolly-semitrailer",
-        summary: "EMS 25.25 m / 60 t: 6x2 truck + 2-axle dolly + 3-axle semitrailer (the paper's layout; standards.md §4.2-4.4)",
+        summary: "EMS 25.25 m / 60 t: 6x2 truck + 2-axle dolly + 3-axle semitrailer (the paper's layout)",
         toml: include_str!("../../../../presets/ems-truck-dolly-semitrailer.toml"),
         axle_loads_t: &[&[7.5, 11.0, 6.5], &[6.5, 6.5], &[7.33, 7.33, 7.33]],
     },
@@ -89,7 +89,7 @@ pub const PRESETS: &[Preset] = &[
     },
     Preset {
         name: "ghandriz-a-double",
-        summary: "A-double of Ghandriz et al. 2020 (standards.md §4.6.2), 60.25 t, linear tyres",
+        summary: "A-double of Ghandriz et al. 2020, 60.25 t, linear tyres",
         toml: include_str!("../../../../presets/ghandriz-a-double.toml"),
         axle_loads_t: &[&[7.18, 10.41], &[14.66], &[6.68, 4.64], &[16.68]],
     },
