@@ -57,6 +57,19 @@ fn assess_writes_every_file_and_a_valid_summary() {
     let errors: Vec<String> = validator.iter_errors(&s).map(|e| e.to_string()).collect();
     assert!(errors.is_empty(), "{errors:?}");
     assert_eq!(s["vehicle"], "ems-truck-dolly-semitrailer");
+    // Every limit says where it stands (docs/standards.md).
+    for (id, standing) in [
+        ("lssp", "secondary source"),
+        ("rearward_amplification", "secondary source"),
+        ("frontal_swing_mod", "to be confirmed"),
+        ("eu_ring_inner_radius", "primary source"),
+        ("eu_tail_swing", "to be confirmed"),
+    ] {
+        assert_eq!(s["measures"][id]["limit_source"], standing, "{id}");
+    }
+    assert!(
+        table.contains("(limit: secondary source)") && table.contains("(limit: to be confirmed)")
+    );
     // The EMS's sway oscillates: its yaw damping is there too.
     assert!(s["measures"]["yaw_damping"]["value"].as_f64().unwrap() > 0.0);
     // The GeoJSON parses and closes its polygon.
