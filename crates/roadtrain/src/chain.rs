@@ -1,4 +1,4 @@
-//! Kinematics of the articulated chain (model.md §4.2–4.5), in the tractor frame.
+//! Kinematics of the articulated chain (docs/model.md, Kinematics), in the tractor frame.
 //!
 //! Unit 0 is the towing unit; hinge j joins unit j−1 and unit j at K_j. The generalised speeds
 //! are s = (v0, u0, ω0, φ̇1, …, φ̇_{N−1}): the velocity of the towing unit's centre of gravity
@@ -179,7 +179,7 @@ impl Chain {
         self.rear[i]
     }
 
-    /// Pose for articulation angles `phi` (`phi[j-1]` = φ_j), model.md §4.2.
+    /// Pose for articulation angles `phi` (`phi[j-1]` = φ_j; docs/model.md, Kinematics).
     pub fn pose<T: Scalar>(&self, phi: &[T], pose: &mut Pose<T>) {
         pose.n = self.n;
         pose.psi[0] = T::of(0.0);
@@ -200,7 +200,7 @@ impl Chain {
         }
     }
 
-    /// Velocities of every unit for speeds s (model.md §4.3).
+    /// Velocities of every unit for speeds s (docs/model.md, Kinematics).
     pub fn motion<T: Scalar>(&self, pose: &Pose<T>, s: &[T], motion: &mut Motion<T>) {
         let (v0, u0, w0) = (s[0], s[1], s[2]);
         motion.com_velocity[0] = [v0, u0];

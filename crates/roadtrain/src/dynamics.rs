@@ -1,4 +1,4 @@
-//! Equations of motion of the chain (model.md §4.4–4.8): M(φ) ṡ + b(φ, s) = Q, Kane's form,
+//! Equations of motion of the chain (docs/model.md, Equations of motion): M(φ) ṡ + b(φ, s) = Q, Kane's form,
 //! evaluated in the tractor frame. This is the corrected model — not the paper's Eq. (14),
 //! whose first three rows drop the trailer inertia (erratum E10).
 //!
@@ -84,7 +84,7 @@ impl Dynamics {
         self.inertia[i]
     }
 
-    /// Mass matrix M(φ) = Σ_i m_i J_Ciᵀ J_Ci + I_i w_iᵀ w_i (model.md §4.4) into `out`
+    /// Mass matrix M(φ) = Σ_i m_i J_Ciᵀ J_Ci + I_i w_iᵀ w_i (docs/model.md, Equations of motion) into `out`
     /// (its leading n × n block, n = N + 2).
     pub fn mass_matrix<T: Scalar>(&self, pose: &Pose<T>, out: &mut MassMatrix<T>) {
         let n = self.chain.n_dof();
@@ -111,7 +111,7 @@ impl Dynamics {
         }
     }
 
-    /// Bias b(φ, s) = Σ_i m_i J_Ciᵀ β_i (model.md §4.5) into `out`.
+    /// Bias b(φ, s) = Σ_i m_i J_Ciᵀ β_i (docs/model.md, Equations of motion) into `out`.
     pub fn bias<T: Scalar>(&self, pose: &Pose<T>, s: &[T], motion: &Motion<T>, out: &mut [T]) {
         let n = self.chain.n_dof();
         let mut beta = [zero(); MAX_UNITS];
@@ -127,7 +127,7 @@ impl Dynamics {
         }
     }
 
-    /// Generalised forces Q = Σ_w J_wᵀ F_w (model.md §4.6) from the per-unit resultants:
+    /// Generalised forces Q = Σ_w J_wᵀ F_w (docs/model.md, Equations of motion) from the per-unit resultants:
     /// Q_v0 = ΣF_x, Q_u0 = ΣF_y, Q_ω0 = Σ moments about C0,
     /// Q_φ̇j = −Σ_{i≥j} (moment_i − ρ_Kj × F_i).
     pub fn generalised_forces<T: Scalar>(
@@ -156,7 +156,7 @@ impl Dynamics {
         }
     }
 
-    /// Solves M ṡ = Q − b for ṡ (Cholesky), model.md §4.7. `q` holds Q on entry.
+    /// Solves M ṡ = Q − b for ṡ (Cholesky; docs/model.md, Equations of motion). `q` holds Q on entry.
     pub fn accelerations<T: Scalar>(
         &self,
         pose: &Pose<T>,
@@ -198,7 +198,7 @@ impl Dynamics {
     }
 
     /// Coupling forces Λ_j = Σ_{i≥j} (m_i a_Ci − F_i), the force unit j−1 exerts on unit j
-    /// at hinge j, tractor frame (model.md §4.8). `out[0]` is unused (zero).
+    /// at hinge j, tractor frame (docs/model.md, Equations of motion). `out[0]` is unused (zero).
     pub fn coupling_forces<T: Scalar>(
         &self,
         accelerations: &[V2<T>; MAX_UNITS],

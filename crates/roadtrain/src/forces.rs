@@ -1,5 +1,5 @@
 //! Wheel kinematics and tyre forces: from the pose and motion of the chain to the force on
-//! every tyre and the resultant on every unit (model.md §4.2, §4.3 and §4.6).
+//! every tyre and the resultant on every unit (docs/model.md, Kinematics, Equations of motion).
 //!
 //! For each wheel w on unit i with road-wheel angle δ_w: contact p_w = pivot + offset·(−sin δ,
 //! cos δ) in the unit frame; contact velocity V_w in the wheel frame R(ψ_i + δ_w)ᵀ V_w gives

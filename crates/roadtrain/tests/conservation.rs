@@ -1,4 +1,4 @@
-//! Free coasting of the seed chain with every tyre force off (model.md §4.8, §6.3): kinetic
+//! Free coasting of the seed chain with every tyre force off (crates/roadtrain/tests/data/eom-fixtures.json): kinetic
 //! energy, world linear momentum and angular momentum about the world origin are conserved;
 //! RK4 converges at 4th order; our Dormand–Prince agrees with the `differential-equations`
 //! crate's DOPRI5 and with the fixture's DOP853 end state.

@@ -1,4 +1,4 @@
-//! Equations of motion against the sympy fixtures (tests/data/eom-fixtures.json, model.md §6):
+//! Equations of motion against the sympy fixtures (tests/data/eom-fixtures.json):
 //! M, bias, Q and ṡ to 1e-9 relative for the three seed states (through the `seed-fixture`
 //! preset) and the N = 4 chain (built from the fixture's own layout); contact points and
 //! contact velocities in the wheel frames; coupling forces; and the paper's printed
@@ -254,7 +254,7 @@ fn seed_cases_match_the_fixtures() {
             1e-12,
         );
 
-        // Coupling forces (model.md §4.8).
+        // Coupling forces (docs/model.md, Equations of motion).
         let cf = &ex["coupling_forces"];
         assert_close(
             &format!("{label} Λ1"),

@@ -1,8 +1,8 @@
-//! The vehicle: a combination of N ≥ 1 rigid units joined by yaw hinges (model.md §4.1).
+//! The vehicle: a combination of N ≥ 1 rigid units joined by yaw hinges (docs/model.md, Frames and state).
 //!
 //! [`spec`] is the file format; [`Combination`] is the validated, simulation-ready form in
 //! which every station is relative to its unit's centre of gravity, x forward, y left
-//! (model.md §1.1). [`load`] reads and validates TOML; [`presets`] are the shipped files.
+//! (docs/model.md, the paper's letters). [`load`] reads and validates TOML; [`presets`] are the shipped files.
 
 pub mod edit;
 pub mod load;
@@ -185,7 +185,7 @@ pub enum Side {
 }
 
 impl Side {
-    /// +1 for left, −1 for right (model.md §4.1 σ_w).
+    /// +1 for left, −1 for right (docs/model.md, Frames and state σ_w).
     pub fn sign(self) -> f64 {
         match self {
             Side::Left => 1.0,
@@ -209,7 +209,7 @@ pub struct Wheel {
     pub pivot: [f64; 2],
     /// Offset of the contact point from the pivot along the wheel's own lateral axis \[m\]:
     /// side × (scrub radius ± half the twin spacing). Contact = pivot + offset·(−sin δ, cos δ)
-    /// (model.md §4.2).
+    /// (docs/model.md, Kinematics).
     pub lateral_offset: f64,
     /// Static vertical load on this tyre \[N\].
     pub static_load: f64,

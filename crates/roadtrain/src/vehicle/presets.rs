@@ -95,7 +95,7 @@ pub const PRESETS: &[Preset] = &[
     },
     Preset {
         name: "seed-fixture",
-        summary: "the parameter set of the equation-of-motion fixtures (model.md §6.1): tractor + dolly + semitrailer",
+        summary: "the parameter set of the equation-of-motion fixtures (crates/roadtrain/tests/data/eom-fixtures.json): tractor + dolly + semitrailer",
         toml: include_str!("../../../../presets/seed-fixture.toml"),
         axle_loads_t: &[],
     },
