@@ -184,7 +184,9 @@ fn chromium() -> Option<&'static str> {
             std::env::var_os("ROADTRAIN_REQUIRE_BROWSER").is_none(),
             "ROADTRAIN_REQUIRE_BROWSER is set but no Chromium was found"
         );
-        eprintln!("skipped: no Chromium on this machine (apt-get install chromium)");
+        eprintln!(
+            "!!! SKIPPED: the report's browser test needs Chromium, which this machine lacks (apt-get install chromium); .ci/run requires it"
+        );
     }
     found
 }
