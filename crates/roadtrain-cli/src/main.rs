@@ -368,11 +368,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
             } else {
                 let dir = output::OutDir::create(&out)?;
                 let summary = sweep::sweep(&plan, dir.path())?;
-                let built = dir_name(&dir);
                 dir.commit()?;
-                summary.replace(&built, &out.display().to_string())
+                summary
             };
-            eprintln!("{summary} ({:.1} s)", start.elapsed().as_secs_f64());
+            eprintln!(
+                "{summary} in {} ({:.1} s)",
+                out.display(),
+                start.elapsed().as_secs_f64()
+            );
             Ok(ExitCode::SUCCESS)
         }
         Command::Compare { vehicles, out } => {
@@ -447,11 +450,6 @@ fn say(text: &str) -> Result<()> {
     out.write_all(text.as_bytes())
         .and_then(|()| out.flush())
         .context("cannot write to standard output")
-}
-
-/// The directory an [`output::OutDir`] is being built in, as messages show it.
-fn dir_name(dir: &output::OutDir) -> String {
-    dir.path().display().to_string()
 }
 
 /// A vehicle file's text, the name it is reported under, and the directory its tyre files

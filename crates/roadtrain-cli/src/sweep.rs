@@ -289,7 +289,8 @@ fn sensitivity_csv(
     (out, tornado)
 }
 
-/// Runs the plan and writes its files into `dir`; returns a summary line.
+/// Runs the plan and writes its files into `dir`; returns a summary line (without the
+/// directory, which the caller names: `dir` may be a temporary one).
 pub fn sweep(plan: &Plan, dir: &Path) -> Result<String> {
     let tyres = |f: &str| plan.source.tyre(f);
     sweep::check_keys(&plan.source.text, &plan.source.file, &tyres, &plan.vary)?;
@@ -341,11 +342,10 @@ pub fn sweep(plan: &Plan, dir: &Path) -> Result<String> {
         plots(dir, &plan.vary, &cases, &rows, &cols)?;
     }
     Ok(format!(
-        "{} of {total} cases run{}, {failed} failed; {name} in {}",
+        "{} of {total} cases run{}, {failed} failed; {name}",
         cases.len(),
         plan.shard
             .map_or(String::new(), |(k, n)| format!(" (shard {k} of {n})")),
-        dir.display()
     ))
 }
 

@@ -244,6 +244,16 @@ impl Checker<'_> {
         self.warnings.push(e);
     }
 
+    /// Checks every optional field `(key, value, what, range)` of the table at `path` that the
+    /// file gives.
+    fn plausible_optional(&mut self, path: &str, fields: &[(&str, Option<f64>, &str, Plausible)]) {
+        for &(key, v, what, range) in fields {
+            if let Some(v) = v {
+                self.plausible(&format!("{path}.{key}"), v, what, range);
+            }
+        }
+    }
+
     /// Checks `v` against its plausible range, unless `path` already broke a rule.
     fn plausible(&mut self, path: &str, v: f64, what: &str, range: Plausible) {
         if !v.is_finite() || self.errors.iter().any(|e| e.path == path) {
@@ -596,11 +606,7 @@ fn validate_plausibility(spec: &VehicleSpec, ctx: &mut Checker) {
                 ),
                 ("load_share", a.load_share, "the load share", LOAD_SHARE),
             ];
-            for (key, v, what, range) in optional {
-                if let Some(v) = v {
-                    ctx.plausible(&format!("{p}.{key}"), v, what, range);
-                }
-            }
+            ctx.plausible_optional(&p, &optional);
             let t = a.tyre.spec();
             let p = format!("{p}.tyre");
             if t.model == TyreModelKind::MagicFormula {
@@ -645,11 +651,7 @@ fn validate_plausibility(spec: &VehicleSpec, ctx: &mut Checker) {
                 ),
                 ("width_m", t.width_m, "the tyre width", TYRE_WIDTH),
             ];
-            for (key, v, what, range) in optional {
-                if let Some(v) = v {
-                    ctx.plausible(&format!("{p}.{key}"), v, what, range);
-                }
-            }
+            ctx.plausible_optional(&p, &optional);
             ctx.plausible(
                 &format!("{p}.spin_inertia_kg_m2"),
                 t.spin_inertia_kg_m2,
