@@ -7,7 +7,9 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use roadtrain::measure::assessment::{Assessment, ManoeuvreRun, MeasureValue, Outcome, MANOEUVRES};
+use roadtrain::measure::assessment::{
+    plan, AssessSettings, Assessment, ManoeuvreRun, MeasureValue, Outcome,
+};
 use roadtrain::measure::levels::LimitSource;
 use roadtrain::vehicle::Combination;
 use serde_json::{json, Map, Value};
@@ -17,9 +19,43 @@ use crate::{output, report, stability, svg};
 /// One manoeuvre's run and result.
 pub type Done = ManoeuvreRun;
 
-/// Runs the assessment of `c` into `dir`.
-pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
-    let bar = ProgressBar::new(MANOEUVRES.len() as u64).with_style(
+/// What an assessment was run on and how, for the record in summary.json and the report: the
+/// vehicle file's name and full text, and the settings.
+pub struct Record<'a> {
+    /// The vehicle file as named on the command line (`presets/NAME.toml` for a preset).
+    pub file: &'a str,
+    /// Its full text.
+    pub text: &'a str,
+    /// The assessment's settings.
+    pub settings: AssessSettings,
+}
+
+impl Record<'_> {
+    /// SHA-256 of the vehicle file's text, in hex.
+    pub fn sha256(&self) -> String {
+        use sha2::{Digest, Sha256};
+        Sha256::digest(self.text.as_bytes())
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
+
+    /// The settings as summary.json records them (what `--replay` reads back).
+    pub fn settings_json(&self) -> Value {
+        let s = &self.settings;
+        json!({
+            "rules": s.rules.set.name(),
+            "level": s.rules.level,
+            "mu": s.mu,
+            "direction": s.direction.name(),
+        })
+    }
+}
+
+/// Runs the assessment of `c` into `dir`, as `record` says.
+pub fn assess(c: &Combination, dir: &Path, record: &Record) -> Result<Assessment> {
+    let settings = &record.settings;
+    let bar = ProgressBar::new(plan(settings).len() as u64).with_style(
         ProgressStyle::with_template(
             "{spinner} {msg:<22} [{bar:30}] {pos}/{len} manoeuvres, {elapsed}",
         )
@@ -30,7 +66,7 @@ pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
     // The manoeuvres and the linear stability study (20–140 km/h) run side by side.
     let speeds: Vec<f64> = (2..=14).map(|k| 10.0 * k as f64).collect();
     let (done, study) = rayon::join(
-        || run_manoeuvres(c, &bar),
+        || run_manoeuvres(c, settings, &bar),
         || stability::study(c, &speeds, 80.0, 0.0),
     );
     bar.finish_and_clear();
@@ -41,16 +77,24 @@ pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
     if let Err(e) = &study {
         eprintln!("warning: no stability study for {}: {e}", c.name);
     }
-    let assessment = Assessment::of_runs(c, &done);
+    let assessment = Assessment::judged(c, &done, settings);
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
     for d in &done {
-        output::write_csv(&dir.join(format!("{}.csv", d.name)), &d.trajectory)?;
-        output::write_events(&dir.join(format!("{}.events.csv", d.name)), &d.trajectory)?;
+        let stem = d.stem(settings);
+        output::write_csv(&dir.join(format!("{stem}.csv")), &d.trajectory)?;
+        output::write_events(&dir.join(format!("{stem}.events.csv")), &d.trajectory)?;
     }
+    // The pictures show the first direction's runs (left turns unless only right ones ran).
+    let first = settings.direction.signs()[0];
+    let pictured: Vec<Done> = done
+        .iter()
+        .filter(|d| d.direction == first)
+        .cloned()
+        .collect();
     for (name, swept) in &assessment.swept {
         output::write_text(
             &dir.join(format!("swept-path-{name}.svg")),
-            &report::swept_svg(c, swept, done.iter().find(|d| d.name == *name)),
+            &report::swept_svg(c, swept, pictured.iter().find(|d| d.name == *name)),
         )?;
         output::write_text(
             &dir.join(format!("swept-path-{name}.geojson")),
@@ -69,21 +113,25 @@ pub fn assess(c: &Combination, dir: &Path) -> Result<Assessment> {
     };
     output::write_text(
         &dir.join("summary.json"),
-        &serde_json::to_string_pretty(&summary(c, &assessment, &done, study.is_ok()))?,
+        &serde_json::to_string_pretty(&summary(c, &assessment, &done, study.is_ok(), record))?,
     )?;
     output::write_text(
         &dir.join("report.html"),
-        &report::html(c, &assessment, &done, &section),
+        &report::html(c, &assessment, &pictured, &section, record),
     )?;
     Ok(assessment)
 }
 
 /// Runs the assessment's manoeuvres in parallel, ticking `bar`.
-pub fn run_manoeuvres(c: &Combination, bar: &ProgressBar) -> Result<Vec<Done>> {
-    let done: Vec<Result<Done>> = MANOEUVRES
+pub fn run_manoeuvres(
+    c: &Combination,
+    settings: &AssessSettings,
+    bar: &ProgressBar,
+) -> Result<Vec<Done>> {
+    let done: Vec<Result<Done>> = plan(settings)
         .par_iter()
         .progress_with(bar.clone())
-        .map(|&name| Ok(ManoeuvreRun::new(c, name)?))
+        .map(|&(name, sign)| Ok(ManoeuvreRun::with(c, name, settings, sign)?))
         .collect();
     done.into_iter().collect()
 }
@@ -91,15 +139,18 @@ pub fn run_manoeuvres(c: &Combination, bar: &ProgressBar) -> Result<Vec<Done>> {
 /// One measure as the summary's object.
 fn measure_json(m: &MeasureValue) -> Value {
     let v = m.verdict();
-    let (status, why) = match &m.outcome {
-        Outcome::Measured { .. } => ("measured", Value::Null),
-        Outcome::DidNotComplete(e) => ("did_not_complete", json!(e.to_string())),
-        Outcome::NotMeasured { why } => ("not_measured", json!(why)),
+    let (status, why, bound) = match &m.outcome {
+        Outcome::Measured { .. } => ("measured", Value::Null, Value::Null),
+        Outcome::AtLeast { lower, why, .. } => ("at_least", json!(why), json!(lower)),
+        Outcome::DidNotComplete(e) => ("did_not_complete", json!(e.to_string()), Value::Null),
+        Outcome::NotMeasured { why } => ("not_measured", json!(why), Value::Null),
+        Outcome::Implausible { value, why } => ("implausible", json!(why), json!(value)),
     };
     json!({
         "status": status,
         "why": why,
         "value": m.value(),
+        "bound": bound,
         "unit": m.unit,
         "limit": v.limit,
         "level": v.level,
@@ -113,7 +164,13 @@ fn measure_json(m: &MeasureValue) -> Value {
 }
 
 /// The summary document (`docs/summary.schema.json`).
-pub fn summary(c: &Combination, a: &Assessment, done: &[Done], stability: bool) -> Value {
+pub fn summary(
+    c: &Combination,
+    a: &Assessment,
+    done: &[Done],
+    stability: bool,
+    record: &Record,
+) -> Value {
     let mut measures = Map::new();
     for m in &a.measures {
         measures.insert(m.id.to_string(), measure_json(m));
@@ -121,20 +178,37 @@ pub fn summary(c: &Combination, a: &Assessment, done: &[Done], stability: bool) 
     let mut manoeuvres = Map::new();
     for d in done {
         let t = &d.trajectory;
+        let stem = d.stem(&record.settings);
         manoeuvres.insert(
-            d.name.to_string(),
+            stem.clone(),
             json!({
-                "csv": format!("{}.csv", d.name),
-                "events_csv": format!("{}.events.csv", d.name),
+                "csv": format!("{stem}.csv"),
+                "events_csv": format!("{stem}.events.csv"),
+                "direction": if d.direction > 0.0 { "left" } else { "right" },
                 "duration_s": t.stop_time,
                 "stop": t.stop.to_string(),
                 "events": t.events.iter().map(|e| json!({"t_s": e.time, "event": e.what})).collect::<Vec<_>>(),
             }),
         );
     }
+    let rules = record.settings.rules;
     json!({
         "vehicle": c.name,
         "complete": a.complete(),
+        "plausible": !a.implausible(),
+        "rules": {
+            "name": rules.set.name(),
+            "title": rules.set.title(),
+            "level": rules.level,
+        },
+        "settings": record.settings_json(),
+        "vehicle_file": {
+            "file": record.file,
+            "sha256": record.sha256(),
+            "text": record.text,
+        },
+        "program": {"name": "roadtrain", "version": env!("CARGO_PKG_VERSION")},
+        "date": chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true),
         "description": c.description,
         "measures": measures,
         "manoeuvres": manoeuvres,
@@ -154,7 +228,7 @@ pub fn table(a: &Assessment) -> String {
             format!("{}", (l * 1000.0).round() / 1000.0)
         });
         let level = v.level.map_or("–".to_string(), |l| format!("L{l}"));
-        let value = m.value().map_or("–".to_string(), |x| format!("{x:.3}"));
+        let value = m.value_text(3);
         let note = match &m.outcome {
             Outcome::Measured { .. }
                 if v.limit.is_some() && m.limit_source != LimitSource::Primary =>
@@ -165,7 +239,8 @@ pub fn table(a: &Assessment) -> String {
             Outcome::DidNotComplete(e) => {
                 format!(" ({}: {} at t = {:.3} s)", m.manoeuvre, e.reason, e.time)
             }
-            Outcome::NotMeasured { why } => format!(" ({why})"),
+            Outcome::AtLeast { why, .. } | Outcome::NotMeasured { why } => format!(" ({why})"),
+            Outcome::Implausible { why, .. } => format!(" ({why})"),
         };
         s.push_str(&format!(
             "{:<44} {value:>10} {:<11} {:>8} {:>5}  {}{note}\n",

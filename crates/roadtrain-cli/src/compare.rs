@@ -8,7 +8,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
-use roadtrain::measure::assessment::{Assessment, MeasureValue, Outcome};
+use roadtrain::measure::assessment::{AssessSettings, Assessment, MeasureValue, Outcome};
 use roadtrain::measure::SweptPath;
 use roadtrain::stability::{least_damped, linearise, OperatingPoint};
 use roadtrain::vehicle::Combination;
@@ -30,15 +30,15 @@ pub struct Entry {
     pub damping_88: Option<f64>,
 }
 
-/// Assesses every vehicle (in parallel).
-pub fn run(vehicles: &[(String, Combination)]) -> Result<Vec<Entry>> {
+/// Assesses every vehicle (in parallel), each judged by `settings` against its own limits.
+pub fn run(vehicles: &[(String, Combination)], settings: &AssessSettings) -> Result<Vec<Entry>> {
     let bar = ProgressBar::hidden();
     vehicles
         .par_iter()
         .map(|(label, c)| {
-            let done =
-                assess::run_manoeuvres(c, &bar).with_context(|| format!("assessing `{label}`"))?;
-            let assessment = Assessment::of_runs(c, &done);
+            let done = assess::run_manoeuvres(c, settings, &bar)
+                .with_context(|| format!("assessing `{label}`"))?;
+            let assessment = Assessment::judged(c, &done, settings);
             let damping_88 = linearise(c, OperatingPoint::straight(88.0 / 3.6))
                 .and_then(|l| l.modes())
                 .ok()
@@ -76,7 +76,7 @@ fn verdict(m: &MeasureValue) -> &'static str {
 
 /// The value to three decimals, or "–" without one.
 fn value3(m: &MeasureValue) -> String {
-    m.value().map_or("–".to_string(), |v| format!("{v:.3}"))
+    m.value_text(3)
 }
 
 /// The side-by-side table for the terminal.

@@ -18,6 +18,8 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use roadtrain::driver::{PathFollower, ReferencePoint, SpeedControl};
 use roadtrain::manoeuvre;
+use roadtrain::measure::assessment::{AssessSettings, Direction};
+use roadtrain::measure::rules::{RuleSet, Rules};
 use roadtrain::number::short;
 use roadtrain::sim::{output_columns, simulate_streaming, Inputs, Method, Settings};
 use roadtrain::trajectory::StopReason;
@@ -47,6 +49,12 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "assessment")]
         out: PathBuf,
+        #[command(flatten)]
+        judge: JudgeArgs,
+        /// Re-run the assessment recorded in a summary.json: its vehicle text and settings
+        /// (no vehicle and no settings flags with it).
+        #[arg(long, value_name = "SUMMARY_JSON", conflicts_with = "vehicle")]
+        replay: Option<PathBuf>,
     },
     /// Linear stability of a vehicle: modes of straight running against speed (with the
     /// hinge that dominates each), the critical speed, rearward amplification against steer
@@ -111,6 +119,8 @@ enum Command {
         /// Output directory.
         #[arg(long, default_value = "comparison")]
         out: PathBuf,
+        #[command(flatten)]
+        judge: JudgeArgs,
     },
     /// List the shipped presets, one line each.
     Presets,
@@ -119,6 +129,84 @@ enum Command {
         /// Preset name (see `roadtrain presets`).
         name: String,
     },
+}
+
+/// How an assessment is run and judged.
+#[derive(clap::Args)]
+struct JudgeArgs {
+    /// Rule set the measures are judged by: `pbs` (Australian PBS levels 1–4), `nordic-draft`
+    /// (the Swedish draft requirements) or `eu` (the EU turning circle) [default: pbs].
+    #[arg(long, value_enum)]
+    rules: Option<RulesArg>,
+    /// PBS level 1–4 the assessment aims at: level-graded measures pass when they meet it
+    /// [default: the best level each meets].
+    #[arg(long, allow_negative_numbers = true)]
+    level: Option<i64>,
+    /// Road friction scale on every tyre for every manoeuvre (1 = the vehicle file's road)
+    /// [default: 1].
+    #[arg(long, allow_negative_numbers = true)]
+    mu: Option<f64>,
+    /// Which way the turns go; `both` runs each manoeuvre both ways and keeps the worse
+    /// [default: left].
+    #[arg(long, value_enum)]
+    direction: Option<DirectionArg>,
+}
+
+impl JudgeArgs {
+    /// Whether any setting was given.
+    fn any(&self) -> bool {
+        self.rules.is_some()
+            || self.level.is_some()
+            || self.mu.is_some()
+            || self.direction.is_some()
+    }
+
+    /// The settings, validated.
+    fn settings(&self) -> Result<AssessSettings> {
+        let set = match self.rules.unwrap_or(RulesArg::Pbs) {
+            RulesArg::Pbs => RuleSet::Pbs,
+            RulesArg::NordicDraft => RuleSet::NordicDraft,
+            RulesArg::Eu => RuleSet::Eu,
+        };
+        let level = match self.level {
+            None => None,
+            Some(l) => Some(
+                u8::try_from(l)
+                    .ok()
+                    .filter(|l| (1..=4).contains(l))
+                    .ok_or_else(|| anyhow::anyhow!("--level {l}: PBS levels are 1, 2, 3 and 4"))?,
+            ),
+        };
+        let rules = Rules::new(set, level).map_err(anyhow::Error::msg)?;
+        let mu = match self.mu {
+            None => 1.0,
+            Some(m) => within("--mu", m, (0.05, 3.0), "")?,
+        };
+        let direction = match self.direction.unwrap_or(DirectionArg::Left) {
+            DirectionArg::Left => Direction::Left,
+            DirectionArg::Right => Direction::Right,
+            DirectionArg::Both => Direction::Both,
+        };
+        Ok(AssessSettings {
+            rules,
+            mu,
+            direction,
+        })
+    }
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum RulesArg {
+    Pbs,
+    NordicDraft,
+    Eu,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum DirectionArg {
+    Left,
+    Right,
+    Both,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -249,11 +337,31 @@ fn run(cli: Cli) -> Result<ExitCode> {
             None => bail!("no preset `{name}` (see `roadtrain presets`)"),
         },
         Command::Simulate(args) => simulate_command(*args),
-        Command::Assess { vehicle, out } => {
-            let c = load_vehicle(vehicle.as_deref())?;
+        Command::Assess {
+            vehicle,
+            out,
+            judge,
+            replay,
+        } => {
+            let (source, settings) = match &replay {
+                Some(summary) => {
+                    if judge.any() {
+                        bail!("--replay takes the settings recorded in `{}`: give no --rules, --level, --mu or --direction with it", summary.display());
+                    }
+                    replayed(summary)?
+                }
+                None => (VehicleSource::open(vehicle.as_deref())?, judge.settings()?),
+            };
+            let c = source.build(&source.text)?;
+            warn_about(&c);
             let start = std::time::Instant::now();
             let dir = output::OutDir::create(&out)?;
-            let a = assess::assess(&c, dir.path())?;
+            let record = assess::Record {
+                file: &source.file,
+                text: &source.text,
+                settings,
+            };
+            let a = assess::assess(&c, dir.path(), &record)?;
             dir.commit()?;
             say(&assess::table(&a))?;
             eprintln!(
@@ -264,6 +372,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
             );
             if !a.complete() {
                 eprintln!("error: the assessment is incomplete: some manoeuvres did not complete, so their measures have no value and no verdict");
+                return Ok(ExitCode::from(INCOMPLETE));
+            }
+            if a.implausible() {
+                eprintln!("error: a measure lies beyond its physical bound (see the table): a data or model error, not a verdict");
                 return Ok(ExitCode::from(INCOMPLETE));
             }
             Ok(ExitCode::SUCCESS)
@@ -378,7 +490,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
             );
             Ok(ExitCode::SUCCESS)
         }
-        Command::Compare { vehicles, out } => {
+        Command::Compare {
+            vehicles,
+            out,
+            judge,
+        } => {
+            let settings = judge.settings()?;
             let names: Vec<String> = if vehicles.len() == 1 && vehicles[0] == "all" {
                 presets::PRESETS
                     .iter()
@@ -396,7 +513,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 .map(|n| Ok((n.clone(), load_vehicle(Some(n))?)))
                 .collect::<Result<Vec<_>>>()?;
             let start = std::time::Instant::now();
-            let entries = compare::run(&vehicles)?;
+            let entries = compare::run(&vehicles, &settings)?;
             let dir = output::OutDir::create(&out)?;
             compare::write(&entries, dir.path())?;
             dir.commit()?;
@@ -511,6 +628,56 @@ impl VehicleSource {
             self.tyre(f)
         })?)
     }
+}
+
+/// The vehicle text and settings recorded in an assessment's summary.json; tyre files are
+/// looked up beside it, then among the shipped ones.
+fn replayed(summary: &Path) -> Result<(VehicleSource, AssessSettings)> {
+    let text = text::read(summary)?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("`{}` is not JSON", summary.display()))?;
+    let field = |path: &[&str]| -> Result<&serde_json::Value> {
+        path.iter().try_fold(&v, |v, k| v.get(k)).ok_or_else(|| {
+            anyhow::anyhow!(
+                "`{}`: no `{}`: not the summary.json of `roadtrain assess` 0.1 or later",
+                summary.display(),
+                path.join(".")
+            )
+        })
+    };
+    let string = |path: &[&str]| -> Result<String> {
+        field(path)?.as_str().map(str::to_string).ok_or_else(|| {
+            anyhow::anyhow!(
+                "`{}`: `{}` must be a string",
+                summary.display(),
+                path.join(".")
+            )
+        })
+    };
+    let rules = string(&["settings", "rules"])?;
+    let direction = string(&["settings", "direction"])?;
+    let judge = JudgeArgs {
+        rules: Some(RulesArg::from_str(&rules, false).map_err(|_| {
+            anyhow::anyhow!(
+                "`{}`: settings.rules = `{rules}` is not a rule set",
+                summary.display()
+            )
+        })?),
+        level: field(&["settings", "level"])?.as_i64(),
+        mu: field(&["settings", "mu"])?.as_f64(),
+        direction: Some(DirectionArg::from_str(&direction, false).map_err(|_| {
+            anyhow::anyhow!(
+                "`{}`: settings.direction = `{direction}` is not left, right or both",
+                summary.display()
+            )
+        })?),
+    };
+    let source = VehicleSource {
+        text: string(&["vehicle_file", "text"])?,
+        file: string(&["vehicle_file", "file"])?,
+        dir: Some(summary.parent().unwrap_or(Path::new(".")).to_path_buf()),
+    };
+    Ok((source, judge.settings()?))
 }
 
 /// A preset name or a path to a TOML file; what the loader found unusual is printed as

@@ -8,7 +8,7 @@ use roadtrain::measure::{Geometry, SweptPath};
 use roadtrain::trajectory::Trajectory;
 use roadtrain::vehicle::Combination;
 
-use crate::assess::Done;
+use crate::assess::{Done, Record};
 use crate::svg::{esc, line_chart, Plan, Series, COLOURS};
 
 type Pts = Vec<(f64, f64)>;
@@ -350,7 +350,13 @@ document.querySelectorAll('.anim').forEach(function(box){
  draw(0);});})();"#;
 
 /// The report.
-pub fn html(c: &Combination, a: &Assessment, done: &[Done], stability: &str) -> String {
+pub fn html(
+    c: &Combination,
+    a: &Assessment,
+    done: &[Done],
+    stability: &str,
+    record: &Record,
+) -> String {
     let mut s = String::new();
     let _ = write!(s, "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>roadtrain assessment: {}</title><style>{STYLE}</style></head><body>", esc(&c.name));
     let _ = write!(
@@ -359,15 +365,34 @@ pub fn html(c: &Combination, a: &Assessment, done: &[Done], stability: &str) -> 
         esc(&c.name),
         esc(&c.description)
     );
+    let rules = record.settings.rules;
+    let _ = write!(
+        s,
+        r#"<table id="settings"><tbody><tr><th>rules</th><td><code>{}</code>: {}{}</td></tr><tr><th>road friction scale μ</th><td>{}</td></tr><tr><th>turns</th><td>{}</td></tr><tr><th>vehicle file</th><td><code>{}</code>, SHA-256 <code>{}</code> (full text below)</td></tr><tr><th>program</th><td>roadtrain {}, run {}</td></tr></tbody></table>"#,
+        rules.set.name(),
+        esc(rules.set.title()),
+        rules
+            .level
+            .map_or(String::new(), |l| format!("; aimed at level {l}")),
+        record.settings.mu,
+        record.settings.direction.name(),
+        esc(record.file),
+        record.sha256(),
+        env!("CARGO_PKG_VERSION"),
+        chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true)
+    );
     s.push_str(r#"<h2 id="measures">Measures</h2><table id="measures-table"><thead><tr><th>measure</th><th>value</th><th>unit</th><th>limit</th><th>PBS level</th><th>verdict</th><th>from</th></tr></thead><tbody>"#);
     for m in &a.measures {
         let v = m.verdict();
         let (class, verdict) = match (&m.outcome, v.pass) {
-            (Outcome::DidNotComplete(e), _) => ("dnc", format!("did not complete: {e}")),
+            (Outcome::DidNotComplete(e), _) => ("dnc", e.to_string()),
             (Outcome::NotMeasured { why }, _) => ("info", format!("not measured: {why}")),
+            (Outcome::Implausible { why, .. }, _) => ("dnc", format!("data or model error: {why}")),
+            (Outcome::AtLeast { why, .. }, Some(true)) => ("pass", format!("pass: {why}")),
+            (Outcome::AtLeast { why, .. }, Some(false)) => ("fail", format!("fail: {why}")),
             (_, Some(true)) => ("pass", "pass".into()),
             (_, Some(false)) => ("fail", "fail".into()),
-            (_, None) => ("info", "–".into()),
+            (_, None) => ("info", "informative".into()),
         };
         let tbc = match m.limit_source {
             _ if v.limit.is_none() => String::new(),
@@ -379,7 +404,7 @@ pub fn html(c: &Combination, a: &Assessment, done: &[Done], stability: &str) -> 
             r#"<tr class="{class}"><td title="{}">{}</td><td class="num v">{}</td><td>{}</td><td class="num">{}{tbc}</td><td>{}</td><td class="v">{}</td><td>{}</td></tr>"#,
             esc(&m.how),
             esc(m.name),
-            m.value().map_or("–".into(), |x| format!("{x:.3}")),
+            esc(&m.value_text(3)),
             esc(m.unit),
             v.limit.map_or("–".into(), |l| format!(
                 "{}",
@@ -390,7 +415,7 @@ pub fn html(c: &Combination, a: &Assessment, done: &[Done], stability: &str) -> 
             esc(m.manoeuvre)
         );
     }
-    s.push_str("</tbody></table><p class=\"tbc\">The EU ring radii are read in the directives; the PBS thresholds agree with a secondary source (a published PBS assessment tool citing the NTC rules), except the semitrailer frontal swings, which are to be confirmed, as is the EU 0.80 m swing-out (docs/standards.md).</p>");
+    s.push_str("</tbody></table><p class=\"tbc\">The EU ring radii are read in the directives; the PBS thresholds agree with a secondary source (a published PBS assessment tool citing the NTC rules), except the semitrailer frontal swings, which are to be confirmed, as is the EU 0.80 m swing-out; the Swedish draft values are as OpenPBS publishes them (docs/standards.md). A measure without a limit under these rules is informative.</p>");
     s.push_str("<h2 id=\"vehicle\">Vehicle</h2>");
     s.push_str(&vehicle_drawing(c));
     s.push_str(stability);
@@ -418,6 +443,13 @@ pub fn html(c: &Combination, a: &Assessment, done: &[Done], stability: &str) -> 
         s.push_str(&animation(c, &d.trajectory, &id));
         s.push_str(&charts(c, &d.trajectory));
     }
+    let _ = write!(
+        s,
+        "<h2 id=\"vehicle-file\">Vehicle file</h2><p><code>{}</code>, SHA-256 <code>{}</code>: the assessment can be re-run from it (or from summary.json with <code>roadtrain assess --replay</code>).</p><pre id=\"vehicle-text\">{}</pre>",
+        esc(record.file),
+        record.sha256(),
+        esc(record.text)
+    );
     let _ = writeln!(s, "<script>{SCRIPT}</script></body></html>");
     s
 }

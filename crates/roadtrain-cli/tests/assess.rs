@@ -143,7 +143,13 @@ fn a_manoeuvre_that_does_not_complete_gives_no_verdict_and_a_failing_exit() {
                 continue;
             }
             if completed {
-                assert_eq!(v["status"], "measured", "{id}: {v}");
+                // A completed run gives a value, or says why it cannot (the lane change's
+                // steer axle missing its path on ice).
+                assert!(
+                    v["status"] == "measured"
+                        || (v["status"] == "not_measured" && v["why"].is_string()),
+                    "{id}: {v}"
+                );
             } else {
                 broken += 1;
                 assert_eq!(v["status"], "did_not_complete", "{id}");
@@ -289,4 +295,138 @@ fn the_comparison_opens_in_a_headless_browser_without_errors() {
     // Two overlays (PBS turn, EU ring) and one bar chart per measure.
     assert!(dom.matches("<svg").count() > 2 + 15, "plots missing");
     assert!(dom.contains("tractor-semitrailer-self-steering"));
+}
+
+/// Runs `roadtrain assess` with `args`, returning its exit code and stderr.
+fn assess_with(args: &[&str]) -> (Option<i32>, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .arg("assess")
+        .args(args)
+        .output()
+        .unwrap();
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into())
+}
+
+#[test]
+fn an_assessment_records_its_settings_and_replays_identically_apart_from_the_date() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = dir.path().join("first");
+    let (code, err) = assess_with(&[
+        "tractor-semitrailer",
+        "--rules",
+        "pbs",
+        "--level",
+        "2",
+        "--mu",
+        "0.9",
+        "--direction",
+        "right",
+        "--out",
+        first.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let s = summary(&first);
+    assert_eq!(s["settings"]["rules"], "pbs");
+    assert_eq!(s["settings"]["level"], 2);
+    assert_eq!(s["settings"]["mu"], 0.9);
+    assert_eq!(s["settings"]["direction"], "right");
+    assert_eq!(s["rules"]["level"], 2);
+    assert_eq!(s["program"]["version"], env!("CARGO_PKG_VERSION"));
+    // The vehicle text is the preset's, with its hash.
+    let text = s["vehicle_file"]["text"].as_str().unwrap();
+    let preset = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .args(["preset", "tractor-semitrailer"])
+        .output()
+        .unwrap();
+    assert_eq!(text.as_bytes(), preset.stdout.as_slice());
+    let hash = s["vehicle_file"]["sha256"].as_str().unwrap();
+    assert_eq!(hash.len(), 64);
+    // Level 2 judges LSSP by its 8.7 m threshold; the runs turned right.
+    assert_eq!(s["measures"]["lssp"]["limit"], 8.7);
+    assert_eq!(s["manoeuvres"]["pbs-lane-change"]["direction"], "right");
+    // The replay, from summary.json alone, gives the same document apart from the date.
+    let second = dir.path().join("second");
+    let (code, err) = assess_with(&[
+        "--replay",
+        first.join("summary.json").to_str().unwrap(),
+        "--out",
+        second.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let mut a = s.clone();
+    let mut b = summary(&second);
+    a["date"] = serde_json::Value::Null;
+    b["date"] = serde_json::Value::Null;
+    assert_eq!(a, b);
+    for csv in ["pbs-lane-change.csv", "eu-turning-circle.csv"] {
+        assert_eq!(
+            std::fs::read(first.join(csv)).unwrap(),
+            std::fs::read(second.join(csv)).unwrap(),
+            "{csv}"
+        );
+    }
+    // A replay takes no settings of its own.
+    let (code, err) = assess_with(&[
+        "--replay",
+        first.join("summary.json").to_str().unwrap(),
+        "--mu",
+        "0.5",
+        "--out",
+        dir.path().join("third").to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("--replay takes the settings"), "{err}");
+}
+
+#[test]
+fn each_rule_set_judges_its_own_measures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("eu");
+    let (code, err) = assess_with(&[
+        "tractor-semitrailer",
+        "--rules",
+        "eu",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{err}");
+    let s = summary(&out);
+    assert_eq!(s["rules"]["name"], "eu");
+    // Under the EU rules the ring is judged and the PBS measures are informative.
+    assert_eq!(s["measures"]["eu_ring_inner_radius"]["limit"], 5.3);
+    assert_eq!(
+        s["measures"]["eu_ring_inner_radius"]["limit_source"],
+        "primary source"
+    );
+    assert!(s["measures"]["lssp"]["limit"].is_null() && s["measures"]["lssp"]["pass"].is_null());
+    let out = dir.path().join("nordic");
+    let (code, err) = assess_with(&[
+        "tractor-semitrailer",
+        "--rules",
+        "nordic-draft",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(code == Some(0), "{err}");
+    let s = summary(&out);
+    assert_eq!(
+        s["measures"]["rearward_amplification_yaw_iso"]["limit"],
+        2.4
+    );
+    assert_eq!(s["measures"]["hsto_iso"]["limit"], 0.8);
+    assert!(s["measures"]["rearward_amplification"]["limit"].is_null());
+    // The draft guides the body corner, so frontal swing (from the steer tyre's path) is
+    // not measured, with why.
+    assert_eq!(s["measures"]["frontal_swing"]["status"], "not_measured");
+    // A level belongs to the PBS rules only.
+    let (code, err) = assess_with(&[
+        "--rules",
+        "eu",
+        "--level",
+        "2",
+        "--out",
+        dir.path().join("x").to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(1));
+    assert!(err.contains("levels belong to the `pbs` rules"), "{err}");
 }

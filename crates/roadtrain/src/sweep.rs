@@ -11,7 +11,9 @@
 #![deny(clippy::indexing_slicing)]
 
 use crate::manoeuvre::{self, ManoeuvreError};
-use crate::measure::assessment::{completion, run_manoeuvres, Assessment, ManoeuvreRun};
+use crate::measure::assessment::{
+    completion, run_manoeuvres, AssessSettings, Assessment, Direction, ManoeuvreRun,
+};
 use crate::number::clip;
 use crate::trajectory::Trajectory;
 use crate::vehicle::edit::{self, KeyError};
@@ -364,9 +366,9 @@ pub fn run_case(
                 spec: name.clone(),
                 message: "no such manoeuvre (see `roadtrain manoeuvres`)".into(),
             })?;
-            let run = m
+            let (run, direction) = m
                 .values(sets)
-                .and_then(|v| m.prepare(&c, &v))
+                .and_then(|v| Ok((m.prepare(&c, &v)?, v.get("direction"))))
                 .map_err(|error| SweepError::Manoeuvre {
                     case: case.index,
                     error,
@@ -374,12 +376,21 @@ pub fn run_case(
             let trajectory = crate::sim::simulate(&c, &run.inputs, &run.settings);
             vec![ManoeuvreRun {
                 name: m.name,
+                direction,
                 run,
                 trajectory,
             }]
         }
     };
-    let a = Assessment::of_runs(&c, &runs);
+    let settings = AssessSettings {
+        direction: if runs.iter().all(|r| r.direction < 0.0) {
+            Direction::Right
+        } else {
+            Direction::Left
+        },
+        ..AssessSettings::default()
+    };
+    let a = Assessment::judged(&c, &runs, &settings);
     let mut measures: Vec<(String, f64)> = a
         .measures
         .iter()

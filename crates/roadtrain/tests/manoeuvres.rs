@@ -224,23 +224,35 @@ fn eu_ring_reaches_its_steady_state() {
 #[test]
 fn pbs_lane_change_gives_the_prescribed_steer_axle_acceleration() {
     let c = ems();
-    let t = run(&c, "pbs-lane-change", &[]);
+    let m = manoeuvre::find("pbs-lane-change").unwrap();
+    let prepared = m.prepare(&c, &m.values(&[]).unwrap()).unwrap();
+    let t = roadtrain::sim::simulate(&c, &prepared.inputs, &prepared.settings);
     assert_eq!(t.stop, StopReason::EndTime);
+    // Calibrated: the steer axle's peak a_y is 0.15 g within 1 %.
     let a = peak(&t, "steer_axle_ay_m_s2");
     eprintln!(
         "PBS lane change: steer-axle peak a_y {a:.4} m/s² vs 0.15 g = {:.4}",
         0.15 * GRAVITY
     );
-    assert!((a / (0.15 * GRAVITY) - 1.0).abs() < 0.05);
-    // The path's offset is A/(2π f²) = 1.464 m; the steer axle ends on it and every unit
-    // straightens out.
+    assert!((a / (0.15 * GRAVITY) - 1.0).abs() < 0.01);
+    // The steer axle keeps to the prescribed path within the test's 30 mm.
+    let prescribed = prepared.prescribed.as_ref().expect("a prescribed path");
+    let miss = manoeuvre::steer_axle_miss(&t, prescribed, 0.5);
+    let worst = miss.iter().fold(0.0f64, |m, e| m.max(e.abs()));
+    assert!(worst < 0.030, "steer axle misses the path by {worst} m");
+    // Without the correction the plain path follower misses it by far more.
+    let plain = run(&c, "pbs-lane-change", &[("calibrate", 0.0)]);
+    let plain_miss = manoeuvre::steer_axle_miss(&plain, prescribed, 0.5);
+    assert!(plain_miss.iter().fold(0.0f64, |m, e| m.max(e.abs())) > 3.0 * worst);
+    // The path's offset is A/(2π f²) = 1.464 m at A = 0.15 g; the calibrated amplitude
+    // differs by the few per cent the transient adds to the peak, and the steer axle ends on
+    // it; every unit straightens out.
     let offset = 0.15 * GRAVITY / (std::f64::consts::TAU * 0.4 * 0.4);
     assert!(
-        (t.last("steer_axle_y_m") - offset).abs() < 0.02,
+        (t.last("steer_axle_y_m") / offset - 1.0).abs() < 0.04,
         "{}",
         t.last("steer_axle_y_m")
     );
-    // The semitrailer's sway decays after the lane change.
     assert!(t.last("phi2_rad").abs() < 0.1 * peak(&t, "phi2_rad"));
 }
 

@@ -101,7 +101,7 @@ fn yaw_damping_of_a_damped_sinusoid() {
         assert!((z - zeta).abs() < 0.005, "ζ {zeta}: measured {z}");
         let t = trajectory(vec![("t_s", time.clone()), ("phi1_rad", phi)]);
         let y = measure::yaw_damping(&t, 2, 0.0).unwrap();
-        assert_eq!(y, z);
+        assert_eq!(y, measure::Damping::Ratio(z));
     }
 }
 

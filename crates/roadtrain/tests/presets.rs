@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 use roadtrain::loads::GRAVITY;
-use roadtrain::measure::assessment::{run_manoeuvres, Assessment, ManoeuvreRun};
+use roadtrain::measure::assessment::{run_manoeuvres, Assessment, ManoeuvreRun, Outcome as Found};
 use roadtrain::vehicle::{presets, Combination, Steering};
 
 /// Events a preset's layout explains, as (manoeuvre, event kind): every other event fails the
@@ -15,6 +15,8 @@ fn expected_events(preset: &str) -> &'static [(&'static str, &'static str)] {
         // ramp (docs/manoeuvres.md: the EMS does above 3.3 m/s²; this tractor's drive axle
         // carries 7.8 t).
         "tractor-semitrailer-6x2" => &[("steady-circle", "wheel spin")],
+        // The same for the Nordic 6x2 truck, whose one driven axle carries 9.25 t.
+        "nordic-truck-dolly-semitrailer" => &[("steady-circle", "wheel spin")],
         // The 12.5 m ring is far inside what a 28–32 m A-double can turn: its last hinge
         // folds past 90°.
         "a-double" => &[("eu-turning-circle", "jackknife")],
@@ -25,14 +27,25 @@ fn expected_events(preset: &str) -> &'static [(&'static str, &'static str)] {
             ("steady-circle", "tyre saturation"),
         ],
         // Two tridems scrubbing on the ring (its rear tridem pivots almost on the spot), and
-        // the tandem drive's inner wheels at the top of the steady-circle ramp.
+        // the tandem drive's inner wheels at the top of the steady-circle ramp. Its rear hinge
+        // folds past 90° as it finishes the ring's 360°.
         "b-double" => &[
             ("eu-turning-circle", "wheel spin"),
+            ("eu-turning-circle", "jackknife"),
             ("steady-circle", "wheel spin"),
         ],
         _ => &[],
     }
 }
+
+/// Layouts whose steer axle the path follower cannot keep within 30 mm of the PBS lane
+/// change's path, even with the path corrected run by run: the truck-based ones with a
+/// lightly damped driver–vehicle loop at 88 km/h (the Nordic truck sways at about 0.3 Hz from
+/// the first run).
+const DRIVER_CANNOT_HOLD: [&str; 2] = [
+    "nordic-truck-dolly-semitrailer",
+    "truck-centre-axle-trailer",
+];
 
 /// Per manoeuvre: its name, how it ended, its events.
 type Outcome = (&'static str, String, Vec<String>);
@@ -109,17 +122,36 @@ fn every_preset_runs_the_assessment_with_only_the_events_its_layout_explains() {
                     bad.push(format!("{}: {m} ended: {stop}", p.name));
                 }
             }
-            // Every measure is a number, and the ones every layout has are there.
+            // Every measure is a number, and the ones every layout has are there — except the
+            // lane change's where the path follower cannot keep this layout's steer axle
+            // within the test's 30 mm of the path: those say so instead.
+            let unheld = DRIVER_CANNOT_HOLD.contains(&p.name);
             for id in [
                 "lssp",
                 "tail_swing",
                 "rearward_amplification",
                 "hsto",
                 "srt",
+                "steer_axle_path_error",
             ] {
-                if !a.measures.iter().any(|m| m.id == id && m.value().is_some()) {
+                let m = a.measures.iter().find(|m| m.id == id);
+                let lane_change = matches!(id, "rearward_amplification" | "hsto");
+                let ok = match m {
+                    Some(m) if unheld && lane_change => {
+                        m.value().is_none()
+                            && m.note()
+                                .is_some_and(|n| n.contains("missed the prescribed path"))
+                    }
+                    Some(m) => m.value().is_some(),
+                    None => false,
+                };
+                if !ok {
                     bad.push(format!("{}: no {id}", p.name));
                 }
+            }
+            let error = a.get("steer_axle_path_error").and_then(|m| m.value());
+            if error.is_some_and(|e| (e > 0.030) != unheld) {
+                bad.push(format!("{}: steer-axle path error {error:?} m", p.name));
             }
             bad
         })
@@ -161,8 +193,8 @@ fn sum_of_squares(c: &Combination) -> f64 {
 
 #[test]
 fn presets_rank_by_low_speed_offtracking_as_the_sum_of_squares_predicts() {
-    // Fixed-axle layouts that complete the EU ring (command-steered axles are outside the
-    // formula; the A-doubles fold up in the ring).
+    // Fixed-axle layouts that complete the EU ring's 360° (command-steered axles are outside
+    // the formula; the A-doubles fold up in the ring).
     let names = [
         "ems-truck-dolly-semitrailer",
         "tractor-semitrailer",
@@ -176,7 +208,18 @@ fn presets_rank_by_low_speed_offtracking_as_the_sum_of_squares_predicts() {
         .par_iter()
         .map(|name| {
             let c = presets::load(name).unwrap().unwrap();
-            let ring = ManoeuvreRun::new(&c, "eu-turning-circle").unwrap();
+            // The prescribed 360° alone (the B-double folds in further turns).
+            let m = roadtrain::manoeuvre::find("eu-turning-circle").unwrap();
+            let run = m
+                .prepare(&c, &m.values(&[("steady_turns".into(), 0.0)]).unwrap())
+                .unwrap();
+            let trajectory = roadtrain::sim::simulate(&c, &run.inputs, &run.settings);
+            let ring = ManoeuvreRun {
+                name: "eu-turning-circle",
+                direction: 1.0,
+                run,
+                trajectory,
+            };
             let a = Assessment::of_runs(&c, &[ring]);
             let ot = a
                 .measures
@@ -206,5 +249,29 @@ fn presets_rank_by_low_speed_offtracking_as_the_sum_of_squares_predicts() {
             w[1].1,
             w[1].2
         );
+    }
+}
+
+#[test]
+fn the_doubles_do_not_complete_the_ring_and_get_no_ring_values() {
+    // Both fold a hinge past 90° as they finish the 360° (the B-double just after it, the
+    // A-double just before): no radius, no verdict, the jackknife as the reason.
+    for name in ["a-double", "b-double"] {
+        let c = presets::load(name).unwrap().unwrap();
+        let ring = ManoeuvreRun::new(&c, "eu-turning-circle").unwrap();
+        let a = Assessment::of_runs(&c, &[ring]);
+        for id in [
+            "eu_ring_inner_radius",
+            "eu_ring_annulus",
+            "eu_ring_inner_radius_steady",
+            "eu_tail_swing",
+        ] {
+            match &a.get(id).unwrap().outcome {
+                Found::DidNotComplete(e) => assert!(e.reason.starts_with("jackknife"), "{e}"),
+                o => panic!("{name} {id}: {o:?}"),
+            }
+            assert_eq!(a.get(id).unwrap().verdict().pass, None);
+        }
+        assert!(!a.complete());
     }
 }

@@ -282,7 +282,10 @@ fn pulse_steer_damping_agrees_with_the_dominant_eigenmode() {
     // The tractor–semitrailer: one articulation mode, the tractor's yaw mode far better damped.
     let c = presets::load("tractor-semitrailer").unwrap().unwrap();
     let m = manoeuvre::find("pulse-steer").unwrap();
-    let sets = vec![("amplitude_deg".to_string(), 0.2)];
+    let sets = vec![
+        ("amplitude_deg".to_string(), 0.2),
+        ("speed_kmh".to_string(), 88.0),
+    ];
     let values = m.values(&sets).unwrap();
     let t = m.run(&c, &values).unwrap();
     // Peaks down to 1 % of the largest: the response to a 0.2° pulse is linear, and with

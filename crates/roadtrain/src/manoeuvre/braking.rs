@@ -42,6 +42,7 @@ fn straight_braking(c: &Combination, v: &Values, name: &str) -> Result<Run, Mano
     Ok(Run {
         inputs,
         settings: settings(duration, v),
+        prescribed: None,
     })
 }
 
@@ -75,5 +76,6 @@ fn brake_in_turn(c: &Combination, v: &Values, name: &str) -> Result<Run, Manoeuv
     Ok(Run {
         inputs,
         settings: settings(duration, v),
+        prescribed: None,
     })
 }

@@ -5,6 +5,7 @@
 
 mod braking;
 mod lane_change;
+pub use lane_change::steer_axle_miss;
 mod low_speed;
 mod open_loop;
 mod steady_circle;
@@ -64,6 +65,10 @@ pub struct Run {
     pub inputs: Inputs,
     /// Settings (duration, events, friction).
     pub settings: Settings,
+    /// The path the test prescribes for the driver's reference point, when the driver is
+    /// given a corrected one to make the reference point follow it (the PBS lane change);
+    /// `None`: the driver's path is the prescribed one.
+    pub prescribed: Option<Path>,
 }
 
 /// A manoeuvre of the catalogue.
@@ -209,7 +214,8 @@ fn param_range(key: &str) -> (f64, f64) {
         "direction" => (-1.0, 1.0),
         "mu" => (1e-3, 3.0),
         "seed" => (0.0, 9.0e15),
-        "half_sine" => (0.0, 1.0),
+        "half_sine" | "guide_body" | "calibrate" => (0.0, 1.0),
+        "steady_turns" => (0.0, 10.0),
         "turn_deg" => (0.0, 3600.0),
         k if k.ends_with("_kmh") => (0.0, 250.0),
         k if k.ends_with("_s") => (0.0, 1.0e4),

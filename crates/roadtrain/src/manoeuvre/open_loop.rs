@@ -10,10 +10,11 @@ use crate::vehicle::Combination;
 /// Pulse steer for the yaw damping of the free decay.
 pub const PULSE_STEER: Manoeuvre = Manoeuvre {
     name: "pulse-steer",
-    summary: "pulse steer: a short triangular (or half-sine) steer pulse at 88 km/h, then the steer held at zero; the free decay gives the yaw damping (ISO 14791, PBS YDC)",
+    summary: "pulse steer: a short triangular (or half-sine) steer pulse at 100 km/h sized for 0.2 g peak steer-axle a_y, then the steer held at zero; the free decay gives the yaw damping (ISO 14791, PBS YDC)",
     params: &[
-        Param { key: "speed_kmh", unit: "km/h", default: 88.0, doc: "speed (PBS: the vehicle's top operating speed, ≈ 88–100 km/h [M])" },
-        Param { key: "amplitude_deg", unit: "°", default: 1.0, doc: "peak road-wheel angle of the pulse [M]" },
+        Param { key: "speed_kmh", unit: "km/h", default: 100.0, doc: "speed (PBS YDC: 100 km/h, secondary source)" },
+        Param { key: "ay_g", unit: "g", default: 0.2, doc: "peak steer-axle lateral acceleration the pulse is sized for (PBS: 0.19–0.21 g, secondary source)" },
+        Param { key: "amplitude_deg", unit: "°", default: 0.0, doc: "peak road-wheel angle of the pulse; 0: found by runs so the steer axle peaks at ay_g" },
         Param { key: "pulse_s", unit: "s", default: 0.3, doc: "pulse duration (ISO 14791: ≈ 0.2–0.5 s [M])" },
         Param { key: "half_sine", unit: "0/1", default: 0.0, doc: "1: half-sine pulse, 0: triangle" },
         Param { key: "start_s", unit: "s", default: 1.0, doc: "start of the pulse" },
@@ -24,21 +25,38 @@ pub const PULSE_STEER: Manoeuvre = Manoeuvre {
 };
 
 fn pulse_steer(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
-    let steer = SteerInput::Pulse {
-        shape: if v.get("half_sine") != 0.0 {
-            PulseShape::HalfSine
-        } else {
-            PulseShape::Triangle
-        },
-        amplitude: v.get("direction") * positive(name, v, "amplitude_deg")?.to_radians(),
-        duration: positive(name, v, "pulse_s")?,
-        start: v.get("start_s").max(0.0),
+    let shape = if v.get("half_sine") != 0.0 {
+        PulseShape::HalfSine
+    } else {
+        PulseShape::Triangle
     };
+    let duration = positive(name, v, "pulse_s")?;
+    let start = v.get("start_s").max(0.0);
     let speed = positive(name, v, "speed_kmh")? / 3.6;
-    Ok(Run {
-        inputs: open_loop(c, name, steer, speed)?,
-        settings: settings(positive(name, v, "duration_s")?, v),
-    })
+    let length = positive(name, v, "duration_s")?;
+    let make = |amplitude: f64| -> Result<Run, ManoeuvreError> {
+        let steer = SteerInput::Pulse {
+            shape,
+            amplitude,
+            duration,
+            start,
+        };
+        Ok(Run {
+            inputs: open_loop(c, name, steer, speed)?,
+            settings: settings(length, v),
+            prescribed: None,
+        })
+    };
+    let target = positive(name, v, "ay_g")? * crate::loads::GRAVITY;
+    calibrated(
+        c,
+        v,
+        v.get("amplitude_deg"),
+        target,
+        1.0f64.to_radians(),
+        make,
+        |t| crate::measure::peak(t, "steer_axle_ay_m_s2"),
+    )
 }
 
 /// ISO 14793 step steer.
@@ -71,6 +89,7 @@ fn step_steer(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreE
         Ok(Run {
             inputs: open_loop(c, name, steer, speed)?,
             settings: settings(duration, v),
+            prescribed: None,
         })
     };
     let target = positive(name, v, "ay_m_s2")?;
@@ -117,6 +136,7 @@ fn sine_sweep(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreE
     Ok(Run {
         inputs: open_loop(c, name, steer, speed)?,
         settings,
+        prescribed: None,
     })
 }
 
@@ -159,5 +179,6 @@ fn random_steer(c: &Combination, v: &Values, name: &str) -> Result<Run, Manoeuvr
     Ok(Run {
         inputs: open_loop(c, name, steer, speed)?,
         settings,
+        prescribed: None,
     })
 }

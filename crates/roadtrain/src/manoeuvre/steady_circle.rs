@@ -44,5 +44,9 @@ fn steady_circle(c: &Combination, v: &Values, name: &str) -> Result<Run, Manoeuv
     inputs.speed = SpeedController::new(SpeedControl::Ramp { from: v0, rate });
     let mut settings = settings(duration, v);
     settings.output_interval = 0.05; // quasi-steady
-    Ok(Run { inputs, settings })
+    Ok(Run {
+        inputs,
+        settings,
+        prescribed: None,
+    })
 }

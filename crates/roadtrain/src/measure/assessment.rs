@@ -1,11 +1,12 @@
 //! The assessment: which manoeuvre each measure reads, and every measure with its limit and
 //! verdict (the measure IDs are stable: `docs/summary.schema.json`).
 
-use super::levels::{self, Limit};
+use super::levels;
+use super::rules::Rules;
 use super::{
     eu_ring, frontal_swing, high_speed_offtracking, hsto, low_speed_offtracking,
     rearward_amplification, rearward_amplification_yaw, static_rollover_threshold,
-    steer_tyre_friction_demand, swept_path, tail_swing, yaw_damping, Geometry, PlacedPath,
+    steer_tyre_friction_demand, swept_path, tail_swing, yaw_damping, Damping, Geometry, PlacedPath,
     SteadyGradients, SweptPath,
 };
 use crate::chain::Vec2;
@@ -54,7 +55,7 @@ const fn def(
 /// Every measure, in report order. A run of a manoeuvre yields each of its measures that
 /// applies to the combination — as a value, as "did not complete" or as "not measured".
 #[rustfmt::skip]
-pub const MEASURES: [MeasureDef; 25] = [
+pub const MEASURES: [MeasureDef; 29] = [
     def("lssp", "low-speed swept path", "m", "pbs-low-speed-turn"),
     def("frontal_swing", "frontal swing, prime mover", "m", "pbs-low-speed-turn"),
     def("frontal_swing_mod", "frontal swing, semitrailer MoD", "m", "pbs-low-speed-turn"),
@@ -64,11 +65,15 @@ pub const MEASURES: [MeasureDef; 25] = [
     def("eu_ring_inner_radius", "EU ring inner radius", "m", "eu-turning-circle"),
     def("eu_ring_outer_radius", "EU ring outer radius", "m", "eu-turning-circle"),
     def("eu_ring_annulus", "EU ring annulus width", "m", "eu-turning-circle"),
+    def("eu_ring_inner_radius_steady", "EU ring inner radius, steady state", "m", "eu-turning-circle"),
+    def("eu_ring_outer_radius_steady", "EU ring outer radius, steady state", "m", "eu-turning-circle"),
     def("eu_tail_swing", "EU swing-out beyond the entry tangent", "m", "eu-turning-circle"),
     def("low_speed_offtracking", "low-speed off-tracking", "m", "eu-turning-circle"),
     def("rearward_amplification", "rearward amplification (PBS, a_y)", "-", "pbs-lane-change"),
     def("hsto", "high-speed transient off-tracking", "m", "pbs-lane-change"),
+    def("steer_axle_path_error", "steer-axle path error, PBS lane change", "m", "pbs-lane-change"),
     def("rearward_amplification_yaw_iso", "rearward amplification (ISO 14791, yaw rate)", "-", "iso14791-lane-change"),
+    def("hsto_iso", "high-speed transient off-tracking, ISO 14791", "m", "iso14791-lane-change"),
     def("yaw_damping", "yaw damping coefficient", "-", "pulse-steer"),
     def("srt", "static rollover threshold", "g", "static"),
     def("high_speed_offtracking", "high-speed steady off-tracking", "m", "steady-circle"),
@@ -132,9 +137,27 @@ pub enum Outcome {
     /// The manoeuvre did not run to its end (diverged, jackknifed, stopped early): no value,
     /// no verdict.
     DidNotComplete(DidNotComplete),
+    /// The manoeuvre completed and the measure is known to be at least `lower` (a decay too
+    /// fast to count, for example); the verdict judges the bound.
+    AtLeast {
+        /// The lower bound.
+        lower: f64,
+        /// The verdict on the bound.
+        verdict: levels::Verdict,
+        /// Why only a bound, in words.
+        why: String,
+    },
     /// The manoeuvre completed but the measure could not be read from it.
     NotMeasured {
         /// Why, in words.
+        why: String,
+    },
+    /// The value lies beyond its physical bound (an SRT above the rigid-vehicle t/(2h), a
+    /// friction use above 1, a negative width): a data or model error, never a pass.
+    Implausible {
+        /// The value found.
+        value: f64,
+        /// The bound it breaks, in words.
         why: String,
     },
 }
@@ -170,7 +193,7 @@ impl MeasureValue {
     /// The verdict (all `None` without a value or without a limit).
     pub fn verdict(&self) -> levels::Verdict {
         match self.outcome {
-            Outcome::Measured { verdict, .. } => verdict,
+            Outcome::Measured { verdict, .. } | Outcome::AtLeast { verdict, .. } => verdict,
             _ => levels::Verdict {
                 limit: None,
                 level: None,
@@ -179,17 +202,41 @@ impl MeasureValue {
         }
     }
 
-    /// The verdict in one word: "pass", "FAIL", "" (no limit), "did not complete" or "not
-    /// measured".
+    /// The verdict in one word: "pass", "FAIL", "" (no limit), "did not complete", "not
+    /// measured" or "data or model error".
     pub fn verdict_word(&self) -> &'static str {
         match &self.outcome {
-            Outcome::Measured { verdict, .. } => match verdict.pass {
-                Some(true) => "pass",
-                Some(false) => "FAIL",
-                None => "",
-            },
+            Outcome::Measured { verdict, .. } | Outcome::AtLeast { verdict, .. } => {
+                match verdict.pass {
+                    Some(true) => "pass",
+                    Some(false) => "FAIL",
+                    None => "",
+                }
+            }
             Outcome::DidNotComplete(_) => "did not complete",
             Outcome::NotMeasured { .. } => "not measured",
+            Outcome::Implausible { .. } => "data or model error",
+        }
+    }
+
+    /// The value as text with `digits` decimals: "> x" for a bound, "–" for none.
+    pub fn value_text(&self, digits: usize) -> String {
+        match &self.outcome {
+            Outcome::Measured { value, .. } => format!("{value:.digits$}"),
+            Outcome::AtLeast { lower, .. } => format!("> {lower:.digits$}"),
+            Outcome::Implausible { value, .. } => format!("({value:.digits$})"),
+            _ => "–".into(),
+        }
+    }
+
+    /// Why there is no plain value, in words (none for a measured value).
+    pub fn note(&self) -> Option<String> {
+        match &self.outcome {
+            Outcome::Measured { .. } => None,
+            Outcome::DidNotComplete(e) => Some(e.to_string()),
+            Outcome::AtLeast { why, .. } => Some(why.clone()),
+            Outcome::NotMeasured { why } => Some(format!("not measured: {why}")),
+            Outcome::Implausible { why, .. } => Some(format!("data or model error: {why}")),
         }
     }
 }
@@ -258,11 +305,78 @@ fn arc_centre(p: &PlacedPath) -> Vec2 {
     [q[0] + n[0] / k, q[1] + n[1] / k]
 }
 
-/// One manoeuvre of an assessment: its name, inputs and settings, and trajectory.
+/// Which way the assessment's turns go.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Direction {
+    /// Turns (and first steers) to the left.
+    #[default]
+    Left,
+    /// To the right.
+    Right,
+    /// Both ways; each measure is the worse of the two.
+    Both,
+}
+
+impl Direction {
+    /// Its name on the command line and in summary.json.
+    pub fn name(self) -> &'static str {
+        match self {
+            Direction::Left => "left",
+            Direction::Right => "right",
+            Direction::Both => "both",
+        }
+    }
+
+    /// The signs of the turns run (+1 left).
+    pub fn signs(self) -> &'static [f64] {
+        match self {
+            Direction::Left => &[1.0],
+            Direction::Right => &[-1.0],
+            Direction::Both => &[1.0, -1.0],
+        }
+    }
+}
+
+/// The settings of an assessment: the rules, the road friction and the turn direction.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AssessSettings {
+    /// The rule set and level that judge the measures.
+    pub rules: Rules,
+    /// Road friction scale on every tyre for every manoeuvre (1 = the vehicle file's road).
+    pub mu: f64,
+    /// Turn direction.
+    pub direction: Direction,
+}
+
+impl Default for AssessSettings {
+    fn default() -> Self {
+        AssessSettings {
+            rules: Rules::default(),
+            mu: 1.0,
+            direction: Direction::Left,
+        }
+    }
+}
+
+impl AssessSettings {
+    /// The parameter settings of manoeuvre `name` turning the `sign` way (+1 left): the
+    /// rules' own, then the direction and the friction.
+    pub fn manoeuvre_settings(&self, name: &str, sign: f64) -> Vec<(String, f64)> {
+        let mut sets = self.rules.manoeuvre_settings(name);
+        sets.push(("direction".into(), sign));
+        sets.push(("mu".into(), self.mu));
+        sets
+    }
+}
+
+/// One manoeuvre of an assessment: its name, turn direction, inputs and settings, and
+/// trajectory.
 #[derive(Debug, Clone)]
 pub struct ManoeuvreRun {
     /// Catalogue name.
     pub name: &'static str,
+    /// The way it turned: +1 left, −1 right.
+    pub direction: f64,
     /// The run's inputs and settings.
     pub run: Run,
     /// The trajectory.
@@ -275,32 +389,89 @@ impl ManoeuvreRun {
     /// # Panics
     /// If `name` is not in the catalogue.
     pub fn new(c: &Combination, name: &'static str) -> Result<Self, ManoeuvreError> {
+        ManoeuvreRun::with(c, name, &AssessSettings::default(), 1.0)
+    }
+
+    /// Runs the catalogue manoeuvre `name` on `c` as `settings` ask, turning the `sign` way.
+    ///
+    /// # Panics
+    /// If `name` is not in the catalogue.
+    pub fn with(
+        c: &Combination,
+        name: &'static str,
+        settings: &AssessSettings,
+        sign: f64,
+    ) -> Result<Self, ManoeuvreError> {
         let m = manoeuvre::find(name).expect("catalogue manoeuvre");
-        let run = m.prepare(c, &m.values(&[])?)?;
+        let run = m.prepare(c, &m.values(&settings.manoeuvre_settings(name, sign))?)?;
         let trajectory = crate::sim::simulate(c, &run.inputs, &run.settings);
         Ok(ManoeuvreRun {
             name,
+            direction: sign,
             run,
             trajectory,
         })
     }
+
+    /// The file stem of its time histories: the manoeuvre's name, with `-right` for the right
+    /// turns of a two-way assessment.
+    pub fn stem(&self, settings: &AssessSettings) -> String {
+        if settings.direction == Direction::Both && self.direction < 0.0 {
+            format!("{}-right", self.name)
+        } else {
+            self.name.to_string()
+        }
+    }
 }
 
-/// The [`MANOEUVRES`] on `c`, one after another.
-pub fn run_manoeuvres(c: &Combination) -> Result<Vec<ManoeuvreRun>, ManoeuvreError> {
-    MANOEUVRES
+/// Every (manoeuvre, turn sign) an assessment with `settings` runs.
+pub fn plan(settings: &AssessSettings) -> Vec<(&'static str, f64)> {
+    settings
+        .direction
+        .signs()
         .iter()
-        .map(|&name| ManoeuvreRun::new(c, name))
+        .flat_map(|&d| MANOEUVRES.iter().map(move |&m| (m, d)))
         .collect()
 }
+
+/// The [`MANOEUVRES`] on `c` at their defaults, one after another.
+pub fn run_manoeuvres(c: &Combination) -> Result<Vec<ManoeuvreRun>, ManoeuvreError> {
+    run_with(c, &AssessSettings::default())
+}
+
+/// The runs an assessment of `c` with `settings` needs, one after another.
+pub fn run_with(
+    c: &Combination,
+    settings: &AssessSettings,
+) -> Result<Vec<ManoeuvreRun>, ManoeuvreError> {
+    plan(settings)
+        .into_iter()
+        .map(|(name, sign)| ManoeuvreRun::with(c, name, settings, sign))
+        .collect()
+}
+
+/// What the low-speed turn's path guides, in words.
+fn guide_words(r: &Run) -> &'static str {
+    match r.inputs.driver.as_ref().map(|d| d.reference) {
+        Some(crate::driver::ReferencePoint::OuterFrontCorner { .. }) => {
+            "first unit's outer front corner"
+        }
+        _ => TYRE_GUIDE,
+    }
+}
+
+/// The PBS turn's guided point, in words.
+const TYRE_GUIDE: &str = "outer steer tyre's outer edge";
 
 /// Why a measure of a completed run has no value.
 fn not_measured_why(id: &str) -> &'static str {
     match id {
-        "yaw_damping" => "fewer than four usable sway peaks after the pulse: the decay is too fast (or too small) to count",
+        "yaw_damping" => "no sway after the pulse that decays: too small to count, or still swaying at the end of the run",
+        "eu_ring_inner_radius_steady" | "eu_ring_outer_radius_steady" => "the run made no full turn on the circle beyond the prescribed 360°",
         "srt" => "the roll model has no rollover threshold for this combination",
         "high_speed_offtracking" => "the steer axle never reached 0.2 g on the circle",
         "steer_tyre_friction_demand" => "the towing unit has no driver-steered axle",
+        "frontal_swing" | "frontal_swing_mod" | "frontal_swing_dom" => "the turn guided the body corner, not the steer tyre the swing is measured from",
         "understeer_gradient" => "the steer-axle lateral acceleration did not span 0.5 … 2.5 m/s²",
         id if id.starts_with("articulation_gradient_") => {
             "the steer-axle lateral acceleration did not span 0.5 … 2.5 m/s²"
@@ -309,42 +480,147 @@ fn not_measured_why(id: &str) -> &'static str {
     }
 }
 
+/// How far the steer axle may miss the PBS lane change's path for the run to count: the
+/// secondary source checks 25–30 mm \[m\].
+pub const PATH_TOLERANCE: f64 = 0.030;
+
+/// What the runs gave for one measure.
+enum Found {
+    /// A value.
+    Value(f64),
+    /// Only a lower bound, and why.
+    AtLeast(f64, String),
+}
+
+/// A value beyond its physical bound: why, or `None` when it is possible. `rigid_srt_g` is the
+/// rigid-vehicle bound t/(2h) of the SRT's roll group.
+fn implausible(id: &str, value: f64, rigid_srt_g: Option<f64>) -> Option<String> {
+    match id {
+        "srt" => rigid_srt_g.filter(|&b| value > b * (1.0 + 1e-9)).map(|b| {
+            format!("{value:.3} g exceeds the rigid-vehicle bound t/(2h) = {b:.3} g of its roll group (widest half track over the group's CoG height): check the CoG heights and tracks")
+        }),
+        "steer_tyre_friction_demand" if value > 1.0 + 1e-6 => Some(format!(
+            "a steer tyre uses {value:.3} of its friction: more than 1 is impossible, so the tyre model or its data is wrong"
+        )),
+        "lssp" | "eu_ring_annulus" | "eu_ring_inner_radius" | "eu_ring_outer_radius"
+        | "eu_ring_inner_radius_steady" | "eu_ring_outer_radius_steady"
+            if value < 0.0 =>
+        {
+            Some(format!("a width or radius of {value:.3} m: it cannot be negative"))
+        }
+        _ => None,
+    }
+}
+
+/// The rigid-vehicle rollover bound of the roll group whose first unit is `first` (the group
+/// runs to the last unit): the widest half track of its axles over the height of its units'
+/// combined centre of mass \[g\]. A rigid body on its widest track rolls over no later.
+fn rigid_srt_bound(c: &Combination, first: usize) -> Option<f64> {
+    let units = &c.units[first..];
+    let t = units
+        .iter()
+        .flat_map(|u| u.axles.iter().map(|a| a.half_track))
+        .fold(0.0f64, f64::max);
+    let m: f64 = units.iter().map(|u| u.mass).sum();
+    let h = units.iter().map(|u| u.mass * u.cog_height).sum::<f64>() / m;
+    (t > 0.0 && h > 0.0).then(|| t / h)
+}
+
 impl Assessment {
-    /// The measures of `runs` (each manoeuvre's measures where it was run), left turns.
+    /// The measures of `runs` (each manoeuvre's measures where it was run), left turns, PBS
+    /// rules.
     pub fn of_runs(c: &Combination, runs: &[ManoeuvreRun]) -> Assessment {
-        Assessment::new(
-            c,
-            |name| {
-                runs.iter()
-                    .find(|r| r.name == name)
-                    .map(|r| (&r.run, &r.trajectory))
-            },
-            1.0,
-        )
+        Assessment::judged(c, runs, &AssessSettings::default())
+    }
+
+    /// The measures of `runs` judged by `settings`' rules; with both directions, each measure
+    /// is the worse of the left and the right turns.
+    pub fn judged(c: &Combination, runs: &[ManoeuvreRun], settings: &AssessSettings) -> Assessment {
+        let one = |sign: f64| {
+            Assessment::new(
+                c,
+                |name| {
+                    runs.iter()
+                        .find(|r| r.name == name && r.direction == sign)
+                        .map(|r| (&r.run, &r.trajectory))
+                },
+                sign,
+                &settings.rules,
+            )
+        };
+        match settings.direction {
+            Direction::Both => one(1.0).worst_with(one(-1.0)),
+            d => one(d.signs()[0]),
+        }
+    }
+
+    /// Each measure the worse of `self` (left turns) and `right`: an incomplete or implausible
+    /// run wins, then a fail, then the value farther on the wrong side of its limit (the larger
+    /// one without a limit). The swept paths stay the left turns'.
+    fn worst_with(mut self, right: Assessment) -> Assessment {
+        for m in &mut self.measures {
+            let Some(r) = right.get(m.id) else { continue };
+            let rank = |x: &MeasureValue| match x.outcome {
+                Outcome::DidNotComplete(_) => 4,
+                Outcome::Implausible { .. } => 3,
+                Outcome::NotMeasured { .. } => 2,
+                _ if x.verdict().pass == Some(false) => 1,
+                _ => 0,
+            };
+            let key = |x: &MeasureValue| -> f64 {
+                let v = match x.outcome {
+                    Outcome::Measured { value, .. } => value,
+                    Outcome::AtLeast { lower, .. } => lower,
+                    _ => 0.0,
+                };
+                // Larger is worse, except for the measures whose limit is a floor.
+                let floor = matches!(
+                    x.id,
+                    "srt" | "yaw_damping" | "eu_ring_inner_radius" | "eu_ring_inner_radius_steady"
+                );
+                if floor {
+                    -v
+                } else {
+                    v
+                }
+            };
+            let right_worse = (rank(r), key(r)) > (rank(m), key(m));
+            let side = if right_worse { "right" } else { "left" };
+            if right_worse {
+                *m = r.clone();
+            }
+            m.how = format!("{} (worse of the left and right turns: {side})", m.how);
+        }
+        self
     }
 
     /// Computes every measure from the runs of [`MANOEUVRES`], looked up by name, with the
-    /// turn `direction` the runs used (+1 left). A manoeuvre that was not run drops its
-    /// measures; one that did not complete gives each of them [`Outcome::DidNotComplete`]
-    /// (no value, no verdict).
+    /// turn `direction` the runs used (+1 left), judged by `rules`. A manoeuvre that was not
+    /// run drops its measures; one that did not complete gives each of them
+    /// [`Outcome::DidNotComplete`] (no value, no verdict).
     pub fn new<'a>(
         c: &Combination,
         run: impl Fn(&str) -> Option<(&'a Run, &'a Trajectory)>,
         direction: f64,
+        rules: &Rules,
     ) -> Assessment {
-        // Values found, by ID: (value, limit, how).
-        let mut found: Vec<(&'static str, f64, Option<Limit>, String)> = Vec::new();
-        let mut push = |id, value: f64, limit: Option<Limit>, how: String| {
-            found.push((id, value, limit, how));
+        // What the runs gave, by ID: (found, how).
+        let mut found: Vec<(&'static str, Found, String)> = Vec::new();
+        let mut push = |id, value: f64, how: String| {
+            found.push((id, Found::Value(value), how));
         };
+        let mut bounds: Vec<(&'static str, Found, String)> = Vec::new();
+        // Measures a completed run could not give, with why.
+        let mut missed: Vec<(&'static str, String)> = Vec::new();
         let mut swept = Vec::new();
         // How each manoeuvre ended: absent when not run.
-        let mut ended: Vec<(&'static str, Result<(), DidNotComplete>)> = vec![("static", Ok(()))];
-        let mut completed = |name: &'static str| {
+        let ended: std::cell::RefCell<Vec<(&'static str, Result<(), DidNotComplete>)>> =
+            std::cell::RefCell::new(vec![("static", Ok(()))]);
+        let completed = |name: &'static str| {
             let r = run(name)?;
             let status = completion(name, r.1);
             let ok = status.is_ok();
-            ended.push((name, status));
+            ended.borrow_mut().push((name, status));
             ok.then_some(r)
         };
         let n = c.n_units();
@@ -356,29 +632,31 @@ impl Assessment {
                 push(
                     "lssp",
                     s.width,
-                    Some(levels::LSSP),
-                    "widest tyre envelope across the outer steer-tyre path".into(),
+                    format!(
+                        "widest tyre envelope across the path of the {}",
+                        guide_words(r)
+                    ),
                 );
-                let fs = frontal_swing(&g, &p, direction);
-                push(
-                    "frontal_swing",
-                    fs.prime_mover,
-                    Some(levels::FRONTAL_SWING),
-                    "outer front corner beyond the outer steer-tyre path".into(),
-                );
-                if let (Some(a), Some(b)) = (fs.mod_, fs.dom) {
+                // Frontal swing is measured from the steer tyre's path: only when it is guided.
+                if guide_words(r) == TYRE_GUIDE {
+                    let fs = frontal_swing(&g, &p, direction);
                     push(
-                        "frontal_swing_mod",
-                        a,
-                        Some(levels::FRONTAL_SWING_MOD),
-                        "max_t (d_semitrailer − d_prime mover)".into(),
+                        "frontal_swing",
+                        fs.prime_mover,
+                        "outer front corner beyond the outer steer-tyre path".into(),
                     );
-                    push(
-                        "frontal_swing_dom",
-                        b,
-                        Some(levels::FRONTAL_SWING_DOM),
-                        "max_t d_semitrailer − max_t d_prime mover".into(),
-                    );
+                    if let (Some(a), Some(b)) = (fs.mod_, fs.dom) {
+                        push(
+                            "frontal_swing_mod",
+                            a,
+                            "max_t (d_semitrailer − d_prime mover)".into(),
+                        );
+                        push(
+                            "frontal_swing_dom",
+                            b,
+                            "max_t d_semitrailer − max_t d_prime mover".into(),
+                        );
+                    }
                 }
                 swept.push(("pbs-low-speed-turn", s));
             }
@@ -391,7 +669,6 @@ impl Assessment {
             push(
                 "tail_swing",
                 worst,
-                Some(levels::TAIL_SWING),
                 format!(
                     "outer rear corner of `{}` beyond its initial outer side line; per unit {:?} m",
                     c.units[unit].name,
@@ -404,83 +681,129 @@ impl Assessment {
                 push(
                     "steer_tyre_friction_demand",
                     f,
-                    Some(levels::STEER_TYRE_FRICTION),
                     "largest friction use of a steer tyre, on its friction ellipse".into(),
                 );
             }
         }
-        if let Some((r, t)) = completed("eu-turning-circle") {
+        // The ring completes when its whole run does, the further turns for the steady state
+        // included: a layout that folds on them is still folding as the 360° ends.
+        let ring = completed("eu-turning-circle");
+        if let Some((r, t)) = ring {
             let g = Geometry::new(c, t);
             if let Some(p) = placed(r, t) {
                 let centre = arc_centre(&p);
-                // The radii over the circle once the towing unit is on it: from a quarter turn
-                // after the entry to the end of the 360°.
-                let (a, b) = arc_range(&p);
-                let a = a + 0.25 * (b - a);
-                let station = t.get("driver_station_m");
-                let on: Vec<bool> = station.iter().map(|s| (a..=b).contains(s)).collect();
                 let radius = 1.0 / p.path.at(p.path.length() / 2.0).curvature.abs();
+                let turn = std::f64::consts::TAU * radius;
+                let (a, b) = arc_range(&p);
+                let station = t.get("driver_station_m");
+                let window = |from: f64, to: f64| -> Vec<bool> {
+                    station.iter().map(|s| (from..=to).contains(s)).collect()
+                };
+                // The prescribed 360°, once the towing unit is on the circle: from a quarter
+                // turn after the entry to the end of the first turn.
+                let on = window(a + 0.25 * turn, (a + turn).min(b));
                 let ring = eu_ring(&g, centre, p.origin[1], direction, &on, radius);
                 push(
                     "eu_ring_inner_radius",
                     ring.inner_radius,
-                    Some(levels::EU_INNER_RADIUS),
-                    "nearest approach of a towed unit's body to the circle's centre, from a quarter turn after the entry to the end of the 360°"
+                    "nearest approach of a towed unit's body to the circle's centre, from a quarter turn after the entry to the end of the prescribed 360°"
                         .into(),
                 );
                 push(
                     "eu_ring_outer_radius",
                     ring.outer_radius,
-                    Some(levels::EU_OUTER_RADIUS),
-                    "farthest point of the towing unit's body from the centre, referred to the guided corner on its nominal radius".into(),
+                    "farthest point of the towing unit's body from the centre over the prescribed 360°, referred to the guided corner on its nominal radius".into(),
                 );
                 push(
                     "eu_ring_annulus",
                     ring.annulus,
-                    Some(Limit::AtMost(7.20)),
-                    "outer − inner radius".into(),
+                    "outer − inner radius, prescribed 360°".into(),
                 );
                 push(
                     "eu_tail_swing",
                     ring.tail_swing,
-                    Some(levels::EU_TAIL_SWING),
                     "any body point outside the tangent line while entering".into(),
                 );
+                // The steady state: the last full turn, when the run goes on circling.
+                if b - a >= 2.0 * turn - 1e-6 {
+                    let last = window(b - turn, b);
+                    let steady = eu_ring(&g, centre, p.origin[1], direction, &last, radius);
+                    let turns = (b - a) / turn;
+                    push(
+                        "eu_ring_inner_radius_steady",
+                        steady.inner_radius,
+                        format!("as the inner radius, over the last of {turns:.0} turns on the circle (steady state)"),
+                    );
+                    push(
+                        "eu_ring_outer_radius_steady",
+                        steady.outer_radius,
+                        format!("as the outer radius, over the last of {turns:.0} turns on the circle (steady state)"),
+                    );
+                }
                 swept.push(("eu-turning-circle", swept_path(&g, &p, direction)));
                 let end = on.iter().rposition(|&x| x).unwrap_or(0);
                 if let Some(o) = low_speed_offtracking(&g, end, centre) {
                     push(
                         "low_speed_offtracking",
                         o,
-                        None,
                         "steer-axle radius − last-axle radius at the end of the 360°".into(),
                     );
                 }
             }
         }
-        if let Some((_, t)) = completed("pbs-lane-change") {
+        if let Some((r, t)) = completed("pbs-lane-change") {
             let g = Geometry::new(c, t);
-            let ra = rearward_amplification(t, n);
-            let limit = srt.map(|(a, _)| levels::rearward_amplification(a / GRAVITY));
-            push(
-                "rearward_amplification",
-                ra,
-                limit,
-                "peak a_y of the last unit's CoG / peak a_y of the steer axle".into(),
-            );
-            push(
-                "hsto",
-                hsto(&g, t),
-                Some(levels::HSTO),
-                "overshoot of the last axle beyond the steer axle's final offset".into(),
-            );
+            // The miss of the prescribed path (the driver may have followed a corrected one).
+            let prescribed = r
+                .prescribed
+                .as_ref()
+                .or(r.inputs.driver.as_ref().map(|d| &d.path));
+            let miss = prescribed.map(|p| {
+                manoeuvre::steer_axle_miss(t, p, 0.5)
+                    .iter()
+                    .fold(0.0f64, |m, v| m.max(v.abs()))
+            });
+            if let Some(e) = miss {
+                push(
+                    "steer_axle_path_error",
+                    e,
+                    "largest lateral distance of the steer-axle centre from the prescribed lane-change path (the PBS test wants it within 25–30 mm)".into(),
+                );
+            }
+            match miss {
+                Some(e) if e > PATH_TOLERANCE => {
+                    let why = format!("the steer axle missed the prescribed path by {:.0} mm (the PBS test allows {:.0} mm): the driver could not hold this vehicle on it, so the run is not the prescribed test", e * 1000.0, PATH_TOLERANCE * 1000.0);
+                    missed.push(("rearward_amplification", why.clone()));
+                    missed.push(("hsto", why));
+                }
+                _ => {
+                    push(
+                        "rearward_amplification",
+                        rearward_amplification(t, n),
+                        format!(
+                            "peak a_y of the last unit's CoG / peak a_y of the steer axle ({:.4} g)",
+                            super::peak(t, "steer_axle_ay_m_s2") / GRAVITY
+                        ),
+                    );
+                    push(
+                        "hsto",
+                        hsto(&g, t),
+                        "overshoot of the last axle beyond the steer axle's final offset".into(),
+                    );
+                }
+            }
         }
         if let Some((_, t)) = completed("iso14791-lane-change") {
+            let g = Geometry::new(c, t);
             push(
                 "rearward_amplification_yaw_iso",
                 rearward_amplification_yaw(t, n),
-                None,
                 "peak yaw rate of the last unit / of the first".into(),
+            );
+            push(
+                "hsto_iso",
+                hsto(&g, t),
+                "overshoot of the last axle beyond the steer axle's final offset, ISO 14791 lane change".into(),
             );
         }
         if let Some((r, t)) = completed("pulse-steer") {
@@ -490,12 +813,28 @@ impl Assessment {
                 } => start + duration,
                 _ => 0.0,
             };
-            if let Some(z) = yaw_damping(t, n, end) {
-                push("yaw_damping", z, Some(levels::YAW_DAMPING), "least damping ratio of the articulation angles' free decay (half-period peak ratios)".into());
+            let how = format!(
+                "least damping ratio of the articulation angles' free decay (half-period peak ratios), pulse of {:.3} g peak steer-axle a_y",
+                super::peak(t, "steer_axle_ay_m_s2") / GRAVITY
+            );
+            match yaw_damping(t, n, end) {
+                Some(Damping::Ratio(z)) => push("yaw_damping", z, how),
+                Some(Damping::AtLeast { zeta, half_periods }) => bounds.push((
+                    "yaw_damping",
+                    Found::AtLeast(
+                        zeta,
+                        format!(
+                            "the sway decays below 5 % within {half_periods} half-period{}, too fast to count three peak ratios: YDC > {zeta:.2}",
+                            if half_periods == 1 { "" } else { "s" }
+                        ),
+                    ),
+                    how,
+                )),
+                None => {}
             }
         }
         if let Some((sr, gi)) = srt {
-            push("srt", sr / GRAVITY, Some(levels::SRT), format!("quasi-static roll model: a_y at which every axle of the rearmost roll-coupled unit (from `{}`) has lifted its inner wheels", c.units[gi].name));
+            push("srt", sr / GRAVITY, format!("quasi-static roll model: a_y at which every axle of the rearmost roll-coupled unit (from `{}`) has lifted its inner wheels", c.units[gi].name));
         }
         if let Some((r, t)) = completed("steady-circle") {
             let g = Geometry::new(c, t);
@@ -505,14 +844,13 @@ impl Assessment {
                 if let Some(o) =
                     high_speed_offtracking(&g, t.get("steer_axle_ay_m_s2"), centre, 0.2 * GRAVITY)
                 {
-                    push("high_speed_offtracking", o, None, format!("steer-axle radius − last-axle radius at a_y = 0.2 g on R = {radius:.0} m (negative: the rear runs outside)"));
+                    push("high_speed_offtracking", o, format!("steer-axle radius − last-axle radius at a_y = 0.2 g on R = {radius:.0} m (negative: the rear runs outside)"));
                 }
             }
             if let Some(gr) = SteadyGradients::of(t, n) {
                 push(
                     "understeer_gradient",
                     gr.understeer.to_degrees(),
-                    None,
                     "dδ/da_y of the steer angle against the steer-axle a_y, 0.5 … 2.5 m/s²".into(),
                 );
                 for (j, v) in gr.articulation.iter().enumerate() {
@@ -521,13 +859,22 @@ impl Assessment {
                         push(
                             d.id,
                             v.to_degrees(),
-                            None,
                             format!("dφ{}/da_y, 0.5 … 2.5 m/s²", j + 1),
                         );
                     }
                 }
             }
         }
+        found.extend(bounds);
+        let srt_g = srt.map(|(a, _)| a / GRAVITY);
+        let rigid = srt.and_then(|(_, gi)| rigid_srt_bound(c, gi));
+        let none = levels::Verdict {
+            limit: None,
+            level: None,
+            pass: None,
+        };
+        let judge = |id: &str, v: f64| rules.limit(id, srt_g).map_or(none, |l| rules.judge(l, v));
+        let ended = ended.into_inner();
         let measures = MEASURES
             .iter()
             .filter(|d| d.applies_to(c))
@@ -535,29 +882,36 @@ impl Assessment {
                 let status = &ended.iter().find(|(m, _)| *m == d.manoeuvre)?.1;
                 let (outcome, how) = match (status, found.iter().find(|f| f.0 == d.id)) {
                     (Err(e), _) => (Outcome::DidNotComplete(e.clone()), String::new()),
-                    (Ok(()), Some((_, value, limit, how))) if value.is_finite() => (
-                        Outcome::Measured {
-                            value: *value,
-                            verdict: limit.map_or(
-                                levels::Verdict {
-                                    limit: None,
-                                    level: None,
-                                    pass: None,
-                                },
-                                |l| l.judge(*value),
-                            ),
-                        },
-                        how.clone(),
-                    ),
-                    (Ok(()), Some((_, value, _, how))) => (
+                    (Ok(()), Some((_, Found::Value(value), how))) if !value.is_finite() => (
                         Outcome::NotMeasured {
                             why: format!("the run gave a non-finite value ({value})"),
                         },
                         how.clone(),
                     ),
+                    (Ok(()), Some((_, Found::Value(value), how))) => (
+                        match implausible(d.id, *value, rigid) {
+                            Some(why) => Outcome::Implausible { value: *value, why },
+                            None => Outcome::Measured {
+                                value: *value,
+                                verdict: judge(d.id, *value),
+                            },
+                        },
+                        how.clone(),
+                    ),
+                    (Ok(()), Some((_, Found::AtLeast(lower, why), how))) => (
+                        Outcome::AtLeast {
+                            lower: *lower,
+                            verdict: judge(d.id, *lower),
+                            why: why.clone(),
+                        },
+                        how.clone(),
+                    ),
                     (Ok(()), None) => (
                         Outcome::NotMeasured {
-                            why: not_measured_why(d.id).into(),
+                            why: missed
+                                .iter()
+                                .find(|m| m.0 == d.id)
+                                .map_or(not_measured_why(d.id).into(), |m| m.1.clone()),
                         },
                         String::new(),
                     ),
@@ -567,13 +921,20 @@ impl Assessment {
                     name: d.name,
                     unit: d.unit,
                     outcome,
-                    limit_source: levels::source(d.id),
+                    limit_source: rules.source(d.id),
                     manoeuvre: d.manoeuvre,
                     how,
                 })
             })
             .collect();
         Assessment { measures, swept }
+    }
+
+    /// Whether a value lies beyond its physical bound (a data or model error).
+    pub fn implausible(&self) -> bool {
+        self.measures
+            .iter()
+            .any(|m| matches!(m.outcome, Outcome::Implausible { .. }))
     }
 
     /// Whether every measure's manoeuvre completed.
@@ -587,5 +948,41 @@ impl Assessment {
     /// A measure by ID.
     pub fn get(&self, id: &str) -> Option<&MeasureValue> {
         self.measures.iter().find(|m| m.id == id)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::presets;
+
+    #[test]
+    fn values_beyond_their_physical_bounds_are_errors_not_passes() {
+        assert!(implausible("srt", 0.80, Some(0.75)).is_some());
+        assert!(implausible("srt", 0.50, Some(0.75)).is_none());
+        assert!(implausible("steer_tyre_friction_demand", 1.05, None).is_some());
+        assert!(implausible("steer_tyre_friction_demand", 0.95, None).is_none());
+        assert!(implausible("lssp", -0.01, None).is_some());
+        assert!(implausible("eu_ring_annulus", -1.0, None).is_some());
+        // Tail swing and off-tracking may be negative (inside the line, rear outside).
+        assert!(implausible("tail_swing", -0.1, None).is_none());
+        assert!(implausible("high_speed_offtracking", -0.2, None).is_none());
+    }
+
+    #[test]
+    fn every_presets_srt_lies_below_its_rigid_vehicle_bound() {
+        for p in presets::PRESETS {
+            let c = presets::load(p.name).unwrap().unwrap();
+            let Some((srt, first)) = static_rollover_threshold(&c) else {
+                continue;
+            };
+            let bound = rigid_srt_bound(&c, first).unwrap();
+            assert!(
+                srt / GRAVITY <= bound,
+                "{}: SRT {:.3} g above t/(2h) = {bound:.3} g",
+                p.name,
+                srt / GRAVITY
+            );
+        }
     }
 }

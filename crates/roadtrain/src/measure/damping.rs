@@ -53,14 +53,111 @@ pub fn yaw_damping_of(peaks: &[f64]) -> Option<f64> {
     Some(-l / (std::f64::consts::PI.powi(2) + l * l).sqrt())
 }
 
-/// YDC of a pulse-steer run: the least ζ over the articulation angles after `t0` (the end of
-/// the pulse), using peaks down to 5 % of the largest; a single unit's yaw rate instead.
-pub fn yaw_damping(t: &Trajectory, n_units: usize, t0: f64) -> Option<f64> {
+/// What a free decay says about its damping.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Damping {
+    /// ζ from at least three usable half-period ratios.
+    Ratio(f64),
+    /// The sway fell below 5 % of its largest peak within `half_periods` half-periods, too
+    /// fast to count three ratios: the mean ratio is at most 0.05^(1/half_periods), so ζ is
+    /// at least `zeta`.
+    AtLeast {
+        /// The lower bound on ζ.
+        zeta: f64,
+        /// Half-periods from the largest peak to the first below 5 %.
+        half_periods: usize,
+    },
+}
+
+impl Damping {
+    /// The value (a bound's lower end), for ordering.
+    pub fn zeta(self) -> f64 {
+        match self {
+            Damping::Ratio(z) | Damping::AtLeast { zeta: z, .. } => z,
+        }
+    }
+}
+
+/// ζ of a half-period peak ratio `r`.
+fn zeta_of_ratio(r: f64) -> f64 {
+    let l = r.ln();
+    -l / (std::f64::consts::PI.powi(2) + l * l).sqrt()
+}
+
+/// The damping of one signal's free decay after `t0`: ζ from the 5 %-cut peaks, or, when the
+/// decay is too fast for three ratios, the lower bound the cut gives (a decay with no extreme
+/// after its first counts as falling below 5 % within one half-period). `None`: no sway.
+pub fn damping_of(time: &[f64], x: &[f64], t0: f64) -> Option<Damping> {
+    let all = peaks_after(time, x, t0, 0.0);
+    let top = all.iter().fold(0.0f64, |m, &v| m.max(v));
+    if top <= 0.0 || !top.is_finite() {
+        return None;
+    }
+    let cut = peaks_after(time, x, t0, 0.05);
+    if let Some(z) = yaw_damping_of(&cut) {
+        return Some(Damping::Ratio(z));
+    }
+    // A bound needs the sway to have died out by the end of the run.
+    if x.last().is_none_or(|v| v.abs() >= 0.05 * top) {
+        return None;
+    }
+    let i_top = all.iter().position(|&p| p == top).unwrap_or(0);
+    let half_periods = (cut.len() - i_top.min(cut.len())).max(1);
+    Some(Damping::AtLeast {
+        zeta: zeta_of_ratio(0.05f64.powf(1.0 / half_periods as f64)),
+        half_periods,
+    })
+}
+
+/// YDC of a pulse-steer run: the least damping over the articulation angles after `t0` (the
+/// end of the pulse), using peaks down to 5 % of the largest; a single unit's yaw rate
+/// instead. A joint with a value below every other joint's bound gives a value; otherwise the
+/// least bound is the answer.
+pub fn yaw_damping(t: &Trajectory, n_units: usize, t0: f64) -> Option<Damping> {
     let time = t.get("t_s");
     if n_units == 1 {
-        return yaw_damping_of(&peaks_after(time, t.get("unit0_yaw_rate_rad_s"), t0, 0.05));
+        return damping_of(time, t.get("unit0_yaw_rate_rad_s"), t0);
     }
     (1..n_units)
-        .filter_map(|j| yaw_damping_of(&peaks_after(time, t.get(&format!("phi{j}_rad")), t0, 0.05)))
-        .reduce(f64::min)
+        .filter_map(|j| damping_of(time, t.get(&format!("phi{j}_rad")), t0))
+        .reduce(|a, b| if b.zeta() < a.zeta() { b } else { a })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sampled free decay x = e^{−ζωt} cos(ω_d t).
+    fn decay(zeta: f64) -> (Vec<f64>, Vec<f64>) {
+        let w = std::f64::consts::TAU * 0.5;
+        let wd = w * (1.0 - zeta * zeta).sqrt();
+        let time: Vec<f64> = (0..4000).map(|k| k as f64 * 0.005).collect();
+        let x = time
+            .iter()
+            .map(|&t| (-zeta * w * t).exp() * (wd * t).cos())
+            .collect();
+        (time, x)
+    }
+
+    #[test]
+    fn a_light_decay_gives_its_damping_ratio() {
+        let (time, x) = decay(0.1);
+        match damping_of(&time, &x, 0.0) {
+            Some(Damping::Ratio(z)) => assert!((z - 0.1).abs() < 2e-3, "ζ = {z}"),
+            d => panic!("{d:?}"),
+        }
+    }
+
+    #[test]
+    fn a_fast_decay_gives_a_bound_it_satisfies() {
+        for zeta in [0.45, 0.6, 0.8] {
+            let (time, x) = decay(zeta);
+            match damping_of(&time, &x, 0.0) {
+                Some(Damping::AtLeast { zeta: lower, .. }) => {
+                    assert!(lower <= zeta && lower >= 0.15, "ζ = {zeta}, bound {lower}")
+                }
+                d => panic!("ζ = {zeta}: {d:?}"),
+            }
+        }
+    }
 }

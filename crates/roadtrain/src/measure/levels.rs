@@ -26,8 +26,23 @@ pub struct Verdict {
 }
 
 impl Limit {
-    /// The verdict on `value`.
+    /// The verdict on `value`: for levels, the best level met and a pass when any is.
     pub fn judge(&self, value: f64) -> Verdict {
+        self.judge_at(value, None)
+    }
+
+    /// The verdict on `value` for an assessor aiming at PBS level `aim` (1–4): a level-graded
+    /// measure passes when it meets that level's threshold, which is the limit reported; the
+    /// best level met is reported either way. Single thresholds ignore the aim.
+    pub fn judge_at(&self, value: f64, aim: Option<u8>) -> Verdict {
+        if let (Limit::LevelsAtMost(t), Some(l)) = (*self, aim) {
+            let threshold = t[(l.clamp(1, 4) - 1) as usize];
+            return Verdict {
+                limit: Some(threshold),
+                level: t.iter().position(|&x| value <= x).map(|k| k as u8 + 1),
+                pass: Some(value <= threshold),
+            };
+        }
         match *self {
             Limit::LevelsAtMost(t) => match t.iter().position(|&l| value <= l) {
                 Some(k) => Verdict {
@@ -69,9 +84,11 @@ pub const TAIL_SWING: Limit = Limit::LevelsAtMost([0.30, 0.35, 0.35, 0.50]);
 pub const STEER_TYRE_FRICTION: Limit = Limit::AtMost(0.80);
 /// PBS static rollover threshold \[g\] .
 pub const SRT: Limit = Limit::AtLeast(0.35);
-/// PBS rearward amplification: ≤ 5.7 × SRT of the rearmost roll-coupled unit (in g) .
+/// PBS rearward amplification: ≤ 5.7 × SRT of the rearmost roll-coupled unit (in g), rounded
+/// down to 0.01 as the secondary source applies it.
 pub fn rearward_amplification(srt_g: f64) -> Limit {
-    Limit::AtMost(5.7 * srt_g)
+    // The tiny offset keeps an exact product such as 5.7 × 0.4 = 2.28 from rounding to 2.27.
+    Limit::AtMost(((5.7 * srt_g * 100.0) + 1e-9).floor() / 100.0)
 }
 /// PBS high-speed transient off-tracking, levels 1–4 \[m\] .
 pub const HSTO: Limit = Limit::LevelsAtMost([0.6, 0.8, 1.0, 1.2]);
@@ -81,6 +98,8 @@ pub const YAW_DAMPING: Limit = Limit::AtLeast(0.15);
 pub const EU_INNER_RADIUS: Limit = Limit::AtLeast(5.30);
 /// EU ring: outer radius \[m\] (97/27/EC).
 pub const EU_OUTER_RADIUS: Limit = Limit::AtMost(12.50);
+/// EU ring: the annulus between the two circles, 12.50 − 5.30 m \[m\].
+pub const EU_ANNULUS: Limit = Limit::AtMost(7.20);
 /// EU ring: swing-out beyond the entry tangent \[m\] (StVZO §32d; the same in EU 1230/2012 ).
 pub const EU_TAIL_SWING: Limit = Limit::AtMost(0.80);
 

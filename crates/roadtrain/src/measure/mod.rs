@@ -11,11 +11,12 @@ pub mod levels;
 mod offtracking;
 mod rearward;
 mod ring;
+pub mod rules;
 mod srt;
 mod swept;
 mod swing;
 
-pub use damping::{peaks_after, yaw_damping, yaw_damping_of};
+pub use damping::{damping_of, peaks_after, yaw_damping, yaw_damping_of, Damping};
 pub use gradients::{gradient, SteadyGradients};
 pub use offtracking::{high_speed_offtracking, low_speed_offtracking};
 pub use rearward::{hsto, rearward_amplification, rearward_amplification_yaw};
