@@ -40,17 +40,31 @@ pub fn peaks_after(time: &[f64], x: &[f64], t0: f64, floor: f64) -> Vec<f64> {
     peaks
 }
 
-/// ζ from successive half-period peak magnitudes (the first dropped); `None` with fewer than
-/// two usable pairs.
+/// ζ from successive half-period peak magnitudes, counted from the largest (and never from
+/// the first, which the input shapes): a joint further down the chain sways up over a peak or
+/// two before it decays, and those growing ratios are not damping. `None` with fewer than
+/// three usable peaks.
 pub fn yaw_damping_of(peaks: &[f64]) -> Option<f64> {
-    let usable = peaks.get(1..)?;
+    let usable = peaks.get(largest(peaks).max(1)..)?;
     if usable.len() < 3 {
         return None;
     }
     let ratios: Vec<f64> = usable.windows(2).map(|w| w[1] / w[0]).collect();
-    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
-    let l = mean.ln();
-    Some(-l / (std::f64::consts::PI.powi(2) + l * l).sqrt())
+    Some(zeta_of_ratio(
+        ratios.iter().sum::<f64>() / ratios.len() as f64,
+    ))
+}
+
+/// Index of the largest of `peaks` (0 when empty).
+fn largest(peaks: &[f64]) -> usize {
+    peaks
+        .iter()
+        .enumerate()
+        .fold(
+            (0, f64::NEG_INFINITY),
+            |(i, m), (k, &p)| if p > m { (k, p) } else { (i, m) },
+        )
+        .0
 }
 
 /// What a free decay says about its damping.
@@ -101,7 +115,7 @@ pub fn damping_of(time: &[f64], x: &[f64], t0: f64) -> Option<Damping> {
     if x.last().is_none_or(|v| v.abs() >= 0.05 * top) {
         return None;
     }
-    let i_top = all.iter().position(|&p| p == top).unwrap_or(0);
+    let i_top = largest(&all);
     let half_periods = (cut.len() - i_top.min(cut.len())).max(1);
     Some(Damping::AtLeast {
         zeta: zeta_of_ratio(0.05f64.powf(1.0 / half_periods as f64)),
@@ -146,6 +160,17 @@ mod tests {
             Some(Damping::Ratio(z)) => assert!((z - 0.1).abs() < 2e-3, "ζ = {z}"),
             d => panic!("{d:?}"),
         }
+    }
+
+    #[test]
+    fn a_sway_that_grows_before_it_decays_is_counted_from_its_largest_peak() {
+        // A rear joint: 0.5, 1.0 (the largest), then a decay with ratio 0.4 (ζ = 0.28).
+        let peaks = [0.1, 0.5, 1.0, 0.4, 0.16, 0.064];
+        let z = yaw_damping_of(&peaks).unwrap();
+        assert!((z - zeta_of_ratio(0.4)).abs() < 1e-12, "ζ = {z}");
+        // A decay from the start drops only the first peak, as before.
+        let plain = [1.0, 0.5, 0.25, 0.125];
+        assert!((yaw_damping_of(&plain).unwrap() - zeta_of_ratio(0.5)).abs() < 1e-12);
     }
 
     #[test]
