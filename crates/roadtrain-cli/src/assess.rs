@@ -20,24 +20,34 @@ use crate::{output, report, stability, svg};
 pub type Done = ManoeuvreRun;
 
 /// What an assessment was run on and how, for the record in summary.json and the report: the
-/// vehicle file's name and full text, and the settings.
+/// vehicle file's name, full text and hash, the settings, and when it ran.
 pub struct Record<'a> {
     /// The vehicle file as named on the command line (`presets/NAME.toml` for a preset).
     pub file: &'a str,
     /// Its full text.
     pub text: &'a str,
+    /// SHA-256 of the text, in hex.
+    pub sha256: String,
     /// The assessment's settings.
     pub settings: AssessSettings,
+    /// When it ran: RFC 3339, UTC, to the second.
+    pub date: String,
 }
 
-impl Record<'_> {
-    /// SHA-256 of the vehicle file's text, in hex.
-    pub fn sha256(&self) -> String {
+impl<'a> Record<'a> {
+    /// The record of an assessment of `text` (from `file`) with `settings`, run now.
+    pub fn new(file: &'a str, text: &'a str, settings: AssessSettings) -> Self {
         use sha2::{Digest, Sha256};
-        Sha256::digest(self.text.as_bytes())
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect()
+        Record {
+            file,
+            text,
+            sha256: Sha256::digest(text.as_bytes())
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect(),
+            settings,
+            date: chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true),
+        }
     }
 
     /// The settings as summary.json records them (what `--replay` reads back).
@@ -86,15 +96,11 @@ pub fn assess(c: &Combination, dir: &Path, record: &Record) -> Result<Assessment
     }
     // The pictures show the first direction's runs (left turns unless only right ones ran).
     let first = settings.direction.signs()[0];
-    let pictured: Vec<Done> = done
-        .iter()
-        .filter(|d| d.direction == first)
-        .cloned()
-        .collect();
+    let pictured: Vec<&Done> = done.iter().filter(|d| d.direction == first).collect();
     for (name, swept) in &assessment.swept {
         output::write_text(
             &dir.join(format!("swept-path-{name}.svg")),
-            &report::swept_svg(c, swept, pictured.iter().find(|d| d.name == *name)),
+            &report::swept_svg(c, swept, pictured.iter().find(|d| d.name == *name).copied()),
         )?;
         output::write_text(
             &dir.join(format!("swept-path-{name}.geojson")),
@@ -204,11 +210,11 @@ pub fn summary(
         "settings": record.settings_json(),
         "vehicle_file": {
             "file": record.file,
-            "sha256": record.sha256(),
+            "sha256": record.sha256,
             "text": record.text,
         },
         "program": {"name": "roadtrain", "version": env!("CARGO_PKG_VERSION")},
-        "date": chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true),
+        "date": record.date,
         "description": c.description,
         "measures": measures,
         "manoeuvres": manoeuvres,

@@ -136,8 +136,8 @@ enum Command {
 struct JudgeArgs {
     /// Rule set the measures are judged by: `pbs` (Australian PBS levels 1–4), `nordic-draft`
     /// (the Swedish draft requirements) or `eu` (the EU turning circle) [default: pbs].
-    #[arg(long, value_enum)]
-    rules: Option<RulesArg>,
+    #[arg(long, value_parser = rules_parser())]
+    rules: Option<RuleSet>,
     /// PBS level 1–4 the assessment aims at: level-graded measures pass when they meet it
     /// [default: the best level each meets].
     #[arg(long, allow_negative_numbers = true)]
@@ -148,8 +148,22 @@ struct JudgeArgs {
     mu: Option<f64>,
     /// Which way the turns go; `both` runs each manoeuvre both ways and keeps the worse
     /// [default: left].
-    #[arg(long, value_enum)]
-    direction: Option<DirectionArg>,
+    #[arg(long, value_parser = direction_parser())]
+    direction: Option<Direction>,
+}
+
+/// `--rules`: the rule sets' names, as clap lists them.
+fn rules_parser() -> impl clap::builder::TypedValueParser<Value = RuleSet> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(RuleSet::ALL.map(RuleSet::name))
+        .map(|s| RuleSet::parse(&s).expect("one of the listed names"))
+}
+
+/// `--direction`: the directions' names, as clap lists them.
+fn direction_parser() -> impl clap::builder::TypedValueParser<Value = Direction> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(Direction::ALL.map(Direction::name))
+        .map(|s| Direction::parse(&s).expect("one of the listed names"))
 }
 
 impl JudgeArgs {
@@ -163,50 +177,26 @@ impl JudgeArgs {
 
     /// The settings, validated.
     fn settings(&self) -> Result<AssessSettings> {
-        let set = match self.rules.unwrap_or(RulesArg::Pbs) {
-            RulesArg::Pbs => RuleSet::Pbs,
-            RulesArg::NordicDraft => RuleSet::NordicDraft,
-            RulesArg::Eu => RuleSet::Eu,
-        };
         let level = match self.level {
             None => None,
+            // Rules::new checks 1–4; here only what a u8 cannot hold.
             Some(l) => Some(
                 u8::try_from(l)
-                    .ok()
-                    .filter(|l| (1..=4).contains(l))
-                    .ok_or_else(|| anyhow::anyhow!("--level {l}: PBS levels are 1, 2, 3 and 4"))?,
+                    .map_err(|_| anyhow::anyhow!("--level {l}: PBS levels are 1, 2, 3 and 4"))?,
             ),
         };
-        let rules = Rules::new(set, level).map_err(anyhow::Error::msg)?;
+        let rules =
+            Rules::new(self.rules.unwrap_or_default(), level).map_err(anyhow::Error::msg)?;
         let mu = match self.mu {
             None => 1.0,
             Some(m) => within("--mu", m, (0.05, 3.0), "")?,
         };
-        let direction = match self.direction.unwrap_or(DirectionArg::Left) {
-            DirectionArg::Left => Direction::Left,
-            DirectionArg::Right => Direction::Right,
-            DirectionArg::Both => Direction::Both,
-        };
         Ok(AssessSettings {
             rules,
             mu,
-            direction,
+            direction: self.direction.unwrap_or_default(),
         })
     }
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum RulesArg {
-    Pbs,
-    NordicDraft,
-    Eu,
-}
-
-#[derive(Clone, Copy, ValueEnum)]
-enum DirectionArg {
-    Left,
-    Right,
-    Both,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -356,11 +346,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
             warn_about(&c);
             let start = std::time::Instant::now();
             let dir = output::OutDir::create(&out)?;
-            let record = assess::Record {
-                file: &source.file,
-                text: &source.text,
-                settings,
-            };
+            let record = assess::Record::new(&source.file, &source.text, settings);
             let a = assess::assess(&c, dir.path(), &record)?;
             dir.commit()?;
             say(&assess::table(&a))?;
@@ -657,7 +643,7 @@ fn replayed(summary: &Path) -> Result<(VehicleSource, AssessSettings)> {
     let rules = string(&["settings", "rules"])?;
     let direction = string(&["settings", "direction"])?;
     let judge = JudgeArgs {
-        rules: Some(RulesArg::from_str(&rules, false).map_err(|_| {
+        rules: Some(RuleSet::parse(&rules).ok_or_else(|| {
             anyhow::anyhow!(
                 "`{}`: settings.rules = `{rules}` is not a rule set",
                 summary.display()
@@ -665,7 +651,7 @@ fn replayed(summary: &Path) -> Result<(VehicleSource, AssessSettings)> {
         })?),
         level: field(&["settings", "level"])?.as_i64(),
         mu: field(&["settings", "mu"])?.as_f64(),
-        direction: Some(DirectionArg::from_str(&direction, false).map_err(|_| {
+        direction: Some(Direction::parse(&direction).ok_or_else(|| {
             anyhow::anyhow!(
                 "`{}`: settings.direction = `{direction}` is not left, right or both",
                 summary.display()

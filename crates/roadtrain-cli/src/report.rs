@@ -353,7 +353,7 @@ document.querySelectorAll('.anim').forEach(function(box){
 pub fn html(
     c: &Combination,
     a: &Assessment,
-    done: &[Done],
+    done: &[&Done],
     stability: &str,
     record: &Record,
 ) -> String {
@@ -377,9 +377,9 @@ pub fn html(
         record.settings.mu,
         record.settings.direction.name(),
         esc(record.file),
-        record.sha256(),
+        record.sha256,
         env!("CARGO_PKG_VERSION"),
-        chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true)
+        record.date
     );
     s.push_str(r#"<h2 id="measures">Measures</h2><table id="measures-table"><thead><tr><th>measure</th><th>value</th><th>unit</th><th>limit</th><th>PBS level</th><th>verdict</th><th>from</th></tr></thead><tbody>"#);
     for m in &a.measures {
@@ -447,7 +447,7 @@ pub fn html(
         s,
         "<h2 id=\"vehicle-file\">Vehicle file</h2><p><code>{}</code>, SHA-256 <code>{}</code>: the assessment can be re-run from it (or from summary.json with <code>roadtrain assess --replay</code>).</p><pre id=\"vehicle-text\">{}</pre>",
         esc(record.file),
-        record.sha256(),
+        record.sha256,
         esc(record.text)
     );
     let _ = writeln!(s, "<script>{SCRIPT}</script></body></html>");

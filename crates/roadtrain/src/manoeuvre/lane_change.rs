@@ -22,7 +22,7 @@ pub const PBS_LANE_CHANGE: Manoeuvre = Manoeuvre {
         Param { key: "speed_kmh", unit: "km/h", default: 88.0, doc: "speed (PBS; secondary source)" },
         Param { key: "ay_g", unit: "g", default: 0.15, doc: "peak lateral acceleration of the steer axle (PBS; secondary source)" },
         Param { key: "frequency_hz", unit: "Hz", default: 0.4, doc: "frequency of the sine (PBS; secondary source, OpenPBS)" },
-        Param { key: "calibrate", unit: "0/1", default: 1.0, doc: "1: up to six runs scale the path's amplitude by target/peak until the steer axle's peak a_y is within 0.5 % of ay_g, and shift the driver's path by the steer axle's miss until it keeps within 10 mm of the prescribed path; 0: one run on the path whose own a_y is ay_g" },
+        Param { key: "calibrate", unit: "0/1", default: 1.0, doc: "1: up to eight runs scale the path's amplitude by target/peak until the steer axle's peak a_y is within 0.5 % of ay_g, and shift the driver's path by the steer axle's miss until it keeps within 10 mm of the prescribed path; 0: one run on the path whose own a_y is ay_g" },
         Param { key: "lead_s", unit: "s", default: 2.0, doc: "straight running before the lane change" },
         Param { key: "settle_s", unit: "s", default: 8.0, doc: "straight running after it" },
     ],
@@ -79,7 +79,7 @@ fn pbs_lane_change(c: &Combination, v: &Values, name: &str) -> Result<Run, Manoe
     if v.get("calibrate") == 0.0 {
         return make(prescribed(target), None);
     }
-    // The driver lags and the tyres slip, so the steer axle misses the path by some 0.1 m and
+    // The driver lags and the tyres slip, so the steer axle misses the path by 0.1–0.2 m and
     // its peak a_y differs from the path's. Each run shifts the driver's path by the steer
     // axle's lateral miss (iterative learning on the path: the miss 0.2 s of travel ahead, for
     // the driver's lag, smoothed over ±2 m), and, once the miss is below 30 mm, scales the

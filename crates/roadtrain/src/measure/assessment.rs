@@ -318,6 +318,14 @@ pub enum Direction {
 }
 
 impl Direction {
+    /// Every direction, in the order the CLI lists them.
+    pub const ALL: [Direction; 3] = [Direction::Left, Direction::Right, Direction::Both];
+
+    /// The direction of `name`.
+    pub fn parse(name: &str) -> Option<Direction> {
+        Direction::ALL.into_iter().find(|d| d.name() == name)
+    }
+
     /// Its name on the command line and in summary.json.
     pub fn name(self) -> &'static str {
         match self {
@@ -614,13 +622,12 @@ impl Assessment {
         let mut missed: Vec<(&'static str, String)> = Vec::new();
         let mut swept = Vec::new();
         // How each manoeuvre ended: absent when not run.
-        let ended: std::cell::RefCell<Vec<(&'static str, Result<(), DidNotComplete>)>> =
-            std::cell::RefCell::new(vec![("static", Ok(()))]);
-        let completed = |name: &'static str| {
+        let mut ended: Vec<(&'static str, Result<(), DidNotComplete>)> = vec![("static", Ok(()))];
+        let mut completed = |name: &'static str| {
             let r = run(name)?;
             let status = completion(name, r.1);
             let ok = status.is_ok();
-            ended.borrow_mut().push((name, status));
+            ended.push((name, status));
             ok.then_some(r)
         };
         let n = c.n_units();
@@ -687,8 +694,7 @@ impl Assessment {
         }
         // The ring completes when its whole run does, the further turns for the steady state
         // included: a layout that folds on them is still folding as the 360° ends.
-        let ring = completed("eu-turning-circle");
-        if let Some((r, t)) = ring {
+        if let Some((r, t)) = completed("eu-turning-circle") {
             let g = Geometry::new(c, t);
             if let Some(p) = placed(r, t) {
                 let centre = arc_centre(&p);
@@ -874,7 +880,6 @@ impl Assessment {
             pass: None,
         };
         let judge = |id: &str, v: f64| rules.limit(id, srt_g).map_or(none, |l| rules.judge(l, v));
-        let ended = ended.into_inner();
         let measures = MEASURES
             .iter()
             .filter(|d| d.applies_to(c))

@@ -31,13 +31,18 @@ pub fn peaks_after(time: &[f64], x: &[f64], t0: f64, floor: f64) -> Vec<f64> {
             peaks.push(v.abs());
         }
     }
+    let n = above(&peaks, floor);
+    peaks.truncate(n);
+    peaks
+}
+
+/// How many of `peaks` come before the first below `floor` × the largest.
+fn above(peaks: &[f64], floor: f64) -> usize {
     let top = peaks.iter().fold(0.0f64, |m, &v| m.max(v));
-    let cut = peaks
+    peaks
         .iter()
         .position(|&p| p < floor * top)
-        .unwrap_or(peaks.len());
-    peaks.truncate(cut);
-    peaks
+        .unwrap_or(peaks.len())
 }
 
 /// ζ from successive half-period peak magnitudes, counted from the largest (and never from
@@ -103,19 +108,19 @@ fn zeta_of_ratio(r: f64) -> f64 {
 /// after its first counts as falling below 5 % within one half-period). `None`: no sway.
 pub fn damping_of(time: &[f64], x: &[f64], t0: f64) -> Option<Damping> {
     let all = peaks_after(time, x, t0, 0.0);
-    let top = all.iter().fold(0.0f64, |m, &v| m.max(v));
+    let i_top = largest(&all);
+    let top = all.get(i_top).copied().unwrap_or(0.0);
     if top <= 0.0 || !top.is_finite() {
         return None;
     }
-    let cut = peaks_after(time, x, t0, 0.05);
-    if let Some(z) = yaw_damping_of(&cut) {
+    let cut = &all[..above(&all, 0.05)];
+    if let Some(z) = yaw_damping_of(cut) {
         return Some(Damping::Ratio(z));
     }
     // A bound needs the sway to have died out by the end of the run.
     if x.last().is_none_or(|v| v.abs() >= 0.05 * top) {
         return None;
     }
-    let i_top = largest(&all);
     let half_periods = (cut.len() - i_top.min(cut.len())).max(1);
     Some(Damping::AtLeast {
         zeta: zeta_of_ratio(0.05f64.powf(1.0 / half_periods as f64)),
