@@ -100,7 +100,12 @@ pub fn assess(c: &Combination, dir: &Path, record: &Record) -> Result<Assessment
     for (name, swept) in &assessment.swept {
         output::write_text(
             &dir.join(format!("swept-path-{name}.svg")),
-            &report::swept_svg(c, swept, pictured.iter().find(|d| d.name == *name).copied()),
+            &report::swept_svg(
+                c,
+                swept,
+                assessment.figures.iter().find(|f| f.manoeuvre == *name),
+                pictured.iter().find(|d| d.name == *name).copied(),
+            ),
         )?;
         output::write_text(
             &dir.join(format!("swept-path-{name}.geojson")),

@@ -9,14 +9,16 @@ use anyhow::{Context, Result};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 use roadtrain::measure::assessment::{AssessSettings, Assessment, MeasureValue, Outcome};
+use roadtrain::measure::marks::{Figure, Mark};
 use roadtrain::measure::SweptPath;
 use roadtrain::stability::{least_damped, linearise, OperatingPoint};
 use roadtrain::vehicle::Combination;
 
 use crate::assess;
 use crate::output;
+use crate::report;
 use crate::report::STYLE;
-use crate::svg::{self, esc, Plan, COLOURS};
+use crate::svg::{self, esc, Plan, Swatch, COLOURS};
 
 /// One vehicle's results.
 pub struct Entry {
@@ -125,85 +127,158 @@ fn csv_text(s: &str) -> String {
     }
 }
 
-/// `compare.csv`: one row per measure; per vehicle its value (in the row's unit) and verdict.
+/// A measure's limit as text, to three decimals.
+fn limit_text(l: f64) -> String {
+    format!("{}", (l * 1000.0).round() / 1000.0)
+}
+
+/// Why a cell has no plain value, for the CSV: the bound with its reason, the error.
+fn csv_note(m: &MeasureValue) -> String {
+    match &m.outcome {
+        Outcome::AtLeast { .. } => {
+            format!("{} ({})", m.value_text(3), m.note().unwrap_or_default())
+        }
+        _ => m.note().unwrap_or_default(),
+    }
+}
+
+/// `compare.csv`: one row per measure; per vehicle its value (in the row's unit), verdict,
+/// its own limit and PBS level (each vehicle is judged against its own: RA's limit follows
+/// its SRT, a level-graded measure's the level met), and a note where there is no plain
+/// value (a bound, did not complete, not measured, a data error).
 pub fn csv(entries: &[Entry]) -> String {
-    let mut s = String::from("measure_id,measure,unit,limit");
+    let mut s = String::from("measure_id,measure,unit");
     for e in entries {
-        let _ = write!(s, ",{0},{0}_verdict", csv_text(&e.label));
+        let _ = write!(
+            s,
+            ",{0},{0}_verdict,{0}_limit,{0}_level,{0}_note",
+            csv_text(&e.label)
+        );
     }
     s.push('\n');
     for id in measure_ids(entries) {
         let first = entries.iter().find_map(|e| find(e, id)).expect("a measure");
-        let limit = entries
-            .iter()
-            .find_map(|e| find(e, id).and_then(|m| m.verdict().limit))
-            .map_or(String::new(), |l| l.to_string());
-        let _ = write!(
-            s,
-            "{id},{},{},{limit}",
-            csv_text(first.name),
-            csv_text(first.unit)
-        );
+        let _ = write!(s, "{id},{},{}", csv_text(first.name), csv_text(first.unit));
         for e in entries {
             match find(e, id) {
                 Some(m) => {
-                    let value = m.value().map_or(String::new(), |v| v.to_string());
-                    let _ = write!(s, ",{value},{}", verdict(m));
+                    let v = m.verdict();
+                    let _ = write!(
+                        s,
+                        ",{},{},{},{},{}",
+                        m.value().map_or(String::new(), |v| v.to_string()),
+                        verdict(m),
+                        v.limit.map_or(String::new(), |l| l.to_string()),
+                        v.level.map_or(String::new(), |l| l.to_string()),
+                        csv_text(&csv_note(m))
+                    );
                 }
-                None => s.push_str(",,"),
+                None => s.push_str(",,,,,not assessed for this vehicle"),
             }
         }
         s.push('\n');
     }
-    let _ = write!(s, "least_damping_88,least damping at 88 km/h (linear),-,");
+    let _ = write!(s, "least_damping_88,least damping at 88 km/h (linear),-");
     for e in entries {
         let _ = write!(
             s,
-            ",{},",
-            e.damping_88.map_or(String::new(), |z| z.to_string())
+            ",{},,,,{}",
+            e.damping_88.map_or(String::new(), |z| z.to_string()),
+            if e.damping_88.is_none() {
+                "no oscillatory mode"
+            } else {
+                ""
+            }
         );
     }
     s.push('\n');
     s
 }
 
-/// The swept paths of one manoeuvre, one colour per vehicle: outer and inner tyre envelopes.
+/// The swept paths of one manoeuvre, one colour per vehicle: outer and inner tyre envelopes,
+/// each vehicle's run moved so that the manoeuvre's anchor (the turn's entry, the ring's
+/// centre) is at the origin: one frame for all, with the rule's guide path and circles.
 fn overlay(entries: &[Entry], manoeuvre: &str) -> Option<String> {
-    let mut p = Plan {
-        lines: Vec::new(),
-        polygons: Vec::new(),
-        labels: Vec::new(),
-    };
+    let mut p = Plan::default();
+    let mut required = None;
     for (k, e) in entries.iter().enumerate() {
-        let Some((_, s)) = e.assessment.swept.iter().find(|(n, _)| *n == manoeuvre) else {
+        let a = &e.assessment;
+        let (Some((_, s)), Some(f)) = (
+            a.swept.iter().find(|(n, _)| *n == manoeuvre),
+            a.figures.iter().find(|f| f.manoeuvre == manoeuvre),
+        ) else {
+            // Said in the key, so a missing envelope is never silent.
+            let why = a
+                .measures
+                .iter()
+                .find(|m| m.manoeuvre == manoeuvre && m.note().is_some())
+                .and_then(|m| m.note())
+                .unwrap_or_else(|| "not run".into());
+            p.key.push((
+                "#ccc".into(),
+                format!("{}: no envelope, {why}", e.label),
+                Swatch::Line,
+            ));
             continue;
         };
         let s: &SweptPath = s;
+        let shift = [-f.anchor[0], -f.anchor[1]];
         let colour = COLOURS[k % COLOURS.len()].to_string();
         for edge in [&s.outer, &s.inner] {
             p.lines.push((
-                edge.iter().map(|q| (q[0], q[1])).collect(),
+                edge.iter()
+                    .map(|q| (q[0] + shift[0], q[1] + shift[1]))
+                    .collect(),
                 colour.clone(),
                 1.5,
                 false,
             ));
         }
+        p.key.push((colour, e.label.clone(), Swatch::Line));
+        required.get_or_insert((f, shift));
     }
-    (!p.lines.is_empty()).then(|| {
-        p.svg(
-            &format!("{manoeuvre}: tyre envelopes of every vehicle"),
-            900.0,
-            &format!("overlay-{manoeuvre}"),
-        )
-    })
+    let (f, shift) = required?;
+    // What the rule requires, the same for every vehicle: not the measured dimensions.
+    let rule = Figure {
+        marks: f
+            .marks
+            .iter()
+            .filter(|m| !matches!(m, Mark::Dimension { .. }))
+            .cloned()
+            .collect(),
+        ..f.clone()
+    };
+    report::add_marks(&mut p, &rule, shift);
+    let title = format!("{manoeuvre}: tyre envelopes of every vehicle, in one frame");
+    let id = format!("overlay-{manoeuvre}");
+    let mut s = p.svg(&title, 900.0, &id);
+    if let Some(w) = f.focus {
+        let w = [
+            w[0] + shift[0],
+            w[1] + shift[0],
+            w[2] + shift[1],
+            w[3] + shift[1],
+        ];
+        s.push_str(&p.svg_window(
+            &format!("{manoeuvre}: enlarged"),
+            600.0,
+            &format!("{id}-inset"),
+            w,
+        ));
+    }
+    Some(s)
 }
+
+/// The comparison's own style: the page as wide as the window, the measure column kept in
+/// view while the vehicles scroll, vehicle columns narrow enough that twelve fit 1400 px.
+const COMPARE_STYLE: &str = "body{max-width:none;margin:1em}.scroll{overflow-x:auto;max-width:100%}#compare-table{font-size:12px}#compare-table th,#compare-table td{padding:.25em .35em}#compare-table .m{position:sticky;left:0;background:#fff;z-index:1;min-width:12em;max-width:16em;box-shadow:1px 0 0 #ccc}#compare-table th.veh{max-width:7em;min-width:4.5em;font-weight:600;vertical-align:bottom}#compare-table td.v small{display:block;color:#555}td.v.pass{background:#d9f2d9}td.v.fail{background:#f8d0d0}td.v.info{background:#eee}td.v.dnc{background:#f3e0b5}";
 
 /// `compare.html`.
 pub fn html(entries: &[Entry]) -> String {
     let mut s = String::new();
     let _ = write!(
         s,
-        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>roadtrain comparison</title><style>{STYLE}</style></head><body><h1>Comparison of {} vehicles</h1><ul>",
+        "<!DOCTYPE html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>roadtrain comparison</title><style>{STYLE}{COMPARE_STYLE}</style></head><body><h1>Comparison of {} vehicles</h1><ul>",
         entries.len()
     );
     for (k, e) in entries.iter().enumerate() {
@@ -215,23 +290,35 @@ pub fn html(entries: &[Entry]) -> String {
             esc(&e.combination.description)
         );
     }
-    s.push_str("</ul><h2 id=\"measures\">Measures</h2><div style=\"overflow-x:auto\"><table id=\"compare-table\"><thead><tr><th>measure</th><th>unit</th><th>limit</th>");
-    for e in entries {
-        let _ = write!(s, "<th>{}</th>", esc(&e.label));
+    s.push_str("</ul><h2 id=\"measures\">Measures</h2><p>Each vehicle is judged against its own limits: the limit column gives the one limit all share, or says <em>per vehicle</em> when they differ (RA follows each vehicle's SRT; a level-graded measure is judged by the level it meets), and then each cell gives its own.</p><div class=\"scroll\"><table id=\"compare-table\"><thead><tr><th class=\"m\">measure</th><th>unit</th><th>limit</th>");
+    for (k, e) in entries.iter().enumerate() {
+        let _ = write!(
+            s,
+            "<th class=\"veh\"><span style=\"color:{}\">■</span> {}</th>",
+            COLOURS[k % COLOURS.len()],
+            esc(&e.label).replace('-', "-<wbr>")
+        );
     }
     s.push_str("</tr></thead><tbody>");
     let ids = measure_ids(entries);
     for id in &ids {
         let first = entries.iter().find_map(|e| find(e, id)).expect("a measure");
-        let limit = entries
+        let limits: Vec<Option<f64>> = entries
             .iter()
-            .find_map(|e| find(e, id).and_then(|m| m.verdict().limit))
-            .map_or("–".into(), |l| {
-                format!("{}", (l * 1000.0).round() / 1000.0)
-            });
+            .map(|e| find(e, id).and_then(|m| m.verdict().limit))
+            .collect();
+        let shared = limits
+            .iter()
+            .flatten()
+            .all(|l| Some(*l) == limits.iter().flatten().next().copied());
+        let limit = match limits.iter().flatten().next() {
+            None => "–".to_string(),
+            Some(&l) if shared => limit_text(l),
+            Some(_) => "per vehicle".to_string(),
+        };
         let _ = write!(
             s,
-            "<tr><td title=\"{}\">{}</td><td>{}</td><td class=\"num\">{limit}</td>",
+            "<tr><td class=\"m\" title=\"{}\">{}</td><td>{}</td><td class=\"num\">{limit}</td>",
             esc(&first.how),
             esc(first.name),
             esc(first.unit)
@@ -239,22 +326,28 @@ pub fn html(entries: &[Entry]) -> String {
         for e in entries {
             match find(e, id) {
                 Some(m) => {
-                    let (class, title) = match (&m.outcome, m.verdict().pass) {
-                        (Outcome::DidNotComplete(e), _) => ("dnc", e.to_string()),
-                        (Outcome::NotMeasured { why }, _) => {
-                            ("info", format!("not measured: {why}"))
-                        }
-                        (_, Some(true)) => ("pass", "pass".into()),
-                        (_, Some(false)) => ("fail", "fail".into()),
-                        (_, None) => ("info", String::new()),
+                    let v = m.verdict();
+                    let (class, word) = match (&m.outcome, v.pass) {
+                        (Outcome::DidNotComplete(_), _) => ("dnc", "did not complete"),
+                        (Outcome::NotMeasured { .. }, _) => ("info", "not measured"),
+                        (Outcome::Implausible { .. }, _) => ("dnc", "data or model error"),
+                        (_, Some(true)) => ("pass", "pass"),
+                        (_, Some(false)) => ("fail", "FAIL"),
+                        (_, None) => ("info", ""),
                     };
-                    let cell = match &m.outcome {
-                        Outcome::DidNotComplete(_) => "did not complete".to_string(),
+                    let title = m.note().unwrap_or_else(|| word.to_string());
+                    let value = match &m.outcome {
+                        Outcome::DidNotComplete(_) | Outcome::NotMeasured { .. } => String::new(),
                         _ => value3(m),
+                    };
+                    let level = v.level.map_or(String::new(), |l| format!(" L{l}"));
+                    let own = match v.limit {
+                        Some(l) if !shared => format!("<small>limit {}</small>", limit_text(l)),
+                        _ => String::new(),
                     };
                     let _ = write!(
                         s,
-                        "<td class=\"num v {class}\" title=\"{}\">{cell}</td>",
+                        "<td class=\"num v {class}\" title=\"{}\">{value} <b>{word}</b>{level}{own}</td>",
                         esc(&title)
                     );
                 }
@@ -263,7 +356,7 @@ pub fn html(entries: &[Entry]) -> String {
         }
         s.push_str("</tr>");
     }
-    s.push_str("<tr><td>least damping at 88 km/h (linear)</td><td>-</td><td class=\"num\">–</td>");
+    s.push_str("<tr><td class=\"m\">least damping at 88 km/h (linear)</td><td>-</td><td class=\"num\">–</td>");
     for e in entries {
         let _ = write!(
             s,
@@ -271,7 +364,7 @@ pub fn html(entries: &[Entry]) -> String {
             e.damping_88.map_or("–".to_string(), |z| format!("{z:.3}"))
         );
     }
-    s.push_str("</tr></tbody></table></div><style>td.v.pass{background:#d9f2d9}td.v.fail{background:#f8d0d0}td.v.info{background:#eee}td.v.dnc{background:#f3e0b5}</style>");
+    s.push_str("</tr></tbody></table></div>");
     s.push_str("<h2 id=\"swept\">Swept paths</h2>");
     for m in ["pbs-low-speed-turn", "eu-turning-circle"] {
         if let Some(svg) = overlay(entries, m) {
@@ -281,26 +374,25 @@ pub fn html(entries: &[Entry]) -> String {
     s.push_str("<h2 id=\"bars\">Each measure against its limit</h2>");
     for id in &ids {
         let first = entries.iter().find_map(|e| find(e, id)).expect("a measure");
-        let items: Vec<(String, f64, &str, Option<bool>)> = entries
+        let items: Vec<svg::Bar> = entries
             .iter()
             .enumerate()
             .filter_map(|(k, e)| {
                 let m = find(e, id)?;
-                Some((
-                    e.label.clone(),
-                    m.value()?,
-                    COLOURS[k % COLOURS.len()],
-                    m.verdict().pass,
-                ))
+                let v = m.verdict();
+                Some(svg::Bar {
+                    label: e.label.clone(),
+                    value: m.value()?,
+                    colour: COLOURS[k % COLOURS.len()],
+                    pass: v.pass,
+                    limit: v.limit,
+                    note: v.level.map_or(String::new(), |l| format!("L{l}")),
+                })
             })
             .collect();
-        let limit = entries
-            .iter()
-            .find_map(|e| find(e, id).and_then(|m| m.verdict().limit));
         s.push_str(&svg::bars(
             &format!("{} [{}]", first.name, first.unit),
             &items,
-            limit,
         ));
     }
     s.push_str("</body></html>\n");

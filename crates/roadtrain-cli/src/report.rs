@@ -3,13 +3,15 @@
 
 use std::fmt::Write;
 
+use roadtrain::chain::Vec2;
 use roadtrain::measure::assessment::{Assessment, Outcome};
+use roadtrain::measure::marks::{Figure, Mark};
 use roadtrain::measure::{Geometry, SweptPath};
 use roadtrain::trajectory::Trajectory;
 use roadtrain::vehicle::Combination;
 
 use crate::assess::{Done, Record};
-use crate::svg::{esc, line_chart, Plan, Series, COLOURS};
+use crate::svg::{esc, line_chart, Plan, Series, Swatch, COLOURS};
 
 type Pts = Vec<(f64, f64)>;
 
@@ -24,31 +26,78 @@ fn outline(g: &Geometry, k: usize, i: usize) -> Pts {
         .collect()
 }
 
-/// Plan view of a run: CoG paths of every unit, outlines every `every` seconds, and the swept
-/// envelope when given.
-fn plan(c: &Combination, t: &Trajectory, swept: Option<&SweptPath>, every: f64) -> Plan {
+/// Colours of the dimension lines, in the order of a figure's marks.
+const DIMENSION_COLOURS: [&str; 4] = ["#000000", "#d62728", "#6a3d9a", "#b15928"];
+
+/// Colours of the required circles.
+const CIRCLE_COLOURS: [&str; 2] = ["#000000", "#777777"];
+
+/// Adds a figure's marks to a plan, each with its key entry; `shift` moves them \[m\].
+pub fn add_marks(p: &mut Plan, figure: &Figure, shift: Vec2) {
+    let (mut dims, mut circles) = (0, 0);
+    for mark in &figure.marks {
+        match mark.shifted(shift) {
+            Mark::Path { points, label } => {
+                p.lines.push((
+                    points.iter().map(|q| (q[0], q[1])).collect(),
+                    "#000".into(),
+                    1.2,
+                    true,
+                ));
+                p.key.push(("#000".into(), label, Swatch::Dashed));
+            }
+            Mark::Circle {
+                centre,
+                radius,
+                label,
+            } => {
+                let colour = CIRCLE_COLOURS[circles % CIRCLE_COLOURS.len()];
+                circles += 1;
+                p.circles
+                    .push(((centre[0], centre[1]), radius, colour.into()));
+                p.key.push((colour.into(), label, Swatch::Dashed));
+            }
+            Mark::Dimension { from, to, label } => {
+                let colour = DIMENSION_COLOURS[dims % DIMENSION_COLOURS.len()];
+                dims += 1;
+                // A zero distance has no line, only its entry.
+                if (from[0] - to[0]).hypot(from[1] - to[1]) > 0.01 {
+                    p.dimensions
+                        .push(((from[0], from[1]), (to[0], to[1]), colour.into()));
+                }
+                p.key.push((colour.into(), label, Swatch::Dimension));
+            }
+        }
+    }
+}
+
+/// Plan view of a run: CoG paths of every unit, outlines every `every` seconds, the swept
+/// envelope when given, and the figure's marks (guide path, required circles, dimensions).
+fn plan(
+    c: &Combination,
+    t: &Trajectory,
+    swept: Option<&SweptPath>,
+    figure: Option<&Figure>,
+    every: f64,
+) -> Plan {
     let g = Geometry::new(c, t);
-    let mut p = Plan {
-        lines: Vec::new(),
-        polygons: Vec::new(),
-        labels: Vec::new(),
-    };
+    let mut p = Plan::default();
     if let Some(s) = swept {
         let mut area: Pts = s.outer.iter().map(|q| (q[0], q[1])).collect();
         area.extend(s.inner.iter().rev().map(|q| (q[0], q[1])));
         p.polygons.push((area, "#9ecae1".into(), "#deebf7".into()));
-        p.lines.push((
-            s.body_outer.iter().map(|q| (q[0], q[1])).collect(),
-            "#e6550d".into(),
-            1.0,
-            true,
-        ));
-        p.lines.push((
-            s.body_inner.iter().map(|q| (q[0], q[1])).collect(),
-            "#e6550d".into(),
-            1.0,
-            true,
-        ));
+        p.key
+            .push(("#9ecae1".into(), "tyre swept path".into(), Swatch::Area));
+        for edge in [&s.body_outer, &s.body_inner] {
+            p.lines.push((
+                edge.iter().map(|q| (q[0], q[1])).collect(),
+                "#e6550d".into(),
+                1.0,
+                true,
+            ));
+        }
+        p.key
+            .push(("#e6550d".into(), "body envelope".into(), Swatch::Dashed));
     }
     let time = t.get("t_s");
     let mut next = 0.0;
@@ -61,6 +110,11 @@ fn plan(c: &Combination, t: &Trajectory, swept: Option<&SweptPath>, every: f64) 
             next += every;
         }
     }
+    p.key.push((
+        "#555".into(),
+        format!("bodies every {every:.0} s"),
+        Swatch::Line,
+    ));
     for i in 0..c.n_units() {
         let pts: Pts = t
             .get(&format!("unit{i}_x_m"))
@@ -68,29 +122,48 @@ fn plan(c: &Combination, t: &Trajectory, swept: Option<&SweptPath>, every: f64) 
             .zip(t.get(&format!("unit{i}_y_m")))
             .map(|(x, y)| (*x, *y))
             .collect();
-        p.lines
-            .push((pts, COLOURS[i % COLOURS.len()].into(), 1.5, false));
+        let colour = COLOURS[i % COLOURS.len()];
+        p.lines.push((pts, colour.into(), 1.5, false));
+        p.key.push((
+            colour.into(),
+            format!("CoG of {}", c.units[i].name),
+            Swatch::Line,
+        ));
     }
-    if let (Some(x), Some(y)) = (t.column("driver_ref_x_m"), t.column("driver_ref_y_m")) {
+    let guided = figure.is_some_and(|f| f.marks.iter().any(|m| matches!(m, Mark::Path { .. })));
+    if let (false, Some(x), Some(y)) = (
+        guided,
+        t.column("driver_ref_x_m"),
+        t.column("driver_ref_y_m"),
+    ) {
         p.lines.push((
             x.iter().zip(y).map(|(a, b)| (*a, *b)).collect(),
             "#000".into(),
             0.8,
             true,
         ));
+        p.key.push((
+            "#000".into(),
+            "driver's reference point".into(),
+            Swatch::Dashed,
+        ));
+    }
+    if let Some(f) = figure {
+        add_marks(&mut p, f, [0.0, 0.0]);
     }
     p
 }
 
 /// The swept-path drawing of a low-speed manoeuvre.
-pub fn swept_svg(c: &Combination, swept: &SweptPath, done: Option<&Done>) -> String {
+pub fn swept_svg(
+    c: &Combination,
+    swept: &SweptPath,
+    figure: Option<&Figure>,
+    done: Option<&Done>,
+) -> String {
     let p = match done {
-        Some(d) => plan(c, &d.trajectory, Some(swept), 8.0),
-        None => Plan {
-            lines: Vec::new(),
-            polygons: Vec::new(),
-            labels: Vec::new(),
-        },
+        Some(d) => plan(c, &d.trajectory, Some(swept), figure, 8.0),
+        None => Plan::default(),
     };
     let svg = p.svg(
         &format!("swept path, LSSP {:.2} m", swept.width),
@@ -229,13 +302,15 @@ fn animation(c: &Combination, t: &Trajectory, id: &str) -> String {
     )
 }
 
-/// A top view of the combination, straight, with its main dimensions.
+/// A top view of the combination, straight, with its main dimensions: axle distances above
+/// the bodies, unit names above them, couplings and the overall length below.
 fn vehicle_drawing(c: &Combination) -> String {
-    let mut p = Plan {
-        lines: Vec::new(),
-        polygons: Vec::new(),
-        labels: Vec::new(),
-    };
+    let mut p = Plan::default();
+    let w_max = c
+        .units
+        .iter()
+        .map(|u| u.body.half_width)
+        .fold(0.0f64, f64::max);
     let mut x = 0.0; // CoG station of the current unit, along −X from the first unit's CoG
     let mut front_end = f64::NEG_INFINITY;
     let mut rear_end = f64::INFINITY;
@@ -245,7 +320,7 @@ fn vehicle_drawing(c: &Combination) -> String {
             let hinge = x + prev.rear_coupling.map_or(0.0, |k| k.x);
             x = hinge - u.front_coupling.map_or(0.0, |k| k.x);
             p.labels.push((
-                (hinge - 0.3, -2.2 - 0.6 * (i % 2) as f64),
+                (hinge - 0.3, -w_max - 1.0 - 0.6 * ((i - 1) % 2) as f64),
                 format!("coupling {i}"),
             ));
             p.polygons.push((
@@ -294,12 +369,12 @@ fn vehicle_drawing(c: &Combination) -> String {
                 ));
             }
             p.labels.push((
-                (x + a.x - 0.4, w + 0.5 + 0.5 * (k % 2) as f64),
+                (x + a.x - 0.4, w_max + 0.6 + 0.5 * (k % 2) as f64),
                 format!("{:.2}", u.axles[0].x - a.x),
             ));
         }
         p.labels.push((
-            (x + b.rear + 0.3, -w - 1.0),
+            (x + b.rear + 0.3, w_max + 2.0 + 0.6 * (i % 2) as f64),
             format!(
                 "{}: {:.2} m, {:.1} t",
                 u.name,
@@ -308,14 +383,11 @@ fn vehicle_drawing(c: &Combination) -> String {
             ),
         ));
     }
-    p.lines.push((
-        vec![(rear_end, -3.8), (front_end, -3.8)],
-        "#000".into(),
-        1.0,
-        false,
-    ));
+    let y_overall = -w_max - 2.6;
+    p.dimensions
+        .push(((rear_end, y_overall), (front_end, y_overall), "#000".into()));
     p.labels.push((
-        ((front_end + rear_end) / 2.0 - 2.0, -4.4),
+        ((front_end + rear_end) / 2.0 - 2.0, y_overall - 0.7),
         format!("overall {:.2} m", front_end - rear_end),
     ));
     p.svg(
@@ -338,11 +410,11 @@ td.num{text-align:right;font-variant-numeric:tabular-nums}tr.pass td.v{backgroun
 const SCRIPT: &str = r#"(function(){
 document.querySelectorAll('.anim').forEach(function(box){
  var d=JSON.parse(box.getAttribute('data-anim'));var svg=document.getElementById(d.plan);if(!svg)return;
- var x0=+svg.dataset.x0,y0=+svg.dataset.y0,s=+svg.dataset.scale,sy=+svg.dataset.yscale,h=+svg.dataset.height,ns='http://www.w3.org/2000/svg';
- var polys=d.bodies.map(function(){var p=document.createElementNS(ns,'polygon');p.setAttribute('fill','rgba(230,85,13,.35)');p.setAttribute('stroke','#e6550d');svg.appendChild(p);return p;});
+ var x0=+svg.dataset.x0,y1=+svg.dataset.y1,l=+svg.dataset.left,tp=+svg.dataset.top,s=+svg.dataset.scale,sy=+svg.dataset.yscale,ns='http://www.w3.org/2000/svg',g=svg.querySelector('g.data')||svg;
+ var polys=d.bodies.map(function(){var p=document.createElementNS(ns,'polygon');p.setAttribute('fill','rgba(230,85,13,.35)');p.setAttribute('stroke','#e6550d');g.appendChild(p);return p;});
  var scrub=box.querySelector('.scrub'),clock=box.querySelector('.clock'),btn=box.querySelector('.play'),timer=null;
  function draw(k){var f=d.frames[k];d.bodies.forEach(function(b,i){var x=f.u[3*i],y=f.u[3*i+1],a=f.u[3*i+2],c=Math.cos(a),sn=Math.sin(a);
-  var pts=[[b[0],b[2]],[b[0],-b[2]],[b[1],-b[2]],[b[1],b[2]]].map(function(q){var X=x+c*q[0]-sn*q[1],Y=y+sn*q[0]+c*q[1];return((X-x0)*s).toFixed(1)+','+(h-(Y-y0)*sy).toFixed(1);});
+  var pts=[[b[0],b[2]],[b[0],-b[2]],[b[1],-b[2]],[b[1],b[2]]].map(function(q){var X=x+c*q[0]-sn*q[1],Y=y+sn*q[0]+c*q[1];return(l+(X-x0)*s).toFixed(1)+','+(tp+(y1-Y)*sy).toFixed(1);});
   polys[i].setAttribute('points',pts.join(' '));});clock.textContent=f.t.toFixed(1)+' s';}
  scrub.addEventListener('input',function(){draw(+scrub.value);});
  btn.addEventListener('click',function(){if(timer){clearInterval(timer);timer=null;btn.textContent='play';return;}
@@ -421,6 +493,7 @@ pub fn html(
     s.push_str(stability);
     for (k, d) in done.iter().enumerate() {
         let swept = a.swept.iter().find(|(n, _)| *n == d.name).map(|(_, s)| s);
+        let figure = a.figures.iter().find(|f| f.manoeuvre == d.name);
         let id = format!("plan{k}");
         let _ = write!(
             s,
@@ -435,11 +508,16 @@ pub fn html(
         } else {
             2.0
         };
-        s.push_str(&plan(c, &d.trajectory, swept, every).svg(
-            &format!("{}: paths of the units", d.name),
-            900.0,
-            &id,
-        ));
+        let p = plan(c, &d.trajectory, swept, figure, every);
+        s.push_str(&p.svg(&format!("{}: paths of the units", d.name), 900.0, &id));
+        if let Some(window) = figure.and_then(|f| f.focus) {
+            s.push_str(&p.svg_window(
+                &format!("{}: enlarged", d.name),
+                600.0,
+                &format!("{id}-inset"),
+                window,
+            ));
+        }
         s.push_str(&animation(c, &d.trajectory, &id));
         s.push_str(&charts(c, &d.trajectory));
     }

@@ -99,8 +99,22 @@ pub fn chart(
     lines: &[Series],
     markers: &[Series],
 ) -> String {
-    let (w, h) = (640.0, 300.0);
-    let (l, r, t, b) = (64.0, 16.0, 28.0, 44.0);
+    // The legend stands in a column right of the plot, as wide as its longest entry
+    // (≈ 5.5 px a letter), so it never covers a curve; the plot keeps 560 px.
+    let longest = lines
+        .iter()
+        .chain(markers.iter())
+        .map(|s| s.name.chars().count())
+        .max()
+        .unwrap_or(0);
+    let legend_w = 34.0 + 5.5 * longest as f64;
+    let entries = lines.len() + markers.len();
+    let (l, t, b) = (64.0, 28.0, 44.0);
+    let r = 16.0 + legend_w;
+    let (w, h) = (
+        l + 560.0 + r,
+        (300.0f64).max(t + b + 14.0 * entries as f64 + 8.0),
+    );
     let pts = lines
         .iter()
         .chain(markers.iter())
@@ -178,14 +192,7 @@ pub fn chart(
         (t + h - b) / 2.0,
         esc(y_label)
     );
-    // The legend in the top right corner, as wide as its longest entry (≈ 5.5 px a letter).
-    let longest = lines
-        .iter()
-        .chain(markers.iter())
-        .map(|s| s.name.chars().count())
-        .max()
-        .unwrap_or(0);
-    let legend_x = w - r - 26.0 - 5.5 * longest as f64;
+    let legend_x = w - r + 12.0;
     for (k, ser) in lines.iter().chain(markers.iter()).enumerate() {
         let is_marker = k >= lines.len();
         let ly = t + 14.0 + 14.0 * k as f64;
@@ -208,7 +215,7 @@ pub fn chart(
             {
                 let _ = write!(
                     s,
-                    r#"<circle cx="{:.1}" cy="{:.1}" r="2.5" fill="{}"/>"#,
+                    r#"<circle class="data" cx="{:.1}" cy="{:.1}" r="2.5" fill="{}"/>"#,
                     sx(x),
                     sy(y),
                     ser.colour
@@ -230,7 +237,7 @@ pub fn chart(
         }
         let _ = write!(
             s,
-            r#"<path d="{d}" fill="none" stroke="{}" stroke-width="1.5"/>"#,
+            r#"<path class="data" d="{d}" fill="none" stroke="{}" stroke-width="1.5"/>"#,
             ser.colour
         );
     }
@@ -244,33 +251,101 @@ pub type Line = (Vec<(f64, f64)>, String, f64, bool);
 /// A closed polygon of a plan: points, stroke colour, fill.
 pub type Polygon = (Vec<(f64, f64)>, String, String);
 
-/// A plan view: equal scales, Y up.
+/// A circle of a plan: centre, radius, colour; drawn dashed.
+pub type Circle = ((f64, f64), f64, String);
+
+/// A dimension line of a plan: from, to, colour; arrows at both ends.
+pub type Dimension = ((f64, f64), (f64, f64), String);
+
+/// A key entry under a plan: colour, text, how its swatch looks.
+pub type Key = (String, String, Swatch);
+
+/// How a key entry's swatch is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Swatch {
+    /// A solid line.
+    Line,
+    /// A dashed line.
+    Dashed,
+    /// A filled box.
+    Area,
+    /// A dimension line with arrows.
+    Dimension,
+}
+
+/// Margins of a plan's drawing area \[px\]: left (y ticks), right, top (title), bottom (x ticks,
+/// scale bar, x label) without the key.
+const PLAN_MARGIN: (f64, f64, f64, f64) = (46.0, 12.0, 24.0, 40.0);
+
+/// Height of one row of a plan's key \[px\].
+const KEY_ROW: f64 = 15.0;
+
+/// A plan view: equal scales, Y up, with axes in metres, a scale bar and a key under the
+/// drawing. Labels inside the drawing are only the free `labels` (the vehicle drawing's);
+/// what the lines, circles and dimensions are is said in the key, so nothing is written on
+/// top of data.
+#[derive(Default)]
 pub struct Plan {
     /// Open polylines.
     pub lines: Vec<Line>,
     /// Closed polygons.
     pub polygons: Vec<Polygon>,
-    /// Labels: position, text.
+    /// Circles.
+    pub circles: Vec<Circle>,
+    /// Dimension lines.
+    pub dimensions: Vec<Dimension>,
+    /// Labels inside the drawing: position, text (10 px, left-aligned at the position).
     pub labels: Vec<((f64, f64), String)>,
+    /// The key.
+    pub key: Vec<Key>,
+}
+
+/// The rows of a key `width` px wide: entries laid out left to right, each a swatch of 22 px
+/// and its text at 5.5 px a letter.
+fn key_rows(key: &[Key], width: f64) -> Vec<Vec<(usize, f64)>> {
+    let mut rows: Vec<Vec<(usize, f64)>> = Vec::new();
+    let mut x = f64::INFINITY;
+    for (k, (_, text, _)) in key.iter().enumerate() {
+        let w = 26.0 + 5.5 * text.chars().count() as f64 + 14.0;
+        if x + w > width {
+            rows.push(Vec::new());
+            x = 0.0;
+        }
+        rows.last_mut().expect("a row").push((k, x));
+        x += w;
+    }
+    rows
 }
 
 impl Plan {
-    /// The SVG, `width` pixels wide, with a metre scale bar; the id lets scripts find it.
+    /// The SVG, `width` pixels wide, of everything in the plan; the id lets scripts find it.
     /// Scales are equal unless the drawing would be flatter than 160 px (a lane change): then
     /// the lateral scale is exaggerated and the drawing says by how much.
     pub fn svg(&self, title: &str, width: f64, id: &str) -> String {
         let all = self
             .lines
             .iter()
-            .flat_map(|l| l.0.iter())
-            .chain(self.polygons.iter().flat_map(|p| p.0.iter()));
+            .flat_map(|l| l.0.iter().copied())
+            .chain(self.polygons.iter().flat_map(|p| p.0.iter().copied()))
+            .chain(
+                self.circles
+                    .iter()
+                    .flat_map(|&((x, y), r, _)| [(x - r, y - r), (x + r, y + r)]),
+            )
+            .chain(self.dimensions.iter().flat_map(|d| [d.0, d.1]))
+            // A label's baseline and, about a text's height above it, its top.
+            .chain(
+                self.labels
+                    .iter()
+                    .flat_map(|&((x, y), _)| [(x, y - 0.2), (x, y + 0.6)]),
+            );
         let (mut x0, mut x1, mut y0, mut y1) = (
             f64::INFINITY,
             f64::NEG_INFINITY,
             f64::INFINITY,
             f64::NEG_INFINITY,
         );
-        for &(x, y) in all {
+        for (x, y) in all.filter(|p| p.0.is_finite() && p.1.is_finite()) {
             x0 = x0.min(x);
             x1 = x1.max(x);
             y0 = y0.min(y);
@@ -280,8 +355,15 @@ impl Plan {
             (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
         }
         let m = 2.0;
-        let (x0, x1, y0, y1) = (x0 - m, x1 + m, y0 - m, y1 + m);
-        let mut scale = width / (x1 - x0);
+        self.svg_window(title, width, id, [x0 - m, x1 + m, y0 - m, y1 + m])
+    }
+
+    /// The SVG of the part of the plan inside `window` (x from, x to, y from, y to) \[m\],
+    /// clipped to it: the inset of a corner.
+    pub fn svg_window(&self, title: &str, width: f64, id: &str, window: [f64; 4]) -> String {
+        let [x0, x1, y0, y1] = window;
+        let (ml, mr, mt, mb) = PLAN_MARGIN;
+        let mut scale = (width - ml - mr) / (x1 - x0).max(1e-9);
         let natural = (y1 - y0) * scale;
         if natural > 900.0 {
             scale *= 900.0 / natural;
@@ -292,38 +374,70 @@ impl Plan {
             1.0
         };
         let yscale = scale * exaggeration;
-        let height = (y1 - y0) * yscale;
-        let tx = |x: f64| (x - x0) * scale;
-        let ty = |y: f64| height - (y - y0) * yscale;
+        let (dw, dh) = ((x1 - x0) * scale, (y1 - y0) * yscale);
+        let rows = key_rows(&self.key, width - ml - mr);
+        let height = mt + dh + mb + KEY_ROW * rows.len() as f64;
+        let tx = |x: f64| ml + (x - x0) * scale;
+        let ty = |y: f64| mt + (y1 - y) * yscale;
         let mut s = String::new();
         let _ = write!(
             s,
-            r#"<svg class="plan" id="{id}" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width:.0} {height:.0}" data-x0="{x0}" data-y0="{y0}" data-scale="{scale}" data-yscale="{yscale}" data-height="{height}" role="img"><title>{}</title>"#,
+            r#"<svg class="plan" id="{id}" xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {width:.0} {height:.0}" data-x0="{x0}" data-y1="{y1}" data-left="{ml}" data-top="{mt}" data-scale="{scale}" data-yscale="{yscale}" role="img"><title>{}</title>{STYLE}"#,
+            esc(title)
+        );
+        let _ = write!(
+            s,
+            r##"<defs><clipPath id="{id}-clip"><rect x="{ml}" y="{mt}" width="{dw:.1}" height="{dh:.1}"/></clipPath><marker id="{id}-arrow" viewBox="0 0 10 10" refX="10" refY="5" markerWidth="8" markerHeight="8" markerUnits="userSpaceOnUse" orient="auto-start-reverse"><path d="M0,0L10,5L0,10z" fill="context-stroke"/></marker></defs><text x="{ml}" y="16" class="title">{}</text>"##,
             esc(title)
         );
         if exaggeration > 1.0 {
             let _ = write!(
                 s,
-                r#"<text x="{:.0}" y="14" class="tick" text-anchor="end">lateral scale ×{exaggeration:.0}</text>"#,
-                width - 6.0
+                r#"<text x="{:.1}" y="16" class="tick" text-anchor="end">lateral scale ×{exaggeration:.0}</text>"#,
+                width - mr
             );
         }
-        for (pts, fill_stroke, fill) in &self.polygons {
-            let d: Vec<String> = pts
-                .iter()
-                .map(|&(x, y)| format!("{:.2},{:.2}", tx(x), ty(y)))
-                .collect();
+        // Axes: ticks in metres on the left and bottom edges, a light grid.
+        for t in ticks(x0, x1) {
+            let px = tx(t);
             let _ = write!(
                 s,
-                r#"<polygon points="{}" fill="{fill}" stroke="{fill_stroke}" stroke-width="0.8"/>"#,
-                d.join(" ")
+                r##"<line x1="{px:.1}" y1="{mt}" x2="{px:.1}" y2="{:.1}" stroke="#eee"/><text x="{px:.1}" y="{:.1}" class="tick" text-anchor="middle">{}</text>"##,
+                mt + dh,
+                mt + dh + 13.0,
+                fmt_tick(t)
             );
         }
-        for (pts, colour, w, dash) in &self.lines {
-            let d: Vec<String> = pts
-                .iter()
+        for t in ticks(y0, y1) {
+            let py = ty(t);
+            let _ = write!(
+                s,
+                r##"<line x1="{ml}" y1="{py:.1}" x2="{:.1}" y2="{py:.1}" stroke="#eee"/><text x="{:.1}" y="{:.1}" class="tick" text-anchor="end">{}</text>"##,
+                ml + dw,
+                ml - 4.0,
+                py + 3.5,
+                fmt_tick(t)
+            );
+        }
+        let _ = write!(
+            s,
+            r##"<rect x="{ml}" y="{mt}" width="{dw:.1}" height="{dh:.1}" fill="none" stroke="#999"/><g class="data" clip-path="url(#{id}-clip)">"##
+        );
+        let pts = |v: &[(f64, f64)]| -> String {
+            v.iter()
+                .filter(|p| p.0.is_finite() && p.1.is_finite())
                 .map(|&(x, y)| format!("{:.2},{:.2}", tx(x), ty(y)))
-                .collect();
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        for (v, stroke, fill) in &self.polygons {
+            let _ = write!(
+                s,
+                r#"<polygon points="{}" fill="{fill}" stroke="{stroke}" stroke-width="0.8"/>"#,
+                pts(v)
+            );
+        }
+        for (v, colour, w, dash) in &self.lines {
             let dash = if *dash {
                 r#" stroke-dasharray="6 4""#
             } else {
@@ -332,9 +446,30 @@ impl Plan {
             let _ = write!(
                 s,
                 r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="{w}"{dash}/>"#,
-                d.join(" ")
+                pts(v)
             );
         }
+        for &((x, y), r, ref colour) in &self.circles {
+            let _ = write!(
+                s,
+                r#"<ellipse cx="{:.2}" cy="{:.2}" rx="{:.2}" ry="{:.2}" fill="none" stroke="{colour}" stroke-width="1.5" stroke-dasharray="8 4"/>"#,
+                tx(x),
+                ty(y),
+                r * scale,
+                r * yscale
+            );
+        }
+        for &(a, b, ref colour) in &self.dimensions {
+            let _ = write!(
+                s,
+                r#"<line x1="{:.2}" y1="{:.2}" x2="{:.2}" y2="{:.2}" stroke="{colour}" stroke-width="1.6" marker-start="url(#{id}-arrow)" marker-end="url(#{id}-arrow)"/>"#,
+                tx(a.0),
+                ty(a.1),
+                tx(b.0),
+                ty(b.1)
+            );
+        }
+        s.push_str("</g>");
         for ((x, y), text) in &self.labels {
             let _ = write!(
                 s,
@@ -344,16 +479,59 @@ impl Plan {
                 esc(text)
             );
         }
-        // Scale bar: 5 m.
-        let bar = 5.0 * scale;
+        // Under the drawing: the scale bar on the left, the axis' name on the right.
+        let bar_m = ticks(0.0, 0.25 * (x1 - x0))
+            .into_iter()
+            .rfind(|&v| v > 0.0)
+            .unwrap_or(1.0);
+        let yb = mt + dh + 28.0;
         let _ = write!(
             s,
-            r##"<line x1="10" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="#333" stroke-width="2"/><text x="10" y="{:.1}" class="tick">5 m</text>"##,
-            height - 10.0,
-            10.0 + bar,
-            height - 10.0,
-            height - 14.0
+            r##"<line x1="{ml}" y1="{yb:.1}" x2="{:.1}" y2="{yb:.1}" stroke="#333" stroke-width="3"/><text x="{:.1}" y="{:.1}" class="tick">{} m</text><text x="{:.1}" y="{:.1}" class="tick" text-anchor="end">x, y [m]</text>"##,
+            ml + bar_m * scale,
+            ml + bar_m * scale + 6.0,
+            yb + 3.5,
+            fmt_tick(bar_m),
+            ml + dw,
+            yb + 3.5
         );
+        for (r, row) in rows.iter().enumerate() {
+            let y = mt + dh + mb + KEY_ROW * r as f64 + 4.0;
+            for &(k, x) in row {
+                let (colour, text, swatch) = &self.key[k];
+                let x = ml + x;
+                let _ = match swatch {
+                    Swatch::Area => write!(
+                        s,
+                        r#"<rect x="{x:.1}" y="{:.1}" width="20" height="9" fill="{colour}"/>"#,
+                        y - 4.5
+                    ),
+                    Swatch::Line | Swatch::Dashed => write!(
+                        s,
+                        r#"<line x1="{x:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="{colour}" stroke-width="2"{}/>"#,
+                        x + 20.0,
+                        if *swatch == Swatch::Dashed {
+                            r#" stroke-dasharray="5 3""#
+                        } else {
+                            ""
+                        }
+                    ),
+                    Swatch::Dimension => write!(
+                        s,
+                        r#"<line x1="{:.1}" y1="{y:.1}" x2="{:.1}" y2="{y:.1}" stroke="{colour}" stroke-width="1.6" marker-start="url(#{id}-arrow)" marker-end="url(#{id}-arrow)"/>"#,
+                        x + 2.0,
+                        x + 18.0
+                    ),
+                };
+                let _ = write!(
+                    s,
+                    r#"<text x="{:.1}" y="{:.1}" class="legend">{}</text>"#,
+                    x + 26.0,
+                    y + 3.5,
+                    esc(text)
+                );
+            }
+        }
         s.push_str("</svg>");
         s
     }
@@ -433,56 +611,110 @@ pub fn tornado(title: &str, items: &[(String, f64, f64)]) -> String {
     s
 }
 
-/// A horizontal bar chart: one bar per item (label, value, colour, verdict), the value
-/// printed at its end (✗ when it fails), and the limit as a dashed line.
-pub fn bars(
-    title: &str,
-    items: &[(String, f64, &str, Option<bool>)],
-    limit: Option<f64>,
-) -> String {
-    let l = label_margin(items.iter().map(|i| i.0.as_str()));
-    let (w, row, t, b) = (l + 460.0, 20.0, 30.0, 30.0);
+/// One bar of [`bars`].
+pub struct Bar<'a> {
+    /// Its row's label.
+    pub label: String,
+    /// The value.
+    pub value: f64,
+    /// Colour.
+    pub colour: &'a str,
+    /// Whether it passes its limit.
+    pub pass: Option<bool>,
+    /// Its own limit (limits differ between vehicles: a level met, an SRT-dependent RA).
+    pub limit: Option<f64>,
+    /// Said after the value, e.g. "L2".
+    pub note: String,
+}
+
+/// A horizontal bar chart: one bar per item, the value printed at its end (✗ when it fails),
+/// and each bar's own limit as a dashed mark across its row; when every bar has the same
+/// limit, one dashed line across the chart labelled under it. A value label never lies under
+/// a limit mark: it moves past the mark.
+pub fn bars(title: &str, items: &[Bar]) -> String {
+    let l = label_margin(items.iter().map(|i| i.label.as_str()));
+    let (w, row, t, b) = (l + 500.0, 20.0, 30.0, 30.0);
     let h = t + b + row * items.len() as f64;
     let values = items
         .iter()
-        .map(|i| i.1)
-        .chain(limit)
+        .flat_map(|i| [Some(i.value), i.limit])
+        .flatten()
         .filter(|v| v.is_finite());
     let (lo, hi) = values.fold((0.0f64, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
     let span = (hi - lo).max(1e-9);
-    let sx = |v: f64| l + (v - lo) / span * 380.0;
+    let sx = |v: f64| l + (v - lo) / span * 360.0;
     let mut s = open_chart(w, h, title);
     let _ = write!(
         s,
         r#"<text x="8" y="18" class="title">{}</text>"#,
         esc(title)
     );
-    for (k, (name, v, colour, pass)) in items.iter().enumerate() {
-        let y = t + row * k as f64;
-        let (a, b2) = (sx(v.min(0.0)), sx(v.max(0.0)));
-        let mark = if *pass == Some(false) { " ✗" } else { "" };
-        let _ = write!(
-            s,
-            r#"<text x="{:.1}" y="{:.1}" class="tick" text-anchor="end">{}</text><rect x="{a:.1}" y="{:.1}" width="{:.1}" height="12" fill="{colour}"/><text x="{:.1}" y="{:.1}" class="tick">{}{mark}</text>"#,
-            l - 6.0,
-            y + 11.0,
-            esc(name),
-            y + 2.0,
-            (b2 - a).max(0.5),
-            b2 + 4.0,
-            y + 11.0,
-            fmt_tick((v * 1000.0).round() / 1000.0)
-        );
-    }
-    if let Some(lim) = limit.filter(|v| v.is_finite()) {
+    let limits: Vec<Option<f64>> = items
+        .iter()
+        .map(|i| i.limit.filter(|v| v.is_finite()))
+        .collect();
+    let common = limits
+        .first()
+        .copied()
+        .flatten()
+        .filter(|&first| limits.iter().all(|&x| x == Some(first)));
+    if let Some(lim) = common {
         let x = sx(lim);
         let _ = write!(
             s,
-            r##"<line x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#333" stroke-dasharray="4 3"/><text x="{x:.1}" y="{:.1}" class="tick" text-anchor="middle">limit {}</text>"##,
+            r##"<line class="data limit" x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#333" stroke-dasharray="4 3"/><text x="{x:.1}" y="{:.1}" class="tick" text-anchor="middle">limit {}</text>"##,
             t - 4.0,
             h - b + 4.0,
             h - b + 16.0,
             fmt_tick((lim * 1000.0).round() / 1000.0)
+        );
+    }
+    for (k, item) in items.iter().enumerate() {
+        let y = t + row * k as f64;
+        let v = item.value;
+        let (a, b2) = (sx(v.min(0.0)), sx(v.max(0.0)));
+        let mark = if item.pass == Some(false) { " ✗" } else { "" };
+        let limit_x = limits[k].map(sx);
+        if let (None, Some(x)) = (common, limit_x) {
+            let _ = write!(
+                s,
+                r##"<line class="data limit" x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#333" stroke-width="1.5" stroke-dasharray="3 2"/>"##,
+                y - 1.0,
+                y + 15.0
+            );
+        }
+        let note = match (common, limits[k]) {
+            (None, Some(lim)) => format!(
+                " (limit {}{})",
+                fmt_tick((lim * 1000.0).round() / 1000.0),
+                if item.note.is_empty() {
+                    String::new()
+                } else {
+                    format!(", {}", item.note)
+                }
+            ),
+            _ if !item.note.is_empty() => format!(" ({})", item.note),
+            _ => String::new(),
+        };
+        let text = format!("{}{mark}{note}", fmt_tick((v * 1000.0).round() / 1000.0));
+        // The value stands at the bar's end, or just past the limit mark when the mark would
+        // run through it.
+        let width = 5.5 * text.chars().count() as f64;
+        let mut at = b2 + 4.0;
+        if let Some(x) = limit_x.filter(|&x| x > at - 3.0 && x < at + width + 3.0) {
+            at = x + 4.0;
+        }
+        let _ = write!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" class="tick" text-anchor="end">{}</text><rect x="{a:.1}" y="{:.1}" width="{:.1}" height="12" fill="{}"/><text x="{at:.1}" y="{:.1}" class="tick">{}</text>"#,
+            l - 6.0,
+            y + 11.0,
+            esc(&item.label),
+            y + 2.0,
+            (b2 - a).max(0.5),
+            item.colour,
+            y + 11.0,
+            esc(&text)
         );
     }
     s.push_str("</svg>");

@@ -264,37 +264,160 @@ fn the_report_opens_in_a_headless_browser_without_errors() {
         dom.contains("rgba(230,85,13,.35)"),
         "animation did not draw"
     );
+    let probe = probe_page(
+        &dir.join("report.html"),
+        "return {height:document.body.scrollHeight};",
+    );
+    let dom: String = Browser::new(browser.path, &probe)
+        .run(&["--window-size=1100,900", "--dump-dom"])
+        .stdout
+        .iter()
+        .map(|&b| b as char)
+        .collect();
+    let height = probe_result(&dom)["height"].as_f64().unwrap().min(16000.0);
     let shot = dir.join("report.png");
     let o = browser.run(&[
-        "--window-size=1100,3000",
+        &format!("--window-size=1100,{height:.0}"),
         &format!("--screenshot={}", shot.display()),
     ]);
     assert!(o.status.success() && shot.exists());
     eprintln!("report and screenshot: {}", dir.display());
 }
 
+/// Writes a copy of `page` with a script that measures the layout after load and puts the
+/// result (JSON) into the body's `data-probe` attribute; returns that copy's path.
+fn probe_page(page: &Path, script: &str) -> std::path::PathBuf {
+    let html = std::fs::read_to_string(page).unwrap();
+    let probe = page.with_file_name("probe.html");
+    let body = format!("<script>window.addEventListener('load',function(){{var r=(function(){{{script}}})();document.body.setAttribute('data-probe',JSON.stringify(r));}});</script></body>");
+    std::fs::write(&probe, html.replace("</body>", &body)).unwrap();
+    probe
+}
+
+/// The `data-probe` JSON of a dumped DOM.
+fn probe_result(dom: &str) -> serde_json::Value {
+    let start = dom.find("data-probe=\"").expect("the probe ran") + 12;
+    let end = dom[start..].find('"').unwrap() + start;
+    serde_json::from_str(&dom[start..end].replace("&quot;", "\"")).unwrap()
+}
+
 #[test]
-fn the_comparison_opens_in_a_headless_browser_without_errors() {
-    let Some(browser) = chromium() else {
-        return;
-    };
+fn the_comparison_of_every_preset_reads_at_a_glance() {
+    // Kept under target/ so people can look at the comparison and its screenshot.
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("comparison");
     let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
-        .args([
-            "compare",
-            "tractor-semitrailer",
-            "tractor-semitrailer-self-steering",
-            "--out",
-        ])
+        .args(["compare", "all", "--out"])
         .arg(&dir)
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let dom = Browser::new(browser, &dir.join("compare.html")).dom_without_console_messages();
-    assert!(dom.contains("id=\"compare-table\""));
-    // Two overlays (PBS turn, EU ring) and one bar chart per measure.
-    assert!(dom.matches("<svg").count() > 2 + 15, "plots missing");
-    assert!(dom.contains("tractor-semitrailer-self-steering"));
+    // The doubles cannot finish the ring: the comparison is written and the exit says so.
+    assert_eq!(
+        o.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let mut reader = csv::Reader::from_path(dir.join("compare.csv")).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    let cell = |id: &str, column: &str| -> String {
+        let k = header
+            .iter()
+            .position(|h| h == column)
+            .unwrap_or_else(|| panic!("{column}"));
+        rows.iter().find(|r| &r[0] == id).unwrap()[k].to_string()
+    };
+    // Each vehicle against its own limits: RA's limit follows each vehicle's SRT.
+    let vehicles: Vec<&str> = header[3..].iter().step_by(5).map(String::as_str).collect();
+    assert_eq!(vehicles.len(), 12, "{vehicles:?}");
+    let ra: Vec<String> = vehicles
+        .iter()
+        .map(|v| cell("rearward_amplification", &format!("{v}_limit")))
+        .filter(|l| !l.is_empty())
+        .collect();
+    let mut distinct = ra.clone();
+    distinct.sort();
+    distinct.dedup();
+    assert!(distinct.len() > 3, "RA limits {ra:?}");
+    for v in vehicles
+        .iter()
+        .filter(|v| !ra.is_empty() && !cell("rearward_amplification", v).is_empty())
+    {
+        let (value, limit): (f64, f64) = (
+            cell("rearward_amplification", v).parse().unwrap(),
+            cell("rearward_amplification", &format!("{v}_limit"))
+                .parse()
+                .unwrap(),
+        );
+        let verdict = cell("rearward_amplification", &format!("{v}_verdict"));
+        assert_eq!(
+            verdict == "pass",
+            value <= limit,
+            "{v}: {value} against {limit}: {verdict}"
+        );
+    }
+    // The doubles do not complete the EU ring: no value, "did not complete" with its reason.
+    for v in ["a-double", "b-double"] {
+        assert_eq!(cell("eu_ring_inner_radius", v), "");
+        assert_eq!(
+            cell("eu_ring_inner_radius", &format!("{v}_verdict")),
+            "did not complete"
+        );
+        assert!(cell("eu_ring_inner_radius", &format!("{v}_note")).contains("jackknife"));
+    }
+    let html = std::fs::read_to_string(dir.join("compare.html")).unwrap();
+    assert!(html.contains("a-double: no envelope, did not complete"));
+    assert!(html.contains("<b>did not complete</b>") && html.contains("per vehicle"));
+    let Some(browser) = chromium() else {
+        return;
+    };
+    assert!(Browser::new(browser, &dir.join("compare.html"))
+        .dom_without_console_messages()
+        .contains("id=\"compare-table\""));
+    // At 1400 px the twelve vehicles fit; narrower, the measure column stays in view while
+    // the vehicles scroll under it.
+    let probe = probe_page(
+        &dir.join("compare.html"),
+        "var t=document.getElementById('compare-table'),th=t.querySelectorAll('thead th.veh'),box=document.querySelector('.scroll');\
+         var fit=th[th.length-1].getBoundingClientRect().right;box.scrollLeft=box.scrollWidth;\
+         var m=t.querySelector('tbody td.m').getBoundingClientRect(),first=th[0].getBoundingClientRect();\
+         return {vehicles:th.length,right:fit,width:innerWidth,box:box.getBoundingClientRect().left,measure:m.left,first:first.left,scrolled:box.scrollLeft,height:document.body.scrollHeight};",
+    );
+    let wide = probe_result(
+        &Browser::new(browser, &probe)
+            .run(&["--window-size=1400,900", "--dump-dom"])
+            .stdout
+            .iter()
+            .map(|&b| b as char)
+            .collect::<String>(),
+    );
+    assert_eq!(wide["vehicles"], 12);
+    assert!(wide["right"].as_f64().unwrap() <= 1400.0, "{wide}");
+    let narrow = probe_result(
+        &Browser::new(browser, &probe)
+            .run(&["--window-size=800,900", "--dump-dom"])
+            .stdout
+            .iter()
+            .map(|&b| b as char)
+            .collect::<String>(),
+    );
+    assert!(narrow["scrolled"].as_f64().unwrap() > 100.0, "{narrow}");
+    assert!(
+        (narrow["measure"].as_f64().unwrap() - narrow["box"].as_f64().unwrap()).abs() < 2.0,
+        "{narrow}"
+    );
+    assert!(
+        narrow["first"].as_f64().unwrap() < narrow["measure"].as_f64().unwrap(),
+        "{narrow}"
+    );
+    let height = wide["height"].as_f64().unwrap().min(16000.0);
+    let shot = dir.join("compare.png");
+    let o = Browser::new(browser, &dir.join("compare.html")).run(&[
+        &format!("--window-size=1400,{height:.0}"),
+        &format!("--screenshot={}", shot.display()),
+    ]);
+    assert!(o.status.success() && shot.exists());
+    eprintln!("comparison and screenshot: {}", dir.display());
 }
 
 /// Runs `roadtrain assess` with `args`, returning its exit code and stderr.
@@ -429,4 +552,66 @@ fn each_rule_set_judges_its_own_measures() {
     ]);
     assert_eq!(code, Some(1));
     assert!(err.contains("levels belong to the `pbs` rules"), "{err}");
+}
+
+/// Every drawing of a document: no text on another text, none on data.
+fn layout_problems(file: &Path) -> Vec<String> {
+    let doc = std::fs::read_to_string(file).unwrap();
+    let drawings = roadtrain_cli::svg_check::drawings(&doc);
+    assert!(!drawings.is_empty(), "no drawings in {}", file.display());
+    drawings
+        .iter()
+        .flat_map(|svg| {
+            let title = svg
+                .split("<title>")
+                .nth(1)
+                .and_then(|t| t.split("</title>").next())
+                .unwrap_or("")
+                .to_string();
+            roadtrain_cli::svg_check::problems(svg, 0.5)
+                .into_iter()
+                .map(move |p| format!("{}: {title}: {p}", file.display()))
+        })
+        .collect()
+}
+
+#[test]
+fn the_drawings_keep_their_text_off_each_other_and_off_the_data() {
+    let dir = tempfile::tempdir().unwrap();
+    assess(None, dir.path());
+    let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .args(["compare", "tractor-semitrailer", "a-double", "--out"])
+        .arg(dir.path().join("compare"))
+        .output()
+        .unwrap();
+    assert!(
+        o.status.code() != Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let mut problems = Vec::new();
+    for f in [
+        "report.html",
+        "swept-path-pbs-low-speed-turn.svg",
+        "compare/compare.html",
+    ] {
+        problems.extend(layout_problems(&dir.path().join(f)));
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+    // The pictures carry the verdict: the PBS turn's plan has its guide path, the LSSP and
+    // tail-swing dimension lines and an inset; the ring's has the directive's two circles.
+    let report = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
+    for text in [
+        "guide path: outer steer tyre",
+        "LSSP ",
+        "tail swing ",
+        "frontal swing ",
+        "pbs-low-speed-turn: enlarged",
+        "eu-turning-circle: enlarged",
+        "EU outer circle R 12.50 m",
+        "EU inner circle R 5.30 m",
+        "inner radius ",
+    ] {
+        assert!(report.contains(text), "the report lacks `{text}`");
+    }
 }

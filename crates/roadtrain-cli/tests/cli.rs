@@ -654,14 +654,23 @@ fn compare_puts_two_vehicles_side_by_side() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "measure_id,measure,unit,limit,tractor-semitrailer,tractor-semitrailer_verdict,truck-centre-axle-trailer,truck-centre-axle-trailer_verdict"
+        "measure_id,measure,unit,tractor-semitrailer,tractor-semitrailer_verdict,tractor-semitrailer_limit,tractor-semitrailer_level,tractor-semitrailer_note,truck-centre-axle-trailer,truck-centre-axle-trailer_verdict,truck-centre-axle-trailer_limit,truck-centre-axle-trailer_level,truck-centre-axle-trailer_note"
     );
     let lssp: Vec<&str> = lines
         .find(|l| l.starts_with("lssp,"))
         .unwrap()
         .split(',')
         .collect();
-    assert!(lssp[4].parse::<f64>().unwrap() > 3.0 && lssp[6].parse::<f64>().unwrap() > 3.0);
+    assert!(lssp[3].parse::<f64>().unwrap() > 3.0 && lssp[8].parse::<f64>().unwrap() > 3.0);
+    // Each vehicle's own limit and level: the LSSP limit is the threshold of the level met.
+    for (value, limit, level) in [(3, 5, 6), (8, 10, 11)] {
+        let (v, l, n): (f64, f64, usize) = (
+            lssp[value].parse().unwrap(),
+            lssp[limit].parse().unwrap(),
+            lssp[level].parse().unwrap(),
+        );
+        assert!(v <= l && (1..=4).contains(&n), "{lssp:?}");
+    }
     let html = std::fs::read_to_string(dir.path().join("compare.html")).unwrap();
     assert!(html.contains("id=\"compare-table\"") && html.contains("overlay-pbs-low-speed-turn"));
     assert!(!html.contains("src=\"http"));

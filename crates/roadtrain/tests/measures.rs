@@ -143,6 +143,15 @@ fn a_vehicle_on_a_circle_sweeps_the_width_of_its_geometry() {
         s.width,
         outer - inner
     );
+    // The dimension line's ends are the widest section's: as long as the width, radial.
+    let [a, b] = s.width_ends;
+    assert!(((a[0] - b[0]).hypot(a[1] - b[1]) - s.width).abs() < 1e-6);
+    let ra = (a[0]).hypot(a[1] - r0);
+    let rb = (b[0]).hypot(b[1] - r0);
+    assert!(
+        (ra - outer).abs() < 1e-6 && (rb - inner).abs() < 1e-6,
+        "{ra} {rb}"
+    );
 }
 
 #[test]
@@ -184,6 +193,10 @@ fn frontal_and_tail_swing_of_known_motions() {
         fs.prime_mover
     );
     assert_eq!(fs.mod_, None);
+    // Its dimension line runs from the path (R 12 m) out to the corner.
+    let [foot, corner] = fs.prime_mover_at;
+    let r = |p: [f64; 2]| p[0].hypot(p[1] - rho);
+    assert!((r(foot) - 12.0).abs() < 1e-6 && (r(corner) - 12.0 - expected).abs() < 1e-6);
     // Tail swing of a pure rotation about the rear axle centre (CoG 2 m ahead of it): the rear
     // outer corner, 2 m behind the axle and 1.25 m out, swings out by √(2² + 1.25²) − 1.25.
     let n = 400;
@@ -198,6 +211,12 @@ fn frontal_and_tail_swing_of_known_motions() {
     let ts = measure::tail_swing(&Geometry::new(&c, &t), 1.0);
     let expected = 2.0f64.hypot(1.25) - 1.25;
     assert!((ts[0] - expected).abs() < 1e-4, "{} vs {expected}", ts[0]);
+    // Where: the corner beyond the initial outer side line y = −1.25, the foot on that line.
+    let e = measure::tail_swing_at(&Geometry::new(&c, &t), 1.0)[0];
+    let [foot, corner] = e.at;
+    assert_eq!(e.value, ts[0]);
+    assert!((foot[1] + 1.25).abs() < 1e-12 && foot[0] == corner[0]);
+    assert!((foot[1] - corner[1] - e.value).abs() < 1e-12);
 }
 
 #[test]
@@ -338,6 +357,9 @@ fn ring_and_offtracking_of_a_unit_on_a_circle() {
         r.inner_radius
     );
     assert!((r.outer_radius - outer_corner).abs() < 1e-9);
+    // The nearest body point lies on the inner side, at the inner radius from the centre.
+    let d = (r.inner_at[0] - centre[0]).hypot(r.inner_at[1] - centre[1]);
+    assert!((d - r.inner_radius).abs() < 1e-9, "{d}");
     assert!((r.annulus - (outer_corner - rho + 1.25)).abs() < 1e-9);
     // Off-tracking of a single unit: steer axle (5 m ahead of the axle) on √(ρ² + 5²).
     let o = measure::low_speed_offtracking(&g, n - 1, centre).unwrap();

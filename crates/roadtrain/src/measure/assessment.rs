@@ -2,12 +2,13 @@
 //! verdict (the measure IDs are stable: `docs/summary.schema.json`).
 
 use super::levels;
+use super::marks::{Figure, Mark};
 use super::rules::Rules;
 use super::{
     eu_ring, frontal_swing, high_speed_offtracking, hsto, low_speed_offtracking,
     rearward_amplification, rearward_amplification_yaw, static_rollover_threshold,
-    steer_tyre_friction_demand, swept_path, tail_swing, yaw_damping, Damping, Geometry, PlacedPath,
-    SteadyGradients, SweptPath,
+    steer_tyre_friction_demand, swept_path, tail_swing_at, yaw_damping, Damping, Geometry,
+    PlacedPath, SteadyGradients, SweptPath,
 };
 use crate::chain::Vec2;
 use crate::loads::GRAVITY;
@@ -248,6 +249,9 @@ pub struct Assessment {
     pub measures: Vec<MeasureValue>,
     /// Swept paths of the low-speed manoeuvres that completed (manoeuvre name, envelope).
     pub swept: Vec<(&'static str, SweptPath)>,
+    /// Where the measures of those runs were taken, and what their rules require, for the
+    /// pictures.
+    pub figures: Vec<Figure>,
 }
 
 /// Whether a run of the manoeuvre `name` completed: it ended as the manoeuvre ends (its end
@@ -303,6 +307,87 @@ fn arc_centre(p: &PlacedPath) -> Vec2 {
     let (q, n) = (p.at(s), p.normal(s));
     let k = p.path.at(s).curvature;
     [q[0] + n[0] / k, q[1] + n[1] / k]
+}
+
+/// The PBS turn's figure: laid out from the start of its arc, with the guide path, the
+/// swept width where it is widest, and the corner as the inset's region.
+fn turn_figure(p: &PlacedPath, s: &SweptPath, r: &Run) -> Figure {
+    let (a, b) = arc_range(p);
+    let n = (p.path.length() / 0.25).ceil() as usize;
+    let points: Vec<Vec2> = (0..=n)
+        .map(|k| p.at((k as f64 * 0.25).min(p.path.length())))
+        .collect();
+    let radius = 1.0 / p.path.at(0.5 * (a + b)).curvature.abs().max(1e-9);
+    // The corner: the arc and the widest section, with a margin.
+    let mut focus = [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    let arc = (0..=20).map(|k| p.at(a + (b - a) * k as f64 / 20.0));
+    for q in arc.chain(s.width_ends) {
+        focus = [
+            focus[0].min(q[0]),
+            focus[1].max(q[0]),
+            focus[2].min(q[1]),
+            focus[3].max(q[1]),
+        ];
+    }
+    let m = 3.0;
+    Figure {
+        manoeuvre: "pbs-low-speed-turn",
+        anchor: p.at(a),
+        marks: vec![
+            Mark::Path {
+                points,
+                label: format!("guide path: {} on R {radius:.1} m", guide_words(r)),
+            },
+            Mark::Dimension {
+                from: s.width_ends[0],
+                to: s.width_ends[1],
+                label: format!("LSSP {:.2} m", s.width),
+            },
+        ],
+        focus: Some([focus[0] - m, focus[1] + m, focus[2] - m, focus[3] + m]),
+    }
+}
+
+/// The EU ring's figure: laid out from the circle's centre, with the directive's two circles
+/// and the nearest approach to the centre.
+fn ring_figure(centre: Vec2, ring: &super::RingMeasures) -> Figure {
+    let (levels::Limit::AtMost(outer), levels::Limit::AtLeast(inner)) =
+        (levels::EU_OUTER_RADIUS, levels::EU_INNER_RADIUS)
+    else {
+        unreachable!("the EU ring's radii are single bounds")
+    };
+    Figure {
+        manoeuvre: "eu-turning-circle",
+        anchor: centre,
+        marks: vec![
+            Mark::Circle {
+                centre,
+                radius: outer,
+                label: format!("EU outer circle R {outer:.2} m"),
+            },
+            Mark::Circle {
+                centre,
+                radius: inner,
+                label: format!("EU inner circle R {inner:.2} m"),
+            },
+            Mark::Dimension {
+                from: centre,
+                to: ring.inner_at,
+                label: format!("inner radius {:.2} m", ring.inner_radius),
+            },
+        ],
+        focus: Some([
+            centre[0] - outer - 3.0,
+            centre[0] + outer + 3.0,
+            centre[1] - outer - 3.0,
+            centre[1] + outer + 3.0,
+        ]),
+    }
 }
 
 /// Which way the assessment's turns go.
@@ -621,6 +706,7 @@ impl Assessment {
         // Measures a completed run could not give, with why.
         let mut missed: Vec<(&'static str, String)> = Vec::new();
         let mut swept = Vec::new();
+        let mut figures = Vec::new();
         // How each manoeuvre ended: absent when not run.
         let mut ended: Vec<(&'static str, Result<(), DidNotComplete>)> = vec![("static", Ok(()))];
         let mut completed = |name: &'static str| {
@@ -636,6 +722,7 @@ impl Assessment {
             let g = Geometry::new(c, t);
             if let Some(p) = placed(r, t) {
                 let s = swept_path(&g, &p, direction);
+                let mut frontal = None;
                 push(
                     "lssp",
                     s.width,
@@ -647,6 +734,7 @@ impl Assessment {
                 // Frontal swing is measured from the steer tyre's path: only when it is guided.
                 if guide_words(r) == TYRE_GUIDE {
                     let fs = frontal_swing(&g, &p, direction);
+                    frontal = Some(fs);
                     push(
                         "frontal_swing",
                         fs.prime_mover,
@@ -665,14 +753,34 @@ impl Assessment {
                         );
                     }
                 }
+                let mut figure = turn_figure(&p, &s, r);
+                if let Some(fs) = frontal {
+                    figure.marks.push(Mark::Dimension {
+                        from: fs.prime_mover_at[0],
+                        to: fs.prime_mover_at[1],
+                        label: format!("frontal swing {:.2} m", fs.prime_mover),
+                    });
+                }
+                figures.push(figure);
                 swept.push(("pbs-low-speed-turn", s));
             }
-            let ts = tail_swing(&g, direction);
+            let swings = tail_swing_at(&g, direction);
+            let ts: Vec<f64> = swings.iter().map(|e| e.value).collect();
             let (worst, unit) =
                 ts.iter().enumerate().fold(
                     (0.0, 0),
                     |(w, u), (i, &v)| if v > w { (v, i) } else { (w, u) },
                 );
+            if let Some(f) = figures
+                .iter_mut()
+                .find(|f| f.manoeuvre == "pbs-low-speed-turn")
+            {
+                f.marks.push(Mark::Dimension {
+                    from: swings[unit].at[0],
+                    to: swings[unit].at[1],
+                    label: format!("tail swing {worst:.2} m"),
+                });
+            }
             push(
                 "tail_swing",
                 worst,
@@ -746,6 +854,7 @@ impl Assessment {
                         format!("as the outer radius, over the last of {turns:.0} turns on the circle (steady state)"),
                     );
                 }
+                figures.push(ring_figure(centre, &ring));
                 swept.push(("eu-turning-circle", swept_path(&g, &p, direction)));
                 let end = on.iter().rposition(|&x| x).unwrap_or(0);
                 if let Some(o) = low_speed_offtracking(&g, end, centre) {
@@ -932,7 +1041,11 @@ impl Assessment {
                 })
             })
             .collect();
-        Assessment { measures, swept }
+        Assessment {
+            measures,
+            swept,
+            figures,
+        }
     }
 
     /// Whether a value lies beyond its physical bound (a data or model error).

@@ -8,6 +8,7 @@ pub mod assessment;
 mod damping;
 mod gradients;
 pub mod levels;
+pub mod marks;
 mod offtracking;
 mod rearward;
 mod ring;
@@ -23,7 +24,9 @@ pub use rearward::{hsto, rearward_amplification, rearward_amplification_yaw};
 pub use ring::{eu_ring, RingMeasures};
 pub use srt::static_rollover_threshold;
 pub use swept::{swept_path, SweptPath};
-pub use swing::{frontal_swing, steer_tyre_friction_demand, tail_swing, FrontalSwing};
+pub use swing::{
+    frontal_swing, steer_tyre_friction_demand, tail_swing, tail_swing_at, Excursion, FrontalSwing,
+};
 
 use crate::chain::Vec2;
 use crate::driver::Path;

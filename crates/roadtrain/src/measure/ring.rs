@@ -10,6 +10,8 @@ pub struct RingMeasures {
     /// Smallest distance from the circle's centre reached by any point of a towed unit's body
     /// (or of the towing unit, for a single unit) \[m\]; EU: ≥ 5.30 m.
     pub inner_radius: f64,
+    /// The body point of that nearest approach (world) \[m\].
+    pub inner_at: Vec2,
     /// Largest distance reached by any point of the towing unit's body, referred to the guided
     /// corner's nominal radius (r_point − r_corner + R): what sticks out beyond the corner the
     /// driver holds on R \[m\]; EU: ≤ 12.50 m.
@@ -21,8 +23,9 @@ pub struct RingMeasures {
     pub tail_swing: f64,
 }
 
-/// Distance from `c` to the rectangle of a unit's body at sample `k` (0 inside).
-fn distance_to_body(g: &Geometry, k: usize, i: usize, c: Vec2) -> f64 {
+/// Distance from `c` to the rectangle of a unit's body at sample `k` (0 inside), and the
+/// body's nearest point (world).
+fn distance_to_body(g: &Geometry, k: usize, i: usize, c: Vec2) -> (f64, Vec2) {
     // In the unit frame the body is [rear, front] × [−w, w].
     let centre = g.point(k, i, [0.0, 0.0]);
     let ahead = g.point(k, i, [1.0, 0.0]);
@@ -30,9 +33,12 @@ fn distance_to_body(g: &Geometry, k: usize, i: usize, c: Vec2) -> f64 {
     let (dx, dy) = (c[0] - centre[0], c[1] - centre[1]);
     let (lx, ly) = (cx * dx + sx * dy, -sx * dx + cx * dy);
     let b = &g.combination.units[i].body;
-    let ex = (b.rear - lx).max(lx - b.front).max(0.0);
-    let ey = (ly.abs() - b.half_width).max(0.0);
-    ex.hypot(ey)
+    let (nx, ny) = (
+        lx.clamp(b.rear, b.front),
+        ly.clamp(-b.half_width, b.half_width),
+    );
+    let nearest = [centre[0] + cx * nx - sx * ny, centre[1] + sx * nx + cx * ny];
+    ((lx - nx).hypot(ly - ny), nearest)
 }
 
 /// Measures of a ring run: `centre` of the circle, `tangent_y` the world Y of the entry
@@ -56,11 +62,15 @@ pub fn eu_ring(
     let n = g.combination.n_units();
     let towed = if n > 1 { 1..n } else { 0..1 };
     let (mut inner, mut outer, mut swing) = (f64::INFINITY, 0.0f64, 0.0f64);
+    let mut inner_at = centre;
     let last = on_circle.iter().rposition(|&b| b).unwrap_or(0);
     for k in 0..=last.min(g.len().saturating_sub(1)) {
         if on_circle[k] {
             for i in towed.clone() {
-                inner = inner.min(distance_to_body(g, k, i, centre));
+                let (d, p) = distance_to_body(g, k, i, centre);
+                if d < inner {
+                    (inner, inner_at) = (d, p);
+                }
             }
         }
         for i in 0..n {
@@ -81,6 +91,7 @@ pub fn eu_ring(
     }
     RingMeasures {
         inner_radius: inner,
+        inner_at,
         outer_radius: outer,
         annulus: outer - inner,
         tail_swing: swing,

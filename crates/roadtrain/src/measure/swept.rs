@@ -21,6 +21,9 @@ pub struct SweptPath {
     pub width: f64,
     /// Station of that width \[m\].
     pub station: f64,
+    /// The ends of that width on the outer and the inner tyre envelope (world) \[m\]: where the
+    /// pictures draw its dimension line.
+    pub width_ends: [Vec2; 2],
     /// Outer envelope of the tyres (world points along the path).
     pub outer: Vec<Vec2>,
     /// Inner envelope of the tyres.
@@ -112,9 +115,23 @@ pub fn swept_path(g: &Geometry, path: &PlacedPath, direction: f64) -> SweptPath 
             }
         }
     }
+    let k = (station / BIN).floor() as usize;
+    let width_ends = if width > 0.0 {
+        let (p, n) = (path.at(station), path.normal(station));
+        // Outer is to the right (low e) in a left turn.
+        let ends = if direction > 0.0 {
+            [tyres.lo[k], tyres.hi[k]]
+        } else {
+            [tyres.hi[k], tyres.lo[k]]
+        };
+        ends.map(|e| [p[0] + e * n[0], p[1] + e * n[1]])
+    } else {
+        [path.at(0.0); 2]
+    };
     SweptPath {
         width,
         station,
+        width_ends,
         outer: place(side(&tyres, true)),
         inner: place(side(&tyres, false)),
         body_outer: place(side(&bodies, true)),
