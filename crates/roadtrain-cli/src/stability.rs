@@ -49,8 +49,11 @@ pub struct Study {
     pub response_speed_kmh: f64,
     /// The linear model at that speed.
     pub response_model: Linearisation,
-    /// RWA(f) peak: (frequency \[Hz\], value).
+    /// RWA(f) peak, CoG to CoG (last unit's over the first unit's): (frequency \[Hz\], value).
     pub rwa_peak: (f64, f64),
+    /// RWA(f) peak referred to the steer axle, as the PBS test measures it (last unit's CoG
+    /// over the steer axle): (frequency \[Hz\], value); `None` without a driver-steered axle.
+    pub rwa_peak_steer_axle: Option<(f64, f64)>,
     /// Steady-state coefficients at the response speed.
     pub steady: SteadyState,
 }
@@ -150,6 +153,9 @@ pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64, ay: f64) ->
     let rwa_peak = response_model
         .rwa_peak(RWA_RANGE_HZ.0, RWA_RANGE_HZ.1)
         .with_context(at)?;
+    let rwa_peak_steer_axle = response_model
+        .rwa_peak_steer_axle(RWA_RANGE_HZ.0, RWA_RANGE_HZ.1)
+        .with_context(at)?;
     let steady = steady_state(c, response_kmh / 3.6)
         .with_context(|| format!("the steady-state gains at {response_kmh} km/h"))?;
     Ok(Study {
@@ -161,6 +167,7 @@ pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64, ay: f64) ->
         response_speed_kmh: response_kmh,
         response_model,
         rwa_peak,
+        rwa_peak_steer_axle,
         steady,
     })
 }
@@ -180,10 +187,17 @@ pub fn json(c: &Combination, s: &Study) -> Value {
         "extrapolated_zero_damping_speed_kmh": s.extrapolated_kmh,
         "least_damping": least,
         "rwa_peak": {
+            "reference": "cog_to_cog",
             "value": s.rwa_peak.1,
             "frequency_hz": s.rwa_peak.0,
             "speed_kmh": s.response_speed_kmh,
         },
+        "rwa_peak_steer_axle": s.rwa_peak_steer_axle.map(|(f, v)| json!({
+            "reference": "steer_axle",
+            "value": v,
+            "frequency_hz": f,
+            "speed_kmh": s.response_speed_kmh,
+        })),
         "steady_state": {
             "speed_kmh": s.response_speed_kmh,
             "yaw_rate_gain_1_s": st.yaw_rate_gain,
@@ -236,7 +250,8 @@ fn frequencies() -> Vec<f64> {
         .collect()
 }
 
-/// `frequency-response.csv`: gain and phase of every output, RWA of a_y and of yaw rate.
+/// `frequency-response.csv`: gain and phase of every output, RWA of a_y (CoG to CoG, and
+/// referred to the steer axle) and of yaw rate.
 fn response_csv(s: &Study) -> Result<String> {
     let l = &s.response_model;
     let mut out = String::from("frequency_hz");
@@ -244,14 +259,17 @@ fn response_csv(s: &Study) -> Result<String> {
         let (base, unit) = split_unit(name);
         let _ = write!(out, ",{base}_gain_{unit}_per_rad,{base}_phase_deg");
     }
-    out.push_str(",rwa_ay,rwa_yaw_rate\n");
+    out.push_str(",rwa_ay,rwa_ay_steer_axle,rwa_yaw_rate\n");
     for f in frequencies() {
         let h = l.frequency_response(f)?;
         let _ = write!(out, "{f}");
         for z in &h {
             let _ = write!(out, ",{},{}", z.norm(), z.arg().to_degrees());
         }
-        let _ = writeln!(out, ",{},{}", l.rwa(f)?, l.rwa_yaw(f)?);
+        let steer = l
+            .rwa_steer_axle(f)?
+            .map_or(String::new(), |v| v.to_string());
+        let _ = writeln!(out, ",{},{steer},{}", l.rwa(f)?, l.rwa_yaw(f)?);
     }
     Ok(out)
 }
@@ -360,18 +378,27 @@ pub fn rwa_svg(s: &Study) -> Result<String> {
         .iter()
         .map(|&f| Ok((f, l.rwa_yaw(f)?)))
         .collect::<Result<Vec<_>>>()?;
+    let steer = f
+        .iter()
+        .filter_map(|&f| l.rwa_steer_axle(f).transpose().map(|v| Ok((f, v?))))
+        .collect::<Result<Vec<_>>>()?;
     Ok(svg::line_chart(
         &format!(
-            "Rearward amplification at {} km/h: peak {:.3} at {:.3} Hz",
+            "Rearward amplification at {} km/h: peak {:.3} at {:.3} Hz (CoG to CoG)",
             s.response_speed_kmh, s.rwa_peak.1, s.rwa_peak.0
         ),
         "steer frequency [Hz]",
-        "RWA, last unit / first unit [-]",
+        "RWA [-]",
         &[
             Series {
-                name: "lateral acceleration (CoG)".into(),
+                name: "lateral acceleration, CoG to CoG".into(),
                 points: ay,
                 colour: COLOURS[0],
+            },
+            Series {
+                name: "lateral acceleration, last CoG / steer axle (PBS)".into(),
+                points: steer,
+                colour: COLOURS[2],
             },
             Series {
                 name: "yaw rate".into(),
@@ -462,9 +489,16 @@ pub fn table(c: &Combination, s: &Study) -> String {
     }
     let _ = writeln!(
         out,
-        "RWA peak at {} km/h: {:.3} at {:.3} Hz",
+        "RWA peak at {} km/h, CoG to CoG (last unit / first unit): {:.3} at {:.3} Hz",
         s.response_speed_kmh, s.rwa_peak.1, s.rwa_peak.0
     );
+    if let Some((f, v)) = s.rwa_peak_steer_axle {
+        let _ = writeln!(
+            out,
+            "RWA peak at {} km/h, PBS reference (last unit's CoG / steer axle): {v:.3} at {f:.3} Hz",
+            s.response_speed_kmh
+        );
+    }
     let st = &s.steady;
     let _ = writeln!(
         out,
@@ -506,9 +540,21 @@ pub fn html_section(c: &Combination, s: &Study) -> Result<String> {
         row(&format!("least damping at {kmh} km/h"), fmt_opt(*z, 3));
     }
     row(
-        &format!("RWA peak at {} km/h", s.response_speed_kmh),
+        &format!(
+            "RWA peak at {} km/h, CoG to CoG (last unit / first unit)",
+            s.response_speed_kmh
+        ),
         format!("{:.3} at {:.3} Hz", s.rwa_peak.1, s.rwa_peak.0),
     );
+    if let Some((f, v)) = s.rwa_peak_steer_axle {
+        row(
+            &format!(
+                "RWA peak at {} km/h, PBS reference (last unit's CoG / steer axle)",
+                s.response_speed_kmh
+            ),
+            format!("{v:.3} at {f:.3} Hz"),
+        );
+    }
     row(
         "understeer gradient (linear)",
         format!(

@@ -485,6 +485,14 @@ fn stability_writes_its_files_and_a_valid_summary() {
         s["speeds_kmh"],
         serde_json::json!([60.0, 80.0, 100.0, 120.0])
     );
+    // The RWA says which ratio it is and gives both.
+    assert_eq!(s["rwa_peak"]["reference"], "cog_to_cog");
+    assert_eq!(s["rwa_peak_steer_axle"]["reference"], "steer_axle");
+    assert!(s["rwa_peak_steer_axle"]["value"].as_f64().unwrap() > 1.0);
+    assert!(
+        table.contains("CoG to CoG") && table.contains("PBS reference"),
+        "{table}"
+    );
     // Its damping falls with speed.
     let z = |k: &str| s["least_damping"][k].as_f64().unwrap();
     assert!(z("80") > z("88") && z("88") > z("100") && z("100") > 0.0);

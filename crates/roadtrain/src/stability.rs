@@ -8,7 +8,8 @@
 //!    y the [`Model::responses`] (yaw rates, CoG lateral accelerations, articulation angles);
 //! 3. [`Linearisation::modes`]: eigenvalues with participation factors, so each mode is named
 //!    by the states it lives in (which hinge dominates);
-//! 4. [`Linearisation::frequency_response`], [`Linearisation::rwa_peak`] and
+//! 4. [`Linearisation::frequency_response`], [`Linearisation::rwa_peak`] (CoG to CoG),
+//!    [`Linearisation::rwa_peak_steer_axle`] (the PBS steer-axle reference) and
 //!    [`steady_state`]: steer → yaw rate and lateral acceleration of every unit, rearward
 //!    amplification RWA(f), yaw-rate gain, understeer and articulation gradients;
 //! 5. [`critical_speed`]: the speed where the least stable chain mode crosses Re λ = 0.
@@ -660,6 +661,48 @@ fn eigenvectors(m: &DMatrix<f64>, l: Complex<f64>) -> Option<(ComplexVector, Com
     Some((iterate(false)?, iterate(true)?))
 }
 
+/// The peak of `g(f)` on [f_lo, f_hi] \[Hz\]: (frequency, value), from a scan on 200
+/// logarithmically spaced frequencies refined by golden-section search.
+fn peak_of(
+    g: impl Fn(f64) -> Result<f64, StabilityError>,
+    f_lo: f64,
+    f_hi: f64,
+) -> Result<(f64, f64), StabilityError> {
+    let k = 200;
+    let grid: Vec<f64> = (0..=k)
+        .map(|i| f_lo * (f_hi / f_lo).powf(i as f64 / k as f64))
+        .collect();
+    let mut best = 0;
+    let mut values = Vec::with_capacity(grid.len());
+    for (i, &f) in grid.iter().enumerate() {
+        values.push(g(f)?);
+        if values[i] > values[best] {
+            best = i;
+        }
+    }
+    let (mut a, mut b) = (grid[best.saturating_sub(1)], grid[(best + 1).min(k)]);
+    let gr = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x1, mut x2) = (b - gr * (b - a), a + gr * (b - a));
+    let (mut f1, mut f2) = (g(x1)?, g(x2)?);
+    while b - a > 1e-7 * b {
+        if f1 > f2 {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - gr * (b - a);
+            f1 = g(x1)?;
+        } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + gr * (b - a);
+            f2 = g(x2)?;
+        }
+    }
+    let f = 0.5 * (a + b);
+    Ok((f, g(f)?.max(values[best])))
+}
+
 impl Linearisation {
     /// Every mode (one of each conjugate pair), sorted as [`linear::eigenvalues`] sorts, with
     /// participation factors.
@@ -724,7 +767,7 @@ impl Linearisation {
     }
 
     /// Rearward amplification of lateral acceleration RWA(f) = |H_ay,last| / |H_ay,first|
-    /// (CoG of the last and the first unit; ISO 14791's frequency-response form).
+    /// (CoG of the last and the first unit, CoG to CoG; ISO 14791's frequency-response form).
     pub fn rwa(&self, f: f64) -> Result<f64, StabilityError> {
         let h = self.frequency_response(f)?;
         let n = self.n_units;
@@ -737,42 +780,40 @@ impl Linearisation {
         Ok(h[self.n_units - 1].norm() / h[0].norm())
     }
 
+    /// Rearward amplification referred to the steer axle, as the PBS test measures it:
+    /// |H_ay,last CoG| / |H_ay,steer axle|; `None` without a driver-steered axle. At low
+    /// frequency it equals [`Linearisation::rwa`] (every point turns alike); above, the steer
+    /// axle leads the towing unit's CoG by x_s·ṙ, so the two ratios differ.
+    pub fn rwa_steer_axle(&self, f: f64) -> Result<Option<f64>, StabilityError> {
+        let Some(k) = self.output("steer_axle_ay_m_s2") else {
+            return Ok(None);
+        };
+        let h = self.frequency_response(f)?;
+        Ok(Some(h[2 * self.n_units - 1].norm() / h[k].norm()))
+    }
+
     /// The peak of RWA(f) on [f_lo, f_hi] \[Hz\]: (frequency \[Hz\], RWA): a scan on 200
     /// logarithmically spaced frequencies, refined by golden-section search.
     pub fn rwa_peak(&self, f_lo: f64, f_hi: f64) -> Result<(f64, f64), StabilityError> {
-        let k = 200;
-        let grid: Vec<f64> = (0..=k)
-            .map(|i| f_lo * (f_hi / f_lo).powf(i as f64 / k as f64))
-            .collect();
-        let mut best = 0;
-        let mut values = Vec::with_capacity(grid.len());
-        for (i, &f) in grid.iter().enumerate() {
-            values.push(self.rwa(f)?);
-            if values[i] > values[best] {
-                best = i;
-            }
+        peak_of(|f| self.rwa(f), f_lo, f_hi)
+    }
+
+    /// The peak of [`Linearisation::rwa_steer_axle`] on [f_lo, f_hi] \[Hz\], as
+    /// [`Linearisation::rwa_peak`]; `None` without a driver-steered axle.
+    pub fn rwa_peak_steer_axle(
+        &self,
+        f_lo: f64,
+        f_hi: f64,
+    ) -> Result<Option<(f64, f64)>, StabilityError> {
+        if self.output("steer_axle_ay_m_s2").is_none() {
+            return Ok(None);
         }
-        let (mut a, mut b) = (grid[best.saturating_sub(1)], grid[(best + 1).min(k)]);
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
-        let (mut f1, mut f2) = (self.rwa(x1)?, self.rwa(x2)?);
-        while b - a > 1e-7 * b {
-            if f1 > f2 {
-                b = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = b - g * (b - a);
-                f1 = self.rwa(x1)?;
-            } else {
-                a = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = a + g * (b - a);
-                f2 = self.rwa(x2)?;
-            }
-        }
-        let f = 0.5 * (a + b);
-        Ok((f, self.rwa(f)?.max(values[best])))
+        peak_of(
+            |f| Ok(self.rwa_steer_axle(f)?.unwrap_or(f64::NAN)),
+            f_lo,
+            f_hi,
+        )
+        .map(Some)
     }
 
     /// Steady-state gain of every output per radian of road-wheel angle, D − C A⁻¹ B.

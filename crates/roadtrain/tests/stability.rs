@@ -254,6 +254,7 @@ fn the_linear_frequency_response_matches_small_sine_simulations() {
             "unit2_yaw_rate_rad_s",
             "unit0_ay_m_s2",
             "unit2_ay_m_s2",
+            "steer_axle_ay_m_s2",
         ] {
             let k = lin.output(out).unwrap();
             let (amp, phase) = sine_fit(t.get("t_s"), t.get(out), std::f64::consts::TAU * f, t0);
@@ -486,4 +487,39 @@ fn a_steady_turn_is_found_for_a_lateral_acceleration() {
     // Mirror image: the right turn needs the opposite steer angle.
     let right = OperatingPoint::turn(&c, u, -2.0).unwrap();
     assert!((right.steer + point.steer).abs() < 1e-6 * point.steer);
+}
+
+#[test]
+fn the_pbs_rearward_amplification_is_referred_to_the_steer_axle() {
+    let c = ems();
+    let lin = linearise(&c, OperatingPoint::straight(80.0 / 3.6)).unwrap();
+    let (k_r0, k_a0, k_s, k_last) = (
+        lin.output("unit0_yaw_rate_rad_s").unwrap(),
+        lin.output("unit0_ay_m_s2").unwrap(),
+        lin.output("steer_axle_ay_m_s2").unwrap(),
+        lin.output("unit2_ay_m_s2").unwrap(),
+    );
+    // The steer axle, x_s ahead of the towing unit's CoG, is a point of a rigid body: its
+    // lateral acceleration is the CoG's plus x_s ṙ, so H_s = H_a0 + x_s jω H_r0.
+    let (k, _) = c.driver_axle().unwrap();
+    let x_s = c.units[0].axles[k].x;
+    for f in [0.1, 0.5, 1.5] {
+        let h = lin.frequency_response(f).unwrap();
+        let jw = nalgebra::Complex::new(0.0, std::f64::consts::TAU * f);
+        let kinematic = h[k_a0] + jw * h[k_r0] * x_s;
+        assert!((h[k_s] - kinematic).norm() < 1e-9 * h[k_s].norm(), "{f} Hz");
+        let ratio = lin.rwa_steer_axle(f).unwrap().unwrap();
+        assert!((ratio - h[k_last].norm() / h[k_s].norm()).abs() < 1e-12);
+    }
+    // At low frequency every point turns alike: both ratios tend to 1 together.
+    let (a, b) = (
+        lin.rwa(0.005).unwrap(),
+        lin.rwa_steer_axle(0.005).unwrap().unwrap(),
+    );
+    assert!((a - b).abs() < 1e-3 && (a - 1.0).abs() < 0.01, "{a} {b}");
+    // Around the sway frequency the steer axle leads the CoG, and the ratios differ: the
+    // PBS reference is the larger for the EMS (a smaller steer-axle response).
+    let (_, cog) = lin.rwa_peak(0.05, 3.0).unwrap();
+    let (_, steer) = lin.rwa_peak_steer_axle(0.05, 3.0).unwrap().unwrap();
+    assert!(steer > cog * 1.05, "{steer} vs {cog}");
 }
