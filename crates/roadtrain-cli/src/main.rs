@@ -775,11 +775,11 @@ fn positive(what: &str, v: f64) -> Result<f64> {
 /// `v` if it lies within `lo … hi` (in `unit`).
 fn within(what: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64> {
     if !(v.is_finite() && (lo..=hi).contains(&v)) {
+        let range = format!("{} … {} {unit}", short(lo), short(hi));
         bail!(
-            "{what} = {}: must lie within {} … {} {unit}",
+            "{what} = {}: must lie within {}",
             short(v),
-            short(lo),
-            short(hi)
+            range.trim_end()
         );
     }
     Ok(v)

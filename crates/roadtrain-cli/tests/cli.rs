@@ -731,3 +731,59 @@ fn a_sweep_writes_the_same_table_as_parquet() {
         .collect();
     assert_eq!(from_csv, from_parquet);
 }
+
+/// The README's `cargo run --release -- …` commands, continuation lines joined.
+fn readme_commands() -> Vec<Vec<String>> {
+    let readme = include_str!("../../../README.md");
+    let mut out = Vec::new();
+    let mut current = String::new();
+    for line in readme.lines() {
+        let line = line.split("   #").next().unwrap_or(line).trim_end();
+        if current.is_empty() && !line.starts_with("cargo run --release -- ") {
+            continue;
+        }
+        current.push_str(line.trim_end_matches('\\'));
+        current.push(' ');
+        if !line.ends_with('\\') {
+            let words: Vec<String> = current
+                .split_whitespace()
+                .skip(4)
+                .map(String::from)
+                .collect();
+            out.push(words);
+            current.clear();
+        }
+    }
+    out
+}
+
+#[test]
+fn the_readme_examples_run_on_the_files_shipped_in_examples() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let with_files: Vec<Vec<String>> = readme_commands()
+        .into_iter()
+        .filter(|c| c.iter().any(|w| w.contains("examples/")))
+        .collect();
+    assert!(with_files.len() >= 2, "{with_files:?}");
+    for mut args in with_files {
+        // Every file a command reads is in the repository.
+        for w in &args {
+            if let Some(k) = w.find("examples/") {
+                assert!(
+                    root.join(&w[k..]).exists(),
+                    "README names a missing file: {w}"
+                );
+            }
+        }
+        if let Some(k) = args.iter().position(|w| w == "--out") {
+            args[k + 1] = dir.path().join(&args[k + 1]).display().to_string();
+        }
+        let o = roadtrain().current_dir(&root).args(&args).output().unwrap();
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+}
