@@ -1,7 +1,8 @@
 //! `rhs_ems`: one right-hand-side evaluation of the EMS preset (20 linear tyres), in a
 //! turning, articulated state. `lane_change_10s`: 10 s of an 80 km/h single-sine steer at the
 //! default integrator settings, 100 Hz output. `stability/linearise_ems` and `modes_ems`:
-//! the linear model of the EMS at 80 km/h and its modes.
+//! the linear model of the EMS at 80 km/h and its modes. `cosimulation/step_1ms` and
+//! `step_10ms`: one communication step of the stepping simulator.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use roadtrain::driver::{SpeedControl, SpeedController, SteerInput};
@@ -109,12 +110,39 @@ fn linearise_ems(c: &mut Criterion) {
     group.finish();
 }
 
+/// One communication step of the stepping simulator (`Simulator::advance_to`, then the
+/// outputs) on the EMS with the full force model, at 80 km/h in a steady 1° turn with a
+/// steer input set at every point: 1 ms and 10 ms steps.
+fn cosimulation_step(c: &mut Criterion) {
+    use roadtrain::simulator::{Simulator, SimulatorSettings};
+    let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let mut group = c.benchmark_group("cosimulation");
+    for (name, h) in [("step_1ms", 0.001), ("step_10ms", 0.01)] {
+        let mut sim = Simulator::new(&ems, &SimulatorSettings::new(80.0 / 3.6)).unwrap();
+        sim.set_input("steer_rad", 1f64.to_radians()).unwrap();
+        sim.advance_to(5.0).unwrap();
+        let mut k = 0u64;
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                k += 1;
+                // A changing input, as a controller gives: the integrator restarts each time.
+                let delta = 1f64.to_radians() * (1.0 + 1e-3 * (k % 7) as f64);
+                sim.set_input("steer_rad", delta).unwrap();
+                sim.step(h).unwrap();
+                black_box(sim.outputs()[5])
+            })
+        });
+    }
+    group.finish();
+}
+
 criterion_group!(
     benches,
     rhs_ems,
     lane_change_10s_mf,
     low_speed_circle_60s,
     standard_suite,
-    linearise_ems
+    linearise_ems,
+    cosimulation_step
 );
 criterion_main!(benches);

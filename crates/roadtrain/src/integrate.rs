@@ -47,6 +47,10 @@ pub trait Stepper {
     fn n_rhs(&self) -> usize;
     /// Restarts from the current state (after a discontinuity of f).
     fn restart(&mut self, sys: &mut dyn OdeSystem);
+    /// The step it will try next \[s\] (saved and restored with a simulator's state).
+    fn step_size(&self) -> f64;
+    /// Sets the step it will try next \[s\] (ignored by a fixed-step method).
+    fn set_step_size(&mut self, h: f64);
 }
 
 /// Classic 4th-order Runge–Kutta with fixed step `h`; dense output by cubic Hermite
@@ -183,6 +187,12 @@ impl Stepper for Rk4 {
         sys.rhs(self.t, &self.y, &mut self.f);
         self.n_rhs += 1;
     }
+
+    fn step_size(&self) -> f64 {
+        self.h
+    }
+
+    fn set_step_size(&mut self, _h: f64) {}
 }
 
 // Dormand–Prince 5(4) tableau (DOPRI5).
@@ -467,6 +477,14 @@ impl Stepper for DormandPrince {
         sys.rhs(self.t, &self.y, &mut self.k[0]);
         self.n_rhs += 1;
         self.err_prev = 1e-4;
+    }
+
+    fn step_size(&self) -> f64 {
+        self.h
+    }
+
+    fn set_step_size(&mut self, h: f64) {
+        self.h = h;
     }
 }
 

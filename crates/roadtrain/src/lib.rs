@@ -24,6 +24,7 @@ pub mod measure;
 pub mod number;
 pub mod scalar;
 pub mod sim;
+pub mod simulator;
 pub mod stability;
 pub mod sweep;
 pub mod trajectory;

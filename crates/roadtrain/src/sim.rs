@@ -308,6 +308,33 @@ impl Layout {
     }
 }
 
+/// Inputs set from outside a run, between communication points ([`crate::simulator`]):
+/// each `Some` overrides the built-in behaviour while it is set, and holds until changed.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct External {
+    /// Driver's road-wheel angle \[rad\], instead of the steer input or the path follower.
+    pub steer: Option<f64>,
+    /// Per hub: drive torque \[N·m\], instead of the speed controller's share.
+    pub drive_torque: Vec<Option<f64>>,
+    /// Per hub: brake torque \[N·m\], instead of the speed controller's and the brake
+    /// applications'; still limited by the hub's brake torque limit.
+    pub brake_torque: Vec<Option<f64>>,
+    /// Per wheel: road-wheel angle \[rad\], instead of its axle's steering law.
+    pub wheel_steer: Vec<Option<f64>>,
+}
+
+impl External {
+    /// Nothing overridden, for `hubs` hubs and `wheels` wheels.
+    pub fn none(hubs: usize, wheels: usize) -> Self {
+        External {
+            steer: None,
+            drive_torque: vec![None; hubs],
+            brake_torque: vec![None; hubs],
+            wheel_steer: vec![None; wheels],
+        }
+    }
+}
+
 /// The right-hand side: the vehicle, its inputs and all working memory. `T` is the number
 /// type of the state ([`Scalar`]): `f64` to simulate, [`crate::scalar::Dual`] for the exact
 /// Jacobian of the linearisation.
@@ -367,6 +394,10 @@ pub struct Model<T = f64> {
     delta: T,
     drive_force: T,
     singular: bool,
+    /// Inputs set from outside ([`External`]).
+    external: External,
+    /// Whether any wheel's steer angle is set from outside.
+    external_wheel_steer: bool,
 }
 
 impl<T: Scalar> Model<T> {
@@ -458,6 +489,8 @@ impl<T: Scalar> Model<T> {
             delta: zero,
             drive_force: zero,
             singular: false,
+            external: External::none(nh, nw),
+            external_wheel_steer: false,
             transfer,
             driveline,
             combination: combination.clone(),
@@ -513,6 +546,54 @@ impl<T: Scalar> Model<T> {
     /// of the derivative along δ) \[rad\].
     pub fn set_steer_offset(&mut self, offset: T) {
         self.steer_offset = offset;
+    }
+
+    /// Sets the inputs given from outside ([`External`]; its vectors as long as the hubs and
+    /// the wheels).
+    ///
+    /// # Panics
+    /// If a vector has the wrong length.
+    pub fn set_external(&mut self, external: External) {
+        assert_eq!(external.drive_torque.len(), self.driveline.len());
+        assert_eq!(external.brake_torque.len(), self.driveline.len());
+        assert_eq!(external.wheel_steer.len(), self.combination.wheels.len());
+        self.external_wheel_steer = external.wheel_steer.iter().any(Option::is_some);
+        self.external = external;
+    }
+
+    /// The inputs given from outside.
+    pub fn external(&self) -> &External {
+        &self.external
+    }
+
+    /// The speed controller's mode (a new target speed, or free rolling).
+    pub fn set_speed_control(&mut self, control: SpeedControl) {
+        self.speed.control = control;
+    }
+
+    /// The speed controller.
+    pub fn speed_controller(&self) -> &SpeedController {
+        &self.speed
+    }
+
+    /// Sets the road friction scale under wheel `w` \[-\].
+    pub fn set_friction_scale(&mut self, w: usize, scale: f64) {
+        self.friction[w] = scale;
+    }
+
+    /// The road friction scale under every wheel \[-\].
+    pub fn friction_scales(&self) -> &[f64] {
+        &self.friction
+    }
+
+    /// The combination.
+    pub fn combination(&self) -> &Combination {
+        &self.combination
+    }
+
+    /// The hubs.
+    pub fn driveline(&self) -> &Driveline {
+        &self.driveline
     }
 
     /// What each entry of the state vector is.
@@ -692,9 +773,10 @@ impl<T: Scalar> Model<T> {
         } else {
             t
         };
-        self.delta = match self.follower {
-            Some(_) => y[l.driver + 2],
-            None => self.steer_offset + self.steer_input.angle(t_in),
+        self.delta = match (self.external.steer, &self.follower) {
+            (Some(d), _) => T::of(d) + self.steer_offset,
+            (None, Some(_)) => y[l.driver + 2],
+            (None, None) => self.steer_offset + self.steer_input.angle(t_in),
         };
         let locked = |law: &SelfSteering| s[0].re().abs() > law.lock_speed;
         for (k, (law, _)) in self.castors.iter().enumerate() {
@@ -706,6 +788,13 @@ impl<T: Scalar> Model<T> {
         }
         self.combination
             .steer_angles(self.delta, phi, &self.castor_angle, &mut self.steer);
+        if self.external_wheel_steer {
+            for (angle, set) in self.steer.iter_mut().zip(&self.external.wheel_steer) {
+                if let Some(v) = set {
+                    *angle = T::of(*v);
+                }
+            }
+        }
         if let Some(f) = &self.follower {
             let rho = lift::<T>(f.point(&self.steer));
             let rho = self.pose.point(0, rho);
@@ -756,6 +845,12 @@ impl<T: Scalar> Model<T> {
             };
             for (b, torque) in &self.brakes {
                 brake += b.fraction(t_in) * torque[h];
+            }
+            if let Some(tq) = self.external.drive_torque[h] {
+                self.hub_drive[h] = T::of(tq);
+            }
+            if let Some(tq) = self.external.brake_torque[h] {
+                brake = T::of(tq);
             }
             self.hub_brake[h] = brake.min(T::of(hub.max_brake_torque));
             let omega = y[l.spin + h].max(T::of(0.0));
@@ -872,16 +967,19 @@ impl<T: Scalar> Model<T> {
 /// [`Trajectory::columns`], in order); an error ends the run as [`StopReason::Interrupted`].
 pub type Sink<'s> = &'s mut dyn FnMut(&[f64]) -> Result<(), String>;
 
-/// Records the output columns (see `docs/output-columns.md`): kept in memory, or passed to a
-/// sink.
-struct Recorder<'s> {
-    columns: Vec<Column>,
+/// Records the output columns (see `docs/output-columns.md`): kept in memory, passed to a
+/// sink, or only the last row kept ([`Recorder::last_only`]).
+pub(crate) struct Recorder<'s> {
+    pub(crate) columns: Vec<Column>,
     scratch: Vec<f64>,
     effective: Vec<f64>,
     /// Friction use of every wheel at the last sample.
-    friction_use: Vec<f64>,
-    row: Vec<f64>,
+    pub(crate) friction_use: Vec<f64>,
+    /// The last row.
+    pub(crate) row: Vec<f64>,
     sink: Option<Sink<'s>>,
+    /// Keep the rows (a run) or only the last (the stepping simulator).
+    keep: bool,
     /// Samples recorded so far, and the time of the last.
     samples: usize,
     last_t: f64,
@@ -896,7 +994,7 @@ fn axle_labels(c: &Combination) -> Vec<String> {
 }
 
 impl<'s> Recorder<'s> {
-    fn new(model: &Model, sink: Option<Sink<'s>>) -> Self {
+    pub(crate) fn new(model: &Model, sink: Option<Sink<'s>>) -> Self {
         let c = &model.combination;
         let mut cols: Vec<(String, &'static str)> =
             vec![("t_s".into(), "s"), ("steer_rad".into(), "rad")];
@@ -994,15 +1092,28 @@ impl<'s> Recorder<'s> {
             friction_use: vec![0.0; c.wheels.len()],
             row: Vec::new(),
             sink,
+            keep: true,
             samples: 0,
             last_t: f64::NEG_INFINITY,
         }
     }
 
+    /// A recorder that keeps only the last row (the stepping simulator's outputs).
+    pub(crate) fn last_only(model: &Model) -> Recorder<'static> {
+        let mut r = Recorder::new(model, None);
+        r.keep = false;
+        r
+    }
+
     /// Evaluates the model at (t, y) and appends one row (or passes it to the sink). A row
     /// with a value that is not finite is not recorded: the run ends as diverged, naming its
     /// first such column; so does a failed sink (interrupted) or a full memory budget.
-    fn record(&mut self, model: &mut Model, t: f64, y: &[f64]) -> Result<(), StopReason> {
+    pub(crate) fn record(
+        &mut self,
+        model: &mut Model,
+        t: f64,
+        y: &[f64],
+    ) -> Result<(), StopReason> {
         model.rhs(t, y, &mut self.scratch);
         let n = model.n;
         let s = model.speeds(y);
@@ -1101,6 +1212,7 @@ impl<'s> Recorder<'s> {
         }
         match &mut self.sink {
             Some(sink) => sink(row).map_err(|reason| StopReason::Interrupted { reason })?,
+            None if !self.keep => {}
             None => {
                 if (self.samples + 1) * row.len() > MAX_VALUES_IN_MEMORY {
                     return Err(StopReason::Budget {
@@ -1192,18 +1304,20 @@ fn simulate_into(
     y0: &[f64],
     sink: Option<Sink<'_>>,
 ) -> Trajectory {
-    let mut model: Model = Model::new(combination, inputs, settings);
-    let len = model.state_len();
-    assert_eq!(y0.len(), len, "the initial state has the wrong length");
-    let mut stepper: Box<dyn Stepper> = match settings.method {
+    let mut core = Core::new(combination, inputs, settings, y0);
+    run(&mut core, settings, sink)
+}
+
+/// The integrator a run's settings ask for, for a state of `len` entries.
+fn stepper_for(settings: &Settings, len: usize) -> Box<dyn Stepper + Send> {
+    match settings.method {
         Method::Rk4 { h } => Box::new(Rk4::new(len, h)),
         Method::DormandPrince { rtol, atol, h_max } => {
             let mut dp = DormandPrince::new(len, rtol, atol);
             dp.h_max = h_max;
             Box::new(dp)
         }
-    };
-    run(&mut model, stepper.as_mut(), y0, inputs, settings, sink)
+    }
 }
 
 /// Friction use at which a tyre counts as saturated.
@@ -1255,82 +1369,168 @@ impl Events {
     }
 }
 
-/// The stepping loop: steps onto input breakpoints, samples on a fixed grid from the dense
-/// output, and locates events on the dense output: articulation limit and stop speed end the
-/// run; wheel lift is recorded (or ends it with `stop_on_wheel_lift`).
-fn run(
-    model: &mut Model,
-    stepper: &mut dyn Stepper,
-    y0: &[f64],
-    inputs: &Inputs,
-    settings: &Settings,
-    sink: Option<Sink<'_>>,
-) -> Trajectory {
-    let n = model.n;
-    let end = settings.duration;
-    let dt = settings.output_interval;
-    let mut recorder = Recorder::new(model, sink);
-    let mut breaks: Vec<f64> = inputs.steer.breakpoints();
-    for b in &inputs.brakes {
-        breaks.extend(b.breakpoints());
-    }
-    breaks.retain(|&b| b > 0.0 && b < end);
-    breaks.sort_by(f64::total_cmp);
-    breaks.dedup();
-    let mut next_break = 0;
-    let labels = axle_labels(&model.combination);
-    let l = model.layout;
-    let events = Events {
-        n,
-        n_axles: if matches!(settings.loads, LoadSolve::Lagged { .. }) {
-            labels.len()
-        } else {
-            0
-        },
-        load: l.load,
-        transfer: l.transfer,
-        jackknife_limit: settings.jackknife_limit,
-        stop_speed: settings.stop_speed,
-    };
-    let mut lifted = vec![false; events.count()];
-    let mut saturated = vec![[false; 3]; model.combination.wheels.len()];
-    let mut log: Vec<Event> = Vec::new();
+/// One integrator step of [`Core::step`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Step {
+    /// End of the step \[s\].
+    pub t1: f64,
+    /// The earliest event in it that ends the run: its time and event function.
+    pub stop: Option<(f64, usize)>,
+    /// The limit the step was taken towards (a breakpoint or the caller's) \[s\].
+    limit: f64,
+}
 
-    let mut buf = vec![0.0; y0.len()];
-    model.input_time_limit = breaks.first().copied().unwrap_or(f64::INFINITY);
-    stepper.init(model, 0.0, y0);
-    let mut k_sample = 1usize;
-    let mut n_steps = 0usize;
-    let mut stop = StopReason::EndTime;
-    let mut stop_time = end;
-    if let Err(s) = recorder.record(model, 0.0, y0) {
-        stop = s;
-        stop_time = 0.0;
+impl Step {
+    /// Up to when the step's solution holds: its end, or the stop event.
+    pub fn upto(&self) -> f64 {
+        self.stop.map_or(self.t1, |(te, _)| te)
     }
+}
 
-    while matches!(stop, StopReason::EndTime) && stepper.t() < end {
-        if n_steps >= settings.step_budget {
-            stop = StopReason::Budget {
-                what: format!(
-                    "{n_steps} integration steps (the run's step budget) reached at t = {:.6} s",
-                    stepper.t()
-                ),
-            };
-            stop_time = stepper.t();
-            break;
+/// The stepping core shared by [`simulate`] and [`crate::simulator::Simulator`]: the model,
+/// its integrator and the run's events. Each [`Core::step`] is one integrator step that never
+/// crosses an input breakpoint or the caller's limit, checks the state for divergence and
+/// locates on the dense output the articulation limit, the stop speed and every wheel lift.
+pub(crate) struct Core {
+    /// The right-hand side.
+    pub model: Model,
+    /// The integrator.
+    pub stepper: Box<dyn Stepper + Send>,
+    events: Events,
+    labels: Vec<String>,
+    lifted: Vec<bool>,
+    /// Saturation, lock and spin flags of every wheel (each event once per episode).
+    pub saturated: Vec<[bool; 3]>,
+    breaks: Vec<f64>,
+    next_break: usize,
+    /// Events so far.
+    pub log: Vec<Event>,
+    /// Steps taken.
+    pub n_steps: usize,
+    /// Scratch state for the dense output.
+    pub buf: Vec<f64>,
+    jackknife_limit: f64,
+    stop_speed: f64,
+    stop_on_wheel_lift: bool,
+    step_budget: usize,
+}
+
+impl Core {
+    /// The core of a run from `y0` at t = 0.
+    ///
+    /// # Panics
+    /// If `y0` does not have [`Model::state_len`] entries.
+    pub fn new(
+        combination: &Combination,
+        inputs: &Inputs,
+        settings: &Settings,
+        y0: &[f64],
+    ) -> Core {
+        let mut model: Model = Model::new(combination, inputs, settings);
+        let len = model.state_len();
+        assert_eq!(y0.len(), len, "the initial state has the wrong length");
+        let mut stepper = stepper_for(settings, len);
+        let n = model.n;
+        let end = settings.duration;
+        let mut breaks: Vec<f64> = inputs.steer.breakpoints();
+        for b in &inputs.brakes {
+            breaks.extend(b.breakpoints());
         }
-        let limit = breaks.get(next_break).copied().unwrap_or(end).min(end);
-        model.input_time_limit = if limit < end { limit } else { f64::INFINITY };
+        breaks.retain(|&b| b > 0.0 && b < end);
+        breaks.sort_by(f64::total_cmp);
+        breaks.dedup();
+        let labels = axle_labels(&model.combination);
+        let l = model.layout;
+        let events = Events {
+            n,
+            n_axles: if matches!(settings.loads, LoadSolve::Lagged { .. }) {
+                labels.len()
+            } else {
+                0
+            },
+            load: l.load,
+            transfer: l.transfer,
+            jackknife_limit: settings.jackknife_limit,
+            stop_speed: settings.stop_speed,
+        };
+        model.input_time_limit = breaks.first().copied().unwrap_or(f64::INFINITY);
+        stepper.init(&mut model, 0.0, y0);
+        Core {
+            lifted: vec![false; events.count()],
+            saturated: vec![[false; 3]; model.combination.wheels.len()],
+            events,
+            labels,
+            breaks,
+            next_break: 0,
+            log: Vec::new(),
+            n_steps: 0,
+            buf: vec![0.0; len],
+            jackknife_limit: settings.jackknife_limit,
+            stop_speed: settings.stop_speed,
+            stop_on_wheel_lift: settings.stop_on_wheel_lift,
+            step_budget: settings.step_budget,
+            stepper,
+            model,
+        }
+    }
+
+    /// The integrator's time \[s\].
+    pub fn t(&self) -> f64 {
+        self.stepper.t()
+    }
+
+    /// One step towards `limit` (never beyond it nor the next input breakpoint), with the
+    /// wheel lifts that start in it logged; an error ends the run (the step budget, a failed
+    /// step, a state that is not finite or unbounded) with its time.
+    pub fn step(&mut self, limit: f64) -> Result<Step, (StopReason, f64)> {
+        let model = &mut self.model;
+        let stepper = &mut self.stepper;
+        if self.n_steps >= self.step_budget {
+            return Err((
+                StopReason::Budget {
+                    what: format!(
+                        "{} integration steps (the run's step budget) reached at t = {:.6} s",
+                        self.n_steps,
+                        stepper.t()
+                    ),
+                },
+                stepper.t(),
+            ));
+        }
+        // A breakpoint closer than the time's resolution (a caller's point summed from steps
+        // just before it) is passed without a step: the input switches there.
+        while let Some(&b) = self.breaks.get(self.next_break) {
+            if b - stepper.t() > 1e-12 * b.abs().max(1.0) {
+                break;
+            }
+            self.next_break += 1;
+            model.input_time_limit = f64::INFINITY;
+            stepper.restart(model);
+        }
+        let limit = self
+            .breaks
+            .get(self.next_break)
+            .copied()
+            .unwrap_or(limit)
+            .min(limit);
+        model.input_time_limit = self
+            .breaks
+            .get(self.next_break)
+            .copied()
+            .filter(|&b| b <= limit)
+            .unwrap_or(f64::INFINITY);
         if let Err(e) = stepper.step(model, limit) {
-            stop = StopReason::Diverged {
-                reason: e.to_string(),
-            };
-            stop_time = match e {
+            let t = match e {
                 StepError::StepTooSmall { t, .. } | StepError::NonFinite { t } => t,
             };
-            break;
+            return Err((
+                StopReason::Diverged {
+                    reason: e.to_string(),
+                },
+                t,
+            ));
         }
-        n_steps += 1;
+        self.n_steps += 1;
         let (t0, t1) = (stepper.t_prev(), stepper.t());
         if let Some(bad) = stepper
             .y()
@@ -1338,39 +1538,42 @@ fn run(
             .position(|v| !v.is_finite() || v.abs() > 1e12)
         {
             let kind = model.state_kinds().get(bad).copied();
-            stop = StopReason::Diverged {
-                reason: format!(
-                    "state {bad} ({}) became non-finite or unbounded between t = {t0:.6} s and {t1:.6} s",
-                    kind.map_or("?".to_string(), |k| format!("{k:?}"))
-                ),
-            };
-            stop_time = t1;
-            break;
+            return Err((
+                StopReason::Diverged {
+                    reason: format!(
+                        "state {bad} ({}) became non-finite or unbounded between t = {t0:.6} s and {t1:.6} s",
+                        kind.map_or("?".to_string(), |k| format!("{k:?}"))
+                    ),
+                },
+                t1,
+            ));
         }
         // Earliest stop event in this step, and every wheel lift that starts in it.
+        let events = &self.events;
+        let buf = &mut self.buf;
         let mut first: Option<(f64, usize)> = None;
         let mut lifts: Vec<(f64, usize)> = Vec::new();
         for which in 0..events.count() {
             let g1 = events.value(stepper.y(), which);
             let flag = events.is_wheel_lift(which);
-            if g1 > 0.0 || (flag && lifted[which]) {
+            if g1 > 0.0 || (flag && self.lifted[which]) {
                 if flag && g1 > 0.0 {
-                    lifted[which] = false;
+                    self.lifted[which] = false;
                 }
                 continue;
             }
-            stepper.dense(t0, &mut buf);
-            let g0 = events.value(&buf, which);
+            stepper.dense(t0, buf);
+            let g0 = events.value(buf, which);
             let te = if g0 <= 0.0 {
                 t0
             } else {
                 locate_root(t0, t1, g0, g1, 1e-9, |t| {
-                    stepper.dense(t, &mut buf);
-                    events.value(&buf, which)
+                    stepper.dense(t, buf);
+                    events.value(buf, which)
                 })
             };
-            if flag && !settings.stop_on_wheel_lift {
-                lifted[which] = true;
+            if flag && !self.stop_on_wheel_lift {
+                self.lifted[which] = true;
                 lifts.push((te, which));
             } else if first.is_none_or(|(t, _)| te < t) {
                 first = Some((te, which));
@@ -1381,105 +1584,176 @@ fn run(
         lifts.sort_by(|a, b| a.0.total_cmp(&b.0));
         for (te, which) in lifts {
             let (k, side) = events.lift(which);
-            log.push(Event {
+            self.log.push(Event {
                 time: te,
-                what: format!("wheel lift: axle {}, {side} side", labels[k]),
+                what: format!("wheel lift: axle {}, {side} side", self.labels[k]),
             });
         }
+        Ok(Step {
+            t1,
+            stop: first,
+            limit,
+        })
+    }
+
+    /// After a step without a stop: past an input breakpoint, restarts the integrator (the
+    /// input jumps there).
+    pub fn finish(&mut self, step: &Step) {
+        let at_break = self.breaks.get(self.next_break) == Some(&step.limit);
+        if step.t1 >= step.limit && at_break {
+            self.next_break += 1;
+            self.model.input_time_limit = self
+                .breaks
+                .get(self.next_break)
+                .copied()
+                .unwrap_or(f64::INFINITY);
+            self.stepper.restart(&mut self.model);
+        }
+    }
+
+    /// Why a run ends at the stop event `which`, with the state at the event in `y`.
+    pub fn stop_reason(&self, which: usize, y: &[f64]) -> StopReason {
+        let n = self.model.n;
+        if which < n - 1 {
+            // Who swung: compare the heading change of the units either side of the hinge.
+            let heading = |i: usize| y[2] + self.model.pose.psi[i];
+            let (front, rear) = (heading(which).abs(), heading(which + 1).abs());
+            if front > rear {
+                StopReason::Jackknife {
+                    hinge: which + 1,
+                    limit: self.jackknife_limit,
+                }
+            } else {
+                StopReason::TrailerSwing {
+                    hinge: which + 1,
+                    limit: self.jackknife_limit,
+                }
+            }
+        } else if which == n - 1 {
+            StopReason::Stopped {
+                speed: self.stop_speed,
+            }
+        } else {
+            let (k, side) = self.events.lift(which);
+            StopReason::WheelLift {
+                detail: format!("axle {}, {side} side", self.labels[k]),
+            }
+        }
+    }
+
+    /// Tyre saturation, wheel lock and wheel spin at time `t`, from the friction use of the
+    /// last evaluation (`friction_use`): each logged once per episode, until the tyre has
+    /// recovered.
+    pub fn check_wheels(&mut self, t: f64, friction_use: &[f64]) {
+        let model = &self.model;
+        for (w, flags) in self.saturated.iter_mut().enumerate() {
+            let use_ = friction_use[w];
+            let kappa = model.wheels.state[w].slip.slip_ratio;
+            let name = &model.combination.wheels[w].name;
+            let checks = [
+                (use_ >= SATURATION, use_ < 0.9),
+                (kappa <= -0.9, kappa > -0.5),
+                (kappa >= 0.5, kappa < 0.2),
+            ];
+            for (kind, (flag, (on, off))) in flags.iter_mut().zip(checks).enumerate() {
+                if on && !*flag {
+                    *flag = true;
+                    let what = match kind {
+                        0 => format!(
+                            "tyre saturation: wheel {name} at {:.0} % of its friction",
+                            100.0 * use_
+                        ),
+                        1 => format!("wheel lock: wheel {name} (slip {kappa:.2})"),
+                        _ => format!("wheel spin: wheel {name} (slip {kappa:.2})"),
+                    };
+                    self.log.push(Event { time: t, what });
+                } else if off {
+                    *flag = false;
+                }
+            }
+        }
+    }
+
+    /// The wheel-lift flags (which sides are up), for save and restore.
+    pub fn lifted(&self) -> &[bool] {
+        &self.lifted
+    }
+
+    /// Restores the wheel-lift flags saved by [`Core::lifted`].
+    pub fn set_lifted(&mut self, lifted: &[bool]) {
+        self.lifted.copy_from_slice(lifted);
+    }
+}
+
+/// The stepping loop of [`simulate`]: steps onto input breakpoints, samples on a fixed grid
+/// from the dense output, and locates events on the dense output: articulation limit and stop
+/// speed end the run; wheel lift is recorded (or ends it with `stop_on_wheel_lift`).
+fn run(core: &mut Core, settings: &Settings, sink: Option<Sink<'_>>) -> Trajectory {
+    let end = settings.duration;
+    let dt = settings.output_interval;
+    let mut recorder = Recorder::new(&core.model, sink);
+    let mut k_sample = 1usize;
+    let mut stop = StopReason::EndTime;
+    let mut stop_time = end;
+    let y0 = core.stepper.y().to_vec();
+    if let Err(s) = recorder.record(&mut core.model, 0.0, &y0) {
+        stop = s;
+        stop_time = 0.0;
+    }
+    let mut buf = vec![0.0; y0.len()];
+    while matches!(stop, StopReason::EndTime) && core.t() < end {
+        let step = match core.step(end) {
+            Ok(s) => s,
+            Err((s, t)) => {
+                stop = s;
+                stop_time = t;
+                break;
+            }
+        };
+        let t_upto = step.upto();
         while (k_sample as f64) * dt <= t_upto + 1e-12 * end.max(1.0) {
             let ts = (k_sample as f64 * dt).min(end);
-            stepper.dense(ts, &mut buf);
-            if let Err(s) = recorder.record(model, ts, &buf) {
+            core.stepper.dense(ts, &mut buf);
+            if let Err(s) = recorder.record(&mut core.model, ts, &buf) {
                 stop = s;
                 stop_time = ts;
                 break;
             }
             k_sample += 1;
-            // Tyre saturation, wheel lock and wheel spin, checked at the samples: each flagged
-            // once per episode (until the tyre has recovered).
-            for (w, flags) in saturated.iter_mut().enumerate() {
-                let use_ = recorder.friction_use[w];
-                let kappa = model.wheels.state[w].slip.slip_ratio;
-                let name = &model.combination.wheels[w].name;
-                let checks = [
-                    (use_ >= SATURATION, use_ < 0.9),
-                    (kappa <= -0.9, kappa > -0.5),
-                    (kappa >= 0.5, kappa < 0.2),
-                ];
-                for (kind, (flag, (on, off))) in flags.iter_mut().zip(checks).enumerate() {
-                    if on && !*flag {
-                        *flag = true;
-                        let what = match kind {
-                            0 => format!(
-                                "tyre saturation: wheel {name} at {:.0} % of its friction",
-                                100.0 * use_
-                            ),
-                            1 => format!("wheel lock: wheel {name} (slip {kappa:.2})"),
-                            _ => format!("wheel spin: wheel {name} (slip {kappa:.2})"),
-                        };
-                        log.push(Event { time: ts, what });
-                    } else if off {
-                        *flag = false;
-                    }
-                }
-            }
+            core.check_wheels(ts, &recorder.friction_use);
         }
         if !matches!(stop, StopReason::EndTime) {
             break;
         }
-        if let Some((te, which)) = first {
-            stepper.dense(te, &mut buf);
-            if let Err(s) = recorder.record(model, te, &buf) {
+        if let Some((te, which)) = step.stop {
+            core.stepper.dense(te, &mut buf);
+            if let Err(s) = recorder.record(&mut core.model, te, &buf) {
                 stop = s;
                 stop_time = te;
                 break;
             }
-            stop = if which < n - 1 {
-                // Who swung: compare the heading change of the units either side of the hinge.
-                let heading = |i: usize| buf[2] + model.pose.psi[i];
-                let (front, rear) = (heading(which).abs(), heading(which + 1).abs());
-                if front > rear {
-                    StopReason::Jackknife {
-                        hinge: which + 1,
-                        limit: settings.jackknife_limit,
-                    }
-                } else {
-                    StopReason::TrailerSwing {
-                        hinge: which + 1,
-                        limit: settings.jackknife_limit,
-                    }
-                }
-            } else if which == n - 1 {
-                StopReason::Stopped {
-                    speed: settings.stop_speed,
-                }
-            } else {
-                let (k, side) = events.lift(which);
-                StopReason::WheelLift {
-                    detail: format!("axle {}, {side} side", labels[k]),
-                }
-            };
+            stop = core.stop_reason(which, &buf);
             stop_time = te;
             break;
         }
-        if t1 >= limit && limit < end {
-            next_break += 1;
-            model.input_time_limit = breaks.get(next_break).copied().unwrap_or(f64::INFINITY);
-            stepper.restart(model);
-        }
+        core.finish(&step);
     }
     if matches!(stop, StopReason::EndTime) && recorder.last_t < end - 1e-12 {
-        if let Err(s) = recorder.record(model, end, stepper.y()) {
+        let y = core.stepper.y().to_vec();
+        if let Err(s) = recorder.record(&mut core.model, end, &y) {
             stop = s;
             stop_time = end;
         }
     }
+    let mut log = std::mem::take(&mut core.log);
     if !matches!(stop, StopReason::EndTime) {
         log.push(Event {
             time: stop_time,
             what: stop.to_string(),
         });
     }
+    let stepper = &core.stepper;
+    let n_steps = core.n_steps;
     Trajectory {
         samples: recorder.samples,
         columns: recorder.columns,
