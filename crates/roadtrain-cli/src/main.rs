@@ -122,6 +122,23 @@ enum Command {
         #[command(flatten)]
         judge: JudgeArgs,
     },
+    /// Pack a vehicle as an FMI Co-Simulation FMU (2.0 or 3.0) for Linux x86-64: the vehicle
+    /// file travels inside as a resource, so a changed vehicle needs a new FMU
+    /// (docs/cosimulation.md).
+    Fmu {
+        /// Preset name or path to a vehicle TOML file [default: the EMS preset].
+        vehicle: Option<String>,
+        /// FMI version: 2 or 3.
+        #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
+        fmi: u8,
+        /// The FMU binary (libroadtrain_fmu.so) [default: beside this program, as
+        /// `cargo build --release -p roadtrain-fmu` leaves it].
+        #[arg(long)]
+        binary: Option<PathBuf>,
+        /// Output file.
+        #[arg(long, default_value = "roadtrain.fmu")]
+        out: PathBuf,
+    },
     /// List the shipped presets, one line each.
     Presets,
     /// Print a preset's TOML (copy it to make your own vehicle file).
@@ -308,6 +325,12 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
+        Command::Fmu {
+            vehicle,
+            fmi,
+            binary,
+            out,
+        } => fmu_command(vehicle.as_deref(), fmi, binary, &out),
         Command::Presets => {
             for p in presets::PRESETS {
                 let default = if p.name == presets::DEFAULT {
@@ -680,6 +703,72 @@ fn warn_about(c: &Combination) {
     for w in &c.warnings {
         eprintln!("warning: {w}");
     }
+}
+
+/// `roadtrain fmu`: packs the vehicle, its tyre files and the FMU binary.
+fn fmu_command(
+    vehicle: Option<&str>,
+    fmi: u8,
+    binary: Option<PathBuf>,
+    out: &Path,
+) -> Result<ExitCode> {
+    use roadtrain_fmu::description::Version;
+    let source = VehicleSource::open(vehicle)?;
+    // Every tyre file the vehicle names goes into the FMU's resources with it.
+    let tyres = std::cell::RefCell::new(Vec::<(String, String)>::new());
+    let c = vehicle::from_toml_with(&source.text, &source.file, &|f| {
+        let t = source.tyre(f)?;
+        let name = Path::new(f)
+            .file_name()
+            .map_or(f.to_string(), |n| n.to_string_lossy().into_owned());
+        tyres.borrow_mut().push((name, t.clone()));
+        Ok(t)
+    })?;
+    warn_about(&c);
+    let mut tyre_files = tyres.into_inner();
+    tyre_files.sort();
+    tyre_files.dedup();
+    // A vehicle whose tyre file is named with a directory reads it by its bare name inside.
+    let text = tyre_files.iter().fold(source.text.clone(), |t, (name, _)| {
+        t.replace(&format!("tyres/{name}"), name)
+    });
+    let binary = match binary {
+        Some(b) => b,
+        None => {
+            let exe = std::env::current_exe().context("cannot locate this program")?;
+            let dir = exe.parent().unwrap_or(Path::new("."));
+            [dir.join("libroadtrain_fmu.so"), dir.join("deps/libroadtrain_fmu.so")]
+                .into_iter()
+                .find(|p| p.exists())
+                .with_context(|| {
+                    format!(
+                        "no FMU binary libroadtrain_fmu.so beside `{}`: build it with `cargo build --release -p roadtrain-fmu`, or name it with --binary",
+                        exe.display()
+                    )
+                })?
+        }
+    };
+    let bytes = std::fs::read(&binary)
+        .with_context(|| format!("cannot read the FMU binary `{}`", binary.display()))?;
+    let date = chrono::Utc::now().format("%Y-%m-%dT%H:%M:%SZ").to_string();
+    let contents = roadtrain_fmu::package::Contents {
+        version: if fmi == 3 {
+            Version::Fmi3
+        } else {
+            Version::Fmi2
+        },
+        vehicle_text: &text,
+        tyre_files,
+        binary: &bytes,
+        date: &date,
+    };
+    roadtrain_fmu::package::write(&contents, out).map_err(anyhow::Error::msg)?;
+    say(&format!(
+        "{}: FMI {fmi}.0 co-simulation FMU in {}\n",
+        c.name,
+        out.display()
+    ))?;
+    Ok(ExitCode::SUCCESS)
 }
 
 /// Inputs and settings of an open-loop run from --steer, --speed, --duration.

@@ -214,8 +214,9 @@ fn steer_table(path: &str) -> Result<SteerInput> {
 /// Rows a steer table may have.
 pub const MAX_TABLE_ROWS: usize = 100_000;
 /// The closest two rows of a steer table may be \[s\] (each row is a breakpoint the
-/// integrator steps onto).
-pub const MIN_TABLE_STEP: f64 = 1e-3;
+/// integrator steps onto): 1 µs, so an input held between communication points, as a
+/// co-simulation master gives it, can be written with its jumps.
+pub const MIN_TABLE_STEP: f64 = 1e-6;
 
 /// A steer table from the CSV `text` of the file `path` (for messages).
 pub fn steer_table_from(text: &str, path: &str) -> Result<SteerInput> {
@@ -244,7 +245,8 @@ pub fn steer_table_from(text: &str, path: &str) -> Result<SteerInput> {
             );
         }
         if let Some(&prev) = time.last() {
-            if t < prev + MIN_TABLE_STEP {
+            // A step written as 1 µs may read back a hair shorter.
+            if t < prev + MIN_TABLE_STEP * (1.0 - 1e-6) {
                 bail!(
                     "{path}:{line}: t_s = {}: the times must increase by at least {MIN_TABLE_STEP} s (previous {})",
                     short(t),

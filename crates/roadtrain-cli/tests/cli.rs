@@ -176,7 +176,7 @@ fn steer_tables_are_read_from_csv() {
     assert!(!result.status.success());
     assert!(String::from_utf8(result.stderr)
         .unwrap()
-        .contains("steer.csv:3: t_s = 0: the times must increase by at least 0.001 s"));
+        .contains("steer.csv:3: t_s = 0: the times must increase by at least 0.000001 s"));
 }
 
 #[test]

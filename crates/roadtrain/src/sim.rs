@@ -308,16 +308,18 @@ impl Layout {
     }
 }
 
-/// Inputs set from outside a run, between communication points ([`crate::simulator`]):
-/// each `Some` overrides the built-in behaviour while it is set, and holds until changed.
+/// Inputs set from outside a run, between communication points ([`crate::simulator`]): each
+/// `Some` acts while it is set and holds until changed — a steer angle instead of the built-in
+/// one, torques added to the built-in ones.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct External {
     /// Driver's road-wheel angle \[rad\], instead of the steer input or the path follower.
     pub steer: Option<f64>,
-    /// Per hub: drive torque \[N·m\], instead of the speed controller's share.
+    /// Per hub: drive torque \[N·m\], added to the speed controller's share (switch the
+    /// controller off for the torque alone).
     pub drive_torque: Vec<Option<f64>>,
-    /// Per hub: brake torque \[N·m\], instead of the speed controller's and the brake
-    /// applications'; still limited by the hub's brake torque limit.
+    /// Per hub: brake torque \[N·m\], added to the speed controller's and the brake
+    /// applications'; the sum is limited by the hub's brake torque limit.
     pub brake_torque: Vec<Option<f64>>,
     /// Per wheel: road-wheel angle \[rad\], instead of its axle's steering law.
     pub wheel_steer: Vec<Option<f64>>,
@@ -847,10 +849,10 @@ impl<T: Scalar> Model<T> {
                 brake += b.fraction(t_in) * torque[h];
             }
             if let Some(tq) = self.external.drive_torque[h] {
-                self.hub_drive[h] = T::of(tq);
+                self.hub_drive[h] += T::of(tq);
             }
             if let Some(tq) = self.external.brake_torque[h] {
-                brake = T::of(tq);
+                brake += T::of(tq);
             }
             self.hub_brake[h] = brake.min(T::of(hub.max_brake_torque));
             let omega = y[l.spin + h].max(T::of(0.0));

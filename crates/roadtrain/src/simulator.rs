@@ -206,7 +206,7 @@ fn channels(c: &Combination, steering_ratio: Option<f64>) -> Vec<Channel> {
     out.push(Channel {
         name: "speed_controller_on".into(),
         unit: "-",
-        description: "1: the speed controller drives and brakes (default); 0: it is off and the combination rolls unless wheel torques are given".into(),
+        description: "1: the speed controller drives and brakes to hold the target speed (default); 0: it is off, and only the wheel torques given drive and brake".into(),
         target: Target::SpeedControllerOn,
     });
     for (w, wheel) in c.wheels.iter().enumerate() {
@@ -214,13 +214,13 @@ fn channels(c: &Combination, steering_ratio: Option<f64>) -> Vec<Channel> {
         out.push(Channel {
             name: format!("wheel_{n}_drive_torque_n_m"),
             unit: "N·m",
-            description: format!("drive torque on wheel {n} (added over the wheels of its hub, replacing the speed controller's share there)"),
+            description: format!("drive torque on wheel {n}, added to the speed controller's (summed over the wheels of its hub; switch the controller off for this torque alone); not set: 0"),
             target: Target::Drive(w),
         });
         out.push(Channel {
             name: format!("wheel_{n}_brake_torque_n_m"),
             unit: "N·m",
-            description: format!("brake torque on wheel {n}, ≥ 0 (added over the wheels of its hub, replacing the controller's and the vehicle's braking there; the hub's brake limit holds)"),
+            description: format!("brake torque on wheel {n}, ≥ 0, added to the speed controller's braking (summed over the wheels of its hub; the hub's brake limit holds); not set: 0"),
             target: Target::Brake(w),
         });
         out.push(Channel {

@@ -1,0 +1,621 @@
+//! The FMI 2.0 Co-Simulation functions (`fmi2Functions.h`), each a thin `extern "C"` shell
+//! over [`Instance`]: arguments checked, panics caught, errors through the host's logger and
+//! returned as `fmi2Error` — a bad call sequence never aborts the host.
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::instance::{Instance, Mode, Saved, Status};
+use crate::variables::Kind;
+
+type Fmi2Status = c_int;
+const OK: Fmi2Status = 0;
+const WARNING: Fmi2Status = 1;
+const DISCARD: Fmi2Status = 2;
+const ERROR: Fmi2Status = 3;
+const FATAL: Fmi2Status = 4;
+
+type Component = *mut c_void;
+type Logger = Option<
+    unsafe extern "C" fn(
+        env: *mut c_void,
+        instance: *const c_char,
+        status: Fmi2Status,
+        category: *const c_char,
+        message: *const c_char,
+        ...
+    ),
+>;
+
+/// `fmi2CallbackFunctions`.
+#[repr(C)]
+pub struct CallbackFunctions {
+    logger: Logger,
+    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    step_finished: Option<unsafe extern "C" fn(*mut c_void, Fmi2Status)>,
+    component_environment: *mut c_void,
+}
+
+fn code(s: Status) -> Fmi2Status {
+    match s {
+        Status::Ok => OK,
+        Status::Warning => WARNING,
+        Status::Discard => DISCARD,
+        Status::Error => ERROR,
+        Status::Fatal => FATAL,
+    }
+}
+
+/// A C string as text ("" for null).
+///
+/// # Safety
+/// `p` is null or a NUL-terminated string.
+unsafe fn text(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        CStr::from_ptr(p).to_string_lossy().into_owned()
+    }
+}
+
+/// Runs `f` on the instance behind `c`, catching panics; a null instance is an error.
+fn with(c: Component, f: impl FnOnce(&mut Instance) -> Fmi2Status) -> Fmi2Status {
+    if c.is_null() {
+        return ERROR;
+    }
+    // SAFETY: `c` came from `fmi2Instantiate` and has not been freed (the FMI contract).
+    let inst = unsafe { &mut *(c as *mut Instance) };
+    match catch_unwind(AssertUnwindSafe(|| f(inst))) {
+        Ok(s) => s,
+        Err(_) => {
+            inst.log(
+                Status::Fatal,
+                "logStatusError",
+                "internal error (a panic) in roadtrain",
+            );
+            FATAL
+        }
+    }
+}
+
+/// An error's status, after logging it.
+fn failed(inst: &Instance, message: &str) -> Fmi2Status {
+    code(inst.fail(message))
+}
+
+fn result(inst: &Instance, r: Result<(), String>) -> Fmi2Status {
+    match r {
+        Ok(()) => OK,
+        Err(e) => failed(inst, &e),
+    }
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// # Safety
+/// The arguments as `fmi2Instantiate` takes them.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instance_name: *const c_char,
+    fmu_type: c_int,
+    guid: *const c_char,
+    resource_location: *const c_char,
+    functions: *const CallbackFunctions,
+    _visible: c_int,
+    logging_on: c_int,
+) -> Component {
+    let name = text(instance_name);
+    let (logger, env) = if functions.is_null() {
+        (None, std::ptr::null_mut())
+    } else {
+        ((*functions).logger, (*functions).component_environment)
+    };
+    let cname = CString::new(name.clone()).unwrap_or_default();
+    let log = move |status: Status, category: &str, message: &str| {
+        if let Some(l) = logger {
+            let cat = CString::new(category).unwrap_or_default();
+            // The message is a printf format to the host; with no `%` left in it, no host
+            // reads an argument that is not there, and hosts that do not format show it as is.
+            let msg = CString::new(message.replace('\0', " ").replace('%', "percent"))
+                .unwrap_or_default();
+            l(
+                env,
+                cname.as_ptr(),
+                code(status),
+                cat.as_ptr(),
+                msg.as_ptr(),
+            );
+        }
+    };
+    let made = catch_unwind(AssertUnwindSafe(|| {
+        if fmu_type != 1 {
+            return Err(
+                "this FMU is for co-simulation only (fmuType must be fmi2CoSimulation)".to_string(),
+            );
+        }
+        let dir = Instance::resource_dir(&text(resource_location));
+        let g = text(guid);
+        Instance::new(&name, &dir, Some(&g), Box::new(log.clone()))
+    }));
+    match made {
+        Ok(Ok(mut inst)) => {
+            inst.logging_on = logging_on != 0;
+            Box::into_raw(Box::new(inst)) as Component
+        }
+        Ok(Err(e)) => {
+            log(Status::Error, "logStatusError", &e);
+            std::ptr::null_mut()
+        }
+        Err(_) => std::ptr::null_mut(),
+    }
+}
+
+/// # Safety
+/// `c` from `fmi2Instantiate`, not used afterwards.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
+    if !c.is_null() {
+        drop(Box::from_raw(c as *mut Instance));
+    }
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetDebugLogging(
+    c: Component,
+    logging_on: c_int,
+    _n: usize,
+    _categories: *const *const c_char,
+) -> Fmi2Status {
+    with(c, |i| {
+        i.logging_on = logging_on != 0;
+        OK
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetupExperiment(
+    c: Component,
+    _tolerance_defined: c_int,
+    _tolerance: f64,
+    start_time: f64,
+    _stop_time_defined: c_int,
+    _stop_time: f64,
+) -> Fmi2Status {
+    with(c, |i| {
+        let r = i.setup(start_time);
+        result(i, r)
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2EnterInitializationMode(c: Component) -> Fmi2Status {
+    with(c, |i| {
+        let r = i.enter_initialization();
+        result(i, r)
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2ExitInitializationMode(c: Component) -> Fmi2Status {
+    with(c, |i| {
+        let r = i.exit_initialization();
+        result(i, r)
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2Terminate(c: Component) -> Fmi2Status {
+    with(c, |i| {
+        let r = i.terminate();
+        result(i, r)
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2Reset(c: Component) -> Fmi2Status {
+    with(c, |i| {
+        i.reset();
+        OK
+    })
+}
+
+/// Reads `n` values of kind `kind` into `out` through `put`.
+///
+/// # Safety
+/// `vr` and the buffer behind `put` hold `n` entries.
+unsafe fn get_values(
+    c: Component,
+    vr: *const u32,
+    n: usize,
+    kind: Kind,
+    mut put: impl FnMut(usize, f64),
+) -> Fmi2Status {
+    with(c, |i| {
+        if n > 0 && vr.is_null() {
+            return failed(i, "a null value-reference array");
+        }
+        for k in 0..n {
+            match i.get(*vr.add(k), kind) {
+                Ok(v) => put(k, v),
+                Err(e) => return failed(i, &e),
+            }
+        }
+        OK
+    })
+}
+
+/// Sets `n` values of kind `kind` read through `take`.
+///
+/// # Safety
+/// `vr` holds `n` entries and `take` reads within its buffer.
+unsafe fn set_values(
+    c: Component,
+    vr: *const u32,
+    n: usize,
+    kind: Kind,
+    take: impl Fn(usize) -> f64,
+) -> Fmi2Status {
+    with(c, |i| {
+        if n > 0 && vr.is_null() {
+            return failed(i, "a null value-reference array");
+        }
+        for k in 0..n {
+            if let Err(e) = i.set(*vr.add(k), kind, take(k)) {
+                return failed(i, &e);
+            }
+        }
+        OK
+    })
+}
+
+/// # Safety
+/// `vr` and `value` hold `n` entries.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: Component,
+    vr: *const u32,
+    n: usize,
+    value: *mut f64,
+) -> Fmi2Status {
+    get_values(c, vr, n, Kind::Real, |k, v| *value.add(k) = v)
+}
+
+/// # Safety
+/// `vr` and `value` hold `n` entries.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: Component,
+    vr: *const u32,
+    n: usize,
+    value: *mut c_int,
+) -> Fmi2Status {
+    get_values(c, vr, n, Kind::Integer, |k, v| *value.add(k) = v as c_int)
+}
+
+/// # Safety
+/// `vr` and `value` hold `n` entries.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: Component,
+    vr: *const u32,
+    n: usize,
+    value: *mut c_int,
+) -> Fmi2Status {
+    get_values(c, vr, n, Kind::Boolean, |k, v| {
+        *value.add(k) = c_int::from(v != 0.0)
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetString(
+    c: Component,
+    _vr: *const u32,
+    n: usize,
+    _value: *mut *const c_char,
+) -> Fmi2Status {
+    with(c, |i| {
+        if n == 0 {
+            OK
+        } else {
+            failed(i, "this FMU has no String variables")
+        }
+    })
+}
+
+/// # Safety
+/// `vr` and `value` hold `n` entries.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: Component,
+    vr: *const u32,
+    n: usize,
+    value: *const f64,
+) -> Fmi2Status {
+    set_values(c, vr, n, Kind::Real, |k| *value.add(k))
+}
+
+/// # Safety
+/// `vr` and `value` hold `n` entries.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: Component,
+    vr: *const u32,
+    n: usize,
+    value: *const c_int,
+) -> Fmi2Status {
+    set_values(c, vr, n, Kind::Integer, |k| f64::from(*value.add(k)))
+}
+
+/// # Safety
+/// `vr` and `value` hold `n` entries.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: Component,
+    vr: *const u32,
+    n: usize,
+    value: *const c_int,
+) -> Fmi2Status {
+    set_values(c, vr, n, Kind::Boolean, |k| {
+        if *value.add(k) != 0 {
+            1.0
+        } else {
+            0.0
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetString(
+    c: Component,
+    _vr: *const u32,
+    n: usize,
+    _value: *const *const c_char,
+) -> Fmi2Status {
+    with(c, |i| {
+        if n == 0 {
+            OK
+        } else {
+            failed(i, "this FMU has no String variables")
+        }
+    })
+}
+
+/// # Safety
+/// `state` points to a writable state pointer.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut *mut c_void) -> Fmi2Status {
+    with(c, |i| {
+        if state.is_null() {
+            return failed(i, "fmi2GetFMUstate: a null state pointer");
+        }
+        let saved = Box::new(i.save());
+        if !(*state).is_null() {
+            // Overwrite a state the host passes back in.
+            drop(Box::from_raw(*state as *mut Saved));
+        }
+        *state = Box::into_raw(saved) as *mut c_void;
+        OK
+    })
+}
+
+/// # Safety
+/// `state` from `fmi2GetFMUstate` of this FMU.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: *mut c_void) -> Fmi2Status {
+    with(c, |i| {
+        if state.is_null() {
+            return failed(i, "fmi2SetFMUstate: a null state");
+        }
+        let s = &*(state as *const Saved);
+        let r = i.restore(s);
+        result(i, r)
+    })
+}
+
+/// # Safety
+/// `state` points to a state from `fmi2GetFMUstate` (or null).
+#[no_mangle]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut *mut c_void) -> Fmi2Status {
+    with(c, |_| {
+        if !state.is_null() && !(*state).is_null() {
+            drop(Box::from_raw(*state as *mut Saved));
+            *state = std::ptr::null_mut();
+        }
+        OK
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SerializedFMUstateSize(
+    c: Component,
+    _s: *mut c_void,
+    _size: *mut usize,
+) -> Fmi2Status {
+    with(c, |i| {
+        failed(
+            i,
+            "this FMU cannot serialise its state (canSerializeFMUstate is false)",
+        )
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SerializeFMUstate(
+    c: Component,
+    _s: *mut c_void,
+    _b: *mut u8,
+    _size: usize,
+) -> Fmi2Status {
+    with(c, |i| {
+        failed(
+            i,
+            "this FMU cannot serialise its state (canSerializeFMUstate is false)",
+        )
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2DeSerializeFMUstate(
+    c: Component,
+    _b: *const u8,
+    _size: usize,
+    _s: *mut *mut c_void,
+) -> Fmi2Status {
+    with(c, |i| {
+        failed(
+            i,
+            "this FMU cannot serialise its state (canSerializeFMUstate is false)",
+        )
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetDirectionalDerivative(
+    c: Component,
+    _u: *const u32,
+    _nu: usize,
+    _k: *const u32,
+    _nk: usize,
+    _dk: *const f64,
+    _du: *mut f64,
+) -> Fmi2Status {
+    with(c, |i| {
+        failed(i, "this FMU provides no directional derivatives")
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetRealInputDerivatives(
+    c: Component,
+    _vr: *const u32,
+    _n: usize,
+    _order: *const c_int,
+    _value: *const f64,
+) -> Fmi2Status {
+    with(c, |i| {
+        failed(
+            i,
+            "this FMU holds its inputs constant over a step (canInterpolateInputs is false)",
+        )
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetRealOutputDerivatives(
+    c: Component,
+    _vr: *const u32,
+    _n: usize,
+    _order: *const c_int,
+    _value: *mut f64,
+) -> Fmi2Status {
+    with(c, |i| {
+        failed(
+            i,
+            "this FMU provides no output derivatives (maxOutputDerivativeOrder is 0)",
+        )
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2DoStep(c: Component, t: f64, h: f64, _no_set_prior: c_int) -> Fmi2Status {
+    with(c, |i| match i.do_step(t, h) {
+        Ok(s) => code(s),
+        Err(e) => failed(i, &e),
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2CancelStep(c: Component) -> Fmi2Status {
+    with(c, |i| {
+        failed(i, "fmi2CancelStep: steps are never asynchronous here")
+    })
+}
+
+const DO_STEP_STATUS: c_int = 0;
+const LAST_SUCCESSFUL_TIME: c_int = 2;
+const TERMINATED: c_int = 3;
+
+/// # Safety
+/// `value` points to a writable status.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: Component,
+    kind: c_int,
+    value: *mut Fmi2Status,
+) -> Fmi2Status {
+    with(c, |i| {
+        if kind != DO_STEP_STATUS || value.is_null() {
+            return failed(i, "fmi2GetStatus: only fmi2DoStepStatus is provided");
+        }
+        *value = if i.ended.is_some() { DISCARD } else { OK };
+        OK
+    })
+}
+
+/// # Safety
+/// `value` points to a writable real.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: Component,
+    kind: c_int,
+    value: *mut f64,
+) -> Fmi2Status {
+    with(c, |i| {
+        if kind != LAST_SUCCESSFUL_TIME || value.is_null() {
+            return failed(
+                i,
+                "fmi2GetRealStatus: only fmi2LastSuccessfulTime is provided",
+            );
+        }
+        *value = i.time();
+        OK
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetIntegerStatus(
+    c: Component,
+    _kind: c_int,
+    _value: *mut c_int,
+) -> Fmi2Status {
+    with(c, |i| {
+        failed(i, "fmi2GetIntegerStatus: no integer status is provided")
+    })
+}
+
+/// # Safety
+/// `value` points to a writable Boolean.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: Component,
+    kind: c_int,
+    value: *mut c_int,
+) -> Fmi2Status {
+    with(c, |i| {
+        if kind != TERMINATED || value.is_null() {
+            return failed(i, "fmi2GetBooleanStatus: only fmi2Terminated is provided");
+        }
+        *value = c_int::from(i.ended.is_some() || i.mode == Mode::Terminated);
+        OK
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2GetStringStatus(
+    c: Component,
+    _kind: c_int,
+    _value: *mut *const c_char,
+) -> Fmi2Status {
+    with(c, |i| {
+        failed(i, "fmi2GetStringStatus: no string status is provided")
+    })
+}

@@ -1,0 +1,663 @@
+//! The FMI 3.0 functions (`fmi3Functions.h`): Co-Simulation over [`Instance`], every other
+//! function of the standard present and answering `fmi3Error` with a logged reason (Model
+//! Exchange, Scheduled Execution, clocks, arrays of other types), so any importer can bind
+//! the binary.
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::instance::{Instance, Mode, Saved, Status};
+use crate::variables::Kind;
+
+type Fmi3Status = c_int;
+const OK: Fmi3Status = 0;
+const WARNING: Fmi3Status = 1;
+const DISCARD: Fmi3Status = 2;
+const ERROR: Fmi3Status = 3;
+const FATAL: Fmi3Status = 4;
+
+type Inst = *mut c_void;
+type LogMessage = Option<
+    unsafe extern "C" fn(
+        env: *mut c_void,
+        status: Fmi3Status,
+        category: *const c_char,
+        message: *const c_char,
+    ),
+>;
+
+fn code(s: Status) -> Fmi3Status {
+    match s {
+        Status::Ok => OK,
+        Status::Warning => WARNING,
+        Status::Discard => DISCARD,
+        Status::Error => ERROR,
+        Status::Fatal => FATAL,
+    }
+}
+
+/// # Safety
+/// `p` is null or a NUL-terminated string.
+unsafe fn text(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        CStr::from_ptr(p).to_string_lossy().into_owned()
+    }
+}
+
+fn with(c: Inst, f: impl FnOnce(&mut Instance) -> Fmi3Status) -> Fmi3Status {
+    if c.is_null() {
+        return ERROR;
+    }
+    // SAFETY: `c` came from `fmi3InstantiateCoSimulation` and has not been freed.
+    let inst = unsafe { &mut *(c as *mut Instance) };
+    match catch_unwind(AssertUnwindSafe(|| f(inst))) {
+        Ok(s) => s,
+        Err(_) => {
+            inst.log(
+                Status::Fatal,
+                "logStatusError",
+                "internal error (a panic) in roadtrain",
+            );
+            FATAL
+        }
+    }
+}
+
+fn failed(inst: &Instance, message: &str) -> Fmi3Status {
+    code(inst.fail(message))
+}
+
+fn result(inst: &Instance, r: Result<(), String>) -> Fmi3Status {
+    match r {
+        Ok(()) => OK,
+        Err(e) => failed(inst, &e),
+    }
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3GetVersion() -> *const c_char {
+    c"3.0".as_ptr()
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3SetDebugLogging(
+    c: Inst,
+    logging_on: bool,
+    _n: usize,
+    _categories: *const *const c_char,
+) -> Fmi3Status {
+    with(c, |i| {
+        i.logging_on = logging_on;
+        OK
+    })
+}
+
+/// # Safety
+/// The arguments as `fmi3InstantiateCoSimulation` takes them.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
+    instance_name: *const c_char,
+    token: *const c_char,
+    resource_path: *const c_char,
+    _visible: bool,
+    logging_on: bool,
+    _event_mode_used: bool,
+    _early_return_allowed: bool,
+    _required_intermediate: *const u32,
+    _n_required_intermediate: usize,
+    env: *mut c_void,
+    log_message: LogMessage,
+    _intermediate_update: *mut c_void,
+) -> Inst {
+    let name = text(instance_name);
+    let log = move |status: Status, category: &str, message: &str| {
+        if let Some(l) = log_message {
+            let cat = CString::new(category).unwrap_or_default();
+            let msg = CString::new(message.replace('\0', " ")).unwrap_or_default();
+            l(env, code(status), cat.as_ptr(), msg.as_ptr());
+        }
+    };
+    let made = catch_unwind(AssertUnwindSafe(|| {
+        let dir = Instance::resource_dir(&text(resource_path));
+        let t = text(token);
+        Instance::new(&name, &dir, Some(&t), Box::new(log))
+    }));
+    match made {
+        Ok(Ok(mut inst)) => {
+            inst.logging_on = logging_on;
+            Box::into_raw(Box::new(inst)) as Inst
+        }
+        Ok(Err(e)) => {
+            log(Status::Error, "logStatusError", &e);
+            std::ptr::null_mut()
+        }
+        Err(_) => std::ptr::null_mut(),
+    }
+}
+
+/// # Safety
+/// `c` from `fmi3InstantiateCoSimulation`, not used afterwards.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3FreeInstance(c: Inst) {
+    if !c.is_null() {
+        drop(Box::from_raw(c as *mut Instance));
+    }
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3EnterInitializationMode(
+    c: Inst,
+    _tolerance_defined: bool,
+    _tolerance: f64,
+    start_time: f64,
+    _stop_time_defined: bool,
+    _stop_time: f64,
+) -> Fmi3Status {
+    with(c, |i| {
+        let r = i.setup(start_time).and_then(|()| i.enter_initialization());
+        result(i, r)
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3ExitInitializationMode(c: Inst) -> Fmi3Status {
+    with(c, |i| {
+        let r = i.exit_initialization();
+        result(i, r)
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3EnterStepMode(c: Inst) -> Fmi3Status {
+    with(c, |i| {
+        if i.mode == Mode::Step {
+            OK
+        } else {
+            failed(
+                i,
+                "fmi3EnterStepMode: only after fmi3ExitInitializationMode",
+            )
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3Terminate(c: Inst) -> Fmi3Status {
+    with(c, |i| {
+        let r = i.terminate();
+        result(i, r)
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3Reset(c: Inst) -> Fmi3Status {
+    with(c, |i| {
+        i.reset();
+        OK
+    })
+}
+
+/// # Safety
+/// `vr` holds `n` entries and `put` writes within a buffer of `n_values`.
+unsafe fn get_values(
+    c: Inst,
+    vr: *const u32,
+    n: usize,
+    n_values: usize,
+    kind: Kind,
+    mut put: impl FnMut(usize, f64),
+) -> Fmi3Status {
+    with(c, |i| {
+        if n > 0 && vr.is_null() {
+            return failed(i, "a null value-reference array");
+        }
+        if n_values != n {
+            return failed(i, &format!("{n_values} values for {n} scalar variables"));
+        }
+        for k in 0..n {
+            match i.get(*vr.add(k), kind) {
+                Ok(v) => put(k, v),
+                Err(e) => return failed(i, &e),
+            }
+        }
+        OK
+    })
+}
+
+/// # Safety
+/// `vr` holds `n` entries and `take` reads within a buffer of `n_values`.
+unsafe fn set_values(
+    c: Inst,
+    vr: *const u32,
+    n: usize,
+    n_values: usize,
+    kind: Kind,
+    take: impl Fn(usize) -> f64,
+) -> Fmi3Status {
+    with(c, |i| {
+        if n > 0 && vr.is_null() {
+            return failed(i, "a null value-reference array");
+        }
+        if n_values != n {
+            return failed(i, &format!("{n_values} values for {n} scalar variables"));
+        }
+        for k in 0..n {
+            if let Err(e) = i.set(*vr.add(k), kind, take(k)) {
+                return failed(i, &e);
+            }
+        }
+        OK
+    })
+}
+
+/// # Safety
+/// `vr` holds `n` entries, `values` `n_values`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetFloat64(
+    c: Inst,
+    vr: *const u32,
+    n: usize,
+    values: *mut f64,
+    n_values: usize,
+) -> Fmi3Status {
+    get_values(c, vr, n, n_values, Kind::Real, |k, v| *values.add(k) = v)
+}
+
+/// # Safety
+/// `vr` holds `n` entries, `values` `n_values`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetFloat64(
+    c: Inst,
+    vr: *const u32,
+    n: usize,
+    values: *const f64,
+    n_values: usize,
+) -> Fmi3Status {
+    set_values(c, vr, n, n_values, Kind::Real, |k| *values.add(k))
+}
+
+/// # Safety
+/// `vr` holds `n` entries, `values` `n_values`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetInt32(
+    c: Inst,
+    vr: *const u32,
+    n: usize,
+    values: *mut i32,
+    n_values: usize,
+) -> Fmi3Status {
+    get_values(c, vr, n, n_values, Kind::Integer, |k, v| {
+        *values.add(k) = v as i32
+    })
+}
+
+/// # Safety
+/// `vr` holds `n` entries, `values` `n_values`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetInt32(
+    c: Inst,
+    vr: *const u32,
+    n: usize,
+    values: *const i32,
+    n_values: usize,
+) -> Fmi3Status {
+    set_values(c, vr, n, n_values, Kind::Integer, |k| {
+        f64::from(*values.add(k))
+    })
+}
+
+/// # Safety
+/// `vr` holds `n` entries, `values` `n_values`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetBoolean(
+    c: Inst,
+    vr: *const u32,
+    n: usize,
+    values: *mut bool,
+    n_values: usize,
+) -> Fmi3Status {
+    get_values(c, vr, n, n_values, Kind::Boolean, |k, v| {
+        *values.add(k) = v != 0.0
+    })
+}
+
+/// # Safety
+/// `vr` holds `n` entries, `values` `n_values`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetBoolean(
+    c: Inst,
+    vr: *const u32,
+    n: usize,
+    values: *const bool,
+    n_values: usize,
+) -> Fmi3Status {
+    set_values(c, vr, n, n_values, Kind::Boolean, |k| {
+        if *values.add(k) {
+            1.0
+        } else {
+            0.0
+        }
+    })
+}
+
+/// Getters and setters of types this FMU has no variables of: fine for zero variables, an
+/// error naming the type otherwise.
+macro_rules! no_variables_of {
+    ($($name:ident: $ty:ty, $what:literal;)*) => {$(
+        #[no_mangle]
+        pub extern "C" fn $name(c: Inst, _vr: *const u32, n: usize, _values: $ty, _n_values: usize) -> Fmi3Status {
+            with(c, |i| if n == 0 { OK } else { failed(i, concat!("this FMU has no ", $what, " variables")) })
+        }
+    )*};
+}
+
+no_variables_of! {
+    fmi3GetFloat32: *mut f32, "Float32";
+    fmi3SetFloat32: *const f32, "Float32";
+    fmi3GetInt8: *mut i8, "Int8";
+    fmi3SetInt8: *const i8, "Int8";
+    fmi3GetUInt8: *mut u8, "UInt8";
+    fmi3SetUInt8: *const u8, "UInt8";
+    fmi3GetInt16: *mut i16, "Int16";
+    fmi3SetInt16: *const i16, "Int16";
+    fmi3GetUInt16: *mut u16, "UInt16";
+    fmi3SetUInt16: *const u16, "UInt16";
+    fmi3GetUInt32: *mut u32, "UInt32";
+    fmi3SetUInt32: *const u32, "UInt32";
+    fmi3GetInt64: *mut i64, "Int64";
+    fmi3SetInt64: *const i64, "Int64";
+    fmi3GetUInt64: *mut u64, "UInt64";
+    fmi3SetUInt64: *const u64, "UInt64";
+    fmi3GetString: *mut *const c_char, "String";
+    fmi3SetString: *const *const c_char, "String";
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3GetBinary(
+    c: Inst,
+    _vr: *const u32,
+    n: usize,
+    _sizes: *mut usize,
+    _values: *mut *const u8,
+    _nv: usize,
+) -> Fmi3Status {
+    with(c, |i| {
+        if n == 0 {
+            OK
+        } else {
+            failed(i, "this FMU has no Binary variables")
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3SetBinary(
+    c: Inst,
+    _vr: *const u32,
+    n: usize,
+    _sizes: *const usize,
+    _values: *const *const u8,
+    _nv: usize,
+) -> Fmi3Status {
+    with(c, |i| {
+        if n == 0 {
+            OK
+        } else {
+            failed(i, "this FMU has no Binary variables")
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3GetClock(
+    c: Inst,
+    _vr: *const u32,
+    n: usize,
+    _values: *mut bool,
+) -> Fmi3Status {
+    with(c, |i| {
+        if n == 0 {
+            OK
+        } else {
+            failed(i, "this FMU has no clocks")
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3SetClock(
+    c: Inst,
+    _vr: *const u32,
+    n: usize,
+    _values: *const bool,
+) -> Fmi3Status {
+    with(c, |i| {
+        if n == 0 {
+            OK
+        } else {
+            failed(i, "this FMU has no clocks")
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3GetNumberOfVariableDependencies(
+    c: Inst,
+    _vr: u32,
+    _n: *mut usize,
+) -> Fmi3Status {
+    with(c, |i| {
+        failed(
+            i,
+            "this FMU does not give variable dependencies (every output depends on every input)",
+        )
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3GetVariableDependencies(
+    c: Inst,
+    _dependent: u32,
+    _e1: *mut usize,
+    _independents: *mut u32,
+    _e2: *mut usize,
+    _kinds: *mut c_int,
+    _n: usize,
+) -> Fmi3Status {
+    with(c, |i| {
+        failed(
+            i,
+            "this FMU does not give variable dependencies (every output depends on every input)",
+        )
+    })
+}
+
+/// # Safety
+/// `state` points to a writable state pointer.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetFMUState(c: Inst, state: *mut *mut c_void) -> Fmi3Status {
+    with(c, |i| {
+        if state.is_null() {
+            return failed(i, "fmi3GetFMUState: a null state pointer");
+        }
+        let saved = Box::new(i.save());
+        if !(*state).is_null() {
+            drop(Box::from_raw(*state as *mut Saved));
+        }
+        *state = Box::into_raw(saved) as *mut c_void;
+        OK
+    })
+}
+
+/// # Safety
+/// `state` from `fmi3GetFMUState` of this FMU.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetFMUState(c: Inst, state: *mut c_void) -> Fmi3Status {
+    with(c, |i| {
+        if state.is_null() {
+            return failed(i, "fmi3SetFMUState: a null state");
+        }
+        let r = i.restore(&*(state as *const Saved));
+        result(i, r)
+    })
+}
+
+/// # Safety
+/// `state` points to a state from `fmi3GetFMUState` (or null).
+#[no_mangle]
+pub unsafe extern "C" fn fmi3FreeFMUState(c: Inst, state: *mut *mut c_void) -> Fmi3Status {
+    with(c, |_| {
+        if !state.is_null() && !(*state).is_null() {
+            drop(Box::from_raw(*state as *mut Saved));
+            *state = std::ptr::null_mut();
+        }
+        OK
+    })
+}
+
+/// Functions for capabilities this FMU does not declare: an error with the reason.
+macro_rules! not_provided {
+    ($($name:ident($($arg:ident: $ty:ty),*) => $why:literal;)*) => {$(
+        #[no_mangle]
+        pub extern "C" fn $name(c: Inst, $($arg: $ty),*) -> Fmi3Status {
+            $(let _ = $arg;)*
+            with(c, |i| failed(i, concat!(stringify!($name), ": ", $why)))
+        }
+    )*};
+}
+
+not_provided! {
+    fmi3SerializedFMUStateSize(s: *mut c_void, size: *mut usize) => "this FMU cannot serialise its state (canSerializeFMUState is false)";
+    fmi3SerializeFMUState(s: *mut c_void, b: *mut u8, size: usize) => "this FMU cannot serialise its state (canSerializeFMUState is false)";
+    fmi3DeserializeFMUState(b: *const u8, size: usize, s: *mut *mut c_void) => "this FMU cannot serialise its state (canSerializeFMUState is false)";
+    fmi3GetDirectionalDerivative(u: *const u32, nu: usize, k: *const u32, nk: usize, seed: *const f64, ns: usize, sens: *mut f64, nsens: usize) => "no directional derivatives";
+    fmi3GetAdjointDerivative(u: *const u32, nu: usize, k: *const u32, nk: usize, seed: *const f64, ns: usize, sens: *mut f64, nsens: usize) => "no adjoint derivatives";
+    fmi3EnterConfigurationMode() => "this FMU has no structural parameters";
+    fmi3ExitConfigurationMode() => "this FMU has no structural parameters";
+    fmi3GetIntervalDecimal(vr: *const u32, n: usize, intervals: *mut f64, q: *mut c_int) => "this FMU has no clocks";
+    fmi3GetIntervalFraction(vr: *const u32, n: usize, counters: *mut u64, resolutions: *mut u64, q: *mut c_int) => "this FMU has no clocks";
+    fmi3GetShiftDecimal(vr: *const u32, n: usize, shifts: *mut f64) => "this FMU has no clocks";
+    fmi3GetShiftFraction(vr: *const u32, n: usize, counters: *mut u64, resolutions: *mut u64) => "this FMU has no clocks";
+    fmi3SetIntervalDecimal(vr: *const u32, n: usize, intervals: *const f64) => "this FMU has no clocks";
+    fmi3SetIntervalFraction(vr: *const u32, n: usize, counters: *const u64, resolutions: *const u64) => "this FMU has no clocks";
+    fmi3SetShiftDecimal(vr: *const u32, n: usize, shifts: *const f64) => "this FMU has no clocks";
+    fmi3SetShiftFraction(vr: *const u32, n: usize, counters: *const u64, resolutions: *const u64) => "this FMU has no clocks";
+    fmi3EvaluateDiscreteStates() => "this FMU has no event mode (hasEventMode is false)";
+    fmi3EnterEventMode() => "this FMU has no event mode (hasEventMode is false)";
+    fmi3EnterContinuousTimeMode() => "co-simulation only: no model exchange";
+    fmi3CompletedIntegratorStep(no_set: bool, enter: *mut bool, term: *mut bool) => "co-simulation only: no model exchange";
+    fmi3SetTime(t: f64) => "co-simulation only: no model exchange";
+    fmi3SetContinuousStates(x: *const f64, n: usize) => "co-simulation only: no model exchange";
+    fmi3GetContinuousStateDerivatives(dx: *mut f64, n: usize) => "co-simulation only: no model exchange";
+    fmi3GetEventIndicators(z: *mut f64, n: usize) => "co-simulation only: no model exchange";
+    fmi3GetContinuousStates(x: *mut f64, n: usize) => "co-simulation only: no model exchange";
+    fmi3GetNominalsOfContinuousStates(x: *mut f64, n: usize) => "co-simulation only: no model exchange";
+    fmi3GetNumberOfEventIndicators(n: *mut usize) => "co-simulation only: no model exchange";
+    fmi3GetNumberOfContinuousStates(n: *mut usize) => "co-simulation only: no model exchange";
+    fmi3GetOutputDerivatives(vr: *const u32, n: usize, orders: *const i32, values: *mut f64, nv: usize) => "no output derivatives (maxOutputDerivativeOrder is 0)";
+    fmi3ActivateModelPartition(clock: u32, t: f64) => "co-simulation only: no scheduled execution";
+}
+
+/// # Safety
+/// The out-pointers are writable (or null).
+#[no_mangle]
+pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
+    c: Inst,
+    need_update: *mut bool,
+    terminate: *mut bool,
+    nominals_changed: *mut bool,
+    values_changed: *mut bool,
+    next_event_defined: *mut bool,
+    _next_event: *mut f64,
+) -> Fmi3Status {
+    with(c, |i| {
+        for p in [
+            need_update,
+            nominals_changed,
+            values_changed,
+            next_event_defined,
+        ] {
+            if !p.is_null() {
+                *p = false;
+            }
+        }
+        if !terminate.is_null() {
+            *terminate = i.ended.is_some();
+        }
+        OK
+    })
+}
+
+/// # Safety
+/// The out-pointers are writable (or null).
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn fmi3DoStep(
+    c: Inst,
+    t: f64,
+    h: f64,
+    _no_set_prior: bool,
+    event_handling_needed: *mut bool,
+    terminate: *mut bool,
+    early_return: *mut bool,
+    last_successful_time: *mut f64,
+) -> Fmi3Status {
+    with(c, |i| {
+        let s = match i.do_step(t, h) {
+            Ok(s) => s,
+            Err(e) => return failed(i, &e),
+        };
+        let ended = s == Status::Discard;
+        if !event_handling_needed.is_null() {
+            *event_handling_needed = false;
+        }
+        if !terminate.is_null() {
+            *terminate = ended;
+        }
+        if !early_return.is_null() {
+            *early_return = ended;
+        }
+        if !last_successful_time.is_null() {
+            *last_successful_time = i.time();
+        }
+        // FMI 3: the run's end inside the step is an early return asking to terminate.
+        OK
+    })
+}
+
+/// # Safety
+/// Never callable: this FMU has no model exchange.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+    _instance_name: *const c_char,
+    _token: *const c_char,
+    _resource_path: *const c_char,
+    _visible: bool,
+    _logging_on: bool,
+    _env: *mut c_void,
+    _log: LogMessage,
+) -> Inst {
+    std::ptr::null_mut()
+}
+
+/// # Safety
+/// Never callable: this FMU has no scheduled execution.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
+    _instance_name: *const c_char,
+    _token: *const c_char,
+    _resource_path: *const c_char,
+    _visible: bool,
+    _logging_on: bool,
+    _env: *mut c_void,
+    _log: LogMessage,
+    _clock_update: *mut c_void,
+    _lock: *mut c_void,
+    _unlock: *mut c_void,
+) -> Inst {
+    std::ptr::null_mut()
+}

@@ -1,0 +1,538 @@
+//! One FMU instance, whichever FMI version calls it: the vehicle from the FMU's resources,
+//! the variables, the parameter and input values, the stepping simulator and the call
+//! sequence (instantiated → initialisation → stepping → terminated). Every error is a
+//! message for the host's logger, worded as the library and the CLI word it.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use roadtrain::sim::Method;
+use roadtrain::simulator::{Simulator, SimulatorSettings, SimulatorState};
+use roadtrain::vehicle::{from_toml_with, presets, Combination};
+
+use crate::variables::{
+    variables, Acts, Causality, Kind, Variable, DEFAULT_INITIAL_SPEED, VR_EVENT_COUNT,
+    VR_INITIAL_SPEED, VR_JACKKNIFE, VR_MU_SCALE, VR_RUN_ENDED, VR_TIME, VR_TOLERANCE,
+};
+
+/// The vehicle file inside the FMU's `resources/`.
+pub const VEHICLE_FILE: &str = "vehicle.toml";
+
+/// An FMI status, common to both versions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    /// Done.
+    Ok,
+    /// Done, with something to say.
+    Warning,
+    /// The step could not be completed (the run ended inside it).
+    Discard,
+    /// The call failed; the instance can go on after a reset or a restored state.
+    Error,
+    /// The instance is unusable.
+    Fatal,
+}
+
+/// Where an instance is in the call sequence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// After instantiate.
+    Instantiated,
+    /// In initialisation mode.
+    Initialization,
+    /// Stepping.
+    Step,
+    /// After terminate.
+    Terminated,
+}
+
+/// The host's logger: status, category, message.
+pub type Logger = Box<dyn Fn(Status, &str, &str)>;
+
+/// The instantiation token (FMI 2 GUID) of a vehicle file: from the SHA-256 of its text and the
+/// program version, so an FMU's binary refuses resources that are not its own.
+pub fn token(vehicle_text: &str) -> String {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    h.update(env!("CARGO_PKG_VERSION").as_bytes());
+    h.update([0u8]);
+    h.update(vehicle_text.as_bytes());
+    let hex: String = h.finalize().iter().map(|b| format!("{b:02x}")).collect();
+    format!(
+        "{{{}-{}-{}-{}-{}}}",
+        &hex[0..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..32]
+    )
+}
+
+/// Builds the combination of a vehicle file, its tyre files read beside it in `dir` (or among
+/// the shipped ones).
+pub fn combination(text: &str, file: &str, dir: &Path) -> Result<Combination, String> {
+    let tyres = |name: &str| -> Result<String, String> {
+        match std::fs::read_to_string(dir.join(name)) {
+            Ok(t) => Ok(t),
+            Err(e) => presets::tyre_file(name)
+                .map(str::to_string)
+                .ok_or_else(|| format!("tyre file `{name}`: {e}")),
+        }
+    };
+    from_toml_with(text, file, &tyres).map_err(|e| e.to_string())
+}
+
+/// A saved state: the simulator's and the values of the parameters and inputs.
+#[derive(Debug, Clone)]
+pub struct Saved {
+    sim: Option<SimulatorState>,
+    values: Vec<f64>,
+    mode: Mode,
+    start_time: f64,
+    ended: Option<(String, f64)>,
+}
+
+/// One instance.
+pub struct Instance {
+    /// The host's name for it.
+    pub name: String,
+    combination: Combination,
+    vars: Vec<Variable>,
+    index: HashMap<u32, usize>,
+    /// Value of every variable that has one kept here (parameters, inputs).
+    values: Vec<f64>,
+    sim: Option<Simulator>,
+    /// The mode.
+    pub mode: Mode,
+    logger: Logger,
+    /// Whether the host wants debug messages.
+    pub logging_on: bool,
+    start_time: f64,
+    /// Why and when the run ended.
+    pub ended: Option<(String, f64)>,
+}
+
+impl Instance {
+    /// An instance of the FMU whose resources are in `resources`, checked against the
+    /// instantiation token the host read in the modelDescription.
+    pub fn new(
+        name: &str,
+        resources: &Path,
+        expected_token: Option<&str>,
+        logger: Logger,
+    ) -> Result<Instance, String> {
+        let file = resources.join(VEHICLE_FILE);
+        let text = std::fs::read_to_string(&file).map_err(|e| {
+            format!(
+                "cannot read the FMU's vehicle file `{}`: {e}",
+                file.display()
+            )
+        })?;
+        if let Some(t) = expected_token {
+            let own = token(&text);
+            if t != own {
+                return Err(format!(
+                    "the instantiation token {t} is not this FMU's ({own}): its resources belong to another vehicle or version"
+                ));
+            }
+        }
+        let combination = combination(&text, VEHICLE_FILE, resources)?;
+        let probe = Simulator::new(&combination, &SimulatorSettings::new(DEFAULT_INITIAL_SPEED))
+            .map_err(|e| e.to_string())?;
+        let vars = variables(&probe);
+        let index = vars.iter().enumerate().map(|(k, v)| (v.vr, k)).collect();
+        let values = vars.iter().map(|v| v.start.unwrap_or(0.0)).collect();
+        Ok(Instance {
+            name: name.to_string(),
+            combination,
+            vars,
+            index,
+            values,
+            sim: None,
+            mode: Mode::Instantiated,
+            logger,
+            logging_on: false,
+            start_time: 0.0,
+            ended: None,
+        })
+    }
+
+    /// Passes a message to the host's logger.
+    pub fn log(&self, status: Status, category: &str, message: &str) {
+        (self.logger)(status, category, message);
+    }
+
+    /// Logs an error and returns the status.
+    pub fn fail(&self, message: &str) -> Status {
+        self.log(Status::Error, "logStatusError", message);
+        Status::Error
+    }
+
+    fn var(&self, vr: u32) -> Result<usize, String> {
+        self.index
+            .get(&vr)
+            .copied()
+            .ok_or_else(|| format!("value reference {vr} is not a variable of this FMU"))
+    }
+
+    fn value_of(&self, vr: u32) -> f64 {
+        self.index.get(&vr).map_or(0.0, |&k| self.values[k])
+    }
+
+    /// The simulator, built from the parameters on first use.
+    fn simulator(&mut self) -> Result<&mut Simulator, String> {
+        if self.sim.is_none() {
+            let mut s = SimulatorSettings::new(self.value_of(VR_INITIAL_SPEED));
+            s.mu_scale = self.value_of(VR_MU_SCALE);
+            let limit = self.value_of(VR_JACKKNIFE);
+            if !(limit.is_finite() && limit > 0.0 && limit <= std::f64::consts::PI) {
+                return Err(format!(
+                    "jackknife_limit_rad = {limit}: must lie within 0 … π rad"
+                ));
+            }
+            s.run.jackknife_limit = limit;
+            let rtol = self.value_of(VR_TOLERANCE);
+            if !(rtol.is_finite() && (1e-12..=1e-2).contains(&rtol)) {
+                return Err(format!(
+                    "relative_tolerance = {rtol}: must lie within 1e-12 … 0.01"
+                ));
+            }
+            if let Method::DormandPrince { h_max, .. } = s.run.method {
+                s.run.method = Method::DormandPrince {
+                    rtol,
+                    atol: rtol / 100.0,
+                    h_max,
+                };
+            }
+            let mut sim = Simulator::new(&self.combination, &s).map_err(|e| e.to_string())?;
+            for (k, v) in self.vars.iter().enumerate() {
+                if v.causality == Causality::Input {
+                    apply(&mut sim, &self.vars, &self.values, k)?;
+                }
+            }
+            self.sim = Some(sim);
+        }
+        Ok(self.sim.as_mut().expect("just built"))
+    }
+
+    /// The time \[s\].
+    pub fn time(&self) -> f64 {
+        self.start_time + self.sim.as_ref().map_or(0.0, Simulator::time)
+    }
+
+    /// Setup: the start time (the simulator's zero).
+    pub fn setup(&mut self, start: f64) -> Result<(), String> {
+        if self.mode != Mode::Instantiated {
+            return Err("setting up the experiment is only allowed after instantiation".into());
+        }
+        if !start.is_finite() {
+            return Err(format!("start time {start}: must be finite"));
+        }
+        self.start_time = start;
+        Ok(())
+    }
+
+    /// Enters initialisation mode.
+    pub fn enter_initialization(&mut self) -> Result<(), String> {
+        if self.mode != Mode::Instantiated {
+            return Err("initialisation mode can only be entered after instantiation".into());
+        }
+        self.mode = Mode::Initialization;
+        Ok(())
+    }
+
+    /// Leaves initialisation mode: the simulator starts with the parameters set.
+    pub fn exit_initialization(&mut self) -> Result<(), String> {
+        if self.mode != Mode::Initialization {
+            return Err("exit initialisation mode called outside initialisation mode".into());
+        }
+        self.simulator()?;
+        self.mode = Mode::Step;
+        Ok(())
+    }
+
+    /// Terminates.
+    pub fn terminate(&mut self) -> Result<(), String> {
+        if !matches!(self.mode, Mode::Step | Mode::Initialization) {
+            return Err("terminate called before initialisation or twice".into());
+        }
+        self.mode = Mode::Terminated;
+        Ok(())
+    }
+
+    /// Back to the state after instantiation.
+    pub fn reset(&mut self) {
+        self.sim = None;
+        self.values = self.vars.iter().map(|v| v.start.unwrap_or(0.0)).collect();
+        self.mode = Mode::Instantiated;
+        self.start_time = 0.0;
+        self.ended = None;
+    }
+
+    /// The kind of variable `vr`.
+    pub fn kind(&self, vr: u32) -> Result<Kind, String> {
+        Ok(self.vars[self.var(vr)?].kind)
+    }
+
+    /// The value of variable `vr` (a Boolean as 0/1, an integer as its value).
+    pub fn get(&mut self, vr: u32, kind: Kind) -> Result<f64, String> {
+        let k = self.var(vr)?;
+        let v = &self.vars[k];
+        if v.kind != kind {
+            return Err(format!(
+                "variable `{}` (value reference {vr}) is a {:?}, not a {kind:?}",
+                v.name, v.kind
+            ));
+        }
+        if vr == VR_TIME {
+            return Ok(self.time());
+        }
+        if vr == VR_RUN_ENDED {
+            return Ok(if self.ended.is_some() { 1.0 } else { 0.0 });
+        }
+        if vr == VR_EVENT_COUNT {
+            return Ok(self.sim.as_ref().map_or(0, |s| s.events().len()) as f64);
+        }
+        match self.vars[k].column {
+            Some(c) => {
+                let sim = self.simulator()?;
+                Ok(sim.outputs()[c])
+            }
+            None => Ok(self.values[k]),
+        }
+    }
+
+    /// Sets variable `vr`: a parameter before stepping, an input any time before terminate.
+    /// A bad value is refused with the channel and the rule, and nothing changes.
+    pub fn set(&mut self, vr: u32, kind: Kind, value: f64) -> Result<(), String> {
+        let k = self.var(vr)?;
+        let v = &self.vars[k];
+        if v.kind != kind {
+            return Err(format!(
+                "variable `{}` (value reference {vr}) is a {:?}, not a {kind:?}",
+                v.name, v.kind
+            ));
+        }
+        match v.causality {
+            Causality::Parameter => {
+                if !matches!(self.mode, Mode::Instantiated | Mode::Initialization) {
+                    return Err(format!(
+                        "parameter `{}` can only be set before the first step",
+                        v.name
+                    ));
+                }
+                if !value.is_finite() {
+                    return Err(format!("parameter `{}` = {value}: must be finite", v.name));
+                }
+                let old = self.values[k];
+                self.values[k] = value;
+                self.sim = None;
+                // Check it now, so the error comes from this call.
+                if let Err(e) = self.simulator() {
+                    self.values[k] = old;
+                    self.sim = None;
+                    return Err(e);
+                }
+                Ok(())
+            }
+            Causality::Input => {
+                if self.mode == Mode::Terminated {
+                    return Err(format!("input `{}` set after terminate", v.name));
+                }
+                let old = self.values[k];
+                self.values[k] = value;
+                let (vars, values) = (&self.vars, &self.values);
+                let sim = match self.sim.as_mut() {
+                    Some(s) => s,
+                    None => {
+                        // Built with every input applied, this one included.
+                        if let Err(e) = self.simulator() {
+                            self.values[k] = old;
+                            self.sim = None;
+                            return Err(e);
+                        }
+                        return Ok(());
+                    }
+                };
+                if let Err(e) = apply(sim, vars, values, k) {
+                    self.values[k] = old;
+                    return Err(e);
+                }
+                Ok(())
+            }
+            Causality::Output | Causality::Independent => Err(format!(
+                "variable `{}` cannot be set: it is an {:?}",
+                v.name, v.causality
+            )
+            .to_lowercase()),
+        }
+    }
+
+    /// One communication step from `t` (which must be the instance's time) by `h` \[s\]. The
+    /// run ending inside it gives `Discard`, with the reason logged and `ended` set.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<Status, String> {
+        if self.mode != Mode::Step {
+            return Err("do step called outside step mode (after exit initialisation mode, before terminate)".into());
+        }
+        if let Some((why, at)) = &self.ended {
+            return Err(format!(
+                "the run ended at t = {at:.6} s ({why}): no further steps"
+            ));
+        }
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!("communication step size {h}: must be positive"));
+        }
+        let now = self.time();
+        if !t.is_finite() || (t - now).abs() > 1e-9 * now.abs().max(1.0) {
+            return Err(format!(
+                "current communication point {t} is not the instance's time {now}"
+            ));
+        }
+        let start = self.start_time;
+        let sim = self.simulator()?;
+        let target = (t + h - start).max(sim.time());
+        let a = sim.advance_to(target).map_err(|e| e.to_string())?;
+        for e in &a.events {
+            self.log(
+                Status::Ok,
+                "events",
+                &format!("t = {:.6} s: {}", e.time + start, e.what),
+            );
+        }
+        if let Some(stop) = &a.stop {
+            let why = stop.to_string();
+            self.log(
+                Status::Warning,
+                "logStatusWarning",
+                &format!("the run ended at t = {:.6} s: {why}", a.time + start),
+            );
+            self.ended = Some((why, a.time + start));
+            return Ok(Status::Discard);
+        }
+        Ok(Status::Ok)
+    }
+
+    /// Saves the state.
+    pub fn save(&self) -> Saved {
+        Saved {
+            sim: self.sim.as_ref().map(Simulator::state),
+            values: self.values.clone(),
+            mode: self.mode,
+            start_time: self.start_time,
+            ended: self.ended.clone(),
+        }
+    }
+
+    /// Restores a saved state.
+    pub fn restore(&mut self, s: &Saved) -> Result<(), String> {
+        if s.values.len() != self.values.len() {
+            return Err("the state is of another FMU".into());
+        }
+        self.values.clone_from(&s.values);
+        self.start_time = s.start_time;
+        self.sim = None;
+        if let Some(state) = &s.sim {
+            self.simulator()?
+                .set_state(state)
+                .map_err(|e| e.to_string())?;
+        }
+        self.mode = s.mode;
+        self.ended.clone_from(&s.ended);
+        Ok(())
+    }
+
+    /// The variables.
+    pub fn variables(&self) -> &[Variable] {
+        &self.vars
+    }
+
+    /// The FMU's resource directory from an FMI 2 `fmuResourceLocation` URI or an FMI 3
+    /// resource path.
+    pub fn resource_dir(location: &str) -> PathBuf {
+        let path = location
+            .strip_prefix("file://localhost")
+            .or_else(|| location.strip_prefix("file://"))
+            .or_else(|| location.strip_prefix("file:"))
+            .unwrap_or(location);
+        PathBuf::from(percent_decode(path))
+    }
+}
+
+/// Decodes `%xx` escapes of a file URI.
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut k = 0;
+    while k < b.len() {
+        if b[k] == b'%' && k + 2 < b.len() {
+            if let Ok(v) = u8::from_str_radix(&s[k + 1..k + 3], 16) {
+                out.push(v);
+                k += 3;
+                continue;
+            }
+        }
+        out.push(b[k]);
+        k += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Passes input `k`'s value to the simulator.
+fn apply(sim: &mut Simulator, vars: &[Variable], values: &[f64], k: usize) -> Result<(), String> {
+    let v = &vars[k];
+    let value = values[k];
+    let e = |e: roadtrain::simulator::SimulatorError| e.to_string();
+    match &v.acts {
+        Acts::Channel(name) => {
+            // An axle angle acts only while its override is on.
+            if name.starts_with("axle_") {
+                let on = override_of(vars, values, name);
+                if on {
+                    sim.set_input(name, value).map_err(e)?;
+                }
+                // Check the value even while it does not act.
+                else if !value.is_finite() || value.abs() > roadtrain::simulator::STEER_LOCK {
+                    return Err(format!(
+                        "input `{name}` = {value}: beyond the steering lock of ±{:.4} rad (45°) or not finite",
+                        roadtrain::simulator::STEER_LOCK
+                    ));
+                }
+                Ok(())
+            } else {
+                sim.set_input(name, value).map_err(e)
+            }
+        }
+        Acts::TargetSpeed => {
+            if value.is_nan() {
+                return Err(format!("input `{}` = NaN: must be a finite number", v.name));
+            }
+            if value < 0.0 {
+                sim.clear_input("target_speed_m_s").map_err(e)
+            } else {
+                sim.set_input("target_speed_m_s", value).map_err(e)
+            }
+        }
+        Acts::SpeedControllerOn => sim
+            .set_input("speed_controller_on", if value != 0.0 { 1.0 } else { 0.0 })
+            .map_err(e),
+        Acts::AxleOverride(channel) => {
+            if value != 0.0 {
+                let angle = vars
+                    .iter()
+                    .position(|x| &x.name == channel)
+                    .map_or(0.0, |j| values[j]);
+                sim.set_input(channel, angle).map_err(e)
+            } else {
+                sim.clear_input(channel).map_err(e)
+            }
+        }
+        Acts::None => Ok(()),
+    }
+}
+
+/// Whether the override of axle channel `name` is on.
+fn override_of(vars: &[Variable], values: &[f64], name: &str) -> bool {
+    vars.iter()
+        .position(|x| x.acts == Acts::AxleOverride(name.to_string()))
+        .is_some_and(|j| values[j] != 0.0)
+}

@@ -1,0 +1,281 @@
+//! The FMU's variables, the same for FMI 2.0 and 3.0: value reference, name, causality, type,
+//! unit, start value and description. Inputs are the stepping simulator's channels (plus a
+//! Boolean per actively steerable axle that switches its angle input on); outputs its output
+//! columns; parameters the simulator's settings; two discrete outputs tell whether the run
+//! has ended and how many events it has had.
+
+use roadtrain::simulator::Simulator;
+
+/// Value reference of the independent variable `time`.
+pub const VR_TIME: u32 = 0;
+/// Value reference of the parameter `initial_speed_m_s`.
+pub const VR_INITIAL_SPEED: u32 = 1;
+/// Value reference of the parameter `mu_scale`.
+pub const VR_MU_SCALE: u32 = 2;
+/// Value reference of the parameter `jackknife_limit_rad`.
+pub const VR_JACKKNIFE: u32 = 3;
+/// Value reference of the parameter `relative_tolerance`.
+pub const VR_TOLERANCE: u32 = 4;
+/// Value reference of the discrete output `run_ended`.
+pub const VR_RUN_ENDED: u32 = 50;
+/// Value reference of the discrete output `event_count`.
+pub const VR_EVENT_COUNT: u32 = 51;
+/// First value reference of the inputs.
+pub const VR_INPUTS: u32 = 1000;
+/// First value reference of the outputs.
+pub const VR_OUTPUTS: u32 = 100_000;
+
+/// Parameter defaults.
+pub const DEFAULT_INITIAL_SPEED: f64 = 80.0 / 3.6;
+
+/// Variable types.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// A real number (FMI 2 `Real`, FMI 3 `Float64`).
+    Real,
+    /// A Boolean.
+    Boolean,
+    /// An integer (FMI 2 `Integer`, FMI 3 `Int32`).
+    Integer,
+}
+
+/// Causality.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// The independent variable, time.
+    Independent,
+    /// A parameter, fixed after initialisation.
+    Parameter,
+    /// An input, held between communication points.
+    Input,
+    /// An output.
+    Output,
+}
+
+/// What an input variable acts on.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Acts {
+    /// The simulator's channel of this name.
+    Channel(String),
+    /// The target speed, negative meaning "hold the initial speed".
+    TargetSpeed,
+    /// The speed controller's switch.
+    SpeedControllerOn,
+    /// Whether the angle input of the steerable axle's channel of this name acts.
+    AxleOverride(String),
+    /// Nothing (time, parameters, outputs).
+    None,
+}
+
+/// One variable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    /// Value reference.
+    pub vr: u32,
+    /// Name.
+    pub name: String,
+    /// Causality.
+    pub causality: Causality,
+    /// Type.
+    pub kind: Kind,
+    /// SI unit as the CSV writes it (`-` for none).
+    pub unit: &'static str,
+    /// Start value (inputs, parameters).
+    pub start: Option<f64>,
+    /// Description.
+    pub description: String,
+    /// For an output, its index among the simulator's output columns.
+    pub column: Option<usize>,
+    /// What it acts on (inputs).
+    pub acts: Acts,
+}
+
+/// The output columns the FMU leaves out: time is the independent variable, and the applied
+/// road-wheel angle `steer_rad` is the input of that name.
+fn left_out(name: &str) -> bool {
+    name == "t_s" || name == "steer_rad"
+}
+
+/// The variables of a simulator's vehicle.
+pub fn variables(sim: &Simulator) -> Vec<Variable> {
+    let mut v = vec![
+        Variable {
+            vr: VR_TIME,
+            name: "time".into(),
+            causality: Causality::Independent,
+            kind: Kind::Real,
+            unit: "s",
+            start: None,
+            description: "simulation time".into(),
+            column: None,
+            acts: Acts::None,
+        },
+        Variable {
+            vr: VR_INITIAL_SPEED,
+            name: "initial_speed_m_s".into(),
+            causality: Causality::Parameter,
+            kind: Kind::Real,
+            unit: "m/s",
+            start: Some(DEFAULT_INITIAL_SPEED),
+            description: "forward speed at the start, straight running; the speed controller holds it unless target_speed_m_s says otherwise".into(),
+            column: None,
+            acts: Acts::None,
+        },
+        Variable {
+            vr: VR_MU_SCALE,
+            name: "mu_scale".into(),
+            causality: Causality::Parameter,
+            kind: Kind::Real,
+            unit: "-",
+            start: Some(1.0),
+            description: "road friction scale under every wheel (1: the dry road of the presets); each wheel's mu_scale input multiplies it".into(),
+            column: None,
+            acts: Acts::None,
+        },
+        Variable {
+            vr: VR_JACKKNIFE,
+            name: "jackknife_limit_rad".into(),
+            causality: Causality::Parameter,
+            kind: Kind::Real,
+            unit: "rad",
+            start: Some(std::f64::consts::FRAC_PI_2),
+            description: "articulation angle that ends the run as a jackknife or trailer swing".into(),
+            column: None,
+            acts: Acts::None,
+        },
+        Variable {
+            vr: VR_TOLERANCE,
+            name: "relative_tolerance".into(),
+            causality: Causality::Parameter,
+            kind: Kind::Real,
+            unit: "-",
+            start: Some(1e-6),
+            description: "relative error tolerance of the adaptive Dormand–Prince integrator (the absolute one is 1/100 of it)".into(),
+            column: None,
+            acts: Acts::None,
+        },
+        Variable {
+            vr: VR_RUN_ENDED,
+            name: "run_ended".into(),
+            causality: Causality::Output,
+            kind: Kind::Boolean,
+            unit: "-",
+            start: None,
+            description: "true once the run has ended (jackknife, trailer swing, stop, divergence); the logger says why and when".into(),
+            column: None,
+            acts: Acts::None,
+        },
+        Variable {
+            vr: VR_EVENT_COUNT,
+            name: "event_count".into(),
+            causality: Causality::Output,
+            kind: Kind::Integer,
+            unit: "-",
+            start: None,
+            description: "events so far (wheel lift, tyre saturation, wheel lock and spin, the run's end); each is logged as it happens".into(),
+            column: None,
+            acts: Acts::None,
+        },
+    ];
+    let mut vr = VR_INPUTS;
+    for c in sim.inputs() {
+        if c.name == "steering_wheel_rad" {
+            continue;
+        }
+        let (start, acts, description) = match c.name.as_str() {
+            "steer_rad" => (0.0, Acts::Channel(c.name.clone()), "driver's road-wheel angle, positive to the left".to_string()),
+            "target_speed_m_s" => (
+                -1.0,
+                Acts::TargetSpeed,
+                "the speed controller's target forward speed of the towing unit; negative: hold initial_speed_m_s".to_string(),
+            ),
+            n if n.ends_with("_mu_scale") => (1.0, Acts::Channel(c.name.clone()), c.description.replace("; not set: 1", "")),
+            n if n.ends_with("_torque_n_m") => (0.0, Acts::Channel(c.name.clone()), c.description.replace("; not set: 0", "")),
+            _ => (0.0, Acts::Channel(c.name.clone()), c.description.clone()),
+        };
+        if c.name == "speed_controller_on" {
+            v.push(Variable {
+                vr,
+                name: c.name.clone(),
+                causality: Causality::Input,
+                kind: Kind::Boolean,
+                unit: "-",
+                start: Some(1.0),
+                description: "true: the speed controller drives and brakes to hold the target speed; false: only the wheel torques given drive and brake".into(),
+                column: None,
+                acts: Acts::SpeedControllerOn,
+            });
+            vr += 1;
+            continue;
+        }
+        let is_axle = c.name.starts_with("axle_");
+        v.push(Variable {
+            vr,
+            name: c.name.clone(),
+            causality: Causality::Input,
+            kind: Kind::Real,
+            unit: c.unit,
+            start: Some(start),
+            description: if is_axle {
+                format!(
+                    "{}; acts while {} is true",
+                    description.replace("; not set: the law", ""),
+                    c.name.replace("_steer_rad", "_steer_override")
+                )
+            } else {
+                description
+            },
+            column: None,
+            acts,
+        });
+        vr += 1;
+        if is_axle {
+            v.push(Variable {
+                vr,
+                name: c.name.replace("_steer_rad", "_steer_override"),
+                causality: Causality::Input,
+                kind: Kind::Boolean,
+                unit: "-",
+                start: Some(0.0),
+                description: format!("true: {} sets the axle's angle (active steering); false: the vehicle file's steering law", c.name),
+                column: None,
+                acts: Acts::AxleOverride(c.name.clone()),
+            });
+            vr += 1;
+        }
+    }
+    for (k, col) in sim.output_columns().iter().enumerate() {
+        if left_out(&col.name) {
+            continue;
+        }
+        v.push(Variable {
+            vr: VR_OUTPUTS + k as u32,
+            name: col.name.clone(),
+            causality: Causality::Output,
+            kind: Kind::Real,
+            unit: col.unit,
+            start: None,
+            description: format!("as the CSV column {} [{}]", col.name, col.unit),
+            column: Some(k),
+            acts: Acts::None,
+        });
+    }
+    v
+}
+
+/// The FMI unit name of a CSV unit (ASCII), and its SI base-unit exponents (kg, m, s, rad),
+/// `None` for a dimensionless `-`.
+pub fn unit(csv: &str) -> Option<(&'static str, [i32; 4])> {
+    Some(match csv {
+        "s" => ("s", [0, 0, 1, 0]),
+        "m" => ("m", [0, 1, 0, 0]),
+        "rad" => ("rad", [0, 0, 0, 1]),
+        "rad/s" => ("rad/s", [0, 0, -1, 1]),
+        "m/s" => ("m/s", [0, 1, -1, 0]),
+        "m/s²" => ("m/s2", [0, 1, -2, 0]),
+        "N" => ("N", [1, 1, -2, 0]),
+        "N·m" => ("N.m", [1, 2, -2, 0]),
+        "J" => ("J", [1, 2, -2, 0]),
+        _ => return None,
+    })
+}

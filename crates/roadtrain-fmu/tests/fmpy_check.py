@@ -1,0 +1,182 @@
+"""The FMUs as a user's tool sees them, with fmpy (run by .ci/run in a venv):
+
+1. fmpy's validation of both FMUs reports no problem;
+2. co-simulation of both with a tabulated lane-change steer input at 10 ms communication steps
+   matches `roadtrain simulate` of the same input (the FMU holds each input over its step, so
+   `simulate` gets the same staircase, each jump within 1 µs after the point): articulation
+   angles within 1e-6 rad, positions within 1 mm;
+3. get/set state: run to 5 s, save, run to 10 s, restore, run to 10 s again: identical;
+4. a bad input value (NaN torque, steer beyond the lock, an unknown value reference) is
+   refused with an error through the logger that names the channel, and the instance goes on.
+
+Usage: python fmpy_check.py ROADTRAIN_BINARY OUT_DIR
+"""
+
+import contextlib
+import csv
+import io
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+from fmpy import read_model_description, simulate_fmu, extract
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
+from fmpy.validation import validate_fmu
+
+roadtrain, out = sys.argv[1], sys.argv[2]
+os.makedirs(out, exist_ok=True)
+U = 80 / 3.6
+STEP = 0.01
+END = 10.0
+
+
+def steer(t):
+    """The single-sine lane change: 1.5° at 0.4 Hz from t = 1 s."""
+    if 1.0 <= t <= 1.0 + 1 / 0.4:
+        return math.radians(1.5) * math.sin(2 * math.pi * 0.4 * (t - 1.0))
+    return 0.0
+
+
+n = int(round(END / STEP))
+points = [k * STEP for k in range(n + 1)]
+
+# `simulate` of the held staircase the FMU sees.
+table = os.path.join(out, "staircase.csv")
+with open(table, "w") as f:
+    f.write("t_s,steer_rad\n")
+    for k, t in enumerate(points[:-1]):
+        a = steer(t)
+        f.write(f"{t if k == 0 else t + 1e-6!r},{a!r}\n{t + STEP!r},{a!r}\n")
+reference_csv = os.path.join(out, "reference.csv")
+subprocess.run(
+    [roadtrain, "simulate", "--steer", f"file:{table}", "--speed", "80", "--duration", str(END),
+     "--out", reference_csv],
+    check=True, capture_output=True)
+with open(reference_csv) as f:
+    rows = list(csv.DictReader(f))
+reference = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
+
+compared = {"phi1_rad": 1e-6, "phi2_rad": 1e-6, "unit0_x_m": 1e-3, "unit0_y_m": 1e-3,
+            "unit2_x_m": 1e-3, "unit2_y_m": 1e-3}
+failures = []
+report = []
+
+for version in (2, 3):
+    fmu = os.path.join(out, f"ems-fmi{version}.fmu")
+    subprocess.run([roadtrain, "fmu", "--fmi", str(version), "--out", fmu], check=True,
+                   capture_output=True)
+    problems = validate_fmu(fmu)
+    report.append(f"FMI {version}: fmpy validation, {len(problems)} problems")
+    if problems:
+        failures.append(f"FMI {version}: validation: {problems}")
+
+    signals = np.array([(t, steer(t)) for t in points],
+                       dtype=[("time", np.float64), ("steer_rad", np.float64)])
+    # fmpy warns once per input left unconnected (the torques, the friction scales): they
+    # keep their start values, which leave the built-in behaviour alone.
+    with contextlib.redirect_stdout(io.StringIO()) as said:
+        result = simulate_fmu(fmu, start_time=0, stop_time=END, step_size=STEP,
+                              output_interval=STEP, input=signals,
+                              output=list(compared), start_values={"initial_speed_m_s": U})
+    unconnected = said.getvalue().count("missing input")
+    report.append(f"FMI {version}: co-simulation at {STEP} s steps, steer_rad connected, "
+                  f"{unconnected} inputs at their start values")
+    for name, tol in compared.items():
+        ours = np.interp(result["time"], reference["t_s"], reference[name])
+        err = float(np.max(np.abs(result[name] - ours)))
+        report.append(f"FMI {version}: {name} largest difference from simulate {err:.3e}"
+                      f" (tolerance {tol:g})")
+        if not err < tol:
+            failures.append(f"FMI {version}: {name} differs by {err} > {tol}")
+
+    # Save and restore.
+    md = read_model_description(fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipped = extract(fmu)
+    messages = []
+
+    def logger(*args):
+        messages.append(" ".join(str(a.decode() if isinstance(a, bytes) else a)
+                                 for a in args[-2:]))
+
+    if version == 2:
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName="a")
+        from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, \
+            fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE
+        from fmpy import calloc, free
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(
+            lambda c, name, status, category, message: logger(category, message))
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        slave.instantiate(callbacks=callbacks)
+        slave.setupExperiment(startTime=0.0)
+    else:
+        from fmpy.fmi3 import fmi3LogMessageCallback
+        slave = FMU3Slave(guid=md.guid, unzipDirectory=unzipped,
+                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName="a")
+        slave.instantiate(logMessage=fmi3LogMessageCallback(
+            lambda env, status, category, message: logger(category, message)))
+    set_real = slave.setReal if version == 2 else slave.setFloat64
+    get_real = slave.getReal if version == 2 else slave.getFloat64
+    slave.enterInitializationMode()
+    slave.exitInitializationMode()
+    watched = [vr[k] for k in compared]
+
+    def run(t0, t1):
+        t, values = t0, []
+        while t < t1 - 1e-9:
+            set_real([vr["steer_rad"]], [steer(t)])
+            slave.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+            t += STEP
+            values.append(get_real(watched))
+        return t, values
+
+    t, _ = run(0.0, 5.0)
+    state = slave.getFMUState() if version == 3 else slave.getFMUstate()
+    _, first = run(t, 10.0)
+    if version == 3:
+        slave.setFMUState(state)
+    else:
+        slave.setFMUstate(state)
+    _, again = run(t, 10.0)
+    same = first == again
+    report.append(f"FMI {version}: restored state from 5 s to 10 s: "
+                  f"{'identical' if same else 'DIFFERENT'} ({len(first)} steps)")
+    if not same:
+        failures.append(f"FMI {version}: the restored run differs")
+
+    # Bad inputs: refused, named, and the instance goes on.
+    for name, value, words in [
+        ("wheel_truck_a2_lo_brake_torque_n_m", float("nan"), "finite"),
+        ("steer_rad", 1.0, "steering lock"),
+    ]:
+        messages.clear()
+        try:
+            set_real([vr[name]], [value])
+            failures.append(f"FMI {version}: {name} = {value} was accepted")
+        except Exception:
+            said = " ".join(messages)
+            ok = name in said and words in said
+            report.append(f"FMI {version}: {name} = {value} refused: {said!r}")
+            if not ok:
+                failures.append(f"FMI {version}: the message for {name} does not name it: {said}")
+    messages.clear()
+    try:
+        set_real([999999], [1.0])
+        failures.append(f"FMI {version}: an unknown value reference was accepted")
+    except Exception:
+        report.append(f"FMI {version}: unknown value reference refused: {' '.join(messages)!r}")
+    t, _ = run(t + len(again) * STEP, t + len(again) * STEP + 0.1)
+    slave.terminate()
+    slave.freeInstance()
+
+print("\n".join(report))
+if failures:
+    print("FAILED:\n  " + "\n  ".join(failures))
+    sys.exit(1)
+print("fmpy checks passed")
