@@ -787,3 +787,52 @@ fn the_readme_examples_run_on_the_files_shipped_in_examples() {
         );
     }
 }
+
+#[test]
+fn fmu_packs_the_vehicle_its_description_and_the_binary() {
+    use std::io::Read;
+    let dir = tempfile::tempdir().unwrap();
+    // Any file stands in for the binary here; the FMU tests run the real one.
+    let binary = dir.path().join("libroadtrain_fmu.so");
+    std::fs::write(&binary, b"not a real binary").unwrap();
+    for (fmi, platform) in [("2", "binaries/linux64"), ("3", "binaries/x86_64-linux")] {
+        let out = dir.path().join(format!("ts{fmi}.fmu"));
+        let o = roadtrain()
+            .args(["fmu", "tractor-semitrailer", "--fmi", fmi, "--binary"])
+            .arg(&binary)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut z = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
+        let names: Vec<String> = z.file_names().map(String::from).collect();
+        for n in [
+            "modelDescription.xml".to_string(),
+            format!("{platform}/roadtrain.so"),
+            "resources/vehicle.toml".into(),
+        ] {
+            assert!(names.contains(&n), "{n} missing from {names:?}");
+        }
+        let mut md = String::new();
+        z.by_name("modelDescription.xml")
+            .unwrap()
+            .read_to_string(&mut md)
+            .unwrap();
+        assert!(md.contains(&format!("fmiVersion=\"{fmi}.0\"")));
+        assert!(md.contains("name=\"steer_rad\"") && md.contains("causality=\"input\""));
+        assert!(
+            md.contains("name=\"phi1_rad\"") && md.contains("name=\"wheel_tractor_a1_l_fy_n\"")
+        );
+        assert!(md.contains("<Unit name=\"m/s2\"><BaseUnit m=\"1\" s=\"-2\"/></Unit>"));
+        assert!(!dir.path().join(format!("ts{fmi}.fmu.partial")).exists());
+    }
+    let o = roadtrain()
+        .args(["fmu", "--binary", "/no/such/lib.so", "--out"])
+        .arg(dir.path().join("x.fmu"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("/no/such/lib.so"));
+    assert!(!dir.path().join("x.fmu").exists());
+}

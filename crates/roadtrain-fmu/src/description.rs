@@ -87,7 +87,7 @@ pub fn model_description(
         }
     }
     // Units used, once each, in order of first use.
-    let mut units: Vec<(&str, [i32; 4])> = Vec::new();
+    let mut units: Vec<(&str, &str, [i32; 4])> = Vec::new();
     for v in vars {
         if let Some(u) = unit(v.unit) {
             if !units.iter().any(|x| x.0 == u.0) {
@@ -96,7 +96,7 @@ pub fn model_description(
         }
     }
     s.push_str("  <UnitDefinitions>\n");
-    for (name, [kg, m, sec, rad]) in &units {
+    for (name, _, [kg, m, sec, rad]) in &units {
         let mut base = String::new();
         for (k, e) in [("kg", kg), ("m", m), ("s", sec), ("rad", rad)] {
             if *e != 0 {
@@ -105,7 +105,19 @@ pub fn model_description(
         }
         let _ = writeln!(s, r#"    <Unit name="{name}"><BaseUnit{base}/></Unit>"#);
     }
-    s.push_str("  </UnitDefinitions>\n  <LogCategories>\n");
+    s.push_str("  </UnitDefinitions>\n");
+    // FMI 3: a type per quantity carries the unit, and the variables declare their type.
+    if version == Version::Fmi3 {
+        s.push_str("  <TypeDefinitions>\n");
+        for (name, quantity, _) in &units {
+            let _ = writeln!(
+                s,
+                r#"    <Float64Type name="{quantity}" quantity="{quantity}" unit="{name}"/>"#
+            );
+        }
+        s.push_str("  </TypeDefinitions>\n");
+    }
+    s.push_str("  <LogCategories>\n");
     for (name, what) in LOG_CATEGORIES {
         let _ = writeln!(
             s,
@@ -167,10 +179,9 @@ pub fn model_description(
                     Kind::Boolean => "Boolean",
                     Kind::Integer => "Int32",
                 };
-                let unit_attr = if v.kind == Kind::Real {
-                    unit_attr
-                } else {
-                    String::new()
+                let unit_attr = match unit(v.unit) {
+                    Some(u) if v.kind == Kind::Real => format!(r#" declaredType="{}""#, u.1),
+                    _ => String::new(),
                 };
                 let _ = writeln!(
                     s,

@@ -263,19 +263,20 @@ pub fn variables(sim: &Simulator) -> Vec<Variable> {
     v
 }
 
-/// The FMI unit name of a CSV unit (ASCII), and its SI base-unit exponents (kg, m, s, rad),
-/// `None` for a dimensionless `-`.
-pub fn unit(csv: &str) -> Option<(&'static str, [i32; 4])> {
+/// The FMI unit name of a CSV unit (ASCII), the quantity it measures (the name of its FMI 3
+/// type definition) and its SI base-unit exponents (kg, m, s, rad); `None` for a
+/// dimensionless `-`.
+pub fn unit(csv: &str) -> Option<(&'static str, &'static str, [i32; 4])> {
     Some(match csv {
-        "s" => ("s", [0, 0, 1, 0]),
-        "m" => ("m", [0, 1, 0, 0]),
-        "rad" => ("rad", [0, 0, 0, 1]),
-        "rad/s" => ("rad/s", [0, 0, -1, 1]),
-        "m/s" => ("m/s", [0, 1, -1, 0]),
-        "m/s²" => ("m/s2", [0, 1, -2, 0]),
-        "N" => ("N", [1, 1, -2, 0]),
-        "N·m" => ("N.m", [1, 2, -2, 0]),
-        "J" => ("J", [1, 2, -2, 0]),
+        "s" => ("s", "Time", [0, 0, 1, 0]),
+        "m" => ("m", "Length", [0, 1, 0, 0]),
+        "rad" => ("rad", "Angle", [0, 0, 0, 1]),
+        "rad/s" => ("rad/s", "AngularVelocity", [0, 0, -1, 1]),
+        "m/s" => ("m/s", "Velocity", [0, 1, -1, 0]),
+        "m/s²" => ("m/s2", "Acceleration", [0, 1, -2, 0]),
+        "N" => ("N", "Force", [1, 1, -2, 0]),
+        "N·m" => ("N.m", "Torque", [1, 2, -2, 0]),
+        "J" => ("J", "Energy", [1, 2, -2, 0]),
         _ => return None,
     })
 }

@@ -1,0 +1,96 @@
+//! A second importer: the `fmi` crate (its own modelDescription schema and binding) loads the
+//! FMI 3.0 FMU of the EMS, steps it through a steady turn and compares it with the library's
+//! stepping simulator; its parser reads every variable with the value reference, causality and
+//! unit the FMU declares.
+
+use std::path::PathBuf;
+
+use fmi::fmi3::import::Fmi3Import;
+use fmi::fmi3::{CoSimulation, Common, Fmi3Model, GetSet};
+use fmi::traits::FmiImport;
+use roadtrain::simulator::{Simulator, SimulatorSettings};
+use roadtrain::vehicle::presets;
+use roadtrain_fmu::description::Version;
+use roadtrain_fmu::package::{write, Contents};
+
+/// The FMU binary cargo built with this test: the `fmu_binary` example (`cargo test` builds
+/// examples), or the library's own cdylib of a `cargo build`.
+fn binary() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let profile = exe.parent().unwrap().parent().unwrap();
+    let example = profile.join("examples/libfmu_binary.so");
+    if example.exists() {
+        example
+    } else {
+        profile.join("libroadtrain_fmu.so")
+    }
+}
+
+#[test]
+fn the_fmi_crate_imports_and_steps_the_fmi3_fmu() {
+    let lib = binary();
+    assert!(lib.exists(), "no FMU binary at {}", lib.display());
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = dir.path().join("ems.fmu");
+    let ems = presets::find(presets::DEFAULT).unwrap();
+    let bytes = std::fs::read(&lib).unwrap();
+    write(
+        &Contents {
+            version: Version::Fmi3,
+            vehicle_text: ems.toml,
+            tyre_files: Vec::new(),
+            binary: &bytes,
+            date: "2026-12-15T00:00:00Z",
+        },
+        &fmu,
+    )
+    .unwrap();
+
+    let import: Fmi3Import = fmi::import::from_path(&fmu).unwrap();
+    let md = import.model_description();
+    let vr = |name: &str| -> u32 {
+        md.model_variables
+            .iter_abstract()
+            .find(|v| v.name() == name)
+            .unwrap_or_else(|| panic!("no variable {name}"))
+            .value_reference()
+    };
+    let (steer, phi2, y2) = (vr("steer_rad"), vr("phi2_rad"), vr("unit2_y_m"));
+    let mut inst = import
+        .instantiate_cs("ems", false, true, false, false, &[])
+        .unwrap();
+    inst.enter_initialization_mode(None, 0.0, None).unwrap();
+    inst.exit_initialization_mode().unwrap();
+
+    let mut reference = Simulator::new(
+        &presets::load(presets::DEFAULT).unwrap().unwrap(),
+        &SimulatorSettings::new(80.0 / 3.6),
+    )
+    .unwrap();
+    let delta = 1f64.to_radians();
+    inst.set_float64(&[steer], &[delta]).unwrap();
+    reference.set_input("steer_rad", delta).unwrap();
+    let (mut t, h) = (0.0, 0.01);
+    let (mut ended, mut early, mut events, mut last) = (false, false, false, 0.0);
+    for _ in 0..300 {
+        inst.do_step(t, h, true, &mut events, &mut ended, &mut early, &mut last)
+            .unwrap();
+        t += h;
+        reference.advance_to(t).unwrap();
+        assert!(!ended && (last - t).abs() < 1e-9);
+    }
+    let mut out = [0.0; 2];
+    inst.get_float64(&[phi2, y2], &mut out).unwrap();
+    let (want_phi2, want_y2) = (
+        reference.output("phi2_rad").unwrap(),
+        reference.output("unit2_y_m").unwrap(),
+    );
+    // The same simulator under another host: the same numbers.
+    assert_eq!(out[0].to_bits(), want_phi2.to_bits(), "{out:?}");
+    assert_eq!(out[1].to_bits(), want_y2.to_bits());
+    // After 3 s of a 1° turn at 80 km/h the semitrailer is articulated and has moved left.
+    assert!(out[0].abs() > 1e-3 && out[1] > 0.1, "{out:?}");
+    // A bad value is refused through the importer.
+    assert!(inst.set_float64(&[steer], &[f64::NAN]).is_err());
+    inst.terminate().unwrap();
+}
