@@ -246,6 +246,11 @@ struct SimulateArgs {
     /// and --duration.
     #[arg(long)]
     manoeuvre: Option<String>,
+    /// Hold an input channel of the stepping simulator from t = 0, NAME=VALUE in SI units
+    /// (repeatable; docs/cosimulation.md): e.g. wheel_truck_a1_l_mu_scale=0.2 for ice under
+    /// one wheel, wheel_semitrailer_a1_r_brake_torque_n_m=5000, speed_controller_on=0.
+    #[arg(long = "input", value_name = "NAME=VALUE")]
+    input: Vec<String>,
     /// Set a manoeuvre parameter, KEY=VALUE (repeatable), e.g. --set speed_kmh=80.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
@@ -953,6 +958,22 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
     for b in &a.brake {
         inputs.brakes.push(spec::brake(b, &combination)?);
     }
+    let channels = a
+        .input
+        .iter()
+        .map(|kv| spec::key_value(kv).with_context(|| format!("--input {kv}: not NAME=VALUE")))
+        .collect::<Result<Vec<_>>>()?;
+    // Checked before anything is written: a bad channel leaves no file.
+    if !channels.is_empty() {
+        let mut probe =
+            roadtrain::simulator::Simulator::with_inputs(&combination, &inputs, &settings)
+                .map_err(|e| anyhow::anyhow!("--input: {e}"))?;
+        for (name, value) in &channels {
+            probe
+                .set_input(name, *value)
+                .map_err(|e| anyhow::anyhow!("--input: {e}"))?;
+        }
+    }
     // The samples go to the file as the run goes: memory does not grow with the duration.
     let columns = output_columns(&combination, &inputs, &settings);
     let mut done = None;
@@ -965,7 +986,18 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
             cells.extend(row.iter().map(|v| v.to_string()));
             w.write_record(&cells).map_err(|e| e.to_string())
         };
-        let t = simulate_streaming(&combination, &inputs, &settings, &mut sink);
+        let t = if channels.is_empty() {
+            simulate_streaming(&combination, &inputs, &settings, &mut sink)
+        } else {
+            roadtrain::simulator::simulate_with_channels(
+                &combination,
+                &inputs,
+                &settings,
+                &channels,
+                &mut sink,
+            )
+            .map_err(|e| anyhow::anyhow!("--input: {e}"))?
+        };
         w.flush()?;
         if let StopReason::Interrupted { reason } = &t.stop {
             bail!("{reason}");

@@ -836,3 +836,66 @@ fn fmu_packs_the_vehicle_its_description_and_the_binary() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("/no/such/lib.so"));
     assert!(!dir.path().join("x.fmu").exists());
 }
+
+#[test]
+fn input_channels_hold_from_the_start_and_bad_ones_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("brake.csv");
+    let o = roadtrain()
+        .args([
+            "simulate",
+            "--speed",
+            "80",
+            "--duration",
+            "2",
+            "--input",
+            "speed_controller_on=0",
+            "--input",
+            "wheel_truck_a1_l_brake_torque_n_m=8000",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    // One front wheel braked: the truck slows and pulls to that (left) side.
+    assert!(last[col("unit0_vx_m_s")] < 80.0 / 3.6 - 0.1);
+    assert!(last[col("unit0_y_m")] > 0.0, "{}", last[col("unit0_y_m")]);
+    for (bad, says) in [
+        ("wheel_truck_a9_l_brake_torque_n_m=1", "no such channel"),
+        ("steer_rad=1", "steering lock"),
+        ("wheel_truck_a1_l_mu_scale=nan", "finite"),
+    ] {
+        let o = roadtrain()
+            .args([
+                "simulate",
+                "--speed",
+                "80",
+                "--duration",
+                "1",
+                "--input",
+                bad,
+            ])
+            .arg("--out")
+            .arg(dir.path().join("bad.csv"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        let name = bad.split('=').next().unwrap();
+        assert!(
+            !o.status.success() && err.contains(name) && err.contains(says),
+            "{err}"
+        );
+        assert!(!dir.path().join("bad.csv").exists());
+    }
+}

@@ -563,6 +563,25 @@ impl<T: Scalar> Model<T> {
         self.external = external;
     }
 
+    /// Copies the inputs given from outside from `external` (vectors as [`Model::set_external`]
+    /// wants them), allocating nothing.
+    ///
+    /// # Panics
+    /// If a vector has the wrong length.
+    pub fn set_external_from(&mut self, external: &External) {
+        self.external.steer = external.steer;
+        self.external
+            .drive_torque
+            .copy_from_slice(&external.drive_torque);
+        self.external
+            .brake_torque
+            .copy_from_slice(&external.brake_torque);
+        self.external
+            .wheel_steer
+            .copy_from_slice(&external.wheel_steer);
+        self.external_wheel_steer = external.wheel_steer.iter().any(Option::is_some);
+    }
+
     /// The inputs given from outside.
     pub fn external(&self) -> &External {
         &self.external

@@ -15,8 +15,8 @@
 use std::fmt;
 
 use crate::driver::{SpeedControl, SteerInput};
-use crate::sim::{Core, External, Inputs, Model, Recorder, Settings};
-use crate::trajectory::{Column, Event, StopReason};
+use crate::sim::{Core, External, Inputs, Model, Recorder, Settings, Sink};
+use crate::trajectory::{Column, Event, StopReason, Trajectory};
 use crate::vehicle::{Combination, Steering};
 
 /// Largest road-wheel angle an input may ask for, driver's or towed axle's \[rad\] (45°, the
@@ -154,7 +154,8 @@ pub struct Simulator {
     /// The value of every channel, `None` while not set.
     values: Vec<Option<f64>>,
     base_mu: f64,
-    initial_speed: f64,
+    /// The speed controller's mode while no channel changes it.
+    base_control: SpeedControl,
     steering_ratio: Option<f64>,
     horizon: f64,
     stop: Option<(StopReason, f64)>,
@@ -167,6 +168,9 @@ pub struct Simulator {
     events_with_stop: Vec<Event>,
     /// Scratch copy of the state.
     y: Vec<f64>,
+    /// The inputs as the model takes them, and the friction scale under every wheel.
+    external: External,
+    mu: Vec<f64>,
 }
 
 impl fmt::Debug for Simulator {
@@ -275,25 +279,50 @@ impl Simulator {
         let mut run = settings.run;
         run.friction_scale = settings.mu_scale;
         let inputs = Inputs::new(settings.steer.clone(), SpeedControl::Hold { target: v }, v);
-        let model: Model = Model::new(combination, &inputs, &run);
+        let mut sim = Simulator::with_inputs(combination, &inputs, &run)?;
+        sim.steering_ratio = settings.steering_ratio;
+        sim.channels = channels(combination, settings.steering_ratio);
+        sim.values = vec![None; sim.channels.len()];
+        Ok(sim)
+    }
+
+    /// A simulator of `combination` under `inputs` — a manoeuvre's driver, speed control and
+    /// brake applications ([`crate::manoeuvre::Manoeuvre::prepare`]) — with `settings`
+    /// (friction, integrator, events; the duration is the latest time it may reach). The
+    /// input channels act on top: a set steer angle replaces the driver's, torques add.
+    pub fn with_inputs(
+        combination: &Combination,
+        inputs: &Inputs,
+        settings: &Settings,
+    ) -> Result<Simulator, SimulatorError> {
+        let v = inputs.initial_speed;
+        if !(v.is_finite() && (0.0..=MAX_TARGET_SPEED).contains(&v)) {
+            return Err(SimulatorError(format!(
+                "initial_speed_m_s = {v}: must lie within 0 … {MAX_TARGET_SPEED:.2} m/s"
+            )));
+        }
+        let model: Model = Model::new(combination, inputs, settings);
         let y0 = model.initial_state(v);
-        let core = Core::new(combination, &inputs, &run, &y0);
+        let core = Core::new(combination, inputs, settings, &y0);
+        let core_hubs = core.model.driveline().len();
         let recorder = Recorder::last_only(&core.model);
-        let channels = channels(combination, settings.steering_ratio);
+        let channels = channels(combination, None);
         Ok(Simulator {
             values: vec![None; channels.len()],
             channels,
             recorder,
             core,
-            base_mu: settings.mu_scale,
-            initial_speed: v,
-            steering_ratio: settings.steering_ratio,
-            horizon: run.duration,
+            base_mu: settings.friction_scale,
+            base_control: inputs.speed.control,
+            steering_ratio: None,
+            horizon: settings.duration,
             stop: None,
             reported: 0,
             fresh: false,
             dirty: false,
             events_with_stop: Vec::new(),
+            external: External::none(core_hubs, combination.wheels.len()),
+            mu: vec![1.0; combination.wheels.len()],
             y: y0,
         })
     }
@@ -349,7 +378,7 @@ impl Simulator {
                     "input `{name}`: no such channel for `{}`{}",
                     self.core.model.combination().name,
                     if near.is_empty() {
-                        " (Simulator::inputs lists them)".to_string()
+                        " (docs/cosimulation.md lists the channels)".to_string()
                     } else {
                         format!("; near it: {}", near.join(", "))
                     }
@@ -452,56 +481,63 @@ impl Simulator {
 
     /// Passes the channel values to the model.
     fn apply(&mut self) {
-        let model = &mut self.core.model;
-        let c = model.combination().clone();
-        let dl = model.driveline().clone();
-        let mut ext = External::none(dl.len(), c.wheels.len());
-        let mut control = SpeedControl::Hold {
-            target: self.initial_speed,
-        };
+        // Into the simulator's own buffers: setting an input allocates nothing.
+        let ext = &mut self.external;
+        ext.steer = None;
+        for v in ext
+            .drive_torque
+            .iter_mut()
+            .chain(ext.brake_torque.iter_mut())
+            .chain(ext.wheel_steer.iter_mut())
+        {
+            *v = None;
+        }
+        self.mu.fill(1.0);
+        let mut control = self.base_control;
         let mut on = true;
-        let mut mu = vec![1.0; c.wheels.len()];
         let mut wheel_steer = None;
-        for (ch, v) in self.channels.iter().zip(&self.values) {
-            let Some(v) = *v else { continue };
-            match ch.target {
-                Target::Steer => {
-                    if ext.steer.is_none() {
-                        ext.steer = Some(v)
+        {
+            let model = &self.core.model;
+            let (c, dl) = (model.combination(), model.driveline());
+            for (ch, v) in self.channels.iter().zip(&self.values) {
+                let Some(v) = *v else { continue };
+                match ch.target {
+                    Target::Steer => ext.steer = Some(v),
+                    Target::SteeringWheel => {
+                        wheel_steer = Some(v / self.steering_ratio.unwrap_or(1.0));
                     }
-                }
-                Target::SteeringWheel => {
-                    wheel_steer = Some(v / self.steering_ratio.unwrap_or(1.0));
-                }
-                Target::Speed => control = SpeedControl::Hold { target: v },
-                Target::SpeedControllerOn => on = v == 1.0,
-                Target::Drive(w) => {
-                    let h = dl.hub_of_wheel[w];
-                    ext.drive_torque[h] = Some(ext.drive_torque[h].unwrap_or(0.0) + v);
-                }
-                Target::Brake(w) => {
-                    let h = dl.hub_of_wheel[w];
-                    ext.brake_torque[h] = Some(ext.brake_torque[h].unwrap_or(0.0) + v);
-                }
-                Target::Mu(w) => mu[w] = v,
-                Target::AxleSteer(i, k) => {
-                    for (w, wheel) in c.wheels.iter().enumerate() {
-                        if wheel.unit == i && wheel.axle == k {
-                            ext.wheel_steer[w] = Some(v);
+                    Target::Speed => control = SpeedControl::Hold { target: v },
+                    Target::SpeedControllerOn => on = v == 1.0,
+                    Target::Drive(w) => {
+                        let h = dl.hub_of_wheel[w];
+                        ext.drive_torque[h] = Some(ext.drive_torque[h].unwrap_or(0.0) + v);
+                    }
+                    Target::Brake(w) => {
+                        let h = dl.hub_of_wheel[w];
+                        ext.brake_torque[h] = Some(ext.brake_torque[h].unwrap_or(0.0) + v);
+                    }
+                    Target::Mu(w) => self.mu[w] = v,
+                    Target::AxleSteer(i, k) => {
+                        for (w, wheel) in c.wheels.iter().enumerate() {
+                            if wheel.unit == i && wheel.axle == k {
+                                ext.wheel_steer[w] = Some(v);
+                            }
                         }
                     }
                 }
             }
         }
+        // The steering-wheel angle, when given, is the driver's.
         if wheel_steer.is_some() {
             ext.steer = wheel_steer;
         }
         if !on {
             control = SpeedControl::FreeRolling;
         }
-        model.set_external(ext);
+        let model = &mut self.core.model;
+        model.set_external_from(ext);
         model.set_speed_control(control);
-        for (w, m) in mu.iter().enumerate() {
+        for (w, m) in self.mu.iter().enumerate() {
             model.set_friction_scale(w, self.base_mu * m);
         }
         self.fresh = false;
@@ -664,4 +700,74 @@ impl Simulator {
         self.fresh = false;
         Ok(())
     }
+}
+
+impl Simulator {
+    /// Right-hand-side evaluations so far.
+    pub fn n_rhs(&self) -> usize {
+        self.core.stepper.n_rhs()
+    }
+
+    /// Integration steps so far.
+    pub fn n_steps(&self) -> usize {
+        self.core.n_steps
+    }
+}
+
+/// Simulates as [`crate::sim::simulate_streaming`] does — `inputs` for `settings.duration`,
+/// a sample every `settings.output_interval` passed to `sink` — with the input `channels`
+/// ([`Simulator::set_input`]) held from t = 0: a μ-split, a brake torque on one wheel, an
+/// axle held straight. A bad channel or value is an error naming it, before anything runs.
+pub fn simulate_with_channels(
+    combination: &Combination,
+    inputs: &Inputs,
+    settings: &Settings,
+    channels: &[(String, f64)],
+    sink: Sink<'_>,
+) -> Result<Trajectory, SimulatorError> {
+    let mut sim = Simulator::with_inputs(combination, inputs, settings)?;
+    for (name, value) in channels {
+        sim.set_input(name, *value)?;
+    }
+    let columns: Vec<Column> = sim.output_columns().to_vec();
+    let (end, dt) = (settings.duration, settings.output_interval);
+    let mut samples = 0usize;
+    let mut stop = (StopReason::EndTime, end);
+    let mut emit = |sim: &mut Simulator, samples: &mut usize| -> Result<(), StopReason> {
+        sink(sim.outputs()).map_err(|reason| StopReason::Interrupted { reason })?;
+        *samples += 1;
+        Ok(())
+    };
+    if let Err(s) = emit(&mut sim, &mut samples) {
+        stop = (s, 0.0);
+    }
+    let mut k = 1usize;
+    while matches!(stop.0, StopReason::EndTime) && sim.time() < end - 1e-12 * end.max(1.0) {
+        let t = (k as f64 * dt).min(end);
+        k += 1;
+        let a = sim.advance_to(t)?;
+        if let Err(s) = emit(&mut sim, &mut samples) {
+            stop = (s, a.time);
+            break;
+        }
+        if let Some(reason) = a.stop {
+            stop = (reason, a.time);
+        }
+    }
+    let mut events = sim.events().to_vec();
+    if let StopReason::Interrupted { .. } = &stop.0 {
+        events.push(Event {
+            time: stop.1,
+            what: stop.0.to_string(),
+        });
+    }
+    Ok(Trajectory {
+        columns,
+        samples,
+        stop: stop.0,
+        stop_time: stop.1,
+        events,
+        n_rhs: sim.n_rhs(),
+        n_steps: sim.n_steps(),
+    })
 }

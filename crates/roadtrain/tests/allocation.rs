@@ -72,3 +72,35 @@ fn rhs_and_steps_do_not_allocate() {
     );
     assert!(dp.t() > 1.0 && rk.t() > 0.9);
 }
+
+#[test]
+fn a_communication_step_of_the_simulator_does_not_allocate() {
+    use roadtrain::simulator::{Simulator, SimulatorSettings};
+    let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let mut sim = Simulator::new(&ems, &SimulatorSettings::new(20.0)).unwrap();
+    sim.set_input("steer_rad", 0.02).unwrap();
+    sim.advance_to(1.0).unwrap();
+    let _ = sim.outputs();
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    COUNTING.with(|c| c.set(true));
+    let mut t = 1.0;
+    for k in 0..100 {
+        // A controller's step: set inputs, advance, read outputs.
+        sim.set_input("steer_rad", 0.02 + 1e-4 * (k % 5) as f64)
+            .unwrap();
+        sim.set_input("wheel_truck_a1_l_brake_torque_n_m", 100.0 * (k % 3) as f64)
+            .unwrap();
+        t += 0.01;
+        let a = sim.advance_to(t).unwrap();
+        assert!(a.stop.is_none());
+        let _ = sim.outputs()[5];
+    }
+    COUNTING.with(|c| c.set(false));
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert_eq!(
+        after - before,
+        0,
+        "a step allocated {} times",
+        after - before
+    );
+}
