@@ -1,0 +1,140 @@
+//! The FMI 2 functions called as a careless host calls them: out of order, with unknown value
+//! references, a wrong token, a missing vehicle file. Each gives fmi2Error (or a null
+//! instance) with a logged reason; nothing aborts the host.
+#![allow(unsafe_code)]
+
+use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::sync::Mutex;
+
+use roadtrain::vehicle::presets;
+use roadtrain_fmu::fmi2::*;
+use roadtrain_fmu::instance::{token, VEHICLE_FILE};
+use roadtrain_fmu::variables::{VR_INITIAL_SPEED, VR_INPUTS};
+
+static MESSAGES: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+/// The host's logger. FMI declares it variadic; like fmpy's, this one takes the fixed
+/// arguments only, which is all the FMU passes (its messages hold no `%`).
+unsafe extern "C" fn logger(
+    _env: *mut c_void,
+    _name: *const c_char,
+    _status: c_int,
+    _category: *const c_char,
+    message: *const c_char,
+) {
+    let m = unsafe { CStr::from_ptr(message) }
+        .to_string_lossy()
+        .into_owned();
+    MESSAGES.lock().unwrap().push(m);
+}
+
+#[repr(C)]
+struct Callbacks {
+    logger: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
+    allocate: *const c_void,
+    free: *const c_void,
+    step_finished: *const c_void,
+    env: *mut c_void,
+}
+
+fn last_message() -> String {
+    MESSAGES.lock().unwrap().last().cloned().unwrap_or_default()
+}
+
+#[test]
+fn a_bad_call_sequence_returns_errors_with_reasons() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = presets::find(presets::DEFAULT).unwrap().toml;
+    std::fs::write(dir.path().join(VEHICLE_FILE), text).unwrap();
+    let callbacks = Callbacks {
+        logger,
+        allocate: std::ptr::null(),
+        free: std::ptr::null(),
+        step_finished: std::ptr::null(),
+        env: std::ptr::null_mut(),
+    };
+    let name = CString::new("careless").unwrap();
+    let location = CString::new(format!("file://{}", dir.path().display())).unwrap();
+    let good = CString::new(token(text)).unwrap();
+    let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
+    const ERROR: c_int = 3;
+    // SAFETY: valid strings and callbacks; the instance pointers come from fmi2Instantiate.
+    unsafe {
+        let cb = &callbacks as *const Callbacks as *const _;
+        // A token that is not this vehicle's: no instance, and the reason.
+        let none = fmi2Instantiate(
+            name.as_ptr(),
+            1,
+            wrong.as_ptr(),
+            location.as_ptr(),
+            cb,
+            0,
+            1,
+        );
+        assert!(none.is_null());
+        assert!(
+            last_message().contains("instantiation token"),
+            "{}",
+            last_message()
+        );
+        // Model exchange is not offered.
+        assert!(
+            fmi2Instantiate(name.as_ptr(), 0, good.as_ptr(), location.as_ptr(), cb, 0, 1).is_null()
+        );
+        assert!(last_message().contains("co-simulation only"));
+        // A resource directory without the vehicle file.
+        let empty = tempfile::tempdir().unwrap();
+        let nowhere = CString::new(format!("file://{}", empty.path().display())).unwrap();
+        assert!(
+            fmi2Instantiate(name.as_ptr(), 1, good.as_ptr(), nowhere.as_ptr(), cb, 0, 1).is_null()
+        );
+        assert!(
+            last_message().contains("vehicle file"),
+            "{}",
+            last_message()
+        );
+
+        let c = fmi2Instantiate(name.as_ptr(), 1, good.as_ptr(), location.as_ptr(), cb, 0, 1);
+        assert!(!c.is_null());
+        // A step before initialisation.
+        assert_eq!(fmi2DoStep(c, 0.0, 0.01, 1), ERROR);
+        assert!(last_message().contains("step mode"), "{}", last_message());
+        assert_eq!(fmi2ExitInitializationMode(c), ERROR);
+        // An unknown value reference, an output set, a bad parameter.
+        let mut v = [0.0];
+        assert_eq!(fmi2GetReal(c, [424_242].as_ptr(), 1, v.as_mut_ptr()), ERROR);
+        assert!(last_message().contains("424242"));
+        assert_eq!(
+            fmi2SetReal(c, [VR_INITIAL_SPEED].as_ptr(), 1, [-5.0].as_ptr()),
+            ERROR
+        );
+        assert!(
+            last_message().contains("initial_speed_m_s"),
+            "{}",
+            last_message()
+        );
+        // The proper sequence still works after the errors.
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
+        assert_eq!(fmi2EnterInitializationMode(c), 0);
+        assert_eq!(fmi2ExitInitializationMode(c), 0);
+        // A step from the wrong time, a non-positive step.
+        assert_eq!(fmi2DoStep(c, 1.0, 0.01, 1), ERROR);
+        assert!(last_message().contains("communication point"));
+        assert_eq!(fmi2DoStep(c, 0.0, 0.0, 1), ERROR);
+        assert_eq!(fmi2SetReal(c, [VR_INPUTS].as_ptr(), 1, [0.01].as_ptr()), 0);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.01, 1), 0);
+        // A parameter after initialisation.
+        assert_eq!(
+            fmi2SetReal(c, [VR_INITIAL_SPEED].as_ptr(), 1, [10.0].as_ptr()),
+            ERROR
+        );
+        assert!(last_message().contains("before the first step"));
+        // Null pointers.
+        assert_eq!(fmi2GetReal(c, std::ptr::null(), 1, v.as_mut_ptr()), ERROR);
+        assert_eq!(fmi2DoStep(std::ptr::null_mut(), 0.0, 0.01, 1), ERROR);
+        assert_eq!(fmi2Terminate(c), 0);
+        assert_eq!(fmi2DoStep(c, 0.01, 0.01, 1), ERROR);
+        assert_eq!(fmi2Terminate(c), ERROR);
+        fmi2FreeInstance(c);
+    }
+}
