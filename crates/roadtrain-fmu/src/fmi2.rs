@@ -2,18 +2,15 @@
 //! over [`Instance`]: arguments checked, panics caught, errors through the host's logger and
 //! returned as `fmi2Error` — a bad call sequence never aborts the host.
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_void, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::instance::{Instance, Mode, Saved, Status};
+use crate::ffi::{
+    code, failed, free_state, get_state, get_values, none_of, result, set_state, set_values, text,
+    with, Code as Fmi2Status, DISCARD, OK,
+};
+use crate::instance::{Instance, Mode, Status};
 use crate::variables::Kind;
-
-type Fmi2Status = c_int;
-const OK: Fmi2Status = 0;
-const WARNING: Fmi2Status = 1;
-const DISCARD: Fmi2Status = 2;
-const ERROR: Fmi2Status = 3;
-const FATAL: Fmi2Status = 4;
 
 type Component = *mut c_void;
 type Logger = Option<
@@ -35,60 +32,6 @@ pub struct CallbackFunctions {
     free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
     step_finished: Option<unsafe extern "C" fn(*mut c_void, Fmi2Status)>,
     component_environment: *mut c_void,
-}
-
-fn code(s: Status) -> Fmi2Status {
-    match s {
-        Status::Ok => OK,
-        Status::Warning => WARNING,
-        Status::Discard => DISCARD,
-        Status::Error => ERROR,
-        Status::Fatal => FATAL,
-    }
-}
-
-/// A C string as text ("" for null).
-///
-/// # Safety
-/// `p` is null or a NUL-terminated string.
-unsafe fn text(p: *const c_char) -> String {
-    if p.is_null() {
-        String::new()
-    } else {
-        CStr::from_ptr(p).to_string_lossy().into_owned()
-    }
-}
-
-/// Runs `f` on the instance behind `c`, catching panics; a null instance is an error.
-fn with(c: Component, f: impl FnOnce(&mut Instance) -> Fmi2Status) -> Fmi2Status {
-    if c.is_null() {
-        return ERROR;
-    }
-    // SAFETY: `c` came from `fmi2Instantiate` and has not been freed (the FMI contract).
-    let inst = unsafe { &mut *(c as *mut Instance) };
-    match catch_unwind(AssertUnwindSafe(|| f(inst))) {
-        Ok(s) => s,
-        Err(_) => {
-            inst.log(
-                Status::Fatal,
-                "logStatusError",
-                "internal error (a panic) in roadtrain",
-            );
-            FATAL
-        }
-    }
-}
-
-/// An error's status, after logging it.
-fn failed(inst: &Instance, message: &str) -> Fmi2Status {
-    code(inst.fail(message))
-}
-
-fn result(inst: &Instance, r: Result<(), String>) -> Fmi2Status {
-    match r {
-        Ok(()) => OK,
-        Err(e) => failed(inst, &e),
-    }
 }
 
 #[no_mangle]
@@ -228,55 +171,6 @@ pub extern "C" fn fmi2Reset(c: Component) -> Fmi2Status {
     })
 }
 
-/// Reads `n` values of kind `kind` into `out` through `put`.
-///
-/// # Safety
-/// `vr` and the buffer behind `put` hold `n` entries.
-unsafe fn get_values(
-    c: Component,
-    vr: *const u32,
-    n: usize,
-    kind: Kind,
-    mut put: impl FnMut(usize, f64),
-) -> Fmi2Status {
-    with(c, |i| {
-        if n > 0 && vr.is_null() {
-            return failed(i, "a null value-reference array");
-        }
-        for k in 0..n {
-            match i.get(*vr.add(k), kind) {
-                Ok(v) => put(k, v),
-                Err(e) => return failed(i, &e),
-            }
-        }
-        OK
-    })
-}
-
-/// Sets `n` values of kind `kind` read through `take`.
-///
-/// # Safety
-/// `vr` holds `n` entries and `take` reads within its buffer.
-unsafe fn set_values(
-    c: Component,
-    vr: *const u32,
-    n: usize,
-    kind: Kind,
-    take: impl Fn(usize) -> f64,
-) -> Fmi2Status {
-    with(c, |i| {
-        if n > 0 && vr.is_null() {
-            return failed(i, "a null value-reference array");
-        }
-        for k in 0..n {
-            if let Err(e) = i.set(*vr.add(k), kind, take(k)) {
-                return failed(i, &e);
-            }
-        }
-        OK
-    })
-}
-
 /// # Safety
 /// `vr` and `value` hold `n` entries.
 #[no_mangle]
@@ -322,13 +216,7 @@ pub extern "C" fn fmi2GetString(
     n: usize,
     _value: *mut *const c_char,
 ) -> Fmi2Status {
-    with(c, |i| {
-        if n == 0 {
-            OK
-        } else {
-            failed(i, "this FMU has no String variables")
-        }
-    })
+    none_of(c, n, "String")
 }
 
 /// # Safety
@@ -380,58 +268,28 @@ pub extern "C" fn fmi2SetString(
     n: usize,
     _value: *const *const c_char,
 ) -> Fmi2Status {
-    with(c, |i| {
-        if n == 0 {
-            OK
-        } else {
-            failed(i, "this FMU has no String variables")
-        }
-    })
+    none_of(c, n, "String")
 }
 
 /// # Safety
 /// `state` points to a writable state pointer.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Component, state: *mut *mut c_void) -> Fmi2Status {
-    with(c, |i| {
-        if state.is_null() {
-            return failed(i, "fmi2GetFMUstate: a null state pointer");
-        }
-        let saved = Box::new(i.save());
-        if !(*state).is_null() {
-            // Overwrite a state the host passes back in.
-            drop(Box::from_raw(*state as *mut Saved));
-        }
-        *state = Box::into_raw(saved) as *mut c_void;
-        OK
-    })
+    get_state(c, state)
 }
 
 /// # Safety
 /// `state` from `fmi2GetFMUstate` of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Component, state: *mut c_void) -> Fmi2Status {
-    with(c, |i| {
-        if state.is_null() {
-            return failed(i, "fmi2SetFMUstate: a null state");
-        }
-        let s = &*(state as *const Saved);
-        let r = i.restore(s);
-        result(i, r)
-    })
+    set_state(c, state)
 }
 
 /// # Safety
 /// `state` points to a state from `fmi2GetFMUstate` (or null).
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Component, state: *mut *mut c_void) -> Fmi2Status {
-    with(c, |_| {
-        if !state.is_null() && !(*state).is_null() {
-            drop(Box::from_raw(*state as *mut Saved));
-            *state = std::ptr::null_mut();
-        }
-        OK
-    })
+    free_state(c, state)
 }
 
 #[no_mangle]

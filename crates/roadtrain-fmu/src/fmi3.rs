@@ -3,18 +3,15 @@
 //! Exchange, Scheduled Execution, clocks, arrays of other types), so any importer can bind
 //! the binary.
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
+use std::ffi::{c_char, c_int, c_void, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::instance::{Instance, Mode, Saved, Status};
+use crate::ffi::{
+    code, failed, free_state, get_state, none_of, result, set_state, text, with,
+    Code as Fmi3Status, OK,
+};
+use crate::instance::{Instance, Mode, Status};
 use crate::variables::Kind;
-
-type Fmi3Status = c_int;
-const OK: Fmi3Status = 0;
-const WARNING: Fmi3Status = 1;
-const DISCARD: Fmi3Status = 2;
-const ERROR: Fmi3Status = 3;
-const FATAL: Fmi3Status = 4;
 
 type Inst = *mut c_void;
 type LogMessage = Option<
@@ -25,56 +22,6 @@ type LogMessage = Option<
         message: *const c_char,
     ),
 >;
-
-fn code(s: Status) -> Fmi3Status {
-    match s {
-        Status::Ok => OK,
-        Status::Warning => WARNING,
-        Status::Discard => DISCARD,
-        Status::Error => ERROR,
-        Status::Fatal => FATAL,
-    }
-}
-
-/// # Safety
-/// `p` is null or a NUL-terminated string.
-unsafe fn text(p: *const c_char) -> String {
-    if p.is_null() {
-        String::new()
-    } else {
-        CStr::from_ptr(p).to_string_lossy().into_owned()
-    }
-}
-
-fn with(c: Inst, f: impl FnOnce(&mut Instance) -> Fmi3Status) -> Fmi3Status {
-    if c.is_null() {
-        return ERROR;
-    }
-    // SAFETY: `c` came from `fmi3InstantiateCoSimulation` and has not been freed.
-    let inst = unsafe { &mut *(c as *mut Instance) };
-    match catch_unwind(AssertUnwindSafe(|| f(inst))) {
-        Ok(s) => s,
-        Err(_) => {
-            inst.log(
-                Status::Fatal,
-                "logStatusError",
-                "internal error (a panic) in roadtrain",
-            );
-            FATAL
-        }
-    }
-}
-
-fn failed(inst: &Instance, message: &str) -> Fmi3Status {
-    code(inst.fail(message))
-}
-
-fn result(inst: &Instance, r: Result<(), String>) -> Fmi3Status {
-    match r {
-        Ok(()) => OK,
-        Err(e) => failed(inst, &e),
-    }
-}
 
 #[no_mangle]
 pub extern "C" fn fmi3GetVersion() -> *const c_char {
@@ -200,6 +147,15 @@ pub extern "C" fn fmi3Reset(c: Inst) -> Fmi3Status {
     })
 }
 
+/// FMI 3 passes the values' count beside the value references': for scalars they agree.
+fn counts_differ(c: Inst, n: usize, n_values: usize) -> Option<Fmi3Status> {
+    (n_values != n).then(|| {
+        with(c, |i| {
+            failed(i, &format!("{n_values} values for {n} scalar variables"))
+        })
+    })
+}
+
 /// # Safety
 /// `vr` holds `n` entries and `put` writes within a buffer of `n_values`.
 unsafe fn get_values(
@@ -208,23 +164,12 @@ unsafe fn get_values(
     n: usize,
     n_values: usize,
     kind: Kind,
-    mut put: impl FnMut(usize, f64),
+    put: impl FnMut(usize, f64),
 ) -> Fmi3Status {
-    with(c, |i| {
-        if n > 0 && vr.is_null() {
-            return failed(i, "a null value-reference array");
-        }
-        if n_values != n {
-            return failed(i, &format!("{n_values} values for {n} scalar variables"));
-        }
-        for k in 0..n {
-            match i.get(*vr.add(k), kind) {
-                Ok(v) => put(k, v),
-                Err(e) => return failed(i, &e),
-            }
-        }
-        OK
-    })
+    if let Some(e) = counts_differ(c, n, n_values) {
+        return e;
+    }
+    crate::ffi::get_values(c, vr, n, kind, put)
 }
 
 /// # Safety
@@ -237,20 +182,10 @@ unsafe fn set_values(
     kind: Kind,
     take: impl Fn(usize) -> f64,
 ) -> Fmi3Status {
-    with(c, |i| {
-        if n > 0 && vr.is_null() {
-            return failed(i, "a null value-reference array");
-        }
-        if n_values != n {
-            return failed(i, &format!("{n_values} values for {n} scalar variables"));
-        }
-        for k in 0..n {
-            if let Err(e) = i.set(*vr.add(k), kind, take(k)) {
-                return failed(i, &e);
-            }
-        }
-        OK
-    })
+    if let Some(e) = counts_differ(c, n, n_values) {
+        return e;
+    }
+    crate::ffi::set_values(c, vr, n, kind, take)
 }
 
 /// # Safety
@@ -349,7 +284,7 @@ macro_rules! no_variables_of {
     ($($name:ident: $ty:ty, $what:literal;)*) => {$(
         #[no_mangle]
         pub extern "C" fn $name(c: Inst, _vr: *const u32, n: usize, _values: $ty, _n_values: usize) -> Fmi3Status {
-            with(c, |i| if n == 0 { OK } else { failed(i, concat!("this FMU has no ", $what, " variables")) })
+            none_of(c, n, $what)
         }
     )*};
 }
@@ -384,13 +319,7 @@ pub extern "C" fn fmi3GetBinary(
     _values: *mut *const u8,
     _nv: usize,
 ) -> Fmi3Status {
-    with(c, |i| {
-        if n == 0 {
-            OK
-        } else {
-            failed(i, "this FMU has no Binary variables")
-        }
-    })
+    none_of(c, n, "Binary")
 }
 
 #[no_mangle]
@@ -402,13 +331,7 @@ pub extern "C" fn fmi3SetBinary(
     _values: *const *const u8,
     _nv: usize,
 ) -> Fmi3Status {
-    with(c, |i| {
-        if n == 0 {
-            OK
-        } else {
-            failed(i, "this FMU has no Binary variables")
-        }
-    })
+    none_of(c, n, "Binary")
 }
 
 #[no_mangle]
@@ -418,13 +341,7 @@ pub extern "C" fn fmi3GetClock(
     n: usize,
     _values: *mut bool,
 ) -> Fmi3Status {
-    with(c, |i| {
-        if n == 0 {
-            OK
-        } else {
-            failed(i, "this FMU has no clocks")
-        }
-    })
+    none_of(c, n, "Clock")
 }
 
 #[no_mangle]
@@ -434,13 +351,7 @@ pub extern "C" fn fmi3SetClock(
     n: usize,
     _values: *const bool,
 ) -> Fmi3Status {
-    with(c, |i| {
-        if n == 0 {
-            OK
-        } else {
-            failed(i, "this FMU has no clocks")
-        }
-    })
+    none_of(c, n, "Clock")
 }
 
 #[no_mangle]
@@ -479,43 +390,21 @@ pub extern "C" fn fmi3GetVariableDependencies(
 /// `state` points to a writable state pointer.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(c: Inst, state: *mut *mut c_void) -> Fmi3Status {
-    with(c, |i| {
-        if state.is_null() {
-            return failed(i, "fmi3GetFMUState: a null state pointer");
-        }
-        let saved = Box::new(i.save());
-        if !(*state).is_null() {
-            drop(Box::from_raw(*state as *mut Saved));
-        }
-        *state = Box::into_raw(saved) as *mut c_void;
-        OK
-    })
+    get_state(c, state)
 }
 
 /// # Safety
 /// `state` from `fmi3GetFMUState` of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3SetFMUState(c: Inst, state: *mut c_void) -> Fmi3Status {
-    with(c, |i| {
-        if state.is_null() {
-            return failed(i, "fmi3SetFMUState: a null state");
-        }
-        let r = i.restore(&*(state as *const Saved));
-        result(i, r)
-    })
+    set_state(c, state)
 }
 
 /// # Safety
 /// `state` points to a state from `fmi3GetFMUState` (or null).
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeFMUState(c: Inst, state: *mut *mut c_void) -> Fmi3Status {
-    with(c, |_| {
-        if !state.is_null() && !(*state).is_null() {
-            drop(Box::from_raw(*state as *mut Saved));
-            *state = std::ptr::null_mut();
-        }
-        OK
-    })
+    free_state(c, state)
 }
 
 /// Functions for capabilities this FMU does not declare: an error with the reason.

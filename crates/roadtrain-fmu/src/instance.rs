@@ -175,6 +175,19 @@ impl Instance {
             .ok_or_else(|| format!("value reference {vr} is not a variable of this FMU"))
     }
 
+    /// The index of variable `vr`, which the host reads or writes as a `kind`.
+    fn var_of_kind(&self, vr: u32, kind: Kind) -> Result<usize, String> {
+        let k = self.var(vr)?;
+        let v = &self.vars[k];
+        if v.kind != kind {
+            return Err(format!(
+                "variable `{}` (value reference {vr}) is a {:?}, not a {kind:?}",
+                v.name, v.kind
+            ));
+        }
+        Ok(k)
+    }
+
     fn value_of(&self, vr: u32) -> f64 {
         self.index.get(&vr).map_or(0.0, |&k| self.values[k])
     }
@@ -276,14 +289,7 @@ impl Instance {
 
     /// The value of variable `vr` (a Boolean as 0/1, an integer as its value).
     pub fn get(&mut self, vr: u32, kind: Kind) -> Result<f64, String> {
-        let k = self.var(vr)?;
-        let v = &self.vars[k];
-        if v.kind != kind {
-            return Err(format!(
-                "variable `{}` (value reference {vr}) is a {:?}, not a {kind:?}",
-                v.name, v.kind
-            ));
-        }
+        let k = self.var_of_kind(vr, kind)?;
         if vr == VR_TIME {
             return Ok(self.time());
         }
@@ -305,14 +311,8 @@ impl Instance {
     /// Sets variable `vr`: a parameter before stepping, an input any time before terminate.
     /// A bad value is refused with the channel and the rule, and nothing changes.
     pub fn set(&mut self, vr: u32, kind: Kind, value: f64) -> Result<(), String> {
-        let k = self.var(vr)?;
+        let k = self.var_of_kind(vr, kind)?;
         let v = &self.vars[k];
-        if v.kind != kind {
-            return Err(format!(
-                "variable `{}` (value reference {vr}) is a {:?}, not a {kind:?}",
-                v.name, v.kind
-            ));
-        }
         match v.causality {
             Causality::Parameter => {
                 if !matches!(self.mode, Mode::Instantiated | Mode::Initialization) {

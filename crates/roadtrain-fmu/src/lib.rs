@@ -12,6 +12,7 @@
 #![allow(missing_docs)]
 
 pub mod description;
+pub mod ffi;
 pub mod fmi2;
 pub mod fmi3;
 pub mod instance;

@@ -1,0 +1,185 @@
+//! What the FMI 2 and FMI 3 functions share: the status codes (the same numbers in both
+//! versions), the instance behind a pointer with panics caught, errors logged, values got and
+//! set by value reference, and saved states behind opaque pointers.
+
+use std::ffi::{c_char, c_int, c_void, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::instance::{Instance, Saved, Status};
+use crate::variables::Kind;
+
+/// `fmi2Status` / `fmi3Status`.
+pub type Code = c_int;
+/// Done.
+pub const OK: Code = 0;
+/// Done, with a warning.
+pub const WARNING: Code = 1;
+/// Step not completed.
+pub const DISCARD: Code = 2;
+/// Failed.
+pub const ERROR: Code = 3;
+/// Unusable.
+pub const FATAL: Code = 4;
+
+/// The code of a status.
+pub fn code(s: Status) -> Code {
+    match s {
+        Status::Ok => OK,
+        Status::Warning => WARNING,
+        Status::Discard => DISCARD,
+        Status::Error => ERROR,
+        Status::Fatal => FATAL,
+    }
+}
+
+/// A C string as text ("" for null).
+///
+/// # Safety
+/// `p` is null or a NUL-terminated string.
+pub unsafe fn text(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        CStr::from_ptr(p).to_string_lossy().into_owned()
+    }
+}
+
+/// Runs `f` on the instance behind `c`, catching panics; a null instance is an error.
+pub fn with(c: *mut c_void, f: impl FnOnce(&mut Instance) -> Code) -> Code {
+    if c.is_null() {
+        return ERROR;
+    }
+    // SAFETY: `c` came from this library's instantiate function and has not been freed (the
+    // FMI contract).
+    let inst = unsafe { &mut *(c as *mut Instance) };
+    match catch_unwind(AssertUnwindSafe(|| f(inst))) {
+        Ok(s) => s,
+        Err(_) => {
+            inst.log(
+                Status::Fatal,
+                "logStatusError",
+                "internal error (a panic) in roadtrain",
+            );
+            FATAL
+        }
+    }
+}
+
+/// An error's code, after logging it.
+pub fn failed(inst: &Instance, message: &str) -> Code {
+    code(inst.fail(message))
+}
+
+/// OK, or the error logged.
+pub fn result(inst: &Instance, r: Result<(), String>) -> Code {
+    match r {
+        Ok(()) => OK,
+        Err(e) => failed(inst, &e),
+    }
+}
+
+/// A getter or setter of a type this FMU has no variables of: fine for none, an error otherwise.
+pub fn none_of(c: *mut c_void, n: usize, what: &str) -> Code {
+    with(c, |i| {
+        if n == 0 {
+            OK
+        } else {
+            failed(i, &format!("this FMU has no {what} variables"))
+        }
+    })
+}
+
+/// Reads `n` values of kind `kind` through `put`.
+///
+/// # Safety
+/// `vr` holds `n` entries and `put` writes within a buffer of `n`.
+pub unsafe fn get_values(
+    c: *mut c_void,
+    vr: *const u32,
+    n: usize,
+    kind: Kind,
+    mut put: impl FnMut(usize, f64),
+) -> Code {
+    with(c, |i| {
+        if n > 0 && vr.is_null() {
+            return failed(i, "a null value-reference array");
+        }
+        for k in 0..n {
+            match i.get(*vr.add(k), kind) {
+                Ok(v) => put(k, v),
+                Err(e) => return failed(i, &e),
+            }
+        }
+        OK
+    })
+}
+
+/// Sets `n` values of kind `kind` read through `take`.
+///
+/// # Safety
+/// `vr` holds `n` entries and `take` reads within a buffer of `n`.
+pub unsafe fn set_values(
+    c: *mut c_void,
+    vr: *const u32,
+    n: usize,
+    kind: Kind,
+    take: impl Fn(usize) -> f64,
+) -> Code {
+    with(c, |i| {
+        if n > 0 && vr.is_null() {
+            return failed(i, "a null value-reference array");
+        }
+        for k in 0..n {
+            if let Err(e) = i.set(*vr.add(k), kind, take(k)) {
+                return failed(i, &e);
+            }
+        }
+        OK
+    })
+}
+
+/// Saves the instance's state behind `*state` (replacing a state passed back in).
+///
+/// # Safety
+/// `state` is null or points to a state pointer (null, or from this function).
+pub unsafe fn get_state(c: *mut c_void, state: *mut *mut c_void) -> Code {
+    with(c, |i| {
+        if state.is_null() {
+            return failed(i, "get FMU state: a null state pointer");
+        }
+        let saved = Box::new(i.save());
+        if !(*state).is_null() {
+            drop(Box::from_raw(*state as *mut Saved));
+        }
+        *state = Box::into_raw(saved) as *mut c_void;
+        OK
+    })
+}
+
+/// Restores a state from [`get_state`].
+///
+/// # Safety
+/// `state` is null or from [`get_state`] of this FMU.
+pub unsafe fn set_state(c: *mut c_void, state: *mut c_void) -> Code {
+    with(c, |i| {
+        if state.is_null() {
+            return failed(i, "set FMU state: a null state");
+        }
+        let r = i.restore(&*(state as *const Saved));
+        result(i, r)
+    })
+}
+
+/// Frees a state from [`get_state`].
+///
+/// # Safety
+/// `state` is null or points to a state pointer from [`get_state`] (or null).
+pub unsafe fn free_state(c: *mut c_void, state: *mut *mut c_void) -> Code {
+    with(c, |_| {
+        if !state.is_null() && !(*state).is_null() {
+            drop(Box::from_raw(*state as *mut Saved));
+            *state = std::ptr::null_mut();
+        }
+        OK
+    })
+}
