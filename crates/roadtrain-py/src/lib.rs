@@ -1,0 +1,542 @@
+//! `roadtrain._native`: the library's vehicles, runs and stepping simulator for Python
+//! (`docs/python.md`). The Python package `roadtrain` wraps it with numpy and pandas. Errors
+//! raise `RoadtrainError` (a `ValueError`) with the library's and the CLI's wording; long calls
+//! release the GIL.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use roadtrain::driver::{SpeedControl, SteerInput};
+use roadtrain::manoeuvre;
+use roadtrain::sim::{simulate_streaming, Inputs, Settings};
+use roadtrain::simulator::{self as stepping, SimulatorSettings, SimulatorState};
+use roadtrain::trajectory::StopReason;
+use roadtrain::vehicle::{edit, from_toml_with, presets, Combination};
+use roadtrain_cli::spec;
+
+create_exception!(
+    _native,
+    RoadtrainError,
+    PyValueError,
+    "A bad vehicle, input or call; the message names the file, field and rule, as the CLI's does."
+);
+
+fn err(e: impl std::fmt::Display) -> PyErr {
+    RoadtrainError::new_err(e.to_string())
+}
+
+/// A vehicle: its TOML text (kept, so `with_values` edits it as `roadtrain sweep` does) and the
+/// validated combination.
+#[pyclass(module = "roadtrain._native", frozen)]
+struct Vehicle {
+    text: String,
+    file: String,
+    dir: Option<PathBuf>,
+    combination: Combination,
+}
+
+impl Vehicle {
+    fn build(text: String, file: String, dir: Option<PathBuf>) -> PyResult<Vehicle> {
+        let tyres = |name: &str| -> Result<String, String> {
+            if let Some(d) = &dir {
+                let p = d.join(name);
+                if p.exists() {
+                    return std::fs::read_to_string(&p)
+                        .map_err(|e| format!("{}: {e}", p.display()));
+                }
+            }
+            presets::tyre_file(name).map(str::to_string).ok_or_else(|| {
+                format!("no tyre file `{name}` beside the vehicle file and no shipped one")
+            })
+        };
+        let combination = from_toml_with(&text, &file, &tyres).map_err(err)?;
+        Ok(Vehicle {
+            text,
+            file,
+            dir,
+            combination,
+        })
+    }
+}
+
+#[pymethods]
+impl Vehicle {
+    /// A shipped preset by name (`roadtrain.presets()` lists them).
+    #[staticmethod]
+    fn preset(name: &str) -> PyResult<Vehicle> {
+        let p = presets::find(name).ok_or_else(|| {
+            let names: Vec<&str> = presets::PRESETS.iter().map(|p| p.name).collect();
+            err(format!(
+                "no preset `{name}`; the presets are {}",
+                names.join(", ")
+            ))
+        })?;
+        Vehicle::build(p.toml.to_string(), format!("presets/{}.toml", p.name), None)
+    }
+
+    /// A vehicle file; tyre files it names are read beside it (or are shipped ones).
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Vehicle> {
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| err(format!("cannot read `{}`: {e}", path.display())))?;
+        let dir = path.parent().map(PathBuf::from);
+        Vehicle::build(text, path.display().to_string(), dir)
+    }
+
+    /// A vehicle from TOML text; `file` names it in messages.
+    #[staticmethod]
+    #[pyo3(signature = (text, file = "vehicle.toml"))]
+    fn from_toml(text: &str, file: &str) -> PyResult<Vehicle> {
+        Vehicle::build(text.to_string(), file.to_string(), None)
+    }
+
+    /// The vehicle file's text.
+    fn to_toml(&self) -> String {
+        self.text.clone()
+    }
+
+    /// A copy with numeric fields set, keyed as `roadtrain sweep` keys them
+    /// (`units.semitrailer.cog_x_m`, `units.dolly.axles[0].x_m`; docs/sweeps.md).
+    fn with_values(&self, values: BTreeMap<String, f64>) -> PyResult<Vehicle> {
+        let mut text = self.text.clone();
+        for (key, value) in &values {
+            let (edited, _) = edit::set_number(&text, key, *value).map_err(|e| {
+                let near = edit::nearest(&self.text, key);
+                err(format!(
+                    "{}: {e}{}",
+                    self.file,
+                    if near.is_empty() {
+                        String::new()
+                    } else {
+                        format!("; near it: {}", near.join(", "))
+                    }
+                ))
+            })?;
+            text = edited;
+        }
+        Vehicle::build(text, self.file.clone(), self.dir.clone())
+    }
+
+    /// The combination's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.combination.name.clone()
+    }
+
+    /// Its description.
+    #[getter]
+    fn description(&self) -> String {
+        self.combination.description.clone()
+    }
+
+    /// Names of its units, towing unit first.
+    #[getter]
+    fn units(&self) -> Vec<String> {
+        self.combination
+            .units
+            .iter()
+            .map(|u| u.name.clone())
+            .collect()
+    }
+
+    /// The loader's warnings (unusual values).
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.combination
+            .warnings
+            .iter()
+            .map(|w| w.to_string())
+            .collect()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Vehicle({:?} from {})", self.combination.name, self.file)
+    }
+}
+
+/// A finished run: columns (names with units in them), values, how it ended, its events.
+#[pyclass(module = "roadtrain._native", frozen)]
+struct Run {
+    names: Vec<String>,
+    units: Vec<String>,
+    values: Vec<Vec<f64>>,
+    stop_reason: String,
+    stop_time: f64,
+    completed: bool,
+    events: Vec<(f64, String)>,
+}
+
+#[pymethods]
+impl Run {
+    /// Column names, in the CSV's order.
+    #[getter]
+    fn columns(&self) -> Vec<String> {
+        self.names.clone()
+    }
+
+    /// Column name → SI unit.
+    #[getter]
+    fn units(&self) -> BTreeMap<String, String> {
+        self.names
+            .iter()
+            .cloned()
+            .zip(self.units.iter().cloned())
+            .collect()
+    }
+
+    /// A column's values.
+    fn column(&self, name: &str) -> PyResult<Vec<f64>> {
+        let k = self
+            .names
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| err(format!("no column `{name}` (Run.columns lists them)")))?;
+        Ok(self.values[k].clone())
+    }
+
+    /// Why the run ended, in words ("reached the end time", "jackknife: …").
+    #[getter]
+    fn stop_reason(&self) -> String {
+        self.stop_reason.clone()
+    }
+
+    /// When it ended \[s\].
+    #[getter]
+    fn stop_time(&self) -> f64 {
+        self.stop_time
+    }
+
+    /// Whether it reached its end time (or the standstill of a braking test).
+    #[getter]
+    fn completed(&self) -> bool {
+        self.completed
+    }
+
+    /// Events, each `{"time_s": …, "what": …}`.
+    #[getter]
+    fn events<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.events
+            .iter()
+            .map(|(t, what)| {
+                let d = PyDict::new(py);
+                d.set_item("time_s", t)?;
+                d.set_item("what", what)?;
+                Ok(d)
+            })
+            .collect()
+    }
+
+    fn __len__(&self) -> usize {
+        self.values.first().map_or(0, Vec::len)
+    }
+}
+
+/// The steer input of a `simulate` call: a spec string or (times, angles).
+fn steer_of(steer: &Bound<'_, PyAny>) -> PyResult<SteerInput> {
+    if let Ok(s) = steer.extract::<String>() {
+        return spec::steer(&s).map_err(|e| err(format!("steer: {e:#}")));
+    }
+    let (time, angle): (Vec<f64>, Vec<f64>) = steer.extract().map_err(|_| {
+        err("steer: a spec string (\"sine:amp=2deg,freq=0.4Hz\") or a pair (times [s], road-wheel angles [rad])")
+    })?;
+    if time.len() != angle.len() || time.len() < 2 {
+        return Err(err(format!(
+            "steer: {} times and {} angles; a table needs two rows or more, as many angles as times",
+            time.len(),
+            angle.len()
+        )));
+    }
+    for k in 0..time.len() {
+        if !time[k].is_finite() || !angle[k].is_finite() {
+            return Err(err(format!("steer: row {k} is not finite")));
+        }
+        if k > 0 && time[k] < time[k - 1] + spec::MIN_TABLE_STEP * (1.0 - 1e-6) {
+            return Err(err(format!(
+                "steer: row {k}: t = {} s: the times must increase by at least {} s (previous {})",
+                time[k],
+                spec::MIN_TABLE_STEP,
+                time[k - 1]
+            )));
+        }
+    }
+    Ok(SteerInput::Table { time, angle })
+}
+
+/// Runs `vehicle`, as `roadtrain simulate` does (the same checks and messages).
+#[pyfunction]
+#[pyo3(signature = (vehicle, *, steer=None, speed_kmh=None, duration_s=None, manoeuvre=None,
+    settings=None, brake=None, mu=None, inputs=None, dt=0.01))]
+#[allow(clippy::too_many_arguments)]
+fn simulate(
+    py: Python<'_>,
+    vehicle: &Vehicle,
+    steer: Option<&Bound<'_, PyAny>>,
+    speed_kmh: Option<f64>,
+    duration_s: Option<f64>,
+    manoeuvre: Option<&str>,
+    settings: Option<BTreeMap<String, f64>>,
+    brake: Option<Vec<String>>,
+    mu: Option<f64>,
+    inputs: Option<BTreeMap<String, f64>>,
+    dt: f64,
+) -> PyResult<Run> {
+    let c = &vehicle.combination;
+    let (mut run_inputs, mut run_settings) = match manoeuvre {
+        Some(name) => {
+            if steer.is_some() || speed_kmh.is_some() {
+                return Err(err("manoeuvre sets steer and speed itself: use settings={\"speed_kmh\": …} instead of steer or speed_kmh"));
+            }
+            let m = manoeuvre::find(name).ok_or_else(|| {
+                let names: Vec<&str> = manoeuvre::CATALOGUE.iter().map(|m| m.name).collect();
+                err(format!(
+                    "no manoeuvre `{name}`; the catalogue has {}",
+                    names.join(", ")
+                ))
+            })?;
+            let sets: Vec<(String, f64)> = settings.unwrap_or_default().into_iter().collect();
+            let values = m.values(&sets).map_err(err)?;
+            let run = py.allow_threads(|| m.prepare(c, &values)).map_err(err)?;
+            (run.inputs, run.settings)
+        }
+        None => {
+            if settings.is_some() {
+                return Err(err(
+                    "settings are a manoeuvre's parameters: give manoeuvre= too",
+                ));
+            }
+            let speed = speed_kmh.ok_or_else(|| err("speed_kmh is needed without a manoeuvre"))?;
+            if !(speed.is_finite() && (0.1..=250.0).contains(&speed)) {
+                return Err(err(format!(
+                    "speed_kmh = {speed}: must lie within 0.1 … 250 km/h"
+                )));
+            }
+            let duration =
+                duration_s.ok_or_else(|| err("duration_s is needed without a manoeuvre"))?;
+            let steer = match steer {
+                Some(s) => steer_of(s)?,
+                None => SteerInput::Constant { angle: 0.0 },
+            };
+            let u = speed / 3.6;
+            (
+                Inputs::new(steer, SpeedControl::Hold { target: u }, u),
+                Settings::new(duration),
+            )
+        }
+    };
+    if let Some(d) = duration_s {
+        if !(d.is_finite() && (1e-3..=1e4).contains(&d)) {
+            return Err(err(format!(
+                "duration_s = {d}: must lie within 0.001 … 10000 s"
+            )));
+        }
+        run_settings.duration = d;
+    }
+    if !(dt.is_finite() && (1e-4..=10.0).contains(&dt)) {
+        return Err(err(format!("dt = {dt}: must lie within 0.0001 … 10 s")));
+    }
+    run_settings.output_interval = dt;
+    if let Some(m) = mu {
+        if !(m.is_finite() && (1e-3..=3.0).contains(&m)) {
+            return Err(err(format!("mu = {m}: must lie within 0.001 … 3")));
+        }
+        run_settings.friction_scale *= m;
+    }
+    for b in brake.unwrap_or_default() {
+        run_inputs
+            .brakes
+            .push(spec::brake(&b, c).map_err(|e| err(format!("brake: {e:#}")))?);
+    }
+    let channels: Vec<(String, f64)> = inputs.unwrap_or_default().into_iter().collect();
+    let (trajectory, rows) = py
+        .allow_threads(|| -> Result<_, String> {
+            let mut rows: Vec<Vec<f64>> = Vec::new();
+            let mut sink = |row: &[f64]| -> Result<(), String> {
+                rows.push(row.to_vec());
+                Ok(())
+            };
+            let t = if channels.is_empty() {
+                simulate_streaming(c, &run_inputs, &run_settings, &mut sink)
+            } else {
+                stepping::simulate_with_channels(
+                    c,
+                    &run_inputs,
+                    &run_settings,
+                    &channels,
+                    &mut sink,
+                )
+                .map_err(|e| e.to_string())?
+            };
+            Ok((t, rows))
+        })
+        .map_err(err)?;
+    let n = trajectory.columns.len();
+    let mut values = vec![Vec::with_capacity(rows.len()); n];
+    for r in &rows {
+        for (k, v) in r.iter().enumerate() {
+            values[k].push(*v);
+        }
+    }
+    let completed = match manoeuvre.and_then(manoeuvre::find) {
+        Some(m) => m.completed(&trajectory),
+        None => matches!(trajectory.stop, StopReason::EndTime),
+    };
+    Ok(Run {
+        names: trajectory.columns.iter().map(|c| c.name.clone()).collect(),
+        units: trajectory
+            .columns
+            .iter()
+            .map(|c| c.unit.to_string())
+            .collect(),
+        values,
+        stop_reason: trajectory.stop.to_string(),
+        stop_time: trajectory.stop_time,
+        completed,
+        events: trajectory
+            .events
+            .iter()
+            .map(|e| (e.time, e.what.clone()))
+            .collect(),
+    })
+}
+
+/// A saved simulator state (`Simulator.get_state()`), to restore with `set_state`.
+#[pyclass(module = "roadtrain._native", frozen)]
+struct State(SimulatorState);
+
+#[pymethods]
+impl State {
+    /// Its time \[s\].
+    #[getter]
+    fn time(&self) -> f64 {
+        self.0.time()
+    }
+}
+
+/// The stepping simulator (docs/cosimulation.md): set inputs, advance, read outputs.
+#[pyclass(module = "roadtrain._native", unsendable)]
+struct Simulator(stepping::Simulator);
+
+#[pymethods]
+impl Simulator {
+    /// A simulator of `vehicle` in straight running at `initial_speed_m_s`.
+    #[new]
+    #[pyo3(signature = (vehicle, initial_speed_m_s = 80.0 / 3.6, mu_scale = 1.0))]
+    fn new(vehicle: &Vehicle, initial_speed_m_s: f64, mu_scale: f64) -> PyResult<Simulator> {
+        let mut s = SimulatorSettings::new(initial_speed_m_s);
+        s.mu_scale = mu_scale;
+        Ok(Simulator(
+            stepping::Simulator::new(&vehicle.combination, &s).map_err(err)?,
+        ))
+    }
+
+    /// The input channels: name → (unit, description).
+    fn inputs(&self) -> BTreeMap<String, (String, String)> {
+        self.0
+            .inputs()
+            .iter()
+            .map(|c| (c.name.clone(), (c.unit.to_string(), c.description.clone())))
+            .collect()
+    }
+
+    /// Sets input channels by name (SI units); a bad one raises and none is set.
+    #[pyo3(signature = (**channels))]
+    fn set_inputs(&mut self, channels: Option<BTreeMap<String, f64>>) -> PyResult<()> {
+        let channels = channels.unwrap_or_default();
+        let pairs: Vec<(&str, f64)> = channels.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+        self.0.set_inputs(&pairs).map_err(err)
+    }
+
+    /// Unsets an input channel: the built-in behaviour holds again.
+    fn clear_input(&mut self, name: &str) -> PyResult<()> {
+        self.0.clear_input(name).map_err(err)
+    }
+
+    /// Advances to time `t` \[s\] with the inputs held; returns
+    /// `{"time": …, "events": [{"time_s", "what"}], "stop": reason or None}`.
+    fn advance_to<'py>(&mut self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyDict>> {
+        let a = self.0.advance_to(t).map_err(err)?;
+        let d = PyDict::new(py);
+        d.set_item("time", a.time)?;
+        let events = a
+            .events
+            .iter()
+            .map(|e| {
+                let ev = PyDict::new(py);
+                ev.set_item("time_s", e.time)?;
+                ev.set_item("what", &e.what)?;
+                Ok(ev)
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        d.set_item("events", events)?;
+        d.set_item("stop", a.stop.map(|s| s.to_string()))?;
+        Ok(d)
+    }
+
+    /// Advances by `h` \[s\]; as `advance_to`.
+    fn step<'py>(&mut self, py: Python<'py>, h: f64) -> PyResult<Bound<'py, PyDict>> {
+        let t = self.0.time() + h;
+        if !(h.is_finite() && h > 0.0) {
+            return Err(err(format!(
+                "step({h}): the step must be a positive number of seconds"
+            )));
+        }
+        self.advance_to(py, t)
+    }
+
+    /// The outputs at the current time: column name → value (SI).
+    fn outputs(&mut self) -> BTreeMap<String, f64> {
+        let names: Vec<String> = self
+            .0
+            .output_columns()
+            .iter()
+            .map(|c| c.name.clone())
+            .collect();
+        names
+            .into_iter()
+            .zip(self.0.outputs().iter().copied())
+            .collect()
+    }
+
+    /// The current time \[s\].
+    #[getter]
+    fn time(&self) -> f64 {
+        self.0.time()
+    }
+
+    /// Saves everything the future depends on.
+    fn get_state(&self) -> State {
+        State(self.0.state())
+    }
+
+    /// Restores a saved state; the run continues from it bit for bit.
+    fn set_state(&mut self, state: &State) -> PyResult<()> {
+        self.0.set_state(&state.0).map_err(err)
+    }
+}
+
+/// The shipped presets' names.
+#[pyfunction]
+fn presets_list() -> Vec<String> {
+    presets::PRESETS
+        .iter()
+        .map(|p| p.name.to_string())
+        .collect()
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("RoadtrainError", m.py().get_type::<RoadtrainError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<Vehicle>()?;
+    m.add_class::<Run>()?;
+    m.add_class::<State>()?;
+    m.add_class::<Simulator>()?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(presets_list, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,138 @@
+"""The Python API against the CLI and the physics it wraps (run by .ci/run in a venv).
+
+ROADTRAIN_BIN names the CLI binary the results are compared with.
+"""
+
+import csv
+import os
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import roadtrain
+
+BIN = os.environ.get("ROADTRAIN_BIN", "roadtrain")
+EMS = "ems-truck-dolly-semitrailer"
+LANE_CHANGE = "single-sine:amp=1.5deg,freq=0.4Hz,start=1s"
+
+
+def cli_csv(tmp_path, *args):
+    out = tmp_path / "run.csv"
+    subprocess.run([BIN, "simulate", *args, "--out", str(out)], check=True, capture_output=True)
+    with open(out) as f:
+        rows = list(csv.reader(f))
+    header, values = rows[0], np.array([[float(v) for v in r] for r in rows[1:]])
+    return {h: values[:, k] for k, h in enumerate(header)}
+
+
+def test_presets_and_vehicles(tmp_path):
+    names = roadtrain.presets()
+    assert EMS in names and "tractor-semitrailer" in names
+    ems = roadtrain.Vehicle.preset(EMS)
+    assert ems.units == ["truck", "dolly", "semitrailer"]
+    again = roadtrain.Vehicle.from_toml(ems.to_toml())
+    assert again.name == ems.name
+    path = tmp_path / "v.toml"
+    path.write_text(ems.to_toml())
+    assert roadtrain.Vehicle.load(str(path)).name == ems.name
+    heavier = ems.with_values({"units.semitrailer.mass_kg": 40000.0})
+    assert "mass_kg = 40000" in heavier.to_toml()
+
+
+def test_simulate_equals_the_cli_bit_for_bit(tmp_path):
+    ems = roadtrain.Vehicle.preset(EMS)
+    run = roadtrain.simulate(ems, steer=LANE_CHANGE, speed_kmh=80, duration_s=6)
+    cli = cli_csv(tmp_path, "--steer", LANE_CHANGE, "--speed", "80", "--duration", "6")
+    assert run.columns == list(cli)
+    for name in ["phi1_rad", "phi2_rad", "unit2_y_m", "wheel_truck_a1_l_fy_n"]:
+        assert np.array_equal(run[name], cli[name]), name
+    assert run.completed and run.stop_reason == "reached the end time"
+    assert run.units["unit2_ay_m_s2"] == "m/s²"
+    frame = pytest.importorskip("pandas")
+    df = run.to_pandas()
+    assert list(df.columns) == run.columns and len(df) == len(run)
+
+
+def test_steer_arrays_brakes_manoeuvres_and_channels(tmp_path):
+    ems = roadtrain.Vehicle.preset(EMS)
+    t = np.linspace(0, 5, 51)
+    a = np.radians(1.0) * np.sin(2 * np.pi * 0.5 * t)
+    run = roadtrain.simulate(ems, steer=(t, a), speed_kmh=60, duration_s=5)
+    # The table's row at 0.5 s is the sample at 0.5 s (read 1 ns before its breakpoint, as
+    # every input at a breakpoint is).
+    assert run["steer_rad"][50] == pytest.approx(a[5], abs=1e-10)
+    braked = roadtrain.simulate(ems, speed_kmh=80, duration_s=3, brake="all:0.3g@1s")
+    assert braked["unit0_vx_m_s"][-1] < 80 / 3.6 - 3
+    turn = roadtrain.simulate(ems, manoeuvre="pbs-low-speed-turn")
+    cli = cli_csv(tmp_path, "--manoeuvre", "pbs-low-speed-turn")
+    assert np.array_equal(turn["unit2_x_m"], cli["unit2_x_m"])
+    # A channel held from the start: ice under the truck's left wheels while braking.
+    split = roadtrain.simulate(
+        ems, speed_kmh=80, duration_s=2,
+        inputs={"speed_controller_on": 0, "wheel_truck_a1_l_brake_torque_n_m": 8000.0})
+    assert split["unit0_y_m"][-1] > 0
+    assert split.events == [] or all("time_s" in e for e in split.events)
+
+
+def test_errors_carry_the_clis_messages(tmp_path):
+    bad = roadtrain.Vehicle.preset(EMS).to_toml().replace("mass_kg = 25000", "mass_kg = -1", 1)
+    with pytest.raises(roadtrain.RoadtrainError, match=r"mine\.toml.*mass"):
+        roadtrain.Vehicle.from_toml(bad, "mine.toml")
+    assert issubclass(roadtrain.RoadtrainError, ValueError)
+    ems = roadtrain.Vehicle.preset(EMS)
+    with pytest.raises(roadtrain.RoadtrainError, match="steer"):
+        roadtrain.simulate(ems, steer="wobble:3deg", speed_kmh=80, duration_s=1)
+    with pytest.raises(roadtrain.RoadtrainError, match="no such channel"):
+        roadtrain.simulate(ems, speed_kmh=80, duration_s=1, inputs={"wheel_truck_a9_l_mu_scale": 1})
+    with pytest.raises(roadtrain.RoadtrainError, match="unknown field `mass`.*mass_kg"):
+        ems.with_values({"units.semitrailer.mass": 1.0})
+    with pytest.raises(roadtrain.RoadtrainError, match="no preset"):
+        roadtrain.Vehicle.preset("nope")
+
+
+def test_the_simulator_steps_saves_and_restores():
+    ems = roadtrain.Vehicle.preset(EMS)
+    sim = roadtrain.Simulator(ems, initial_speed_m_s=80 / 3.6)
+    assert "steer_rad" in sim.inputs()
+    sim.set_inputs(steer_rad=0.01)
+    sim.advance_to(2.0)
+    state = sim.get_state()
+    first = []
+    for k in range(100):
+        sim.set_inputs(steer_rad=0.01 - 0.02 * sim.outputs()["phi1_rad"])
+        sim.step(0.01)
+        first.append(sim.outputs()["phi2_rad"])
+    sim.set_state(state)
+    assert sim.time == state.time == 2.0
+    again = []
+    for k in range(100):
+        sim.set_inputs(steer_rad=0.01 - 0.02 * sim.outputs()["phi1_rad"])
+        sim.step(0.01)
+        again.append(sim.outputs()["phi2_rad"])
+    assert first == again
+    with pytest.raises(roadtrain.RoadtrainError, match="steering lock"):
+        sim.set_inputs(steer_rad=1.0)
+
+
+def test_long_calls_release_the_gil():
+    ems = roadtrain.Vehicle.preset(EMS)
+    job = lambda: roadtrain.simulate(ems, steer=LANE_CHANGE, speed_kmh=80, duration_s=20)
+    job()
+    start = time.perf_counter()
+    job()
+    job()
+    serial = time.perf_counter() - start
+    threads = [threading.Thread(target=job) for _ in range(2)]
+    start = time.perf_counter()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    parallel = time.perf_counter() - start
+    cores = len(os.sched_getaffinity(0))
+    if cores < 2:
+        pytest.skip("one core: threads cannot run in parallel here")
+    assert parallel < 0.85 * serial, f"two threads {parallel:.3f} s, one after the other {serial:.3f} s"
