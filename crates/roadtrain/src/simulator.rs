@@ -256,12 +256,8 @@ impl Simulator {
         combination: &Combination,
         settings: &SimulatorSettings,
     ) -> Result<Simulator, SimulatorError> {
+        // The initial speed is checked by `with_inputs`.
         let v = settings.initial_speed;
-        if !(v.is_finite() && (0.0..=MAX_TARGET_SPEED).contains(&v)) {
-            return Err(SimulatorError(format!(
-                "initial_speed_m_s = {v}: must lie within 0 … {MAX_TARGET_SPEED:.2} m/s"
-            )));
-        }
         let (lo, hi) = MU_SCALE_RANGE;
         if !(settings.mu_scale.is_finite() && (lo..=hi).contains(&settings.mu_scale)) {
             return Err(SimulatorError(format!(
