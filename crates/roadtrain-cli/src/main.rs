@@ -1,24 +1,17 @@
 //! `roadtrain`: the command-line test bench.
 
-mod assess;
-mod compare;
-mod output;
-mod report;
-mod stability;
-mod svg;
-mod sweep;
-mod table;
-
 use roadtrain_cli::{spec, text};
+use roadtrain_report::{assess, compare, output, stability, sweep, VehicleSource};
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
 use roadtrain::driver::{PathFollower, ReferencePoint, SpeedControl};
 use roadtrain::manoeuvre;
-use roadtrain::measure::assessment::{AssessSettings, Direction};
+use roadtrain::measure::assessment::{plan, AssessSettings, Direction};
 use roadtrain::measure::rules::{RuleSet, Rules};
 use roadtrain::number::short;
 use roadtrain::sim::{output_columns, simulate_streaming, Inputs, Method, Settings};
@@ -104,7 +97,7 @@ enum Command {
         shard: Option<String>,
         /// Format of the cases' table (parquet needs the `parquet` cargo feature).
         #[arg(long, value_enum, default_value = "csv")]
-        format: sweep::Format,
+        format: TableFormat,
         /// Output directory.
         #[arg(long, default_value = "sweep")]
         out: PathBuf,
@@ -375,9 +368,21 @@ fn run(cli: Cli) -> Result<ExitCode> {
             let start = std::time::Instant::now();
             let dir = output::OutDir::create(&out)?;
             let record = assess::Record::new(&source.file, &source.text, settings);
-            let a = assess::assess(&c, dir.path(), &record)?;
+            let bar = progress(
+                plan(&record.settings).len(),
+                "{spinner} {msg:<22} [{bar:30}] {pos}/{len} manoeuvres, {elapsed}",
+            );
+            bar.set_message(c.name.clone());
+            let assessed = assess::run(&c, record, &|| bar.inc(1));
+            bar.finish_and_clear();
+            let assessed = assessed?;
+            if let Err(e) = &assessed.study {
+                eprintln!("warning: no stability study for {}: {e}", c.name);
+            }
+            assessed.write(dir.path())?;
             dir.commit()?;
-            say(&assess::table(&a))?;
+            let a = &assessed.assessment;
+            say(&assess::table(a))?;
             eprintln!(
                 "{}: assessed in {:.1} s; summary.json, report.html, time histories and swept paths in {}",
                 c.name,
@@ -485,18 +490,29 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 job,
                 sensitivity,
                 shard,
-                format,
+                format: match format {
+                    TableFormat::Csv => sweep::Format::Csv,
+                    TableFormat::Parquet => sweep::Format::Parquet,
+                },
             };
+            let bar = progress(
+                plan.cases()?.len(),
+                "{spinner} [{bar:30}] {pos}/{len} cases, {elapsed}, eta {eta}",
+            );
+            let tick = || bar.inc(1);
             // Shards write their one file each into a shared directory; a whole sweep swaps
             // its directory in at the end.
             let summary = if plan.shard.is_some() {
-                sweep::sweep(&plan, &out)?
+                sweep::sweep(&plan, &out, &tick)
             } else {
-                let dir = output::OutDir::create(&out)?;
-                let summary = sweep::sweep(&plan, dir.path())?;
-                dir.commit()?;
-                summary
+                output::OutDir::create(&out).and_then(|dir| {
+                    let summary = sweep::sweep(&plan, dir.path(), &tick)?;
+                    dir.commit()?;
+                    Ok(summary)
+                })
             };
+            bar.finish_and_clear();
+            let summary = summary?;
             eprintln!(
                 "{summary} in {} ({:.1} s)",
                 out.display(),
@@ -574,6 +590,24 @@ fn run(cli: Cli) -> Result<ExitCode> {
     }
 }
 
+/// File format of the sweep's table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+enum TableFormat {
+    /// Comma-separated text.
+    Csv,
+    /// Apache Parquet (needs the `parquet` cargo feature).
+    Parquet,
+}
+
+/// A progress bar on standard error for `n` units of work.
+fn progress(n: usize, template: &str) -> ProgressBar {
+    ProgressBar::new(n as u64).with_style(
+        ProgressStyle::with_template(template)
+            .expect("valid template")
+            .progress_chars("=> "),
+    )
+}
+
 /// Writes `text` to standard output; a closed pipe or a full disk is an error, not a panic.
 fn say(text: &str) -> Result<()> {
     use std::io::Write;
@@ -581,67 +615,6 @@ fn say(text: &str) -> Result<()> {
     out.write_all(text.as_bytes())
         .and_then(|()| out.flush())
         .context("cannot write to standard output")
-}
-
-/// A vehicle file's text, the name it is reported under, and the directory its tyre files
-/// are looked up in first (none for a preset).
-pub struct VehicleSource {
-    /// The TOML text.
-    pub text: String,
-    /// File name for messages (`presets/NAME.toml` for a preset).
-    pub file: String,
-    dir: Option<PathBuf>,
-}
-
-impl VehicleSource {
-    /// A preset name or a path to a TOML file [default: the EMS preset].
-    pub fn open(arg: Option<&str>) -> Result<Self> {
-        let name = arg.unwrap_or(presets::DEFAULT);
-        if let Some(p) = presets::find(name) {
-            return Ok(VehicleSource {
-                text: p.toml.to_string(),
-                file: format!("presets/{}.toml", p.name),
-                dir: None,
-            });
-        }
-        let path = Path::new(name);
-        if !path.exists() {
-            bail!("`{name}` is neither a preset (see `roadtrain presets`) nor a file");
-        }
-        let text = text::read(path)?;
-        Ok(VehicleSource {
-            text,
-            file: name.to_string(),
-            dir: Some(path.parent().unwrap_or(Path::new(".")).to_path_buf()),
-        })
-    }
-
-    /// The text of a tyre file named in the vehicle file: beside the vehicle file, else a
-    /// shipped one.
-    pub fn tyre(&self, file: &str) -> std::result::Result<String, String> {
-        if let Some(dir) = &self.dir {
-            let p = dir.join(file);
-            if p.exists() {
-                return text::read(&p).map_err(|e| format!("{e:#}"));
-            }
-        }
-        presets::tyre_file(file)
-            .map(str::to_string)
-            .ok_or_else(|| match &self.dir {
-                Some(dir) => format!(
-                    "no file `{}` and no shipped tyre of that name",
-                    dir.join(file).display()
-                ),
-                None => format!("no shipped tyre file `{file}`"),
-            })
-    }
-
-    /// Builds the combination from `text` (the file's text, or a varied copy of it).
-    pub fn build(&self, text: &str) -> Result<Combination> {
-        Ok(vehicle::from_toml_with(text, &self.file, &|f| {
-            self.tyre(f)
-        })?)
-    }
 }
 
 /// The vehicle text and settings recorded in an assessment's summary.json; tyre files are

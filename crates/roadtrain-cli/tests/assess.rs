@@ -557,7 +557,7 @@ fn each_rule_set_judges_its_own_measures() {
 /// Every drawing of a document: no text on another text, none on data.
 fn layout_problems(file: &Path) -> Vec<String> {
     let doc = std::fs::read_to_string(file).unwrap();
-    let drawings = roadtrain_cli::svg_check::drawings(&doc);
+    let drawings = roadtrain_report::svg_check::drawings(&doc);
     assert!(!drawings.is_empty(), "no drawings in {}", file.display());
     drawings
         .iter()
@@ -568,7 +568,7 @@ fn layout_problems(file: &Path) -> Vec<String> {
                 .and_then(|t| t.split("</title>").next())
                 .unwrap_or("")
                 .to_string();
-            roadtrain_cli::svg_check::problems(svg, 0.5)
+            roadtrain_report::svg_check::problems(svg, 0.5)
                 .into_iter()
                 .map(move |p| format!("{}: {title}: {p}", file.display()))
         })

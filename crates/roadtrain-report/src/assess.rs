@@ -1,11 +1,12 @@
-//! `roadtrain assess`: runs the manoeuvres the measures need in parallel, prints the measures
-//! table and writes the assessment directory (summary.json, CSVs, report, swept paths), with
-//! the linear stability study (`roadtrain stability` at 20–140 km/h in 10 km/h steps).
+//! The assessment (`roadtrain assess`, `roadtrain.assess`): runs the manoeuvres the measures
+//! need in parallel with the linear stability study at 20–140 km/h in 10 km/h steps
+//! ([`run`]), and writes the assessment directory — summary.json, time histories, swept paths,
+//! the stability files and report.html ([`Assessed::write`]); the measures table for the
+//! terminal ([`table`]).
 
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use roadtrain::measure::assessment::{
     plan, AssessSettings, Assessment, ManoeuvreRun, MeasureValue, Outcome,
@@ -14,18 +15,19 @@ use roadtrain::measure::levels::LimitSource;
 use roadtrain::vehicle::Combination;
 use serde_json::{json, Map, Value};
 
-use crate::{output, report, stability, svg};
+use crate::stability::Study;
+use crate::{output, report, stability, svg, Tick};
 
 /// One manoeuvre's run and result.
 pub type Done = ManoeuvreRun;
 
 /// What an assessment was run on and how, for the record in summary.json and the report: the
 /// vehicle file's name, full text and hash, the settings, and when it ran.
-pub struct Record<'a> {
+pub struct Record {
     /// The vehicle file as named on the command line (`presets/NAME.toml` for a preset).
-    pub file: &'a str,
+    pub file: String,
     /// Its full text.
-    pub text: &'a str,
+    pub text: String,
     /// SHA-256 of the text, in hex.
     pub sha256: String,
     /// The assessment's settings.
@@ -34,13 +36,13 @@ pub struct Record<'a> {
     pub date: String,
 }
 
-impl<'a> Record<'a> {
+impl Record {
     /// The record of an assessment of `text` (from `file`) with `settings`, run now.
-    pub fn new(file: &'a str, text: &'a str, settings: AssessSettings) -> Self {
+    pub fn new(file: &str, text: &str, settings: AssessSettings) -> Self {
         use sha2::{Digest, Sha256};
         Record {
-            file,
-            text,
+            file: file.to_string(),
+            text: text.to_string(),
             sha256: Sha256::digest(text.as_bytes())
                 .iter()
                 .map(|b| format!("{b:02x}"))
@@ -62,87 +64,122 @@ impl<'a> Record<'a> {
     }
 }
 
-/// Runs the assessment of `c` into `dir`, as `record` says.
-pub fn assess(c: &Combination, dir: &Path, record: &Record) -> Result<Assessment> {
+/// An assessment as run: the combination, its manoeuvres' runs, the linear stability study
+/// (or why there is none) and the judged measures, with the record of what was run.
+pub struct Assessed {
+    /// The combination assessed.
+    pub combination: Combination,
+    /// The manoeuvres' runs, in plan order.
+    pub done: Vec<Done>,
+    /// The linear stability study at 20–140 km/h, or why it failed.
+    pub study: std::result::Result<Study, String>,
+    /// The measures, judged.
+    pub assessment: Assessment,
+    /// What was run and how.
+    pub record: Record,
+}
+
+/// Runs the assessment of `c` as `record` says, calling `tick` after each manoeuvre. A
+/// vehicle the linearisation cannot handle still gets its assessment; its study holds why.
+pub fn run(c: &Combination, record: Record, tick: Tick) -> Result<Assessed> {
     let settings = &record.settings;
-    let bar = ProgressBar::new(plan(settings).len() as u64).with_style(
-        ProgressStyle::with_template(
-            "{spinner} {msg:<22} [{bar:30}] {pos}/{len} manoeuvres, {elapsed}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_message(c.name.clone());
     // The manoeuvres and the linear stability study (20–140 km/h) run side by side.
     let speeds: Vec<f64> = (2..=14).map(|k| 10.0 * k as f64).collect();
     let (done, study) = rayon::join(
-        || run_manoeuvres(c, settings, &bar),
+        || run_manoeuvres(c, settings, tick),
         || stability::study(c, &speeds, 80.0, 0.0),
     );
-    bar.finish_and_clear();
     let done = done?;
-    // A vehicle the linearisation cannot handle still gets its assessment; the report says why
-    // its stability section is missing.
     let study = study.map_err(|e| format!("{e:#}"));
-    if let Err(e) = &study {
-        eprintln!("warning: no stability study for {}: {e}", c.name);
-    }
     let assessment = Assessment::judged(c, &done, settings);
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
-    for d in &done {
-        let stem = d.stem(settings);
-        output::write_csv(&dir.join(format!("{stem}.csv")), &d.trajectory)?;
-        output::write_events(&dir.join(format!("{stem}.events.csv")), &d.trajectory)?;
-    }
-    // The pictures show the first direction's runs (left turns unless only right ones ran).
-    let first = settings.direction.signs()[0];
-    let pictured: Vec<&Done> = done.iter().filter(|d| d.direction == first).collect();
-    for (name, swept) in &assessment.swept {
-        output::write_text(
-            &dir.join(format!("swept-path-{name}.svg")),
-            &report::swept_svg(
-                c,
-                swept,
-                assessment.figures.iter().find(|f| f.manoeuvre == *name),
-                pictured.iter().find(|d| d.name == *name).copied(),
-            ),
-        )?;
-        output::write_text(
-            &dir.join(format!("swept-path-{name}.geojson")),
-            &report::swept_geojson(swept),
-        )?;
-    }
-    let section = match &study {
-        Ok(s) => {
-            stability::write(c, s, dir)?;
-            stability::html_section(c, s)?
-        }
-        Err(e) => format!(
-            "<h2 id=\"stability\">Stability (linearised)</h2><p class=\"tbc\">The linear stability study failed: {}</p>",
-            svg::esc(e)
-        ),
-    };
-    output::write_text(
-        &dir.join("summary.json"),
-        &serde_json::to_string_pretty(&summary(c, &assessment, &done, study.is_ok(), record))?,
-    )?;
-    output::write_text(
-        &dir.join("report.html"),
-        &report::html(c, &assessment, &pictured, &section, record),
-    )?;
-    Ok(assessment)
+    Ok(Assessed {
+        combination: c.clone(),
+        done,
+        study,
+        assessment,
+        record,
+    })
 }
 
-/// Runs the assessment's manoeuvres in parallel, ticking `bar`.
-pub fn run_manoeuvres(
-    c: &Combination,
-    settings: &AssessSettings,
-    bar: &ProgressBar,
-) -> Result<Vec<Done>> {
+impl Assessed {
+    /// The runs the pictures show: the first direction's (left turns unless only right ones
+    /// ran).
+    pub fn pictured(&self) -> Vec<&Done> {
+        let first = self.record.settings.direction.signs()[0];
+        self.done.iter().filter(|d| d.direction == first).collect()
+    }
+
+    /// The summary document (`docs/summary.schema.json`).
+    pub fn summary(&self) -> Value {
+        summary(
+            &self.combination,
+            &self.assessment,
+            &self.done,
+            self.study.is_ok(),
+            &self.record,
+        )
+    }
+
+    /// Writes every file of the assessment directory into `dir` (created if missing): the
+    /// runs' time histories and events, the swept paths (SVG, GeoJSON), the stability files,
+    /// summary.json and report.html. Each file is written whole or not at all.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let c = &self.combination;
+        let (assessment, settings) = (&self.assessment, &self.record.settings);
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create `{}`", dir.display()))?;
+        for d in &self.done {
+            let stem = d.stem(settings);
+            output::write_csv(&dir.join(format!("{stem}.csv")), &d.trajectory)?;
+            output::write_events(&dir.join(format!("{stem}.events.csv")), &d.trajectory)?;
+        }
+        let pictured = self.pictured();
+        for (name, swept) in &assessment.swept {
+            output::write_text(
+                &dir.join(format!("swept-path-{name}.svg")),
+                &report::swept_svg(
+                    c,
+                    swept,
+                    assessment.figures.iter().find(|f| f.manoeuvre == *name),
+                    pictured.iter().find(|d| d.name == *name).copied(),
+                ),
+            )?;
+            output::write_text(
+                &dir.join(format!("swept-path-{name}.geojson")),
+                &report::swept_geojson(swept),
+            )?;
+        }
+        let section = match &self.study {
+            Ok(s) => {
+                stability::write(c, s, dir)?;
+                stability::html_section(c, s)?
+            }
+            Err(e) => format!(
+                "<h2 id=\"stability\">Stability (linearised)</h2><p class=\"tbc\">The linear stability study failed: {}</p>",
+                svg::esc(e)
+            ),
+        };
+        output::write_text(
+            &dir.join("summary.json"),
+            &serde_json::to_string_pretty(&self.summary())?,
+        )?;
+        output::write_text(
+            &dir.join("report.html"),
+            &report::html(c, assessment, &pictured, &section, &self.record),
+        )?;
+        Ok(())
+    }
+}
+
+/// Runs the assessment's manoeuvres in parallel, calling `tick` after each.
+pub fn run_manoeuvres(c: &Combination, settings: &AssessSettings, tick: Tick) -> Result<Vec<Done>> {
     let done: Vec<Result<Done>> = plan(settings)
         .par_iter()
-        .progress_with(bar.clone())
-        .map(|&(name, sign)| Ok(ManoeuvreRun::with(c, name, settings, sign)?))
+        .map(|&(name, sign)| {
+            let d = ManoeuvreRun::with(c, name, settings, sign);
+            tick();
+            Ok(d?)
+        })
         .collect();
     done.into_iter().collect()
 }

@@ -6,7 +6,6 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use indicatif::ProgressBar;
 use rayon::prelude::*;
 use roadtrain::measure::assessment::{AssessSettings, Assessment, MeasureValue, Outcome};
 use roadtrain::measure::marks::{Figure, Mark};
@@ -34,11 +33,10 @@ pub struct Entry {
 
 /// Assesses every vehicle (in parallel), each judged by `settings` against its own limits.
 pub fn run(vehicles: &[(String, Combination)], settings: &AssessSettings) -> Result<Vec<Entry>> {
-    let bar = ProgressBar::hidden();
     vehicles
         .par_iter()
         .map(|(label, c)| {
-            let done = assess::run_manoeuvres(c, settings, &bar)
+            let done = assess::run_manoeuvres(c, settings, &|| {})
                 .with_context(|| format!("assessing `{label}`"))?;
             let assessment = Assessment::judged(c, &done, settings);
             let damping_88 = linearise(c, OperatingPoint::straight(88.0 / 3.6))

@@ -448,7 +448,7 @@ pub fn html(
             .map_or(String::new(), |l| format!("; aimed at level {l}")),
         record.settings.mu,
         record.settings.direction.name(),
-        esc(record.file),
+        esc(&record.file),
         record.sha256,
         env!("CARGO_PKG_VERSION"),
         record.date
@@ -524,9 +524,9 @@ pub fn html(
     let _ = write!(
         s,
         "<h2 id=\"vehicle-file\">Vehicle file</h2><p><code>{}</code>, SHA-256 <code>{}</code>: the assessment can be re-run from it (or from summary.json with <code>roadtrain assess --replay</code>).</p><pre id=\"vehicle-text\">{}</pre>",
-        esc(record.file),
+        esc(&record.file),
         record.sha256,
-        esc(record.text)
+        esc(&record.text)
     );
     let _ = writeln!(s, "<script>{SCRIPT}</script></body></html>");
     s

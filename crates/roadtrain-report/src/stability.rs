@@ -446,6 +446,7 @@ fn about(s: &Study) -> String {
     }
 }
 
+/// The study as a table for the terminal: per speed, the least-damped chain mode.
 pub fn table(c: &Combination, s: &Study) -> String {
     let mut out = format!(
         "{}, linearised about {}\n{:>9} {:>10} {:>9}  {}\n",

@@ -5,13 +5,12 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
-use indicatif::{ParallelProgressIterator, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use roadtrain::sweep::{self, Case, Job, Row, Vary};
 
 use crate::svg::{self, Series, COLOURS};
 use crate::table::{Table, Values};
-use crate::{output, VehicleSource};
+use crate::{output, Tick, VehicleSource};
 
 /// Parses `K/N` (1 ≤ K ≤ N).
 pub fn parse_shard(spec: &str) -> Result<(usize, usize)> {
@@ -43,8 +42,29 @@ pub struct Plan<'a> {
     pub format: Format,
 }
 
+impl Plan<'_> {
+    /// Every case of the sweep: the grid, or the sensitivity's base and ±10 % cases.
+    pub fn all_cases(&self) -> Result<Vec<Case>> {
+        Ok(if self.sensitivity {
+            let keys: Vec<String> = self.vary.iter().map(|v| v.key.clone()).collect();
+            sweep::sensitivity_cases(&self.source.text, &keys)?
+        } else {
+            sweep::cases(&self.vary)?
+        })
+    }
+
+    /// The cases this run runs: all of them, or its shard's.
+    pub fn cases(&self) -> Result<Vec<Case>> {
+        let cases = self.all_cases()?;
+        Ok(match self.shard {
+            Some((k, n)) => sweep::shard(cases, k, n),
+            None => cases,
+        })
+    }
+}
+
 /// File format of the sweep's table.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
     /// Comma-separated text.
     Csv,
@@ -62,26 +82,14 @@ fn write_parquet(_table: &Table, _path: &Path) -> Result<()> {
     bail!("this roadtrain was built without Parquet: cargo build --release --features parquet")
 }
 
-fn progress(n: usize) -> ProgressBar {
-    ProgressBar::new(n as u64).with_style(
-        ProgressStyle::with_template(
-            "{spinner} [{bar:30}] {pos}/{len} cases, {elapsed}, eta {eta}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    )
-}
-
 /// Runs the cases in parallel; a case that fails keeps its place with the error as status.
-fn run(plan: &Plan, cases: &[Case]) -> Vec<std::result::Result<Row, String>> {
+fn run(plan: &Plan, cases: &[Case], tick: Tick) -> Vec<std::result::Result<Row, String>> {
     let tyres = |f: &str| plan.source.tyre(f);
-    let bar = progress(cases.len());
-    let rows = cases
+    cases
         .par_iter()
-        .progress_with(bar.clone())
         .map(|case| {
             // A defect that panics in one case costs that case its row, not the sweep.
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            let row = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                 sweep::run_case(
                     &plan.source.text,
                     &plan.source.file,
@@ -92,11 +100,13 @@ fn run(plan: &Plan, cases: &[Case]) -> Vec<std::result::Result<Row, String>> {
                 )
                 .map_err(|e| e.to_string())
             }))
-            .unwrap_or_else(|_| Err("internal error: this case panicked (please report it)".into()))
+            .unwrap_or_else(|_| {
+                Err("internal error: this case panicked (please report it)".into())
+            });
+            tick();
+            row
         })
-        .collect();
-    bar.finish_and_clear();
-    rows
+        .collect()
 }
 
 /// The measure columns: those of the vehicle as given (its base case) plus the yaw damping,
@@ -291,21 +301,13 @@ fn sensitivity_csv(
 
 /// Runs the plan and writes its files into `dir`; returns a summary line (without the
 /// directory, which the caller names: `dir` may be a temporary one).
-pub fn sweep(plan: &Plan, dir: &Path) -> Result<String> {
+pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<String> {
     let tyres = |f: &str| plan.source.tyre(f);
     sweep::check_keys(&plan.source.text, &plan.source.file, &tyres, &plan.vary)?;
     let cols = measure_columns(plan)?;
-    let mut cases = if plan.sensitivity {
-        let keys: Vec<String> = plan.vary.iter().map(|v| v.key.clone()).collect();
-        sweep::sensitivity_cases(&plan.source.text, &keys)?
-    } else {
-        sweep::cases(&plan.vary)?
-    };
-    let total = cases.len();
-    if let Some((k, n)) = plan.shard {
-        cases = sweep::shard(cases, k, n);
-    }
-    let rows = run(plan, &cases);
+    let total = plan.all_cases()?.len();
+    let cases = plan.cases()?;
+    let rows = run(plan, &cases, tick);
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
     let failed = rows.iter().filter(|r| r.is_err()).count();
     let stem = match plan.shard {

@@ -1,0 +1,23 @@
+//! roadtrain's outputs, in one library for the command line and the Python package, so the
+//! two can never drift apart: the assessment ([`assess`]: summary.json, time histories, the
+//! report of [`report`]), the linear stability study ([`stability`]), parameter sweeps and
+//! sampled designs ([`sweep`]), the comparison of vehicles ([`compare`]); the drawings they
+//! share ([`svg`]) and their layout check ([`svg_check`]); safe file writing ([`output`]),
+//! tables ([`table`]), input text ([`text`]) and the vehicle's source ([`source`]).
+
+pub mod assess;
+pub mod compare;
+pub mod output;
+pub mod report;
+pub mod source;
+pub mod stability;
+pub mod svg;
+pub mod svg_check;
+pub mod sweep;
+pub mod table;
+pub mod text;
+
+pub use source::VehicleSource;
+
+/// Called once per finished unit of work (a manoeuvre, a case): a progress bar's tick.
+pub type Tick<'a> = &'a (dyn Fn() + Sync);
