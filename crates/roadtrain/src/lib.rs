@@ -22,6 +22,7 @@ pub mod loads;
 pub mod manoeuvre;
 pub mod measure;
 pub mod number;
+pub mod sample;
 pub mod scalar;
 pub mod sim;
 pub mod simulator;
