@@ -70,14 +70,15 @@ enum Command {
         #[arg(long, default_value = "stability")]
         out: PathBuf,
     },
-    /// Sweep vehicle-file fields over grids (every combination a case) or, with --sensitivity,
-    /// vary each by ±10 % one at a time; run a manoeuvre or the assessment per case, in
-    /// parallel, and write the measures as CSV with plots (docs/sweeps.md).
+    /// Sweep vehicle-file fields over grids (every combination a case), vary each by ±10 % one
+    /// at a time (--sensitivity) or draw them (--sample N); run a manoeuvre or the assessment
+    /// per case, in parallel, and write the measures as CSV with plots (docs/sweeps.md).
     Sweep {
         /// Preset name or path to a vehicle TOML file [default: the EMS preset].
         vehicle: Option<String>,
-        /// KEY=FROM:TO:STEP or KEY=V1,V2,… (KEY alone with --sensitivity); repeatable. Keys
-        /// address any numeric field: `units.dolly.axles[0].x_m`, `units.truck.mass_kg`.
+        /// KEY=FROM:TO:STEP or KEY=V1,V2,… (KEY alone with --sensitivity; KEY=uniform:LOW:HIGH
+        /// or KEY=normal:MEAN:SD with --sample); repeatable. Keys address any numeric field:
+        /// `units.dolly.axles[0].x_m`, `units.truck.mass_kg`.
         #[arg(long = "vary", required = true)]
         vary: Vec<String>,
         /// Run this manoeuvre per case (see `roadtrain manoeuvres`).
@@ -92,6 +93,15 @@ enum Command {
         /// One-at-a-time sensitivity: the base vehicle and each key at −10 % and +10 %.
         #[arg(long)]
         sensitivity: bool,
+        /// A sampled design of N cases instead of the grid (Monte Carlo).
+        #[arg(long, conflicts_with = "sensitivity")]
+        sample: Option<usize>,
+        /// Seed of the sampled design: the same seed gives the same cases.
+        #[arg(long, default_value_t = 1, requires = "sample")]
+        seed: u64,
+        /// How the sample is drawn: lhs (Latin hypercube) or random.
+        #[arg(long, default_value = "lhs", requires = "sample")]
+        design: String,
         /// Run only shard K of N (every N-th case from case K − 1); merge the shards' CSVs.
         #[arg(long)]
         shard: Option<String>,
@@ -440,25 +450,49 @@ fn run(cli: Cli) -> Result<ExitCode> {
             set,
             assess,
             sensitivity,
+            sample,
+            seed,
+            design,
             shard,
             format,
             out,
         } => {
             let source = VehicleSource::open(vehicle.as_deref())?;
             warn_about(&source.build(&source.text)?);
-            let vary = vary
-                .iter()
-                .map(|v| {
-                    if sensitivity && !v.contains('=') {
-                        Ok(roadtrain::sweep::Vary {
-                            key: v.trim().to_string(),
-                            values: Vec::new(),
+            let (vary, design) = match sample {
+                Some(n) => {
+                    let how = roadtrain::sample::Design::parse(&design)
+                        .with_context(|| format!("--design `{design}`: expected lhs or random"))?;
+                    let draws = vary
+                        .iter()
+                        .map(|v| roadtrain::sample::Draw::parse(v))
+                        .collect::<Result<Vec<_>, _>>()?;
+                    let cases = roadtrain::sample::sample(&draws, n, seed, how)?;
+                    (
+                        roadtrain::sample::as_vary(&draws, &cases),
+                        sweep::Cases::Listed(cases),
+                    )
+                }
+                None => (
+                    vary.iter()
+                        .map(|v| {
+                            if sensitivity && !v.contains('=') {
+                                Ok(roadtrain::sweep::Vary {
+                                    key: v.trim().to_string(),
+                                    values: Vec::new(),
+                                })
+                            } else {
+                                Ok(roadtrain::sweep::Vary::parse(v)?)
+                            }
                         })
+                        .collect::<Result<Vec<_>>>()?,
+                    if sensitivity {
+                        sweep::Cases::Sensitivity
                     } else {
-                        Ok(roadtrain::sweep::Vary::parse(v)?)
-                    }
-                })
-                .collect::<Result<Vec<_>>>()?;
+                        sweep::Cases::Grid
+                    },
+                ),
+            };
             let job = match (manoeuvre, assess) {
                 (Some(name), false) => {
                     if manoeuvre::find(&name).is_none() {
@@ -488,7 +522,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 source: &source,
                 vary,
                 job,
-                sensitivity,
+                design,
                 shard,
                 format: match format {
                     TableFormat::Csv => sweep::Format::Csv,

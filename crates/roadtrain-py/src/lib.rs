@@ -4,7 +4,7 @@
 //! release the GIL.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
@@ -15,9 +15,13 @@ use roadtrain::driver::{SpeedControl, SteerInput};
 use roadtrain::manoeuvre;
 use roadtrain::sim::{simulate_streaming, Inputs, Settings};
 use roadtrain::simulator::{self as stepping, SimulatorSettings, SimulatorState};
-use roadtrain::trajectory::StopReason;
-use roadtrain::vehicle::{edit, from_toml_with, presets, Combination};
+use roadtrain::trajectory::{StopReason, Trajectory};
+use roadtrain::vehicle::{edit, presets, Combination};
 use roadtrain_cli::spec;
+use roadtrain_report::VehicleSource;
+
+mod study;
+mod sweep;
 
 create_exception!(
     _native,
@@ -26,39 +30,33 @@ create_exception!(
     "A bad vehicle, input or call; the message names the file, field and rule, as the CLI's does."
 );
 
-fn err(e: impl std::fmt::Display) -> PyErr {
+pub(crate) fn err(e: impl std::fmt::Display) -> PyErr {
     RoadtrainError::new_err(e.to_string())
 }
 
-/// A vehicle: its TOML text (kept, so `with_values` edits it as `roadtrain sweep` does) and the
-/// validated combination.
+/// An error with its whole chain of causes, as the CLI prints it.
+pub(crate) fn err_chain(e: anyhow::Error) -> PyErr {
+    RoadtrainError::new_err(format!("{e:#}"))
+}
+
+/// What a vehicle is rebuilt from: its text, its name and its tyre directory.
+type SourceParts = (String, String, Option<PathBuf>);
+
+/// A vehicle: its source (the TOML text, kept so `with_values` edits it as `roadtrain sweep`
+/// does, the name it is reported under, where its tyre files are) and the validated
+/// combination.
 #[pyclass(module = "roadtrain._native", frozen)]
-struct Vehicle {
-    text: String,
-    file: String,
-    dir: Option<PathBuf>,
-    combination: Combination,
+pub(crate) struct Vehicle {
+    pub(crate) source: VehicleSource,
+    pub(crate) combination: Combination,
 }
 
 impl Vehicle {
     fn build(text: String, file: String, dir: Option<PathBuf>) -> PyResult<Vehicle> {
-        let tyres = |name: &str| -> Result<String, String> {
-            if let Some(d) = &dir {
-                let p = d.join(name);
-                if p.exists() {
-                    return std::fs::read_to_string(&p)
-                        .map_err(|e| format!("{}: {e}", p.display()));
-                }
-            }
-            presets::tyre_file(name).map(str::to_string).ok_or_else(|| {
-                format!("no tyre file `{name}` beside the vehicle file and no shipped one")
-            })
-        };
-        let combination = from_toml_with(&text, &file, &tyres).map_err(err)?;
+        let source = VehicleSource { text, file, dir };
+        let combination = source.build(&source.text).map_err(err_chain)?;
         Ok(Vehicle {
-            text,
-            file,
-            dir,
+            source,
             combination,
         })
     }
@@ -82,9 +80,8 @@ impl Vehicle {
     /// A vehicle file; tyre files it names are read beside it (or are shipped ones).
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Vehicle> {
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| err(format!("cannot read `{}`: {e}", path.display())))?;
-        let dir = path.parent().map(PathBuf::from);
+        let text = roadtrain_report::text::read(&path).map_err(err_chain)?;
+        let dir = Some(path.parent().unwrap_or(Path::new(".")).to_path_buf());
         Vehicle::build(text, path.display().to_string(), dir)
     }
 
@@ -97,19 +94,40 @@ impl Vehicle {
 
     /// The vehicle file's text.
     fn to_toml(&self) -> String {
-        self.text.clone()
+        self.source.text.clone()
+    }
+
+    /// Pickling (Dask sends vehicles to its workers): rebuilt from the text, the name and
+    /// the tyre directory.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, SourceParts)> {
+        let v = slf.get();
+        Ok((
+            slf.get_type().getattr("_restore")?,
+            (
+                v.source.text.clone(),
+                v.source.file.clone(),
+                v.source.dir.clone(),
+            ),
+        ))
+    }
+
+    /// The inverse of `__reduce__`.
+    #[staticmethod]
+    #[pyo3(signature = (text, file, dir = None))]
+    fn _restore(text: String, file: String, dir: Option<PathBuf>) -> PyResult<Vehicle> {
+        Vehicle::build(text, file, dir)
     }
 
     /// A copy with numeric fields set, keyed as `roadtrain sweep` keys them
     /// (`units.semitrailer.cog_x_m`, `units.dolly.axles[0].x_m`; docs/sweeps.md).
     fn with_values(&self, values: BTreeMap<String, f64>) -> PyResult<Vehicle> {
-        let mut text = self.text.clone();
+        let mut text = self.source.text.clone();
         for (key, value) in &values {
             let (edited, _) = edit::set_number(&text, key, *value).map_err(|e| {
-                let near = edit::nearest(&self.text, key);
+                let near = edit::nearest(&self.source.text, key);
                 err(format!(
                     "{}: {e}{}",
-                    self.file,
+                    self.source.file,
                     if near.is_empty() {
                         String::new()
                     } else {
@@ -119,7 +137,7 @@ impl Vehicle {
             })?;
             text = edited;
         }
-        Vehicle::build(text, self.file.clone(), self.dir.clone())
+        Vehicle::build(text, self.source.file.clone(), self.source.dir.clone())
     }
 
     /// The combination's name.
@@ -155,13 +173,16 @@ impl Vehicle {
     }
 
     fn __repr__(&self) -> String {
-        format!("Vehicle({:?} from {})", self.combination.name, self.file)
+        format!(
+            "Vehicle({:?} from {})",
+            self.combination.name, self.source.file
+        )
     }
 }
 
 /// A finished run: columns (names with units in them), values, how it ended, its events.
 #[pyclass(module = "roadtrain._native", frozen)]
-struct Run {
+pub(crate) struct Run {
     names: Vec<String>,
     units: Vec<String>,
     values: Vec<Vec<f64>>,
@@ -169,6 +190,39 @@ struct Run {
     stop_time: f64,
     completed: bool,
     events: Vec<(f64, String)>,
+}
+
+impl Run {
+    /// A run of `trajectory` whose columns are `values` (one vector per column).
+    pub(crate) fn new(trajectory: &Trajectory, values: Vec<Vec<f64>>, completed: bool) -> Run {
+        Run {
+            names: trajectory.columns.iter().map(|c| c.name.clone()).collect(),
+            units: trajectory
+                .columns
+                .iter()
+                .map(|c| c.unit.to_string())
+                .collect(),
+            values,
+            stop_reason: trajectory.stop.to_string(),
+            stop_time: trajectory.stop_time,
+            completed,
+            events: trajectory
+                .events
+                .iter()
+                .map(|e| (e.time, e.what.clone()))
+                .collect(),
+        }
+    }
+
+    /// A recorded trajectory (its columns hold their samples) as a run.
+    pub(crate) fn recorded(trajectory: &Trajectory, completed: bool) -> Run {
+        let values = trajectory
+            .columns
+            .iter()
+            .map(|c| c.values.clone())
+            .collect();
+        Run::new(trajectory, values, completed)
+    }
 }
 
 #[pymethods]
@@ -385,23 +439,7 @@ fn simulate(
         Some(m) => m.completed(&trajectory),
         None => matches!(trajectory.stop, StopReason::EndTime),
     };
-    Ok(Run {
-        names: trajectory.columns.iter().map(|c| c.name.clone()).collect(),
-        units: trajectory
-            .columns
-            .iter()
-            .map(|c| c.unit.to_string())
-            .collect(),
-        values,
-        stop_reason: trajectory.stop.to_string(),
-        stop_time: trajectory.stop_time,
-        completed,
-        events: trajectory
-            .events
-            .iter()
-            .map(|e| (e.time, e.what.clone()))
-            .collect(),
-    })
+    Ok(Run::new(&trajectory, values, completed))
 }
 
 /// A saved simulator state (`Simulator.get_state()`), to restore with `set_state`.
@@ -538,5 +576,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Simulator>()?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(presets_list, m)?)?;
+    study::register(m)?;
+    sweep::register(m)?;
     Ok(())
 }

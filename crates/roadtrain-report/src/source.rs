@@ -11,6 +11,7 @@ use crate::text;
 
 /// A vehicle file's text, the name it is reported under, and the directory its tyre files
 /// are looked up in first (none for a preset).
+#[derive(Debug, Clone)]
 pub struct VehicleSource {
     /// The TOML text.
     pub text: String,

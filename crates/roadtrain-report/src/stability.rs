@@ -218,7 +218,7 @@ pub fn json(c: &Combination, s: &Study) -> Value {
 }
 
 /// `eigenvalues.csv`: one row per mode per speed.
-fn eigenvalues_csv(c: &Combination, s: &Study) -> String {
+pub fn eigenvalues_csv(c: &Combination, s: &Study) -> String {
     let mut out = String::from(
         "speed_kmh,real_1_s,imag_rad_s,frequency_hz,natural_frequency_rad_s,damping,dominant_joint,dominant_states,chain_participation\n",
     );

@@ -1,5 +1,8 @@
-//! `roadtrain sweep`: parameter sweeps and one-at-a-time sensitivity over vehicle-file fields,
-//! in parallel, into CSV and SVG (`docs/sweeps.md`).
+//! Sweeps (`roadtrain sweep`, `roadtrain.sweep`): grids, one-at-a-time sensitivity and sampled
+//! designs over vehicle-file fields, run in parallel into a table (CSV or Parquet) and plots
+//! (`docs/sweeps.md`). The pieces — the cases ([`Plan::cases`]), the measure columns
+//! ([`measure_columns`]), one case's row ([`run_one`]) and the table ([`table`]) — are public,
+//! so a distributed runner (Dask, from Python) gathers rows anywhere and builds the same table.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -34,22 +37,41 @@ pub struct Plan<'a> {
     pub vary: Vec<Vary>,
     /// Per case: a manoeuvre or the assessment.
     pub job: Job,
-    /// One-at-a-time ±10 % sensitivity instead of the grid.
-    pub sensitivity: bool,
+    /// Which cases: the grid of `vary`, the sensitivity's, or a list.
+    pub design: Cases,
     /// Shard (K, N), 1-based.
     pub shard: Option<(usize, usize)>,
     /// File format of the cases' table.
     pub format: Format,
 }
 
+/// The cases of a sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cases {
+    /// Every combination of the keys' values.
+    Grid,
+    /// One-at-a-time ±10 % sensitivity: the base vehicle, then each key at −10 % and +10 %.
+    Sensitivity,
+    /// Given cases, one value per key each (a sampled design, a table from Python); the keys'
+    /// `values` hold the same values column by column.
+    Listed(Vec<Case>),
+}
+
 impl Plan<'_> {
-    /// Every case of the sweep: the grid, or the sensitivity's base and ±10 % cases.
+    /// Whether this is a sensitivity study.
+    pub fn sensitivity(&self) -> bool {
+        self.design == Cases::Sensitivity
+    }
+
+    /// Every case of the sweep.
     pub fn all_cases(&self) -> Result<Vec<Case>> {
-        Ok(if self.sensitivity {
-            let keys: Vec<String> = self.vary.iter().map(|v| v.key.clone()).collect();
-            sweep::sensitivity_cases(&self.source.text, &keys)?
-        } else {
-            sweep::cases(&self.vary)?
+        Ok(match &self.design {
+            Cases::Sensitivity => {
+                let keys: Vec<String> = self.vary.iter().map(|v| v.key.clone()).collect();
+                sweep::sensitivity_cases(&self.source.text, &keys)?
+            }
+            Cases::Grid => sweep::cases(&self.vary)?,
+            Cases::Listed(cases) => cases.clone(),
         })
     }
 
@@ -82,27 +104,31 @@ fn write_parquet(_table: &Table, _path: &Path) -> Result<()> {
     bail!("this roadtrain was built without Parquet: cargo build --release --features parquet")
 }
 
-/// Runs the cases in parallel; a case that fails keeps its place with the error as status.
-fn run(plan: &Plan, cases: &[Case], tick: Tick) -> Vec<std::result::Result<Row, String>> {
+/// One case's row, or why it failed (the table's status). A defect that panics in one case
+/// costs that case its row, not the sweep.
+pub fn run_one(plan: &Plan, case: &Case) -> std::result::Result<Row, String> {
     let tyres = |f: &str| plan.source.tyre(f);
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        sweep::run_case(
+            &plan.source.text,
+            &plan.source.file,
+            &tyres,
+            &plan.vary,
+            case,
+            &plan.job,
+        )
+        .map_err(|e| e.to_string())
+    }))
+    .unwrap_or_else(|_| Err("internal error: this case panicked (please report it)".into()))
+}
+
+/// Runs the cases in parallel, calling `tick` after each; a case that fails keeps its place
+/// with the error as status.
+pub fn run(plan: &Plan, cases: &[Case], tick: Tick) -> Vec<std::result::Result<Row, String>> {
     cases
         .par_iter()
         .map(|case| {
-            // A defect that panics in one case costs that case its row, not the sweep.
-            let row = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                sweep::run_case(
-                    &plan.source.text,
-                    &plan.source.file,
-                    &tyres,
-                    &plan.vary,
-                    case,
-                    &plan.job,
-                )
-                .map_err(|e| e.to_string())
-            }))
-            .unwrap_or_else(|_| {
-                Err("internal error: this case panicked (please report it)".into())
-            });
+            let row = run_one(plan, case);
             tick();
             row
         })
@@ -111,7 +137,7 @@ fn run(plan: &Plan, cases: &[Case], tick: Tick) -> Vec<std::result::Result<Row, 
 
 /// The measure columns: those of the vehicle as given (its base case) plus the yaw damping,
 /// which only some cases have. Every shard computes the same list.
-fn measure_columns(plan: &Plan) -> Result<Vec<String>> {
+pub fn measure_columns(plan: &Plan) -> Result<Vec<String>> {
     let tyres = |f: &str| plan.source.tyre(f);
     let base = Case {
         index: 0,
@@ -147,7 +173,7 @@ fn csv_number(v: f64) -> String {
 }
 
 /// The sweep's table: `case`, the keys, `status`, `stops`, `events`, then the measures.
-fn sweep_table(
+pub fn table(
     vary: &[Vary],
     cases: &[Case],
     rows: &[std::result::Result<Row, String>],
@@ -299,6 +325,57 @@ fn sensitivity_csv(
     (out, tornado)
 }
 
+/// The `q`-quantile of sorted values (linear between order statistics, as numpy's default).
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let Some(last) = sorted.len().checked_sub(1) else {
+        return f64::NAN;
+    };
+    let x = q * last as f64;
+    let (i, f) = (x.floor() as usize, x - x.floor());
+    let j = (i + 1).min(last);
+    sorted[i] + f * (sorted[j] - sorted[i])
+}
+
+/// A listed design's statistics: per measure, over the cases that have it, the count, mean,
+/// standard deviation (n − 1), minimum, 5th, 50th and 95th percentiles and maximum.
+fn statistics_csv(rows: &[std::result::Result<Row, String>], cols: &[String]) -> String {
+    let mut out = String::from("measure,cases,mean,sd,min,p5,p50,p95,max\n");
+    for col in cols {
+        let mut x: Vec<f64> = rows
+            .iter()
+            .filter_map(|r| r.as_ref().ok())
+            .filter(|r| r.incomplete.is_empty())
+            .filter_map(|r| r.measures.iter().find(|(n, _)| n == col).map(|m| m.1))
+            .filter(|v| v.is_finite())
+            .collect();
+        x.sort_by(f64::total_cmp);
+        let n = x.len();
+        // No cases: no mean; one case: no spread (empty cells, not 0).
+        let mean = if n > 0 {
+            x.iter().sum::<f64>() / n as f64
+        } else {
+            f64::NAN
+        };
+        let sd = if n > 1 {
+            (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n as f64 - 1.0)).sqrt()
+        } else {
+            f64::NAN
+        };
+        let _ = writeln!(
+            out,
+            "{col},{n},{},{},{},{},{},{},{}",
+            csv_number(mean),
+            csv_number(sd),
+            csv_number(quantile(&x, 0.0)),
+            csv_number(quantile(&x, 0.05)),
+            csv_number(quantile(&x, 0.5)),
+            csv_number(quantile(&x, 0.95)),
+            csv_number(quantile(&x, 1.0)),
+        );
+    }
+    out
+}
+
 /// Runs the plan and writes its files into `dir`; returns a summary line (without the
 /// directory, which the caller names: `dir` may be a temporary one).
 pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<String> {
@@ -312,10 +389,10 @@ pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<String> {
     let failed = rows.iter().filter(|r| r.is_err()).count();
     let stem = match plan.shard {
         Some((k, n)) => format!("sweep-shard-{k}-of-{n}"),
-        None if plan.sensitivity => "sensitivity-cases".to_string(),
+        None if plan.sensitivity() => "sensitivity-cases".to_string(),
         None => "sweep".to_string(),
     };
-    let table = sweep_table(&plan.vary, &cases, &rows, &cols);
+    let table = table(&plan.vary, &cases, &rows, &cols);
     let name = match plan.format {
         Format::Csv => {
             let name = format!("{stem}.csv");
@@ -328,7 +405,7 @@ pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<String> {
             name
         }
     };
-    if plan.sensitivity {
+    if plan.sensitivity() {
         let (table, tornado) = sensitivity_csv(&plan.vary, &cases, &rows, &cols);
         output::write_text(&dir.join("sensitivity.csv"), &table)?;
         let tdir = dir.join("tornado");
@@ -341,7 +418,12 @@ pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<String> {
             )?;
         }
     } else if plan.shard.is_none() {
-        plots(dir, &plan.vary, &cases, &rows, &cols)?;
+        match plan.design {
+            Cases::Listed(_) => {
+                output::write_text(&dir.join("statistics.csv"), &statistics_csv(&rows, &cols))?
+            }
+            _ => plots(dir, &plan.vary, &cases, &rows, &cols)?,
+        }
     }
     Ok(format!(
         "{} of {total} cases run{}, {failed} failed; {name}",
