@@ -584,6 +584,132 @@ fn a_sweep_in_four_shards_merges_to_the_same_csv() {
 }
 
 #[test]
+fn the_slurm_array_script_runs_shards_that_merge_to_the_whole_sweep() {
+    // examples/slurm/sweep-array.sh as Slurm runs it: three array tasks, then the merge.
+    let dir = tempfile::tempdir().unwrap();
+    let script = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../examples/slurm/sweep-array.sh"
+    );
+    let vary = "units.semitrailer.cog_x_m=5.5:7.0:0.5 units.tractor.rear_coupling.x_m=4.3,4.5";
+    let job = "--manoeuvre pulse-steer --set duration_s=6";
+    let run = |args: &[&str], task: Option<usize>| {
+        let mut c = Command::new("bash");
+        c.arg(script)
+            .args(args)
+            .current_dir(dir.path())
+            .env("ROADTRAIN", env!("CARGO_BIN_EXE_roadtrain"))
+            .env("VEHICLE", "tractor-semitrailer")
+            .env("VARY", vary)
+            .env("JOB", job)
+            .env("OUT", "shards");
+        if let Some(k) = task {
+            c.env("SLURM_ARRAY_TASK_ID", k.to_string())
+                .env("SLURM_ARRAY_TASK_COUNT", "3");
+        }
+        let o = c.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).to_string()
+    };
+    // Without the array's variables the script refuses to guess its shard.
+    let o = Command::new("bash")
+        .arg(script)
+        .current_dir(dir.path())
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("sbatch --array=1-N"));
+    for k in 1..=3 {
+        run(&[], Some(k));
+    }
+    assert!(run(&["merge"], None).contains("8 cases from 3 shards"));
+    let whole = dir.path().join("whole");
+    sweep_to(
+        &whole,
+        &[
+            "tractor-semitrailer",
+            "--vary",
+            "units.semitrailer.cog_x_m=5.5:7.0:0.5",
+            "--vary",
+            "units.tractor.rear_coupling.x_m=4.3,4.5",
+            "--manoeuvre",
+            "pulse-steer",
+            "--set",
+            "duration_s=6",
+        ],
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("shards/sweep.csv")).unwrap(),
+        std::fs::read_to_string(whole.join("sweep.csv")).unwrap()
+    );
+}
+
+#[test]
+fn a_sampled_design_is_reproducible_from_its_seed() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = |seed: &'static str| {
+        vec![
+            "tractor-semitrailer",
+            "--vary",
+            "units.semitrailer.cog_height_m=uniform:1.6:2.4",
+            "--vary",
+            "units.semitrailer.mass_kg=normal:28000:2000",
+            "--sample",
+            "6",
+            "--seed",
+            seed,
+            "--manoeuvre",
+            "pulse-steer",
+            "--set",
+            "duration_s=6",
+        ]
+    };
+    let read =
+        |name: &str| std::fs::read_to_string(dir.path().join(name).join("sweep.csv")).unwrap();
+    sweep_to(&dir.path().join("a"), &args("4"));
+    sweep_to(&dir.path().join("b"), &args("4"));
+    sweep_to(&dir.path().join("c"), &args("5"));
+    assert_eq!(read("a"), read("b"));
+    assert_ne!(read("a"), read("c"));
+    let text = read("a");
+    assert_eq!(text.lines().count(), 1 + 6);
+    // Latin hypercube: one CoG height in each sixth of [1.6, 2.4].
+    let mut strata: Vec<usize> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let h: f64 = l.split(',').nth(1).unwrap().parse().unwrap();
+            ((h - 1.6) / 0.8 * 6.0) as usize
+        })
+        .collect();
+    strata.sort();
+    assert_eq!(strata, (0..6).collect::<Vec<_>>());
+    let stats = std::fs::read_to_string(dir.path().join("a/statistics.csv")).unwrap();
+    assert!(stats.starts_with("measure,cases,mean,sd,min,p5,p50,p95,max\n"));
+    assert!(
+        stats.lines().any(|l| l.starts_with("yaw_damping_1,6,")),
+        "{stats}"
+    );
+    // A bad distribution is refused with the rule.
+    let o = roadtrain()
+        .args([
+            "sweep",
+            "--vary",
+            "units.truck.mass_kg=uniform:9:1",
+            "--sample",
+            "4",
+        ])
+        .args(["--manoeuvre", "pulse-steer", "--out"])
+        .arg(dir.path().join("bad"))
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("must be below HIGH"));
+    assert!(!dir.path().join("bad").exists());
+}
+
+#[test]
 fn sensitivity_writes_a_tornado_per_measure() {
     let dir = tempfile::tempdir().unwrap();
     sweep_to(

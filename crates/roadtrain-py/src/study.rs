@@ -62,6 +62,16 @@ impl Assessment {
         serde_json::to_string_pretty(&self.0.summary()).map_err(err)
     }
 
+    /// The measure IDs in the report's order.
+    fn measure_ids(&self) -> Vec<String> {
+        self.0
+            .assessment
+            .measures
+            .iter()
+            .map(|m| m.id.to_string())
+            .collect()
+    }
+
     /// The runs' names (summary.json's manoeuvre keys: `pbs-lane-change-left`, …), in order.
     fn run_names(&self) -> Vec<String> {
         let s = &self.0.record.settings;

@@ -57,6 +57,7 @@ def test_assess_summary_equals_the_clis_and_write_gives_its_files(tmp_path, ems,
     assert m.loc["lssp", "value"] == theirs["measures"]["lssp"]["value"]
     assert m.loc["lssp", "unit"] == "m" and bool(m.loc["lssp", "pass"]) is True
     assert assessed.complete
+    assert m.index[0] == "lssp" and len(m) == len(theirs["measures"])
     assessed.write(tmp_path / "py")
     assert sorted(os.listdir(tmp_path / "py")) == sorted(os.listdir(tmp_path / "cli"))
     for name in ["pbs-low-speed-turn.csv", "eigenvalues.csv", "frequency-response.csv"]:

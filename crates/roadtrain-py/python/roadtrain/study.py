@@ -32,12 +32,14 @@ class Assessment:
 
     @property
     def measures(self) -> Any:
-        """The measures as a pandas DataFrame indexed by measure ID: value, unit, limit,
-        level, pass, status (measured, did_not_complete, …), why, name, manoeuvre."""
+        """The measures as a pandas DataFrame indexed by measure ID, in the report's order:
+        name, value, unit, limit, level, pass, status (measured, did_not_complete, …), why,
+        bound, limit_source, manoeuvre."""
         import pandas as pd
 
         rows = []
-        for mid, m in self.summary["measures"].items():
+        for mid in self._native.measure_ids():
+            m = self.summary["measures"][mid]
             rows.append({"id": mid, **{k: m[k] for k in (
                 "name", "value", "unit", "limit", "level", "pass", "status", "why",
                 "bound", "limit_source", "manoeuvre")}})
