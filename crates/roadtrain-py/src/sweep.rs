@@ -215,6 +215,7 @@ impl SweepPlan {
             };
             let tyres = |f: &str| source.tyre(f);
             roadtrain::sweep::check_keys(&source.text, &source.file, &tyres, &vary)?;
+            roadtrain::sweep::check_settings(&vary, &job)?;
             let columns = report_sweep::measure_columns(&plan)?;
             let cases = plan.all_cases()?;
             Ok(SweepPlan {

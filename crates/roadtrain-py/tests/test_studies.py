@@ -162,3 +162,15 @@ def test_a_dask_cluster_gives_the_local_sweep_bit_for_bit(ems):
                                      batch_size=batch_size, **kw)
             pd.testing.assert_frame_equal(local, remote, check_exact=True)
     assert len(local) == 200 and (local["status"] == "ok").all()
+
+
+def test_speed_is_a_sweep_key(tmp_path, ems):
+    df = roadtrain.sweep(ems, {"manoeuvre.speed_kmh": [70.0, 90.0]}, manoeuvre="pbs-lane-change",
+                         settings=FAST)
+    cli("sweep", "--manoeuvre", "pbs-lane-change", "--set", "calibrate=0",
+        "--vary", "manoeuvre.speed_kmh=70.0,90.0", "--out", str(tmp_path / "cli"))
+    pd.testing.assert_frame_equal(df, read_sweep_csv(tmp_path / "cli" / "sweep.csv"),
+                                  check_exact=True, check_dtype=False)
+    assert df["peak_phi2_rad"][0] != df["peak_phi2_rad"][1]
+    with pytest.raises(ValueError, match="has no parameter"):
+        roadtrain.sweep(ems, {"manoeuvre.sped_kmh": [70.0]}, manoeuvre="pbs-lane-change")

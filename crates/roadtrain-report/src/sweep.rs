@@ -68,7 +68,7 @@ impl Plan<'_> {
         Ok(match &self.design {
             Cases::Sensitivity => {
                 let keys: Vec<String> = self.vary.iter().map(|v| v.key.clone()).collect();
-                sweep::sensitivity_cases(&self.source.text, &keys)?
+                sweep::sensitivity_cases(&self.source.text, &keys, &self.job)?
             }
             Cases::Grid => sweep::cases(&self.vary)?,
             Cases::Listed(cases) => cases.clone(),
@@ -381,6 +381,7 @@ fn statistics_csv(rows: &[std::result::Result<Row, String>], cols: &[String]) ->
 pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<String> {
     let tyres = |f: &str| plan.source.tyre(f);
     sweep::check_keys(&plan.source.text, &plan.source.file, &tyres, &plan.vary)?;
+    sweep::check_settings(&plan.vary, &plan.job)?;
     let cols = measure_columns(plan)?;
     let total = plan.all_cases()?.len();
     let cases = plan.cases()?;

@@ -19,6 +19,15 @@ use crate::trajectory::Trajectory;
 use crate::vehicle::edit::{self, KeyError};
 use crate::vehicle::{from_toml_with, Combination, VehicleErrors};
 
+/// A varied key with this prefix is a parameter of the job's manoeuvre, not a vehicle-file
+/// field: `manoeuvre.speed_kmh` runs each case at its own speed.
+pub const SETTING_PREFIX: &str = "manoeuvre.";
+
+/// The manoeuvre parameter a key addresses (`manoeuvre.speed_kmh` → `speed_kmh`), if it is one.
+pub fn setting_of(key: &str) -> Option<&str> {
+    key.strip_prefix(SETTING_PREFIX)
+}
+
 /// One varied key and its values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Vary {
@@ -174,13 +183,14 @@ pub fn shard(cases: Vec<Case>, k: usize, n: usize) -> Vec<Case> {
     cases.into_iter().filter(|c| c.index % n == k - 1).collect()
 }
 
-/// The base case, then each key at 0.9× and 1.1× its base value in the file (others at
-/// base), for one-at-a-time sensitivity. Values per key in the order of `keys`.
-pub fn sensitivity_cases(src: &str, keys: &[String]) -> Result<Vec<Case>, SweepError> {
+/// The base case, then each key at 0.9× and 1.1× its base value (others at base), for
+/// one-at-a-time sensitivity. The base is the file's value, or a manoeuvre parameter's setting
+/// or default. Values per key in the order of `keys`.
+pub fn sensitivity_cases(src: &str, keys: &[String], job: &Job) -> Result<Vec<Case>, SweepError> {
     let base: Vec<f64> = keys
         .iter()
         .map(|k| {
-            edit::get_number(src, k).ok_or_else(|| {
+            base_value(src, k, job).ok_or_else(|| {
                 SweepError::Key(KeyError {
                     key: k.clone(),
                     message: "sensitivity needs the key's value in the file".into(),
@@ -261,7 +271,9 @@ pub fn measure_column(id: &str, unit: &str) -> String {
 pub fn case_source(src: &str, vary: &[Vary], case: &Case) -> Result<String, SweepError> {
     let mut text = src.to_string();
     for (v, &x) in vary.iter().zip(&case.values) {
-        text = edit::set_number(&text, &v.key, x)?.0;
+        if setting_of(&v.key).is_none() {
+            text = edit::set_number(&text, &v.key, x)?.0;
+        }
     }
     Ok(text)
 }
@@ -275,7 +287,7 @@ pub fn check_keys(
     tyres: &(dyn Fn(&str) -> Result<String, String> + Sync),
     vary: &[Vary],
 ) -> Result<(), SweepError> {
-    for v in vary {
+    for v in vary.iter().filter(|v| setting_of(&v.key).is_none()) {
         let Some(x) = edit::get_number(src, &v.key).or(v.values.first().copied()) else {
             return Err(SweepError::Key(KeyError {
                 key: v.key.clone(),
@@ -303,6 +315,63 @@ pub fn check_keys(
         }
     }
     Ok(())
+}
+
+/// Checks the keys that address manoeuvre parameters (`manoeuvre.KEY`): the job must run one
+/// manoeuvre, and it must have the parameter; the error lists the parameters it has. A value
+/// outside the parameter's range fails only its case.
+pub fn check_settings(vary: &[Vary], job: &Job) -> Result<(), SweepError> {
+    for v in vary {
+        let Some(param) = setting_of(&v.key) else {
+            continue;
+        };
+        let key_error = |message: String, suggestions: Vec<String>| {
+            SweepError::Key(KeyError {
+                key: v.key.clone(),
+                message,
+                suggestions,
+            })
+        };
+        let Job::Manoeuvre { name, .. } = job else {
+            return Err(key_error(
+                "a manoeuvre parameter needs a sweep of one manoeuvre (--manoeuvre), not of the assessment".into(),
+                Vec::new(),
+            ));
+        };
+        let m = manoeuvre::find(name).ok_or_else(|| SweepError::Spec {
+            spec: name.clone(),
+            message: "no such manoeuvre (see `roadtrain manoeuvres`)".into(),
+        })?;
+        if !m.all_params().any(|p| p.key == param) {
+            return Err(key_error(
+                format!("`{name}` has no parameter `{param}`"),
+                m.all_params()
+                    .map(|p| format!("{SETTING_PREFIX}{}", p.key))
+                    .collect(),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// A key's base value: the vehicle file's, or for a manoeuvre parameter the job's setting or
+/// the parameter's default.
+fn base_value(src: &str, key: &str, job: &Job) -> Option<f64> {
+    match (setting_of(key), job) {
+        (Some(param), Job::Manoeuvre { name, sets }) => sets
+            .iter()
+            .rev()
+            .find(|(k, _)| k == param)
+            .map(|(_, v)| *v)
+            .or_else(|| {
+                manoeuvre::find(name)?
+                    .all_params()
+                    .find(|p| p.key == param)
+                    .map(|p| p.default)
+            }),
+        (Some(_), Job::Assess) => None,
+        (None, _) => edit::get_number(src, key),
+    }
 }
 
 /// Peak |x| of the run's main signals: articulation angles, yaw rates and lateral
@@ -366,8 +435,15 @@ pub fn run_case(
                 spec: name.clone(),
                 message: "no such manoeuvre (see `roadtrain manoeuvres`)".into(),
             })?;
+            // The job's settings, then the case's own manoeuvre parameters over them.
+            let mut sets = sets.clone();
+            for (v, &x) in vary.iter().zip(&case.values) {
+                if let Some(param) = setting_of(&v.key) {
+                    sets.push((param.to_string(), x));
+                }
+            }
             let (run, direction) = m
-                .values(sets)
+                .values(&sets)
                 .and_then(|v| Ok((m.prepare(&c, &v)?, v.get("direction"))))
                 .map_err(|error| SweepError::Manoeuvre {
                     case: case.index,
@@ -488,5 +564,67 @@ mod tests {
             measure_column("understeer_gradient", "deg/(m/s²)"),
             "understeer_gradient_deg_per_m_s2"
         );
+    }
+
+    fn ems_tyres(f: &str) -> Result<String, String> {
+        crate::vehicle::presets::tyre_file(f)
+            .map(str::to_string)
+            .ok_or_else(|| f.to_string())
+    }
+
+    #[test]
+    fn a_manoeuvre_parameter_varies_per_case_as_its_setting_would() {
+        let ems = crate::vehicle::presets::find(crate::vehicle::presets::DEFAULT).unwrap();
+        let job = |sets: Vec<(String, f64)>| Job::Manoeuvre {
+            name: "pbs-lane-change".into(),
+            sets,
+        };
+        let fast = || vec![("calibrate".to_string(), 0.0)];
+        let vary = vec![Vary {
+            key: "manoeuvre.speed_kmh".into(),
+            values: vec![60.0, 88.0],
+        }];
+        check_keys(ems.toml, "ems.toml", &ems_tyres, &vary).unwrap();
+        check_settings(&vary, &job(fast())).unwrap();
+        let rows: Vec<Row> = cases(&vary)
+            .unwrap()
+            .iter()
+            .map(|c| run_case(ems.toml, "ems.toml", &ems_tyres, &vary, c, &job(fast())).unwrap())
+            .collect();
+        // Each case is the run its setting gives, bit for bit.
+        for (row, kmh) in rows.iter().zip([60.0, 88.0]) {
+            let mut sets = fast();
+            sets.push(("speed_kmh".into(), kmh));
+            let base = Case {
+                index: row.index,
+                values: Vec::new(),
+            };
+            let alone = run_case(ems.toml, "ems.toml", &ems_tyres, &[], &base, &job(sets)).unwrap();
+            let bits = |r: &Row| -> Vec<(String, u64)> {
+                r.measures
+                    .iter()
+                    .map(|(n, v)| (n.clone(), v.to_bits()))
+                    .collect()
+            };
+            assert_eq!(bits(row), bits(&alone), "{kmh} km/h");
+        }
+        // The two speeds are two different runs.
+        assert_ne!(rows[0].measures[4].1, rows[1].measures[4].1);
+        // The sensitivity's base is the parameter's setting, or its default.
+        let sens =
+            sensitivity_cases(ems.toml, &["manoeuvre.speed_kmh".into()], &job(fast())).unwrap();
+        assert_eq!(sens[0].values, vec![88.0]);
+        assert!((sens[2].values[0] - 96.8).abs() < 1e-9);
+        // A parameter the manoeuvre does not have, or one for the assessment, is refused.
+        let bad = vec![Vary {
+            key: "manoeuvre.spede_kmh".into(),
+            values: vec![80.0],
+        }];
+        let e = check_settings(&bad, &job(fast())).unwrap_err().to_string();
+        assert!(
+            e.contains("has no parameter `spede_kmh`") && e.contains("manoeuvre.speed_kmh"),
+            "{e}"
+        );
+        assert!(check_settings(&vary, &Job::Assess).is_err());
     }
 }
