@@ -223,6 +223,10 @@ impl JudgeArgs {
 enum MethodArg {
     /// Adaptive Dormand–Prince 5(4).
     Dp5,
+    /// Adaptive linearly implicit Rosenbrock–W ROS34PW2, order 3(2), for stiff runs.
+    Ros34pw2,
+    /// DP5 until the run proves stiff (DP5's stiffness test), then ROS34PW2.
+    Auto,
     /// Fixed-step classic Runge–Kutta (step from --step).
     Rk4,
 }
@@ -285,16 +289,20 @@ struct SimulateArgs {
     /// Output sample interval [s].
     #[arg(long, allow_negative_numbers = true, default_value_t = 0.01)]
     dt: f64,
+    /// Only the columns whose names match one of these globs (`*`, `?`, `[…]`), comma
+    /// separated, e.g. `phi*,unit2_*`; `t_s` is always written first [default: every column].
+    #[arg(long)]
+    columns: Option<String>,
     /// Time stepper.
     #[arg(long, value_enum, default_value = "dp5")]
     method: MethodArg,
     /// RK4 step [s] (1e-5 … 0.05) [default: 0.001].
     #[arg(long, allow_negative_numbers = true)]
     step: Option<f64>,
-    /// DP5 relative tolerance (1e-12 … 0.1) [default: 1e-6].
+    /// Relative tolerance of the adaptive methods (1e-12 … 0.1) [default: 1e-6].
     #[arg(long, allow_negative_numbers = true)]
     rtol: Option<f64>,
-    /// DP5 absolute tolerance (1e-14 … 1) [default: 1e-8].
+    /// Absolute tolerance of the adaptive methods (1e-14 … 1) [default: 1e-8].
     #[arg(long, allow_negative_numbers = true)]
     atol: Option<f64>,
     /// Articulation angle that ends the run as a jackknife [deg].
@@ -624,6 +632,37 @@ fn run(cli: Cli) -> Result<ExitCode> {
     }
 }
 
+/// The indices of the columns `spec` (comma-separated globs) selects, in the run's column
+/// order, `t_s` first; a glob that matches nothing is an error naming the nearest columns.
+fn select_columns(spec: &str, names: &[&str]) -> Result<Vec<usize>> {
+    let mut keep = vec![false; names.len()];
+    keep[0] = true;
+    for glob in spec.split(',').map(str::trim).filter(|g| !g.is_empty()) {
+        let p = glob::Pattern::new(glob)
+            .with_context(|| format!("--columns `{glob}`: not a glob pattern"))?;
+        let mut any = false;
+        for (k, n) in names.iter().enumerate() {
+            if p.matches(n) {
+                keep[k] = true;
+                any = true;
+            }
+        }
+        if !any {
+            let mut near: Vec<(f64, &str)> = names
+                .iter()
+                .map(|n| (strsim::jaro_winkler(glob, n), *n))
+                .collect();
+            near.sort_by(|a, b| b.0.total_cmp(&a.0));
+            let near: Vec<&str> = near.iter().take(4).map(|x| x.1).collect();
+            bail!(
+                "--columns `{glob}` matches no column; nearest: {} (docs/output-columns.md lists them)",
+                near.join(", ")
+            );
+        }
+    }
+    Ok((0..names.len()).filter(|&k| keep[k]).collect())
+}
+
 /// File format of the sweep's table.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 enum TableFormat {
@@ -943,21 +982,35 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
     settings.method = match a.method {
         MethodArg::Rk4 => {
             if a.rtol.is_some() || a.atol.is_some() {
-                bail!("--rtol and --atol set the error control of --method dp5; RK4 takes a fixed --step");
+                bail!("--rtol and --atol set the error control of the adaptive methods (dp5, ros34pw2, auto); RK4 takes a fixed --step");
             }
             // Tyre relaxation and the load lag have time constants down to ≈ 10–20 ms.
             Method::Rk4 {
                 h: within("--step", a.step.unwrap_or(0.001), (1e-5, 0.05), "s")?,
             }
         }
-        MethodArg::Dp5 => {
+        MethodArg::Dp5 | MethodArg::Ros34pw2 | MethodArg::Auto => {
             if a.step.is_some() {
-                bail!("--step is the fixed step of --method rk4; DP5 chooses its own (set --rtol, --atol)");
+                bail!("--step is the fixed step of --method rk4; the adaptive methods choose their own (set --rtol, --atol)");
             }
-            Method::DormandPrince {
-                rtol: within("--rtol", a.rtol.unwrap_or(1e-6), (1e-12, 0.1), "")?,
-                atol: within("--atol", a.atol.unwrap_or(1e-8), (1e-14, 1.0), "")?,
-                h_max: 0.05,
+            let rtol = within("--rtol", a.rtol.unwrap_or(1e-6), (1e-12, 0.1), "")?;
+            let atol = within("--atol", a.atol.unwrap_or(1e-8), (1e-14, 1.0), "")?;
+            match a.method {
+                MethodArg::Dp5 => Method::DormandPrince {
+                    rtol,
+                    atol,
+                    h_max: 0.05,
+                },
+                MethodArg::Auto => Method::Auto {
+                    rtol,
+                    atol,
+                    h_max: 0.05,
+                },
+                _ => Method::Rosenbrock {
+                    rtol,
+                    atol,
+                    h_max: 0.05,
+                },
             }
         }
     };
@@ -983,15 +1036,18 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
     }
     // The samples go to the file as the run goes: memory does not grow with the duration.
     let columns = output_columns(&combination, &inputs, &settings);
+    let names: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
+    let selected = match &a.columns {
+        Some(spec) => select_columns(spec, &names)?,
+        None => (0..names.len()).collect(),
+    };
     let mut done = None;
     output::write_with(&a.out, |file| {
         let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
-        w.write_record(columns.iter().map(|c| c.name.as_str()))?;
-        let mut cells: Vec<String> = Vec::with_capacity(columns.len());
+        w.write_record(selected.iter().map(|&k| names[k]))?;
         let mut sink = |row: &[f64]| {
-            cells.clear();
-            cells.extend(row.iter().map(|v| v.to_string()));
-            w.write_record(&cells).map_err(|e| e.to_string())
+            output::write_numbers(&mut w, selected.iter().map(|&k| row[k]))
+                .map_err(|e| e.to_string())
         };
         let t = if channels.is_empty() {
             simulate_streaming(&combination, &inputs, &settings, &mut sink)

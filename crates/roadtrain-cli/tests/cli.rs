@@ -56,6 +56,81 @@ fn simulate_writes_the_documented_columns() {
 }
 
 #[test]
+fn columns_selects_by_glob_with_the_same_values() {
+    let dir = tempfile::tempdir().unwrap();
+    let all = dir.path().join("all.csv");
+    assert!(lane_change_to(&all).success());
+    let some = dir.path().join("some.csv");
+    let o = roadtrain()
+        .args([
+            "simulate",
+            "--steer",
+            "single-sine:amp=1.5deg,freq=0.4Hz,start=1s",
+            "--speed",
+            "80",
+            "--duration",
+            "5",
+            "--columns",
+            "phi?_rad, unit2_a?_m_s2",
+            "--out",
+        ])
+        .arg(&some)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let read = |p: &std::path::Path| {
+        let text = std::fs::read_to_string(p).unwrap();
+        let mut lines = text.lines();
+        let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+        let rows: Vec<Vec<String>> = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        (header, rows)
+    };
+    let (h_all, r_all) = read(&all);
+    let (h, r) = read(&some);
+    // t_s first, then the matches in the run's column order.
+    assert_eq!(
+        h,
+        [
+            "t_s",
+            "unit2_ax_m_s2",
+            "unit2_ay_m_s2",
+            "phi1_rad",
+            "phi2_rad"
+        ]
+    );
+    assert_eq!(r.len(), r_all.len());
+    for (k, name) in h.iter().enumerate() {
+        let j = h_all.iter().position(|n| n == name).unwrap();
+        assert!(r.iter().zip(&r_all).all(|(a, b)| a[k] == b[j]), "{name}");
+    }
+    // A glob that matches nothing names the nearest columns, and writes nothing.
+    let none = dir.path().join("none.csv");
+    let o = roadtrain()
+        .args([
+            "simulate",
+            "--steer",
+            "const:0rad",
+            "--speed",
+            "80",
+            "--duration",
+            "1",
+        ])
+        .args(["--columns", "phy*", "--out"])
+        .arg(&none)
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("`phy*` matches no column") && e.contains("phi1_rad"),
+        "{e}"
+    );
+    assert!(!none.exists());
+}
+
+#[test]
 fn a_bad_vehicle_file_fails_cleanly_without_output() {
     let dir = tempfile::tempdir().unwrap();
     let toml = String::from_utf8(

@@ -233,17 +233,27 @@ impl Drop for OutDir {
     }
 }
 
+/// Writes one CSV record of numbers, each in the shortest form that reads back bit-identical
+/// (Ryū: `0.1`, `1.0`, `1e-7`, `NaN`), without allocating.
+pub fn write_numbers<W: Write>(
+    w: &mut csv::Writer<W>,
+    values: impl IntoIterator<Item = f64>,
+) -> csv::Result<()> {
+    let mut buf = ryu::Buffer::new();
+    for v in values {
+        w.write_field(buf.format(v))?;
+    }
+    w.write_record(None::<&[u8]>)
+}
+
 /// Writes the trajectory as CSV: one header line of column names (units in the names), one
 /// row per sample; numbers in the shortest form that reads back bit-identical.
 pub fn write_csv(path: &Path, trajectory: &Trajectory) -> Result<()> {
     write_with(path, |file| {
         let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
         w.write_record(trajectory.columns.iter().map(|c| c.name.as_str()))?;
-        let mut row = Vec::with_capacity(trajectory.columns.len());
         for k in 0..trajectory.len() {
-            row.clear();
-            row.extend(trajectory.columns.iter().map(|c| c.values[k].to_string()));
-            w.write_record(&row)?;
+            write_numbers(&mut w, trajectory.columns.iter().map(|c| c.values[k]))?;
         }
         w.flush()?;
         Ok(())

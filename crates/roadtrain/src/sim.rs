@@ -13,7 +13,9 @@ use crate::driver::{
 };
 use crate::dynamics::{Dynamics, UnitLoad};
 use crate::forces::{WheelForces, WheelInputs};
-use crate::integrate::{locate_root, DormandPrince, OdeSystem, Rk4, StepError, Stepper};
+use crate::integrate::{
+    locate_root, Auto, DormandPrince, OdeSystem, Rk4, Rosenbrock, StepError, Stepper,
+};
 use crate::loads::{LoadTransfer, UnitForces};
 use crate::scalar::Scalar;
 use crate::trajectory::{Column, Event, StopReason, Trajectory};
@@ -29,6 +31,25 @@ pub enum Method {
     },
     /// Adaptive Dormand–Prince 5(4).
     DormandPrince {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+        /// Largest step \[s\].
+        h_max: f64,
+    },
+    /// DP5 until the run proves stiff, then ROS34PW2 ([`crate::integrate::auto`]).
+    Auto {
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+        /// Largest step \[s\].
+        h_max: f64,
+    },
+    /// Adaptive linearly implicit Rosenbrock–W ROS34PW2 (order 3(2), L-stable), for stiff
+    /// runs ([`crate::integrate::rosenbrock`]).
+    Rosenbrock {
         /// Relative tolerance.
         rtol: f64,
         /// Absolute tolerance.
@@ -1337,6 +1358,12 @@ fn stepper_for(settings: &Settings, len: usize) -> Box<dyn Stepper + Send> {
             let mut dp = DormandPrince::new(len, rtol, atol);
             dp.h_max = h_max;
             Box::new(dp)
+        }
+        Method::Auto { rtol, atol, h_max } => Box::new(Auto::new(len, rtol, atol, h_max)),
+        Method::Rosenbrock { rtol, atol, h_max } => {
+            let mut ros = Rosenbrock::new(len, rtol, atol);
+            ros.h_max = h_max;
+            Box::new(ros)
         }
     }
 }

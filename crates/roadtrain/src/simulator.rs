@@ -121,6 +121,8 @@ pub struct SimulatorState {
     t: f64,
     y: Vec<f64>,
     step_size: f64,
+    /// The switching stepper's method ([`crate::integrate::Stepper::regime`]).
+    regime: u8,
     values: Vec<Option<f64>>,
     lifted: Vec<bool>,
     saturated: Vec<[bool; 3]>,
@@ -664,6 +666,7 @@ impl Simulator {
             t: self.core.t(),
             y: self.core.stepper.y().to_vec(),
             step_size: self.core.stepper.step_size(),
+            regime: self.core.stepper.regime(),
             values: self.values.clone(),
             lifted: self.core.lifted().to_vec(),
             saturated: self.core.saturated.clone(),
@@ -682,6 +685,7 @@ impl Simulator {
         }
         self.values.clone_from(&s.values);
         self.apply();
+        self.core.stepper.set_regime(s.regime);
         self.core.stepper.init(&mut self.core.model, s.t, &s.y);
         self.core.stepper.set_step_size(s.step_size);
         self.core.set_lifted(&s.lifted);

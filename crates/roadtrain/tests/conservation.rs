@@ -6,7 +6,7 @@
 use differential_equations::prelude::*;
 use roadtrain::chain::{Motion, Pose, MAX_DOF, MAX_UNITS};
 use roadtrain::dynamics::{Dynamics, UnitLoad};
-use roadtrain::integrate::{DormandPrince, OdeSystem, Rk4, Stepper};
+use roadtrain::integrate::{DormandPrince, OdeSystem, Rk4, Rosenbrock, Stepper};
 use roadtrain::vehicle::presets;
 use serde_json::Value;
 
@@ -199,6 +199,53 @@ fn rk4_converges_at_fourth_order() {
     // And RK4 at 1 ms conserves energy to the fixture's level.
     let y = run(&mut Rk4::new(LEN, 0.001), &mut sys, &y0, 20.0, |_| {});
     assert!(rel_drift(&sys, &y0, &y)[0] < 1e-10);
+}
+
+#[test]
+fn rosenbrock_conserves_energy_and_converges_at_third_order() {
+    // The free chain is no stiff problem, but it tests the implicit method's bookkeeping on
+    // the full nonlinear multibody equations: a tight tolerance keeps the kinetic energy and
+    // both momenta, and halving a fixed step divides the error by about 2³.
+    let fx = fixture();
+    let y0 = state(&fx["initial_state"]);
+    let mut sys = FreeChain::new();
+    let mut ros = Rosenbrock::new(LEN, 1e-10, 1e-12);
+    let mut worst = [0.0f64; 3];
+    run(&mut ros, &mut sys, &y0, 20.0, |y| {
+        let d = rel_drift(&FreeChain::new(), &y0, y);
+        for k in 0..3 {
+            worst[k] = worst[k].max(d[k]);
+        }
+    });
+    eprintln!(
+        "free coasting 20 s, ROS34PW2 1e-10: max rel drift T {:.2e}, P {:.2e}, H {:.2e}; {} steps",
+        worst[0], worst[1], worst[2], ros.n_accepted
+    );
+    assert!(worst.iter().all(|&d| d < 1e-7), "drifts {worst:?}");
+    let reference = run(
+        &mut DormandPrince::new(LEN, 1e-13, 1e-13),
+        &mut sys,
+        &y0,
+        5.0,
+        |_| {},
+    );
+    let err = |h: f64, sys: &mut FreeChain| {
+        let mut r = Rosenbrock::new(LEN, 1e-6, 1e-8);
+        r.fixed_step = Some(h);
+        let y = run(&mut r, sys, &y0, 5.0, |_| {});
+        (3..LEN)
+            .map(|k| (y[k] - reference[k]).abs())
+            .fold(0.0, f64::max)
+    };
+    let (e1, e2) = (err(0.01, &mut sys), err(0.005, &mut sys));
+    let ratio = e1 / e2;
+    eprintln!(
+        "ROS34PW2 free coasting 5 s: error {e1:.2e} (10 ms) / {e2:.2e} (5 ms), ratio {ratio:.2}"
+    );
+    assert!(
+        (6.5..9.5).contains(&ratio),
+        "halving the step cut the error {ratio:.2}× (want ≈8)"
+    );
 }
 
 #[test]

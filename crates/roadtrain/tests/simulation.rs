@@ -159,6 +159,57 @@ fn default_settings_are_accurate_on_the_lane_change() {
 }
 
 #[test]
+fn the_stiff_methods_agree_with_the_converged_run() {
+    // ROS34PW2 at the default tolerances, and the switching method, on the lane change and on
+    // the walking-speed circle where the wheel-spin modes are stiff.
+    let c = ems();
+    let tol = (1e-6, 1e-8, 0.05);
+    let methods = [
+        Method::Rosenbrock {
+            rtol: tol.0,
+            atol: tol.1,
+            h_max: tol.2,
+        },
+        Method::Auto {
+            rtol: tol.0,
+            atol: tol.1,
+            h_max: tol.2,
+        },
+    ];
+    let tight = |d: f64| {
+        let mut s = Settings::new(d);
+        s.method = Method::DormandPrince {
+            rtol: 1e-11,
+            atol: 1e-12,
+            h_max: 0.01,
+        };
+        s
+    };
+    for (what, inputs, d) in [
+        ("lane change 80 km/h", hold(80.0, lane_change()), 10.0),
+        (
+            "circle 5 km/h",
+            hold(5.0, SteerInput::Constant { angle: 0.3 }),
+            20.0,
+        ),
+    ] {
+        let reference = simulate(&c, &inputs, &tight(d));
+        for m in methods {
+            let mut s = Settings::new(d);
+            s.method = m;
+            let run = simulate(&c, &inputs, &s);
+            assert_eq!(run.stop, StopReason::EndTime, "{what}, {m:?}");
+            let err = max_articulation_error(&run, &reference);
+            eprintln!("{what}, {m:?}: max |Δφ| = {err:.2e} rad, {} rhs", run.n_rhs);
+            assert!(
+                err < 1e-4,
+                "{what}, {m:?}: articulation error {err:.2e} rad"
+            );
+        }
+    }
+}
+
+#[test]
 fn identical_runs_are_bit_identical() {
     let c = ems();
     let a = simulate(&c, &hold(80.0, lane_change()), &Settings::new(5.0));

@@ -1,8 +1,14 @@
-//! Time steppers for ẏ = f(t, y): classic fixed-step RK4, and the adaptive Dormand–Prince
+//! Time steppers for ẏ = f(t, y): classic fixed-step RK4, the adaptive Dormand–Prince
 //! 5(4) pair with its 4th-order dense output (Hairer, Nørsett & Wanner, *Solving ODEs I*,
-//! §II.4–II.6, code DOPRI5). Both give a continuous solution over the last step, used for
+//! §II.4–II.6, code DOPRI5), and for stiff runs the linearly implicit Rosenbrock–W method
+//! ROS34PW2 ([`rosenbrock`]). Each gives a continuous solution over the last step, used for
 //! output sampling and for locating events ([`locate_root`]). Buffers are allocated once in
 //! `new`; stepping allocates nothing.
+
+pub mod auto;
+pub mod rosenbrock;
+pub use auto::Auto;
+pub use rosenbrock::Rosenbrock;
 
 /// A system of first-order ODEs.
 pub trait OdeSystem {
@@ -51,6 +57,13 @@ pub trait Stepper {
     fn step_size(&self) -> f64;
     /// Sets the step it will try next \[s\] (ignored by a fixed-step method).
     fn set_step_size(&mut self, h: f64);
+    /// Which of its methods a switching stepper uses (0 for the others; saved with a
+    /// simulator's state).
+    fn regime(&self) -> u8 {
+        0
+    }
+    /// Sets the method a switching stepper uses from the next `init` on.
+    fn set_regime(&mut self, _regime: u8) {}
 }
 
 /// Classic 4th-order Runge–Kutta with fixed step `h`; dense output by cubic Hermite
@@ -270,7 +283,14 @@ pub struct DormandPrince {
     pub n_accepted: usize,
     /// Rejected steps so far.
     pub n_rejected: usize,
+    /// Accepted steps in a row at the stability boundary (h·ρ > 3.25), and steps since one
+    /// was: Hairer's stiffness test (DOPRI5's IASTI, NONSTI).
+    at_boundary: usize,
+    off_boundary: usize,
 }
+
+/// Steps in a row at DP5's stability boundary after which a run counts as stiff (DOPRI5).
+const STIFF_STEPS: usize = 15;
 
 impl DormandPrince {
     /// Integrator for systems of dimension `n` with tolerances `rtol`, `atol`.
@@ -294,7 +314,16 @@ impl DormandPrince {
             n_rhs: 0,
             n_accepted: 0,
             n_rejected: 0,
+            at_boundary: 0,
+            off_boundary: 0,
         }
+    }
+
+    /// Whether the last steps were limited by stability, not accuracy: h·ρ > 3.25 (ρ ≈ the
+    /// spectral radius of ∂f/∂y, from the last two stages: ρ = ‖k₇ − k₆‖ / ‖y₁ − Y₆‖) on 15
+    /// accepted steps in a row (Hairer & Wanner, *Solving ODEs II*, §IV.2; DOPRI5's test).
+    pub fn stiff(&self) -> bool {
+        self.at_boundary >= STIFF_STEPS
     }
 
     fn scale(&self, a: f64, b: f64) -> f64 {
@@ -409,6 +438,26 @@ impl Stepper for DormandPrince {
                 continue;
             }
             if err <= 1.0 {
+                // Stiffness test on the accepted step (sums in sorted order, as the norm).
+                for i in 0..n {
+                    self.squares[i] = (k7[i] - k6[i]).powi(2);
+                }
+                self.squares.sort_unstable_by(f64::total_cmp);
+                let num: f64 = self.squares.iter().sum();
+                for i in 0..n {
+                    self.squares[i] = (self.y_new[i] - tmp[i]).powi(2);
+                }
+                self.squares.sort_unstable_by(f64::total_cmp);
+                let den: f64 = self.squares.iter().sum();
+                if den > 0.0 && h * (num / den).sqrt() > 3.25 {
+                    self.off_boundary = 0;
+                    self.at_boundary += 1;
+                } else {
+                    self.off_boundary += 1;
+                    if self.off_boundary >= 6 {
+                        self.at_boundary = 0;
+                    }
+                }
                 // Dense output coefficients, then accept.
                 for i in 0..n {
                     let dy = self.y_new[i] - y[i];
