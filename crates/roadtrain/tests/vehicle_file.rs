@@ -360,6 +360,15 @@ fn tyre_files_and_tyre_models() {
         e.contains("cornering_stiffness_n_per_rad: does not apply to model = \"magic_formula\""),
         "{e}"
     );
+    // So is an unbounded friction on a tyre that is not linear.
+    let e = error(&src.replace(
+        &format!(r#"tyre = "{tir}""#),
+        &format!(r#"tyre = {{ model = "magic_formula", file = "{tir}", friction = "none" }}"#),
+    ));
+    assert!(
+        e.contains("tyre.friction: does not apply to model = \"magic_formula\""),
+        "{e}"
+    );
     let e = error(&edit(
         "x_m = 9.30",
         0,

@@ -1,5 +1,6 @@
 //! Linear tyre: F_x = K_x·κ, F_y = C_α·tan α, the resultant bounded by the friction circle
-//! μF_z (scaled down along its own direction when it would exceed it).
+//! μF_z (scaled down along its own direction when it would exceed it) — or, stated in the
+//! vehicle file (`friction = "none"`), not bounded at all.
 
 use super::{SlipState, TyreForces, TyreModel};
 use crate::scalar::Scalar;
@@ -13,6 +14,8 @@ pub struct LinearTyre {
     pub longitudinal_stiffness: f64,
     /// Peak friction coefficient on the reference road \[-\].
     pub friction_coefficient: f64,
+    /// Whether μF_z bounds the force (`false`: linear at any slip).
+    pub friction_limited: bool,
 }
 
 impl TyreModel for LinearTyre {
@@ -22,7 +25,7 @@ impl TyreModel for LinearTyre {
         let fx = slip.slip_ratio * self.longitudinal_stiffness;
         let fy = slip.tan_slip_angle * self.cornering_stiffness;
         // The resultant only where it limits (its derivative is undefined at zero slip).
-        let (fx, fy) = if fx.re().hypot(fy.re()) > limit.re() {
+        let (fx, fy) = if self.friction_limited && fx.re().hypot(fy.re()) > limit.re() {
             let scale = limit / fx.hypot(fy);
             (fx * scale, fy * scale)
         } else {
@@ -43,8 +46,13 @@ impl TyreModel for LinearTyre {
         self.cornering_stiffness
     }
 
+    /// Unbounded friction reads as infinite: its friction use is 0.
     fn peak_friction(&self, _fz: f64) -> (f64, f64) {
-        (self.friction_coefficient, self.friction_coefficient)
+        if self.friction_limited {
+            (self.friction_coefficient, self.friction_coefficient)
+        } else {
+            (f64::INFINITY, f64::INFINITY)
+        }
     }
 }
 
@@ -56,6 +64,7 @@ mod tests {
         cornering_stiffness: 200_000.0,
         longitudinal_stiffness: 180_000.0,
         friction_coefficient: 0.8,
+        friction_limited: true,
     };
 
     #[test]
@@ -82,6 +91,22 @@ mod tests {
         assert!((f.longitudinal / f.lateral - ratio).abs() < 1e-12);
         let f = TYRE.forces(&s, 30_000.0, 0.5);
         assert!((f.longitudinal.hypot(f.lateral) - 0.4 * 30_000.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn without_a_friction_limit_the_force_stays_linear() {
+        // The slip of the friction-circle test, three times the friction force: unbounded,
+        // each component is its stiffness times its slip, and the friction use reads 0.
+        let free = LinearTyre {
+            friction_limited: false,
+            ..TYRE
+        };
+        let s = SlipState::steady(5.0, -3.0, 6.0, 0.1);
+        let f = free.forces(&s, 30_000.0, 1.0);
+        assert!((f.longitudinal - 180_000.0 * 0.2).abs() < 1e-6);
+        assert!((f.lateral - 200_000.0 * 0.6).abs() < 1e-6);
+        assert!(f.longitudinal.hypot(f.lateral) > 5.0 * 0.8 * 30_000.0);
+        assert_eq!(free.peak_friction(30_000.0), (f64::INFINITY, f64::INFINITY));
     }
 
     #[test]

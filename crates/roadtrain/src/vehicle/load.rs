@@ -901,7 +901,7 @@ fn validate_axle(p: &str, a: &AxleSpec, unit: usize, n_units: usize, len: f64, c
 
 fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
     let (allowed, model): (&[&str], &str) = match t.model {
-        TyreModelKind::Linear => (&["cornering", "longitudinal"], "linear"),
+        TyreModelKind::Linear => (&["cornering", "longitudinal", "unlimited"], "linear"),
         TyreModelKind::Brush => (&["cornering", "longitudinal", "brush"], "brush"),
         TyreModelKind::MagicFormula => (&["file", "scale"], "magic_formula"),
     };
@@ -920,6 +920,11 @@ fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
         ("brush", "load_exponent", t.load_exponent.is_some()),
         ("file", "file", t.file.is_some()),
         ("scale", "friction_scale", t.friction_scale != 1.0),
+        (
+            "unlimited",
+            "friction",
+            t.friction == super::spec::FrictionLimit::None,
+        ),
     ];
     for (kind, key, present) in given {
         if present && !allowed.contains(&kind) {
@@ -1028,6 +1033,7 @@ fn build_tyre(
                 cornering_stiffness: c,
                 longitudinal_stiffness: t.longitudinal_stiffness_n.unwrap_or(0.95 * c),
                 friction_coefficient: t.friction_coefficient,
+                friction_limited: t.friction != super::spec::FrictionLimit::None,
             })
         }
         TyreModelKind::Brush => {
@@ -1135,6 +1141,7 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
                     cornering_stiffness: 0.0,
                     longitudinal_stiffness: 0.0,
                     friction_coefficient: 0.0,
+                    friction_limited: true,
                 }),
                 wheel: WheelData {
                     rolling_radius: 0.5,

@@ -245,6 +245,18 @@ pub enum TyreModelKind {
     MagicFormula,
 }
 
+/// Whether a tyre's force is bounded by friction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FrictionLimit {
+    /// The force is bounded by the tyre's friction (the friction circle μF_z of a linear tyre).
+    #[default]
+    Limited,
+    /// No bound: the linear tyre's force grows with slip without end, as in the linear
+    /// single-track models of the literature (linear tyres only).
+    None,
+}
+
 /// The `tyre` key of an axle: a `.tir` file name (Magic Formula with default wheel data) or a
 /// table of parameters.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -309,6 +321,10 @@ pub struct TyreSpec {
     /// Linear / brush: peak friction coefficient on the vehicle file's road \[-\] (default 0.8).
     #[serde(default = "default_friction")]
     pub friction_coefficient: f64,
+    /// Linear: `"limited"` (default) bounds the force by μF_z; `"none"` leaves it linear at
+    /// any slip.
+    #[serde(default)]
+    pub friction: FrictionLimit,
     /// Brush: load at which the stiffnesses are given \[N\] (default: the static tyre load).
     #[serde(default)]
     pub nominal_load_n: Option<f64>,
@@ -351,6 +367,7 @@ impl TyreSpec {
             cornering_stiffness_n_per_rad: None,
             longitudinal_stiffness_n: None,
             friction_coefficient: default_friction(),
+            friction: FrictionLimit::Limited,
             nominal_load_n: None,
             load_exponent: None,
             friction_scale: 1.0,
