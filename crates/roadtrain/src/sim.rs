@@ -6,6 +6,7 @@
 //! deflections (u, v) of every wheel (relaxation), and the lagged load of every axle and its
 //! side transfer (`loads.rs`). The right-hand side is [`Model::rhs`]; it allocates nothing.
 
+use crate::aero::add_drag;
 use crate::chain::{lift, zero, Motion, Pose, Vec2, MAX_DOF, MAX_UNITS, V2};
 use crate::drive::{spin_acceleration, BrakeApplication, Driveline};
 use crate::driver::{
@@ -16,6 +17,7 @@ use crate::forces::{WheelForces, WheelInputs};
 use crate::integrate::{
     locate_root, Auto, DormandPrince, OdeSystem, Rk4, Rosenbrock, StepError, Stepper,
 };
+pub use crate::loads::LoadSolve;
 use crate::loads::{LoadTransfer, UnitForces};
 use crate::scalar::Scalar;
 use crate::trajectory::{Column, Event, StopReason, Trajectory};
@@ -72,39 +74,6 @@ impl Default for Method {
     }
 }
 
-/// How the normal loads follow the motion (the algebraic loop, `docs/model.md`, "Normal loads").
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum LoadSolve {
-    /// Static loads only: no transfer.
-    Static,
-    /// Each axle's load and side transfer are state variables that follow the quasi-static
-    /// values through a first-order lag of `time_constant` \[s\]; the tyres see the lagged
-    /// loads improved by `corrections` fixed-point passes (0: the lagged loads themselves).
-    Lagged {
-        /// Time constant \[s\].
-        time_constant: f64,
-        /// Fixed-point passes from the lagged loads in each evaluation.
-        corrections: usize,
-    },
-    /// Fixed-point iteration inside every right-hand-side evaluation until the loads change
-    /// by less than `tolerance` \[N\] (at most 100 passes): the reference the lag is tested
-    /// against.
-    Iterated {
-        /// Convergence tolerance on every axle load and transfer \[N\].
-        tolerance: f64,
-    },
-}
-
-impl Default for LoadSolve {
-    /// Lagged with τ = 20 ms and one correction pass.
-    fn default() -> Self {
-        LoadSolve::Lagged {
-            time_constant: 0.02,
-            corrections: 1,
-        }
-    }
-}
-
 /// What drives the vehicle.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Inputs {
@@ -150,8 +119,8 @@ pub struct Settings {
     pub stop_speed: f64,
     /// Road friction scale applied to every tyre's friction coefficient \[-\].
     pub friction_scale: f64,
-    /// Normal-load model.
-    pub loads: LoadSolve,
+    /// Normal-load model; `None`: the vehicle file's `loads`, else [`LoadSolve::default`].
+    pub loads: Option<LoadSolve>,
     /// End the run at the first wheel lift (otherwise it is recorded as an event).
     pub stop_on_wheel_lift: bool,
     /// Integration steps after which the run ends as [`StopReason::Budget`]: a stiff or
@@ -176,7 +145,7 @@ impl Settings {
             jackknife_limit: std::f64::consts::FRAC_PI_2,
             stop_speed: 0.1,
             friction_scale: 1.0,
-            loads: LoadSolve::default(),
+            loads: None,
             stop_on_wheel_lift: false,
             step_budget: 500_000,
         }
@@ -463,7 +432,10 @@ impl<T: Scalar> Model<T> {
             wheels: WheelForces::new(combination),
             steer_input: inputs.steer.clone(),
             speed: inputs.speed,
-            load_solve: settings.loads,
+            load_solve: settings
+                .loads
+                .or(combination.load_model)
+                .unwrap_or_default(),
             total_mass: combination.total_mass(),
             brakes,
             input_time_limit: f64::INFINITY,
@@ -738,6 +710,7 @@ impl<T: Scalar> Model<T> {
             &mut self.loads,
             &mut self.deflection_rate,
         );
+        add_drag(&self.combination, &self.pose, &self.motion, &mut self.loads);
         self.dynamics
             .generalised_forces(&self.pose, &self.loads, &mut self.q);
         let q = self.q;
@@ -1491,7 +1464,7 @@ impl Core {
         let l = model.layout;
         let events = Events {
             n,
-            n_axles: if matches!(settings.loads, LoadSolve::Lagged { .. }) {
+            n_axles: if matches!(model.load_solve, LoadSolve::Lagged { .. }) {
                 labels.len()
             } else {
                 0

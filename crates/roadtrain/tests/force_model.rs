@@ -6,7 +6,7 @@ use roadtrain::driver::{SpeedControl, SpeedController, SteerInput};
 use roadtrain::loads::GRAVITY;
 use roadtrain::sim::{simulate, Inputs, LoadSolve, Settings};
 use roadtrain::trajectory::{StopReason, Trajectory};
-use roadtrain::vehicle::{from_toml, presets, Combination};
+use roadtrain::vehicle::{from_toml, from_toml_with, presets, Combination};
 
 fn ems() -> Combination {
     presets::load(presets::DEFAULT).unwrap().unwrap()
@@ -411,7 +411,7 @@ fn lagged_loads_stay_within_a_tenth_of_a_percent_of_the_iterated_solution() {
     );
     let lagged = simulate(&c, &inputs, &Settings::new(10.0));
     let mut s = Settings::new(10.0);
-    s.loads = LoadSolve::Iterated { tolerance: 1e-4 };
+    s.loads = Some(LoadSolve::Iterated { tolerance: 1e-4 });
     let iterated = simulate(&c, &inputs, &s);
     let peak = |t: &Trajectory, col: &str| t.get(col).iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for col in [
@@ -431,9 +431,35 @@ fn lagged_loads_stay_within_a_tenth_of_a_percent_of_the_iterated_solution() {
         assert!((a / b - 1.0).abs() < 1e-3, "{col}: {a} vs {b}");
     }
     // The transfer matters: static loads are a percent off.
-    s.loads = LoadSolve::Static;
+    s.loads = Some(LoadSolve::Static);
     let fixed = simulate(&c, &inputs, &s);
     assert!((peak(&fixed, "phi2_rad") / peak(&iterated, "phi2_rad") - 1.0).abs() > 3e-3);
+    // The vehicle file can ask for either model itself (`loads`): the same runs, bit for bit;
+    // a run setting still overrides it.
+    let text = presets::find(presets::DEFAULT).unwrap().toml;
+    let with = |table: &str| {
+        from_toml_with(
+            &text.replacen("[[units]]", &format!("loads = {table}\n\n[[units]]"), 1),
+            "ems.toml",
+            &|f| {
+                presets::tyre_file(f)
+                    .map(str::to_string)
+                    .ok_or_else(|| f.to_string())
+            },
+        )
+        .unwrap()
+    };
+    let by_file = simulate(
+        &with(r#"{ model = "iterated", tolerance_n = 1e-4 }"#),
+        &inputs,
+        &Settings::new(10.0),
+    );
+    assert_eq!(by_file, iterated);
+    let static_file = with(r#"{ model = "static" }"#);
+    assert_eq!(simulate(&static_file, &inputs, &Settings::new(10.0)), fixed);
+    let mut lag = Settings::new(10.0);
+    lag.loads = Some(LoadSolve::default());
+    assert_eq!(simulate(&static_file, &inputs, &lag), lagged);
 }
 
 #[test]

@@ -421,3 +421,39 @@ fn roll_data_is_validated() {
     let e = error(&soft);
     assert!(e.contains("would roll over standing still"), "{e}");
 }
+
+#[test]
+fn the_load_model_is_checked_like_any_table() {
+    let with =
+        |table: &str| BASE.replacen("[[units]]", &format!("loads = {table}\n\n[[units]]"), 1);
+    let c = from_toml(
+        &with(r#"{ model = "lagged", time_constant_s = 0.05 }"#),
+        "v.toml",
+    )
+    .unwrap();
+    assert_eq!(
+        c.load_model,
+        Some(roadtrain::loads::LoadSolve::Lagged {
+            time_constant: 0.05,
+            corrections: 1
+        })
+    );
+    for (table, rule) in [
+        (
+            r#"{ model = "static", tolerance_n = 1.0 }"#,
+            "loads.tolerance_n: does not apply to model = \"static\"",
+        ),
+        (
+            r#"{ model = "lagged", time_constant_s = -1.0 }"#,
+            "loads.time_constant_s = -1: the load lag's time constant must be positive",
+        ),
+        (
+            r#"{ model = "lagged", corrections = 50 }"#,
+            "loads.corrections = 50: at most 10 correction passes",
+        ),
+        (r#"{ model = "quasi" }"#, "unknown variant `quasi`"),
+    ] {
+        let e = error(&with(table));
+        assert!(e.contains(rule), "{table}: {e}");
+    }
+}

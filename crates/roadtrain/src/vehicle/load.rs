@@ -14,13 +14,14 @@ use toml::de::{DeTable, DeValue};
 use std::collections::BTreeMap;
 
 use super::spec::{
-    AxleSpec, CouplingSpec, SteeringKind, TyreLayout, TyreModelKind, TyreSpec, VehicleSpec,
+    AxleSpec, CouplingSpec, LoadModelKind, LoadsSpec, SteeringKind, TyreLayout, TyreModelKind,
+    TyreSpec, VehicleSpec,
 };
 use super::{
-    Axle, Body, Combination, Coupling, SelfSteering, Side, Steering, Unit, Wheel, WheelData,
+    Aero, Axle, Body, Combination, Coupling, SelfSteering, Side, Steering, Unit, Wheel, WheelData,
 };
 use crate::chain::MAX_UNITS;
-use crate::loads::{static_loads, LoadTransfer, UnitStatics};
+use crate::loads::{static_loads, LoadSolve, LoadTransfer, UnitStatics};
 use crate::number::short;
 use crate::tyre::{BrushTyre, LinearTyre, MagicFormula, Tyre};
 
@@ -327,9 +328,79 @@ impl Checker<'_> {
     }
 }
 
+/// The run setting a validated `loads` table stands for.
+fn load_model_of(l: LoadsSpec) -> LoadSolve {
+    match l.model {
+        LoadModelKind::Static => LoadSolve::Static,
+        LoadModelKind::Lagged => LoadSolve::Lagged {
+            time_constant: l.time_constant_s.unwrap_or(0.02),
+            corrections: l.corrections.unwrap_or(1),
+        },
+        LoadModelKind::Iterated => LoadSolve::Iterated {
+            tolerance: l.tolerance_n.unwrap_or(1e-3),
+        },
+    }
+}
+
+/// The `loads` table: each key only with the model it belongs to, values in range.
+fn validate_loads(l: &LoadsSpec, ctx: &mut Checker) {
+    let model = match l.model {
+        LoadModelKind::Static => "static",
+        LoadModelKind::Lagged => "lagged",
+        LoadModelKind::Iterated => "iterated",
+    };
+    for (key, present, owner) in [
+        (
+            "time_constant_s",
+            l.time_constant_s.is_some(),
+            LoadModelKind::Lagged,
+        ),
+        (
+            "corrections",
+            l.corrections.is_some(),
+            LoadModelKind::Lagged,
+        ),
+        (
+            "tolerance_n",
+            l.tolerance_n.is_some(),
+            LoadModelKind::Iterated,
+        ),
+    ] {
+        if present && l.model != owner {
+            ctx.fail(
+                &format!("loads.{key}"),
+                format!(": does not apply to model = \"{model}\""),
+            );
+        }
+    }
+    if let Some(tau) = l.time_constant_s {
+        ctx.positive("loads.time_constant_s", tau, "the load lag's time constant");
+        ctx.plausible(
+            "loads.time_constant_s",
+            tau,
+            "the load lag's time constant",
+            plausible((1e-4, 10.0), (0.005, 0.2), "s"),
+        );
+    }
+    if let Some(k) = l.corrections {
+        if k > 10 {
+            ctx.fail(
+                "loads.corrections",
+                format!(" = {k}: at most 10 correction passes"),
+            );
+        }
+    }
+    if let Some(tol) = l.tolerance_n {
+        ctx.positive("loads.tolerance_n", tol, "the load tolerance");
+    }
+}
+
 fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
     if spec.name.trim().is_empty() {
         ctx.fail("name", " = \"\": the vehicle needs a name".into());
+    }
+    if let Some(l) = &spec.loads {
+        validate_loads(l, ctx);
     }
     if spec.units.is_empty() {
         ctx.fail("units", ": a combination needs at least one unit".into());
@@ -372,6 +443,30 @@ fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
         );
         let len = u.body.length_m;
         ctx.on_body(&format!("{p}.cog_x_m"), u.cog_x_m, len, "centre of gravity");
+        if let Some(a) = &u.aero {
+            ctx.positive(
+                &format!("{p}.aero.drag_area_m2"),
+                a.drag_area_m2,
+                "the drag area",
+            );
+            ctx.plausible(
+                &format!("{p}.aero.drag_area_m2"),
+                a.drag_area_m2,
+                "the drag area",
+                plausible((0.0, 50.0), (0.5, 12.0), "m²"),
+            );
+            ctx.on_body(
+                &format!("{p}.aero.x_m"),
+                a.x_m,
+                len,
+                "point of action of the drag",
+            );
+            ctx.positive(
+                &format!("{p}.aero.air_density_kg_m3"),
+                a.air_density_kg_m3,
+                "the air density",
+            );
+        }
 
         validate_couplings(spec, i, ctx);
         for (name, c) in [
@@ -1177,6 +1272,10 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
             front_coupling: front,
             rear_coupling: rear,
             axles,
+            aero: u.aero.map(|a| Aero {
+                coefficient: 0.5 * a.air_density_kg_m3 * a.drag_area_m2,
+                x: cog - a.x_m,
+            }),
         });
     }
     let loads = match static_loads(&statics) {
@@ -1280,12 +1379,14 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
         return Err(());
     }
     let wheels = wheels_of(&units);
+    let load_model = spec.loads.map(load_model_of);
     let combination = Combination {
         name: spec.name.clone(),
         description: spec.description.clone(),
         units,
         wheels,
         spec,
+        load_model,
         warnings: Vec::new(),
     };
     if let Err(e) = LoadTransfer::new(&combination) {

@@ -30,6 +30,8 @@ pub struct Combination {
     pub wheels: Vec<Wheel>,
     /// The file this combination came from, as read.
     pub spec: VehicleSpec,
+    /// The normal-load model the file asks for (its `loads` table), if it does.
+    pub load_model: Option<crate::loads::LoadSolve>,
     /// What the loader found unusual but possible (docs/vehicle-format.md, "Plausibility").
     pub warnings: Vec<load::VehicleError>,
 }
@@ -53,6 +55,18 @@ pub struct Unit {
     pub rear_coupling: Option<Coupling>,
     /// Axles of the unit, front to rear.
     pub axles: Vec<Axle>,
+    /// Aerodynamic drag, if the vehicle file gives it.
+    pub aero: Option<Aero>,
+}
+
+/// Aerodynamic drag of a unit: F_x = −k·u|u| along the unit's axis at station `x`, with u the
+/// forward speed of that point and k = ½ ρ C_d A.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aero {
+    /// k = ½ ρ C_d A \[kg/m\].
+    pub coefficient: f64,
+    /// Station relative to the centre of gravity, forward positive \[m\].
+    pub x: f64,
 }
 
 /// Rectangular body outline, stations relative to the unit's centre of gravity.

@@ -20,8 +20,41 @@ pub struct VehicleSpec {
     /// errors. Finiteness, signs and geometry are checked as always.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub idealised: bool,
+    /// How the normal loads follow the motion (default: lagged, τ = 20 ms).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub loads: Option<LoadsSpec>,
     /// Units from the front (towing unit) to the rear.
     pub units: Vec<UnitSpec>,
+}
+
+/// The normal-load model of a vehicle file (`docs/model.md`, "Normal loads").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadsSpec {
+    /// `static` (no transfer), `lagged` (first-order lag to the quasi-static loads) or
+    /// `iterated` (the quasi-static loads solved in every evaluation).
+    pub model: LoadModelKind,
+    /// Lagged: time constant \[s\] (default 0.02).
+    #[serde(default)]
+    pub time_constant_s: Option<f64>,
+    /// Lagged: fixed-point passes from the lagged loads in each evaluation (default 1).
+    #[serde(default)]
+    pub corrections: Option<usize>,
+    /// Iterated: convergence tolerance on every axle load and transfer \[N\] (default 0.001).
+    #[serde(default)]
+    pub tolerance_n: Option<f64>,
+}
+
+/// Normal-load model names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LoadModelKind {
+    /// Static loads only.
+    Static,
+    /// State variables lagging the quasi-static loads.
+    Lagged,
+    /// Quasi-static loads by fixed-point iteration.
+    Iterated,
 }
 
 /// One rigid unit of the chain: truck, tractor, dolly, semitrailer, trailer.
@@ -48,6 +81,29 @@ pub struct UnitSpec {
     pub rear_coupling: Option<CouplingSpec>,
     /// Axles, in any order.
     pub axles: Vec<AxleSpec>,
+    /// Aerodynamic drag on the unit (none if absent).
+    #[serde(default)]
+    pub aero: Option<AeroSpec>,
+}
+
+/// Aerodynamic drag of a unit: F = ½ ρ C_d A u|u| against the unit's forward air speed u (still
+/// air) at a station on its centreline.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AeroSpec {
+    /// Drag area C_d·A \[m²\].
+    pub drag_area_m2: f64,
+    /// Station where the drag acts \[m\], rearward from the body front (default 0: the front
+    /// face).
+    #[serde(default)]
+    pub x_m: f64,
+    /// Air density \[kg/m³\] (default 1.225, the ISA sea-level value).
+    #[serde(default = "default_air_density")]
+    pub air_density_kg_m3: f64,
+}
+
+fn default_air_density() -> f64 {
+    1.225
 }
 
 /// Rectangular plan-view outline of a unit's body.
