@@ -431,7 +431,10 @@ impl<T: Scalar> Model<T> {
             dynamics: Dynamics::of(combination),
             wheels: WheelForces::new(combination),
             steer_input: inputs.steer.clone(),
-            speed: inputs.speed,
+            speed: match combination.speed_law {
+                Some(law) => inputs.speed.with_law(law),
+                None => inputs.speed,
+            },
             load_solve: settings
                 .loads
                 .or(combination.load_model)
@@ -848,12 +851,15 @@ impl<T: Scalar> Model<T> {
         let dl = &self.driveline;
         for (h, hub) in dl.hubs.iter().enumerate() {
             // At F = 0 exactly both branches give 0; the traction side carries the derivative.
-            self.hub_drive[h] = if force >= 0.0 && hub.driven {
+            // With negative drive allowed, a braking demand is drive torque of the other sign.
+            let negative_drive = self.speed.negative_drive;
+            self.hub_drive[h] = if (force >= 0.0 || negative_drive) && hub.driven {
                 force * hub.radius / dl.n_driven as f64
             } else {
                 T::of(0.0)
             };
-            let mut brake = if force < 0.0 && hub.braked && dl.braked_load > 0.0 {
+            let mut brake = if force < 0.0 && !negative_drive && hub.braked && dl.braked_load > 0.0
+            {
                 -force * hub.radius * hub.static_load / dl.braked_load
             } else {
                 T::of(0.0)

@@ -9,5 +9,5 @@ pub mod steer;
 
 pub use follow::{DriverOutput, PathFollower, ReferencePoint};
 pub use path::{Path, PathPoint, MAX_WAYPOINTS};
-pub use speed::{SpeedControl, SpeedController};
+pub use speed::{SpeedControl, SpeedController, SpeedLaw};
 pub use steer::{PulseShape, SteerInput};

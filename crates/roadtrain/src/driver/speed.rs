@@ -25,7 +25,8 @@ pub enum SpeedControl {
 }
 
 /// PI speed controller: F = m_total·(k_p·e + k_i·∫e), e = target − v0, limited to
-/// ±`max_acceleration`·m_total, with the integral frozen while the limit holds (anti-windup).
+/// ±`max_acceleration`·m_total (or ±`max_force`), with the integral frozen while the limit
+/// holds (anti-windup). A P controller is k_i = 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpeedController {
     /// Mode.
@@ -36,16 +37,51 @@ pub struct SpeedController {
     pub ki: f64,
     /// Force limit as an acceleration of the whole mass \[m/s²\].
     pub max_acceleration: f64,
+    /// Force limit \[N\], instead of `max_acceleration` when given.
+    pub max_force: Option<f64>,
+    /// A negative demand is negative drive torque on the driven hubs (a peer's signed drive
+    /// force, engine braking) instead of service-brake torque on the braked hubs.
+    pub negative_drive: bool,
+}
+
+/// A vehicle's own speed-control law (the vehicle file's `speed_control`): replaces the
+/// controller's gains and limits in every run of that vehicle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedLaw {
+    /// Proportional gain \[1/s\].
+    pub kp: f64,
+    /// Integral gain \[1/s²\] (0: a P controller).
+    pub ki: f64,
+    /// Force limit as an acceleration of the whole mass \[m/s²\].
+    pub max_acceleration: f64,
+    /// Force limit \[N\], instead of `max_acceleration` when given.
+    pub max_force: Option<f64>,
+    /// Negative demand as negative drive torque.
+    pub negative_drive: bool,
 }
 
 impl SpeedController {
-    /// Default gains: k_p = 2 /s, k_i = 1 /s², limit 2 m/s².
+    /// Default gains: k_p = 2 /s, k_i = 1 /s², limit 2 m/s²; braking by the service brakes.
     pub fn new(control: SpeedControl) -> Self {
         SpeedController {
             control,
             kp: 2.0,
             ki: 1.0,
             max_acceleration: 2.0,
+            max_force: None,
+            negative_drive: false,
+        }
+    }
+
+    /// The controller with a vehicle's own law.
+    pub fn with_law(self, law: SpeedLaw) -> Self {
+        SpeedController {
+            kp: law.kp,
+            ki: law.ki,
+            max_acceleration: law.max_acceleration,
+            max_force: law.max_force,
+            negative_drive: law.negative_drive,
+            ..self
         }
     }
 
@@ -59,7 +95,7 @@ impl SpeedController {
         };
         let e = -v0 + target;
         let raw = (e * self.kp + integral * self.ki) * mass;
-        let limit = mass * self.max_acceleration;
+        let limit = self.max_force.unwrap_or(mass * self.max_acceleration);
         let force = raw.clamp(-limit, limit);
         let winding_up = (raw > limit && e > 0.0) || (raw < -limit && e < 0.0);
         (force, if winding_up { T::of(0.0) } else { e })

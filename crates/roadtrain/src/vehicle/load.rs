@@ -14,13 +14,14 @@ use toml::de::{DeTable, DeValue};
 use std::collections::BTreeMap;
 
 use super::spec::{
-    AxleSpec, CouplingSpec, LoadModelKind, LoadsSpec, SteeringKind, TyreLayout, TyreModelKind,
-    TyreSpec, VehicleSpec,
+    AxleSpec, CouplingSpec, LoadModelKind, LoadsSpec, SpeedControlSpec, SpeedLawKind, SteeringKind,
+    TyreLayout, TyreModelKind, TyreSpec, VehicleSpec,
 };
 use super::{
     Aero, Axle, Body, Combination, Coupling, SelfSteering, Side, Steering, Unit, Wheel, WheelData,
 };
 use crate::chain::MAX_UNITS;
+use crate::driver::SpeedLaw;
 use crate::loads::{static_loads, LoadSolve, LoadTransfer, UnitStatics};
 use crate::number::short;
 use crate::tyre::{BrushTyre, LinearTyre, MagicFormula, Tyre};
@@ -395,12 +396,44 @@ fn validate_loads(l: &LoadsSpec, ctx: &mut Checker) {
     }
 }
 
+/// The `speed_control` table: gains positive (k_i with `pi` only), one force limit.
+fn validate_speed_control(s: &SpeedControlSpec, ctx: &mut Checker) {
+    if let Some(kp) = s.kp_1_s {
+        ctx.positive("speed_control.kp_1_s", kp, "the proportional gain");
+    }
+    match (s.law, s.ki_1_s2) {
+        (SpeedLawKind::P, Some(_)) => ctx.fail(
+            "speed_control.ki_1_s2",
+            ": does not apply to law = \"p\" (a P controller has no integral)".into(),
+        ),
+        (SpeedLawKind::Pi, Some(ki)) => {
+            ctx.non_negative("speed_control.ki_1_s2", ki, "the integral gain")
+        }
+        _ => {}
+    }
+    if let (Some(_), Some(_)) = (s.max_acceleration_m_s2, s.max_force_n) {
+        ctx.fail(
+            "speed_control.max_force_n",
+            ": give one force limit, max_acceleration_m_s2 or max_force_n".into(),
+        );
+    }
+    if let Some(a) = s.max_acceleration_m_s2 {
+        ctx.positive("speed_control.max_acceleration_m_s2", a, "the force limit");
+    }
+    if let Some(f) = s.max_force_n {
+        ctx.positive("speed_control.max_force_n", f, "the force limit");
+    }
+}
+
 fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
     if spec.name.trim().is_empty() {
         ctx.fail("name", " = \"\": the vehicle needs a name".into());
     }
     if let Some(l) = &spec.loads {
         validate_loads(l, ctx);
+    }
+    if let Some(sc) = &spec.speed_control {
+        validate_speed_control(sc, ctx);
     }
     if spec.units.is_empty() {
         ctx.fail("units", ": a combination needs at least one unit".into());
@@ -1380,6 +1413,16 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
     }
     let wheels = wheels_of(&units);
     let load_model = spec.loads.map(load_model_of);
+    let speed_law = spec.speed_control.map(|s| SpeedLaw {
+        kp: s.kp_1_s.unwrap_or(2.0),
+        ki: match s.law {
+            SpeedLawKind::Pi => s.ki_1_s2.unwrap_or(1.0),
+            SpeedLawKind::P => 0.0,
+        },
+        max_acceleration: s.max_acceleration_m_s2.unwrap_or(2.0),
+        max_force: s.max_force_n,
+        negative_drive: s.negative_drive,
+    });
     let combination = Combination {
         name: spec.name.clone(),
         description: spec.description.clone(),
@@ -1387,6 +1430,7 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
         wheels,
         spec,
         load_model,
+        speed_law,
         warnings: Vec::new(),
     };
     if let Err(e) = LoadTransfer::new(&combination) {

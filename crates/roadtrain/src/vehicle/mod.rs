@@ -32,6 +32,8 @@ pub struct Combination {
     pub spec: VehicleSpec,
     /// The normal-load model the file asks for (its `loads` table), if it does.
     pub load_model: Option<crate::loads::LoadSolve>,
+    /// The speed-control law the file gives (its `speed_control` table), if it does.
+    pub speed_law: Option<crate::driver::SpeedLaw>,
     /// What the loader found unusual but possible (docs/vehicle-format.md, "Plausibility").
     pub warnings: Vec<load::VehicleError>,
 }

@@ -23,6 +23,9 @@ pub struct VehicleSpec {
     /// How the normal loads follow the motion (default: lagged, τ = 20 ms).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub loads: Option<LoadsSpec>,
+    /// The speed controller's law, gains and limits (default: PI, 2 /s, 1 /s², 2 m/s²).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed_control: Option<SpeedControlSpec>,
     /// Units from the front (towing unit) to the rear.
     pub units: Vec<UnitSpec>,
 }
@@ -43,6 +46,42 @@ pub struct LoadsSpec {
     /// Iterated: convergence tolerance on every axle load and transfer \[N\] (default 0.001).
     #[serde(default)]
     pub tolerance_n: Option<f64>,
+}
+
+/// The speed controller of a vehicle file (`docs/vehicle-format.md`, "Top level").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedControlSpec {
+    /// `pi` (default) or `p`.
+    #[serde(default)]
+    pub law: SpeedLawKind,
+    /// Proportional gain \[1/s\]: force k_p·m·e (default 2).
+    #[serde(default)]
+    pub kp_1_s: Option<f64>,
+    /// Integral gain \[1/s²\] (`pi` only; default 1).
+    #[serde(default)]
+    pub ki_1_s2: Option<f64>,
+    /// Force limit as an acceleration of the whole mass \[m/s²\] (default 2).
+    #[serde(default)]
+    pub max_acceleration_m_s2: Option<f64>,
+    /// Force limit \[N\], instead of `max_acceleration_m_s2`.
+    #[serde(default)]
+    pub max_force_n: Option<f64>,
+    /// Negative demand as negative drive torque on the driven axles (default false: the
+    /// service brakes take it).
+    #[serde(default)]
+    pub negative_drive: bool,
+}
+
+/// Speed-control law names.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpeedLawKind {
+    /// Proportional–integral.
+    #[default]
+    Pi,
+    /// Proportional only.
+    P,
 }
 
 /// Normal-load model names.
