@@ -457,3 +457,47 @@ fn the_load_model_is_checked_like_any_table() {
         assert!(e.contains(rule), "{table}: {e}");
     }
 }
+
+#[test]
+fn static_axle_loads_can_be_given_instead_of_derived() {
+    // BASE's three axles with loads of our choosing (a peer's identified values), 392.4 kN
+    // in all as the weights: they are taken as given.
+    let given = [68_000.0, 110_000.0, 214_400.0];
+    let mut src = BASE.to_string();
+    for (anchor, n) in ["x_m = 1.45", "x_m = 5.25", "x_m = 9.30"].iter().zip(given) {
+        src = src.replacen(anchor, &format!("{anchor}\nstatic_load_n = {n}"), 1);
+    }
+    let c = from_toml(&src, "v.toml").unwrap();
+    let loads: Vec<f64> = c
+        .units
+        .iter()
+        .flat_map(|u| &u.axles)
+        .map(|a| a.static_load)
+        .collect();
+    assert_eq!(loads, given);
+    assert!(
+        c.warnings
+            .iter()
+            .all(|w| !w.to_string().contains("static axle loads")),
+        "{:?}",
+        c.warnings
+    );
+    // Loads that do not add up to the weights are kept, with a warning that says by how much.
+    let heavy = src.replacen("static_load_n = 214400", "static_load_n = 250000", 1);
+    let c = from_toml(&heavy, "v.toml").unwrap();
+    let w: Vec<String> = c.warnings.iter().map(|w| w.to_string()).collect();
+    assert!(
+        w.iter()
+            .any(|w| w.contains("sum to 428.00 kN, the weights to 392.40 kN (+9.1 %)")),
+        "{w:?}"
+    );
+    // Some axles but not all: refused, naming the first missing one.
+    let partial = BASE.replacen("x_m = 1.45", "x_m = 1.45\nstatic_load_n = 68000.0", 1);
+    let e = error(&partial);
+    assert!(
+        e.contains(
+            "units[0].axles[1].static_load_n: missing: give every axle's static load, or none"
+        ),
+        "{e}"
+    );
+}

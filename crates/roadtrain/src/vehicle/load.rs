@@ -22,7 +22,7 @@ use super::{
 };
 use crate::chain::MAX_UNITS;
 use crate::driver::SpeedLaw;
-use crate::loads::{static_loads, LoadSolve, LoadTransfer, UnitStatics};
+use crate::loads::{static_loads, LoadSolve, LoadTransfer, UnitStatics, GRAVITY};
 use crate::number::short;
 use crate::tyre::{BrushTyre, LinearTyre, MagicFormula, Tyre};
 
@@ -425,6 +425,32 @@ fn validate_speed_control(s: &SpeedControlSpec, ctx: &mut Checker) {
     }
 }
 
+/// Static axle loads given directly: on every axle or on none, each positive.
+fn validate_given_loads(spec: &VehicleSpec, ctx: &mut Checker) {
+    let axles = || {
+        spec.units.iter().enumerate().flat_map(|(i, u)| {
+            u.axles.iter().enumerate().map(move |(k, a)| {
+                (
+                    format!("units[{i}].axles[{k}].static_load_n"),
+                    a.static_load_n,
+                )
+            })
+        })
+    };
+    if axles().all(|(_, n)| n.is_none()) {
+        return;
+    }
+    for (path, n) in axles() {
+        match n {
+            Some(n) => ctx.positive(&path, n, "the static axle load"),
+            None => ctx.fail(
+                &path,
+                ": missing: give every axle's static load, or none (then statics decide)".into(),
+            ),
+        }
+    }
+}
+
 fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
     if spec.name.trim().is_empty() {
         ctx.fail("name", " = \"\": the vehicle needs a name".into());
@@ -435,6 +461,7 @@ fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
     if let Some(sc) = &spec.speed_control {
         validate_speed_control(sc, ctx);
     }
+    validate_given_loads(spec, ctx);
     if spec.units.is_empty() {
         ctx.fail("units", ": a combination needs at least one unit".into());
     }
@@ -1321,6 +1348,25 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
             return Err(());
         }
     };
+    // Loads given directly need not balance the weights (a peer's identified values): say so.
+    let given: f64 = spec
+        .units
+        .iter()
+        .flat_map(|u| &u.axles)
+        .filter_map(|a| a.static_load_n)
+        .sum();
+    let weight: f64 = spec.units.iter().map(|u| u.mass_kg).sum::<f64>() * GRAVITY;
+    if given > 0.0 && (given / weight - 1.0).abs() > 0.005 {
+        ctx.warn(
+            "units",
+            format!(
+                ": the given static axle loads sum to {:.2} kN, the weights to {:.2} kN ({:+.1} %); the tyres carry the given loads",
+                given / 1e3,
+                weight / 1e3,
+                100.0 * (given / weight - 1.0)
+            ),
+        );
+    }
     // Tyres and steering laws need the static loads (brush nominal load, Ackermann wheelbase).
     let mut parsed = BTreeMap::new();
     let mut tyre_failed = false;
@@ -1329,7 +1375,9 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
         let unit = &mut units[i];
         for (slot, &k) in order.iter().enumerate() {
             let axle = &mut unit.axles[slot];
-            axle.static_load = loads.axle_loads[i][slot];
+            axle.static_load = u.axles[k]
+                .static_load_n
+                .unwrap_or(loads.axle_loads[i][slot]);
             let per_tyre = axle.static_load
                 / if axle.layout == TyreLayout::Dual {
                     4.0

@@ -308,6 +308,10 @@ pub struct AxleSpec {
     /// Relative share of the group's static load (default 1).
     #[serde(default)]
     pub load_share: Option<f64>,
+    /// The axle's static load \[N\], given instead of derived from the statics (every axle
+    /// of the file, or none).
+    #[serde(default)]
+    pub static_load_n: Option<f64>,
     /// Driven axle: open or locked differential (default open).
     #[serde(default)]
     pub differential: Differential,
