@@ -172,24 +172,12 @@ impl Stepper for Rk4 {
     }
 
     fn dense(&self, t: f64, out: &mut [f64]) {
-        let h = self.t - self.t_prev;
-        if h == 0.0 {
-            out.copy_from_slice(&self.y);
-            return;
-        }
-        let s = (t - self.t_prev) / h;
-        let (h00, h10, h01, h11) = (
-            (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s),
-            s * (1.0 - s) * (1.0 - s),
-            s * s * (3.0 - 2.0 * s),
-            s * s * (s - 1.0),
+        hermite(
+            (self.t_prev, &self.y_prev, &self.f_prev),
+            (self.t, &self.y, &self.f),
+            t,
+            out,
         );
-        for i in 0..out.len() {
-            out[i] = h00 * self.y_prev[i]
-                + h10 * h * self.f_prev[i]
-                + h01 * self.y[i]
-                + h11 * h * self.f[i];
-        }
     }
 
     fn n_rhs(&self) -> usize {
@@ -245,6 +233,27 @@ const D4: f64 = -10690763975.0 / 1880347072.0;
 const D5: f64 = 701980252875.0 / 199316789632.0;
 const D6: f64 = -1453857185.0 / 822651844.0;
 const D7: f64 = 69997945.0 / 29380423.0;
+
+/// The cubic Hermite interpolant at `t` of a step from (t₀, y₀, f₀) to (t₁, y₁, f₁), the
+/// dense output of RK4 and ROS34PW2 (3rd order); y₁ at a step of zero length.
+fn hermite(
+    (t0, y0, f0): (f64, &[f64], &[f64]),
+    (t1, y1, f1): (f64, &[f64], &[f64]),
+    t: f64,
+    out: &mut [f64],
+) {
+    let h = t1 - t0;
+    if h == 0.0 {
+        out.copy_from_slice(y1);
+        return;
+    }
+    let s = (t - t0) / h;
+    let (h00, h10) = ((1.0 + 2.0 * s) * (1.0 - s).powi(2), s * (1.0 - s).powi(2));
+    let (h01, h11) = (s * s * (3.0 - 2.0 * s), s * s * (s - 1.0));
+    for i in 0..out.len() {
+        out[i] = h00 * y0[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i];
+    }
+}
 
 /// Root mean square of values whose squares are in `squares`, summed smallest first (the
 /// order of the components does not matter); reorders `squares`.

@@ -21,7 +21,7 @@
 // The coefficients as published, digit for digit.
 #![allow(clippy::excessive_precision)]
 
-use super::{rms, OdeSystem, StepError, Stepper};
+use super::{hermite, rms, OdeSystem, StepError, Stepper};
 
 /// Stages.
 const S: usize = 4;
@@ -472,21 +472,12 @@ impl Stepper for Rosenbrock {
     }
 
     fn dense(&self, t: f64, out: &mut [f64]) {
-        let h = self.t - self.t_prev;
-        if h == 0.0 {
-            out.copy_from_slice(&self.y);
-            return;
-        }
-        // Cubic Hermite on (y, f) at both ends.
-        let s = (t - self.t_prev) / h;
-        let (h00, h10) = ((1.0 + 2.0 * s) * (1.0 - s).powi(2), s * (1.0 - s).powi(2));
-        let (h01, h11) = (s * s * (3.0 - 2.0 * s), s * s * (s - 1.0));
-        for i in 0..out.len() {
-            out[i] = h00 * self.y_prev[i]
-                + h10 * h * self.f_prev[i]
-                + h01 * self.y[i]
-                + h11 * h * self.f[i];
-        }
+        hermite(
+            (self.t_prev, &self.y_prev, &self.f_prev),
+            (self.t, &self.y, &self.f),
+            t,
+            out,
+        );
     }
 
     fn n_rhs(&self) -> usize {
