@@ -10,7 +10,7 @@ use anyhow::{bail, Context, Result};
 use rayon::prelude::*;
 use roadtrain::linear;
 use roadtrain::stability::{
-    self, least_damped, linearise, steady_state, Linearisation, ModeShape, OperatingPoint,
+    self, least_damped, linearise, steady_state, Complex, Linearisation, ModeShape, OperatingPoint,
     SteadyState,
 };
 use roadtrain::vehicle::Combination;
@@ -49,6 +49,10 @@ pub struct Study {
     pub response_speed_kmh: f64,
     /// The linear model at that speed.
     pub response_model: Linearisation,
+    /// Its frequency response at the report's frequencies (0.05–3 Hz, 151 logarithmic
+    /// steps): (frequency \[Hz\], H of every output per radian of road-wheel angle), computed
+    /// once for the CSV and the plots.
+    pub response: Vec<(f64, Vec<Complex<f64>>)>,
     /// RWA(f) peak, CoG to CoG (last unit's over the first unit's): (frequency \[Hz\], value).
     pub rwa_peak: (f64, f64),
     /// RWA(f) peak referred to the steer axle, as the PBS test measures it (last unit's CoG
@@ -158,6 +162,11 @@ pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64, ay: f64) ->
         .with_context(at)?;
     let steady = steady_state(c, response_kmh / 3.6)
         .with_context(|| format!("the steady-state gains at {response_kmh} km/h"))?;
+    let response = frequencies()
+        .into_iter()
+        .map(|f| Ok((f, response_model.frequency_response(f)?)))
+        .collect::<std::result::Result<Vec<_>, roadtrain::stability::StabilityError>>()
+        .with_context(at)?;
     Ok(Study {
         lateral_acceleration: ay,
         speeds,
@@ -166,6 +175,7 @@ pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64, ay: f64) ->
         extrapolated_kmh,
         response_speed_kmh: response_kmh,
         response_model,
+        response,
         rwa_peak,
         rwa_peak_steer_axle,
         steady,
@@ -260,16 +270,15 @@ fn response_csv(s: &Study) -> Result<String> {
         let _ = write!(out, ",{base}_gain_{unit}_per_rad,{base}_phase_deg");
     }
     out.push_str(",rwa_ay,rwa_ay_steer_axle,rwa_yaw_rate\n");
-    for f in frequencies() {
-        let h = l.frequency_response(f)?;
+    for (f, h) in &s.response {
         let _ = write!(out, "{f}");
-        for z in &h {
+        for z in h {
             let _ = write!(out, ",{},{}", z.norm(), z.arg().to_degrees());
         }
         let steer = l
-            .rwa_steer_axle(f)?
+            .rwa_steer_axle_of(h)
             .map_or(String::new(), |v| v.to_string());
-        let _ = writeln!(out, ",{},{steer},{}", l.rwa(f)?, l.rwa_yaw(f)?);
+        let _ = writeln!(out, ",{},{steer},{}", l.rwa_of(h), l.rwa_yaw_of(h));
     }
     Ok(out)
 }
@@ -369,19 +378,17 @@ pub fn damping_svg(c: &Combination, s: &Study) -> String {
 /// RWA(f) of lateral acceleration and of yaw rate at the response speed.
 pub fn rwa_svg(s: &Study) -> Result<String> {
     let l = &s.response_model;
-    let f = frequencies();
-    let ay = f
+    let ay: Vec<(f64, f64)> = s.response.iter().map(|(f, h)| (*f, l.rwa_of(h))).collect();
+    let yaw: Vec<(f64, f64)> = s
+        .response
         .iter()
-        .map(|&f| Ok((f, l.rwa(f)?)))
-        .collect::<Result<Vec<_>>>()?;
-    let yaw = f
+        .map(|(f, h)| (*f, l.rwa_yaw_of(h)))
+        .collect();
+    let steer: Vec<(f64, f64)> = s
+        .response
         .iter()
-        .map(|&f| Ok((f, l.rwa_yaw(f)?)))
-        .collect::<Result<Vec<_>>>()?;
-    let steer = f
-        .iter()
-        .filter_map(|&f| l.rwa_steer_axle(f).transpose().map(|v| Ok((f, v?))))
-        .collect::<Result<Vec<_>>>()?;
+        .filter_map(|(f, h)| Some((*f, l.rwa_steer_axle_of(h)?)))
+        .collect();
     Ok(svg::line_chart(
         &format!(
             "Rearward amplification at {} km/h: peak {:.3} at {:.3} Hz (CoG to CoG)",

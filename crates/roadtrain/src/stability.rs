@@ -19,7 +19,9 @@
 //! (and one for δ) giving one column to rounding. [`linearise_by_differences`] takes it by
 //! central differences with one Richardson extrapolation instead, as a cross-check.
 
-use nalgebra::{Complex, DMatrix, DVector};
+/// Complex numbers of the frequency responses and eigenvalues (nalgebra's, re-exported).
+pub use nalgebra::Complex;
+use nalgebra::{DMatrix, DVector};
 
 use crate::driver::{SpeedControl, SteerInput};
 use crate::linear::{self, LinearError, Mode};
@@ -769,15 +771,23 @@ impl Linearisation {
     /// Rearward amplification of lateral acceleration RWA(f) = |H_ay,last| / |H_ay,first|
     /// (CoG of the last and the first unit, CoG to CoG; ISO 14791's frequency-response form).
     pub fn rwa(&self, f: f64) -> Result<f64, StabilityError> {
-        let h = self.frequency_response(f)?;
+        Ok(self.rwa_of(&self.frequency_response(f)?))
+    }
+
+    /// [`Linearisation::rwa`] from a response `h` already computed.
+    pub fn rwa_of(&self, h: &[Complex<f64>]) -> f64 {
         let n = self.n_units;
-        Ok(h[2 * n - 1].norm() / h[n].norm())
+        h[2 * n - 1].norm() / h[n].norm()
     }
 
     /// Rearward amplification of yaw rate |H_r,last| / |H_r,first| (ISO 14791's variant).
     pub fn rwa_yaw(&self, f: f64) -> Result<f64, StabilityError> {
-        let h = self.frequency_response(f)?;
-        Ok(h[self.n_units - 1].norm() / h[0].norm())
+        Ok(self.rwa_yaw_of(&self.frequency_response(f)?))
+    }
+
+    /// [`Linearisation::rwa_yaw`] from a response `h` already computed.
+    pub fn rwa_yaw_of(&self, h: &[Complex<f64>]) -> f64 {
+        h[self.n_units - 1].norm() / h[0].norm()
     }
 
     /// Rearward amplification referred to the steer axle, as the PBS test measures it:
@@ -785,11 +795,16 @@ impl Linearisation {
     /// frequency it equals [`Linearisation::rwa`] (every point turns alike); above, the steer
     /// axle leads the towing unit's CoG by x_s·ṙ, so the two ratios differ.
     pub fn rwa_steer_axle(&self, f: f64) -> Result<Option<f64>, StabilityError> {
-        let Some(k) = self.output("steer_axle_ay_m_s2") else {
+        if self.output("steer_axle_ay_m_s2").is_none() {
             return Ok(None);
-        };
-        let h = self.frequency_response(f)?;
-        Ok(Some(h[2 * self.n_units - 1].norm() / h[k].norm()))
+        }
+        Ok(self.rwa_steer_axle_of(&self.frequency_response(f)?))
+    }
+
+    /// [`Linearisation::rwa_steer_axle`] from a response `h` already computed.
+    pub fn rwa_steer_axle_of(&self, h: &[Complex<f64>]) -> Option<f64> {
+        let k = self.output("steer_axle_ay_m_s2")?;
+        Some(h[2 * self.n_units - 1].norm() / h[k].norm())
     }
 
     /// The peak of RWA(f) on [f_lo, f_hi] \[Hz\]: (frequency \[Hz\], RWA): a scan on 200
