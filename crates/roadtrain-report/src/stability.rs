@@ -154,11 +154,8 @@ pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64, ay: f64) ->
     let response_model = OperatingPoint::turn(c, response_kmh / 3.6, ay)
         .and_then(|p| linearise(c, p))
         .with_context(at)?;
-    let rwa_peak = response_model
-        .rwa_peak(RWA_RANGE_HZ.0, RWA_RANGE_HZ.1)
-        .with_context(at)?;
-    let rwa_peak_steer_axle = response_model
-        .rwa_peak_steer_axle(RWA_RANGE_HZ.0, RWA_RANGE_HZ.1)
+    let (rwa_peak, rwa_peak_steer_axle) = response_model
+        .rwa_peaks(RWA_RANGE_HZ.0, RWA_RANGE_HZ.1)
         .with_context(at)?;
     let steady = steady_state(c, response_kmh / 3.6)
         .with_context(|| format!("the steady-state gains at {response_kmh} km/h"))?;

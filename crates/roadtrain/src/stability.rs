@@ -670,14 +670,31 @@ fn peak_of(
     f_lo: f64,
     f_hi: f64,
 ) -> Result<(f64, f64), StabilityError> {
+    let grid = peak_grid(f_lo, f_hi);
+    let values = grid.iter().map(|&f| g(f)).collect::<Result<Vec<_>, _>>()?;
+    refine_peak(&grid, &values, g)
+}
+
+/// A peak of a frequency response: (frequency \[Hz\], value).
+pub type Peak = (f64, f64);
+
+/// The scan of [`peak_of`]: 201 logarithmically spaced frequencies on [f_lo, f_hi].
+fn peak_grid(f_lo: f64, f_hi: f64) -> Vec<f64> {
     let k = 200;
-    let grid: Vec<f64> = (0..=k)
+    (0..=k)
         .map(|i| f_lo * (f_hi / f_lo).powf(i as f64 / k as f64))
-        .collect();
+        .collect()
+}
+
+/// The golden-section refinement of [`peak_of`] about the scan's largest value.
+fn refine_peak(
+    grid: &[f64],
+    values: &[f64],
+    g: impl Fn(f64) -> Result<f64, StabilityError>,
+) -> Result<(f64, f64), StabilityError> {
+    let k = grid.len() - 1;
     let mut best = 0;
-    let mut values = Vec::with_capacity(grid.len());
-    for (i, &f) in grid.iter().enumerate() {
-        values.push(g(f)?);
+    for i in 0..values.len() {
         if values[i] > values[best] {
             best = i;
         }
@@ -829,6 +846,30 @@ impl Linearisation {
             f_hi,
         )
         .map(Some)
+    }
+
+    /// [`Linearisation::rwa_peak`] and [`Linearisation::rwa_peak_steer_axle`] together, the
+    /// scan's responses computed once for both (the same values as the two apart).
+    pub fn rwa_peaks(&self, f_lo: f64, f_hi: f64) -> Result<(Peak, Option<Peak>), StabilityError> {
+        let grid = peak_grid(f_lo, f_hi);
+        let responses = grid
+            .iter()
+            .map(|&f| self.frequency_response(f))
+            .collect::<Result<Vec<_>, _>>()?;
+        let cog: Vec<f64> = responses.iter().map(|h| self.rwa_of(h)).collect();
+        let peak = refine_peak(&grid, &cog, |f| self.rwa(f))?;
+        let steer = if self.output("steer_axle_ay_m_s2").is_some() {
+            let values: Vec<f64> = responses
+                .iter()
+                .map(|h| self.rwa_steer_axle_of(h).unwrap_or(f64::NAN))
+                .collect();
+            Some(refine_peak(&grid, &values, |f| {
+                Ok(self.rwa_steer_axle(f)?.unwrap_or(f64::NAN))
+            })?)
+        } else {
+            None
+        };
+        Ok((peak, steer))
     }
 
     /// Steady-state gain of every output per radian of road-wheel angle, D − C A⁻¹ B.
