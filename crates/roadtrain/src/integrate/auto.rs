@@ -63,6 +63,7 @@ impl Auto {
     pub fn new(n: usize, rtol: f64, atol: f64, h_max: f64) -> Self {
         let mut dp = DormandPrince::new(n, rtol, atol);
         dp.h_max = h_max;
+        dp.detect_stiffness = true;
         let mut ros = Rosenbrock::new(n, rtol, atol);
         ros.h_max = h_max;
         Auto {

@@ -292,6 +292,9 @@ pub struct DormandPrince {
     pub n_accepted: usize,
     /// Rejected steps so far.
     pub n_rejected: usize,
+    /// Whether to run Hairer's stiffness test on each accepted step ([`DormandPrince::stiff`];
+    /// only a switching stepper reads it).
+    pub detect_stiffness: bool,
     /// Accepted steps in a row at the stability boundary (h·ρ > 3.25), and steps since one
     /// was: Hairer's stiffness test (DOPRI5's IASTI, NONSTI).
     at_boundary: usize,
@@ -323,6 +326,7 @@ impl DormandPrince {
             n_rhs: 0,
             n_accepted: 0,
             n_rejected: 0,
+            detect_stiffness: false,
             at_boundary: 0,
             off_boundary: 0,
         }
@@ -331,6 +335,7 @@ impl DormandPrince {
     /// Whether the last steps were limited by stability, not accuracy: h·ρ > 3.25 (ρ ≈ the
     /// spectral radius of ∂f/∂y, from the last two stages: ρ = ‖k₇ − k₆‖ / ‖y₁ − Y₆‖) on 15
     /// accepted steps in a row (Hairer & Wanner, *Solving ODEs II*, §IV.2; DOPRI5's test).
+    /// Always false unless `detect_stiffness` is set.
     pub fn stiff(&self) -> bool {
         self.at_boundary >= STIFF_STEPS
     }
@@ -448,23 +453,25 @@ impl Stepper for DormandPrince {
             }
             if err <= 1.0 {
                 // Stiffness test on the accepted step (sums in sorted order, as the norm).
-                for i in 0..n {
-                    self.squares[i] = (k7[i] - k6[i]).powi(2);
-                }
-                self.squares.sort_unstable_by(f64::total_cmp);
-                let num: f64 = self.squares.iter().sum();
-                for i in 0..n {
-                    self.squares[i] = (self.y_new[i] - tmp[i]).powi(2);
-                }
-                self.squares.sort_unstable_by(f64::total_cmp);
-                let den: f64 = self.squares.iter().sum();
-                if den > 0.0 && h * (num / den).sqrt() > 3.25 {
-                    self.off_boundary = 0;
-                    self.at_boundary += 1;
-                } else {
-                    self.off_boundary += 1;
-                    if self.off_boundary >= 6 {
-                        self.at_boundary = 0;
+                if self.detect_stiffness {
+                    for i in 0..n {
+                        self.squares[i] = (k7[i] - k6[i]).powi(2);
+                    }
+                    self.squares.sort_unstable_by(f64::total_cmp);
+                    let num: f64 = self.squares.iter().sum();
+                    for i in 0..n {
+                        self.squares[i] = (self.y_new[i] - tmp[i]).powi(2);
+                    }
+                    self.squares.sort_unstable_by(f64::total_cmp);
+                    let den: f64 = self.squares.iter().sum();
+                    if den > 0.0 && h * (num / den).sqrt() > 3.25 {
+                        self.off_boundary = 0;
+                        self.at_boundary += 1;
+                    } else {
+                        self.off_boundary += 1;
+                        if self.off_boundary >= 6 {
+                            self.at_boundary = 0;
+                        }
                     }
                 }
                 // Dense output coefficients, then accept.
