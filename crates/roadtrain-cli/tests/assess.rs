@@ -329,7 +329,12 @@ fn the_comparison_of_every_preset_reads_at_a_glance() {
     };
     // Each vehicle against its own limits: RA's limit follows each vehicle's SRT.
     let vehicles: Vec<&str> = header[3..].iter().step_by(5).map(String::as_str).collect();
-    assert_eq!(vehicles.len(), 12, "{vehicles:?}");
+    // Every preset but the seed fixture.
+    assert_eq!(
+        vehicles.len(),
+        roadtrain::vehicle::presets::PRESETS.len() - 1,
+        "{vehicles:?}"
+    );
     let ra: Vec<String> = vehicles
         .iter()
         .map(|v| cell("rearward_amplification", &format!("{v}_limit")))
@@ -374,7 +379,7 @@ fn the_comparison_of_every_preset_reads_at_a_glance() {
     assert!(Browser::new(browser, &dir.join("compare.html"))
         .dom_without_console_messages()
         .contains("id=\"compare-table\""));
-    // At 1400 px the twelve vehicles fit; narrower, the measure column stays in view while
+    // At 1400 px the thirteen vehicles fit; narrower, the measure column stays in view while
     // the vehicles scroll under it.
     let probe = probe_page(
         &dir.join("compare.html"),
@@ -391,7 +396,7 @@ fn the_comparison_of_every_preset_reads_at_a_glance() {
             .map(|&b| b as char)
             .collect::<String>(),
     );
-    assert_eq!(wide["vehicles"], 12);
+    assert_eq!(wide["vehicles"], vehicles.len());
     assert!(wide["right"].as_f64().unwrap() <= 1400.0, "{wide}");
     let narrow = probe_result(
         &Browser::new(browser, &probe)

@@ -97,7 +97,7 @@ impl Driveline {
             let hub = &mut hubs[h];
             hub.wheels[hub.n_wheels] = w;
             hub.n_wheels += 1;
-            hub.inertia += axle.wheel.spin_inertia;
+            hub.inertia += axle.wheel.spin_inertia * wheel.share;
             hub.static_load += wheel.static_load;
             hub_of_wheel[w] = h;
         }

@@ -52,6 +52,7 @@ pub struct WheelForces<T = f64> {
     pivot: Vec<Vec2>,
     offset: Vec<f64>,
     left: Vec<bool>,
+    share: Vec<f64>,
     tyre: Vec<Tyre>,
     sigma_long: Vec<f64>,
     sigma_lat: Vec<f64>,
@@ -68,6 +69,9 @@ pub struct WheelInputs<'a, T = f64> {
     pub fz: &'a [T],
     /// Circumferential speed Ω·r_e of each wheel \[m/s\].
     pub rolling_speed: &'a [T],
+    /// Longitudinal force applied at each contact \[N\], in place of the one wheel spin
+    /// gives (linear tyres: the slip is the one that delivers it).
+    pub applied: Option<&'a [T]>,
     /// Tyre deflections (u, v) of each wheel, interleaved \[m\] (relaxation states).
     pub deflection: &'a [T],
     /// Road friction scale of each wheel \[-\].
@@ -82,6 +86,7 @@ impl<T: Scalar> WheelForces<T> {
             pivot: c.wheels.iter().map(|w| w.pivot).collect(),
             offset: c.wheels.iter().map(|w| w.lateral_offset).collect(),
             left: c.wheels.iter().map(|w| w.side == Side::Left).collect(),
+            share: c.wheels.iter().map(|w| w.share).collect(),
             tyre: c.wheels.iter().map(|w| c.axle_of(w).tyre.clone()).collect(),
             sigma_long: c
                 .wheels
@@ -174,7 +179,13 @@ impl<T: Scalar> WheelForces<T> {
         // First-order relaxation (Pacejka 2006 §7.2): σ_κ u̇ … u̇ = −V_sx − |V_x| u/σ_κ,
         // v̇ = −V_sy − |V_x| v/σ_α; κ' = u/σ_κ, tan α' = v/σ_α.
         let (sk, sa) = (self.sigma_long[w], self.sigma_lat[w]);
-        let slip_ratio = if sk > 0.0 {
+        let slip_ratio = if let Some(applied) = inputs.applied {
+            // κ = F / (share·K_x): the linear tyre then gives F before its friction law.
+            deflection_rate[2 * w] = T::of(0.0);
+            let share = self.share[w];
+            let k = share * self.tyre[w].longitudinal_stiffness(inputs.fz[w].re() / share);
+            applied[w] / k
+        } else if sk > 0.0 {
             deflection_rate[2 * w] = (rolling - vx) - vx.abs() * u / sk;
             u / sk
         } else {
@@ -194,7 +205,19 @@ impl<T: Scalar> WheelForces<T> {
             tan_slip_angle,
         };
         let fz = inputs.fz[w];
-        let f = self.tyre[w].forces_on_side(self.left[w], &slip, fz, inputs.friction[w]);
+        let share = self.share[w];
+        let f = if share == 1.0 {
+            self.tyre[w].forces_on_side(self.left[w], &slip, fz, inputs.friction[w])
+        } else {
+            // Part of a lumped tyre: the whole tyre at the load it would carry, its share.
+            let f =
+                self.tyre[w].forces_on_side(self.left[w], &slip, fz / share, inputs.friction[w]);
+            TyreForces {
+                longitudinal: f.longitudinal * share,
+                lateral: f.lateral * share,
+                aligning_moment: f.aligning_moment * share,
+            }
+        };
         let force = rotate_out(heading, [f.longitudinal, f.lateral]);
         self.state[w] = WheelState {
             steer: delta,
@@ -249,7 +272,7 @@ impl WheelForces<f64> {
         if st.fz <= 0.0 {
             return 0.0;
         }
-        let (mx, my) = self.tyre[w].peak_friction(st.fz);
+        let (mx, my) = self.tyre[w].peak_friction(st.fz / self.share[w]);
         let d = friction_scale * st.fz;
         (st.forces.longitudinal / (mx * d)).hypot(st.forces.lateral / (my * d))
     }

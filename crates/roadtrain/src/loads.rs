@@ -342,7 +342,7 @@ impl LoadTransfer {
             .iter()
             .map(|w| {
                 let per_side = match c.axle_of(w).layout {
-                    TyreLayout::Single => 1.0,
+                    TyreLayout::Single | TyreLayout::Lumped => 1.0,
                     TyreLayout::Dual => 0.5,
                 };
                 (base[w.unit] + w.axle, w.side.sign(), per_side)

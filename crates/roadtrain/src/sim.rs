@@ -13,7 +13,7 @@ use crate::driver::{
     DriverOutput, PathFollower, ReferencePoint, SpeedControl, SpeedController, SteerInput,
 };
 use crate::dynamics::{Dynamics, UnitLoad};
-use crate::forces::{WheelForces, WheelInputs};
+use crate::forces::{WheelForces, WheelInputs, LOW_SPEED};
 use crate::integrate::{
     locate_root, Auto, DormandPrince, OdeSystem, Rk4, Rosenbrock, StepError, Stepper,
 };
@@ -21,6 +21,7 @@ pub use crate::loads::LoadSolve;
 use crate::loads::{LoadTransfer, UnitForces};
 use crate::scalar::Scalar;
 use crate::trajectory::{Column, Event, StopReason, Trajectory};
+use crate::vehicle::spec::LongitudinalForces;
 use crate::vehicle::{Combination, SelfSteering, Steering};
 
 /// Time-stepping method.
@@ -369,6 +370,9 @@ pub struct Model<T = f64> {
     fz: Vec<T>,
     friction: Vec<f64>,
     rolling_speed: Vec<T>,
+    /// Longitudinal force at each contact with `longitudinal_forces = "applied"` \[N\]
+    /// (`None`: forces from wheel spin).
+    applied: Option<Vec<T>>,
     deflection_rate: Vec<T>,
     hub_drive: Vec<T>,
     hub_brake: Vec<T>,
@@ -470,6 +474,8 @@ impl<T: Scalar> Model<T> {
                 .collect(),
             friction: vec![settings.friction_scale; nw],
             rolling_speed: vec![zero; nw],
+            applied: (combination.spec.longitudinal_forces == LongitudinalForces::Applied)
+                .then(|| vec![zero; nw]),
             deflection_rate: vec![zero; 2 * nw],
             hub_drive: vec![zero; nh],
             hub_brake: vec![zero; nh],
@@ -638,11 +644,15 @@ impl<T: Scalar> Model<T> {
 
     /// Which states these inputs and settings never change (their rate is identically zero):
     /// deflections of tyres without relaxation, the load states unless the loads lag, the
-    /// driver's states without a path follower, the speed integral when rolling freely.
+    /// driver's states without a path follower, the speed integral when rolling freely or
+    /// under a P law, the wheel spins when the longitudinal forces are applied.
     pub fn frozen_states(&self) -> Vec<bool> {
         let l = self.layout;
         let mut frozen = vec![false; l.len];
-        frozen[l.integral] = matches!(self.speed.control, SpeedControl::FreeRolling);
+        // The speed integral moves nothing when rolling freely or under a P law (k_i = 0).
+        frozen[l.integral] =
+            matches!(self.speed.control, SpeedControl::FreeRolling) || self.speed.ki == 0.0;
+        frozen[l.spin..l.deflection].fill(self.applied.is_some());
         for w in 0..self.wheels.len() {
             let (long, lat) = self.wheels.relaxes(w);
             frozen[l.deflection + 2 * w] = !long;
@@ -703,6 +713,7 @@ impl<T: Scalar> Model<T> {
             steer: &self.steer,
             fz: &self.fz,
             rolling_speed: &self.rolling_speed,
+            applied: self.applied.as_deref(),
             deflection: &y[l.deflection..l.load],
             friction: &self.friction,
         };
@@ -878,6 +889,19 @@ impl<T: Scalar> Model<T> {
             for &w in &hub.wheels[..hub.n_wheels] {
                 self.rolling_speed[w] = omega * hub.radius;
             }
+            // Applied forces: the hub's net torque over its radius, shared by its tyres; the
+            // resisting part (brake, rolling resistance on the static load) opposes the
+            // towing unit's motion and fades out below LOW_SPEED (no stiction in this mode).
+            if let Some(applied) = &mut self.applied {
+                let fade = (s[0] / LOW_SPEED).max(T::of(-1.0)).min(T::of(1.0));
+                let resist = self.hub_brake[h]
+                    + T::of(hub.static_load * hub.rolling_resistance * hub.radius);
+                let force = (self.hub_drive[h] - resist * fade) / hub.radius;
+                let share = force / hub.n_wheels as f64;
+                for &w in &hub.wheels[..hub.n_wheels] {
+                    applied[w] = share;
+                }
+            }
         }
 
         // Loads: the lag states, or iterate to the quasi-static solution.
@@ -932,7 +956,11 @@ impl<T: Scalar> Model<T> {
                 fz += self.fz[w];
             }
             let resist = self.hub_brake[h] + fz * hub.rolling_resistance * hub.radius;
-            dydt[l.spin + h] = spin_acceleration(hub, y[l.spin + h], self.hub_drive[h], resist, fx);
+            dydt[l.spin + h] = if self.applied.is_some() {
+                T::of(0.0)
+            } else {
+                spin_acceleration(hub, y[l.spin + h], self.hub_drive[h], resist, fx)
+            };
         }
         dydt[l.deflection..l.load].copy_from_slice(&self.deflection_rate);
         match self.load_solve {

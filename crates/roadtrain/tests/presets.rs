@@ -20,7 +20,14 @@ fn expected_events(preset: &str) -> &'static [(&'static str, &'static str)] {
         // The 12.5 m ring is far inside what a 28–32 m A-double can turn: its last hinge
         // folds past 90°.
         "a-double" => &[("eu-turning-circle", "jackknife")],
+        // The source's own model: its linear side forces are not bounded, and at walking speed
+        // the dolly's identified stiffnesses ask for more than μF_z (the event says so).
         "ghandriz-a-double" => &[
+            ("eu-turning-circle", "jackknife"),
+            ("eu-turning-circle", "tyre saturation"),
+            ("pbs-low-speed-turn", "tyre saturation"),
+        ],
+        "ghandriz-a-double-two-track" => &[
             ("eu-turning-circle", "jackknife"),
             ("eu-turning-circle", "tyre saturation"),
             ("pbs-low-speed-turn", "tyre saturation"),
@@ -70,8 +77,17 @@ fn every_preset_validates_with_its_documented_axle_loads() {
     for p in presets::PRESETS {
         let c = presets::load(p.name).unwrap().unwrap();
         let weight: f64 = c.wheels.iter().map(|w| w.static_load).sum();
+        // Loads given in the file (a peer's own set) need only balance as the peer did: the
+        // Ghandriz et al. loads sum to the weight at their g = 9.81 m/s², 0.035 % above ours.
+        let given = c
+            .spec
+            .units
+            .iter()
+            .flat_map(|u| &u.axles)
+            .all(|a| a.static_load_n.is_some());
+        let tolerance = if given { 5e-4 * c.total_mass() } else { 1e-6 };
         assert!(
-            (weight / GRAVITY - c.total_mass()).abs() < 1e-6,
+            (weight / GRAVITY - c.total_mass()).abs() < tolerance,
             "{}",
             p.name
         );

@@ -283,9 +283,18 @@ fn presets_load_with_their_documented_axle_loads() {
         "{t:?}"
     );
     assert!(presets::load("seed-fixture").unwrap().is_ok());
-    // Every wheel's static load adds up to the weight.
+    // Every wheel's static load adds up to the weight (where the loads follow from statics;
+    // a peer's given loads are checked in tests/presets.rs).
     for p in presets::PRESETS {
         let c = presets::load(p.name).unwrap().unwrap();
+        if c.spec
+            .units
+            .iter()
+            .flat_map(|u| &u.axles)
+            .all(|a| a.static_load_n.is_some())
+        {
+            continue;
+        }
         let sum: f64 = c.wheels.iter().map(|w| w.static_load).sum();
         assert!((sum - c.total_mass() * GRAVITY).abs() < 1e-6, "{}", p.name);
     }

@@ -1,9 +1,22 @@
 //! Linear tyre: F_x = K_x·κ, F_y = C_α·tan α, the resultant bounded by the friction circle
 //! μF_z (scaled down along its own direction when it would exceed it) — or, stated in the
-//! vehicle file (`friction = "none"`), not bounded at all.
+//! vehicle file, not bounded at all (`friction = "none"`), or with the side force scaled by
+//! the friction the longitudinal force leaves (`friction = "longitudinal_first"`, the
+//! combined-slip law of Ghandriz et al. 2020: F_y·√(1 − (F_x/μF_z)²)).
 
 use super::{SlipState, TyreForces, TyreModel};
 use crate::scalar::Scalar;
+
+/// How friction bounds a linear tyre's force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LinearFriction {
+    /// The resultant is bounded by the friction circle μF_z, direction kept.
+    Circle,
+    /// No bound: linear at any slip.
+    Unlimited,
+    /// F_x as the slip gives it; F_y times √(1 − (F_x/μF_z)²), 0 where |F_x| ≥ μF_z.
+    LongitudinalFirst,
+}
 
 /// Linear slip stiffnesses with a friction limit.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -14,8 +27,8 @@ pub struct LinearTyre {
     pub longitudinal_stiffness: f64,
     /// Peak friction coefficient on the reference road \[-\].
     pub friction_coefficient: f64,
-    /// Whether μF_z bounds the force (`false`: linear at any slip).
-    pub friction_limited: bool,
+    /// How μF_z bounds the force.
+    pub friction: LinearFriction,
 }
 
 impl TyreModel for LinearTyre {
@@ -24,12 +37,26 @@ impl TyreModel for LinearTyre {
         let limit = (fz * (self.friction_coefficient * friction_scale)).max(T::of(0.0));
         let fx = slip.slip_ratio * self.longitudinal_stiffness;
         let fy = slip.tan_slip_angle * self.cornering_stiffness;
-        // The resultant only where it limits (its derivative is undefined at zero slip).
-        let (fx, fy) = if self.friction_limited && fx.re().hypot(fy.re()) > limit.re() {
-            let scale = limit / fx.hypot(fy);
-            (fx * scale, fy * scale)
-        } else {
-            (fx, fy)
+        let (fx, fy) = match self.friction {
+            // The resultant only where it limits (its derivative is undefined at zero slip).
+            LinearFriction::Circle if fx.re().hypot(fy.re()) > limit.re() => {
+                let scale = limit / fx.hypot(fy);
+                (fx * scale, fy * scale)
+            }
+            LinearFriction::Circle | LinearFriction::Unlimited => (fx, fy),
+            LinearFriction::LongitudinalFirst => {
+                let used = if limit.re() > 0.0 {
+                    fx / limit
+                } else {
+                    T::of(1.0)
+                };
+                let reserve = T::of(1.0) - used * used;
+                if reserve.re() > 0.0 {
+                    (fx, fy * reserve.sqrt())
+                } else {
+                    (fx, T::of(0.0))
+                }
+            }
         };
         TyreForces {
             longitudinal: fx,
@@ -48,10 +75,9 @@ impl TyreModel for LinearTyre {
 
     /// Unbounded friction reads as infinite: its friction use is 0.
     fn peak_friction(&self, _fz: f64) -> (f64, f64) {
-        if self.friction_limited {
-            (self.friction_coefficient, self.friction_coefficient)
-        } else {
-            (f64::INFINITY, f64::INFINITY)
+        match self.friction {
+            LinearFriction::Unlimited => (f64::INFINITY, f64::INFINITY),
+            _ => (self.friction_coefficient, self.friction_coefficient),
         }
     }
 }
@@ -64,7 +90,7 @@ mod tests {
         cornering_stiffness: 200_000.0,
         longitudinal_stiffness: 180_000.0,
         friction_coefficient: 0.8,
-        friction_limited: true,
+        friction: LinearFriction::Circle,
     };
 
     #[test]
@@ -98,7 +124,7 @@ mod tests {
         // The slip of the friction-circle test, three times the friction force: unbounded,
         // each component is its stiffness times its slip, and the friction use reads 0.
         let free = LinearTyre {
-            friction_limited: false,
+            friction: LinearFriction::Unlimited,
             ..TYRE
         };
         let s = SlipState::steady(5.0, -3.0, 6.0, 0.1);
@@ -107,6 +133,27 @@ mod tests {
         assert!((f.lateral - 200_000.0 * 0.6).abs() < 1e-6);
         assert!(f.longitudinal.hypot(f.lateral) > 5.0 * 0.8 * 30_000.0);
         assert_eq!(free.peak_friction(30_000.0), (f64::INFINITY, f64::INFINITY));
+    }
+
+    #[test]
+    fn longitudinal_first_scales_the_side_force_by_the_friction_left() {
+        // F_x = 0.6 μF_z leaves √(1 − 0.36) = 0.8 of the linear side force, F_x untouched;
+        // at |F_x| ≥ μF_z no side force is left.
+        let first = LinearTyre {
+            friction: LinearFriction::LongitudinalFirst,
+            ..TYRE
+        };
+        let fz = 30_000.0;
+        let kappa = 0.6 * 0.8 * fz / TYRE.longitudinal_stiffness;
+        let s = SlipState::steady(20.0, -0.02, 20.0 * (1.0 + kappa), 0.1);
+        let f = first.forces(&s, fz, 1.0);
+        assert!((f.longitudinal - 0.6 * 0.8 * fz).abs() < 1e-6);
+        let linear = 200_000.0 * 0.02 / 20.0;
+        assert!((f.lateral - 0.8 * linear).abs() < 1e-9);
+        let s = SlipState::steady(20.0, -0.02, 25.0, 0.1);
+        let f = first.forces(&s, fz, 1.0);
+        assert!(f.longitudinal > 0.8 * fz);
+        assert_eq!(f.lateral, 0.0);
     }
 
     #[test]

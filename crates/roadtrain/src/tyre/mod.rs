@@ -15,7 +15,7 @@ pub mod magic_formula;
 pub mod tir;
 
 pub use brush::BrushTyre;
-pub use linear::LinearTyre;
+pub use linear::{LinearFriction, LinearTyre};
 pub use magic_formula::MagicFormula;
 
 use crate::scalar::Scalar;

@@ -14,8 +14,8 @@ use toml::de::{DeTable, DeValue};
 use std::collections::BTreeMap;
 
 use super::spec::{
-    AxleSpec, CouplingSpec, LoadModelKind, LoadsSpec, SpeedControlSpec, SpeedLawKind, SteeringKind,
-    TyreLayout, TyreModelKind, TyreSpec, VehicleSpec,
+    AxleSpec, CouplingSpec, LoadModelKind, LoadsSpec, LongitudinalForces, SpeedControlSpec,
+    SpeedLawKind, SteeringKind, TyreLayout, TyreModelKind, TyreSpec, VehicleSpec,
 };
 use super::{
     Aero, Axle, Body, Combination, Coupling, SelfSteering, Side, Steering, Unit, Wheel, WheelData,
@@ -24,7 +24,7 @@ use crate::chain::MAX_UNITS;
 use crate::driver::SpeedLaw;
 use crate::loads::{static_loads, LoadSolve, LoadTransfer, UnitStatics, GRAVITY};
 use crate::number::short;
-use crate::tyre::{BrushTyre, LinearTyre, MagicFormula, Tyre};
+use crate::tyre::{BrushTyre, LinearFriction, LinearTyre, MagicFormula, Tyre};
 
 /// One problem with a vehicle file.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -462,6 +462,25 @@ fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
         validate_speed_control(sc, ctx);
     }
     validate_given_loads(spec, ctx);
+    if spec.longitudinal_forces == LongitudinalForces::Applied {
+        for (i, u) in spec.units.iter().enumerate() {
+            for (k, a) in u.axles.iter().enumerate() {
+                let model = a.tyre.spec().model;
+                if model != TyreModelKind::Linear {
+                    ctx.fail(
+                        &format!("units[{i}].axles[{k}].tyre.model"),
+                        format!(
+                            " = \"{}\": longitudinal_forces = \"applied\" needs linear tyres (their slip is set to deliver the applied force)",
+                            match model {
+                                TyreModelKind::Brush => "brush",
+                                _ => "magic_formula",
+                            }
+                        ),
+                    );
+                }
+            }
+        }
+    }
     if spec.units.is_empty() {
         ctx.fail("units", ": a combination needs at least one unit".into());
     }
@@ -943,7 +962,23 @@ fn validate_axle(p: &str, a: &AxleSpec, unit: usize, n_units: usize, len: f64, c
                 short(s)
             ),
         ),
-        (TyreLayout::Single, None) => {}
+        (TyreLayout::Single | TyreLayout::Lumped, None) => {}
+        (TyreLayout::Lumped, Some(s)) => ctx.fail(
+            &format!("{p}.dual_spacing_m"),
+            format!(
+                " = {}: a lumped axle has one tyre at its centreline, no twin spacing",
+                short(s)
+            ),
+        ),
+    }
+    if a.tyres == TyreLayout::Lumped && a.scrub_radius_m != 0.0 {
+        ctx.fail(
+            &format!("{p}.scrub_radius_m"),
+            format!(
+                " = {}: a lumped axle's tyre stands on the centreline; it has no scrub radius",
+                short(a.scrub_radius_m)
+            ),
+        );
     }
     match a.steering {
         SteeringKind::Driver if unit > 0 => ctx.fail(
@@ -1078,7 +1113,7 @@ fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
         (
             "unlimited",
             "friction",
-            t.friction == super::spec::FrictionLimit::None,
+            t.friction != super::spec::FrictionLimit::Limited,
         ),
     ];
     for (kind, key, present) in given {
@@ -1188,7 +1223,13 @@ fn build_tyre(
                 cornering_stiffness: c,
                 longitudinal_stiffness: t.longitudinal_stiffness_n.unwrap_or(0.95 * c),
                 friction_coefficient: t.friction_coefficient,
-                friction_limited: t.friction != super::spec::FrictionLimit::None,
+                friction: match t.friction {
+                    super::spec::FrictionLimit::Limited => LinearFriction::Circle,
+                    super::spec::FrictionLimit::None => LinearFriction::Unlimited,
+                    super::spec::FrictionLimit::LongitudinalFirst => {
+                        LinearFriction::LongitudinalFirst
+                    }
+                },
             })
         }
         TyreModelKind::Brush => {
@@ -1296,7 +1337,7 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
                     cornering_stiffness: 0.0,
                     longitudinal_stiffness: 0.0,
                     friction_coefficient: 0.0,
-                    friction_limited: true,
+                    friction: LinearFriction::Circle,
                 }),
                 wheel: WheelData {
                     rolling_radius: 0.5,
@@ -1379,10 +1420,10 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
                 .static_load_n
                 .unwrap_or(loads.axle_loads[i][slot]);
             let per_tyre = axle.static_load
-                / if axle.layout == TyreLayout::Dual {
-                    4.0
-                } else {
-                    2.0
+                / match axle.layout {
+                    TyreLayout::Dual => 4.0,
+                    TyreLayout::Single => 2.0,
+                    TyreLayout::Lumped => 1.0,
                 };
             let path = format!("units[{i}].axles[{k}].tyre");
             match build_tyre(
@@ -1497,13 +1538,19 @@ fn wheels_of(units: &[Unit]) -> Vec<Wheel> {
     for (i, u) in units.iter().enumerate() {
         for (k, a) in u.axles.iter().enumerate() {
             let per_side = match a.layout {
-                TyreLayout::Single => 1,
+                TyreLayout::Single | TyreLayout::Lumped => 1,
                 TyreLayout::Dual => 2,
             };
             let load = a.static_load / (2 * per_side) as f64;
             let tyres: &[(&str, f64)] = match a.layout {
-                TyreLayout::Single => &[("", 0.0)],
+                TyreLayout::Single | TyreLayout::Lumped => &[("", 0.0)],
                 TyreLayout::Dual => &[("o", 0.5), ("i", -0.5)],
+            };
+            // A lumped axle's tyre: two halves on the centreline (the mirror pair every sum
+            // over wheels expects), each carrying half of its load and force.
+            let (half_track, share) = match a.layout {
+                TyreLayout::Lumped => (0.0, 0.5),
+                _ => (a.half_track, 1.0),
             };
             for &(tag, twin) in tyres {
                 for side in [Side::Left, Side::Right] {
@@ -1514,9 +1561,10 @@ fn wheels_of(units: &[Unit]) -> Vec<Wheel> {
                         unit: i,
                         axle: k,
                         side,
-                        pivot: [a.x, s * a.half_track],
+                        pivot: [a.x, s * half_track],
                         lateral_offset: s * (a.scrub_radius + twin * a.dual_spacing),
                         static_load: load,
+                        share,
                     });
                 }
             }

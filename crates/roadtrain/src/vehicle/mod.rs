@@ -142,7 +142,7 @@ pub struct Axle {
     pub x: f64,
     /// Kingpin (or tyre / twin-pair centre) lateral distance \[m\].
     pub half_track: f64,
-    /// Single or dual tyres per side.
+    /// Single or dual tyres per side, or one lumped tyre.
     pub layout: TyreLayout,
     /// Twin spacing \[m\] (0 for singles).
     pub dual_spacing: f64,
@@ -229,6 +229,10 @@ pub struct Wheel {
     pub lateral_offset: f64,
     /// Static vertical load on this tyre \[N\].
     pub static_load: f64,
+    /// Share of the axle's tyre model this position stands for: 1, or ½ for each half of a
+    /// lumped axle's one tyre (evaluated at the load of the whole tyre, F_z/share, its force
+    /// times the share).
+    pub share: f64,
 }
 
 impl Combination {

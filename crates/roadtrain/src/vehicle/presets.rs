@@ -89,8 +89,14 @@ pub const PRESETS: &[Preset] = &[
     },
     Preset {
         name: "ghandriz-a-double",
-        summary: "A-double of Ghandriz et al. 2020, 60.25 t, linear tyres",
+        summary: "single-track model of Ghandriz et al. 2020 (their code's defaults): A-double, 60.25 t, lumped linear tyres",
         toml: include_str!("../../../../presets/ghandriz-a-double.toml"),
+        axle_loads_t: &[&[7.02, 9.77], &[15.85], &[5.44, 5.44], &[16.72]],
+    },
+    Preset {
+        name: "ghandriz-a-double-two-track",
+        summary: "the Ghandriz et al. 2020 A-double as a two-track model with load transfer, relaxation and friction-limited linear tyres",
+        toml: include_str!("../../../../presets/ghandriz-a-double-two-track.toml"),
         axle_loads_t: &[&[7.18, 10.41], &[14.66], &[6.68, 4.64], &[16.68]],
     },
     Preset {

@@ -26,8 +26,32 @@ pub struct VehicleSpec {
     /// The speed controller's law, gains and limits (default: PI, 2 /s, 1 /s², 2 m/s²).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed_control: Option<SpeedControlSpec>,
+    /// How drive and brake reach the road: `"wheel_spin"` (default; torques on spinning
+    /// wheels, forces from longitudinal slip) or `"applied"` (forces at the contacts, no wheel
+    /// spin; linear tyres only).
+    #[serde(default, skip_serializing_if = "LongitudinalForces::is_default")]
+    pub longitudinal_forces: LongitudinalForces,
     /// Units from the front (towing unit) to the rear.
     pub units: Vec<UnitSpec>,
+}
+
+/// How drive and brake reach the road (`docs/model.md`, "Traction, free rolling and braking").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LongitudinalForces {
+    /// Drive and brake torques on the hubs, whose spin sets the longitudinal slip.
+    #[default]
+    WheelSpin,
+    /// The hub's net torque over its rolling radius acts at its tyres' contacts as a
+    /// longitudinal force, shared equally (an axle-force input, as single-track models take
+    /// it); no spin dynamics. Linear tyres only.
+    Applied,
+}
+
+impl LongitudinalForces {
+    fn is_default(&self) -> bool {
+        *self == LongitudinalForces::WheelSpin
+    }
 }
 
 /// The normal-load model of a vehicle file (`docs/model.md`, "Normal loads").
@@ -226,6 +250,11 @@ pub enum TyreLayout {
     Single,
     /// Twin tyres per side, `dual_spacing_m` apart centre to centre.
     Dual,
+    /// One tyre at the axle's centreline standing for all its wheels (a single-track model's
+    /// lumped axle): the tyre data are the whole axle's (its stiffness, its load). The half
+    /// track still sets the lateral load transfer, which shifts load between the two halves
+    /// of that tyre.
+    Lumped,
 }
 
 /// How an axle is steered.
@@ -354,6 +383,10 @@ pub enum FrictionLimit {
     /// No bound: the linear tyre's force grows with slip without end, as in the linear
     /// single-track models of the literature (linear tyres only).
     None,
+    /// The longitudinal force as the slip (or the applied force) gives it, the side force
+    /// scaled by the friction it leaves, √(1 − (F_x/μF_z)²), none where |F_x| ≥ μF_z: the
+    /// combined-slip law of Ghandriz et al. 2020 (linear tyres only).
+    LongitudinalFirst,
 }
 
 /// The `tyre` key of an axle: a `.tir` file name (Magic Formula with default wheel data) or a
@@ -421,7 +454,7 @@ pub struct TyreSpec {
     #[serde(default = "default_friction")]
     pub friction_coefficient: f64,
     /// Linear: `"limited"` (default) bounds the force by μF_z; `"none"` leaves it linear at
-    /// any slip.
+    /// any slip; `"longitudinal_first"` scales the side force by √(1 − (F_x/μF_z)²).
     #[serde(default)]
     pub friction: FrictionLimit,
     /// Brush: load at which the stiffnesses are given \[N\] (default: the static tyre load).
