@@ -319,6 +319,14 @@ impl Path {
     /// Arc length and signed lateral offset (left positive) of the point of the path nearest
     /// to (x, y), searched within `window` \[m\] of `hint` \[m\].
     pub fn project(&self, x: f64, y: f64, hint: f64, window: f64) -> (f64, f64) {
+        // A point that moved little since the hint was found (a trajectory's next sample)
+        // converges by Newton from the hint alone; the scan is for the rest.
+        if let Some(s) = self
+            .newton(x, y, hint)
+            .filter(|s| (s - hint).abs() < 0.5 * window)
+        {
+            return (s, self.offset_at(x, y, s));
+        }
         let mut best = (hint, f64::INFINITY);
         let n = (2.0 * window / 0.25).ceil() as usize;
         for k in 0..=n {
@@ -329,23 +337,36 @@ impl Path {
                 best = (s, d);
             }
         }
-        // Refine: Newton on the tangential offset.
-        let mut s = best.0;
+        // Refine from the nearest sample.
+        let s = self.newton(x, y, best.0).unwrap_or(best.0);
+        (s, self.offset_at(x, y, s))
+    }
+
+    /// Newton's method on the tangential offset of (x, y) from the path, from station `s`:
+    /// the station where the offset is normal to the path, if it converges in 20 steps.
+    fn newton(&self, x: f64, y: f64, mut s: f64) -> Option<f64> {
         for _ in 0..20 {
             let p = self.at(s);
             let (dx, dy) = (x - p.x, y - p.y);
-            let (c, sn) = (p.heading.cos(), p.heading.sin());
+            let (sn, c) = p.heading.sin_cos();
             let t = dx * c + dy * sn;
             let e = -dx * sn + dy * c;
             let step = t / (1.0 - p.curvature * e);
+            if !step.is_finite() {
+                return None;
+            }
             s += step;
             if step.abs() < 1e-12 {
-                break;
+                return Some(s);
             }
         }
+        None
+    }
+
+    /// Signed lateral offset (left positive) of (x, y) from the path's point at station `s`.
+    fn offset_at(&self, x: f64, y: f64, s: f64) -> f64 {
         let p = self.at(s);
-        let e = -(x - p.x) * p.heading.sin() + (y - p.y) * p.heading.cos();
-        (s, e)
+        -(x - p.x) * p.heading.sin() + (y - p.y) * p.heading.cos()
     }
 
     /// The parallel path at lateral offset `d` \[m\] (left positive): every point moved by d
