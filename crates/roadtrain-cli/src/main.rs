@@ -293,9 +293,10 @@ struct SimulateArgs {
     /// separated, e.g. `phi*,unit2_*`; `t_s` is always written first [default: every column].
     #[arg(long)]
     columns: Option<String>,
-    /// Time stepper.
-    #[arg(long, value_enum, default_value = "dp5")]
-    method: MethodArg,
+    /// Time stepper [default: the manoeuvre's — auto for the EU ring, where it is measured
+    /// faster, dp5 otherwise].
+    #[arg(long, value_enum)]
+    method: Option<MethodArg>,
     /// RK4 step [s] (1e-5 … 0.05) [default: 0.001].
     #[arg(long, allow_negative_numbers = true)]
     step: Option<f64>,
@@ -979,7 +980,13 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
     settings.jackknife_limit =
         within("--jackknife-deg", a.jackknife_deg, (1.0, 180.0), "°")?.to_radians();
     settings.friction_scale *= within("--mu", a.mu, (1e-3, 3.0), "")?;
-    settings.method = match a.method {
+    let method = a.method.unwrap_or(match settings.method {
+        Method::Auto { .. } => MethodArg::Auto,
+        Method::Rosenbrock { .. } => MethodArg::Ros34pw2,
+        Method::Rk4 { .. } => MethodArg::Rk4,
+        Method::DormandPrince { .. } => MethodArg::Dp5,
+    });
+    settings.method = match method {
         MethodArg::Rk4 => {
             if a.rtol.is_some() || a.atol.is_some() {
                 bail!("--rtol and --atol set the error control of the adaptive methods (dp5, ros34pw2, auto); RK4 takes a fixed --step");
@@ -995,7 +1002,7 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
             }
             let rtol = within("--rtol", a.rtol.unwrap_or(1e-6), (1e-12, 0.1), "")?;
             let atol = within("--atol", a.atol.unwrap_or(1e-8), (1e-14, 1.0), "")?;
-            match a.method {
+            match method {
                 MethodArg::Dp5 => Method::DormandPrince {
                     rtol,
                     atol,

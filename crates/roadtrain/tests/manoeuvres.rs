@@ -3,6 +3,7 @@
 
 use roadtrain::loads::GRAVITY;
 use roadtrain::manoeuvre::{self, overall_length};
+use roadtrain::sim::{simulate, Method};
 use roadtrain::trajectory::{StopReason, Trajectory};
 use roadtrain::vehicle::{from_toml, presets, Combination};
 
@@ -402,4 +403,33 @@ fn unknown_parameters_are_refused_with_the_valid_ones() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("direction = 0.5"), "{e}");
+}
+
+#[test]
+fn the_eu_ring_steps_with_auto_and_agrees_with_dp5() {
+    // The ring is the one manoeuvre whose default stepper is `auto` (measured faster there:
+    // docs/model.md); on the EMS it must give DP5's ring, sample for sample.
+    let c = ems();
+    let m = manoeuvre::find("eu-turning-circle").unwrap();
+    let run = m.prepare(&c, &m.values(&[]).unwrap()).unwrap();
+    assert!(matches!(run.settings.method, Method::Auto { .. }));
+    let auto = simulate(&c, &run.inputs, &run.settings);
+    let mut dp5 = run.settings;
+    dp5.method = Method::default();
+    let dp5 = simulate(&c, &run.inputs, &dp5);
+    assert_eq!(auto.stop, StopReason::EndTime);
+    assert_eq!(auto.len(), dp5.len());
+    let worst = |col: &str| {
+        auto.get(col)
+            .iter()
+            .zip(dp5.get(col))
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+    };
+    let (phi, x) = (
+        worst("phi1_rad").max(worst("phi2_rad")),
+        worst("unit2_x_m").max(worst("unit2_y_m")),
+    );
+    eprintln!("EU ring, auto against DP5: articulation {phi:.1e} rad, semitrailer CoG {x:.1e} m");
+    assert!(phi < 1e-5 && x < 1e-4, "{phi} rad, {x} m");
+    assert!(auto.n_rhs < dp5.n_rhs, "{} vs {}", auto.n_rhs, dp5.n_rhs);
 }

@@ -8,6 +8,7 @@ use super::{
 use std::f64::consts::TAU;
 
 use crate::driver::{Path, ReferencePoint};
+use crate::sim::Method;
 use crate::vehicle::Combination;
 
 /// PBS low-speed 90° turn: the outer edge of the outer steer tyre on R = 12.5 m.
@@ -53,7 +54,7 @@ pub const EU_TURNING_CIRCLE: Manoeuvre = Manoeuvre {
 };
 
 fn eu_turning_circle(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
-    turn(
+    let mut run = turn(
         c,
         v,
         name,
@@ -62,7 +63,16 @@ fn eu_turning_circle(c: &Combination, v: &Values, name: &str) -> Result<Run, Man
         },
         0.0,
         v.get("steady_turns"),
-    )
+    )?;
+    // The ring's three and a half minutes at walking speed are the one case where the
+    // stiffness-switching stepper pays: 0.63 s against DP5's 0.84 s for the EMS, within
+    // 4.5e-7 rad of a converged run (docs/model.md, State and integration).
+    run.settings.method = Method::Auto {
+        rtol: 1e-6,
+        atol: 1e-8,
+        h_max: 0.05,
+    };
+    Ok(run)
 }
 
 /// Straight, arc, straight for `reference`; an `exit_m` of 0 means `exit_lengths` ×
