@@ -19,6 +19,9 @@ use serde_json::{json, Map, Value};
 use crate::output;
 use crate::svg::{self, esc, Series, COLOURS};
 
+/// Chain participation below which a mode has no dominant joint in eigenvalues.csv.
+const CHAIN_SHARE_NONE: f64 = 1e-6;
+
 /// Speeds at which the least damping is reported (km/h): ISO 14791's 80, PBS's 88, and 100.
 pub const REPORT_SPEEDS_KMH: [f64; 3] = [80.0, 88.0, 100.0];
 
@@ -159,9 +162,10 @@ pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64, ay: f64) ->
         .with_context(at)?;
     let steady = steady_state(c, response_kmh / 3.6)
         .with_context(|| format!("the steady-state gains at {response_kmh} km/h"))?;
+    let prepared = response_model.response();
     let response = frequencies()
         .into_iter()
-        .map(|f| Ok((f, response_model.frequency_response(f)?)))
+        .map(|f| Ok((f, prepared.at(f)?)))
         .collect::<std::result::Result<Vec<_>, roadtrain::stability::StabilityError>>()
         .with_context(at)?;
     Ok(Study {
@@ -240,7 +244,13 @@ pub fn eigenvalues_csv(c: &Combination, s: &Study) -> String {
                 m.mode.frequency,
                 m.mode.natural_frequency,
                 m.mode.damping,
-                m.dominant_joint.label(c),
+                // A mode the chain takes no part in has no dominant joint (the largest of
+                // shares of 1e-30 is rounding).
+                if m.chain_share < CHAIN_SHARE_NONE {
+                    "none".to_string()
+                } else {
+                    m.dominant_joint.label(c)
+                },
                 m.dominant.label(c),
                 m.chain_share
             );

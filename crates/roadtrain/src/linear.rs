@@ -231,25 +231,136 @@ pub fn frequency_response(
     d: &DVector<f64>,
     f: f64,
 ) -> Result<Vec<Complex<f64>>, LinearError> {
-    let n = a.nrows();
-    let w = std::f64::consts::TAU * f;
-    let m = DMatrix::from_fn(n, n, |i, j| {
-        Complex::new(-a[(i, j)], if i == j { w } else { 0.0 })
-    });
-    let rhs = DVector::from_fn(n, |i, _| Complex::new(b[i], 0.0));
-    let x = m
-        .lu()
-        .solve(&rhs)
-        .ok_or_else(|| LinearError(format!("jωI − A is singular at {f} Hz")))?;
-    Ok((0..c.nrows())
-        .map(|k| {
-            let mut y = Complex::new(d[k], 0.0);
-            for i in 0..n {
-                y += x[i] * c[(k, i)];
+    FrequencyResponse::new(a, b, c, d).at(f)
+}
+
+/// H(j2πf) = C (j2πf I − A)⁻¹ B + D prepared for many frequencies: A balanced and reduced
+/// to Hessenberg form once, A = S Q H Qᵀ S⁻¹ (S the balancing diagonal, Q orthogonal), so
+/// that each frequency is one O(n²) elimination of the Hessenberg matrix j2πf I − H.
+#[derive(Debug, Clone)]
+pub struct FrequencyResponse {
+    h: DMatrix<f64>,
+    /// Qᵀ S⁻¹ B.
+    b: DVector<f64>,
+    /// C S Q.
+    c: DMatrix<f64>,
+    d: DVector<f64>,
+}
+
+impl FrequencyResponse {
+    /// The response of (A, B, C, D).
+    pub fn new(a: &DMatrix<f64>, b: &DVector<f64>, c: &DMatrix<f64>, d: &DVector<f64>) -> Self {
+        let (balanced, s) = balance(a);
+        let (q, h) = balanced.hessenberg().unpack();
+        let scaled_b = DVector::from_fn(b.len(), |i, _| b[i] / s[i]);
+        let scaled_c = DMatrix::from_fn(c.nrows(), c.ncols(), |k, i| c[(k, i)] * s[i]);
+        FrequencyResponse {
+            h,
+            b: q.tr_mul(&scaled_b),
+            c: scaled_c * q,
+            d: d.clone(),
+        }
+    }
+
+    /// H(j2πf), one complex gain per output.
+    pub fn at(&self, f: f64) -> Result<Vec<Complex<f64>>, LinearError> {
+        let w = std::f64::consts::TAU * f;
+        // (jω I − H) x = b  ⇔  (H − jω I) x = −b.
+        let lu = HessenbergLu::new(&self.h, Complex::new(0.0, w))
+            .ok_or_else(|| LinearError(format!("jωI − A is singular at {f} Hz")))?;
+        let mut x = self.b.map(|v| Complex::new(-v, 0.0));
+        lu.solve(&mut x);
+        Ok((0..self.c.nrows())
+            .map(|k| {
+                let mut y = Complex::new(self.d[k], 0.0);
+                for i in 0..x.len() {
+                    y += x[i] * self.c[(k, i)];
+                }
+                y
+            })
+            .collect())
+    }
+}
+
+/// Gaussian elimination of H − σI for an upper Hessenberg H: at column k only rows k and
+/// k + 1 are candidates for the pivot, so the factors are n multipliers, n swap flags and U.
+pub(crate) struct HessenbergLu {
+    u: DMatrix<Complex<f64>>,
+    multiplier: Vec<Complex<f64>>,
+    swapped: Vec<bool>,
+}
+
+impl HessenbergLu {
+    /// The factors of H − σI, or `None` if a pivot vanishes.
+    pub(crate) fn new(h: &DMatrix<f64>, sigma: Complex<f64>) -> Option<HessenbergLu> {
+        let n = h.nrows();
+        let mut u = h.map(|v| Complex::new(v, 0.0));
+        for i in 0..n {
+            u[(i, i)] -= sigma;
+        }
+        let mut multiplier = vec![Complex::new(0.0, 0.0); n];
+        let mut swapped = vec![false; n];
+        for k in 0..n.saturating_sub(1) {
+            if u[(k + 1, k)].norm() > u[(k, k)].norm() {
+                u.swap_rows(k, k + 1);
+                swapped[k] = true;
             }
-            y
+            let pivot = u[(k, k)];
+            if pivot.norm() == 0.0 {
+                return None;
+            }
+            let l = u[(k + 1, k)] / pivot;
+            multiplier[k] = l;
+            u[(k + 1, k)] = Complex::new(0.0, 0.0);
+            for j in k + 1..n {
+                let ukj = u[(k, j)];
+                u[(k + 1, j)] -= l * ukj;
+            }
+        }
+        (u[(n - 1, n - 1)].norm() > 0.0).then_some(HessenbergLu {
+            u,
+            multiplier,
+            swapped,
         })
-        .collect())
+    }
+
+    /// x with (H − σI) x = b.
+    pub(crate) fn solve(&self, b: &mut DVector<Complex<f64>>) {
+        let n = b.len();
+        for k in 0..n.saturating_sub(1) {
+            if self.swapped[k] {
+                b.swap_rows(k, k + 1);
+            }
+            let bk = b[k];
+            b[k + 1] -= self.multiplier[k] * bk;
+        }
+        for i in (0..n).rev() {
+            let mut v = b[i];
+            for j in i + 1..n {
+                v -= self.u[(i, j)] * b[j];
+            }
+            b[i] = v / self.u[(i, i)];
+        }
+    }
+
+    /// y with (H − σI)ᵀ y = c.
+    pub(crate) fn solve_transposed(&self, c: &mut DVector<Complex<f64>>) {
+        let n = c.len();
+        for i in 0..n {
+            let mut v = c[i];
+            for j in 0..i {
+                v -= self.u[(j, i)] * c[j];
+            }
+            c[i] = v / self.u[(i, i)];
+        }
+        for k in (0..n.saturating_sub(1)).rev() {
+            let ck1 = c[k + 1];
+            c[k] -= self.multiplier[k] * ck1;
+            if self.swapped[k] {
+                c.swap_rows(k, k + 1);
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -317,6 +428,66 @@ mod tests {
             let want = Complex::new(1.0, 0.0) / Complex::new(1.0, w * tau);
             assert!((h - want).norm() < 1e-14, "{f}: {h} vs {want}");
         }
+    }
+
+    /// A deterministic, badly scaled test system: entries spanning six decades, as the
+    /// vehicle's (hub spin next to heading) do.
+    fn scaled_system(n: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(n, n, |i, j| {
+            let v = ((i * 7 + j * 13) % 11) as f64 - 5.0 + if i == j { -20.0 } else { 0.0 };
+            v * 10f64.powi(i as i32 - j as i32)
+        })
+    }
+
+    #[test]
+    fn the_hessenberg_response_matches_a_dense_complex_solve() {
+        let n = 7;
+        let a = scaled_system(n);
+        let b = DVector::from_fn(n, |i, _| (i as f64 + 1.0) * 10f64.powi(i as i32 - 3));
+        let c = DMatrix::from_fn(2, n, |k, i| ((k + i) % 3) as f64 - 1.0 + 0.5 * k as f64);
+        let d = DVector::from_vec(vec![0.1, -0.2]);
+        let prepared = FrequencyResponse::new(&a, &b, &c, &d);
+        for f in [0.0, 0.05, 0.7, 3.0, 40.0] {
+            let w = std::f64::consts::TAU * f;
+            let m =
+                DMatrix::identity(n, n) * Complex::new(0.0, w) - a.map(|v| Complex::new(v, 0.0));
+            let x = m.lu().solve(&b.map(|v| Complex::new(v, 0.0))).unwrap();
+            let dense: Vec<Complex<f64>> = (0..2)
+                .map(|k| (0..n).map(|i| x[i] * c[(k, i)]).sum::<Complex<f64>>() + d[k])
+                .collect();
+            let fast = prepared.at(f).unwrap();
+            for k in 0..2 {
+                let err = (fast[k] - dense[k]).norm() / dense[k].norm();
+                assert!(
+                    err < 1e-11,
+                    "{f} Hz, output {k}: {} vs {}",
+                    fast[k],
+                    dense[k]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn hessenberg_lu_solves_both_ways() {
+        let n = 6;
+        let h = scaled_system(n).hessenberg().h();
+        let sigma = Complex::new(-0.3, 2.0);
+        let lu = HessenbergLu::new(&h, sigma).unwrap();
+        let m = h.map(|v| Complex::new(v, 0.0)) - DMatrix::identity(n, n) * sigma;
+        let rhs = DVector::from_fn(n, |i, _| Complex::new(i as f64 - 2.0, 1.0 / (i + 1) as f64));
+        let mut x = rhs.clone();
+        lu.solve(&mut x);
+        assert!(
+            (&m * &x - &rhs).norm() < 1e-12 * m.norm() * x.norm(),
+            "H − σI"
+        );
+        let mut y = rhs.clone();
+        lu.solve_transposed(&mut y);
+        assert!(
+            (m.transpose() * &y - &rhs).norm() < 1e-12 * m.norm() * y.norm(),
+            "transpose"
+        );
     }
 
     #[test]

@@ -612,55 +612,54 @@ fn assemble(
 
 type ComplexVector = DVector<Complex<f64>>;
 
-/// Right and left eigenvectors for eigenvalue `l` of `m` by inverse iteration.
-fn eigenvectors(m: &DMatrix<f64>, l: Complex<f64>) -> Option<(ComplexVector, ComplexVector)> {
-    let n = m.nrows();
-    let shift = l + Complex::new(1.0, 1.0) * (1e-10 * l.norm().max(1.0));
-    let iterate = |t: bool| -> Option<DVector<Complex<f64>>> {
-        let lu = DMatrix::from_fn(n, n, |i, j| {
-            let v = if t { m[(j, i)] } else { m[(i, j)] };
-            Complex::new(v, 0.0)
-                - if i == j {
-                    shift
-                } else {
-                    Complex::new(0.0, 0.0)
-                }
-        })
-        .lu();
-        let mut x = DVector::from_fn(n, |i, _| Complex::new(1.0, 0.1 * i as f64));
-        for _ in 0..3 {
-            x = lu.solve(&x)?;
-            let norm = x.norm();
-            if !(norm.is_finite() && norm > 0.0) {
-                return None;
-            }
-            x /= Complex::new(norm, 0.0);
-        }
-        Some(x)
-    };
-    if l.im == 0.0 {
-        // A real eigenvalue has real eigenvectors: the same iteration in real arithmetic.
-        let shift = l.re + 1e-10 * l.re.abs().max(1.0);
-        let real = |t: bool| -> Option<ComplexVector> {
-            let lu = DMatrix::from_fn(n, n, |i, j| {
-                let v = if t { m[(j, i)] } else { m[(i, j)] };
-                v - if i == j { shift } else { 0.0 }
-            })
-            .lu();
-            let mut x = DVector::from_fn(n, |i, _| 1.0 + 0.1 * i as f64);
+/// A matrix in Hessenberg form, A = Q H Qᵀ, for the inverse iterations of all its
+/// eigenvectors: each shifted solve is then O(n²) instead of an O(n³) factorisation.
+struct Hessenberg {
+    q: DMatrix<f64>,
+    h: DMatrix<f64>,
+}
+
+impl Hessenberg {
+    fn of(m: &DMatrix<f64>) -> Hessenberg {
+        let (q, h) = m.clone().hessenberg().unpack();
+        Hessenberg { q, h }
+    }
+
+    /// Right and left eigenvectors for eigenvalue `l` by three steps of inverse iteration
+    /// each, shifted a hair off `l` (real shift for a real eigenvalue), in the Hessenberg
+    /// basis: v = Q ṽ with (H − σI) ṽ_{k+1} ∝ ṽ_k, w = Q w̃ with (H − σI)ᵀ w̃_{k+1} ∝ w̃_k.
+    fn eigenvectors(&self, l: Complex<f64>) -> Option<(ComplexVector, ComplexVector)> {
+        let n = self.h.nrows();
+        let shift = if l.im == 0.0 {
+            Complex::new(l.re + 1e-10 * l.re.abs().max(1.0), 0.0)
+        } else {
+            l + Complex::new(1.0, 1.0) * (1e-10 * l.norm().max(1.0))
+        };
+        let lu = linear::HessenbergLu::new(&self.h, shift)?;
+        let q = self.q.map(|v| Complex::new(v, 0.0));
+        let start = if l.im == 0.0 {
+            DVector::from_fn(n, |i, _| Complex::new(1.0 + 0.1 * i as f64, 0.0))
+        } else {
+            DVector::from_fn(n, |i, _| Complex::new(1.0, 0.1 * i as f64))
+        };
+        let iterate = |transposed: bool| -> Option<ComplexVector> {
+            let mut x = q.tr_mul(&start);
             for _ in 0..3 {
-                x = lu.solve(&x)?;
+                if transposed {
+                    lu.solve_transposed(&mut x);
+                } else {
+                    lu.solve(&mut x);
+                }
                 let norm = x.norm();
                 if !(norm.is_finite() && norm > 0.0) {
                     return None;
                 }
-                x /= norm;
+                x /= Complex::new(norm, 0.0);
             }
-            Some(x.map(|v| Complex::new(v, 0.0)))
+            Some(&q * x)
         };
-        return Some((real(false)?, real(true)?));
+        Some((iterate(false)?, iterate(true)?))
     }
-    Some((iterate(false)?, iterate(true)?))
 }
 
 /// The peak of `g(f)` on [f_lo, f_hi] \[Hz\]: (frequency, value), from a scan on 200
@@ -727,13 +726,15 @@ impl Linearisation {
     /// participation factors.
     pub fn modes(&self) -> Result<Vec<ModeShape>, StabilityError> {
         let (balanced, _) = linear::balance(&self.a);
+        let hessenberg = Hessenberg::of(&balanced);
         let groups: Vec<Group> = self.kinds.iter().map(|&k| Group::of(k)).collect();
         let mut out = Vec::new();
         for l in linear::eigenvalues(&self.a)? {
             if l.im < 0.0 {
                 continue;
             }
-            let (v, w) = eigenvectors(&balanced, l)
+            let (v, w) = hessenberg
+                .eigenvectors(l)
                 .ok_or_else(|| LinearError(format!("no eigenvector for λ = {l}")))?;
             let p: Vec<f64> = (0..v.len()).map(|i| (v[i] * w[i]).norm()).collect();
             let total: f64 = p.iter().sum();
@@ -780,9 +781,13 @@ impl Linearisation {
 
     /// H(j2πf) of every output per radian of road-wheel angle.
     pub fn frequency_response(&self, f: f64) -> Result<Vec<Complex<f64>>, StabilityError> {
-        Ok(linear::frequency_response(
-            &self.a, &self.b, &self.c, &self.d, f,
-        )?)
+        Ok(self.response().at(f)?)
+    }
+
+    /// The frequency response prepared for many frequencies (one O(n³) reduction, then
+    /// O(n²) a frequency).
+    pub fn response(&self) -> linear::FrequencyResponse {
+        linear::FrequencyResponse::new(&self.a, &self.b, &self.c, &self.d)
     }
 
     /// Rearward amplification of lateral acceleration RWA(f) = |H_ay,last| / |H_ay,first|
@@ -852,19 +857,20 @@ impl Linearisation {
     /// scan's responses computed once for both (the same values as the two apart).
     pub fn rwa_peaks(&self, f_lo: f64, f_hi: f64) -> Result<(Peak, Option<Peak>), StabilityError> {
         let grid = peak_grid(f_lo, f_hi);
+        let response = self.response();
         let responses = grid
             .iter()
-            .map(|&f| self.frequency_response(f))
+            .map(|&f| response.at(f))
             .collect::<Result<Vec<_>, _>>()?;
         let cog: Vec<f64> = responses.iter().map(|h| self.rwa_of(h)).collect();
-        let peak = refine_peak(&grid, &cog, |f| self.rwa(f))?;
+        let peak = refine_peak(&grid, &cog, |f| Ok(self.rwa_of(&response.at(f)?)))?;
         let steer = if self.output("steer_axle_ay_m_s2").is_some() {
             let values: Vec<f64> = responses
                 .iter()
                 .map(|h| self.rwa_steer_axle_of(h).unwrap_or(f64::NAN))
                 .collect();
             Some(refine_peak(&grid, &values, |f| {
-                Ok(self.rwa_steer_axle(f)?.unwrap_or(f64::NAN))
+                Ok(self.rwa_steer_axle_of(&response.at(f)?).unwrap_or(f64::NAN))
             })?)
         } else {
             None
@@ -1014,6 +1020,30 @@ mod tests {
         // Every rate but the ignorable x is zero (to rounding of the largest terms).
         for (i, r) in rates.iter().enumerate().skip(1) {
             assert!(r.abs() < 1e-6, "state {i}: rate {r}");
+        }
+    }
+
+    #[test]
+    fn inverse_iteration_gives_right_and_left_eigenvectors_of_the_ems() {
+        let lin = linearise(&ems(), OperatingPoint::straight(80.0 / 3.6)).unwrap();
+        let (balanced, _) = linear::balance(&lin.a);
+        let hessenberg = Hessenberg::of(&balanced);
+        let a = balanced.map(|v| Complex::new(v, 0.0));
+        let scale = a.norm();
+        for l in linear::eigenvalues(&lin.a).unwrap() {
+            let (v, w) = hessenberg.eigenvectors(l).unwrap();
+            let right = (&a * &v - &v * l).norm();
+            let left = (a.transpose() * &w - &w * l).norm();
+            assert!(right < 1e-8 * scale, "λ = {l}: ‖Av − λv‖ = {right}");
+            assert!(left < 1e-8 * scale, "λ = {l}: ‖Aᵀw − λw‖ = {left}");
+        }
+        for shape in lin.modes().unwrap() {
+            let total: f64 = shape.participation.iter().map(|p| p.1).sum();
+            assert!(
+                (total - 1.0).abs() < 1e-12,
+                "{:?}: shares sum to {total}",
+                shape.mode
+            );
         }
     }
 }
