@@ -85,12 +85,52 @@ pub fn run(c: &Combination, record: Record, tick: Tick) -> Result<Assessed> {
     let settings = &record.settings;
     // The manoeuvres and the linear stability study (20–140 km/h) run side by side.
     let speeds: Vec<f64> = (2..=14).map(|k| 10.0 * k as f64).collect();
-    let (done, study) = rayon::join(
-        || run_manoeuvres(c, settings, tick),
-        || stability::study(c, &speeds, 80.0, 0.0),
-    );
-    let done = done?;
-    let study = study.map_err(|e| format!("{e:#}"));
+    let runs = plan(settings);
+    let mut done: Vec<Option<Result<Done>>> = (0..runs.len()).map(|_| None).collect();
+    let mut study = None;
+    {
+        // One queue, longest task first, for every worker: the walking-speed manoeuvres,
+        // then the study, then the rest (a static split leaves a core idle at the end).
+        let slots: Vec<std::sync::Mutex<&mut Option<Result<Done>>>> =
+            done.iter_mut().map(std::sync::Mutex::new).collect();
+        let study_slot = std::sync::Mutex::new(&mut study);
+        let mut queue: Vec<Option<usize>> = (0..runs.len()).map(Some).collect();
+        queue.sort_by(|a, b| {
+            let cost = |k: &Option<usize>| k.map_or(f64::INFINITY, |k| walking_time(runs[k].0));
+            cost(b).total_cmp(&cost(a))
+        });
+        let slow = queue
+            .iter()
+            .take_while(|k| k.is_some_and(|k| walking_time(runs[k].0) > 0.1))
+            .count();
+        queue.insert(slow, None);
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        rayon::scope(|scope| {
+            for _ in 0..rayon::current_num_threads().min(queue.len()) {
+                scope.spawn(|_| loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(task) = queue.get(i) else { break };
+                    match *task {
+                        Some(k) => {
+                            let (name, sign) = runs[k];
+                            let d = ManoeuvreRun::with(c, name, settings, sign).map_err(Into::into);
+                            tick();
+                            **slots[k].lock().expect("no worker panics") = Some(d);
+                        }
+                        None => {
+                            let s = stability::study(c, &speeds, 80.0, 0.0);
+                            **study_slot.lock().expect("no worker panics") = Some(s);
+                        }
+                    }
+                });
+            }
+        });
+    }
+    let done = done
+        .into_iter()
+        .map(|d| d.expect("every task ran"))
+        .collect::<Result<Vec<_>>>()?;
+    let study = study.expect("the study ran").map_err(|e| format!("{e:#}"));
     let assessment = Assessment::judged(c, &done, settings);
     Ok(Assessed {
         combination: c.clone(),
@@ -128,11 +168,12 @@ impl Assessed {
         let (assessment, settings) = (&self.assessment, &self.record.settings);
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create `{}`", dir.display()))?;
-        for d in &self.done {
+        // The time histories, the bulk of the bytes, one file per worker at a time.
+        self.done.par_iter().try_for_each(|d| -> Result<()> {
             let stem = d.stem(settings);
             output::write_csv(&dir.join(format!("{stem}.csv")), &d.trajectory)?;
-            output::write_events(&dir.join(format!("{stem}.events.csv")), &d.trajectory)?;
-        }
+            output::write_events(&dir.join(format!("{stem}.events.csv")), &d.trajectory)
+        })?;
         let pictured = self.pictured();
         for (name, swept) in &assessment.swept {
             output::write_text(
@@ -169,6 +210,14 @@ impl Assessed {
         )?;
         Ok(())
     }
+}
+
+/// The time a manoeuvre's default speed takes per metre \[s/m\]: its rank in the work
+/// queue (the walking-speed manoeuvres are the long ones).
+fn walking_time(name: &str) -> f64 {
+    roadtrain::manoeuvre::find(name)
+        .and_then(|m| m.params.iter().find(|p| p.key == "speed_kmh"))
+        .map_or(0.0, |p| 3.6 / p.default.max(1.0))
 }
 
 /// Runs the assessment's manoeuvres in parallel, calling `tick` after each.
