@@ -2,7 +2,9 @@
 //! turning, articulated state. `lane_change_10s`: 10 s of an 80 km/h single-sine steer at the
 //! default integrator settings, 100 Hz output. `stability/linearise_ems` and `modes_ems`:
 //! the linear model of the EMS at 80 km/h and its modes. `cosimulation/step_1ms` and
-//! `step_10ms`: one communication step of the stepping simulator.
+//! `step_10ms`: one communication step of the stepping simulator. `ghandriz_source_60s`: the
+//! source's default case on the `ghandriz-a-double` preset (their single-track model), 10 Hz
+//! output.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use roadtrain::driver::{SpeedControl, SpeedController, SteerInput};
@@ -66,6 +68,24 @@ fn low_speed_circle_60s(c: &mut Criterion) {
     let settings = Settings::new(60.0);
     c.bench_function("low_speed_circle_60s", |b| {
         b.iter(|| black_box(simulate(&ems, &inputs, &settings).n_rhs))
+    });
+}
+
+/// The Ghandriz et al. (2020) default case on their own model: 30 km/h, steer 0.2 rad·
+/// sin(2πt/20), 60 s, samples every 0.1 s (docs/validation.md).
+fn ghandriz_source_60s(c: &mut Criterion) {
+    let ad = presets::load("ghandriz-a-double").unwrap().unwrap();
+    let speed = 30.0 / 3.6;
+    let steer = SteerInput::Sine {
+        amplitude: 0.2,
+        frequency: 0.05,
+        start: 0.0,
+    };
+    let inputs = Inputs::new(steer, SpeedControl::Hold { target: speed }, speed);
+    let mut settings = Settings::new(60.0);
+    settings.output_interval = 0.1;
+    c.bench_function("ghandriz_source_60s", |b| {
+        b.iter(|| black_box(simulate(&ad, &inputs, &settings).n_rhs))
     });
 }
 
@@ -141,6 +161,7 @@ criterion_group!(
     rhs_ems,
     lane_change_10s_mf,
     low_speed_circle_60s,
+    ghandriz_source_60s,
     standard_suite,
     linearise_ems,
     cosimulation_step
