@@ -25,6 +25,7 @@ pub mod measure;
 pub mod number;
 pub mod sample;
 pub mod scalar;
+pub mod scene;
 pub mod sim;
 pub mod simulator;
 pub mod stability;

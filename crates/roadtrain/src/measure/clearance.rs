@@ -1,0 +1,780 @@
+//! Clearance of the swept envelopes to a scene (`docs/scenes.md`, "Verdict rules"): at every
+//! sample, every tyre's footprint and every unit's body outline against every kerb, obstacle
+//! and overrun area.
+//!
+//! - A tyre footprint is the rectangle of the tyre's width and of the chord its tread makes at
+//!   kerb height ([`KERB_HEIGHT`]), 2·√(2 r h − h²) long, about the contact point, turned
+//!   with the wheel's steer angle. A body is the unit's outline rectangle.
+//! - Clearance to a kerb is the least distance to the line while the outline stays on the
+//!   road side (the side of the kerb the driven path lies on, decided per kerb segment);
+//!   crossing the line is a conflict whose depth is how far the outline reaches beyond it.
+//!   Bodies are checked against kerbs too unless the kerb has `body_may_overhang`.
+//! - Clearance to an obstacle is the least distance to its outline; an overlap is a
+//!   conflict whose depth is how far the outline reaches into it (or it into the outline).
+//! - An overrun area is checked for tyres only and its use is reported, not a conflict.
+//!
+//! Clearances are signed: negative values are intrusion depths. Samples are discrete, so
+//! depths and clearances are exact at the samples; the drive command samples every 5 cm of
+//! travel or finer.
+
+use super::Geometry;
+use crate::chain::Vec2;
+use crate::scene::{Kind, Scene, ScenePath};
+use geo::{Contains, Coord, LineString, Point, Polygon};
+
+/// Height at which a tyre meets a kerb \[m\]: its footprint is the tread's chord there.
+pub const KERB_HEIGHT: f64 = 0.15;
+
+/// A rigid placement of the simulation's world frame in the scene: scene point =
+/// `origin` + R(`heading`)·(p − `from`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placement {
+    /// The simulation-frame point placed at `origin` \[m\].
+    pub from: Vec2,
+    /// Where it lies in the scene \[m\].
+    pub origin: Vec2,
+    /// Rotation from the simulation frame to the scene \[rad\].
+    pub heading: f64,
+}
+
+impl Placement {
+    /// Scene point of simulation point `p`.
+    pub fn place(&self, p: Vec2) -> Vec2 {
+        let (s, c) = self.heading.sin_cos();
+        let (x, y) = (p[0] - self.from[0], p[1] - self.from[1]);
+        [
+            self.origin[0] + c * x - s * y,
+            self.origin[1] + s * x + c * y,
+        ]
+    }
+}
+
+/// The nearest approach of one envelope (a unit's tyres, or its body) to the scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Nearest {
+    /// Signed clearance \[m\]: negative is the depth of an intrusion.
+    pub clearance: f64,
+    /// The feature approached (its id) and its kind.
+    pub feature: String,
+    /// Its kind.
+    pub kind: Kind,
+    /// The part of the unit: `tyre <wheel>`, or `body <corner>` (`front-left` …) or
+    /// `body <edge>` (`front`, `right side`, `rear`, `left side`).
+    pub part: String,
+    /// Time of the nearest approach \[s\].
+    pub time: f64,
+    /// Station of that point along the driven path \[m\].
+    pub station: f64,
+    /// The point of the outline nearest the feature (scene frame) \[m\].
+    pub at: Vec2,
+}
+
+/// One unit's clearances: `None` where the scene has nothing to check that envelope against.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UnitClearance {
+    /// The unit's name.
+    pub unit: String,
+    /// Its tyres' nearest approach.
+    pub tyres: Option<Nearest>,
+    /// Its body's nearest approach.
+    pub body: Option<Nearest>,
+}
+
+/// A conflict (or a use of an overrun area): one part inside one feature over a span of time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Conflict {
+    /// The unit's name.
+    pub unit: String,
+    /// The part, as [`Nearest::part`].
+    pub part: String,
+    /// The feature's id.
+    pub feature: String,
+    /// Its kind.
+    pub kind: Kind,
+    /// First and last sample time of the span \[s\].
+    pub start_time: f64,
+    /// Last sample time \[s\].
+    pub end_time: f64,
+    /// Time of the deepest intrusion \[s\].
+    pub time: f64,
+    /// Station of the deepest point along the driven path \[m\].
+    pub station: f64,
+    /// Depth of the deepest intrusion \[m\].
+    pub depth: f64,
+    /// The deepest point (scene frame) \[m\].
+    pub at: Vec2,
+}
+
+/// Everything the scene check found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clearances {
+    /// Per unit, front to rear.
+    pub units: Vec<UnitClearance>,
+    /// Conflicts, in order of start time.
+    pub conflicts: Vec<Conflict>,
+    /// Uses of overrun areas by tyres, in order of start time.
+    pub overrun_use: Vec<Conflict>,
+}
+
+impl Clearances {
+    /// Least tyre and body clearance over all units \[m\].
+    pub fn least(&self) -> (Option<f64>, Option<f64>) {
+        let min = |f: &dyn Fn(&UnitClearance) -> Option<f64>| {
+            self.units
+                .iter()
+                .filter_map(f)
+                .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.min(v))))
+        };
+        (
+            min(&|u| u.tyres.as_ref().map(|n| n.clearance)),
+            min(&|u| u.body.as_ref().map(|n| n.clearance)),
+        )
+    }
+}
+
+/// An outline's signed approach to one feature at one sample: clearance (negative: depth)
+/// and the outline's point that decides it.
+#[derive(Debug, Clone, Copy)]
+struct Approach {
+    clearance: f64,
+    at: Vec2,
+    /// Whether the outline meets the feature (a touch counts).
+    inside: bool,
+}
+
+impl Approach {
+    fn none(at: Vec2) -> Self {
+        Approach {
+            clearance: f64::INFINITY,
+            at,
+            inside: false,
+        }
+    }
+}
+
+/// A kerb prepared for the check: segments with the road side of each.
+struct PreparedKerb<'a> {
+    id: &'a str,
+    body: bool,
+    points: Vec<Vec2>,
+    /// Unit normal of each segment pointing to the road side.
+    normals: Vec<Vec2>,
+    lo: Vec2,
+    hi: Vec2,
+}
+
+/// An area prepared for the check.
+struct PreparedArea<'a> {
+    id: &'a str,
+    kind: Kind,
+    polygon: &'a Polygon<f64>,
+    /// Every ring's points (exterior first).
+    rings: Vec<Vec<Vec2>>,
+    lo: Vec2,
+    hi: Vec2,
+}
+
+fn sub(a: Vec2, b: Vec2) -> Vec2 {
+    [a[0] - b[0], a[1] - b[1]]
+}
+fn dot(a: Vec2, b: Vec2) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+fn cross(a: Vec2, b: Vec2) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+fn norm(a: Vec2) -> f64 {
+    a[0].hypot(a[1])
+}
+
+/// Distance from `p` to segment ab and the foot's parameter t ∈ [0, 1].
+fn to_segment(p: Vec2, a: Vec2, b: Vec2) -> (f64, f64) {
+    let ab = sub(b, a);
+    let l2 = dot(ab, ab);
+    let t = if l2 > 0.0 {
+        (dot(sub(p, a), ab) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let foot = [a[0] + t * ab[0], a[1] + t * ab[1]];
+    (norm(sub(p, foot)), t)
+}
+
+/// Whether segments ab and cd meet.
+fn segments_meet(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> bool {
+    let (d1, d2) = (cross(sub(b, a), sub(c, a)), cross(sub(b, a), sub(d, a)));
+    let (d3, d4) = (cross(sub(d, c), sub(a, c)), cross(sub(d, c), sub(b, c)));
+    if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
+        return true;
+    }
+    let on = |p: Vec2, q: Vec2, r: Vec2, o: f64| o == 0.0 && to_segment(r, p, q).0 == 0.0;
+    on(a, b, c, d1) || on(a, b, d, d2) || on(c, d, a, d3) || on(c, d, b, d4)
+}
+
+/// Distance between segments ab and cd (0 if they meet) and the point of ab nearest cd.
+fn segment_gap(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> (f64, Vec2) {
+    if segments_meet(a, b, c, d) {
+        return (0.0, a);
+    }
+    let mut best = (f64::INFINITY, a);
+    for (p, on_ab) in [(a, true), (b, true), (c, false), (d, false)] {
+        let (dist, t) = if on_ab {
+            to_segment(p, c, d)
+        } else {
+            to_segment(p, a, b)
+        };
+        if dist < best.0 {
+            let point = if on_ab {
+                p
+            } else {
+                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+            };
+            best = (dist, point);
+        }
+    }
+    best
+}
+
+/// Distance from `p` to the boundary of a closed outline.
+fn to_boundary(p: Vec2, ring: &[Vec2]) -> f64 {
+    ring.windows(2)
+        .map(|w| to_segment(p, w[0], w[1]).0)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Spacing of the points along an outline's edges at which an intrusion's depth is sought
+/// \[m\]: beyond a curved kerb or inside a round obstacle the deepest point of a straight edge
+/// can lie between its corners (its error here is below 0.1 mm for radii above 3 m).
+const DEPTH_SPACING: f64 = 0.05;
+
+/// Points along the edges of outline `q`, corners included, at most [`DEPTH_SPACING`] apart.
+fn edge_points(q: &[Vec2; 4]) -> impl Iterator<Item = Vec2> + '_ {
+    (0..4).flat_map(move |i| {
+        let (a, b) = (q[i], q[(i + 1) % 4]);
+        let n = (norm(sub(b, a)) / DEPTH_SPACING).ceil().max(1.0) as usize;
+        (0..n).map(move |k| {
+            let t = k as f64 / n as f64;
+            [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+        })
+    })
+}
+
+/// Whether `p` lies inside the convex quadrilateral `q` (either orientation).
+fn in_quad(p: Vec2, q: &[Vec2; 4]) -> bool {
+    let s: Vec<f64> = (0..4)
+        .map(|i| cross(sub(q[(i + 1) % 4], q[i]), sub(p, q[i])))
+        .collect();
+    s.iter().all(|&v| v >= 0.0) || s.iter().all(|&v| v <= 0.0)
+}
+
+/// Gap between the box [lo, hi] and the box of `q` \[m\] (0 if they overlap).
+fn box_gap(q: &[Vec2; 4], lo: Vec2, hi: Vec2) -> f64 {
+    let (mut qlo, mut qhi) = (q[0], q[0]);
+    for p in &q[1..] {
+        qlo = [qlo[0].min(p[0]), qlo[1].min(p[1])];
+        qhi = [qhi[0].max(p[0]), qhi[1].max(p[1])];
+    }
+    let dx = (lo[0] - qhi[0]).max(qlo[0] - hi[0]).max(0.0);
+    let dy = (lo[1] - qhi[1]).max(qlo[1] - hi[1]).max(0.0);
+    dx.hypot(dy)
+}
+
+fn bounds(points: impl Iterator<Item = Vec2>) -> (Vec2, Vec2) {
+    points.fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(lo, hi), p| {
+            (
+                [lo[0].min(p[0]), lo[1].min(p[1])],
+                [hi[0].max(p[0]), hi[1].max(p[1])],
+            )
+        },
+    )
+}
+
+fn coords(l: &LineString<f64>) -> Vec<Vec2> {
+    l.coords().map(|c| [c.x, c.y]).collect()
+}
+
+/// Station of `p` along polyline `line` (nearest segment) \[m\].
+pub fn station_on(line: &[Vec2], p: Vec2) -> f64 {
+    let (mut best, mut s0, mut station) = (f64::INFINITY, 0.0, 0.0);
+    for w in line.windows(2) {
+        let (d, t) = to_segment(p, w[0], w[1]);
+        let l = norm(sub(w[1], w[0]));
+        if d < best {
+            best = d;
+            station = s0 + t * l;
+        }
+        s0 += l;
+    }
+    station
+}
+
+impl<'a> PreparedKerb<'a> {
+    fn new(id: &'a str, line: &LineString<f64>, body: bool, path: &[Vec2]) -> Self {
+        let points = coords(line);
+        let normals = points
+            .windows(2)
+            .map(|w| {
+                let d = sub(w[1], w[0]);
+                let l = norm(d);
+                let n = [-d[1] / l, d[0] / l];
+                // The road side is the side the path's nearest point lies on.
+                let m = [0.5 * (w[0][0] + w[1][0]), 0.5 * (w[0][1] + w[1][1])];
+                let mut best = (f64::INFINITY, m);
+                for s in path.windows(2) {
+                    let (dist, t) = to_segment(m, s[0], s[1]);
+                    if dist < best.0 {
+                        best = (
+                            dist,
+                            [
+                                s[0][0] + t * (s[1][0] - s[0][0]),
+                                s[0][1] + t * (s[1][1] - s[0][1]),
+                            ],
+                        );
+                    }
+                }
+                if dot(sub(best.1, m), n) < 0.0 {
+                    [-n[0], -n[1]]
+                } else {
+                    n
+                }
+            })
+            .collect();
+        let (lo, hi) = bounds(points.iter().copied());
+        PreparedKerb {
+            id,
+            body,
+            points,
+            normals,
+            lo,
+            hi,
+        }
+    }
+
+    /// Signed distance of `p` from the kerb: negative beyond it (on the side away from the
+    /// road), positive on the road side or past either open end of the line.
+    fn signed(&self, p: Vec2) -> f64 {
+        let n = self.points.len() - 1;
+        let (mut best, mut seg, mut foot) = (f64::INFINITY, 0, 0.0);
+        for j in 0..n {
+            let (d, t) = to_segment(p, self.points[j], self.points[j + 1]);
+            if d < best {
+                (best, seg, foot) = (d, j, t);
+            }
+        }
+        let (at_start, at_end) = (seg == 0 && foot == 0.0, seg == n - 1 && foot == 1.0);
+        if at_start || at_end {
+            return best;
+        }
+        // At an inner vertex the side is that of the bisector of the two road normals.
+        let normal = if foot == 0.0 || foot == 1.0 {
+            let (a, b) = if foot == 0.0 {
+                (seg - 1, seg)
+            } else {
+                (seg, seg + 1)
+            };
+            [
+                self.normals[a][0] + self.normals[b][0],
+                self.normals[a][1] + self.normals[b][1],
+            ]
+        } else {
+            self.normals[seg]
+        };
+        let v = self.points[if foot == 1.0 { seg + 1 } else { seg }];
+        let side = dot(sub(p, v), normal);
+        if side < 0.0 {
+            -best
+        } else {
+            best
+        }
+    }
+
+    fn approach(&self, q: &[Vec2; 4]) -> Approach {
+        let mut deepest = Approach::none(q[0]);
+        for &p in q {
+            let d = self.signed(p);
+            if d < deepest.clearance {
+                deepest = Approach {
+                    clearance: d,
+                    at: p,
+                    inside: d < 0.0,
+                };
+            }
+        }
+        if deepest.inside {
+            // The deepest point may lie along an edge.
+            for p in edge_points(q) {
+                let d = self.signed(p);
+                if d < deepest.clearance {
+                    deepest.clearance = d;
+                    deepest.at = p;
+                }
+            }
+            return deepest;
+        }
+        let mut best = Approach::none(q[0]);
+        for i in 0..4 {
+            let (a, b) = (q[i], q[(i + 1) % 4]);
+            for w in self.points.windows(2) {
+                let (d, at) = segment_gap(a, b, w[0], w[1]);
+                if d < best.clearance {
+                    best = Approach {
+                        clearance: d,
+                        at,
+                        inside: d == 0.0,
+                    };
+                }
+            }
+        }
+        if best.clearance == 0.0 {
+            // The line enters the outline with no corner beyond it: the depth is how far its
+            // vertices reach in.
+            let ring = [q[0], q[1], q[2], q[3], q[0]];
+            for &v in &self.points {
+                if in_quad(v, q) {
+                    let d = to_boundary(v, &ring);
+                    if -d < best.clearance {
+                        best = Approach {
+                            clearance: -d,
+                            at: v,
+                            inside: true,
+                        };
+                    }
+                }
+            }
+        }
+        best
+    }
+}
+
+impl<'a> PreparedArea<'a> {
+    fn new(id: &'a str, kind: Kind, polygon: &'a Polygon<f64>) -> Self {
+        let rings: Vec<Vec<Vec2>> = std::iter::once(polygon.exterior())
+            .chain(polygon.interiors())
+            .map(coords)
+            .collect();
+        let (lo, hi) = bounds(rings[0].iter().copied());
+        PreparedArea {
+            id,
+            kind,
+            polygon,
+            rings,
+            lo,
+            hi,
+        }
+    }
+
+    fn contains(&self, p: Vec2) -> bool {
+        self.polygon
+            .contains(&Point::from(Coord { x: p[0], y: p[1] }))
+    }
+
+    fn approach(&self, q: &[Vec2; 4]) -> Approach {
+        // The gap between the outlines' edges: exact when they do not meet.
+        let mut best = Approach::none(q[0]);
+        for i in 0..4 {
+            let (a, b) = (q[i], q[(i + 1) % 4]);
+            for r in &self.rings {
+                for w in r.windows(2) {
+                    let (d, at) = segment_gap(a, b, w[0], w[1]);
+                    if d < best.clearance {
+                        best = Approach {
+                            clearance: d,
+                            at,
+                            inside: d == 0.0,
+                        };
+                    }
+                }
+            }
+        }
+        // Without crossing edges the outlines overlap only if one lies wholly inside the other.
+        if best.clearance > 0.0 && !self.contains(q[0]) && !in_quad(self.rings[0][0], q) {
+            return best;
+        }
+        // Overlap: the depth is the farthest any point of the outline's edges reaches into
+        // the area, or any vertex of the area into the outline.
+        let boundary = |p: Vec2| {
+            self.rings
+                .iter()
+                .map(|r| to_boundary(p, r))
+                .fold(f64::INFINITY, f64::min)
+        };
+        let mut deepest = Approach {
+            clearance: 0.0,
+            at: best.at,
+            inside: true,
+        };
+        for p in edge_points(q) {
+            if self.contains(p) {
+                let d = -boundary(p);
+                if d < deepest.clearance {
+                    deepest.clearance = d;
+                    deepest.at = p;
+                }
+            }
+        }
+        let ring = [q[0], q[1], q[2], q[3], q[0]];
+        for r in &self.rings {
+            for &v in r {
+                if in_quad(v, q) {
+                    let d = -to_boundary(v, &ring);
+                    if d < deepest.clearance {
+                        deepest.clearance = d;
+                        deepest.at = v;
+                    }
+                }
+            }
+        }
+        deepest
+    }
+}
+
+/// An open span of one part inside one feature.
+struct Span {
+    start_time: f64,
+    end_time: f64,
+    /// Time, depth, point and (for a body) the part of the outline of the deepest intrusion.
+    deepest: (f64, f64, Vec2, Option<&'static str>),
+}
+
+/// The tyre footprint of wheel `w` at sample `k` (simulation frame), corners in order.
+fn footprint(g: &Geometry, k: usize, w: usize) -> [Vec2; 4] {
+    let c = g.combination;
+    let wheel = c.axle_of(&c.wheels[w]).wheel;
+    let (outer, inner) = g.tyre_edges(k, w);
+    let centre = [0.5 * (outer[0] + inner[0]), 0.5 * (outer[1] + inner[1])];
+    let a = sub(outer, inner);
+    let half_w = 0.5 * norm(a);
+    let axis = if half_w > 0.0 {
+        [a[0] / (2.0 * half_w), a[1] / (2.0 * half_w)]
+    } else {
+        [0.0, 1.0]
+    };
+    let along = [axis[1], -axis[0]];
+    let r = wheel.rolling_radius;
+    let h = KERB_HEIGHT.min(r);
+    let half_l = (2.0 * r * h - h * h).sqrt();
+    let corner = |sl: f64, sw: f64| {
+        [
+            centre[0] + sl * half_l * along[0] + sw * half_w * axis[0],
+            centre[1] + sl * half_l * along[1] + sw * half_w * axis[1],
+        ]
+    };
+    [
+        corner(1.0, 1.0),
+        corner(1.0, -1.0),
+        corner(-1.0, -1.0),
+        corner(-1.0, 1.0),
+    ]
+}
+
+const CORNER_NAMES: [&str; 4] = ["front-left", "front-right", "rear-right", "rear-left"];
+/// The edges from each corner to the next.
+const EDGE_NAMES: [&str; 4] = ["front", "right side", "rear", "left side"];
+
+/// The part of a body outline `q` (corners as [`CORNER_NAMES`]) at point `at`: a corner if
+/// within 0.5 m of one, else the edge nearest it.
+fn body_part(q: &[Vec2; 4], at: Vec2) -> &'static str {
+    let (k, d) = (0..4)
+        .map(|k| (k, norm(sub(q[k], at))))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap();
+    if d <= 0.5 {
+        return CORNER_NAMES[k];
+    }
+    let e = (0..4)
+        .min_by(|&a, &b| {
+            to_segment(at, q[a], q[(a + 1) % 4])
+                .0
+                .total_cmp(&to_segment(at, q[b], q[(b + 1) % 4]).0)
+        })
+        .unwrap();
+    EDGE_NAMES[e]
+}
+
+/// The clearances of the trajectory `g`, placed in `scene` by `placement`, driving `path`.
+pub fn clearances(
+    g: &Geometry,
+    placement: &Placement,
+    scene: &Scene,
+    path: &ScenePath,
+    time: &[f64],
+) -> Clearances {
+    let c = g.combination;
+    let path_points = coords(&path.line);
+    let kerbs: Vec<PreparedKerb> = scene
+        .kerbs
+        .iter()
+        .map(|k| PreparedKerb::new(&k.id, &k.line, !k.body_may_overhang, &path_points))
+        .collect();
+    let areas: Vec<PreparedArea> = scene
+        .obstacles
+        .iter()
+        .map(|a| PreparedArea::new(&a.id, Kind::Obstacle, &a.polygon))
+        .chain(
+            scene
+                .overruns
+                .iter()
+                .map(|a| PreparedArea::new(&a.id, Kind::Overrun, &a.polygon)),
+        )
+        .collect();
+    let n_units = c.n_units();
+    let mut nearest: Vec<[Option<Nearest>; 2]> = vec![[None, None]; n_units];
+    // Open spans per (part index, feature index); parts are the wheels then the bodies.
+    let n_parts = c.wheels.len() + n_units;
+    let n_features = kerbs.len() + areas.len();
+    let mut open: Vec<Option<Span>> = (0..n_parts * n_features).map(|_| None).collect();
+    let (mut conflicts, mut overrun_use) = (Vec::new(), Vec::new());
+    let part_name = |part: usize, body_part: Option<&str>| -> (usize, String) {
+        if part < c.wheels.len() {
+            (c.wheels[part].unit, format!("tyre {}", c.wheels[part].name))
+        } else {
+            let i = part - c.wheels.len();
+            (i, format!("body {}", body_part.unwrap_or("outline")))
+        }
+    };
+    let feature = |f: usize| -> (&str, Kind) {
+        if f < kerbs.len() {
+            (kerbs[f].id, Kind::Kerb)
+        } else {
+            (areas[f - kerbs.len()].id, areas[f - kerbs.len()].kind)
+        }
+    };
+    let close = |span: Span, part: usize, f: usize, out: &mut Vec<Conflict>| {
+        let (time, depth, at, corner) = span.deepest;
+        let (unit, name) = part_name(part, corner);
+        let (id, kind) = feature(f);
+        out.push(Conflict {
+            unit: c.units[unit].name.clone(),
+            part: name,
+            feature: id.to_string(),
+            kind,
+            start_time: span.start_time,
+            end_time: span.end_time,
+            time,
+            station: station_on(&path_points, at),
+            depth,
+            at,
+        });
+    };
+    for k in 0..g.len() {
+        for part in 0..n_parts {
+            let (outline, body, unit) = if part < c.wheels.len() {
+                let q = footprint(g, k, part).map(|p| placement.place(p));
+                (q, false, c.wheels[part].unit)
+            } else {
+                let i = part - c.wheels.len();
+                let q = g.corners(i).map(|p| placement.place(g.point(k, i, p)));
+                (q, true, i)
+            };
+            let slot = usize::from(body);
+            for f in 0..n_features {
+                let (lo, hi, kind) = if f < kerbs.len() {
+                    if body && !kerbs[f].body {
+                        continue;
+                    }
+                    (kerbs[f].lo, kerbs[f].hi, Kind::Kerb)
+                } else {
+                    let a = &areas[f - kerbs.len()];
+                    if body && a.kind == Kind::Overrun {
+                        continue;
+                    }
+                    (a.lo, a.hi, a.kind)
+                };
+                let best_so_far = nearest[unit][slot]
+                    .as_ref()
+                    .map_or(f64::INFINITY, |n| n.clearance);
+                let key = part * n_features + f;
+                let gap = box_gap(&outline, lo, hi);
+                if gap > 0.0 && (gap >= best_so_far || kind == Kind::Overrun) {
+                    if let Some(span) = open[key].take() {
+                        close(
+                            span,
+                            part,
+                            f,
+                            if kind == Kind::Overrun {
+                                &mut overrun_use
+                            } else {
+                                &mut conflicts
+                            },
+                        );
+                    }
+                    continue;
+                }
+                let a = if f < kerbs.len() {
+                    kerbs[f].approach(&outline)
+                } else {
+                    areas[f - kerbs.len()].approach(&outline)
+                };
+                let corner = body.then(|| body_part(&outline, a.at));
+                if kind != Kind::Overrun && a.clearance < best_so_far {
+                    nearest[unit][slot] = Some(Nearest {
+                        clearance: a.clearance,
+                        feature: feature(f).0.to_string(),
+                        kind,
+                        part: part_name(part, corner).1,
+                        time: time[k],
+                        station: station_on(&path_points, a.at),
+                        at: a.at,
+                    });
+                }
+                if a.inside {
+                    let depth = -a.clearance;
+                    let span = open[key].get_or_insert(Span {
+                        start_time: time[k],
+                        end_time: time[k],
+                        deepest: (time[k], depth, a.at, corner),
+                    });
+                    span.end_time = time[k];
+                    if depth > span.deepest.1 {
+                        span.deepest = (time[k], depth, a.at, corner);
+                    }
+                } else if let Some(span) = open[key].take() {
+                    close(
+                        span,
+                        part,
+                        f,
+                        if kind == Kind::Overrun {
+                            &mut overrun_use
+                        } else {
+                            &mut conflicts
+                        },
+                    );
+                }
+            }
+        }
+    }
+    for key in 0..open.len() {
+        if let Some(span) = open[key].take() {
+            let (part, f) = (key / n_features, key % n_features);
+            let out = if feature(f).1 == Kind::Overrun {
+                &mut overrun_use
+            } else {
+                &mut conflicts
+            };
+            close(span, part, f, out);
+        }
+    }
+    let order = |a: &Conflict, b: &Conflict| {
+        a.start_time
+            .total_cmp(&b.start_time)
+            .then_with(|| a.unit.cmp(&b.unit))
+            .then_with(|| a.part.cmp(&b.part))
+    };
+    conflicts.sort_by(order);
+    overrun_use.sort_by(order);
+    Clearances {
+        units: nearest
+            .into_iter()
+            .enumerate()
+            .map(|(i, [tyres, body])| UnitClearance {
+                unit: c.units[i].name.clone(),
+                tyres,
+                body,
+            })
+            .collect(),
+        conflicts,
+        overrun_use,
+    }
+}

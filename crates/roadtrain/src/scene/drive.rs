@@ -1,0 +1,169 @@
+//! Driving a scene's path (`docs/scenes.md`): the path follower drives one path of the scene
+//! at a constant speed, and the clearance measure checks the swept tyre and body envelopes
+//! against every kerb, obstacle and overrun area.
+//!
+//! The simulation runs in the driver's frame (the reference point starts at the origin
+//! heading +X, `driver/follow.rs`); the path is carried into that frame by the rigid motion
+//! that takes its first point to the origin and its first direction to +X, and the results are
+//! placed back in the scene by the inverse ([`Placement`]).
+
+use super::{Scene, SceneError, ScenePath};
+use crate::driver::{Path, PathFollower, ReferencePoint, SpeedControl, SteerInput};
+use crate::manoeuvre::overall_length;
+use crate::measure::clearance::{clearances, Clearances, Placement};
+use crate::measure::Geometry;
+use crate::sim::{simulate, Inputs, Settings};
+use crate::trajectory::{StopReason, Trajectory};
+use crate::vehicle::Combination;
+
+/// What to drive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveSpec {
+    /// The id of the scene's path.
+    pub path: String,
+    /// Speed held along it \[m/s\].
+    pub speed: f64,
+    /// The towing unit's point that follows the path.
+    pub reference: ReferencePoint,
+}
+
+/// One vehicle driven through a scene.
+#[derive(Debug, Clone)]
+pub struct Drive {
+    /// Simulation frame → scene.
+    pub placement: Placement,
+    /// The path in the simulation frame (the driver's).
+    pub path: Path,
+    /// The recorded run.
+    pub trajectory: Trajectory,
+    /// The clearances, if the run completed (a run that did not gives no verdict).
+    pub clearances: Option<Clearances>,
+}
+
+impl Drive {
+    /// Whether the run reached the end of the path.
+    pub fn completed(&self) -> bool {
+        self.trajectory.stop == StopReason::EndTime
+    }
+
+    /// The verdict: `Some(true)` when the run completed without a conflict, `None` when it did
+    /// not complete.
+    pub fn fits(&self) -> Option<bool> {
+        self.clearances.as_ref().map(|c| c.conflicts.is_empty())
+    }
+}
+
+/// Distance over which the first direction of a scene path is taken \[m\]: the chord from its
+/// first point to the first point at least this far away.
+const START_CHORD: f64 = 0.5;
+
+/// The rigid motion scene → driver frame of `path`, and the path in the driver's frame.
+pub fn driver_path(path: &ScenePath) -> Result<(Placement, Path), SceneError> {
+    let pts: Vec<[f64; 2]> = path.line.coords().map(|c| [c.x, c.y]).collect();
+    let p0 = pts[0];
+    let ahead = pts
+        .iter()
+        .find(|p| (p[0] - p0[0]).hypot(p[1] - p0[1]) >= START_CHORD)
+        .unwrap_or(&pts[pts.len() - 1]);
+    let heading = (ahead[1] - p0[1]).atan2(ahead[0] - p0[0]);
+    let (s, c) = heading.sin_cos();
+    let local: Vec<(f64, f64)> = pts
+        .iter()
+        .map(|p| {
+            let (x, y) = (p[0] - p0[0], p[1] - p0[1]);
+            (c * x + s * y, -s * x + c * y)
+        })
+        .collect();
+    let driver =
+        Path::from_waypoints(&local).map_err(|e| SceneError(format!("path `{}`: {e}", path.id)))?;
+    Ok((
+        Placement {
+            from: [0.0, 0.0],
+            origin: p0,
+            heading,
+        },
+        driver,
+    ))
+}
+
+/// The inputs and settings of driving `spec` through `scene` with `c`, the path in the
+/// driver's frame and its placement.
+pub fn prepare(
+    c: &Combination,
+    scene: &Scene,
+    spec: &DriveSpec,
+) -> Result<(Inputs, Settings, Placement), SceneError> {
+    let path = scene.path(&spec.path).ok_or_else(|| {
+        SceneError(format!(
+            "the scene has no path `{}`; its paths: {}",
+            spec.path,
+            scene.path_ids().join(", ")
+        ))
+    })?;
+    let length = overall_length(c);
+    if path.length() < length {
+        return Err(SceneError(format!(
+            "path `{}` is {:.1} m long, shorter than `{}` ({length:.2} m): draw it from an \
+             approach at least as long as the vehicle",
+            path.id,
+            path.length(),
+            c.name
+        )));
+    }
+    if !(spec.speed > 0.0 && spec.speed.is_finite()) {
+        return Err(SceneError(format!(
+            "speed {} m/s: must be positive",
+            spec.speed
+        )));
+    }
+    if c.driver_axle().is_none() {
+        return Err(SceneError(format!(
+            "`{}` has no driver-steered axle on its towing unit to follow a path with",
+            c.name
+        )));
+    }
+    if !c.units.iter().any(|u| u.axles.iter().any(|a| a.driven)) {
+        return Err(SceneError(format!(
+            "`{}` has no driven axle to hold the speed with",
+            c.name
+        )));
+    }
+    let (placement, driver) = driver_path(path)?;
+    // Time for the reference point to cover the path, plus 5 % for the outer edge.
+    let duration = 1.05 * driver.length() / spec.speed;
+    let mut settings = Settings::new(duration);
+    // A sample every 5 cm of travel or finer.
+    settings.output_interval = (0.05 / spec.speed).clamp(0.002, 0.05);
+    let inputs = Inputs {
+        driver: Some(PathFollower::new(driver, spec.reference)),
+        ..Inputs::new(
+            SteerInput::Constant { angle: 0.0 },
+            SpeedControl::Hold { target: spec.speed },
+            spec.speed,
+        )
+    };
+    Ok((inputs, settings, placement))
+}
+
+/// Drives `spec` through `scene` with `c` and checks the clearances.
+pub fn drive(c: &Combination, scene: &Scene, spec: &DriveSpec) -> Result<Drive, SceneError> {
+    let (inputs, settings, mut placement) = prepare(c, scene, spec)?;
+    let trajectory = simulate(c, &inputs, &settings);
+    // The driver's frame has its origin at the reference point's start.
+    placement.from = [
+        trajectory.get("driver_ref_x_m")[0],
+        trajectory.get("driver_ref_y_m")[0],
+    ];
+    let path = inputs.driver.expect("a driver").path;
+    let clearances = (trajectory.stop == StopReason::EndTime).then(|| {
+        let g = Geometry::new(c, &trajectory);
+        let scene_path = scene.path(&spec.path).expect("checked in prepare");
+        clearances(&g, &placement, scene, scene_path, trajectory.get("t_s"))
+    });
+    Ok(Drive {
+        placement,
+        path,
+        trajectory,
+        clearances,
+    })
+}

@@ -1,0 +1,336 @@
+//! Scenes from GeoJSON (RFC 7946; `docs/scenes.md`): a FeatureCollection whose features say
+//! what they are in a `kind` property — `kerb` (LineString or MultiLineString), `obstacle`
+//! and `overrun` (Polygon or MultiPolygon, holes allowed), `path` (LineString with an `id`).
+//!
+//! Coordinates are WGS84 longitude/latitude, as RFC 7946 has it, unless the collection says
+//! `"frame": "local"` (metres, X east, Y north), or carries a legacy `crs` member naming a
+//! projected reference system (metres as exported by QGIS or a CAD tool). WGS84 scenes are
+//! projected to the tangent plane at the centre of their bounding box
+//! ([`super::projection`]).
+
+use super::projection::TangentPlane;
+use super::{Area, Frame, Kerb, Kind, Scene, SceneError, ScenePath};
+use geo::{Coord, Line, LineString, Polygon, Validation};
+use serde_json::Value;
+
+/// The largest coordinate of a local scene \[m\] (the driver's path has the same bound).
+const MAX_LOCAL: f64 = 1.0e5;
+
+/// A file's coordinates to the scene's local metres.
+type ToLocal = Box<dyn Fn((f64, f64)) -> (f64, f64)>;
+
+/// One feature before projection: its kind, id and rings or lines of raw coordinates.
+struct Raw {
+    kind: Kind,
+    id: String,
+    /// Lines (kerbs, paths) or polygons (rings; the first the exterior).
+    parts: Vec<Vec<Vec<(f64, f64)>>>,
+    body_may_overhang: bool,
+}
+
+/// The scene in GeoJSON `text` of file `file` (for messages).
+pub fn read(text: &str, file: &str) -> Result<Scene, SceneError> {
+    let err = |m: String| SceneError(format!("{file}: {m}"));
+    let doc: Value = serde_json::from_str(text).map_err(|e| err(format!("not JSON: {e}")))?;
+    let obj = doc
+        .as_object()
+        .ok_or_else(|| err("a scene is a GeoJSON FeatureCollection object".into()))?;
+    if obj.get("type").and_then(Value::as_str) != Some("FeatureCollection") {
+        return Err(err(
+            "a scene is a GeoJSON FeatureCollection (\"type\": \"FeatureCollection\")".into(),
+        ));
+    }
+    let wgs84 = frame_is_wgs84(obj).map_err(err)?;
+    let features = obj
+        .get("features")
+        .and_then(Value::as_array)
+        .ok_or_else(|| err("a FeatureCollection needs a `features` array".into()))?;
+    let raws = features
+        .iter()
+        .enumerate()
+        .map(|(k, f)| raw_feature(k, f).map_err(err))
+        .collect::<Result<Vec<_>, _>>()?;
+    if raws.is_empty() {
+        return Err(err("the scene has no features".into()));
+    }
+    // Frame: WGS84 ranges checked, then the tangent plane at the bounding box's centre.
+    let all = || raws.iter().flat_map(|r| r.parts.iter().flatten().flatten());
+    let (frame, to_local): (Frame, ToLocal) = if wgs84 {
+        if let Some(p) = all().find(|p| !(p.0.abs() <= 180.0 && p.1.abs() <= 90.0)) {
+            return Err(err(format!(
+                "({}, {}) is not a WGS84 longitude, latitude: a scene in metres needs \
+                 \"frame\": \"local\" in the FeatureCollection",
+                p.0, p.1
+            )));
+        }
+        let (lo, hi) = bounds(all());
+        let origin = (0.5 * (lo.0 + hi.0), 0.5 * (lo.1 + hi.1));
+        let plane = TangentPlane::at(origin);
+        (
+            Frame::Wgs84 { origin },
+            Box::new(move |p| plane.project(p.0, p.1)),
+        )
+    } else {
+        if let Some(p) = all().find(|p| !(p.0.abs() <= MAX_LOCAL && p.1.abs() <= MAX_LOCAL)) {
+            return Err(err(format!(
+                "({}, {}) m lies beyond ±{MAX_LOCAL} m of the local origin",
+                p.0, p.1
+            )));
+        }
+        (Frame::Local, Box::new(|p| p))
+    };
+    let mut scene = Scene {
+        frame,
+        kerbs: Vec::new(),
+        obstacles: Vec::new(),
+        overruns: Vec::new(),
+        paths: Vec::new(),
+    };
+    for (k, raw) in raws.into_iter().enumerate() {
+        let name = format!("feature {k} (`{}`)", raw.id);
+        let line = |pts: &[(f64, f64)]| -> LineString<f64> {
+            let mut out: Vec<Coord<f64>> = Vec::with_capacity(pts.len());
+            for &p in pts {
+                let (x, y) = to_local(p);
+                if out.last().is_none_or(|q: &Coord<f64>| q.x != x || q.y != y) {
+                    out.push(Coord { x, y });
+                }
+            }
+            LineString::new(out)
+        };
+        let n_parts = raw.parts.len();
+        for (j, part) in raw.parts.iter().enumerate() {
+            let id = if n_parts > 1 {
+                format!("{}[{j}]", raw.id)
+            } else {
+                raw.id.clone()
+            };
+            match raw.kind {
+                Kind::Kerb | Kind::Path => {
+                    let l = line(&part[0]);
+                    if l.0.len() < 2 {
+                        return Err(err(format!("{name}: a line needs two distinct points")));
+                    }
+                    if raw.kind == Kind::Path {
+                        if let Some((a, b)) = self_intersection(&l) {
+                            return Err(err(format!(
+                                "{name}: the path crosses itself (segments {a} and {b})"
+                            )));
+                        }
+                        if scene.paths.iter().any(|p| p.id == id) {
+                            return Err(err(format!("{name}: a second path with id `{id}`")));
+                        }
+                        scene.paths.push(ScenePath { id, line: l });
+                    } else {
+                        scene.kerbs.push(Kerb {
+                            id,
+                            line: l,
+                            body_may_overhang: raw.body_may_overhang,
+                        });
+                    }
+                }
+                Kind::Obstacle | Kind::Overrun => {
+                    for (r, ring) in part.iter().enumerate() {
+                        let (first, last) = (ring[0], ring[ring.len() - 1]);
+                        if first != last {
+                            return Err(err(format!(
+                                "{name}: unclosed polygon: ring {r} starts at ({}, {}) and \
+                                 ends at ({}, {})",
+                                first.0, first.1, last.0, last.1
+                            )));
+                        }
+                    }
+                    let polygon =
+                        Polygon::new(line(&part[0]), part[1..].iter().map(|r| line(r)).collect());
+                    if let Err(e) = polygon.check_validation() {
+                        return Err(err(format!("{name}: invalid polygon: {e}")));
+                    }
+                    let area = Area { id, polygon };
+                    if raw.kind == Kind::Obstacle {
+                        scene.obstacles.push(area);
+                    } else {
+                        scene.overruns.push(area);
+                    }
+                }
+            }
+        }
+    }
+    Ok(scene)
+}
+
+/// Whether the collection's coordinates are WGS84: its `frame` member if it has one, else a
+/// legacy `crs` member (a geographic one is WGS84, any other projected metres), else RFC 7946's
+/// WGS84.
+fn frame_is_wgs84(obj: &serde_json::Map<String, Value>) -> Result<bool, String> {
+    if let Some(f) = obj.get("frame") {
+        return match f.as_str() {
+            Some("local") => Ok(false),
+            Some("wgs84") => Ok(true),
+            _ => Err(format!(
+                "`frame` = {f}: must be \"local\" (metres) or \"wgs84\" (longitude, latitude)"
+            )),
+        };
+    }
+    if let Some(crs) = obj.get("crs") {
+        let name = crs
+            .pointer("/properties/name")
+            .and_then(Value::as_str)
+            .unwrap_or("");
+        let geographic = ["CRS84", "EPSG::4326", "EPSG:4326"]
+            .iter()
+            .any(|g| name.ends_with(g));
+        return Ok(geographic);
+    }
+    Ok(true)
+}
+
+/// Feature `k` read: kind, id and raw coordinates, checked for shape.
+fn raw_feature(k: usize, value: &Value) -> Result<Raw, String> {
+    let feature: geojson::Feature = serde_json::from_value(value.clone())
+        .map_err(|e| format!("feature {k}: not a GeoJSON Feature: {e}"))?;
+    let prop = |key: &str| feature.properties.as_ref().and_then(|p| p.get(key));
+    let id = match (&feature.id, prop("id")) {
+        (Some(geojson::feature::Id::String(s)), _) => Some(s.clone()),
+        (Some(geojson::feature::Id::Number(n)), _) => Some(n.to_string()),
+        (None, Some(Value::String(s))) => Some(s.clone()),
+        (None, Some(Value::Number(n))) => Some(n.to_string()),
+        _ => None,
+    };
+    let label_text = match &id {
+        Some(i) => format!("feature {k} (`{i}`)"),
+        None => format!("feature {k}"),
+    };
+    let label = || label_text.clone();
+    let kind_name = prop("kind").and_then(Value::as_str).ok_or_else(|| {
+        format!(
+            "{}: no `kind` property; one of {}",
+            label(),
+            Kind::NAMES.join(", ")
+        )
+    })?;
+    let kind = Kind::parse(kind_name).ok_or_else(|| {
+        let near = Kind::NAMES
+            .iter()
+            .min_by(|a, b| {
+                strsim::levenshtein(kind_name, a).cmp(&strsim::levenshtein(kind_name, b))
+            })
+            .unwrap();
+        format!(
+            "{}: unknown kind `{kind_name}` (did you mean `{near}`?); one of {}",
+            label(),
+            Kind::NAMES.join(", ")
+        )
+    })?;
+    let body_may_overhang = match prop("body_may_overhang") {
+        None => false,
+        Some(Value::Bool(b)) => *b,
+        Some(v) => {
+            return Err(format!(
+                "{}: `body_may_overhang` = {v}: must be true or false",
+                label()
+            ))
+        }
+    };
+    let id = match (id, kind) {
+        (Some(i), _) => i,
+        (None, Kind::Path) => return Err(format!("{}: a path needs an `id`", label())),
+        (None, _) => format!("{} #{k}", kind.name()),
+    };
+    let geometry = feature
+        .geometry
+        .as_ref()
+        .ok_or_else(|| format!("feature {k} (`{id}`): no geometry"))?;
+    let pts = |ps: &[geojson::Position]| -> Result<Vec<(f64, f64)>, String> {
+        ps.iter()
+            .map(|p| {
+                let s = p.as_slice();
+                if s.len() < 2 || !s.iter().all(|v| v.is_finite()) {
+                    Err(format!(
+                        "feature {k} (`{id}`): a position needs two finite numbers"
+                    ))
+                } else {
+                    Ok((s[0], s[1]))
+                }
+            })
+            .collect()
+    };
+    use geojson::GeometryValue as G;
+    let parts: Vec<Vec<Vec<(f64, f64)>>> = match (kind, &geometry.value) {
+        (Kind::Kerb | Kind::Path, G::LineString { coordinates }) => vec![vec![pts(coordinates)?]],
+        (Kind::Kerb, G::MultiLineString { coordinates }) => coordinates
+            .iter()
+            .map(|l| pts(l).map(|p| vec![p]))
+            .collect::<Result<_, _>>()?,
+        (Kind::Obstacle | Kind::Overrun, G::Polygon { coordinates }) => {
+            vec![coordinates
+                .iter()
+                .map(|r| pts(r))
+                .collect::<Result<_, _>>()?]
+        }
+        (Kind::Obstacle | Kind::Overrun, G::MultiPolygon { coordinates }) => coordinates
+            .iter()
+            .map(|poly| poly.iter().map(|r| pts(r)).collect::<Result<Vec<_>, _>>())
+            .collect::<Result<_, _>>()?,
+        (_, other) => {
+            let wanted = match kind {
+                Kind::Kerb => "a LineString or MultiLineString",
+                Kind::Path => "a LineString",
+                _ => "a Polygon or MultiPolygon",
+            };
+            return Err(format!(
+                "feature {k} (`{id}`): a {} is {wanted}, not a {}",
+                kind.name(),
+                other.type_name()
+            ));
+        }
+    };
+    for part in &parts {
+        if part.is_empty() || part.iter().any(|r| r.is_empty()) {
+            return Err(format!("feature {k} (`{id}`): an empty line or ring"));
+        }
+    }
+    Ok(Raw {
+        kind,
+        id,
+        parts,
+        body_may_overhang,
+    })
+}
+
+/// Lower-left and upper-right corners of points.
+fn bounds<'a>(points: impl Iterator<Item = &'a (f64, f64)>) -> ((f64, f64), (f64, f64)) {
+    points.fold(
+        (
+            (f64::INFINITY, f64::INFINITY),
+            (f64::NEG_INFINITY, f64::NEG_INFINITY),
+        ),
+        |(lo, hi), p| {
+            (
+                (lo.0.min(p.0), lo.1.min(p.1)),
+                (hi.0.max(p.0), hi.1.max(p.1)),
+            )
+        },
+    )
+}
+
+/// The first pair of non-adjacent segments of `l` that meet, if any.
+fn self_intersection(l: &LineString<f64>) -> Option<(usize, usize)> {
+    let segments: Vec<Line<f64>> = l.lines().collect();
+    for i in 0..segments.len() {
+        for j in i + 2..segments.len() {
+            let (a, b) = (segments[i], segments[j]);
+            // A quick rejection on the segments' boxes first.
+            if a.start.x.max(a.end.x) < b.start.x.min(b.end.x)
+                || b.start.x.max(b.end.x) < a.start.x.min(a.end.x)
+                || a.start.y.max(a.end.y) < b.start.y.min(b.end.y)
+                || b.start.y.max(b.end.y) < a.start.y.min(a.end.y)
+            {
+                continue;
+            }
+            if geo::algorithm::line_intersection::line_intersection(a, b).is_some() {
+                return Some((i, j));
+            }
+        }
+    }
+    None
+}

@@ -1,0 +1,178 @@
+//! Scenes: the road around a manoeuvre (`docs/scenes.md`) — kerbs, obstacles, overrun areas
+//! and the paths a driver may follow — read from a file into plain planar geometry (the `geo`
+//! types, metres, in the scene's local frame) that the clearance measure
+//! ([`crate::measure::clearance`]) checks the swept envelopes against.
+//!
+//! [`geojson`] reads a GeoJSON FeatureCollection in a local metric frame or in WGS84
+//! longitude/latitude ([`projection`] maps the latter to a local tangent plane); [`drive`]
+//! drives one of its paths and checks the clearances.
+
+pub mod drive;
+pub mod geojson;
+pub mod projection;
+
+use geo::{Coord, LineString, Polygon};
+
+/// What a feature of a scene is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Kind {
+    /// A kerb line: no tyre may cross it; bodies may not either unless the kerb allows
+    /// overhang.
+    Kerb,
+    /// An obstacle (island, pole, building, parked vehicle): nothing may enter it.
+    Obstacle,
+    /// A mountable overrun area (apron): tyres may run on it and bodies pass over it; its use
+    /// is reported, not a conflict.
+    Overrun,
+    /// A path a driver may follow (a lane centre or a design path).
+    Path,
+}
+
+impl Kind {
+    /// The `kind` property's spelling.
+    pub const NAMES: [&'static str; 4] = ["kerb", "obstacle", "overrun", "path"];
+
+    /// The kind spelled `name` in a file.
+    pub fn parse(name: &str) -> Option<Kind> {
+        match name {
+            "kerb" | "curb" => Some(Kind::Kerb),
+            "obstacle" => Some(Kind::Obstacle),
+            "overrun" => Some(Kind::Overrun),
+            "path" => Some(Kind::Path),
+            _ => None,
+        }
+    }
+
+    /// The spelling in files and outputs.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
+/// A kerb line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Kerb {
+    /// The feature's id (or `kerb #k`, k its index in the file, when it has none).
+    pub id: String,
+    /// The line \[m\].
+    pub line: LineString<f64>,
+    /// Whether bodies may overhang it (a low kerb with nothing above it); tyres never may.
+    pub body_may_overhang: bool,
+}
+
+/// An obstacle or an overrun area.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Area {
+    /// The feature's id (or `<kind> #k`).
+    pub id: String,
+    /// Its outline, with holes (an apron ring round an island) \[m\].
+    pub polygon: Polygon<f64>,
+}
+
+/// A path a driver may follow.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenePath {
+    /// The feature's id (required for paths).
+    pub id: String,
+    /// The path's points in driving order \[m\].
+    pub line: LineString<f64>,
+}
+
+impl ScenePath {
+    /// Length along the polyline \[m\].
+    pub fn length(&self) -> f64 {
+        self.line
+            .lines()
+            .map(|l| (l.dx() * l.dx() + l.dy() * l.dy()).sqrt())
+            .sum()
+    }
+}
+
+/// How a scene's coordinates were given.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Frame {
+    /// Metres in a local (or projected) frame, X east, Y north, used as they are.
+    Local,
+    /// WGS84 longitude/latitude \[deg\], projected to the tangent plane at `origin`
+    /// (longitude, latitude \[deg\]), X east, Y north.
+    Wgs84 {
+        /// The tangent point: the centre of the scene's bounding box \[deg\].
+        origin: (f64, f64),
+    },
+}
+
+/// A scene in its local metric frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// How the file gave its coordinates.
+    pub frame: Frame,
+    /// Kerb lines.
+    pub kerbs: Vec<Kerb>,
+    /// Obstacles.
+    pub obstacles: Vec<Area>,
+    /// Overrun areas.
+    pub overruns: Vec<Area>,
+    /// Paths.
+    pub paths: Vec<ScenePath>,
+}
+
+impl Scene {
+    /// The path with id `id`.
+    pub fn path(&self, id: &str) -> Option<&ScenePath> {
+        self.paths.iter().find(|p| p.id == id)
+    }
+
+    /// The ids of the paths, in file order.
+    pub fn path_ids(&self) -> Vec<&str> {
+        self.paths.iter().map(|p| p.id.as_str()).collect()
+    }
+
+    /// The scene mirrored about the X axis (y → −y): left turns become right turns.
+    pub fn mirrored(&self) -> Scene {
+        let flip = |c: Coord<f64>| Coord { x: c.x, y: -c.y };
+        let line = |l: &LineString<f64>| LineString::from_iter(l.coords().map(|&c| flip(c)));
+        let poly = |p: &Polygon<f64>| {
+            Polygon::new(line(p.exterior()), p.interiors().iter().map(line).collect())
+        };
+        Scene {
+            frame: self.frame,
+            kerbs: self
+                .kerbs
+                .iter()
+                .map(|k| Kerb {
+                    line: line(&k.line),
+                    ..k.clone()
+                })
+                .collect(),
+            obstacles: self
+                .obstacles
+                .iter()
+                .map(|a| Area {
+                    polygon: poly(&a.polygon),
+                    ..a.clone()
+                })
+                .collect(),
+            overruns: self
+                .overruns
+                .iter()
+                .map(|a| Area {
+                    polygon: poly(&a.polygon),
+                    ..a.clone()
+                })
+                .collect(),
+            paths: self
+                .paths
+                .iter()
+                .map(|p| ScenePath {
+                    line: line(&p.line),
+                    ..p.clone()
+                })
+                .collect(),
+        }
+    }
+}
+
+/// A scene that cannot be read, naming the file, the feature and the rule broken.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct SceneError(pub String);

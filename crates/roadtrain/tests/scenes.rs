@@ -1,0 +1,382 @@
+//! Scenes: the GeoJSON reader's rules, and driving a scene checked against closed forms and
+//! against the catalogue's PBS turn (docs/scenes.md).
+
+use roadtrain::driver::ReferencePoint;
+use roadtrain::manoeuvre::{self, overall_length};
+use roadtrain::measure::assessment::placed;
+use roadtrain::measure::clearance::KERB_HEIGHT;
+use roadtrain::measure::{swept_path, Geometry, PlacedPath};
+use roadtrain::scene::drive::{drive, DriveSpec};
+use roadtrain::scene::projection::TangentPlane;
+use roadtrain::scene::{geojson, Kind, Scene};
+use roadtrain::sim::simulate;
+use roadtrain::vehicle::{presets, Combination, Side};
+use serde_json::json;
+
+fn ems() -> Combination {
+    presets::load(presets::DEFAULT).unwrap().unwrap()
+}
+
+/// Points of the PBS turn's path for the EMS: `entry` m straight east, a left arc of radius
+/// `radius` through 90°, `exit` m north; every ~0.25 m; rotated by `rot` and moved to `at`.
+fn turn_points(entry: f64, radius: f64, exit: f64, at: [f64; 2], rot: f64) -> Vec<[f64; 2]> {
+    let mut p = Vec::new();
+    let n = (entry / 0.25).ceil() as usize;
+    for k in 0..n {
+        p.push([k as f64 * entry / n as f64, 0.0]);
+    }
+    let m = (radius * std::f64::consts::FRAC_PI_2 / 0.25).ceil() as usize;
+    for k in 0..m {
+        let a = k as f64 / m as f64 * std::f64::consts::FRAC_PI_2;
+        p.push([entry + radius * a.sin(), radius * (1.0 - a.cos())]);
+    }
+    let n = (exit / 0.25).ceil() as usize;
+    for k in 0..=n {
+        p.push([entry + radius, radius + k as f64 * exit / n as f64]);
+    }
+    let (s, c) = rot.sin_cos();
+    p.into_iter()
+        .map(|q| [at[0] + c * q[0] - s * q[1], at[1] + s * q[0] + c * q[1]])
+        .collect()
+}
+
+/// A local-frame scene: the path `p1` and kerbs and obstacles as (kind, coordinates).
+fn scene_text(path: &[[f64; 2]], features: &[(&str, serde_json::Value)]) -> String {
+    let mut fs = vec![json!({
+        "type": "Feature", "id": "p1",
+        "properties": {"kind": "path"},
+        "geometry": {"type": "LineString", "coordinates": path},
+    })];
+    for (k, (kind, geometry)) in features.iter().enumerate() {
+        fs.push(json!({
+            "type": "Feature", "id": format!("{kind}{k}"),
+            "properties": {"kind": kind}, "geometry": geometry,
+        }));
+    }
+    json!({"type": "FeatureCollection", "frame": "local", "features": fs}).to_string()
+}
+
+/// An arc of radius `r` about `centre` from angle a0 to a1 as a LineString, chords ≤ 5 cm.
+fn arc(centre: [f64; 2], r: f64, a0: f64, a1: f64) -> serde_json::Value {
+    let n = ((a1 - a0).abs() * r / 0.05).ceil() as usize;
+    let pts: Vec<[f64; 2]> = (0..=n)
+        .map(|k| {
+            let a = a0 + (a1 - a0) * k as f64 / n as f64;
+            [centre[0] + r * a.cos(), centre[1] + r * a.sin()]
+        })
+        .collect();
+    json!({"type": "LineString", "coordinates": pts})
+}
+
+fn spec(speed_kmh: f64) -> DriveSpec {
+    DriveSpec {
+        path: "p1".into(),
+        speed: speed_kmh / 3.6,
+        reference: ReferencePoint::OuterSteerTyreEdge { side: Side::Right },
+    }
+}
+
+/// The EMS's PBS turn geometry: entry and exit as the manoeuvre's defaults.
+fn pbs_lengths(c: &Combination) -> (f64, f64) {
+    let l = overall_length(c);
+    (l + 10.0, 3.0 * l)
+}
+
+#[test]
+fn the_pbs_turn_as_a_scene_sweeps_the_path_of_the_manoeuvre() {
+    let c = ems();
+    let m = manoeuvre::find("pbs-low-speed-turn").unwrap();
+    let run = m.prepare(&c, &m.values(&[]).unwrap()).unwrap();
+    let t = simulate(&c, &run.inputs, &run.settings);
+    let reference = swept_path(&Geometry::new(&c, &t), &placed(&run, &t).unwrap(), 1.0);
+    // The same turn drawn as waypoints in a scene, rotated by 30° and moved away.
+    let (entry, exit) = pbs_lengths(&c);
+    let pts = turn_points(entry, 12.5, exit, [120.0, -40.0], 30f64.to_radians());
+    let text = scene_text(&pts, &[]);
+    let scene = geojson::read(&text, "turn.geojson").unwrap();
+    let d = drive(&c, &scene, &spec(5.0)).unwrap();
+    assert!(d.completed(), "{}", d.trajectory.stop);
+    let placed = PlacedPath {
+        path: &d.path,
+        origin: d.placement.from,
+    };
+    let swept = swept_path(&Geometry::new(&c, &d.trajectory), &placed, 1.0);
+    let diff = (swept.width - reference.width).abs();
+    // The waypoint path rounds the curvature steps at the arc's ends over ±0.25 m: measured
+    // 0.4 mm.
+    assert!(
+        diff < 2e-3,
+        "scene LSSP {} m, manoeuvre {} m",
+        swept.width,
+        reference.width
+    );
+    assert!(reference.width > 5.0);
+}
+
+/// Distance from `c` to segment ab.
+fn to_segment(c: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let t = (((c[0] - a[0]) * ab[0] + (c[1] - a[1]) * ab[1]) / (ab[0] * ab[0] + ab[1] * ab[1]))
+        .clamp(0.0, 1.0);
+    (c[0] - a[0] - t * ab[0]).hypot(c[1] - a[1] - t * ab[1])
+}
+
+/// Least radial clearance of the EMS's tyre footprints to a circle of radius `r` about the
+/// turn's centre (which lies outside every footprint), by elementary means: the distance from
+/// the centre to each footprint's nearest edge, less r (negative: the depth inside).
+fn radial_clearance(
+    c: &Combination,
+    d: &roadtrain::scene::drive::Drive,
+    centre: [f64; 2],
+    r: f64,
+) -> f64 {
+    let g = Geometry::new(c, &d.trajectory);
+    let mut least = f64::INFINITY;
+    for k in 0..g.len() {
+        for (w, wheel) in c.wheels.iter().enumerate() {
+            let (outer, inner) = g.tyre_edges(k, w);
+            let mid = [0.5 * (outer[0] + inner[0]), 0.5 * (outer[1] + inner[1])];
+            let axis = [outer[0] - inner[0], outer[1] - inner[1]];
+            let half_w = 0.5 * axis[0].hypot(axis[1]);
+            let (ax, ay) = (axis[0] / (2.0 * half_w), axis[1] / (2.0 * half_w));
+            let rr = c.axle_of(wheel).wheel.rolling_radius;
+            let half_l = (2.0 * rr * KERB_HEIGHT - KERB_HEIGHT * KERB_HEIGHT).sqrt();
+            let corners: Vec<[f64; 2]> = [(1.0, 1.0), (1.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)]
+                .iter()
+                .map(|&(sl, sw)| {
+                    d.placement.place([
+                        mid[0] + sl * half_l * ay + sw * half_w * ax,
+                        mid[1] - sl * half_l * ax + sw * half_w * ay,
+                    ])
+                })
+                .collect();
+            for i in 0..4 {
+                least = least.min(to_segment(centre, corners[i], corners[(i + 1) % 4]) - r);
+            }
+        }
+    }
+    least
+}
+
+#[test]
+fn an_inner_kerb_gives_the_clearance_of_the_swept_path_or_catches_the_trailer() {
+    let c = ems();
+    let (entry, exit) = pbs_lengths(&c);
+    let pts = turn_points(entry, 12.5, exit, [0.0, 0.0], 0.0);
+    // The turn's centre; the outer steer tyre edge runs at 12.5 m about it.
+    let centre = [entry, 12.5];
+    let quarter = arc(centre, 4.0, -std::f64::consts::FRAC_PI_2, 0.0);
+    let text = scene_text(&pts, &[("kerb", quarter)]);
+    let scene = geojson::read(&text, "wide.geojson").unwrap();
+    let d = drive(&c, &scene, &spec(5.0)).unwrap();
+    let cl = d.clearances.as_ref().expect("completed");
+    assert!(cl.conflicts.is_empty(), "{:?}", cl.conflicts);
+    let (tyres, _) = cl.least();
+    let tyres = tyres.unwrap();
+    let radial = radial_clearance(&c, &d, centre, 4.0);
+    assert!(tyres > 0.5, "{tyres}");
+    // The kerb is a polyline of 5 cm chords (sagitta 0.08 mm at 4 m).
+    assert!(
+        (tyres - radial).abs() < 2e-4,
+        "clearance {tyres} m, radial {radial} m"
+    );
+
+    // A kerb 2.5 m further out: the rear of the combination cuts across it.
+    let tight = arc(
+        centre,
+        6.5 + tyres.min(1.5),
+        -std::f64::consts::FRAC_PI_2,
+        0.0,
+    );
+    let text = scene_text(&pts, &[("kerb", tight)]);
+    let scene = geojson::read(&text, "tight.geojson").unwrap();
+    let d = drive(&c, &scene, &spec(5.0)).unwrap();
+    let cl = d.clearances.as_ref().expect("completed");
+    assert_eq!(d.fits(), Some(false));
+    let deepest = cl
+        .conflicts
+        .iter()
+        .filter(|k| k.part.starts_with("tyre"))
+        .max_by(|a, b| a.depth.total_cmp(&b.depth))
+        .unwrap();
+    // The semitrailer's body overhangs the kerb too (the kerb does not allow overhang).
+    assert!(cl
+        .conflicts
+        .iter()
+        .any(|k| k.unit == "semitrailer" && k.part == "body left side"));
+    // Off-tracking puts the semitrailer's rearmost axles innermost, on the inside (left).
+    assert_eq!(deepest.unit, "semitrailer", "{deepest:?}");
+    assert!(deepest.part.starts_with("tyre semitrailer_a") && deepest.part.ends_with("_l"));
+    let radial = radial_clearance(&c, &d, centre, 6.5 + tyres.min(1.5));
+    // Depth sought along the edges every 5 cm, the kerb's 5 cm chords: both below 0.1 mm.
+    assert!(
+        (deepest.depth + radial).abs() < 2e-4,
+        "depth {} vs {radial}",
+        deepest.depth
+    );
+    assert_eq!(deepest.kind, Kind::Kerb);
+    // Where: on the arc or just after it, by station along the path.
+    let arc_end = entry + 12.5 * std::f64::consts::FRAC_PI_2;
+    assert!(
+        deepest.station > entry && deepest.station < arc_end + 10.0,
+        "{}",
+        deepest.station
+    );
+}
+
+#[test]
+fn a_mirrored_scene_gives_mirrored_clearances() {
+    let c = ems();
+    let (entry, exit) = pbs_lengths(&c);
+    let pts = turn_points(entry, 12.5, exit, [10.0, 5.0], 0.0);
+    let pole = json!({"type": "Polygon", "coordinates": [[
+        [entry + 20.0, 4.0], [entry + 20.3, 4.0], [entry + 20.3, 4.3], [entry + 20.0, 4.3], [entry + 20.0, 4.0]
+    ]]});
+    // An inner kerb the semitrailer cuts across, and a pole the truck's body passes near.
+    let kerb = arc([10.0 + entry, 17.5], 7.0, -std::f64::consts::FRAC_PI_2, 0.0);
+    let text = scene_text(&pts, &[("kerb", kerb), ("obstacle", pole)]);
+    let scene = geojson::read(&text, "s.geojson").unwrap();
+    let mirrored = scene.mirrored();
+    let left = drive(&c, &scene, &spec(8.0)).unwrap();
+    let mut right_spec = spec(8.0);
+    right_spec.reference = ReferencePoint::OuterSteerTyreEdge { side: Side::Left };
+    let right = drive(&c, &mirrored, &right_spec).unwrap();
+    let (l, r) = (left.clearances.unwrap(), right.clearances.unwrap());
+    for (a, b) in l.units.iter().zip(&r.units) {
+        for (x, y) in [(&a.tyres, &b.tyres), (&a.body, &b.body)] {
+            let (x, y) = (x.as_ref().unwrap(), y.as_ref().unwrap());
+            assert!((x.clearance - y.clearance).abs() < 1e-6, "{x:?} vs {y:?}");
+            assert_eq!(x.feature, y.feature);
+            assert!((x.at[1] + y.at[1]).abs() < 1e-5 && (x.at[0] - y.at[0]).abs() < 1e-5);
+        }
+    }
+    assert!(!l.conflicts.is_empty());
+    assert_eq!(l.conflicts.len(), r.conflicts.len());
+    for (a, b) in l.conflicts.iter().zip(&r.conflicts) {
+        assert_eq!(a.unit, b.unit);
+        let mirror = a
+            .part
+            .replace("_l", "_R")
+            .replace("_r", "_l")
+            .replace("_R", "_r")
+            .replace("left", "RIGHT")
+            .replace("right", "left")
+            .replace("RIGHT", "right");
+        assert_eq!(mirror, b.part);
+        assert!((a.depth - b.depth).abs() < 1e-6, "{a:?} vs {b:?}");
+        assert!((a.station - b.station).abs() < 1e-5);
+    }
+}
+
+/// `scene` written in WGS84 about a point in Stuttgart.
+fn to_wgs84(text: &str, plane: &TangentPlane) -> String {
+    let mut doc: serde_json::Value = serde_json::from_str(text).unwrap();
+    doc.as_object_mut().unwrap().remove("frame");
+    fn walk(v: &mut serde_json::Value, plane: &TangentPlane) {
+        match v {
+            serde_json::Value::Array(a) if a.len() == 2 && a.iter().all(|x| x.is_f64()) => {
+                let (lon, lat) = plane.unproject(a[0].as_f64().unwrap(), a[1].as_f64().unwrap());
+                *v = json!([lon, lat]);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(|x| walk(x, plane)),
+            _ => {}
+        }
+    }
+    for f in doc["features"].as_array_mut().unwrap() {
+        walk(&mut f["geometry"]["coordinates"], plane);
+    }
+    doc.to_string()
+}
+
+#[test]
+fn wgs84_and_local_versions_of_a_scene_agree() {
+    let c = ems();
+    let (entry, exit) = pbs_lengths(&c);
+    let pts = turn_points(entry, 12.5, exit, [-60.0, -20.0], 0.4);
+    let kerb = json!({"type": "LineString", "coordinates": turn_points(entry, 7.0, exit, [-60.0, -14.5], 0.4)});
+    let text = scene_text(&pts, &[("kerb", kerb)]);
+    let local = geojson::read(&text, "local.geojson").unwrap();
+    let plane = TangentPlane::at((9.18, 48.78));
+    let wgs = geojson::read(&to_wgs84(&text, &plane), "wgs84.geojson").unwrap();
+    assert!(matches!(wgs.frame, roadtrain::scene::Frame::Wgs84 { .. }));
+    let a = drive(&c, &local, &spec(5.0)).unwrap().clearances.unwrap();
+    let b = drive(&c, &wgs, &spec(5.0)).unwrap().clearances.unwrap();
+    let (ta, tb) = (a.least().0.unwrap(), b.least().0.unwrap());
+    // The WGS84 scene is projected about its own centre, so its frame is the local one moved:
+    // the vehicle sees the same geometry to the projection's error.
+    // Measured 1e-10 m; the projection's distortion over this 150 m scene is below 2e-6 m.
+    assert!((ta - tb).abs() < 1e-5, "local {ta} m, WGS84 {tb} m");
+}
+
+fn read_err(features: serde_json::Value) -> String {
+    let doc = json!({"type": "FeatureCollection", "frame": "local", "features": features});
+    geojson::read(&doc.to_string(), "bad.geojson")
+        .unwrap_err()
+        .to_string()
+}
+
+#[test]
+fn broken_scenes_are_named_errors() {
+    let e = read_err(
+        json!([{"type": "Feature", "id": "island", "properties": {"kind": "obstacle"},
+        "geometry": {"type": "Polygon", "coordinates": [[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]]}}]),
+    );
+    assert!(
+        e.contains("bad.geojson") && e.contains("feature 0 (`island`)") && e.contains("unclosed"),
+        "{e}"
+    );
+    let e = read_err(
+        json!([{"type": "Feature", "properties": {"kind": "path", "id": "loop"},
+        "geometry": {"type": "LineString", "coordinates": [[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [5.0, -5.0]]}}]),
+    );
+    assert!(e.contains("`loop`") && e.contains("crosses itself"), "{e}");
+    let e = read_err(json!([{"type": "Feature", "properties": {"kind": "kurb"},
+        "geometry": {"type": "LineString", "coordinates": [[0.0, 0.0], [1.0, 0.0]]}}]));
+    assert!(
+        e.contains("feature 0") && e.contains("unknown kind `kurb`") && e.contains("`kerb`"),
+        "{e}"
+    );
+    let e = read_err(json!([{"type": "Feature", "properties": {"kind": "path"},
+        "geometry": {"type": "LineString", "coordinates": [[0.0, 0.0], [1.0, 0.0]]}}]));
+    assert!(e.contains("a path needs an `id`"), "{e}");
+    let e = read_err(
+        json!([{"type": "Feature", "id": "pole", "properties": {"kind": "obstacle"},
+        "geometry": {"type": "LineString", "coordinates": [[0.0, 0.0], [1.0, 0.0]]}}]),
+    );
+    assert!(e.contains("`pole`") && e.contains("Polygon"), "{e}");
+    let e = read_err(
+        json!([{"type": "Feature", "id": "bow", "properties": {"kind": "overrun"},
+        "geometry": {"type": "Polygon", "coordinates": [[[0.0, 0.0], [2.0, 2.0], [2.0, 0.0], [0.0, 2.0], [0.0, 0.0]]]}}]),
+    );
+    assert!(
+        e.contains("`bow`") && e.contains("self-intersection"),
+        "{e}"
+    );
+    // Metres without "frame": "local" are not longitudes.
+    let doc = json!({"type": "FeatureCollection", "features": [{"type": "Feature", "id": "k",
+        "properties": {"kind": "kerb"}, "geometry": {"type": "LineString", "coordinates": [[0.0, 0.0], [500.0, 0.0]]}}]});
+    let e = geojson::read(&doc.to_string(), "m.geojson")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("\"frame\": \"local\""), "{e}");
+    assert!(geojson::read("{", "x.geojson")
+        .unwrap_err()
+        .to_string()
+        .contains("x.geojson: not JSON"));
+    // A path shorter than the vehicle.
+    let short = scene_text(&[[0.0, 0.0], [10.0, 0.0]], &[]);
+    let scene: Scene = geojson::read(&short, "short.geojson").unwrap();
+    let e = drive(&ems(), &scene, &spec(5.0)).unwrap_err().to_string();
+    assert!(e.contains("path `p1` is 10.0 m long, shorter than"), "{e}");
+    let e = drive(
+        &ems(),
+        &scene,
+        &DriveSpec {
+            path: "p9".into(),
+            ..spec(5.0)
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("no path `p9`") && e.contains("p1"), "{e}");
+}
