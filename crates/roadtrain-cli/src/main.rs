@@ -142,6 +142,29 @@ enum Command {
         #[arg(long, default_value = "roadtrain.fmu")]
         out: PathBuf,
     },
+    /// Drive one path of a scene (GeoJSON: kerbs, obstacles, overrun areas and paths) with one
+    /// or more vehicles and check every clearance of their tyre and body envelopes; ranks the
+    /// vehicles and writes drive.json, conflicts.geojson and the time histories into a
+    /// directory (docs/scenes.md).
+    Drive {
+        /// The scene file (.geojson).
+        scene: PathBuf,
+        /// Id of the scene's path to follow.
+        #[arg(long)]
+        path: String,
+        /// Presets or vehicle TOML files; `all` for every shipped layout [default: the EMS
+        /// preset].
+        vehicles: Vec<String>,
+        /// Speed held along the path [km/h].
+        #[arg(long, allow_negative_numbers = true, default_value_t = 10.0)]
+        speed: f64,
+        /// The point of the towing unit that follows the path [default: steer-axle].
+        #[arg(long, value_enum)]
+        reference: Option<ReferenceArg>,
+        /// Output directory.
+        #[arg(long, default_value = "drive")]
+        out: PathBuf,
+    },
     /// List the shipped presets, one line each.
     Presets,
     /// Print a preset's TOML (copy it to make your own vehicle file).
@@ -348,6 +371,14 @@ fn run(cli: Cli) -> Result<ExitCode> {
             binary,
             out,
         } => fmu_command(vehicle.as_deref(), fmi, binary, &out),
+        Command::Drive {
+            scene,
+            path,
+            vehicles,
+            speed,
+            reference,
+            out,
+        } => drive_command(&scene, path, &vehicles, speed, reference, &out),
         Command::Presets => {
             for p in presets::PRESETS {
                 let default = if p.name == presets::DEFAULT {
@@ -570,11 +601,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
         } => {
             let settings = judge.settings()?;
             let names: Vec<String> = if vehicles.len() == 1 && vehicles[0] == "all" {
-                presets::PRESETS
-                    .iter()
-                    .filter(|p| p.name != "seed-fixture")
-                    .map(|p| p.name.to_string())
-                    .collect()
+                all_presets()
             } else {
                 vehicles
             };
@@ -741,6 +768,86 @@ fn replayed(summary: &Path) -> Result<(VehicleSource, AssessSettings)> {
     Ok((source, judge.settings()?))
 }
 
+/// The follower's point for `--reference` (the steer axle's centre by default).
+fn reference_point(arg: Option<ReferenceArg>) -> ReferencePoint {
+    match arg.unwrap_or(ReferenceArg::SteerAxle) {
+        ReferenceArg::SteerAxle => ReferencePoint::SteerAxleCentre,
+        ReferenceArg::RightTyreEdge => ReferencePoint::OuterSteerTyreEdge { side: Side::Right },
+        ReferenceArg::LeftTyreEdge => ReferencePoint::OuterSteerTyreEdge { side: Side::Left },
+        ReferenceArg::RightFrontCorner => ReferencePoint::OuterFrontCorner { side: Side::Right },
+        ReferenceArg::LeftFrontCorner => ReferencePoint::OuterFrontCorner { side: Side::Left },
+    }
+}
+
+/// The shipped layouts `all` stands for (every preset but the test fixture).
+fn all_presets() -> Vec<String> {
+    presets::PRESETS
+        .iter()
+        .filter(|p| p.name != "seed-fixture")
+        .map(|p| p.name.to_string())
+        .collect()
+}
+
+/// `roadtrain drive`: every vehicle through one path of a scene, ranked by clearance.
+fn drive_command(
+    scene_file: &Path,
+    path: String,
+    vehicles: &[String],
+    speed_kmh: f64,
+    reference: Option<ReferenceArg>,
+    out: &Path,
+) -> Result<ExitCode> {
+    let name = scene_file.to_string_lossy().to_string();
+    let text = text::read(scene_file).with_context(|| format!("cannot read scene `{name}`"))?;
+    let scene = roadtrain::scene::geojson::read(&text, &name)?;
+    let speed = within("--speed", speed_kmh, (0.5, 60.0), "km/h")? / 3.6;
+    let every = vehicles.len() == 1 && vehicles[0] == "all";
+    let names: Vec<String> = match vehicles {
+        [] => vec![presets::DEFAULT.to_string()],
+        _ if every => all_presets(),
+        v => v.to_vec(),
+    };
+    let loaded = names
+        .iter()
+        .map(|n| Ok((n.clone(), load_vehicle(Some(n))?)))
+        .collect::<Result<Vec<_>>>()?;
+    let spec = roadtrain::scene::drive::DriveSpec {
+        path,
+        speed,
+        reference: reference_point(reference),
+    };
+    // The path is checked once, so a wrong id or a broken path is an error, not a row of the
+    // table; what depends on the vehicle (its length, its axles) is checked per vehicle.
+    roadtrain::scene::drive::driver_path(scene.require_path(&spec.path)?)?;
+    let start = std::time::Instant::now();
+    let entries = roadtrain_report::drive::run(&loaded, &scene, &spec);
+    if !every {
+        if let Some(e) = entries.iter().find(|e| e.drive.is_err()) {
+            bail!("{}: {}", e.label, e.drive.as_ref().err().unwrap());
+        }
+    }
+    let dir = output::OutDir::create(out)?;
+    roadtrain_report::drive::write(dir.path(), &name, &scene, &spec, &entries)?;
+    dir.commit()?;
+    say(&roadtrain_report::drive::table(&entries))?;
+    eprintln!(
+        "{} vehicle(s) driven along `{}` in {:.1} s; drive.json and conflicts.geojson in {}",
+        entries.len(),
+        spec.path,
+        start.elapsed().as_secs_f64(),
+        out.display()
+    );
+    let incomplete = entries
+        .iter()
+        .any(|e| e.drive.as_ref().is_ok_and(|d| !d.completed()));
+    Ok(if incomplete {
+        eprintln!("some runs did not complete: they have no verdict");
+        ExitCode::from(2)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
+
 /// A preset name or a path to a TOML file; what the loader found unusual is printed as
 /// warnings.
 fn load_vehicle(arg: Option<&str>) -> Result<Combination> {
@@ -847,21 +954,7 @@ fn open_loop_run(a: &SimulateArgs, combination: &Combination) -> Result<(Inputs,
                     combination.name
                 );
             }
-            let reference = match a.reference.unwrap_or(ReferenceArg::SteerAxle) {
-                ReferenceArg::SteerAxle => ReferencePoint::SteerAxleCentre,
-                ReferenceArg::RightTyreEdge => {
-                    ReferencePoint::OuterSteerTyreEdge { side: Side::Right }
-                }
-                ReferenceArg::LeftTyreEdge => {
-                    ReferencePoint::OuterSteerTyreEdge { side: Side::Left }
-                }
-                ReferenceArg::RightFrontCorner => {
-                    ReferencePoint::OuterFrontCorner { side: Side::Right }
-                }
-                ReferenceArg::LeftFrontCorner => {
-                    ReferencePoint::OuterFrontCorner { side: Side::Left }
-                }
-            };
+            let reference = reference_point(a.reference);
             Some(PathFollower::new(
                 spec::waypoints(&p.to_string_lossy())?,
                 reference,

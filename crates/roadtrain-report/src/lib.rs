@@ -1,12 +1,14 @@
 //! roadtrain's outputs, in one library for the command line and the Python package, so the
 //! two can never drift apart: the assessment ([`assess`]: summary.json, time histories, the
 //! report of [`report`]), the linear stability study ([`stability`]), parameter sweeps and
-//! sampled designs ([`sweep`]), the comparison of vehicles ([`compare`]); the drawings they
+//! sampled designs ([`sweep`]), the comparison of vehicles ([`compare`]), driving a scene
+//! ([`drive`]); the drawings they
 //! share ([`svg`]) and their layout check ([`svg_check`]); safe file writing ([`output`]),
 //! tables ([`table`]), input text ([`text`]) and the vehicle's source ([`source`]).
 
 pub mod assess;
 pub mod compare;
+pub mod drive;
 pub mod output;
 pub mod report;
 pub mod source;

@@ -6,7 +6,8 @@
 //!   kerb height ([`KERB_HEIGHT`]), 2·√(2 r h − h²) long, about the contact point, turned
 //!   with the wheel's steer angle. A body is the unit's outline rectangle.
 //! - Clearance to a kerb is the least distance to the line while the outline stays on the
-//!   road side (the side of the kerb the driven path lies on, decided per kerb segment);
+//!   road side (the kerb's `road_side`, or the side the driven path is on where it passes
+//!   nearest the kerb);
 //!   crossing the line is a conflict whose depth is how far the outline reaches beyond it.
 //!   Bodies are checked against kerbs too unless the kerb has `body_may_overhang`.
 //! - Clearance to an obstacle is the least distance to its outline; an overlap is a
@@ -19,7 +20,7 @@
 
 use super::Geometry;
 use crate::chain::Vec2;
-use crate::scene::{Kind, Scene, ScenePath};
+use crate::scene::{Kerb, Kind, Scene, ScenePath};
 use geo::{Contains, Coord, LineString, Point, Polygon};
 
 /// Height at which a tyre meets a kerb \[m\]: its footprint is the tread's chord there.
@@ -132,11 +133,12 @@ impl Clearances {
     }
 }
 
-/// An outline's signed approach to one feature at one sample: clearance (negative: depth)
-/// and the outline's point that decides it.
+/// An outline's signed approach to one feature at one sample.
 #[derive(Debug, Clone, Copy)]
 struct Approach {
+    /// Clearance \[m\] (negative: depth); infinite when nothing lies within the limit asked.
     clearance: f64,
+    /// The outline's point that decides it.
     at: Vec2,
     /// Whether the outline meets the feature (a touch counts).
     inside: bool,
@@ -152,28 +154,6 @@ impl Approach {
     }
 }
 
-/// A kerb prepared for the check: segments with the road side of each.
-struct PreparedKerb<'a> {
-    id: &'a str,
-    body: bool,
-    points: Vec<Vec2>,
-    /// Unit normal of each segment pointing to the road side.
-    normals: Vec<Vec2>,
-    lo: Vec2,
-    hi: Vec2,
-}
-
-/// An area prepared for the check.
-struct PreparedArea<'a> {
-    id: &'a str,
-    kind: Kind,
-    polygon: &'a Polygon<f64>,
-    /// Every ring's points (exterior first).
-    rings: Vec<Vec<Vec2>>,
-    lo: Vec2,
-    hi: Vec2,
-}
-
 fn sub(a: Vec2, b: Vec2) -> Vec2 {
     [a[0] - b[0], a[1] - b[1]]
 }
@@ -183,8 +163,13 @@ fn dot(a: Vec2, b: Vec2) -> f64 {
 fn cross(a: Vec2, b: Vec2) -> f64 {
     a[0] * b[1] - a[1] * b[0]
 }
+/// Length of `a` (coordinates are bounded to ±1e5 m: no need for `hypot`'s care, which costs
+/// several times as much).
 fn norm(a: Vec2) -> f64 {
-    a[0].hypot(a[1])
+    (a[0] * a[0] + a[1] * a[1]).sqrt()
+}
+fn lerp(a: Vec2, b: Vec2, t: f64) -> Vec2 {
+    [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
 }
 
 /// Distance from `p` to segment ab and the foot's parameter t ∈ [0, 1].
@@ -196,8 +181,7 @@ fn to_segment(p: Vec2, a: Vec2, b: Vec2) -> (f64, f64) {
     } else {
         0.0
     };
-    let foot = [a[0] + t * ab[0], a[1] + t * ab[1]];
-    (norm(sub(p, foot)), t)
+    (norm(sub(p, lerp(a, b, t))), t)
 }
 
 /// Whether segments ab and cd meet.
@@ -224,71 +208,210 @@ fn segment_gap(a: Vec2, b: Vec2, c: Vec2, d: Vec2) -> (f64, Vec2) {
             to_segment(p, a, b)
         };
         if dist < best.0 {
-            let point = if on_ab {
-                p
-            } else {
-                [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
-            };
-            best = (dist, point);
+            best = (dist, if on_ab { p } else { lerp(a, b, t) });
         }
     }
     best
 }
 
-/// Distance from `p` to the boundary of a closed outline.
-fn to_boundary(p: Vec2, ring: &[Vec2]) -> f64 {
-    ring.windows(2)
-        .map(|w| to_segment(p, w[0], w[1]).0)
-        .fold(f64::INFINITY, f64::min)
-}
-
-/// Spacing of the points along an outline's edges at which an intrusion's depth is sought
-/// \[m\]: beyond a curved kerb or inside a round obstacle the deepest point of a straight edge
-/// can lie between its corners (its error here is below 0.1 mm for radii above 3 m).
-const DEPTH_SPACING: f64 = 0.05;
-
-/// Points along the edges of outline `q`, corners included, at most [`DEPTH_SPACING`] apart.
-fn edge_points(q: &[Vec2; 4]) -> impl Iterator<Item = Vec2> + '_ {
-    (0..4).flat_map(move |i| {
-        let (a, b) = (q[i], q[(i + 1) % 4]);
-        let n = (norm(sub(b, a)) / DEPTH_SPACING).ceil().max(1.0) as usize;
-        (0..n).map(move |k| {
-            let t = k as f64 / n as f64;
-            [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
-        })
-    })
-}
-
 /// Whether `p` lies inside the convex quadrilateral `q` (either orientation).
 fn in_quad(p: Vec2, q: &[Vec2; 4]) -> bool {
-    let s: Vec<f64> = (0..4)
-        .map(|i| cross(sub(q[(i + 1) % 4], q[i]), sub(p, q[i])))
-        .collect();
+    let s = [0, 1, 2, 3].map(|i| cross(sub(q[(i + 1) % 4], q[i]), sub(p, q[i])));
     s.iter().all(|&v| v >= 0.0) || s.iter().all(|&v| v <= 0.0)
 }
 
-/// Gap between the box [lo, hi] and the box of `q` \[m\] (0 if they overlap).
-fn box_gap(q: &[Vec2; 4], lo: Vec2, hi: Vec2) -> f64 {
-    let (mut qlo, mut qhi) = (q[0], q[0]);
-    for p in &q[1..] {
-        qlo = [qlo[0].min(p[0]), qlo[1].min(p[1])];
-        qhi = [qhi[0].max(p[0]), qhi[1].max(p[1])];
-    }
-    let dx = (lo[0] - qhi[0]).max(qlo[0] - hi[0]).max(0.0);
-    let dy = (lo[1] - qhi[1]).max(qlo[1] - hi[1]).max(0.0);
-    dx.hypot(dy)
+/// An axis-aligned box.
+#[derive(Debug, Clone, Copy)]
+struct Bounds {
+    lo: Vec2,
+    hi: Vec2,
 }
 
-fn bounds(points: impl Iterator<Item = Vec2>) -> (Vec2, Vec2) {
-    points.fold(
-        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
-        |(lo, hi), p| {
-            (
-                [lo[0].min(p[0]), lo[1].min(p[1])],
-                [hi[0].max(p[0]), hi[1].max(p[1])],
-            )
-        },
-    )
+impl Bounds {
+    fn of(points: impl IntoIterator<Item = Vec2>) -> Self {
+        points.into_iter().fold(
+            Bounds {
+                lo: [f64::INFINITY; 2],
+                hi: [f64::NEG_INFINITY; 2],
+            },
+            |b, p| Bounds {
+                lo: [b.lo[0].min(p[0]), b.lo[1].min(p[1])],
+                hi: [b.hi[0].max(p[0]), b.hi[1].max(p[1])],
+            },
+        )
+    }
+
+    /// Gap to another box \[m\] (0 if they overlap).
+    fn gap(&self, o: &Bounds) -> f64 {
+        let dx = (self.lo[0] - o.hi[0]).max(o.lo[0] - self.hi[0]).max(0.0);
+        let dy = (self.lo[1] - o.hi[1]).max(o.lo[1] - self.hi[1]).max(0.0);
+        norm([dx, dy])
+    }
+
+    fn gap_to_point(&self, p: Vec2) -> f64 {
+        self.gap(&Bounds { lo: p, hi: p })
+    }
+}
+
+/// Segments of a polyline (a kerb, a polygon's ring) in chunks with their boxes, so that a
+/// search skips the chunks farther than what it has found.
+struct Polyline {
+    points: Vec<Vec2>,
+    /// (first segment, one past the last, box).
+    chunks: Vec<(usize, usize, Bounds)>,
+    bounds: Bounds,
+}
+
+/// Segments per chunk of a [`Polyline`].
+const CHUNK: usize = 8;
+
+impl Polyline {
+    fn new(points: Vec<Vec2>) -> Self {
+        let n = points.len() - 1;
+        let chunks = (0..n)
+            .step_by(CHUNK)
+            .map(|a| {
+                let b = (a + CHUNK).min(n);
+                (a, b, Bounds::of(points[a..=b].iter().copied()))
+            })
+            .collect();
+        let bounds = Bounds::of(points.iter().copied());
+        Polyline {
+            points,
+            chunks,
+            bounds,
+        }
+    }
+
+    fn segments(&self) -> usize {
+        self.points.len() - 1
+    }
+
+    /// The segment nearest `p`: (distance, segment, foot parameter).
+    fn nearest(&self, p: Vec2) -> (f64, usize, f64) {
+        let mut best = (f64::INFINITY, 0, 0.0);
+        let search = |a: usize, b: usize, best: &mut (f64, usize, f64)| {
+            for j in a..b {
+                let (d, t) = to_segment(p, self.points[j], self.points[j + 1]);
+                if d < best.0 {
+                    *best = (d, j, t);
+                }
+            }
+        };
+        // The chunk whose box is nearest first, so that the others are pruned by its result.
+        let first = (0..self.chunks.len())
+            .min_by(|&x, &y| {
+                let (gx, gy) = (
+                    self.chunks[x].2.gap_to_point(p),
+                    self.chunks[y].2.gap_to_point(p),
+                );
+                gx.total_cmp(&gy)
+            })
+            .expect("a polyline has a segment");
+        search(self.chunks[first].0, self.chunks[first].1, &mut best);
+        for (i, &(a, b, ref bx)) in self.chunks.iter().enumerate() {
+            if i != first && bx.gap_to_point(p) < best.0 {
+                search(a, b, &mut best);
+            }
+        }
+        // At a vertex two segments are equally near; either may be found, and
+        // `PreparedKerb::signed` treats both alike.
+        best
+    }
+
+    /// Least gap between outline `q` (box `qb`) and the polyline, if below `limit`: (gap,
+    /// the outline's point).
+    fn gap(&self, q: &[Vec2; 4], qb: &Bounds, limit: f64) -> Option<(f64, Vec2)> {
+        let mut best: Option<(f64, Vec2)> = None;
+        let mut bound = limit;
+        for &(a, b, ref bx) in &self.chunks {
+            if bx.gap(qb) > bound {
+                continue;
+            }
+            for j in a..b {
+                for i in 0..4 {
+                    let (d, at) =
+                        segment_gap(q[i], q[(i + 1) % 4], self.points[j], self.points[j + 1]);
+                    if d <= bound && best.is_none_or(|x| d < x.0) {
+                        best = Some((d, at));
+                        bound = d;
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// The vertices lying inside outline `q` (box `qb`).
+    fn vertices_in<'s>(
+        &'s self,
+        q: &'s [Vec2; 4],
+        qb: &'s Bounds,
+    ) -> impl Iterator<Item = Vec2> + 's {
+        self.chunks
+            .iter()
+            .filter(move |c| c.2.gap(qb) == 0.0)
+            .flat_map(move |&(a, b, _)| (a..=b).map(move |j| self.points[j]))
+            .filter(move |&v| in_quad(v, q))
+    }
+}
+
+/// Distance from `p` to the boundary of outline `q`.
+fn to_outline(p: Vec2, q: &[Vec2; 4]) -> f64 {
+    (0..4)
+        .map(|i| to_segment(p, q[i], q[(i + 1) % 4]).0)
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Spacing of the first search along an outline's edges for its deepest point \[m\]; the
+/// best sample is then refined by golden-section search. Beyond a curved kerb or inside a round
+/// obstacle the deepest point of a straight edge can lie between its corners.
+const DEPTH_SPACING: f64 = 0.5;
+
+/// The deepest point of outline `q`'s edges by `depth` (positive inside, or −∞ where not):
+/// (depth, point), or `None` if no sample of the edges lies inside.
+fn deepest_along(q: &[Vec2; 4], depth: impl Fn(Vec2) -> f64) -> Option<(f64, Vec2)> {
+    let mut best: Option<(f64, Vec2)> = None;
+    for i in 0..4 {
+        let (a, b) = (q[i], q[(i + 1) % 4]);
+        let n = (norm(sub(b, a)) / DEPTH_SPACING).ceil().max(1.0) as usize;
+        let samples: Vec<f64> = (0..=n)
+            .map(|k| depth(lerp(a, b, k as f64 / n as f64)))
+            .collect();
+        let k = (0..=n)
+            .max_by(|&x, &y| samples[x].total_cmp(&samples[y]))
+            .unwrap();
+        if samples[k] == f64::NEG_INFINITY {
+            continue;
+        }
+        // Golden-section search on the two sample intervals about the best sample.
+        let (mut lo, mut hi) = (
+            k.saturating_sub(1) as f64 / n as f64,
+            (k + 1).min(n) as f64 / n as f64,
+        );
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        let (mut f1, mut f2) = (depth(lerp(a, b, x1)), depth(lerp(a, b, x2)));
+        for _ in 0..30 {
+            if f1 > f2 {
+                hi = x2;
+                (x2, f2) = (x1, f1);
+                x1 = hi - g * (hi - lo);
+                f1 = depth(lerp(a, b, x1));
+            } else {
+                lo = x1;
+                (x1, f1) = (x2, f2);
+                x2 = lo + g * (hi - lo);
+                f2 = depth(lerp(a, b, x2));
+            }
+        }
+        for (d, t) in [(samples[k], k as f64 / n as f64), (f1, x1), (f2, x2)] {
+            if best.is_none_or(|x| d > x.0) {
+                best = Some((d, lerp(a, b, t)));
+            }
+        }
+    }
+    best
 }
 
 fn coords(l: &LineString<f64>) -> Vec<Vec2> {
@@ -310,61 +433,60 @@ pub fn station_on(line: &[Vec2], p: Vec2) -> f64 {
     station
 }
 
+/// A kerb prepared for the check: its segments with the road side of each.
+struct PreparedKerb<'a> {
+    id: &'a str,
+    /// Whether bodies are checked against it.
+    body: bool,
+    line: Polyline,
+    /// Unit normal of each segment pointing to the road side.
+    normals: Vec<Vec2>,
+}
+
 impl<'a> PreparedKerb<'a> {
-    fn new(id: &'a str, line: &LineString<f64>, body: bool, path: &[Vec2]) -> Self {
-        let points = coords(line);
-        let normals = points
+    fn new(kerb: &'a Kerb, path: &Polyline) -> Self {
+        let points = coords(&kerb.line);
+        let left: Vec<Vec2> = points
             .windows(2)
             .map(|w| {
                 let d = sub(w[1], w[0]);
                 let l = norm(d);
-                let n = [-d[1] / l, d[0] / l];
-                // The road side is the side the path's nearest point lies on.
-                let m = [0.5 * (w[0][0] + w[1][0]), 0.5 * (w[0][1] + w[1][1])];
-                let mut best = (f64::INFINITY, m);
-                for s in path.windows(2) {
-                    let (dist, t) = to_segment(m, s[0], s[1]);
-                    if dist < best.0 {
-                        best = (
-                            dist,
-                            [
-                                s[0][0] + t * (s[1][0] - s[0][0]),
-                                s[0][1] + t * (s[1][1] - s[0][1]),
-                            ],
-                        );
-                    }
-                }
-                if dot(sub(best.1, m), n) < 0.0 {
-                    [-n[0], -n[1]]
-                } else {
-                    n
-                }
+                [-d[1] / l, d[0] / l]
             })
             .collect();
-        let (lo, hi) = bounds(points.iter().copied());
+        // A kerb has the road on one side all along: the side given, or the side the path is
+        // on at the kerb's segment nearest the path.
+        let road_on_left = kerb.road_on_left.unwrap_or_else(|| {
+            let (mut best, mut on_left) = (f64::INFINITY, true);
+            for (j, n) in left.iter().enumerate() {
+                let m = lerp(points[j], points[j + 1], 0.5);
+                let (d, s, t) = path.nearest(m);
+                if d < best {
+                    best = d;
+                    let foot = lerp(path.points[s], path.points[s + 1], t);
+                    on_left = dot(sub(foot, m), *n) >= 0.0;
+                }
+            }
+            on_left
+        });
+        let normals = left
+            .into_iter()
+            .map(|n| if road_on_left { n } else { [-n[0], -n[1]] })
+            .collect();
         PreparedKerb {
-            id,
-            body,
-            points,
+            id: &kerb.id,
+            body: !kerb.body_may_overhang,
+            line: Polyline::new(points),
             normals,
-            lo,
-            hi,
         }
     }
 
     /// Signed distance of `p` from the kerb: negative beyond it (on the side away from the
     /// road), positive on the road side or past either open end of the line.
     fn signed(&self, p: Vec2) -> f64 {
-        let n = self.points.len() - 1;
-        let (mut best, mut seg, mut foot) = (f64::INFINITY, 0, 0.0);
-        for j in 0..n {
-            let (d, t) = to_segment(p, self.points[j], self.points[j + 1]);
-            if d < best {
-                (best, seg, foot) = (d, j, t);
-            }
-        }
-        let (at_start, at_end) = (seg == 0 && foot == 0.0, seg == n - 1 && foot == 1.0);
-        if at_start || at_end {
+        let n = self.line.segments();
+        let (best, seg, foot) = self.line.nearest(p);
+        if (seg == 0 && foot == 0.0) || (seg == n - 1 && foot == 1.0) {
             return best;
         }
         // At an inner vertex the side is that of the bisector of the two road normals.
@@ -381,152 +503,138 @@ impl<'a> PreparedKerb<'a> {
         } else {
             self.normals[seg]
         };
-        let v = self.points[if foot == 1.0 { seg + 1 } else { seg }];
-        let side = dot(sub(p, v), normal);
-        if side < 0.0 {
+        let v = self.line.points[if foot == 1.0 { seg + 1 } else { seg }];
+        if dot(sub(p, v), normal) < 0.0 {
             -best
         } else {
             best
         }
     }
 
-    fn approach(&self, q: &[Vec2; 4]) -> Approach {
-        let mut deepest = Approach::none(q[0]);
-        for &p in q {
-            let d = self.signed(p);
-            if d < deepest.clearance {
-                deepest = Approach {
-                    clearance: d,
-                    at: p,
-                    inside: d < 0.0,
-                };
-            }
-        }
-        if deepest.inside {
-            // The deepest point may lie along an edge.
-            for p in edge_points(q) {
-                let d = self.signed(p);
-                if d < deepest.clearance {
-                    deepest.clearance = d;
-                    deepest.at = p;
+    /// The approach of outline `q` (box `qb`); a clearance is sought only below `limit`.
+    fn approach(&self, q: &[Vec2; 4], qb: &Bounds, limit: f64) -> Approach {
+        if q.iter().any(|&p| self.signed(p) < 0.0) {
+            let (d, at) = deepest_along(q, |p| {
+                let s = self.signed(p);
+                if s < 0.0 {
+                    -s
+                } else {
+                    f64::NEG_INFINITY
                 }
-            }
-            return deepest;
+            })
+            .expect("a corner lies beyond");
+            return Approach {
+                clearance: -d,
+                at,
+                inside: true,
+            };
         }
-        let mut best = Approach::none(q[0]);
-        for i in 0..4 {
-            let (a, b) = (q[i], q[(i + 1) % 4]);
-            for w in self.points.windows(2) {
-                let (d, at) = segment_gap(a, b, w[0], w[1]);
-                if d < best.clearance {
-                    best = Approach {
-                        clearance: d,
-                        at,
-                        inside: d == 0.0,
-                    };
-                }
-            }
-        }
-        if best.clearance == 0.0 {
-            // The line enters the outline with no corner beyond it: the depth is how far its
-            // vertices reach in.
-            let ring = [q[0], q[1], q[2], q[3], q[0]];
-            for &v in &self.points {
-                if in_quad(v, q) {
-                    let d = to_boundary(v, &ring);
-                    if -d < best.clearance {
-                        best = Approach {
-                            clearance: -d,
-                            at: v,
-                            inside: true,
-                        };
-                    }
+        match self.line.gap(q, qb, limit) {
+            None => Approach::none(q[0]),
+            Some((d, at)) if d > 0.0 => Approach {
+                clearance: d,
+                at,
+                inside: false,
+            },
+            Some((_, at)) => {
+                // The line enters the outline with no corner beyond it: the depth is how far
+                // its vertices reach in.
+                let (d, at) = self
+                    .line
+                    .vertices_in(q, qb)
+                    .map(|v| (to_outline(v, q), v))
+                    .fold((0.0, at), |b, x| if x.0 > b.0 { x } else { b });
+                Approach {
+                    clearance: -d,
+                    at,
+                    inside: true,
                 }
             }
         }
-        best
     }
+}
+
+/// An obstacle or overrun area prepared for the check.
+struct PreparedArea<'a> {
+    id: &'a str,
+    kind: Kind,
+    polygon: &'a Polygon<f64>,
+    /// Every ring (exterior first).
+    rings: Vec<Polyline>,
 }
 
 impl<'a> PreparedArea<'a> {
     fn new(id: &'a str, kind: Kind, polygon: &'a Polygon<f64>) -> Self {
-        let rings: Vec<Vec<Vec2>> = std::iter::once(polygon.exterior())
+        let rings = std::iter::once(polygon.exterior())
             .chain(polygon.interiors())
-            .map(coords)
+            .map(|r| Polyline::new(coords(r)))
             .collect();
-        let (lo, hi) = bounds(rings[0].iter().copied());
         PreparedArea {
             id,
             kind,
             polygon,
             rings,
-            lo,
-            hi,
         }
+    }
+
+    fn bounds(&self) -> &Bounds {
+        &self.rings[0].bounds
     }
 
     fn contains(&self, p: Vec2) -> bool {
-        self.polygon
-            .contains(&Point::from(Coord { x: p[0], y: p[1] }))
+        self.bounds().gap_to_point(p) == 0.0
+            && self
+                .polygon
+                .contains(&Point::from(Coord { x: p[0], y: p[1] }))
     }
 
-    fn approach(&self, q: &[Vec2; 4]) -> Approach {
-        // The gap between the outlines' edges: exact when they do not meet.
-        let mut best = Approach::none(q[0]);
-        for i in 0..4 {
-            let (a, b) = (q[i], q[(i + 1) % 4]);
-            for r in &self.rings {
-                for w in r.windows(2) {
-                    let (d, at) = segment_gap(a, b, w[0], w[1]);
-                    if d < best.clearance {
-                        best = Approach {
-                            clearance: d,
-                            at,
-                            inside: d == 0.0,
-                        };
-                    }
-                }
-            }
-        }
+    /// Distance from `p` to the area's boundary.
+    fn to_boundary(&self, p: Vec2) -> f64 {
+        self.rings
+            .iter()
+            .map(|r| r.nearest(p).0)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The approach of outline `q` (box `qb`); a clearance is sought only below `limit`.
+    fn approach(&self, q: &[Vec2; 4], qb: &Bounds, limit: f64) -> Approach {
+        let gap = self
+            .rings
+            .iter()
+            .filter_map(|r| r.gap(q, qb, limit))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        let meets = gap.is_some_and(|g| g.0 == 0.0);
         // Without crossing edges the outlines overlap only if one lies wholly inside the other.
-        if best.clearance > 0.0 && !self.contains(q[0]) && !in_quad(self.rings[0][0], q) {
-            return best;
+        if !meets && !self.contains(q[0]) && !in_quad(self.rings[0].points[0], q) {
+            return gap.map_or(Approach::none(q[0]), |(d, at)| Approach {
+                clearance: d,
+                at,
+                inside: false,
+            });
         }
-        // Overlap: the depth is the farthest any point of the outline's edges reaches into
-        // the area, or any vertex of the area into the outline.
-        let boundary = |p: Vec2| {
-            self.rings
-                .iter()
-                .map(|r| to_boundary(p, r))
-                .fold(f64::INFINITY, f64::min)
-        };
-        let mut deepest = Approach {
-            clearance: 0.0,
-            at: best.at,
-            inside: true,
-        };
-        for p in edge_points(q) {
+        // Overlap: the depth is the farthest any point of the outline's edges reaches into the
+        // area, or any vertex of the area into the outline.
+        let mut deepest = deepest_along(q, |p| {
             if self.contains(p) {
-                let d = -boundary(p);
-                if d < deepest.clearance {
-                    deepest.clearance = d;
-                    deepest.at = p;
-                }
+                self.to_boundary(p)
+            } else {
+                f64::NEG_INFINITY
             }
-        }
-        let ring = [q[0], q[1], q[2], q[3], q[0]];
+        })
+        .unwrap_or((0.0, gap.map_or(q[0], |g| g.1)));
         for r in &self.rings {
-            for &v in r {
-                if in_quad(v, q) {
-                    let d = -to_boundary(v, &ring);
-                    if d < deepest.clearance {
-                        deepest.clearance = d;
-                        deepest.at = v;
-                    }
+            for v in r.vertices_in(q, qb) {
+                let d = to_outline(v, q);
+                if d > deepest.0 {
+                    deepest = (d, v);
                 }
             }
         }
-        deepest
+        Approach {
+            clearance: -deepest.0,
+            at: deepest.1,
+            inside: true,
+        }
     }
 }
 
@@ -603,10 +711,11 @@ pub fn clearances(
 ) -> Clearances {
     let c = g.combination;
     let path_points = coords(&path.line);
+    let path_line = Polyline::new(path_points.clone());
     let kerbs: Vec<PreparedKerb> = scene
         .kerbs
         .iter()
-        .map(|k| PreparedKerb::new(&k.id, &k.line, !k.body_may_overhang, &path_points))
+        .map(|k| PreparedKerb::new(k, &path_line))
         .collect();
     let areas: Vec<PreparedArea> = scene
         .obstacles
@@ -669,43 +778,40 @@ pub fn clearances(
                 (q, true, i)
             };
             let slot = usize::from(body);
+            let qb = Bounds::of(outline);
             for f in 0..n_features {
-                let (lo, hi, kind) = if f < kerbs.len() {
+                let (bounds, kind) = if f < kerbs.len() {
                     if body && !kerbs[f].body {
                         continue;
                     }
-                    (kerbs[f].lo, kerbs[f].hi, Kind::Kerb)
+                    (&kerbs[f].line.bounds, Kind::Kerb)
                 } else {
                     let a = &areas[f - kerbs.len()];
                     if body && a.kind == Kind::Overrun {
                         continue;
                     }
-                    (a.lo, a.hi, a.kind)
+                    (a.bounds(), a.kind)
                 };
                 let best_so_far = nearest[unit][slot]
                     .as_ref()
                     .map_or(f64::INFINITY, |n| n.clearance);
+                // The clearance worth seeking: below the best so far (overrun areas have none).
+                let limit = if kind == Kind::Overrun {
+                    0.0
+                } else {
+                    best_so_far.max(0.0)
+                };
                 let key = part * n_features + f;
-                let gap = box_gap(&outline, lo, hi);
-                if gap > 0.0 && (gap >= best_so_far || kind == Kind::Overrun) {
-                    if let Some(span) = open[key].take() {
-                        close(
-                            span,
-                            part,
-                            f,
-                            if kind == Kind::Overrun {
-                                &mut overrun_use
-                            } else {
-                                &mut conflicts
-                            },
-                        );
-                    }
+                // A part gets beyond a kerb or into an area only by crossing its line, which
+                // the samples (5 cm of travel apart) see; so past the first sample a part with
+                // no open span whose box is farther than the limit can be skipped.
+                if k > 0 && open[key].is_none() && bounds.gap(&qb) > limit {
                     continue;
                 }
                 let a = if f < kerbs.len() {
-                    kerbs[f].approach(&outline)
+                    kerbs[f].approach(&outline, &qb, limit)
                 } else {
-                    areas[f - kerbs.len()].approach(&outline)
+                    areas[f - kerbs.len()].approach(&outline, &qb, limit)
                 };
                 let corner = body.then(|| body_part(&outline, a.at));
                 if kind != Kind::Overrun && a.clearance < best_so_far {
@@ -715,7 +821,8 @@ pub fn clearances(
                         kind,
                         part: part_name(part, corner).1,
                         time: time[k],
-                        station: station_on(&path_points, a.at),
+                        // Found once the nearest approach is known, below.
+                        station: f64::NAN,
                         at: a.at,
                     });
                 }
@@ -764,6 +871,9 @@ pub fn clearances(
     };
     conflicts.sort_by(order);
     overrun_use.sort_by(order);
+    for n in nearest.iter_mut().flatten().flatten() {
+        n.station = station_on(&path_points, n.at);
+    }
     Clearances {
         units: nearest
             .into_iter()

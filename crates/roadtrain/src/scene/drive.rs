@@ -93,13 +93,7 @@ pub fn prepare(
     scene: &Scene,
     spec: &DriveSpec,
 ) -> Result<(Inputs, Settings, Placement), SceneError> {
-    let path = scene.path(&spec.path).ok_or_else(|| {
-        SceneError(format!(
-            "the scene has no path `{}`; its paths: {}",
-            spec.path,
-            scene.path_ids().join(", ")
-        ))
-    })?;
+    let path = scene.require_path(&spec.path)?;
     let length = overall_length(c);
     if path.length() < length {
         return Err(SceneError(format!(

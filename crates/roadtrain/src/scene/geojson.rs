@@ -26,6 +26,7 @@ struct Raw {
     /// Lines (kerbs, paths) or polygons (rings; the first the exterior).
     parts: Vec<Vec<Vec<(f64, f64)>>>,
     body_may_overhang: bool,
+    road_on_left: Option<bool>,
 }
 
 /// The scene in GeoJSON `text` of file `file` (for messages).
@@ -126,6 +127,7 @@ pub fn read(text: &str, file: &str) -> Result<Scene, SceneError> {
                             id,
                             line: l,
                             body_may_overhang: raw.body_may_overhang,
+                            road_on_left: raw.road_on_left,
                         });
                     }
                 }
@@ -231,6 +233,17 @@ fn raw_feature(k: usize, value: &Value) -> Result<Raw, String> {
             ))
         }
     };
+    let road_on_left = match prop("road_side") {
+        None => None,
+        Some(Value::String(v)) if v == "left" => Some(true),
+        Some(Value::String(v)) if v == "right" => Some(false),
+        Some(v) => {
+            return Err(format!(
+                "{}: `road_side` = {v}: must be \"left\" or \"right\" (looking along the line)",
+                label()
+            ))
+        }
+    };
     let id = match (id, kind) {
         (Some(i), _) => i,
         (None, Kind::Path) => return Err(format!("{}: a path needs an `id`", label())),
@@ -294,6 +307,7 @@ fn raw_feature(k: usize, value: &Value) -> Result<Raw, String> {
         id,
         parts,
         body_may_overhang,
+        road_on_left,
     })
 }
 

@@ -58,6 +58,10 @@ pub struct Kerb {
     pub line: LineString<f64>,
     /// Whether bodies may overhang it (a low kerb with nothing above it); tyres never may.
     pub body_may_overhang: bool,
+    /// The side of the line, looking along the direction it is drawn, where the road is:
+    /// `Some(true)` left, `Some(false)` right; `None`: the side the driven path is on where it
+    /// passes nearest the kerb.
+    pub road_on_left: Option<bool>,
 }
 
 /// An obstacle or an overrun area.
@@ -120,6 +124,16 @@ impl Scene {
     /// The path with id `id`.
     pub fn path(&self, id: &str) -> Option<&ScenePath> {
         self.paths.iter().find(|p| p.id == id)
+    }
+
+    /// The path with id `id`, or an error listing the paths there are.
+    pub fn require_path(&self, id: &str) -> Result<&ScenePath, SceneError> {
+        self.path(id).ok_or_else(|| {
+            SceneError(format!(
+                "the scene has no path `{id}`; its paths: {}",
+                self.path_ids().join(", ")
+            ))
+        })
     }
 
     /// The ids of the paths, in file order.

@@ -1,0 +1,331 @@
+//! `roadtrain drive`: one scene, one path, one or more vehicles (`docs/scenes.md`). Each
+//! vehicle drives the path; the clearances of its tyre and body envelopes to the scene give
+//! its verdict, and the vehicles are ranked by how much room they leave (or how deep they
+//! cut). Writes drive.json (schema in docs/scenes.md), conflicts.geojson (the deepest point of
+//! every conflict, in the scene file's own coordinates) and the per-vehicle time histories.
+
+use std::path::Path;
+
+use anyhow::Result;
+use rayon::prelude::*;
+use roadtrain::measure::clearance::{Conflict, Nearest};
+use roadtrain::scene::drive::{drive, Drive, DriveSpec};
+use roadtrain::scene::projection::TangentPlane;
+use roadtrain::scene::{Frame, Scene};
+use roadtrain::vehicle::Combination;
+use serde_json::{json, Value};
+
+use crate::output;
+
+/// One vehicle's drive, or why it could not drive the path.
+pub struct Entry {
+    /// Preset name or file as given.
+    pub label: String,
+    /// The drive, or the reason there is none.
+    pub drive: Result<Drive, String>,
+}
+
+impl Entry {
+    /// Sort key of the ranking: fitting vehicles by their least clearance (largest first),
+    /// then those with conflicts by their deepest intrusion (shallowest first), then runs that
+    /// did not complete, then vehicles that could not drive.
+    fn rank_key(&self) -> (u8, f64) {
+        match &self.drive {
+            Ok(d) => match (&d.clearances, d.fits()) {
+                (Some(c), Some(true)) => {
+                    let (t, b) = c.least();
+                    (
+                        0,
+                        -t.unwrap_or(f64::INFINITY).min(b.unwrap_or(f64::INFINITY)),
+                    )
+                }
+                (Some(c), _) => (1, deepest(&c.conflicts).map_or(0.0, |k| k.depth)),
+                _ => (2, 0.0),
+            },
+            Err(_) => (3, 0.0),
+        }
+    }
+
+    /// The verdict in a word or two.
+    pub fn verdict(&self) -> String {
+        match &self.drive {
+            Ok(d) => match d.fits() {
+                Some(true) => "fits".into(),
+                Some(false) => "conflict".into(),
+                None => format!(
+                    "did not complete: {} at t = {:.2} s",
+                    d.trajectory.stop, d.trajectory.stop_time
+                ),
+            },
+            Err(e) => format!("cannot drive: {e}"),
+        }
+    }
+}
+
+fn deepest(conflicts: &[Conflict]) -> Option<&Conflict> {
+    conflicts.iter().max_by(|a, b| a.depth.total_cmp(&b.depth))
+}
+
+/// Drives every vehicle through `scene` by `spec`, in parallel; the entries ranked.
+pub fn run(vehicles: &[(String, Combination)], scene: &Scene, spec: &DriveSpec) -> Vec<Entry> {
+    let mut entries: Vec<Entry> = vehicles
+        .par_iter()
+        .map(|(label, c)| Entry {
+            label: label.clone(),
+            drive: drive(c, scene, spec).map_err(|e| e.to_string()),
+        })
+        .collect();
+    // A stable sort: equal keys keep the order given.
+    entries.sort_by(|a, b| {
+        let (ka, kb) = (a.rank_key(), b.rank_key());
+        ka.0.cmp(&kb.0).then(ka.1.total_cmp(&kb.1))
+    });
+    entries
+}
+
+/// The scene file's own coordinates of scene point `p` (longitude, latitude for a WGS84
+/// scene).
+fn file_coordinates(scene: &Scene, p: [f64; 2]) -> [f64; 2] {
+    match scene.frame {
+        Frame::Local => p,
+        Frame::Wgs84 { origin } => {
+            let (lon, lat) = TangentPlane::at(origin).unproject(p[0], p[1]);
+            [lon, lat]
+        }
+    }
+}
+
+fn nearest_json(n: &Option<Nearest>) -> Value {
+    match n {
+        None => Value::Null,
+        Some(n) => json!({
+            "clearance_m": n.clearance,
+            "feature": n.feature,
+            "kind": n.kind.name(),
+            "part": n.part,
+            "time_s": n.time,
+            "station_m": n.station,
+            "x_m": n.at[0],
+            "y_m": n.at[1],
+        }),
+    }
+}
+
+fn conflict_json(k: &Conflict) -> Value {
+    json!({
+        "unit": k.unit,
+        "part": k.part,
+        "feature": k.feature,
+        "kind": k.kind.name(),
+        "start_time_s": k.start_time,
+        "end_time_s": k.end_time,
+        "time_s": k.time,
+        "station_m": k.station,
+        "depth_m": k.depth,
+        "x_m": k.at[0],
+        "y_m": k.at[1],
+    })
+}
+
+/// drive.json: the scene, the path, the speed and per vehicle (in rank order) the verdict, the
+/// least clearances and what limits them, per unit, and the conflicts and overrun uses.
+pub fn json(scene_file: &str, scene: &Scene, spec: &DriveSpec, entries: &[Entry]) -> Value {
+    let vehicles: Vec<Value> = entries
+        .iter()
+        .enumerate()
+        .map(|(rank, e)| {
+            let mut v = json!({
+                "rank": rank + 1,
+                "vehicle": e.label,
+                "verdict": e.verdict(),
+            });
+            match &e.drive {
+                Err(msg) => {
+                    v["fits"] = Value::Bool(false);
+                    v["error"] = json!(msg);
+                }
+                Ok(d) => {
+                    v["completed"] = json!(d.completed());
+                    v["stop"] = json!(d.trajectory.stop.to_string());
+                    v["stop_time_s"] = json!(d.trajectory.stop_time);
+                    v["fits"] = json!(d.fits().unwrap_or(false));
+                    if let Some(c) = &d.clearances {
+                        let (t, b) = c.least();
+                        v["min_clearance_m"] = json!({"tyres": t, "body": b});
+                        v["units"] = c
+                            .units
+                            .iter()
+                            .map(|u| {
+                                json!({
+                                    "unit": u.unit,
+                                    "tyres": nearest_json(&u.tyres),
+                                    "body": nearest_json(&u.body),
+                                })
+                            })
+                            .collect();
+                        v["conflicts"] = c.conflicts.iter().map(conflict_json).collect();
+                        v["overrun_use"] = c.overrun_use.iter().map(conflict_json).collect();
+                    } else {
+                        v["min_clearance_m"] = json!({"tyres": null, "body": null});
+                        v["conflicts"] = json!([]);
+                    }
+                }
+            }
+            v
+        })
+        .collect();
+    json!({
+        "scene": scene_file,
+        "frame": match scene.frame {
+            Frame::Local => json!("local"),
+            Frame::Wgs84 { origin } => json!({"wgs84_origin_deg": [origin.0, origin.1]}),
+        },
+        "path": spec.path,
+        "speed_m_s": spec.speed,
+        "vehicles": vehicles,
+    })
+}
+
+/// conflicts.geojson: one Point per conflict at its deepest point, in the scene file's
+/// coordinates, with the vehicle, unit, part, feature, depth, time and station.
+pub fn conflicts_geojson(scene: &Scene, entries: &[Entry]) -> Value {
+    let mut features = Vec::new();
+    for e in entries {
+        let Ok(d) = &e.drive else { continue };
+        let Some(c) = &d.clearances else { continue };
+        for k in &c.conflicts {
+            let mut properties = conflict_json(k);
+            properties["vehicle"] = json!(e.label);
+            features.push(json!({
+                "type": "Feature",
+                "properties": properties,
+                "geometry": {"type": "Point", "coordinates": file_coordinates(scene, k.at)},
+            }));
+        }
+    }
+    let mut doc = json!({"type": "FeatureCollection", "features": features});
+    if scene.frame == Frame::Local {
+        doc["frame"] = json!("local");
+    }
+    doc
+}
+
+fn metres(v: Option<f64>) -> String {
+    v.map_or("—".into(), |v| format!("{v:.2}"))
+}
+
+/// The ranking as a text table: verdict, least tyre and body clearance [m], and what limits
+/// each vehicle (the nearest approach, or the deepest conflict).
+pub fn table(entries: &[Entry]) -> String {
+    let mut rows = vec![[
+        "rank".to_string(),
+        "vehicle".into(),
+        "verdict".into(),
+        "tyres [m]".into(),
+        "body [m]".into(),
+        "limited by".into(),
+    ]];
+    for (i, e) in entries.iter().enumerate() {
+        let (tyres, body, limit) = match &e.drive {
+            Ok(d) => match &d.clearances {
+                Some(c) => {
+                    let (t, b) = c.least();
+                    let limit = match deepest(&c.conflicts) {
+                        Some(k) => format!(
+                            "{} {} {:.2} m into {} `{}` at station {:.1} m",
+                            k.unit,
+                            k.part,
+                            k.depth,
+                            k.kind.name(),
+                            k.feature,
+                            k.station
+                        ),
+                        None => c
+                            .units
+                            .iter()
+                            .flat_map(|u| [&u.tyres, &u.body])
+                            .flatten()
+                            .min_by(|a, b| a.clearance.total_cmp(&b.clearance))
+                            .map_or(String::new(), |n| {
+                                let unit = c
+                                    .units
+                                    .iter()
+                                    .find(|u| {
+                                        [&u.tyres, &u.body].iter().any(|x| x.as_ref() == Some(n))
+                                    })
+                                    .map_or("", |u| u.unit.as_str());
+                                format!(
+                                    "{unit} {} {:.2} m from {} `{}` at station {:.1} m",
+                                    n.part,
+                                    n.clearance,
+                                    n.kind.name(),
+                                    n.feature,
+                                    n.station
+                                )
+                            }),
+                    };
+                    (metres(t), metres(b), limit)
+                }
+                None => ("—".into(), "—".into(), String::new()),
+            },
+            Err(_) => ("—".into(), "—".into(), String::new()),
+        };
+        rows.push([
+            (i + 1).to_string(),
+            e.label.clone(),
+            e.verdict(),
+            tyres,
+            body,
+            limit,
+        ]);
+    }
+    let widths: Vec<usize> = (0..6)
+        .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
+        .collect();
+    let mut out = String::new();
+    for r in &rows {
+        let line: Vec<String> = (0..6)
+            .map(|c| format!("{:<w$}", r[c], w = widths[c]))
+            .collect();
+        out.push_str(line.join("  ").trim_end());
+        out.push('\n');
+    }
+    out
+}
+
+/// Writes drive.json, conflicts.geojson and each completed vehicle's time history
+/// (`<vehicle>.csv`) into `dir`.
+pub fn write(
+    dir: &Path,
+    scene_file: &str,
+    scene: &Scene,
+    spec: &DriveSpec,
+    entries: &[Entry],
+) -> Result<()> {
+    let pretty = |v: &Value| serde_json::to_string_pretty(v).expect("JSON") + "\n";
+    output::write_text(
+        &dir.join("drive.json"),
+        &pretty(&json(scene_file, scene, spec, entries)),
+    )?;
+    output::write_text(
+        &dir.join("conflicts.geojson"),
+        &pretty(&conflicts_geojson(scene, entries)),
+    )?;
+    for e in entries {
+        if let Ok(d) = &e.drive {
+            let name: String = e
+                .label
+                .chars()
+                .map(|c| {
+                    if c.is_alphanumeric() || c == '-' || c == '_' {
+                        c
+                    } else {
+                        '_'
+                    }
+                })
+                .collect();
+            output::write_csv(&dir.join(format!("{name}.csv")), &d.trajectory)?;
+        }
+    }
+    Ok(())
+}
