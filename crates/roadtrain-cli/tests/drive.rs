@@ -1,0 +1,162 @@
+//! `roadtrain drive` end to end on the shipped scenes: the verdicts and their ranking, the
+//! files and their schema, determinism, and clear errors for broken scenes.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn scene(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes")
+        .join(name)
+}
+
+fn drive(args: &[&str], out: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .arg("drive")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn the_wide_right_turn_ranks_the_layouts_and_writes_every_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t");
+    let s = scene("t-junction.geojson");
+    let o = drive(
+        &[
+            s.to_str().unwrap(),
+            "--path",
+            "right-turn-wide",
+            "b-double",
+            "ems-truck-dolly-semitrailer",
+        ],
+        &out,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert!(table.contains("limited by"), "{table}");
+    let d = json(&out.join("drive.json"));
+    assert_eq!(d["path"], "right-turn-wide");
+    let v = d["vehicles"].as_array().unwrap();
+    // The EMS fits with room; the B-double's second semitrailer cuts the 12 m corner.
+    assert_eq!(v[0]["vehicle"], "ems-truck-dolly-semitrailer");
+    assert_eq!(v[0]["fits"], true);
+    assert!(v[0]["min_clearance_m"]["tyres"].as_f64().unwrap() > 0.3);
+    assert!(v[0]["conflicts"].as_array().unwrap().is_empty());
+    assert_eq!(v[1]["vehicle"], "b-double");
+    assert_eq!(v[1]["fits"], false);
+    let conflicts = v[1]["conflicts"].as_array().unwrap();
+    assert!(!conflicts.is_empty());
+    for k in conflicts {
+        assert_eq!(k["feature"], "north-east-kerb", "{k}");
+        assert!(k["depth_m"].as_f64().unwrap() >= 0.0);
+        for key in [
+            "unit",
+            "part",
+            "time_s",
+            "station_m",
+            "x_m",
+            "y_m",
+            "start_time_s",
+        ] {
+            assert!(!k[key].is_null(), "{key} in {k}");
+        }
+    }
+    assert!(v[1]["min_clearance_m"]["body"].as_f64().unwrap() < 0.0);
+    for u in v[0]["units"].as_array().unwrap() {
+        assert!(
+            u["tyres"]["clearance_m"].is_f64() && u["body"]["part"].is_string(),
+            "{u}"
+        );
+    }
+    // The conflicts' GeoJSON: one point per conflict, in the scene's (local) frame, near the
+    // 12 m corner about (15.5, 15.5).
+    let g = json(&out.join("conflicts.geojson"));
+    assert_eq!(g["type"], "FeatureCollection");
+    assert_eq!(g["frame"], "local");
+    let points = g["features"].as_array().unwrap();
+    assert_eq!(points.len(), conflicts.len());
+    for p in points {
+        let c = p["geometry"]["coordinates"].as_array().unwrap();
+        let (x, y) = (c[0].as_f64().unwrap(), c[1].as_f64().unwrap());
+        let r = (x - 15.5).hypot(y - 15.5);
+        assert!(
+            r < 12.0 && r > 9.0,
+            "({x}, {y}) at {r} m from the corner's centre"
+        );
+    }
+    for f in ["ems-truck-dolly-semitrailer.csv", "b-double.csv"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    // Deterministic: the same run gives the same bytes.
+    let again = dir.path().join("again");
+    assert!(drive(
+        &[
+            s.to_str().unwrap(),
+            "--path",
+            "right-turn-wide",
+            "b-double",
+            "ems-truck-dolly-semitrailer",
+        ],
+        &again,
+    )
+    .status
+    .success());
+    for f in ["drive.json", "conflicts.geojson", "b-double.csv"] {
+        assert_eq!(
+            std::fs::read(out.join(f)).unwrap(),
+            std::fs::read(again.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+}
+
+#[test]
+fn broken_scenes_and_unknown_paths_are_clear_errors_with_no_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.geojson");
+    std::fs::write(
+        &bad,
+        r#"{"type": "FeatureCollection", "frame": "local", "features": [
+        {"type": "Feature", "id": "island", "properties": {"kind": "obstacle"},
+         "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [4, 0], [4, 4]]]}}]}"#,
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = drive(&[bad.to_str().unwrap(), "--path", "p"], &out);
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("bad.geojson") && e.contains("`island`") && e.contains("unclosed"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    let s = scene("roundabout.geojson");
+    let o = drive(&[s.to_str().unwrap(), "--path", "east-to-nowhere"], &out);
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("no path `east-to-nowhere`") && e.contains("east-to-north"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    let o = drive(
+        &[
+            s.to_str().unwrap(),
+            "--path",
+            "east-to-north",
+            "--speed",
+            "0",
+        ],
+        &out,
+    );
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--speed"));
+}
