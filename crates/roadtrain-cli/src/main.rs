@@ -161,6 +161,10 @@ enum Command {
         /// The point of the towing unit that follows the path [default: steer-axle].
         #[arg(long, value_enum)]
         reference: Option<ReferenceArg>,
+        /// Also write each vehicle's time history (`<vehicle>.csv`, every column; about 6 MB
+        /// per minute of driving).
+        #[arg(long)]
+        histories: bool,
         /// Output directory.
         #[arg(long, default_value = "drive")]
         out: PathBuf,
@@ -377,8 +381,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
             vehicles,
             speed,
             reference,
+            histories,
             out,
-        } => drive_command(&scene, path, &vehicles, speed, reference, &out),
+        } => drive_command(&scene, path, &vehicles, speed, reference, histories, &out),
         Command::Presets => {
             for p in presets::PRESETS {
                 let default = if p.name == presets::DEFAULT {
@@ -795,6 +800,7 @@ fn drive_command(
     vehicles: &[String],
     speed_kmh: f64,
     reference: Option<ReferenceArg>,
+    histories: bool,
     out: &Path,
 ) -> Result<ExitCode> {
     let name = scene_file.to_string_lossy().to_string();
@@ -827,11 +833,11 @@ fn drive_command(
         }
     }
     let dir = output::OutDir::create(out)?;
-    roadtrain_report::drive::write(dir.path(), &name, &scene, &spec, &entries)?;
+    roadtrain_report::drive::write(dir.path(), &name, &scene, &spec, &entries, histories)?;
     dir.commit()?;
     say(&roadtrain_report::drive::table(&entries))?;
     eprintln!(
-        "{} vehicle(s) driven along `{}` in {:.1} s; drive.json and conflicts.geojson in {}",
+        "{} vehicle(s) driven along `{}` in {:.1} s; drive.json, conflicts.geojson and drive.html in {}",
         entries.len(),
         spec.path,
         start.elapsed().as_secs_f64(),

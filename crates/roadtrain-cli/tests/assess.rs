@@ -1,6 +1,9 @@
 //! `roadtrain assess` end to end: every file, the summary against the shipped schema, the EU
 //! ring against its closed form, and the report in a headless browser.
 
+mod common;
+
+use common::{chromium, Browser};
 use std::path::Path;
 use std::process::Command;
 
@@ -176,72 +179,6 @@ fn a_manoeuvre_that_does_not_complete_gives_no_verdict_and_a_failing_exit() {
         .all(|l| l.split_whitespace().all(|w| w != "pass" && w != "FAIL")));
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
     assert!(html.contains("did not complete"));
-}
-
-/// Chromium, if the machine has it; `None` (the test is skipped) only where `.ci/run` does not
-/// require it.
-fn chromium() -> Option<&'static str> {
-    let found = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
-        .into_iter()
-        .find(|p| Path::new(p).exists());
-    if found.is_none() {
-        // .ci/run installs Chromium and requires the browser tests; elsewhere they are optional.
-        assert!(
-            std::env::var_os("ROADTRAIN_REQUIRE_BROWSER").is_none(),
-            "ROADTRAIN_REQUIRE_BROWSER is set but no Chromium was found"
-        );
-        eprintln!(
-            "!!! SKIPPED: the report's browser test needs Chromium, which this machine lacks (apt-get install chromium); .ci/run requires it"
-        );
-    }
-    found
-}
-
-/// A headless Chromium on the page `page`, with its own profile.
-struct Browser {
-    path: &'static str,
-    url: String,
-    profile: tempfile::TempDir,
-}
-
-impl Browser {
-    fn new(path: &'static str, page: &Path) -> Self {
-        Browser {
-            path,
-            url: format!("file://{}", page.canonicalize().unwrap().display()),
-            profile: tempfile::tempdir().unwrap(),
-        }
-    }
-
-    fn run(&self, extra: &[&str]) -> std::process::Output {
-        let flags = [
-            "--headless",
-            "--no-sandbox",
-            "--disable-gpu",
-            "--disable-quic",
-            "--no-first-run",
-            "--disable-background-networking",
-            "--disable-component-update",
-            "--disable-sync",
-        ];
-        Command::new(self.path)
-            .args(flags)
-            .arg(format!("--user-data-dir={}", self.profile.path().display()))
-            .args(extra)
-            .arg(&self.url)
-            .output()
-            .unwrap()
-    }
-
-    /// The DOM after the scripts ran; fails on any console message.
-    fn dom_without_console_messages(&self) -> String {
-        let o = self.run(&["--enable-logging=stderr", "--v=0", "--dump-dom"]);
-        assert!(o.status.success());
-        let log = String::from_utf8_lossy(&o.stderr);
-        let console: Vec<&str> = log.lines().filter(|l| l.contains(":CONSOLE")).collect();
-        assert!(console.is_empty(), "console messages: {console:?}");
-        String::from_utf8_lossy(&o.stdout).into_owned()
-    }
 }
 
 #[test]

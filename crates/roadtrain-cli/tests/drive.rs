@@ -1,6 +1,9 @@
 //! `roadtrain drive` end to end on the shipped scenes: the verdicts and their ranking, the
 //! files and their schema, determinism, and clear errors for broken scenes.
 
+mod common;
+
+use common::{chromium, Browser};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -36,6 +39,7 @@ fn the_wide_right_turn_ranks_the_layouts_and_writes_every_file() {
             "right-turn-wide",
             "b-double",
             "ems-truck-dolly-semitrailer",
+            "--histories",
         ],
         &out,
     );
@@ -92,7 +96,12 @@ fn the_wide_right_turn_ranks_the_layouts_and_writes_every_file() {
             "({x}, {y}) at {r} m from the corner's centre"
         );
     }
-    for f in ["ems-truck-dolly-semitrailer.csv", "b-double.csv"] {
+    for f in [
+        "ems-truck-dolly-semitrailer.csv",
+        "b-double.csv",
+        "b-double.svg",
+        "drive.html",
+    ] {
         assert!(out.join(f).is_file(), "{f}");
     }
     // Deterministic: the same run gives the same bytes.
@@ -104,12 +113,18 @@ fn the_wide_right_turn_ranks_the_layouts_and_writes_every_file() {
             "right-turn-wide",
             "b-double",
             "ems-truck-dolly-semitrailer",
+            "--histories",
         ],
         &again,
     )
     .status
     .success());
-    for f in ["drive.json", "conflicts.geojson", "b-double.csv"] {
+    for f in [
+        "drive.json",
+        "conflicts.geojson",
+        "drive.html",
+        "b-double.csv",
+    ] {
         assert_eq!(
             std::fs::read(out.join(f)).unwrap(),
             std::fs::read(again.join(f)).unwrap(),
@@ -159,4 +174,48 @@ fn broken_scenes_and_unknown_paths_are_clear_errors_with_no_output() {
     );
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--speed"));
+}
+
+#[test]
+fn the_drive_page_opens_in_a_headless_browser_and_draws_the_vehicle() {
+    let Some(browser) = chromium() else {
+        return;
+    };
+    // Kept under target/ so people can look at the page.
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("drive-roundabout");
+    let s = scene("roundabout.geojson");
+    let o = drive(
+        &[
+            s.to_str().unwrap(),
+            "--path",
+            "east-to-south",
+            "b-double",
+            "tractor-semitrailer",
+        ],
+        &out,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Time histories only when asked; the drawings always.
+    assert!(!out.join("b-double.csv").exists());
+    let drawing = std::fs::read_to_string(out.join("b-double.svg")).unwrap();
+    assert!(drawing.contains("class=\"tyres\"") && drawing.contains("class=\"hit\""));
+    let dom = Browser::new(browser, &out.join("drive.html")).dom_without_console_messages();
+    assert!(dom.contains("id=\"ranking\""));
+    // The script drew the first vehicle's envelopes, its conflicts, the units of the first
+    // frame, the scale bar and the north arrow.
+    assert!(
+        dom.contains("class=\"tyres\"") && dom.contains("class=\"bodies\""),
+        "no envelopes"
+    );
+    assert!(dom.contains("class=\"unit\""), "no animation frame");
+    assert!(
+        dom.contains(" m</text>") && dom.contains(">N</text>"),
+        "no scale bar or north arrow"
+    );
+    let shot = out.join("drive.png");
+    let o = Browser::new(browser, &out.join("drive.html")).run(&[
+        "--window-size=1200,1100",
+        &format!("--screenshot={}", shot.display()),
+    ]);
+    assert!(o.status.success() && shot.exists());
 }

@@ -2,7 +2,8 @@
 //! vehicle drives the path; the clearances of its tyre and body envelopes to the scene give
 //! its verdict, and the vehicles are ranked by how much room they leave (or how deep they
 //! cut). Writes drive.json (schema in docs/scenes.md), conflicts.geojson (the deepest point of
-//! every conflict, in the scene file's own coordinates) and the per-vehicle time histories.
+//! every conflict, in the scene file's own coordinates), the page of [`crate::drive_page`] and,
+//! when asked, the per-vehicle time histories.
 
 use std::path::Path;
 
@@ -21,6 +22,8 @@ use crate::output;
 pub struct Entry {
     /// Preset name or file as given.
     pub label: String,
+    /// The vehicle.
+    pub combination: Combination,
     /// The drive, or the reason there is none.
     pub drive: Result<Drive, String>,
 }
@@ -44,6 +47,40 @@ impl Entry {
             },
             Err(_) => (3, 0.0),
         }
+    }
+
+    /// What limits the vehicle, in words: its deepest conflict, or its nearest approach;
+    /// empty without clearances.
+    pub fn limit(&self) -> String {
+        let Some(c) = self.drive.as_ref().ok().and_then(|d| d.clearances.as_ref()) else {
+            return String::new();
+        };
+        if let Some(k) = deepest(&c.conflicts) {
+            return format!(
+                "{} {} {:.2} m into {} `{}` at station {:.1} m",
+                k.unit,
+                k.part,
+                k.depth,
+                k.kind.name(),
+                k.feature,
+                k.station
+            );
+        }
+        c.units
+            .iter()
+            .flat_map(|u| [(&u.unit, &u.tyres), (&u.unit, &u.body)])
+            .filter_map(|(unit, n)| n.as_ref().map(|n| (unit, n)))
+            .min_by(|a, b| a.1.clearance.total_cmp(&b.1.clearance))
+            .map_or(String::new(), |(unit, n)| {
+                format!(
+                    "{unit} {} {:.2} m from {} `{}` at station {:.1} m",
+                    n.part,
+                    n.clearance,
+                    n.kind.name(),
+                    n.feature,
+                    n.station
+                )
+            })
     }
 
     /// The verdict in a word or two.
@@ -72,6 +109,7 @@ pub fn run(vehicles: &[(String, Combination)], scene: &Scene, spec: &DriveSpec) 
         .par_iter()
         .map(|(label, c)| Entry {
             label: label.clone(),
+            combination: c.clone(),
             drive: drive(c, scene, spec).map_err(|e| e.to_string()),
         })
         .collect();
@@ -226,50 +264,14 @@ pub fn table(entries: &[Entry]) -> String {
         "limited by".into(),
     ]];
     for (i, e) in entries.iter().enumerate() {
-        let (tyres, body, limit) = match &e.drive {
-            Ok(d) => match &d.clearances {
-                Some(c) => {
-                    let (t, b) = c.least();
-                    let limit = match deepest(&c.conflicts) {
-                        Some(k) => format!(
-                            "{} {} {:.2} m into {} `{}` at station {:.1} m",
-                            k.unit,
-                            k.part,
-                            k.depth,
-                            k.kind.name(),
-                            k.feature,
-                            k.station
-                        ),
-                        None => c
-                            .units
-                            .iter()
-                            .flat_map(|u| [&u.tyres, &u.body])
-                            .flatten()
-                            .min_by(|a, b| a.clearance.total_cmp(&b.clearance))
-                            .map_or(String::new(), |n| {
-                                let unit = c
-                                    .units
-                                    .iter()
-                                    .find(|u| {
-                                        [&u.tyres, &u.body].iter().any(|x| x.as_ref() == Some(n))
-                                    })
-                                    .map_or("", |u| u.unit.as_str());
-                                format!(
-                                    "{unit} {} {:.2} m from {} `{}` at station {:.1} m",
-                                    n.part,
-                                    n.clearance,
-                                    n.kind.name(),
-                                    n.feature,
-                                    n.station
-                                )
-                            }),
-                    };
-                    (metres(t), metres(b), limit)
-                }
-                None => ("—".into(), "—".into(), String::new()),
-            },
-            Err(_) => ("—".into(), "—".into(), String::new()),
+        let (tyres, body) = match e.drive.as_ref().ok().and_then(|d| d.clearances.as_ref()) {
+            Some(c) => {
+                let (t, b) = c.least();
+                (metres(t), metres(b))
+            }
+            None => ("—".into(), "—".into()),
         };
+        let limit = e.limit();
         rows.push([
             (i + 1).to_string(),
             e.label.clone(),
@@ -293,14 +295,15 @@ pub fn table(entries: &[Entry]) -> String {
     out
 }
 
-/// Writes drive.json, conflicts.geojson and each completed vehicle's time history
-/// (`<vehicle>.csv`) into `dir`.
+/// Writes drive.json, conflicts.geojson, drive.html, a drawing per vehicle (`<vehicle>.svg`)
+/// and, with `histories`, each vehicle's time history (`<vehicle>.csv`) into `dir`.
 pub fn write(
     dir: &Path,
     scene_file: &str,
     scene: &Scene,
     spec: &DriveSpec,
     entries: &[Entry],
+    histories: bool,
 ) -> Result<()> {
     let pretty = |v: &Value| serde_json::to_string_pretty(v).expect("JSON") + "\n";
     output::write_text(
@@ -311,19 +314,26 @@ pub fn write(
         &dir.join("conflicts.geojson"),
         &pretty(&conflicts_geojson(scene, entries)),
     )?;
+    output::write_text(
+        &dir.join("drive.html"),
+        &crate::drive_page::html(scene_file, scene, &spec.path, spec.speed, entries),
+    )?;
     for e in entries {
-        if let Ok(d) = &e.drive {
-            let name: String = e
-                .label
-                .chars()
-                .map(|c| {
-                    if c.is_alphanumeric() || c == '-' || c == '_' {
-                        c
-                    } else {
-                        '_'
-                    }
-                })
-                .collect();
+        let name: String = e
+            .label
+            .chars()
+            .map(|c| {
+                if c.is_alphanumeric() || c == '-' || c == '_' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        if let Some(svg) = crate::drive_page::svg(scene, &spec.path, e) {
+            output::write_text(&dir.join(format!("{name}.svg")), &svg)?;
+        }
+        if let (true, Ok(d)) = (histories, &e.drive) {
             output::write_csv(&dir.join(format!("{name}.csv")), &d.trajectory)?;
         }
     }

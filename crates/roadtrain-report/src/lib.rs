@@ -9,6 +9,7 @@
 pub mod assess;
 pub mod compare;
 pub mod drive;
+pub mod drive_page;
 pub mod output;
 pub mod report;
 pub mod source;
