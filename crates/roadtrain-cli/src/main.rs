@@ -147,10 +147,11 @@ enum Command {
     /// vehicles and writes drive.json, conflicts.geojson and the time histories into a
     /// directory (docs/scenes.md).
     Drive {
-        /// The scene file (.geojson).
+        /// The scene file: GeoJSON (.geojson, .json) or OpenDRIVE (.xodr).
         scene: PathBuf,
-        /// Id of the scene's path to follow.
-        #[arg(long)]
+        /// Id of the GeoJSON scene's path to follow; for an OpenDRIVE scene the route
+        /// `X1,Y1:X2,Y2` [m] along the driving lanes from one point to another.
+        #[arg(long, allow_hyphen_values = true)]
         path: String,
         /// Presets or vehicle TOML files; `all` for every shipped layout [default: the EMS
         /// preset].
@@ -793,6 +794,30 @@ fn all_presets() -> Vec<String> {
         .collect()
 }
 
+/// An OpenDRIVE route's `--path`: `X1,Y1:X2,Y2` \[m\], from and to.
+fn route_ends(spec: &str) -> Result<((f64, f64), (f64, f64))> {
+    let bad = || {
+        anyhow::anyhow!(
+            "--path `{spec}`: an OpenDRIVE scene's path is a route `X1,Y1:X2,Y2` [m] from one \
+             point to another"
+        )
+    };
+    let point = |t: &str| -> Result<(f64, f64)> {
+        let (x, y) = t.split_once(',').ok_or_else(bad)?;
+        let (x, y): (f64, f64) = (
+            x.trim().parse().map_err(|_| bad())?,
+            y.trim().parse().map_err(|_| bad())?,
+        );
+        if x.is_finite() && y.is_finite() {
+            Ok((x, y))
+        } else {
+            Err(bad())
+        }
+    };
+    let (a, b) = spec.split_once(':').ok_or_else(bad)?;
+    Ok((point(a)?, point(b)?))
+}
+
 /// `roadtrain drive`: every vehicle through one path of a scene, ranked by clearance.
 fn drive_command(
     scene_file: &Path,
@@ -805,7 +830,15 @@ fn drive_command(
 ) -> Result<ExitCode> {
     let name = scene_file.to_string_lossy().to_string();
     let text = text::read(scene_file).with_context(|| format!("cannot read scene `{name}`"))?;
-    let scene = roadtrain::scene::geojson::read(&text, &name)?;
+    let is_xodr = scene_file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xodr"));
+    let scene = if is_xodr {
+        let (from, to) = route_ends(&path)?;
+        roadtrain::scene::opendrive::read(&text, &name, &path, from, to)?
+    } else {
+        roadtrain::scene::geojson::read(&text, &name)?
+    };
     let speed = within("--speed", speed_kmh, (0.5, 60.0), "km/h")? / 3.6;
     let every = vehicles.len() == 1 && vehicles[0] == "all";
     let names: Vec<String> = match vehicles {

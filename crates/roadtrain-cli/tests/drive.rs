@@ -134,6 +134,19 @@ fn the_wide_right_turn_ranks_the_layouts_and_writes_every_file() {
 }
 
 #[test]
+fn an_opendrive_route_is_driven_like_a_geojson_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x");
+    let s = scene("t-junction.xodr");
+    let o = drive(&[s.to_str().unwrap(), "--path=-90,-1.75:1.75,90"], &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let d = json(&out.join("drive.json"));
+    assert_eq!(d["path"], "-90,-1.75:1.75,90");
+    assert_eq!(d["vehicles"][0]["fits"], true);
+    assert!(out.join("drive.html").is_file());
+}
+
+#[test]
 fn broken_scenes_and_unknown_paths_are_clear_errors_with_no_output() {
     let dir = tempfile::tempdir().unwrap();
     let bad = dir.path().join("bad.geojson");

@@ -380,3 +380,81 @@ fn broken_scenes_are_named_errors() {
     .to_string();
     assert!(e.contains("no path `p9`") && e.contains("p1"), "{e}");
 }
+
+fn shipped(name: &str) -> String {
+    std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../../scenes")
+            .join(name),
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_geojson_and_opendrive_t_junctions_give_the_same_clearances() {
+    let c = ems();
+    let gj = geojson::read(&shipped("t-junction.geojson"), "t-junction.geojson").unwrap();
+    let xodr_text = shipped("t-junction.xodr");
+    // Kerbs only: the GeoJSON scene's signpost has no counterpart in the OpenDRIVE network.
+    let gj = Scene {
+        obstacles: Vec::new(),
+        ..gj
+    };
+    for (id, from, to) in [
+        ("right-turn", (90.0, 1.75), (1.75, 90.0)),
+        ("left-turn", (-90.0, -1.75), (1.75, 90.0)),
+    ] {
+        let od =
+            roadtrain::scene::opendrive::read(&xodr_text, "t-junction.xodr", id, from, to).unwrap();
+        // Where the network stops (x = ±90 m, y = 90 m) the road goes on: no kerb there.
+        for k in &od.kerbs {
+            for l in k.line.lines() {
+                let across_end = (l.start.x.abs() - 90.0).abs() < 0.01
+                    && (l.end.x.abs() - 90.0).abs() < 0.01
+                    && (l.start.y - l.end.y).abs() > 1.0;
+                assert!(
+                    !across_end,
+                    "{}: a kerb across the open end at {:?}",
+                    k.id, l
+                );
+            }
+        }
+        let mut s = spec(10.0);
+        s.path = id.into();
+        s.reference = ReferencePoint::SteerAxleCentre;
+        let g = drive(&c, &gj, &s).unwrap().clearances.unwrap().least();
+        let o = drive(&c, &od, &s).unwrap().clearances.unwrap().least();
+        // Measured: tyres within 1.7 mm, bodies within 10.5 mm.
+        for (x, y, what) in [(g.0, o.0, "tyres"), (g.1, o.1, "body")] {
+            let (x, y) = (x.unwrap(), y.unwrap());
+            assert!(
+                (x - y).abs() < 0.02,
+                "{id}, {what}: GeoJSON {x} m, OpenDRIVE {y} m"
+            );
+        }
+    }
+}
+
+#[test]
+fn broken_opendrive_scenes_are_named_errors() {
+    let read = |t: &str| {
+        roadtrain::scene::opendrive::read(t, "bad.xodr", "r", (0.0, 0.0), (10.0, 0.0))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = read("<OpenDRIVE><road");
+    assert!(e.starts_with("bad.xodr: ") && e.contains("XML"), "{e}");
+    let e = read("<OpenDRIVE><header/></OpenDRIVE>");
+    assert!(e.starts_with("bad.xodr: "), "{e}");
+    // A route against the traffic of a one-way network has no way.
+    let e = roadtrain::scene::opendrive::read(
+        &shipped("t-junction.xodr"),
+        "t.xodr",
+        "r",
+        (1.75, 80.0),
+        (1.75, 30.0),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("no route from (1.75, 80) to (1.75, 30)"), "{e}");
+}

@@ -4,11 +4,13 @@
 //! ([`crate::measure::clearance`]) checks the swept envelopes against.
 //!
 //! [`geojson`] reads a GeoJSON FeatureCollection in a local metric frame or in WGS84
-//! longitude/latitude ([`projection`] maps the latter to a local tangent plane); [`drive`]
+//! longitude/latitude ([`projection`] maps the latter to a local tangent plane), [`opendrive`]
+//! an OpenDRIVE road network with a route through it; [`drive`]
 //! drives one of its paths and checks the clearances.
 
 pub mod drive;
 pub mod geojson;
+pub mod opendrive;
 pub mod projection;
 
 use geo::{Coord, LineString, Polygon};
