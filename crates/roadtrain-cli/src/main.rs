@@ -156,9 +156,18 @@ enum Command {
         /// Presets or vehicle TOML files; `all` for every shipped layout [default: the EMS
         /// preset].
         vehicles: Vec<String>,
-        /// Speed held along the path [km/h].
+        /// Speed held along the path [km/h]; with --lateral-acceleration the most the driver
+        /// goes.
         #[arg(long, allow_negative_numbers = true, default_value_t = 10.0)]
         speed: f64,
+        /// Slow down for curves: keep the lateral acceleration at most this [m/s²] (a
+        /// comfortable driver: 1–2), braking before them at --deceleration and speeding up
+        /// after them at 0.5 m/s² [default: --speed all the way].
+        #[arg(long, allow_negative_numbers = true)]
+        lateral_acceleration: Option<f64>,
+        /// Deceleration before curves with --lateral-acceleration [m/s²].
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
+        deceleration: f64,
         /// The point of the towing unit that follows the path [default: steer-axle].
         #[arg(long, value_enum)]
         reference: Option<ReferenceArg>,
@@ -381,10 +390,23 @@ fn run(cli: Cli) -> Result<ExitCode> {
             path,
             vehicles,
             speed,
+            lateral_acceleration,
+            deceleration,
             reference,
             histories,
             out,
-        } => drive_command(&scene, path, &vehicles, speed, reference, histories, &out),
+        } => {
+            let comfort = match lateral_acceleration {
+                None => None,
+                Some(a) => Some(roadtrain::scene::drive::Comfort {
+                    lateral: within("--lateral-acceleration", a, (0.1, 8.0), "m/s²")?,
+                    deceleration: within("--deceleration", deceleration, (0.1, 8.0), "m/s²")?,
+                }),
+            };
+            drive_command(
+                &scene, path, &vehicles, speed, comfort, reference, histories, &out,
+            )
+        }
         Command::Presets => {
             for p in presets::PRESETS {
                 let default = if p.name == presets::DEFAULT {
@@ -819,11 +841,13 @@ fn route_ends(spec: &str) -> Result<((f64, f64), (f64, f64))> {
 }
 
 /// `roadtrain drive`: every vehicle through one path of a scene, ranked by clearance.
+#[allow(clippy::too_many_arguments)]
 fn drive_command(
     scene_file: &Path,
     path: String,
     vehicles: &[String],
     speed_kmh: f64,
+    comfort: Option<roadtrain::scene::drive::Comfort>,
     reference: Option<ReferenceArg>,
     histories: bool,
     out: &Path,
@@ -854,6 +878,7 @@ fn drive_command(
         path,
         speed,
         reference: reference_point(reference),
+        comfort,
     };
     // The path is checked once, so a wrong id or a broken path is an error, not a row of the
     // table; what depends on the vehicle (its length, its axles) is checked per vehicle.

@@ -855,8 +855,16 @@ impl<T: Scalar> Model<T> {
         let (force, integral_rate) = if t_in >= self.release_time {
             (T::of(0.0), T::of(0.0))
         } else {
+            let profiled = self
+                .follower
+                .as_ref()
+                .and_then(|f| f.law.speed_profile.as_ref())
+                .map(|p| {
+                    let station = y[l.driver].re();
+                    (p.at(station), p.acceleration(station))
+                });
             self.speed
-                .demand(t_in, s[0], y[l.integral], self.total_mass)
+                .demand_towards(t_in, profiled, s[0], y[l.integral], self.total_mass)
         };
         self.drive_force = force;
         let dl = &self.driveline;

@@ -73,6 +73,7 @@ fn spec(speed_kmh: f64) -> DriveSpec {
         path: "p1".into(),
         speed: speed_kmh / 3.6,
         reference: ReferencePoint::OuterSteerTyreEdge { side: Side::Right },
+        comfort: None,
     }
 }
 
@@ -457,4 +458,54 @@ fn broken_opendrive_scenes_are_named_errors() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("no route from (1.75, 80) to (1.75, 30)"), "{e}");
+}
+
+#[test]
+fn a_comfortable_driver_slows_for_the_curve_at_the_limits_asked() {
+    let c = ems();
+    let scene = geojson::read(&shipped("t-junction.geojson"), "t-junction.geojson").unwrap();
+    let mut s = spec(30.0);
+    s.path = "right-turn-wide".into();
+    s.reference = ReferencePoint::SteerAxleCentre;
+    // At 30 km/h all the way the EMS runs wide into the far corner.
+    let fast = drive(&c, &scene, &s).unwrap();
+    assert_eq!(fast.fits(), Some(false));
+    s.comfort = Some(roadtrain::scene::drive::Comfort {
+        lateral: 1.5,
+        deceleration: 1.0,
+    });
+    let d = drive(&c, &scene, &s).unwrap();
+    assert!(d.completed());
+    assert_eq!(
+        d.fits(),
+        Some(true),
+        "{:?}",
+        d.clearances.as_ref().unwrap().conflicts
+    );
+    let t = &d.trajectory;
+    let (time, v, station) = (
+        t.get("t_s"),
+        t.get("unit0_vx_m_s"),
+        t.get("driver_station_m"),
+    );
+    // The arc of the wide turn: radius 16.5 m from station 74.5 m (the straight from x = 90
+    // to the corner's centre at x = 15.5) for a quarter turn.
+    let (arc_start, radius) = (74.5, 16.5);
+    let arc_end = arc_start + radius * std::f64::consts::FRAC_PI_2;
+    let want = (1.5f64 * radius).sqrt();
+    for k in 0..t.samples {
+        if station[k] > arc_start + 5.0 && station[k] < arc_end - 5.0 {
+            assert!(
+                (v[k] - want).abs() < 0.03 * want,
+                "{} m/s at {} m, want {want}",
+                v[k],
+                station[k]
+            );
+        }
+    }
+    // Braking before it: the mean deceleration from 30 km/h down to the curve's speed.
+    let first = (0..t.samples).find(|&k| v[k] < 30.0 / 3.6 - 0.1).unwrap();
+    let last = (0..t.samples).find(|&k| v[k] < want + 0.1).unwrap();
+    let mean = (v[first] - v[last]) / (time[last] - time[first]);
+    assert!((mean - 1.0).abs() < 0.1, "mean deceleration {mean} m/s²");
 }

@@ -59,6 +59,89 @@ pub struct PathFollower {
     pub max_rate: f64,
     /// Actuator time constant τ \[s\] (default 0.05).
     pub time_constant: f64,
+    /// A target speed along the path, replacing a held speed (`None`: the speed control's).
+    pub speed_profile: Option<SpeedProfile>,
+}
+
+/// A target speed against the driver's station s: tabulated every `ds`, linear between, the
+/// end values held beyond the ends.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedProfile {
+    /// Station step \[m\].
+    pub ds: f64,
+    /// Target speeds at s = 0, ds, 2 ds, … \[m/s\].
+    pub speeds: Vec<f64>,
+}
+
+impl SpeedProfile {
+    /// The speed a comfortable driver keeps along `path`: at most `speed`, at most
+    /// √(a_lat/|κ̄|) where the path curves (κ̄ its curvature averaged over 5 m, the heading change
+    /// across ±2.5 m over 5 m, so that a drawing's rounding does not make the driver brake;
+    /// `lateral` = a_lat \[m/s²\]), slowing
+    /// before curves at no more than `deceleration` and speeding up after them at no more than
+    /// `acceleration` \[m/s²\] (v² changes by at most 2·a per metre), and never below 1 m/s.
+    pub fn comfortable(
+        path: &Path,
+        speed: f64,
+        lateral: f64,
+        deceleration: f64,
+        acceleration: f64,
+    ) -> Self {
+        let ds = 0.5;
+        let n = (path.length() / ds).ceil() as usize + 1;
+        let mut v: Vec<f64> = (0..n)
+            .map(|k| {
+                let s = k as f64 * ds;
+                let kappa = (wrap(path.at(s + 2.5).heading - path.at(s - 2.5).heading) / 5.0).abs();
+                let bound = if kappa > 0.0 {
+                    (lateral / kappa).sqrt()
+                } else {
+                    f64::INFINITY
+                };
+                speed.min(bound).max(1.0)
+            })
+            .collect();
+        for k in (0..n - 1).rev() {
+            v[k] = v[k].min((v[k + 1] * v[k + 1] + 2.0 * deceleration * ds).sqrt());
+        }
+        for k in 1..n {
+            v[k] = v[k].min((v[k - 1] * v[k - 1] + 2.0 * acceleration * ds).sqrt());
+        }
+        SpeedProfile { ds, speeds: v }
+    }
+
+    /// The target at station `s` \[m/s\].
+    pub fn at(&self, s: f64) -> f64 {
+        let n = self.speeds.len();
+        let x = (s / self.ds).clamp(0.0, (n - 1) as f64);
+        let k = (x.floor() as usize).min(n.saturating_sub(2));
+        let f = x - k as f64;
+        if n == 1 {
+            return self.speeds[0];
+        }
+        self.speeds[k] + f * (self.speeds[k + 1] - self.speeds[k])
+    }
+
+    /// The acceleration that follows the profile at station `s` when driving at its speed,
+    /// v·dv/ds \[m/s²\]: the controller's feed-forward.
+    pub fn acceleration(&self, s: f64) -> f64 {
+        let n = self.speeds.len();
+        if n < 2 {
+            return 0.0;
+        }
+        let x = (s / self.ds).clamp(0.0, (n - 1) as f64);
+        let k = (x.floor() as usize).min(n - 2);
+        let (a, b) = (self.speeds[k], self.speeds[k + 1]);
+        (b * b - a * a) / (2.0 * self.ds)
+    }
+
+    /// Time to drive the whole path at the profile \[s\].
+    pub fn duration(&self) -> f64 {
+        self.speeds
+            .windows(2)
+            .map(|w| 2.0 * self.ds / (w[0] + w[1]))
+            .sum()
+    }
 }
 
 impl PathFollower {
@@ -75,6 +158,7 @@ impl PathFollower {
             max_angle: 45f64.to_radians(),
             max_rate: 0.5,
             time_constant: 0.05,
+            speed_profile: None,
         }
     }
 

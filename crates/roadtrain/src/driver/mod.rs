@@ -7,7 +7,7 @@ pub mod path;
 pub mod speed;
 pub mod steer;
 
-pub use follow::{DriverOutput, PathFollower, ReferencePoint};
+pub use follow::{DriverOutput, PathFollower, ReferencePoint, SpeedProfile};
 pub use path::{Path, PathPoint, MAX_WAYPOINTS};
 pub use speed::{SpeedControl, SpeedController, SpeedLaw};
 pub use steer::{PulseShape, SteerInput};

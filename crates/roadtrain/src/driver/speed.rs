@@ -88,13 +88,27 @@ impl SpeedController {
     /// Total longitudinal force demand \[N\] and the rate of the integral state, at time `t`
     /// \[s\], for speed `v0` \[m/s\], integral state `integral` \[m\] and total mass `mass` \[kg\].
     pub fn demand<T: Scalar>(&self, t: f64, v0: T, integral: T, mass: f64) -> (T, T) {
-        let target = match self.control {
+        self.demand_towards(t, None, v0, integral, mass)
+    }
+
+    /// [`SpeedController::demand`], with a held speed's target replaced by `profiled` =
+    /// (target \[m/s\], its feed-forward acceleration \[m/s²\]) when given: the driver's speed
+    /// profile at its station, F = m·(a_ff + k_p·e + k_i·∫e).
+    pub fn demand_towards<T: Scalar>(
+        &self,
+        t: f64,
+        profiled: Option<(f64, f64)>,
+        v0: T,
+        integral: T,
+        mass: f64,
+    ) -> (T, T) {
+        let (target, feed_forward) = match self.control {
             SpeedControl::FreeRolling => return (T::of(0.0), T::of(0.0)),
-            SpeedControl::Hold { target } => target,
-            SpeedControl::Ramp { from, rate } => from + rate * t,
+            SpeedControl::Hold { target } => profiled.unwrap_or((target, 0.0)),
+            SpeedControl::Ramp { from, rate } => (from + rate * t, 0.0),
         };
         let e = -v0 + target;
-        let raw = (e * self.kp + integral * self.ki) * mass;
+        let raw = (e * self.kp + integral * self.ki + feed_forward) * mass;
         let limit = self.max_force.unwrap_or(mass * self.max_acceleration);
         let force = raw.clamp(-limit, limit);
         let winding_up = (raw > limit && e > 0.0) || (raw < -limit && e < 0.0);

@@ -1,5 +1,5 @@
 //! Driving a scene's path (`docs/scenes.md`): the path follower drives one path of the scene
-//! at a constant speed, and the clearance measure checks the swept tyre and body envelopes
+//! at a constant speed or slowing for its curves, and the clearance measure checks the swept tyre and body envelopes
 //! against every kerb, obstacle and overrun area.
 //!
 //! The simulation runs in the driver's frame (the reference point starts at the origin
@@ -8,7 +8,7 @@
 //! placed back in the scene by the inverse ([`Placement`]).
 
 use super::{Scene, SceneError, ScenePath};
-use crate::driver::{Path, PathFollower, ReferencePoint, SpeedControl, SteerInput};
+use crate::driver::{Path, PathFollower, ReferencePoint, SpeedControl, SpeedProfile, SteerInput};
 use crate::manoeuvre::overall_length;
 use crate::measure::clearance::{clearances, Clearances, Placement};
 use crate::measure::Geometry;
@@ -25,7 +25,22 @@ pub struct DriveSpec {
     pub speed: f64,
     /// The towing unit's point that follows the path.
     pub reference: ReferencePoint,
+    /// Slow down for curves: `speed` becomes the most the driver goes, and the target along
+    /// the path is [`SpeedProfile::comfortable`] for this (`None`: `speed` all the way).
+    pub comfort: Option<Comfort>,
 }
+
+/// A comfortable driver's limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Comfort {
+    /// Lateral acceleration kept in curves \[m/s²\].
+    pub lateral: f64,
+    /// Deceleration before curves \[m/s²\].
+    pub deceleration: f64,
+}
+
+/// Acceleration after a curve of a comfortable driver of a heavy combination \[m/s²\].
+pub const COMFORT_ACCELERATION: f64 = 0.5;
 
 /// One vehicle driven through a scene.
 #[derive(Debug, Clone)]
@@ -123,17 +138,44 @@ pub fn prepare(
         )));
     }
     let (placement, driver) = driver_path(path)?;
+    if let Some(c) = spec.comfort {
+        if !(c.lateral > 0.0
+            && c.lateral.is_finite()
+            && c.deceleration > 0.0
+            && c.deceleration.is_finite())
+        {
+            return Err(SceneError(format!(
+                "comfort limits {} m/s² lateral, {} m/s² deceleration: must be positive",
+                c.lateral, c.deceleration
+            )));
+        }
+    }
+    let profile = spec.comfort.map(|c| {
+        SpeedProfile::comfortable(
+            &driver,
+            spec.speed,
+            c.lateral,
+            c.deceleration,
+            COMFORT_ACCELERATION,
+        )
+    });
     // Time for the reference point to cover the path, plus 5 % for the outer edge.
-    let duration = 1.05 * driver.length() / spec.speed;
+    let duration = 1.05
+        * profile
+            .as_ref()
+            .map_or(driver.length() / spec.speed, |p| p.duration());
+    let start = profile.as_ref().map_or(spec.speed, |p| p.at(0.0));
     let mut settings = Settings::new(duration);
     // A sample every 5 cm of travel or finer.
     settings.output_interval = (0.05 / spec.speed).clamp(0.002, 0.05);
+    let mut follower = PathFollower::new(driver, spec.reference);
+    follower.speed_profile = profile;
     let inputs = Inputs {
-        driver: Some(PathFollower::new(driver, spec.reference)),
+        driver: Some(follower),
         ..Inputs::new(
             SteerInput::Constant { angle: 0.0 },
             SpeedControl::Hold { target: spec.speed },
-            spec.speed,
+            start,
         )
     };
     Ok((inputs, settings, placement))
