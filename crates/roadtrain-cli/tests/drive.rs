@@ -47,6 +47,15 @@ fn the_wide_right_turn_ranks_the_layouts_and_writes_every_file() {
     let table = String::from_utf8(o.stdout).unwrap();
     assert!(table.contains("limited by"), "{table}");
     let d = json(&out.join("drive.json"));
+    let schema: serde_json::Value =
+        serde_json::from_str(include_str!("../../../docs/drive.schema.json")).unwrap();
+    let validator = jsonschema::validator_for(&schema).unwrap();
+    let errors: Vec<String> = validator.iter_errors(&d).map(|e| e.to_string()).collect();
+    assert!(errors.is_empty(), "{errors:?}");
+    // The schema holds the file to its fields: without a verdict it is refused.
+    let mut bad = d.clone();
+    bad["vehicles"][1].as_object_mut().unwrap().remove("fits");
+    assert!(!validator.is_valid(&bad));
     assert_eq!(d["path"], "right-turn-wide");
     let v = d["vehicles"].as_array().unwrap();
     // The EMS fits with room; the B-double's second semitrailer cuts the 12 m corner.
