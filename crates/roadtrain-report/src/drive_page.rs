@@ -30,27 +30,21 @@ fn coords(l: &geo::LineString<f64>) -> Vec<Vec2> {
 /// The scene's features as SVG.
 fn scene_svg(scene: &Scene, driven: &str) -> String {
     let mut s = String::new();
-    for a in &scene.overruns {
-        let rings: Vec<String> = std::iter::once(a.polygon.exterior())
-            .chain(a.polygon.interiors())
-            .map(|r| format!("M{}Z", points(coords(r)).replace(' ', " L")))
-            .collect();
-        s += &format!(
-            "<path class=\"overrun\" fill-rule=\"evenodd\" d=\"{}\"><title>overrun area {}</title></path>",
-            rings.join(" "),
-            esc(&a.id)
-        );
-    }
-    for a in &scene.obstacles {
-        let rings: Vec<String> = std::iter::once(a.polygon.exterior())
-            .chain(a.polygon.interiors())
-            .map(|r| format!("M{}Z", points(coords(r)).replace(' ', " L")))
-            .collect();
-        s += &format!(
-            "<path class=\"obstacle\" fill-rule=\"evenodd\" d=\"{}\"><title>obstacle {}</title></path>",
-            rings.join(" "),
-            esc(&a.id)
-        );
+    for (areas, class, what) in [
+        (&scene.overruns, "overrun", "overrun area"),
+        (&scene.obstacles, "obstacle", "obstacle"),
+    ] {
+        for a in areas {
+            let rings: Vec<String> = std::iter::once(a.polygon.exterior())
+                .chain(a.polygon.interiors())
+                .map(|r| format!("M{}Z", points(coords(r)).replace(' ', " L")))
+                .collect();
+            s += &format!(
+                "<path class=\"{class}\" fill-rule=\"evenodd\" d=\"{}\"><title>{what} {}</title></path>",
+                rings.join(" "),
+                esc(&a.id)
+            );
+        }
     }
     for k in &scene.kerbs {
         s += &format!(

@@ -7,9 +7,10 @@
 //!   with the wheel's steer angle. A body is the unit's outline rectangle.
 //! - Clearance to a kerb is the least distance to the line while the outline stays on the
 //!   road side (the kerb's `road_side`, or the side the driven path is on where it passes
-//!   nearest the kerb);
-//!   crossing the line is a conflict whose depth is how far the outline reaches beyond it.
-//!   Bodies are checked against kerbs too unless the kerb has `body_may_overhang`.
+//!   nearest the kerb). Crossing the line is a conflict whose depth is how far the outline
+//!   reaches beyond it, sought along the outline's edges (or, with no corner beyond, how far
+//!   the line's vertices reach into the outline). Bodies are checked against kerbs too unless
+//!   the kerb has `body_may_overhang`.
 //! - Clearance to an obstacle is the least distance to its outline; an overlap is a
 //!   conflict whose depth is how far the outline reaches into it (or it into the outline).
 //! - An overrun area is checked for tyres only and its use is reported, not a conflict.
