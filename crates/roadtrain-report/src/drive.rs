@@ -314,11 +314,14 @@ pub fn write(
         &dir.join("conflicts.geojson"),
         &pretty(&conflicts_geojson(scene, entries)),
     )?;
+    let drawings: Vec<Value> = entries.iter().map(crate::drive_page::drawing).collect();
     output::write_text(
         &dir.join("drive.html"),
-        &crate::drive_page::html(scene_file, scene, &spec.path, spec.speed, entries),
+        &crate::drive_page::html(
+            scene_file, scene, &spec.path, spec.speed, entries, &drawings,
+        ),
     )?;
-    for e in entries {
+    for (e, drawing) in entries.iter().zip(&drawings) {
         let name: String = e
             .label
             .chars()
@@ -330,7 +333,7 @@ pub fn write(
                 }
             })
             .collect();
-        if let Some(svg) = crate::drive_page::svg(scene, &spec.path, e) {
+        if let Some(svg) = crate::drive_page::svg(scene, &spec.path, e, drawing) {
             output::write_text(&dir.join(format!("{name}.svg")), &svg)?;
         }
         if let (true, Ok(d)) = (histories, &e.drive) {

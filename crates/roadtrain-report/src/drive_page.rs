@@ -68,7 +68,12 @@ fn scene_svg(scene: &Scene, driven: &str) -> String {
     s
 }
 
-/// One vehicle's drawing data: envelopes, conflicts and animation frames (scene frame).
+/// One vehicle's drawing data: envelopes, conflicts and animation frames (scene frame), or
+/// `Value::Null` without a drive. Computed once and shared by [`html`] and [`svg`].
+pub fn drawing(e: &Entry) -> Value {
+    vehicle_data(e).unwrap_or(Value::Null)
+}
+
 fn vehicle_data(e: &Entry) -> Option<Value> {
     let d = e.drive.as_ref().ok()?;
     let c = &e.combination;
@@ -181,11 +186,13 @@ fn view_box(scene: &Scene) -> [f64; 4] {
     ]
 }
 
-/// A static drawing of one vehicle's drive (`<vehicle>.svg`): the scene, the vehicle's tyre and
-/// body envelopes and its conflicts, with a scale bar and a north arrow; `None` if the
-/// vehicle has no drive.
-pub fn svg(scene: &Scene, driven: &str, e: &Entry) -> Option<String> {
-    let d = vehicle_data(e)?;
+/// A static drawing of one vehicle's drive (`<vehicle>.svg`) from its [`drawing`] `d`: the
+/// scene, the vehicle's tyre and body envelopes and its conflicts, with a scale bar and a north
+/// arrow; `None` if the vehicle has no drive.
+pub fn svg(scene: &Scene, driven: &str, e: &Entry, d: &Value) -> Option<String> {
+    if d.is_null() {
+        return None;
+    }
     let vb = turning_view(scene, driven).unwrap_or_else(|| view_box(scene));
     let width = 900.0;
     let px = vb[2] / width;
@@ -262,21 +269,18 @@ pub fn svg(scene: &Scene, driven: &str, e: &Entry) -> Option<String> {
 
 const STYLE: &str = "body{font:14px system-ui,sans-serif;margin:1.5em;color:#222}table{border-collapse:collapse}td,th{padding:.2em .6em;border-bottom:1px solid #ddd;text-align:left}td.n{text-align:right}.fits{color:#1a7f37}.conflict{color:#b42318}#view{width:100%;height:70vh;border:1px solid #ccc;background:#f7f7f2;cursor:grab;touch-action:none}.kerb{fill:none;stroke:#333;stroke-width:.25}.obstacle{fill:#8c8c8c;stroke:#444;stroke-width:.1}.overrun{fill:#e5d9b6;stroke:#b8a77a;stroke-width:.1}.path{fill:none;stroke:#8fb3d9;stroke-width:.15;stroke-dasharray:.8 .6}.path.driven{stroke:#1f5fa8;stroke-width:.2}.tyres{fill:none;stroke:#e6550d;stroke-width:.15}.bodies{fill:none;stroke:#6a51a3;stroke-width:.12;stroke-dasharray:.5 .3}.hit{fill:#d7191c;fill-opacity:.8;stroke:#fff;stroke-width:.1}.unit{fill:rgba(230,85,13,.35);stroke:#a63603;stroke-width:.08}#controls{margin:.5em 0}#controls button{margin-right:.3em}";
 
-/// The page.
+/// The page; `data` holds each entry's [`drawing`].
 pub fn html(
     scene_file: &str,
     scene: &Scene,
     driven: &str,
     speed: f64,
     entries: &[Entry],
+    data: &[Value],
 ) -> String {
     let vb = turning_view(scene, driven).unwrap_or_else(|| view_box(scene));
     let mut rows = String::new();
     let mut options = String::new();
-    let data: Vec<Value> = entries
-        .iter()
-        .map(|e| vehicle_data(e).unwrap_or(Value::Null))
-        .collect();
     for (i, e) in entries.iter().enumerate() {
         let verdict = e.verdict();
         let class = if verdict == "fits" {
