@@ -356,6 +356,15 @@ struct SimulateArgs {
     /// Examples: all:0.4g@2s, trailer-left:0.2g@1s/0.5s, truck.a2:lock@3s.
     #[arg(long)]
     brake: Vec<String>,
+    /// Road grade, rising positive: a percentage (`6`, `-4%`) or a CSV profile against
+    /// station (columns `station_m`, `slope_pct`; along --path, or the world x-axis)
+    /// [default: the manoeuvre's `grade_pct`, else level].
+    #[arg(long, allow_hyphen_values = true)]
+    grade: Option<String>,
+    /// Road cross-slope, falling to the right positive: a percentage or a CSV profile as for
+    /// --grade [default: the manoeuvre's `cross_slope_pct`, else level].
+    #[arg(long, allow_hyphen_values = true)]
+    cross_slope: Option<String>,
     /// Output CSV file.
     #[arg(long)]
     out: PathBuf,
@@ -1179,6 +1188,12 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         }
     };
     let mut inputs = inputs;
+    if let Some(g) = &a.grade {
+        inputs.road.grade = spec::slope(g, "--grade")?;
+    }
+    if let Some(q) = &a.cross_slope {
+        inputs.road.cross_slope = spec::slope(q, "--cross-slope")?;
+    }
     for b in &a.brake {
         inputs.brakes.push(spec::brake(b, &combination)?);
     }

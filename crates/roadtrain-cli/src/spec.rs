@@ -9,6 +9,7 @@ use roadtrain::drive::{BrakeApplication, BrakeLevel, BrakeUnits};
 use roadtrain::driver::{Path, SteerInput};
 use roadtrain::loads::GRAVITY;
 use roadtrain::number::{clip, short};
+use roadtrain::road::Profile;
 use roadtrain::vehicle::{Combination, Side};
 
 /// Splits `value` into number and unit suffix.
@@ -417,6 +418,51 @@ pub fn waypoints_from(text: &str, path: &str) -> Result<Path> {
         points.push((field(xc, "x_m")?, field(yc, "y_m")?));
     }
     Path::from_waypoints(&points).map_err(|e| anyhow!("{path}: {e}"))
+}
+
+/// A road slope (`--grade`, `--cross-slope`): a constant in percent (`6`, `6%`, `-3%`), or a
+/// CSV profile against station with columns `station_m` and `slope_pct`.
+pub fn slope(spec: &str, what: &str) -> Result<Profile> {
+    let number = spec.trim().trim_end_matches('%');
+    if let Ok(pct) = number.parse::<f64>() {
+        return Profile::constant(pct / 100.0)
+            .map_err(|e| anyhow!("{what} {}: {e}", clip(spec, 40)));
+    }
+    let text = crate::text::read(std::path::Path::new(spec)).with_context(|| {
+        format!(
+            "{what}: `{}` is neither a percentage nor a readable profile",
+            clip(spec, 60)
+        )
+    })?;
+    slope_table_from(&text, spec)
+}
+
+/// A slope profile from the CSV `text` of the file `path` (for messages).
+pub fn slope_table_from(text: &str, path: &str) -> Result<Profile> {
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let headers = reader
+        .headers()
+        .with_context(|| format!("{path}: no header line"))?
+        .clone();
+    let col = |name: &str| {
+        headers
+            .iter()
+            .position(|h| h.trim() == name)
+            .ok_or_else(|| anyhow!("{path}: needs columns `station_m` and `slope_pct`"))
+    };
+    let (sc, pc) = (col("station_m")?, col("slope_pct")?);
+    let mut points = Vec::new();
+    for (k, record) in reader.records().enumerate() {
+        let line = k + 2;
+        let record = record.with_context(|| format!("{path}:{line}: malformed row"))?;
+        if points.len() == MAX_TABLE_ROWS {
+            bail!("{path}:{line}: a slope profile has at most {MAX_TABLE_ROWS} rows");
+        }
+        let station = csv_number(&record, sc, path, line, "station_m")?;
+        let pct = csv_number(&record, pc, path, line, "slope_pct")?;
+        points.push((station, pct / 100.0));
+    }
+    Profile::table(points).map_err(|e| anyhow!("{path}: {e}"))
 }
 
 /// A manoeuvre setting `KEY=VALUE` (a plain number in the key's unit).

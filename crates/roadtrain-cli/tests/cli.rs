@@ -1100,3 +1100,66 @@ fn input_channels_hold_from_the_start_and_bad_ones_are_named() {
         assert!(!dir.path().join("bad.csv").exists());
     }
 }
+
+/// `--grade` as a percentage and as a station profile: up a grade the speed controller asks
+/// more; a bad profile names its file and point and writes nothing.
+#[test]
+fn grades_are_read_as_percentages_and_profiles() {
+    let dir = tempfile::tempdir().unwrap();
+    let drive_force = |grade: &str| {
+        let out = dir.path().join("grade.csv");
+        let o = roadtrain()
+            .args(["simulate", "--speed", "40", "--duration", "20", "--dt", "1"])
+            .args(["--grade", grade, "--columns", "drive_force_n", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let text = std::fs::read_to_string(&out).unwrap();
+        let last = text.lines().last().unwrap().to_string();
+        last.split(',').nth(1).unwrap().parse::<f64>().unwrap()
+    };
+    let (level, up) = (drive_force("0"), drive_force("3%"));
+    // m g sin θ of 60 t on 3 % is ≈ 17.6 kN.
+    assert!((up - level - 17_640.0).abs() < 200.0, "{level} → {up}");
+    let profile = dir.path().join("profile.csv");
+    std::fs::write(&profile, "station_m,slope_pct\n0,3\n1000,3\n").unwrap();
+    let from_file = drive_force(profile.to_str().unwrap());
+    assert!((from_file - up).abs() < 1e-6 * up, "{from_file} vs {up}");
+
+    std::fs::write(&profile, "station_m,slope_pct\n0,3\n0,4\n").unwrap();
+    let out = dir.path().join("bad.csv");
+    let o = roadtrain()
+        .args(["simulate", "--speed", "40", "--duration", "5", "--grade"])
+        .arg(&profile)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("profile.csv") && err.contains("point 2") && err.contains("does not increase"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    let o = roadtrain()
+        .args([
+            "simulate",
+            "--speed",
+            "40",
+            "--duration",
+            "5",
+            "--cross-slope",
+            "150%",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("--cross-slope"),
+        "{err}"
+    );
+}

@@ -378,11 +378,15 @@ impl LoadTransfer {
     }
 
     /// Quasi-static axle loads `load` \[N\] and side transfers `transfer` \[N\] (to the right
-    /// wheels, from the left) for the unit forces `units` and the lateral tyre force of each
-    /// axle `axle_fy` \[N\] (unit frame); the groups' roll angles into `roll` \[rad\].
+    /// wheels, from the left) for the unit forces `units`, the share `normal` of each unit's
+    /// weight that is normal to the road (1 on a level road; each axle's static load scales
+    /// with its unit's) and the lateral tyre force of each axle `axle_fy` \[N\] (unit frame);
+    /// the groups' roll angles into `roll` \[rad\]. On a slope, `units` carry the
+    /// acceleration less the in-plane gravity, which loads the axles as inertia does.
     pub fn quasi_static<T: Scalar>(
         &self,
         units: &[UnitForces<T>],
+        normal: &[f64],
         axle_fy: &[T],
         load: &mut [T],
         transfer: &mut [T],
@@ -401,7 +405,7 @@ impl LoadTransfer {
             roll[g] = roll_moment[g] / (self.group_stiffness[g] - self.group_mgd[g]);
         }
         for (k, a) in self.axles.iter().enumerate() {
-            let mut n = T::of(a.static_load);
+            let mut n = T::of(a.static_load * normal[a.unit]);
             for (i, &p) in pitch.iter().enumerate().take(self.units.len()) {
                 n += p * a.influence[i];
             }

@@ -7,7 +7,7 @@
 //! side transfer (`loads.rs`). The right-hand side is [`Model::rhs`]; it allocates nothing.
 
 use crate::aero::add_drag;
-use crate::chain::{lift, zero, Motion, Pose, Vec2, MAX_DOF, MAX_UNITS, V2};
+use crate::chain::{cross, lift, zero, Motion, Pose, Vec2, MAX_DOF, MAX_UNITS, V2};
 use crate::drive::{spin_acceleration, BrakeApplication, Driveline};
 use crate::driver::{
     DriverOutput, PathFollower, ReferencePoint, SpeedControl, SpeedController, SteerInput,
@@ -19,6 +19,7 @@ use crate::integrate::{
 };
 pub use crate::loads::LoadSolve;
 use crate::loads::{LoadTransfer, UnitForces};
+use crate::road::Road;
 use crate::scalar::Scalar;
 use crate::trajectory::{Column, Event, StopReason, Trajectory};
 use crate::vehicle::spec::LongitudinalForces;
@@ -89,6 +90,8 @@ pub struct Inputs {
     pub brakes: Vec<BrakeApplication>,
     /// Forward speed of every unit at t = 0 \[m/s\] (the combination starts straight).
     pub initial_speed: f64,
+    /// Grade and cross-slope of the road (`road.rs`); level by default.
+    pub road: Road,
 }
 
 impl Inputs {
@@ -101,6 +104,7 @@ impl Inputs {
             speed: SpeedController::new(control),
             brakes: Vec::new(),
             initial_speed,
+            road: Road::flat(),
         }
     }
 }
@@ -362,6 +366,14 @@ pub struct Model<T = f64> {
     driver_point: Vec2,
     /// Added to the steer input's angle (the linearisation's derivative along δ) \[rad\].
     steer_offset: T,
+    road: Road,
+    /// Per unit: how far its centre of gravity starts behind the path follower's reference
+    /// point \[m\] (its station on the road is the follower's less this).
+    road_offset: [f64; MAX_UNITS],
+    /// Per unit: in-plane gravity per unit mass, tractor frame \[m/s²\] (zero on a level road).
+    gravity: [V2<T>; MAX_UNITS],
+    /// Per unit: the share of its weight normal to the road \[-\].
+    normal: [f64; MAX_UNITS],
     // Results of the last evaluation.
     pose: Pose<T>,
     motion: Motion<T>,
@@ -429,10 +441,23 @@ impl<T: Scalar> Model<T> {
             }
         }
         let zero = T::of(0.0);
+        let follower = inputs
+            .driver
+            .as_ref()
+            .map(|f| Follower::new(combination, f));
+        let dynamics = Dynamics::of(combination);
+        let mut road_offset = [0.0; MAX_UNITS];
+        if let Some(f) = &follower {
+            let mut straight = Pose::<f64>::default();
+            dynamics.chain().pose(&vec![0.0; n - 1], &mut straight);
+            for (i, o) in road_offset.iter_mut().enumerate().take(n) {
+                *o = f.origin[0] - straight.com[i][0];
+            }
+        }
         Model {
             n,
             layout: Layout::new(n, nh, nw, na, castors.len()),
-            dynamics: Dynamics::of(combination),
+            dynamics,
             wheels: WheelForces::new(combination),
             steer_input: inputs.steer.clone(),
             speed: match combination.speed_law {
@@ -451,10 +476,7 @@ impl<T: Scalar> Model<T> {
                 .iter()
                 .map(|b| b.start)
                 .fold(f64::INFINITY, f64::min),
-            follower: inputs
-                .driver
-                .as_ref()
-                .map(|f| Follower::new(combination, f)),
+            follower,
             steer_axle_x: combination
                 .driver_axle()
                 .map(|(k, _)| combination.units[0].axles[k].x),
@@ -463,6 +485,10 @@ impl<T: Scalar> Model<T> {
             driver_out: DriverOutput::default(),
             driver_point: [0.0; 2],
             steer_offset: zero,
+            road: inputs.road.clone(),
+            road_offset,
+            gravity: [[zero; 2]; MAX_UNITS],
+            normal: [1.0; MAX_UNITS],
             pose: Pose::default(),
             motion: Motion::default(),
             loads: [UnitLoad::default(); MAX_UNITS],
@@ -697,6 +723,31 @@ impl<T: Scalar> Model<T> {
         out[3 * n - 1] = acc[0][1] + self.sdot[2] * x;
     }
 
+    /// Gravity on every unit where it stands on the road (`road.rs`): its in-plane part per
+    /// unit mass in the tractor frame, and its normal share.
+    fn road_gravity(&mut self, y: &[T]) {
+        let (sin0, cos0) = y[2].sin_cos();
+        let station = self.follower.as_ref().map(|_| y[self.layout.driver].re());
+        for i in 0..self.n {
+            let com = self.pose.com[i];
+            let (s, heading) = match (station, &self.follower) {
+                (Some(s), Some(f)) => {
+                    let s = s - self.road_offset[i];
+                    (s, f.law.path.at(s).heading)
+                }
+                _ => ((y[0] + cos0 * com[0] - sin0 * com[1]).re(), 0.0),
+            };
+            let g = self.road.gravity(s);
+            let (sr, cr) = heading.sin_cos();
+            let world = [g.along * cr - g.left * sr, g.along * sr + g.left * cr];
+            self.gravity[i] = [
+                cos0 * world[0] + sin0 * world[1],
+                -sin0 * world[0] + cos0 * world[1],
+            ];
+            self.normal[i] = g.normal;
+        }
+    }
+
     fn speeds<'a>(&self, y: &'a [T]) -> &'a [T] {
         &y[self.n + 2..2 * self.n + 4]
     }
@@ -725,6 +776,19 @@ impl<T: Scalar> Model<T> {
             &mut self.deflection_rate,
         );
         add_drag(&self.combination, &self.pose, &self.motion, &mut self.loads);
+        let flat = self.road.is_flat();
+        if !flat {
+            for (i, unit) in self.combination.units.iter().enumerate() {
+                let f = [
+                    self.gravity[i][0] * unit.mass,
+                    self.gravity[i][1] * unit.mass,
+                ];
+                let l = &mut self.loads[i];
+                l.force[0] += f[0];
+                l.force[1] += f[1];
+                l.moment += cross(self.pose.com[i], f);
+            }
+        }
         self.dynamics
             .generalised_forces(&self.pose, &self.loads, &mut self.q);
         let q = self.q;
@@ -746,8 +810,18 @@ impl<T: Scalar> Model<T> {
             } else {
                 zero()
             };
+            // In-plane gravity acts at the centre of gravity as the d'Alembert force does: the
+            // loads see the acceleration less it.
+            let acc = if flat {
+                self.acc[i]
+            } else {
+                [
+                    self.acc[i][0] - self.gravity[i][0],
+                    self.acc[i][1] - self.gravity[i][1],
+                ]
+            };
             self.unit_forces[i] = UnitForces {
-                acceleration: self.pose.to_unit(i, self.acc[i]),
+                acceleration: self.pose.to_unit(i, acc),
                 front_coupling: self.pose.to_unit(i, front),
                 rear_coupling: self.pose.to_unit(i, rear),
             };
@@ -762,6 +836,7 @@ impl<T: Scalar> Model<T> {
         }
         self.transfer.quasi_static(
             &self.unit_forces[..n],
+            &self.normal[..n],
             &self.axle_fy,
             &mut self.qs_load,
             &mut self.qs_transfer,
@@ -795,6 +870,9 @@ impl<T: Scalar> Model<T> {
         let chain = self.dynamics.chain();
         chain.pose(phi, &mut self.pose);
         chain.motion(&self.pose, s, &mut self.motion);
+        if !self.road.is_flat() {
+            self.road_gravity(y);
+        }
 
         // Left limit at a breakpoint: a step input switches only in the next segment.
         let t_in = if t >= self.input_time_limit {

@@ -14,6 +14,7 @@ use std::collections::BTreeMap;
 
 use crate::driver::{Path, PathFollower, ReferencePoint, SpeedControl, SteerInput};
 use crate::number::short;
+use crate::road::Road;
 use crate::sim::{simulate, Inputs, Settings};
 use crate::trajectory::{StopReason, Trajectory};
 use crate::vehicle::{Combination, Side};
@@ -95,7 +96,7 @@ pub enum End {
 }
 
 /// Parameters every manoeuvre shares.
-const COMMON: [Param; 2] = [
+const COMMON: [Param; 4] = [
     Param {
         key: "direction",
         unit: "-",
@@ -107,6 +108,18 @@ const COMMON: [Param; 2] = [
         unit: "-",
         default: 1.0,
         doc: "road friction scale on every tyre (1 = the vehicle file's road)",
+    },
+    Param {
+        key: "grade_pct",
+        unit: "%",
+        default: 0.0,
+        doc: "road grade along the test's path (or the x-axis), rising positive",
+    },
+    Param {
+        key: "cross_slope_pct",
+        unit: "%",
+        default: 0.0,
+        doc: "road cross-slope, falling to the right of the direction of travel positive",
     },
 ];
 
@@ -187,7 +200,12 @@ impl Manoeuvre {
 
     /// The run for combination `c` with values `v`.
     pub fn prepare(&self, c: &Combination, v: &Values) -> Result<Run, ManoeuvreError> {
-        (self.build)(c, v, self.name)
+        let mut run = (self.build)(c, v, self.name)?;
+        let (grade, cross) = (v.get("grade_pct"), v.get("cross_slope_pct"));
+        if grade != 0.0 || cross != 0.0 {
+            run.inputs.road = Road::uniform(grade / 100.0, cross / 100.0);
+        }
+        Ok(run)
     }
 
     /// Whether `t` is a completed run of this manoeuvre (see [`End`]).
@@ -217,6 +235,7 @@ fn param_range(key: &str) -> (f64, f64) {
         "half_sine" | "guide_body" | "calibrate" => (0.0, 1.0),
         "steady_turns" => (0.0, 10.0),
         "turn_deg" => (0.0, 3600.0),
+        k if k.ends_with("_pct") => (-100.0, 100.0),
         k if k.ends_with("_kmh") => (0.0, 250.0),
         k if k.ends_with("_s") => (0.0, 1.0e4),
         k if k.ends_with("_m") => (0.0, 1.0e5),

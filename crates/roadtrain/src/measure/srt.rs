@@ -39,7 +39,14 @@ pub fn static_rollover_threshold(c: &Combination) -> Option<(f64, usize)> {
     let axle_fy: Vec<f64> = (0..na).map(|k| transfer.static_load(k) / GRAVITY).collect();
     let (mut load, mut delta) = (vec![0.0; na], vec![0.0; na]);
     let mut roll = [0.0; MAX_UNITS];
-    transfer.quasi_static(&units[..n], &axle_fy, &mut load, &mut delta, &mut roll);
+    transfer.quasi_static(
+        &units[..n],
+        &[1.0; MAX_UNITS][..n],
+        &axle_fy,
+        &mut load,
+        &mut delta,
+        &mut roll,
+    );
     let group = transfer.axle_group(na - 1);
     let first_unit = (0..n)
         .find(|&i| {
