@@ -118,21 +118,22 @@ def test_the_simulator_steps_saves_and_restores():
 
 
 def test_long_calls_release_the_gil():
+    """While a simulation runs in a worker thread, this thread keeps running Python code: a
+    call that held the GIL would let it run only before and after (a count, not a timing)."""
     ems = roadtrain.Vehicle.preset(EMS)
-    job = lambda: roadtrain.simulate(ems, steer=LANE_CHANGE, speed_kmh=80, duration_s=20)
-    job()
-    start = time.perf_counter()
-    job()
-    job()
-    serial = time.perf_counter() - start
-    threads = [threading.Thread(target=job) for _ in range(2)]
-    start = time.perf_counter()
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    parallel = time.perf_counter() - start
-    cores = len(os.sched_getaffinity(0))
-    if cores < 2:
-        pytest.skip("one core: threads cannot run in parallel here")
-    assert parallel < 0.85 * serial, f"two threads {parallel:.3f} s, one after the other {serial:.3f} s"
+    started, done = threading.Event(), threading.Event()
+
+    def job():
+        started.set()
+        roadtrain.simulate(ems, steer=LANE_CHANGE, speed_kmh=80, duration_s=60)
+        done.set()
+
+    worker = threading.Thread(target=job)
+    worker.start()
+    started.wait()
+    spins = 0
+    while not done.is_set():
+        spins += 1
+        time.sleep(0)
+    worker.join()
+    assert spins > 50, f"only {spins} iterations of this thread ran during the simulation"
