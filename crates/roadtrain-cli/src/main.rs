@@ -365,6 +365,10 @@ struct SimulateArgs {
     /// --grade [default: the manoeuvre's `cross_slope_pct`, else level].
     #[arg(long, allow_hyphen_values = true)]
     cross_slope: Option<String>,
+    /// Drive through the vehicle file's powertrain (engine torque curve, clutch, gears,
+    /// shifts) instead of putting the speed controller's force on the driven hubs directly.
+    #[arg(long)]
+    powertrain: bool,
     /// Output CSV file.
     #[arg(long)]
     out: PathBuf,
@@ -1187,6 +1191,15 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
             }
         }
     };
+    if a.powertrain {
+        if combination.powertrain.is_none() {
+            bail!(
+                "--powertrain: `{}` has no `powertrain` table in its vehicle file",
+                combination.name
+            );
+        }
+        settings.powertrain = true;
+    }
     let mut inputs = inputs;
     if let Some(g) = &a.grade {
         inputs.road.grade = spec::slope(g, "--grade")?;

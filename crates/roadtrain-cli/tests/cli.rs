@@ -1163,3 +1163,64 @@ fn grades_are_read_as_percentages_and_profiles() {
         "{err}"
     );
 }
+
+/// `--powertrain` drives through the engine and gearbox and writes their columns; a vehicle
+/// without a `powertrain` table is refused.
+#[test]
+fn powertrain_runs_write_engine_and_gear() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.csv");
+    let o = roadtrain()
+        .args([
+            "simulate",
+            "--speed",
+            "30",
+            "--duration",
+            "10",
+            "--dt",
+            "1",
+            "--powertrain",
+        ])
+        .args([
+            "--grade",
+            "4",
+            "--columns",
+            "gear,engine_speed_rpm",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("t_s,engine_speed_rpm,gear"), "{text}");
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(
+        last[1] > 600.0 && last[1] < 2100.0 && last[2] >= 1.0,
+        "{last:?}"
+    );
+    let o = roadtrain()
+        .args([
+            "simulate",
+            "tractor-semitrailer",
+            "--speed",
+            "30",
+            "--duration",
+            "5",
+        ])
+        .args(["--powertrain", "--out"])
+        .arg(dir.path().join("q.csv"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("no `powertrain` table"),
+        "{err}"
+    );
+}

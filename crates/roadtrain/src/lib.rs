@@ -23,6 +23,7 @@ pub mod loads;
 pub mod manoeuvre;
 pub mod measure;
 pub mod number;
+pub mod powertrain;
 pub mod road;
 pub mod sample;
 pub mod scalar;

@@ -19,6 +19,7 @@ use crate::integrate::{
 };
 pub use crate::loads::LoadSolve;
 use crate::loads::{LoadTransfer, UnitForces};
+use crate::powertrain::{locked_output, Flow, Mode, Phase, Powertrain};
 use crate::road::Road;
 use crate::scalar::Scalar;
 use crate::trajectory::{Column, Event, StopReason, Trajectory};
@@ -131,6 +132,11 @@ pub struct Settings {
     /// Integration steps after which the run ends as [`StopReason::Budget`]: a stiff or
     /// absurd input ends in seconds with a reason instead of crawling for hours.
     pub step_budget: usize,
+    /// Drive through the vehicle's powertrain (engine, clutch, gearbox; `powertrain.rs`)
+    /// instead of putting the speed controller's force on the driven hubs directly. Off by
+    /// default: the standard yaw-plane tests hold an idealised speed; the longitudinal tests
+    /// turn it on.
+    pub powertrain: bool,
 }
 
 /// Recorded values a run keeps in memory before it ends as [`StopReason::Budget`] (400 MB of
@@ -153,6 +159,7 @@ impl Settings {
             loads: None,
             stop_on_wheel_lift: false,
             step_budget: 500_000,
+            powertrain: false,
         }
     }
 }
@@ -265,6 +272,8 @@ pub enum StateKind {
     AxleSteer(usize),
     /// Path-follower states (station, ∫e, road-wheel angle).
     Driver,
+    /// Engine speed \[rad/s\] (with a powertrain).
+    EngineSpeed,
 }
 
 /// Where each part of the state vector starts.
@@ -279,11 +288,20 @@ struct Layout {
     castor: usize,
     /// Driver states: path station s, ∫e, actual road-wheel angle.
     driver: usize,
+    /// Engine speed (with a powertrain).
+    engine: usize,
     len: usize,
 }
 
 impl Layout {
-    fn new(n: usize, hubs: usize, wheels: usize, axles: usize, castors: usize) -> Self {
+    fn new(
+        n: usize,
+        hubs: usize,
+        wheels: usize,
+        axles: usize,
+        castors: usize,
+        engine: bool,
+    ) -> Self {
         let integral = 2 * n + 4;
         let spin = integral + 1;
         let deflection = spin + hubs;
@@ -298,7 +316,8 @@ impl Layout {
             transfer,
             castor,
             driver: castor + castors,
-            len: castor + castors + 3,
+            engine: castor + castors + 3,
+            len: castor + castors + 3 + usize::from(engine),
         }
     }
 }
@@ -374,6 +393,20 @@ pub struct Model<T = f64> {
     gravity: [V2<T>; MAX_UNITS],
     /// Per unit: the share of its weight normal to the road \[-\].
     normal: [f64; MAX_UNITS],
+    /// Engine, clutch and gearbox, if the vehicle has them.
+    powertrain: Option<Powertrain>,
+    /// The powertrain's gear and phase: held through a step, switched between steps by
+    /// [`Core`] at located events.
+    pub(crate) mode: Mode,
+    /// The powertrain's torques in the last evaluation.
+    flow: Flow,
+    /// Engine torque with the clutch locked, with its derivatives \[N·m\].
+    engine_torque: T,
+    /// Torque the powertrain delivers to all driven hubs together in the last evaluation
+    /// \[N·m\].
+    driveline_torque: T,
+    /// Mean rolling radius of the driven hubs \[m\].
+    drive_radius: f64,
     // Results of the last evaluation.
     pose: Pose<T>,
     motion: Motion<T>,
@@ -454,9 +487,29 @@ impl<T: Scalar> Model<T> {
                 *o = f.origin[0] - straight.com[i][0];
             }
         }
+        let drive_radius = {
+            let driven: Vec<f64> = driveline
+                .hubs
+                .iter()
+                .filter(|h| h.driven)
+                .map(|h| h.radius)
+                .collect();
+            driven.iter().sum::<f64>() / (driven.len().max(1) as f64)
+        };
+        let powertrain = combination
+            .powertrain
+            .clone()
+            .filter(|_| settings.powertrain);
+        let mode = powertrain.as_ref().map_or(
+            Mode {
+                gear: 0,
+                phase: Phase::Locked,
+            },
+            |p| p.initial(inputs.initial_speed / drive_radius).0,
+        );
         Model {
             n,
-            layout: Layout::new(n, nh, nw, na, castors.len()),
+            layout: Layout::new(n, nh, nw, na, castors.len(), powertrain.is_some()),
             dynamics,
             wheels: WheelForces::new(combination),
             steer_input: inputs.steer.clone(),
@@ -489,6 +542,12 @@ impl<T: Scalar> Model<T> {
             road_offset,
             gravity: [[zero; 2]; MAX_UNITS],
             normal: [1.0; MAX_UNITS],
+            powertrain,
+            mode,
+            flow: Flow::default(),
+            engine_torque: zero,
+            driveline_torque: zero,
+            drive_radius,
             pose: Pose::default(),
             motion: Motion::default(),
             loads: [UnitLoad::default(); MAX_UNITS],
@@ -543,6 +602,9 @@ impl<T: Scalar> Model<T> {
         }
         for k in 0..self.transfer.n_axles() {
             y[l.load + k] = self.transfer.static_load(k);
+        }
+        if let Some(p) = &self.powertrain {
+            y[l.engine] = p.initial(speed / self.drive_radius).1;
         }
         y
     }
@@ -664,6 +726,9 @@ impl<T: Scalar> Model<T> {
         k.extend((0..self.transfer.n_axles()).map(StateKind::LoadTransfer));
         k.extend((0..self.castors.len()).map(StateKind::AxleSteer));
         k.extend([StateKind::Driver; 3]);
+        if self.powertrain.is_some() {
+            k.push(StateKind::EngineSpeed);
+        }
         debug_assert_eq!(k.len(), l.len);
         k
     }
@@ -686,7 +751,7 @@ impl<T: Scalar> Model<T> {
         }
         let lagged = matches!(self.load_solve, LoadSolve::Lagged { .. });
         frozen[l.load..l.castor].fill(!lagged);
-        frozen[l.driver..l.len].fill(self.follower.is_none());
+        frozen[l.driver..l.engine].fill(self.follower.is_none());
         frozen
     }
 
@@ -746,6 +811,19 @@ impl<T: Scalar> Model<T> {
             ];
             self.normal[i] = g.normal;
         }
+    }
+
+    /// Mean spin speed of the driven hubs \[rad/s\] (the differentials' carrier).
+    fn driven_hub_speed(&self, y: &[T]) -> f64 {
+        let l = self.layout;
+        let (mut sum, mut n) = (0.0, 0.0);
+        for (h, hub) in self.driveline.hubs.iter().enumerate() {
+            if hub.driven {
+                sum += y[l.spin + h].re();
+                n += 1.0;
+            }
+        }
+        sum / n
     }
 
     fn speeds<'a>(&self, y: &'a [T]) -> &'a [T] {
@@ -946,14 +1024,38 @@ impl<T: Scalar> Model<T> {
         };
         self.drive_force = force;
         let dl = &self.driveline;
+        // With a powertrain, the clutch's torque through the gears, shared by the driven hubs
+        // (slipping or open clutch); `None` while locked (solved with the spin equations).
+        let clutch_share = match &self.powertrain {
+            None => None,
+            Some(p) => {
+                let gear = self.mode.gear;
+                let (ratio, efficiency) = (p.ratio(gear), p.efficiency(gear));
+                let hub = self.driven_hub_speed(y);
+                let mut demand = force * (self.drive_radius / (efficiency * ratio));
+                if demand > 0.0 {
+                    demand *= p.traction_factor(hub * self.drive_radius, s[0].re());
+                }
+                self.flow = p.flow(self.mode, t_in, y[l.engine].re(), hub, demand.re());
+                self.engine_torque = p.locked_torque(y[l.engine].re(), demand);
+                Some(
+                    self.flow
+                        .clutch
+                        .map(|c| c * efficiency * ratio / dl.n_driven as f64),
+                )
+            }
+        };
         for (h, hub) in dl.hubs.iter().enumerate() {
             // At F = 0 exactly both branches give 0; the traction side carries the derivative.
             // With negative drive allowed, a braking demand is drive torque of the other sign.
-            let negative_drive = self.speed.negative_drive;
-            self.hub_drive[h] = if (force >= 0.0 || negative_drive) && hub.driven {
-                force * hub.radius / dl.n_driven as f64
-            } else {
-                T::of(0.0)
+            let negative_drive = self.speed.negative_drive && self.powertrain.is_none();
+            self.hub_drive[h] = match clutch_share {
+                Some(share) if hub.driven => T::of(share.unwrap_or(0.0)),
+                Some(_) => T::of(0.0),
+                None if (force >= 0.0 || negative_drive) && hub.driven => {
+                    force * hub.radius / dl.n_driven as f64
+                }
+                None => T::of(0.0),
             };
             let mut brake = if force < 0.0 && !negative_drive && hub.braked && dl.braked_load > 0.0
             {
@@ -1034,7 +1136,9 @@ impl<T: Scalar> Model<T> {
             dydt[n + 2..2 * n + 4].copy_from_slice(&self.sdot[..n + 2]);
         }
         dydt[l.integral] = integral_rate;
-        for (h, hub) in self.driveline.hubs.iter().enumerate() {
+        // Each hub's load b = r ΣF_x + T_resist (brake and rolling resistance) \[N·m\].
+        let hub_load = |h: usize| {
+            let hub = &self.driveline.hubs[h];
             let mut fx = T::of(0.0);
             let mut fz = T::of(0.0);
             for &w in &hub.wheels[..hub.n_wheels] {
@@ -1042,8 +1146,44 @@ impl<T: Scalar> Model<T> {
                 fz += self.fz[w];
             }
             let resist = self.hub_brake[h] + fz * hub.rolling_resistance * hub.radius;
+            (fx, resist)
+        };
+        let locked = matches!(self.mode.phase, Phase::Locked);
+        if let (Some(p), true) = (&self.powertrain, locked) {
+            // The engine's inertia joins the driven hubs (powertrain.rs, locked_output).
+            let gear = self.mode.gear;
+            let hubs = &self.driveline.hubs;
+            let (out, mean) = locked_output(
+                self.engine_torque,
+                p.ratio(gear),
+                p.efficiency(gear),
+                p.inertia,
+                hubs.iter()
+                    .enumerate()
+                    .filter(|(_, h)| h.driven)
+                    .map(|(h, hub)| {
+                        let (fx, resist) = hub_load(h);
+                        (1.0 / hub.inertia, fx * hub.radius + resist)
+                    }),
+            );
+            self.driveline_torque = out;
+            dydt[l.engine] = mean * p.ratio(gear);
+            let share = out / self.driveline.n_driven as f64;
+            for (h, _) in hubs.iter().enumerate().filter(|(_, h)| h.driven) {
+                self.hub_drive[h] = share;
+            }
+        } else if let Some(p) = &self.powertrain {
+            let clutch = self.flow.clutch.unwrap_or(0.0);
+            let gear = self.mode.gear;
+            self.driveline_torque = T::of(clutch * p.ratio(gear) * p.efficiency(gear));
+            dydt[l.engine] = T::of((self.flow.engine - clutch) / p.inertia);
+        }
+        for (h, hub) in self.driveline.hubs.iter().enumerate() {
+            let (fx, resist) = hub_load(h);
             dydt[l.spin + h] = if self.applied.is_some() {
                 T::of(0.0)
+            } else if locked && hub.driven && self.powertrain.is_some() {
+                (self.hub_drive[h] - fx * hub.radius - resist) / hub.inertia
             } else {
                 spin_acceleration(hub, y[l.spin + h], self.hub_drive[h], resist, fx)
             };
@@ -1093,7 +1233,7 @@ impl<T: Scalar> Model<T> {
                         .actuator_rate(y[l.driver + 2].re(), self.driver_out.command),
                 );
             }
-            None => dydt[l.driver..l.len].fill(T::of(0.0)),
+            None => dydt[l.driver..l.engine].fill(T::of(0.0)),
         }
     }
 }
@@ -1209,6 +1349,13 @@ impl<'s> Recorder<'s> {
             cols.push(("driver_lateral_error_m".into(), "m"));
             cols.push(("driver_station_m".into(), "m"));
             cols.push(("steer_command_rad".into(), "rad"));
+        }
+        if model.powertrain.is_some() {
+            cols.push(("engine_speed_rpm".into(), "rpm"));
+            cols.push(("engine_torque_n_m".into(), "N·m"));
+            cols.push(("gear".into(), "-"));
+            cols.push(("clutch_slip_rpm".into(), "rpm"));
+            cols.push(("driveline_torque_n_m".into(), "N·m"));
         }
         cols.push(("drive_force_n".into(), "N"));
         cols.push(("speed_error_integral_m".into(), "m"));
@@ -1333,6 +1480,18 @@ impl<'s> Recorder<'s> {
             row.push(model.driver_out.lateral_error);
             row.push(y[l.driver]);
             row.push(model.driver_out.command);
+        }
+        if let Some(p) = &model.powertrain {
+            let n = y[l.engine];
+            let slip = match model.mode.phase {
+                Phase::Locked => 0.0,
+                _ => n - p.ratio(model.mode.gear) * model.driven_hub_speed(y),
+            };
+            row.push(n / crate::powertrain::RPM);
+            row.push(model.flow.engine);
+            row.push((model.mode.gear + 1) as f64);
+            row.push(slip / crate::powertrain::RPM);
+            row.push(model.driveline_torque);
         }
         row.push(model.drive_force);
         row.push(y[l.integral]);
@@ -1517,14 +1676,18 @@ pub(crate) struct Step {
     pub t1: f64,
     /// The earliest event in it that ends the run: its time and event function.
     pub stop: Option<(f64, usize)>,
+    /// A powertrain switch that ends the step early: its time and event
+    /// ([`Powertrain::events`]); the solution holds up to it, [`Core::finish`] applies it.
+    pub switch: Option<(f64, usize)>,
     /// The limit the step was taken towards (a breakpoint or the caller's) \[s\].
     limit: f64,
 }
 
 impl Step {
-    /// Up to when the step's solution holds: its end, or the stop event.
+    /// Up to when the step's solution holds: its end, the stop event or the switch.
     pub fn upto(&self) -> f64 {
-        self.stop.map_or(self.t1, |(te, _)| te)
+        let t = self.stop.map_or(self.t1, |(te, _)| te);
+        self.switch.map_or(t, |(ts, _)| ts.min(t))
     }
 }
 
@@ -1720,7 +1883,42 @@ impl Core {
                 first = Some((te, which));
             }
         }
-        let t_upto = first.map_or(t1, |(te, _)| te);
+        // The earliest powertrain switch in the step (a crossing from above; an event already
+        // beyond its threshold at the step's start waits for the next crossing): the step's
+        // solution ends there, and so does every later event.
+        let mut switch: Option<(f64, usize)> = None;
+        if let Some(p) = &model.powertrain {
+            let (mode, engine) = (model.mode, model.layout.engine);
+            let value = |y: &[f64], t: f64, which: usize| {
+                p.events(mode, t, y[engine], model.driven_hub_speed(y))[which]
+            };
+            for which in 0..3 {
+                let g1 = value(stepper.y(), t1, which);
+                if g1 > 0.0 {
+                    continue;
+                }
+                stepper.dense(t0, buf);
+                let g0 = value(buf, t0, which);
+                if g0 <= 0.0 {
+                    continue;
+                }
+                let te = locate_root(t0, t1, g0, g1, 1e-9, |t| {
+                    stepper.dense(t, buf);
+                    value(buf, t, which)
+                });
+                if switch.is_none_or(|(t, _)| te < t) {
+                    switch = Some((te, which));
+                }
+            }
+        }
+        if let (Some((ts, _)), Some((te, _))) = (switch, first) {
+            if ts < te {
+                first = None;
+            }
+        }
+        let t_upto = switch
+            .map_or(t1, |(ts, _)| ts)
+            .min(first.map_or(t1, |(te, _)| te));
         lifts.retain(|&(te, _)| te <= t_upto);
         lifts.sort_by(|a, b| a.0.total_cmp(&b.0));
         for (te, which) in lifts {
@@ -1733,6 +1931,7 @@ impl Core {
         Ok(Step {
             t1,
             stop: first,
+            switch,
             limit,
         })
     }
@@ -1740,6 +1939,38 @@ impl Core {
     /// After a step without a stop: past an input breakpoint, restarts the integrator (the
     /// input jumps there).
     pub fn finish(&mut self, step: &Step) {
+        if let (Some((te, which)), Some(p)) = (step.switch, &self.model.powertrain) {
+            // Gear change, lock-up or slip: a new mode from the state at the switch.
+            let mut y = std::mem::take(&mut self.buf);
+            self.stepper.dense(te, &mut y);
+            let before = self.model.mode;
+            let after = p.switch(before, which, te);
+            let hub = self.model.driven_hub_speed(&y);
+            if matches!(after.phase, Phase::Locked) {
+                y[self.model.layout.engine] = p.ratio(after.gear) * hub;
+            }
+            let what = match (before.phase, after.phase) {
+                (Phase::Launch { .. }, _) => format!("clutch locked in gear {}", after.gear + 1),
+                (Phase::Shift { .. }, _) => format!("gear {} engaged", after.gear + 1),
+                (_, Phase::Shift { .. }) => format!(
+                    "shift {} from gear {} to {} at {:.0} rpm",
+                    if after.gear > before.gear {
+                        "up"
+                    } else {
+                        "down"
+                    },
+                    before.gear + 1,
+                    after.gear + 1,
+                    y[self.model.layout.engine] / crate::powertrain::RPM
+                ),
+                _ => format!("clutch slips: engine below idle in gear {}", after.gear + 1),
+            };
+            self.log.push(Event { time: te, what });
+            self.model.mode = after;
+            self.stepper.init(&mut self.model, te, &y);
+            self.buf = y;
+            return;
+        }
         let at_break = self.breaks.get(self.next_break) == Some(&step.limit);
         if step.t1 >= step.limit && at_break {
             self.next_break += 1;

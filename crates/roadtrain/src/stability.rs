@@ -133,7 +133,7 @@ impl Group {
             StateKind::LateralSpeed | StateKind::YawRate => Group::TowingUnit,
             StateKind::Articulation(j) | StateKind::ArticulationRate(j) => Group::Hinge(j),
             StateKind::ForwardSpeed | StateKind::SpeedIntegral => Group::Speed,
-            StateKind::WheelSpin(_) => Group::WheelSpin,
+            StateKind::WheelSpin(_) | StateKind::EngineSpeed => Group::WheelSpin,
             StateKind::TyreDeflection(_) => Group::TyreLag,
             StateKind::AxleLoad(_) | StateKind::LoadTransfer(_) => Group::LoadLag,
             StateKind::AxleSteer(_) => Group::SelfSteer,
@@ -254,7 +254,7 @@ fn state_scales<T: Scalar>(model: &Model<T>, y: &[f64], kept: &[usize], speed: f
                 }
                 // 1 % slip at a 10 m lever.
                 StateKind::YawRate | StateKind::ArticulationRate(_) => 0.001 * u,
-                StateKind::WheelSpin(_) => 0.01 * y[i].abs().max(1.0),
+                StateKind::WheelSpin(_) | StateKind::EngineSpeed => 0.01 * y[i].abs().max(1.0),
                 StateKind::TyreDeflection(_) => 1e-3,
                 StateKind::AxleLoad(_) => 0.01 * y[i].abs().max(1e3),
                 StateKind::LoadTransfer(_) => 100.0,

@@ -441,7 +441,11 @@ fn lagged_loads_stay_within_a_tenth_of_a_percent_of_the_iterated_solution() {
     let text = presets::find(presets::DEFAULT).unwrap().toml;
     let with = |table: &str| {
         from_toml_with(
-            &text.replacen("[[units]]", &format!("loads = {table}\n\n[[units]]"), 1),
+            &text.replacen(
+                "\n[powertrain]",
+                &format!("\nloads = {table}\n\n[powertrain]"),
+                1,
+            ),
             "ems.toml",
             &|f| {
                 presets::tyre_file(f)

@@ -12,7 +12,7 @@ fn ems_with(top: &str) -> Result<Combination, String> {
     let p = presets::find(presets::DEFAULT).unwrap();
     let text = p
         .toml
-        .replacen("[[units]]", &format!("{top}\n\n[[units]]"), 1)
+        .replacen("\n[powertrain]", &format!("\n{top}\n\n[powertrain]"), 1)
         .replacen(
             "body = { length_m = 9.80, width_m = 2.55 }",
             "body = { length_m = 9.80, width_m = 2.55 }\naero = { drag_area_m2 = 6.0, air_density_kg_m3 = 1.2 }",

@@ -14,8 +14,8 @@ use toml::de::{DeTable, DeValue};
 use std::collections::BTreeMap;
 
 use super::spec::{
-    AxleSpec, CouplingSpec, LoadModelKind, LoadsSpec, LongitudinalForces, SpeedControlSpec,
-    SpeedLawKind, SteeringKind, TyreLayout, TyreModelKind, TyreSpec, VehicleSpec,
+    AxleSpec, CouplingSpec, LoadModelKind, LoadsSpec, LongitudinalForces, PowertrainSpec,
+    SpeedControlSpec, SpeedLawKind, SteeringKind, TyreLayout, TyreModelKind, TyreSpec, VehicleSpec,
 };
 use super::{
     Aero, Axle, Body, Combination, Coupling, SelfSteering, Side, Steering, Unit, Wheel, WheelData,
@@ -24,6 +24,7 @@ use crate::chain::MAX_UNITS;
 use crate::driver::SpeedLaw;
 use crate::loads::{static_loads, LoadSolve, LoadTransfer, UnitStatics, GRAVITY};
 use crate::number::short;
+use crate::powertrain::Powertrain;
 use crate::tyre::{BrushTyre, LinearFriction, LinearTyre, MagicFormula, Tyre};
 
 /// One problem with a vehicle file.
@@ -425,6 +426,186 @@ fn validate_speed_control(s: &SpeedControlSpec, ctx: &mut Checker) {
     }
 }
 
+/// The `powertrain` table: a torque curve of increasing speeds, gears decreasing, speeds in
+/// order (idle < launch, downshift < upshift ≤ the curve's last speed), shift points that a
+/// gear step cannot cross at once, and driven axles to drive.
+fn validate_powertrain(spec: &VehicleSpec, p: &PowertrainSpec, ctx: &mut Checker) {
+    let at = |key: &str| format!("powertrain.{key}");
+    let curve = &p.torque_curve_rpm_n_m;
+    if curve.len() < 2 {
+        ctx.fail(
+            &at("torque_curve_rpm_n_m"),
+            ": needs at least two [rpm, N·m] points".into(),
+        );
+    }
+    for (k, pt) in curve.iter().enumerate() {
+        let path = format!("powertrain.torque_curve_rpm_n_m[{k}]");
+        if ctx.finite(&path, pt[0]) && ctx.finite(&path, pt[1]) {
+            if pt[0] <= 0.0 || pt[1] < 0.0 {
+                ctx.fail(
+                    &path,
+                    format!(
+                        " = [{}, {}]: speeds must be positive and torques not negative",
+                        short(pt[0]),
+                        short(pt[1])
+                    ),
+                );
+            }
+            if k > 0 && pt[0] <= curve[k - 1][0] {
+                ctx.fail(
+                    &path,
+                    format!(
+                        ": speed {} rpm does not increase on {} rpm",
+                        short(pt[0]),
+                        short(curve[k - 1][0])
+                    ),
+                );
+            }
+        }
+    }
+    let max_rpm = curve.last().map_or(f64::INFINITY, |pt| pt[0]);
+    let rpm = plausible((1.0, 2.0e4), (300.0, 4000.0), "rpm");
+    ctx.plausible(&at("idle_rpm"), p.idle_rpm, "the idle speed", rpm);
+    ctx.plausible(&at("launch_rpm"), p.launch_rpm, "the launch speed", rpm);
+    ctx.plausible(&at("upshift_rpm"), p.upshift_rpm, "the upshift speed", rpm);
+    ctx.plausible(
+        &at("downshift_rpm"),
+        p.downshift_rpm,
+        "the downshift speed",
+        rpm,
+    );
+    ctx.positive(&at("inertia_kg_m2"), p.inertia_kg_m2, "the engine inertia");
+    ctx.non_negative(&at("drag_torque_n_m"), p.drag_torque_n_m, "the drag torque");
+    ctx.positive(
+        &at("clutch_capacity_n_m"),
+        p.clutch_capacity_n_m,
+        "the clutch capacity",
+    );
+    ctx.non_negative(
+        &at("clutch_engagement_s"),
+        p.clutch_engagement_s,
+        "the engagement time",
+    );
+    ctx.non_negative(&at("shift_time_s"), p.shift_time_s, "the shift time");
+    ctx.positive(
+        &at("final_drive_ratio"),
+        p.final_drive_ratio,
+        "the final-drive ratio",
+    );
+    if let Some(e) = p.final_drive_efficiency {
+        ctx.plausible(
+            &at("final_drive_efficiency"),
+            e,
+            "the efficiency",
+            plausible((0.5, 1.0), (0.85, 1.0), "-"),
+        );
+    }
+    if p.launch_rpm <= p.idle_rpm {
+        ctx.fail(
+            &at("launch_rpm"),
+            format!(
+                " = {}: must exceed idle_rpm = {}",
+                short(p.launch_rpm),
+                short(p.idle_rpm)
+            ),
+        );
+    }
+    if p.downshift_rpm >= p.upshift_rpm {
+        ctx.fail(
+            &at("downshift_rpm"),
+            format!(
+                " = {}: must lie below upshift_rpm = {}",
+                short(p.downshift_rpm),
+                short(p.upshift_rpm)
+            ),
+        );
+    }
+    if p.upshift_rpm > max_rpm {
+        ctx.fail(
+            &at("upshift_rpm"),
+            format!(
+                " = {}: beyond the torque curve's last speed {} rpm",
+                short(p.upshift_rpm),
+                short(max_rpm)
+            ),
+        );
+    }
+    let ratios = &p.gear_ratios;
+    if ratios.is_empty() {
+        ctx.fail(&at("gear_ratios"), ": needs at least one gear".into());
+    }
+    for (k, &r) in ratios.iter().enumerate() {
+        let path = format!("powertrain.gear_ratios[{k}]");
+        ctx.positive(&path, r, "a gear ratio");
+        if k > 0 && r >= ratios[k - 1] {
+            ctx.fail(
+                &path,
+                format!(
+                    " = {}: gears must decrease (gear {} is {})",
+                    short(r),
+                    k,
+                    short(ratios[k - 1])
+                ),
+            );
+        } else if k > 0 && p.upshift_rpm * r / ratios[k - 1] <= p.downshift_rpm {
+            ctx.fail(
+                &path,
+                format!(
+                    " = {}: shifting up from gear {k} at {} rpm would land at {} rpm, below downshift_rpm = {} (the gearbox would hunt): widen the shift speeds or close the step",
+                    short(r),
+                    short(p.upshift_rpm),
+                    short(p.upshift_rpm * r / ratios[k - 1]),
+                    short(p.downshift_rpm)
+                ),
+            );
+        }
+    }
+    if let Some(e) = &p.gear_efficiencies {
+        if e.len() != ratios.len() {
+            ctx.fail(
+                &at("gear_efficiencies"),
+                format!(": {} values for {} gears", e.len(), ratios.len()),
+            );
+        }
+        for (k, &x) in e.iter().enumerate() {
+            ctx.plausible(
+                &format!("powertrain.gear_efficiencies[{k}]"),
+                x,
+                "the efficiency",
+                plausible((0.5, 1.0), (0.9, 1.0), "-"),
+            );
+        }
+    }
+    if let Some(k) = p.traction_control_slip {
+        ctx.plausible(
+            &at("traction_control_slip"),
+            k,
+            "the traction-control slip",
+            plausible((0.0, 1.0), (0.05, 0.3), "-"),
+        );
+    }
+    if let Some(g) = p.start_gear {
+        if g == 0 || g > ratios.len() {
+            ctx.fail(
+                &at("start_gear"),
+                format!(" = {g}: gears are 1 … {}", ratios.len()),
+            );
+        }
+    }
+    if !spec.units.iter().any(|u| u.axles.iter().any(|a| a.driven)) {
+        ctx.fail(
+            "powertrain",
+            ": the vehicle has no driven axle for it to drive".into(),
+        );
+    }
+    if spec.longitudinal_forces == LongitudinalForces::Applied {
+        ctx.fail(
+            "powertrain",
+            ": needs longitudinal_forces = \"wheel_spin\" (it drives spinning hubs)".into(),
+        );
+    }
+}
+
 /// Static axle loads given directly: on every axle or on none, each positive.
 fn validate_given_loads(spec: &VehicleSpec, ctx: &mut Checker) {
     let axles = || {
@@ -462,6 +643,9 @@ fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
         validate_speed_control(sc, ctx);
     }
     validate_given_loads(spec, ctx);
+    if let Some(p) = &spec.powertrain {
+        validate_powertrain(spec, p, ctx);
+    }
     if spec.longitudinal_forces == LongitudinalForces::Applied {
         for (i, u) in spec.units.iter().enumerate() {
             for (k, a) in u.axles.iter().enumerate() {
@@ -1512,6 +1696,7 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
         max_force: s.max_force_n,
         negative_drive: s.negative_drive,
     });
+    let spec_powertrain = spec.powertrain.as_ref().map(Powertrain::of);
     let combination = Combination {
         name: spec.name.clone(),
         description: spec.description.clone(),
@@ -1520,6 +1705,7 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
         spec,
         load_model,
         speed_law,
+        powertrain: spec_powertrain,
         warnings: Vec::new(),
     };
     if let Err(e) = LoadTransfer::new(&combination) {

@@ -34,6 +34,8 @@ pub struct Combination {
     pub load_model: Option<crate::loads::LoadSolve>,
     /// The speed-control law the file gives (its `speed_control` table), if it does.
     pub speed_law: Option<crate::driver::SpeedLaw>,
+    /// Engine, clutch, gearbox and final drive, if the file gives them (`powertrain.rs`).
+    pub powertrain: Option<crate::powertrain::Powertrain>,
     /// What the loader found unusual but possible (docs/vehicle-format.md, "Plausibility").
     pub warnings: Vec<load::VehicleError>,
 }

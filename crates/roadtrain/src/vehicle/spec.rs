@@ -31,6 +31,10 @@ pub struct VehicleSpec {
     /// spin; linear tyres only).
     #[serde(default, skip_serializing_if = "LongitudinalForces::is_default")]
     pub longitudinal_forces: LongitudinalForces,
+    /// Engine, clutch, gearbox and final drive to the driven axles (none: the speed
+    /// controller's force reaches the driven hubs directly).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub powertrain: Option<PowertrainSpec>,
     /// Units from the front (towing unit) to the rear.
     pub units: Vec<UnitSpec>,
 }
@@ -52,6 +56,50 @@ impl LongitudinalForces {
     fn is_default(&self) -> bool {
         *self == LongitudinalForces::WheelSpin
     }
+}
+
+/// The `powertrain` table (`docs/vehicle-format.md`, "Powertrain"; `powertrain.rs`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PowertrainSpec {
+    /// Engine full-load curve: `[speed rpm, torque N·m]` pairs, speeds increasing; zero torque
+    /// above the last speed (the governor's cut-off).
+    pub torque_curve_rpm_n_m: Vec<[f64; 2]>,
+    /// Idle speed \[rpm\].
+    pub idle_rpm: f64,
+    /// Inertia of the engine, flywheel, clutch and gearbox input \[kg·m²\].
+    pub inertia_kg_m2: f64,
+    /// Engine drag torque at closed throttle (engine brake) \[N·m\].
+    pub drag_torque_n_m: f64,
+    /// Gear ratios, first gear first, decreasing.
+    pub gear_ratios: Vec<f64>,
+    /// Efficiency of each gear \[-\] (default 0.98 each).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gear_efficiencies: Option<Vec<f64>>,
+    /// Final-drive (axle) ratio.
+    pub final_drive_ratio: f64,
+    /// Final-drive efficiency \[-\] (default 0.96).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_drive_efficiency: Option<f64>,
+    /// Clutch torque capacity \[N·m\].
+    pub clutch_capacity_n_m: f64,
+    /// Time the clutch takes from open to its capacity at a launch \[s\].
+    pub clutch_engagement_s: f64,
+    /// Engine speed the launch governor holds while the clutch slips \[rpm\].
+    pub launch_rpm: f64,
+    /// Engine speed at which the gearbox shifts up \[rpm\].
+    pub upshift_rpm: f64,
+    /// Engine speed at which it shifts down \[rpm\].
+    pub downshift_rpm: f64,
+    /// Shift time, no torque at the wheels \[s\].
+    pub shift_time_s: f64,
+    /// Gear to start from rest in, 1 = first (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_gear: Option<usize>,
+    /// Traction control: driven-wheel slip above which the drive torque is cut \[-\]
+    /// (default 0.15; 0 turns it off).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub traction_control_slip: Option<f64>,
 }
 
 /// The normal-load model of a vehicle file (`docs/model.md`, "Normal loads").

@@ -1,0 +1,369 @@
+//! Engine, clutch, gearbox and final drive between the speed controller and the driven hubs
+//! (`docs/model.md`, "Powertrain"), for a vehicle file with a `powertrain` table.
+//!
+//! **Engine**: full-load torque T_max(n) tabulated against speed (linear between points, the
+//! first value below the first point, zero above the last: the governor's cut-off), inertia
+//! I_e (engine, flywheel, clutch and gearbox input), drag torque T_d at closed throttle (the
+//! engine brake). The speed controller's force demand F becomes an engine torque
+//! T_e = F·r/(η G) within −T_d … T_max(n), G = i_gear·i_final, η = η_gear·η_final.
+//!
+//! **Traction control** (on unless the file sets `traction_control_slip = 0`): a positive
+//! demand is cut linearly to zero as the driven wheels' slip (Ω̄r − v)/max(v, 1 m/s) rises
+//! from the threshold (default 0.15) by 0.1, as an ASR system does.
+//!
+//! **Phases** ([`Phase`]), switched between integrator steps at located events:
+//! - *launch*: the clutch slips; its torque T_c rises linearly with time from 0 to its capacity
+//!   over the engagement time, but never beyond what is asked or what the engine gives at its
+//!   speed; a governor holds the engine at the launch speed. The clutch locks when the slip
+//!   n_e − G·Ω̄ reaches zero (Ω̄ the mean speed of the driven hubs: open differentials);
+//! - *locked*: n_e = G·Ω̄; the engine's inertia joins the driven hubs (I_e G² shared through
+//!   the differentials, solved in closed form with the hubs' spin equations); above the upshift
+//!   speed it shifts up, below the downshift speed down, and in the start gear below idle it
+//!   slips again (launch without the ramp);
+//! - *shift*: for the shift time no torque reaches the wheels (torque interruption); the
+//!   engine is governed to the new gear's speed, and the clutch closes at the end with
+//!   n_e = G_new·Ω̄ (the synchronisation is the engine's, and takes nothing from the vehicle).
+
+use crate::scalar::Scalar;
+use crate::vehicle::spec::PowertrainSpec;
+
+/// rad/s per rpm.
+pub const RPM: f64 = std::f64::consts::PI / 30.0;
+
+/// Gain of the launch and shift governors \[1/s\]: the engine speed error decays at this rate
+/// while the torque curve allows.
+const GOVERNOR_GAIN: f64 = 10.0;
+
+/// The resolved powertrain (speeds in rad/s).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Powertrain {
+    /// Full-load curve: (engine speed \[rad/s\], torque \[N·m\]).
+    pub curve: Vec<(f64, f64)>,
+    /// Idle speed \[rad/s\].
+    pub idle: f64,
+    /// Engine-side inertia \[kg·m²\].
+    pub inertia: f64,
+    /// Drag torque at closed throttle \[N·m\].
+    pub drag: f64,
+    /// Gear ratios, first gear first.
+    pub ratios: Vec<f64>,
+    /// Gear efficiencies.
+    pub efficiencies: Vec<f64>,
+    /// Final-drive ratio.
+    pub final_ratio: f64,
+    /// Final-drive efficiency.
+    pub final_efficiency: f64,
+    /// Clutch torque capacity \[N·m\].
+    pub clutch_capacity: f64,
+    /// Time the clutch takes from open to its capacity at launch \[s\].
+    pub engagement: f64,
+    /// Engine speed held while the clutch slips \[rad/s\].
+    pub launch: f64,
+    /// Upshift speed \[rad/s\].
+    pub upshift: f64,
+    /// Downshift speed \[rad/s\].
+    pub downshift: f64,
+    /// Shift time with no torque at the wheels \[s\].
+    pub shift_time: f64,
+    /// Gear to start from rest in (0-based).
+    pub start_gear: usize,
+    /// Traction control: the driven wheels' slip above which the drive torque is cut
+    /// (0: none).
+    pub traction_slip: f64,
+}
+
+/// What the clutch and gearbox are doing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Phase {
+    /// The clutch slips; its capacity ramp started at `since` \[s\] (−∞: no ramp).
+    Launch {
+        /// Start of the engagement \[s\].
+        since: f64,
+    },
+    /// The clutch is closed.
+    Locked,
+    /// Torque interruption until `until` \[s\], then locked in the current gear.
+    Shift {
+        /// End of the shift \[s\].
+        until: f64,
+    },
+}
+
+/// The powertrain's discrete state: the gear engaged (or being engaged) and the phase.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    /// Gear (0-based).
+    pub gear: usize,
+    /// Phase.
+    pub phase: Phase,
+}
+
+/// Torques of one evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Flow {
+    /// Engine torque \[N·m\].
+    pub engine: f64,
+    /// Torque the clutch passes \[N·m\] (launch, shift), or `None` when locked (then the
+    /// wheels' drive follows from the coupled solution).
+    pub clutch: Option<f64>,
+}
+
+impl Powertrain {
+    /// The resolved form of a checked `powertrain` table.
+    pub fn of(s: &PowertrainSpec) -> Self {
+        let n = s.gear_ratios.len();
+        Powertrain {
+            curve: s
+                .torque_curve_rpm_n_m
+                .iter()
+                .map(|p| (p[0] * RPM, p[1]))
+                .collect(),
+            idle: s.idle_rpm * RPM,
+            inertia: s.inertia_kg_m2,
+            drag: s.drag_torque_n_m,
+            ratios: s.gear_ratios.clone(),
+            efficiencies: s
+                .gear_efficiencies
+                .clone()
+                .unwrap_or_else(|| vec![DEFAULT_GEAR_EFFICIENCY; n]),
+            final_ratio: s.final_drive_ratio,
+            final_efficiency: s.final_drive_efficiency.unwrap_or(0.96),
+            clutch_capacity: s.clutch_capacity_n_m,
+            engagement: s.clutch_engagement_s,
+            launch: s.launch_rpm * RPM,
+            upshift: s.upshift_rpm * RPM,
+            downshift: s.downshift_rpm * RPM,
+            shift_time: s.shift_time_s,
+            start_gear: s.start_gear.unwrap_or(1) - 1,
+            traction_slip: s.traction_control_slip.unwrap_or(DEFAULT_TRACTION_SLIP),
+        }
+    }
+
+    /// Full-load torque at engine speed `n` \[rad/s\].
+    pub fn full_load(&self, n: f64) -> f64 {
+        let c = &self.curve;
+        let k = c.partition_point(|&(x, _)| x <= n);
+        if k == 0 {
+            c[0].1
+        } else if k == c.len() {
+            if n > c[k - 1].0 {
+                0.0
+            } else {
+                c[k - 1].1
+            }
+        } else {
+            let ((n0, t0), (n1, t1)) = (c[k - 1], c[k]);
+            t0 + (t1 - t0) * (n - n0) / (n1 - n0)
+        }
+    }
+
+    /// The highest engine speed of the curve \[rad/s\].
+    pub fn max_speed(&self) -> f64 {
+        self.curve[self.curve.len() - 1].0
+    }
+
+    /// Overall ratio G in `gear`.
+    pub fn ratio(&self, gear: usize) -> f64 {
+        self.ratios[gear] * self.final_ratio
+    }
+
+    /// Overall efficiency η in `gear`.
+    pub fn efficiency(&self, gear: usize) -> f64 {
+        self.efficiencies[gear] * self.final_efficiency
+    }
+
+    /// The mode and engine speed \[rad/s\] to start in at hub speed `hub` \[rad/s\]: the lowest
+    /// gear in which the engine turns no faster than the upshift speed, locked if it turns at
+    /// least at idle there; otherwise launching in the start gear with the engine at the
+    /// launch speed.
+    pub fn initial(&self, hub: f64) -> (Mode, f64) {
+        let gear = (self.start_gear..self.ratios.len())
+            .find(|&g| self.ratio(g) * hub <= self.upshift)
+            .unwrap_or(self.ratios.len() - 1);
+        let n = self.ratio(gear) * hub;
+        if n >= self.idle.max(self.downshift.min(self.launch)) {
+            (
+                Mode {
+                    gear,
+                    phase: Phase::Locked,
+                },
+                n,
+            )
+        } else {
+            (
+                Mode {
+                    gear: self.start_gear,
+                    phase: Phase::Launch { since: 0.0 },
+                },
+                self.launch,
+            )
+        }
+    }
+
+    /// Engine torque with the clutch locked for the demand `demand` \[N·m\] at engine speed
+    /// `n` \[rad/s\]: the demand within the full-load curve, or the drag torque when the
+    /// demand is negative (fuel cut; the service brakes take the rest).
+    pub fn locked_torque<T: Scalar>(&self, n: f64, demand: T) -> T {
+        if demand >= 0.0 {
+            demand.min(T::of(self.full_load(n)))
+        } else {
+            T::of(-self.drag)
+        }
+    }
+
+    /// Engine torque and clutch torque at time `t` \[s\] for engine speed `n` \[rad/s\], mean
+    /// driven-hub speed `hub` \[rad/s\] and the controller's engine-torque demand `demand`
+    /// \[N·m\] (module documentation).
+    pub fn flow(&self, mode: Mode, t: f64, n: f64, hub: f64, demand: f64) -> Flow {
+        let full = self.full_load(n);
+        let governed = |target: f64, load: f64| {
+            (load + self.inertia * GOVERNOR_GAIN * (target - n)).clamp(-self.drag, full)
+        };
+        match mode.phase {
+            Phase::Launch { since } => {
+                let ramp = if self.engagement > 0.0 {
+                    ((t - since) / self.engagement).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
+                // The slipping branch holds up to the lock-up event itself (no switch inside
+                // the phase: the integrator then locates the event on a smooth solution).
+                let clutch = (self.clutch_capacity * ramp)
+                    .min(demand.max(0.0))
+                    .min(self.full_load(self.launch));
+                Flow {
+                    engine: governed(self.launch, clutch),
+                    clutch: Some(clutch),
+                }
+            }
+            Phase::Shift { .. } => Flow {
+                engine: governed(self.ratio(mode.gear) * hub, 0.0),
+                clutch: Some(0.0),
+            },
+            Phase::Locked => Flow {
+                engine: self.locked_torque(n, demand),
+                clutch: None,
+            },
+        }
+    }
+
+    /// Values of the events that end `mode` at time `t`: each crosses zero from above where its
+    /// switch happens (module documentation).
+    pub fn events(&self, mode: Mode, t: f64, n: f64, hub: f64) -> [f64; 3] {
+        let off = f64::INFINITY;
+        match mode.phase {
+            Phase::Launch { .. } => [n - self.ratio(mode.gear) * hub, off, off],
+            Phase::Shift { until } => [until - t, off, off],
+            Phase::Locked => {
+                let up = if mode.gear + 1 < self.ratios.len() {
+                    self.upshift - n
+                } else {
+                    off
+                };
+                let down = if mode.gear > self.start_gear {
+                    n - self.downshift
+                } else {
+                    n - self.idle
+                };
+                [up, down, off]
+            }
+        }
+    }
+
+    /// The mode after event `which` of [`Powertrain::events`] at time `t`.
+    pub fn switch(&self, mode: Mode, which: usize, t: f64) -> Mode {
+        match (mode.phase, which) {
+            (Phase::Launch { .. }, _) | (Phase::Shift { .. }, _) => Mode {
+                gear: mode.gear,
+                phase: Phase::Locked,
+            },
+            (Phase::Locked, 0) => Mode {
+                gear: mode.gear + 1,
+                phase: Phase::Shift {
+                    until: t + self.shift_time,
+                },
+            },
+            (Phase::Locked, _) if mode.gear > self.start_gear => Mode {
+                gear: mode.gear - 1,
+                phase: Phase::Shift {
+                    until: t + self.shift_time,
+                },
+            },
+            (Phase::Locked, _) => Mode {
+                gear: mode.gear,
+                phase: Phase::Launch {
+                    since: f64::NEG_INFINITY,
+                },
+            },
+        }
+    }
+}
+
+/// Slip of the driven wheels at which traction control starts to cut the drive torque when
+/// the file does not say \[-\] (about the peak of a truck tyre's longitudinal force).
+pub const DEFAULT_TRACTION_SLIP: f64 = 0.15;
+
+/// Slip beyond the traction-control threshold over which the drive torque falls to zero \[-\].
+pub const TRACTION_BAND: f64 = 0.1;
+
+/// Speed below which traction control refers the slip to this speed instead of the vehicle's
+/// \[m/s\] (a launch from rest).
+pub const TRACTION_LOW_SPEED: f64 = 1.0;
+
+impl Powertrain {
+    /// Traction control's factor on a positive drive demand for the driven hubs' mean
+    /// circumferential speed `rolling` \[m/s\] at vehicle speed `v` \[m/s\]: 1 up to the
+    /// threshold slip (Ω̄r − v)/max(v, 1 m/s), falling linearly to 0 over [`TRACTION_BAND`].
+    pub fn traction_factor(&self, rolling: f64, v: f64) -> f64 {
+        if self.traction_slip <= 0.0 {
+            return 1.0;
+        }
+        let slip = (rolling - v) / v.abs().max(TRACTION_LOW_SPEED);
+        (1.0 - (slip - self.traction_slip) / TRACTION_BAND).clamp(0.0, 1.0)
+    }
+}
+
+/// Gear efficiency when the file gives none \[-\].
+pub const DEFAULT_GEAR_EFFICIENCY: f64 = 0.98;
+
+/// The coupled spin accelerations of the driven hubs with the clutch locked: hub h obeys
+/// I_h Ω̇_h = T_out/n − b_h, with T_out = η G (T_e − I_e G ā), ā the mean of the Ω̇_h (open
+/// differentials share T_out equally; the engine turns at G times the hubs' mean speed).
+/// `inv_inertia` holds 1/I_h and `load` the b_h = r F_x + T_resist \[N·m\] of the driven hubs.
+/// Returns (T_out \[N·m\], ā \[rad/s²\]).
+pub fn locked_output<T: Scalar>(
+    engine_torque: T,
+    ratio: f64,
+    efficiency: f64,
+    engine_inertia: f64,
+    hubs: impl Iterator<Item = (f64, T)>,
+) -> (T, T) {
+    let (mut s1, mut s2, mut n) = (0.0, T::of(0.0), 0.0);
+    for (inv, b) in hubs {
+        s1 += inv;
+        s2 += b * inv;
+        n += 1.0;
+    }
+    // ā n = T_out S1/n − S2 and T_out = ηG T_e − ηG² I_e ā.
+    let eg = efficiency * ratio;
+    let mean = (engine_torque * (eg * s1 / n) - s2) / (n + eg * ratio * engine_inertia * s1 / n);
+    ((engine_torque - mean * (engine_inertia * ratio)) * eg, mean)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two equal hubs: the coupled solution is the rigid one, (ηG T_e − 2b)/(2I + ηG² I_e) for
+    /// the hubs' mean acceleration.
+    #[test]
+    fn locked_output_is_the_rigid_drivetrain() {
+        let (te, g, eta, ie, ih, b) = (2000.0, 40.0, 0.95, 3.0, 20.0, 3000.0);
+        let (out, a): (f64, f64) =
+            locked_output(te, g, eta, ie, [(1.0 / ih, b), (1.0 / ih, b)].into_iter());
+        let rigid = (eta * g * te - 2.0 * b) / (2.0 * ih + eta * g * g * ie);
+        assert!((a - rigid).abs() < 1e-12 * rigid.abs());
+        // Each hub's own balance holds with half the output torque.
+        assert!((ih * a - (out / 2.0 - b)).abs() < 1e-9);
+    }
+}

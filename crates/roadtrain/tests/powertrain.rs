@@ -1,0 +1,223 @@
+//! The powertrain (engine, clutch, gearbox, final drive) against closed forms and an
+//! independent integration of the same force law.
+
+use roadtrain::driver::{SpeedControl, SpeedController, SteerInput};
+use roadtrain::loads::GRAVITY;
+use roadtrain::powertrain::RPM;
+use roadtrain::road::Road;
+use roadtrain::sim::{simulate, Inputs, Method, Settings};
+use roadtrain::trajectory::{StopReason, Trajectory};
+use roadtrain::vehicle::{presets, Combination};
+
+fn ems() -> Combination {
+    presets::load(presets::DEFAULT).unwrap().unwrap()
+}
+
+/// A run through the powertrain from `v0` \[m/s\] holding `target` \[m/s\] with a controller
+/// that may ask for any force (full throttle while short of the target).
+fn run(c: &Combination, v0: f64, target: f64, road: Road, duration: f64) -> Trajectory {
+    let mut inputs = Inputs::new(
+        SteerInput::Constant { angle: 0.0 },
+        SpeedControl::Hold { target },
+        v0,
+    );
+    inputs.speed = SpeedController {
+        max_force: Some(1.0e7),
+        ..SpeedController::new(SpeedControl::Hold { target })
+    };
+    inputs.road = road;
+    let mut s = Settings::new(duration);
+    s.powertrain = true;
+    s.stop_speed = f64::NEG_INFINITY;
+    s.output_interval = 0.01;
+    s.method = Method::Auto {
+        rtol: 1e-6,
+        atol: 1e-8,
+        h_max: 0.05,
+    };
+    let t = simulate(c, &inputs, &s);
+    assert_eq!(t.stop, StopReason::EndTime, "{}", t.stop);
+    t
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// Steady 40 km/h up 3 %: the torque the driveline delivers to the driven hubs, over their
+/// radius, is m g (sin θ + f_r cos θ); the engine turns at G times the driven hubs' speed and
+/// gives that torque over η G.
+#[test]
+fn steady_climb_balances_the_delivered_drive_force() {
+    let c = ems();
+    let p = c.powertrain.clone().unwrap();
+    let (v, grade) = (40.0 / 3.6, 0.03);
+    let t = run(&c, v, v, Road::uniform(grade, 0.0), 60.0);
+    let theta = f64::atan(grade);
+    let m = c.total_mass();
+    let expected = m * GRAVITY * (theta.sin() + 0.006 * theta.cos());
+    let r = c.units[0].axles[1].wheel.rolling_radius;
+    let delivered = t.last("driveline_torque_n_m") / r;
+    eprintln!(
+        "3 %, 40 km/h: delivered drive force error {:.2e}",
+        rel(delivered, expected)
+    );
+    assert!(rel(delivered, expected) < 1e-3, "{delivered} vs {expected}");
+    let gear = t.last("gear") as usize - 1;
+    let hubs = ["hub_truck_a2_l_omega_rad_s", "hub_truck_a2_r_omega_rad_s"];
+    let mean = hubs.iter().map(|h| t.last(h)).sum::<f64>() / 2.0;
+    let n = t.last("engine_speed_rpm") * RPM;
+    assert!(
+        rel(n, p.ratio(gear) * mean) < 1e-9,
+        "{n} vs {}",
+        p.ratio(gear) * mean
+    );
+    let engine = t.last("engine_torque_n_m");
+    assert!(rel(engine * p.ratio(gear) * p.efficiency(gear), delivered * r) < 1e-9);
+}
+
+/// Full throttle from 30 km/h on the level for 100 m, through up-shifts, against a point-mass
+/// integration of the same force law: (m + ΣI_h/r² + η G² I_e/r²) v̇ = η G T_max(G v/r)/r −
+/// f_r m g, no torque for the shift time after each upshift at the upshift speed.
+#[test]
+fn full_throttle_matches_an_independent_integration_of_the_force_law() {
+    let c = ems();
+    let p = c.powertrain.clone().unwrap();
+    let v0 = 30.0 / 3.6;
+    let t = run(&c, v0, 120.0 / 3.6, Road::flat(), 40.0);
+    let x = t.get("unit0_x_m");
+    let time = t.get("t_s");
+    let k = x.iter().position(|&x| x >= 100.0).unwrap();
+    let sim_time = time[k - 1] + (100.0 - x[k - 1]) / (x[k] - x[k - 1]) * (time[k] - time[k - 1]);
+
+    let r = c.units[0].axles[1].wheel.rolling_radius;
+    let m = c.total_mass();
+    let spin: f64 = c
+        .units
+        .iter()
+        .flat_map(|u| &u.axles)
+        .map(|a| {
+            let tyres = match a.layout {
+                roadtrain::vehicle::TyreLayout::Dual => 4.0,
+                _ => 2.0,
+            };
+            tyres * a.wheel.spin_inertia / (a.wheel.rolling_radius * a.wheel.rolling_radius)
+        })
+        .sum();
+    let gear0 = (p.start_gear..p.ratios.len())
+        .find(|&g| p.ratio(g) * v0 / r <= p.upshift)
+        .unwrap();
+    let (mut gear, mut v, mut s, mut tt) = (gear0, v0, 0.0, 0.0);
+    let mut shifting_until = f64::NEG_INFINITY;
+    let h = 1e-4;
+    while s < 100.0 {
+        let n = p.ratio(gear) * v / r;
+        if tt >= shifting_until && n >= p.upshift && gear + 1 < p.ratios.len() {
+            gear += 1;
+            shifting_until = tt + p.shift_time;
+        }
+        let (g, eta) = (p.ratio(gear), p.efficiency(gear));
+        let resist = 0.006 * m * GRAVITY;
+        let a = if tt < shifting_until {
+            -resist / (m + spin)
+        } else {
+            let n = g * v / r;
+            (eta * g * p.full_load(n) / r - resist) / (m + spin + eta * g * g * p.inertia / (r * r))
+        };
+        v += a * h;
+        s += v * h;
+        tt += h;
+    }
+    eprintln!(
+        "100 m from 30 km/h at full throttle: simulated {sim_time:.3} s, point mass {tt:.3} s ({:+.2e})",
+        sim_time / tt - 1.0
+    );
+    // The point mass rolls its tyres without slip; the simulated driven tyres slip by κ, so
+    // the engine turns (1 + κ) faster for the speed and reads the curve there. The times
+    // agree to the order of the largest slip.
+    let kappa = t.get("wheel_truck_a2_lo_slip_ratio");
+    let slip = kappa.iter().take(k + 1).map(|x| x.abs()).sum::<f64>() / (k + 1) as f64;
+    eprintln!("mean drive slip {slip:.4}");
+    assert!(rel(sim_time, tt) < slip, "{sim_time} vs {tt}, slip {slip}");
+    assert!(t.events.iter().any(|e| e.what.starts_with("shift up")));
+}
+
+/// From rest: the clutch slips at the launch speed, locks, and the gearbox shifts up through
+/// the gears, each shift a torque interruption of the shift time.
+#[test]
+fn a_launch_from_rest_locks_the_clutch_and_shifts_up() {
+    let c = ems();
+    let p = c.powertrain.clone().unwrap();
+    let t = run(&c, 0.0, 60.0 / 3.6, Road::flat(), 40.0);
+    let events: Vec<&str> = t.events.iter().map(|e| e.what.as_str()).collect();
+    let first = events
+        .iter()
+        .find(|e| !e.starts_with("tyre saturation"))
+        .unwrap();
+    assert_eq!(*first, "clutch locked in gear 1", "{events:?}");
+    assert!(
+        !events.iter().any(|e| e.starts_with("wheel spin")),
+        "{events:?}"
+    );
+    let shifts: Vec<f64> = t
+        .events
+        .iter()
+        .filter(|e| e.what.starts_with("shift up"))
+        .map(|e| e.time)
+        .collect();
+    let engaged: Vec<f64> = t
+        .events
+        .iter()
+        .filter(|e| e.what.ends_with("engaged"))
+        .map(|e| e.time)
+        .collect();
+    assert!(shifts.len() >= 5, "{events:?}");
+    for (a, b) in shifts.iter().zip(&engaged) {
+        assert!((b - a - p.shift_time).abs() < 1e-6, "{a} → {b}");
+    }
+    // During a shift no torque reaches the wheels.
+    let (time, torque) = (t.get("t_s"), t.get("driveline_torque_n_m"));
+    for (tt, q) in time.iter().zip(torque) {
+        if shifts
+            .iter()
+            .any(|&s| *tt > s + 1e-3 && *tt < s + p.shift_time - 1e-3)
+        {
+            assert_eq!(*q, 0.0, "t = {tt}");
+        }
+    }
+    let v = t.get("unit0_vx_m_s").iter().fold(0.0f64, |m, &v| m.max(v));
+    assert!(v > 0.99 * 60.0 / 3.6, "{v}");
+}
+
+/// A broken `powertrain` table is refused with the key and the rule it breaks.
+#[test]
+fn a_bad_powertrain_names_its_key_and_rule() {
+    let text = presets::find(presets::DEFAULT).unwrap().toml;
+    let load = |from: &str, to: &str| {
+        roadtrain::vehicle::from_toml_with(&text.replacen(from, to, 1), "ems.toml", &|f| {
+            presets::tyre_file(f)
+                .map(str::to_string)
+                .ok_or_else(|| f.to_string())
+        })
+        .unwrap_err()
+        .to_string()
+    };
+    let e = load("9.93, 7.69", "9.93, 10.5");
+    assert!(
+        e.contains("powertrain.gear_ratios[3]") && e.contains("must decrease"),
+        "{e}"
+    );
+    let e = load("downshift_rpm = 1100.0", "downshift_rpm = 1400.0");
+    assert!(e.contains("would hunt"), "{e}");
+    let e = load("[1000, 2700], [1300, 2700]", "[1300, 2700], [1000, 2700]");
+    assert!(
+        e.contains("torque_curve_rpm_n_m[3]") && e.contains("does not increase"),
+        "{e}"
+    );
+    let e = load("launch_rpm = 1000.0", "launch_rpm = 500.0");
+    assert!(
+        e.contains("powertrain.launch_rpm") && e.contains("idle_rpm"),
+        "{e}"
+    );
+    assert!(e.contains("ems.toml"), "{e}");
+}
