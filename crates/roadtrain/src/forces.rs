@@ -263,6 +263,18 @@ pub fn rotate_out<T: Scalar>(heading: V2<T>, f: V2<T>) -> V2<T> {
     [c * f[0] - s * f[1], s * f[0] + c * f[1]]
 }
 
+impl<T: Scalar> WheelForces<T> {
+    /// Peak longitudinal force of wheel `w` at load `fz` \[N\] on a road of friction scale
+    /// `friction_scale`: μ_x,peak(F_z)·F_z (a lumped tyre's share of its whole tyre's).
+    pub fn peak_longitudinal(&self, w: usize, fz: f64, friction_scale: f64) -> f64 {
+        let share = self.share[w];
+        if fz <= 0.0 {
+            return 0.0;
+        }
+        self.tyre[w].peak_friction(fz / share).0 * friction_scale * fz
+    }
+}
+
 impl WheelForces<f64> {
     /// Friction use of wheel `w` in the last evaluation, on the friction ellipse:
     /// √((F_x/μ_x F_z)² + (F_y/μ_y F_z)²), μ the tyre's peaks at that load on this road

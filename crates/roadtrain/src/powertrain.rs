@@ -2,14 +2,18 @@
 //! (`docs/model.md`, "Powertrain"), for a vehicle file with a `powertrain` table.
 //!
 //! **Engine**: full-load torque T_max(n) tabulated against speed (linear between points, the
-//! first value below the first point, zero above the last: the governor's cut-off), inertia
+//! first value below the first point, falling linearly to zero over 5 % above the last: the
+//! governor's cut-off), inertia
 //! I_e (engine, flywheel, clutch and gearbox input), drag torque T_d at closed throttle (the
 //! engine brake). The speed controller's force demand F becomes an engine torque
 //! T_e = F·r/(η G) within −T_d … T_max(n), G = i_gear·i_final, η = η_gear·η_final.
 //!
-//! **Traction control** (on unless the file sets `traction_control_slip = 0`): a positive
-//! demand is cut linearly to zero as the driven wheels' slip (Ω̄r − v)/max(v, 1 m/s) rises
-//! from the threshold (default 0.15) by 0.1, as an ASR system does.
+//! **Traction control** (on unless the file sets `traction_control = false`): the drive
+//! torque asked of the engine is limited to what the driven tyres can pass, a share (default
+//! 0.95) of their peak longitudinal force μ_x,peak(F_z)·F_z at their present loads, through
+//! the open differentials (the least-loaded driven hub sets it). It is the effect of an ASR
+//! system holding the tyres near their peak, as a torque limit: a feedback on wheel slip
+//! against a hub's own inertia would be a stiff loop.
 //!
 //! **Phases** ([`Phase`]), switched between integrator steps at located events:
 //! - *launch*: the clutch slips; its torque T_c rises linearly with time from 0 to its capacity
@@ -29,6 +33,11 @@ use crate::vehicle::spec::PowertrainSpec;
 
 /// rad/s per rpm.
 pub const RPM: f64 = std::f64::consts::PI / 30.0;
+
+/// Speed range above the torque curve's last point over which the governor takes the torque
+/// to zero, as a share of that speed \[-\] (a step to zero would make the engine chatter on
+/// its cut-off).
+pub const GOVERNOR_DROOP: f64 = 0.05;
 
 /// Gain of the launch and shift governors \[1/s\]: the engine speed error decays at this rate
 /// while the torque curve allows.
@@ -67,9 +76,9 @@ pub struct Powertrain {
     pub shift_time: f64,
     /// Gear to start from rest in (0-based).
     pub start_gear: usize,
-    /// Traction control: the driven wheels' slip above which the drive torque is cut
-    /// (0: none).
-    pub traction_slip: f64,
+    /// Traction control: the share of the driven tyres' peak force the drive may ask for
+    /// (`None`: no traction control).
+    pub traction_share: Option<f64>,
 }
 
 /// What the clutch and gearbox are doing.
@@ -135,7 +144,10 @@ impl Powertrain {
             downshift: s.downshift_rpm * RPM,
             shift_time: s.shift_time_s,
             start_gear: s.start_gear.unwrap_or(1) - 1,
-            traction_slip: s.traction_control_slip.unwrap_or(DEFAULT_TRACTION_SLIP),
+            traction_share: match s.traction_control {
+                Some(false) => None,
+                _ => Some(s.traction_control_share.unwrap_or(DEFAULT_TRACTION_SHARE)),
+            },
         }
     }
 
@@ -146,11 +158,9 @@ impl Powertrain {
         if k == 0 {
             c[0].1
         } else if k == c.len() {
-            if n > c[k - 1].0 {
-                0.0
-            } else {
-                c[k - 1].1
-            }
+            // The governor's droop: linear to zero over GOVERNOR_DROOP of the last speed.
+            let (n1, t1) = c[k - 1];
+            (t1 * (1.0 - (n - n1) / (GOVERNOR_DROOP * n1))).max(0.0)
         } else {
             let ((n0, t0), (n1, t1)) = (c[k - 1], c[k]);
             t0 + (t1 - t0) * (n - n0) / (n1 - n0)
@@ -249,13 +259,15 @@ impl Powertrain {
 
     /// Values of the events that end `mode` at time `t`: each crosses zero from above where its
     /// switch happens (module documentation).
-    pub fn events(&self, mode: Mode, t: f64, n: f64, hub: f64) -> [f64; 3] {
+    /// With `held`, the gearbox stays in the start gear (no upshift: a driver holding first
+    /// gear on a climb).
+    pub fn events(&self, mode: Mode, t: f64, n: f64, hub: f64, held: bool) -> [f64; 3] {
         let off = f64::INFINITY;
         match mode.phase {
             Phase::Launch { .. } => [n - self.ratio(mode.gear) * hub, off, off],
             Phase::Shift { until } => [until - t, off, off],
             Phase::Locked => {
-                let up = if mode.gear + 1 < self.ratios.len() {
+                let up = if mode.gear + 1 < self.ratios.len() && !held {
                     self.upshift - n
                 } else {
                     off
@@ -270,13 +282,34 @@ impl Powertrain {
         }
     }
 
-    /// The mode after event `which` of [`Powertrain::events`] at time `t`.
-    pub fn switch(&self, mode: Mode, which: usize, t: f64) -> Mode {
+    /// The mode after event `which` of [`Powertrain::events`] at time `t`, driven hubs at
+    /// `hub` \[rad/s\]. At the end of a shift the clutch closes in the gear the speed now asks
+    /// for (the one shifted to, unless the speed has left its range meanwhile: then the lowest
+    /// gear not above the upshift speed), or slips in the start gear below idle.
+    pub fn switch(&self, mode: Mode, which: usize, t: f64, hub: f64) -> Mode {
         match (mode.phase, which) {
-            (Phase::Launch { .. }, _) | (Phase::Shift { .. }, _) => Mode {
+            (Phase::Launch { .. }, _) => Mode {
                 gear: mode.gear,
                 phase: Phase::Locked,
             },
+            (Phase::Shift { .. }, _) => {
+                let n = self.ratio(mode.gear) * hub;
+                let gear = if n < self.downshift || n > self.upshift {
+                    (self.start_gear..self.ratios.len())
+                        .find(|&g| self.ratio(g) * hub <= self.upshift)
+                        .unwrap_or(self.ratios.len() - 1)
+                } else {
+                    mode.gear
+                };
+                let phase = if gear == self.start_gear && self.ratio(gear) * hub < self.idle {
+                    Phase::Launch {
+                        since: f64::NEG_INFINITY,
+                    }
+                } else {
+                    Phase::Locked
+                };
+                Mode { gear, phase }
+            }
             (Phase::Locked, 0) => Mode {
                 gear: mode.gear + 1,
                 phase: Phase::Shift {
@@ -299,29 +332,10 @@ impl Powertrain {
     }
 }
 
-/// Slip of the driven wheels at which traction control starts to cut the drive torque when
-/// the file does not say \[-\] (about the peak of a truck tyre's longitudinal force).
-pub const DEFAULT_TRACTION_SLIP: f64 = 0.15;
-
-/// Slip beyond the traction-control threshold over which the drive torque falls to zero \[-\].
-pub const TRACTION_BAND: f64 = 0.1;
-
-/// Speed below which traction control refers the slip to this speed instead of the vehicle's
-/// \[m/s\] (a launch from rest).
-pub const TRACTION_LOW_SPEED: f64 = 1.0;
-
-impl Powertrain {
-    /// Traction control's factor on a positive drive demand for the driven hubs' mean
-    /// circumferential speed `rolling` \[m/s\] at vehicle speed `v` \[m/s\]: 1 up to the
-    /// threshold slip (Ω̄r − v)/max(v, 1 m/s), falling linearly to 0 over [`TRACTION_BAND`].
-    pub fn traction_factor(&self, rolling: f64, v: f64) -> f64 {
-        if self.traction_slip <= 0.0 {
-            return 1.0;
-        }
-        let slip = (rolling - v) / v.abs().max(TRACTION_LOW_SPEED);
-        (1.0 - (slip - self.traction_slip) / TRACTION_BAND).clamp(0.0, 1.0)
-    }
-}
+/// Share of the driven tyres' peak force that traction control lets the engine ask for when
+/// the file does not say \[-\]: just below the peak, so the tyres stay on the rising side of
+/// their force–slip curve.
+pub const DEFAULT_TRACTION_SHARE: f64 = 0.95;
 
 /// Gear efficiency when the file gives none \[-\].
 pub const DEFAULT_GEAR_EFFICIENCY: f64 = 0.98;

@@ -93,6 +93,9 @@ pub struct Inputs {
     pub initial_speed: f64,
     /// Grade and cross-slope of the road (`road.rs`); level by default.
     pub road: Road,
+    /// The speed controller's integral at t = 0 \[m\] (0 by default; a run that starts in a
+    /// steady state sets F_steady/(m k_i)).
+    pub speed_integral: f64,
 }
 
 impl Inputs {
@@ -106,6 +109,7 @@ impl Inputs {
             brakes: Vec::new(),
             initial_speed,
             road: Road::flat(),
+            speed_integral: 0.0,
         }
     }
 }
@@ -137,6 +141,8 @@ pub struct Settings {
     /// default: the standard yaw-plane tests hold an idealised speed; the longitudinal tests
     /// turn it on.
     pub powertrain: bool,
+    /// With the powertrain, stay in the start gear (no upshift: a climb in first gear).
+    pub hold_start_gear: bool,
 }
 
 /// Recorded values a run keeps in memory before it ends as [`StopReason::Budget`] (400 MB of
@@ -160,6 +166,7 @@ impl Settings {
             stop_on_wheel_lift: false,
             step_budget: 500_000,
             powertrain: false,
+            hold_start_gear: false,
         }
     }
 }
@@ -400,6 +407,8 @@ pub struct Model<T = f64> {
     pub(crate) mode: Mode,
     /// The powertrain's torques in the last evaluation.
     flow: Flow,
+    /// The gearbox stays in its start gear ([`Settings::hold_start_gear`]).
+    gear_held: bool,
     /// Engine torque with the clutch locked, with its derivatives \[N·m\].
     engine_torque: T,
     /// Torque the powertrain delivers to all driven hubs together in the last evaluation
@@ -407,6 +416,8 @@ pub struct Model<T = f64> {
     driveline_torque: T,
     /// Mean rolling radius of the driven hubs \[m\].
     drive_radius: f64,
+    /// The speed controller's integral at t = 0 \[m\].
+    initial_integral: f64,
     // Results of the last evaluation.
     pose: Pose<T>,
     motion: Motion<T>,
@@ -545,9 +556,11 @@ impl<T: Scalar> Model<T> {
             powertrain,
             mode,
             flow: Flow::default(),
+            gear_held: settings.hold_start_gear,
             engine_torque: zero,
             driveline_torque: zero,
             drive_radius,
+            initial_integral: inputs.speed_integral,
             pose: Pose::default(),
             motion: Motion::default(),
             loads: [UnitLoad::default(); MAX_UNITS],
@@ -606,6 +619,7 @@ impl<T: Scalar> Model<T> {
         if let Some(p) = &self.powertrain {
             y[l.engine] = p.initial(speed / self.drive_radius).1;
         }
+        y[l.integral] = self.initial_integral;
         y
     }
 
@@ -813,6 +827,32 @@ impl<T: Scalar> Model<T> {
         }
     }
 
+    /// The most torque the driven hubs together can pass to the road \[N·m\]: through open
+    /// differentials every driven hub gets the same torque, so the least-loaded one sets it,
+    /// r·Σ μ_x,peak(F_z)·F_z over its tyres, at the loads of the load states (static loads
+    /// times the road's normal share without them).
+    fn traction_limit(&self, y: &[T]) -> f64 {
+        let l = self.layout;
+        let lagged = matches!(self.load_solve, LoadSolve::Lagged { .. });
+        let mut least = f64::INFINITY;
+        for hub in self.driveline.hubs.iter().filter(|h| h.driven) {
+            let mut peak = 0.0;
+            for &w in &hub.wheels[..hub.n_wheels] {
+                let k = self.transfer.wheel_axle(w);
+                let stat = self.transfer.static_load(k);
+                let scale = if lagged {
+                    y[l.load + k].re() / stat
+                } else {
+                    self.normal[hub.unit]
+                };
+                let fz = self.combination.wheels[w].static_load * scale;
+                peak += self.wheels.peak_longitudinal(w, fz, self.friction[w]);
+            }
+            least = least.min(peak * hub.radius);
+        }
+        least * self.driveline.n_driven as f64
+    }
+
     /// Mean spin speed of the driven hubs \[rad/s\] (the differentials' carrier).
     fn driven_hub_speed(&self, y: &[T]) -> f64 {
         let l = self.layout;
@@ -1008,7 +1048,7 @@ impl<T: Scalar> Model<T> {
 
         // Torques on the hubs: the speed controller's traction or service braking, then the
         // brake applications.
-        let (force, integral_rate) = if t_in >= self.release_time {
+        let (force, mut integral_rate) = if t_in >= self.release_time {
             (T::of(0.0), T::of(0.0))
         } else {
             let profiled = self
@@ -1033,11 +1073,24 @@ impl<T: Scalar> Model<T> {
                 let (ratio, efficiency) = (p.ratio(gear), p.efficiency(gear));
                 let hub = self.driven_hub_speed(y);
                 let mut demand = force * (self.drive_radius / (efficiency * ratio));
-                if demand > 0.0 {
-                    demand *= p.traction_factor(hub * self.drive_radius, s[0].re());
+                if let Some(share) = p.traction_share {
+                    let limit = share * self.traction_limit(y) / (efficiency * ratio);
+                    demand = demand.min(T::of(limit));
                 }
                 self.flow = p.flow(self.mode, t_in, y[l.engine].re(), hub, demand.re());
                 self.engine_torque = p.locked_torque(y[l.engine].re(), demand);
+                // Anti-windup on the actuator: the integral holds while the engine cannot give
+                // more (full load, traction limit, a slipping clutch or a shift).
+                let asked = (force * (self.drive_radius / (efficiency * ratio))).re();
+                let short = demand.re() < asked
+                    || match self.mode.phase {
+                        Phase::Locked => demand.re() >= p.full_load(y[l.engine].re()),
+                        Phase::Launch { .. } => self.flow.clutch.unwrap_or(0.0) < demand.re(),
+                        Phase::Shift { .. } => true,
+                    };
+                if short && integral_rate > 0.0 {
+                    integral_rate = T::of(0.0);
+                }
                 Some(
                     self.flow
                         .clutch
@@ -1890,7 +1943,13 @@ impl Core {
         if let Some(p) = &model.powertrain {
             let (mode, engine) = (model.mode, model.layout.engine);
             let value = |y: &[f64], t: f64, which: usize| {
-                p.events(mode, t, y[engine], model.driven_hub_speed(y))[which]
+                p.events(
+                    mode,
+                    t,
+                    y[engine],
+                    model.driven_hub_speed(y),
+                    model.gear_held,
+                )[which]
             };
             for which in 0..3 {
                 let g1 = value(stepper.y(), t1, which);
@@ -1944,13 +2003,16 @@ impl Core {
             let mut y = std::mem::take(&mut self.buf);
             self.stepper.dense(te, &mut y);
             let before = self.model.mode;
-            let after = p.switch(before, which, te);
             let hub = self.model.driven_hub_speed(&y);
+            let after = p.switch(before, which, te, hub);
             if matches!(after.phase, Phase::Locked) {
                 y[self.model.layout.engine] = p.ratio(after.gear) * hub;
             }
             let what = match (before.phase, after.phase) {
                 (Phase::Launch { .. }, _) => format!("clutch locked in gear {}", after.gear + 1),
+                (Phase::Shift { .. }, Phase::Launch { .. }) => {
+                    format!("gear {} engaged, clutch slipping", after.gear + 1)
+                }
                 (Phase::Shift { .. }, _) => format!("gear {} engaged", after.gear + 1),
                 (_, Phase::Shift { .. }) => format!(
                     "shift {} from gear {} to {} at {:.0} rpm",

@@ -187,6 +187,7 @@ fn a_high_cog_lifts_a_wheel_at_the_predicted_lateral_acceleration() {
         }),
         initial_speed: 8.0,
         road: Default::default(),
+        speed_integral: 0.0,
     };
     let mut s = Settings::new(150.0);
     s.stop_on_wheel_lift = true;
@@ -363,6 +364,7 @@ fn traction_on_a_low_friction_drive_axle_is_capped_by_friction() {
         speed: SpeedController::new(SpeedControl::Hold { target: 30.0 }),
         initial_speed: 5.0,
         road: Default::default(),
+        speed_integral: 0.0,
     };
     let t = simulate(&c, &inputs, &Settings::new(8.0));
     assert_eq!(t.stop, StopReason::EndTime);

@@ -9,6 +9,7 @@ pub mod clearance;
 mod damping;
 mod gradients;
 pub mod levels;
+pub mod longitudinal;
 pub mod marks;
 mod offtracking;
 mod rearward;

@@ -576,13 +576,19 @@ fn validate_powertrain(spec: &VehicleSpec, p: &PowertrainSpec, ctx: &mut Checker
             );
         }
     }
-    if let Some(k) = p.traction_control_slip {
+    if let Some(k) = p.traction_control_share {
         ctx.plausible(
-            &at("traction_control_slip"),
+            &at("traction_control_share"),
             k,
-            "the traction-control slip",
-            plausible((0.0, 1.0), (0.05, 0.3), "-"),
+            "the traction-control share",
+            plausible((0.1, 1.0), (0.8, 1.0), "-"),
         );
+        if p.traction_control == Some(false) {
+            ctx.fail(
+                &at("traction_control_share"),
+                ": has no effect with traction_control = false".into(),
+            );
+        }
     }
     if let Some(g) = p.start_gear {
         if g == 0 || g > ratios.len() {

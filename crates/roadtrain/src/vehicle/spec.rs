@@ -62,8 +62,8 @@ impl LongitudinalForces {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PowertrainSpec {
-    /// Engine full-load curve: `[speed rpm, torque N·m]` pairs, speeds increasing; zero torque
-    /// above the last speed (the governor's cut-off).
+    /// Engine full-load curve: `[speed rpm, torque N·m]` pairs, speeds increasing; above the
+    /// last speed the torque falls linearly to zero over 5 % of it (the governor's cut-off).
     pub torque_curve_rpm_n_m: Vec<[f64; 2]>,
     /// Idle speed \[rpm\].
     pub idle_rpm: f64,
@@ -96,10 +96,13 @@ pub struct PowertrainSpec {
     /// Gear to start from rest in, 1 = first (default 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_gear: Option<usize>,
-    /// Traction control: driven-wheel slip above which the drive torque is cut \[-\]
-    /// (default 0.15; 0 turns it off).
+    /// Traction control (default true): the drive asks no more than a share of the driven
+    /// tyres' peak force.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub traction_control_slip: Option<f64>,
+    pub traction_control: Option<bool>,
+    /// That share \[-\] (default 0.95).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub traction_control_share: Option<f64>,
 }
 
 /// The normal-load model of a vehicle file (`docs/model.md`, "Normal loads").

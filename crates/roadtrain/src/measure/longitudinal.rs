@@ -1,0 +1,434 @@
+//! The PBS longitudinal standards by simulation through the vehicle's powertrain
+//! (`docs/measures.md`, "Longitudinal performance"): startability, gradeability A and B and
+//! acceleration capability. Each is a search over runs of the whole model — tyres, load
+//! transfer on the grade, clutch, gears, traction control — not a formula.
+//!
+//! - **Startability**: the steepest grade on which the combination, standing, starts at full
+//!   throttle in its start gear (held there) and climbs [`START_DISTANCE`] within
+//!   [`START_TIME`].
+//! - **Gradeability A**: the steepest grade on which it keeps moving: rolling at the launch
+//!   speed in its start gear (held there) with the clutch closed, at full throttle, it is still
+//!   moving forward after [`KEEP_MOVING_TIME`] (the clutch may slip to hold the engine up, as an
+//!   automated gearbox does).
+//! - **Gradeability B**: the highest speed it holds on a 1 % grade: held at the speed in the
+//!   gear the gearbox picks there, the speed controller's integral started at the steady
+//!   demand (so the start has no dip to recover), after [`HOLD_TIME`] it is within
+//!   [`HOLD_TOLERANCE`] of the speed with torque to spare (at least [`HOLD_MARGIN`] of the
+//!   engine's full load). A speed that cannot be held keeps the engine at full load while it
+//!   falls away; near the threshold it falls with a time constant of minutes, so the torque,
+//!   not the speed alone, decides.
+//! - **Acceleration capability**: the time to cover 100 m from rest on the level at full
+//!   throttle.
+//!
+//! Grades are bisected to [`GRADE_RESOLUTION`] and speeds to [`SPEED_RESOLUTION`]; the value
+//! reported is the last one that passed (a lower bound within the resolution). A run that
+//! diverges or stops on an event gives no value: the search reports it.
+
+use crate::driver::{SpeedControl, SpeedController, SteerInput};
+use crate::powertrain::RPM;
+use crate::road::Road;
+use crate::sim::{simulate, Inputs, Method, Settings};
+use crate::simulator::Simulator;
+use crate::trajectory::{StopReason, Trajectory};
+use crate::vehicle::Combination;
+
+/// Startability: time allowed to climb [`START_DISTANCE`] \[s\].
+pub const START_TIME: f64 = 30.0;
+/// Startability: distance to climb \[m\] (about the combination's length: a start, not a creep).
+pub const START_DISTANCE: f64 = 10.0;
+/// Gradeability A: time after which the combination must still be moving \[s\].
+pub const KEEP_MOVING_TIME: f64 = 30.0;
+/// Gradeability B: time held \[s\].
+pub const HOLD_TIME: f64 = 30.0;
+/// Gradeability B: how far below the held speed it may be at the end \[m/s\] (0.1 km/h).
+pub const HOLD_TOLERANCE: f64 = 0.1 / 3.6;
+/// Gradeability B: the engine holds the speed with this share of its full-load torque to
+/// spare \[-\] (a saturated engine is losing speed, however slowly).
+pub const HOLD_MARGIN: f64 = 0.001;
+/// Gradeability B's grade \[-\].
+pub const GRADEABILITY_B_GRADE: f64 = 0.01;
+/// Acceleration capability: distance \[m\].
+pub const ACCELERATION_DISTANCE: f64 = 100.0;
+/// Resolution of the grade searches \[-\] (0.25 %; PBS reports whole percent).
+pub const GRADE_RESOLUTION: f64 = 0.0025;
+/// Resolution of the speed search \[m/s\] (0.5 km/h).
+pub const SPEED_RESOLUTION: f64 = 0.5 / 3.6;
+/// The steepest grade searched \[-\] (50 %).
+pub const MAX_GRADE: f64 = 0.5;
+/// The speed range searched for gradeability B \[m/s\] (5 … 130 km/h).
+pub const SPEED_RANGE: (f64, f64) = (5.0 / 3.6, 130.0 / 3.6);
+
+/// Why a longitudinal measure has no value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LongitudinalError {
+    /// The vehicle file has no `powertrain` table.
+    #[error("`{0}` has no powertrain in its vehicle file")]
+    NoPowertrain(String),
+    /// A run of the search did not complete.
+    #[error("the run at {at} did not complete: {reason} at t = {time:.3} s")]
+    DidNotComplete {
+        /// The grade or speed of the run, in words.
+        at: String,
+        /// How it ended.
+        reason: String,
+        /// When \[s\].
+        time: f64,
+    },
+}
+
+/// A search's result.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Found {
+    /// The largest value that passed (grade \[-\], speed \[m/s\]); 0 when none did.
+    pub value: f64,
+    /// The search reached the top of its range: the value is a lower bound only.
+    pub at_least: bool,
+    /// Runs it took.
+    pub runs: usize,
+}
+
+/// The four measures and the road friction scale they were found on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Longitudinal {
+    /// Startability \[-\] (grade).
+    pub startability: Found,
+    /// Gradeability A \[-\] (grade).
+    pub gradeability_a: Found,
+    /// Gradeability B \[m/s\].
+    pub gradeability_b: Found,
+    /// Time to cover 100 m from rest \[s\].
+    pub acceleration: f64,
+    /// Road friction scale \[-\].
+    pub mu: f64,
+}
+
+/// A straight run through the powertrain from `v0` \[m/s\] on `grade`, at full throttle up to
+/// `target` \[m/s\] (the controller may ask any force; the engine's curve and traction
+/// control limit it), for `duration` s on a road of friction scale `mu`.
+pub fn run(
+    c: &Combination,
+    grade: f64,
+    v0: f64,
+    target: f64,
+    mu: f64,
+    duration: f64,
+) -> Trajectory {
+    let (inputs, s) = setup(c, grade, v0, target, mu, duration, false);
+    simulate(c, &inputs, &s)
+}
+
+/// The inputs and settings of [`run`].
+fn setup(
+    c: &Combination,
+    grade: f64,
+    v0: f64,
+    target: f64,
+    mu: f64,
+    duration: f64,
+    held: bool,
+) -> (Inputs, Settings) {
+    let mut inputs = Inputs::new(
+        SteerInput::Constant { angle: 0.0 },
+        SpeedControl::Hold { target },
+        v0,
+    );
+    inputs.speed = SpeedController {
+        max_force: Some(1.0e8),
+        ..SpeedController::new(SpeedControl::Hold { target })
+    };
+    if let Some(law) = c.speed_law {
+        // The vehicle's own gains, still at full throttle.
+        inputs.speed.kp = law.kp;
+        inputs.speed.ki = law.ki;
+    }
+    inputs.road = Road::uniform(grade, 0.0);
+    let mut s = Settings::new(duration);
+    s.powertrain = true;
+    s.hold_start_gear = held;
+    s.stop_speed = f64::NEG_INFINITY;
+    s.friction_scale = mu;
+    s.output_interval = 0.05;
+    s.method = METHOD;
+    (inputs, s)
+}
+
+/// Steps the run of [`run`] in [`CHECK_INTERVAL`]s, asking `verdict(t, x, v, load)` (time
+/// \[s\], the towing unit's station up the road \[m\], its forward speed \[m/s\], and the engine
+/// torque over its full-load torque \[-\]) after each: the first answer ends the run; at
+/// `duration` it must answer.
+fn decide(
+    c: &Combination,
+    (grade, v0, target, mu, duration): (f64, f64, f64, f64, f64),
+    held: bool,
+    integral: f64,
+    at: String,
+    mut verdict: impl FnMut(f64, f64, f64, f64) -> Option<bool>,
+) -> Result<bool, LongitudinalError> {
+    let (mut inputs, s) = setup(c, grade, v0, target, mu, duration, held);
+    inputs.speed_integral = integral;
+    let failed = |reason: String, time: f64| LongitudinalError::DidNotComplete {
+        at: at.clone(),
+        reason,
+        time,
+    };
+    let mut sim = Simulator::with_inputs(c, &inputs, &s).map_err(|e| failed(e.to_string(), 0.0))?;
+    let mut t = 0.0;
+    loop {
+        t = (t + CHECK_INTERVAL).min(duration);
+        let step = sim.advance_to(t).map_err(|e| failed(e.to_string(), t))?;
+        if let Some(stop) = step.stop {
+            return Err(failed(stop.to_string(), step.time));
+        }
+        let x = sim.output("unit0_x_m").unwrap_or(f64::NAN);
+        let v = sim.output("unit0_vx_m_s").unwrap_or(f64::NAN);
+        let n = sim.output("engine_speed_rpm").unwrap_or(f64::NAN) * RPM;
+        let torque = sim.output("engine_torque_n_m").unwrap_or(f64::NAN);
+        let load = torque / powertrain(c)?.full_load(n);
+        match verdict(t, x, v, load) {
+            Some(pass) => return Ok(pass),
+            None if t >= duration => {
+                return Err(failed("no verdict at the end time".into(), t));
+            }
+            None => {}
+        }
+    }
+}
+
+/// The integrator of these runs: DP5 at the default tolerances (traction control is a torque
+/// limit, not a stiff slip loop, so the explicit method runs at its usual steps; the
+/// 100 m acceleration time is the same to the sample at rtol 1e-8).
+pub const METHOD: Method = Method::DormandPrince {
+    rtol: 1e-6,
+    atol: 1e-8,
+    h_max: 0.05,
+};
+
+/// How often [`decide`] looks at a run \[s\].
+pub const CHECK_INTERVAL: f64 = 0.5;
+
+fn completed(t: &Trajectory, at: String) -> Result<&Trajectory, LongitudinalError> {
+    match t.stop {
+        StopReason::EndTime => Ok(t),
+        ref other => Err(LongitudinalError::DidNotComplete {
+            at,
+            reason: other.to_string(),
+            time: t.stop_time,
+        }),
+    }
+}
+
+/// The largest x in `lo … hi` with `passes(x)` (assumed monotone: passes below a threshold),
+/// to `resolution`.
+fn largest(
+    lo: f64,
+    hi: f64,
+    resolution: f64,
+    mut passes: impl FnMut(f64) -> Result<bool, LongitudinalError>,
+) -> Result<Found, LongitudinalError> {
+    let mut runs = 0;
+    let mut check = |x: f64| {
+        runs += 1;
+        passes(x)
+    };
+    if check(hi)? {
+        return Ok(Found {
+            value: hi,
+            at_least: true,
+            runs,
+        });
+    }
+    if !check(lo)? {
+        return Ok(Found {
+            value: 0.0,
+            at_least: false,
+            runs,
+        });
+    }
+    let (mut good, mut bad) = (lo, hi);
+    while bad - good > resolution {
+        let mid = 0.5 * (good + bad);
+        if check(mid)? {
+            good = mid;
+        } else {
+            bad = mid;
+        }
+    }
+    Ok(Found {
+        value: good,
+        at_least: false,
+        runs,
+    })
+}
+
+fn powertrain(c: &Combination) -> Result<&crate::powertrain::Powertrain, LongitudinalError> {
+    c.powertrain
+        .as_ref()
+        .ok_or_else(|| LongitudinalError::NoPowertrain(c.name.clone()))
+}
+
+/// Mean rolling radius of the driven axles \[m\].
+fn drive_radius(c: &Combination) -> f64 {
+    let radii: Vec<f64> = c
+        .units
+        .iter()
+        .flat_map(|u| &u.axles)
+        .filter(|a| a.driven)
+        .map(|a| a.wheel.rolling_radius)
+        .collect();
+    radii.iter().sum::<f64>() / radii.len().max(1) as f64
+}
+
+/// Whether the combination, standing on `grade`, climbs [`START_DISTANCE`] in [`START_TIME`].
+///
+/// It ends as soon as it has climbed the distance, or when it has not moved 0.1 m after 10 s
+/// (the clutch long engaged, the drive wheels spinning or the clutch slipping in place).
+pub fn starts(c: &Combination, grade: f64, mu: f64) -> Result<bool, LongitudinalError> {
+    decide(
+        c,
+        (grade, 0.0, 15.0 / 3.6, mu, START_TIME),
+        true,
+        0.0,
+        format!("{:.1} % (startability)", 100.0 * grade),
+        |t, x, _, _| {
+            if x >= START_DISTANCE {
+                Some(true)
+            } else if (t >= 10.0 && x < 0.1) || t >= START_TIME {
+                Some(false)
+            } else {
+                None
+            }
+        },
+    )
+}
+
+/// Whether, rolling at the launch speed in its start gear on `grade` at full throttle, it is
+/// still moving forward after [`KEEP_MOVING_TIME`].
+///
+/// Moving means forward speed above 0.05 m/s and 0.25 m gained over the last 5 s; a run that
+/// has stopped (or rolls back) ends there as failed.
+pub fn keeps_moving(c: &Combination, grade: f64, mu: f64) -> Result<bool, LongitudinalError> {
+    let p = powertrain(c)?;
+    let v0 = p.launch / p.ratio(p.start_gear) * drive_radius(c);
+    let mut history: Vec<(f64, f64)> = Vec::new();
+    decide(
+        c,
+        (grade, v0, 2.0 * v0, mu, KEEP_MOVING_TIME),
+        true,
+        0.0,
+        format!("{:.1} % (gradeability A)", 100.0 * grade),
+        |t, x, v, _| {
+            history.push((t, x));
+            let before = history
+                .iter()
+                .rev()
+                .find(|(tt, _)| *tt <= t - 5.0)
+                .map(|&(_, x)| x);
+            let moving = v > 0.05 && before.is_none_or(|b| x - b > 0.25);
+            if !moving {
+                Some(false)
+            } else if t >= KEEP_MOVING_TIME {
+                Some(true)
+            } else {
+                None
+            }
+        },
+    )
+}
+
+/// Whether it holds `speed` \[m/s\] on the 1 % grade.
+///
+/// A speed more than 2 km/h short after a third of the time ends the run as failed.
+pub fn holds(c: &Combination, speed: f64, mu: f64) -> Result<bool, LongitudinalError> {
+    decide(
+        c,
+        (GRADEABILITY_B_GRADE, speed, speed, mu, HOLD_TIME),
+        false,
+        steady_integral(c, GRADEABILITY_B_GRADE, speed),
+        format!("{:.1} km/h (gradeability B)", 3.6 * speed),
+        |t, _, v, load| {
+            if t >= HOLD_TIME / 3.0 && v < speed - 2.0 / 3.6 {
+                Some(false)
+            } else if t >= HOLD_TIME {
+                Some(v >= speed - HOLD_TOLERANCE && load <= 1.0 - HOLD_MARGIN)
+            } else {
+                None
+            }
+        },
+    )
+}
+
+/// The speed controller's integral that asks for the steady drive force at `speed` \[m/s\] on
+/// `grade` from t = 0: m g sin θ, each axle's rolling resistance on its static load times
+/// cos θ, and every unit's drag, over m k_i \[m\].
+fn steady_integral(c: &Combination, grade: f64, speed: f64) -> f64 {
+    let theta = grade.atan();
+    let m = c.total_mass();
+    let rolling: f64 = c
+        .units
+        .iter()
+        .flat_map(|u| &u.axles)
+        .map(|a| a.wheel.rolling_resistance * a.static_load)
+        .sum();
+    let drag: f64 = c
+        .units
+        .iter()
+        .filter_map(|u| u.aero)
+        .map(|a| a.coefficient * speed * speed)
+        .sum();
+    let force = m * crate::loads::GRAVITY * theta.sin() + rolling * theta.cos() + drag;
+    let ki = c.speed_law.map_or(1.0, |l| l.ki);
+    if ki > 0.0 {
+        force / (m * ki)
+    } else {
+        0.0
+    }
+}
+
+/// Time to cover [`ACCELERATION_DISTANCE`] from rest on the level \[s\] (interpolated between
+/// samples).
+pub fn acceleration_time(c: &Combination, mu: f64) -> Result<f64, LongitudinalError> {
+    powertrain(c)?;
+    let t = run(c, 0.0, 0.0, 100.0 / 3.6, mu, 120.0);
+    let t = completed(&t, "rest (acceleration)".into())?;
+    let (time, x) = (t.get("t_s"), t.get("unit0_x_m"));
+    let k = x
+        .iter()
+        .position(|&x| x >= ACCELERATION_DISTANCE)
+        .ok_or_else(|| LongitudinalError::DidNotComplete {
+            at: "rest (acceleration)".into(),
+            reason: format!("covered {:.1} m in 120 s", x[x.len() - 1]),
+            time: 120.0,
+        })?;
+    let f = (ACCELERATION_DISTANCE - x[k - 1]) / (x[k] - x[k - 1]);
+    Ok(time[k - 1] + f * (time[k] - time[k - 1]))
+}
+
+/// Startability \[-\] on a road of friction scale `mu`.
+pub fn startability(c: &Combination, mu: f64) -> Result<Found, LongitudinalError> {
+    powertrain(c)?;
+    largest(0.0, MAX_GRADE, GRADE_RESOLUTION, |g| starts(c, g, mu))
+}
+
+/// Gradeability A \[-\].
+pub fn gradeability_a(c: &Combination, mu: f64) -> Result<Found, LongitudinalError> {
+    powertrain(c)?;
+    largest(0.0, MAX_GRADE, GRADE_RESOLUTION, |g| keeps_moving(c, g, mu))
+}
+
+/// Gradeability B \[m/s\].
+pub fn gradeability_b(c: &Combination, mu: f64) -> Result<Found, LongitudinalError> {
+    powertrain(c)?;
+    let (lo, hi) = SPEED_RANGE;
+    largest(lo, hi, SPEED_RESOLUTION, |v| holds(c, v, mu))
+}
+
+/// All four.
+pub fn longitudinal(c: &Combination, mu: f64) -> Result<Longitudinal, LongitudinalError> {
+    Ok(Longitudinal {
+        startability: startability(c, mu)?,
+        gradeability_a: gradeability_a(c, mu)?,
+        gradeability_b: gradeability_b(c, mu)?,
+        acceleration: acceleration_time(c, mu)?,
+        mu,
+    })
+}
