@@ -49,6 +49,20 @@ enum Command {
         #[arg(long, value_name = "SUMMARY_JSON", conflicts_with = "vehicle")]
         replay: Option<PathBuf>,
     },
+    /// The PBS longitudinal standards of a vehicle with a powertrain, by simulation:
+    /// startability, gradeability A and B, acceleration capability, with their PBS levels
+    /// (docs/measures.md); writes them as JSON with --out.
+    Longitudinal {
+        /// Preset name or path to a vehicle TOML file [default: the EMS preset].
+        vehicle: Option<String>,
+        /// Road friction scale on every tyre [-] (1 = the vehicle file's road; the Swedish
+        /// draft asks for startability on μ = 0.35: --mu 0.44 on the presets' dry 0.8).
+        #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
+        mu: f64,
+        /// JSON file for the results.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Linear stability of a vehicle: modes of straight running against speed (with the
     /// hinge that dominates each), the critical speed, rearward amplification against steer
     /// frequency and the steady-state gains; writes eigenvalues.csv, frequency-response.csv,
@@ -439,6 +453,9 @@ fn run(cli: Cli) -> Result<ExitCode> {
             None => bail!("no preset `{name}` (see `roadtrain presets`)"),
         },
         Command::Simulate(args) => simulate_command(*args),
+        Command::Longitudinal { vehicle, mu, out } => {
+            longitudinal_command(vehicle.as_deref(), mu, out.as_deref())
+        }
         Command::Assess {
             vehicle,
             out,
@@ -1004,6 +1021,98 @@ fn fmu_command(
         c.name,
         out.display()
     ))?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// `roadtrain longitudinal`: the four searches, a table with the PBS levels, JSON on request.
+fn longitudinal_command(vehicle: Option<&str>, mu: f64, out: Option<&Path>) -> Result<ExitCode> {
+    use roadtrain::measure::levels;
+    use roadtrain::measure::longitudinal;
+    let c = load_vehicle(vehicle)?;
+    let mu = within("--mu", mu, (1e-3, 3.0), "")?;
+    // The four searches side by side (each is sequential).
+    let ((start, a), (b, acceleration)) = rayon::join(
+        || {
+            rayon::join(
+                || longitudinal::startability(&c, mu),
+                || longitudinal::gradeability_a(&c, mu),
+            )
+        },
+        || {
+            rayon::join(
+                || longitudinal::gradeability_b(&c, mu),
+                || longitudinal::acceleration_time(&c, mu),
+            )
+        },
+    );
+    let failed = |e: longitudinal::LongitudinalError| anyhow::anyhow!("{}: {e}", c.name);
+    let l = longitudinal::Longitudinal {
+        startability: start.map_err(failed)?,
+        gradeability_a: a.map_err(failed)?,
+        gradeability_b: b.map_err(failed)?,
+        acceleration: acceleration.map_err(failed)?,
+        mu,
+    };
+    let rows = [
+        (
+            "startability",
+            "startability",
+            100.0 * l.startability.value,
+            "%",
+            l.startability.at_least,
+            levels::STARTABILITY.judge(l.startability.value),
+        ),
+        (
+            "gradeability_a",
+            "gradeability A",
+            100.0 * l.gradeability_a.value,
+            "%",
+            l.gradeability_a.at_least,
+            levels::GRADEABILITY_A.judge(l.gradeability_a.value),
+        ),
+        (
+            "gradeability_b",
+            "gradeability B (1 %)",
+            3.6 * l.gradeability_b.value,
+            "km/h",
+            l.gradeability_b.at_least,
+            levels::GRADEABILITY_B.judge(l.gradeability_b.value),
+        ),
+        (
+            "acceleration_capability",
+            "acceleration, 100 m",
+            l.acceleration,
+            "s",
+            false,
+            levels::ACCELERATION_CAPABILITY.judge(l.acceleration),
+        ),
+    ];
+    let mut text = format!("{} on a road of friction scale {}:\n", c.name, short(mu));
+    let mut json = serde_json::Map::new();
+    for (id, name, value, unit, at_least, verdict) in &rows {
+        let level = verdict
+            .level
+            .map_or("no PBS level".to_string(), |k| format!("PBS level {k}"));
+        let bound = if *at_least { "≥ " } else { "" };
+        text.push_str(&format!(
+            "  {name:<22} {bound}{value:8.2} {unit:<5} {level}\n"
+        ));
+        json.insert(
+            id.to_string(),
+            serde_json::json!({
+                "value": value,
+                "unit": unit,
+                "at_least": at_least,
+                "pbs_level": verdict.level,
+            }),
+        );
+    }
+    json.insert("mu".into(), serde_json::json!(mu));
+    json.insert("vehicle".into(), serde_json::json!(c.name));
+    if let Some(path) = out {
+        output::write_text(path, &serde_json::to_string_pretty(&json)?)?;
+    }
+    say(&text)?;
     Ok(ExitCode::SUCCESS)
 }
 

@@ -1224,3 +1224,22 @@ fn powertrain_runs_write_engine_and_gear() {
         "{err}"
     );
 }
+
+/// `roadtrain longitudinal` refuses a vehicle without a powertrain, with a non-zero exit and no
+/// output file.
+#[test]
+fn longitudinal_needs_a_powertrain() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("l.json");
+    let o = roadtrain()
+        .args(["longitudinal", "tractor-semitrailer", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("has no powertrain"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}

@@ -145,6 +145,10 @@ pub struct Settings {
     pub hold_start_gear: bool,
 }
 
+/// Time over which the speed controller's integral unwinds what the powertrain cannot give
+/// \[s\] (back-calculation anti-windup).
+pub const ANTI_WINDUP_TIME: f64 = 0.5;
+
 /// Recorded values a run keeps in memory before it ends as [`StopReason::Budget`] (400 MB of
 /// samples); [`simulate_streaming`] keeps none.
 pub const MAX_VALUES_IN_MEMORY: usize = 50_000_000;
@@ -1079,17 +1083,21 @@ impl<T: Scalar> Model<T> {
                 }
                 self.flow = p.flow(self.mode, t_in, y[l.engine].re(), hub, demand.re());
                 self.engine_torque = p.locked_torque(y[l.engine].re(), demand);
-                // Anti-windup on the actuator: the integral holds while the engine cannot give
-                // more (full load, traction limit, a slipping clutch or a shift).
+                // Anti-windup on the actuator, by back-calculation: what the powertrain cannot
+                // give (full load, the traction limit, a clutch short of the demand, a shift)
+                // unwinds the integral over ANTI_WINDUP_TIME — continuous in the state, where
+                // freezing the integral would switch on and off at the limit.
                 let asked = (force * (self.drive_radius / (efficiency * ratio))).re();
-                let short = demand.re() < asked
-                    || match self.mode.phase {
-                        Phase::Locked => demand.re() >= p.full_load(y[l.engine].re()),
-                        Phase::Launch { .. } => self.flow.clutch.unwrap_or(0.0) < demand.re(),
-                        Phase::Shift { .. } => true,
-                    };
-                if short && integral_rate > 0.0 {
-                    integral_rate = T::of(0.0);
+                let given = match self.mode.phase {
+                    Phase::Locked => self.engine_torque.re(),
+                    Phase::Launch { .. } => self.flow.clutch.unwrap_or(0.0),
+                    Phase::Shift { .. } => 0.0,
+                };
+                let short = asked.max(0.0) - given.max(0.0);
+                if short > 0.0 && self.speed.ki > 0.0 {
+                    let force_short = short * efficiency * ratio / self.drive_radius;
+                    integral_rate -=
+                        T::of(force_short / (self.total_mass * self.speed.ki * ANTI_WINDUP_TIME));
                 }
                 Some(
                     self.flow

@@ -8,6 +8,8 @@
 pub enum Limit {
     /// PBS levels 1–4: the value must not exceed the level's threshold (lower is better).
     LevelsAtMost([f64; 4]),
+    /// PBS levels 1–4: the value must reach the level's threshold (higher is better).
+    LevelsAtLeast([f64; 4]),
     /// One threshold the value must not exceed.
     AtMost(f64),
     /// One threshold the value must reach.
@@ -43,7 +45,27 @@ impl Limit {
                 pass: Some(value <= threshold),
             };
         }
+        if let (Limit::LevelsAtLeast(t), Some(l)) = (*self, aim) {
+            let threshold = t[(l.clamp(1, 4) - 1) as usize];
+            return Verdict {
+                limit: Some(threshold),
+                level: t.iter().position(|&x| value >= x).map(|k| k as u8 + 1),
+                pass: Some(value >= threshold),
+            };
+        }
         match *self {
+            Limit::LevelsAtLeast(t) => match t.iter().position(|&l| value >= l) {
+                Some(k) => Verdict {
+                    limit: Some(t[k]),
+                    level: Some(k as u8 + 1),
+                    pass: Some(true),
+                },
+                None => Verdict {
+                    limit: Some(t[3]),
+                    level: None,
+                    pass: Some(false),
+                },
+            },
             Limit::LevelsAtMost(t) => match t.iter().position(|&l| value <= l) {
                 Some(k) => Verdict {
                     limit: Some(t[k]),
@@ -98,6 +120,16 @@ pub const YAW_DAMPING: Limit = Limit::AtLeast(0.15);
 pub const EU_INNER_RADIUS: Limit = Limit::AtLeast(5.30);
 /// EU ring: outer radius \[m\] (97/27/EC).
 pub const EU_OUTER_RADIUS: Limit = Limit::AtMost(12.50);
+/// PBS startability: the grade it starts on, per level \[-\] (15 / 12 / 10 / 5 %).
+pub const STARTABILITY: Limit = Limit::LevelsAtLeast([0.15, 0.12, 0.10, 0.05]);
+/// PBS gradeability A: the grade on which it keeps moving, per level \[-\] (20 / 15 / 12 /
+/// 10 %; level 4 as the secondary source gives it, where a remembered 8 % differs).
+pub const GRADEABILITY_A: Limit = Limit::LevelsAtLeast([0.20, 0.15, 0.12, 0.10]);
+/// PBS gradeability B: the speed held on 1 %, per level \[m/s\] (80 / 70 / 70 / 60 km/h).
+pub const GRADEABILITY_B: Limit =
+    Limit::LevelsAtLeast([80.0 / 3.6, 70.0 / 3.6, 70.0 / 3.6, 60.0 / 3.6]);
+/// PBS acceleration capability: the time to cover 100 m from rest, per level \[s\].
+pub const ACCELERATION_CAPABILITY: Limit = Limit::LevelsAtMost([20.0, 23.0, 26.0, 29.0]);
 /// EU ring: the annulus between the two circles, 12.50 − 5.30 m \[m\].
 pub const EU_ANNULUS: Limit = Limit::AtMost(7.20);
 /// EU ring: swing-out beyond the entry tangent \[m\] (StVZO §32d; the same in EU 1230/2012 ).

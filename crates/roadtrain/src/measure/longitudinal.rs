@@ -422,7 +422,7 @@ pub fn gradeability_b(c: &Combination, mu: f64) -> Result<Found, LongitudinalErr
     largest(lo, hi, SPEED_RESOLUTION, |v| holds(c, v, mu))
 }
 
-/// All four.
+/// All four, one after the other (the front ends run the four functions side by side).
 pub fn longitudinal(c: &Combination, mu: f64) -> Result<Longitudinal, LongitudinalError> {
     Ok(Longitudinal {
         startability: startability(c, mu)?,
