@@ -1208,7 +1208,7 @@ fn powertrain_runs_write_engine_and_gear() {
     let o = roadtrain()
         .args([
             "simulate",
-            "tractor-semitrailer",
+            "ghandriz-a-double",
             "--speed",
             "30",
             "--duration",
@@ -1232,7 +1232,7 @@ fn longitudinal_needs_a_powertrain() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("l.json");
     let o = roadtrain()
-        .args(["longitudinal", "tractor-semitrailer", "--out"])
+        .args(["longitudinal", "ghandriz-a-double", "--out"])
         .arg(&out)
         .output()
         .unwrap();

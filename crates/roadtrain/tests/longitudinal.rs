@@ -154,10 +154,10 @@ fn the_ems_gets_all_four() {
     assert!(l.gradeability_a.value >= l.startability.value - 0.0025);
     assert!(l.gradeability_b.value > 60.0 / 3.6);
     assert!(l.acceleration > 10.0 && l.acceleration < 40.0);
-    // A vehicle without a powertrain has no longitudinal measures.
-    let tractor = presets::load("tractor-semitrailer").unwrap().unwrap();
+    // A vehicle without a powertrain (the source model of Ghandriz et al.) has none.
+    let source = presets::load("ghandriz-a-double").unwrap().unwrap();
     assert!(matches!(
-        longitudinal::startability(&tractor, 1.0),
+        longitudinal::startability(&source, 1.0),
         Err(longitudinal::LongitudinalError::NoPowertrain(_))
     ));
 }
