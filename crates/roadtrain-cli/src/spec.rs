@@ -392,6 +392,19 @@ pub fn waypoints(path: &str) -> Result<Path> {
 
 /// A path from the CSV `text` of waypoints of the file `path` (for messages).
 pub fn waypoints_from(text: &str, path: &str) -> Result<Path> {
+    let max = roadtrain::driver::MAX_WAYPOINTS;
+    let points = pairs_from(text, path, ["x_m", "y_m"], (max, "a path", "waypoints"))?;
+    Path::from_waypoints(&points).map_err(|e| anyhow!("{path}: {e}"))
+}
+
+/// The rows of two named numeric columns of the CSV `text` of the file `path`, at most
+/// `max` rows (`what` has at most `max` `rows`); errors name the file, line and column.
+fn pairs_from(
+    text: &str,
+    path: &str,
+    names: [&str; 2],
+    (max, what, rows): (usize, &str, &str),
+) -> Result<Vec<(f64, f64)>> {
     let mut reader = csv::Reader::from_reader(text.as_bytes());
     let headers = reader
         .headers()
@@ -401,23 +414,22 @@ pub fn waypoints_from(text: &str, path: &str) -> Result<Path> {
         headers
             .iter()
             .position(|h| h.trim() == name)
-            .ok_or_else(|| anyhow!("{path}: needs columns `x_m` and `y_m`"))
+            .ok_or_else(|| anyhow!("{path}: needs columns `{}` and `{}`", names[0], names[1]))
     };
-    let (xc, yc) = (col("x_m")?, col("y_m")?);
+    let (ac, bc) = (col(names[0])?, col(names[1])?);
     let mut points = Vec::new();
     for (k, record) in reader.records().enumerate() {
         let line = k + 2;
         let record = record.with_context(|| format!("{path}:{line}: malformed row"))?;
-        let field = |c: usize, what: &str| csv_number(&record, c, path, line, what);
-        if points.len() == roadtrain::driver::MAX_WAYPOINTS {
-            bail!(
-                "{path}:{line}: a path has at most {} waypoints",
-                roadtrain::driver::MAX_WAYPOINTS
-            );
+        if points.len() == max {
+            bail!("{path}:{line}: {what} has at most {max} {rows}");
         }
-        points.push((field(xc, "x_m")?, field(yc, "y_m")?));
+        points.push((
+            csv_number(&record, ac, path, line, names[0])?,
+            csv_number(&record, bc, path, line, names[1])?,
+        ));
     }
-    Path::from_waypoints(&points).map_err(|e| anyhow!("{path}: {e}"))
+    Ok(points)
 }
 
 /// A road slope (`--grade`, `--cross-slope`): a constant in percent (`6`, `6%`, `-3%`), or a
@@ -439,29 +451,12 @@ pub fn slope(spec: &str, what: &str) -> Result<Profile> {
 
 /// A slope profile from the CSV `text` of the file `path` (for messages).
 pub fn slope_table_from(text: &str, path: &str) -> Result<Profile> {
-    let mut reader = csv::Reader::from_reader(text.as_bytes());
-    let headers = reader
-        .headers()
-        .with_context(|| format!("{path}: no header line"))?
-        .clone();
-    let col = |name: &str| {
-        headers
-            .iter()
-            .position(|h| h.trim() == name)
-            .ok_or_else(|| anyhow!("{path}: needs columns `station_m` and `slope_pct`"))
-    };
-    let (sc, pc) = (col("station_m")?, col("slope_pct")?);
-    let mut points = Vec::new();
-    for (k, record) in reader.records().enumerate() {
-        let line = k + 2;
-        let record = record.with_context(|| format!("{path}:{line}: malformed row"))?;
-        if points.len() == MAX_TABLE_ROWS {
-            bail!("{path}:{line}: a slope profile has at most {MAX_TABLE_ROWS} rows");
-        }
-        let station = csv_number(&record, sc, path, line, "station_m")?;
-        let pct = csv_number(&record, pc, path, line, "slope_pct")?;
-        points.push((station, pct / 100.0));
-    }
+    let what = (MAX_TABLE_ROWS, "a slope profile", "rows");
+    let points = pairs_from(text, path, ["station_m", "slope_pct"], what)?;
+    let points = points
+        .into_iter()
+        .map(|(s, pct)| (s, pct / 100.0))
+        .collect();
     Profile::table(points).map_err(|e| anyhow!("{path}: {e}"))
 }
 

@@ -37,47 +37,28 @@ impl Limit {
     /// measure passes when it meets that level's threshold, which is the limit reported; the
     /// best level met is reported either way. Single thresholds ignore the aim.
     pub fn judge_at(&self, value: f64, aim: Option<u8>) -> Verdict {
-        if let (Limit::LevelsAtMost(t), Some(l)) = (*self, aim) {
-            let threshold = t[(l.clamp(1, 4) - 1) as usize];
-            return Verdict {
-                limit: Some(threshold),
-                level: t.iter().position(|&x| value <= x).map(|k| k as u8 + 1),
-                pass: Some(value <= threshold),
+        let levels = match *self {
+            Limit::LevelsAtMost(t) => Some((t, true)),
+            Limit::LevelsAtLeast(t) => Some((t, false)),
+            _ => None,
+        };
+        if let Some((t, at_most)) = levels {
+            let meets = |x: f64| if at_most { value <= x } else { value >= x };
+            let level = t.iter().position(|&x| meets(x)).map(|k| k as u8 + 1);
+            // Aiming at a level: its threshold; otherwise the best level met (level 4's if none).
+            let threshold = match (aim, level) {
+                (Some(l), _) => t[(l.clamp(1, 4) - 1) as usize],
+                (None, Some(k)) => t[k as usize - 1],
+                (None, None) => t[3],
             };
-        }
-        if let (Limit::LevelsAtLeast(t), Some(l)) = (*self, aim) {
-            let threshold = t[(l.clamp(1, 4) - 1) as usize];
             return Verdict {
                 limit: Some(threshold),
-                level: t.iter().position(|&x| value >= x).map(|k| k as u8 + 1),
-                pass: Some(value >= threshold),
+                level,
+                pass: Some(meets(threshold)),
             };
         }
         match *self {
-            Limit::LevelsAtLeast(t) => match t.iter().position(|&l| value >= l) {
-                Some(k) => Verdict {
-                    limit: Some(t[k]),
-                    level: Some(k as u8 + 1),
-                    pass: Some(true),
-                },
-                None => Verdict {
-                    limit: Some(t[3]),
-                    level: None,
-                    pass: Some(false),
-                },
-            },
-            Limit::LevelsAtMost(t) => match t.iter().position(|&l| value <= l) {
-                Some(k) => Verdict {
-                    limit: Some(t[k]),
-                    level: Some(k as u8 + 1),
-                    pass: Some(true),
-                },
-                None => Verdict {
-                    limit: Some(t[3]),
-                    level: None,
-                    pass: Some(false),
-                },
-            },
+            Limit::LevelsAtMost(_) | Limit::LevelsAtLeast(_) => unreachable!("judged above"),
             Limit::AtMost(l) => Verdict {
                 limit: Some(l),
                 level: None,
@@ -164,5 +145,38 @@ pub fn source(id: &str) -> LimitSource {
         "eu_ring_inner_radius" | "eu_ring_outer_radius" | "eu_ring_annulus" => LimitSource::Primary,
         "frontal_swing_mod" | "frontal_swing_dom" | "eu_tail_swing" => LimitSource::ToBeConfirmed,
         _ => LimitSource::Secondary,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Floors and ceilings are graded alike: the best level met, its threshold; none met is a
+    /// fail against level 4's; aiming at a level judges against that level's.
+    #[test]
+    fn levels_grade_floors_and_ceilings() {
+        let v = STARTABILITY.judge(0.11);
+        assert_eq!(
+            (v.level, v.limit, v.pass),
+            (Some(3), Some(0.10), Some(true))
+        );
+        let v = STARTABILITY.judge(0.04);
+        assert_eq!((v.level, v.limit, v.pass), (None, Some(0.05), Some(false)));
+        let v = STARTABILITY.judge_at(0.11, Some(2));
+        assert_eq!(
+            (v.level, v.limit, v.pass),
+            (Some(3), Some(0.12), Some(false))
+        );
+        let v = ACCELERATION_CAPABILITY.judge(19.8);
+        assert_eq!(
+            (v.level, v.limit, v.pass),
+            (Some(1), Some(20.0), Some(true))
+        );
+        let v = HSTO.judge_at(0.7, Some(1));
+        assert_eq!(
+            (v.level, v.limit, v.pass),
+            (Some(2), Some(0.6), Some(false))
+        );
     }
 }
