@@ -397,6 +397,8 @@ pub struct Model<T = f64> {
     /// Added to the steer input's angle (the linearisation's derivative along δ) \[rad\].
     steer_offset: T,
     road: Road,
+    /// The road is level everywhere (no gravity in the plane, no normal share to apply).
+    flat: bool,
     /// Per unit: how far its centre of gravity starts behind the path follower's reference
     /// point \[m\] (its station on the road is the follower's less this).
     road_offset: [f64; MAX_UNITS],
@@ -554,6 +556,7 @@ impl<T: Scalar> Model<T> {
             driver_point: [0.0; 2],
             steer_offset: zero,
             road: inputs.road.clone(),
+            flat: inputs.road.is_flat(),
             road_offset,
             gravity: [[zero; 2]; MAX_UNITS],
             normal: [1.0; MAX_UNITS],
@@ -898,7 +901,7 @@ impl<T: Scalar> Model<T> {
             &mut self.deflection_rate,
         );
         add_drag(&self.combination, &self.pose, &self.motion, &mut self.loads);
-        let flat = self.road.is_flat();
+        let flat = self.flat;
         if !flat {
             for (i, unit) in self.combination.units.iter().enumerate() {
                 let f = [
@@ -992,7 +995,7 @@ impl<T: Scalar> Model<T> {
         let chain = self.dynamics.chain();
         chain.pose(phi, &mut self.pose);
         chain.motion(&self.pose, s, &mut self.motion);
-        if !self.road.is_flat() {
+        if !self.flat {
             self.road_gravity(y);
         }
 

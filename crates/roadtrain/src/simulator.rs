@@ -128,6 +128,8 @@ pub struct SimulatorState {
     saturated: Vec<[bool; 3]>,
     n_events: usize,
     stop: Option<(StopReason, f64)>,
+    /// The powertrain's gear and phase (a discrete state, switched between steps).
+    mode: crate::powertrain::Mode,
 }
 
 impl SimulatorState {
@@ -672,6 +674,7 @@ impl Simulator {
             saturated: self.core.saturated.clone(),
             n_events: self.events_with_stop.len(),
             stop: self.stop.clone(),
+            mode: self.core.model.mode,
         }
     }
 
@@ -685,6 +688,7 @@ impl Simulator {
         }
         self.values.clone_from(&s.values);
         self.apply();
+        self.core.model.mode = s.mode;
         self.core.stepper.set_regime(s.regime);
         self.core.stepper.init(&mut self.core.model, s.t, &s.y);
         self.core.stepper.set_step_size(s.step_size);

@@ -221,3 +221,54 @@ fn a_bad_powertrain_names_its_key_and_rule() {
     );
     assert!(e.contains("ems.toml"), "{e}");
 }
+
+/// Through the stepping simulator: a state saved in the middle of a shift, restored after the
+/// run went on through further shifts, gives the same outputs bit for bit (the gear and phase
+/// are part of the state).
+#[test]
+fn a_state_saved_during_a_shift_restores_the_gear() {
+    use roadtrain::simulator::Simulator;
+    let c = ems();
+    let target = 60.0 / 3.6;
+    let mut inputs = Inputs::new(
+        SteerInput::Constant { angle: 0.0 },
+        SpeedControl::Hold { target },
+        0.0,
+    );
+    inputs.speed = SpeedController {
+        max_force: Some(1.0e7),
+        ..SpeedController::new(SpeedControl::Hold { target })
+    };
+    let mut s = Settings::new(20.0);
+    s.powertrain = true;
+    s.stop_speed = f64::NEG_INFINITY;
+    let mut sim = Simulator::with_inputs(&c, &inputs, &s).unwrap();
+    let drive = |sim: &mut Simulator, from: f64, to: f64| -> Vec<Vec<f64>> {
+        let mut rows = Vec::new();
+        let mut t = from;
+        while t < to - 1e-9 {
+            t += 0.05;
+            sim.advance_to(t).unwrap();
+            rows.push(sim.outputs().to_vec());
+        }
+        rows
+    };
+    // Find a moment inside a shift.
+    let mut t = 0.0;
+    loop {
+        t += 0.05;
+        let a = sim.advance_to(t).unwrap();
+        if a.events.iter().any(|e| e.what.starts_with("shift up")) {
+            break;
+        }
+        assert!(t < 10.0, "no shift");
+    }
+    let saved = sim.state();
+    let first = drive(&mut sim, t, t + 8.0);
+    sim.set_state(&saved).unwrap();
+    let again = drive(&mut sim, t, t + 8.0);
+    assert_eq!(first.len(), again.len());
+    for (a, b) in first.iter().zip(&again) {
+        assert!(a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()));
+    }
+}
