@@ -167,11 +167,6 @@ impl Powertrain {
         }
     }
 
-    /// The highest engine speed of the curve \[rad/s\].
-    pub fn max_speed(&self) -> f64 {
-        self.curve[self.curve.len() - 1].0
-    }
-
     /// Overall ratio G in `gear`.
     pub fn ratio(&self, gear: usize) -> f64 {
         self.ratios[gear] * self.final_ratio
