@@ -383,6 +383,10 @@ struct SimulateArgs {
     /// shifts) instead of putting the speed controller's force on the driven hubs directly.
     #[arg(long)]
     powertrain: bool,
+    /// Anti-lock braking on the axles fitted with it (the vehicle file's `abs`, default every
+    /// braked axle) [default: the manoeuvre's `abs`, else off: braked wheels may lock].
+    #[arg(long)]
+    abs: bool,
     /// Output CSV file.
     #[arg(long)]
     out: PathBuf,
@@ -1308,6 +1312,20 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
             );
         }
         settings.powertrain = true;
+    }
+    if a.abs {
+        let fitted = combination
+            .units
+            .iter()
+            .flat_map(|u| &u.axles)
+            .any(|x| x.abs);
+        if !fitted {
+            bail!(
+                "--abs: `{}` has no axle with anti-lock braking (every axle has `abs = false` or `braked = false`)",
+                combination.name
+            );
+        }
+        settings.abs = true;
     }
     let mut inputs = inputs;
     if let Some(g) = &a.grade {

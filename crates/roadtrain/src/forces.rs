@@ -273,6 +273,34 @@ impl<T: Scalar> WheelForces<T> {
         }
         self.tyre[w].peak_friction(fz / share).0 * friction_scale * fz
     }
+
+    /// The peak of wheel `w`'s braking force in pure longitudinal slip at load `fz` \[N\] on a
+    /// road of friction scale `friction_scale`: (the smallest braking slip s = −κ within 0.5 %
+    /// of the largest force, that force \[N\]), scanned over s ∈ (0, 1] in steps of 0.002.
+    pub fn braking_peak(&self, w: usize, fz: f64, friction_scale: f64) -> (f64, f64) {
+        let share = self.share[w];
+        if fz <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let force = |s: f64| {
+            let slip = SlipState {
+                vx: 1.0,
+                slip_ratio: -s,
+                tan_slip_angle: 0.0,
+            };
+            -self.tyre[w]
+                .forces(&slip, fz / share, friction_scale)
+                .longitudinal
+                * share
+        };
+        let grid = (1..=500).map(|k| k as f64 * 0.002);
+        let top = grid.clone().map(force).fold(0.0, f64::max);
+        let slip = grid
+            .into_iter()
+            .find(|&s| force(s) >= 0.995 * top)
+            .unwrap_or(1.0);
+        (slip, top)
+    }
 }
 
 impl WheelForces<f64> {

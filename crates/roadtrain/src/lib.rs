@@ -11,6 +11,7 @@
 //! [`forces`] and [`tyre`] (tyre forces), [`loads`] (normal loads), [`drive`] (wheel spin,
 //! traction and brakes) and [`integrate`].
 
+pub mod abs;
 pub mod aero;
 pub mod chain;
 pub mod drive;

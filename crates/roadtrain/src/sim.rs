@@ -6,9 +6,10 @@
 //! deflections (u, v) of every wheel (relaxation), and the lagged load of every axle and its
 //! side transfer (`loads.rs`). The right-hand side is [`Model::rhs`]; it allocates nothing.
 
+use crate::abs::{Abs, Reading, SLIP_FLOOR};
 use crate::aero::add_drag;
 use crate::chain::{cross, lift, zero, Motion, Pose, Vec2, MAX_DOF, MAX_UNITS, V2};
-use crate::drive::{spin_acceleration, BrakeApplication, Driveline};
+use crate::drive::{spin_acceleration, BrakeApplication, Driveline, Hub};
 use crate::driver::{
     DriverOutput, PathFollower, ReferencePoint, SpeedControl, SpeedController, SteerInput,
 };
@@ -143,6 +144,27 @@ pub struct Settings {
     pub powertrain: bool,
     /// With the powertrain, stay in the start gear (no upshift: a climb in first gear).
     pub hold_start_gear: bool,
+    /// Anti-lock braking on the axles fitted with it (`abs.rs`); off: braked wheels may lock
+    /// (the worst case).
+    pub abs: bool,
+}
+
+/// A hub's ABS set points (`abs.rs`): its tyres' peak braking slip at their static loads on a
+/// road of friction scale `friction`, and the brake torque they take there \[N·m\].
+fn braking_peak<T: Scalar>(
+    wheels: &WheelForces<T>,
+    c: &Combination,
+    hub: &Hub,
+    friction: f64,
+) -> (f64, f64) {
+    let mut slip: f64 = 0.0;
+    let mut force = 0.0;
+    for &w in &hub.wheels[..hub.n_wheels] {
+        let (s, f) = wheels.braking_peak(w, c.wheels[w].static_load, friction);
+        slip = slip.max(s);
+        force += f;
+    }
+    (slip, force * hub.radius)
 }
 
 /// Time over which the speed controller's integral unwinds what the powertrain cannot give
@@ -171,6 +193,7 @@ impl Settings {
             step_budget: 500_000,
             powertrain: false,
             hold_start_gear: false,
+            abs: false,
         }
     }
 }
@@ -415,6 +438,10 @@ pub struct Model<T = f64> {
     flow: Flow,
     /// The gearbox stays in its start gear ([`Settings::hold_start_gear`]).
     gear_held: bool,
+    /// Anti-lock braking, with [`Settings::abs`] on a vehicle that has it.
+    pub(crate) abs: Option<Abs>,
+    /// Per hub: the brake torque asked for before ABS in the last evaluation \[N·m\].
+    hub_brake_demand: Vec<f64>,
     /// Engine torque with the clutch locked, with its derivatives \[N·m\].
     engine_torque: T,
     /// Torque the powertrain delivers to all driven hubs together in the last evaluation
@@ -524,11 +551,27 @@ impl<T: Scalar> Model<T> {
             },
             |p| p.initial(inputs.initial_speed / drive_radius).0,
         );
+        let wheels = WheelForces::new(combination);
+        let abs = if settings.abs {
+            let fitted: Vec<bool> = driveline
+                .hubs
+                .iter()
+                .map(|h| combination.units[h.unit].axles[h.axle].abs)
+                .collect();
+            let peaks: Vec<(f64, f64)> = driveline
+                .hubs
+                .iter()
+                .map(|h| braking_peak(&wheels, combination, h, settings.friction_scale))
+                .collect();
+            Abs::new(&driveline, &fitted, &peaks)
+        } else {
+            None
+        };
         Model {
             n,
             layout: Layout::new(n, nh, nw, na, castors.len(), powertrain.is_some()),
             dynamics,
-            wheels: WheelForces::new(combination),
+            wheels,
             steer_input: inputs.steer.clone(),
             speed: match combination.speed_law {
                 Some(law) => inputs.speed.with_law(law),
@@ -562,6 +605,8 @@ impl<T: Scalar> Model<T> {
             normal: [1.0; MAX_UNITS],
             powertrain,
             mode,
+            abs,
+            hub_brake_demand: vec![0.0; nh],
             flow: Flow::default(),
             gear_held: settings.hold_start_gear,
             engine_torque: zero,
@@ -1136,7 +1181,12 @@ impl<T: Scalar> Model<T> {
             if let Some(tq) = self.external.brake_torque[h] {
                 brake += T::of(tq);
             }
-            self.hub_brake[h] = brake.min(T::of(hub.max_brake_torque));
+            let brake = brake.min(T::of(hub.max_brake_torque));
+            self.hub_brake_demand[h] = brake.re();
+            self.hub_brake[h] = match &self.abs {
+                Some(abs) => brake.min(T::of(abs.cap(h, t))),
+                None => brake,
+            };
             let omega = y[l.spin + h].max(T::of(0.0));
             for &w in &hub.wheels[..hub.n_wheels] {
                 self.rolling_speed[w] = omega * hub.radius;
@@ -1781,6 +1831,8 @@ pub(crate) struct Core {
     stop_speed: f64,
     stop_on_wheel_lift: bool,
     step_budget: usize,
+    /// Rates of the evaluation at an ABS sample (scratch).
+    rates: Vec<f64>,
 }
 
 impl Core {
@@ -1837,6 +1889,7 @@ impl Core {
             stop_speed: settings.stop_speed,
             stop_on_wheel_lift: settings.stop_on_wheel_lift,
             step_budget: settings.step_budget,
+            rates: vec![0.0; len],
             stepper,
             model,
         }
@@ -1851,7 +1904,6 @@ impl Core {
     /// wheel lifts that start in it logged; an error ends the run (the step budget, a failed
     /// step, a state that is not finite or unbounded) with its time.
     pub fn step(&mut self, limit: f64) -> Result<Step, (StopReason, f64)> {
-        let model = &mut self.model;
         let stepper = &mut self.stepper;
         if self.n_steps >= self.step_budget {
             return Err((
@@ -1865,6 +1917,9 @@ impl Core {
                 stepper.t(),
             ));
         }
+        self.abs_sample();
+        let model = &mut self.model;
+        let stepper = &mut self.stepper;
         // A breakpoint closer than the time's resolution (a caller's point summed from steps
         // just before it) is passed without a step: the input switches there.
         while let Some(&b) = self.breaks.get(self.next_break) {
@@ -1880,7 +1935,8 @@ impl Core {
             .get(self.next_break)
             .copied()
             .unwrap_or(limit)
-            .min(limit);
+            .min(limit)
+            .min(model.abs.as_ref().map_or(f64::INFINITY, Abs::next_sample));
         model.input_time_limit = self
             .breaks
             .get(self.next_break)
@@ -2004,6 +2060,58 @@ impl Core {
             switch,
             limit,
         })
+    }
+
+    /// The ABS sample due at the integrator's time, if any (`abs.rs`): every channel reads
+    /// its slip and demand from the model at the state, sets its cap for the next cycle, and
+    /// the integrator restarts on the new caps. A channel's first regulation is logged.
+    fn abs_sample(&mut self) {
+        let Some(abs) = &self.model.abs else {
+            return;
+        };
+        let t = self.stepper.t();
+        if abs.next_sample() - t > 1e-12 * t.abs().max(1.0) {
+            return;
+        }
+        let mut y = std::mem::take(&mut self.buf);
+        y.copy_from_slice(self.stepper.y());
+        self.model.evaluate(t, &y, &mut self.rates);
+        let model = &mut self.model;
+        let mut abs = model.abs.take().expect("checked above");
+        let spin = model.layout.spin;
+        let first = abs.sample(|h| {
+            let hub = &model.driveline.hubs[h];
+            let wheels = &hub.wheels[..hub.n_wheels];
+            let vx = wheels
+                .iter()
+                .map(|&w| model.wheels.state[w].slip.vx)
+                .sum::<f64>()
+                / wheels.len() as f64;
+            Reading {
+                slip: (vx - y[spin + h] * hub.radius) / vx.abs().max(SLIP_FLOOR),
+                speed: vx,
+                demand: model.hub_brake_demand[h],
+            }
+        });
+        for h in first {
+            let hub = &model.driveline.hubs[h];
+            let k = model.combination.units[..hub.unit]
+                .iter()
+                .map(|u| u.axles.len())
+                .sum::<usize>()
+                + hub.axle;
+            let side = match hub.side {
+                Some(side) => format!("{side:?} side").to_lowercase(),
+                None => "both sides".into(),
+            };
+            self.log.push(Event {
+                time: t,
+                what: format!("ABS regulating: axle {}, {side}", self.labels[k]),
+            });
+        }
+        model.abs = Some(abs);
+        self.buf = y;
+        self.stepper.restart(&mut self.model);
     }
 
     /// After a step without a stop: past an input breakpoint, restarts the integrator (the

@@ -130,6 +130,8 @@ pub struct SimulatorState {
     stop: Option<(StopReason, f64)>,
     /// The powertrain's gear and phase (a discrete state, switched between steps).
     mode: crate::powertrain::Mode,
+    /// The ABS channels' phases and caps and the sample clock (discrete states).
+    abs: Option<crate::abs::Abs>,
 }
 
 impl SimulatorState {
@@ -675,6 +677,7 @@ impl Simulator {
             n_events: self.events_with_stop.len(),
             stop: self.stop.clone(),
             mode: self.core.model.mode,
+            abs: self.core.model.abs.clone(),
         }
     }
 
@@ -689,6 +692,7 @@ impl Simulator {
         self.values.clone_from(&s.values);
         self.apply();
         self.core.model.mode = s.mode;
+        self.core.model.abs.clone_from(&s.abs);
         self.core.stepper.set_regime(s.regime);
         self.core.stepper.init(&mut self.core.model, s.t, &s.y);
         self.core.stepper.set_step_size(s.step_size);

@@ -6,6 +6,7 @@ use super::{
 use crate::drive::{BrakeApplication, BrakeLevel, BrakeUnits};
 use crate::driver::{Path, ReferencePoint, SteerInput};
 use crate::loads::GRAVITY;
+use crate::sim::Settings;
 use crate::vehicle::Combination;
 
 /// Straight-line braking to a stop.
@@ -17,10 +18,35 @@ pub const STRAIGHT_BRAKING: Manoeuvre = Manoeuvre {
         Param { key: "decel_g", unit: "g", default: 0.5, doc: "brake demand as a deceleration" },
         Param { key: "ramp_s", unit: "s", default: 0.3, doc: "brake rise time" },
         Param { key: "start_s", unit: "s", default: 1.0, doc: "brake application time" },
+        ABS,
     ],
     end: End::Standstill,
     build: straight_braking,
 };
+
+/// Whether the run brakes with ABS.
+const ABS: Param = Param {
+    key: "abs",
+    unit: "-",
+    default: 0.0,
+    doc: "1: anti-lock braking on the axles fitted with it; 0: braked wheels may lock (the worst case)",
+};
+
+/// The run's settings, with ABS as `abs` asks.
+fn braking_settings(duration: f64, v: &Values, name: &str) -> Result<Settings, ManoeuvreError> {
+    let mut s = settings(duration, v);
+    s.abs = match v.get("abs") {
+        0.0 => false,
+        1.0 => true,
+        x => {
+            return Err(ManoeuvreError {
+                manoeuvre: name.to_string(),
+                message: format!("abs = {x} must be 0 (off) or 1 (on)"),
+            })
+        }
+    };
+    Ok(s)
+}
 
 fn brake(v: &Values, name: &str) -> Result<BrakeApplication, ManoeuvreError> {
     Ok(BrakeApplication {
@@ -33,15 +59,21 @@ fn brake(v: &Values, name: &str) -> Result<BrakeApplication, ManoeuvreError> {
     })
 }
 
+/// Long enough to stop from `speed` \[m/s\] at a third of the demand `decel_g` \[g\] or at
+/// 0.1 g on a slippery road, whichever is longer, and 2 s more \[s\] (the run ends at the
+/// standstill).
+fn stopping_time(speed: f64, decel_g: f64) -> f64 {
+    speed / (GRAVITY * (decel_g / 3.0).min(0.1)) + 2.0
+}
+
 fn straight_braking(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
     let speed = positive(name, v, "speed_kmh")? / 3.6;
     let mut inputs = open_loop(c, name, SteerInput::Constant { angle: 0.0 }, speed)?;
     inputs.brakes.push(brake(v, name)?);
-    // Long enough to stop at a third of the demand.
-    let duration = v.get("start_s").max(0.0) + 3.0 * speed / (v.get("decel_g") * GRAVITY) + 2.0;
+    let duration = v.get("start_s").max(0.0) + stopping_time(speed, v.get("decel_g"));
     Ok(Run {
         inputs,
-        settings: settings(duration, v),
+        settings: braking_settings(duration, v, name)?,
         prescribed: None,
     })
 }
@@ -56,6 +88,7 @@ pub const BRAKE_IN_TURN: Manoeuvre = Manoeuvre {
         Param { key: "decel_g", unit: "g", default: 0.3, doc: "brake demand as a deceleration" },
         Param { key: "ramp_s", unit: "s", default: 0.3, doc: "brake rise time" },
         Param { key: "start_s", unit: "s", default: 6.0, doc: "brake application time (after the combination has settled on the curve)" },
+        ABS,
     ],
     end: End::Standstill,
     build: brake_in_turn,
@@ -66,16 +99,16 @@ fn brake_in_turn(c: &Combination, v: &Values, name: &str) -> Result<Run, Manoeuv
     let speed = positive(name, v, "speed_kmh")? / 3.6;
     let start = v.get("start_s").max(0.0);
     let entry = 10.0;
-    let arc = speed * (start + 2.0 * speed / (v.get("decel_g") * GRAVITY) + 5.0);
+    let arc = speed * (start + stopping_time(speed, v.get("decel_g")) + 5.0);
     let mut b = Path::builder(0.0, 0.0, 0.0);
     b.straight(entry)
         .arc(radius, v.get("direction") * arc / radius);
     let mut inputs = following(c, name, b.build(), ReferencePoint::SteerAxleCentre, speed)?;
     inputs.brakes.push(brake(v, name)?);
-    let duration = start + 3.0 * speed / (v.get("decel_g") * GRAVITY) + 2.0;
+    let duration = start + stopping_time(speed, v.get("decel_g"));
     Ok(Run {
         inputs,
-        settings: settings(duration, v),
+        settings: braking_settings(duration, v, name)?,
         prescribed: None,
     })
 }

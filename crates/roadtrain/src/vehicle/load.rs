@@ -1276,6 +1276,12 @@ fn validate_axle(p: &str, a: &AxleSpec, unit: usize, n_units: usize, len: f64, c
     if let Some(t) = a.max_brake_torque_n_m {
         ctx.non_negative(&format!("{p}.max_brake_torque_n_m"), t, "the brake torque");
     }
+    if a.abs == Some(true) && !a.braked {
+        ctx.fail(
+            &format!("{p}.abs"),
+            "anti-lock braking needs brakes: the axle has braked = false".into(),
+        );
+    }
     validate_tyre(&format!("{p}.tyre"), &a.tyre.spec(), ctx);
 }
 
@@ -1516,6 +1522,7 @@ fn build(spec: VehicleSpec, tyres: TyreSource, ctx: &mut Checker) -> Result<Comb
                 scrub_radius: a.scrub_radius_m,
                 driven: a.driven,
                 braked: a.braked,
+                abs: a.abs.unwrap_or(a.braked),
                 support_group: id,
                 load_share: a.load_share.unwrap_or(1.0),
                 differential: a.differential,

@@ -156,6 +156,8 @@ pub struct Axle {
     pub driven: bool,
     /// Braked axle.
     pub braked: bool,
+    /// Braked axle fitted with anti-lock braking (`abs.rs`).
+    pub abs: bool,
     /// Static support group within the unit (axles of a tandem share one id).
     pub support_group: usize,
     /// Share of the group's static load \[-\].

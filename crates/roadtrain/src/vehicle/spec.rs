@@ -382,6 +382,10 @@ pub struct AxleSpec {
     /// Whether the axle has brakes.
     #[serde(default = "yes")]
     pub braked: bool,
+    /// Fitted with anti-lock braking (default: every braked axle is; a run's ABS switch
+    /// turns the controllers on).
+    #[serde(default)]
+    pub abs: Option<bool>,
     /// Axles with the same group name share their group's static load by `load_share`.
     #[serde(default)]
     pub group: Option<String>,

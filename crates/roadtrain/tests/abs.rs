@@ -1,0 +1,271 @@
+//! Anti-lock braking against the physics it must respect: with ABS the EMS stops from 80 km/h
+//! without a locked wheel, decelerating within a stated fraction of what its tyres' peak
+//! friction allows and stopping shorter than with locked wheels (the tyres' sliding friction
+//! is below their peak); braking in a turn, ABS keeps the trailers in line where locked wheels
+//! let them swing.
+
+use roadtrain::forces::WheelForces;
+use roadtrain::manoeuvre;
+use roadtrain::trajectory::{StopReason, Trajectory};
+use roadtrain::vehicle::{presets, Combination};
+
+fn ems() -> Combination {
+    presets::load(presets::DEFAULT).unwrap().unwrap()
+}
+
+/// A catalogue manoeuvre with `sets` on the EMS.
+fn run(name: &str, sets: &[(&str, f64)]) -> Trajectory {
+    let m = manoeuvre::find(name).unwrap();
+    let sets: Vec<(String, f64)> = sets.iter().map(|(k, v)| (k.to_string(), *v)).collect();
+    let v = m.values(&sets).unwrap();
+    m.run(&ems(), &v).unwrap()
+}
+
+fn locks(t: &Trajectory) -> Vec<String> {
+    t.events
+        .iter()
+        .filter(|e| e.what.starts_with("wheel lock"))
+        .map(|e| format!("{:.3} s: {}", e.time, e.what))
+        .collect()
+}
+
+/// Distance the tractor covers from `t0` to the end of the run \[m\].
+fn distance_from(t: &Trajectory, t0: f64) -> f64 {
+    let (time, x) = (t.get("t_s"), t.get("unit0_x_m"));
+    let k = time.iter().position(|&s| s >= t0).unwrap();
+    x[x.len() - 1] - x[k]
+}
+
+/// Σ of every tyre's peak braking force at its static load on road `mu`, over the total
+/// mass: the deceleration an ideal brake distribution reaches on the tyres' peaks \[m/s²\].
+fn peak_deceleration(c: &Combination, mu: f64) -> f64 {
+    let wheels = WheelForces::<f64>::new(c);
+    let force: f64 = (0..c.wheels.len())
+        .map(|w| wheels.braking_peak(w, c.wheels[w].static_load, mu).1)
+        .sum();
+    force / c.total_mass()
+}
+
+#[test]
+fn abs_stops_the_ems_from_80_without_lock_near_the_peak_deceleration() {
+    let c = ems();
+    for mu in [1.0, 0.4] {
+        // A demand of 1 g, above what any road here gives: without ABS every wheel locks.
+        let sets = |abs: f64| [("decel_g", 1.0), ("mu", mu), ("abs", abs)];
+        let locked = run("straight-braking", &sets(0.0));
+        let abs = run("straight-braking", &sets(1.0));
+        for t in [&locked, &abs] {
+            assert!(matches!(t.stop, StopReason::Stopped { .. }), "{:?}", t.stop);
+        }
+        assert!(
+            locks(&locked).len() >= 10,
+            "locked run: {:?}",
+            locks(&locked)
+        );
+        assert!(
+            locks(&abs).is_empty(),
+            "μ {mu}: ABS run locked {:?}",
+            locks(&abs)
+        );
+        assert!(abs
+            .events
+            .iter()
+            .any(|e| e.what.starts_with("ABS regulating")));
+        // Mean deceleration from full application (1.3 s) to the ABS cut-out speed.
+        let (time, v) = (abs.get("t_s"), abs.get("unit0_vx_m_s"));
+        let k0 = time.iter().position(|&s| s >= 1.3).unwrap();
+        let k1 = v.iter().position(|&s| s < roadtrain::abs::CUT_OUT).unwrap();
+        let mean = (v[k0] - v[k1]) / (time[k1] - time[k0]);
+        let ideal = peak_deceleration(&c, mu);
+        println!("μ {mu}: {:.1} %", 100.0 * mean / ideal);
+        assert!(
+            mean >= 0.85 * ideal && mean <= 1.02 * ideal,
+            "μ {mu}: ABS decelerates at {mean:.3} m/s², the tyres' peaks allow {ideal:.3}"
+        );
+        // Stopping distances from the brake application at 1 s: ABS stops shorter than the
+        // locked wheels (sliding friction below peak), longer than the ideal peak stop.
+        let (d_abs, d_locked) = (distance_from(&abs, 1.0), distance_from(&locked, 1.0));
+        let v0: f64 = 80.0 / 3.6;
+        let d_ideal = v0 * v0 / (2.0 * ideal);
+        assert!(
+            d_abs < d_locked && d_abs > d_ideal && d_abs > 0.85 * d_locked,
+            "μ {mu}: ABS {d_abs:.2} m, locked {d_locked:.2} m, ideal {d_ideal:.2} m"
+        );
+        println!(
+            "μ {mu}: ABS {d_abs:.2} m ({mean:.3} m/s² against {ideal:.3} = {:.1} %), locked {d_locked:.2} m, ideal {d_ideal:.2} m",
+            100.0 * mean / ideal
+        );
+    }
+}
+
+#[test]
+fn braking_in_a_turn_abs_keeps_the_trailers_in_line_where_locked_wheels_swing_them() {
+    // The reference: a gentle 0.2 g stop on the same curve, which locks nothing. Slowing on
+    // the curve raises the articulation towards its low-speed (kinematic) value; a trailer
+    // kept in line does no more than that.
+    let gentle = run("brake-in-turn", &[("decel_g", 0.2)]);
+    assert!(locks(&gentle).is_empty());
+    let sets = |abs: f64| [("decel_g", 1.0), ("abs", abs)];
+    let locked = run("brake-in-turn", &sets(0.0));
+    let abs = run("brake-in-turn", &sets(1.0));
+    assert!(locks(&abs).is_empty(), "{:?}", locks(&abs));
+    assert!(locks(&locked).len() >= 10);
+    for t in [&gentle, &locked, &abs] {
+        assert!(matches!(t.stop, StopReason::Stopped { .. }), "{:?}", t.stop);
+    }
+    for hinge in [1, 2] {
+        let peak = |t: &Trajectory| {
+            t.get(&format!("phi{hinge}_rad"))
+                .iter()
+                .fold(0.0f64, |m, p| m.max(p.abs()))
+        };
+        let (reference, with_abs, with_lock) = (peak(&gentle), peak(&abs), peak(&locked));
+        println!("hinge {hinge}: peak articulation, gentle stop {reference:.4} rad, ABS {with_abs:.4}, locked {with_lock:.4}");
+        assert!(
+            with_abs <= 1.1 * reference && with_lock > 2.5 * reference,
+            "hinge {hinge}: gentle stop {reference:.4} rad, ABS {with_abs:.4}, locked {with_lock:.4}"
+        );
+    }
+}
+
+#[test]
+fn locked_trailer_wheels_in_a_turn_still_end_in_a_trailer_swing() {
+    // 80 km/h on R = 250 m, μ 0.6; the semitrailer's wheels locked (ABS off or failed), the
+    // rest at the manoeuvre's 0.3 g. A 45° limit ends the run as a trailer swing.
+    let c = ems();
+    let m = manoeuvre::find("brake-in-turn").unwrap();
+    let sets: Vec<(String, f64)> = [("speed_kmh", 80.0), ("radius_m", 250.0), ("mu", 0.6)]
+        .iter()
+        .map(|(k, v)| (k.to_string(), *v))
+        .collect();
+    let values = m.values(&sets).unwrap();
+    for abs in [false, true] {
+        let mut run = m.prepare(&c, &values).unwrap();
+        run.inputs.brakes.push(roadtrain::drive::BrakeApplication {
+            units: roadtrain::drive::BrakeUnits::Unit(2),
+            axle: None,
+            side: None,
+            level: roadtrain::drive::BrakeLevel::Lock,
+            start: 6.0,
+            ramp: 0.3,
+        });
+        run.settings.jackknife_limit = 45f64.to_radians();
+        run.settings.abs = abs;
+        let t = roadtrain::sim::simulate(&c, &run.inputs, &run.settings);
+        if abs {
+            assert!(matches!(t.stop, StopReason::Stopped { .. }), "{:?}", t.stop);
+            assert!(locks(&t).is_empty(), "{:?}", locks(&t));
+        } else {
+            assert!(
+                matches!(t.stop, StopReason::TrailerSwing { .. }),
+                "locked trailer wheels: {:?} at {:.2} s",
+                t.stop,
+                t.stop_time
+            );
+            assert!(!locks(&t).is_empty());
+        }
+    }
+}
+
+#[test]
+fn abs_runs_are_deterministic_and_abs_changes_nothing_below_the_lock() {
+    // 0.3 g on a dry road locks nothing: ABS must not touch the run.
+    let plain = run("straight-braking", &[("decel_g", 0.3)]);
+    let abs = run("straight-braking", &[("decel_g", 0.3), ("abs", 1.0)]);
+    assert!(!abs.events.iter().any(|e| e.what.starts_with("ABS")));
+    let (a, b) = (plain.get("unit0_x_m"), abs.get("unit0_x_m"));
+    assert_eq!(a.len(), b.len());
+    let worst = a
+        .iter()
+        .zip(b)
+        .map(|(p, q)| (p - q).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-6, "{worst}");
+    let again = run("straight-braking", &[("decel_g", 1.0), ("abs", 1.0)]);
+    let first = run("straight-braking", &[("decel_g", 1.0), ("abs", 1.0)]);
+    assert_eq!(again.samples, first.samples);
+}
+
+/// Through the stepping simulator: a state saved while ABS regulates, restored after the run
+/// went on, gives the same outputs bit for bit (the channels' phases, caps and sample clock
+/// are part of the state), and the stepped run is the batch run within the integrator's
+/// tolerance.
+#[test]
+fn a_state_saved_while_abs_regulates_restores_bit_for_bit() {
+    use roadtrain::simulator::Simulator;
+    let c = ems();
+    let m = manoeuvre::find("straight-braking").unwrap();
+    let sets = vec![("decel_g".to_string(), 1.0), ("abs".to_string(), 1.0)];
+    let run = m.prepare(&c, &m.values(&sets).unwrap()).unwrap();
+    let batch = roadtrain::sim::simulate(&c, &run.inputs, &run.settings);
+    let mut sim = Simulator::with_inputs(&c, &run.inputs, &run.settings).unwrap();
+    let drive = |sim: &mut Simulator, from: f64, to: f64| -> Vec<Vec<f64>> {
+        let mut rows = Vec::new();
+        let mut t = from;
+        while t < to - 1e-9 {
+            t += 0.05;
+            sim.advance_to(t).unwrap();
+            rows.push(sim.outputs().to_vec());
+        }
+        rows
+    };
+    drive(&mut sim, 0.0, 2.0);
+    assert!(sim
+        .events()
+        .iter()
+        .any(|e| e.what.starts_with("ABS regulating")));
+    let saved = sim.state();
+    let first = drive(&mut sim, 2.0, 3.5);
+    let x = sim.output("unit0_x_m").unwrap();
+    let k = batch
+        .get("t_s")
+        .iter()
+        .position(|&s| (s - 3.5).abs() < 1e-9)
+        .unwrap();
+    assert!(
+        (x - batch.get("unit0_x_m")[k]).abs() < 1e-3,
+        "{x} against {}",
+        batch.get("unit0_x_m")[k]
+    );
+    sim.set_state(&saved).unwrap();
+    let again = drive(&mut sim, 2.0, 3.5);
+    assert_eq!(first.len(), again.len());
+    for (a, b) in first.iter().zip(&again) {
+        assert!(a.iter().zip(b).all(|(p, q)| p.to_bits() == q.to_bits()));
+    }
+}
+
+#[test]
+fn abs_follows_the_brakes_and_is_refused_without_them() {
+    let p = presets::find(presets::DEFAULT).unwrap();
+    let tag = "x_m = 7.40                        # spread 1.35 m";
+    assert!(p.toml.contains(tag));
+    // Every braked axle has ABS unless it says otherwise.
+    assert!(ems()
+        .units
+        .iter()
+        .flat_map(|u| &u.axles)
+        .all(|a| a.abs == a.braked));
+    let off = p.toml.replace(tag, &format!("{tag}\nabs = false"));
+    let c = roadtrain::vehicle::from_toml_with(&off, "tag.toml", &|f| {
+        presets::tyre_file(f)
+            .map(str::to_string)
+            .ok_or_else(|| format!("no {f}"))
+    })
+    .unwrap();
+    assert!(!c.units[0].axles[2].abs && c.units[0].axles[2].braked);
+    let bad = p
+        .toml
+        .replace(tag, &format!("{tag}\nbraked = false\nabs = true"));
+    let e = roadtrain::vehicle::from_toml_with(&bad, "tag.toml", &|f| {
+        presets::tyre_file(f)
+            .map(str::to_string)
+            .ok_or_else(|| format!("no {f}"))
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("tag.toml") && e.contains("axles[2].abs") && e.contains("braked = false"),
+        "{e}"
+    );
+}
