@@ -75,6 +75,20 @@ fn assess_writes_every_file_and_a_valid_summary() {
     );
     // The EMS's sway oscillates: its yaw damping is there too.
     assert!(s["measures"]["yaw_damping"]["value"].as_f64().unwrap() > 0.0);
+    // The four longitudinal PBS measures, found by their searches, with levels.
+    for (id, unit) in [
+        ("startability", "%"),
+        ("gradeability_a", "%"),
+        ("gradeability_b", "km/h"),
+        ("acceleration_capability", "s"),
+    ] {
+        let m = &s["measures"][id];
+        assert_eq!(m["status"], "measured", "{id}: {m}");
+        assert_eq!(m["unit"], unit, "{id}");
+        assert_eq!(m["manoeuvre"], "longitudinal", "{id}");
+        let level = m["level"].as_u64().unwrap_or(0);
+        assert!((1..=4).contains(&level) && m["pass"] == true, "{id}: {m}");
+    }
     // The GeoJSON parses and closes its polygon.
     let g: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(dir.path().join("swept-path-pbs-low-speed-turn.geojson")).unwrap(),
@@ -480,6 +494,29 @@ fn each_rule_set_judges_its_own_measures() {
     );
     assert_eq!(s["measures"]["hsto_iso"]["limit"], 0.8);
     assert!(s["measures"]["rearward_amplification"]["limit"].is_null());
+    // The draft's startability runs on its own road, μ = 0.35 at the drive tyres: lower than on
+    // the dry road the EU assessment above ran it on (informative there).
+    let eu = summary(&dir.path().join("eu"));
+    let start = &s["measures"]["startability"];
+    assert_eq!(start["limit"], 12.0);
+    assert!(
+        start["how"]
+            .as_str()
+            .unwrap()
+            .contains("peak friction 0.35"),
+        "{start}"
+    );
+    assert!(eu["measures"]["startability"]["limit"].is_null());
+    let (wet, dry) = (
+        start["value"].as_f64().unwrap(),
+        eu["measures"]["startability"]["value"].as_f64().unwrap(),
+    );
+    assert!(wet > 0.0 && wet < dry, "μ 0.35: {wet} %, dry: {dry} %");
+    assert_eq!(s["measures"]["gradeability_b"]["limit"], 70.0);
+    assert_eq!(
+        s["measures"]["gradeability_b"]["value"],
+        eu["measures"]["gradeability_b"]["value"]
+    );
     // The draft guides the body corner, so frontal swing (from the steer tyre's path) is
     // not measured, with why.
     assert_eq!(s["measures"]["frontal_swing"]["status"], "not_measured");

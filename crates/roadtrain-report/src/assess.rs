@@ -12,6 +12,7 @@ use roadtrain::measure::assessment::{
     plan, AssessSettings, Assessment, ManoeuvreRun, MeasureValue, Outcome,
 };
 use roadtrain::measure::levels::LimitSource;
+use roadtrain::measure::longitudinal::{self, Searches};
 use roadtrain::vehicle::Combination;
 use serde_json::{json, Map, Value};
 
@@ -20,6 +21,19 @@ use crate::{output, report, stability, svg, Tick};
 
 /// One manoeuvre's run and result.
 pub type Done = ManoeuvreRun;
+
+/// One task of an assessment's work queue.
+#[derive(Debug, Clone, Copy)]
+enum Task {
+    /// The manoeuvre run of this index in the plan.
+    Manoeuvre(usize),
+    /// The linear stability study.
+    Study,
+    /// A longitudinal grade or speed search: 0 startability, 1 gradeability A, 2 B.
+    Search(usize),
+    /// The 100 m acceleration run.
+    Acceleration,
+}
 
 /// What an assessment was run on and how, for the record in summary.json and the report: the
 /// vehicle file's name, full text and hash, the settings, and when it ran.
@@ -73,6 +87,8 @@ pub struct Assessed {
     pub done: Vec<Done>,
     /// The linear stability study at 20–140 km/h, or why it failed.
     pub study: std::result::Result<Study, String>,
+    /// The longitudinal searches (startability, gradeability A and B, acceleration).
+    pub longitudinal: Searches,
     /// The measures, judged.
     pub assessment: Assessment,
     /// What was run and how.
@@ -83,27 +99,61 @@ pub struct Assessed {
 /// vehicle the linearisation cannot handle still gets its assessment; its study holds why.
 pub fn run(c: &Combination, record: Record, tick: Tick) -> Result<Assessed> {
     let settings = &record.settings;
-    // The manoeuvres and the linear stability study (20–140 km/h) run side by side.
+    // The manoeuvres, the linear stability study (20–140 km/h) and the four longitudinal
+    // searches run side by side.
     let speeds: Vec<f64> = (2..=14).map(|k| 10.0 * k as f64).collect();
     let runs = plan(settings);
+    let mu = settings.mu;
+    // Startability on the rules' own road where they name one (the Swedish draft's μ = 0.35).
+    let start_mu = settings
+        .rules
+        .startability_friction()
+        .and_then(|peak| longitudinal::friction_for_peak(c, peak))
+        .unwrap_or(mu);
     let mut done: Vec<Option<Result<Done>>> = (0..runs.len()).map(|_| None).collect();
     let mut study = None;
+    let mut start = None;
+    let mut grade_a = None;
+    let mut grade_b = None;
+    let mut accel = None;
     {
-        // One queue, longest task first, for every worker: the walking-speed manoeuvres,
-        // then the study, then the rest (a static split leaves a core idle at the end).
+        // One queue, longest task first, for every worker: the searches and the walking-speed
+        // manoeuvres, then the study, then the rest (a static split leaves a core idle at the
+        // end).
         let slots: Vec<std::sync::Mutex<&mut Option<Result<Done>>>> =
             done.iter_mut().map(std::sync::Mutex::new).collect();
         let study_slot = std::sync::Mutex::new(&mut study);
-        let mut queue: Vec<Option<usize>> = (0..runs.len()).map(Some).collect();
+        let found = [
+            std::sync::Mutex::new(&mut start),
+            std::sync::Mutex::new(&mut grade_a),
+            std::sync::Mutex::new(&mut grade_b),
+        ];
+        let accel_slot = std::sync::Mutex::new(&mut accel);
+        let mut queue: Vec<Task> = (0..runs.len()).map(Task::Manoeuvre).collect();
         queue.sort_by(|a, b| {
-            let cost = |k: &Option<usize>| k.map_or(f64::INFINITY, |k| walking_time(runs[k].0));
+            let cost = |t: &Task| match t {
+                Task::Manoeuvre(k) => walking_time(runs[*k].0),
+                _ => f64::INFINITY,
+            };
             cost(b).total_cmp(&cost(a))
         });
         let slow = queue
             .iter()
-            .take_while(|k| k.is_some_and(|k| walking_time(runs[k].0) > 0.1))
+            .take_while(|t| matches!(t, Task::Manoeuvre(k) if walking_time(runs[*k].0) > 0.1))
             .count();
-        queue.insert(slow, None);
+        queue.insert(slow, Task::Study);
+        // The searches first: each is a sequence of runs, the longest tasks of all.
+        for (k, task) in [
+            Task::Search(0),
+            Task::Search(1),
+            Task::Search(2),
+            Task::Acceleration,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            queue.insert(k, task);
+        }
         let next = std::sync::atomic::AtomicUsize::new(0);
         rayon::scope(|scope| {
             for _ in 0..rayon::current_num_threads().min(queue.len()) {
@@ -111,15 +161,27 @@ pub fn run(c: &Combination, record: Record, tick: Tick) -> Result<Assessed> {
                     let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
                     let Some(task) = queue.get(i) else { break };
                     match *task {
-                        Some(k) => {
+                        Task::Manoeuvre(k) => {
                             let (name, sign) = runs[k];
                             let d = ManoeuvreRun::with(c, name, settings, sign).map_err(Into::into);
                             tick();
                             **slots[k].lock().expect("no worker panics") = Some(d);
                         }
-                        None => {
+                        Task::Study => {
                             let s = stability::study(c, &speeds, 80.0, 0.0);
                             **study_slot.lock().expect("no worker panics") = Some(s);
+                        }
+                        Task::Search(which) => {
+                            let f = match which {
+                                0 => longitudinal::startability(c, start_mu),
+                                1 => longitudinal::gradeability_a(c, mu),
+                                _ => longitudinal::gradeability_b(c, mu),
+                            };
+                            **found[which].lock().expect("no worker panics") = Some(f);
+                        }
+                        Task::Acceleration => {
+                            let t = longitudinal::acceleration_time(c, mu);
+                            **accel_slot.lock().expect("no worker panics") = Some(t);
                         }
                     }
                 });
@@ -131,11 +193,19 @@ pub fn run(c: &Combination, record: Record, tick: Tick) -> Result<Assessed> {
         .map(|d| d.expect("every task ran"))
         .collect::<Result<Vec<_>>>()?;
     let study = study.expect("the study ran").map_err(|e| format!("{e:#}"));
-    let assessment = Assessment::judged(c, &done, settings);
+    let longitudinal = Searches {
+        startability: (start.expect("the search ran"), start_mu),
+        gradeability_a: grade_a.expect("the search ran"),
+        gradeability_b: grade_b.expect("the search ran"),
+        acceleration: accel.expect("the search ran"),
+        mu,
+    };
+    let assessment = Assessment::judged_with(c, &done, Some(&longitudinal), settings);
     Ok(Assessed {
         combination: c.clone(),
         done,
         study,
+        longitudinal,
         assessment,
         record,
     })

@@ -13,6 +13,7 @@ use super::{
 use crate::chain::Vec2;
 use crate::loads::GRAVITY;
 use crate::manoeuvre::{self, ManoeuvreError, Run};
+use crate::measure::longitudinal::{Found as SearchFound, LongitudinalError, Searches};
 use crate::trajectory::{StopReason, Trajectory};
 use crate::vehicle::Combination;
 
@@ -26,7 +27,8 @@ pub const MANOEUVRES: [&str; 6] = [
     "steady-circle",
 ];
 
-/// A measure the assessment knows: its stable ID, name, unit and the manoeuvre it reads.
+/// A measure the assessment knows: its stable ID, name, unit and the manoeuvre it reads
+/// (`static` for SRT, `longitudinal` for the searches of `measure/longitudinal.rs`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MeasureDef {
     /// Stable identifier.
@@ -56,7 +58,7 @@ const fn def(
 /// Every measure, in report order. A run of a manoeuvre yields each of its measures that
 /// applies to the combination — as a value, as "did not complete" or as "not measured".
 #[rustfmt::skip]
-pub const MEASURES: [MeasureDef; 29] = [
+pub const MEASURES: [MeasureDef; 33] = [
     def("lssp", "low-speed swept path", "m", "pbs-low-speed-turn"),
     def("frontal_swing", "frontal swing, prime mover", "m", "pbs-low-speed-turn"),
     def("frontal_swing_mod", "frontal swing, semitrailer MoD", "m", "pbs-low-speed-turn"),
@@ -86,6 +88,10 @@ pub const MEASURES: [MeasureDef; 29] = [
     def("articulation_gradient_5", "articulation-angle gradient, hinge 5", "deg/(m/s²)", "steady-circle"),
     def("articulation_gradient_6", "articulation-angle gradient, hinge 6", "deg/(m/s²)", "steady-circle"),
     def("articulation_gradient_7", "articulation-angle gradient, hinge 7", "deg/(m/s²)", "steady-circle"),
+    def("startability", "startability", "%", "longitudinal"),
+    def("gradeability_a", "gradeability A (keeps moving)", "%", "longitudinal"),
+    def("gradeability_b", "gradeability B (speed held on 1 %)", "km/h", "longitudinal"),
+    def("acceleration_capability", "acceleration capability (100 m from rest)", "s", "longitudinal"),
 ];
 
 impl MeasureDef {
@@ -627,8 +633,19 @@ impl Assessment {
     }
 
     /// The measures of `runs` judged by `settings`' rules; with both directions, each measure
-    /// is the worse of the left and the right turns.
+    /// is the worse of the left and the right turns. The longitudinal measures are left out
+    /// (their searches were not run): see [`Assessment::judged_with`].
     pub fn judged(c: &Combination, runs: &[ManoeuvreRun], settings: &AssessSettings) -> Assessment {
+        Assessment::judged_with(c, runs, None, settings)
+    }
+
+    /// As [`Assessment::judged`], with the longitudinal searches' results if they were run.
+    pub fn judged_with(
+        c: &Combination,
+        runs: &[ManoeuvreRun],
+        longitudinal: Option<&Searches>,
+        settings: &AssessSettings,
+    ) -> Assessment {
         let one = |sign: f64| {
             Assessment::new(
                 c,
@@ -638,6 +655,7 @@ impl Assessment {
                         .map(|r| (&r.run, &r.trajectory))
                 },
                 sign,
+                longitudinal,
                 &settings.rules,
             )
         };
@@ -669,7 +687,13 @@ impl Assessment {
                 // Larger is worse, except for the measures whose limit is a floor.
                 let floor = matches!(
                     x.id,
-                    "srt" | "yaw_damping" | "eu_ring_inner_radius" | "eu_ring_inner_radius_steady"
+                    "srt"
+                        | "yaw_damping"
+                        | "eu_ring_inner_radius"
+                        | "eu_ring_inner_radius_steady"
+                        | "startability"
+                        | "gradeability_a"
+                        | "gradeability_b"
                 );
                 if floor {
                     -v
@@ -688,13 +712,14 @@ impl Assessment {
     }
 
     /// Computes every measure from the runs of [`MANOEUVRES`], looked up by name, with the
-    /// turn `direction` the runs used (+1 left), judged by `rules`. A manoeuvre that was not
-    /// run drops its measures; one that did not complete gives each of them
-    /// [`Outcome::DidNotComplete`] (no value, no verdict).
+    /// turn `direction` the runs used (+1 left), and from the `longitudinal` searches, judged
+    /// by `rules`. A manoeuvre (or search) that was not run drops its measures; one that did
+    /// not complete gives each of them [`Outcome::DidNotComplete`] (no value, no verdict).
     pub fn new<'a>(
         c: &Combination,
         run: impl Fn(&str) -> Option<(&'a Run, &'a Trajectory)>,
         direction: f64,
+        longitudinal: Option<&Searches>,
         rules: &Rules,
     ) -> Assessment {
         // What the runs gave, by ID: (found, how).
@@ -980,6 +1005,73 @@ impl Assessment {
                 }
             }
         }
+        // The longitudinal searches: grades in percent, speeds in km/h.
+        let mut failed: Vec<(&'static str, DidNotComplete)> = Vec::new();
+        if let Some(l) = longitudinal {
+            ended.push(("longitudinal", Ok(())));
+            let (start, start_mu) = &l.startability;
+            let on = |mu: f64| format!("on a road of friction scale {mu:.3}");
+            let start_road = match rules.startability_friction() {
+                Some(peak) => format!(
+                    "{} (the drive tyres' peak friction {peak}, as the rules ask)",
+                    on(*start_mu)
+                ),
+                None => on(*start_mu),
+            };
+            let searches = [
+                (
+                    "startability",
+                    start.clone(),
+                    100.0,
+                    format!("steepest grade it starts on from rest in its start gear (held): 10 m within 30 s, {start_road}"),
+                ),
+                (
+                    "gradeability_a",
+                    l.gradeability_a.clone(),
+                    100.0,
+                    format!("steepest grade on which it keeps moving from the launch speed in its start gear (held) for 30 s, {}", on(l.mu)),
+                ),
+                (
+                    "gradeability_b",
+                    l.gradeability_b.clone(),
+                    3.6,
+                    format!("highest speed held on 1 % for 30 s with torque to spare, {}", on(l.mu)),
+                ),
+                (
+                    "acceleration_capability",
+                    l.acceleration.clone().map(|t| SearchFound {
+                        value: t,
+                        at_least: false,
+                        runs: 1,
+                    }),
+                    1.0,
+                    format!("time the towing unit takes to cover 100 m from rest on the level at full throttle, {}", on(l.mu)),
+                ),
+            ];
+            for (id, result, k, how) in searches {
+                match result {
+                    Ok(f) if f.at_least => bounds.push((
+                        id,
+                        Found::AtLeast(
+                            f.value * k,
+                            "the search reached the top of its range: a lower bound".into(),
+                        ),
+                        how,
+                    )),
+                    Ok(f) => push(id, f.value * k, format!("{how} ({} runs)", f.runs)),
+                    Err(e @ LongitudinalError::NoPowertrain(_)) => {
+                        missed.push((id, e.to_string()));
+                    }
+                    Err(LongitudinalError::DidNotComplete { at, reason, time }) => failed.push((
+                        id,
+                        DidNotComplete {
+                            reason: format!("the run at {at}: {reason}"),
+                            time,
+                        },
+                    )),
+                }
+            }
+        }
         found.extend(bounds);
         let srt_g = srt.map(|(a, _)| a / GRAVITY);
         let rigid = srt.and_then(|(_, gi)| rigid_srt_bound(c, gi));
@@ -994,8 +1086,13 @@ impl Assessment {
             .filter(|d| d.applies_to(c))
             .filter_map(|d| {
                 let status = &ended.iter().find(|(m, _)| *m == d.manoeuvre)?.1;
+                let failure = failed.iter().find(|f| f.0 == d.id).map(|f| &f.1);
                 let (outcome, how) = match (status, found.iter().find(|f| f.0 == d.id)) {
                     (Err(e), _) => (Outcome::DidNotComplete(e.clone()), String::new()),
+                    _ if failure.is_some() => (
+                        Outcome::DidNotComplete(failure.expect("checked").clone()),
+                        String::new(),
+                    ),
                     (Ok(()), Some((_, Found::Value(value), how))) if !value.is_finite() => (
                         Outcome::NotMeasured {
                             why: format!("the run gave a non-finite value ({value})"),
@@ -1085,6 +1182,61 @@ mod tests {
         // Tail swing and off-tracking may be negative (inside the line, rear outside).
         assert!(implausible("tail_swing", -0.1, None).is_none());
         assert!(implausible("high_speed_offtracking", -0.2, None).is_none());
+    }
+
+    /// The searches' results as measures: values in percent and km/h judged at their PBS
+    /// levels, a bound at the top of the range, a run that did not complete without a value,
+    /// a vehicle without a powertrain not measured.
+    #[test]
+    fn longitudinal_searches_become_measures_with_levels() {
+        use crate::measure::longitudinal::{Found, LongitudinalError, Searches};
+        let c = presets::load(presets::DEFAULT).unwrap().unwrap();
+        let found = |value, at_least| {
+            Ok(Found {
+                value,
+                at_least,
+                runs: 9,
+            })
+        };
+        let searches = Searches {
+            startability: (found(0.1055, false), 1.0),
+            gradeability_a: found(0.5, true),
+            gradeability_b: Err(LongitudinalError::DidNotComplete {
+                at: "80.0 km/h".into(),
+                reason: "diverged".into(),
+                time: 3.0,
+            }),
+            acceleration: Ok(19.78),
+            mu: 1.0,
+        };
+        let a = Assessment::new(&c, |_| None, 1.0, Some(&searches), &Rules::default());
+        let start = a.get("startability").unwrap();
+        assert!((start.value().unwrap() - 10.55).abs() < 1e-12);
+        assert_eq!(start.verdict().level, Some(3));
+        let grade_a = a.get("gradeability_a").unwrap();
+        assert!(matches!(grade_a.outcome, Outcome::AtLeast { lower, .. } if lower == 50.0));
+        assert_eq!(grade_a.verdict().level, Some(1));
+        let grade_b = a.get("gradeability_b").unwrap();
+        assert!(matches!(&grade_b.outcome, Outcome::DidNotComplete(e) if e.time == 3.0));
+        assert_eq!(grade_b.verdict().pass, None);
+        let accel = a.get("acceleration_capability").unwrap();
+        assert_eq!(
+            (accel.value(), accel.verdict().level),
+            (Some(19.78), Some(1))
+        );
+        // Not run: no longitudinal measures at all.
+        let none = Assessment::new(&c, |_| None, 1.0, None, &Rules::default());
+        assert!(none.get("startability").is_none());
+        // No powertrain: not measured, with why.
+        let missing = Searches {
+            startability: (Err(LongitudinalError::NoPowertrain("x".into())), 1.0),
+            ..searches
+        };
+        let a = Assessment::new(&c, |_| None, 1.0, Some(&missing), &Rules::default());
+        assert!(matches!(
+            &a.get("startability").unwrap().outcome,
+            Outcome::NotMeasured { why } if why.contains("no powertrain")
+        ));
     }
 
     #[test]

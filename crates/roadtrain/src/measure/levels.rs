@@ -28,6 +28,17 @@ pub struct Verdict {
 }
 
 impl Limit {
+    /// The same limit with every threshold multiplied by `k` (another unit: fraction to
+    /// percent, m/s to km/h).
+    pub fn scaled(self, k: f64) -> Limit {
+        match self {
+            Limit::LevelsAtMost(t) => Limit::LevelsAtMost(t.map(|x| x * k)),
+            Limit::LevelsAtLeast(t) => Limit::LevelsAtLeast(t.map(|x| x * k)),
+            Limit::AtMost(x) => Limit::AtMost(x * k),
+            Limit::AtLeast(x) => Limit::AtLeast(x * k),
+        }
+    }
+
     /// The verdict on `value`: for levels, the best level met and a pass when any is.
     pub fn judge(&self, value: f64) -> Verdict {
         self.judge_at(value, None)

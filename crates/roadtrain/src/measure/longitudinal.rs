@@ -422,6 +422,38 @@ pub fn gradeability_b(c: &Combination, mu: f64) -> Result<Found, LongitudinalErr
     largest(lo, hi, SPEED_RESOLUTION, |v| holds(c, v, mu))
 }
 
+/// The road friction scale on which the driven tyres' peak longitudinal friction at their
+/// static loads is `mu_peak` on average \[-\] (e.g. the Swedish draft's μ = 0.35: 0.44 on the
+/// presets' 0.8 road); `None` without a driven axle.
+pub fn friction_for_peak(c: &Combination, mu_peak: f64) -> Option<f64> {
+    let wheels = crate::forces::WheelForces::<f64>::new(c);
+    let (mut force, mut load) = (0.0, 0.0);
+    for (w, wheel) in c.wheels.iter().enumerate() {
+        if c.axle_of(wheel).driven {
+            force += wheels.peak_longitudinal(w, wheel.static_load, 1.0);
+            load += wheel.static_load;
+        }
+    }
+    (force > 0.0).then(|| mu_peak * load / force)
+}
+
+/// The four searches as an assessment runs them, each with its own outcome (one that fails
+/// leaves the others their values).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Searches {
+    /// Startability \[-\], and the friction scale it ran on \[-\] (the rules may ask for their
+    /// own road).
+    pub startability: (Result<Found, LongitudinalError>, f64),
+    /// Gradeability A \[-\].
+    pub gradeability_a: Result<Found, LongitudinalError>,
+    /// Gradeability B \[m/s\].
+    pub gradeability_b: Result<Found, LongitudinalError>,
+    /// Time to cover 100 m from rest \[s\].
+    pub acceleration: Result<f64, LongitudinalError>,
+    /// Friction scale of the other three \[-\].
+    pub mu: f64,
+}
+
 /// All four, one after the other (the front ends run the four functions side by side).
 pub fn longitudinal(c: &Combination, mu: f64) -> Result<Longitudinal, LongitudinalError> {
     Ok(Longitudinal {

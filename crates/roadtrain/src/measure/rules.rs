@@ -6,7 +6,8 @@
 //! - `nordic-draft`: the Swedish draft "typical requirements" of the FFI project *Performance
 //!   Based Standards for High Capacity Transports in Sweden* as OpenPBS publishes them: LSSP
 //!   < 8.5 m with the first unit's body edge on the 12.5 m path, HSTO < 0.8 m and yaw-rate RA
-//!   < 2.4 in the ISO 14791 lane change at 80 km/h, SRT > 3.5 m/s².
+//!   < 2.4 in the ISO 14791 lane change at 80 km/h, SRT > 3.5 m/s², startability > 12 % on a
+//!   road of μ = 0.35, gradeability B: 70 km/h held on 1 %.
 //! - `eu`: the EU turning circle (96/53/EC, 97/27/EC) and the swing-out.
 //!
 //! Every rule set runs the same manoeuvres and reports every measure; a measure the set has
@@ -74,6 +75,12 @@ pub const NORDIC_HSTO: Limit = Limit::AtMost(0.8);
 pub const NORDIC_RA_YAW: Limit = Limit::AtMost(2.4);
 /// Swedish draft SRT: 3.5 m/s², in g.
 pub const NORDIC_SRT: Limit = Limit::AtLeast(3.5 / GRAVITY);
+/// Swedish draft startability \[%\], on a road of [`NORDIC_STARTABILITY_FRICTION`].
+pub const NORDIC_STARTABILITY: Limit = Limit::AtLeast(12.0);
+/// The Swedish draft's road for startability: the drive tyres' peak friction \[-\].
+pub const NORDIC_STARTABILITY_FRICTION: f64 = 0.35;
+/// Swedish draft gradeability: the speed held on 1 % \[km/h\].
+pub const NORDIC_GRADEABILITY_B: Limit = Limit::AtLeast(70.0);
 
 impl Rules {
     /// Rules of `set` aimed at `level`; a level needs the PBS set and must be 1–4.
@@ -105,6 +112,11 @@ impl Rules {
                 "rearward_amplification" => srt_g.map(levels::rearward_amplification),
                 "hsto" => Some(levels::HSTO),
                 "yaw_damping" => Some(levels::YAW_DAMPING),
+                // The assessment reports grades in percent and speeds in km/h.
+                "startability" => Some(levels::STARTABILITY.scaled(100.0)),
+                "gradeability_a" => Some(levels::GRADEABILITY_A.scaled(100.0)),
+                "gradeability_b" => Some(levels::GRADEABILITY_B.scaled(3.6)),
+                "acceleration_capability" => Some(levels::ACCELERATION_CAPABILITY),
                 _ => None,
             },
             RuleSet::NordicDraft => match id {
@@ -112,6 +124,8 @@ impl Rules {
                 "hsto_iso" => Some(NORDIC_HSTO),
                 "rearward_amplification_yaw_iso" => Some(NORDIC_RA_YAW),
                 "srt" => Some(NORDIC_SRT),
+                "startability" => Some(NORDIC_STARTABILITY),
+                "gradeability_b" => Some(NORDIC_GRADEABILITY_B),
                 _ => None,
             },
             RuleSet::Eu => match id {
@@ -130,6 +144,15 @@ impl Rules {
             RuleSet::Pbs | RuleSet::Eu => levels::source(id),
             // OpenPBS publishes the draft itself: a secondary source for every value.
             RuleSet::NordicDraft => LimitSource::Secondary,
+        }
+    }
+
+    /// The drive tyres' peak friction the rules put the startability search on, if they name
+    /// a road (otherwise it runs on the assessment's friction scale) \[-\].
+    pub fn startability_friction(&self) -> Option<f64> {
+        match self.set {
+            RuleSet::NordicDraft => Some(NORDIC_STARTABILITY_FRICTION),
+            _ => None,
         }
     }
 
