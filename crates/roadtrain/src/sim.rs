@@ -531,15 +531,7 @@ impl<T: Scalar> Model<T> {
                 *o = f.origin[0] - straight.com[i][0];
             }
         }
-        let drive_radius = {
-            let driven: Vec<f64> = driveline
-                .hubs
-                .iter()
-                .filter(|h| h.driven)
-                .map(|h| h.radius)
-                .collect();
-            driven.iter().sum::<f64>() / (driven.len().max(1) as f64)
-        };
+        let drive_radius = combination.drive_radius();
         let powertrain = combination
             .powertrain
             .clone()

@@ -161,3 +161,43 @@ fn the_ems_gets_all_four() {
         Err(longitudinal::LongitudinalError::NoPowertrain(_))
     ));
 }
+
+/// The catalogue's single runs of the searches on the EMS (startability 10.55 %, docs): it
+/// starts on 10 % and not on 12 %; the acceleration run is the measure's own run; 70 km/h is
+/// held on 1 %; a vehicle without a powertrain is refused with why.
+#[test]
+fn the_catalogue_runs_of_the_searches_behave_as_the_measures_say() {
+    use roadtrain::manoeuvre;
+    let c = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let run = |name: &str, sets: &[(&str, f64)]| {
+        let m = manoeuvre::find(name).unwrap();
+        let sets: Vec<(String, f64)> = sets.iter().map(|(k, v)| (k.to_string(), *v)).collect();
+        let t = m.run(&c, &m.values(&sets).unwrap()).unwrap();
+        assert!(m.completed(&t), "{name}: {:?}", t.stop);
+        t
+    };
+    let climbed = |t: &roadtrain::trajectory::Trajectory| t.last("unit0_x_m");
+    assert!(climbed(&run("startability", &[])) >= longitudinal::START_DISTANCE);
+    assert!(climbed(&run("startability", &[("grade_pct", 12.0)])) < longitudinal::START_DISTANCE);
+    let t = run("acceleration", &[]);
+    let (time, x) = (t.get("t_s"), t.get("unit0_x_m"));
+    let k = x.iter().position(|&x| x >= 100.0).unwrap();
+    let at_100 = time[k - 1] + (100.0 - x[k - 1]) / (x[k] - x[k - 1]) * (time[k] - time[k - 1]);
+    let measure = longitudinal::acceleration_time(&c, 1.0).unwrap();
+    assert!(
+        (at_100 - measure).abs() < 1e-9,
+        "{at_100} s against {measure} s"
+    );
+    let t = run("gradeability-b", &[]);
+    assert!((t.last("unit0_vx_m_s") - 70.0 / 3.6).abs() < longitudinal::HOLD_TOLERANCE);
+    assert!(t.get("gear").iter().all(|&g| g >= 1.0));
+    let t = run("gradeability-a", &[("grade_pct", 8.0)]);
+    assert!(t.last("unit0_vx_m_s") > 0.05);
+    let m = manoeuvre::find("startability").unwrap();
+    let bare = presets::load("ghandriz-a-double").unwrap().unwrap();
+    let e = m
+        .run(&bare, &m.values(&[]).unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no powertrain"), "{e}");
+}

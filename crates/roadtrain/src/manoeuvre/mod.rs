@@ -5,6 +5,7 @@
 
 mod braking;
 mod lane_change;
+mod longitudinal;
 pub use lane_change::steer_axle_miss;
 mod low_speed;
 mod open_loop;
@@ -136,6 +137,10 @@ pub const CATALOGUE: &[Manoeuvre] = &[
     open_loop::RANDOM_STEER,
     braking::STRAIGHT_BRAKING,
     braking::BRAKE_IN_TURN,
+    longitudinal::STARTABILITY,
+    longitudinal::GRADEABILITY_A,
+    longitudinal::GRADEABILITY_B,
+    longitudinal::ACCELERATION,
 ];
 
 /// A manoeuvre by name.
@@ -144,9 +149,15 @@ pub fn find(name: &str) -> Option<&'static Manoeuvre> {
 }
 
 impl Manoeuvre {
-    /// Every parameter: the manoeuvre's own, then the common ones.
+    /// Every parameter: the manoeuvre's own, then the common ones it does not declare itself
+    /// (a manoeuvre may give a common parameter its own default: the grade of a climb).
     pub fn all_params(&self) -> impl Iterator<Item = &Param> {
-        self.params.iter().chain(COMMON.iter())
+        let own = self.params;
+        own.iter().chain(
+            COMMON
+                .iter()
+                .filter(move |c| !own.iter().any(|p| p.key == c.key)),
+        )
     }
 
     fn error(&self, message: String) -> ManoeuvreError {

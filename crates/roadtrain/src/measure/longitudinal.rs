@@ -117,6 +117,43 @@ pub fn run(
     simulate(c, &inputs, &s)
 }
 
+/// One run of a search: which test.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Test {
+    /// From rest on a grade, the start gear held, up to 15 km/h, for [`START_TIME`].
+    Startability,
+    /// Rolling at the launch speed on a grade, the start gear held, up to twice that speed,
+    /// for [`KEEP_MOVING_TIME`].
+    GradeabilityA,
+    /// Held at a speed on the 1 % grade (integral at the steady demand), for [`HOLD_TIME`].
+    GradeabilityB,
+    /// From rest on the level, up to 100 km/h, for 120 s.
+    Acceleration,
+}
+
+/// The inputs and settings of the run `test` makes at `at` (the grade \[-\] of startability
+/// and gradeability A, the speed \[m/s\] of gradeability B; ignored by acceleration) on a
+/// road of friction scale `mu`, at full throttle.
+pub fn test_run(
+    c: &Combination,
+    test: Test,
+    at: f64,
+    mu: f64,
+) -> Result<(Inputs, Settings), LongitudinalError> {
+    let p = powertrain(c)?;
+    let launch = p.launch / p.ratio(p.start_gear) * c.drive_radius();
+    let g = GRADEABILITY_B_GRADE;
+    let (grade, v0, target, duration, held, integral) = match test {
+        Test::Startability => (at, 0.0, 15.0 / 3.6, START_TIME, true, 0.0),
+        Test::GradeabilityA => (at, launch, 2.0 * launch, KEEP_MOVING_TIME, true, 0.0),
+        Test::GradeabilityB => (g, at, at, HOLD_TIME, false, steady_integral(c, g, at)),
+        Test::Acceleration => (0.0, 0.0, 100.0 / 3.6, 120.0, false, 0.0),
+    };
+    let (mut inputs, s) = setup(c, grade, v0, target, mu, duration, held);
+    inputs.speed_integral = integral;
+    Ok((inputs, s))
+}
+
 /// The inputs and settings of [`run`].
 fn setup(
     c: &Combination,
@@ -158,14 +195,12 @@ fn setup(
 /// `duration` it must answer.
 fn decide(
     c: &Combination,
-    (grade, v0, target, mu, duration): (f64, f64, f64, f64, f64),
-    held: bool,
-    integral: f64,
+    (test, at_value, mu): (Test, f64, f64),
     at: String,
     mut verdict: impl FnMut(f64, f64, f64, f64) -> Option<bool>,
 ) -> Result<bool, LongitudinalError> {
-    let (mut inputs, s) = setup(c, grade, v0, target, mu, duration, held);
-    inputs.speed_integral = integral;
+    let (inputs, s) = test_run(c, test, at_value, mu)?;
+    let duration = s.duration;
     let failed = |reason: String, time: f64| LongitudinalError::DidNotComplete {
         at: at.clone(),
         reason,
@@ -266,18 +301,6 @@ fn powertrain(c: &Combination) -> Result<&crate::powertrain::Powertrain, Longitu
         .ok_or_else(|| LongitudinalError::NoPowertrain(c.name.clone()))
 }
 
-/// Mean rolling radius of the driven axles \[m\].
-fn drive_radius(c: &Combination) -> f64 {
-    let radii: Vec<f64> = c
-        .units
-        .iter()
-        .flat_map(|u| &u.axles)
-        .filter(|a| a.driven)
-        .map(|a| a.wheel.rolling_radius)
-        .collect();
-    radii.iter().sum::<f64>() / radii.len().max(1) as f64
-}
-
 /// Whether the combination, standing on `grade`, climbs [`START_DISTANCE`] in [`START_TIME`].
 ///
 /// It ends as soon as it has climbed the distance, or when it has not moved 0.1 m after 10 s
@@ -285,9 +308,7 @@ fn drive_radius(c: &Combination) -> f64 {
 pub fn starts(c: &Combination, grade: f64, mu: f64) -> Result<bool, LongitudinalError> {
     decide(
         c,
-        (grade, 0.0, 15.0 / 3.6, mu, START_TIME),
-        true,
-        0.0,
+        (Test::Startability, grade, mu),
         format!("{:.1} % (startability)", 100.0 * grade),
         |t, x, _, _| {
             if x >= START_DISTANCE {
@@ -307,14 +328,10 @@ pub fn starts(c: &Combination, grade: f64, mu: f64) -> Result<bool, Longitudinal
 /// Moving means forward speed above 0.05 m/s and 0.25 m gained over the last 5 s; a run that
 /// has stopped (or rolls back) ends there as failed.
 pub fn keeps_moving(c: &Combination, grade: f64, mu: f64) -> Result<bool, LongitudinalError> {
-    let p = powertrain(c)?;
-    let v0 = p.launch / p.ratio(p.start_gear) * drive_radius(c);
     let mut history: Vec<(f64, f64)> = Vec::new();
     decide(
         c,
-        (grade, v0, 2.0 * v0, mu, KEEP_MOVING_TIME),
-        true,
-        0.0,
+        (Test::GradeabilityA, grade, mu),
         format!("{:.1} % (gradeability A)", 100.0 * grade),
         |t, x, v, _| {
             history.push((t, x));
@@ -341,9 +358,7 @@ pub fn keeps_moving(c: &Combination, grade: f64, mu: f64) -> Result<bool, Longit
 pub fn holds(c: &Combination, speed: f64, mu: f64) -> Result<bool, LongitudinalError> {
     decide(
         c,
-        (GRADEABILITY_B_GRADE, speed, speed, mu, HOLD_TIME),
-        false,
-        steady_integral(c, GRADEABILITY_B_GRADE, speed),
+        (Test::GradeabilityB, speed, mu),
         format!("{:.1} km/h (gradeability B)", 3.6 * speed),
         |t, _, v, load| {
             if t >= HOLD_TIME / 3.0 && v < speed - 2.0 / 3.6 {
@@ -387,8 +402,8 @@ fn steady_integral(c: &Combination, grade: f64, speed: f64) -> f64 {
 /// Time to cover [`ACCELERATION_DISTANCE`] from rest on the level \[s\] (interpolated between
 /// samples).
 pub fn acceleration_time(c: &Combination, mu: f64) -> Result<f64, LongitudinalError> {
-    powertrain(c)?;
-    let t = run(c, 0.0, 0.0, 100.0 / 3.6, mu, 120.0);
+    let (inputs, s) = test_run(c, Test::Acceleration, 0.0, mu)?;
+    let t = simulate(c, &inputs, &s);
     let t = completed(&t, "rest (acceleration)".into())?;
     let (time, x) = (t.get("t_s"), t.get("unit0_x_m"));
     let k = x

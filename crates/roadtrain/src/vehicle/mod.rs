@@ -245,6 +245,19 @@ impl Combination {
         self.units.len()
     }
 
+    /// Mean rolling radius of the driven axles \[m\] (0 without one): the radius that turns
+    /// the powertrain's torque into drive force.
+    pub fn drive_radius(&self) -> f64 {
+        let radii: Vec<f64> = self
+            .units
+            .iter()
+            .flat_map(|u| &u.axles)
+            .filter(|a| a.driven)
+            .map(|a| a.wheel.rolling_radius)
+            .collect();
+        radii.iter().sum::<f64>() / radii.len().max(1) as f64
+    }
+
     /// Total mass \[kg\].
     pub fn total_mass(&self) -> f64 {
         self.units.iter().map(|u| u.mass).sum()
