@@ -54,6 +54,9 @@ pub struct Powertrain {
     pub inertia: f64,
     /// Drag torque at closed throttle \[N·m\].
     pub drag: f64,
+    /// Braking torque the shift governor may add to the drag to bring the engine down to the
+    /// new gear's speed while the clutch is open (engine and countershaft brakes) \[N·m\].
+    pub sync_torque: f64,
     /// Gear ratios, first gear first.
     pub ratios: Vec<f64>,
     /// Gear efficiencies.
@@ -130,6 +133,12 @@ impl Powertrain {
             idle: s.idle_rpm * RPM,
             inertia: s.inertia_kg_m2,
             drag: s.drag_torque_n_m,
+            sync_torque: s.shift_brake_torque_n_m.unwrap_or_else(|| {
+                s.torque_curve_rpm_n_m
+                    .iter()
+                    .map(|p| p[1])
+                    .fold(0.0, f64::max)
+            }),
             ratios: s.gear_ratios.clone(),
             efficiencies: s
                 .gear_efficiencies
@@ -221,8 +230,8 @@ impl Powertrain {
     /// \[N·m\] (module documentation).
     pub fn flow(&self, mode: Mode, t: f64, n: f64, hub: f64, demand: f64) -> Flow {
         let full = self.full_load(n);
-        let governed = |target: f64, load: f64| {
-            (load + self.inertia * GOVERNOR_GAIN * (target - n)).clamp(-self.drag, full)
+        let governed = |target: f64, load: f64, brake: f64| {
+            (load + self.inertia * GOVERNOR_GAIN * (target - n)).clamp(-self.drag - brake, full)
         };
         match mode.phase {
             Phase::Launch { since } => {
@@ -237,12 +246,12 @@ impl Powertrain {
                     .min(demand.max(0.0))
                     .min(self.full_load(self.launch));
                 Flow {
-                    engine: governed(self.launch, clutch),
+                    engine: governed(self.launch, clutch, 0.0),
                     clutch: Some(clutch),
                 }
             }
             Phase::Shift { .. } => Flow {
-                engine: governed(self.ratio(mode.gear) * hub, 0.0),
+                engine: governed(self.ratio(mode.gear) * hub, 0.0, self.sync_torque),
                 clutch: Some(0.0),
             },
             Phase::Locked => Flow {

@@ -272,3 +272,175 @@ fn a_state_saved_during_a_shift_restores_the_gear() {
         assert!(a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits()));
     }
 }
+
+/// The energy balance across an upshift at full throttle on the level (straight ahead, so every
+/// contact moves at its unit's forward speed): the driveline's work on the hubs equals the rise
+/// of the kinetic energy of the units and the hubs plus the rolling-resistance work and the
+/// tyres' slip work Σ F_x (Ω r − v) — before, during (no driveline work for the shift time:
+/// the vehicle only loses) and after the shift. The clutch closing at the end of the shift
+/// snaps the engine onto the gear's speed: its energy jump is reported against the vehicle's.
+#[test]
+fn energy_balances_across_a_gear_shift() {
+    use roadtrain::drive::Driveline;
+    let c = ems();
+    let p = c.powertrain.clone().unwrap();
+    let mut inputs = Inputs::new(
+        SteerInput::Constant { angle: 0.0 },
+        SpeedControl::Hold {
+            target: 100.0 / 3.6,
+        },
+        30.0 / 3.6,
+    );
+    inputs.speed = SpeedController {
+        max_force: Some(1.0e7),
+        ..SpeedController::new(SpeedControl::Hold {
+            target: 100.0 / 3.6,
+        })
+    };
+    let mut s = Settings::new(12.0);
+    s.powertrain = true;
+    s.output_interval = 1e-3;
+    s.method = Method::DormandPrince {
+        rtol: 1e-8,
+        atol: 1e-10,
+        h_max: 0.01,
+    };
+    let t = simulate(&c, &inputs, &s);
+    assert!(matches!(t.stop, StopReason::EndTime), "{:?}", t.stop);
+    let up = t
+        .events
+        .iter()
+        .find(|e| e.what.starts_with("shift up"))
+        .expect("an upshift")
+        .time;
+    let engaged = t
+        .events
+        .iter()
+        .find(|e| e.time > up && e.what.starts_with("gear "))
+        .expect("the gear engaged")
+        .time;
+    assert!((engaged - up - p.shift_time).abs() < 1e-6);
+    let dl = Driveline::new(&c);
+    let time = t.get("t_s");
+    let n = time.len();
+    // Per sample: E (units and hubs) [J], P_driveline, P_rolling, P_slip [W].
+    let mut energy = vec![0.0; n];
+    let mut p_in = vec![0.0; n];
+    let mut p_loss = vec![0.0; n];
+    for (i, u) in c.units.iter().enumerate() {
+        let (vx, vy, w) = (
+            t.get(&format!("unit{i}_vx_m_s")),
+            t.get(&format!("unit{i}_vy_m_s")),
+            t.get(&format!("unit{i}_yaw_rate_rad_s")),
+        );
+        for k in 0..n {
+            energy[k] +=
+                0.5 * u.mass * (vx[k] * vx[k] + vy[k] * vy[k]) + 0.5 * u.yaw_inertia * w[k] * w[k];
+        }
+    }
+    let drive = t.get("driveline_torque_n_m");
+    for hub in &dl.hubs {
+        let side = match hub.side {
+            Some(roadtrain::vehicle::Side::Left) => "_l",
+            Some(roadtrain::vehicle::Side::Right) => "_r",
+            None => "",
+        };
+        let name = format!(
+            "hub_{}_a{}{side}_omega_rad_s",
+            c.units[hub.unit].name,
+            hub.axle + 1
+        );
+        let omega = t.get(&name);
+        let v = t.get(&format!("unit{}_vx_m_s", hub.unit));
+        for k in 0..n {
+            energy[k] += 0.5 * hub.inertia * omega[k] * omega[k];
+            if hub.driven {
+                p_in[k] += drive[k] / dl.n_driven as f64 * omega[k];
+            }
+            for &w in &hub.wheels[..hub.n_wheels] {
+                let wheel = &c.wheels[w].name;
+                let (fx, fz) = (
+                    t.get(&format!("wheel_{wheel}_fx_n"))[k],
+                    t.get(&format!("wheel_{wheel}_fz_n"))[k],
+                );
+                p_loss[k] += hub.rolling_resistance * hub.radius * fz * omega[k]
+                    + fx * (omega[k] * hub.radius - v[k]);
+            }
+        }
+    }
+    // Trapezoidal work over [a, b] against the energy change.
+    let at = |x: f64| time.iter().position(|&s| s >= x - 1e-12).unwrap();
+    let balance = |a: f64, b: f64| {
+        let (i, j) = (at(a), at(b));
+        let work: f64 = (i..j)
+            .map(|k| {
+                0.5 * (time[k + 1] - time[k]) * (p_in[k] + p_in[k + 1] - p_loss[k] - p_loss[k + 1])
+            })
+            .sum();
+        let input: f64 = (i..j)
+            .map(|k| 0.5 * (time[k + 1] - time[k]) * (p_in[k] + p_in[k + 1]))
+            .sum();
+        (energy[j] - energy[i], work, input)
+    };
+    for (what, a, b) in [
+        ("before the shift", up - 1.0, up),
+        ("during the shift", up + 1e-3, engaged - 1e-3),
+        ("after the shift", engaged + 0.05, engaged + 1.0),
+        ("across the shift", up - 1.0, engaged + 1.0),
+    ] {
+        let (de, work, input) = balance(a, b);
+        println!("{what}: ΔE {de:.1} J, net work {work:.1} J, driveline work {input:.1} J");
+        if what == "during the shift" {
+            assert!(
+                input.abs() < 1e-6 * de.abs(),
+                "{what}: driveline work {input} J"
+            );
+            assert!(de < 0.0, "{what}: coasting gained {de} J");
+        }
+        // What is left is the tyres' deflection (relaxation) energy, not counted in E.
+        assert!(
+            (de - work).abs() < 1e-3 * de.abs().max(input.abs()),
+            "{what}: ΔE {de} J against the net work {work} J"
+        );
+    }
+    // Closing the clutch puts the engine onto the new gear's speed G Ω̄ at once; the shift
+    // governor has brought it there while the clutch was open (drag plus the shift brake), so
+    // the snap changes the engine's energy ½ I_e (n₁² − n₀²) by less than 0.1 % of the
+    // vehicle's kinetic energy. (With the drag alone the EMS's engine was still 69 rpm fast at
+    // the closing: 3.9 kJ, 0.13 %, removed by the snap.)
+    let rpm = t.get("engine_speed_rpm");
+    let k = at(engaged);
+    let (before, after) = (rpm[k - 1] * RPM, rpm[k + 1] * RPM);
+    let jump = 0.5 * p.inertia * (after * after - before * before);
+    let gear = t.get("gear")[k + 1] as usize - 1;
+    let hub: f64 = dl
+        .hubs
+        .iter()
+        .filter(|h| h.driven)
+        .map(|h| {
+            let side = match h.side {
+                Some(roadtrain::vehicle::Side::Left) => "_l",
+                Some(roadtrain::vehicle::Side::Right) => "_r",
+                None => "",
+            };
+            t.get(&format!(
+                "hub_{}_a{}{side}_omega_rad_s",
+                c.units[h.unit].name,
+                h.axle + 1
+            ))[k + 1]
+        })
+        .sum::<f64>()
+        / dl.n_driven as f64;
+    assert!(
+        (after - p.ratio(gear) * hub).abs() < 0.05 * RPM,
+        "engine {after} rad/s, gear {}",
+        p.ratio(gear) * hub
+    );
+    println!(
+        "clutch closing: engine {:.1} → {:.1} rpm, {jump:.1} J against the vehicle's {:.3e} J",
+        before / RPM,
+        after / RPM,
+        energy[k]
+    );
+    assert!(jump.abs() < 1e-3 * energy[k], "engine energy jump {jump} J");
+}

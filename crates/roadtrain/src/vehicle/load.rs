@@ -476,6 +476,9 @@ fn validate_powertrain(spec: &VehicleSpec, p: &PowertrainSpec, ctx: &mut Checker
     );
     ctx.positive(&at("inertia_kg_m2"), p.inertia_kg_m2, "the engine inertia");
     ctx.non_negative(&at("drag_torque_n_m"), p.drag_torque_n_m, "the drag torque");
+    if let Some(t) = p.shift_brake_torque_n_m {
+        ctx.non_negative(&at("shift_brake_torque_n_m"), t, "the shift brake torque");
+    }
     ctx.positive(
         &at("clutch_capacity_n_m"),
         p.clutch_capacity_n_m,

@@ -71,6 +71,11 @@ pub struct PowertrainSpec {
     pub inertia_kg_m2: f64,
     /// Engine drag torque at closed throttle (engine brake) \[N·m\].
     pub drag_torque_n_m: f64,
+    /// Braking torque beyond the drag that brings the engine down to the new gear's speed
+    /// during an upshift (engine and countershaft brakes) \[N·m\] (default: the curve's peak
+    /// torque).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shift_brake_torque_n_m: Option<f64>,
     /// Gear ratios, first gear first, decreasing.
     pub gear_ratios: Vec<f64>,
     /// Efficiency of each gear \[-\] (default 0.98 each).
