@@ -50,6 +50,9 @@ fn assess_writes_every_file_and_a_valid_summary() {
         "root-locus.svg",
         "damping.svg",
         "rwa.svg",
+        "longitudinal-acceleration.csv",
+        "longitudinal-acceleration.events.csv",
+        "longitudinal-startability.csv",
     ] {
         assert!(dir.path().join(f).exists(), "{f} missing");
     }
@@ -102,6 +105,19 @@ fn assess_writes_every_file_and_a_valid_summary() {
     let html = std::fs::read_to_string(dir.path().join("report.html")).unwrap();
     assert!(!html.contains("src=\"http") && !html.contains("href=\"http"));
     assert!(html.contains("id=\"measures-table\"") && html.contains("<svg"));
+    // The longitudinal section plots engine speed, clutch slip, gear and wheel slip.
+    for title in [
+        "id=\"longitudinal\"",
+        "acceleration: engine speed and clutch slip",
+        "acceleration: gear",
+        "acceleration: slip of the driven wheels",
+        "startability: engine speed and clutch slip",
+    ] {
+        assert!(html.contains(title), "{title} missing from the report");
+    }
+    let events =
+        std::fs::read_to_string(dir.path().join("longitudinal-acceleration.events.csv")).unwrap();
+    assert!(events.contains("shift up from gear 1 to 2"), "{events}");
 }
 
 #[test]

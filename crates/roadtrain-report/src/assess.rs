@@ -13,6 +13,7 @@ use roadtrain::measure::assessment::{
 };
 use roadtrain::measure::levels::LimitSource;
 use roadtrain::measure::longitudinal::{self, Searches};
+use roadtrain::trajectory::Trajectory;
 use roadtrain::vehicle::Combination;
 use serde_json::{json, Map, Value};
 
@@ -89,6 +90,9 @@ pub struct Assessed {
     pub study: std::result::Result<Study, String>,
     /// The longitudinal searches (startability, gradeability A and B, acceleration).
     pub longitudinal: Searches,
+    /// Runs of the searches kept for the report: the acceleration from rest, the start on
+    /// the startability grade found (name, grade \[-\], trajectory).
+    pub longitudinal_runs: Vec<(&'static str, f64, Trajectory)>,
     /// The measures, judged.
     pub assessment: Assessment,
     /// What was run and how.
@@ -116,6 +120,7 @@ pub fn run(c: &Combination, record: Record, tick: Tick) -> Result<Assessed> {
     let mut grade_a = None;
     let mut grade_b = None;
     let mut accel = None;
+    let mut start_run = None;
     {
         // One queue, longest task first, for every worker: the searches and the walking-speed
         // manoeuvres, then the study, then the rest (a static split leaves a core idle at the
@@ -129,6 +134,7 @@ pub fn run(c: &Combination, record: Record, tick: Tick) -> Result<Assessed> {
             std::sync::Mutex::new(&mut grade_b),
         ];
         let accel_slot = std::sync::Mutex::new(&mut accel);
+        let start_run_slot = std::sync::Mutex::new(&mut start_run);
         let mut queue: Vec<Task> = (0..runs.len()).map(Task::Manoeuvre).collect();
         queue.sort_by(|a, b| {
             let cost = |t: &Task| match t {
@@ -177,11 +183,22 @@ pub fn run(c: &Combination, record: Record, tick: Tick) -> Result<Assessed> {
                                 1 => longitudinal::gradeability_a(c, mu),
                                 _ => longitudinal::gradeability_b(c, mu),
                             };
+                            if let (0, Ok(found)) = (which, &f) {
+                                // The start on the grade found, for the report.
+                                let run = (found.value > 0.0)
+                                    .then(|| {
+                                        longitudinal::startability_run(c, found.value, start_mu)
+                                            .ok()
+                                            .map(|t| (found.value, t))
+                                    })
+                                    .flatten();
+                                **start_run_slot.lock().expect("no worker panics") = run;
+                            }
                             **found[which].lock().expect("no worker panics") = Some(f);
                         }
                         Task::Acceleration => {
-                            let t = longitudinal::acceleration_time(c, mu);
-                            **accel_slot.lock().expect("no worker panics") = Some(t);
+                            let r = longitudinal::acceleration_run(c, mu);
+                            **accel_slot.lock().expect("no worker panics") = Some(r);
                         }
                     }
                 });
@@ -193,11 +210,19 @@ pub fn run(c: &Combination, record: Record, tick: Tick) -> Result<Assessed> {
         .map(|d| d.expect("every task ran"))
         .collect::<Result<Vec<_>>>()?;
     let study = study.expect("the study ran").map_err(|e| format!("{e:#}"));
+    let accel = accel.expect("the search ran");
+    let mut longitudinal_runs = Vec::new();
+    if let Ok((_, t)) = &accel {
+        longitudinal_runs.push(("acceleration", 0.0, t.clone()));
+    }
+    if let Some((grade, t)) = start_run {
+        longitudinal_runs.push(("startability", grade, t));
+    }
     let longitudinal = Searches {
         startability: (start.expect("the search ran"), start_mu),
         gradeability_a: grade_a.expect("the search ran"),
         gradeability_b: grade_b.expect("the search ran"),
-        acceleration: accel.expect("the search ran"),
+        acceleration: accel.map(|(time, _)| time),
         mu,
     };
     let assessment = Assessment::judged_with(c, &done, Some(&longitudinal), settings);
@@ -206,6 +231,7 @@ pub fn run(c: &Combination, record: Record, tick: Tick) -> Result<Assessed> {
         done,
         study,
         longitudinal,
+        longitudinal_runs,
         assessment,
         record,
     })
@@ -244,6 +270,10 @@ impl Assessed {
             output::write_csv(&dir.join(format!("{stem}.csv")), &d.trajectory)?;
             output::write_events(&dir.join(format!("{stem}.events.csv")), &d.trajectory)
         })?;
+        for (name, _, t) in &self.longitudinal_runs {
+            output::write_csv(&dir.join(format!("longitudinal-{name}.csv")), t)?;
+            output::write_events(&dir.join(format!("longitudinal-{name}.events.csv")), t)?;
+        }
         let pictured = self.pictured();
         for (name, swept) in &assessment.swept {
             output::write_text(
@@ -276,7 +306,14 @@ impl Assessed {
         )?;
         output::write_text(
             &dir.join("report.html"),
-            &report::html(c, assessment, &pictured, &section, &self.record),
+            &report::html(
+                c,
+                assessment,
+                &pictured,
+                &section,
+                &report::longitudinal_section(c, &self.longitudinal_runs),
+                &self.record,
+            ),
         )?;
         Ok(())
     }

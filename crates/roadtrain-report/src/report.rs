@@ -272,6 +272,89 @@ fn charts(c: &Combination, t: &Trajectory) -> String {
     s
 }
 
+/// The report's longitudinal section: for each kept run of the searches (the acceleration
+/// from rest, the start on the startability grade found), its speed, engine speed, gear,
+/// clutch slip and the driven wheels' slip against time, and its powertrain events.
+pub fn longitudinal_section(c: &Combination, runs: &[(&'static str, f64, Trajectory)]) -> String {
+    if runs.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from(
+        "<h2 id=\"longitudinal\">Longitudinal performance</h2><p>Runs of the searches behind the startability, gradeability and acceleration measures, through the vehicle's engine, clutch and gearbox at full throttle (<code>longitudinal-*.csv</code> beside this report).</p>",
+    );
+    for (name, grade, t) in runs {
+        let time = t.get("t_s");
+        let one = |col: &str, label: &str, scale: f64, k: usize| -> Vec<Series<'static>> {
+            t.column(col)
+                .map(|v| Series {
+                    name: label.to_string(),
+                    points: time.iter().zip(v).map(|(a, b)| (*a, b * scale)).collect(),
+                    colour: COLOURS[k % COLOURS.len()],
+                })
+                .into_iter()
+                .collect()
+        };
+        let title = match *name {
+            "acceleration" => "acceleration from rest on the level".to_string(),
+            _ => format!(
+                "start on the startability grade found, {:.2} %",
+                100.0 * grade
+            ),
+        };
+        let _ = write!(s, "<h3>{}</h3>", esc(&title));
+        let shifts: Vec<String> = t
+            .events
+            .iter()
+            .filter(|e| {
+                e.what.starts_with("shift")
+                    || e.what.starts_with("gear")
+                    || e.what.starts_with("clutch")
+                    || e.what.starts_with("wheel spin")
+            })
+            .map(|e| format!("{:.2} s: {}", e.time, e.what))
+            .collect();
+        if !shifts.is_empty() {
+            let _ = write!(s, "<p class=\"events\">{}</p>", esc(&shifts.join("; ")));
+        }
+        s.push_str(&line_chart(
+            &format!("{name}: forward speed"),
+            "t [s]",
+            "u [km/h]",
+            &one("unit0_vx_m_s", "towing unit", 3.6, 0),
+        ));
+        s.push_str(&line_chart(
+            &format!("{name}: engine speed and clutch slip"),
+            "t [s]",
+            "[rpm]",
+            &{
+                let mut v = one("engine_speed_rpm", "engine speed", 1.0, 0);
+                v.extend(one("clutch_slip_rpm", "clutch slip", 1.0, 1));
+                v
+            },
+        ));
+        s.push_str(&line_chart(
+            &format!("{name}: gear"),
+            "t [s]",
+            "gear",
+            &one("gear", "gear", 1.0, 0),
+        ));
+        let driven: Vec<Series> = c
+            .wheels
+            .iter()
+            .filter(|w| c.axle_of(w).driven)
+            .enumerate()
+            .flat_map(|(k, w)| one(&format!("wheel_{}_slip_ratio", w.name), &w.name, 1.0, k))
+            .collect();
+        s.push_str(&line_chart(
+            &format!("{name}: slip of the driven wheels"),
+            "t [s]",
+            "κ [-]",
+            &driven,
+        ));
+    }
+    s
+}
+
 /// Animation data of a run: frames of (x, y, heading) per unit, at most ~400.
 fn animation(c: &Combination, t: &Trajectory, id: &str) -> String {
     let n = t.len();
@@ -427,6 +510,7 @@ pub fn html(
     a: &Assessment,
     done: &[&Done],
     stability: &str,
+    longitudinal: &str,
     record: &Record,
 ) -> String {
     let mut s = String::new();
@@ -491,6 +575,7 @@ pub fn html(
     s.push_str("<h2 id=\"vehicle\">Vehicle</h2>");
     s.push_str(&vehicle_drawing(c));
     s.push_str(stability);
+    s.push_str(longitudinal);
     for (k, d) in done.iter().enumerate() {
         let swept = a.swept.iter().find(|(n, _)| *n == d.name).map(|(_, s)| s);
         let figure = a.figures.iter().find(|f| f.manoeuvre == d.name);

@@ -402,20 +402,45 @@ fn steady_integral(c: &Combination, grade: f64, speed: f64) -> f64 {
 /// Time to cover [`ACCELERATION_DISTANCE`] from rest on the level \[s\] (interpolated between
 /// samples).
 pub fn acceleration_time(c: &Combination, mu: f64) -> Result<f64, LongitudinalError> {
-    let (inputs, s) = test_run(c, Test::Acceleration, 0.0, mu)?;
+    acceleration_run(c, mu).map(|(time, _)| time)
+}
+
+/// [`acceleration_time`] with its run: 40 s from rest, or 120 s when 40 s do not reach
+/// [`ACCELERATION_DISTANCE`].
+pub fn acceleration_run(c: &Combination, mu: f64) -> Result<(f64, Trajectory), LongitudinalError> {
+    let (inputs, mut s) = test_run(c, Test::Acceleration, 0.0, mu)?;
+    let at = || "rest (acceleration)".to_string();
+    for duration in [40.0, 120.0] {
+        s.duration = duration;
+        let t = simulate(c, &inputs, &s);
+        completed(&t, at())?;
+        let (time, x) = (t.get("t_s"), t.get("unit0_x_m"));
+        if let Some(k) = x.iter().position(|&x| x >= ACCELERATION_DISTANCE) {
+            let f = (ACCELERATION_DISTANCE - x[k - 1]) / (x[k] - x[k - 1]);
+            let reached = time[k - 1] + f * (time[k] - time[k - 1]);
+            return Ok((reached, t));
+        }
+        if duration == 120.0 {
+            return Err(LongitudinalError::DidNotComplete {
+                at: at(),
+                reason: format!("covered {:.1} m in 120 s", x[x.len() - 1]),
+                time: 120.0,
+            });
+        }
+    }
+    unreachable!("the last duration returns")
+}
+
+/// The run of the startability search at `grade` \[-\] (for the report's plots).
+pub fn startability_run(
+    c: &Combination,
+    grade: f64,
+    mu: f64,
+) -> Result<Trajectory, LongitudinalError> {
+    let (inputs, s) = test_run(c, Test::Startability, grade, mu)?;
     let t = simulate(c, &inputs, &s);
-    let t = completed(&t, "rest (acceleration)".into())?;
-    let (time, x) = (t.get("t_s"), t.get("unit0_x_m"));
-    let k = x
-        .iter()
-        .position(|&x| x >= ACCELERATION_DISTANCE)
-        .ok_or_else(|| LongitudinalError::DidNotComplete {
-            at: "rest (acceleration)".into(),
-            reason: format!("covered {:.1} m in 120 s", x[x.len() - 1]),
-            time: 120.0,
-        })?;
-    let f = (ACCELERATION_DISTANCE - x[k - 1]) / (x[k] - x[k - 1]);
-    Ok(time[k - 1] + f * (time[k] - time[k - 1]))
+    completed(&t, format!("{:.1} % (startability)", 100.0 * grade))?;
+    Ok(t)
 }
 
 /// Startability \[-\] on a road of friction scale `mu`.
