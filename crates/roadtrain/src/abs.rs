@@ -147,6 +147,11 @@ impl Abs {
         }
     }
 
+    /// Whether hub `h`'s channel is regulating (its tyres then run at their peak by design).
+    pub fn regulating(&self, h: usize) -> bool {
+        self.of_hub[h].is_some_and(|k| self.channels[k].phase != Phase::Off)
+    }
+
     /// The channel of hub `h`, if it has one.
     pub fn channel_of(&mut self, h: usize) -> Option<&mut Channel> {
         self.of_hub[h].map(|k| &mut self.channels[k])

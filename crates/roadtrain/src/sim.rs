@@ -1866,6 +1866,23 @@ impl Core {
             stop_speed: settings.stop_speed,
         };
         model.input_time_limit = breaks.first().copied().unwrap_or(f64::INFINITY);
+        // Whether braked wheels may lock, said once at the start of a run that brakes.
+        let mut log = Vec::new();
+        if let Some(abs) = &model.abs {
+            log.push(Event {
+                time: 0.0,
+                what: format!(
+                    "brakes with ABS on {} of {} hubs",
+                    abs.channels.len(),
+                    model.driveline.len()
+                ),
+            });
+        } else if !inputs.brakes.is_empty() {
+            log.push(Event {
+                time: 0.0,
+                what: "brakes without ABS: braked wheels may lock".into(),
+            });
+        }
         stepper.init(&mut model, 0.0, y0);
         Core {
             lifted: vec![false; events.count()],
@@ -1874,7 +1891,7 @@ impl Core {
             labels,
             breaks,
             next_break: 0,
-            log: Vec::new(),
+            log,
             n_steps: 0,
             buf: vec![0.0; len],
             jackknife_limit: settings.jackknife_limit,
@@ -2195,8 +2212,13 @@ impl Core {
             let use_ = friction_use[w];
             let kappa = model.wheels.state[w].slip.slip_ratio;
             let name = &model.combination.wheels[w].name;
+            // A tyre held at its peak by ABS is not reported as saturated: the regulation is.
+            let regulated = model
+                .abs
+                .as_ref()
+                .is_some_and(|a| a.regulating(model.driveline.hub_of_wheel[w]));
             let checks = [
-                (use_ >= SATURATION, use_ < 0.9),
+                (use_ >= SATURATION && !regulated, use_ < 0.9),
                 (kappa <= -0.9, kappa > -0.5),
                 (kappa >= 0.5, kappa < 0.2),
             ];
