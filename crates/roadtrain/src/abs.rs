@@ -1,4 +1,4 @@
-//! Anti-lock braking (`docs/model.md`, "ABS"): a slip controller on every braked hub of an
+//! Anti-lock braking (`docs/model.md`, "Anti-lock braking"): a slip controller on every braked hub of an
 //! axle fitted with ABS, sampled every [`CYCLE`] s.
 //!
 //! Each channel (one hub) measures its braking slip s = (v_x − Ω r_e)/max(v_x, [`SLIP_FLOOR`])
@@ -15,10 +15,14 @@
 //! - **hold** in between.
 //!
 //! A channel starts regulating at the first sample where s > [`RELEASE`]·s*, from the demand
-//! at that time, and below [`CUT_OUT`] holds its cap to the stop. The cap is continuous in time and changes its slope only at the samples,
-//! where the integrator is restarted; between samples the model is smooth.
+//! at that time, and below [`CUT_OUT`] holds its cap to the stop. The cap is continuous in
+//! time and changes its slope only at the samples, where the integrator is restarted; between
+//! samples the model is smooth.
 
-use crate::drive::Driveline;
+use crate::drive::{Driveline, Hub};
+use crate::forces::WheelForces;
+use crate::scalar::Scalar;
+use crate::vehicle::Combination;
 
 /// Controller sample period \[s\] (100 Hz).
 pub const CYCLE: f64 = 0.01;
@@ -38,6 +42,24 @@ pub const SLIP_FLOOR: f64 = 4.0;
 /// the speed below which UN R13 Annex 13 lets controlled wheels lock; at walking speed the
 /// lightly damped hub–tyre mode would otherwise be pumped by the modulation).
 pub const CUT_OUT: f64 = 15.0 / 3.6;
+
+/// A hub's set points: its tyres' peak braking slip at their static loads on a
+/// road of friction scale `friction`, and the brake torque they take there \[N·m\].
+pub fn set_points<T: Scalar>(
+    wheels: &WheelForces<T>,
+    c: &Combination,
+    hub: &Hub,
+    friction: f64,
+) -> (f64, f64) {
+    let mut slip: f64 = 0.0;
+    let mut force = 0.0;
+    for &w in &hub.wheels[..hub.n_wheels] {
+        let (s, f) = wheels.braking_peak(w, c.wheels[w].static_load, friction);
+        slip = slip.max(s);
+        force += f;
+    }
+    (slip, force * hub.radius)
+}
 
 /// What one channel does over the current cycle.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -6,10 +6,10 @@
 //! deflections (u, v) of every wheel (relaxation), and the lagged load of every axle and its
 //! side transfer (`loads.rs`). The right-hand side is [`Model::rhs`]; it allocates nothing.
 
-use crate::abs::{Abs, Reading, SLIP_FLOOR};
+use crate::abs::{set_points, Abs, Reading, SLIP_FLOOR};
 use crate::aero::add_drag;
 use crate::chain::{cross, lift, zero, Motion, Pose, Vec2, MAX_DOF, MAX_UNITS, V2};
-use crate::drive::{spin_acceleration, BrakeApplication, Driveline, Hub};
+use crate::drive::{spin_acceleration, BrakeApplication, Driveline};
 use crate::driver::{
     DriverOutput, PathFollower, ReferencePoint, SpeedControl, SpeedController, SteerInput,
 };
@@ -147,24 +147,6 @@ pub struct Settings {
     /// Anti-lock braking on the axles fitted with it (`abs.rs`); off: braked wheels may lock
     /// (the worst case).
     pub abs: bool,
-}
-
-/// A hub's ABS set points (`abs.rs`): its tyres' peak braking slip at their static loads on a
-/// road of friction scale `friction`, and the brake torque they take there \[N·m\].
-fn braking_peak<T: Scalar>(
-    wheels: &WheelForces<T>,
-    c: &Combination,
-    hub: &Hub,
-    friction: f64,
-) -> (f64, f64) {
-    let mut slip: f64 = 0.0;
-    let mut force = 0.0;
-    for &w in &hub.wheels[..hub.n_wheels] {
-        let (s, f) = wheels.braking_peak(w, c.wheels[w].static_load, friction);
-        slip = slip.max(s);
-        force += f;
-    }
-    (slip, force * hub.radius)
 }
 
 /// Time over which the speed controller's integral unwinds what the powertrain cannot give
@@ -553,7 +535,7 @@ impl<T: Scalar> Model<T> {
             let peaks: Vec<(f64, f64)> = driveline
                 .hubs
                 .iter()
-                .map(|h| braking_peak(&wheels, combination, h, settings.friction_scale))
+                .map(|h| set_points(&wheels, combination, h, settings.friction_scale))
                 .collect();
             Abs::new(&driveline, &fitted, &peaks)
         } else {
