@@ -77,6 +77,22 @@ def test_steer_arrays_brakes_manoeuvres_and_channels(tmp_path):
     assert split.events == [] or all("time_s" in e for e in split.events)
 
 
+def test_abs_grades_and_the_powertrain_through_the_manoeuvres(tmp_path):
+    ems = roadtrain.Vehicle.preset(EMS)
+    # ABS: a manoeuvre parameter; the run says so and no wheel locks, as in the CLI.
+    stop = roadtrain.simulate(ems, manoeuvre="straight-braking", settings={"abs": 1, "decel_g": 1})
+    cli = cli_csv(tmp_path, "--manoeuvre", "straight-braking", "--set", "abs=1", "--set", "decel_g=1")
+    assert np.array_equal(stop["unit0_x_m"], cli["unit0_x_m"])
+    what = [e["what"] for e in stop.events]
+    assert what[0].startswith("brakes with ABS") and not any(w.startswith("wheel lock") for w in what)
+    # The powertrain's runs: the acceleration from rest shifts up through the gears.
+    run = roadtrain.simulate(ems, manoeuvre="acceleration", settings={"duration_s": 10})
+    assert run["gear"][-1] > run["gear"][0] and run["engine_speed_rpm"].max() > 1000
+    # A climb: the startability run on 12 % does not climb 10 m (the EMS starts on 10.55 %).
+    climb = roadtrain.simulate(ems, manoeuvre="startability", settings={"grade_pct": 12})
+    assert climb["unit0_x_m"][-1] < 10
+
+
 def test_errors_carry_the_clis_messages(tmp_path):
     bad = roadtrain.Vehicle.preset(EMS).to_toml().replace("mass_kg = 25000", "mass_kg = -1", 1)
     with pytest.raises(roadtrain.RoadtrainError, match=r"mine\.toml.*mass"):
