@@ -324,7 +324,8 @@ fn steer_of(steer: &Bound<'_, PyAny>) -> PyResult<SteerInput> {
 /// Runs `vehicle`, as `roadtrain simulate` does (the same checks and messages).
 #[pyfunction]
 #[pyo3(signature = (vehicle, *, steer=None, speed_kmh=None, duration_s=None, manoeuvre=None,
-    settings=None, brake=None, mu=None, inputs=None, dt=0.01))]
+    settings=None, brake=None, mu=None, inputs=None, dt=0.01, grade=None, cross_slope=None,
+    powertrain=false, abs=false))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -338,6 +339,10 @@ fn simulate(
     mu: Option<f64>,
     inputs: Option<BTreeMap<String, f64>>,
     dt: f64,
+    grade: Option<&str>,
+    cross_slope: Option<&str>,
+    powertrain: bool,
+    abs: bool,
 ) -> PyResult<Run> {
     let c = &vehicle.combination;
     let (mut run_inputs, mut run_settings) = match manoeuvre {
@@ -404,6 +409,32 @@ fn simulate(
         run_inputs
             .brakes
             .push(spec::brake(&b, c).map_err(|e| err(format!("brake: {e:#}")))?);
+    }
+    // As `roadtrain simulate --grade/--cross-slope/--powertrain/--abs`.
+    if let Some(g) = grade {
+        run_inputs.road.grade = spec::slope(g, "grade").map_err(|e| err(format!("{e:#}")))?;
+    }
+    if let Some(q) = cross_slope {
+        run_inputs.road.cross_slope =
+            spec::slope(q, "cross_slope").map_err(|e| err(format!("{e:#}")))?;
+    }
+    if powertrain {
+        if c.powertrain.is_none() {
+            return Err(err(format!(
+                "powertrain: `{}` has no `powertrain` table in its vehicle file",
+                c.name
+            )));
+        }
+        run_settings.powertrain = true;
+    }
+    if abs {
+        if !c.units.iter().flat_map(|u| &u.axles).any(|a| a.abs) {
+            return Err(err(format!(
+                "abs: `{}` has no axle with anti-lock braking",
+                c.name
+            )));
+        }
+        run_settings.abs = true;
     }
     let channels: Vec<(String, f64)> = inputs.unwrap_or_default().into_iter().collect();
     let (trajectory, rows) = py

@@ -91,6 +91,17 @@ def test_abs_grades_and_the_powertrain_through_the_manoeuvres(tmp_path):
     # A climb: the startability run on 12 % does not climb 10 m (the EMS starts on 10.55 %).
     climb = roadtrain.simulate(ems, manoeuvre="startability", settings={"grade_pct": 12})
     assert climb["unit0_x_m"][-1] < 10
+    # The open-loop run takes the CLI's switches: a grade through the engine, braking with ABS.
+    up = roadtrain.simulate(ems, speed_kmh=30, duration_s=5, grade="6", powertrain=True)
+    cli = cli_csv(tmp_path, "--speed", "30", "--duration", "5", "--grade", "6", "--powertrain")
+    assert np.array_equal(up["unit0_x_m"], cli["unit0_x_m"]) and "gear" in up.columns
+    braked = roadtrain.simulate(ems, speed_kmh=80, duration_s=4, brake="all:1g@1s/0.3s", abs=True)
+    cli = cli_csv(tmp_path, "--speed", "80", "--duration", "4", "--brake", "all:1g@1s/0.3s", "--abs")
+    assert np.array_equal(braked["unit0_x_m"], cli["unit0_x_m"])
+    assert braked.events[0]["what"].startswith("brakes with ABS")
+    with pytest.raises(roadtrain.RoadtrainError, match="no `powertrain` table"):
+        roadtrain.simulate(roadtrain.Vehicle.preset("ghandriz-a-double"), speed_kmh=30,
+                           duration_s=1, powertrain=True)
 
 
 def test_errors_carry_the_clis_messages(tmp_path):

@@ -72,6 +72,10 @@ def simulate(
     mu: Optional[float] = None,
     inputs: Optional[Dict[str, float]] = None,
     dt: float = 0.01,
+    grade: Optional[str] = None,
+    cross_slope: Optional[str] = None,
+    powertrain: bool = False,
+    abs: bool = False,
 ) -> Run: ...
 def presets_list() -> List[str]: ...
 

@@ -84,6 +84,10 @@ def simulate(
     mu: Optional[float] = None,
     inputs: Optional[Mapping[str, float]] = None,
     dt: float = 0.01,
+    grade: Optional[str] = None,
+    cross_slope: Optional[str] = None,
+    powertrain: bool = False,
+    abs: bool = False,
 ) -> Run:
     """Runs `vehicle` as `roadtrain simulate` does.
 
@@ -95,6 +99,10 @@ def simulate(
     mu: road friction scale.
     inputs: stepping-simulator channels held from t = 0 ({"wheel_truck_a1_l_mu_scale": 0.2}).
     dt: output interval [s].
+    grade, cross_slope: as the CLI's --grade and --cross-slope: a percentage ("6", "-4%") or
+        the path of a CSV profile (columns station_m, slope_pct).
+    powertrain: drive through the vehicle file's engine, clutch and gearbox (--powertrain).
+    abs: brake with anti-lock braking on the axles fitted with it (--abs).
     """
     if steer is not None and not isinstance(steer, str):
         t, a = steer
@@ -116,5 +124,9 @@ def simulate(
             mu=mu,
             inputs=dict(inputs) if inputs is not None else None,
             dt=dt,
+            grade=grade,
+            cross_slope=cross_slope,
+            powertrain=powertrain,
+            abs=abs,
         )
     )
