@@ -11,8 +11,9 @@ use roadtrain::simulator::{Simulator, SimulatorSettings, SimulatorState};
 use roadtrain::vehicle::{from_toml_with, presets, Combination};
 
 use crate::variables::{
-    variables, Acts, Causality, Kind, Variable, DEFAULT_INITIAL_SPEED, VR_EVENT_COUNT,
-    VR_INITIAL_SPEED, VR_JACKKNIFE, VR_MU_SCALE, VR_RUN_ENDED, VR_TIME, VR_TOLERANCE,
+    variables, Acts, Causality, Kind, Variable, DEFAULT_INITIAL_SPEED, VR_ABS, VR_CROSS_SLOPE,
+    VR_EVENT_COUNT, VR_GRADE, VR_INITIAL_SPEED, VR_JACKKNIFE, VR_MU_SCALE, VR_RUN_ENDED, VR_TIME,
+    VR_TOLERANCE,
 };
 
 /// The vehicle file inside the FMU's `resources/`.
@@ -204,6 +205,14 @@ impl Instance {
                 ));
             }
             s.run.jackknife_limit = limit;
+            s.run.abs = self.value_of(VR_ABS) != 0.0;
+            let (grade, cross) = (self.value_of(VR_GRADE), self.value_of(VR_CROSS_SLOPE));
+            for (name, p) in [("grade_pct", grade), ("cross_slope_pct", cross)] {
+                if !(p.is_finite() && p.abs() <= 100.0) {
+                    return Err(format!("{name} = {p}: must lie within −100 … 100 %"));
+                }
+            }
+            s.road = roadtrain::road::Road::uniform(grade / 100.0, cross / 100.0);
             let rtol = self.value_of(VR_TOLERANCE);
             if !(rtol.is_finite() && (1e-12..=1e-2).contains(&rtol)) {
                 return Err(format!(

@@ -16,6 +16,12 @@ pub const VR_MU_SCALE: u32 = 2;
 pub const VR_JACKKNIFE: u32 = 3;
 /// Value reference of the parameter `relative_tolerance`.
 pub const VR_TOLERANCE: u32 = 4;
+/// Value reference of the parameter `abs`.
+pub const VR_ABS: u32 = 5;
+/// Value reference of the parameter `grade_pct`.
+pub const VR_GRADE: u32 = 6;
+/// Value reference of the parameter `cross_slope_pct`.
+pub const VR_CROSS_SLOPE: u32 = 7;
 /// Value reference of the discrete output `run_ended`.
 pub const VR_RUN_ENDED: u32 = 50;
 /// Value reference of the discrete output `event_count`.
@@ -151,6 +157,39 @@ pub fn variables(sim: &Simulator) -> Vec<Variable> {
             unit: "-",
             start: Some(1e-6),
             description: "relative error tolerance of the adaptive Dormand–Prince integrator (the absolute one is 1/100 of it)".into(),
+            column: None,
+            acts: Acts::None,
+        },
+        Variable {
+            vr: VR_ABS,
+            name: "abs".into(),
+            causality: Causality::Parameter,
+            kind: Kind::Boolean,
+            unit: "-",
+            start: Some(0.0),
+            description: "anti-lock braking on the axles fitted with it (the vehicle file's abs); false: braked wheels may lock".into(),
+            column: None,
+            acts: Acts::None,
+        },
+        Variable {
+            vr: VR_GRADE,
+            name: "grade_pct".into(),
+            causality: Causality::Parameter,
+            kind: Kind::Real,
+            unit: "%",
+            start: Some(0.0),
+            description: "road grade along the world x-axis, rising positive (uniform)".into(),
+            column: None,
+            acts: Acts::None,
+        },
+        Variable {
+            vr: VR_CROSS_SLOPE,
+            name: "cross_slope_pct".into(),
+            causality: Causality::Parameter,
+            kind: Kind::Real,
+            unit: "%",
+            start: Some(0.0),
+            description: "road cross-slope, falling to the right positive (uniform)".into(),
             column: None,
             acts: Acts::None,
         },

@@ -7,7 +7,9 @@
    angles within 1e-6 rad, positions within 1 mm;
 3. get/set state: run to 5 s, save, run to 10 s, restore, run to 10 s again: identical;
 4. a bad input value (NaN torque, steer beyond the lock, an unknown value reference) is
-   refused with an error through the logger that names the channel, and the instance goes on.
+   refused with an error through the logger that names the channel, and the instance goes on;
+5. the road parameters: on `grade_pct` = 4 with no input connected the FMU is `roadtrain
+   simulate --grade 4` (positions within 1 mm); `abs` is a Boolean parameter.
 
 Usage: python fmpy_check.py ROADTRAIN_BINARY OUT_DIR
 """
@@ -57,6 +59,12 @@ subprocess.run(
     check=True, capture_output=True)
 with open(reference_csv) as f:
     rows = list(csv.DictReader(f))
+graded_csv = os.path.join(out, "graded.csv")
+subprocess.run([roadtrain, "simulate", "--speed", "80", "--duration", "6", "--grade", "4",
+                "--out", graded_csv], check=True, capture_output=True)
+with open(graded_csv) as f:
+    graded_rows = list(csv.DictReader(f))
+graded = {k: np.array([float(r[k]) for r in graded_rows]) for k in ("t_s", "unit0_x_m")}
 reference = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 compared = {"phi1_rad": 1e-6, "phi2_rad": 1e-6, "unit0_x_m": 1e-3, "unit0_y_m": 1e-3,
@@ -174,6 +182,21 @@ for version in (2, 3):
     t, _ = run(t + len(again) * STEP, t + len(again) * STEP + 0.1)
     slave.terminate()
     slave.freeInstance()
+
+    # The road parameters.
+    kinds = {v.name: (v.causality, v.type) for v in md.modelVariables}
+    if kinds.get("abs") != ("parameter", "Boolean"):
+        failures.append(f"FMI {version}: abs is {kinds.get('abs')}, not a Boolean parameter")
+    with contextlib.redirect_stdout(io.StringIO()):
+        climb = simulate_fmu(fmu, start_time=0, stop_time=6.0, step_size=STEP,
+                             output_interval=STEP, output=["unit0_x_m", "unit0_vx_m_s"],
+                             start_values={"initial_speed_m_s": U, "grade_pct": 4.0})
+    err = float(np.max(np.abs(climb["unit0_x_m"] - np.interp(
+        climb["time"], graded["t_s"], graded["unit0_x_m"]))))
+    report.append(f"FMI {version}: grade_pct = 4: unit0_x_m largest difference from "
+                  f"simulate --grade 4 {err:.3e} (tolerance 1e-3)")
+    if not err < 1e-3:
+        failures.append(f"FMI {version}: on the grade unit0_x_m differs by {err}")
 
 print("\n".join(report))
 if failures:

@@ -92,9 +92,11 @@ pub struct SimulatorSettings {
     /// The driver's open-loop road-wheel angle while `steer_rad` is not set (a function of
     /// time, as `simulate` takes it; default straight ahead).
     pub steer: SteerInput,
-    /// The run's settings: integrator, jackknife limit, stop speed, load model, wheel lift.
-    /// Their `duration` is the latest time the simulator may reach \[s\].
+    /// The run's settings: integrator, jackknife limit, stop speed, load model, wheel lift,
+    /// ABS. Their `duration` is the latest time the simulator may reach \[s\].
     pub run: Settings,
+    /// The road's grade and cross-slope (default level).
+    pub road: crate::road::Road,
 }
 
 impl SimulatorSettings {
@@ -109,6 +111,7 @@ impl SimulatorSettings {
             steering_ratio: None,
             steer: SteerInput::Constant { angle: 0.0 },
             run,
+            road: crate::road::Road::flat(),
         }
     }
 }
@@ -280,7 +283,8 @@ impl Simulator {
         }
         let mut run = settings.run;
         run.friction_scale = settings.mu_scale;
-        let inputs = Inputs::new(settings.steer.clone(), SpeedControl::Hold { target: v }, v);
+        let mut inputs = Inputs::new(settings.steer.clone(), SpeedControl::Hold { target: v }, v);
+        inputs.road = settings.road.clone();
         let mut sim = Simulator::with_inputs(combination, &inputs, &run)?;
         sim.steering_ratio = settings.steering_ratio;
         sim.channels = channels(combination, settings.steering_ratio);

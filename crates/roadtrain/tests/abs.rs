@@ -269,3 +269,71 @@ fn abs_follows_the_brakes_and_is_refused_without_them() {
         "{e}"
     );
 }
+
+/// The stepping simulator (the FMU's core) with ABS and a grade from its settings: brake
+/// torque inputs rising in 0.3 s to 4 × the lock torque lock wheels without ABS and none with
+/// it; a simulator on a 4 % grade is `simulate` on it.
+#[test]
+fn the_stepping_simulator_brakes_with_abs_and_climbs_the_settings_grade() {
+    use roadtrain::drive::Driveline;
+    use roadtrain::road::Road;
+    use roadtrain::simulator::{Simulator, SimulatorSettings};
+    let c = ems();
+    let u = 80.0 / 3.6;
+    let dl = Driveline::new(&c);
+    let braked = |abs: bool| {
+        let mut s = SimulatorSettings::new(u);
+        s.run.abs = abs;
+        let mut sim = Simulator::new(&c, &s).unwrap();
+        sim.set_input("speed_controller_on", 0.0).unwrap();
+        // A brake valve's application: 4 × the lock torque, reached in 0.3 s.
+        let mut t: f64 = 0.0;
+        while t < 3.0 - 1e-9 {
+            let share = (t / 0.3).min(1.0);
+            for hub in dl.hubs.iter().filter(|h| h.braked) {
+                for &w in &hub.wheels[..hub.n_wheels] {
+                    let name = format!("wheel_{}_brake_torque_n_m", c.wheels[w].name);
+                    let full = 4.0 * hub.static_load * hub.radius / hub.n_wheels as f64;
+                    sim.set_input(&name, share * full).unwrap();
+                }
+            }
+            t += 0.01;
+            sim.advance_to(t).unwrap();
+        }
+        sim.events().to_vec()
+    };
+    let locks = |events: &[roadtrain::trajectory::Event]| {
+        events
+            .iter()
+            .filter(|e| e.what.starts_with("wheel lock"))
+            .count()
+    };
+    let (without, with) = (braked(false), braked(true));
+    assert!(locks(&without) >= 10, "{without:?}");
+    assert_eq!(locks(&with), 0, "{with:?}");
+    assert!(with.iter().any(|e| e.what.starts_with("ABS regulating")));
+    // A 4 % climb from the settings against `simulate` on the same road.
+    let mut s = SimulatorSettings::new(u);
+    s.road = Road::uniform(0.04, 0.0);
+    s.run.duration = 5.0;
+    let mut sim = Simulator::new(&c, &s).unwrap();
+    sim.advance_to(5.0).unwrap();
+    let mut inputs = roadtrain::sim::Inputs::new(
+        roadtrain::driver::SteerInput::Constant { angle: 0.0 },
+        roadtrain::driver::SpeedControl::Hold { target: u },
+        u,
+    );
+    inputs.road = Road::uniform(0.04, 0.0);
+    let t = roadtrain::sim::simulate(&c, &inputs, &roadtrain::sim::Settings::new(5.0));
+    let x = sim.output("unit0_x_m").unwrap();
+    assert!(
+        (x - t.last("unit0_x_m")).abs() < 1e-4,
+        "{x} against {}",
+        t.last("unit0_x_m")
+    );
+    assert!(
+        t.last("unit0_vx_m_s") < u,
+        "the climb slows it: {}",
+        t.last("unit0_vx_m_s")
+    );
+}
