@@ -102,21 +102,6 @@ pub struct Longitudinal {
     pub mu: f64,
 }
 
-/// A straight run through the powertrain from `v0` \[m/s\] on `grade`, at full throttle up to
-/// `target` \[m/s\] (the controller may ask any force; the engine's curve and traction
-/// control limit it), for `duration` s on a road of friction scale `mu`.
-pub fn run(
-    c: &Combination,
-    grade: f64,
-    v0: f64,
-    target: f64,
-    mu: f64,
-    duration: f64,
-) -> Trajectory {
-    let (inputs, s) = setup(c, grade, v0, target, mu, duration, false);
-    simulate(c, &inputs, &s)
-}
-
 /// One run of a search: which test.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Test {
@@ -154,7 +139,10 @@ pub fn test_run(
     Ok((inputs, s))
 }
 
-/// The inputs and settings of [`run`].
+/// A straight run through the powertrain from `v0` \[m/s\] on `grade`, at full throttle up to
+/// `target` \[m/s\] (the controller may ask any force; the engine's curve and traction
+/// control limit it), for `duration` s on a road of friction scale `mu`: its inputs and
+/// settings.
 fn setup(
     c: &Combination,
     grade: f64,
@@ -189,7 +177,7 @@ fn setup(
     (inputs, s)
 }
 
-/// Steps the run of [`run`] in [`CHECK_INTERVAL`]s, asking `verdict(t, x, v, load)` (time
+/// Steps the run of [`test_run`] in [`CHECK_INTERVAL`]s, asking `verdict(t, x, v, load)` (time
 /// \[s\], the towing unit's station up the road \[m\], its forward speed \[m/s\], and the engine
 /// torque over its full-load torque \[-\]) after each: the first answer ends the run; at
 /// `duration` it must answer.
