@@ -1314,12 +1314,7 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         settings.powertrain = true;
     }
     if a.abs {
-        let fitted = combination
-            .units
-            .iter()
-            .flat_map(|u| &u.axles)
-            .any(|x| x.abs);
-        if !fitted {
+        if !combination.has_abs() {
             bail!(
                 "--abs: `{}` has no axle with anti-lock braking (every axle has `abs = false` or `braked = false`)",
                 combination.name

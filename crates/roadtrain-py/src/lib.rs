@@ -428,7 +428,7 @@ fn simulate(
         run_settings.powertrain = true;
     }
     if abs {
-        if !c.units.iter().flat_map(|u| &u.axles).any(|a| a.abs) {
+        if !c.has_abs() {
             return Err(err(format!(
                 "abs: `{}` has no axle with anti-lock braking",
                 c.name

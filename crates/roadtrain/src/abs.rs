@@ -93,6 +93,18 @@ pub struct Channel {
     pub engaged: bool,
 }
 
+impl Channel {
+    /// Its cap `dt` \[s\] into the current cycle \[N·m\] (∞ while it does not regulate).
+    #[inline]
+    fn cap_at(&self, dt: f64) -> f64 {
+        if self.phase == Phase::Off {
+            f64::INFINITY
+        } else {
+            (self.cap + self.rate * dt).max(0.0)
+        }
+    }
+}
+
 /// The controllers of a run: their channels and the sample clock.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Abs {
@@ -157,14 +169,7 @@ impl Abs {
     #[inline]
     pub fn cap(&self, h: usize, t: f64) -> f64 {
         match self.of_hub[h] {
-            Some(k) => {
-                let c = &self.channels[k];
-                if c.phase == Phase::Off {
-                    f64::INFINITY
-                } else {
-                    (c.cap + c.rate * (t - self.since())).max(0.0)
-                }
-            }
+            Some(k) => self.channels[k].cap_at(t - self.since()),
             None => f64::INFINITY,
         }
     }
@@ -172,11 +177,6 @@ impl Abs {
     /// Whether hub `h`'s channel is regulating (its tyres then run at their peak by design).
     pub fn regulating(&self, h: usize) -> bool {
         self.of_hub[h].is_some_and(|k| self.channels[k].phase != Phase::Off)
-    }
-
-    /// The channel of hub `h`, if it has one.
-    pub fn channel_of(&mut self, h: usize) -> Option<&mut Channel> {
-        self.of_hub[h].map(|k| &mut self.channels[k])
     }
 
     /// The sample at [`Abs::next_sample`]: each channel's phase and cap rate for the next
@@ -188,11 +188,7 @@ impl Abs {
         let mut first = Vec::new();
         for c in &mut self.channels {
             let r = read(c.hub);
-            let now = if c.phase == Phase::Off {
-                f64::INFINITY
-            } else {
-                (c.cap + c.rate * (t - since)).max(0.0)
-            };
+            let now = c.cap_at(t - since);
             let applied = now.min(r.demand);
             let (release, build) = (RELEASE * c.peak_slip, BUILD * c.peak_slip);
             let phase = if r.speed < CUT_OUT {

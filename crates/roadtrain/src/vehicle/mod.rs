@@ -245,6 +245,11 @@ impl Combination {
         self.units.len()
     }
 
+    /// Whether any axle is fitted with anti-lock braking.
+    pub fn has_abs(&self) -> bool {
+        self.units.iter().flat_map(|u| &u.axles).any(|a| a.abs)
+    }
+
     /// Mean rolling radius of the driven axles \[m\] (0 without one): the radius that turns
     /// the powertrain's torque into drive force.
     pub fn drive_radius(&self) -> f64 {
