@@ -6,19 +6,38 @@ use roadtrain::driver::{SpeedControl, SteerInput};
 use roadtrain::sim::{simulate, Inputs, Settings};
 use roadtrain::vehicle::{from_toml_with, presets, Combination};
 
-fn ems_with(aero: &str) -> Result<Combination, String> {
+/// The default preset's text without its drag.
+fn bare_text() -> String {
     let p = presets::find(presets::DEFAULT).unwrap();
-    let text = p.toml.replacen(
-        "body = { length_m = 9.80, width_m = 2.55 }",
-        &format!("body = {{ length_m = 9.80, width_m = 2.55 }}\naero = {aero}"),
-        1,
-    );
-    from_toml_with(&text, "ems.toml", &|f| {
+    p.toml
+        .lines()
+        .filter(|l| !l.starts_with("aero = "))
+        .map(|l| format!("{l}\n"))
+        .collect()
+}
+
+fn load(text: &str) -> Result<Combination, String> {
+    from_toml_with(text, "ems.toml", &|f| {
         presets::tyre_file(f)
             .map(str::to_string)
             .ok_or_else(|| f.to_string())
     })
     .map_err(|e| e.to_string())
+}
+
+/// The default preset without drag.
+fn ems_bare() -> Combination {
+    load(&bare_text()).unwrap()
+}
+
+/// The default preset with `aero` on the truck alone.
+fn ems_with(aero: &str) -> Result<Combination, String> {
+    let text = bare_text().replacen(
+        "body = { length_m = 9.80, width_m = 2.55 }",
+        &format!("body = {{ length_m = 9.80, width_m = 2.55 }}\naero = {aero}"),
+        1,
+    );
+    load(&text)
 }
 
 #[test]
@@ -54,7 +73,7 @@ fn steady_running_balances_the_drag() {
     // Straight ahead the drag has no lateral part and turns nothing.
     assert!(t.get("unit0_yaw_rate_rad_s")[last].abs() < 1e-12);
     // Without drag the same run needs (almost) no net tyre force.
-    let plain = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let plain = ems_bare();
     let t = simulate(&plain, &inputs, &Settings::new(40.0));
     let last = t.len() - 1;
     let fx0: f64 = t

@@ -255,11 +255,18 @@ fn braking_decelerates_within_friction_and_the_distance_integrates() {
         })
         .collect();
     let worst = mean.iter().fold(0.0f64, |m, a| m.max(-a));
-    // (1e-12: the rounding of the mass-weighted sum.)
+    // The tyres give at most μg; the aerodynamic drag Σ k v² adds at most its value at the
+    // start of braking (1e-12: the rounding of the mass-weighted sum).
+    let drag: f64 = c
+        .units
+        .iter()
+        .filter_map(|u| u.aero)
+        .map(|a| a.coefficient)
+        .sum();
+    let limit = mu * GRAVITY + drag * v0 * v0 / c.total_mass();
     assert!(
-        worst <= mu * GRAVITY * (1.0 + 1e-12),
-        "deceleration {worst} exceeds μg = {}",
-        mu * GRAVITY
+        worst <= limit * (1.0 + 1e-12),
+        "deceleration {worst} exceeds μg + drag/m = {limit}"
     );
     // Every wheel locks and slides at μF_z, and ΣF_z = mg: the deceleration reaches μg.
     assert!(worst > 0.999 * mu * GRAVITY, "deceleration {worst}");

@@ -353,7 +353,8 @@ fn sine_sweep_and_random_steer_mirror_exactly() {
 
 #[test]
 fn straight_braking_balances_energy() {
-    // dT/dt = Σ F_w · V_w: in a straight stop the tyres' longitudinal forces times the speed.
+    // dT/dt = Σ F_w · V_w − Σ k_i |u_i|³: in a straight stop the tyres' longitudinal forces
+    // times the speed, less the aerodynamic drag's power (k = ½ ρ C_d A of each unit).
     let c = ems();
     let m = manoeuvre::find("straight-braking").unwrap();
     let mut r = m.prepare(&c, &m.values(&[]).unwrap()).unwrap();
@@ -370,9 +371,24 @@ fn straight_braking_balances_energy() {
                 .sum()
         })
         .collect();
+    let drag: Vec<f64> = (0..t.len())
+        .map(|k| {
+            c.units
+                .iter()
+                .enumerate()
+                .filter_map(|(i, u)| u.aero.map(|a| (i, a.coefficient)))
+                .map(|(i, a)| {
+                    let u = t.get(&format!("unit{i}_vx_m_s"))[k];
+                    a * u * u * u.abs()
+                })
+                .sum()
+        })
+        .collect();
+    assert!(drag[0] > 0.0, "the preset has drag");
     let mut work = 0.0;
     for k in 1..t.len() {
-        work += 0.5 * (fx[k] * v[k] + fx[k - 1] * v[k - 1]) * (time[k] - time[k - 1]);
+        let p = |k: usize| fx[k] * v[k] - drag[k];
+        work += 0.5 * (p(k) + p(k - 1)) * (time[k] - time[k - 1]);
     }
     let e = t.get("kinetic_energy_j");
     let de = e[e.len() - 1] - e[0];

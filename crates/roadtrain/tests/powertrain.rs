@@ -45,7 +45,7 @@ fn rel(a: f64, b: f64) -> f64 {
 }
 
 /// Steady 40 km/h up 3 %: the torque the driveline delivers to the driven hubs, over their
-/// radius, is m g (sin θ + f_r cos θ); the engine turns at G times the driven hubs' speed and
+/// radius, is m g (sin θ + f_r cos θ) + Σ ½ ρ C_d A v²; the engine turns at G times the driven hubs' speed and
 /// gives that torque over η G.
 #[test]
 fn steady_climb_balances_the_delivered_drive_force() {
@@ -55,7 +55,14 @@ fn steady_climb_balances_the_delivered_drive_force() {
     let t = run(&c, v, v, Road::uniform(grade, 0.0), 60.0);
     let theta = f64::atan(grade);
     let m = c.total_mass();
-    let expected = m * GRAVITY * (theta.sin() + 0.006 * theta.cos());
+    let drag: f64 = c
+        .units
+        .iter()
+        .filter_map(|u| u.aero)
+        .map(|a| a.coefficient)
+        .sum();
+    assert!(drag > 0.0, "the preset has drag");
+    let expected = m * GRAVITY * (theta.sin() + 0.006 * theta.cos()) + drag * v * v;
     let r = c.units[0].axles[1].wheel.rolling_radius;
     let delivered = t.last("driveline_torque_n_m") / r;
     eprintln!(
@@ -73,12 +80,17 @@ fn steady_climb_balances_the_delivered_drive_force() {
         p.ratio(gear) * mean
     );
     let engine = t.last("engine_torque_n_m");
-    assert!(rel(engine * p.ratio(gear) * p.efficiency(gear), delivered * r) < 1e-9);
+    // T_out = η G (T_e − I_e G ā): what is left is the engine-inertia term of the hubs'
+    // residual spin acceleration ā, the integrator's error (measured 2.5e-7 at rtol 1e-6,
+    // 1.2e-9 at rtol 1e-9).
+    let residual = rel(engine * p.ratio(gear) * p.efficiency(gear), delivered * r);
+    assert!(residual < 1e-6, "engine {engine} N·m: {residual:e}");
 }
 
 /// Full throttle from 30 km/h on the level for 100 m, through up-shifts, against a point-mass
 /// integration of the same force law: (m + ΣI_h/r² + η G² I_e/r²) v̇ = η G T_max(G v/r)/r −
-/// f_r m g, no torque for the shift time after each upshift at the upshift speed.
+/// f_r m g − Σ ½ ρ C_d A v², no torque for the shift time after each upshift at the upshift
+/// speed.
 #[test]
 fn full_throttle_matches_an_independent_integration_of_the_force_law() {
     let c = ems();
@@ -107,6 +119,12 @@ fn full_throttle_matches_an_independent_integration_of_the_force_law() {
     let gear0 = (p.start_gear..p.ratios.len())
         .find(|&g| p.ratio(g) * v0 / r <= p.upshift)
         .unwrap();
+    let drag: f64 = c
+        .units
+        .iter()
+        .filter_map(|u| u.aero)
+        .map(|a| a.coefficient)
+        .sum();
     let (mut gear, mut v, mut s, mut tt) = (gear0, v0, 0.0, 0.0);
     let mut shifting_until = f64::NEG_INFINITY;
     let h = 1e-4;
@@ -117,7 +135,7 @@ fn full_throttle_matches_an_independent_integration_of_the_force_law() {
             shifting_until = tt + p.shift_time;
         }
         let (g, eta) = (p.ratio(gear), p.efficiency(gear));
-        let resist = 0.006 * m * GRAVITY;
+        let resist = 0.006 * m * GRAVITY + drag * v * v;
         let a = if tt < shifting_until {
             -resist / (m + spin)
         } else {
@@ -333,9 +351,12 @@ fn energy_balances_across_a_gear_shift() {
             t.get(&format!("unit{i}_vy_m_s")),
             t.get(&format!("unit{i}_yaw_rate_rad_s")),
         );
+        let drag = u.aero.map_or(0.0, |a| a.coefficient);
         for k in 0..n {
             energy[k] +=
                 0.5 * u.mass * (vx[k] * vx[k] + vy[k] * vy[k]) + 0.5 * u.yaw_inertia * w[k] * w[k];
+            // Aerodynamic drag k·u|u| along the unit's axis: its power k·|u|³.
+            p_loss[k] += drag * vx[k] * vx[k] * vx[k].abs();
         }
     }
     let drive = t.get("driveline_torque_n_m");

@@ -115,7 +115,7 @@ fn grade_unloads_the_front_axle_by_m_g_sin_theta_h_over_l() {
 }
 
 /// The EMS up a 5 % grade at 60 km/h: the delivered drive force of the whole chain against the
-/// closed form (no drag in the preset).
+/// closed form, m g (sin θ + f_r cos θ) + Σ ½ ρ C_d A v².
 #[test]
 fn ems_drive_force_on_a_grade() {
     let c = ems();
@@ -123,7 +123,14 @@ fn ems_drive_force_on_a_grade() {
     let t = hold(&c, v, Road::uniform(p, 0.0), 60.0);
     let theta = f64::atan(p);
     let m = c.total_mass();
-    let expected = m * GRAVITY * (theta.sin() + 0.006 * theta.cos());
+    let drag: f64 = c
+        .units
+        .iter()
+        .filter_map(|u| u.aero)
+        .map(|a| a.coefficient)
+        .sum();
+    assert!(drag > 0.0, "the preset has drag");
+    let expected = m * GRAVITY * (theta.sin() + 0.006 * theta.cos()) + drag * v * v;
     let got = t.last("drive_force_n");
     eprintln!("EMS, 5 %: drive force error {:.2e}", rel(got, expected));
     assert!(rel(got, expected) < 1e-3, "{got:.1} vs {expected:.1}");

@@ -10,8 +10,14 @@ use roadtrain::vehicle::{from_toml_with, presets, Combination};
 /// The EMS with `top` added at the top level and drag on the truck.
 fn ems_with(top: &str) -> Result<Combination, String> {
     let p = presets::find(presets::DEFAULT).unwrap();
-    let text = p
+    // The preset's own drag out, the test's in.
+    let bare: String = p
         .toml
+        .lines()
+        .filter(|l| !l.starts_with("aero = "))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let text = bare
         .replacen("\n[powertrain]", &format!("\n{top}\n\n[powertrain]"), 1)
         .replacen(
             "body = { length_m = 9.80, width_m = 2.55 }",

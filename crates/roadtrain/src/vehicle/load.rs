@@ -738,6 +738,13 @@ fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
                 a.air_density_kg_m3,
                 "the air density",
             );
+            // Air on a road: about 0.9 (3 000 m up) to 1.5 (−40 °C at sea level).
+            ctx.plausible(
+                &format!("{p}.aero.air_density_kg_m3"),
+                a.air_density_kg_m3,
+                "the air density",
+                plausible((0.0, 3.0), (0.9, 1.5), "kg/m³"),
+            );
         }
 
         validate_couplings(spec, i, ctx);
