@@ -193,6 +193,16 @@ enum Command {
         #[arg(long, default_value = "drive")]
         out: PathBuf,
     },
+    /// Reversing limits of a vehicle: each hinge's jackknife (critical) angle at a steering
+    /// lock and the tightest path radius its last axle can back along steadily
+    /// (docs/driver.md, Jackknife limits).
+    Jackknife {
+        /// Vehicle file or preset name [default: the EMS preset].
+        vehicle: Option<String>,
+        /// Steering lock, road-wheel angle of the kinematic bicycle [°].
+        #[arg(long, default_value_t = 45.0)]
+        lock_deg: f64,
+    },
     /// List the shipped presets, one line each.
     Presets,
     /// Print a preset's TOML (copy it to make your own vehicle file).
@@ -438,6 +448,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 &scene, path, &vehicles, speed, comfort, reference, histories, &out,
             )
         }
+        Command::Jackknife { vehicle, lock_deg } => jackknife_command(vehicle.as_deref(), lock_deg),
         Command::Presets => {
             for p in presets::PRESETS {
                 let default = if p.name == presets::DEFAULT {
@@ -948,6 +959,43 @@ fn drive_command(
 
 /// A preset name or a path to a TOML file; what the loader found unusual is printed as
 /// warnings.
+/// `roadtrain jackknife`: the kinematic chain's reversing limits.
+fn jackknife_command(vehicle: Option<&str>, lock_deg: f64) -> Result<ExitCode> {
+    use roadtrain::driver::{Path, ReverseLaw, Reverser};
+    use roadtrain::kinematics::KinematicChain;
+    if !(lock_deg > 0.0 && lock_deg < 80.0) {
+        bail!("--lock-deg {lock_deg}: the lock must lie between 0 and 80°");
+    }
+    let c = load_vehicle(vehicle)?;
+    let chain = KinematicChain::new(&c).map_err(anyhow::Error::msg)?;
+    let mut reverser = Reverser::new(
+        Path::builder(0.0, 0.0, std::f64::consts::PI)
+            .straight(1.0)
+            .build(),
+    );
+    reverser.max_angle = lock_deg.to_radians();
+    let law = ReverseLaw::new(chain.clone(), &reverser).map_err(anyhow::Error::msg)?;
+    say(&format!(
+        "{}: steering wheelbase {:.3} m, lock {lock_deg:.1}°\n",
+        c.name, chain.wheelbase
+    ))?;
+    say("hinge  units                              L_j [m]  M_j-1 [m]  jackknife limit [°]\n")?;
+    for j in 1..c.n_units() {
+        say(&format!(
+            "{j:>5}  {:<34} {:>7.3}  {:>9.3}  {:>19.1}\n",
+            format!("{} – {}", c.units[j - 1].name, c.units[j].name),
+            chain.front[j],
+            chain.rear[j - 1],
+            law.limits[j - 1].to_degrees()
+        ))?;
+    }
+    say(&format!(
+        "tightest steady reversing radius of the last axle, within 90 % of the lock and of the limits: {:.2} m\n",
+        1.0 / law.max_curvature
+    ))?;
+    Ok(ExitCode::SUCCESS)
+}
+
 fn load_vehicle(arg: Option<&str>) -> Result<Combination> {
     let source = VehicleSource::open(arg)?;
     let c = source.build(&source.text)?;

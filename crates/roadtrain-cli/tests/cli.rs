@@ -1243,3 +1243,46 @@ fn longitudinal_needs_a_powertrain() {
     );
     assert!(!out.exists());
 }
+
+/// `roadtrain jackknife` prints each hinge's critical angle as the library computes it, and
+/// `simulate --manoeuvre reverse-90-bay` backs the EMS into the bay without a stop.
+#[test]
+fn jackknife_limits_are_printed_and_the_bay_is_reversed_into() {
+    use roadtrain::driver::{Path, ReverseLaw, Reverser};
+    use roadtrain::kinematics::KinematicChain;
+    use roadtrain::vehicle::presets;
+    let o = roadtrain().args(["jackknife"]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let c = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let chain = KinematicChain::new(&c).unwrap();
+    let path = Path::builder(0.0, 0.0, std::f64::consts::PI)
+        .straight(1.0)
+        .build();
+    let law = ReverseLaw::new(chain, &Reverser::new(path)).unwrap();
+    for j in 0..2 {
+        let want = format!("{:.1}", law.limits[j].to_degrees());
+        let line = text
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{} ", j + 1)))
+            .unwrap_or_else(|| panic!("no hinge {} in {text}", j + 1));
+        assert!(line.trim_end().ends_with(&want), "{line} against {want}");
+    }
+    let bad = roadtrain()
+        .args(["jackknife", "--lock-deg", "95"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--lock-deg"));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bay.csv");
+    let o = roadtrain()
+        .args(["simulate", "--manoeuvre", "reverse-90-bay", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(&out).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.contains("driver_lateral_error_m"), "{header}");
+}

@@ -126,15 +126,36 @@ impl Driveline {
 
 /// Spin acceleration of a hub \[rad/s²\]: speed `omega` \[rad/s\], drive torque `drive`
 /// \[N·m\], resisting torque `resist` ≥ 0 \[N·m\] (brake and rolling resistance), tyre
-/// longitudinal forces summing to `fx` \[N\] (module documentation).
+/// longitudinal forces summing to `fx` \[N\] (module documentation), rolling in
+/// `direction` (+1 forwards, −1 backwards): the resisting torque opposes that rotation, and a
+/// hub at rest or turning against it is held unless the net torque overcomes the resistance
+/// in the direction of travel.
 #[inline]
-pub fn spin_acceleration<T: Scalar>(hub: &Hub, omega: T, drive: T, resist: T, fx: T) -> T {
+pub fn spin_acceleration<T: Scalar>(
+    hub: &Hub,
+    omega: T,
+    drive: T,
+    resist: T,
+    fx: T,
+    direction: f64,
+) -> T {
     let net = drive - fx * hub.radius;
-    if omega > 0.0 {
-        (net - resist) / hub.inertia
+    if omega * direction > 0.0 {
+        (net - resist * direction) / hub.inertia
     } else {
         // At rest: held by the resisting torque unless the net torque overcomes it.
-        (net - resist).max(T::of(0.0)) / hub.inertia
+        (net * direction - resist).max(T::of(0.0)) * direction / hub.inertia
+    }
+}
+
+/// A hub's circumferential speed Ω r \[m/s\] rolling in `direction`: a hub held at rest
+/// while turned slightly against it (the integrator's overshoot) rolls at 0.
+#[inline]
+pub fn rolling_speed<T: Scalar>(omega: T, radius: f64, direction: f64) -> T {
+    if omega * direction > 0.0 {
+        omega * radius
+    } else {
+        T::of(0.0)
     }
 }
 

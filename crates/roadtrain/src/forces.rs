@@ -15,6 +15,23 @@ use crate::vehicle::{Combination, Side};
 /// \[m/s\] (only used with a relaxation length of 0).
 pub const LOW_SPEED: f64 = 0.5;
 
+/// Damping time of the tyre's deflection at standstill \[s\] (Pacejka 2006 §8.6, low-speed
+/// damping): below [`LOW_SPEED`] the slips read u/σ + τ(V) u̇/σ with τ fading linearly from
+/// this at rest to 0 at [`LOW_SPEED`]. The relaxation model's own damping vanishes with |V_x|,
+/// so without it a braked combination at rest rings on its tyres' stiffness and creeps.
+pub const STANDSTILL_DAMPING: f64 = 0.02;
+
+/// The low-speed damping time at forward speed `vx` \[s\].
+#[inline]
+fn standstill_damping<T: Scalar>(vx: T) -> T {
+    let fade = T::of(1.0) - vx.abs() * (1.0 / LOW_SPEED);
+    if fade > 0.0 {
+        fade * STANDSTILL_DAMPING
+    } else {
+        T::of(0.0)
+    }
+}
+
 /// Per-wheel state of the last evaluation, kept for recording and load transfer.
 #[derive(Debug, Clone, Copy)]
 pub struct WheelState<T = f64> {
@@ -186,15 +203,17 @@ impl<T: Scalar> WheelForces<T> {
             let k = share * self.tyre[w].longitudinal_stiffness(inputs.fz[w].re() / share);
             applied[w] / k
         } else if sk > 0.0 {
-            deflection_rate[2 * w] = (rolling - vx) - vx.abs() * u / sk;
-            u / sk
+            let rate = (rolling - vx) - vx.abs() * u / sk;
+            deflection_rate[2 * w] = rate;
+            (u + standstill_damping(vx) * rate) / sk
         } else {
             deflection_rate[2 * w] = T::of(0.0);
             steady.slip_ratio
         };
         let tan_slip_angle = if sa > 0.0 {
-            deflection_rate[2 * w + 1] = -vy - vx.abs() * dv / sa;
-            dv / sa
+            let rate = -vy - vx.abs() * dv / sa;
+            deflection_rate[2 * w + 1] = rate;
+            (dv + standstill_damping(vx) * rate) / sa
         } else {
             deflection_rate[2 * w + 1] = T::of(0.0);
             steady.tan_slip_angle

@@ -19,6 +19,7 @@ pub mod driver;
 pub mod dynamics;
 pub mod forces;
 pub mod integrate;
+pub mod kinematics;
 pub mod linear;
 pub mod loads;
 pub mod manoeuvre;

@@ -9,7 +9,8 @@
 use crate::abs::{set_points, Abs, Reading, SLIP_FLOOR};
 use crate::aero::add_drag;
 use crate::chain::{cross, lift, zero, Motion, Pose, Vec2, MAX_DOF, MAX_UNITS, V2};
-use crate::drive::{spin_acceleration, BrakeApplication, Driveline};
+use crate::drive::{rolling_speed, spin_acceleration, BrakeApplication, Driveline};
+use crate::driver::reverse::ReverseLaw;
 use crate::driver::{
     DriverOutput, PathFollower, ReferencePoint, SpeedControl, SpeedController, SteerInput,
 };
@@ -18,6 +19,7 @@ use crate::forces::{WheelForces, WheelInputs, LOW_SPEED};
 use crate::integrate::{
     locate_root, Auto, DormandPrince, OdeSystem, Rk4, Rosenbrock, StepError, Stepper,
 };
+use crate::kinematics::KinematicChain;
 pub use crate::loads::LoadSolve;
 use crate::loads::{LoadTransfer, UnitForces};
 use crate::powertrain::{locked_output, Flow, Mode, Phase, Powertrain};
@@ -97,6 +99,13 @@ pub struct Inputs {
     /// The speed controller's integral at t = 0 \[m\] (0 by default; a run that starts in a
     /// steady state sets F_steady/(m k_i)).
     pub speed_integral: f64,
+    /// The reversing driver, designed against the combination (`driver/reverse.rs`), instead
+    /// of `steer` and `driver`.
+    pub reverse: Option<ReverseLaw>,
+    /// Articulation angles at t = 0 (φ_1 … φ_{N−1}) \[rad\]; empty: straight. The towing unit
+    /// starts straight at `initial_speed` and the towed units roll without side slip
+    /// (their articulation rates from the kinematic chain, `kinematics.rs`).
+    pub initial_articulation: Vec<f64>,
 }
 
 impl Inputs {
@@ -111,6 +120,8 @@ impl Inputs {
             initial_speed,
             road: Road::flat(),
             speed_integral: 0.0,
+            reverse: None,
+            initial_articulation: Vec::new(),
         }
     }
 }
@@ -148,6 +159,10 @@ pub struct Settings {
     /// (the worst case).
     pub abs: bool,
 }
+
+/// Forward speed along the direction of travel below which a combination whose speed
+/// controller asks for the other direction changes direction \[m/s\].
+pub const DIRECTION_CHANGE_SPEED: f64 = 0.02;
 
 /// Time over which the speed controller's integral unwinds what the powertrain cannot give
 /// \[s\] (back-calculation anti-windup).
@@ -390,6 +405,15 @@ pub struct Model<T = f64> {
     /// The speed controller is released from this time on (first brake application) \[s\].
     release_time: f64,
     follower: Option<Follower>,
+    /// The reversing driver, its reference point's station on the last unit (relative to
+    /// that unit's centre of gravity) and the point at t = 0 (the path's origin) \[m\].
+    reverser: Option<(ReverseLaw, f64, Vec2)>,
+    /// Articulation angles at t = 0 \[rad\].
+    initial_articulation: Vec<f64>,
+    /// Direction of travel: +1 forwards, −1 backwards (a run that starts reversing, or starts
+    /// at rest with a negative target). Traction is torque that way, braking against it, and
+    /// the hubs' resistance opposes rolling that way.
+    direction: f64,
     /// Station of the driver-steered axle of the towing unit, if any \[m\].
     steer_axle_x: Option<f64>,
     /// Self-steering axles: their law and their wheels.
@@ -505,6 +529,17 @@ impl<T: Scalar> Model<T> {
             .as_ref()
             .map(|f| Follower::new(combination, f));
         let dynamics = Dynamics::of(combination);
+        let reverser = inputs.reverse.as_ref().map(|law| {
+            let last = n - 1;
+            let x = law.chain.axle[last];
+            let mut start = Pose::<f64>::default();
+            let mut phi = vec![0.0; n - 1];
+            for (p, a) in phi.iter_mut().zip(&inputs.initial_articulation) {
+                *p = *a;
+            }
+            dynamics.chain().pose(&phi, &mut start);
+            (law.clone(), x, start.point(last, [x, 0.0]))
+        });
         let mut road_offset = [0.0; MAX_UNITS];
         if let Some(f) = &follower {
             let mut straight = Pose::<f64>::default();
@@ -564,6 +599,9 @@ impl<T: Scalar> Model<T> {
                 .map(|b| b.start)
                 .fold(f64::INFINITY, f64::min),
             follower,
+            reverser,
+            initial_articulation: inputs.initial_articulation.clone(),
+            direction: travel_direction(inputs),
             steer_axle_x: combination
                 .driver_axle()
                 .map(|(k, _)| combination.units[0].axles[k].x),
@@ -646,7 +684,39 @@ impl<T: Scalar> Model<T> {
             y[l.engine] = p.initial(speed / self.drive_radius).1;
         }
         y[l.integral] = self.initial_integral;
+        let n = self.n;
+        if self.initial_articulation.iter().any(|&a| a != 0.0) {
+            for (j, &a) in self.initial_articulation.iter().take(n - 1).enumerate() {
+                y[3 + j] = a;
+            }
+            // The towed units roll without side slip behind the straight towing unit.
+            if let Ok(chain) = KinematicChain::new(&self.combination) {
+                let (mut yaw, mut v) = ([0.0; MAX_UNITS], [0.0; MAX_UNITS]);
+                chain.rates(speed, 0.0, &y[3..n + 2], &mut yaw, &mut v);
+                for j in 1..n {
+                    y[n + 4 + j] = yaw[j - 1] - yaw[j];
+                }
+            }
+        }
         y
+    }
+
+    /// Whether the speed controller, at time `t` \[s\], asks for motion against the direction
+    /// of travel (a target of the other sign; never once released by the brakes).
+    /// A powertrain has no reverse gear here: with one, never.
+    pub fn asks_other_direction(&self, t: f64) -> bool {
+        t < self.release_time
+            && self.powertrain.is_none()
+            && self
+                .speed
+                .control
+                .target(t)
+                .is_some_and(|v| v * self.direction < 0.0)
+    }
+
+    /// The direction of travel (+1 forwards, −1 backwards).
+    pub fn direction(&self) -> f64 {
+        self.direction
     }
 
     /// The dynamics (masses, chain).
@@ -791,7 +861,7 @@ impl<T: Scalar> Model<T> {
         }
         let lagged = matches!(self.load_solve, LoadSolve::Lagged { .. });
         frozen[l.load..l.castor].fill(!lagged);
-        frozen[l.driver..l.engine].fill(self.follower.is_none());
+        frozen[l.driver..l.engine].fill(self.follower.is_none() && self.reverser.is_none());
         frozen
     }
 
@@ -1027,9 +1097,11 @@ impl<T: Scalar> Model<T> {
         self.delta = match (self.external.steer, &self.follower) {
             (Some(d), _) => T::of(d) + self.steer_offset,
             (None, Some(_)) => y[l.driver + 2],
+            (None, None) if self.reverser.is_some() => y[l.driver + 2],
             (None, None) => self.steer_offset + self.steer_input.angle(t_in),
         };
-        let locked = |law: &SelfSteering| s[0].re().abs() > law.lock_speed;
+        // Self-steering axles lock above their lock speed and whenever the combination backs.
+        let locked = |law: &SelfSteering| s[0].re().abs() > law.lock_speed || s[0].re() < 0.0;
         for (k, (law, _)) in self.castors.iter().enumerate() {
             self.castor_angle[k] = if locked(law) {
                 T::of(0.0)
@@ -1070,6 +1142,27 @@ impl<T: Scalar> Model<T> {
                 f.relative[0],
                 f.relative[1],
             );
+        }
+        if let Some((law, x, origin)) = &self.reverser {
+            // The reversing driver on the last unit's effective axle centre.
+            let last = self.n - 1;
+            let rho = self.pose.point(last, [T::of(*x), T::of(0.0)]);
+            let v = self.motion.point_velocity(&self.pose, last, rho);
+            let (rho, v) = ([rho[0].re(), rho[1].re()], [v[0].re(), v[1].re()]);
+            let (sin, cos) = y[2].re().sin_cos();
+            let world = [
+                y[0].re() + cos * rho[0] - sin * rho[1],
+                y[1].re() + sin * rho[0] + cos * rho[1],
+            ];
+            self.driver_point = world;
+            let vw = [cos * v[0] - sin * v[1], sin * v[0] + cos * v[1]];
+            let p = [world[0] - origin[0], world[1] - origin[1]];
+            let mut phi = [0.0; MAX_UNITS];
+            for (j, a) in phi.iter_mut().enumerate().take(last) {
+                *a = y[3 + j].re();
+            }
+            let heading = y[2].re() + self.pose.psi[last].re();
+            self.driver_out = law.command(p, vw, heading, &phi[..last], y[l.driver].re());
         }
 
         // Torques on the hubs: the speed controller's traction or service braking, then the
@@ -1132,17 +1225,19 @@ impl<T: Scalar> Model<T> {
             // At F = 0 exactly both branches give 0; the traction side carries the derivative.
             // With negative drive allowed, a braking demand is drive torque of the other sign.
             let negative_drive = self.speed.negative_drive && self.powertrain.is_none();
+            // A demand along the direction of travel is traction; against it, braking.
+            let dir = self.direction;
+            let traction = force * dir >= 0.0;
             self.hub_drive[h] = match clutch_share {
                 Some(share) if hub.driven => T::of(share.unwrap_or(0.0)),
                 Some(_) => T::of(0.0),
-                None if (force >= 0.0 || negative_drive) && hub.driven => {
+                None if (traction || negative_drive) && hub.driven => {
                     force * hub.radius / dl.n_driven as f64
                 }
                 None => T::of(0.0),
             };
-            let mut brake = if force < 0.0 && !negative_drive && hub.braked && dl.braked_load > 0.0
-            {
-                -force * hub.radius * hub.static_load / dl.braked_load
+            let mut brake = if !traction && !negative_drive && hub.braked && dl.braked_load > 0.0 {
+                -force * dir * hub.radius * hub.static_load / dl.braked_load
             } else {
                 T::of(0.0)
             };
@@ -1161,9 +1256,9 @@ impl<T: Scalar> Model<T> {
                 Some(abs) => brake.min(T::of(abs.cap(h, t))),
                 None => brake,
             };
-            let omega = y[l.spin + h].max(T::of(0.0));
+            let rolling = rolling_speed(y[l.spin + h], hub.radius, self.direction);
             for &w in &hub.wheels[..hub.n_wheels] {
-                self.rolling_speed[w] = omega * hub.radius;
+                self.rolling_speed[w] = rolling;
             }
             // Applied forces: the hub's net torque over its radius, shared by its tyres; the
             // resisting part (brake, rolling resistance on the static load) opposes the
@@ -1251,7 +1346,7 @@ impl<T: Scalar> Model<T> {
                     .filter(|(_, h)| h.driven)
                     .map(|(h, hub)| {
                         let (fx, resist) = hub_load(h);
-                        (1.0 / hub.inertia, fx * hub.radius + resist)
+                        (1.0 / hub.inertia, fx * hub.radius + resist * self.direction)
                     }),
             );
             self.driveline_torque = out;
@@ -1271,9 +1366,16 @@ impl<T: Scalar> Model<T> {
             dydt[l.spin + h] = if self.applied.is_some() {
                 T::of(0.0)
             } else if locked && hub.driven && self.powertrain.is_some() {
-                (self.hub_drive[h] - fx * hub.radius - resist) / hub.inertia
+                (self.hub_drive[h] - fx * hub.radius - resist * self.direction) / hub.inertia
             } else {
-                spin_acceleration(hub, y[l.spin + h], self.hub_drive[h], resist, fx)
+                spin_acceleration(
+                    hub,
+                    y[l.spin + h],
+                    self.hub_drive[h],
+                    resist,
+                    fx,
+                    self.direction,
+                )
             };
         }
         dydt[l.deflection..l.load].copy_from_slice(&self.deflection_rate);
@@ -1304,7 +1406,7 @@ impl<T: Scalar> Model<T> {
             }
             let rate = (moment - delta * law.stiffness) / law.damping;
             let at_lock = (delta >= law.lock && rate > 0.0) || (delta <= -law.lock && rate < 0.0);
-            dydt[l.castor + k] = if s[0].re().abs() > law.lock_speed {
+            dydt[l.castor + k] = if s[0].re().abs() > law.lock_speed || s[0].re() < 0.0 {
                 -delta / 0.1
             } else if at_lock {
                 T::of(0.0)
@@ -1312,8 +1414,8 @@ impl<T: Scalar> Model<T> {
                 rate
             };
         }
-        match &self.follower {
-            Some(f) => {
+        match (&self.follower, &self.reverser) {
+            (Some(f), _) => {
                 dydt[l.driver] = T::of(self.driver_out.station_rate);
                 dydt[l.driver + 1] = T::of(self.driver_out.lateral_error);
                 dydt[l.driver + 2] = T::of(
@@ -1321,7 +1423,13 @@ impl<T: Scalar> Model<T> {
                         .actuator_rate(y[l.driver + 2].re(), self.driver_out.command),
                 );
             }
-            None => dydt[l.driver..l.engine].fill(T::of(0.0)),
+            (None, Some((law, _, _))) => {
+                dydt[l.driver] = T::of(self.driver_out.station_rate);
+                dydt[l.driver + 1] = T::of(self.driver_out.lateral_error);
+                dydt[l.driver + 2] =
+                    T::of(law.actuator_rate(y[l.driver + 2].re(), self.driver_out.command));
+            }
+            (None, None) => dydt[l.driver..l.engine].fill(T::of(0.0)),
         }
     }
 }
@@ -1349,6 +1457,17 @@ pub(crate) struct Recorder<'s> {
 }
 
 /// `unit_a{k}` label of every axle, global order.
+/// The direction of travel of a run (+1 forwards, −1 backwards): backwards when it starts
+/// reversing, or starts at rest under a negative target speed.
+fn travel_direction(inputs: &Inputs) -> f64 {
+    let target = inputs.speed.control.target(0.0).unwrap_or(0.0);
+    if inputs.initial_speed < 0.0 || (inputs.initial_speed == 0.0 && target < 0.0) {
+        -1.0
+    } else {
+        1.0
+    }
+}
+
 fn axle_labels(c: &Combination) -> Vec<String> {
     c.units
         .iter()
@@ -1431,7 +1550,7 @@ impl<'s> Recorder<'s> {
             cols.push(("steer_axle_y_m".into(), "m"));
             cols.push(("steer_axle_ay_m_s2".into(), "m/s²"));
         }
-        if model.follower.is_some() {
+        if model.follower.is_some() || model.reverser.is_some() {
             cols.push(("driver_ref_x_m".into(), "m"));
             cols.push(("driver_ref_y_m".into(), "m"));
             cols.push(("driver_lateral_error_m".into(), "m"));
@@ -1562,7 +1681,7 @@ impl<'s> Recorder<'s> {
             let wdot = model.sdot[2];
             row.push(acc[0][1] + wdot * r[0] - w * w * r[1]);
         }
-        if model.follower.is_some() {
+        if model.follower.is_some() || model.reverser.is_some() {
             row.push(model.driver_point[0]);
             row.push(model.driver_point[1]);
             row.push(model.driver_out.lateral_error);
@@ -1721,6 +1840,14 @@ struct Events {
     transfer: usize,
     jackknife_limit: f64,
     stop_speed: f64,
+    /// Direction of travel (±1): the run stops when the speed that way falls below the stop
+    /// speed.
+    direction: f64,
+    /// The speed controller asks for the other direction: no stop while it does (the run
+    /// goes through zero instead).
+    turning_back: bool,
+    /// The speed program changes direction during the run: it never stops at the stop speed.
+    through_zero: bool,
 }
 
 impl Events {
@@ -1733,7 +1860,11 @@ impl Events {
         if which < n - 1 {
             self.jackknife_limit - y[3 + which].abs()
         } else if which == n - 1 {
-            y[n + 2] - self.stop_speed
+            if self.turning_back || self.through_zero {
+                1.0
+            } else {
+                self.direction * y[n + 2] - self.stop_speed
+            }
         } else {
             let (k, side) = self.lift(which);
             let left = side == "left";
@@ -1846,6 +1977,9 @@ impl Core {
             transfer: l.transfer,
             jackknife_limit: settings.jackknife_limit,
             stop_speed: settings.stop_speed,
+            direction: model.direction,
+            turning_back: false,
+            through_zero: inputs.speed.control.changes_direction(),
         };
         model.input_time_limit = breaks.first().copied().unwrap_or(f64::INFINITY);
         // Whether braked wheels may lock, said once at the start of a run that brakes.
@@ -1909,6 +2043,7 @@ impl Core {
             ));
         }
         self.abs_sample();
+        self.events.turning_back = self.model.asks_other_direction(self.stepper.t());
         let model = &mut self.model;
         let stepper = &mut self.stepper;
         // A breakpoint closer than the time's resolution (a caller's point summed from steps
@@ -2108,6 +2243,27 @@ impl Core {
     /// After a step without a stop: past an input breakpoint, restarts the integrator (the
     /// input jumps there).
     pub fn finish(&mut self, step: &Step) {
+        // A direction change: the combination has come to rest (or nearly) while the speed
+        // controller asks for the other direction; traction, braking and the hubs' resistance
+        // turn round with it.
+        let u = self.stepper.y()[self.model.n + 2];
+        let dir = self.model.direction;
+        if step.switch.is_none()
+            && self.model.asks_other_direction(step.t1)
+            && u * dir <= DIRECTION_CHANGE_SPEED
+        {
+            self.set_direction(-dir);
+            self.log.push(Event {
+                time: step.t1,
+                what: format!(
+                    "direction of travel changed: now {} at {:.3} m/s",
+                    if dir > 0.0 { "backwards" } else { "forwards" },
+                    u
+                ),
+            });
+            self.stepper.restart(&mut self.model);
+            return;
+        }
         if let (Some((te, which)), Some(p)) = (step.switch, &self.model.powertrain) {
             // Gear change, lock-up or slip: a new mode from the state at the switch.
             let mut y = std::mem::take(&mut self.buf);
@@ -2153,6 +2309,12 @@ impl Core {
                 .unwrap_or(f64::INFINITY);
             self.stepper.restart(&mut self.model);
         }
+    }
+
+    /// Sets the direction of travel (±1) of the model and of the stop event.
+    pub(crate) fn set_direction(&mut self, direction: f64) {
+        self.model.direction = direction;
+        self.events.direction = direction;
     }
 
     /// Why a run ends at the stop event `which`, with the state at the event in `y`.

@@ -135,6 +135,8 @@ pub struct SimulatorState {
     mode: crate::powertrain::Mode,
     /// The ABS channels' phases and caps and the sample clock (discrete states).
     abs: Option<crate::abs::Abs>,
+    /// The direction of travel, ±1 (a discrete state, switched between steps).
+    direction: f64,
 }
 
 impl SimulatorState {
@@ -682,6 +684,7 @@ impl Simulator {
             stop: self.stop.clone(),
             mode: self.core.model.mode,
             abs: self.core.model.abs.clone(),
+            direction: self.core.model.direction(),
         }
     }
 
@@ -697,6 +700,7 @@ impl Simulator {
         self.apply();
         self.core.model.mode = s.mode;
         self.core.model.abs.clone_from(&s.abs);
+        self.core.set_direction(s.direction);
         self.core.stepper.set_regime(s.regime);
         self.core.stepper.init(&mut self.core.model, s.t, &s.y);
         self.core.stepper.set_step_size(s.step_size);

@@ -188,6 +188,8 @@ fn a_high_cog_lifts_a_wheel_at_the_predicted_lateral_acceleration() {
         initial_speed: 8.0,
         road: Default::default(),
         speed_integral: 0.0,
+        reverse: None,
+        initial_articulation: Vec::new(),
     };
     let mut s = Settings::new(150.0);
     s.stop_on_wheel_lift = true;
@@ -372,6 +374,8 @@ fn traction_on_a_low_friction_drive_axle_is_capped_by_friction() {
         initial_speed: 5.0,
         road: Default::default(),
         speed_integral: 0.0,
+        reverse: None,
+        initial_articulation: Vec::new(),
     };
     let t = simulate(&c, &inputs, &Settings::new(8.0));
     assert_eq!(t.stop, StopReason::EndTime);

@@ -252,6 +252,8 @@ fn jackknife_and_stop_end_the_run_with_reason_and_time() {
         initial_speed: 3.0,
         road: Default::default(),
         speed_integral: 0.0,
+        reverse: None,
+        initial_articulation: Vec::new(),
     };
     let t = simulate(&c, &free, &Settings::new(600.0));
     assert!(matches!(t.stop, StopReason::Stopped { .. }), "{}", t.stop);

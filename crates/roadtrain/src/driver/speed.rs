@@ -6,6 +6,9 @@
 use crate::scalar::Scalar;
 
 /// What the longitudinal controller does.
+// The table variant is kept inline (fixed size, no allocation) so that the controller stays
+// `Copy`; it is copied once per run, not in the hot path.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SpeedControl {
     /// Hold `target` \[m/s\] (the towing unit's forward speed v0).
@@ -22,6 +25,80 @@ pub enum SpeedControl {
     },
     /// No drive or brake torque: the combination rolls from its initial speed.
     FreeRolling,
+    /// Follow a piecewise-linear target through (time \[s\], speed \[m/s\]) points, times
+    /// increasing, held beyond the ends; negative speeds reverse (a stop-and-reverse goes
+    /// through zero). Build it with [`SpeedControl::table`].
+    Table {
+        /// The points; the first `len` are used.
+        points: [(f64, f64); MAX_TABLE],
+        /// Number of points.
+        len: usize,
+    },
+}
+
+/// Most points of a [`SpeedControl::Table`].
+pub const MAX_TABLE: usize = 16;
+
+impl SpeedControl {
+    /// A target table through `points` (time \[s\], speed \[m/s\]).
+    ///
+    /// # Errors
+    /// If there are none or more than [`MAX_TABLE`], a value is not finite, or the times do
+    /// not increase.
+    pub fn table(points: &[(f64, f64)]) -> Result<Self, String> {
+        if points.is_empty() || points.len() > MAX_TABLE {
+            return Err(format!(
+                "a speed table needs 1 … {MAX_TABLE} points, not {}",
+                points.len()
+            ));
+        }
+        if points.iter().any(|(t, v)| !t.is_finite() || !v.is_finite()) {
+            return Err("a speed table's times and speeds must be finite".into());
+        }
+        if points.windows(2).any(|w| w[1].0 <= w[0].0) {
+            return Err("a speed table's times must increase".into());
+        }
+        let mut table = [(0.0, 0.0); MAX_TABLE];
+        table[..points.len()].copy_from_slice(points);
+        Ok(SpeedControl::Table {
+            points: table,
+            len: points.len(),
+        })
+    }
+
+    /// Whether the target changes sign at some time (a ramp through zero, a table with
+    /// speeds of both signs): such a run goes through standstill instead of stopping there.
+    pub fn changes_direction(&self) -> bool {
+        match *self {
+            SpeedControl::Ramp { from, rate } => from * rate < 0.0,
+            SpeedControl::Table { points, len } => {
+                let p = &points[..len];
+                p.iter().any(|&(_, v)| v > 0.0) && p.iter().any(|&(_, v)| v < 0.0)
+            }
+            _ => false,
+        }
+    }
+
+    /// The target speed at time `t` \[m/s\] (`None`: rolling freely).
+    pub fn target(&self, t: f64) -> Option<f64> {
+        match *self {
+            SpeedControl::Hold { target } => Some(target),
+            SpeedControl::Ramp { from, rate } => Some(from + rate * t),
+            SpeedControl::FreeRolling => None,
+            SpeedControl::Table { points, len } => {
+                let p = &points[..len];
+                let k = p.partition_point(|&(tk, _)| tk <= t);
+                Some(if k == 0 {
+                    p[0].1
+                } else if k == len {
+                    p[len - 1].1
+                } else {
+                    let ((t0, v0), (t1, v1)) = (p[k - 1], p[k]);
+                    v0 + (v1 - v0) * (t - t0) / (t1 - t0)
+                })
+            }
+        }
+    }
 }
 
 /// PI speed controller: F = m_total·(k_p·e + k_i·∫e), e = target − v0, limited to
@@ -105,7 +182,7 @@ impl SpeedController {
         let (target, feed_forward) = match self.control {
             SpeedControl::FreeRolling => return (T::of(0.0), T::of(0.0)),
             SpeedControl::Hold { target } => profiled.unwrap_or((target, 0.0)),
-            SpeedControl::Ramp { from, rate } => (from + rate * t, 0.0),
+            control => (control.target(t).unwrap_or(0.0), 0.0),
         };
         let e = -v0 + target;
         let raw = (e * self.kp + integral * self.ki + feed_forward) * mass;

@@ -9,6 +9,7 @@ mod longitudinal;
 pub use lane_change::steer_axle_miss;
 mod low_speed;
 mod open_loop;
+mod reversing;
 mod steady_circle;
 
 use std::collections::BTreeMap;
@@ -141,6 +142,9 @@ pub const CATALOGUE: &[Manoeuvre] = &[
     longitudinal::GRADEABILITY_A,
     longitudinal::GRADEABILITY_B,
     longitudinal::ACCELERATION,
+    reversing::REVERSE_STRAIGHT,
+    reversing::REVERSE_90_BAY,
+    reversing::STOP_AND_REVERSE,
 ];
 
 /// A manoeuvre by name.

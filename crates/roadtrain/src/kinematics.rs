@@ -1,0 +1,268 @@
+//! The no-slip kinematic chain (docs/driver.md, Reversing): every unit rolls about one
+//! effective axle without side slip, hinges join the units. It is what a walking-speed
+//! manoeuvre reduces to, forwards and backwards, and what the reversing driver is designed on.
+//!
+//! Unit i has its effective axle A_i at station a_i: the towing unit's effective rear axle
+//! (the steering wheelbase L behind the driver-steered axle, `Combination::driver_axle`),
+//! a towed unit's load-weighted centre of its fixed and self-steering axles (these are
+//! locked while reversing; all axles when there are none).
+//! Hinge j joins unit j−1 and unit j; it lies L_j ahead of A_j on unit j and M_{j−1} behind
+//! A_{j−1} on unit j−1 (M < 0: ahead of it). With v_i the forward speed of A_i, ψ̇_i the yaw
+//! rate and φ_j = ψ_{j−1} − ψ_j (the articulation angle of the dynamic model), no side slip at
+//! A_j gives (Altafini's general N-trailer, off-axle hitches):
+//!
+//! ψ̇_j = (v_{j−1} sin φ_j − M_{j−1} ψ̇_{j−1} cos φ_j) / L_j,
+//! v_j = v_{j−1} cos φ_j + M_{j−1} ψ̇_{j−1} sin φ_j,
+//!
+//! with ψ̇_0 = v_0 κ_0 for the towing unit on curvature κ_0 = tan δ / L. Steady turning (every
+//! ψ̇ equal) needs the hinge's radius from both sides: R_j² + L_j² = R_{j−1}² + M_{j−1}², and
+//! then φ_j = atan(L_j κ_j) + atan(M_{j−1} κ_{j−1}) — the same forwards and backwards, since
+//! it depends on the geometry alone.
+
+use crate::chain::MAX_UNITS;
+use crate::vehicle::{Combination, Steering};
+
+/// The chain's effective geometry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct KinematicChain {
+    n: usize,
+    /// Steering wheelbase of the towing unit \[m\].
+    pub wheelbase: f64,
+    /// a_i: station of each unit's effective axle, relative to its centre of gravity \[m\].
+    pub axle: [f64; MAX_UNITS],
+    /// L_j: hinge j ahead of the effective axle of unit j (j ≥ 1) \[m\].
+    pub front: [f64; MAX_UNITS],
+    /// M_j: hinge j+1 behind the effective axle of unit j (j ≤ N−2) \[m\].
+    pub rear: [f64; MAX_UNITS],
+}
+
+impl KinematicChain {
+    /// The chain of a combination.
+    ///
+    /// # Errors
+    /// If the towing unit has no driver-steered axle, or a towed unit's hinge does not lie
+    /// ahead of its effective axle.
+    pub fn new(c: &Combination) -> Result<Self, String> {
+        let n = c.n_units();
+        let (k, wheelbase) = c.driver_axle().ok_or_else(|| {
+            format!(
+                "`{}`: the towing unit has no driver-steered axle with a fixed axle behind it",
+                c.name
+            )
+        })?;
+        let mut axle = [0.0; MAX_UNITS];
+        let mut front = [0.0; MAX_UNITS];
+        let mut rear = [0.0; MAX_UNITS];
+        axle[0] = c.units[0].axles[k].x - wheelbase;
+        // Self-steering axles are locked while reversing: they count as fixed.
+        let rolls_straight = |a: &&crate::vehicle::Axle| {
+            matches!(a.steering, Steering::Fixed | Steering::SelfSteering(_))
+        };
+        for (i, u) in c.units.iter().enumerate().skip(1) {
+            let fixed = u.axles.iter().any(|a| rolls_straight(&a));
+            let (w, wx) = u
+                .axles
+                .iter()
+                .filter(|a| !fixed || rolls_straight(a))
+                .fold((0.0, 0.0), |(w, wx), a| {
+                    (w + a.static_load, wx + a.static_load * a.x)
+                });
+            axle[i] = if w > 0.0 {
+                wx / w
+            } else {
+                u.axles.iter().map(|a| a.x).sum::<f64>() / u.axles.len() as f64
+            };
+            let hinge = u.front_coupling.as_ref().ok_or_else(|| {
+                format!("unit `{}`: a towed unit without a front coupling", u.name)
+            })?;
+            front[i] = hinge.x - axle[i];
+            if front[i] <= 0.0 {
+                return Err(format!(
+                    "unit `{}`: its hinge lies {:.3} m behind its effective axle; the kinematic chain needs it ahead",
+                    u.name, -front[i]
+                ));
+            }
+        }
+        for i in 0..n.saturating_sub(1) {
+            let hinge = c.units[i]
+                .rear_coupling
+                .as_ref()
+                .ok_or_else(|| format!("unit `{}`: no rear coupling", c.units[i].name))?;
+            rear[i] = axle[i] - hinge.x;
+        }
+        Ok(KinematicChain {
+            n,
+            wheelbase,
+            axle,
+            front,
+            rear,
+        })
+    }
+
+    /// Number of units.
+    pub fn n_units(&self) -> usize {
+        self.n
+    }
+
+    /// Yaw rates ψ̇_i \[rad/s\] and effective-axle speeds v_i \[m/s\] of every unit, for the
+    /// towing unit's effective-axle speed `v0` \[m/s\] (negative: reversing), its path
+    /// curvature `kappa0` \[1/m\] and the articulation angles `phi` (φ_1 … φ_{N−1}) \[rad\].
+    pub fn rates(
+        &self,
+        v0: f64,
+        kappa0: f64,
+        phi: &[f64],
+        yaw: &mut [f64; MAX_UNITS],
+        speed: &mut [f64; MAX_UNITS],
+    ) {
+        speed[0] = v0;
+        yaw[0] = v0 * kappa0;
+        for j in 1..self.n {
+            let (s, c) = phi[j - 1].sin_cos();
+            let (m, l) = (self.rear[j - 1], self.front[j]);
+            yaw[j] = (speed[j - 1] * s - m * yaw[j - 1] * c) / l;
+            speed[j] = speed[j - 1] * c + m * yaw[j - 1] * s;
+        }
+    }
+
+    /// Steady turning with the last unit's effective axle on curvature `kappa_last` (left
+    /// positive in that unit's forward sense) \[1/m\]: the articulation angles (φ_1 … φ_{N−1},
+    /// into `phi`) and the towing unit's curvature \[1/m\]. `None` where no steady state
+    /// exists (a unit ahead would need a negative radius squared).
+    pub fn steady_for_last(&self, kappa_last: f64, phi: &mut [f64]) -> Option<f64> {
+        let mut kappa = kappa_last;
+        for j in (1..self.n).rev() {
+            let (m, l) = (self.rear[j - 1], self.front[j]);
+            let rho = 1.0 + (l * l - m * m) * kappa * kappa;
+            if rho <= 0.0 {
+                return None;
+            }
+            let ahead = kappa / rho.sqrt();
+            phi[j - 1] = (l * kappa).atan() + (m * ahead).atan();
+            kappa = ahead;
+        }
+        Some(kappa)
+    }
+
+    /// Steady turning with the towing unit on curvature `kappa0` \[1/m\]: the articulation
+    /// angles into `phi`, and the last unit's curvature; `None` where a towed unit cannot
+    /// follow (it would turn about a point ahead of its axle's circle).
+    pub fn steady_for_towing(&self, kappa0: f64, phi: &mut [f64]) -> Option<f64> {
+        let mut kappa = kappa0;
+        for j in 1..self.n {
+            let (m, l) = (self.rear[j - 1], self.front[j]);
+            let rho = 1.0 + (m * m - l * l) * kappa * kappa;
+            if rho <= 0.0 {
+                return None;
+            }
+            let behind = kappa / rho.sqrt();
+            phi[j - 1] = (l * behind).atan() + (m * kappa).atan();
+            kappa = behind;
+        }
+        Some(kappa)
+    }
+
+    /// Jackknife limits \[rad\] for a steering lock `lock` (road-wheel angle of the
+    /// kinematic bicycle) \[rad\], one per hinge: the critical angle beyond which the unit
+    /// ahead, turning as tightly as it can, no longer reduces the hinge while reversing.
+    /// Reversing at v < 0 with unit j−1 on curvature κ, φ̇_j = |v| (sin φ_j − κ M_{j−1} cos φ_j
+    /// − κ L_j)/L_j, so the hinge recovers while φ_j < atan(κ M) + asin(κ L/√(1 + κ² M²));
+    /// with the towing unit at full lock and each towed unit on the tightest curvature it
+    /// can hold steadily behind the one ahead, that is the limit. Where the asin has no
+    /// solution (κ L > √(1 + κ² M²)) every angle up to the fold is recoverable and the limit
+    /// is 90°. The limit of hinge 1 equals its steady articulation at full lock, where that
+    /// steady state exists; a towed unit that could only pivot behind the unit ahead at that
+    /// curvature leaves the next hinge with no kinematic limit (90°). Axle groups enter as
+    /// their effective axle, an approximation.
+    pub fn jackknife_limits(&self, lock: f64) -> [f64; MAX_UNITS] {
+        let right = std::f64::consts::FRAC_PI_2;
+        let mut out = [0.0; MAX_UNITS];
+        let mut kappa = lock.tan().abs() / self.wheelbase;
+        for j in 1..self.n {
+            let (m, l) = (self.rear[j - 1], self.front[j]);
+            let critical = if kappa.is_finite() {
+                let s = kappa * l / (1.0 + kappa * kappa * m * m).sqrt();
+                if s < 1.0 {
+                    ((kappa * m).atan() + s.asin()).min(right)
+                } else {
+                    right
+                }
+            } else {
+                right
+            };
+            out[j - 1] = critical;
+            let rho = 1.0 + (m * m - l * l) * kappa * kappa;
+            kappa = if rho > 0.0 {
+                kappa / rho.sqrt()
+            } else {
+                f64::INFINITY
+            };
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A truck with an off-axle hitch and a trailer, by hand.
+    fn chain() -> KinematicChain {
+        let mut front = [0.0; MAX_UNITS];
+        let mut rear = [0.0; MAX_UNITS];
+        front[1] = 7.0;
+        rear[0] = 1.5;
+        KinematicChain {
+            n: 2,
+            wheelbase: 4.0,
+            axle: [0.0; MAX_UNITS],
+            front,
+            rear,
+        }
+    }
+
+    /// The steady state has equal yaw rates, forwards and backwards, and both directions of
+    /// the search agree.
+    #[test]
+    fn a_steady_turn_holds_its_articulation_in_both_directions() {
+        let c = chain();
+        let mut phi = [0.0; 1];
+        let k0 = c.steady_for_last(1.0 / 20.0, &mut phi).unwrap();
+        let mut back = [0.0; 1];
+        let k_last = c.steady_for_towing(k0, &mut back).unwrap();
+        assert!((k_last - 0.05).abs() < 1e-14 && (back[0] - phi[0]).abs() < 1e-14);
+        for v in [1.4, -1.4] {
+            let (mut yaw, mut speed) = ([0.0; MAX_UNITS], [0.0; MAX_UNITS]);
+            c.rates(v, k0, &phi, &mut yaw, &mut speed);
+            assert!((yaw[0] - yaw[1]).abs() < 1e-14, "{v}: {yaw:?}");
+        }
+        // On-axle closed form: sin φ = L κ_0 with M = 0.
+        let mut on = chain();
+        on.rear[0] = 0.0;
+        on.steady_for_towing(0.1, &mut phi).unwrap();
+        assert!((phi[0].sin() - 0.7).abs() < 1e-14);
+    }
+
+    /// Reversing, an articulation just beyond the jackknife limit grows even at full lock,
+    /// and one just inside it can be reduced.
+    #[test]
+    fn beyond_the_jackknife_limit_full_lock_cannot_recover() {
+        let c = chain();
+        let lock = 0.35;
+        let limit = c.jackknife_limits(lock)[0];
+        // With a steady state at full lock, the limit is its articulation.
+        let mut phi = [0.0; 1];
+        c.steady_for_towing(lock.tan() / c.wheelbase, &mut phi)
+            .unwrap();
+        assert!((phi[0] - limit).abs() < 1e-12, "{} vs {limit}", phi[0]);
+        let k = lock.tan() / c.wheelbase;
+        let rate = |phi: f64| {
+            let (mut yaw, mut speed) = ([0.0; MAX_UNITS], [0.0; MAX_UNITS]);
+            // φ > 0 (folded to the left) is undone by reversing at full left lock, κ > 0.
+            c.rates(-1.0, k, &[phi], &mut yaw, &mut speed);
+            yaw[0] - yaw[1]
+        };
+        assert!(rate(limit * 1.01) > 0.0, "beyond: φ̇ {}", rate(limit * 1.01));
+        assert!(rate(limit * 0.99) < 0.0, "inside: φ̇ {}", rate(limit * 0.99));
+    }
+}

@@ -1,0 +1,185 @@
+//! Reversing manoeuvres (docs/manoeuvres.md, Reversing): the combination backs at walking
+//! speed under the reversing driver (`driver/reverse.rs`), the last unit's effective axle
+//! centre on the path.
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+use super::{
+    overall_length, positive, settings, End, Manoeuvre, ManoeuvreError, Param, Run, Values,
+};
+use crate::driver::{Path, ReverseLaw, Reverser, SpeedControl, SteerInput};
+use crate::kinematics::KinematicChain;
+use crate::sim::Inputs;
+use crate::vehicle::Combination;
+
+/// Backing onto a straight line from an articulated, offset start.
+pub const REVERSE_STRAIGHT: Manoeuvre = Manoeuvre {
+    name: "reverse-straight",
+    summary: "reverse onto a straight line: the combination starts with its first hinge articulated and its last axle beside the line, and backs along the last unit's initial axis until it runs straight on it",
+    params: &[
+        Param { key: "speed_kmh", unit: "km/h", default: 5.0, doc: "reversing speed" },
+        Param { key: "articulation_deg", unit: "°", default: 5.0, doc: "articulation of hinge 1 at the start (the towing unit's hinge), towards `direction`" },
+        Param { key: "lateral_offset_m", unit: "m", default: 0.0, doc: "how far the last unit's effective axle centre starts beside the line, towards `direction`" },
+        Param { key: "length_m", unit: "m", default: 0.0, doc: "distance backed; 0: four combination lengths" },
+    ],
+    end: End::EndTime,
+    build: reverse_straight,
+};
+
+/// Backing along a 90° curve into a bay.
+pub const REVERSE_90_BAY: Manoeuvre = Manoeuvre {
+    name: "reverse-90-bay",
+    summary: "reverse through a 90° curve into a bay: straight, clothoid, arc of the given radius, clothoid, straight into the bay, followed by the last unit's effective axle centre (Ljungqvist et al. 2019 for the truck–dolly–semitrailer)",
+    params: &[
+        Param { key: "radius_m", unit: "m", default: 20.0, doc: "radius of the arc" },
+        Param { key: "speed_kmh", unit: "km/h", default: 5.0, doc: "reversing speed" },
+        Param { key: "transition_m", unit: "m", default: 20.0, doc: "length of each clothoid between the straights and the arc (a curvature step cannot be followed backwards: the hinges would have to turn at once)" },
+        Param { key: "entry_m", unit: "m", default: 10.0, doc: "straight before the curve" },
+        Param { key: "exit_m", unit: "m", default: 0.0, doc: "straight after the curve, into the bay; 0: the combination's length + 10 m" },
+    ],
+    end: End::EndTime,
+    build: reverse_90_bay,
+};
+
+/// Forwards, a stop, and backwards through standstill on a straight road.
+pub const STOP_AND_REVERSE: Manoeuvre = Manoeuvre {
+    name: "stop-and-reverse",
+    summary: "drive forwards, stop and back up straight through standstill: the speed target ramps from +v to −v (the run goes through zero instead of ending there)",
+    params: &[
+        Param { key: "speed_kmh", unit: "km/h", default: 5.0, doc: "speed forwards and backwards" },
+        Param { key: "forward_m", unit: "m", default: 10.0, doc: "distance at speed before the stop" },
+        Param { key: "backward_m", unit: "m", default: 10.0, doc: "distance at speed backwards" },
+        Param { key: "decel_m_s2", unit: "m/s²", default: 0.5, doc: "rate of the target's change through zero" },
+        Param { key: "steer_deg", unit: "°", default: 0.0, doc: "road-wheel angle held throughout, towards `direction` (a turn forwards, the same lock backwards)" },
+    ],
+    end: End::EndTime,
+    build: stop_and_reverse,
+};
+
+fn stop_and_reverse(_c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
+    let speed = positive(name, v, "speed_kmh")? / 3.6;
+    let a = positive(name, v, "decel_m_s2")?;
+    let t1 = v.get("forward_m") / speed;
+    let t2 = t1 + 2.0 * speed / a;
+    let t3 = t2 + v.get("backward_m") / speed;
+    let control = table(
+        name,
+        &[(0.0, speed), (t1, speed), (t2, -speed), (t3, -speed)],
+    )?;
+    let steer = SteerInput::Constant {
+        angle: v.get("direction") * v.get("steer_deg").to_radians(),
+    };
+    let inputs = Inputs::new(steer, control, speed);
+    let mut settings = settings(t3, v);
+    settings.output_interval = 0.02;
+    Ok(Run {
+        inputs,
+        settings,
+        prescribed: None,
+    })
+}
+
+/// A speed table, or the manoeuvre's error.
+fn table(name: &str, points: &[(f64, f64)]) -> Result<SpeedControl, ManoeuvreError> {
+    SpeedControl::table(points).map_err(|message| ManoeuvreError {
+        manoeuvre: name.to_string(),
+        message,
+    })
+}
+
+/// A reversing run of `c` at `speed` \[m/s\] along `path` for `duration` s, from
+/// `articulation`.
+fn backing(
+    c: &Combination,
+    name: &str,
+    path: Path,
+    speed: f64,
+    articulation: Vec<f64>,
+    duration: f64,
+    v: &Values,
+) -> Result<Run, ManoeuvreError> {
+    let error = |message: String| ManoeuvreError {
+        manoeuvre: name.to_string(),
+        message,
+    };
+    let chain = KinematicChain::new(c).map_err(error)?;
+    let law = ReverseLaw::new(chain, &Reverser::new(path)).map_err(error)?;
+    let mut inputs = Inputs::new(
+        SteerInput::Constant { angle: 0.0 },
+        SpeedControl::Hold { target: -speed },
+        -speed,
+    );
+    let n = c.n_units();
+    // The run's jackknife limit: the least critical angle of the chain (kinematics.rs).
+    let limit = law.limits[..n - 1]
+        .iter()
+        .copied()
+        .fold(FRAC_PI_2, f64::min);
+    inputs.reverse = Some(law);
+    inputs.initial_articulation = articulation;
+    let mut settings = settings(duration, v);
+    settings.jackknife_limit = limit;
+    settings.output_interval = (0.07 / speed).clamp(0.005, 0.05);
+    Ok(Run {
+        inputs,
+        settings,
+        prescribed: None,
+    })
+}
+
+fn reverse_straight(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
+    let speed = positive(name, v, "speed_kmh")? / 3.6;
+    let dir = v.get("direction");
+    let n = c.n_units();
+    let mut articulation = vec![0.0; n - 1];
+    if n > 1 {
+        articulation[0] = dir * v.get("articulation_deg").to_radians();
+    }
+    let length = match v.get("length_m") {
+        x if x > 0.0 => x,
+        _ => 4.0 * overall_length(c),
+    };
+    // The last unit's axis at the start, travelled backwards; the reference point starts
+    // `lateral_offset_m` to the `direction` side of it.
+    let heading = PI - articulation.iter().sum::<f64>();
+    let offset = dir * v.get("lateral_offset_m");
+    let (sin, cos) = heading.sin_cos();
+    let path = Path::builder(offset * sin, -offset * cos, heading)
+        .straight(length)
+        .build();
+    backing(c, name, path, speed, articulation, length / speed, v)
+}
+
+fn reverse_90_bay(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
+    let radius = positive(name, v, "radius_m")?;
+    let speed = positive(name, v, "speed_kmh")? / 3.6;
+    let transition = v.get("transition_m");
+    let kappa = 1.0 / radius;
+    if transition * kappa >= FRAC_PI_2 {
+        return Err(ManoeuvreError {
+            manoeuvre: name.to_string(),
+            message: format!(
+                "transition_m = {transition}: two clothoids of that length turn {:.0}° on R = {radius} m, more than the 90°",
+                (transition * kappa).to_degrees()
+            ),
+        });
+    }
+    let dir = v.get("direction");
+    let exit = match v.get("exit_m") {
+        x if x > 0.0 => x,
+        _ => overall_length(c) + 10.0,
+    };
+    let mut b = Path::builder(0.0, 0.0, PI);
+    b.straight(v.get("entry_m"));
+    if transition > 0.0 {
+        b.clothoid(transition, dir * kappa);
+    }
+    b.arc(radius, dir * (FRAC_PI_2 - transition * kappa));
+    if transition > 0.0 {
+        b.clothoid(transition, 0.0);
+    }
+    b.straight(exit);
+    let path = b.build();
+    let duration = path.length() / speed;
+    backing(c, name, path, speed, Vec::new(), duration, v)
+}
