@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes the ready scenes of scenes/ (docs/scenes.md): a T-junction, a single-lane
-roundabout and a tight urban corner, drawn in a local metric frame (X east, Y north, metres),
+roundabout, a tight urban corner and a loading dock, drawn in a local metric frame (X east, Y north, metres),
 right-hand traffic. Deterministic: run it again and the files come out byte-identical.
 
     python3 tools/make_scenes.py scenes
@@ -176,10 +176,60 @@ def urban_corner():
     return collection("urban-corner", urban_corner.__doc__.strip(), f)
 
 
+def clothoid_path(pieces, start, heading, ds=0.01):
+    """Points every STEP along pieces of (length, curvature at start, curvature at end)
+    [m, 1/m], curvature linear along each, from `start` heading `heading` [rad]."""
+    x, y, h = start[0], start[1], heading
+    pts, travelled, next_at = [(x, y)], 0.0, STEP
+    for length, k0, k1 in pieces:
+        n = max(1, round(length / ds))
+        for i in range(n):
+            k = k0 + (k1 - k0) * (i + 0.5) / n
+            step = length / n
+            x += step * math.cos(h + 0.5 * k * step)
+            y += step * math.sin(h + 0.5 * k * step)
+            h += k * step
+            travelled += step
+            if travelled >= next_at - 1e-9:
+                pts.append((x, y))
+                next_at += STEP
+    if math.dist(pts[-1], (x, y)) > 1e-6:
+        pts.append((x, y))
+    return pts, (x, y), h
+
+
+def loading_dock():
+    """A loading dock: a building face along y = 0 with bays every 4 m, semitrailers parked in
+    the bays either side of the free one (x = 0), a yard 72 m deep. Path `reverse-into-bay`
+    is for backing (roadtrain drive --reverse): the last unit's effective axle travels west,
+    turns right through a 90° curve of R = 20 m between 20 m clothoids and backs 30 m north
+    into the bay, stopping 4.6 m short of the dock face (the EMS semitrailer's rear 0.3 m
+    short of it)."""
+    f = [
+        feature("obstacle", "dock-building", "Polygon",
+                [rounded([(-40, 0), (100, 0), (100, 12), (-40, 12), (-40, 0)])]),
+        kerb("yard-edge-south", straight((-40, -72), (100, -72))),
+        kerb("yard-edge-west", straight((-40, -72), (-40, 0))),
+    ]
+    for x in (-8.0, -4.0, 4.0, 8.0):
+        w, length = 1.275, 13.6
+        f.append(feature("obstacle", f"parked-semitrailer-{'w' if x < 0 else 'e'}{abs(int(x / 4))}", "Polygon",
+                         [rounded([(x - w, -length), (x + w, -length), (x + w, -0.3), (x - w, -0.3),
+                                   (x - w, -length)])]))
+    k = 1.0 / 20.0
+    pieces = [(10.0, 0.0, 0.0), (20.0, 0.0, -k), (20.0 * (math.pi / 2 - 20.0 * k), -k, -k),
+              (20.0, -k, 0.0), (30.0, 0.0, 0.0)]
+    pts, end, _ = clothoid_path(pieces, (0.0, 0.0), math.pi)
+    dx, dy = 0.0 - end[0], -4.6 - end[1]
+    pts = [(x + dx, y + dy) for x, y in pts]
+    f.append(path("reverse-into-bay", pts))
+    return collection("loading-dock", loading_dock.__doc__.strip(), f)
+
+
 def main(out):
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    for scene in (t_junction(), roundabout(), urban_corner()):
+    for scene in (t_junction(), roundabout(), urban_corner(), loading_dock()):
         # One feature per line: small files that still diff well.
         head = {k: v for k, v in scene.items() if k != "features"}
         text = json.dumps(head, ensure_ascii=False)[:-1] + ', "features": [\n'

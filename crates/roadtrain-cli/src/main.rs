@@ -185,6 +185,11 @@ enum Command {
         /// The point of the towing unit that follows the path [default: steer-axle].
         #[arg(long, value_enum)]
         reference: Option<ReferenceArg>,
+        /// Back along the path: it is the last unit's effective axle centre's, in its
+        /// direction of travel, and the reversing driver follows it (docs/driver.md); the
+        /// vehicle starts facing against the path's first direction.
+        #[arg(long)]
+        reverse: bool,
         /// Also write each vehicle's time history (`<vehicle>.csv`, every column; about 6 MB
         /// per minute of driving).
         #[arg(long)]
@@ -400,6 +405,10 @@ struct SimulateArgs {
     /// Output CSV file.
     #[arg(long)]
     out: PathBuf,
+    /// Also write the run as an animated plan (SVG, plays in a browser or as an image): the
+    /// bodies moving over the path of the driver's reference point.
+    #[arg(long)]
+    animation: Option<PathBuf>,
 }
 
 /// Exit status of a run that diverged, or of an assessment or comparison with a manoeuvre that
@@ -434,9 +443,13 @@ fn run(cli: Cli) -> Result<ExitCode> {
             lateral_acceleration,
             deceleration,
             reference,
+            reverse,
             histories,
             out,
         } => {
+            if reverse && (lateral_acceleration.is_some() || reference.is_some()) {
+                bail!("--reverse follows the path with the last unit's axle at --speed: --lateral-acceleration and --reference do not apply");
+            }
             let comfort = match lateral_acceleration {
                 None => None,
                 Some(a) => Some(roadtrain::scene::drive::Comfort {
@@ -445,7 +458,7 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 }),
             };
             drive_command(
-                &scene, path, &vehicles, speed, comfort, reference, histories, &out,
+                &scene, path, &vehicles, speed, comfort, reference, reverse, histories, &out,
             )
         }
         Command::Jackknife { vehicle, lock_deg } => jackknife_command(vehicle.as_deref(), lock_deg),
@@ -894,6 +907,7 @@ fn drive_command(
     speed_kmh: f64,
     comfort: Option<roadtrain::scene::drive::Comfort>,
     reference: Option<ReferenceArg>,
+    reverse: bool,
     histories: bool,
     out: &Path,
 ) -> Result<ExitCode> {
@@ -924,6 +938,7 @@ fn drive_command(
         speed,
         reference: reference_point(reference),
         comfort,
+        reverse,
     };
     // The path is checked once, so a wrong id or a broken path is an error, not a row of the
     // table; what depends on the vehicle (its length, its axles) is checked per vehicle.
@@ -1433,6 +1448,23 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
     let trajectory = done.expect("the run finished");
     let events = output::events_path(&a.out);
     output::write_events(&events, &trajectory)?;
+    if let Some(path) = &a.animation {
+        if !channels.is_empty() {
+            bail!("--animation takes no --input channels");
+        }
+        // The streamed run kept no samples: the same run again in memory (bit-identical).
+        let t = roadtrain::sim::simulate(&combination, &inputs, &settings);
+        let title = format!(
+            "{}, {} ({:.1} s)",
+            combination.name,
+            a.manoeuvre.as_deref().unwrap_or("simulate"),
+            t.stop_time
+        );
+        output::write_text(
+            path,
+            &roadtrain_report::animation::animated_plan(&combination, &t, &title, 720.0),
+        )?;
+    }
     eprintln!(
         "{}: {} samples to {} ({}; t = {:.3} s, {} right-hand-side evaluations)",
         combination.name,

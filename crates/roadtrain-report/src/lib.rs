@@ -3,9 +3,10 @@
 //! report of [`report`]), the linear stability study ([`stability`]), parameter sweeps and
 //! sampled designs ([`sweep`]), the comparison of vehicles ([`compare`]), driving a scene
 //! ([`drive`]); the drawings they
-//! share ([`svg`]) and their layout check ([`svg_check`]); safe file writing ([`output`]),
+//! share ([`svg`]), a run as an animated plan ([`animation`]) and their layout check ([`svg_check`]); safe file writing ([`output`]),
 //! tables ([`table`]), input text ([`text`]) and the vehicle's source ([`source`]).
 
+pub mod animation;
 pub mod assess;
 pub mod compare;
 pub mod drive;

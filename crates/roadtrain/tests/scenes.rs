@@ -74,6 +74,7 @@ fn spec(speed_kmh: f64) -> DriveSpec {
         speed: speed_kmh / 3.6,
         reference: ReferencePoint::OuterSteerTyreEdge { side: Side::Right },
         comfort: None,
+        reverse: false,
     }
 }
 
@@ -508,4 +509,52 @@ fn a_comfortable_driver_slows_for_the_curve_at_the_limits_asked() {
     let last = (0..t.samples).find(|&k| v[k] < want + 0.1).unwrap();
     let mean = (v[first] - v[last]) / (time[last] - time[first]);
     assert!((mean - 1.0).abs() < 0.1, "mean deceleration {mean} m/s²");
+}
+
+/// Backing into the loading dock (`roadtrain drive … --reverse`): the EMS backs around the
+/// curve into the free bay between the parked semitrailers without a conflict, its
+/// semitrailer's axle within 0.2 m of the path, and ends close to the dock face.
+#[test]
+fn the_ems_backs_into_the_loading_dock_without_a_conflict() {
+    let scene = geojson::read(&shipped("loading-dock.geojson"), "loading-dock.geojson").unwrap();
+    let spec = DriveSpec {
+        path: "reverse-into-bay".into(),
+        speed: 5.0 / 3.6,
+        reference: ReferencePoint::SteerAxleCentre,
+        comfort: None,
+        reverse: true,
+    };
+    let d = drive(&ems(), &scene, &spec).unwrap();
+    assert!(d.completed(), "{}", d.trajectory.stop);
+    assert_eq!(d.fits(), Some(true));
+    let c = d.clearances.as_ref().unwrap();
+    let dock = c
+        .units
+        .iter()
+        .filter_map(|u| u.body.as_ref())
+        .filter(|n| n.feature == "dock-building")
+        .map(|n| n.clearance)
+        .fold(f64::INFINITY, f64::min);
+    let error = d
+        .trajectory
+        .get("driver_lateral_error_m")
+        .iter()
+        .fold(0.0f64, |m, e| m.max(e.abs()));
+    eprintln!("loading dock: rear axle within {error:.3} m of the path, semitrailer {dock:.2} m short of the dock face");
+    assert!(error < 0.2 && dock > 0.0 && dock < 1.0, "{error} {dock}");
+    // Slowing for curves does not apply backwards.
+    let e = drive(
+        &ems(),
+        &scene,
+        &DriveSpec {
+            comfort: Some(roadtrain::scene::drive::Comfort {
+                lateral: 1.0,
+                deceleration: 1.0,
+            }),
+            ..spec
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("reversing"), "{e}");
 }

@@ -16,8 +16,9 @@
 //! unit on curvature −κ_p (its forward sense is against the travel). Linearised there, the
 //! system is discretised over Δs = 0.1 m and the discrete Riccati equation solved for
 //! Q = diag(1/e_s², 1/θ_s², 1/φ_s², …)·Δs and R = Δs/κ_s² (Bryson's rule on the scales
-//! below); the gain K is designed on a grid of path curvatures and interpolated. The command
-//! is κ_0 = κ_0,steady(κ_p) − K (x − x_steady), turned into the road-wheel angle
+//! below); the gain K is designed on a grid of path curvatures and interpolated. The path's
+//! curvature κ_p is its heading change over ±2 m (a drawn path's local curvature is noise).
+//! The command is κ_0 = κ_0,steady(κ_p) − K (x − x_steady), turned into the road-wheel angle
 //! δ = atan(L κ_0) within the lock; the actuator follows as the forward driver's does.
 //! Distance, not time, is the independent variable: the gains hold at any reversing speed
 //! at which the chain rolls without slip.
@@ -37,6 +38,18 @@ const GRID: usize = 21;
 
 /// Distance step of the discretised design \[m\].
 const DESIGN_STEP: f64 = 0.1;
+
+/// Half-window over which the path's curvature is taken for the feed-forward and the gain
+/// schedule \[m\]: the heading change across ±2 m over 4 m. A drawn path's curvature from
+/// three neighbouring points 0.25 m apart, rounded to millimetres, is noisier than the
+/// curvature itself (±0.06 1/m), and the steady turn would follow the noise.
+pub const CURVATURE_WINDOW: f64 = 2.0;
+
+/// The path's curvature at `s` averaged over ±[`CURVATURE_WINDOW`] \[1/m\].
+fn curvature_at(path: &Path, s: f64) -> f64 {
+    let w = CURVATURE_WINDOW;
+    wrap(path.at(s + w).heading - path.at(s - w).heading) / (2.0 * w)
+}
 
 /// The reversing driver's parameters.
 #[derive(Debug, Clone, PartialEq)]
@@ -138,7 +151,7 @@ impl ReverseLaw {
         let path = &reverser.path;
         let mut s = 0.0;
         while s <= path.length() {
-            let k = path.at(s).curvature;
+            let k = curvature_at(path, s);
             if k.abs() > max_curvature {
                 return Err(format!(
                     "reversing path infeasible at s = {s:.1} m: it turns on a radius of {:.1} m; backwards the last unit holds no less than {:.1} m with {:.0} % of the lock ({:.1}°) and of the jackknife limits",
@@ -162,6 +175,31 @@ impl ReverseLaw {
             max_curvature,
             gains,
         })
+    }
+
+    /// Time for the reference point to back along the whole path with the towing unit held
+    /// at `speed` \[m/s\] \[s\]: in the steady turn on each stretch the last unit is slower
+    /// than the towing unit by Π_j 1/√(1 + (L_j² − M_{j−1}²) κ_j²) (`kinematics.rs`), so
+    /// dt = ds Π_j √(1 + (L_j² − M_{j−1}²) κ_j²)/speed, summed every 0.1 m.
+    pub fn duration(&self, speed: f64) -> f64 {
+        let path = &self.reverser.path;
+        let n = self.chain.n_units();
+        let ds = 0.1;
+        let steps = (path.length() / ds).ceil() as usize;
+        let mut t = 0.0;
+        for k in 0..steps {
+            let s = (k as f64 + 0.5) * path.length() / steps as f64;
+            let mut kappa = -curvature_at(path, s).clamp(-self.max_curvature, self.max_curvature);
+            let mut ratio = 1.0;
+            for j in (1..n).rev() {
+                let (m, l) = (self.chain.rear[j - 1], self.chain.front[j]);
+                let rho = (1.0 + (l * l - m * m) * kappa * kappa).max(1e-12).sqrt();
+                ratio *= rho;
+                kappa /= rho;
+            }
+            t += ratio * path.length() / steps as f64;
+        }
+        t / speed
     }
 
     /// The gain at path curvature `kappa_p`, interpolated on the grid.
@@ -195,7 +233,7 @@ impl ReverseLaw {
         let theta = wrap(heading + std::f64::consts::PI - q.heading);
         let n = self.chain.n_units();
         let mut nominal = [0.0; MAX_UNITS];
-        let kp = q.curvature.clamp(-self.max_curvature, self.max_curvature);
+        let kp = curvature_at(&r.path, s).clamp(-self.max_curvature, self.max_curvature);
         let k0 = self.chain.steady_for_last(-kp, &mut nominal).unwrap_or(0.0);
         let gain = self.gain(kp);
         let mut u = k0 - gain[0] * e - gain[1] * theta;

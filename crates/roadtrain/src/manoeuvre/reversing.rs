@@ -89,13 +89,13 @@ fn table(name: &str, points: &[(f64, f64)]) -> Result<SpeedControl, ManoeuvreErr
 
 /// A reversing run of `c` at `speed` \[m/s\] along `path` for `duration` s, from
 /// `articulation`.
+/// The run ends when the reference point reaches the path's end ([`ReverseLaw::duration`]).
 fn backing(
     c: &Combination,
     name: &str,
     path: Path,
     speed: f64,
     articulation: Vec<f64>,
-    duration: f64,
     v: &Values,
 ) -> Result<Run, ManoeuvreError> {
     let error = |message: String| ManoeuvreError {
@@ -104,6 +104,7 @@ fn backing(
     };
     let chain = KinematicChain::new(c).map_err(error)?;
     let law = ReverseLaw::new(chain, &Reverser::new(path)).map_err(error)?;
+    let duration = law.duration(speed);
     let mut inputs = Inputs::new(
         SteerInput::Constant { angle: 0.0 },
         SpeedControl::Hold { target: -speed },
@@ -147,7 +148,7 @@ fn reverse_straight(c: &Combination, v: &Values, name: &str) -> Result<Run, Mano
     let path = Path::builder(offset * sin, -offset * cos, heading)
         .straight(length)
         .build();
-    backing(c, name, path, speed, articulation, length / speed, v)
+    backing(c, name, path, speed, articulation, v)
 }
 
 fn reverse_90_bay(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
@@ -179,7 +180,5 @@ fn reverse_90_bay(c: &Combination, v: &Values, name: &str) -> Result<Run, Manoeu
         b.clothoid(transition, 0.0);
     }
     b.straight(exit);
-    let path = b.build();
-    let duration = path.length() / speed;
-    backing(c, name, path, speed, Vec::new(), duration, v)
+    backing(c, name, b.build(), speed, Vec::new(), v)
 }

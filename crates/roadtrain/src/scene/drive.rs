@@ -2,13 +2,21 @@
 //! at a constant speed or slowing for its curves, and the clearance measure checks the swept tyre and body envelopes
 //! against every kerb, obstacle and overrun area.
 //!
+//! Backing along a path (`DriveSpec::reverse`), the reversing driver keeps the last unit's
+//! effective axle centre on it instead.
+//!
 //! The simulation runs in the driver's frame (the reference point starts at the origin
-//! heading +X, `driver/follow.rs`); the path is carried into that frame by the rigid motion
+//! heading +X, `driver/follow.rs`; reversing, the towing unit faces +X and the path leaves
+//! along −X); the path is carried into that frame by the rigid motion
 //! that takes its first point to the origin and its first direction to +X, and the results are
 //! placed back in the scene by the inverse ([`Placement`]).
 
 use super::{Scene, SceneError, ScenePath};
-use crate::driver::{Path, PathFollower, ReferencePoint, SpeedControl, SpeedProfile, SteerInput};
+use crate::driver::{
+    Path, PathFollower, ReferencePoint, ReverseLaw, Reverser, SpeedControl, SpeedProfile,
+    SteerInput,
+};
+use crate::kinematics::KinematicChain;
 use crate::manoeuvre::overall_length;
 use crate::measure::clearance::{clearances, Clearances, Placement};
 use crate::measure::Geometry;
@@ -28,6 +36,10 @@ pub struct DriveSpec {
     /// Slow down for curves: `speed` becomes the most the driver goes, and the target along
     /// the path is [`SpeedProfile::comfortable`] for this (`None`: `speed` all the way).
     pub comfort: Option<Comfort>,
+    /// Back along the path: it is the last unit's effective axle centre's, in its direction
+    /// of travel, followed by the reversing driver (`driver/reverse.rs`); `reference` and
+    /// `comfort` do not apply.
+    pub reverse: bool,
 }
 
 /// A comfortable driver's limits.
@@ -74,13 +86,22 @@ const START_CHORD: f64 = 0.5;
 
 /// The rigid motion scene → driver frame of `path`, and the path in the driver's frame.
 pub fn driver_path(path: &ScenePath) -> Result<(Placement, Path), SceneError> {
+    driver_path_facing(path, false)
+}
+
+/// [`driver_path`]; `backwards`: for a reversing run, whose towing unit faces against the
+/// path's direction (the driver's frame has +X opposite the path's first direction).
+fn driver_path_facing(path: &ScenePath, backwards: bool) -> Result<(Placement, Path), SceneError> {
     let pts: Vec<[f64; 2]> = path.line.coords().map(|c| [c.x, c.y]).collect();
     let p0 = pts[0];
     let ahead = pts
         .iter()
         .find(|p| (p[0] - p0[0]).hypot(p[1] - p0[1]) >= START_CHORD)
         .unwrap_or(&pts[pts.len() - 1]);
-    let heading = (ahead[1] - p0[1]).atan2(ahead[0] - p0[0]);
+    let mut heading = (ahead[1] - p0[1]).atan2(ahead[0] - p0[0]);
+    if backwards {
+        heading += std::f64::consts::PI;
+    }
     let (s, c) = heading.sin_cos();
     let local: Vec<(f64, f64)> = pts
         .iter()
@@ -137,6 +158,9 @@ pub fn prepare(
             c.name
         )));
     }
+    if spec.reverse {
+        return prepare_reversing(c, spec, path);
+    }
     let (placement, driver) = driver_path(path)?;
     if let Some(c) = spec.comfort {
         if !(c.lateral > 0.0
@@ -181,6 +205,41 @@ pub fn prepare(
     Ok((inputs, settings, placement))
 }
 
+/// [`prepare`] for backing along `path`.
+fn prepare_reversing(
+    c: &Combination,
+    spec: &DriveSpec,
+    path: &ScenePath,
+) -> Result<(Inputs, Settings, Placement), SceneError> {
+    if spec.comfort.is_some() {
+        return Err(SceneError(
+            "slowing for curves does not apply to reversing: the reversing driver holds its speed"
+                .into(),
+        ));
+    }
+    let (placement, driver) = driver_path_facing(path, true)?;
+    let error = |e: String| SceneError(format!("path `{}`: {e}", path.id));
+    let chain = KinematicChain::new(c).map_err(error)?;
+    let law = ReverseLaw::new(chain, &Reverser::new(driver.clone())).map_err(error)?;
+    let n = c.n_units();
+    let limit = law.limits[..n - 1]
+        .iter()
+        .copied()
+        .fold(std::f64::consts::FRAC_PI_2, f64::min);
+    let mut settings = Settings::new(law.duration(spec.speed));
+    settings.output_interval = (0.05 / spec.speed).clamp(0.002, 0.05);
+    settings.jackknife_limit = limit;
+    let mut inputs = Inputs::new(
+        SteerInput::Constant { angle: 0.0 },
+        SpeedControl::Hold {
+            target: -spec.speed,
+        },
+        -spec.speed,
+    );
+    inputs.reverse = Some(law);
+    Ok((inputs, settings, placement))
+}
+
 /// Drives `spec` through `scene` with `c` and checks the clearances.
 pub fn drive(c: &Combination, scene: &Scene, spec: &DriveSpec) -> Result<Drive, SceneError> {
     let (inputs, settings, mut placement) = prepare(c, scene, spec)?;
@@ -190,7 +249,11 @@ pub fn drive(c: &Combination, scene: &Scene, spec: &DriveSpec) -> Result<Drive, 
         trajectory.get("driver_ref_x_m")[0],
         trajectory.get("driver_ref_y_m")[0],
     ];
-    let path = inputs.driver.expect("a driver").path;
+    let path = match (inputs.driver, inputs.reverse) {
+        (Some(d), _) => d.path,
+        (None, Some(r)) => r.reverser.path,
+        (None, None) => unreachable!("prepare sets a driver"),
+    };
     let clearances = (trajectory.stop == StopReason::EndTime).then(|| {
         let g = Geometry::new(c, &trajectory);
         let scene_path = scene.path(&spec.path).expect("checked in prepare");
