@@ -1448,12 +1448,14 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
     let trajectory = done.expect("the run finished");
     let events = output::events_path(&a.out);
     output::write_events(&events, &trajectory)?;
-    if let Some(path) = &a.animation {
-        if !channels.is_empty() {
-            bail!("--animation takes no --input channels");
-        }
-        // The streamed run kept no samples: the same run again in memory (bit-identical).
-        let t = roadtrain::sim::simulate(&combination, &inputs, &settings);
+    if a.animation.is_some() && !channels.is_empty() {
+        bail!("--animation takes no --input channels");
+    }
+    // The streamed run kept no samples: for the animation and a reversing run's measures,
+    // the same run again in memory (bit-identical).
+    let kept = (a.animation.is_some() || (inputs.reverse.is_some() && channels.is_empty()))
+        .then(|| roadtrain::sim::simulate(&combination, &inputs, &settings));
+    if let (Some(path), Some(t)) = (&a.animation, &kept) {
         let title = format!(
             "{}, {} ({:.1} s)",
             combination.name,
@@ -1462,8 +1464,34 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         );
         output::write_text(
             path,
-            &roadtrain_report::animation::animated_plan(&combination, &t, &title, 720.0),
+            &roadtrain_report::animation::animated_plan(&combination, t, &title, 720.0),
         )?;
+    }
+    if let (Some(law), Some(t)) = (&inputs.reverse, &kept) {
+        let n = combination.n_units();
+        if let Some(r) = roadtrain::measure::reversing::reversing(t, &law.limits[..n - 1]) {
+            let hinges: Vec<String> = r
+                .articulation
+                .iter()
+                .enumerate()
+                .map(|(j, (peak, limit))| {
+                    format!(
+                        "hinge {} {:.1}° of {:.1}°",
+                        j + 1,
+                        peak.to_degrees(),
+                        limit.to_degrees()
+                    )
+                })
+                .collect();
+            eprintln!(
+                "reversing: the last axle within {:.3} m of its path ({:.3} m at the end); {}; steer at most {:.1}°, {:.2} rad of travel",
+                r.tracking_error,
+                r.final_error,
+                hinges.join(", "),
+                r.peak_steer.to_degrees(),
+                r.steer_travel
+            );
+        }
     }
     eprintln!(
         "{}: {} samples to {} ({}; t = {:.3} s, {} right-hand-side evaluations)",

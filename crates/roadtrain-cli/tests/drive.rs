@@ -241,3 +241,53 @@ fn the_drive_page_opens_in_a_headless_browser_and_draws_the_vehicle() {
     ]);
     assert!(o.status.success() && shot.exists());
 }
+
+/// `--reverse`: the EMS backs into the loading dock's bay; drive.json has the reversing
+/// measures and stays valid; the options that do not apply backwards are refused.
+#[test]
+fn backing_into_the_loading_dock_writes_the_reversing_measures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("dock");
+    let s = scene("loading-dock.geojson");
+    let args = [
+        s.to_str().unwrap(),
+        "--path",
+        "reverse-into-bay",
+        "--reverse",
+        "--speed",
+        "5",
+    ];
+    let o = drive(&args, &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let d = json(&out.join("drive.json"));
+    let schema: serde_json::Value =
+        serde_json::from_str(include_str!("../../../docs/drive.schema.json")).unwrap();
+    let validator = jsonschema::validator_for(&schema).unwrap();
+    let errors: Vec<String> = validator.iter_errors(&d).map(|e| e.to_string()).collect();
+    assert!(errors.is_empty(), "{errors:?}");
+    let v = &d["vehicles"][0];
+    assert_eq!(v["fits"], true);
+    let r = &v["reversing"];
+    assert!(r["tracking_error_m"].as_f64().unwrap() < 0.2, "{r}");
+    assert_eq!(r["articulation"].as_array().unwrap().len(), 2);
+    let mut bad = d.clone();
+    bad["vehicles"][0]["reversing"]
+        .as_object_mut()
+        .unwrap()
+        .remove("tracking_error_m");
+    assert!(!validator.is_valid(&bad));
+    let o = drive(
+        &[
+            s.to_str().unwrap(),
+            "--path",
+            "reverse-into-bay",
+            "--reverse",
+            "--lateral-acceleration",
+            "1",
+        ],
+        &dir.path().join("x"),
+    );
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--reverse"));
+    assert!(!dir.path().join("x").exists());
+}

@@ -203,6 +203,19 @@ pub fn json(scene_file: &str, scene: &Scene, spec: &DriveSpec, entries: &[Entry]
                             .collect();
                         v["conflicts"] = c.conflicts.iter().map(conflict_json).collect();
                         v["overrun_use"] = c.overrun_use.iter().map(conflict_json).collect();
+                        if let Some(r) = &d.reversing {
+                            v["reversing"] = json!({
+                                "tracking_error_m": r.tracking_error,
+                                "final_error_m": r.final_error,
+                                "articulation": r.articulation.iter().enumerate().map(|(j, (peak, limit))| json!({
+                                    "hinge": j + 1,
+                                    "peak_deg": peak.to_degrees(),
+                                    "limit_deg": limit.to_degrees(),
+                                })).collect::<Vec<_>>(),
+                                "steer_travel_rad": r.steer_travel,
+                                "peak_steer_rad": r.peak_steer,
+                            });
+                        }
                     } else {
                         v["min_clearance_m"] = json!({"tyres": null, "body": null});
                         v["conflicts"] = json!([]);

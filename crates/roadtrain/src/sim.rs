@@ -100,7 +100,8 @@ pub struct Inputs {
     /// steady state sets F_steady/(m k_i)).
     pub speed_integral: f64,
     /// The reversing driver, designed against the combination (`driver/reverse.rs`), instead
-    /// of `steer` and `driver`.
+    /// of `driver`; it steers while the combination backs. Forwards (a run that changes
+    /// direction) `steer` steers through the same actuator and the driver's station waits.
     pub reverse: Option<ReverseLaw>,
     /// Articulation angles at t = 0 (φ_1 … φ_{N−1}) \[rad\]; empty: straight. The towing unit
     /// starts straight at `initial_speed` and the towed units roll without side slip
@@ -1162,7 +1163,14 @@ impl<T: Scalar> Model<T> {
                 *a = y[3 + j].re();
             }
             let heading = y[2].re() + self.pose.psi[last].re();
-            self.driver_out = law.command(p, vw, heading, &phi[..last], y[l.driver].re());
+            let mut out = law.command(p, vw, heading, &phi[..last], y[l.driver].re());
+            if self.direction > 0.0 {
+                // Forwards the steer input steers (through the actuator) and the station
+                // waits: the reversing driver takes over at the next direction change.
+                out.command = self.steer_input.angle(t_in);
+                out.station_rate = 0.0;
+            }
+            self.driver_out = out;
         }
 
         // Torques on the hubs: the speed controller's traction or service braking, then the
@@ -2355,6 +2363,8 @@ impl Core {
         for (w, flags) in self.saturated.iter_mut().enumerate() {
             let use_ = friction_use[w];
             let kappa = model.wheels.state[w].slip.slip_ratio;
+            // Along the direction of travel: backwards a locked wheel has κ = +1.
+            let along = kappa * model.direction;
             let name = &model.combination.wheels[w].name;
             // A tyre held at its peak by ABS is not reported as saturated: the regulation is.
             let regulated = model
@@ -2363,8 +2373,8 @@ impl Core {
                 .is_some_and(|a| a.regulating(model.driveline.hub_of_wheel[w]));
             let checks = [
                 (use_ >= SATURATION && !regulated, use_ < 0.9),
-                (kappa <= -0.9, kappa > -0.5),
-                (kappa >= 0.5, kappa < 0.2),
+                (along <= -0.9, along > -0.5),
+                (along >= 0.5, along < 0.2),
             ];
             for (kind, (flag, (on, off))) in flags.iter_mut().zip(checks).enumerate() {
                 if on && !*flag {

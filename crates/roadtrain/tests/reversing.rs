@@ -273,3 +273,49 @@ fn a_braked_combination_at_rest_does_not_creep_on_a_grade_or_when_steered() {
         assert!(settle.abs() < 0.05 && creep.abs() < 1e-4, "{what}");
     }
 }
+
+/// The three-point turn goes forwards, backwards under the reversing driver and forwards
+/// again through two standstills without a stop event, NaN or force spike, the hinges within
+/// their limits, and the last axle on its path backwards.
+#[test]
+fn a_three_point_turn_changes_direction_twice_and_completes() {
+    let c = ems();
+    let t = run(&c, "three-point-turn", &[]);
+    assert_eq!(t.stop, StopReason::EndTime, "{}", t.stop);
+    assert!(t.first_non_finite().is_none());
+    let changes: Vec<f64> = t
+        .events
+        .iter()
+        .filter(|e| e.what.starts_with("direction of travel changed"))
+        .map(|e| e.time)
+        .collect();
+    assert_eq!(changes.len(), 2, "{:?}", t.events);
+    let time = t.get("t_s");
+    let e = t.get("driver_lateral_error_m");
+    let back = (0..t.len())
+        .filter(|&k| time[k] > changes[0] && time[k] < changes[1])
+        .fold(0.0f64, |m, k| m.max(e[k].abs()));
+    let lim = limits(&c);
+    let (p1, p2) = (peak(&t, "phi1_rad"), peak(&t, "phi2_rad"));
+    let fx = (0..t.len()).fold(0.0f64, |m, k| {
+        m.max(
+            c.wheels
+                .iter()
+                .map(|w| t.get(&format!("wheel_{}_fx_n", w.name))[k])
+                .sum::<f64>()
+                .abs(),
+        )
+    });
+    eprintln!(
+        "three-point turn: direction changes at {:.2} s and {:.2} s; backwards the last axle within {back:.3} m of its path; peak φ {:.1}° / {:.1}°, steer {:.1}°, Σ F_x {fx:.0} N; turned {:.1}°",
+        changes[0],
+        changes[1],
+        p1.to_degrees(),
+        p2.to_degrees(),
+        peak(&t, "steer_rad").to_degrees(),
+        t.last("unit0_heading_rad").to_degrees()
+    );
+    assert!(back < 0.2, "{back}");
+    assert!(p1 < lim[0] && p2 < lim[1]);
+    assert!(fx <= 2.0 * c.total_mass());
+}

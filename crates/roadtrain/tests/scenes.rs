@@ -542,6 +542,18 @@ fn the_ems_backs_into_the_loading_dock_without_a_conflict() {
         .fold(0.0f64, |m, e| m.max(e.abs()));
     eprintln!("loading dock: rear axle within {error:.3} m of the path, semitrailer {dock:.2} m short of the dock face");
     assert!(error < 0.2 && dock > 0.0 && dock < 1.0, "{error} {dock}");
+    // The reversing measures: the same tracking error over the backing samples, every hinge
+    // short of its jackknife limit, some steering done.
+    let r = d.reversing.as_ref().expect("reversing measures");
+    eprintln!(
+        "loading dock: least margin to a jackknife limit {:.1}°, steer travel {:.2} rad, peak steer {:.1}°",
+        r.least_margin().to_degrees(),
+        r.steer_travel,
+        r.peak_steer.to_degrees()
+    );
+    assert_eq!(r.tracking_error, error);
+    assert_eq!(r.articulation.len(), 2);
+    assert!(r.least_margin() > 0.0 && r.steer_travel > 2.0 * r.peak_steer);
     // Slowing for curves does not apply backwards.
     let e = drive(
         &ems(),

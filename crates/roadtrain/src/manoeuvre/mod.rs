@@ -145,6 +145,7 @@ pub const CATALOGUE: &[Manoeuvre] = &[
     reversing::REVERSE_STRAIGHT,
     reversing::REVERSE_90_BAY,
     reversing::STOP_AND_REVERSE,
+    reversing::THREE_POINT_TURN,
 ];
 
 /// A manoeuvre by name.

@@ -56,6 +56,131 @@ pub const STOP_AND_REVERSE: Manoeuvre = Manoeuvre {
     build: stop_and_reverse,
 };
 
+/// Forwards, backwards, forwards: a three-point turn.
+pub const THREE_POINT_TURN: Manoeuvre = Manoeuvre {
+    name: "three-point-turn",
+    summary: "three-point turn: forwards on a steady lock, stop, back under the reversing driver (the last unit's axle from where it stopped, along a path that straightens the chain), stop, forwards on the lock again",
+    params: &[
+        Param { key: "speed_kmh", unit: "km/h", default: 5.0, doc: "speed on each leg" },
+        Param { key: "steer_deg", unit: "°", default: 15.0, doc: "road-wheel angle of the forward legs, towards `direction` (the EMS from 25° and 10 m brings its drawbar to 85° backing out, from 30° it folds)" },
+        Param { key: "leg_m", unit: "m", default: 10.0, doc: "distance at speed on each forward leg" },
+        Param { key: "reverse_m", unit: "m", default: 15.0, doc: "distance at speed backwards" },
+        Param { key: "reverse_radius_m", unit: "m", default: 15.0, doc: "tightest radius the last axle's path backwards may start on (it starts on the curvature the first leg left the chain in, within this, and straightens)" },
+        Param { key: "pause_s", unit: "s", default: 3.0, doc: "standstill between legs" },
+        Param { key: "decel_m_s2", unit: "m/s²", default: 0.5, doc: "rate of the target's change into and out of each stop" },
+    ],
+    end: End::EndTime,
+    build: three_point_turn,
+};
+
+/// The speed table of a three-point turn: `legs` (distance \[m\] and sign) at `speed`
+/// \[m/s\], stops of `pause` s between them, ramps at `a` \[m/s²\]. Returns the points and the
+/// end time.
+fn legs_table(legs: &[(f64, f64)], speed: f64, pause: f64, a: f64) -> (Vec<(f64, f64)>, f64) {
+    let ramp = speed / a;
+    let mut points = vec![(0.0, legs[0].1 * speed)];
+    let mut t = 0.0;
+    for (k, &(length, sign)) in legs.iter().enumerate() {
+        if k > 0 {
+            t += ramp;
+            points.push((t, sign * speed));
+        }
+        t += length / speed;
+        points.push((t, sign * speed));
+        if k + 1 < legs.len() {
+            t += ramp;
+            points.push((t, 0.0));
+            t += pause;
+            points.push((t, 0.0));
+        }
+    }
+    (points, t)
+}
+
+fn three_point_turn(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
+    let error = |message: String| ManoeuvreError {
+        manoeuvre: name.to_string(),
+        message,
+    };
+    let speed = positive(name, v, "speed_kmh")? / 3.6;
+    let a = positive(name, v, "decel_m_s2")?;
+    let pause = positive(name, v, "pause_s")?;
+    let leg = positive(name, v, "leg_m")?;
+    let back = positive(name, v, "reverse_m")?;
+    let radius = positive(name, v, "reverse_radius_m")?;
+    let dir = v.get("direction");
+    let (points, end) = legs_table(&[(leg, 1.0), (back, -1.0), (leg, 1.0)], speed, pause, a);
+    let control = table(name, &points)?;
+    let steer = SteerInput::Constant {
+        angle: dir * v.get("steer_deg").to_radians(),
+    };
+    let chain = KinematicChain::new(c).map_err(error)?;
+    let reversing =
+        |path: Path| ReverseLaw::new(chain.clone(), &Reverser::new(path)).map_err(error);
+    let mut inputs = Inputs::new(steer, control, speed);
+    let mut settings = settings(end, v);
+    settings.output_interval = 0.02;
+    // Where the first leg stops: a run to the direction change with a stand-in path (it does
+    // not act forwards), the same run as the real one up to there.
+    inputs.reverse = Some(reversing(
+        Path::builder(0.0, 0.0, PI).straight(1.0).build(),
+    )?);
+    let first = crate::sim::simulate(c, &inputs, &settings);
+    let change = first
+        .events
+        .iter()
+        .find(|e| e.what.starts_with("direction of travel changed"))
+        .ok_or_else(|| {
+            error(format!(
+                "the first leg did not come to a stop ({})",
+                first.stop
+            ))
+        })?
+        .time;
+    let time = first.get("t_s");
+    let k = time.partition_point(|&t| t < change).min(time.len() - 1);
+    let (x, y) = (
+        first.get("driver_ref_x_m")[k],
+        first.get("driver_ref_y_m")[k],
+    );
+    let (x0, y0) = (
+        first.get("driver_ref_x_m")[0],
+        first.get("driver_ref_y_m")[0],
+    );
+    let n = c.n_units();
+    let heading = first.get(&format!("unit{}_heading_rad", n - 1))[k] + PI;
+    // Backwards the last axle starts on the curvature whose steady turn has the last hinge
+    // as the first leg left it (the chain is then near the driver's nominal state), and
+    // straightens it along a clothoid over the reverse leg.
+    let phi_last = first.get(&format!("phi{}_rad", n - 1))[k];
+    let start = if n > 1 {
+        let mut phi = [0.0; crate::chain::MAX_UNITS];
+        let last_hinge =
+            |kappa: f64, phi: &mut [f64]| chain.steady_for_last(kappa, phi).map(|_| phi[n - 2]);
+        let (mut lo, mut hi) = (-1.0 / radius, 1.0 / radius);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            match last_hinge(mid, &mut phi) {
+                Some(p) if p < phi_last => lo = mid,
+                _ => hi = mid,
+            }
+        }
+        // The last unit's curvature is −κ_p of its path.
+        -0.5 * (lo + hi)
+    } else {
+        0.0
+    };
+    let mut b = Path::builder(x - x0, y - y0, heading);
+    b.curve(back, |s| start * (1.0 - s / back))
+        .straight(2.0 * back + 20.0);
+    inputs.reverse = Some(reversing(b.build())?);
+    Ok(Run {
+        inputs,
+        settings,
+        prescribed: None,
+    })
+}
+
 fn stop_and_reverse(_c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
     let speed = positive(name, v, "speed_kmh")? / 3.6;
     let a = positive(name, v, "decel_m_s2")?;

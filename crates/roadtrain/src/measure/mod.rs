@@ -13,6 +13,7 @@ pub mod longitudinal;
 pub mod marks;
 mod offtracking;
 mod rearward;
+pub mod reversing;
 mod ring;
 pub mod rules;
 mod srt;

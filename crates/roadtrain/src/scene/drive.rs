@@ -19,6 +19,7 @@ use crate::driver::{
 use crate::kinematics::KinematicChain;
 use crate::manoeuvre::overall_length;
 use crate::measure::clearance::{clearances, Clearances, Placement};
+use crate::measure::reversing::{reversing, Reversing};
 use crate::measure::Geometry;
 use crate::sim::{simulate, Inputs, Settings};
 use crate::trajectory::{StopReason, Trajectory};
@@ -65,6 +66,9 @@ pub struct Drive {
     pub trajectory: Trajectory,
     /// The clearances, if the run completed (a run that did not gives no verdict).
     pub clearances: Option<Clearances>,
+    /// Backing along the path: the reversing measures (`measure/reversing.rs`), if the run
+    /// completed.
+    pub reversing: Option<Reversing>,
 }
 
 impl Drive {
@@ -249,6 +253,12 @@ pub fn drive(c: &Combination, scene: &Scene, spec: &DriveSpec) -> Result<Drive, 
         trajectory.get("driver_ref_x_m")[0],
         trajectory.get("driver_ref_y_m")[0],
     ];
+    let completed = trajectory.stop == StopReason::EndTime;
+    let reversing = inputs
+        .reverse
+        .as_ref()
+        .filter(|_| completed)
+        .and_then(|law| reversing(&trajectory, &law.limits[..c.n_units() - 1]));
     let path = match (inputs.driver, inputs.reverse) {
         (Some(d), _) => d.path,
         (None, Some(r)) => r.reverser.path,
@@ -264,5 +274,6 @@ pub fn drive(c: &Combination, scene: &Scene, spec: &DriveSpec) -> Result<Drive, 
         path,
         trajectory,
         clearances,
+        reversing,
     })
 }
