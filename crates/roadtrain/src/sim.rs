@@ -138,6 +138,10 @@ pub struct Settings {
     pub method: Method,
     /// Articulation-angle magnitude that ends the run as a jackknife or trailer swing \[rad\].
     pub jackknife_limit: f64,
+    /// Per hinge (index 0 = hinge 1): a tighter limit of its own \[rad\] (∞: none); each hinge
+    /// ends the run at the lesser of this and `jackknife_limit` (a reversing run: each hinge's
+    /// critical angle, `kinematics.rs`).
+    pub hinge_limits: [f64; MAX_UNITS],
     /// Forward speed at which the run ends as stopped \[m/s\].
     pub stop_speed: f64,
     /// Road friction scale applied to every tyre's friction coefficient \[-\].
@@ -184,6 +188,7 @@ impl Settings {
             output_interval: 0.01,
             method: Method::default(),
             jackknife_limit: std::f64::consts::FRAC_PI_2,
+            hinge_limits: [f64::INFINITY; MAX_UNITS],
             stop_speed: 0.1,
             friction_scale: 1.0,
             loads: None,
@@ -1846,7 +1851,8 @@ struct Events {
     n_axles: usize,
     load: usize,
     transfer: usize,
-    jackknife_limit: f64,
+    /// Per hinge: the articulation limit (the run's, or the hinge's own if tighter) \[rad\].
+    limits: [f64; MAX_UNITS],
     stop_speed: f64,
     /// Direction of travel (±1): the run stops when the speed that way falls below the stop
     /// speed.
@@ -1856,6 +1862,10 @@ struct Events {
     turning_back: bool,
     /// The speed program changes direction during the run: it never stops at the stop speed.
     through_zero: bool,
+    /// The stop event is armed once the speed along the direction of travel has exceeded the
+    /// stop speed (at the start, or since the last direction change): a combination that
+    /// starts at rest, or has just turned round, is not stopped.
+    armed: bool,
 }
 
 impl Events {
@@ -1866,9 +1876,9 @@ impl Events {
     fn value(&self, y: &[f64], which: usize) -> f64 {
         let n = self.n;
         if which < n - 1 {
-            self.jackknife_limit - y[3 + which].abs()
+            self.limits[which] - y[3 + which].abs()
         } else if which == n - 1 {
-            if self.turning_back || self.through_zero {
+            if self.turning_back || self.through_zero || !self.armed {
                 1.0
             } else {
                 self.direction * y[n + 2] - self.stop_speed
@@ -1940,7 +1950,6 @@ pub(crate) struct Core {
     pub n_steps: usize,
     /// Scratch state for the dense output.
     pub buf: Vec<f64>,
-    jackknife_limit: f64,
     stop_speed: f64,
     stop_on_wheel_lift: bool,
     step_budget: usize,
@@ -1983,11 +1992,12 @@ impl Core {
             },
             load: l.load,
             transfer: l.transfer,
-            jackknife_limit: settings.jackknife_limit,
+            limits: std::array::from_fn(|j| settings.jackknife_limit.min(settings.hinge_limits[j])),
             stop_speed: settings.stop_speed,
             direction: model.direction,
             turning_back: false,
             through_zero: inputs.speed.control.changes_direction(),
+            armed: model.direction * y0[n + 2] > settings.stop_speed,
         };
         model.input_time_limit = breaks.first().copied().unwrap_or(f64::INFINITY);
         // Whether braked wheels may lock, said once at the start of a run that brakes.
@@ -2018,7 +2028,6 @@ impl Core {
             log,
             n_steps: 0,
             buf: vec![0.0; len],
-            jackknife_limit: settings.jackknife_limit,
             stop_speed: settings.stop_speed,
             stop_on_wheel_lift: settings.stop_on_wheel_lift,
             step_budget: settings.step_budget,
@@ -2052,6 +2061,10 @@ impl Core {
         }
         self.abs_sample();
         self.events.turning_back = self.model.asks_other_direction(self.stepper.t());
+        if !self.events.armed {
+            let u = self.stepper.y()[self.model.n + 2];
+            self.events.armed = self.model.direction * u > self.events.stop_speed;
+        }
         let model = &mut self.model;
         let stepper = &mut self.stepper;
         // A breakpoint closer than the time's resolution (a caller's point summed from steps
@@ -2261,6 +2274,7 @@ impl Core {
             && u * dir <= DIRECTION_CHANGE_SPEED
         {
             self.set_direction(-dir);
+            self.events.armed = false;
             self.log.push(Event {
                 time: step.t1,
                 what: format!(
@@ -2325,6 +2339,16 @@ impl Core {
         self.events.direction = direction;
     }
 
+    /// Whether the stop event is armed (`Events::armed`).
+    pub(crate) fn stop_armed(&self) -> bool {
+        self.events.armed
+    }
+
+    /// Arms or disarms the stop event (a restored state).
+    pub(crate) fn set_stop_armed(&mut self, armed: bool) {
+        self.events.armed = armed;
+    }
+
     /// Why a run ends at the stop event `which`, with the state at the event in `y`.
     pub fn stop_reason(&self, which: usize, y: &[f64]) -> StopReason {
         let n = self.model.n;
@@ -2335,12 +2359,12 @@ impl Core {
             if front > rear {
                 StopReason::Jackknife {
                     hinge: which + 1,
-                    limit: self.jackknife_limit,
+                    limit: self.events.limits[which],
                 }
             } else {
                 StopReason::TrailerSwing {
                     hinge: which + 1,
-                    limit: self.jackknife_limit,
+                    limit: self.events.limits[which],
                 }
             }
         } else if which == n - 1 {

@@ -32,6 +32,10 @@ pub const MU_SCALE_RANGE: (f64, f64) = (0.01, 3.0);
 /// Largest target speed \[m/s\] (250 km/h).
 pub const MAX_TARGET_SPEED: f64 = 250.0 / 3.6;
 
+/// Largest reversing target speed \[m/s\] (25 km/h): a negative target backs the
+/// combination (it changes direction at standstill, `docs/driver.md`).
+pub const MAX_REVERSE_SPEED: f64 = 25.0 / 3.6;
+
 /// What an input channel acts on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Target {
@@ -135,8 +139,10 @@ pub struct SimulatorState {
     mode: crate::powertrain::Mode,
     /// The ABS channels' phases and caps and the sample clock (discrete states).
     abs: Option<crate::abs::Abs>,
-    /// The direction of travel, ±1 (a discrete state, switched between steps).
+    /// The direction of travel, ±1 (a discrete state, switched between steps), and whether
+    /// the stop event is armed.
     direction: f64,
+    stop_armed: bool,
 }
 
 impl SimulatorState {
@@ -215,7 +221,7 @@ fn channels(c: &Combination, steering_ratio: Option<f64>) -> Vec<Channel> {
     out.push(Channel {
         name: "target_speed_m_s".into(),
         unit: "m/s",
-        description: "the speed controller's target forward speed of the towing unit; not set: the initial speed".into(),
+        description: "the speed controller's target forward speed of the towing unit, negative backwards (the combination changes direction at standstill); not set: the initial speed".into(),
         target: Target::Speed,
     });
     out.push(Channel {
@@ -422,9 +428,9 @@ impl Simulator {
                 }
             }
             Target::Speed => {
-                if !(0.0..=MAX_TARGET_SPEED).contains(&value) {
+                if !(-MAX_REVERSE_SPEED..=MAX_TARGET_SPEED).contains(&value) {
                     return Err(bad(format!(
-                        "must lie within 0 … {MAX_TARGET_SPEED:.2} m/s"
+                        "must lie within −{MAX_REVERSE_SPEED:.2} … {MAX_TARGET_SPEED:.2} m/s (negative: backwards)"
                     )));
                 }
             }
@@ -685,6 +691,7 @@ impl Simulator {
             mode: self.core.model.mode,
             abs: self.core.model.abs.clone(),
             direction: self.core.model.direction(),
+            stop_armed: self.core.stop_armed(),
         }
     }
 
@@ -701,6 +708,7 @@ impl Simulator {
         self.core.model.mode = s.mode;
         self.core.model.abs.clone_from(&s.abs);
         self.core.set_direction(s.direction);
+        self.core.set_stop_armed(s.stop_armed);
         self.core.stepper.set_regime(s.regime);
         self.core.stepper.init(&mut self.core.model, s.t, &s.y);
         self.core.stepper.set_step_size(s.step_size);

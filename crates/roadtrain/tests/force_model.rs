@@ -259,12 +259,7 @@ fn braking_decelerates_within_friction_and_the_distance_integrates() {
     let worst = mean.iter().fold(0.0f64, |m, a| m.max(-a));
     // The tyres give at most μg; the aerodynamic drag Σ k v² adds at most its value at the
     // start of braking (1e-12: the rounding of the mass-weighted sum).
-    let drag: f64 = c
-        .units
-        .iter()
-        .filter_map(|u| u.aero)
-        .map(|a| a.coefficient)
-        .sum();
+    let drag = c.drag_coefficient();
     let limit = mu * GRAVITY + drag * v0 * v0 / c.total_mass();
     assert!(
         worst <= limit * (1.0 + 1e-12),

@@ -55,12 +55,7 @@ fn steady_climb_balances_the_delivered_drive_force() {
     let t = run(&c, v, v, Road::uniform(grade, 0.0), 60.0);
     let theta = f64::atan(grade);
     let m = c.total_mass();
-    let drag: f64 = c
-        .units
-        .iter()
-        .filter_map(|u| u.aero)
-        .map(|a| a.coefficient)
-        .sum();
+    let drag = c.drag_coefficient();
     assert!(drag > 0.0, "the preset has drag");
     let expected = m * GRAVITY * (theta.sin() + 0.006 * theta.cos()) + drag * v * v;
     let r = c.units[0].axles[1].wheel.rolling_radius;
@@ -119,12 +114,7 @@ fn full_throttle_matches_an_independent_integration_of_the_force_law() {
     let gear0 = (p.start_gear..p.ratios.len())
         .find(|&g| p.ratio(g) * v0 / r <= p.upshift)
         .unwrap();
-    let drag: f64 = c
-        .units
-        .iter()
-        .filter_map(|u| u.aero)
-        .map(|a| a.coefficient)
-        .sum();
+    let drag = c.drag_coefficient();
     let (mut gear, mut v, mut s, mut tt) = (gear0, v0, 0.0, 0.0);
     let mut shifting_until = f64::NEG_INFINITY;
     let h = 1e-4;

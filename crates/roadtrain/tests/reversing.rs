@@ -56,6 +56,21 @@ fn open_loop_reversing_folds_and_the_driver_straightens_it() {
         "{}",
         t.stop
     );
+    // A hinge's own limit ends the run there, the others keep the run's.
+    let mut s = Settings::new(120.0);
+    s.hinge_limits[0] = 0.2;
+    let tight = simulate(&c, &inputs, &s);
+    eprintln!(
+        "open loop, hinge 1 held to 0.2 rad: {} at {:.1} s",
+        tight.stop, tight.stop_time
+    );
+    assert!(
+        matches!(tight.stop, StopReason::Jackknife { hinge: 1, limit } | StopReason::TrailerSwing { hinge: 1, limit } if limit == 0.2),
+        "{}",
+        tight.stop
+    );
+    assert!(tight.stop_time < t.stop_time);
+    assert!((tight.last("phi1_rad").abs() - 0.2).abs() < 1e-6);
     // The driver, from the same kink and 0.2 m beside the line: onto it, straight. (From
     // 0.3 m the linear law saturates the lock and the chain folds: its reach is limited.)
     let t = run(&c, "reverse-straight", &[("lateral_offset_m", 0.2)]);
@@ -199,12 +214,7 @@ fn stop_and_reverse_goes_through_standstill_and_balances_energy() {
                 .sum()
         })
         .collect();
-    let drag: f64 = c
-        .units
-        .iter()
-        .filter_map(|u| u.aero)
-        .map(|a| a.coefficient)
-        .sum();
+    let drag = c.drag_coefficient();
     let (mut work, mut gross) = (0.0, 0.0);
     for k in 1..t.len() {
         let p = |k: usize| fx[k] * v[k] - drag * v[k] * v[k] * v[k].abs();
@@ -318,4 +328,36 @@ fn a_three_point_turn_changes_direction_twice_and_completes() {
     assert!(back < 0.2, "{back}");
     assert!(p1 < lim[0] && p2 < lim[1]);
     assert!(fx <= 2.0 * c.total_mass());
+}
+
+/// The stepping simulator (the FMUs' engine) turns round when its target-speed channel asks
+/// for the other direction, and a state saved while backing restores bit for bit.
+#[test]
+fn the_stepping_simulator_backs_up_when_its_target_turns_negative() {
+    use roadtrain::simulator::{Simulator, SimulatorSettings};
+    let c = ems();
+    let v = 5.0 / 3.6;
+    let mut sim = Simulator::new(&c, &SimulatorSettings::new(v)).unwrap();
+    sim.advance_to(5.0).unwrap();
+    sim.set_input("target_speed_m_s", -v).unwrap();
+    let mut events = Vec::new();
+    for k in 1..=60 {
+        let a = sim.advance_to(5.0 + 0.5 * k as f64).unwrap();
+        assert!(a.stop.is_none(), "{:?}", a.stop);
+        events.extend(a.events.iter().map(|e| e.what.clone()));
+    }
+    assert!(
+        events
+            .iter()
+            .any(|e| e.starts_with("direction of travel changed: now backwards")),
+        "{events:?}"
+    );
+    let u = sim.output("unit0_vx_m_s").unwrap();
+    assert!((u + v).abs() < 0.01, "{u}");
+    let saved = sim.state();
+    sim.advance_to(40.0).unwrap();
+    let later = sim.outputs().to_vec();
+    sim.set_state(&saved).unwrap();
+    sim.advance_to(40.0).unwrap();
+    assert_eq!(sim.outputs(), &later[..]);
 }

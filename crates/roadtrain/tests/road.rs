@@ -123,12 +123,7 @@ fn ems_drive_force_on_a_grade() {
     let t = hold(&c, v, Road::uniform(p, 0.0), 60.0);
     let theta = f64::atan(p);
     let m = c.total_mass();
-    let drag: f64 = c
-        .units
-        .iter()
-        .filter_map(|u| u.aero)
-        .map(|a| a.coefficient)
-        .sum();
+    let drag = c.drag_coefficient();
     assert!(drag > 0.0, "the preset has drag");
     let expected = m * GRAVITY * (theta.sin() + 0.006 * theta.cos()) + drag * v * v;
     let got = t.last("drive_force_n");

@@ -210,7 +210,7 @@ fn a_bad_input_channel_is_named() {
     assert!(sim.advance_to(0.2).is_err());
     // A batch with one bad value sets none of them.
     assert!(sim
-        .set_inputs(&[("steer_rad", 0.01), ("target_speed_m_s", -1.0)])
+        .set_inputs(&[("steer_rad", 0.01), ("target_speed_m_s", -10.0)])
         .is_err());
     assert_eq!(sim.input("steer_rad").unwrap(), None);
 }

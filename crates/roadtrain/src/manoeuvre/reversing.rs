@@ -235,16 +235,11 @@ fn backing(
         SpeedControl::Hold { target: -speed },
         -speed,
     );
-    let n = c.n_units();
-    // The run's jackknife limit: the least critical angle of the chain (kinematics.rs).
-    let limit = law.limits[..n - 1]
-        .iter()
-        .copied()
-        .fold(FRAC_PI_2, f64::min);
+    // Each hinge ends the run at its critical angle (kinematics.rs).
+    let mut settings = settings(duration, v);
+    settings.hinge_limits = law.limits;
     inputs.reverse = Some(law);
     inputs.initial_articulation = articulation;
-    let mut settings = settings(duration, v);
-    settings.jackknife_limit = limit;
     settings.output_interval = (0.07 / speed).clamp(0.005, 0.05);
     Ok(Run {
         inputs,

@@ -225,14 +225,9 @@ fn prepare_reversing(
     let error = |e: String| SceneError(format!("path `{}`: {e}", path.id));
     let chain = KinematicChain::new(c).map_err(error)?;
     let law = ReverseLaw::new(chain, &Reverser::new(driver.clone())).map_err(error)?;
-    let n = c.n_units();
-    let limit = law.limits[..n - 1]
-        .iter()
-        .copied()
-        .fold(std::f64::consts::FRAC_PI_2, f64::min);
     let mut settings = Settings::new(law.duration(spec.speed));
     settings.output_interval = (0.05 / spec.speed).clamp(0.002, 0.05);
-    settings.jackknife_limit = limit;
+    settings.hinge_limits = law.limits;
     let mut inputs = Inputs::new(
         SteerInput::Constant { angle: 0.0 },
         SpeedControl::Hold {

@@ -268,6 +268,16 @@ impl Combination {
         self.units.iter().map(|u| u.mass).sum()
     }
 
+    /// Σ ½ ρ C_d A over the units \[kg/m\]: the drag of the whole combination straight ahead
+    /// is this times u².
+    pub fn drag_coefficient(&self) -> f64 {
+        self.units
+            .iter()
+            .filter_map(|u| u.aero)
+            .map(|a| a.coefficient)
+            .sum()
+    }
+
     /// Axle of a wheel.
     pub fn axle_of(&self, wheel: &Wheel) -> &Axle {
         &self.units[wheel.unit].axles[wheel.axle]
