@@ -178,26 +178,23 @@ impl ReverseLaw {
     }
 
     /// Time for the reference point to back along the whole path with the towing unit held
-    /// at `speed` \[m/s\] \[s\]: in the steady turn on each stretch the last unit is slower
-    /// than the towing unit by Π_j 1/√(1 + (L_j² − M_{j−1}²) κ_j²) (`kinematics.rs`), so
-    /// dt = ds Π_j √(1 + (L_j² − M_{j−1}²) κ_j²)/speed, summed every 0.1 m.
+    /// at `speed` \[m/s\] \[s\]: in the steady turn on each stretch every unit yaws at the same
+    /// rate, so the last unit is slower than the towing unit by κ_0/κ_{N−1} (the steady turn
+    /// of `kinematics.rs`); dt = ds (κ_{N−1}/κ_0)/speed, summed every 0.1 m.
     pub fn duration(&self, speed: f64) -> f64 {
         let path = &self.reverser.path;
-        let n = self.chain.n_units();
-        let ds = 0.1;
-        let steps = (path.length() / ds).ceil() as usize;
+        let steps = (path.length() / 0.1).ceil() as usize;
+        let ds = path.length() / steps as f64;
+        let mut phi = [0.0; MAX_UNITS];
         let mut t = 0.0;
         for k in 0..steps {
-            let s = (k as f64 + 0.5) * path.length() / steps as f64;
-            let mut kappa = -curvature_at(path, s).clamp(-self.max_curvature, self.max_curvature);
-            let mut ratio = 1.0;
-            for j in (1..n).rev() {
-                let (m, l) = (self.chain.rear[j - 1], self.chain.front[j]);
-                let rho = (1.0 + (l * l - m * m) * kappa * kappa).max(1e-12).sqrt();
-                ratio *= rho;
-                kappa /= rho;
-            }
-            t += ratio * path.length() / steps as f64;
+            let s = (k as f64 + 0.5) * ds;
+            let kappa = -curvature_at(path, s).clamp(-self.max_curvature, self.max_curvature);
+            let ratio = match self.chain.steady_for_last(kappa, &mut phi) {
+                Some(k0) if kappa != 0.0 => kappa / k0,
+                _ => 1.0,
+            };
+            t += ratio * ds;
         }
         t / speed
     }
