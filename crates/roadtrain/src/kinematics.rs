@@ -2,10 +2,15 @@
 //! effective axle without side slip, hinges join the units. It is what a walking-speed
 //! manoeuvre reduces to, forwards and backwards, and what the reversing driver is designed on.
 //!
-//! Unit i has its effective axle A_i at station a_i: the towing unit's effective rear axle
-//! (the steering wheelbase L behind the driver-steered axle, `Combination::driver_axle`),
-//! a towed unit's load-weighted centre of its fixed and self-steering axles (these are
-//! locked while reversing; all axles when there are none).
+//! Unit i has its effective axle A_i at station a_i, the point of its axle group that rolls
+//! without side slip in a low-speed turn: for the towing unit the equivalent wheelbase L of
+//! its fixed axles behind the driver-steered axle, for a towed unit that of its fixed and
+//! self-steering axles (these are locked while reversing; all axles when there are none)
+//! behind its hinge, solved along the chain from the last unit forwards ([`no_slip_point`]:
+//! the tyres' side forces, with cornering stiffnesses from the tyre model at the static
+//! loads, leave no moment about the hinge; a group's lies behind its centre, and the side
+//! force it leaves on its hinge moves the effective axle of the unit ahead; single axles
+//! are their own effective axles).
 //! Hinge j joins unit j−1 and unit j; it lies L_j ahead of A_j on unit j and M_{j−1} behind
 //! A_{j−1} on unit j−1 (M < 0: ahead of it). With v_i the forward speed of A_i, ψ̇_i the yaw
 //! rate and φ_j = ψ_{j−1} − ψ_j (the articulation angle of the dynamic model), no side slip at
@@ -20,7 +25,50 @@
 //! it depends on the geometry alone.
 
 use crate::chain::MAX_UNITS;
-use crate::vehicle::{Combination, Steering};
+use crate::tyre::TyreModel;
+use crate::vehicle::{Axle, Combination, Steering, TyreLayout};
+
+/// Cornering stiffness of a whole axle at its static load \[N/rad\]: its tyres' ∂F_y/∂α
+/// from the tyre model, each at its share of the load.
+pub fn axle_cornering_stiffness(a: &Axle) -> f64 {
+    let tyres = match a.layout {
+        TyreLayout::Single => 2.0,
+        TyreLayout::Dual => 4.0,
+        TyreLayout::Lumped => 1.0,
+    };
+    tyres * a.tyre.cornering_stiffness(a.static_load / tyres)
+}
+
+/// The point of no side slip of a unit's axle group in a slow steady turn, and the side
+/// force it passes on ahead (docs/driver.md, effective axles). The unit is held by a point
+/// that takes any side force — its front hinge, or the towing unit's steered axle — at
+/// station `point`; the unit behind pushes on its rear hinge at station `rear_hinge` with
+/// r κ (κ the path curvature, r \[N·m\] from that unit's solution; 0 for the last unit). At
+/// walking speed, to first order in κ, axle k at station x_k slips by α_k = κ (x_k − p) and
+/// carries −C_k α_k; no moment about the holding point gives
+///
+/// p = (Σ C_k x_k (x_k − h) − r (h_r − h)) / Σ C_k (x_k − h),
+///
+/// and the side force on the holding point, passed on as the next unit's r, is
+/// r′ = r − Σ C_k (x_k − p). One axle and no force from behind: the axle itself; a group
+/// alone: Winkler's equivalent wheelbase h − Σ C ℓ² / Σ C ℓ (ℓ = h − x), behind its centre.
+/// The same forwards and backwards: the forces turn round with the speed. `None` for an
+/// empty group or one without stiffness behind the point.
+pub fn no_slip_point(point: f64, rear_hinge: f64, r: f64, group: &[&Axle]) -> Option<(f64, f64)> {
+    let (mut s, mut sx, mut sl, mut sxl) = (0.0, 0.0, 0.0, 0.0);
+    for a in group {
+        let (c, x) = (axle_cornering_stiffness(a), a.x);
+        s += c;
+        sx += c * x;
+        sl += c * (x - point);
+        sxl += c * x * (x - point);
+    }
+    if !(sl < 0.0 && sxl.is_finite()) {
+        return None;
+    }
+    let p = (sxl - r * (rear_hinge - point)) / sl;
+    Some((p, r - (sx - p * s)))
+}
 
 /// The chain's effective geometry.
 #[derive(Debug, Clone, PartialEq)]
@@ -53,36 +101,45 @@ impl KinematicChain {
         let mut axle = [0.0; MAX_UNITS];
         let mut front = [0.0; MAX_UNITS];
         let mut rear = [0.0; MAX_UNITS];
-        axle[0] = c.units[0].axles[k].x - wheelbase;
         // Self-steering axles are locked while reversing: they count as fixed.
-        let rolls_straight = |a: &&crate::vehicle::Axle| {
-            matches!(a.steering, Steering::Fixed | Steering::SelfSteering(_))
-        };
-        for (i, u) in c.units.iter().enumerate().skip(1) {
-            let fixed = u.axles.iter().any(|a| rolls_straight(&a));
-            let (w, wx) = u
-                .axles
-                .iter()
-                .filter(|a| !fixed || rolls_straight(a))
-                .fold((0.0, 0.0), |(w, wx), a| {
-                    (w + a.static_load, wx + a.static_load * a.x)
-                });
-            axle[i] = if w > 0.0 {
-                wx / w
+        let rolls_straight =
+            |a: &Axle| matches!(a.steering, Steering::Fixed | Steering::SelfSteering(_));
+        // From the last unit forwards (docs/driver.md, effective axles): r is the side force
+        // per unit curvature that the unit behind puts on this unit's rear hinge [N·m].
+        let mut r = 0.0;
+        for i in (0..n).rev() {
+            let u = &c.units[i];
+            let (point, group): (f64, Vec<&Axle>) = if i == 0 {
+                let group = u.axles.iter().filter(|a| a.steering == Steering::Fixed);
+                (u.axles[k].x, group.collect())
             } else {
-                u.axles.iter().map(|a| a.x).sum::<f64>() / u.axles.len() as f64
+                let hinge = u.front_coupling.as_ref().ok_or_else(|| {
+                    format!("unit `{}`: a towed unit without a front coupling", u.name)
+                })?;
+                let fixed = u.axles.iter().any(rolls_straight);
+                let group = u.axles.iter().filter(|a| !fixed || rolls_straight(a));
+                (hinge.x, group.collect())
             };
-            let hinge = u.front_coupling.as_ref().ok_or_else(|| {
-                format!("unit `{}`: a towed unit without a front coupling", u.name)
-            })?;
-            front[i] = hinge.x - axle[i];
-            if front[i] <= 0.0 {
-                return Err(format!(
-                    "unit `{}`: its hinge lies {:.3} m behind its effective axle; the kinematic chain needs it ahead",
-                    u.name, -front[i]
-                ));
+            let rear_hinge = u.rear_coupling.as_ref().map_or(point, |h| h.x);
+            match no_slip_point(point, rear_hinge, r, &group) {
+                Some((p, ahead)) => {
+                    axle[i] = p;
+                    r = ahead;
+                }
+                None if i == 0 => axle[0] = u.axles[k].x - wheelbase,
+                None => axle[i] = u.axles.iter().map(|a| a.x).sum::<f64>() / u.axles.len() as f64,
+            }
+            if i > 0 {
+                front[i] = point - axle[i];
+                if front[i] <= 0.0 {
+                    return Err(format!(
+                        "unit `{}`: its hinge lies {:.3} m behind its effective axle; the kinematic chain needs it ahead",
+                        u.name, -front[i]
+                    ));
+                }
             }
         }
+        let wheelbase = c.units[0].axles[k].x - axle[0];
         for i in 0..n.saturating_sub(1) {
             let hinge = c.units[i]
                 .rear_coupling
@@ -173,7 +230,7 @@ impl KinematicChain {
     /// is 90°. The limit of hinge 1 equals its steady articulation at full lock, where that
     /// steady state exists; a towed unit that could only pivot behind the unit ahead at that
     /// curvature leaves the next hinge with no kinematic limit (90°). Axle groups enter as
-    /// their effective axle, an approximation.
+    /// their effective axle ([`no_slip_point`], solved along the chain).
     pub fn jackknife_limits(&self, lock: f64) -> [f64; MAX_UNITS] {
         let right = std::f64::consts::FRAC_PI_2;
         let mut out = [0.0; MAX_UNITS];
@@ -264,5 +321,68 @@ mod tests {
         };
         assert!(rate(limit * 1.01) > 0.0, "beyond: φ̇ {}", rate(limit * 1.01));
         assert!(rate(limit * 0.99) < 0.0, "inside: φ̇ {}", rate(limit * 0.99));
+    }
+
+    fn axle_at(c: &Combination, x: f64) -> Axle {
+        Axle {
+            x,
+            ..c.units[1].axles[0].clone()
+        }
+    }
+
+    /// A lone axle is its own no-slip point; a lone group's is Winkler's equivalent
+    /// wheelbase, behind its centre; and the side force a group leaves on the hinge ahead
+    /// balances its axles' forces.
+    #[test]
+    fn the_no_slip_point_of_an_axle_group() {
+        let c = crate::vehicle::presets::load("ems-truck-dolly-semitrailer")
+            .unwrap()
+            .unwrap();
+        let one = axle_at(&c, -6.0);
+        let (p, r) = no_slip_point(0.0, 0.0, 0.0, &[&one]).unwrap();
+        assert!((p + 6.0).abs() < 1e-12 && r.abs() < 1e-9 * axle_cornering_stiffness(&one));
+        let tridem = [axle_at(&c, -6.39), axle_at(&c, -7.70), axle_at(&c, -9.01)];
+        let group: Vec<&Axle> = tridem.iter().collect();
+        let (p, r) = no_slip_point(0.0, 0.0, 0.0, &group).unwrap();
+        let l: [f64; 3] = [6.39, 7.70, 9.01];
+        let winkler = l.iter().map(|l| l * l).sum::<f64>() / l.iter().sum::<f64>();
+        assert!((p + winkler).abs() < 1e-12, "{p} vs −{winkler}");
+        assert!(-p > 7.70);
+        // Σ C (x − p) + r = 0: the hinge takes what the tyres leave.
+        let side: f64 = tridem
+            .iter()
+            .map(|a| axle_cornering_stiffness(a) * (a.x - p))
+            .sum();
+        assert!((side + r).abs() < 1e-9 * side.abs(), "{side} vs {r}");
+        // Pushed from behind at a rear hinge behind the axle, the no-slip point moves so
+        // that the tyres' moment about the front hinge balances the push.
+        let (p, _) = no_slip_point(0.0, -8.0, 1e5, &[&one]).unwrap();
+        let moment = -axle_cornering_stiffness(&one) * (one.x - p) * one.x + 1e5 * -8.0;
+        assert!(moment.abs() < 1e-6, "{moment}");
+    }
+
+    /// A combination of single-axle units is its own kinematic chain: every effective axle
+    /// is the axle.
+    #[test]
+    fn single_axle_units_roll_about_their_axles() {
+        let mut c = crate::vehicle::presets::load("ems-truck-dolly-semitrailer")
+            .unwrap()
+            .unwrap();
+        for u in c.units.iter_mut() {
+            let keep = if u.axles.len() == 3 && u.front_coupling.is_none() {
+                2
+            } else {
+                1
+            };
+            u.axles.truncate(keep);
+        }
+        let chain = KinematicChain::new(&c).unwrap();
+        assert!((chain.axle[0] - c.units[0].axles[1].x).abs() < 1e-12);
+        for i in 1..3 {
+            assert!(
+                (chain.axle[i] - c.units[i].axles[0].x).abs() < 1e-12,
+                "unit {i}"
+            );
+        }
     }
 }

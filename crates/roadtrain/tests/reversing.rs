@@ -86,6 +86,45 @@ fn open_loop_reversing_folds_and_the_driver_straightens_it() {
     assert!(e.abs() < 0.01 && p1.abs() < 1e-3 && p2.abs() < 1e-3);
 }
 
+/// The drawbar's jackknife limit, from the kinematic chain with its axle groups as their
+/// no-slip points, checked on the full model: backing at walking speed at full lock, a kink
+/// inside the limit closes and one beyond it opens further. (The runs start with the chain
+/// at rest in yaw; the first metre's transient opens the kink by ~3°, so each is read from
+/// t = 1 s on.)
+#[test]
+fn at_full_lock_the_drawbar_recovers_inside_its_jackknife_limit_only() {
+    let c = ems();
+    let limit = limits(&c)[0];
+    let lock = Reverser::new(Path::builder(0.0, 0.0, PI).straight(1.0).build()).max_angle;
+    let v = -1.0;
+    let run = |phi1: f64| {
+        let mut inputs = Inputs::new(
+            SteerInput::Constant { angle: lock },
+            SpeedControl::Hold { target: v },
+            v,
+        );
+        inputs.initial_articulation = vec![phi1, 0.0];
+        let mut s = Settings::new(4.0);
+        s.output_interval = 0.5;
+        let t = simulate(&c, &inputs, &s);
+        assert_eq!(t.stop, StopReason::EndTime, "{}", t.stop);
+        let phi = t.get("phi1_rad");
+        assert_eq!(t.get("t_s")[2], 1.0);
+        (phi[2], t.last("phi1_rad"))
+    };
+    let (inside, beyond) = (run(limit - 3f64.to_radians()), run(limit));
+    eprintln!(
+        "drawbar limit {:.2}°, full lock backing at 1 m/s: from {:.2}° at 1 s to {:.2}° at 4 s, from {:.2}° to {:.2}°",
+        limit.to_degrees(),
+        inside.0.to_degrees(),
+        inside.1.to_degrees(),
+        beyond.0.to_degrees(),
+        beyond.1.to_degrees()
+    );
+    assert!(inside.0 < limit && inside.1 < inside.0);
+    assert!(beyond.0 > limit && beyond.1 > beyond.0);
+}
+
 /// Must-show: the EMS backs along a 90° curve of 20 m radius at 5 km/h with its last axle
 /// within 0.2 m of the path and every hinge within its jackknife limit; the mirrored run
 /// is its mirror image.
@@ -157,9 +196,11 @@ fn steady_reversing_on_a_circle_holds_the_kinematic_articulation() {
         "reversing on R = 25 m at 3 km/h: φ {p1:.4} / {p2:.4} rad, kinematic {:.4} / {:.4} rad",
         phi[0], phi[1]
     );
-    // The axle groups roll as their effective axles only approximately: the tandem and
-    // tridem scrub their tyres, which the kinematic chain leaves out.
-    assert!((p1 - phi[0]).abs() < 0.01 && (p2 - phi[1]).abs() < 0.01);
+    // The axle groups enter as their no-slip points, solved along the chain with the
+    // scrub forces they pass on (`kinematics::no_slip_point`); what is left is the
+    // centripetal load of 3 km/h and the tyres' nonlinearity (measured 3e-4 / 4e-4 rad; with
+    // each group's load-weighted centre instead it was 5e-3 / 9e-3 rad).
+    assert!((p1 - phi[0]).abs() < 1e-3 && (p2 - phi[1]).abs() < 1e-3);
 }
 
 /// Rolling backwards freely, the run stops when the backward speed falls below the stop
