@@ -172,6 +172,21 @@ impl Vehicle {
             .collect()
     }
 
+    /// Each hinge's jackknife limit \[rad\] backing at the steering lock `lock_deg` \[°\]
+    /// (the kinematic bicycle's road-wheel angle): the critical angle beyond which full lock
+    /// cannot straighten it (`roadtrain jackknife`, docs/driver.md). Hinge 1 first.
+    #[pyo3(signature = (lock_deg = 45.0))]
+    fn jackknife_limits(&self, lock_deg: f64) -> PyResult<Vec<f64>> {
+        if !(lock_deg > 0.0 && lock_deg < 90.0) {
+            return Err(err(format!(
+                "lock_deg = {lock_deg}: the steering lock must lie between 0 and 90°"
+            )));
+        }
+        let chain = roadtrain::kinematics::KinematicChain::new(&self.combination).map_err(err)?;
+        let limits = chain.jackknife_limits(lock_deg.to_radians());
+        Ok(limits[..chain.n_units() - 1].to_vec())
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Vehicle({:?} from {})",

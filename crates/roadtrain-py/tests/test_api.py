@@ -104,6 +104,36 @@ def test_abs_grades_and_the_powertrain_through_the_manoeuvres(tmp_path):
                            duration_s=1, powertrain=True)
 
 
+def test_reversing_backs_into_a_bay_and_through_standstill(tmp_path):
+    ems = roadtrain.Vehicle.preset(EMS)
+    limits = ems.jackknife_limits()
+    assert len(limits) == 2 and 0 < limits[0] < limits[1] <= np.pi / 2
+    with pytest.raises(roadtrain.RoadtrainError, match="lock_deg"):
+        ems.jackknife_limits(95)
+    # The bay, as the CLI runs it: the last axle on its path, every hinge within its limit.
+    bay = roadtrain.simulate(ems, manoeuvre="reverse-90-bay")
+    cli = cli_csv(tmp_path, "--manoeuvre", "reverse-90-bay")
+    assert np.array_equal(bay["driver_lateral_error_m"], cli["driver_lateral_error_m"])
+    assert bay.completed and bay["unit0_vx_m_s"].max() < 0
+    assert np.abs(bay["driver_lateral_error_m"]).max() < 0.2
+    for j, limit in enumerate(limits):
+        assert np.abs(bay[f"phi{j + 1}_rad"]).max() < limit
+    # Onto a line from 3 m beside it along a planned approach; through standstill and back.
+    line = roadtrain.simulate(ems, manoeuvre="reverse-straight",
+                              settings={"lateral_offset_m": 3, "articulation_deg": 10})
+    assert line.completed and abs(line["driver_lateral_error_m"][-1]) < 0.01
+    back = roadtrain.simulate(ems, manoeuvre="stop-and-reverse")
+    changes = [e for e in back.events if e["what"].startswith("direction of travel changed")]
+    assert back.completed and len(changes) == 1
+    assert np.isfinite(back["unit0_vx_m_s"]).all() and back["unit0_vx_m_s"][-1] < 0
+    # The stepping simulator turns round when its target does.
+    sim = roadtrain.Simulator(ems, initial_speed_m_s=5 / 3.6)
+    sim.advance_to(5.0)
+    sim.set_inputs(target_speed_m_s=-5 / 3.6)
+    sim.advance_to(35.0)
+    assert sim.outputs()["unit0_vx_m_s"] == pytest.approx(-5 / 3.6, abs=0.01)
+
+
 def test_errors_carry_the_clis_messages(tmp_path):
     bad = roadtrain.Vehicle.preset(EMS).to_toml().replace("mass_kg = 25000", "mass_kg = -1", 1)
     with pytest.raises(roadtrain.RoadtrainError, match=r"mine\.toml.*mass"):

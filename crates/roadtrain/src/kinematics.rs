@@ -201,6 +201,26 @@ impl KinematicChain {
         Some(kappa)
     }
 
+    /// The last unit's curvature (in its forward sense) \[1/m\] whose steady turn holds the
+    /// last hinge at `phi_last` \[rad\]: bisection within ±`bound` 1/m, since the last
+    /// hinge's steady articulation rises with the curvature; the bound where `phi_last` is
+    /// beyond it. 0 for a single unit.
+    pub fn last_curvature_for(&self, phi_last: f64, bound: f64) -> f64 {
+        if self.n < 2 {
+            return 0.0;
+        }
+        let mut phi = [0.0; MAX_UNITS];
+        let (mut lo, mut hi) = (-bound, bound);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            match self.steady_for_last(mid, &mut phi[..self.n - 1]) {
+                Some(_) if phi[self.n - 2] < phi_last => lo = mid,
+                _ => hi = mid,
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
     /// Steady turning with the towing unit on curvature `kappa0` \[1/m\]: the articulation
     /// angles into `phi`, and the last unit's curvature; `None` where a towed unit cannot
     /// follow (it would turn about a point ahead of its axle's circle).

@@ -71,19 +71,51 @@ fn open_loop_reversing_folds_and_the_driver_straightens_it() {
     );
     assert!(tight.stop_time < t.stop_time);
     assert!((tight.last("phi1_rad").abs() - 0.2).abs() < 1e-6);
-    // The driver, from the same kink and 0.2 m beside the line: onto it, straight. (From
-    // 0.3 m the linear law saturates the lock and the chain folds: its reach is limited.)
-    let t = run(&c, "reverse-straight", &[("lateral_offset_m", 0.2)]);
+    // The bare law, from the same kink and 0.2 m beside the line: onto it, straight. From
+    // 0.3 m it saturates the lock and the chain folds: a linear law's reach is limited.
+    let bare = |offset: f64| {
+        run(
+            &c,
+            "reverse-straight",
+            &[("lateral_offset_m", offset), ("planned", 0.0)],
+        )
+    };
+    let t = bare(0.2);
     assert_eq!(t.stop, StopReason::EndTime, "{}", t.stop);
     let e = t.last("driver_lateral_error_m");
     let (p1, p2) = (t.last("phi1_rad"), t.last("phi2_rad"));
     eprintln!(
-        "reverse-straight from 5°, 0.2 m off: peak error {:.3} m, final {e:.1e} m, φ {p1:.1e} / {p2:.1e} rad, peak φ {:.1}° / {:.1}°",
+        "reverse-straight, bare law, from 5°, 0.2 m off: peak error {:.3} m, final {e:.1e} m, φ {p1:.1e} / {p2:.1e} rad, peak φ {:.1}° / {:.1}°",
         peak(&t, "driver_lateral_error_m"),
         peak(&t, "phi1_rad").to_degrees(),
         peak(&t, "phi2_rad").to_degrees()
     );
     assert!(e.abs() < 0.01 && p1.abs() < 1e-3 && p2.abs() < 1e-3);
+    let t = bare(0.3);
+    eprintln!("reverse-straight, bare law, from 5°, 0.3 m off: {}", t.stop);
+    assert!(matches!(
+        t.stop,
+        StopReason::Jackknife { .. } | StopReason::TrailerSwing { .. }
+    ));
+    // Along an approach planned from where it stands (driver/plan.rs), from 15° and 5 m
+    // beside the line: onto it, straight, following the plan closely.
+    let t = run(
+        &c,
+        "reverse-straight",
+        &[("lateral_offset_m", 5.0), ("articulation_deg", 15.0)],
+    );
+    assert_eq!(t.stop, StopReason::EndTime, "{}", t.stop);
+    let e = t.last("driver_lateral_error_m");
+    let (p1, p2) = (t.last("phi1_rad"), t.last("phi2_rad"));
+    let worst = peak(&t, "driver_lateral_error_m");
+    eprintln!(
+        "reverse-straight, planned, from 15°, 5 m off: within {worst:.3} m of the plan, final {e:.1e} m, φ {p1:.1e} / {p2:.1e} rad, peak φ {:.1}° / {:.1}° (limits {:.1}° / {:.1}°)",
+        peak(&t, "phi1_rad").to_degrees(),
+        peak(&t, "phi2_rad").to_degrees(),
+        limits(&c)[0].to_degrees(),
+        limits(&c)[1].to_degrees()
+    );
+    assert!(worst < 0.2 && e.abs() < 0.01 && p1.abs() < 1e-3 && p2.abs() < 1e-3);
 }
 
 /// The drawbar's jackknife limit, from the kinematic chain with its axle groups as their

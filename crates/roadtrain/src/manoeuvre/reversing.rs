@@ -7,7 +7,9 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use super::{
     overall_length, positive, settings, End, Manoeuvre, ManoeuvreError, Param, Run, Values,
 };
-use crate::driver::{Path, ReverseLaw, Reverser, SpeedControl, SteerInput};
+use crate::driver::{
+    onto_line, Path, PathPoint, PlanLimits, ReverseLaw, Reverser, SpeedControl, SteerInput,
+};
 use crate::kinematics::KinematicChain;
 use crate::sim::Inputs;
 use crate::vehicle::Combination;
@@ -15,12 +17,13 @@ use crate::vehicle::Combination;
 /// Backing onto a straight line from an articulated, offset start.
 pub const REVERSE_STRAIGHT: Manoeuvre = Manoeuvre {
     name: "reverse-straight",
-    summary: "reverse onto a straight line: the combination starts with its first hinge articulated and its last axle beside the line, and backs along the last unit's initial axis until it runs straight on it",
+    summary: "reverse onto a straight line: the combination starts with its first hinge articulated and its last axle beside the line, and backs onto the line along the last unit's initial axis — along an approach planned from the start, or under the bare law — until it runs straight on it",
     params: &[
         Param { key: "speed_kmh", unit: "km/h", default: 5.0, doc: "reversing speed" },
         Param { key: "articulation_deg", unit: "°", default: 5.0, doc: "articulation of hinge 1 at the start (the towing unit's hinge), towards `direction`" },
         Param { key: "lateral_offset_m", unit: "m", default: 0.0, doc: "how far the last unit's effective axle centre starts beside the line, towards `direction`" },
-        Param { key: "length_m", unit: "m", default: 0.0, doc: "distance backed; 0: four combination lengths" },
+        Param { key: "length_m", unit: "m", default: 0.0, doc: "distance backed along the line (after the approach, when planned); 0: four combination lengths" },
+        Param { key: "planned", unit: "-", default: 1.0, doc: "1: the driver follows an approach planned from the start onto the line (driver/plan.rs: a quintic within R 20 m and 1/400 1/m²); 0: the bare law, straight onto the line (its reach: 0.2 m beside it from a 5° kink on the EMS)" },
     ],
     end: End::EndTime,
     build: reverse_straight,
@@ -153,23 +156,8 @@ fn three_point_turn(c: &Combination, v: &Values, name: &str) -> Result<Run, Mano
     // as the first leg left it (the chain is then near the driver's nominal state), and
     // straightens it along a clothoid over the reverse leg.
     let phi_last = first.get(&format!("phi{}_rad", n - 1))[k];
-    let start = if n > 1 {
-        let mut phi = [0.0; crate::chain::MAX_UNITS];
-        let last_hinge =
-            |kappa: f64, phi: &mut [f64]| chain.steady_for_last(kappa, phi).map(|_| phi[n - 2]);
-        let (mut lo, mut hi) = (-1.0 / radius, 1.0 / radius);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            match last_hinge(mid, &mut phi) {
-                Some(p) if p < phi_last => lo = mid,
-                _ => hi = mid,
-            }
-        }
-        // The last unit's curvature is −κ_p of its path.
-        -0.5 * (lo + hi)
-    } else {
-        0.0
-    };
+    // The last unit's curvature is −κ_p of its path.
+    let start = -chain.last_curvature_for(phi_last, 1.0 / radius);
     let mut b = Path::builder(x - x0, y - y0, heading);
     b.curve(back, |s| start * (1.0 - s / back))
         .straight(2.0 * back + 20.0);
@@ -248,6 +236,14 @@ fn backing(
     })
 }
 
+/// The manoeuvre's error.
+fn error(name: &str, message: String) -> ManoeuvreError {
+    ManoeuvreError {
+        manoeuvre: name.to_string(),
+        message,
+    }
+}
+
 fn reverse_straight(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
     let speed = positive(name, v, "speed_kmh")? / 3.6;
     let dir = v.get("direction");
@@ -265,9 +261,23 @@ fn reverse_straight(c: &Combination, v: &Values, name: &str) -> Result<Run, Mano
     let heading = PI - articulation.iter().sum::<f64>();
     let offset = dir * v.get("lateral_offset_m");
     let (sin, cos) = heading.sin_cos();
-    let path = Path::builder(offset * sin, -offset * cos, heading)
-        .straight(length)
-        .build();
+    let (x, y) = (offset * sin, -offset * cos);
+    let path = if v.get("planned") != 0.0 {
+        // From where the reference point stands, on the curvature whose steady turn has the
+        // last hinge as it starts (the last unit's curvature is −κ_p of its path).
+        let limits = PlanLimits::default();
+        let chain = KinematicChain::new(c).map_err(|m| error(name, m))?;
+        let phi_last = articulation.last().copied().unwrap_or(0.0);
+        let start = PathPoint {
+            x: 0.0,
+            y: 0.0,
+            heading,
+            curvature: -chain.last_curvature_for(phi_last, limits.max_curvature),
+        };
+        onto_line(start, x, y, heading, length, &limits).map_err(|m| error(name, m))?
+    } else {
+        Path::builder(x, y, heading).straight(length).build()
+    };
     backing(c, name, path, speed, articulation, v)
 }
 
