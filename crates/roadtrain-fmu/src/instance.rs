@@ -511,14 +511,28 @@ fn apply(sim: &mut Simulator, vars: &[Variable], values: &[f64], k: usize) -> Re
                 sim.set_input(name, value).map_err(e)
             }
         }
-        Acts::TargetSpeed => {
+        Acts::TargetSpeed | Acts::ReverseSpeed => {
             if value.is_nan() {
                 return Err(format!("input `{}` = NaN: must be a finite number", v.name));
             }
-            if value < 0.0 {
+            if v.acts == Acts::ReverseSpeed && value < 0.0 {
+                return Err(format!(
+                    "input `{}` = {value}: a backing speed is not negative (0: forwards)",
+                    v.name
+                ));
+            }
+            let of = |acts: Acts| {
+                vars.iter()
+                    .position(|x| x.acts == acts)
+                    .map_or(0.0, |j| values[j])
+            };
+            let (target, back) = (of(Acts::TargetSpeed), of(Acts::ReverseSpeed));
+            if back > 0.0 {
+                sim.set_input("target_speed_m_s", -back).map_err(e)
+            } else if target < 0.0 {
                 sim.clear_input("target_speed_m_s").map_err(e)
             } else {
-                sim.set_input("target_speed_m_s", value).map_err(e)
+                sim.set_input("target_speed_m_s", target).map_err(e)
             }
         }
         Acts::SpeedControllerOn => sim

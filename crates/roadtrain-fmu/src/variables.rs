@@ -65,6 +65,8 @@ pub enum Acts {
     Channel(String),
     /// The target speed, negative meaning "hold the initial speed".
     TargetSpeed,
+    /// The backing speed: > 0 backs up at it, overriding the target speed.
+    ReverseSpeed,
     /// The speed controller's switch.
     SpeedControllerOn,
     /// Whether the angle input of the steerable axle's channel of this name acts.
@@ -246,6 +248,23 @@ pub fn variables(sim: &Simulator) -> Vec<Variable> {
             });
             vr += 1;
             continue;
+        }
+        if c.name == "target_speed_m_s" {
+            v.push(Variable {
+                vr,
+                name: "reverse_speed_m_s".into(),
+                causality: Causality::Input,
+                kind: Kind::Real,
+                unit: "m/s",
+                start: Some(0.0),
+                description: format!(
+                    "backing speed, 0 … {:.2}: above 0 the combination stops, changes direction and backs up at it, overriding target_speed_m_s; 0: forwards as target_speed_m_s says",
+                    roadtrain::simulator::MAX_REVERSE_SPEED
+                ),
+                column: None,
+                acts: Acts::ReverseSpeed,
+            });
+            vr += 1;
         }
         let is_axle = c.name.starts_with("axle_");
         v.push(Variable {

@@ -94,3 +94,73 @@ fn the_fmi_crate_imports_and_steps_the_fmi3_fmu() {
     assert!(inst.set_float64(&[steer], &[f64::NAN]).is_err());
     inst.terminate().unwrap();
 }
+
+/// Backing through the FMU: `reverse_speed_m_s` above 0 stops the combination, turns it
+/// round and backs it up at that speed — the library's simulator given the negative target,
+/// to the bit; a negative backing speed is refused.
+#[test]
+fn the_fmu_backs_up_on_its_reverse_speed_input() {
+    let lib = binary();
+    assert!(lib.exists(), "no FMU binary at {}", lib.display());
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = dir.path().join("ems.fmu");
+    let ems = presets::find(presets::DEFAULT).unwrap();
+    let bytes = std::fs::read(&lib).unwrap();
+    write(
+        &Contents {
+            version: Version::Fmi3,
+            vehicle_text: ems.toml,
+            tyre_files: Vec::new(),
+            binary: &bytes,
+            date: "2026-12-15T00:00:00Z",
+        },
+        &fmu,
+    )
+    .unwrap();
+    let import: Fmi3Import = fmi::import::from_path(&fmu).unwrap();
+    let md = import.model_description();
+    let vr = |name: &str| -> u32 {
+        md.model_variables
+            .iter_abstract()
+            .find(|v| v.name() == name)
+            .unwrap_or_else(|| panic!("no variable {name}"))
+            .value_reference()
+    };
+    let (initial, back, vx) = (
+        vr("initial_speed_m_s"),
+        vr("reverse_speed_m_s"),
+        vr("unit0_vx_m_s"),
+    );
+    let mut inst = import
+        .instantiate_cs("ems", false, true, false, false, &[])
+        .unwrap();
+    let v = 5.0 / 3.6;
+    inst.enter_initialization_mode(None, 0.0, None).unwrap();
+    inst.set_float64(&[initial], &[v]).unwrap();
+    inst.exit_initialization_mode().unwrap();
+    let mut reference = Simulator::new(
+        &presets::load(presets::DEFAULT).unwrap().unwrap(),
+        &SimulatorSettings::new(v),
+    )
+    .unwrap();
+    let (mut t, h) = (0.0, 0.05);
+    let (mut ended, mut early, mut events, mut last) = (false, false, false, 0.0);
+    for k in 0..800 {
+        if k == 100 {
+            inst.set_float64(&[back], &[v]).unwrap();
+            reference.set_input("target_speed_m_s", -v).unwrap();
+        }
+        inst.do_step(t, h, true, &mut events, &mut ended, &mut early, &mut last)
+            .unwrap();
+        t += h;
+        reference.advance_to(t).unwrap();
+        assert!(!ended, "ended at {t}");
+    }
+    let mut out = [0.0; 1];
+    inst.get_float64(&[vx], &mut out).unwrap();
+    let want = reference.output("unit0_vx_m_s").unwrap();
+    assert_eq!(out[0].to_bits(), want.to_bits(), "{} vs {want}", out[0]);
+    assert!((out[0] + v).abs() < 0.01, "{}", out[0]);
+    assert!(inst.set_float64(&[back], &[-1.0]).is_err());
+    inst.terminate().unwrap();
+}

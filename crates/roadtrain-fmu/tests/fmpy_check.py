@@ -9,7 +9,9 @@
 4. a bad input value (NaN torque, steer beyond the lock, an unknown value reference) is
    refused with an error through the logger that names the channel, and the instance goes on;
 5. the road parameters: on `grade_pct` = 4 with no input connected the FMU is `roadtrain
-   simulate --grade 4` (positions within 1 mm); `abs` is a Boolean parameter.
+   simulate --grade 4` (positions within 1 mm); `abs` is a Boolean parameter;
+6. backing: from 5 km/h with `reverse_speed_m_s` = 5 km/h the FMU stops, turns round and
+   backs up at that speed (within 0.01 m/s after 30 s).
 
 Usage: python fmpy_check.py ROADTRAIN_BINARY OUT_DIR
 """
@@ -197,6 +199,18 @@ for version in (2, 3):
                   f"simulate --grade 4 {err:.3e} (tolerance 1e-3)")
     if not err < 1e-3:
         failures.append(f"FMI {version}: on the grade unit0_x_m differs by {err}")
+
+    # Backing on the reverse-speed input.
+    slow = 5 / 3.6
+    with contextlib.redirect_stdout(io.StringIO()):
+        back = simulate_fmu(fmu, start_time=0, stop_time=30.0, step_size=0.05,
+                            output_interval=0.05, output=["unit0_x_m", "unit0_vx_m_s"],
+                            start_values={"initial_speed_m_s": slow, "reverse_speed_m_s": slow})
+    vx, x = float(back["unit0_vx_m_s"][-1]), back["unit0_x_m"]
+    report.append(f"FMI {version}: reverse_speed_m_s = {slow:.3f}: after 30 s unit0_vx_m_s = "
+                  f"{vx:.4f} m/s, furthest forward {x.max():.2f} m, at the end {x[-1]:.2f} m")
+    if not (abs(vx + slow) < 0.01 and x[-1] < x.max() - 10):
+        failures.append(f"FMI {version}: did not back up on reverse_speed_m_s ({vx} m/s)")
 
 print("\n".join(report))
 if failures:
