@@ -10,6 +10,7 @@ use roadtrain::scene::drive::{drive, DriveSpec};
 use roadtrain::scene::projection::TangentPlane;
 use roadtrain::scene::{geojson, Kind, Scene};
 use roadtrain::sim::simulate;
+use roadtrain::trajectory::StopReason;
 use roadtrain::vehicle::{presets, Combination, Side};
 use serde_json::json;
 
@@ -509,6 +510,51 @@ fn a_comfortable_driver_slows_for_the_curve_at_the_limits_asked() {
     let last = (0..t.samples).find(|&k| v[k] < want + 0.1).unwrap();
     let mean = (v[first] - v[last]) / (time[last] - time[first]);
     assert!((mean - 1.0).abs() < 0.1, "mean deceleration {mean} m/s²");
+}
+
+/// Backing on an OpenDRIVE network: along the straight through-route the EMS backs its
+/// semitrailer's axle along the lane centre and fits; around the junction's right turn (the
+/// lane centre on R = 13.75 m straight out of the straights, a curvature step) it folds
+/// its drawbar, and the drive says it did not complete instead of giving a verdict.
+#[test]
+fn the_ems_backs_along_an_opendrive_lane_and_a_fold_has_no_verdict() {
+    let text = shipped("t-junction.xodr");
+    let backing = |from: (f64, f64), to: (f64, f64)| {
+        let scene =
+            roadtrain::scene::opendrive::read(&text, "t-junction.xodr", "back", from, to).unwrap();
+        let spec = DriveSpec {
+            path: "back".into(),
+            speed: 5.0 / 3.6,
+            reference: ReferencePoint::SteerAxleCentre,
+            comfort: None,
+            reverse: true,
+        };
+        drive(&ems(), &scene, &spec).unwrap()
+    };
+    let d = backing((90.0, 1.75), (-90.0, 1.75));
+    assert!(d.completed(), "{}", d.trajectory.stop);
+    assert_eq!(d.fits(), Some(true));
+    let r = d.reversing.as_ref().expect("reversing measures");
+    let least = d.clearances.as_ref().unwrap().least();
+    eprintln!(
+        "OpenDRIVE, backing straight through: within {:.4} m of the lane centre, least clearance tyres {:.2} m, body {:.2} m",
+        r.tracking_error,
+        least.0.unwrap(),
+        least.1.unwrap()
+    );
+    assert!(r.tracking_error < 0.01);
+    let d = backing((90.0, 1.75), (1.75, 90.0));
+    eprintln!(
+        "OpenDRIVE, backing round the right turn: {}",
+        d.trajectory.stop
+    );
+    assert!(!d.completed());
+    assert!(matches!(
+        d.trajectory.stop,
+        StopReason::Jackknife { .. } | StopReason::TrailerSwing { .. }
+    ));
+    assert_eq!(d.fits(), None);
+    assert!(d.reversing.is_none());
 }
 
 /// Backing into the loading dock (`roadtrain drive … --reverse`): the EMS backs around the
