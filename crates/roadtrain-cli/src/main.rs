@@ -185,7 +185,7 @@ enum Command {
         /// The point of the towing unit that follows the path [default: steer-axle].
         #[arg(long, value_enum)]
         reference: Option<ReferenceArg>,
-        /// Back along the path: it is the last unit's effective axle centre's, in its
+        /// Back along the path: it is the last unit's effective axle's, in its
         /// direction of travel, and the reversing driver follows it (docs/driver.md); the
         /// vehicle starts facing against the path's first direction.
         #[arg(long)]
@@ -1467,7 +1467,19 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
             &roadtrain_report::animation::animated_plan(&combination, t, &title, 720.0),
         )?;
     }
-    if let (Some(law), Some(t)) = (&inputs.reverse, &kept) {
+    // Measures only from a run that completed.
+    let completed = kept
+        .as_ref()
+        .filter(|t| t.stop == roadtrain::trajectory::StopReason::EndTime);
+    if let (Some(_), Some(t)) = (&inputs.reverse, &kept) {
+        if completed.is_none() {
+            eprintln!(
+                "reversing: no measures, the run did not complete ({} at t = {:.2} s)",
+                t.stop, t.stop_time
+            );
+        }
+    }
+    if let (Some(law), Some(t)) = (&inputs.reverse, completed) {
         let n = combination.n_units();
         if let Some(r) = roadtrain::measure::reversing::reversing(t, &law.limits[..n - 1]) {
             let hinges: Vec<String> = r
@@ -1490,6 +1502,19 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
                 hinges.join(", "),
                 r.peak_steer.to_degrees(),
                 r.steer_travel
+            );
+        }
+        // A run that turns round: the straight road it needs, and how far it turned.
+        if t.events
+            .iter()
+            .any(|e| e.what.starts_with("direction of travel changed"))
+        {
+            let g = roadtrain::measure::Geometry::new(&combination, t);
+            let (width, _) = roadtrain::measure::reversing::road_width(&g);
+            let heading = t.get("unit0_heading_rad");
+            eprintln!(
+                "turning round: the bodies sweep a straight road {width:.2} m wide; the towing unit turned {:.1}°",
+                (heading[heading.len() - 1] - heading[0]).to_degrees()
             );
         }
     }

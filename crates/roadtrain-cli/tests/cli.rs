@@ -1285,4 +1285,35 @@ fn jackknife_limits_are_printed_and_the_bay_is_reversed_into() {
     let csv = std::fs::read_to_string(&out).unwrap();
     let header = csv.lines().next().unwrap();
     assert!(header.contains("driver_lateral_error_m"), "{header}");
+    // The reversing measures come from completed runs only; a run that turns round also
+    // says what road it needs.
+    let o = roadtrain()
+        .args([
+            "simulate",
+            "--manoeuvre",
+            "reverse-straight",
+            "--set",
+            "lateral_offset_m=0.3",
+        ])
+        .args(["--set", "planned=0", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        text.contains("reversing: no measures, the run did not complete (jackknife")
+            && !text.contains("the last axle within"),
+        "{text}"
+    );
+    let o = roadtrain()
+        .args(["simulate", "--manoeuvre", "three-point-turn", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        text.contains("the last axle within")
+            && text.contains("turning round: the bodies sweep a straight road"),
+        "{text}"
+    );
 }

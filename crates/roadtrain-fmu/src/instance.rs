@@ -515,9 +515,10 @@ fn apply(sim: &mut Simulator, vars: &[Variable], values: &[f64], k: usize) -> Re
             if value.is_nan() {
                 return Err(format!("input `{}` = NaN: must be a finite number", v.name));
             }
-            if v.acts == Acts::ReverseSpeed && value < 0.0 {
+            let most = roadtrain::simulator::MAX_REVERSE_SPEED;
+            if v.acts == Acts::ReverseSpeed && !(0.0..=most).contains(&value) {
                 return Err(format!(
-                    "input `{}` = {value}: a backing speed is not negative (0: forwards)",
+                    "input `{}` = {value}: a backing speed lies within 0 … {most:.2} m/s (0: forwards)",
                     v.name
                 ));
             }

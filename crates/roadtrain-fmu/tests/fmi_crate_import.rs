@@ -97,7 +97,7 @@ fn the_fmi_crate_imports_and_steps_the_fmi3_fmu() {
 
 /// Backing through the FMU: `reverse_speed_m_s` above 0 stops the combination, turns it
 /// round and backs it up at that speed — the library's simulator given the negative target,
-/// to the bit; a negative backing speed is refused.
+/// to the bit; a backing speed below 0 or above 25 km/h is refused.
 #[test]
 fn the_fmu_backs_up_on_its_reverse_speed_input() {
     let lib = binary();
@@ -162,5 +162,6 @@ fn the_fmu_backs_up_on_its_reverse_speed_input() {
     assert_eq!(out[0].to_bits(), want.to_bits(), "{} vs {want}", out[0]);
     assert!((out[0] + v).abs() < 0.01, "{}", out[0]);
     assert!(inst.set_float64(&[back], &[-1.0]).is_err());
+    assert!(inst.set_float64(&[back], &[10.0]).is_err());
     inst.terminate().unwrap();
 }

@@ -74,7 +74,9 @@ pub fn no_slip_point(point: f64, rear_hinge: f64, r: f64, group: &[&Axle]) -> Op
 #[derive(Debug, Clone, PartialEq)]
 pub struct KinematicChain {
     n: usize,
-    /// Steering wheelbase of the towing unit \[m\].
+    /// Kinematic wheelbase of the towing unit \[m\]: its steered axle to its effective
+    /// axle, so that κ_0 = tan δ / L (the Ackermann geometry of the steering keeps the
+    /// vehicle file's `steer_wheelbase_m`).
     pub wheelbase: f64,
     /// a_i: station of each unit's effective axle, relative to its centre of gravity \[m\].
     pub axle: [f64; MAX_UNITS],

@@ -1150,7 +1150,7 @@ impl<T: Scalar> Model<T> {
             );
         }
         if let Some((law, x, origin)) = &self.reverser {
-            // The reversing driver on the last unit's effective axle centre.
+            // The reversing driver on the last unit's effective axle.
             let last = self.n - 1;
             let rho = self.pose.point(last, [T::of(*x), T::of(0.0)]);
             let v = self.motion.point_velocity(&self.pose, last, rho);

@@ -8,6 +8,8 @@ use roadtrain::drive::{BrakeApplication, BrakeLevel, BrakeUnits};
 use roadtrain::driver::{Path, ReverseLaw, Reverser, SpeedControl, SteerInput};
 use roadtrain::kinematics::KinematicChain;
 use roadtrain::manoeuvre;
+use roadtrain::measure::reversing::road_width;
+use roadtrain::measure::Geometry;
 use roadtrain::road::Road;
 use roadtrain::sim::{simulate, Inputs, Settings};
 use roadtrain::trajectory::{StopReason, Trajectory};
@@ -264,6 +266,14 @@ fn stop_and_reverse_goes_through_standstill_and_balances_energy() {
     let t = simulate(&c, &r.inputs, &r.settings);
     assert_eq!(t.stop, StopReason::EndTime, "{}", t.stop);
     assert!(t.first_non_finite().is_none());
+    // Straight there and back: the road it sweeps is its widest body, centred.
+    let (width, from_edge) = road_width(&Geometry::new(&c, &t));
+    let widest = c
+        .units
+        .iter()
+        .map(|u| 2.0 * u.body.half_width)
+        .fold(0.0f64, f64::max);
+    assert!((width - widest).abs() < 1e-9 && (from_edge - 0.5 * widest).abs() < 1e-9);
     let change = t
         .events
         .iter()
@@ -401,6 +411,21 @@ fn a_three_point_turn_changes_direction_twice_and_completes() {
     assert!(back < 0.2, "{back}");
     assert!(p1 < lim[0] && p2 < lim[1]);
     assert!(fx <= 2.0 * c.total_mass());
+    // The road it needs: at least what each body needs turned to its final heading (a
+    // rectangle of length l and width w across a road at θ spans l |sin θ| + w |cos θ|).
+    let g = Geometry::new(&c, &t);
+    let (width, from_edge) = road_width(&g);
+    let turned = (0..c.n_units())
+        .map(|i| {
+            let b = &c.units[i].body;
+            let theta = t.last(&format!("unit{i}_heading_rad"));
+            (b.front - b.rear) * theta.sin().abs() + 2.0 * b.half_width * theta.cos().abs()
+        })
+        .fold(0.0f64, f64::max);
+    eprintln!(
+        "three-point turn: sweeps a road {width:.2} m wide (the truck's centre {from_edge:.2} m from its right edge at the start); the widest unit at its final heading alone spans {turned:.2} m"
+    );
+    assert!(width >= turned && from_edge > 0.0 && from_edge < width);
 }
 
 /// The stepping simulator (the FMUs' engine) turns round when its target-speed channel asks

@@ -1,5 +1,5 @@
 //! The reversing driver (docs/driver.md, Reversing): backs a combination along a path with
-//! the last unit's effective axle centre as the reference point, by an LQ law on the
+//! the last unit's effective axle as the reference point, by an LQ law on the
 //! linearised reversing kinematics (the approach of Ljungqvist et al. 2019 for a truck,
 //! dolly and semitrailer, here for any chain of `kinematics.rs`).
 //!

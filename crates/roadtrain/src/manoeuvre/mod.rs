@@ -248,7 +248,7 @@ fn param_range(key: &str) -> (f64, f64) {
         "direction" => (-1.0, 1.0),
         "mu" => (1e-3, 3.0),
         "seed" => (0.0, 9.0e15),
-        "half_sine" | "guide_body" | "calibrate" | "abs" => (0.0, 1.0),
+        "half_sine" | "guide_body" | "calibrate" | "abs" | "planned" => (0.0, 1.0),
         "steady_turns" => (0.0, 10.0),
         "turn_deg" => (0.0, 3600.0),
         k if k.ends_with("_pct") => (-100.0, 100.0),

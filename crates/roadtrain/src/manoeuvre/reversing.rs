@@ -21,7 +21,7 @@ pub const REVERSE_STRAIGHT: Manoeuvre = Manoeuvre {
     params: &[
         Param { key: "speed_kmh", unit: "km/h", default: 5.0, doc: "reversing speed" },
         Param { key: "articulation_deg", unit: "°", default: 5.0, doc: "articulation of hinge 1 at the start (the towing unit's hinge), towards `direction`" },
-        Param { key: "lateral_offset_m", unit: "m", default: 0.0, doc: "how far the last unit's effective axle centre starts beside the line, towards `direction`" },
+        Param { key: "lateral_offset_m", unit: "m", default: 0.0, doc: "how far the last unit's effective axle starts beside the line, towards `direction`" },
         Param { key: "length_m", unit: "m", default: 0.0, doc: "distance backed along the line (after the approach, when planned); 0: four combination lengths" },
         Param { key: "planned", unit: "-", default: 1.0, doc: "1: the driver follows an approach planned from the start onto the line (driver/plan.rs: a quintic within R 20 m and 1/400 1/m²); 0: the bare law, straight onto the line (its reach: 0.2 m beside it from a 5° kink on the EMS)" },
     ],
@@ -32,7 +32,7 @@ pub const REVERSE_STRAIGHT: Manoeuvre = Manoeuvre {
 /// Backing along a 90° curve into a bay.
 pub const REVERSE_90_BAY: Manoeuvre = Manoeuvre {
     name: "reverse-90-bay",
-    summary: "reverse through a 90° curve into a bay: straight, clothoid, arc of the given radius, clothoid, straight into the bay, followed by the last unit's effective axle centre (Ljungqvist et al. 2019 for the truck–dolly–semitrailer)",
+    summary: "reverse through a 90° curve into a bay: straight, clothoid, arc of the given radius, clothoid, straight into the bay, followed by the last unit's effective axle (Ljungqvist et al. 2019 for the truck–dolly–semitrailer)",
     params: &[
         Param { key: "radius_m", unit: "m", default: 20.0, doc: "radius of the arc" },
         Param { key: "speed_kmh", unit: "km/h", default: 5.0, doc: "reversing speed" },
@@ -262,7 +262,17 @@ fn reverse_straight(c: &Combination, v: &Values, name: &str) -> Result<Run, Mano
     let offset = dir * v.get("lateral_offset_m");
     let (sin, cos) = heading.sin_cos();
     let (x, y) = (offset * sin, -offset * cos);
-    let path = if v.get("planned") != 0.0 {
+    let planned = match v.get("planned") {
+        0.0 => false,
+        1.0 => true,
+        x => {
+            return Err(error(
+                name,
+                format!("planned = {x} must be 0 (the bare law) or 1 (a planned approach)"),
+            ))
+        }
+    };
+    let path = if planned {
         // From where the reference point stands, on the curvature whose steady turn has the
         // last hinge as it starts (the last unit's curvature is −κ_p of its path).
         let limits = PlanLimits::default();

@@ -1,8 +1,9 @@
 //! Reversing measures (docs/measures.md, Reversing): how closely a reversing run kept its
-//! reference point (the last unit's effective axle centre) on the path, how near each hinge
+//! reference point (the last unit's effective axle) on the path, how near each hinge
 //! came to its jackknife limit, and how much steering it took — over the samples in which the
-//! towing unit backs.
+//! towing unit backs; and the width of straight road a run with direction changes sweeps.
 
+use super::Geometry;
 use crate::trajectory::Trajectory;
 
 /// The measures of one reversing run.
@@ -60,4 +61,31 @@ pub fn reversing(t: &Trajectory, limits: &[f64]) -> Option<Reversing> {
         steer_travel,
         peak_steer: peak(steer),
     })
+}
+
+/// The width of straight road a run sweeps \[m\]: the spread of every body corner across the
+/// towing unit's initial heading, over every sample — the narrowest straight road along the
+/// direction the combination started in that it stays within (a three-point turn's measure;
+/// a body's extreme across any direction is one of its corners, so the spread is exact at
+/// each sample). Its position across that road at the start is the lowest corner's: the
+/// second value, \[m\] from the road's right edge to the towing unit's centre of gravity.
+pub fn road_width(g: &Geometry) -> (f64, f64) {
+    if g.is_empty() {
+        return (0.0, 0.0);
+    }
+    let origin = g.point(0, 0, [0.0, 0.0]);
+    let ahead = g.point(0, 0, [1.0, 0.0]);
+    let (c, s) = (ahead[0] - origin[0], ahead[1] - origin[1]);
+    let across = |p: [f64; 2]| -(p[0] - origin[0]) * s + (p[1] - origin[1]) * c;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for k in 0..g.len() {
+        for i in 0..g.combination.n_units() {
+            for corner in g.corners(i) {
+                let e = across(g.point(k, i, corner));
+                lo = lo.min(e);
+                hi = hi.max(e);
+            }
+        }
+    }
+    (hi - lo, -lo)
 }

@@ -3,7 +3,7 @@
 //! against every kerb, obstacle and overrun area.
 //!
 //! Backing along a path (`DriveSpec::reverse`), the reversing driver keeps the last unit's
-//! effective axle centre on it instead.
+//! effective axle on it instead.
 //!
 //! The simulation runs in the driver's frame (the reference point starts at the origin
 //! heading +X, `driver/follow.rs`; reversing, the towing unit faces +X and the path leaves
@@ -37,7 +37,7 @@ pub struct DriveSpec {
     /// Slow down for curves: `speed` becomes the most the driver goes, and the target along
     /// the path is [`SpeedProfile::comfortable`] for this (`None`: `speed` all the way).
     pub comfort: Option<Comfort>,
-    /// Back along the path: it is the last unit's effective axle centre's, in its direction
+    /// Back along the path: it is the last unit's effective axle's, in its direction
     /// of travel, followed by the reversing driver (`driver/reverse.rs`); `reference` and
     /// `comfort` do not apply.
     pub reverse: bool,
