@@ -26,12 +26,11 @@ fn binary() -> PathBuf {
     }
 }
 
-#[test]
-fn the_fmi_crate_imports_and_steps_the_fmi3_fmu() {
+/// The EMS packed as an FMI 3.0 FMU in `dir`, imported by the `fmi` crate.
+fn ems_fmu3(dir: &std::path::Path) -> Fmi3Import {
     let lib = binary();
     assert!(lib.exists(), "no FMU binary at {}", lib.display());
-    let dir = tempfile::tempdir().unwrap();
-    let fmu = dir.path().join("ems.fmu");
+    let fmu = dir.join("ems.fmu");
     let ems = presets::find(presets::DEFAULT).unwrap();
     let bytes = std::fs::read(&lib).unwrap();
     write(
@@ -45,16 +44,24 @@ fn the_fmi_crate_imports_and_steps_the_fmi3_fmu() {
         &fmu,
     )
     .unwrap();
+    fmi::import::from_path(&fmu).unwrap()
+}
 
-    let import: Fmi3Import = fmi::import::from_path(&fmu).unwrap();
+/// The value reference of the variable `name`, as the `fmi` crate's parser reads it.
+fn value_reference(md: &fmi::fmi3::schema::Fmi3ModelDescription, name: &str) -> u32 {
+    md.model_variables
+        .iter_abstract()
+        .find(|v| v.name() == name)
+        .unwrap_or_else(|| panic!("no variable {name}"))
+        .value_reference()
+}
+
+#[test]
+fn the_fmi_crate_imports_and_steps_the_fmi3_fmu() {
+    let dir = tempfile::tempdir().unwrap();
+    let import = ems_fmu3(dir.path());
     let md = import.model_description();
-    let vr = |name: &str| -> u32 {
-        md.model_variables
-            .iter_abstract()
-            .find(|v| v.name() == name)
-            .unwrap_or_else(|| panic!("no variable {name}"))
-            .value_reference()
-    };
+    let vr = |name: &str| value_reference(md, name);
     let (steer, phi2, y2) = (vr("steer_rad"), vr("phi2_rad"), vr("unit2_y_m"));
     let mut inst = import
         .instantiate_cs("ems", false, true, false, false, &[])
@@ -100,32 +107,10 @@ fn the_fmi_crate_imports_and_steps_the_fmi3_fmu() {
 /// to the bit; a backing speed below 0 or above 25 km/h is refused.
 #[test]
 fn the_fmu_backs_up_on_its_reverse_speed_input() {
-    let lib = binary();
-    assert!(lib.exists(), "no FMU binary at {}", lib.display());
     let dir = tempfile::tempdir().unwrap();
-    let fmu = dir.path().join("ems.fmu");
-    let ems = presets::find(presets::DEFAULT).unwrap();
-    let bytes = std::fs::read(&lib).unwrap();
-    write(
-        &Contents {
-            version: Version::Fmi3,
-            vehicle_text: ems.toml,
-            tyre_files: Vec::new(),
-            binary: &bytes,
-            date: "2026-12-15T00:00:00Z",
-        },
-        &fmu,
-    )
-    .unwrap();
-    let import: Fmi3Import = fmi::import::from_path(&fmu).unwrap();
+    let import = ems_fmu3(dir.path());
     let md = import.model_description();
-    let vr = |name: &str| -> u32 {
-        md.model_variables
-            .iter_abstract()
-            .find(|v| v.name() == name)
-            .unwrap_or_else(|| panic!("no variable {name}"))
-            .value_reference()
-    };
+    let vr = |name: &str| value_reference(md, name);
     let (initial, back, vx) = (
         vr("initial_speed_m_s"),
         vr("reverse_speed_m_s"),
