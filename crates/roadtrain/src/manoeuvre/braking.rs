@@ -1,7 +1,8 @@
 //! Braking: straight, and in a turn (the combination's directional behaviour under braking).
 
 use super::{
-    following, open_loop, positive, settings, End, Manoeuvre, ManoeuvreError, Param, Run, Values,
+    following, open_loop, positive, settings, switch, End, Manoeuvre, ManoeuvreError, Param, Run,
+    Values,
 };
 use crate::drive::{BrakeApplication, BrakeLevel, BrakeUnits};
 use crate::driver::{Path, ReferencePoint, SteerInput};
@@ -35,16 +36,7 @@ const ABS: Param = Param {
 /// The run's settings, with ABS as `abs` asks.
 fn braking_settings(duration: f64, v: &Values, name: &str) -> Result<Settings, ManoeuvreError> {
     let mut s = settings(duration, v);
-    s.abs = match v.get("abs") {
-        0.0 => false,
-        1.0 => true,
-        x => {
-            return Err(ManoeuvreError {
-                manoeuvre: name.to_string(),
-                message: format!("abs = {x} must be 0 (off) or 1 (on)"),
-            })
-        }
-    };
+    s.abs = switch(name, v, "abs", "off", "on")?;
     Ok(s)
 }
 

@@ -263,6 +263,18 @@ fn param_range(key: &str) -> (f64, f64) {
     }
 }
 
+/// A switch that must be 0 or 1, for `key` described as `off` and `on` in its error.
+fn switch(name: &str, v: &Values, key: &str, off: &str, on: &str) -> Result<bool, ManoeuvreError> {
+    match v.get(key) {
+        0.0 => Ok(false),
+        1.0 => Ok(true),
+        x => Err(ManoeuvreError {
+            manoeuvre: name.to_string(),
+            message: format!("{key} = {x} must be 0 ({off}) or 1 ({on})"),
+        }),
+    }
+}
+
 /// A value that must be positive.
 fn positive(name: &str, v: &Values, key: &str) -> Result<f64, ManoeuvreError> {
     let x = v.get(key);

@@ -5,7 +5,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use super::{
-    overall_length, positive, settings, End, Manoeuvre, ManoeuvreError, Param, Run, Values,
+    overall_length, positive, settings, switch, End, Manoeuvre, ManoeuvreError, Param, Run, Values,
 };
 use crate::driver::{
     onto_line, Path, PathPoint, PlanLimits, ReverseLaw, Reverser, SpeedControl, SteerInput,
@@ -262,17 +262,7 @@ fn reverse_straight(c: &Combination, v: &Values, name: &str) -> Result<Run, Mano
     let offset = dir * v.get("lateral_offset_m");
     let (sin, cos) = heading.sin_cos();
     let (x, y) = (offset * sin, -offset * cos);
-    let planned = match v.get("planned") {
-        0.0 => false,
-        1.0 => true,
-        x => {
-            return Err(error(
-                name,
-                format!("planned = {x} must be 0 (the bare law) or 1 (a planned approach)"),
-            ))
-        }
-    };
-    let path = if planned {
+    let path = if switch(name, v, "planned", "the bare law", "a planned approach")? {
         // From where the reference point stands, on the curvature whose steady turn has the
         // last hinge as it starts (the last unit's curvature is −κ_p of its path).
         let limits = PlanLimits::default();
