@@ -27,6 +27,13 @@ fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
+/// The validator of `docs/drive.schema.json`.
+fn drive_schema() -> jsonschema::Validator {
+    let schema: serde_json::Value =
+        serde_json::from_str(include_str!("../../../docs/drive.schema.json")).unwrap();
+    jsonschema::validator_for(&schema).unwrap()
+}
+
 #[test]
 fn the_wide_right_turn_ranks_the_layouts_and_writes_every_file() {
     let dir = tempfile::tempdir().unwrap();
@@ -47,9 +54,7 @@ fn the_wide_right_turn_ranks_the_layouts_and_writes_every_file() {
     let table = String::from_utf8(o.stdout).unwrap();
     assert!(table.contains("limited by"), "{table}");
     let d = json(&out.join("drive.json"));
-    let schema: serde_json::Value =
-        serde_json::from_str(include_str!("../../../docs/drive.schema.json")).unwrap();
-    let validator = jsonschema::validator_for(&schema).unwrap();
+    let validator = drive_schema();
     let errors: Vec<String> = validator.iter_errors(&d).map(|e| e.to_string()).collect();
     assert!(errors.is_empty(), "{errors:?}");
     // The schema holds the file to its fields: without a verdict it is refused.
@@ -260,9 +265,7 @@ fn backing_into_the_loading_dock_writes_the_reversing_measures() {
     let o = drive(&args, &out);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let d = json(&out.join("drive.json"));
-    let schema: serde_json::Value =
-        serde_json::from_str(include_str!("../../../docs/drive.schema.json")).unwrap();
-    let validator = jsonschema::validator_for(&schema).unwrap();
+    let validator = drive_schema();
     let errors: Vec<String> = validator.iter_errors(&d).map(|e| e.to_string()).collect();
     assert!(errors.is_empty(), "{errors:?}");
     let v = &d["vehicles"][0];
