@@ -21,7 +21,10 @@
 //!   throttle.
 //!
 //! Grades are bisected to [`GRADE_RESOLUTION`] and speeds to [`SPEED_RESOLUTION`]; the value
-//! reported is the last one that passed (a lower bound within the resolution). A run that
+//! reported is the last one that passed (a lower bound within the resolution). Each search
+//! starts from a first guess of the powertrain's (engine torque or power against the road's
+//! resistance) and steps out from it, visiting only points the plain bisection visits, so it
+//! reports the plain bisection's value with fewer runs. A run that
 //! diverges or stops on an event gives no value: the search reports it.
 
 use crate::driver::{SpeedControl, SpeedController, SteerInput};
@@ -241,35 +244,103 @@ fn completed(t: &Trajectory, at: String) -> Result<&Trajectory, LongitudinalErro
 }
 
 /// The largest x in `lo … hi` with `passes(x)` (assumed monotone: passes below a threshold),
-/// to `resolution`.
+/// to `resolution`, searched outwards from `guess`.
+///
+/// The values it may report are those a plain bisection of `lo … hi` visits: the left ends
+/// of the intervals it halves down to `resolution` (the leaves), each computed by the
+/// bisection's own halvings, so the answer is the bisection's to the bit. Only the order of
+/// the runs differs: the leaf holding `guess` first, then steps of 1, 2, 4 … leaves up (while
+/// it passes) or down (while it fails) until the threshold is bracketed, then bisection of
+/// the bracket. A guess within a few leaves of the threshold takes 2–6 runs where the plain
+/// bisection takes ⌈log₂((hi − lo)/resolution)⌉ + 2. As the bisection does, it reports `hi`
+/// (`at_least`) when `hi` passes and 0 when `lo` fails.
 fn largest(
     lo: f64,
     hi: f64,
     resolution: f64,
+    guess: f64,
     mut passes: impl FnMut(f64) -> Result<bool, LongitudinalError>,
 ) -> Result<Found, LongitudinalError> {
-    let mut runs = 0;
-    let mut check = |x: f64| {
-        runs += 1;
-        passes(x)
+    // Depth of the bisection: halvings until an interval is no wider than the resolution.
+    // (Along the leftmost halvings; the other intervals' widths at a depth differ from these
+    // by rounding only.)
+    let mut levels = 0u32;
+    let mut b = hi;
+    while b - lo > resolution {
+        b = 0.5 * (lo + b);
+        levels += 1;
+    }
+    let leaves = 1usize << levels;
+    // The left end of leaf k (k = leaves: hi), by the halvings that lead to it.
+    let leaf = |k: usize| -> f64 {
+        if k >= leaves {
+            return hi;
+        }
+        let (mut a, mut b) = (lo, hi);
+        for bit in (0..levels).rev() {
+            let mid = 0.5 * (a + b);
+            if k >> bit & 1 == 1 {
+                a = mid;
+            } else {
+                b = mid;
+            }
+        }
+        a
     };
-    if check(hi)? {
-        return Ok(Found {
-            value: hi,
-            at_least: true,
-            runs,
-        });
+    let mut runs = 0;
+    let mut check = |k: usize| {
+        runs += 1;
+        passes(leaf(k))
+    };
+    let start = if guess.is_finite() && hi > lo {
+        (((guess - lo) / (hi - lo)).clamp(0.0, 1.0) * leaves as f64) as usize
+    } else {
+        0
     }
-    if !check(lo)? {
-        return Ok(Found {
-            value: 0.0,
-            at_least: false,
-            runs,
-        });
+    .min(leaves - 1);
+    // A bracket good < bad: leaf `good` passes, leaf `bad` fails.
+    let (mut good, mut bad);
+    if check(start)? {
+        good = start;
+        let mut step = 1;
+        loop {
+            let k = (good + step).min(leaves);
+            if !check(k)? {
+                bad = k;
+                break;
+            }
+            if k == leaves {
+                return Ok(Found {
+                    value: hi,
+                    at_least: true,
+                    runs,
+                });
+            }
+            good = k;
+            step *= 2;
+        }
+    } else {
+        bad = start;
+        let mut step = 1;
+        loop {
+            let k = bad.saturating_sub(step);
+            if check(k)? {
+                good = k;
+                break;
+            }
+            if k == 0 {
+                return Ok(Found {
+                    value: 0.0,
+                    at_least: false,
+                    runs,
+                });
+            }
+            bad = k;
+            step *= 2;
+        }
     }
-    let (mut good, mut bad) = (lo, hi);
-    while bad - good > resolution {
-        let mid = 0.5 * (good + bad);
+    while bad - good > 1 {
+        let mid = (good + bad) / 2;
         if check(mid)? {
             good = mid;
         } else {
@@ -277,10 +348,80 @@ fn largest(
         }
     }
     Ok(Found {
-        value: good,
+        value: leaf(good),
         at_least: false,
         runs,
     })
+}
+
+/// The drive force against the road at `speed` \[m/s\] on `grade` \[-\]: m g sin θ, each
+/// axle's rolling resistance on its static load times cos θ, and every unit's drag \[N\].
+fn resistance(c: &Combination, grade: f64, speed: f64) -> f64 {
+    let theta = grade.atan();
+    let m = c.total_mass();
+    let rolling: f64 = c
+        .units
+        .iter()
+        .flat_map(|u| &u.axles)
+        .map(|a| a.wheel.rolling_resistance * a.static_load)
+        .sum();
+    let drag: f64 = c
+        .units
+        .iter()
+        .filter_map(|u| u.aero)
+        .map(|a| a.coefficient * speed * speed)
+        .sum();
+    m * crate::loads::GRAVITY * theta.sin() + rolling * theta.cos() + drag
+}
+
+/// Where the grade searches start \[-\]: the steepest grade whose [`resistance`] at rest the
+/// start gear overcomes, with the engine's full-load torque at the launch speed through the
+/// gear, or the driven tyres' peak force at their static loads if that is less. A first
+/// guess only (it leaves out the clutch, the load shift on the grade and traction control):
+/// the runs decide.
+fn start_gear_grade(c: &Combination, p: &crate::powertrain::Powertrain, mu: f64) -> f64 {
+    let g = p.start_gear;
+    let engine = p.full_load(p.launch) * p.ratio(g) * p.efficiency(g) / c.drive_radius();
+    let wheels = crate::forces::WheelForces::<f64>::new(c);
+    let traction: f64 = c
+        .wheels
+        .iter()
+        .enumerate()
+        .filter(|(_, wheel)| c.axle_of(wheel).driven)
+        .map(|(w, wheel)| wheels.peak_longitudinal(w, wheel.static_load, mu))
+        .sum();
+    let force = engine.min(traction);
+    // The largest grade with resistance ≤ force: resistance rises with the grade up to 45°.
+    let (mut a, mut b) = (0.0, 1.0);
+    for _ in 0..50 {
+        let mid = 0.5 * (a + b);
+        if resistance(c, mid, 0.0) <= force {
+            a = mid;
+        } else {
+            b = mid;
+        }
+    }
+    a
+}
+
+/// Where the gradeability-B search starts \[m/s\]: the highest speed at which the engine's
+/// peak power through the top gear meets the [`resistance`] on the 1 % grade, and the top
+/// gear reaches with the engine at its last full-load speed. A first guess only.
+fn power_limited_speed(c: &Combination, p: &crate::powertrain::Powertrain) -> f64 {
+    let top = p.ratios.len() - 1;
+    let power = p.curve.iter().map(|&(n, t)| n * t).fold(0.0, f64::max) * p.efficiency(top);
+    let n_max = p.curve.last().map_or(0.0, |&(n, _)| n);
+    let reach = n_max / p.ratio(top) * c.drive_radius();
+    let (mut a, mut b) = SPEED_RANGE;
+    for _ in 0..50 {
+        let mid = 0.5 * (a + b);
+        if mid * resistance(c, GRADEABILITY_B_GRADE, mid) <= power {
+            a = mid;
+        } else {
+            b = mid;
+        }
+    }
+    a.min(reach)
 }
 
 fn powertrain(c: &Combination) -> Result<&crate::powertrain::Powertrain, LongitudinalError> {
@@ -361,27 +502,12 @@ pub fn holds(c: &Combination, speed: f64, mu: f64) -> Result<bool, LongitudinalE
 }
 
 /// The speed controller's integral that asks for the steady drive force at `speed` \[m/s\] on
-/// `grade` from t = 0: m g sin θ, each axle's rolling resistance on its static load times
-/// cos θ, and every unit's drag, over m k_i \[m\].
+/// `grade` from t = 0: the [`resistance`] over m k_i \[m\].
 fn steady_integral(c: &Combination, grade: f64, speed: f64) -> f64 {
-    let theta = grade.atan();
-    let m = c.total_mass();
-    let rolling: f64 = c
-        .units
-        .iter()
-        .flat_map(|u| &u.axles)
-        .map(|a| a.wheel.rolling_resistance * a.static_load)
-        .sum();
-    let drag: f64 = c
-        .units
-        .iter()
-        .filter_map(|u| u.aero)
-        .map(|a| a.coefficient * speed * speed)
-        .sum();
-    let force = m * crate::loads::GRAVITY * theta.sin() + rolling * theta.cos() + drag;
+    let force = resistance(c, grade, speed);
     let ki = c.speed_law.map_or(1.0, |l| l.ki);
     if ki > 0.0 {
-        force / (m * ki)
+        force / (c.total_mass() * ki)
     } else {
         0.0
     }
@@ -433,21 +559,21 @@ pub fn startability_run(
 
 /// Startability \[-\] on a road of friction scale `mu`.
 pub fn startability(c: &Combination, mu: f64) -> Result<Found, LongitudinalError> {
-    powertrain(c)?;
-    largest(0.0, MAX_GRADE, GRADE_RESOLUTION, |g| starts(c, g, mu))
+    let guess = start_gear_grade(c, powertrain(c)?, mu);
+    largest(0.0, MAX_GRADE, GRADE_RESOLUTION, guess, |g| starts(c, g, mu))
 }
 
 /// Gradeability A \[-\].
 pub fn gradeability_a(c: &Combination, mu: f64) -> Result<Found, LongitudinalError> {
-    powertrain(c)?;
-    largest(0.0, MAX_GRADE, GRADE_RESOLUTION, |g| keeps_moving(c, g, mu))
+    let guess = start_gear_grade(c, powertrain(c)?, mu);
+    largest(0.0, MAX_GRADE, GRADE_RESOLUTION, guess, |g| keeps_moving(c, g, mu))
 }
 
 /// Gradeability B \[m/s\].
 pub fn gradeability_b(c: &Combination, mu: f64) -> Result<Found, LongitudinalError> {
-    powertrain(c)?;
+    let guess = power_limited_speed(c, powertrain(c)?);
     let (lo, hi) = SPEED_RANGE;
-    largest(lo, hi, SPEED_RESOLUTION, |v| holds(c, v, mu))
+    largest(lo, hi, SPEED_RESOLUTION, guess, |v| holds(c, v, mu))
 }
 
 /// The road friction scale on which the driven tyres' peak longitudinal friction at their
@@ -491,4 +617,90 @@ pub fn longitudinal(c: &Combination, mu: f64) -> Result<Longitudinal, Longitudin
         acceleration: acceleration_time(c, mu)?,
         mu,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The plain bisection the searches used to run: `hi`, then `lo`, then halving.
+    fn bisection(
+        lo: f64,
+        hi: f64,
+        resolution: f64,
+        passes: impl Fn(f64) -> bool,
+    ) -> (f64, bool, usize) {
+        if passes(hi) {
+            return (hi, true, 1);
+        }
+        if !passes(lo) {
+            return (0.0, false, 2);
+        }
+        let (mut good, mut bad, mut runs) = (lo, hi, 2);
+        while bad - good > resolution {
+            let mid = 0.5 * (good + bad);
+            runs += 1;
+            if passes(mid) {
+                good = mid;
+            } else {
+                bad = mid;
+            }
+        }
+        (good, false, runs)
+    }
+
+    #[test]
+    fn the_search_from_a_guess_reports_the_plain_bisections_value_to_the_bit() {
+        // The grade range and the speed range (whose halvings round), thresholds across the
+        // range and beyond both ends, guesses good, poor and absurd.
+        let ranges = [
+            (0.0, MAX_GRADE, GRADE_RESOLUTION),
+            (SPEED_RANGE.0, SPEED_RANGE.1, SPEED_RESOLUTION),
+        ];
+        for (lo, hi, res) in ranges {
+            let mut saved = 0i64;
+            for k in -3..=103 {
+                let threshold = lo + (hi - lo) * (k as f64 / 100.0 + 0.0013);
+                let passes = |x: f64| x <= threshold;
+                let (value, at_least, plain_runs) = bisection(lo, hi, res, passes);
+                for guess in [
+                    threshold,
+                    threshold + 3.0 * res,
+                    threshold - 7.0 * res,
+                    lo,
+                    hi,
+                    -1e9,
+                    f64::NAN,
+                ] {
+                    let found = largest(lo, hi, res, guess, |x| Ok(passes(x))).unwrap();
+                    assert_eq!(
+                        (found.value.to_bits(), found.at_least),
+                        (value.to_bits(), at_least),
+                        "threshold {threshold}, guess {guess}: {found:?}"
+                    );
+                    if guess == threshold {
+                        assert!(found.runs <= 3, "a right guess takes {} runs", found.runs);
+                        saved += plain_runs as i64 - found.runs as i64;
+                    }
+                    // However poor the guess, at most twice the levels plus two.
+                    assert!(found.runs <= 2 * 8 + 2, "{} runs", found.runs);
+                }
+            }
+            assert!(saved > 0);
+        }
+    }
+
+    #[test]
+    fn the_first_guesses_fall_near_the_searched_values_of_the_ems() {
+        // The searched values (docs/measures.md): startability and gradeability A 10.5 %,
+        // gradeability B 103.6 km/h. A guess only saves runs; these bound how many.
+        let c = crate::vehicle::presets::load(crate::vehicle::presets::DEFAULT)
+            .unwrap()
+            .unwrap();
+        let p = c.powertrain.as_ref().unwrap();
+        let grade = start_gear_grade(&c, p, 1.0);
+        assert!((grade - 0.105).abs() < 0.005, "start-gear grade {grade}");
+        let speed = power_limited_speed(&c, p) * 3.6;
+        assert!((speed - 103.6).abs() < 3.0, "power-limited speed {speed} km/h");
+    }
 }
