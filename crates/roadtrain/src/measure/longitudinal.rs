@@ -560,13 +560,17 @@ pub fn startability_run(
 /// Startability \[-\] on a road of friction scale `mu`.
 pub fn startability(c: &Combination, mu: f64) -> Result<Found, LongitudinalError> {
     let guess = start_gear_grade(c, powertrain(c)?, mu);
-    largest(0.0, MAX_GRADE, GRADE_RESOLUTION, guess, |g| starts(c, g, mu))
+    largest(0.0, MAX_GRADE, GRADE_RESOLUTION, guess, |g| {
+        starts(c, g, mu)
+    })
 }
 
 /// Gradeability A \[-\].
 pub fn gradeability_a(c: &Combination, mu: f64) -> Result<Found, LongitudinalError> {
     let guess = start_gear_grade(c, powertrain(c)?, mu);
-    largest(0.0, MAX_GRADE, GRADE_RESOLUTION, guess, |g| keeps_moving(c, g, mu))
+    largest(0.0, MAX_GRADE, GRADE_RESOLUTION, guess, |g| {
+        keeps_moving(c, g, mu)
+    })
 }
 
 /// Gradeability B \[m/s\].
@@ -701,6 +705,9 @@ mod tests {
         let grade = start_gear_grade(&c, p, 1.0);
         assert!((grade - 0.105).abs() < 0.005, "start-gear grade {grade}");
         let speed = power_limited_speed(&c, p) * 3.6;
-        assert!((speed - 103.6).abs() < 3.0, "power-limited speed {speed} km/h");
+        assert!(
+            (speed - 103.6).abs() < 3.0,
+            "power-limited speed {speed} km/h"
+        );
     }
 }
