@@ -1831,14 +1831,32 @@ fn stepper_for(settings: &Settings, len: usize) -> Box<dyn Stepper + Send> {
             dp.h_max = h_max;
             Box::new(dp)
         }
-        Method::Auto { rtol, atol, h_max } => Box::new(Auto::new(len, rtol, atol, h_max)),
+        Method::Auto { rtol, atol, h_max } => {
+            let mut auto = Auto::new(len, rtol, atol, h_max);
+            if settings.powertrain {
+                auto.ros.jacobian_every = POWERTRAIN_JACOBIAN_EVERY;
+            }
+            Box::new(auto)
+        }
         Method::Rosenbrock { rtol, atol, h_max } => {
             let mut ros = Rosenbrock::new(len, rtol, atol);
             ros.h_max = h_max;
+            if settings.powertrain {
+                ros.jacobian_every = POWERTRAIN_JACOBIAN_EVERY;
+            }
             Box::new(ros)
         }
     }
 }
+
+/// Accepted ROS34PW2 steps between Jacobians when the run drives through the powertrain.
+/// Within one clutch phase the stiff part of the Jacobian changes — the launch clutch's
+/// capacity ramp meets its torque cap, the engine governor reaches full load — and a W-method
+/// on a stale Jacobian, whose embedded estimate shares it, misses that: with one every 50
+/// steps the EMS's launch at rtol 1e-6 ran 0.08 m/s slow after 1 s and covered 100 m 0.1 s
+/// late; with one every 5 it is a converged run's to 2.3e-5 m/s, its lock-up to 0.01 ms
+/// (`tests/powertrain.rs`).
+pub const POWERTRAIN_JACOBIAN_EVERY: usize = 5;
 
 /// Friction use at which a tyre counts as saturated.
 const SATURATION: f64 = 0.99;

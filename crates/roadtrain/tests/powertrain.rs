@@ -455,3 +455,53 @@ fn energy_balances_across_a_gear_shift() {
     );
     assert!(jump.abs() < 1e-3 * energy[k], "engine energy jump {jump} J");
 }
+
+#[test]
+fn the_implicit_stepper_launches_as_a_converged_run_does() {
+    // ROS34PW2 is a W-method: it keeps its order with a stale Jacobian, but the launch
+    // clutch's ramp reaching its cap and the governor reaching full load change the stiff part
+    // of the Jacobian within one clutch phase, and the embedded estimate does not see a stale
+    // one. With the powertrain it forms one every 5 steps (sim::POWERTRAIN_JACOBIAN_EVERY);
+    // with one every 50 the EMS ran 0.08 m/s slow after 1 s and locked its clutch 78 ms late.
+    let c = ems();
+    let launch = |method: Method| {
+        let mut inputs = Inputs::new(
+            SteerInput::Constant { angle: 0.0 },
+            SpeedControl::Hold { target: 60.0 / 3.6 },
+            0.0,
+        );
+        inputs.speed = SpeedController {
+            max_force: Some(1.0e7),
+            ..SpeedController::new(SpeedControl::Hold { target: 60.0 / 3.6 })
+        };
+        let mut s = Settings::new(1.5);
+        s.powertrain = true;
+        s.stop_speed = f64::NEG_INFINITY;
+        s.method = method;
+        let t = simulate(&c, &inputs, &s);
+        assert_eq!(t.stop, StopReason::EndTime, "{}", t.stop);
+        let k = t.get("t_s").iter().position(|&x| x >= 1.0).unwrap();
+        let lock = t
+            .events
+            .iter()
+            .find(|e| e.what.starts_with("clutch locked"))
+            .map(|e| e.time)
+            .expect("the clutch locks");
+        (t.get("unit0_vx_m_s")[k], lock)
+    };
+    let (v_ref, lock_ref) = launch(Method::DormandPrince {
+        rtol: 1e-10,
+        atol: 1e-12,
+        h_max: 0.05,
+    });
+    let (v, lock) = launch(Method::Rosenbrock {
+        rtol: 1e-6,
+        atol: 1e-8,
+        h_max: 0.05,
+    });
+    eprintln!(
+        "launch on ROS34PW2: v(1 s) {v:.6} vs {v_ref:.6} m/s, lock at {lock:.5} vs {lock_ref:.5} s"
+    );
+    assert!((v - v_ref).abs() < 1e-4, "{v} vs {v_ref} m/s");
+    assert!((lock - lock_ref).abs() < 1e-4, "{lock} vs {lock_ref} s");
+}

@@ -270,18 +270,21 @@ impl Rosenbrock {
                 return false;
             }
             self.piv[k] = p;
+            // Rows k and below as slices (no index checks in the update; the same
+            // operations in the same order).
+            let (upper, lower) = self.lu.split_at_mut((k + 1) * n);
+            let row_k = &mut upper[k * n..];
             if p != k {
-                for j in 0..n {
-                    self.lu.swap(k * n + j, p * n + j);
-                }
+                row_k.swap_with_slice(&mut lower[(p - k - 1) * n..(p - k) * n]);
             }
-            let pivot = self.lu[k * n + k];
-            for i in k + 1..n {
-                let l = self.lu[i * n + k] / pivot;
-                self.lu[i * n + k] = l;
+            let pivot = row_k[k];
+            let row_k = &row_k[k + 1..];
+            for row_i in lower.chunks_exact_mut(n) {
+                let l = row_i[k] / pivot;
+                row_i[k] = l;
                 if l != 0.0 {
-                    for j in k + 1..n {
-                        self.lu[i * n + j] -= l * self.lu[k * n + j];
+                    for (a, &b) in row_i[k + 1..].iter_mut().zip(row_k) {
+                        *a -= l * b;
                     }
                 }
             }
@@ -295,19 +298,21 @@ impl Rosenbrock {
         for k in 0..n {
             b.swap(k, piv[k]);
         }
-        for i in 0..n {
-            let mut s = b[i];
-            for j in 0..i {
-                s -= lu[i * n + j] * b[j];
+        for (i, row) in lu.chunks_exact(n).enumerate() {
+            let (done, rest) = b.split_at_mut(i);
+            let mut s = rest[0];
+            for (a, x) in row[..i].iter().zip(done.iter()) {
+                s -= a * x;
             }
-            b[i] = s;
+            rest[0] = s;
         }
-        for i in (0..n).rev() {
-            let mut s = b[i];
-            for j in i + 1..n {
-                s -= lu[i * n + j] * b[j];
+        for (i, row) in lu.chunks_exact(n).enumerate().rev() {
+            let (head, done) = b.split_at_mut(i + 1);
+            let mut s = head[i];
+            for (a, x) in row[i + 1..].iter().zip(done.iter()) {
+                s -= a * x;
             }
-            b[i] = s / lu[i * n + i];
+            head[i] = s / row[i];
         }
     }
 
