@@ -285,7 +285,7 @@ impl JudgeArgs {
     }
 }
 
-#[derive(Clone, Copy, ValueEnum)]
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
 enum MethodArg {
     /// Adaptive Dormand–Prince 5(4).
     Dp5,
@@ -359,17 +359,20 @@ struct SimulateArgs {
     /// separated, e.g. `phi*,unit2_*`; `t_s` is always written first [default: every column].
     #[arg(long)]
     columns: Option<String>,
-    /// Time stepper [default: the manoeuvre's — auto for the EU ring, where it is measured
-    /// faster, dp5 otherwise].
+    /// Time stepper [default: the manoeuvre's — ros34pw2 at rtol 1e-5 with steps up to 0.2 s
+    /// for the two walking-speed turns (pbs-low-speed-turn, eu-turning-circle), where it is
+    /// measured faster, dp5 otherwise].
     #[arg(long, value_enum)]
     method: Option<MethodArg>,
     /// RK4 step [s] (1e-5 … 0.05) [default: 0.001].
     #[arg(long, allow_negative_numbers = true)]
     step: Option<f64>,
-    /// Relative tolerance of the adaptive methods (1e-12 … 0.1) [default: 1e-6].
+    /// Relative tolerance of the adaptive methods (1e-12 … 0.1) [default: the manoeuvre's
+    /// when its own method runs, else 1e-6].
     #[arg(long, allow_negative_numbers = true)]
     rtol: Option<f64>,
-    /// Absolute tolerance of the adaptive methods (1e-14 … 1) [default: 1e-8].
+    /// Absolute tolerance of the adaptive methods (1e-14 … 1) [default: the manoeuvre's when
+    /// its own method runs, else 1e-8].
     #[arg(long, allow_negative_numbers = true)]
     atol: Option<f64>,
     /// Articulation angle that ends the run as a jackknife [deg].
@@ -1326,12 +1329,25 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
     settings.jackknife_limit =
         within("--jackknife-deg", a.jackknife_deg, (1.0, 180.0), "°")?.to_radians();
     settings.friction_scale *= within("--mu", a.mu, (1e-3, 3.0), "")?;
-    let method = a.method.unwrap_or(match settings.method {
+    let own = match settings.method {
         Method::Auto { .. } => MethodArg::Auto,
         Method::Rosenbrock { .. } => MethodArg::Ros34pw2,
         Method::Rk4 { .. } => MethodArg::Rk4,
         Method::DormandPrince { .. } => MethodArg::Dp5,
-    });
+    };
+    let method = a.method.unwrap_or(own);
+    // The run's own error control (a manoeuvre's, or the defaults) unless another method is
+    // asked for: then that method at the default tolerances and step limit.
+    let (own_rtol, own_atol, h_max) = match settings.method {
+        Method::DormandPrince { rtol, atol, h_max }
+        | Method::Auto { rtol, atol, h_max }
+        | Method::Rosenbrock { rtol, atol, h_max }
+            if method == own =>
+        {
+            (rtol, atol, h_max)
+        }
+        _ => (1e-6, 1e-8, 0.05),
+    };
     settings.method = match method {
         MethodArg::Rk4 => {
             if a.rtol.is_some() || a.atol.is_some() {
@@ -1346,24 +1362,12 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
             if a.step.is_some() {
                 bail!("--step is the fixed step of --method rk4; the adaptive methods choose their own (set --rtol, --atol)");
             }
-            let rtol = within("--rtol", a.rtol.unwrap_or(1e-6), (1e-12, 0.1), "")?;
-            let atol = within("--atol", a.atol.unwrap_or(1e-8), (1e-14, 1.0), "")?;
+            let rtol = within("--rtol", a.rtol.unwrap_or(own_rtol), (1e-12, 0.1), "")?;
+            let atol = within("--atol", a.atol.unwrap_or(own_atol), (1e-14, 1.0), "")?;
             match method {
-                MethodArg::Dp5 => Method::DormandPrince {
-                    rtol,
-                    atol,
-                    h_max: 0.05,
-                },
-                MethodArg::Auto => Method::Auto {
-                    rtol,
-                    atol,
-                    h_max: 0.05,
-                },
-                _ => Method::Rosenbrock {
-                    rtol,
-                    atol,
-                    h_max: 0.05,
-                },
+                MethodArg::Dp5 => Method::DormandPrince { rtol, atol, h_max },
+                MethodArg::Auto => Method::Auto { rtol, atol, h_max },
+                _ => Method::Rosenbrock { rtol, atol, h_max },
             }
         }
     };

@@ -57,18 +57,29 @@ fn low_speed_turn_tracks_the_path_and_mirrors() {
         );
     }
     let right = run(&c, "pbs-low-speed-turn", &[("direction", -1.0)]);
-    assert_mirrored(
-        &left,
-        &right,
-        &[
-            "unit2_y_m",
-            "unit2_x_m",
-            "phi1_rad",
-            "phi2_rad",
-            "steer_rad",
-        ],
-        1e-9,
-    );
+    let cols = [
+        "unit2_y_m",
+        "unit2_x_m",
+        "phi1_rad",
+        "phi2_rad",
+        "steer_rad",
+    ];
+    // The turn steps with ROS34PW2, whose LU factorisation pivots in an order the mirror does
+    // not reverse: rounding differs, the step-size control then picks other steps, and the
+    // mirrored run agrees to the tolerance, not bit for bit (measured: 5.2e-6 rad on the steer
+    // angle, 1.9e-6 m on the semitrailer).
+    assert_mirrored(&left, &right, &cols, 1e-5);
+    // On DP5 (error norm summed in sorted order) the model and the driver mirror to the bit's
+    // neighbourhood.
+    let dp5 = |direction: f64| {
+        let m = manoeuvre::find("pbs-low-speed-turn").unwrap();
+        let mut run = m
+            .prepare(&c, &m.values(&[("direction".into(), direction)]).unwrap())
+            .unwrap();
+        run.settings.method = Method::default();
+        simulate(&c, &run.inputs, &run.settings)
+    };
+    assert_mirrored(&dp5(1.0), &dp5(-1.0), &cols, 1e-9);
 }
 
 /// A tractor with one rear axle and a one-axle semitrailer on very stiff linear tyres: the
@@ -422,30 +433,56 @@ fn unknown_parameters_are_refused_with_the_valid_ones() {
 }
 
 #[test]
-fn the_eu_ring_steps_with_auto_and_agrees_with_dp5() {
-    // The ring is the one manoeuvre whose default stepper is `auto` (measured faster there:
-    // docs/model.md); on the EMS it must give DP5's ring, sample for sample.
+fn the_walking_speed_turns_step_with_ros34pw2_and_measure_what_dp5_measures() {
+    // Both low-speed turns step with ROS34PW2 at rtol 1e-5 (docs/model.md, "The default per
+    // case"); on the EMS every measure they give must be DP5's to 0.1 mm (measured: 3.1e-5 m
+    // against a converged run), for fewer evaluations.
+    use roadtrain::measure::assessment::{Assessment, ManoeuvreRun};
     let c = ems();
-    let m = manoeuvre::find("eu-turning-circle").unwrap();
-    let run = m.prepare(&c, &m.values(&[]).unwrap()).unwrap();
-    assert!(matches!(run.settings.method, Method::Auto { .. }));
-    let auto = simulate(&c, &run.inputs, &run.settings);
-    let mut dp5 = run.settings;
-    dp5.method = Method::default();
-    let dp5 = simulate(&c, &run.inputs, &dp5);
-    assert_eq!(auto.stop, StopReason::EndTime);
-    assert_eq!(auto.len(), dp5.len());
-    let worst = |col: &str| {
-        auto.get(col)
+    let runs = |method: Option<Method>| -> Vec<ManoeuvreRun> {
+        ["pbs-low-speed-turn", "eu-turning-circle"]
             .iter()
-            .zip(dp5.get(col))
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            .map(|name| {
+                let m = manoeuvre::find(name).unwrap();
+                let mut run = m.prepare(&c, &m.values(&[]).unwrap()).unwrap();
+                assert!(matches!(run.settings.method, Method::Rosenbrock { .. }));
+                if let Some(method) = method {
+                    run.settings.method = method;
+                }
+                let trajectory = simulate(&c, &run.inputs, &run.settings);
+                assert_eq!(trajectory.stop, StopReason::EndTime, "{name}");
+                ManoeuvreRun {
+                    name: m.name,
+                    direction: 1.0,
+                    run,
+                    trajectory,
+                }
+            })
+            .collect()
     };
-    let (phi, x) = (
-        worst("phi1_rad").max(worst("phi2_rad")),
-        worst("unit2_x_m").max(worst("unit2_y_m")),
-    );
-    eprintln!("EU ring, auto against DP5: articulation {phi:.1e} rad, semitrailer CoG {x:.1e} m");
-    assert!(phi < 1e-5 && x < 1e-4, "{phi} rad, {x} m");
-    assert!(auto.n_rhs < dp5.n_rhs, "{} vs {}", auto.n_rhs, dp5.n_rhs);
+    let (ros, dp5) = (runs(None), runs(Some(Method::default())));
+    for (r, d) in ros.iter().zip(&dp5) {
+        assert!(
+            r.trajectory.n_rhs < d.trajectory.n_rhs,
+            "{}: {} vs {} evaluations",
+            r.name,
+            r.trajectory.n_rhs,
+            d.trajectory.n_rhs
+        );
+    }
+    let (a, b) = (Assessment::of_runs(&c, &ros), Assessment::of_runs(&c, &dp5));
+    let mut compared = 0;
+    let mut worst = 0.0f64;
+    for (x, y) in a.measures.iter().zip(&b.measures) {
+        assert_eq!(x.id, y.id);
+        if let (Some(u), Some(v)) = (x.value(), y.value()) {
+            if ["pbs-low-speed-turn", "eu-turning-circle"].contains(&x.manoeuvre) {
+                worst = worst.max((u - v).abs());
+                compared += 1;
+            }
+        }
+    }
+    eprintln!("walking-speed turns, ROS34PW2 against DP5: {compared} measures, worst {worst:.1e}");
+    assert!(compared >= 10, "{compared} measures compared");
+    assert!(worst < 1e-4, "worst difference {worst}");
 }

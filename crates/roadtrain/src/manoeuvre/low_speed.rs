@@ -54,7 +54,7 @@ pub const EU_TURNING_CIRCLE: Manoeuvre = Manoeuvre {
 };
 
 fn eu_turning_circle(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
-    let mut run = turn(
+    let run = turn(
         c,
         v,
         name,
@@ -64,16 +64,19 @@ fn eu_turning_circle(c: &Combination, v: &Values, name: &str) -> Result<Run, Man
         0.0,
         v.get("steady_turns"),
     )?;
-    // The ring's three and a half minutes at walking speed are the one case where the
-    // stiffness-switching stepper pays: 0.63 s against DP5's 0.84 s for the EMS, within
-    // 4.5e-7 rad of a converged run (docs/model.md, State and integration).
-    run.settings.method = Method::Auto {
-        rtol: 1e-6,
-        atol: 1e-8,
-        h_max: 0.05,
-    };
     Ok(run)
 }
+
+/// The stepper of the walking-speed turns (docs/model.md, "The default per case"):
+/// ROS34PW2 at rtol 1e-5 with steps up to 0.2 s. Minutes of slow, mostly steady running are
+/// where the implicit method's long steps pay; the measures of both turns lie within
+/// 3.1e-5 m of a converged DP5 run on every preset (1.2e-4 m on `seed-fixture`), and the
+/// EMS runs them in 45 % (turn, against DP5) and 35 % (ring, against auto) less time.
+pub const WALKING_PACE: Method = Method::Rosenbrock {
+    rtol: 1e-5,
+    atol: 1e-7,
+    h_max: 0.2,
+};
 
 /// Straight, arc, straight for `reference`; an `exit_m` of 0 means `exit_lengths` ×
 /// the combination's length; the arc goes on for `extra_turns` full turns.
@@ -108,6 +111,7 @@ fn turn(
     let mut settings = settings(duration, v);
     // Sample every ~7 cm of travel at 5 km/h.
     settings.output_interval = (0.07 / speed).clamp(0.005, 0.05);
+    settings.method = WALKING_PACE;
     Ok(Run {
         inputs: following(c, name, path, reference, speed)?,
         settings,
