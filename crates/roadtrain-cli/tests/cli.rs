@@ -1317,3 +1317,47 @@ fn jackknife_limits_are_printed_and_the_bay_is_reversed_into() {
         "{text}"
     );
 }
+
+#[test]
+fn a_manoeuvre_keeps_its_own_stepper_unless_another_is_asked_for() {
+    // The low-speed turn steps with ROS34PW2 at its own tolerances (rtol 1e-5, steps up to
+    // 0.2 s). Naming that method changes nothing; naming DP5 runs DP5 at the defaults, with
+    // more evaluations; --rtol tightens the manoeuvre's own method.
+    let dir = tempfile::tempdir().unwrap();
+    let run = |args: &[&str], name: &str| -> (String, Vec<u8>) {
+        let out = dir.path().join(name);
+        let o = roadtrain()
+            .args([
+                "simulate",
+                "--manoeuvre",
+                "pbs-low-speed-turn",
+                "--set",
+                "exit_m=5",
+                "--dt",
+                "0.5",
+            ])
+            .args(args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        // The run's account (samples, how it ended, evaluations) goes to standard error.
+        let said = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(o.status.success(), "{said}");
+        (said, std::fs::read(&out).unwrap())
+    };
+    let evaluations = |said: &str| -> usize {
+        let (head, _) = said.split_once(" right-hand-side evaluations").expect(said);
+        head.rsplit(' ').next().unwrap().parse().unwrap()
+    };
+    let (own, own_csv) = run(&[], "own.csv");
+    let (named, named_csv) = run(&["--method", "ros34pw2"], "named.csv");
+    assert_eq!(own_csv, named_csv);
+    assert_eq!(evaluations(&own), evaluations(&named));
+    let (dp5, _) = run(&["--method", "dp5"], "dp5.csv");
+    let (tight, _) = run(&["--rtol", "1e-7"], "tight.csv");
+    assert!(
+        evaluations(&own) < evaluations(&dp5) && evaluations(&own) < evaluations(&tight),
+        "own {own}, dp5 {dp5}, rtol 1e-7 {tight}"
+    );
+}
