@@ -54,7 +54,7 @@ pub const EU_TURNING_CIRCLE: Manoeuvre = Manoeuvre {
 };
 
 fn eu_turning_circle(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> {
-    let run = turn(
+    turn(
         c,
         v,
         name,
@@ -63,8 +63,7 @@ fn eu_turning_circle(c: &Combination, v: &Values, name: &str) -> Result<Run, Man
         },
         0.0,
         v.get("steady_turns"),
-    )?;
-    Ok(run)
+    )
 }
 
 /// The stepper of the walking-speed turns (docs/model.md, "The default per case"):

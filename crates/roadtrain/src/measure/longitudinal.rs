@@ -22,10 +22,10 @@
 //!
 //! Grades are bisected to [`GRADE_RESOLUTION`] and speeds to [`SPEED_RESOLUTION`]; the value
 //! reported is the last one that passed (a lower bound within the resolution). Each search
-//! starts from a first guess of the powertrain's (engine torque or power against the road's
-//! resistance) and steps out from it, visiting only points the plain bisection visits, so it
-//! reports the plain bisection's value with fewer runs. A run that
-//! diverges or stops on an event gives no value: the search reports it.
+//! starts from a first guess (the engine's torque or power against the road's resistance)
+//! and steps out from it, visiting only points the plain bisection visits, so it reports the
+//! plain bisection's value with fewer runs. A run that diverges or stops on an event gives
+//! no value: the search reports it.
 
 use crate::driver::{SpeedControl, SpeedController, SteerInput};
 use crate::powertrain::RPM;
