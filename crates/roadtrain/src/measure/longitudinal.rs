@@ -382,15 +382,7 @@ fn resistance(c: &Combination, grade: f64, speed: f64) -> f64 {
 fn start_gear_grade(c: &Combination, p: &crate::powertrain::Powertrain, mu: f64) -> f64 {
     let g = p.start_gear;
     let engine = p.full_load(p.launch) * p.ratio(g) * p.efficiency(g) / c.drive_radius();
-    let wheels = crate::forces::WheelForces::<f64>::new(c);
-    let traction: f64 = c
-        .wheels
-        .iter()
-        .enumerate()
-        .filter(|(_, wheel)| c.axle_of(wheel).driven)
-        .map(|(w, wheel)| wheels.peak_longitudinal(w, wheel.static_load, mu))
-        .sum();
-    let force = engine.min(traction);
+    let force = engine.min(driven_peak(c, mu).0);
     // The largest grade with resistance ≤ force: resistance rises with the grade up to 45°.
     let (mut a, mut b) = (0.0, 1.0);
     for _ in 0..50 {
@@ -584,15 +576,24 @@ pub fn gradeability_b(c: &Combination, mu: f64) -> Result<Found, LongitudinalErr
 /// static loads is `mu_peak` on average \[-\] (e.g. the Swedish draft's μ = 0.35: 0.44 on the
 /// presets' 0.8 road); `None` without a driven axle.
 pub fn friction_for_peak(c: &Combination, mu_peak: f64) -> Option<f64> {
-    let wheels = crate::forces::WheelForces::<f64>::new(c);
-    let (mut force, mut load) = (0.0, 0.0);
-    for (w, wheel) in c.wheels.iter().enumerate() {
-        if c.axle_of(wheel).driven {
-            force += wheels.peak_longitudinal(w, wheel.static_load, 1.0);
-            load += wheel.static_load;
-        }
-    }
+    let (force, load) = driven_peak(c, 1.0);
     (force > 0.0).then(|| mu_peak * load / force)
+}
+
+/// The driven tyres at their static loads on the friction scale `mu`: the sum of their peak
+/// longitudinal forces and the sum of their loads \[N, N\].
+fn driven_peak(c: &Combination, mu: f64) -> (f64, f64) {
+    let wheels = crate::forces::WheelForces::<f64>::new(c);
+    c.wheels
+        .iter()
+        .enumerate()
+        .filter(|(_, wheel)| c.axle_of(wheel).driven)
+        .fold((0.0, 0.0), |(force, load), (w, wheel)| {
+            (
+                force + wheels.peak_longitudinal(w, wheel.static_load, mu),
+                load + wheel.static_load,
+            )
+        })
 }
 
 /// The four searches as an assessment runs them, each with its own outcome (one that fails
