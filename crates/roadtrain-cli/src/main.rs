@@ -1424,10 +1424,12 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
     };
     let mut done = None;
     output::write_with(&a.out, |file| {
-        let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
-        w.write_record(selected.iter().map(|&k| names[k]))?;
+        let mut w = output::NumberCsv::new(
+            std::io::BufWriter::new(file),
+            selected.iter().map(|&k| names[k]),
+        )?;
         let mut sink = |row: &[f64]| {
-            output::write_numbers(&mut w, selected.iter().map(|&k| row[k]))
+            w.row(selected.iter().map(|&k| row[k]))
                 .map_err(|e| e.to_string())
         };
         let t = if channels.is_empty() {

@@ -233,27 +233,59 @@ impl Drop for OutDir {
     }
 }
 
-/// Writes one CSV record of numbers, each in the shortest form that reads back bit-identical
-/// (Ryū: `0.1`, `1.0`, `1e-7`, `NaN`), without allocating.
-pub fn write_numbers<W: Write>(
-    w: &mut csv::Writer<W>,
-    values: impl IntoIterator<Item = f64>,
-) -> csv::Result<()> {
-    let mut buf = ryu::Buffer::new();
-    for v in values {
-        w.write_field(buf.format(v))?;
+/// A CSV of numbers: a header line of column names, then one line per row, each number in the
+/// shortest form that reads back bit-identical (Ryū: `0.1`, `1.0`, `1e-7`, `NaN`). The header
+/// goes through the csv crate, which quotes a name where it must; numbers never need quoting,
+/// so each row is built in one reused buffer and written with one call: the bytes the csv
+/// crate writes, a fifth faster (README, "Speed").
+pub struct NumberCsv<W: Write> {
+    out: W,
+    line: Vec<u8>,
+    ryu: ryu::Buffer,
+}
+
+impl<W: Write> NumberCsv<W> {
+    /// Writes the header line of `names` to `out`.
+    pub fn new<'a>(mut out: W, names: impl IntoIterator<Item = &'a str>) -> Result<Self> {
+        let mut header = csv::Writer::from_writer(Vec::new());
+        header.write_record(names)?;
+        out.write_all(&header.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?)?;
+        Ok(NumberCsv {
+            out,
+            line: Vec::new(),
+            ryu: ryu::Buffer::new(),
+        })
     }
-    w.write_record(None::<&[u8]>)
+
+    /// Writes one row (no allocation once the buffer has grown to a row's length).
+    pub fn row(&mut self, values: impl IntoIterator<Item = f64>) -> std::io::Result<()> {
+        self.line.clear();
+        for (k, v) in values.into_iter().enumerate() {
+            if k > 0 {
+                self.line.push(b',');
+            }
+            self.line.extend_from_slice(self.ryu.format(v).as_bytes());
+        }
+        self.line.push(b'\n');
+        self.out.write_all(&self.line)
+    }
+
+    /// Flushes the writer underneath.
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
 }
 
 /// Writes the trajectory as CSV: one header line of column names (units in the names), one
 /// row per sample; numbers in the shortest form that reads back bit-identical.
 pub fn write_csv(path: &Path, trajectory: &Trajectory) -> Result<()> {
     write_with(path, |file| {
-        let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
-        w.write_record(trajectory.columns.iter().map(|c| c.name.as_str()))?;
+        let mut w = NumberCsv::new(
+            std::io::BufWriter::new(file),
+            trajectory.columns.iter().map(|c| c.name.as_str()),
+        )?;
         for k in 0..trajectory.len() {
-            write_numbers(&mut w, trajectory.columns.iter().map(|c| c.values[k]))?;
+            w.row(trajectory.columns.iter().map(|c| c.values[k]))?;
         }
         w.flush()?;
         Ok(())
@@ -298,4 +330,40 @@ pub fn write_events(path: &Path, trajectory: &Trajectory) -> Result<()> {
         w.flush()?;
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::NumberCsv;
+
+    #[test]
+    fn number_rows_are_the_bytes_the_csv_crate_writes() {
+        // Names that need quoting, and numbers at every edge Ryū formats: signed zero,
+        // subnormals, the extremes, integers, non-finite values.
+        let names = ["t_s", "a,b", "say \"x\"", "plain"];
+        let rows = [
+            [0.0, -0.0, 0.1, 1.0],
+            [f64::MIN_POSITIVE / 3.0, f64::MAX, f64::MIN, 1e-7],
+            [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 123456789.0],
+            [-2.5e-300, 1e21, 0.30000000000000004, 5e-324],
+        ];
+        let mut reference = csv::Writer::from_writer(Vec::new());
+        reference.write_record(names).unwrap();
+        let mut buf = ryu::Buffer::new();
+        for row in &rows {
+            for v in row {
+                reference.write_field(buf.format(*v)).unwrap();
+            }
+            reference.write_record(None::<&[u8]>).unwrap();
+        }
+        let reference = reference.into_inner().unwrap();
+        let mut ours = NumberCsv::new(Vec::new(), names).unwrap();
+        for row in &rows {
+            ours.row(row.iter().copied()).unwrap();
+        }
+        assert_eq!(
+            String::from_utf8(ours.out).unwrap(),
+            String::from_utf8(reference).unwrap()
+        );
+    }
 }
