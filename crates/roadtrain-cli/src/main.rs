@@ -55,9 +55,9 @@ enum Command {
     Longitudinal {
         /// Preset name or path to a vehicle TOML file [default: the EMS preset].
         vehicle: Option<String>,
-        /// Road friction scale on every tyre [-] (1 = the vehicle file's road; the Swedish
-        /// draft asks for startability on μ = 0.35: --mu 0.44 on the presets' dry 0.8).
-        #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
+        /// The road's peak friction [-] (0.8: the dry sealed road; the Swedish draft asks for
+        /// startability on μ = 0.35). Every tyre realises its friction_coefficient × μ / 0.8.
+        #[arg(long, allow_negative_numbers = true, default_value_t = roadtrain::DRY_ROAD_FRICTION)]
         mu: f64,
         /// JSON file for the results.
         #[arg(long)]
@@ -208,6 +208,27 @@ enum Command {
         #[arg(long, default_value_t = 45.0)]
         lock_deg: f64,
     },
+    /// The tyre inspector: for every axle of a vehicle (or a bare .tir file), what its tyre
+    /// realises on the road — peak |F_x|/F_z and |F_y|/F_z over the whole slip curves, the
+    /// slips at the peaks, locked-wheel friction, the values at 10° and 30°, stiffnesses and
+    /// relaxation lengths — at its static load and at FNOMIN; with --out the curves as CSV
+    /// and SVG (docs/vehicle-format.md, "Road friction").
+    Tyre {
+        /// Preset name, vehicle TOML file or a Magic Formula .tir file [default: the EMS preset].
+        vehicle: Option<String>,
+        /// The road's peak friction [-] (a vehicle's tyres only; a .tir file is shown on its own
+        /// test surface) [default: 0.8, the dry road].
+        #[arg(long, allow_negative_numbers = true)]
+        mu: Option<f64>,
+        /// Print the reports as JSON (a list of objects, one per axle and load) instead of
+        /// the table.
+        #[arg(long)]
+        json: bool,
+        /// Directory for the curves: F_x(κ), F_y(α), M_z(α) at 0.5, 1 and 1.5 × the static
+        /// load and the combined-slip envelope, per axle, as CSV and SVG.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// List the shipped presets, one line each.
     Presets,
     /// Print a preset's TOML (copy it to make your own vehicle file).
@@ -228,8 +249,8 @@ struct JudgeArgs {
     /// [default: the best level each meets].
     #[arg(long, allow_negative_numbers = true)]
     level: Option<i64>,
-    /// Road friction scale on every tyre for every manoeuvre (1 = the vehicle file's road)
-    /// [default: 1].
+    /// The road's peak friction for every manoeuvre [-]: every tyre realises its
+    /// friction_coefficient × μ / 0.8 (the presets' tyres: μ) [default: 0.8, the dry road].
     #[arg(long, allow_negative_numbers = true)]
     mu: Option<f64>,
     /// Which way the turns go; `both` runs each manoeuvre both ways and keeps the worse
@@ -274,8 +295,8 @@ impl JudgeArgs {
         let rules =
             Rules::new(self.rules.unwrap_or_default(), level).map_err(anyhow::Error::msg)?;
         let mu = match self.mu {
-            None => 1.0,
-            Some(m) => within("--mu", m, (0.05, 3.0), "")?,
+            None => roadtrain::DRY_ROAD_FRICTION,
+            Some(m) => within("--mu", m, roadtrain::ROAD_FRICTION_RANGE, "")?,
         };
         Ok(AssessSettings {
             rules,
@@ -378,10 +399,11 @@ struct SimulateArgs {
     /// Articulation angle that ends the run as a jackknife [deg].
     #[arg(long, allow_negative_numbers = true, default_value_t = 90.0)]
     jackknife_deg: f64,
-    /// Road friction scale applied to every tyre's friction [-] (1 = the road each tyre is
-    /// described on in the vehicle file; the presets describe a dry road, μ ≈ 0.8).
-    #[arg(long, allow_negative_numbers = true, default_value_t = 1.0)]
-    mu: f64,
+    /// The road's peak friction [-] (0.8: the dry sealed road; 0.35: snow). Every tyre
+    /// realises its friction_coefficient × μ / 0.8 at its static load (the presets' tyres: μ)
+    /// [default: a manoeuvre's `mu`, else 0.8].
+    #[arg(long, allow_negative_numbers = true)]
+    mu: Option<f64>,
     /// Brake application TARGET:LEVEL@START[/RAMP], repeatable: TARGET = all | towing |
     /// trailer | UNIT[.aK] with an optional -left / -right; LEVEL = 0.4g | 3m/s2 | 8000Nm (per
     /// hub) | lock. The driver leaves the throttle from the first brake start.
@@ -465,6 +487,12 @@ fn run(cli: Cli) -> Result<ExitCode> {
             )
         }
         Command::Jackknife { vehicle, lock_deg } => jackknife_command(vehicle.as_deref(), lock_deg),
+        Command::Tyre {
+            vehicle,
+            mu,
+            json,
+            out,
+        } => tyre_command(vehicle.as_deref(), mu, json, out.as_deref()),
         Command::Presets => {
             for p in presets::PRESETS {
                 let default = if p.name == presets::DEFAULT {
@@ -1014,6 +1042,56 @@ fn jackknife_command(vehicle: Option<&str>, lock_deg: f64) -> Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+fn tyre_command(
+    vehicle: Option<&str>,
+    mu: Option<f64>,
+    json: bool,
+    out: Option<&Path>,
+) -> Result<ExitCode> {
+    use roadtrain::tyre::{inspect, MagicFormula};
+    use roadtrain_report::tyre as report;
+    let (reports, drawn) = match vehicle.filter(|v| v.to_ascii_lowercase().ends_with(".tir")) {
+        Some(file) => {
+            if mu.is_some() {
+                bail!("--mu applies to a vehicle's tyres: a .tir file is shown on its own test surface");
+            }
+            let text =
+                std::fs::read_to_string(file).with_context(|| format!("cannot read `{file}`"))?;
+            let mf = MagicFormula::from_tir(&text).map_err(|e| match e.line {
+                Some(l) => anyhow::anyhow!("{file}:{l}: {}", e.message),
+                None => anyhow::anyhow!("{file}: {}", e.message),
+            })?;
+            let drawn = report::drawn("file", &mf, mf.c.FNOMIN, 1.0);
+            (vec![inspect::inspect_file(&mf)], vec![drawn])
+        }
+        None => {
+            let c = load_vehicle(vehicle)?;
+            let mu = match mu {
+                Some(m) => within("--mu", m, roadtrain::ROAD_FRICTION_RANGE, "")?,
+                None => roadtrain::DRY_ROAD_FRICTION,
+            };
+            let scale = mu / roadtrain::DRY_ROAD_FRICTION;
+            let drawn = inspect::axle_tyres(&c)
+                .iter()
+                .map(|a| report::drawn(&a.name(), a.tyre, a.static_load, scale))
+                .collect();
+            (inspect::inspect(&c, mu), drawn)
+        }
+    };
+    if let Some(dir) = out {
+        let d = output::OutDir::create(dir)?;
+        report::write(&drawn, d.path())?;
+        d.commit()?;
+    }
+    if json {
+        say(&report::json(&reports)?)?;
+        say("\n")?;
+    } else {
+        say(&report::table(&reports))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
 fn load_vehicle(arg: Option<&str>) -> Result<Combination> {
     let source = VehicleSource::open(arg)?;
     let c = source.build(&source.text)?;
@@ -1099,7 +1177,7 @@ fn longitudinal_command(vehicle: Option<&str>, mu: f64, out: Option<&Path>) -> R
     use roadtrain::measure::levels;
     use roadtrain::measure::longitudinal;
     let c = load_vehicle(vehicle)?;
-    let mu = within("--mu", mu, (1e-3, 3.0), "")?;
+    let mu = within("--mu", mu, roadtrain::ROAD_FRICTION_RANGE, "")?;
     // The four searches side by side (each is sequential).
     let ((start, a), (b, acceleration)) = rayon::join(
         || {
@@ -1157,7 +1235,7 @@ fn longitudinal_command(vehicle: Option<&str>, mu: f64, out: Option<&Path>) -> R
             levels::ACCELERATION_CAPABILITY.judge(l.acceleration),
         ),
     ];
-    let mut text = format!("{} on a road of friction scale {}:\n", c.name, short(mu));
+    let mut text = format!("{} on a road of friction {}:\n", c.name, short(mu));
     let mut json = serde_json::Map::new();
     for (id, name, value, unit, at_least, verdict) in &rows {
         let level = verdict
@@ -1328,7 +1406,9 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
     }
     settings.jackknife_limit =
         within("--jackknife-deg", a.jackknife_deg, (1.0, 180.0), "°")?.to_radians();
-    settings.friction_scale *= within("--mu", a.mu, (1e-3, 3.0), "")?;
+    if let Some(mu) = a.mu {
+        settings.road_friction = within("--mu", mu, roadtrain::ROAD_FRICTION_RANGE, "")?;
+    }
     let own = match settings.method {
         Method::Auto { .. } => MethodArg::Auto,
         Method::Rosenbrock { .. } => MethodArg::Ros34pw2,
@@ -1423,12 +1503,23 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         None => (0..names.len()).collect(),
     };
     let mut done = None;
+    // A braking run's stopping distance, from the first brake application (streamed).
+    let brake_start = inputs
+        .brakes
+        .iter()
+        .map(|b| b.start)
+        .fold(f64::INFINITY, f64::min);
+    let position = ["t_s", "unit0_x_m", "unit0_y_m"].map(|c| names.iter().position(|n| *n == c));
+    let mut stopping = roadtrain::measure::braking::StoppingDistance::from(brake_start);
     output::write_with(&a.out, |file| {
         let mut w = output::NumberCsv::new(
             std::io::BufWriter::new(file),
             selected.iter().map(|&k| names[k]),
         )?;
         let mut sink = |row: &[f64]| {
+            if let [Some(t), Some(x), Some(y)] = position {
+                stopping.add(row[t], row[x], row[y]);
+            }
             w.row(selected.iter().map(|&k| row[k]))
                 .map_err(|e| e.to_string())
         };
@@ -1451,7 +1542,16 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         done = Some(t);
         Ok(())
     })?;
-    let trajectory = done.expect("the run finished");
+    let mut trajectory = done.expect("the run finished");
+    if brake_start.is_finite() && matches!(trajectory.stop, StopReason::Stopped { .. }) {
+        trajectory.events.push(roadtrain::trajectory::Event {
+            time: trajectory.stop_time,
+            what: format!(
+                "stopping distance: {:.2} m from the brake application at t = {:.3} s (the towing unit's path)",
+                stopping.distance, brake_start
+            ),
+        });
+    }
     let events = output::events_path(&a.out);
     output::write_events(&events, &trajectory)?;
     if a.animation.is_some() && !channels.is_empty() {

@@ -140,7 +140,7 @@ fn eu_ring_of_the_tractor_semitrailer_matches_the_closed_form() {
 
 #[test]
 fn a_manoeuvre_that_does_not_complete_gives_no_verdict_and_a_failing_exit() {
-    // The tractor–semitrailer on glare ice (friction scale 0.08, μ ≈ 0.09): at 88 km/h the
+    // The tractor–semitrailer on glare ice (its tyres realise μ 0.064): at 88 km/h the
     // lane changes and the steady circle end early (the combination slides to a stop or
     // jackknifes), while the walking-speed turns complete.
     let dir = tempfile::tempdir().unwrap();
@@ -148,7 +148,7 @@ fn a_manoeuvre_that_does_not_complete_gives_no_verdict_and_a_failing_exit() {
     let text = roadtrain::vehicle::presets::find("tractor-semitrailer")
         .unwrap()
         .toml
-        .replace("friction_scale = 0.714", "friction_scale = 0.08");
+        .replace(".tir\" }", ".tir\", friction_coefficient = 0.064 }");
     std::fs::write(&vehicle, text).unwrap();
     let out = dir.path().join("a");
     let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
@@ -277,10 +277,11 @@ fn the_comparison_of_every_preset_reads_at_a_glance() {
         .arg(&dir)
         .output()
         .unwrap();
-    // The doubles cannot finish the ring: the comparison is written and the exit says so.
+    // Every preset completes what its measures need (the doubles fold only after the
+    // ring's prescribed 360°): the exit is 0.
     assert_eq!(
         o.status.code(),
-        Some(3),
+        Some(0),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
@@ -328,18 +329,21 @@ fn the_comparison_of_every_preset_reads_at_a_glance() {
             "{v}: {value} against {limit}: {verdict}"
         );
     }
-    // The doubles do not complete the EU ring: no value, "did not complete" with its reason.
+    // The doubles fold after the EU ring's prescribed 360°: its radii are measured, and the
+    // steady state, which they do not have, is a FAIL with why.
     for v in ["a-double", "b-double"] {
-        assert_eq!(cell("eu_ring_inner_radius", v), "");
+        let inner: f64 = cell("eu_ring_inner_radius", v).parse().unwrap();
+        assert!(inner < 5.3, "{v}: {inner}");
         assert_eq!(
-            cell("eu_ring_inner_radius", &format!("{v}_verdict")),
-            "did not complete"
+            cell("eu_ring_inner_radius_steady", &format!("{v}_verdict")),
+            "FAIL"
         );
-        assert!(cell("eu_ring_inner_radius", &format!("{v}_note")).contains("jackknife"));
+        assert!(
+            cell("eu_ring_inner_radius_steady", &format!("{v}_note")).contains("no steady state")
+        );
     }
     let html = std::fs::read_to_string(dir.join("compare.html")).unwrap();
-    assert!(html.contains("a-double: no envelope, did not complete"));
-    assert!(html.contains("<b>did not complete</b>") && html.contains("per vehicle"));
+    assert!(html.contains("no steady state") && html.contains("per vehicle"));
     let Some(browser) = chromium() else {
         return;
     };
@@ -608,5 +612,39 @@ fn the_drawings_keep_their_text_off_each_other_and_off_the_data() {
         "inner radius ",
     ] {
         assert!(report.contains(text), "the report lacks `{text}`");
+    }
+}
+
+#[test]
+fn a_double_that_folds_after_the_prescribed_ring_is_measured_and_fails() {
+    // The A-double folds its last hinge in the ring's extra turns, after the prescribed 360°:
+    // the window of the radii was covered, so they are measured and judged; the steady state
+    // does not exist, and the summary says which unit and which radii.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("a");
+    let (code, stderr) =
+        assess_with(&["a-double", "--rules", "eu", "--out", out.to_str().unwrap()]);
+    assert!(code.is_some(), "{stderr}");
+    let s = summary(&out);
+    let m = &s["measures"];
+    let inner = &m["eu_ring_inner_radius"];
+    assert_eq!(inner["status"], "measured", "{inner}");
+    assert!(inner["value"].as_f64().unwrap() < 5.30, "{inner}");
+    assert_eq!(inner["pass"], false, "{inner}");
+    assert!(
+        inner["how"].as_str().unwrap().contains("jackknife"),
+        "{inner}"
+    );
+    for id in ["eu_ring_inner_radius_steady", "eu_ring_outer_radius_steady"] {
+        let steady = &m[id];
+        assert_eq!(steady["status"], "failed", "{steady}");
+        assert_eq!(steady["pass"], false, "{steady}");
+        let why = steady["why"].as_str().unwrap();
+        assert!(
+            why.contains("no steady state")
+                && why.contains("semitrailer2")
+                && why.contains("wheelbase"),
+            "{why}"
+        );
     }
 }

@@ -136,7 +136,7 @@ pub fn variables(sim: &Simulator) -> Vec<Variable> {
             kind: Kind::Real,
             unit: "-",
             start: Some(1.0),
-            description: "road friction scale under every wheel (1: the dry road of the presets); each wheel's mu_scale input multiplies it".into(),
+            description: "the road's friction over the dry road's (road friction = 0.8 × mu_scale; 1: the dry road, μ 0.8); each wheel's mu_scale input multiplies it".into(),
             column: None,
             acts: Acts::None,
         },

@@ -187,6 +187,26 @@ impl Vehicle {
         Ok(limits[..chain.n_units() - 1].to_vec())
     }
 
+    /// The tyre inspector (`roadtrain tyre`, docs/vehicle-format.md "Road friction") as a
+    /// pandas DataFrame: one row per axle and load case (static, and FNOMIN for a Magic
+    /// Formula tyre) with what the tyre realises on a road of friction `mu` (default 0.8):
+    /// peak_mu_x, slip_at_peak_x, peak_mu_y, slip_angle_at_peak_y_rad, sliding_mu_x,
+    /// mu_y_10deg, mu_y_30deg, cornering_stiffness_n_rad, longitudinal_stiffness_n, ….
+    #[pyo3(signature = (mu = None))]
+    fn tyres<'py>(&self, py: Python<'py>, mu: Option<f64>) -> PyResult<Bound<'py, PyAny>> {
+        let mu = mu.unwrap_or(roadtrain::DRY_ROAD_FRICTION);
+        let (lo, hi) = roadtrain::ROAD_FRICTION_RANGE;
+        if !(mu.is_finite() && (lo..=hi).contains(&mu)) {
+            return Err(err(format!(
+                "mu = {mu}: the road's friction must lie within {lo} … {hi}"
+            )));
+        }
+        let reports = roadtrain::tyre::inspect::inspect(&self.combination, mu);
+        let text = serde_json::to_string(&reports).map_err(err)?;
+        let records = py.import("json")?.call_method1("loads", (text,))?;
+        py.import("pandas")?.getattr("DataFrame")?.call1((records,))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Vehicle({:?} from {})",
@@ -415,10 +435,13 @@ fn simulate(
     }
     run_settings.output_interval = dt;
     if let Some(m) = mu {
-        if !(m.is_finite() && (1e-3..=3.0).contains(&m)) {
-            return Err(err(format!("mu = {m}: must lie within 0.001 … 3")));
+        let (lo, hi) = roadtrain::ROAD_FRICTION_RANGE;
+        if !(m.is_finite() && (lo..=hi).contains(&m)) {
+            return Err(err(format!(
+                "mu = {m}: the road's friction must lie within {lo} … {hi}"
+            )));
         }
-        run_settings.friction_scale *= m;
+        run_settings.road_friction = m;
     }
     for b in brake.unwrap_or_default() {
         run_inputs

@@ -35,9 +35,12 @@ fn settings(
         })
         .transpose()?;
     let rules = Rules::new(set, level).map_err(err)?;
-    let mu = mu.unwrap_or(1.0);
-    if !(mu.is_finite() && (0.05..=3.0).contains(&mu)) {
-        return Err(err(format!("mu = {mu}: must lie within 0.05 … 3")));
+    let mu = mu.unwrap_or(roadtrain::DRY_ROAD_FRICTION);
+    let (lo, hi) = roadtrain::ROAD_FRICTION_RANGE;
+    if !(mu.is_finite() && (lo..=hi).contains(&mu)) {
+        return Err(err(format!(
+            "mu = {mu}: the road's friction must lie within {lo} … {hi}"
+        )));
     }
     let direction = match direction {
         None => Direction::default(),

@@ -88,8 +88,8 @@ def test_abs_grades_and_the_powertrain_through_the_manoeuvres(tmp_path):
     # The powertrain's runs: the acceleration from rest shifts up through the gears.
     run = roadtrain.simulate(ems, manoeuvre="acceleration", settings={"duration_s": 10})
     assert run["gear"][-1] > run["gear"][0] and run["engine_speed_rpm"].max() > 1000
-    # A climb: the startability run on 12 % does not climb 10 m (the EMS starts on 10.55 %).
-    climb = roadtrain.simulate(ems, manoeuvre="startability", settings={"grade_pct": 12})
+    # A climb: the startability run on 16 % does not climb 10 m (the EMS starts on 14.65 %).
+    climb = roadtrain.simulate(ems, manoeuvre="startability", settings={"grade_pct": 16})
     assert climb["unit0_x_m"][-1] < 10
     # The open-loop run takes the CLI's switches: a grade through the engine, braking with ABS.
     up = roadtrain.simulate(ems, speed_kmh=30, duration_s=5, grade="6", powertrain=True)
@@ -194,3 +194,20 @@ def test_long_calls_release_the_gil():
         time.sleep(0)
     worker.join()
     assert spins > 50, f"only {spins} iterations of this thread ran during the simulation"
+
+
+def test_the_tyre_inspector_realises_the_road_and_matches_the_cli():
+    ems = roadtrain.Vehicle.preset(EMS)
+    tyres = ems.tyres()
+    static = tyres[tyres.load_case == "static"]
+    assert len(static) == 8
+    assert np.allclose(static.peak_mu_x, 0.8, rtol=0.01)
+    assert np.allclose(static.peak_mu_y, 0.8, rtol=0.01)
+    snow = ems.tyres(mu=0.35)
+    assert np.allclose(snow[snow.load_case == "static"].peak_mu_y, 0.35, rtol=0.01)
+    import json
+    cli = json.loads(subprocess.run([BIN, "tyre", EMS, "--json"], check=True,
+                                    capture_output=True).stdout)
+    assert [r["peak_mu_x"] for r in cli] == list(tyres.peak_mu_x)
+    with pytest.raises(roadtrain.RoadtrainError, match="mu = 9"):
+        ems.tyres(mu=9.0)

@@ -348,6 +348,7 @@ fn measure_json(m: &MeasureValue) -> Value {
         Outcome::AtLeast { lower, why, .. } => ("at_least", json!(why), json!(lower)),
         Outcome::DidNotComplete(e) => ("did_not_complete", json!(e.to_string()), Value::Null),
         Outcome::NotMeasured { why } => ("not_measured", json!(why), Value::Null),
+        Outcome::Failed { why } => ("failed", json!(why), Value::Null),
         Outcome::Implausible { value, why } => ("implausible", json!(why), json!(value)),
     };
     json!({
@@ -367,6 +368,44 @@ fn measure_json(m: &MeasureValue) -> Value {
     })
 }
 
+/// A steer input as run: its kind and its values in SI units (the calibrated amplitude of an
+/// open-loop test).
+fn steer_json(s: &roadtrain::driver::SteerInput) -> Value {
+    use roadtrain::driver::SteerInput as S;
+    match s {
+        S::Constant { angle } => json!({"kind": "constant", "angle_rad": angle}),
+        S::Step { angle, start } => json!({"kind": "step", "angle_rad": angle, "start_s": start}),
+        S::Ramp { angle, rate, start } => {
+            json!({"kind": "ramp", "angle_rad": angle, "rate_rad_s": rate, "start_s": start})
+        }
+        S::Sine {
+            amplitude,
+            frequency,
+            start,
+        } => {
+            json!({"kind": "sine", "amplitude_rad": amplitude, "frequency_hz": frequency, "start_s": start})
+        }
+        S::SingleSine {
+            amplitude,
+            frequency,
+            start,
+        } => {
+            json!({"kind": "single_sine", "amplitude_rad": amplitude, "frequency_hz": frequency, "start_s": start})
+        }
+        S::Pulse {
+            shape,
+            amplitude,
+            duration,
+            start,
+        } => {
+            json!({"kind": "pulse", "shape": format!("{shape:?}").to_lowercase(), "amplitude_rad": amplitude, "duration_s": duration, "start_s": start})
+        }
+        other => {
+            json!({"kind": format!("{other:?}").split([' ', '{', '(']).next().unwrap_or("other").to_lowercase()})
+        }
+    }
+}
+
 /// The summary document (`docs/summary.schema.json`).
 pub fn summary(
     c: &Combination,
@@ -383,6 +422,31 @@ pub fn summary(
     for d in done {
         let t = &d.trajectory;
         let stem = d.stem(&record.settings);
+        // The parameters as run: every one of the catalogue's, at the assessment's settings.
+        let parameters: Map<String, Value> = roadtrain::manoeuvre::find(d.name)
+            .and_then(|m| {
+                m.values(&record.settings.manoeuvre_settings(d.name, d.direction))
+                    .ok()
+            })
+            .map(|v| v.iter().map(|(k, x)| (k.to_string(), json!(x))).collect())
+            .unwrap_or_default();
+        let brakes: Vec<Value> = d
+            .run
+            .inputs
+            .brakes
+            .iter()
+            .map(|b| json!({"start_s": b.start, "ramp_s": b.ramp, "level": format!("{:?}", b.level)}))
+            .collect();
+        let as_run = json!({
+            "initial_speed_m_s": d.run.inputs.initial_speed,
+            "road_friction": d.run.settings.road_friction,
+            "end_time_s": d.run.settings.duration,
+            "steer": steer_json(&d.run.inputs.steer),
+            "driver_path_m": d.run.inputs.driver.as_ref().map(|f| f.path.length()),
+            "brakes": brakes,
+            "powertrain": d.run.settings.powertrain,
+            "abs": d.run.settings.abs,
+        });
         manoeuvres.insert(
             stem.clone(),
             json!({
@@ -390,6 +454,8 @@ pub fn summary(
                 "events_csv": format!("{stem}.events.csv"),
                 "direction": if d.direction > 0.0 { "left" } else { "right" },
                 "duration_s": t.stop_time,
+                "parameters": parameters,
+                "as_run": as_run,
                 "stop": t.stop.to_string(),
                 "events": t.events.iter().map(|e| json!({"t_s": e.time, "event": e.what})).collect::<Vec<_>>(),
             }),
@@ -443,7 +509,9 @@ pub fn table(a: &Assessment) -> String {
             Outcome::DidNotComplete(e) => {
                 format!(" ({}: {} at t = {:.3} s)", m.manoeuvre, e.reason, e.time)
             }
-            Outcome::AtLeast { why, .. } | Outcome::NotMeasured { why } => format!(" ({why})"),
+            Outcome::AtLeast { why, .. }
+            | Outcome::NotMeasured { why }
+            | Outcome::Failed { why } => format!(" ({why})"),
             Outcome::Implausible { why, .. } => format!(" ({why})"),
         };
         s.push_str(&format!(

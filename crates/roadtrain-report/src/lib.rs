@@ -4,7 +4,8 @@
 //! sampled designs ([`sweep`]), the comparison of vehicles ([`compare`]), driving a scene
 //! ([`drive`]); the drawings they
 //! share ([`svg`]), a run as an animated plan ([`animation`]) and their layout check ([`svg_check`]); safe file writing ([`output`]),
-//! tables ([`table`]), input text ([`text`]) and the vehicle's source ([`source`]).
+//! tables ([`table`]), input text ([`text`]) and the vehicle's source ([`source`]);
+//! the tyre inspector's table and curves ([`tyre`]).
 
 pub mod animation;
 pub mod assess;
@@ -20,6 +21,7 @@ pub mod svg_check;
 pub mod sweep;
 pub mod table;
 pub mod text;
+pub mod tyre;
 
 pub use source::VehicleSource;
 

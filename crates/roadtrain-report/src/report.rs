@@ -524,7 +524,7 @@ pub fn html(
     let rules = record.settings.rules;
     let _ = write!(
         s,
-        r#"<table id="settings"><tbody><tr><th>rules</th><td><code>{}</code>: {}{}</td></tr><tr><th>road friction scale μ</th><td>{}</td></tr><tr><th>turns</th><td>{}</td></tr><tr><th>vehicle file</th><td><code>{}</code>, SHA-256 <code>{}</code> (full text below)</td></tr><tr><th>program</th><td>roadtrain {}, run {}</td></tr></tbody></table>"#,
+        r#"<table id="settings"><tbody><tr><th>rules</th><td><code>{}</code>: {}{}</td></tr><tr><th>road friction μ (peak, every tyre at its static load)</th><td>{}</td></tr><tr><th>turns</th><td>{}</td></tr><tr><th>vehicle file</th><td><code>{}</code>, SHA-256 <code>{}</code> (full text below)</td></tr><tr><th>program</th><td>roadtrain {}, run {}</td></tr></tbody></table>"#,
         rules.set.name(),
         esc(rules.set.title()),
         rules

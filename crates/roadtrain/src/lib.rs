@@ -11,6 +11,14 @@
 //! [`forces`] and [`tyre`] (tyre forces), [`loads`] (normal loads), [`drive`] (wheel spin,
 //! traction and brakes) and [`integrate`].
 
+/// The friction of the dry sealed road the PBS, EU and ISO tests assume (Swedish PBS
+/// proposal, OpenPBS "high friction"), and the road every tyre's `friction_coefficient` is
+/// stated on \[-\]. A run on a road of friction μ scales every tyre's grip by μ / 0.8.
+pub const DRY_ROAD_FRICTION: f64 = 0.8;
+
+/// The road frictions a run may be given \[-\]: from glare ice to three times the dry road.
+pub const ROAD_FRICTION_RANGE: (f64, f64) = (0.01, 2.4);
+
 pub mod abs;
 pub mod aero;
 pub mod chain;

@@ -144,8 +144,9 @@ pub struct Settings {
     pub hinge_limits: [f64; MAX_UNITS],
     /// Forward speed at which the run ends as stopped \[m/s\].
     pub stop_speed: f64,
-    /// Road friction scale applied to every tyre's friction coefficient \[-\].
-    pub friction_scale: f64,
+    /// The road's peak friction μ \[-\] (default [`crate::DRY_ROAD_FRICTION`], 0.8: the dry
+    /// road): every tyre realises its `friction_coefficient` × μ / 0.8 at its static load.
+    pub road_friction: f64,
     /// Normal-load model; `None`: the vehicle file's `loads`, else [`LoadSolve::default`].
     pub loads: Option<LoadSolve>,
     /// End the run at the first wheel lift (otherwise it is recorded as an event).
@@ -178,8 +179,13 @@ pub const ANTI_WINDUP_TIME: f64 = 0.5;
 pub const MAX_VALUES_IN_MEMORY: usize = 50_000_000;
 
 impl Settings {
+    /// The scale of every tyre's grip on this run's road: μ / [`crate::DRY_ROAD_FRICTION`].
+    pub fn friction_scale(&self) -> f64 {
+        self.road_friction / crate::DRY_ROAD_FRICTION
+    }
+
     /// Defaults for a run of `duration` s: samples every 10 ms, default method, jackknife at
-    /// 90°, stop below 0.1 m/s, friction scale 1, lagged load transfer, wheel lift recorded,
+    /// 90°, stop below 0.1 m/s, dry road (μ 0.8), lagged load transfer, wheel lift recorded,
     /// a budget of 500 000 steps (the standard manoeuvres take a few thousand; at the
     /// default step limit of 50 ms it covers 25 000 s).
     pub fn new(duration: f64) -> Self {
@@ -190,7 +196,7 @@ impl Settings {
             jackknife_limit: std::f64::consts::FRAC_PI_2,
             hinge_limits: [f64::INFINITY; MAX_UNITS],
             stop_speed: 0.1,
-            friction_scale: 1.0,
+            road_friction: crate::DRY_ROAD_FRICTION,
             loads: None,
             stop_on_wheel_lift: false,
             step_budget: 500_000,
@@ -576,7 +582,7 @@ impl<T: Scalar> Model<T> {
             let peaks: Vec<(f64, f64)> = driveline
                 .hubs
                 .iter()
-                .map(|h| set_points(&wheels, combination, h, settings.friction_scale))
+                .map(|h| set_points(&wheels, combination, h, settings.friction_scale()))
                 .collect();
             Abs::new(&driveline, &fitted, &peaks)
         } else {
@@ -640,7 +646,7 @@ impl<T: Scalar> Model<T> {
                 .iter()
                 .map(|w| T::of(w.static_load))
                 .collect(),
-            friction: vec![settings.friction_scale; nw],
+            friction: vec![settings.friction_scale(); nw],
             rolling_speed: vec![zero; nw],
             applied: (combination.spec.longitudinal_forces == LongitudinalForces::Applied)
                 .then(|| vec![zero; nw]),

@@ -88,7 +88,8 @@ pub struct SimulatorSettings {
     /// Forward speed at t = 0, straight running \[m/s\]; the speed controller holds it until
     /// told otherwise.
     pub initial_speed: f64,
-    /// Road friction scale under every wheel \[-\] (each wheel's `mu_scale` input multiplies it).
+    /// The road's friction as a multiple of the dry road's, μ / [`crate::DRY_ROAD_FRICTION`]
+    /// \[-\] (1: μ = 0.8; each wheel's `mu_scale` input multiplies it).
     pub mu_scale: f64,
     /// Steering ratio (steering-wheel angle / road-wheel angle) \[-\]: with it, the channel
     /// `steering_wheel_rad` is offered.
@@ -290,7 +291,7 @@ impl Simulator {
             }
         }
         let mut run = settings.run;
-        run.friction_scale = settings.mu_scale;
+        run.road_friction = settings.mu_scale * crate::DRY_ROAD_FRICTION;
         let mut inputs = Inputs::new(settings.steer.clone(), SpeedControl::Hold { target: v }, v);
         inputs.road = settings.road.clone();
         let mut sim = Simulator::with_inputs(combination, &inputs, &run)?;
@@ -326,7 +327,7 @@ impl Simulator {
             channels,
             recorder,
             core,
-            base_mu: settings.friction_scale,
+            base_mu: settings.friction_scale(),
             base_control: inputs.speed.control,
             steering_ratio: None,
             horizon: settings.duration,

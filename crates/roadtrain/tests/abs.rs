@@ -29,6 +29,24 @@ fn locks(t: &Trajectory) -> Vec<String> {
         .collect()
 }
 
+/// The wheel locks above ABS's cut-out speed (below it UN R13 Annex 13 lets wheels lock, and
+/// the channels hold their caps).
+fn locks_regulated(t: &Trajectory) -> Vec<String> {
+    let (time, v) = (t.get("t_s"), t.get("unit0_vx_m_s"));
+    t.events
+        .iter()
+        .filter(|e| e.what.starts_with("wheel lock"))
+        .filter(|e| {
+            let k = time
+                .iter()
+                .position(|&s| s >= e.time)
+                .unwrap_or(time.len() - 1);
+            v[k] >= roadtrain::abs::CUT_OUT
+        })
+        .map(|e| format!("{:.3} s: {}", e.time, e.what))
+        .collect()
+}
+
 /// Distance the tractor covers from `t0` to the end of the run \[m\].
 fn distance_from(t: &Trajectory, t0: f64) -> f64 {
     let (time, x) = (t.get("t_s"), t.get("unit0_x_m"));
@@ -40,18 +58,36 @@ fn distance_from(t: &Trajectory, t0: f64) -> f64 {
 /// mass: the deceleration an ideal brake distribution reaches on the tyres' peaks \[m/s²\].
 fn peak_deceleration(c: &Combination, mu: f64) -> f64 {
     let wheels = WheelForces::<f64>::new(c);
+    let scale = mu / roadtrain::DRY_ROAD_FRICTION;
     let force: f64 = (0..c.wheels.len())
-        .map(|w| wheels.braking_peak(w, c.wheels[w].static_load, mu).1)
+        .map(|w| wheels.braking_peak(w, c.wheels[w].static_load, scale).1)
         .sum();
+    force / c.total_mass()
+}
+
+/// Σ of every tyre's locked-wheel (κ = −1) force at its static load on road `mu`, as the tyre
+/// inspector prints it, over the total mass \[m/s²\].
+fn sliding_deceleration(c: &Combination, mu: f64) -> f64 {
+    let mut force = 0.0;
+    for r in roadtrain::tyre::inspect::inspect(c, mu) {
+        if r.load_case == "static" {
+            let axle = &c.units.iter().find(|u| u.name == r.unit).unwrap().axles[r.axle - 1];
+            force += r.realised.sliding_mu_x * axle.static_load;
+        }
+    }
     force / c.total_mass()
 }
 
 #[test]
 fn abs_stops_the_ems_from_80_without_lock_near_the_peak_deceleration() {
     let c = ems();
-    for mu in [1.0, 0.4] {
-        // A demand of 1 g, above what any road here gives: without ABS every wheel locks.
-        let sets = |abs: f64| [("decel_g", 1.0), ("mu", mu), ("abs", abs)];
+    let g = roadtrain::loads::GRAVITY;
+    for mu in [0.8, 0.32] {
+        // A demand well above the road, as UN R13 Annex 13 measures adhesion utilisation at full
+        // application: 1.5 g, load-proportional at the static loads. (At a 1 g demand the
+        // dolly's front axle, which pitching loads to 2.4 × its static load, is held by its
+        // demand below its grip: utilisation 0.81 on the dry road, docs/validation.md.)
+        let sets = |abs: f64| [("decel_g", 1.5), ("mu", mu), ("abs", abs)];
         let locked = run("straight-braking", &sets(0.0));
         let abs = run("straight-braking", &sets(1.0));
         for t in [&locked, &abs] {
@@ -63,7 +99,7 @@ fn abs_stops_the_ems_from_80_without_lock_near_the_peak_deceleration() {
             locks(&locked)
         );
         assert!(
-            locks(&abs).is_empty(),
+            locks_regulated(&abs).is_empty(),
             "μ {mu}: ABS run locked {:?}",
             locks(&abs)
         );
@@ -91,6 +127,38 @@ fn abs_stops_the_ems_from_80_without_lock_near_the_peak_deceleration() {
             d_abs < d_locked && d_abs > d_ideal && d_abs > 0.85 * d_locked,
             "μ {mu}: ABS {d_abs:.2} m, locked {d_locked:.2} m, ideal {d_ideal:.2} m"
         );
+        // The road's own bound: no stop is shorter than v²/(2μg) after the 0.3 s brake rise
+        // (during a linear rise to μg the combination covers v0·τ − μgτ²/6 and sheds μgτ/2).
+        let tau = 0.3;
+        let a_max = mu * g;
+        let v1 = v0 - a_max * tau / 2.0;
+        let d_bound = v0 * tau - a_max * tau * tau / 6.0 + v1 * v1 / (2.0 * a_max);
+        assert!(
+            d_abs > d_bound,
+            "μ {mu}: ABS {d_abs:.2} m, the road's bound {d_bound:.2} m"
+        );
+        // Adhesion utilisation (UN R13 Annex 13 asks ≥ 0.75): the mean deceleration over the
+        // road's friction.
+        let utilisation = mean / a_max;
+        assert!(
+            utilisation >= 0.85,
+            "μ {mu}: adhesion utilisation {utilisation:.3}"
+        );
+        // The locked stop decelerates at the tyres' sliding friction as the inspector prints
+        // it at the static loads, within 5 %: pitching moves the dolly's front axle to 2.4 ×
+        // its static load, where its sliding friction is lower (4.1 % below on the dry road).
+        let (time, v) = (locked.get("t_s"), locked.get("unit0_vx_m_s"));
+        let k0 = time.iter().position(|&s| s >= 1.3).unwrap();
+        let k1 = v.iter().position(|&s| s < 3.0).unwrap();
+        let locked_mean = (v[k0] - v[k1]) / (time[k1] - time[k0]);
+        let sliding = sliding_deceleration(&c, mu);
+        assert!(
+            (locked_mean / sliding - 1.0).abs() < 0.05,
+            "μ {mu}: locked wheels decelerate at {locked_mean:.3} m/s², the sliding friction gives {sliding:.3}"
+        );
+        println!(
+            "μ {mu}: adhesion utilisation {utilisation:.3}; road bound {d_bound:.2} m; locked {locked_mean:.3} m/s² against sliding {sliding:.3}"
+        );
         println!(
             "μ {mu}: ABS {d_abs:.2} m ({mean:.3} m/s² against {ideal:.3} = {:.1} %), locked {d_locked:.2} m, ideal {d_ideal:.2} m",
             100.0 * mean / ideal
@@ -103,12 +171,14 @@ fn braking_in_a_turn_abs_keeps_the_trailers_in_line_where_locked_wheels_swing_th
     // The reference: a gentle 0.2 g stop on the same curve, which locks nothing. Slowing on
     // the curve raises the articulation towards its low-speed (kinematic) value; a trailer
     // kept in line does no more than that.
-    let gentle = run("brake-in-turn", &[("decel_g", 0.2)]);
+    // On a wet road, μ 0.5 (on the dry road locked wheels slide the combination on without
+    // swinging it on this curve).
+    let gentle = run("brake-in-turn", &[("decel_g", 0.2), ("mu", 0.5)]);
     assert!(locks(&gentle).is_empty());
-    let sets = |abs: f64| [("decel_g", 1.0), ("abs", abs)];
+    let sets = |abs: f64| [("decel_g", 1.5), ("abs", abs), ("mu", 0.5)];
     let locked = run("brake-in-turn", &sets(0.0));
     let abs = run("brake-in-turn", &sets(1.0));
-    assert!(locks(&abs).is_empty(), "{:?}", locks(&abs));
+    assert!(locks_regulated(&abs).is_empty(), "{:?}", locks(&abs));
     assert!(locks(&locked).len() >= 10);
     for t in [&gentle, &locked, &abs] {
         assert!(matches!(t.stop, StopReason::Stopped { .. }), "{:?}", t.stop);
@@ -130,11 +200,11 @@ fn braking_in_a_turn_abs_keeps_the_trailers_in_line_where_locked_wheels_swing_th
 
 #[test]
 fn locked_trailer_wheels_in_a_turn_still_end_in_a_trailer_swing() {
-    // 80 km/h on R = 250 m, μ 0.6; the semitrailer's wheels locked (ABS off or failed), the
+    // 80 km/h on R = 250 m, μ 0.36; the semitrailer's wheels locked (ABS off or failed), the
     // rest at the manoeuvre's 0.3 g. A 45° limit ends the run as a trailer swing.
     let c = ems();
     let m = manoeuvre::find("brake-in-turn").unwrap();
-    let sets: Vec<(String, f64)> = [("speed_kmh", 80.0), ("radius_m", 250.0), ("mu", 0.6)]
+    let sets: Vec<(String, f64)> = [("speed_kmh", 80.0), ("radius_m", 250.0), ("mu", 0.36)]
         .iter()
         .map(|(k, v)| (k.to_string(), *v))
         .collect();
@@ -286,14 +356,14 @@ fn the_stepping_simulator_brakes_with_abs_and_climbs_the_settings_grade() {
         s.run.abs = abs;
         let mut sim = Simulator::new(&c, &s).unwrap();
         sim.set_input("speed_controller_on", 0.0).unwrap();
-        // A brake valve's application: 4 × the lock torque, reached in 0.3 s.
+        // A brake valve's application: 1.5 × the lock torque, reached in 0.3 s.
         let mut t: f64 = 0.0;
         while t < 3.0 - 1e-9 {
             let share = (t / 0.3).min(1.0);
             for hub in dl.hubs.iter().filter(|h| h.braked) {
                 for &w in &hub.wheels[..hub.n_wheels] {
                     let name = format!("wheel_{}_brake_torque_n_m", c.wheels[w].name);
-                    let full = 4.0 * hub.static_load * hub.radius / hub.n_wheels as f64;
+                    let full = 1.5 * hub.static_load * hub.radius / hub.n_wheels as f64;
                     sim.set_input(&name, share * full).unwrap();
                 }
             }

@@ -55,7 +55,7 @@ tyre = {{ model = "brush", cornering_stiffness_n_per_rad = 300000.0, load_expone
 fn ems_brush(mu: f64) -> Combination {
     let p = presets::find(presets::DEFAULT).unwrap();
     let src = p.toml.replace(
-        r#"tyre = { model = "magic_formula", file = "335_65R22_5_G275MSA_95psi.tir", friction_scale = 0.714 }"#,
+        r#"tyre = { model = "magic_formula", file = "335_65R22_5_G275MSA_95psi.tir" }"#,
         &format!(r#"tyre = {{ model = "brush", cornering_stiffness_n_per_rad = 200000.0, friction_coefficient = {mu} }}"#),
     );
     from_toml(&src, "ems-brush.toml").unwrap()
@@ -348,7 +348,7 @@ fn locked_truck_rear_axles_jackknife_the_truck() {
 
 #[test]
 fn traction_on_a_low_friction_drive_axle_is_capped_by_friction() {
-    // The tractor's drive axle on ice (friction scale 0.15), the rest dry.
+    // The tractor's drive axle on ice (its tyres realise μ 0.12), the rest dry.
     let p = presets::find("tractor-semitrailer").unwrap();
     let mut lines: Vec<String> = p.toml.lines().map(str::to_string).collect();
     let driven = lines
@@ -358,7 +358,7 @@ fn traction_on_a_low_friction_drive_axle_is_capped_by_friction() {
     let tyre = (driven..lines.len())
         .find(|&k| lines[k].starts_with("tyre = "))
         .unwrap();
-    lines[tyre] = lines[tyre].replace("friction_scale = 0.714", "friction_scale = 0.15");
+    lines[tyre] = lines[tyre].replace(".tir\" }", ".tir\", friction_coefficient = 0.12 }");
     let c = from_toml(&lines.join("\n"), "icy.toml").unwrap();
     // Ask for far more than it can give: the controller saturates at 2 m/s².
     let inputs = Inputs {
@@ -376,23 +376,21 @@ fn traction_on_a_low_friction_drive_axle_is_capped_by_friction() {
     assert_eq!(t.stop, StopReason::EndTime);
     // Peak drive force the tyres can give: μ_x,peak(F_z) F_z per drive tyre, at the recorded
     // (transferred) loads; the combination's acceleration can be no more than Σ/m.
-    let tir = presets::tyre_file("335_65R22_5_G275MSA_95psi.tir").unwrap();
-    let mf = roadtrain::tyre::MagicFormula::from_tir(tir).unwrap();
     let m = c.total_mass();
-    let drive: Vec<String> = c
+    let drive: Vec<(String, &roadtrain::tyre::Tyre)> = c
         .wheels
         .iter()
         .filter(|w| c.axle_of(w).driven)
-        .map(|w| w.name.clone())
+        .map(|w| (w.name.clone(), &c.axle_of(w).tyre))
         .collect();
     let ax = t.get("unit0_ax_m_s2");
     let n = ax.len();
     for k in n / 2..n {
         let cap: f64 = drive
             .iter()
-            .map(|w| {
+            .map(|(w, tyre)| {
                 let fz = t.get(&format!("wheel_{w}_fz_n"))[k];
-                mf.peak_friction_xy(fz).0 * 0.15 * fz
+                roadtrain::tyre::TyreModel::peak_friction(*tyre, fz).0 * fz
             })
             .sum();
         assert!(
@@ -403,7 +401,7 @@ fn traction_on_a_low_friction_drive_axle_is_capped_by_friction() {
         );
     }
     // The drive wheels spin (large slip), and the vehicle still accelerates.
-    let slip = t.last(&format!("wheel_{}_slip_ratio", drive[0]));
+    let slip = t.last(&format!("wheel_{}_slip_ratio", drive[0].0));
     assert!(slip > 0.3, "drive slip {slip}");
     assert!(t.last("unit0_vx_m_s") > 5.5);
 }

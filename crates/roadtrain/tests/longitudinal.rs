@@ -87,7 +87,7 @@ fn startability_is_the_lower_of_the_friction_and_engine_limits() {
         let c = truck(mu);
         let (fl, el) = (friction_limit(mu), engine_limit(&c));
         let limit = fl.min(el);
-        let found = longitudinal::startability(&c, 1.0).unwrap();
+        let found = longitudinal::startability(&c, roadtrain::DRY_ROAD_FRICTION).unwrap();
         eprintln!(
             "μ = {mu}: friction limit {:.2} %, engine limit {:.2} %, found {:.2} % ({} runs)",
             100.0 * fl,
@@ -123,7 +123,7 @@ fn gradeability_b_is_the_steady_power_balance() {
     let v = ((drive - resist) / (0.5 * 1.225 * 6.0)).sqrt();
     let n_rpm = p.ratio(0) * v / r / roadtrain::powertrain::RPM;
     assert!((100.0..2000.0).contains(&n_rpm), "{n_rpm} rpm");
-    let found = longitudinal::gradeability_b(&c, 1.0).unwrap();
+    let found = longitudinal::gradeability_b(&c, roadtrain::DRY_ROAD_FRICTION).unwrap();
     eprintln!(
         "gradeability B: balance {:.2} km/h, found {:.2} km/h ({} runs)",
         3.6 * v,
@@ -142,7 +142,7 @@ fn gradeability_b_is_the_steady_power_balance() {
 #[test]
 fn the_ems_gets_all_four() {
     let c = presets::load(presets::DEFAULT).unwrap().unwrap();
-    let l = longitudinal::longitudinal(&c, 1.0).unwrap();
+    let l = longitudinal::longitudinal(&c, roadtrain::DRY_ROAD_FRICTION).unwrap();
     eprintln!(
         "EMS: startability {:.2} %, gradeability A {:.2} %, B {:.1} km/h, 100 m in {:.2} s",
         100.0 * l.startability.value,
@@ -157,13 +157,13 @@ fn the_ems_gets_all_four() {
     // A vehicle without a powertrain (the source model of Ghandriz et al.) has none.
     let source = presets::load("ghandriz-a-double").unwrap().unwrap();
     assert!(matches!(
-        longitudinal::startability(&source, 1.0),
+        longitudinal::startability(&source, roadtrain::DRY_ROAD_FRICTION),
         Err(longitudinal::LongitudinalError::NoPowertrain(_))
     ));
 }
 
-/// The catalogue's single runs of the searches on the EMS (startability 10.55 %, docs): it
-/// starts on 10 % and not on 12 %; the acceleration run is the measure's own run; 70 km/h is
+/// The catalogue's single runs of the searches on the EMS (startability 14.65 %, docs): it
+/// starts on 10 % and not on 16 %; the acceleration run is the measure's own run; 70 km/h is
 /// held on 1 %; a vehicle without a powertrain is refused with why.
 #[test]
 fn the_catalogue_runs_of_the_searches_behave_as_the_measures_say() {
@@ -178,12 +178,12 @@ fn the_catalogue_runs_of_the_searches_behave_as_the_measures_say() {
     };
     let climbed = |t: &roadtrain::trajectory::Trajectory| t.last("unit0_x_m");
     assert!(climbed(&run("startability", &[])) >= longitudinal::START_DISTANCE);
-    assert!(climbed(&run("startability", &[("grade_pct", 12.0)])) < longitudinal::START_DISTANCE);
+    assert!(climbed(&run("startability", &[("grade_pct", 16.0)])) < longitudinal::START_DISTANCE);
     let t = run("acceleration", &[]);
     let (time, x) = (t.get("t_s"), t.get("unit0_x_m"));
     let k = x.iter().position(|&x| x >= 100.0).unwrap();
     let at_100 = time[k - 1] + (100.0 - x[k - 1]) / (x[k] - x[k - 1]) * (time[k] - time[k - 1]);
-    let measure = longitudinal::acceleration_time(&c, 1.0).unwrap();
+    let measure = longitudinal::acceleration_time(&c, roadtrain::DRY_ROAD_FRICTION).unwrap();
     assert!(
         (at_100 - measure).abs() < 1e-9,
         "{at_100} s against {measure} s"

@@ -34,12 +34,13 @@ fn expected_events(preset: &str) -> &'static [(&'static str, &'static str)] {
             ("steady-circle", "tyre saturation"),
         ],
         // Two tridems scrubbing on the ring (its rear tridem pivots almost on the spot), and
-        // the tandem drive's inner wheels at the top of the steady-circle ramp. Its rear hinge
-        // folds past 90° as it finishes the ring's 360°.
+        // the tandem drive's inner wheels at the top of the steady-circle ramp (at their
+        // friction, or spinning). Its rear hinge folds past 90° just after the ring's 360°.
         "b-double" => &[
             ("eu-turning-circle", "wheel spin"),
             ("eu-turning-circle", "jackknife"),
             ("steady-circle", "wheel spin"),
+            ("steady-circle", "tyre saturation"),
         ],
         _ => &[],
     }
@@ -49,10 +50,7 @@ fn expected_events(preset: &str) -> &'static [(&'static str, &'static str)] {
 /// change's path, even with the path corrected run by run: the truck-based ones with a
 /// lightly damped driver–vehicle loop at 88 km/h (the Nordic truck sways at about 0.3 Hz from
 /// the first run).
-const DRIVER_CANNOT_HOLD: [&str; 2] = [
-    "nordic-truck-dolly-semitrailer",
-    "truck-centre-axle-trailer",
-];
+const DRIVER_CANNOT_HOLD: [&str; 1] = ["nordic-truck-dolly-semitrailer"];
 
 /// Per manoeuvre: its name, how it ended, its events.
 type Outcome = (&'static str, String, Vec<String>);
@@ -269,25 +267,32 @@ fn presets_rank_by_low_speed_offtracking_as_the_sum_of_squares_predicts() {
 }
 
 #[test]
-fn the_doubles_do_not_complete_the_ring_and_get_no_ring_values() {
-    // Both fold a hinge past 90° as they finish the 360° (the B-double just after it, the
-    // A-double just before): no radius, no verdict, the jackknife as the reason.
-    for name in ["a-double", "b-double"] {
+fn the_doubles_fold_after_the_prescribed_ring_and_fail_it_on_measured_radii() {
+    // Both fold a hinge past 90° after the prescribed 360°, in the further turns: the 360° was
+    // covered, so its radii are measured and fail, and the steady state is a FAIL without a
+    // value, naming the semitrailer whose hitch runs inside its wheelbase.
+    for (name, unit) in [("a-double", "semitrailer2"), ("b-double", "semitrailer")] {
         let c = presets::load(name).unwrap().unwrap();
         let ring = ManoeuvreRun::new(&c, "eu-turning-circle").unwrap();
+        assert!(ring.trajectory.stop.to_string().starts_with("jackknife"));
         let a = Assessment::of_runs(&c, &[ring]);
-        for id in [
-            "eu_ring_inner_radius",
-            "eu_ring_annulus",
-            "eu_ring_inner_radius_steady",
-            "eu_tail_swing",
-        ] {
+        for id in ["eu_ring_inner_radius", "eu_ring_annulus", "eu_tail_swing"] {
+            let m = a.get(id).unwrap();
+            assert!(m.value().is_some(), "{name} {id}: {:?}", m.outcome);
+            assert!(m.how.contains("jackknife"), "{name} {id}: {}", m.how);
+        }
+        let inner = a.get("eu_ring_inner_radius").unwrap();
+        assert!(inner.value().unwrap() < 5.3, "{name}: {:?}", inner.outcome);
+        for id in ["eu_ring_inner_radius_steady", "eu_ring_outer_radius_steady"] {
             match &a.get(id).unwrap().outcome {
-                Found::DidNotComplete(e) => assert!(e.reason.starts_with("jackknife"), "{e}"),
+                Found::Failed { why } => assert!(
+                    why.contains("no steady state") && why.contains(&format!("`{unit}`")),
+                    "{name} {id}: {why}"
+                ),
                 o => panic!("{name} {id}: {o:?}"),
             }
-            assert_eq!(a.get(id).unwrap().verdict().pass, None);
+            assert_eq!(a.get(id).unwrap().verdict().pass, Some(false));
         }
-        assert!(!a.complete());
+        assert!(a.complete());
     }
 }

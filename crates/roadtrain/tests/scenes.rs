@@ -466,10 +466,10 @@ fn broken_opendrive_scenes_are_named_errors() {
 fn a_comfortable_driver_slows_for_the_curve_at_the_limits_asked() {
     let c = ems();
     let scene = geojson::read(&shipped("t-junction.geojson"), "t-junction.geojson").unwrap();
-    let mut s = spec(30.0);
+    let mut s = spec(40.0);
     s.path = "right-turn-wide".into();
     s.reference = ReferencePoint::SteerAxleCentre;
-    // At 30 km/h all the way the EMS runs wide into the far corner.
+    // At 40 km/h all the way the EMS runs wide into the far corner.
     let fast = drive(&c, &scene, &s).unwrap();
     assert_eq!(fast.fits(), Some(false));
     s.comfort = Some(roadtrain::scene::drive::Comfort {

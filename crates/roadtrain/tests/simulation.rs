@@ -222,7 +222,7 @@ fn jackknife_and_stop_end_the_run_with_reason_and_time() {
     let c = ems();
     // A hard step steer at speed on a slippery road folds the combination.
     let mut s = Settings::new(30.0);
-    s.friction_scale = 0.3;
+    s.road_friction = 0.18;
     s.jackknife_limit = 30f64.to_radians();
     let t = simulate(
         &c,

@@ -91,8 +91,8 @@ fn a_varied_field_reaches_the_vehicle() {
 fn a_braking_test_that_ends_at_a_standstill_is_complete_and_a_broken_run_is_not() {
     let p = presets::find("tractor-semitrailer").unwrap();
     let vary = vec![Vary {
-        key: "units.semitrailer.axles[0].tyre.friction_scale".into(),
-        values: vec![0.714, 0.08],
+        key: "units.semitrailer.axles[0].tyre.friction_coefficient".into(),
+        values: vec![0.8, 0.064],
     }];
     let all = cases(&vary).unwrap();
     let braking = Job::Manoeuvre {
@@ -109,12 +109,12 @@ fn a_braking_test_that_ends_at_a_standstill_is_complete_and_a_broken_run_is_not(
     );
     // The lane change on glare ice does not complete: its measures are NaN (empty cells).
     let vary = vec![Vary {
-        key: "units.tractor.axles[0].tyre.friction_scale".into(),
-        values: vec![0.08],
+        key: "units.tractor.axles[0].tyre.friction_coefficient".into(),
+        values: vec![0.064],
     }];
     let text = p
         .toml
-        .replace("friction_scale = 0.714", "friction_scale = 0.08");
+        .replace(".tir\" }", ".tir\", friction_coefficient = 0.064 }");
     let lane_change = Job::Manoeuvre {
         name: "pbs-lane-change".into(),
         sets: Vec::new(),

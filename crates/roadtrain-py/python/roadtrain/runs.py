@@ -96,7 +96,8 @@ def simulate(
     speed_kmh, duration_s: the held speed and the run's length (without a manoeuvre).
     manoeuvre, settings: a catalogue manoeuvre and its parameters ({"speed_kmh": 88}).
     brake: a CLI brake spec or a list of them ("all:0.4g@2s/0.3s").
-    mu: road friction scale.
+    mu: the road's peak friction (0.8: the dry road; every tyre realises its
+        friction_coefficient × mu / 0.8).
     inputs: stepping-simulator channels held from t = 0 ({"wheel_truck_a1_l_mu_scale": 0.2}).
     dt: output interval [s].
     grade, cross_slope: as the CLI's --grade and --cross-slope: a percentage ("6", "-4%") or

@@ -49,6 +49,11 @@ impl Values {
             .get(key)
             .unwrap_or_else(|| panic!("manoeuvre parameter `{key}` is not declared"))
     }
+
+    /// Every parameter with its value, in key order.
+    pub fn iter(&self) -> impl Iterator<Item = (&'static str, f64)> + '_ {
+        self.0.iter().map(|(k, v)| (*k, *v))
+    }
 }
 
 /// Why a manoeuvre cannot run.
@@ -108,8 +113,8 @@ const COMMON: [Param; 4] = [
     Param {
         key: "mu",
         unit: "-",
-        default: 1.0,
-        doc: "road friction scale on every tyre (1 = the vehicle file's road)",
+        default: crate::DRY_ROAD_FRICTION,
+        doc: "the road's peak friction, which every tyre of the presets realises (0.8: the dry sealed road the tests assume; 0.35: snow); a tyre realises its friction_coefficient × mu / 0.8",
     },
     Param {
         key: "grade_pct",
@@ -242,11 +247,11 @@ impl Manoeuvre {
 
 /// The values a parameter may take, by the unit in its key: speeds up to 250 km/h, times up
 /// to 10 000 s, lengths up to 100 km, steer amplitudes up to 45°, turns up to ten circles,
-/// frequencies up to 20 Hz, accelerations up to 2 g, friction scales up to 3.
+/// frequencies up to 20 Hz, accelerations up to 2 g, road frictions up to 2.4.
 fn param_range(key: &str) -> (f64, f64) {
     match key {
         "direction" => (-1.0, 1.0),
-        "mu" => (1e-3, 3.0),
+        "mu" => crate::ROAD_FRICTION_RANGE,
         "seed" => (0.0, 9.0e15),
         "half_sine" | "guide_body" | "calibrate" | "abs" | "planned" => (0.0, 1.0),
         "steady_turns" => (0.0, 10.0),
@@ -395,6 +400,6 @@ fn calibrated(
 /// Settings of `duration` s with the shared defaults and the road friction of `v`.
 fn settings(duration: f64, v: &Values) -> Settings {
     let mut s = Settings::new(duration);
-    s.friction_scale = v.get("mu");
+    s.road_friction = v.get("mu");
     s
 }

@@ -154,6 +154,12 @@ pub enum Outcome {
         /// Why only a bound, in words.
         why: String,
     },
+    /// The run covered the measure's window and the vehicle physically failed in it (no
+    /// steady state, a fold): a FAIL without a value.
+    Failed {
+        /// Why, in words, with what was measured.
+        why: String,
+    },
     /// The manoeuvre completed but the measure could not be read from it.
     NotMeasured {
         /// Why, in words.
@@ -201,6 +207,11 @@ impl MeasureValue {
     pub fn verdict(&self) -> levels::Verdict {
         match self.outcome {
             Outcome::Measured { verdict, .. } | Outcome::AtLeast { verdict, .. } => verdict,
+            Outcome::Failed { .. } => levels::Verdict {
+                limit: None,
+                level: None,
+                pass: Some(false),
+            },
             _ => levels::Verdict {
                 limit: None,
                 level: None,
@@ -221,6 +232,7 @@ impl MeasureValue {
                 }
             }
             Outcome::DidNotComplete(_) => "did not complete",
+            Outcome::Failed { .. } => "FAIL",
             Outcome::NotMeasured { .. } => "not measured",
             Outcome::Implausible { .. } => "data or model error",
         }
@@ -242,6 +254,7 @@ impl MeasureValue {
             Outcome::Measured { .. } => None,
             Outcome::DidNotComplete(e) => Some(e.to_string()),
             Outcome::AtLeast { why, .. } => Some(why.clone()),
+            Outcome::Failed { why } => Some(why.clone()),
             Outcome::NotMeasured { why } => Some(format!("not measured: {why}")),
             Outcome::Implausible { why, .. } => Some(format!("data or model error: {why}")),
         }
@@ -278,6 +291,53 @@ pub fn completion(name: &str, t: &Trajectory) -> Result<(), DidNotComplete> {
         });
     }
     Ok(())
+}
+
+/// Whether a ring run covered the prescribed 360° (the window of its radii and swing-out):
+/// its towing unit's station reached the end of the first turn on the circle with every
+/// value finite up to there, whether or not the run went on to its end.
+fn ring_window_covered(r: &Run, t: &Trajectory) -> bool {
+    let Some(p) = placed(r, t) else {
+        return false;
+    };
+    let radius = 1.0 / p.path.at(p.path.length() / 2.0).curvature.abs();
+    let (a, b) = arc_range(&p);
+    let end = (a + std::f64::consts::TAU * radius).min(b);
+    let Some(station) = t.column("driver_station_m") else {
+        return false;
+    };
+    let Some(k) = station.iter().position(|&s| s >= end) else {
+        return false;
+    };
+    let time = t.get("t_s")[k];
+    t.first_non_finite().is_none_or(|(_, bad)| bad > time)
+}
+
+/// The towed unit, if any, that can have no steady state on the circle: its hitch runs on a
+/// path of radius below its own wheelbase (hitch to effective axle), so that no radius
+/// √(R_h² − L²) exists for its axle (the steady trailer on a circle). Over the last quarter
+/// of the samples `on` (the end of the prescribed 360°, the entry left behind).
+fn no_steady_state(c: &Combination, g: &Geometry, centre: Vec2, on: &[bool]) -> Option<String> {
+    let chain = crate::kinematics::KinematicChain::new(c).ok()?;
+    let samples: Vec<usize> = (0..on.len()).filter(|&k| on[k]).collect();
+    let tail = &samples[samples.len() * 3 / 4..];
+    for j in 1..c.n_units() {
+        let hitch = c.units[j].front_coupling?.x;
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for &k in tail {
+            let q = g.point(k, j, [hitch, 0.0]);
+            let r = (q[0] - centre[0]).hypot(q[1] - centre[1]);
+            (lo, hi) = (lo.min(r), hi.max(r));
+        }
+        let l = chain.front[j];
+        if hi < l {
+            return Some(format!(
+                "no steady state: `{}` is hitched on a path of radius {lo:.2}–{hi:.2} m over the last quarter of the prescribed 360°, less than its wheelbase {l:.2} m (hitch to effective axle), so its axle has no steady circle and it folds",
+                c.units[j].name
+            ));
+        }
+    }
+    None
 }
 
 /// The placed path of a path-following run: the path, its origin at the recorded reference
@@ -451,7 +511,7 @@ impl Default for AssessSettings {
     fn default() -> Self {
         AssessSettings {
             rules: Rules::default(),
-            mu: 1.0,
+            mu: crate::DRY_ROAD_FRICTION,
             direction: Direction::Left,
         }
     }
@@ -730,10 +790,98 @@ impl Assessment {
         let mut bounds: Vec<(&'static str, Found, String)> = Vec::new();
         // Measures a completed run could not give, with why.
         let mut missed: Vec<(&'static str, String)> = Vec::new();
+        // Measures whose window the run covered and in which the vehicle physically failed,
+        // with why (a measured FAIL without a value).
+        let mut failed_ids: Vec<(&'static str, String)> = Vec::new();
         let mut swept = Vec::new();
         let mut figures = Vec::new();
         // How each manoeuvre ended: absent when not run.
         let mut ended: Vec<(&'static str, Result<(), DidNotComplete>)> = vec![("static", Ok(()))];
+        // The ring's measures need only their windows: the prescribed 360° for the radii and
+        // the swing-out, the last full turn for the steady state. A run that folds after the
+        // 360° has covered its window and is judged on it; its steady state is a measured FAIL
+        // (there is none), with the unit whose hitch runs inside its own wheelbase named.
+        if let Some((r, t)) = run("eu-turning-circle") {
+            let status = completion("eu-turning-circle", t);
+            let covered = ring_window_covered(r, t);
+            ended.push((
+                "eu-turning-circle",
+                if covered { Ok(()) } else { status.clone() },
+            ));
+            let folded = status.err().filter(|_| covered);
+            let after = folded.as_ref().map_or(String::new(), |e| {
+                format!("; the run then ended: {} at t = {:.3} s", e.reason, e.time)
+            });
+            let mut push = |id, value: f64, how: String| push(id, value, format!("{how}{after}"));
+            let g = Geometry::new(c, t);
+            if let Some(p) = placed(r, t) {
+                let centre = arc_centre(&p);
+                let radius = 1.0 / p.path.at(p.path.length() / 2.0).curvature.abs();
+                let turn = std::f64::consts::TAU * radius;
+                let (a, b) = arc_range(&p);
+                let station = t.get("driver_station_m");
+                let window = |from: f64, to: f64| -> Vec<bool> {
+                    station.iter().map(|s| (from..=to).contains(s)).collect()
+                };
+                // The prescribed 360°, once the towing unit is on the circle: from a quarter
+                // turn after the entry to the end of the first turn.
+                let on = window(a + 0.25 * turn, (a + turn).min(b));
+                let ring = eu_ring(&g, centre, p.origin[1], direction, &on, radius);
+                push(
+                    "eu_ring_inner_radius",
+                    ring.inner_radius,
+                    "nearest approach of a towed unit's body to the circle's centre, from a quarter turn after the entry to the end of the prescribed 360°"
+                        .into(),
+                );
+                push(
+                    "eu_ring_outer_radius",
+                    ring.outer_radius,
+                    "farthest point of the towing unit's body from the centre over the prescribed 360°, referred to the guided corner on its nominal radius".into(),
+                );
+                push(
+                    "eu_ring_annulus",
+                    ring.annulus,
+                    "outer − inner radius, prescribed 360°".into(),
+                );
+                push(
+                    "eu_tail_swing",
+                    ring.tail_swing,
+                    "any body point outside the tangent line while entering".into(),
+                );
+                // The steady state: the last full turn, when the run goes on circling.
+                if let Some(e) = &folded {
+                    let why = no_steady_state(c, &g, centre, &on).unwrap_or_else(|| {
+                        format!("no steady state: the combination folded on the circle after the prescribed 360° ({} at t = {:.3} s)", e.reason, e.time)
+                    });
+                    failed_ids.push(("eu_ring_inner_radius_steady", why.clone()));
+                    failed_ids.push(("eu_ring_outer_radius_steady", why));
+                } else if b - a >= 2.0 * turn - 1e-6 {
+                    let last = window(b - turn, b);
+                    let steady = eu_ring(&g, centre, p.origin[1], direction, &last, radius);
+                    let turns = (b - a) / turn;
+                    push(
+                        "eu_ring_inner_radius_steady",
+                        steady.inner_radius,
+                        format!("as the inner radius, over the last of {turns:.0} turns on the circle (steady state)"),
+                    );
+                    push(
+                        "eu_ring_outer_radius_steady",
+                        steady.outer_radius,
+                        format!("as the outer radius, over the last of {turns:.0} turns on the circle (steady state)"),
+                    );
+                }
+                figures.push(ring_figure(centre, &ring));
+                swept.push(("eu-turning-circle", swept_path(&g, &p, direction)));
+                let end = on.iter().rposition(|&x| x).unwrap_or(0);
+                if let Some(o) = low_speed_offtracking(&g, end, centre) {
+                    push(
+                        "low_speed_offtracking",
+                        o,
+                        "steer-axle radius − last-axle radius at the end of the 360°".into(),
+                    );
+                }
+            }
+        }
         let mut completed = |name: &'static str| {
             let r = run(name)?;
             let status = completion(name, r.1);
@@ -823,72 +971,6 @@ impl Assessment {
                     f,
                     "largest friction use of a steer tyre, on its friction ellipse".into(),
                 );
-            }
-        }
-        // The ring completes when its whole run does, the further turns for the steady state
-        // included: a layout that folds on them is still folding as the 360° ends.
-        if let Some((r, t)) = completed("eu-turning-circle") {
-            let g = Geometry::new(c, t);
-            if let Some(p) = placed(r, t) {
-                let centre = arc_centre(&p);
-                let radius = 1.0 / p.path.at(p.path.length() / 2.0).curvature.abs();
-                let turn = std::f64::consts::TAU * radius;
-                let (a, b) = arc_range(&p);
-                let station = t.get("driver_station_m");
-                let window = |from: f64, to: f64| -> Vec<bool> {
-                    station.iter().map(|s| (from..=to).contains(s)).collect()
-                };
-                // The prescribed 360°, once the towing unit is on the circle: from a quarter
-                // turn after the entry to the end of the first turn.
-                let on = window(a + 0.25 * turn, (a + turn).min(b));
-                let ring = eu_ring(&g, centre, p.origin[1], direction, &on, radius);
-                push(
-                    "eu_ring_inner_radius",
-                    ring.inner_radius,
-                    "nearest approach of a towed unit's body to the circle's centre, from a quarter turn after the entry to the end of the prescribed 360°"
-                        .into(),
-                );
-                push(
-                    "eu_ring_outer_radius",
-                    ring.outer_radius,
-                    "farthest point of the towing unit's body from the centre over the prescribed 360°, referred to the guided corner on its nominal radius".into(),
-                );
-                push(
-                    "eu_ring_annulus",
-                    ring.annulus,
-                    "outer − inner radius, prescribed 360°".into(),
-                );
-                push(
-                    "eu_tail_swing",
-                    ring.tail_swing,
-                    "any body point outside the tangent line while entering".into(),
-                );
-                // The steady state: the last full turn, when the run goes on circling.
-                if b - a >= 2.0 * turn - 1e-6 {
-                    let last = window(b - turn, b);
-                    let steady = eu_ring(&g, centre, p.origin[1], direction, &last, radius);
-                    let turns = (b - a) / turn;
-                    push(
-                        "eu_ring_inner_radius_steady",
-                        steady.inner_radius,
-                        format!("as the inner radius, over the last of {turns:.0} turns on the circle (steady state)"),
-                    );
-                    push(
-                        "eu_ring_outer_radius_steady",
-                        steady.outer_radius,
-                        format!("as the outer radius, over the last of {turns:.0} turns on the circle (steady state)"),
-                    );
-                }
-                figures.push(ring_figure(centre, &ring));
-                swept.push(("eu-turning-circle", swept_path(&g, &p, direction)));
-                let end = on.iter().rposition(|&x| x).unwrap_or(0);
-                if let Some(o) = low_speed_offtracking(&g, end, centre) {
-                    push(
-                        "low_speed_offtracking",
-                        o,
-                        "steer-axle radius − last-axle radius at the end of the 360°".into(),
-                    );
-                }
             }
         }
         if let Some((r, t)) = completed("pbs-lane-change") {
@@ -1010,7 +1092,7 @@ impl Assessment {
         if let Some(l) = longitudinal {
             ended.push(("longitudinal", Ok(())));
             let (start, start_mu) = &l.startability;
-            let on = |mu: f64| format!("on a road of friction scale {mu:.3}");
+            let on = |mu: f64| format!("on a road of friction {mu:.2}");
             let start_road = match rules.startability_friction() {
                 Some(peak) => format!(
                     "{} (the drive tyres' peak friction {peak}, as the rules ask)",
@@ -1091,6 +1173,16 @@ impl Assessment {
                     (Err(e), _) => (Outcome::DidNotComplete(e.clone()), String::new()),
                     _ if failure.is_some() => (
                         Outcome::DidNotComplete(failure.expect("checked").clone()),
+                        String::new(),
+                    ),
+                    (Ok(()), _) if failed_ids.iter().any(|f| f.0 == d.id) => (
+                        Outcome::Failed {
+                            why: failed_ids
+                                .iter()
+                                .find(|f| f.0 == d.id)
+                                .map(|f| f.1.clone())
+                                .unwrap_or_default(),
+                        },
                         String::new(),
                     ),
                     (Ok(()), Some((_, Found::Value(value), how))) if !value.is_finite() => (
@@ -1207,7 +1299,7 @@ mod tests {
                 time: 3.0,
             }),
             acceleration: Ok(19.78),
-            mu: 1.0,
+            mu: crate::DRY_ROAD_FRICTION,
         };
         let a = Assessment::new(&c, |_| None, 1.0, Some(&searches), &Rules::default());
         let start = a.get("startability").unwrap();

@@ -90,7 +90,7 @@ pub struct Found {
     pub runs: usize,
 }
 
-/// The four measures and the road friction scale they were found on.
+/// The four measures and the road friction they were found on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Longitudinal {
     /// Startability \[-\] (grade).
@@ -174,7 +174,7 @@ fn setup(
     s.powertrain = true;
     s.hold_start_gear = held;
     s.stop_speed = f64::NEG_INFINITY;
-    s.friction_scale = mu;
+    s.road_friction = mu;
     s.output_interval = 0.05;
     s.method = METHOD;
     (inputs, s)
@@ -572,15 +572,16 @@ pub fn gradeability_b(c: &Combination, mu: f64) -> Result<Found, LongitudinalErr
     largest(lo, hi, SPEED_RESOLUTION, guess, |v| holds(c, v, mu))
 }
 
-/// The road friction scale on which the driven tyres' peak longitudinal friction at their
-/// static loads is `mu_peak` on average \[-\] (e.g. the Swedish draft's μ = 0.35: 0.44 on the
-/// presets' 0.8 road); `None` without a driven axle.
+/// The road friction on which the driven tyres' realised peak longitudinal friction at their
+/// static loads is `mu_peak` on average \[-\] (the Swedish draft's μ = 0.35: 0.35 for tyres
+/// that realise the road, as the presets' do); `None` without a driven axle.
 pub fn friction_for_peak(c: &Combination, mu_peak: f64) -> Option<f64> {
-    let (force, load) = driven_peak(c, 1.0);
-    (force > 0.0).then(|| mu_peak * load / force)
+    let dry = crate::DRY_ROAD_FRICTION;
+    let (force, load) = driven_peak(c, dry);
+    (force > 0.0).then(|| mu_peak * load / force * dry)
 }
 
-/// The driven tyres at their static loads on the friction scale `mu`: the sum of their peak
+/// The driven tyres at their static loads on a road of friction `mu`: the sum of their peak
 /// longitudinal forces and the sum of their loads \[N, N\].
 fn driven_peak(c: &Combination, mu: f64) -> (f64, f64) {
     let wheels = crate::forces::WheelForces::<f64>::new(c);
@@ -590,7 +591,8 @@ fn driven_peak(c: &Combination, mu: f64) -> (f64, f64) {
         .filter(|(_, wheel)| c.axle_of(wheel).driven)
         .fold((0.0, 0.0), |(force, load), (w, wheel)| {
             (
-                force + wheels.peak_longitudinal(w, wheel.static_load, mu),
+                force
+                    + wheels.peak_longitudinal(w, wheel.static_load, mu / crate::DRY_ROAD_FRICTION),
                 load + wheel.static_load,
             )
         })
@@ -697,14 +699,15 @@ mod tests {
 
     #[test]
     fn the_first_guesses_fall_near_the_searched_values_of_the_ems() {
-        // The searched values (docs/measures.md): startability and gradeability A 10.5 %,
-        // gradeability B 103.6 km/h. A guess only saves runs; these bound how many.
+        // The searched values on the dry road (docs/measures.md): startability 14.65 %,
+        // gradeability A 14.45 %, gradeability B 103.6 km/h. A guess only saves runs; these
+        // bound how many.
         let c = crate::vehicle::presets::load(crate::vehicle::presets::DEFAULT)
             .unwrap()
             .unwrap();
         let p = c.powertrain.as_ref().unwrap();
-        let grade = start_gear_grade(&c, p, 1.0);
-        assert!((grade - 0.105).abs() < 0.005, "start-gear grade {grade}");
+        let grade = start_gear_grade(&c, p, crate::DRY_ROAD_FRICTION);
+        assert!((grade - 0.146).abs() < 0.005, "start-gear grade {grade}");
         let speed = power_limited_speed(&c, p) * 3.6;
         assert!(
             (speed - 103.6).abs() < 3.0,

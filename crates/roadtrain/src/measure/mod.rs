@@ -5,6 +5,7 @@
 //! tyre edges; the measure files use it. [`levels`] holds the PBS and EU limits.
 
 pub mod assessment;
+pub mod braking;
 pub mod clearance;
 mod damping;
 mod gradients;

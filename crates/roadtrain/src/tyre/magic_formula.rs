@@ -98,7 +98,18 @@ pub struct MagicFormula {
     pub c: Coefficients,
     /// Combined-slip method.
     pub combination: Combination,
+    /// The realised pure-slip peaks over the peak factors, (max|F_x|/|D_x|, max|F_y|/|D_y|), at
+    /// the loads [`PEAK_TABLE_LOADS`] × FNOMIN ([`super::curve::realised`]). Scaling LMUX or
+    /// LMUY (or the road) stretches a curve along its slip but keeps this ratio, so the table
+    /// stays valid under [`MagicFormula::scale_friction`].
+    peak_ratio: [(f64, f64); PEAK_TABLE_LOADS.len()],
 }
+
+/// Loads, as multiples of FNOMIN, of the realised-peak table (linear between them, held
+/// beyond the ends).
+pub const PEAK_TABLE_LOADS: [f64; 12] = [
+    0.1, 0.25, 0.4, 0.55, 0.7, 0.85, 1.0, 1.2, 1.4, 1.7, 2.1, 3.0,
+];
 
 /// The load- and road-dependent factors of the formulas, computed once per evaluation.
 #[derive(Debug, Clone, Copy)]
@@ -168,12 +179,26 @@ impl MagicFormula {
             (4, false) => Combination::Weighting,
             _ => Combination::Uncombined,
         };
-        let mf = MagicFormula {
+        let mut mf = MagicFormula {
             c: Coefficients::from_tir(&f)?,
             combination,
+            peak_ratio: [(1.0, 1.0); PEAK_TABLE_LOADS.len()],
         };
         mf.check(&f)?;
+        for (k, r) in PEAK_TABLE_LOADS.iter().enumerate() {
+            let fz = r * mf.c.FNOMIN;
+            let real = super::curve::realised(&mf, fz, 1.0);
+            let (dx, dy) = mf.peak_factors(fz);
+            mf.peak_ratio[k] = (real.peak_mu_x / dx, real.peak_mu_y / dy);
+        }
         Ok(mf)
+    }
+
+    /// Multiplies the friction of both curves, LMUX by `x` and LMUY by `y` (Pacejka 2006
+    /// 4.E7, 4.E13: the peaks scale, the slip stiffnesses do not).
+    pub fn scale_friction(&mut self, x: f64, y: f64) {
+        self.c.LMUX *= x;
+        self.c.LMUY *= y;
     }
 
     /// The sign and positivity rules of the coefficients, then a sanity check of the tyre they
@@ -334,10 +359,11 @@ impl MagicFormula {
             ": is [UNITS] FORCE right?",
         )?;
         let fz = c.FNOMIN;
-        let (mux, muy) = self.peak_friction_xy(fz);
+        let real = super::curve::realised(self, fz, 1.0);
+        let (mux, muy) = (real.peak_mu_x, real.peak_mu_y);
         sane(
             "PDX1",
-            "the peak friction μ_x at the nominal load",
+            "the realised peak friction μ_x at the nominal load",
             mux,
             TIR_FRICTION,
             "",
@@ -345,7 +371,7 @@ impl MagicFormula {
         )?;
         sane(
             "PDY1",
-            "the peak friction μ_y at the nominal load",
+            "the realised peak friction μ_y at the nominal load",
             muy,
             TIR_FRICTION,
             "",
@@ -422,10 +448,33 @@ impl MagicFormula {
         }
     }
 
-    /// Peak friction coefficients (μ_x, μ_y) of pure slip at load `fz` on the file's surface.
-    pub fn peak_friction_xy(&self, fz: f64) -> (f64, f64) {
+    /// The peak factors over the load, (|D_x|/F_z, |D_y|/F_z), at load `fz` on the file's
+    /// surface: what the curves would reach with C ≥ 1 and no shifts.
+    pub fn peak_factors(&self, fz: f64) -> (f64, f64) {
         let l = self.load(fz, 1.0);
         ((l.dx / fz).abs(), (l.dy / fz).abs())
+    }
+
+    /// The realised peak friction (μ_x, μ_y) of pure slip at load `fz` on the file's surface:
+    /// the maximum of |F|/F_z over the whole slip curve ([`super::curve`]), from the table of
+    /// realised peaks over the peak factors. Allocation-free: the traction limit calls it on
+    /// the hot path.
+    pub fn peak_friction_xy(&self, fz: f64) -> (f64, f64) {
+        let (dx, dy) = self.peak_factors(fz);
+        let r = fz / self.c.FNOMIN;
+        let t = &PEAK_TABLE_LOADS;
+        let n = t.len();
+        let (rx, ry) = if r <= t[0] {
+            self.peak_ratio[0]
+        } else if r >= t[n - 1] {
+            self.peak_ratio[n - 1]
+        } else {
+            let k = t.iter().position(|&x| x > r).unwrap_or(n - 1);
+            let w = (r - t[k - 1]) / (t[k] - t[k - 1]);
+            let (a, b) = (self.peak_ratio[k - 1], self.peak_ratio[k]);
+            (a.0 + w * (b.0 - a.0), a.1 + w * (b.1 - a.1))
+        };
+        (rx * dx, ry * dy)
     }
 
     /// The load-dependent factors at load `fz` and road friction `mu` (4.E1–4.E30, γ = 0).
@@ -617,8 +666,7 @@ impl TyreModel for MagicFormula {
         self.load(fz, 1.0).ky.abs()
     }
 
-    /// |D_x|/F_z and |D_y|/F_z (a curve with C < 1 approaches D sin(C π/2) without a peak;
-    /// D bounds it either way).
+    /// The realised peaks over the whole slip curves ([`MagicFormula::peak_friction_xy`]).
     fn peak_friction(&self, fz: f64) -> (f64, f64) {
         self.peak_friction_xy(fz)
     }

@@ -10,6 +10,8 @@
 //! a measured tyre is mirrored for the other side of the vehicle by [`Tyre::forces_on_side`].
 
 mod brush;
+pub mod curve;
+pub mod inspect;
 mod linear;
 pub mod magic_formula;
 pub mod tir;
@@ -84,7 +86,8 @@ impl<T: Scalar> Default for TyreForces<T> {
 /// A tyre force model.
 pub trait TyreModel {
     /// Forces for slip state `slip`, vertical load `fz` \[N\] (≤ 0: no contact, no force) and
-    /// road friction scale `friction_scale` (1 = the tyre's reference road). Must not allocate.
+    /// road friction scale `friction_scale` (1 = the dry road, μ 0.8, on which the tyre realises
+    /// its `friction_coefficient`; the scale is μ / 0.8). Must not allocate.
     fn forces<T: Scalar>(&self, slip: &SlipState<T>, fz: T, friction_scale: f64) -> TyreForces<T>;
 
     /// Longitudinal slip stiffness ∂F_x/∂κ at zero slip and load `fz` \[N\].
@@ -93,8 +96,8 @@ pub trait TyreModel {
     /// Cornering stiffness ∂F_y/∂α at zero slip and load `fz` \[N/rad\] (positive).
     fn cornering_stiffness(&self, fz: f64) -> f64;
 
-    /// Peak friction coefficients (longitudinal, lateral) at load `fz` on the tyre's
-    /// reference road \[-\].
+    /// Realised peak friction coefficients (longitudinal, lateral), max |F|/F_z over the whole
+    /// pure-slip curves ([`curve`]), at load `fz` on the dry road (friction scale 1) \[-\].
     fn peak_friction(&self, fz: f64) -> (f64, f64);
 }
 

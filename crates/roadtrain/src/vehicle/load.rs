@@ -25,7 +25,7 @@ use crate::driver::SpeedLaw;
 use crate::loads::{static_loads, LoadSolve, LoadTransfer, UnitStatics, GRAVITY};
 use crate::number::short;
 use crate::powertrain::Powertrain;
-use crate::tyre::{BrushTyre, LinearFriction, LinearTyre, MagicFormula, Tyre};
+use crate::tyre::{curve, BrushTyre, LinearFriction, LinearTyre, MagicFormula, Tyre};
 
 /// One problem with a vehicle file.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -793,7 +793,6 @@ const CENTRING: Plausible = plausible((0.0, 1.0e8), (0.0, 1.0e6), "N·m/rad");
 const STEER_DAMPING: Plausible = plausible((0.0, 1.0e7), (0.0, 1.0e5), "N·m·s/rad");
 const LOCK_SPEED: Plausible = plausible((0.0, 200.0), (0.0, 100.0), "km/h");
 const LOAD_SHARE: Plausible = plausible((1e-3, 1e3), (0.05, 50.0), "");
-const FRICTION_SCALE: Plausible = plausible((1e-3, 3.0), (0.05, 1.5), "");
 const FRICTION: Plausible = plausible((1e-3, 3.0), (0.05, 1.5), "");
 const CORNERING: Plausible = plausible((100.0, 1.0e7), (2.0e4, 2.0e6), "N/rad");
 const SLIP_STIFFNESS: Plausible = plausible((100.0, 1.0e8), (2.0e4, 5.0e6), "N");
@@ -983,21 +982,12 @@ fn validate_plausibility(spec: &VehicleSpec, ctx: &mut Checker) {
             ctx.plausible_optional(&p, &optional);
             let t = a.tyre.spec();
             let p = format!("{p}.tyre");
-            if t.model == TyreModelKind::MagicFormula {
-                ctx.plausible(
-                    &format!("{p}.friction_scale"),
-                    t.friction_scale,
-                    "the friction scale",
-                    FRICTION_SCALE,
-                );
-            } else {
-                ctx.plausible(
-                    &format!("{p}.friction_coefficient"),
-                    t.friction_coefficient,
-                    "the friction coefficient",
-                    FRICTION,
-                );
-            }
+            ctx.plausible(
+                &format!("{p}.friction_coefficient"),
+                t.friction_coefficient,
+                "the friction coefficient",
+                FRICTION,
+            );
             let optional = [
                 (
                     "cornering_stiffness_n_per_rad",
@@ -1299,7 +1289,7 @@ fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
     let (allowed, model): (&[&str], &str) = match t.model {
         TyreModelKind::Linear => (&["cornering", "longitudinal", "unlimited"], "linear"),
         TyreModelKind::Brush => (&["cornering", "longitudinal", "brush"], "brush"),
-        TyreModelKind::MagicFormula => (&["file", "scale"], "magic_formula"),
+        TyreModelKind::MagicFormula => (&["file"], "magic_formula"),
     };
     let given = [
         (
@@ -1315,7 +1305,6 @@ fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
         ("brush", "nominal_load_n", t.nominal_load_n.is_some()),
         ("brush", "load_exponent", t.load_exponent.is_some()),
         ("file", "file", t.file.is_some()),
-        ("scale", "friction_scale", t.friction_scale != 1.0),
         (
             "unlimited",
             "friction",
@@ -1350,11 +1339,6 @@ fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
                     "the slip stiffness",
                 );
             }
-            ctx.positive(
-                &format!("{p}.friction_coefficient"),
-                t.friction_coefficient,
-                "the friction coefficient",
-            );
             if let Some(f) = t.nominal_load_n {
                 ctx.positive(&format!("{p}.nominal_load_n"), f, "the nominal load");
             }
@@ -1374,13 +1358,19 @@ fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
                     ": missing; model = \"magic_formula\" needs its .tir file".into(),
                 );
             }
-            ctx.positive(
-                &format!("{p}.friction_scale"),
-                t.friction_scale,
-                "the friction scale",
-            );
         }
     }
+    if t.friction_scale.is_some() {
+        ctx.fail(
+            &format!("{p}.friction_scale"),
+            ": was removed, since scaling LMUX and LMUY does not say what friction the tyre realises (a scale of 0.714 on this shape of curve gave a 0.6 road, not 0.8): state the peak friction the tyre realises on the dry road as friction_coefficient (default 0.8), and the road of a run as its friction (--mu, default 0.8)".into(),
+        );
+    }
+    ctx.positive(
+        &format!("{p}.friction_coefficient"),
+        t.friction_coefficient,
+        "the friction coefficient",
+    );
     if let Some(r) = t.rolling_radius_m {
         ctx.positive(&format!("{p}.rolling_radius_m"), r, "the rolling radius");
     }
@@ -1459,8 +1449,35 @@ fn build_tyre(
                 parsed.insert(name.clone(), read.ok());
             }
             let mut mf = parsed[&name].clone()?;
-            mf.c.LMUX *= t.friction_scale;
-            mf.c.LMUY *= t.friction_scale;
+            // The road's friction as this tyre realises it at its static load (docs/vehicle-
+            // format.md, "Road friction"): LMUX and LMUY scaled so both realised peaks equal
+            // friction_coefficient. The peaks scale in proportion to LMU (the slip axis
+            // stretches), so one scaling suffices; a second corrects the slip-range ends.
+            let target = t.friction_coefficient;
+            // The file's own surface, at its nominal load, against the road it is to realise.
+            let own = curve::realised(&mf, mf.c.FNOMIN, 1.0);
+            let off = |mu: f64| (mu / target - 1.0).abs() > 0.1;
+            if off(own.peak_mu_x) || off(own.peak_mu_y) {
+                ctx.warn(
+                    &format!("{p}.file"),
+                    format!(
+                        " = \"{name}\": the file's own tyre realises μ_x {:.3}, μ_y {:.3} at its FNOMIN {:.0} N, more than 10 % from the {} the tyre is to realise (friction_coefficient): its grip is scaled to it",
+                        own.peak_mu_x, own.peak_mu_y, mf.c.FNOMIN, short(target)
+                    ),
+                );
+            }
+            let mut real = curve::realised(&mf, static_load, 1.0);
+            for _ in 0..3 {
+                if real.peak_mu_x > 0.0 && real.peak_mu_y > 0.0 {
+                    mf.scale_friction(target / real.peak_mu_x, target / real.peak_mu_y);
+                }
+                real = curve::realised(&mf, static_load, 1.0);
+                if (real.peak_mu_x / target - 1.0).abs() < 1e-6
+                    && (real.peak_mu_y / target - 1.0).abs() < 1e-6
+                {
+                    break;
+                }
+            }
             radius = mf.default_rolling_radius();
             if mf.c.WIDTH > 0.0 {
                 width = mf.c.WIDTH;

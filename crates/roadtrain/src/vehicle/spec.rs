@@ -510,7 +510,12 @@ pub struct TyreSpec {
     /// cornering stiffness per radian.
     #[serde(default)]
     pub longitudinal_stiffness_n: Option<f64>,
-    /// Linear / brush: peak friction coefficient on the vehicle file's road \[-\] (default 0.8).
+    /// The peak friction this tyre realises on the dry road (the road of friction
+    /// [`crate::DRY_ROAD_FRICTION`] = 0.8), at its static load, in both directions \[-\]
+    /// (default 0.8). On a road of friction μ it realises `friction_coefficient` × μ / 0.8.
+    /// Linear and brush tyres take it as their friction limit; a Magic Formula tyre's LMUX and
+    /// LMUY are scaled so that its realised peaks (max |F_x|/F_z over κ ∈ [−1, 1], max
+    /// |F_y|/F_z over α ∈ [−90°, 90°]) at its static load equal it.
     #[serde(default = "default_friction")]
     pub friction_coefficient: f64,
     /// Linear: `"limited"` (default) bounds the force by μF_z; `"none"` leaves it linear at
@@ -523,10 +528,11 @@ pub struct TyreSpec {
     /// Brush: exponent p of K(F_z) = K_nom·(F_z/F_nom)^p \[-\] (default 0.8).
     #[serde(default)]
     pub load_exponent: Option<f64>,
-    /// Magic Formula: road friction relative to the file's test surface, multiplying LMUX and
-    /// LMUY \[-\] (default 1).
-    #[serde(default = "one")]
-    pub friction_scale: f64,
+    /// Removed (it multiplied LMUX and LMUY, which is not the friction a tyre realises): a
+    /// file that gives it is refused with a message that says what replaced it,
+    /// `friction_coefficient`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub friction_scale: Option<f64>,
     /// Effective rolling radius r_e \[m\] (default: Magic Formula UNLOADED_RADIUS − F_z,nom/(3
     /// VERTICAL_STIFFNESS); others 0.5 m).
     #[serde(default)]
@@ -562,7 +568,7 @@ impl TyreSpec {
             friction: FrictionLimit::Limited,
             nominal_load_n: None,
             load_exponent: None,
-            friction_scale: 1.0,
+            friction_scale: None,
             rolling_radius_m: None,
             width_m: None,
             spin_inertia_kg_m2: default_spin_inertia(),
@@ -575,9 +581,6 @@ impl TyreSpec {
 
 fn default_friction() -> f64 {
     0.8
-}
-fn one() -> f64 {
-    1.0
 }
 fn default_spin_inertia() -> f64 {
     12.0
