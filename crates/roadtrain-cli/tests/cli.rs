@@ -1361,3 +1361,87 @@ fn a_manoeuvre_keeps_its_own_stepper_unless_another_is_asked_for() {
         "own {own}, dp5 {dp5}, rtol 1e-7 {tight}"
     );
 }
+
+#[test]
+fn the_tyre_inspector_prints_json_and_writes_the_curves() {
+    let o = roadtrain()
+        .args(["tyre", "ems-truck-dolly-semitrailer", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let reports: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let reports = reports.as_array().unwrap();
+    // Every axle at its static load, and at FNOMIN for the Magic Formula file.
+    assert_eq!(reports.len(), 16);
+    for r in reports {
+        for key in [
+            "unit",
+            "axle",
+            "load_n",
+            "peak_mu_x",
+            "peak_mu_y",
+            "slip_at_peak_x",
+            "slip_angle_at_peak_y_rad",
+            "sliding_mu_x",
+            "cornering_stiffness_n_rad",
+            "longitudinal_stiffness_n",
+        ] {
+            assert!(r.get(key).is_some(), "{key} missing in {r}");
+        }
+        if r["load_case"] == "static" {
+            for key in ["peak_mu_x", "peak_mu_y"] {
+                let mu = r[key].as_f64().unwrap();
+                assert!((mu - 0.8).abs() <= 0.01, "{}: {key} {mu}", r["axle_name"]);
+            }
+        }
+    }
+    // The curves: four CSVs and four SVGs an axle, units in every header and axis title.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tyres");
+    let o = roadtrain()
+        .args(["tyre", "tractor-semitrailer", "--mu", "0.35", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert!(table.starts_with("on a road of friction 0.35"), "{table}");
+    let fx = std::fs::read_to_string(out.join("tractor_a1-fx.csv")).unwrap();
+    let header = fx.lines().next().unwrap();
+    assert!(header.starts_with("slip_ratio_-,fx_n_at_"), "{header}");
+    let rows: Vec<Vec<f64>> = fx
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    // Locked to spinning, and the braking force opposes the slip.
+    assert_eq!(rows.first().unwrap()[0], -1.0);
+    assert!(rows.first().unwrap()[2] < 0.0 && rows.last().unwrap()[2] > 0.0);
+    for f in [
+        "fy.csv",
+        "mz.csv",
+        "combined.csv",
+        "fx.svg",
+        "fy.svg",
+        "mz.svg",
+        "combined.svg",
+    ] {
+        assert!(out.join(format!("semitrailer_a3-{f}")).is_file(), "{f}");
+    }
+    let svg = std::fs::read_to_string(out.join("tractor_a1-fy.svg")).unwrap();
+    assert!(svg.contains("slip angle α [°]") && svg.contains("F_y [kN]"));
+    // A bare .tir file on its own surface; a broken one named with its line.
+    let o = roadtrain()
+        .args(["tyre", "../../presets/tyres/335_65R22_5_G275MSA_95psi.tir"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("own test surface"));
+    let bad = dir.path().join("bad.tir");
+    let tir = std::fs::read_to_string("../../presets/tyres/335_65R22_5_G275MSA_95psi.tir").unwrap();
+    std::fs::write(&bad, tir.replace("FNOMIN", "FNOMIN_GONE")).unwrap();
+    let o = roadtrain().arg("tyre").arg(&bad).output().unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(e.contains("bad.tir") && e.contains("FNOMIN"), "{e}");
+}
