@@ -1,0 +1,513 @@
+//! Figures that cannot go stale: every figure README and the docs quote from the program's
+//! results on the shipped presets is formatted here from a run of the program and looked up
+//! in the text (whitespace and line breaks folded), so a change of the model that moves a
+//! figure fails this test instead of leaving a stale number behind. Historical figures (a
+//! "before" column, a benchmark's day) are not the program's output and are not checked.
+
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+fn roadtrain(args: &[&str]) -> std::process::Output {
+    let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "roadtrain {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn json(path: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// A document's text with every run of whitespace folded to one space.
+fn doc(name: &str) -> String {
+    let text = std::fs::read_to_string(Path::new("../..").join(name)).unwrap();
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Collects the claims a document does not make.
+struct Claims {
+    missing: Vec<String>,
+}
+
+impl Claims {
+    fn check(&mut self, name: &str, text: &str, claim: String) {
+        let claim = claim.split_whitespace().collect::<Vec<_>>().join(" ");
+        if !text.contains(&claim) {
+            self.missing.push(format!("{name}: «{claim}»"));
+        }
+    }
+}
+
+/// The stopping distance `simulate` records for a straight-braking run with `sets`.
+fn stopping_distance(dir: &Path, name: &str, sets: &[&str]) -> f64 {
+    let out = dir.join(format!("{name}.csv"));
+    let mut args = vec!["simulate", "--manoeuvre", "straight-braking"];
+    for s in sets {
+        args.extend(["--set", s]);
+    }
+    args.extend(["--columns", "t_s", "--out", out.to_str().unwrap()]);
+    let o = roadtrain(&args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    let line = err
+        .lines()
+        .find(|l| l.contains("stopping distance: "))
+        .unwrap_or_else(|| panic!("no stopping distance in {err}"));
+    let after = line.split("stopping distance: ").nth(1).unwrap();
+    after.split(' ').next().unwrap().parse().unwrap()
+}
+
+/// The stability study's least damping at `kmh` from its terminal table.
+fn damping_at(table: &str, kmh: f64) -> f64 {
+    let row = table
+        .lines()
+        .find(|l| l.trim_start().starts_with(&format!("{kmh:.0} km/h")))
+        .unwrap_or_else(|| panic!("no row at {kmh} km/h in {table}"));
+    row.split_whitespace().nth(4).unwrap().parse().unwrap()
+}
+
+/// compare.csv as (header, rows).
+fn compare_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut reader = csv::Reader::from_reader(text.as_bytes());
+    let header = reader.headers().unwrap().iter().map(String::from).collect();
+    let rows = reader
+        .records()
+        .map(|r| r.unwrap().iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+/// One cell of docs/layouts.md's comparison table, from compare.csv: the value to two
+/// decimals, bold with ✗ when it fails (the EU ring's inner radius against the directive's
+/// 5.30 m), or what there is instead.
+fn layout_cell(header: &[String], rows: &[Vec<String>], id: &str, vehicle: &str) -> String {
+    let row = rows.iter().find(|r| r[0] == id).unwrap();
+    let k = header.iter().position(|h| h == vehicle).unwrap();
+    let (value, verdict, note) = (&row[k], &row[k + 1], &row[k + 4]);
+    if value.is_empty() {
+        return if note.starts_with("no steady state") {
+            "**no steady state** ✗".into()
+        } else if let Some(bound) = note.strip_prefix("> ") {
+            let b: f64 = bound.split(' ').next().unwrap().parse().unwrap();
+            format!("> {b:.2}")
+        } else {
+            verdict.clone()
+        };
+    }
+    let v: f64 = value.parse().unwrap();
+    let fails = verdict == "FAIL" || (id == "eu_ring_inner_radius" && v < 5.30);
+    if fails {
+        format!("**{v:.2}** ✗")
+    } else {
+        format!("{v:.2}")
+    }
+}
+
+fn number_word(n: usize) -> &'static str {
+    [
+        "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten",
+        "eleven", "twelve", "thirteen", "fourteen", "fifteen", "sixteen",
+    ][n]
+}
+
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next().map_or(String::new(), |f| {
+        f.to_uppercase().collect::<String>() + c.as_str()
+    })
+}
+
+#[test]
+fn readme_and_docs_quote_the_programs_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let assess = d.join("assess");
+    roadtrain(&["assess", "--out", assess.to_str().unwrap()]);
+    let summary = json(&assess.join("summary.json"));
+    let m = |id: &str| summary["measures"][id]["value"].as_f64().unwrap();
+    let level = |id: &str| summary["measures"][id]["level"].as_u64().unwrap();
+    let limit = |id: &str| summary["measures"][id]["limit"].as_f64().unwrap();
+    let stab = d.join("stability");
+    let o = roadtrain(&["stability", "--out", stab.to_str().unwrap()]);
+    let table = String::from_utf8(o.stdout).unwrap();
+    let s = json(&stab.join("stability.json"));
+    let damping = |k: &str| s["least_damping"][k].as_f64().unwrap();
+    let iso = s["extrapolated_zero_damping_speed_kmh"].as_f64().unwrap();
+    let rwa = &s["rwa_peak"];
+    let rwa_steer = &s["rwa_peak_steer_axle"];
+    let turning = d.join("turning");
+    roadtrain(&["stability", "--ay", "2", "--out", turning.to_str().unwrap()]);
+    let t = json(&turning.join("stability.json"));
+    let abs = stopping_distance(d, "abs", &["decel_g=1", "abs=1"]);
+    let locked = stopping_distance(d, "locked", &["decel_g=1"]);
+
+    let mut c = Claims {
+        missing: Vec::new(),
+    };
+    let readme = doc("README.md");
+    let r = |c: &mut Claims, claim: String| c.check("README.md", &readme, claim);
+    r(&mut c, format!("swept path {:.2} m", m("lssp")));
+    r(&mut c, format!("tail swing {:.2} m", m("tail_swing")));
+    r(
+        &mut c,
+        format!("frontal swing {:.2} m)", m("frontal_swing")),
+    );
+    r(
+        &mut c,
+        format!(
+            "cuts in to {:.2} m from the centre",
+            m("eu_ring_inner_radius")
+        ),
+    );
+    r(
+        &mut c,
+        format!(
+            "and to {:.2} m once it has settled",
+            m("eu_ring_inner_radius_steady")
+        ),
+    );
+    r(
+        &mut c,
+        format!("annulus {:.2} m against 7.20 m", m("eu_ring_annulus")),
+    );
+    r(
+        &mut c,
+        format!(
+            "kept within {:.0} mm of",
+            1000.0 * m("steer_axle_path_error")
+        ),
+    );
+    r(
+        &mut c,
+        format!(
+            "rearward amplification is {:.2} (limit 5.7 × SRT = {:.2})",
+            m("rearward_amplification"),
+            limit("rearward_amplification")
+        ),
+    );
+    r(
+        &mut c,
+        format!(
+            "high-speed transient off-tracking {:.2} m (level {})",
+            m("hsto"),
+            level("hsto")
+        ),
+    );
+    r(
+        &mut c,
+        format!(
+            "yaw damping after a pulse at 100 km/h is {:.2}",
+            m("yaw_damping")
+        ),
+    );
+    r(
+        &mut c,
+        format!("static rollover threshold of {:.2} g", m("srt")),
+    );
+    r(
+        &mut c,
+        format!(
+            "damping {:.3} at 80 km/h, {:.3} at 88 km/h, {:.3} at 100 km/h",
+            damping("80"),
+            damping("88"),
+            damping("100")
+        ),
+    );
+    r(
+        &mut c,
+        format!(
+            "(damping {:.3} there; ISO 14791's extrapolated zero-damping speed: {iso:.1} km/h)",
+            damping_at(&table, 140.0)
+        ),
+    );
+    r(&mut c, format!(
+        "amplified most at {:.2} Hz: RWA {:.2} at 80 km/h CoG to CoG, {:.2} referred to the steer axle",
+        rwa["frequency_hz"].as_f64().unwrap(),
+        rwa["value"].as_f64().unwrap(),
+        rwa_steer["value"].as_f64().unwrap()
+    ));
+    r(
+        &mut c,
+        format!(
+            "startability {:.2} % (PBS level {}",
+            m("startability"),
+            level("startability")
+        ),
+    );
+    r(
+        &mut c,
+        format!("gradeability A {:.2} %", m("gradeability_a")),
+    );
+    r(
+        &mut c,
+        format!("gradeability B {:.1} km/h", m("gradeability_b")),
+    );
+    r(
+        &mut c,
+        format!("100 m from rest in {:.2} s", m("acceleration_capability")),
+    );
+    r(
+        &mut c,
+        format!("stops in {abs:.1} m from the brake application"),
+    );
+    r(&mut c, format!("{locked:.1} m with every wheel locked"));
+    let presets = roadtrain(&["presets"]);
+    let n = String::from_utf8_lossy(&presets.stdout).lines().count();
+    r(
+        &mut c,
+        format!("{} presets ship", capitalised(number_word(n))),
+    );
+    let mut scenes: Vec<String> = std::fs::read_dir("../../scenes")
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            p.file_stem().unwrap().to_string_lossy().into_owned()
+        })
+        .collect();
+    scenes.sort();
+    scenes.dedup();
+    r(
+        &mut c,
+        format!("{} scenes ship", capitalised(number_word(scenes.len()))),
+    );
+
+    let stability_md = doc("docs/stability.md");
+    let st = |c: &mut Claims, claim: String| c.check("docs/stability.md", &stability_md, claim);
+    st(
+        &mut c,
+        format!(
+            "(the assessment's YDC, at 100 km/h: {:.2})",
+            m("yaw_damping")
+        ),
+    );
+    st(
+        &mut c,
+        format!(
+            "least damping {:.3} at 80 km/h, {:.3} at 88 km/h, {:.3} at 100 km/h",
+            damping("80"),
+            damping("88"),
+            damping("100")
+        ),
+    );
+    st(
+        &mut c,
+        format!("(damping {:.3} there)", damping_at(&table, 140.0)),
+    );
+    st(&mut c, format!("zero-damping speed {iso:.1} km/h"));
+    st(&mut c, format!(
+        "peaks at {:.2} at {:.2} Hz CoG to CoG, and at {:.2} at {:.2} Hz referred to the steer axle",
+        rwa["value"].as_f64().unwrap(),
+        rwa["frequency_hz"].as_f64().unwrap(),
+        rwa_steer["value"].as_f64().unwrap(),
+        rwa_steer["frequency_hz"].as_f64().unwrap()
+    ));
+    st(
+        &mut c,
+        format!(
+            "the damping at 80 km/h falls to {:.3} and the RWA peak rises to {:.2} at {:.2} Hz",
+            t["least_damping"]["80"].as_f64().unwrap(),
+            t["rwa_peak"]["value"].as_f64().unwrap(),
+            t["rwa_peak"]["frequency_hz"].as_f64().unwrap()
+        ),
+    );
+
+    let model_md = doc("docs/model.md");
+    c.check(
+        "docs/model.md",
+        &model_md,
+        format!("utilisation 0.81, {abs:.1} m"),
+    );
+
+    // The "now" column of docs/validation.md's table of what the road's friction moved.
+    let validation = doc("docs/validation.md");
+    let v = |c: &mut Claims, claim: String| c.check("docs/validation.md", &validation, claim);
+    v(
+        &mut c,
+        format!(
+            "| high-speed transient off-tracking, PBS lane change | 0.973 m (L3) | {:.3} m (L{}) |",
+            m("hsto"),
+            level("hsto")
+        ),
+    );
+    v(
+        &mut c,
+        format!(
+            "| rearward amplification, PBS lane change | 2.092 | {:.3} |",
+            m("rearward_amplification")
+        ),
+    );
+    v(
+        &mut c,
+        format!(
+            "| yaw damping, pulse at 100 km/h | 0.175 | {:.3} |",
+            m("yaw_damping")
+        ),
+    );
+    v(
+        &mut c,
+        format!(
+            "| EU ring inner radius, 360° / steady | 3.703 / 3.295 m | {:.3} / {:.3} m |",
+            m("eu_ring_inner_radius"),
+            m("eu_ring_inner_radius_steady")
+        ),
+    );
+    v(
+        &mut c,
+        format!(
+            "| startability | 10.55 % (L3) | {:.2} % (L{}) |",
+            m("startability"),
+            level("startability")
+        ),
+    );
+    v(
+        &mut c,
+        format!(
+            "| 100 m from rest | 19.80 s | {:.2} s |",
+            m("acceleration_capability")
+        ),
+    );
+    v(
+        &mut c,
+        format!(
+        "| ABS stop from 80 km/h, 1 g demand (from the brake application) | 49.08 m | {abs:.2} m"
+    ),
+    );
+    v(
+        &mut c,
+        format!("| locked stop from 80 km/h | 52.98 m | {locked:.2} m |"),
+    );
+    v(&mut c, format!(
+        "| least damping at 80 / 88 / 100 / 140 km/h (linear) | 0.294 / 0.264 / 0.229 / 0.160 | {:.3} / {:.3} / {:.3} / {:.3} |",
+        damping("80"),
+        damping("88"),
+        damping("100"),
+        damping_at(&table, 140.0)
+    ));
+    v(
+        &mut c,
+        format!("| ISO 14791 extrapolated zero-damping speed | 208.6 km/h | {iso:.1} km/h |"),
+    );
+
+    // docs/measures.md: every row of the longitudinal table.
+    let measures = doc("docs/measures.md");
+    let rows: Vec<(&str, &str)> = vec![
+        (
+            "ems-truck-dolly-semitrailer (and both steered variants)",
+            "ems-truck-dolly-semitrailer",
+        ),
+        (
+            "tractor-semitrailer (and self-steering)",
+            "tractor-semitrailer",
+        ),
+        ("tractor-semitrailer-6x2", "tractor-semitrailer-6x2"),
+        ("a-double", "a-double"),
+        ("b-double", "b-double"),
+        ("truck-centre-axle-trailer", "truck-centre-axle-trailer"),
+        ("truck-full-trailer", "truck-full-trailer"),
+        (
+            "nordic-truck-dolly-semitrailer",
+            "nordic-truck-dolly-semitrailer",
+        ),
+        ("ghandriz-a-double-two-track", "ghandriz-a-double-two-track"),
+    ];
+    let found: Vec<(String, Value)> = std::thread::scope(|scope| {
+        let jobs: Vec<_> = rows
+            .iter()
+            .map(|(label, preset)| {
+                let file = d.join(format!("{preset}-longitudinal.json"));
+                scope.spawn(move || {
+                    roadtrain(&["longitudinal", preset, "--out", file.to_str().unwrap()]);
+                    (label.to_string(), json(&file))
+                })
+            })
+            .collect();
+        jobs.into_iter().map(|j| j.join().unwrap()).collect()
+    });
+    for (label, l) in found {
+        let cell = |id: &str, digits: usize, unit: &str| {
+            format!(
+                "{:.digits$} {unit} ({})",
+                l[id]["value"].as_f64().unwrap(),
+                l[id]["pbs_level"]
+                    .as_u64()
+                    .map_or("none".to_string(), |k| format!("L{k}"))
+            )
+        };
+        c.check(
+            "docs/measures.md",
+            &measures,
+            format!(
+                "| {label} | {} | {} | {} | {} |",
+                cell("startability", 2, "%"),
+                cell("gradeability_a", 2, "%"),
+                cell("gradeability_b", 1, "km/h"),
+                cell("acceleration_capability", 2, "s")
+            ),
+        );
+    }
+    // docs/layouts.md: the comparison table of every layout, and the off-tracking ranking.
+    let cmp = d.join("compare");
+    let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .args(["compare", "all", "--out", cmp.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.code().is_some(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (header, rows) = compare_csv(&cmp.join("compare.csv"));
+    let layouts = doc("docs/layouts.md");
+    let columns = [
+        "lssp",
+        "tail_swing",
+        "eu_ring_inner_radius",
+        "eu_ring_inner_radius_steady",
+        "low_speed_offtracking",
+        "rearward_amplification",
+        "hsto",
+        "yaw_damping",
+        "srt",
+        "least_damping_88",
+    ];
+    let vehicles: Vec<String> = header[3..].iter().step_by(5).cloned().collect();
+    for v in &vehicles {
+        let cells: Vec<String> = columns
+            .iter()
+            .map(|id| layout_cell(&header, &rows, id, v))
+            .collect();
+        c.check(
+            "docs/layouts.md",
+            &layouts,
+            format!("| `{v}` | {} |", cells.join(" | ")),
+        );
+    }
+    for (v, d2) in [
+        ("truck-centre-axle-trailer", "69.2"),
+        ("tractor-semitrailer", "73.5"),
+        ("tractor-semitrailer-6x2", "78.0"),
+        ("truck-full-trailer", "80.5"),
+        ("ems-truck-dolly-semitrailer", "90.7"),
+        ("nordic-truck-dolly-semitrailer", "102.7"),
+        ("b-double", "137.5"),
+    ] {
+        let ot = layout_cell(&header, &rows, "low_speed_offtracking", v);
+        c.check(
+            "docs/layouts.md",
+            &layouts,
+            format!("| {v} | {d2} | {ot} |"),
+        );
+    }
+    assert!(
+        c.missing.is_empty(),
+        "figures the program no longer gives (update the text, or the model):\n{}",
+        c.missing.join("\n")
+    );
+}
