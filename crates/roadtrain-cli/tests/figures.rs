@@ -366,13 +366,29 @@ fn readme_and_docs_quote_the_programs_figures() {
             level("startability")
         ),
     );
+    v(&mut c, format!(
+        "| 100 m from rest (also: traction control after the engine's inertia, the shift ramps) | 19.80 s | {:.2} s |",
+        m("acceleration_capability")
+    ));
     v(
         &mut c,
         format!(
-            "| 100 m from rest | 19.80 s | {:.2} s |",
-            m("acceleration_capability")
+            "| gradeability A | 10.55 % (L4) | {:.2} % (L{}) |",
+            m("gradeability_a"),
+            level("gradeability_a")
         ),
     );
+    v(&mut c, format!(
+        "passes; EMS on the dry road {:.2} % (L{}), {:.2} % (L{}), {:.1} km/h (L{}), {:.2} s (L{}) |",
+        m("startability"),
+        level("startability"),
+        m("gradeability_a"),
+        level("gradeability_a"),
+        m("gradeability_b"),
+        level("gradeability_b"),
+        m("acceleration_capability"),
+        level("acceleration_capability")
+    ));
     v(
         &mut c,
         format!(

@@ -99,6 +99,44 @@ pub struct Assessed {
     pub record: Record,
 }
 
+/// The road startability runs on: the rules' own where they name one (the Swedish draft's
+/// μ = 0.35 at the drive tyres), else the assessment's.
+fn startability_friction(c: &Combination, settings: &AssessSettings) -> f64 {
+    settings
+        .rules
+        .startability_friction()
+        .and_then(|peak| longitudinal::friction_for_peak(c, peak))
+        .unwrap_or(settings.mu)
+}
+
+/// The four longitudinal searches of an assessment, two at a time (`compare` runs them beside
+/// each vehicle's manoeuvres; `run` interleaves them with its own).
+pub fn searches(c: &Combination, settings: &AssessSettings) -> Searches {
+    let mu = settings.mu;
+    let start_mu = startability_friction(c, settings);
+    let ((start, grade_a), (grade_b, accel)) = rayon::join(
+        || {
+            rayon::join(
+                || longitudinal::startability(c, start_mu),
+                || longitudinal::gradeability_a(c, mu),
+            )
+        },
+        || {
+            rayon::join(
+                || longitudinal::gradeability_b(c, mu),
+                || longitudinal::acceleration_time(c, mu),
+            )
+        },
+    );
+    Searches {
+        startability: (start, start_mu),
+        gradeability_a: grade_a,
+        gradeability_b: grade_b,
+        acceleration: accel,
+        mu,
+    }
+}
+
 /// Runs the assessment of `c` as `record` says, calling `tick` after each manoeuvre. A
 /// vehicle the linearisation cannot handle still gets its assessment; its study holds why.
 pub fn run(c: &Combination, record: Record, tick: Tick) -> Result<Assessed> {
@@ -108,12 +146,7 @@ pub fn run(c: &Combination, record: Record, tick: Tick) -> Result<Assessed> {
     let speeds: Vec<f64> = (2..=14).map(|k| 10.0 * k as f64).collect();
     let runs = plan(settings);
     let mu = settings.mu;
-    // Startability on the rules' own road where they name one (the Swedish draft's μ = 0.35).
-    let start_mu = settings
-        .rules
-        .startability_friction()
-        .and_then(|peak| longitudinal::friction_for_peak(c, peak))
-        .unwrap_or(mu);
+    let start_mu = startability_friction(c, settings);
     let mut done: Vec<Option<Result<Done>>> = (0..runs.len()).map(|_| None).collect();
     let mut study = None;
     let mut start = None;

@@ -36,9 +36,13 @@ pub fn run(vehicles: &[(String, Combination)], settings: &AssessSettings) -> Res
     vehicles
         .par_iter()
         .map(|(label, c)| {
-            let done = assess::run_manoeuvres(c, settings, &|| {})
-                .with_context(|| format!("assessing `{label}`"))?;
-            let assessment = Assessment::judged(c, &done, settings);
+            let (done, searches) = rayon::join(
+                || assess::run_manoeuvres(c, settings, &|| {}),
+                || assess::searches(c, settings),
+            );
+            let done = done.with_context(|| format!("assessing `{label}`"))?;
+            // Every measure assess gives, the four longitudinal ones included.
+            let assessment = Assessment::judged_with(c, &done, Some(&searches), settings);
             let damping_88 = linearise(c, OperatingPoint::straight(88.0 / 3.6))
                 .and_then(|l| l.modes())
                 .ok()

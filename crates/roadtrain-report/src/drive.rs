@@ -261,8 +261,16 @@ pub fn conflicts_geojson(scene: &Scene, entries: &[Entry]) -> Value {
     doc
 }
 
+/// A clearance to the centimetre; a value that rounds to zero is 0.00, not −0.00.
 fn metres(v: Option<f64>) -> String {
-    v.map_or("—".into(), |v| format!("{v:.2}"))
+    v.map_or("—".into(), |v| {
+        let s = format!("{v:.2}");
+        if s == "-0.00" {
+            "0.00".into()
+        } else {
+            s
+        }
+    })
 }
 
 /// The ranking as a text table: verdict, least tyre and body clearance [m], and what limits

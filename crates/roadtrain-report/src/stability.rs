@@ -332,14 +332,26 @@ fn by_group(
 /// Root locus: the chain's eigenvalues at every analysed speed.
 pub fn root_locus_svg(c: &Combination, s: &Study) -> String {
     let (lo, hi) = speed_range(s);
+    let poles = by_group(c, s, |_, m| {
+        Some((m.mode.eigenvalue.re, m.mode.eigenvalue.im))
+    });
+    // The stability boundary Re = 0 across the imaginary parts drawn (a pole right of it is
+    // an unstable mode).
+    let (im_lo, im_hi) = poles
+        .iter()
+        .flat_map(|p| p.points.iter())
+        .fold((0.0f64, 0.0f64), |(a, b), &(_, y)| (a.min(y), b.max(y)));
+    let boundary = Series {
+        name: "Re = 0: stability boundary".into(),
+        points: vec![(0.0, im_lo), (0.0, im_hi)],
+        colour: "#000000",
+    };
     svg::chart(
-        &format!("Root locus of the chain's modes, {lo}–{hi} km/h"),
+        &format!("Root locus of the chain's modes, {lo}–{hi} km/h (each mode's poles from {lo} to {hi} km/h)"),
         "real part [1/s]",
         "imaginary part [rad/s]",
-        &[],
-        &by_group(c, s, |_, m| {
-            Some((m.mode.eigenvalue.re, m.mode.eigenvalue.im))
-        }),
+        &[boundary],
+        &poles,
     )
 }
 
@@ -543,13 +555,14 @@ pub fn html_section(c: &Combination, s: &Study) -> Result<String> {
             esc(&v)
         );
     };
+    let kmh = |v: Option<f64>| v.map_or("none".to_string(), |v| format!("{v:.1} km/h"));
     row(
         &format!("critical speed in {lo}–{hi} km/h"),
-        fmt_opt(s.critical_speed_kmh, 1) + " km/h",
+        kmh(s.critical_speed_kmh),
     );
     row(
         "ISO 14791 extrapolated zero-damping speed",
-        fmt_opt(s.extrapolated_kmh, 1) + " km/h",
+        kmh(s.extrapolated_kmh),
     );
     for (kmh, z) in &s.least_damping {
         row(&format!("least damping at {kmh} km/h"), fmt_opt(*z, 3));

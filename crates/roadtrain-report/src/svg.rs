@@ -4,9 +4,9 @@
 use std::fmt::Write;
 
 /// Colours of successive series.
-pub const COLOURS: [&str; 12] = [
+pub const COLOURS: [&str; 16] = [
     "#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b", "#e377c2",
-    "#bcbd22", "#7f7f7f", "#393b79", "#e7ba52",
+    "#bcbd22", "#7f7f7f", "#393b79", "#e7ba52", "#637939", "#843c39", "#7b4173", "#000000",
 ];
 
 /// Text styles of the charts, inside each SVG so that a chart written as its own file looks
@@ -142,6 +142,13 @@ pub fn chart(
     }
     let pad = 0.05 * (y1 - y0);
     let (y0, y1) = (y0 - pad, y1 + pad);
+    // Markers at the extremes of x keep their whole dot inside the frame.
+    let (x0, x1) = if markers.is_empty() {
+        (x0, x1)
+    } else {
+        let pad = 0.03 * (x1 - x0).max(1e-12);
+        (x0 - pad, x1 + pad)
+    };
     let sx = |x: f64| l + (x - x0) / (x1 - x0).max(1e-12) * (w - l - r);
     let sy = |y: f64| h - b - (y - y0) / (y1 - y0) * (h - t - b);
     let mut s = open_chart(w, h, title);
@@ -553,7 +560,15 @@ pub fn tornado(title: &str, items: &[(String, f64, f64)]) -> String {
     let l = label_margin(items.iter().map(|i| i.0.as_str()));
     let (w, row, t, b) = (l + 420.0, 22.0, 44.0, 36.0);
     let h = t + b + row * items.len() as f64;
-    let span = items.iter().map(|&i| size(i)).fold(1e-9, f64::max);
+    // The axis ends at the next 1, 2, 2.5 or 5 × 10^k above the largest change, so that its
+    // ticks read as round numbers.
+    let largest = items.iter().map(|&i| size(i)).fold(1e-9, f64::max);
+    let mag = 10f64.powf(largest.log10().floor());
+    let span = [1.0, 2.0, 2.5, 5.0, 10.0]
+        .iter()
+        .map(|m| m * mag)
+        .find(|&v| v >= largest * (1.0 - 1e-12))
+        .unwrap_or(10.0 * mag);
     let x0 = l + 200.0;
     let sx = |v: f64| x0 + v / span * 190.0;
     let mut s = open_chart(w, h, title);
@@ -649,6 +664,17 @@ pub fn bars(title: &str, items: &[Bar]) -> String {
         r#"<text x="8" y="18" class="title">{}</text>"#,
         esc(title)
     );
+    // Negative values: the zero line the bars grow from.
+    if lo < 0.0 {
+        let x = sx(0.0);
+        let _ = write!(
+            s,
+            r##"<line class="zero" x1="{x:.1}" y1="{:.1}" x2="{x:.1}" y2="{:.1}" stroke="#333"/><text x="{x:.1}" y="{:.1}" class="tick" text-anchor="middle">0</text>"##,
+            t - 4.0,
+            h - b + 4.0,
+            h - b + 16.0
+        );
+    }
     let limits: Vec<Option<f64>> = items
         .iter()
         .map(|i| i.limit.filter(|v| v.is_finite()))
@@ -696,7 +722,8 @@ pub fn bars(title: &str, items: &[Bar]) -> String {
             _ if !item.note.is_empty() => format!(" ({})", item.note),
             _ => String::new(),
         };
-        let text = format!("{}{mark}{note}", fmt_tick((v * 1000.0).round() / 1000.0));
+        // Every value to three decimals, so that a column of them reads evenly.
+        let text = format!("{v:.3}{mark}{note}");
         // The value stands at the bar's end, or just past the limit mark when the mark would
         // run through it.
         let width = 5.5 * text.chars().count() as f64;
@@ -719,4 +746,18 @@ pub fn bars(title: &str, items: &[Bar]) -> String {
     }
     s.push_str("</svg>");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::COLOURS;
+
+    /// `compare all` draws every shipped preset in a colour of its own.
+    #[test]
+    fn every_preset_gets_a_colour_of_its_own() {
+        assert!(COLOURS.len() >= roadtrain::vehicle::presets::PRESETS.len());
+        for (i, a) in COLOURS.iter().enumerate() {
+            assert!(!COLOURS[i + 1..].contains(a), "{a} twice");
+        }
+    }
 }

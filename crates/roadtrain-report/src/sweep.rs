@@ -273,7 +273,12 @@ fn plots(
         }
         output::write_text(
             &dir.join(format!("{col}.svg")),
-            &svg::line_chart(col, &vary[0].key, col, &series),
+            &svg::line_chart(
+                &roadtrain::sweep::column_title(col),
+                &vary[0].key,
+                &roadtrain::sweep::column_title(col),
+                &series,
+            ),
         )?;
     }
     Ok(())
@@ -415,7 +420,13 @@ pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<String> {
         for (col, bars) in &tornado {
             output::write_text(
                 &tdir.join(format!("{col}.svg")),
-                &svg::tornado(&format!("{col}: change for ±10 % of each key"), bars),
+                &svg::tornado(
+                    &format!(
+                        "{}: change for ±10 % of each key",
+                        roadtrain::sweep::column_title(col)
+                    ),
+                    bars,
+                ),
             )?;
         }
     } else if plan.shard.is_none() {

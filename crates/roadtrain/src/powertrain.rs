@@ -8,12 +8,15 @@
 //! engine brake). The speed controller's force demand F becomes an engine torque
 //! T_e = F·r/(η G) within −T_d … T_max(n), G = i_gear·i_final, η = η_gear·η_final.
 //!
-//! **Traction control** (on unless the file sets `traction_control = false`): the drive
-//! torque asked of the engine is limited to what the driven tyres can pass, a share (default
-//! 0.95) of their peak longitudinal force μ_x,peak(F_z)·F_z at their present loads, through
-//! the open differentials (the least-loaded driven hub sets it). It is the effect of an ASR
-//! system holding the tyres near their peak, as a torque limit: a feedback on wheel slip
-//! against a hub's own inertia would be a stiff loop.
+//! **Traction control** (on unless the file sets `traction_control = false`): the torque that
+//! reaches the driven hubs is limited to what the driven tyres can pass, a share (default
+//! 0.95) of their realised peak longitudinal force μ_x,peak(F_z)·F_z at their present loads,
+//! through the open differentials (the least-loaded driven hub sets it). With the clutch closed
+//! the limit applies after the engine's inertia: the engine may give the limit plus what its
+//! own inertia takes as the vehicle accelerates ([`engine_torque_for_output`]; in first gear
+//! that inertia weighs as much as half the EMS). It is the effect of an ASR system holding the
+//! tyres near their peak, as a torque limit: a feedback on wheel slip against a hub's own
+//! inertia would be a stiff loop.
 //!
 //! **Phases** ([`Phase`]), switched between integrator steps at located events:
 //! - *launch*: the clutch slips; its torque T_c rises linearly with time from 0 to its capacity
@@ -24,9 +27,17 @@
 //!   the differentials, solved in closed form with the hubs' spin equations); above the upshift
 //!   speed it shifts up, below the downshift speed down, and in the start gear below idle it
 //!   slips again (launch without the ramp);
+//! - *unload*: before a shift, an automated gearbox's torque reduction: the clutch opens under
+//!   control, its torque ramping linearly from what it passed to zero over
+//!   `torque_ramp_down_s`, while a governor keeps the engine at the old gear's speed (so the
+//!   wheels' torque ramps however much the engine's inertia weighs through a low gear);
 //! - *shift*: for the shift time no torque reaches the wheels (torque interruption); the
 //!   engine is governed to the new gear's speed, and the clutch closes at the end with
-//!   n_e = G_new·Ω̄ (the synchronisation is the engine's, and takes nothing from the vehicle).
+//!   n_e = G_new·Ω̄ (the synchronisation is the engine's, and takes nothing from the vehicle);
+//! - *engage*: the clutch closes in the new gear under control, its torque ramping linearly
+//!   from zero to the demand over `torque_ramp_up_s` with the engine governed to the gear's
+//!   speed, then *locked*. The ramps replace the step cut and step return of the torque, which
+//!   rang the hub–tyre mode and the combination.
 
 use crate::scalar::Scalar;
 use crate::vehicle::spec::PowertrainSpec;
@@ -42,6 +53,12 @@ pub const GOVERNOR_DROOP: f64 = 0.05;
 /// Gain of the launch and shift governors \[1/s\]: the engine speed error decays at this rate
 /// while the torque curve allows.
 const GOVERNOR_GAIN: f64 = 10.0;
+
+/// Gain of the governor that keeps the engine on the gear's speed while the clutch closes
+/// after a shift \[1/s\]: the gear's speed rises with the accelerating hubs, and the engine
+/// lags it by that rate over the gain (at 10 /s about 40 rpm at the lock-up in the EMS's
+/// third gear; at 50 /s, a fifth of that).
+const SYNC_GAIN: f64 = 50.0;
 
 /// The resolved powertrain (speeds in rad/s).
 #[derive(Debug, Clone, PartialEq)]
@@ -77,6 +94,10 @@ pub struct Powertrain {
     pub downshift: f64,
     /// Shift time with no torque at the wheels \[s\].
     pub shift_time: f64,
+    /// Torque ramp down before a shift \[s\].
+    pub ramp_down: f64,
+    /// Torque ramp up after a shift \[s\].
+    pub ramp_up: f64,
     /// Gear to start from rest in (0-based).
     pub start_gear: usize,
     /// Traction control: the share of the driven tyres' peak force the drive may ask for
@@ -94,11 +115,33 @@ pub enum Phase {
     },
     /// The clutch is closed.
     Locked,
+    /// The clutch opens under control, its torque ramping from `from` to zero at `until` \[s\];
+    /// then a shift up (`up`) or down.
+    Unload {
+        /// End of the ramp, start of the shift \[s\].
+        until: f64,
+        /// Clutch torque at the ramp's start \[N·m\].
+        from: f64,
+        /// Whether the shift goes up.
+        up: bool,
+    },
     /// Torque interruption until `until` \[s\], then locked in the current gear.
     Shift {
         /// End of the shift \[s\].
         until: f64,
     },
+    /// The clutch closes in a new gear from `since` \[s\], its torque ramping up to the demand.
+    Engage {
+        /// Start of the ramp \[s\].
+        since: f64,
+    },
+}
+
+impl Phase {
+    /// Whether the clutch is closed: the engine turns with the driven hubs.
+    pub fn clutch_closed(&self) -> bool {
+        matches!(self, Phase::Locked)
+    }
 }
 
 /// The powertrain's discrete state: the gear engaged (or being engaged) and the phase.
@@ -152,6 +195,8 @@ impl Powertrain {
             upshift: s.upshift_rpm * RPM,
             downshift: s.downshift_rpm * RPM,
             shift_time: s.shift_time_s,
+            ramp_down: s.torque_ramp_down_s.unwrap_or(DEFAULT_RAMP_DOWN),
+            ramp_up: s.torque_ramp_up_s.unwrap_or(DEFAULT_RAMP_UP),
             start_gear: s.start_gear.unwrap_or(1) - 1,
             traction_share: match s.traction_control {
                 Some(false) => None,
@@ -230,9 +275,11 @@ impl Powertrain {
     /// \[N·m\] (module documentation).
     pub fn flow(&self, mode: Mode, t: f64, n: f64, hub: f64, demand: f64) -> Flow {
         let full = self.full_load(n);
-        let governed = |target: f64, load: f64, brake: f64| {
-            (load + self.inertia * GOVERNOR_GAIN * (target - n)).clamp(-self.drag - brake, full)
+        let governed_at = |gain: f64, target: f64, load: f64, brake: f64| {
+            (load + self.inertia * gain * (target - n)).clamp(-self.drag - brake, full)
         };
+        let governed =
+            |target: f64, load: f64, brake: f64| governed_at(GOVERNOR_GAIN, target, load, brake);
         match mode.phase {
             Phase::Launch { since } => {
                 let ramp = if self.engagement > 0.0 {
@@ -254,10 +301,55 @@ impl Powertrain {
                 engine: governed(self.ratio(mode.gear) * hub, 0.0, self.sync_torque),
                 clutch: Some(0.0),
             },
+            Phase::Unload { until, from, .. } => {
+                let clutch = if self.ramp_down > 0.0 {
+                    from * ((until - t) / self.ramp_down).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                Flow {
+                    engine: governed(self.ratio(mode.gear) * hub, clutch, 0.0),
+                    clutch: Some(clutch),
+                }
+            }
+            Phase::Engage { since } => {
+                let ramp = if self.ramp_up > 0.0 {
+                    ((t - since) / self.ramp_up).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
+                let clutch = (demand.max(0.0) * ramp).min(self.full_load(n));
+                Flow {
+                    engine: governed_at(SYNC_GAIN, self.ratio(mode.gear) * hub, clutch, 0.0),
+                    clutch: Some(clutch),
+                }
+            }
             Phase::Locked => Flow {
                 engine: self.locked_torque(n, demand),
                 clutch: None,
             },
+        }
+    }
+
+    /// The mode a shift up (`up`) or down starts in at time `t`: the torque ramp down, or the
+    /// shift itself without one.
+    fn unload(&self, mode: Mode, t: f64, up: bool, clutch: f64) -> Mode {
+        if self.ramp_down > 0.0 {
+            Mode {
+                gear: mode.gear,
+                phase: Phase::Unload {
+                    until: t + self.ramp_down,
+                    from: clutch.max(0.0),
+                    up,
+                },
+            }
+        } else {
+            Mode {
+                gear: if up { mode.gear + 1 } else { mode.gear - 1 },
+                phase: Phase::Shift {
+                    until: t + self.shift_time,
+                },
+            }
         }
     }
 
@@ -269,8 +361,8 @@ impl Powertrain {
         let off = f64::INFINITY;
         match mode.phase {
             Phase::Launch { .. } => [n - self.ratio(mode.gear) * hub, off, off],
-            Phase::Shift { until } => [until - t, off, off],
-            Phase::Locked => {
+            Phase::Shift { until } | Phase::Unload { until, .. } => [until - t, off, off],
+            Phase::Locked | Phase::Engage { .. } => {
                 let up = if mode.gear + 1 < self.ratios.len() && !held {
                     self.upshift - n
                 } else {
@@ -281,24 +373,35 @@ impl Powertrain {
                 } else {
                     n - self.idle
                 };
-                [up, down, off]
+                let engaged = match mode.phase {
+                    Phase::Engage { since } => since + self.ramp_up - t,
+                    _ => off,
+                };
+                [up, down, engaged]
             }
         }
     }
 
     /// The mode after event `which` of [`Powertrain::events`] at time `t`, driven hubs at
-    /// `hub` \[rad/s\]. At the end of a shift the clutch closes in the gear the speed now asks
-    /// for (the one shifted to, unless the speed has left its range meanwhile: then the lowest
-    /// gear not above the upshift speed), or slips in the start gear below idle.
-    pub fn switch(&self, mode: Mode, which: usize, t: f64, hub: f64) -> Mode {
+    /// `hub` \[rad/s\], the clutch passing `clutch` \[N·m\] (where a shift's torque ramp
+    /// starts from). At the end of a shift the clutch closes in the gear the speed now asks
+    /// for (the one shifted to, unless the engine would turn below idle or above the upshift
+    /// speed in it: then the lowest gear not above the upshift speed), or slips in the start
+    /// gear below idle.
+    pub fn switch(&self, mode: Mode, which: usize, t: f64, hub: f64, clutch: f64) -> Mode {
         match (mode.phase, which) {
             (Phase::Launch { .. }, _) => Mode {
                 gear: mode.gear,
                 phase: Phase::Locked,
             },
             (Phase::Shift { .. }, _) => {
+                // The gear shifted to, unless the engine would turn below idle or above the
+                // upshift speed in it: a speed between idle and the downshift speed stays in
+                // it (the downshift event fires once the speed falls through that speed from
+                // above), so that an upshift whose drive tyres' slip collapsed in the shift
+                // does not hunt straight back.
                 let n = self.ratio(mode.gear) * hub;
-                let gear = if n < self.downshift || n > self.upshift {
+                let gear = if n < self.idle || n > self.upshift {
                     (self.start_gear..self.ratios.len())
                         .find(|&g| self.ratio(g) * hub <= self.upshift)
                         .unwrap_or(self.ratios.len() - 1)
@@ -309,24 +412,28 @@ impl Powertrain {
                     Phase::Launch {
                         since: f64::NEG_INFINITY,
                     }
+                } else if self.ramp_up > 0.0 {
+                    Phase::Engage { since: t }
                 } else {
                     Phase::Locked
                 };
                 Mode { gear, phase }
             }
-            (Phase::Locked, 0) => Mode {
-                gear: mode.gear + 1,
+            (Phase::Unload { up, .. }, _) => Mode {
+                gear: if up { mode.gear + 1 } else { mode.gear - 1 },
                 phase: Phase::Shift {
                     until: t + self.shift_time,
                 },
             },
-            (Phase::Locked, _) if mode.gear > self.start_gear => Mode {
-                gear: mode.gear - 1,
-                phase: Phase::Shift {
-                    until: t + self.shift_time,
-                },
+            (Phase::Engage { .. }, 2) => Mode {
+                gear: mode.gear,
+                phase: Phase::Locked,
             },
-            (Phase::Locked, _) => Mode {
+            (Phase::Locked | Phase::Engage { .. }, 0) => self.unload(mode, t, true, clutch),
+            (Phase::Locked | Phase::Engage { .. }, _) if mode.gear > self.start_gear => {
+                self.unload(mode, t, false, clutch)
+            }
+            (Phase::Locked | Phase::Engage { .. }, _) => Mode {
                 gear: mode.gear,
                 phase: Phase::Launch {
                     since: f64::NEG_INFINITY,
@@ -340,6 +447,36 @@ impl Powertrain {
 /// the file does not say \[-\]: just below the peak, so the tyres stay on the rising side of
 /// their force–slip curve.
 pub const DEFAULT_TRACTION_SHARE: f64 = 0.95;
+
+/// Torque ramp down before a shift when the file gives none \[s\]: an automated truck
+/// gearbox's torque reduction takes a few tenths of a second [?: typical, no OEM data];
+/// docs/model.md gives the 100 m time for 0.1 … 0.2 s.
+pub const DEFAULT_RAMP_DOWN: f64 = 0.15;
+
+/// Torque ramp up after a shift when the file gives none \[s\] (as the ramp down).
+pub const DEFAULT_RAMP_UP: f64 = 0.25;
+
+/// The engine torque with the clutch closed that puts `out` \[N·m\] on the driven hubs
+/// together, the inverse of [`locked_output`]: T_e = out/(ηG) + I_e G ā with the hubs' mean
+/// acceleration ā = (out S1/n − S2)/n that `out` gives them (same arguments). Traction control
+/// caps the engine at it, so that its limit holds for what reaches the hubs, after the engine's
+/// inertia has taken its share.
+pub fn engine_torque_for_output<T: Scalar>(
+    out: T,
+    ratio: f64,
+    efficiency: f64,
+    engine_inertia: f64,
+    hubs: impl Iterator<Item = (f64, T)>,
+) -> T {
+    let (mut s1, mut s2, mut n) = (0.0, T::of(0.0), 0.0);
+    for (inv, b) in hubs {
+        s1 += inv;
+        s2 += b * inv;
+        n += 1.0;
+    }
+    let mean = (out * (s1 / n) - s2) / n;
+    out / (efficiency * ratio) + mean * (engine_inertia * ratio)
+}
 
 /// Gear efficiency when the file gives none \[-\].
 pub const DEFAULT_GEAR_EFFICIENCY: f64 = 0.98;

@@ -22,7 +22,7 @@ use crate::integrate::{
 use crate::kinematics::KinematicChain;
 pub use crate::loads::LoadSolve;
 use crate::loads::{LoadTransfer, UnitForces};
-use crate::powertrain::{locked_output, Flow, Mode, Phase, Powertrain};
+use crate::powertrain::{engine_torque_for_output, locked_output, Flow, Mode, Phase, Powertrain};
 use crate::road::Road;
 use crate::scalar::Scalar;
 use crate::trajectory::{Column, Event, StopReason, Trajectory};
@@ -1211,7 +1211,10 @@ impl<T: Scalar> Model<T> {
                 let (ratio, efficiency) = (p.ratio(gear), p.efficiency(gear));
                 let hub = self.driven_hub_speed(y);
                 let mut demand = force * (self.drive_radius / (efficiency * ratio));
-                if let Some(share) = p.traction_share {
+                // Traction control on what reaches the hubs: a slipping clutch passes its
+                // torque straight through; a closed one is capped below, after the engine's
+                // inertia has taken its share.
+                if let (Some(share), false) = (p.traction_share, self.mode.phase.clutch_closed()) {
                     let limit = share * self.traction_limit(y) / (efficiency * ratio);
                     demand = demand.min(T::of(limit));
                 }
@@ -1224,6 +1227,7 @@ impl<T: Scalar> Model<T> {
                 let asked = (force * (self.drive_radius / (efficiency * ratio))).re();
                 let given = match self.mode.phase {
                     Phase::Locked => self.engine_torque.re(),
+                    Phase::Unload { .. } | Phase::Engage { .. } => self.flow.clutch.unwrap_or(0.0),
                     Phase::Launch { .. } => self.flow.clutch.unwrap_or(0.0),
                     Phase::Shift { .. } => 0.0,
                 };
@@ -1350,11 +1354,43 @@ impl<T: Scalar> Model<T> {
             let resist = self.hub_brake[h] + fz * hub.rolling_resistance * hub.radius;
             (fx, resist)
         };
-        let locked = matches!(self.mode.phase, Phase::Locked);
+        let locked = self.mode.phase.clutch_closed();
         if let (Some(p), true) = (&self.powertrain, locked) {
             // The engine's inertia joins the driven hubs (powertrain.rs, locked_output).
             let gear = self.mode.gear;
             let hubs = &self.driveline.hubs;
+            let (ratio, efficiency) = (p.ratio(gear), p.efficiency(gear));
+            if let Some(share) = p.traction_share {
+                // Traction control: no more on the hubs than the tyres can pass; the engine
+                // may give that plus what its inertia takes.
+                let limit = T::of(share * self.traction_limit(y));
+                let cap = engine_torque_for_output(
+                    limit,
+                    ratio,
+                    efficiency,
+                    p.inertia,
+                    hubs.iter()
+                        .enumerate()
+                        .filter(|(_, h)| h.driven)
+                        .map(|(h, hub)| {
+                            let (fx, resist) = hub_load(h);
+                            (1.0 / hub.inertia, fx * hub.radius + resist * self.direction)
+                        }),
+                );
+                if self.engine_torque > cap.re() && self.engine_torque.re() > 0.0 {
+                    // What traction control keeps back unwinds the speed controller's
+                    // integral, as the other limits do.
+                    let short = (self.engine_torque - cap).re();
+                    if self.speed.ki > 0.0 {
+                        let force_short = short * efficiency * ratio / self.drive_radius;
+                        dydt[l.integral] -= T::of(
+                            force_short / (self.total_mass * self.speed.ki * ANTI_WINDUP_TIME),
+                        );
+                    }
+                    self.engine_torque = cap;
+                }
+            }
+            self.flow.engine = self.engine_torque.re();
             let (out, mean) = locked_output(
                 self.engine_torque,
                 p.ratio(gear),
@@ -2316,12 +2352,25 @@ impl Core {
             self.stepper.dense(te, &mut y);
             let before = self.model.mode;
             let hub = self.model.driven_hub_speed(&y);
-            let after = p.switch(before, which, te, hub);
-            if matches!(after.phase, Phase::Locked) {
+            // The clutch's torque now: the hubs' share of the driveline torque back through the
+            // gears (where a shift's torque ramp starts).
+            let g = before.gear;
+            let clutch = self.model.driveline_torque.re() / (p.ratio(g) * p.efficiency(g));
+            let after = p.switch(before, which, te, hub, clutch);
+            if after.phase.clutch_closed() && !before.phase.clutch_closed() {
                 y[self.model.layout.engine] = p.ratio(after.gear) * hub;
             }
             let what = match (before.phase, after.phase) {
                 (Phase::Launch { .. }, _) => format!("clutch locked in gear {}", after.gear + 1),
+                (_, Phase::Unload { up, .. }) => format!(
+                    "torque ramping down for a shift {} from gear {} at {:.0} rpm",
+                    if up { "up" } else { "down" },
+                    before.gear + 1,
+                    y[self.model.layout.engine] / crate::powertrain::RPM
+                ),
+                (Phase::Engage { .. }, Phase::Locked) => {
+                    format!("torque back up in gear {}", after.gear + 1)
+                }
                 (Phase::Shift { .. }, Phase::Launch { .. }) => {
                     format!("gear {} engaged, clutch slipping", after.gear + 1)
                 }

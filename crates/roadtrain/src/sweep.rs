@@ -267,6 +267,15 @@ pub fn measure_column(id: &str, unit: &str) -> String {
     format!("{id}_{u}")
 }
 
+/// A column's title for people: the measure's name and unit for a measure's column (the
+/// inverse of [`measure_column`]), the column name itself otherwise.
+pub fn column_title(column: &str) -> String {
+    crate::measure::assessment::MEASURES
+        .iter()
+        .find(|d| measure_column(d.id, d.unit) == column)
+        .map_or(column.to_string(), |d| format!("{} [{}]", d.name, d.unit))
+}
+
 /// The vehicle file with the case's values set.
 pub fn case_source(src: &str, vary: &[Vary], case: &Case) -> Result<String, SweepError> {
     let mut text = src.to_string();

@@ -414,13 +414,22 @@ fn energy_balances_across_a_gear_shift() {
             "{what}: ΔE {de} J against the net work {work} J"
         );
     }
-    // Closing the clutch puts the engine onto the new gear's speed G Ω̄ at once; the shift
-    // governor has brought it there while the clutch was open (drag plus the shift brake), so
-    // the snap changes the engine's energy ½ I_e (n₁² − n₀²) by less than 0.1 % of the
-    // vehicle's kinetic energy. (With the drag alone the EMS's engine was still 69 rpm fast at
-    // the closing: 3.9 kJ, 0.13 %, removed by the snap.)
+    // The clutch closes under control after the shift (its torque ramping up) and locks at the
+    // ramp's end, which puts the engine onto the new gear's speed G Ω̄ at once; the shift
+    // governor has brought it there while the clutch was open (drag plus the shift brake) and
+    // held it there while the clutch closed, so the snap changes the engine's energy
+    // ½ I_e (n₁² − n₀²) by less than 0.1 % of the vehicle's kinetic energy. (With the drag
+    // alone the EMS's engine was still 69 rpm fast at the closing: 3.9 kJ, 0.13 %, removed by
+    // the snap.)
+    let locked = t
+        .events
+        .iter()
+        .find(|e| e.time > engaged && e.what.starts_with("torque back up"))
+        .expect("the clutch locked")
+        .time;
+    assert!((locked - engaged - p.ramp_up).abs() < 1e-6);
     let rpm = t.get("engine_speed_rpm");
-    let k = at(engaged);
+    let k = at(locked);
     let (before, after) = (rpm[k - 1] * RPM, rpm[k + 1] * RPM);
     let jump = 0.5 * p.inertia * (after * after - before * before);
     let gear = t.get("gear")[k + 1] as usize - 1;

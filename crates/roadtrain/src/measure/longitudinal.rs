@@ -602,7 +602,7 @@ fn driven_peak(c: &Combination, mu: f64) -> (f64, f64) {
 /// leaves the others their values).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Searches {
-    /// Startability \[-\], and the friction scale it ran on \[-\] (the rules may ask for their
+    /// Startability \[-\], and the road friction it ran on \[-\] (the rules may ask for their
     /// own road).
     pub startability: (Result<Found, LongitudinalError>, f64),
     /// Gradeability A \[-\].
@@ -611,7 +611,7 @@ pub struct Searches {
     pub gradeability_b: Result<Found, LongitudinalError>,
     /// Time to cover 100 m from rest \[s\].
     pub acceleration: Result<f64, LongitudinalError>,
-    /// Friction scale of the other three \[-\].
+    /// Road friction of the other three \[-\].
     pub mu: f64,
 }
 

@@ -490,6 +490,22 @@ fn validate_powertrain(spec: &VehicleSpec, p: &PowertrainSpec, ctx: &mut Checker
         "the engagement time",
     );
     ctx.non_negative(&at("shift_time_s"), p.shift_time_s, "the shift time");
+    for (key, v) in [
+        ("torque_ramp_down_s", p.torque_ramp_down_s),
+        ("torque_ramp_up_s", p.torque_ramp_up_s),
+    ] {
+        if let Some(v) = v {
+            if ctx.finite(&at(key), v) && !(0.05..=2.0).contains(&v) {
+                ctx.fail(
+                    &at(key),
+                    format!(
+                        " = {}: must lie in 0.05 … 2 s (an automated gearbox ramps the torque; a step cut rings the driveline, and with the drive tyres slipping the gearbox then hunts between two gears)",
+                        short(v)
+                    ),
+                );
+            }
+        }
+    }
     ctx.positive(
         &at("final_drive_ratio"),
         p.final_drive_ratio,

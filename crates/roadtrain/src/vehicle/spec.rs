@@ -98,6 +98,14 @@ pub struct PowertrainSpec {
     pub downshift_rpm: f64,
     /// Shift time, no torque at the wheels \[s\].
     pub shift_time_s: f64,
+    /// Time over which an automated gearbox ramps the engine torque down to zero before it
+    /// opens the clutch for a shift \[s\] (default 0.15).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_ramp_down_s: Option<f64>,
+    /// Time over which it ramps the torque back up after the clutch has closed in the new gear
+    /// \[s\] (default 0.25).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_ramp_up_s: Option<f64>,
     /// Gear to start from rest in, 1 = first (default 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub start_gear: Option<usize>,
