@@ -495,6 +495,10 @@ fn a_comfortable_driver_slows_for_the_curve_at_the_limits_asked() {
     let (arc_start, radius) = (74.5, 16.5);
     let arc_end = arc_start + radius * std::f64::consts::FRAC_PI_2;
     let want = (1.5f64 * radius).sqrt();
+    let worst = (0..t.samples)
+        .filter(|&k| station[k] > arc_start + 5.0 && station[k] < arc_end - 5.0)
+        .map(|k| (v[k] / want - 1.0).abs())
+        .fold(0.0f64, f64::max);
     for k in 0..t.samples {
         if station[k] > arc_start + 5.0 && station[k] < arc_end - 5.0 {
             assert!(
@@ -509,6 +513,10 @@ fn a_comfortable_driver_slows_for_the_curve_at_the_limits_asked() {
     let first = (0..t.samples).find(|&k| v[k] < 30.0 / 3.6 - 0.1).unwrap();
     let last = (0..t.samples).find(|&k| v[k] < want + 0.1).unwrap();
     let mean = (v[first] - v[last]) / (time[last] - time[first]);
+    eprintln!(
+        "comfort: within {:.1} % of {want:.2} m/s on the arc, braking at a mean {mean:.3} m/s²",
+        100.0 * worst
+    );
     assert!((mean - 1.0).abs() < 0.1, "mean deceleration {mean} m/s²");
 }
 
