@@ -521,6 +521,108 @@ fn readme_and_docs_quote_the_programs_figures() {
             format!("| {v} | {d2} | {ot} |"),
         );
     }
+    // Scenes: README's roundabout and docs/scenes.md's rankings, every shipped layout at the
+    // default 10 km/h.
+    let drives: Vec<(&str, &str)> = vec![
+        ("roundabout.geojson", "east-to-west"),
+        ("roundabout.geojson", "east-to-south"),
+        ("roundabout.geojson", "east-to-north"),
+        ("t-junction.geojson", "right-turn"),
+        ("t-junction.geojson", "right-turn-wide"),
+    ];
+    let clearances: Vec<Value> = std::thread::scope(|scope| {
+        let jobs: Vec<_> = drives
+            .iter()
+            .map(|(scene, path)| {
+                let out = d.join(format!("drive-{path}"));
+                let scene = format!("../../scenes/{scene}");
+                scope.spawn(move || {
+                    let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+                        .args(["drive", &scene, "--path", path, "all", "--out"])
+                        .arg(&out)
+                        .output()
+                        .unwrap();
+                    assert!(o.status.code().is_some());
+                    json(&out.join("drive.json"))
+                })
+            })
+            .collect();
+        jobs.into_iter().map(|j| j.join().unwrap()).collect()
+    });
+    // (tyres, body) clearance of `vehicle` on drive `k` [m], as the tables print it.
+    let clear = |k: usize, vehicle: &str, part: &str| -> f64 {
+        let v = clearances[k]["vehicles"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|v| v["vehicle"] == vehicle)
+            .unwrap_or_else(|| panic!("{vehicle} in {:?}", drives[k]));
+        v["min_clearance_m"][part].as_f64().unwrap()
+    };
+    let depth =
+        |k: usize, vehicle: &str, part: &str| format!("{:.2}", clear(k, vehicle, part).abs());
+    let range = |k: usize, vehicles: &[&str]| {
+        let v: Vec<f64> = vehicles.iter().map(|n| clear(k, n, "body").abs()).collect();
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+        format!("{lo:.2}–{hi:.2} m")
+    };
+    let doubles = [
+        "b-double",
+        "a-double",
+        "ghandriz-a-double",
+        "ghandriz-a-double-two-track",
+    ];
+    let long = [
+        "ems-truck-dolly-semitrailer",
+        "ems-steered-dolly",
+        "ems-steered-semitrailer-axle",
+        "nordic-truck-dolly-semitrailer",
+    ];
+    r(&mut c, format!(
+        "the self-steering tractor-semitrailer with most room, {} m), every 25 m layout clips the entry kerb with its semitrailer's rear corner (EMS {} m), the B- and A-doubles by {}",
+        depth(0, "tractor-semitrailer-self-steering", "body"),
+        depth(0, "ems-truck-dolly-semitrailer", "body"),
+        range(0, &doubles)
+    ));
+    let scenes_md = doc("docs/scenes.md");
+    let sc = |c: &mut Claims, claim: String| c.check("docs/scenes.md", &scenes_md, claim);
+    sc(&mut c, format!(
+        "tractor-semitrailer with most room ({} m body); every 25 m layout clips the entry corner (north-east kerb) with its semitrailer's rear corner by {}, and the longer doubles by {}",
+        depth(0, "tractor-semitrailer-self-steering", "body"),
+        range(0, &long),
+        range(0, &doubles)
+    ));
+    sc(
+        &mut c,
+        format!(
+            "(body: Nordic {} m, B-double {} m)",
+            depth(1, "nordic-truck-dolly-semitrailer", "body"),
+            depth(1, "b-double", "body")
+        ),
+    );
+    sc(
+        &mut c,
+        format!(
+            "tractor-semitrailer ({} m) and the EMS with the steered semitrailer axle ({} m) make",
+            depth(2, "tractor-semitrailer-self-steering", "body"),
+            depth(2, "ems-steered-semitrailer-axle", "body")
+        ),
+    );
+    sc(&mut c, format!(
+        "cut across the 12 m corner by {} m (tractor-semitrailer with self-steering axles) to {} m (A-double)",
+        depth(3, "tractor-semitrailer-self-steering", "tyres"),
+        depth(3, "a-double", "tyres")
+    ));
+    sc(&mut c, format!(
+        "the Nordic truck–dolly–semitrailer with least room ({} m, body), the EMS with {} m (tyres) and {} m (body) to spare; the B-double ({} m) and the A-double ({} m)",
+        depth(4, "nordic-truck-dolly-semitrailer", "body"),
+        depth(4, "ems-truck-dolly-semitrailer", "tyres"),
+        depth(4, "ems-truck-dolly-semitrailer", "body"),
+        depth(4, "b-double", "body"),
+        depth(4, "a-double", "body")
+    ));
     assert!(
         c.missing.is_empty(),
         "figures the program no longer gives (update the text, or the model):\n{}",
