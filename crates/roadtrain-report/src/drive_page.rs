@@ -320,7 +320,10 @@ pub fn html(
 {rows}</table>
 <p>Clearances are signed: negative values are the depth of an intrusion. Tyre envelope
 <span style="color:#e6550d">orange</span>, body envelope <span style="color:#6a51a3">purple, dashed</span>,
-conflicts <span style="color:#d7191c">red</span> at their deepest points (hover for details).</p>
+conflicts <span style="color:#d7191c">red</span> at their deepest points (hover for details);
+the path driven <span style="color:#1f5fa8">dark blue, dashed</span>, the scene's other paths
+<span style="color:#8fb3d9">light blue, dashed</span>; kerbs black, obstacles grey, overrun
+areas <span style="color:#b8a77a">sand</span>.</p>
 <div id="controls"><label>vehicle <select id="vehicle">{options}</select></label>
 <button id="play" type="button">play</button><input id="time" type="range" min="0" max="0" value="0">
 <span id="clock">0.0 s</span>

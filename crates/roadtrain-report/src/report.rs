@@ -200,17 +200,34 @@ pub fn swept_geojson(swept: &SweptPath) -> String {
 /// Time plots of a run.
 fn charts(c: &Combination, t: &Trajectory) -> String {
     let time = t.get("t_s");
+    // Series that coincide (axles sharing their group's load equally, say) are drawn once with
+    // their names joined: otherwise the last one hides the others' colours.
     let series = |cols: Vec<(String, String)>, scale: f64| -> Vec<Series> {
-        cols.into_iter()
-            .enumerate()
-            .filter_map(|(k, (col, name))| {
-                t.column(&col).map(|v| Series {
-                    name,
-                    points: time.iter().zip(v).map(|(a, b)| (*a, b * scale)).collect(),
-                    colour: COLOURS[k % COLOURS.len()],
-                })
-            })
-            .collect()
+        let mut out: Vec<Series> = Vec::new();
+        for (col, name) in cols {
+            let Some(v) = t.column(&col) else { continue };
+            let points: Vec<(f64, f64)> =
+                time.iter().zip(v).map(|(a, b)| (*a, b * scale)).collect();
+            let size = points.iter().fold(1e-12f64, |m, p| m.max(p.1.abs()));
+            let same = out.iter_mut().find(|s| {
+                s.points
+                    .iter()
+                    .zip(&points)
+                    .all(|(p, q)| (p.1 - q.1).abs() <= 1e-6 * size)
+            });
+            match same {
+                Some(s) => s.name = format!("{} = {name}", s.name),
+                None => {
+                    let colour = COLOURS[out.len() % COLOURS.len()];
+                    out.push(Series {
+                        name,
+                        points,
+                        colour,
+                    })
+                }
+            }
+        }
+        out
     };
     let n = c.n_units();
     let mut s = String::new();
@@ -379,7 +396,7 @@ fn animation(c: &Combination, t: &Trajectory, id: &str) -> String {
         .collect();
     let data = serde_json::json!({"plan": id, "bodies": bodies, "frames": frames});
     format!(
-        r#"<div class="anim" data-anim='{}'><button type="button" class="play">play</button> <input type="range" class="scrub" min="0" max="{}" value="0"> <span class="clock">0.0 s</span></div>"#,
+        r#"<div class="anim" data-anim='{}'><button type="button" class="play">play</button> <input type="range" class="scrub" min="0" max="{}" value="0"> <span class="clock">0.0 s</span> <span class="legend"><span style="color:#e6550d">■</span> the combination at the time shown (orange; scrub or play)</span></div>"#,
         esc(&data.to_string()).replace('\'', "&#39;"),
         frames.len() - 1
     )
