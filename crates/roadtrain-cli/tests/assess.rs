@@ -139,10 +139,12 @@ fn eu_ring_of_the_tractor_semitrailer_matches_the_closed_form() {
 }
 
 #[test]
-fn a_manoeuvre_that_does_not_complete_gives_no_verdict_and_a_failing_exit() {
+fn a_manoeuvre_the_vehicle_fails_inside_its_window_is_a_fail_with_its_reason() {
     // The tractor–semitrailer on glare ice (its tyres realise μ 0.064): at 88 km/h the
     // lane changes and the steady circle end early (the combination slides to a stop or
-    // jackknifes), while the walking-speed turns complete.
+    // jackknifes) inside the window their measures read, while the walking-speed turns
+    // complete. The vehicle failed those tests: each of their measures is a FAIL with the
+    // reason, no value; the assessment is complete (nothing failed numerically), exit 0.
     let dir = tempfile::tempdir().unwrap();
     let vehicle = dir.path().join("ice.toml");
     let text = roadtrain::vehicle::presets::find("tractor-semitrailer")
@@ -159,16 +161,15 @@ fn a_manoeuvre_that_does_not_complete_gives_no_verdict_and_a_failing_exit() {
         .output()
         .unwrap();
     let table = String::from_utf8_lossy(&o.stdout);
-    assert_eq!(o.status.code(), Some(3), "{table}");
-    assert!(String::from_utf8_lossy(&o.stderr).contains("incomplete"));
+    assert_eq!(o.status.code(), Some(0), "{table}");
     let s = summary(&out);
     let schema: serde_json::Value =
         serde_json::from_str(include_str!("../../../docs/summary.schema.json")).unwrap();
     let validator = jsonschema::validator_for(&schema).unwrap();
     let errors: Vec<String> = validator.iter_errors(&s).map(|e| e.to_string()).collect();
     assert!(errors.is_empty(), "{errors:?}");
-    assert_eq!(s["complete"], false);
-    let mut broken = 0;
+    assert_eq!(s["complete"], true);
+    let mut failed = 0;
     for (name, m) in s["manoeuvres"].as_object().unwrap() {
         let completed = m["stop"] == "reached the end time";
         for (id, v) in s["measures"].as_object().unwrap() {
@@ -184,31 +185,29 @@ fn a_manoeuvre_that_does_not_complete_gives_no_verdict_and_a_failing_exit() {
                     "{id}: {v}"
                 );
             } else {
-                broken += 1;
-                assert_eq!(v["status"], "did_not_complete", "{id}");
-                assert!(v["value"].is_null() && v["pass"].is_null(), "{id}: {v}");
-                assert!(v["why"]
-                    .as_str()
-                    .unwrap()
-                    .contains(m["stop"].as_str().unwrap()));
+                failed += 1;
+                assert_eq!(v["status"], "failed", "{id}");
+                assert!(v["value"].is_null() && v["pass"] == false, "{id}: {v}");
+                let why = v["why"].as_str().unwrap();
+                assert!(why.contains(m["stop"].as_str().unwrap()), "{id}: {why}");
+                assert!(why.contains("inside the test's window"), "{id}: {why}");
             }
         }
     }
-    assert!(
-        broken >= 3,
-        "the lane changes should not complete on ice: {table}"
-    );
-    // The terminal table says so on every such line, and never "pass" there.
-    let dnc: Vec<&str> = table
+    assert!(failed >= 3, "the lane changes should fail on ice: {table}");
+    // The terminal table says FAIL with the reason on every such line.
+    let lines: Vec<&str> = table
         .lines()
-        .filter(|l| l.contains("did not complete"))
+        .filter(|l| l.contains("inside the test's window"))
         .collect();
-    assert_eq!(dnc.len(), broken, "{table}");
-    assert!(dnc
+    assert_eq!(lines.len(), failed, "{table}");
+    assert!(lines
         .iter()
-        .all(|l| l.split_whitespace().all(|w| w != "pass" && w != "FAIL")));
+        .all(|l| l.split_whitespace().any(|w| w == "FAIL")));
     let html = std::fs::read_to_string(out.join("report.html")).unwrap();
-    assert!(html.contains("did not complete"));
+    assert!(
+        html.contains("inside the test&#39;s window") || html.contains("inside the test's window")
+    );
 }
 
 #[test]

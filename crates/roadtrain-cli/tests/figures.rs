@@ -45,14 +45,21 @@ impl Claims {
     }
 }
 
-/// The stopping distance `simulate` records for a straight-braking run with `sets`.
-fn stopping_distance(dir: &Path, name: &str, sets: &[&str]) -> f64 {
+/// A straight-braking run with `sets`, as `simulate` reports it: the stopping distance it
+/// records \[m\], the wheels it locked, and the adhesion utilisation (mean deceleration from
+/// full application at 1.3 s to ABS's cut-out speed over the dry road's μg) \[-\].
+fn braking(dir: &Path, name: &str, sets: &[&str]) -> (f64, usize, f64) {
     let out = dir.join(format!("{name}.csv"));
     let mut args = vec!["simulate", "--manoeuvre", "straight-braking"];
     for s in sets {
         args.extend(["--set", s]);
     }
-    args.extend(["--columns", "t_s", "--out", out.to_str().unwrap()]);
+    args.extend([
+        "--columns",
+        "t_s,unit0_vx_m_s",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     let o = roadtrain(&args);
     let err = String::from_utf8_lossy(&o.stderr);
     let line = err
@@ -60,7 +67,21 @@ fn stopping_distance(dir: &Path, name: &str, sets: &[&str]) -> f64 {
         .find(|l| l.contains("stopping distance: "))
         .unwrap_or_else(|| panic!("no stopping distance in {err}"));
     let after = line.split("stopping distance: ").nth(1).unwrap();
-    after.split(' ').next().unwrap().parse().unwrap()
+    let distance = after.split(' ').next().unwrap().parse().unwrap();
+    let locked = err.lines().filter(|l| l.contains("wheel lock:")).count();
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<(f64, f64)> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let mut v = l.split(',').map(|x| x.parse::<f64>().unwrap());
+            (v.next().unwrap(), v.next().unwrap())
+        })
+        .collect();
+    let k0 = rows.iter().position(|r| r.0 >= 1.3).unwrap();
+    let k1 = rows.iter().position(|r| r.1 < 15.0 / 3.6).unwrap();
+    let mean = (rows[k0].1 - rows[k1].1) / (rows[k1].0 - rows[k0].0);
+    (distance, locked, mean / (0.8 * 9.80665))
 }
 
 /// The stability study's least damping at `kmh` from its terminal table.
@@ -145,8 +166,13 @@ fn readme_and_docs_quote_the_programs_figures() {
     let turning = d.join("turning");
     roadtrain(&["stability", "--ay", "2", "--out", turning.to_str().unwrap()]);
     let t = json(&turning.join("stability.json"));
-    let abs = stopping_distance(d, "abs", &["decel_g=1", "abs=1"]);
-    let locked = stopping_distance(d, "locked", &["decel_g=1"]);
+    let (abs, _, utilisation) = braking(d, "abs", &["decel_g=1", "abs=1"]);
+    let (locked, locked_wheels, _) = braking(d, "locked", &["decel_g=1"]);
+    let wheels = roadtrain::vehicle::presets::load("ems-truck-dolly-semitrailer")
+        .unwrap()
+        .unwrap()
+        .wheels
+        .len();
 
     let mut c = Claims {
         missing: Vec::new(),
@@ -257,7 +283,14 @@ fn readme_and_docs_quote_the_programs_figures() {
         &mut c,
         format!("stops in {abs:.1} m from the brake application"),
     );
-    r(&mut c, format!("{locked:.1} m with every wheel locked"));
+    r(
+        &mut c,
+        format!("at an adhesion utilisation of {utilisation:.2} of the road"),
+    );
+    r(
+        &mut c,
+        format!("{locked:.1} m with {locked_wheels} of its {wheels} wheels locked"),
+    );
     let presets = roadtrain(&["presets"]);
     let n = String::from_utf8_lossy(&presets.stdout).lines().count();
     r(
@@ -322,7 +355,12 @@ fn readme_and_docs_quote_the_programs_figures() {
     c.check(
         "docs/model.md",
         &model_md,
-        format!("utilisation 0.81, {abs:.1} m"),
+        format!("an adhesion utilisation of {utilisation:.3} and"),
+    );
+    c.check(
+        "docs/model.md",
+        &model_md,
+        format!("stopping distance {abs:.2} m against {locked:.2} m locked (μ 0.8)"),
     );
 
     // The "now" column of docs/validation.md's table of what the road's friction moved.
@@ -397,7 +435,9 @@ fn readme_and_docs_quote_the_programs_figures() {
     );
     v(
         &mut c,
-        format!("| locked stop from 80 km/h | 52.98 m | {locked:.2} m |"),
+        format!(
+            "| locked stop from 80 km/h, 1 g demand | 52.98 m | {locked:.2} m ({locked_wheels} of {wheels} wheels locked;"
+        ),
     );
     v(&mut c, format!(
         "| least damping at 80 / 88 / 100 / 140 km/h (linear) | 0.294 / 0.264 / 0.229 / 0.160 | {:.3} / {:.3} / {:.3} / {:.3} |",

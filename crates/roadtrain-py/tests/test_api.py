@@ -84,7 +84,12 @@ def test_abs_grades_and_the_powertrain_through_the_manoeuvres(tmp_path):
     cli = cli_csv(tmp_path, "--manoeuvre", "straight-braking", "--set", "abs=1", "--set", "decel_g=1")
     assert np.array_equal(stop["unit0_x_m"], cli["unit0_x_m"])
     what = [e["what"] for e in stop.events]
-    assert what[0].startswith("brakes with ABS") and not any(w.startswith("wheel lock") for w in what)
+    assert what[0].startswith("brakes with ABS")
+    # No wheel locks while ABS regulates: only below its 15 km/h cut-out (UN R13 lets them).
+    for e in stop.events:
+        if e["what"].startswith("wheel lock"):
+            k = int(np.searchsorted(stop["t_s"], e["time_s"]))
+            assert stop["unit0_vx_m_s"][min(k, len(stop["t_s"]) - 1)] < 15 / 3.6, e
     # The powertrain's runs: the acceleration from rest shifts up through the gears.
     run = roadtrain.simulate(ems, manoeuvre="acceleration", settings={"duration_s": 10})
     assert run["gear"][-1] > run["gear"][0] and run["engine_speed_rpm"].max() > 1000

@@ -563,6 +563,7 @@ pub fn html(
             (Outcome::Implausible { why, .. }, _) => ("dnc", format!("data or model error: {why}")),
             (Outcome::AtLeast { why, .. }, Some(true)) => ("pass", format!("pass: {why}")),
             (Outcome::AtLeast { why, .. }, Some(false)) => ("fail", format!("fail: {why}")),
+            (Outcome::Failed { why }, _) => ("fail", format!("fail: {why}")),
             (_, Some(true)) => ("pass", "pass".into()),
             (_, Some(false)) => ("fail", "fail".into()),
             (_, None) => ("info", "informative".into()),

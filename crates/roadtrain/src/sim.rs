@@ -9,7 +9,7 @@
 use crate::abs::{set_points, Abs, Reading, SLIP_FLOOR};
 use crate::aero::add_drag;
 use crate::chain::{cross, lift, zero, Motion, Pose, Vec2, MAX_DOF, MAX_UNITS, V2};
-use crate::drive::{rolling_speed, spin_acceleration, BrakeApplication, Driveline};
+use crate::drive::{rolling_speed, spin_acceleration, BrakeApplication, BrakeLevel, Driveline};
 use crate::driver::reverse::ReverseLaw;
 use crate::driver::{
     DriverOutput, PathFollower, ReferencePoint, SpeedControl, SpeedController, SteerInput,
@@ -412,6 +412,9 @@ pub struct Model<T = f64> {
     total_mass: f64,
     /// Per brake application, the full torque on every hub \[N·m\].
     brakes: Vec<(BrakeApplication, Vec<f64>)>,
+    /// A deceleration demand follows the axle loads of the moment (`brake_distribution =
+    /// "load_sensing"`), not the static ones.
+    load_sensing: bool,
     /// Inputs are evaluated no later than this (the left limit at the next breakpoint).
     input_time_limit: f64,
     /// The speed controller is released from this time on (first brake application) \[s\].
@@ -604,6 +607,8 @@ impl<T: Scalar> Model<T> {
                 .unwrap_or_default(),
             total_mass: combination.total_mass(),
             brakes,
+            load_sensing: combination.spec.brake_distribution
+                == crate::vehicle::spec::BrakeDistribution::LoadSensing,
             input_time_limit: f64::INFINITY,
             release_time: inputs
                 .brakes
@@ -961,6 +966,17 @@ impl<T: Scalar> Model<T> {
         least * self.driveline.n_driven as f64
     }
 
+    /// The load of `hub`'s axle over its static load \[-\], from the load states (the
+    /// quasi-static normal share of its unit without them), as [`Self::traction_limit`] reads it.
+    fn axle_load_ratio(&self, y: &[T], hub: &crate::drive::Hub) -> f64 {
+        let k = self.transfer.wheel_axle(hub.wheels[0]);
+        if matches!(self.load_solve, LoadSolve::Lagged { .. }) {
+            y[self.layout.load + k].re() / self.transfer.static_load(k)
+        } else {
+            self.normal[hub.unit]
+        }
+    }
+
     /// Mean spin speed of the driven hubs \[rad/s\] (the differentials' carrier).
     fn driven_hub_speed(&self, y: &[T]) -> f64 {
         let l = self.layout;
@@ -1265,7 +1281,12 @@ impl<T: Scalar> Model<T> {
                 T::of(0.0)
             };
             for (b, torque) in &self.brakes {
-                brake += b.fraction(t_in) * torque[h];
+                let share = match (self.load_sensing, b.level) {
+                    // The demand follows the hub's axle load of the moment (an EBS).
+                    (true, BrakeLevel::Deceleration(_)) => self.axle_load_ratio(y, hub),
+                    _ => 1.0,
+                };
+                brake += b.fraction(t_in) * torque[h] * share;
             }
             if let Some(tq) = self.external.drive_torque[h] {
                 self.hub_drive[h] += T::of(tq);

@@ -13,6 +13,24 @@ fn ems() -> Combination {
     presets::load(presets::DEFAULT).unwrap().unwrap()
 }
 
+/// The EMS with a fixed brake balance: the demand shared by the static axle loads (a
+/// combination without a load-sensing EBS).
+fn ems_static() -> Combination {
+    let text = presets::find(presets::DEFAULT).unwrap().toml.replace(
+        "brake_distribution = \"load_sensing\"",
+        "brake_distribution = \"static\"",
+    );
+    roadtrain::vehicle::from_toml(&text, "ems-static.toml").unwrap()
+}
+
+/// As [`run`], on [`ems_static`].
+fn run_static(name: &str, sets: &[(&str, f64)]) -> Trajectory {
+    let m = manoeuvre::find(name).unwrap();
+    let sets: Vec<(String, f64)> = sets.iter().map(|(k, v)| (k.to_string(), *v)).collect();
+    let v = m.values(&sets).unwrap();
+    m.run(&ems_static(), &v).unwrap()
+}
+
 /// A catalogue manoeuvre with `sets` on the EMS.
 fn run(name: &str, sets: &[(&str, f64)]) -> Trajectory {
     let m = manoeuvre::find(name).unwrap();
@@ -83,11 +101,11 @@ fn abs_stops_the_ems_from_80_without_lock_near_the_peak_deceleration() {
     let c = ems();
     let g = roadtrain::loads::GRAVITY;
     for mu in [0.8, 0.32] {
-        // A demand well above the road, as UN R13 Annex 13 measures adhesion utilisation at full
-        // application: 1.5 g, load-proportional at the static loads. (At a 1 g demand the
-        // dolly's front axle, which pitching loads to 2.4 × its static load, is held by its
-        // demand below its grip: utilisation 0.81 on the dry road, docs/validation.md.)
-        let sets = |abs: f64| [("decel_g", 1.5), ("mu", mu), ("abs", abs)];
+        // A 1 g demand, above the road, shared by the axle loads of the moment (the preset's
+        // load-sensing EBS: braking pitches the dolly onto its front axle, 2.4 × its static
+        // load, and a share by the static loads would hold that axle below its grip; see
+        // the test below).
+        let sets = |abs: f64| [("decel_g", 1.0), ("mu", mu), ("abs", abs)];
         let locked = run("straight-braking", &sets(0.0));
         let abs = run("straight-braking", &sets(1.0));
         for t in [&locked, &abs] {
@@ -167,17 +185,45 @@ fn abs_stops_the_ems_from_80_without_lock_near_the_peak_deceleration() {
 }
 
 #[test]
+fn a_load_sensing_brake_share_lets_abs_use_the_road_where_a_static_share_cannot() {
+    // The EMS at a 1 g demand on the dry road, its demand shared by the static axle loads or
+    // by those of the moment: pitching loads the dolly's front axle to 2.4 × its static load,
+    // which a static share holds below its grip.
+    let utilisation = |distribution: &str| {
+        let text = presets::find(presets::DEFAULT).unwrap().toml.replace(
+            "brake_distribution = \"load_sensing\"",
+            &format!("brake_distribution = \"{distribution}\""),
+        );
+        let c = roadtrain::vehicle::from_toml(&text, "ems.toml").unwrap();
+        let m = manoeuvre::find("straight-braking").unwrap();
+        let sets: Vec<(String, f64)> = vec![("decel_g".into(), 1.0), ("abs".into(), 1.0)];
+        let t = m.run(&c, &m.values(&sets).unwrap()).unwrap();
+        let (time, v) = (t.get("t_s"), t.get("unit0_vx_m_s"));
+        let k0 = time.iter().position(|&s| s >= 1.3).unwrap();
+        let k1 = v.iter().position(|&s| s < roadtrain::abs::CUT_OUT).unwrap();
+        (v[k0] - v[k1]) / (time[k1] - time[k0]) / (0.8 * roadtrain::loads::GRAVITY)
+    };
+    let (fixed, sensing) = (utilisation("static"), utilisation("load_sensing"));
+    println!("adhesion utilisation at 1 g: static share {fixed:.3}, load sensing {sensing:.3}");
+    assert!(
+        fixed < 0.85 && sensing >= 0.85,
+        "static {fixed}, load sensing {sensing}"
+    );
+}
+
+#[test]
 fn braking_in_a_turn_abs_keeps_the_trailers_in_line_where_locked_wheels_swing_them() {
     // The reference: a gentle 0.2 g stop on the same curve, which locks nothing. Slowing on
     // the curve raises the articulation towards its low-speed (kinematic) value; a trailer
     // kept in line does no more than that.
     // On a wet road, μ 0.5 (on the dry road locked wheels slide the combination on without
-    // swinging it on this curve).
-    let gentle = run("brake-in-turn", &[("decel_g", 0.2), ("mu", 0.5)]);
+    // swinging it on this curve), with a fixed brake balance (the load-sensing share locks
+    // the wheels in another order, and the swing of the second hinge stays below 2.5 ×).
+    let gentle = run_static("brake-in-turn", &[("decel_g", 0.2), ("mu", 0.5)]);
     assert!(locks(&gentle).is_empty());
     let sets = |abs: f64| [("decel_g", 1.5), ("abs", abs), ("mu", 0.5)];
-    let locked = run("brake-in-turn", &sets(0.0));
-    let abs = run("brake-in-turn", &sets(1.0));
+    let locked = run_static("brake-in-turn", &sets(0.0));
+    let abs = run_static("brake-in-turn", &sets(1.0));
     assert!(locks_regulated(&abs).is_empty(), "{:?}", locks(&abs));
     assert!(locks(&locked).len() >= 10);
     for t in [&gentle, &locked, &abs] {
@@ -201,8 +247,10 @@ fn braking_in_a_turn_abs_keeps_the_trailers_in_line_where_locked_wheels_swing_th
 #[test]
 fn locked_trailer_wheels_in_a_turn_still_end_in_a_trailer_swing() {
     // 80 km/h on R = 250 m, μ 0.36; the semitrailer's wheels locked (ABS off or failed), the
-    // rest at the manoeuvre's 0.3 g. A 45° limit ends the run as a trailer swing.
-    let c = ems();
+    // rest at the manoeuvre's 0.3 g by the static axle loads (a fixed brake balance: shared
+    // by the loads of the moment the others brake harder and the combination stops before it
+    // swings). A 45° limit ends the run as a trailer swing.
+    let c = ems_static();
     let m = manoeuvre::find("brake-in-turn").unwrap();
     let sets: Vec<(String, f64)> = [("speed_kmh", 80.0), ("radius_m", 250.0), ("mu", 0.36)]
         .iter()

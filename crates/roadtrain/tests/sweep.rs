@@ -107,7 +107,9 @@ fn a_braking_test_that_ends_at_a_standstill_is_complete_and_a_broken_run_is_not(
         "{:?}",
         row.measures
     );
-    // The lane change on glare ice does not complete: its measures are NaN (empty cells).
+    // The lane change on glare ice ends early (the combination cannot hold its speed and
+    // stops): the vehicle failed the test, the row says so with the reason, and its measures
+    // are NaN (empty cells).
     let vary = vec![Vary {
         key: "units.tractor.axles[0].tyre.friction_coefficient".into(),
         values: vec![0.064],
@@ -129,7 +131,8 @@ fn a_braking_test_that_ends_at_a_standstill_is_complete_and_a_broken_run_is_not(
     )
     .unwrap();
     assert!(
-        row.incomplete.contains("pbs-lane-change: did not complete"),
+        row.incomplete.contains("pbs-lane-change: FAIL: stopped")
+            && row.incomplete.contains("inside the test's window"),
         "{}",
         row.incomplete
     );

@@ -118,15 +118,28 @@ pub struct DidNotComplete {
     pub reason: String,
     /// When the run ended \[s\].
     pub time: f64,
+    /// Whether the vehicle itself failed the test inside its window (it jackknifed, swung a
+    /// trailer out, lifted a wheel it was set to stop on, or could not hold its speed and
+    /// stopped): its measures are a FAIL with the reason. Otherwise the solution failed
+    /// (diverged, a non-finite value, the step budget): no value, no verdict.
+    pub physical: bool,
 }
 
 impl std::fmt::Display for DidNotComplete {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "did not complete: {} at t = {:.3} s",
-            self.reason, self.time
-        )
+        if self.physical {
+            write!(
+                f,
+                "FAIL: {} at t = {:.3} s, inside the test's window",
+                self.reason, self.time
+            )
+        } else {
+            write!(
+                f,
+                "did not complete: {} at t = {:.3} s",
+                self.reason, self.time
+            )
+        }
     }
 }
 
@@ -278,16 +291,25 @@ pub struct Assessment {
 pub fn completion(name: &str, t: &Trajectory) -> Result<(), DidNotComplete> {
     let ended_well =
         manoeuvre::find(name).map_or(matches!(t.stop, StopReason::EndTime), |m| m.completed(t));
-    if !ended_well {
-        return Err(DidNotComplete {
-            reason: t.stop.to_string(),
-            time: t.stop_time,
-        });
-    }
+    // A non-finite value says the solution failed, whatever ended the run.
     if let Some((column, time)) = t.first_non_finite() {
         return Err(DidNotComplete {
             reason: format!("column `{column}` is not finite"),
             time,
+            physical: false,
+        });
+    }
+    if !ended_well {
+        return Err(DidNotComplete {
+            reason: t.stop.to_string(),
+            time: t.stop_time,
+            physical: matches!(
+                t.stop,
+                StopReason::Jackknife { .. }
+                    | StopReason::TrailerSwing { .. }
+                    | StopReason::WheelLift { .. }
+                    | StopReason::Stopped { .. }
+            ),
         });
     }
     Ok(())
@@ -851,7 +873,7 @@ impl Assessment {
                 // The steady state: the last full turn, when the run goes on circling.
                 if let Some(e) = &folded {
                     let why = no_steady_state(c, &g, centre, &on).unwrap_or_else(|| {
-                        format!("no steady state: the combination folded on the circle after the prescribed 360° ({} at t = {:.3} s)", e.reason, e.time)
+                        format!("no steady state: the run ended on the circle after the prescribed 360° ({} at t = {:.3} s)", e.reason, e.time)
                     });
                     failed_ids.push(("eu_ring_inner_radius_steady", why.clone()));
                     failed_ids.push(("eu_ring_outer_radius_steady", why));
@@ -1149,6 +1171,7 @@ impl Assessment {
                         DidNotComplete {
                             reason: format!("the run at {at}: {reason}"),
                             time,
+                            physical: false,
                         },
                     )),
                 }
@@ -1170,6 +1193,16 @@ impl Assessment {
                 let status = &ended.iter().find(|(m, _)| *m == d.manoeuvre)?.1;
                 let failure = failed.iter().find(|f| f.0 == d.id).map(|f| &f.1);
                 let (outcome, how) = match (status, found.iter().find(|f| f.0 == d.id)) {
+                    // The vehicle failed inside the window: a FAIL with the reason.
+                    (Err(e), _) if e.physical => (
+                        Outcome::Failed {
+                            why: format!(
+                                "{} at t = {:.3} s, inside the test's window",
+                                e.reason, e.time
+                            ),
+                        },
+                        String::new(),
+                    ),
                     (Err(e), _) => (Outcome::DidNotComplete(e.clone()), String::new()),
                     _ if failure.is_some() => (
                         Outcome::DidNotComplete(failure.expect("checked").clone()),

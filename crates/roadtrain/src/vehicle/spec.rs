@@ -35,6 +35,11 @@ pub struct VehicleSpec {
     /// controller's force reaches the driven hubs directly).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub powertrain: Option<PowertrainSpec>,
+    /// How a deceleration demand is shared among the braked hubs: `"static"` (default) in
+    /// proportion to their static axle loads, `"load_sensing"` in proportion to the axle loads
+    /// of the moment (an electronic braking system's load-dependent distribution).
+    #[serde(default, skip_serializing_if = "BrakeDistribution::is_default")]
+    pub brake_distribution: BrakeDistribution,
     /// Units from the front (towing unit) to the rear.
     pub units: Vec<UnitSpec>,
 }
@@ -55,6 +60,24 @@ pub enum LongitudinalForces {
 impl LongitudinalForces {
     fn is_default(&self) -> bool {
         *self == LongitudinalForces::WheelSpin
+    }
+}
+
+/// How a deceleration demand is shared among the braked hubs (`docs/model.md`, "Braking").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BrakeDistribution {
+    /// In proportion to the static axle loads: a fixed brake balance.
+    #[default]
+    Static,
+    /// In proportion to the axle loads of the moment (the load states): an EBS's
+    /// load-dependent distribution, which follows the pitch transfer of braking.
+    LoadSensing,
+}
+
+impl BrakeDistribution {
+    fn is_default(&self) -> bool {
+        *self == BrakeDistribution::Static
     }
 }
 
