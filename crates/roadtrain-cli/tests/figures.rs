@@ -50,7 +50,13 @@ impl Claims {
 /// full application at 1.3 s to ABS's cut-out speed over the dry road's μg) \[-\].
 fn braking(dir: &Path, name: &str, sets: &[&str]) -> (f64, usize, f64) {
     let out = dir.join(format!("{name}.csv"));
-    let mut args = vec!["simulate", "--manoeuvre", "straight-braking"];
+    // `name` "static": the EMS file with its demand shared by the static axle loads.
+    let file = dir.join("ems-static.toml");
+    let mut args = vec!["simulate"];
+    if name == "static" {
+        args.push(file.to_str().unwrap());
+    }
+    args.extend(["--manoeuvre", "straight-braking"]);
     for s in sets {
         args.extend(["--set", s]);
     }
@@ -168,6 +174,18 @@ fn readme_and_docs_quote_the_programs_figures() {
     let t = json(&turning.join("stability.json"));
     let (abs, _, utilisation) = braking(d, "abs", &["decel_g=1", "abs=1"]);
     let (locked, locked_wheels, _) = braking(d, "locked", &["decel_g=1"]);
+    // The same stop with the demand shared by the static axle loads.
+    let fixed = d.join("ems-static.toml");
+    let preset = roadtrain(&["preset", "ems-truck-dolly-semitrailer"]);
+    std::fs::write(
+        &fixed,
+        String::from_utf8(preset.stdout).unwrap().replace(
+            "brake_distribution = \"load_sensing\"",
+            "brake_distribution = \"static\"",
+        ),
+    )
+    .unwrap();
+    let (_, _, fixed_utilisation) = braking(d, "static", &["decel_g=1", "abs=1"]);
     let wheels = roadtrain::vehicle::presets::load("ems-truck-dolly-semitrailer")
         .unwrap()
         .unwrap()
@@ -291,6 +309,10 @@ fn readme_and_docs_quote_the_programs_figures() {
         &mut c,
         format!("{locked:.1} m with {locked_wheels} of its {wheels} wheels locked"),
     );
+    r(
+        &mut c,
+        format!("holds that axle below its grip (utilisation {fixed_utilisation:.2})"),
+    );
     let presets = roadtrain(&["presets"]);
     let n = String::from_utf8_lossy(&presets.stdout).lines().count();
     r(
@@ -356,6 +378,11 @@ fn readme_and_docs_quote_the_programs_figures() {
         "docs/model.md",
         &model_md,
         format!("an adhesion utilisation of {utilisation:.3} and"),
+    );
+    c.check(
+        "docs/model.md",
+        &model_md,
+        format!("is held by its demand below its grip: utilisation {fixed_utilisation:.3}"),
     );
     c.check(
         "docs/model.md",
