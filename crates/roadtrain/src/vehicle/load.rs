@@ -1470,28 +1470,34 @@ fn build_tyre(
             // friction_coefficient. The peaks scale in proportion to LMU (the slip axis
             // stretches), so one scaling suffices; a second corrects the slip-range ends.
             let target = t.friction_coefficient;
-            // The file's own surface, at its nominal load, against the road it is to realise.
-            let own = curve::realised(&mf, mf.c.FNOMIN, 1.0);
+            // The file's own surface, at its nominal load (a point of the file's table of
+            // realised peaks), against the road it is to realise.
+            let (own_x, own_y) = mf.peak_friction_xy(mf.c.FNOMIN);
             let off = |mu: f64| (mu / target - 1.0).abs() > 0.1;
-            if off(own.peak_mu_x) || off(own.peak_mu_y) {
+            if off(own_x) || off(own_y) {
                 ctx.warn(
                     &format!("{p}.file"),
                     format!(
                         " = \"{name}\": the file's own tyre realises μ_x {:.3}, μ_y {:.3} at its FNOMIN {:.0} N, more than 10 % from the {} the tyre is to realise (friction_coefficient): its grip is scaled to it",
-                        own.peak_mu_x, own.peak_mu_y, mf.c.FNOMIN, short(target)
+                        own_x, own_y, mf.c.FNOMIN, short(target)
                     ),
                 );
             }
-            let mut real = curve::realised(&mf, static_load, 1.0);
-            for _ in 0..3 {
-                if real.peak_mu_x > 0.0 && real.peak_mu_y > 0.0 {
-                    mf.scale_friction(target / real.peak_mu_x, target / real.peak_mu_y);
-                }
-                real = curve::realised(&mf, static_load, 1.0);
-                if (real.peak_mu_x / target - 1.0).abs() < 1e-6
-                    && (real.peak_mu_y / target - 1.0).abs() < 1e-6
+            // First from the table (within 0.5 %), then from a scan of the curves at the static
+            // load; a third pass only where the slip range's ends bend the proportion.
+            let (tx, ty) = mf.peak_friction_xy(static_load);
+            if tx > 0.0 && ty > 0.0 {
+                mf.scale_friction(target / tx, target / ty);
+            }
+            for _ in 0..2 {
+                let real = curve::realised(&mf, static_load, 1.0);
+                if (real.peak_mu_x / target - 1.0).abs() < 1e-9
+                    && (real.peak_mu_y / target - 1.0).abs() < 1e-9
                 {
                     break;
+                }
+                if real.peak_mu_x > 0.0 && real.peak_mu_y > 0.0 {
+                    mf.scale_friction(target / real.peak_mu_x, target / real.peak_mu_y);
                 }
             }
             radius = mf.default_rolling_radius();
