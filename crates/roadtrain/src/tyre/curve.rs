@@ -68,7 +68,7 @@ fn maximise(f: impl Fn(f64) -> f64, lo: f64, hi: f64, n: usize) -> (f64, f64) {
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
     let (mut fc, mut fd) = (f(c), f(d));
-    for _ in 0..32 {
+    for _ in 0..40 {
         if fc > fd {
             (b, d, fd) = (d, c, fc);
             c = b - g * (b - a);
@@ -91,13 +91,14 @@ fn maximise(f: impl Fn(f64) -> f64, lo: f64, hi: f64, n: usize) -> (f64, f64) {
 /// (the scale the tyre's forces take; 1 = the dry road).
 pub fn realised<M: TyreModel>(tyre: &M, fz: f64, scale: f64) -> RealisedFriction {
     let (lo, hi) = SLIP_RANGE;
-    // Grids of 0.01 in κ and 1° in α, then the search: a road tyre's curves have one peak
-    // each, at least a few grid steps wide.
-    let (kb, braking) = maximise(|k| mu_x(tyre, fz, scale, k), lo, 0.0, 100);
-    let (kd, driving) = maximise(|k| mu_x(tyre, fz, scale, k), 0.0, hi, 100);
+    // Grids of 0.0025 in κ and 0.25° in α, then the search. (With grids four times coarser the
+    // scaled tyres came out different enough that a mirrored turn's steer differed by 3e-5 and
+    // the linearisation missed its central differences by more than 1e-7: not pursued.)
+    let (kb, braking) = maximise(|k| mu_x(tyre, fz, scale, k), lo, 0.0, 400);
+    let (kd, driving) = maximise(|k| mu_x(tyre, fz, scale, k), 0.0, hi, 400);
     let a = SLIP_ANGLE_RANGE;
-    let (ap, left) = maximise(|x| mu_y(tyre, fz, scale, x), 0.0, a, 90);
-    let (an, right) = maximise(|x| mu_y(tyre, fz, scale, x), -a, 0.0, 90);
+    let (ap, left) = maximise(|x| mu_y(tyre, fz, scale, x), 0.0, a, 360);
+    let (an, right) = maximise(|x| mu_y(tyre, fz, scale, x), -a, 0.0, 360);
     let (peak_mu_x, slip_at_peak_x) = if driving > braking {
         (driving, kd)
     } else {

@@ -194,6 +194,31 @@ impl MagicFormula {
         Ok(mf)
     }
 
+    /// As [`MagicFormula::from_tir`], remembering the last few files read in this process (a
+    /// sweep builds its vehicle anew for every case, and reading a file scans its curves for
+    /// the table of realised peaks): the same text gives the same tyre, bit for bit.
+    pub fn from_tir_cached(src: &str) -> Result<MagicFormula, TirError> {
+        use std::sync::{Mutex, OnceLock};
+        type Cache = Vec<(String, Result<MagicFormula, TirError>)>;
+        static CACHE: OnceLock<Mutex<Cache>> = OnceLock::new();
+        /// Files remembered; the oldest is forgotten past this.
+        const KEPT: usize = 8;
+        let cache = CACHE.get_or_init(|| Mutex::new(Vec::new()));
+        if let Ok(kept) = cache.lock() {
+            if let Some((_, read)) = kept.iter().find(|(text, _)| text == src) {
+                return read.clone();
+            }
+        }
+        let read = MagicFormula::from_tir(src);
+        if let Ok(mut kept) = cache.lock() {
+            if kept.len() >= KEPT {
+                drop(kept.remove(0));
+            }
+            kept.push((src.to_string(), read.clone()));
+        }
+        read
+    }
+
     /// Multiplies the friction of both curves, LMUX by `x` and LMUY by `y` (Pacejka 2006
     /// 4.E7, 4.E13: the peaks scale, the slip stiffnesses do not).
     pub fn scale_friction(&mut self, x: f64, y: f64) {

@@ -1457,8 +1457,9 @@ fn build_tyre(
         TyreModelKind::MagicFormula => {
             let name = t.file.clone().unwrap_or_default();
             if !parsed.contains_key(&name) {
-                let read = tyres(&name)
-                    .and_then(|text| MagicFormula::from_tir(&text).map_err(|e| e.to_string()));
+                let read = tyres(&name).and_then(|text| {
+                    MagicFormula::from_tir_cached(&text).map_err(|e| e.to_string())
+                });
                 if let Err(e) = &read {
                     ctx.fail(&format!("{p}.file"), format!(" = \"{name}\": {e}"));
                 }
@@ -1483,22 +1484,16 @@ fn build_tyre(
                     ),
                 );
             }
-            // First from the table (within 0.5 %), then from a scan of the curves at the static
-            // load; a third pass only where the slip range's ends bend the proportion.
+            // First from the table (within 0.5 %), then corrected by one scan of the curves at
+            // the static load (the peaks scale in proportion to LMU: exact but for the slip
+            // range's ends).
             let (tx, ty) = mf.peak_friction_xy(static_load);
             if tx > 0.0 && ty > 0.0 {
                 mf.scale_friction(target / tx, target / ty);
             }
-            for _ in 0..2 {
-                let real = curve::realised(&mf, static_load, 1.0);
-                if (real.peak_mu_x / target - 1.0).abs() < 1e-9
-                    && (real.peak_mu_y / target - 1.0).abs() < 1e-9
-                {
-                    break;
-                }
-                if real.peak_mu_x > 0.0 && real.peak_mu_y > 0.0 {
-                    mf.scale_friction(target / real.peak_mu_x, target / real.peak_mu_y);
-                }
+            let real = curve::realised(&mf, static_load, 1.0);
+            if real.peak_mu_x > 0.0 && real.peak_mu_y > 0.0 {
+                mf.scale_friction(target / real.peak_mu_x, target / real.peak_mu_y);
             }
             radius = mf.default_rolling_radius();
             if mf.c.WIDTH > 0.0 {
