@@ -1381,23 +1381,21 @@ impl<T: Scalar> Model<T> {
             let gear = self.mode.gear;
             let hubs = &self.driveline.hubs;
             let (ratio, efficiency) = (p.ratio(gear), p.efficiency(gear));
+            // The driven hubs as the closed-form solution takes them: (1/I_h, b_h).
+            let driven = || {
+                hubs.iter()
+                    .enumerate()
+                    .filter(|(_, h)| h.driven)
+                    .map(|(h, hub)| {
+                        let (fx, resist) = hub_load(h);
+                        (1.0 / hub.inertia, fx * hub.radius + resist * self.direction)
+                    })
+            };
             if let Some(share) = p.traction_share {
                 // Traction control: no more on the hubs than the tyres can pass; the engine
                 // may give that plus what its inertia takes.
                 let limit = T::of(share * self.traction_limit(y));
-                let cap = engine_torque_for_output(
-                    limit,
-                    ratio,
-                    efficiency,
-                    p.inertia,
-                    hubs.iter()
-                        .enumerate()
-                        .filter(|(_, h)| h.driven)
-                        .map(|(h, hub)| {
-                            let (fx, resist) = hub_load(h);
-                            (1.0 / hub.inertia, fx * hub.radius + resist * self.direction)
-                        }),
-                );
+                let cap = engine_torque_for_output(limit, ratio, efficiency, p.inertia, driven());
                 if self.engine_torque > cap.re() && self.engine_torque.re() > 0.0 {
                     // What traction control keeps back unwinds the speed controller's
                     // integral, as the other limits do.
@@ -1412,19 +1410,8 @@ impl<T: Scalar> Model<T> {
                 }
             }
             self.flow.engine = self.engine_torque.re();
-            let (out, mean) = locked_output(
-                self.engine_torque,
-                p.ratio(gear),
-                p.efficiency(gear),
-                p.inertia,
-                hubs.iter()
-                    .enumerate()
-                    .filter(|(_, h)| h.driven)
-                    .map(|(h, hub)| {
-                        let (fx, resist) = hub_load(h);
-                        (1.0 / hub.inertia, fx * hub.radius + resist * self.direction)
-                    }),
-            );
+            let (out, mean) =
+                locked_output(self.engine_torque, ratio, efficiency, p.inertia, driven());
             self.driveline_torque = out;
             dydt[l.engine] = mean * p.ratio(gear);
             let share = out / self.driveline.n_driven as f64;
