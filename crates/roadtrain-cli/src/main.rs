@@ -220,6 +220,11 @@ enum Command {
         /// test surface) [default: 0.8, the dry road].
         #[arg(long, allow_negative_numbers = true)]
         mu: Option<f64>,
+        /// Also report every axle at these multiples of its static load [-], comma-separated
+        /// (0.05–5; e.g. 2.4 for a dolly axle a stop pitches onto): a load-sensitive tyre
+        /// realises another friction there (a vehicle's tyres only).
+        #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
+        load_factor: Vec<f64>,
         /// Print the reports as JSON (a list of objects, one per axle and load) instead of
         /// the table.
         #[arg(long)]
@@ -490,9 +495,10 @@ fn run(cli: Cli) -> Result<ExitCode> {
         Command::Tyre {
             vehicle,
             mu,
+            load_factor,
             json,
             out,
-        } => tyre_command(vehicle.as_deref(), mu, json, out.as_deref()),
+        } => tyre_command(vehicle.as_deref(), mu, &load_factor, json, out.as_deref()),
         Command::Presets => {
             for p in presets::PRESETS {
                 let default = if p.name == presets::DEFAULT {
@@ -1045,6 +1051,7 @@ fn jackknife_command(vehicle: Option<&str>, lock_deg: f64) -> Result<ExitCode> {
 fn tyre_command(
     vehicle: Option<&str>,
     mu: Option<f64>,
+    load_factors: &[f64],
     json: bool,
     out: Option<&Path>,
 ) -> Result<ExitCode> {
@@ -1054,6 +1061,9 @@ fn tyre_command(
         Some(file) => {
             if mu.is_some() {
                 bail!("--mu applies to a vehicle's tyres: a .tir file is shown on its own test surface");
+            }
+            if !load_factors.is_empty() {
+                bail!("--load-factor applies to a vehicle's tyres (multiples of their static loads): a .tir file is shown at its FNOMIN");
             }
             let text =
                 std::fs::read_to_string(file).with_context(|| format!("cannot read `{file}`"))?;
@@ -1070,12 +1080,15 @@ fn tyre_command(
                 Some(m) => within("--mu", m, roadtrain::ROAD_FRICTION_RANGE, "")?,
                 None => roadtrain::DRY_ROAD_FRICTION,
             };
+            for &k in load_factors {
+                within("--load-factor", k, (0.05, 5.0), "")?;
+            }
             let scale = mu / roadtrain::DRY_ROAD_FRICTION;
             let drawn = inspect::axle_tyres(&c)
                 .iter()
                 .map(|a| report::drawn(&a.name(), a.tyre, a.static_load, scale))
                 .collect();
-            (inspect::inspect(&c, mu), drawn)
+            (inspect::inspect_at(&c, mu, load_factors), drawn)
         }
     };
     if let Some(dir) = out {

@@ -1444,4 +1444,22 @@ fn the_tyre_inspector_prints_json_and_writes_the_curves() {
     assert_eq!(o.status.code(), Some(1));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("bad.tir") && e.contains("FNOMIN"), "{e}");
+    // Each axle at multiples of its static load: a row per factor, named in the table.
+    let o = roadtrain()
+        .args(["tyre", "--load-factor", "0.5,2.6"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(table.matches("2.60×st").count(), 8, "{table}");
+    assert_eq!(table.matches("0.50×st").count(), 8, "{table}");
+    for bad in ["0", "9", "nan"] {
+        let o = roadtrain()
+            .args(["tyre", "--load-factor", bad])
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "--load-factor {bad}");
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(e.contains("--load-factor") && e.contains("0.05"), "{e}");
+    }
 }

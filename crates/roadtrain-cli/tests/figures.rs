@@ -90,6 +90,40 @@ fn braking(dir: &Path, name: &str, sets: &[&str]) -> (f64, usize, f64) {
     (distance, locked, mean / (0.8 * 9.80665))
 }
 
+/// The locked straight-braking stop at a 1 g demand: the dolly's front axle's mean load over
+/// the stop (full application at 1.3 s to 3 m/s) as a multiple of its static load \[-\].
+fn dolly_pitch(dir: &Path) -> f64 {
+    let out = dir.join("pitch.csv");
+    let wheel = "wheel_dolly_a1_l_fz_n";
+    let cols = format!("t_s,unit0_vx_m_s,{wheel}");
+    roadtrain(&[
+        "simulate",
+        "--manoeuvre",
+        "straight-braking",
+        "--set",
+        "decel_g=1",
+        "--columns",
+        &cols,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse::<f64>().unwrap()).collect())
+        .collect();
+    let k0 = rows.iter().position(|r| r[0] >= 1.3).unwrap();
+    let k1 = rows.iter().position(|r| r[1] < 3.0).unwrap();
+    let mean = rows[k0..k1].iter().map(|r| r[2]).sum::<f64>() / (k1 - k0) as f64;
+    let c = roadtrain::vehicle::presets::load("ems-truck-dolly-semitrailer")
+        .unwrap()
+        .unwrap();
+    let tyres = roadtrain::tyre::inspect::axle_tyres(&c);
+    let dolly = tyres.iter().find(|a| a.name() == "dolly_a1").unwrap();
+    mean / dolly.static_load
+}
+
 /// The stability study's least damping at `kmh` from its terminal table.
 fn damping_at(table: &str, kmh: f64) -> f64 {
     let row = table
@@ -186,6 +220,21 @@ fn readme_and_docs_quote_the_programs_figures() {
     )
     .unwrap();
     let (_, _, fixed_utilisation) = braking(d, "static", &["decel_g=1", "abs=1"]);
+    // The inspector at the load the locked stop pitches the dolly's front axle onto.
+    let pitch = dolly_pitch(d);
+    let o = roadtrain(&["tyre", "--json", "--load-factor", &pitch.to_string()]);
+    let inspector: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let dolly_sliding = |case: &str| {
+        inspector
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["axle_name"] == "dolly_a1" && r["load_case"] == case)
+            .unwrap()["sliding_mu_x"]
+            .as_f64()
+            .unwrap()
+    };
+    let (sliding_static, sliding_pitched) = (dolly_sliding("static"), dolly_sliding("scaled"));
     let wheels = roadtrain::vehicle::presets::load("ems-truck-dolly-semitrailer")
         .unwrap()
         .unwrap()
@@ -390,6 +439,13 @@ fn readme_and_docs_quote_the_programs_figures() {
         format!("stopping distance {abs:.2} m against {locked:.2} m locked (μ 0.8)"),
     );
 
+    let format_md = doc("docs/vehicle-format.md");
+    c.check(
+        "docs/vehicle-format.md",
+        &format_md,
+        format!("onto its front axle at {pitch:.1} × its static load, where the shipped tyre slides at {sliding_pitched:.2} of its load against {sliding_static:.2} at the static load"),
+    );
+
     // The "now" column of docs/validation.md's table of what the road's friction moved.
     let validation = doc("docs/validation.md");
     let v = |c: &mut Claims, claim: String| c.check("docs/validation.md", &validation, claim);
@@ -459,6 +515,12 @@ fn readme_and_docs_quote_the_programs_figures() {
         format!(
         "| ABS stop from 80 km/h, 1 g demand (from the brake application) | 49.08 m | {abs:.2} m"
     ),
+    );
+    v(
+        &mut c,
+        format!(
+            "the dolly's front axle to {pitch:.1} × its static load, where the tyre slides at {sliding_pitched:.3} against {sliding_static:.3}"
+        ),
     );
     v(
         &mut c,

@@ -189,11 +189,17 @@ impl Vehicle {
 
     /// The tyre inspector (`roadtrain tyre`, docs/vehicle-format.md "Road friction") as a
     /// pandas DataFrame: one row per axle and load case (static, and FNOMIN for a Magic
-    /// Formula tyre) with what the tyre realises on a road of friction `mu` (default 0.8):
-    /// peak_mu_x, slip_at_peak_x, peak_mu_y, slip_angle_at_peak_y_rad, sliding_mu_x,
-    /// mu_y_10deg, mu_y_30deg, cornering_stiffness_n_rad, longitudinal_stiffness_n, ….
-    #[pyo3(signature = (mu = None))]
-    fn tyres<'py>(&self, py: Python<'py>, mu: Option<f64>) -> PyResult<Bound<'py, PyAny>> {
+    /// Formula tyre; `scaled` at each of `load_factors` × the static load) with what the
+    /// tyre realises on a road of friction `mu` (default 0.8): peak_mu_x, slip_at_peak_x,
+    /// peak_mu_y, slip_angle_at_peak_y_rad, sliding_mu_x, mu_y_10deg, mu_y_30deg,
+    /// cornering_stiffness_n_rad, longitudinal_stiffness_n, load_factor, ….
+    #[pyo3(signature = (mu = None, load_factors = Vec::new()))]
+    fn tyres<'py>(
+        &self,
+        py: Python<'py>,
+        mu: Option<f64>,
+        load_factors: Vec<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         let mu = mu.unwrap_or(roadtrain::DRY_ROAD_FRICTION);
         let (lo, hi) = roadtrain::ROAD_FRICTION_RANGE;
         if !(mu.is_finite() && (lo..=hi).contains(&mu)) {
@@ -201,7 +207,16 @@ impl Vehicle {
                 "mu = {mu}: the road's friction must lie within {lo} … {hi}"
             )));
         }
-        let reports = roadtrain::tyre::inspect::inspect(&self.combination, mu);
+        if let Some(k) = load_factors
+            .iter()
+            .find(|k| !(k.is_finite() && (0.05..=5.0).contains(*k)))
+        {
+            return Err(err(format!(
+                "load_factors: {k} must lie within 0.05 … 5 (multiples of the static load)"
+            )));
+        }
+        let reports =
+            roadtrain::tyre::inspect::inspect_at(&self.combination, mu, &load_factors);
         let text = serde_json::to_string(&reports).map_err(err)?;
         let records = py.import("json")?.call_method1("loads", (text,))?;
         py.import("pandas")?.getattr("DataFrame")?.call1((records,))

@@ -216,3 +216,14 @@ def test_the_tyre_inspector_realises_the_road_and_matches_the_cli():
     assert [r["peak_mu_x"] for r in cli] == list(tyres.peak_mu_x)
     with pytest.raises(roadtrain.RoadtrainError, match="mu = 9"):
         ems.tyres(mu=9.0)
+    # At 2.4 × its static load (a dolly axle in a locked stop) the load-sensitive tyre slides
+    # at a lower friction than at its static load, as the CLI prints it too.
+    heavy = ems.tyres(load_factors=[2.4])
+    scaled = heavy[heavy.load_case == "scaled"]
+    assert len(scaled) == 8 and np.allclose(scaled.load_factor, 2.4)
+    assert (scaled.sliding_mu_x.values < static.sliding_mu_x.values).all()
+    cli = json.loads(subprocess.run([BIN, "tyre", EMS, "--json", "--load-factor", "2.4"],
+                                    check=True, capture_output=True).stdout)
+    assert [r["sliding_mu_x"] for r in cli] == list(heavy.sliding_mu_x)
+    with pytest.raises(roadtrain.RoadtrainError, match="load_factors"):
+        ems.tyres(load_factors=[0.0])

@@ -29,10 +29,13 @@ pub fn table(reports: &[TyreReport]) -> String {
             &r.axle_name
         };
         let sigma = |s: Option<f64>| s.map_or("-".into(), |s| format!("{s:.2}"));
+        let case = match (r.load_case, r.load_factor) {
+            ("scaled", Some(k)) => format!("{k:.2}×st"),
+            (case, _) => case.to_string(),
+        };
         writeln!(
             out,
-            "{name:<18} {:<7} {:>8.0}  {:>7.3}  {:>9.3}  {:>9.3}  {:>7.3}  {:>13.1}  {:>6.3}  {:>6.3}  {:>12.1}  {:>8.1}  {:>7}  {:>7}",
-            r.load_case,
+            "{name:<18} {case:<7} {:>8.0}  {:>7.3}  {:>9.3}  {:>9.3}  {:>7.3}  {:>13.1}  {:>6.3}  {:>6.3}  {:>12.1}  {:>8.1}  {:>7}  {:>7}",
             r.load_n,
             r.realised.peak_mu_x,
             r.realised.slip_at_peak_x,

@@ -83,14 +83,43 @@ fn peak_deceleration(c: &Combination, mu: f64) -> f64 {
     force / c.total_mass()
 }
 
-/// Σ of every tyre's locked-wheel (κ = −1) force at its static load on road `mu`, as the tyre
-/// inspector prints it, over the total mass \[m/s²\].
-fn sliding_deceleration(c: &Combination, mu: f64) -> f64 {
+/// The locked stop's deceleration as the tyre inspector predicts it \[m/s²\]: Σ over the tyres
+/// of the sliding friction (κ = −1) the inspector prints at `load(tyre)` × that load, over
+/// the total mass. `load` gives (inspector axle, mean load of one of its tyres \[N\]) → the
+/// loads of all the axle's tyres, `None` for the static loads.
+fn sliding_deceleration(c: &Combination, mu: f64, t: Option<(&Trajectory, usize, usize)>) -> f64 {
+    use roadtrain::tyre::inspect::{axle_tyres, inspect_at};
     let mut force = 0.0;
-    for r in roadtrain::tyre::inspect::inspect(c, mu) {
-        if r.load_case == "static" {
-            let axle = &c.units.iter().find(|u| u.name == r.unit).unwrap().axles[r.axle - 1];
-            force += r.realised.sliding_mu_x * axle.static_load;
+    for at in axle_tyres(c) {
+        // The loads of this axle's tyres: static, or their means over the window of `t`.
+        let loads: Vec<f64> = match t {
+            None => {
+                let axle = &c.units.iter().find(|u| u.name == at.unit).unwrap().axles
+                    [at.axle - 1];
+                vec![axle.static_load]
+            }
+            Some((t, k0, k1)) => t
+                .columns
+                .iter()
+                .filter(|col| {
+                    col.name.starts_with(&format!("wheel_{}_", at.name()))
+                        && col.name.ends_with("_fz_n")
+                })
+                .map(|col| col.values[k0..k1].iter().sum::<f64>() / (k1 - k0) as f64)
+                .collect(),
+        };
+        for load in loads {
+            // The inspector's report at this load (a multiple of the one tyre's static load).
+            let factor = match t {
+                None => 1.0,
+                Some(_) => load / at.static_load,
+            };
+            let case = if t.is_some() { "scaled" } else { "static" };
+            let r = inspect_at(c, mu, &[factor])
+                .into_iter()
+                .find(|r| r.axle_name == at.name() && r.load_case == case)
+                .unwrap();
+            force += r.realised.sliding_mu_x * load;
         }
     }
     force / c.total_mass()
@@ -162,20 +191,28 @@ fn abs_stops_the_ems_from_80_without_lock_near_the_peak_deceleration() {
             utilisation >= 0.85,
             "μ {mu}: adhesion utilisation {utilisation:.3}"
         );
-        // The locked stop decelerates at the tyres' sliding friction as the inspector prints
-        // it at the static loads, within 5 %: pitching moves the dolly's front axle to 2.4 ×
-        // its static load, where its sliding friction is lower (4.1 % below on the dry road).
+        // The locked stop decelerates at the sliding friction the inspector prints at the
+        // loads the stop carries (`roadtrain tyre --load-factor`), within 1 % (what is left
+        // is air drag, rolling resistance and the one dolly axle pitching unloads to 4 % of its
+        // static load, which does not lock). At the static loads the inspector's figure is
+        // higher: pitching moves the dolly's front axle to 2.6 × its static load, where this
+        // load-sensitive tyre slides at 0.58 of its load against 0.67.
         let (time, v) = (locked.get("t_s"), locked.get("unit0_vx_m_s"));
         let k0 = time.iter().position(|&s| s >= 1.3).unwrap();
         let k1 = v.iter().position(|&s| s < 3.0).unwrap();
         let locked_mean = (v[k0] - v[k1]) / (time[k1] - time[k0]);
-        let sliding = sliding_deceleration(&c, mu);
+        let sliding = sliding_deceleration(&c, mu, Some((&locked, k0, k1)));
+        let sliding_static = sliding_deceleration(&c, mu, None);
         assert!(
-            (locked_mean / sliding - 1.0).abs() < 0.05,
-            "μ {mu}: locked wheels decelerate at {locked_mean:.3} m/s², the sliding friction gives {sliding:.3}"
+            (locked_mean / sliding - 1.0).abs() < 0.01,
+            "μ {mu}: locked wheels decelerate at {locked_mean:.3} m/s², the sliding friction at the stop's loads gives {sliding:.3}"
+        );
+        assert!(
+            sliding_static > sliding,
+            "μ {mu}: the sliding friction at the static loads gives {sliding_static:.3} m/s², at the stop's loads {sliding:.3}"
         );
         println!(
-            "μ {mu}: adhesion utilisation {utilisation:.3}; road bound {d_bound:.2} m; locked {locked_mean:.3} m/s² against sliding {sliding:.3}"
+            "μ {mu}: adhesion utilisation {utilisation:.3}; road bound {d_bound:.2} m; locked {locked_mean:.3} m/s² against sliding {sliding:.3} at the stop's loads ({sliding_static:.3} at the static loads)"
         );
         println!(
             "μ {mu}: ABS {d_abs:.2} m ({mean:.3} m/s² against {ideal:.3} = {:.1} %), locked {d_locked:.2} m, ideal {d_ideal:.2} m",

@@ -18,8 +18,11 @@ pub struct TyreReport {
     pub axle_name: String,
     /// `magic_formula`, `linear` or `brush`.
     pub model: &'static str,
-    /// `static` (the tyre's static load in the combination) or `nominal` (FNOMIN).
+    /// `static` (the tyre's static load in the combination), `scaled` (a multiple of it, as
+    /// a turn or a stop moves the loads) or `nominal` (FNOMIN).
     pub load_case: &'static str,
+    /// The load over the static load \[-\] (`None`: FNOMIN or a bare file).
+    pub load_factor: Option<f64>,
     /// Load on the one tyre \[N\].
     pub load_n: f64,
     /// The road's peak friction the tyre is on \[-\] (`None`: a bare file, on its own surface).
@@ -92,21 +95,29 @@ pub fn axle_tyres(c: &Combination) -> Vec<AxleTyre<'_>> {
 /// The inspector's reports of every axle of `c` on a road of friction `road` \[-\]: at the
 /// static load, and for a Magic Formula tyre at its FNOMIN too.
 pub fn inspect(c: &Combination, road: f64) -> Vec<TyreReport> {
+    inspect_at(c, road, &[])
+}
+
+/// As [`inspect`], with each axle also at `factors` × its static load (`scaled`): the loads a
+/// stop or a turn moves an axle to, where a load-sensitive tyre realises another friction.
+pub fn inspect_at(c: &Combination, road: f64, factors: &[f64]) -> Vec<TyreReport> {
     let scale = road / crate::DRY_ROAD_FRICTION;
     let mut out = Vec::new();
     let axles = c.units.iter().flat_map(|u| u.axles.iter());
     for (a, at) in axles.zip(axle_tyres(c)) {
-        let mut loads = vec![("static", at.static_load)];
+        let mut loads = vec![("static", Some(1.0), at.static_load)];
+        loads.extend(factors.iter().map(|&k| ("scaled", Some(k), k * at.static_load)));
         if let Tyre::MagicFormula(mf) = at.tyre {
-            loads.push(("nominal", mf.c.FNOMIN));
+            loads.push(("nominal", None, mf.c.FNOMIN));
         }
-        for (case, load) in loads {
+        for (case, factor, load) in loads {
             out.push(TyreReport {
                 unit: at.unit.to_string(),
                 axle: at.axle,
                 axle_name: at.name(),
                 model: model_name(at.tyre),
                 load_case: case,
+                load_factor: factor,
                 load_n: load,
                 road_friction: Some(road),
                 realised: realised(at.tyre, load, scale),
@@ -129,6 +140,7 @@ pub fn inspect_file(mf: &MagicFormula) -> TyreReport {
         axle_name: String::new(),
         model: "magic_formula",
         load_case: "nominal",
+        load_factor: None,
         load_n: load,
         road_friction: None,
         realised: realised(mf, load, 1.0),
