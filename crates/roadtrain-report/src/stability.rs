@@ -346,12 +346,22 @@ pub fn root_locus_svg(c: &Combination, s: &Study) -> String {
         points: vec![(0.0, im_lo), (0.0, im_hi)],
         colour: "#000000",
     };
-    svg::chart(
+    // Each chain pole at the lowest and the highest speed is labelled with its speed (the
+    // upper half-plane only: the lower one mirrors it), so the locus reads in its direction.
+    let mut notes = Vec::new();
+    for a in [s.speeds.first(), s.speeds.last()].into_iter().flatten() {
+        for m in a.modes.iter().filter(|m| m.is_chain() && m.mode.eigenvalue.im >= 0.0) {
+            let z = m.mode.eigenvalue;
+            notes.push((z.re, z.im, format!("{} km/h", a.speed_kmh)));
+        }
+    }
+    svg::chart_with_notes(
         &format!("Root locus of the chain's modes, {lo}–{hi} km/h (each mode's poles from {lo} to {hi} km/h)"),
         "real part [1/s]",
         "imaginary part [rad/s]",
         &[boundary],
         &poles,
+        &notes,
     )
 }
 

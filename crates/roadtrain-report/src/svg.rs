@@ -99,6 +99,21 @@ pub fn chart(
     lines: &[Series],
     markers: &[Series],
 ) -> String {
+    chart_with_notes(title, x_label, y_label, lines, markers, &[])
+}
+
+/// A note written beside a data point: (x, y) in data units, and its text.
+pub type Note = (f64, f64, String);
+
+/// As [`chart`], with `notes` written beside their points (a root locus's speeds).
+pub fn chart_with_notes(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    lines: &[Series],
+    markers: &[Series],
+    notes: &[Note],
+) -> String {
     // The legend stands in a column right of the plot, as wide as its longest entry
     // (≈ 5.5 px a letter), so it never covers a curve; the plot keeps 560 px.
     let longest = lines
@@ -246,6 +261,35 @@ pub fn chart(
             s,
             r#"<path class="data" d="{d}" fill="none" stroke="{}" stroke-width="1.5"/>"#,
             ser.colour
+        );
+    }
+    // Each note right of its point (left of it in the plot's right third, so it stays
+    // inside), moved down a line at a time while it would cover a note already written.
+    let mut placed: Vec<(f64, f64, f64)> = Vec::new();
+    for (x, y, text) in notes.iter().filter(|n| n.0.is_finite() && n.1.is_finite()) {
+        let (px, py) = (sx(*x), sy(*y));
+        let width = 5.5 * text.chars().count() as f64;
+        let (x_from, anchor) = if px > l + 0.67 * (w - l - r) {
+            (px - 5.0 - width, "end")
+        } else {
+            (px + 5.0, "start")
+        };
+        let mut ty = py - 4.0;
+        for _ in 0..4 {
+            let covers = placed
+                .iter()
+                .any(|&(a, b, y)| (y - ty).abs() < 11.0 && x_from < b && a < x_from + width);
+            if !covers {
+                break;
+            }
+            ty += 11.0;
+        }
+        placed.push((x_from, x_from + width, ty));
+        let tx = if anchor == "end" { px - 5.0 } else { px + 5.0 };
+        let _ = write!(
+            s,
+            r#"<text x="{tx:.1}" y="{ty:.1}" class="tick" text-anchor="{anchor}">{}</text>"#,
+            esc(text)
         );
     }
     s.push_str("</svg>");
