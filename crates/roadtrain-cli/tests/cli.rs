@@ -551,7 +551,10 @@ fn stability_writes_its_files_and_a_valid_summary() {
     // The root locus labels its poles at the first and last speed, the upper half-plane's.
     let locus = std::fs::read_to_string(dir.path().join("root-locus.svg")).unwrap();
     assert!(locus.contains(">60 km/h</text>") && locus.contains(">120 km/h</text>"));
-    assert!(!locus.contains(">80 km/h</text>"), "only the end speeds are labelled");
+    assert!(
+        !locus.contains(">80 km/h</text>"),
+        "only the end speeds are labelled"
+    );
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("stability.json")).unwrap())
             .unwrap();

@@ -294,3 +294,75 @@ fn backing_into_the_loading_dock_writes_the_reversing_measures() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--reverse"));
     assert!(!dir.path().join("x").exists());
 }
+
+/// Every coordinate of a local-frame GeoJSON scene, flattened.
+fn scene_points(v: &serde_json::Value, out: &mut Vec<(f64, f64)>) {
+    match v {
+        serde_json::Value::Array(a) if a.len() >= 2 && a.iter().all(|x| x.is_number()) => {
+            out.push((a[0].as_f64().unwrap(), a[1].as_f64().unwrap()))
+        }
+        serde_json::Value::Array(a) => a.iter().for_each(|x| scene_points(x, out)),
+        _ => {}
+    }
+}
+
+#[test]
+fn the_first_view_is_the_turn_within_the_scene_and_no_clearance_reads_minus_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t");
+    let s = scene("t-junction.geojson");
+    let o = drive(&[s.to_str().unwrap(), "--path", "right-turn-wide"], &out);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let html = std::fs::read_to_string(out.join("drive.html")).unwrap();
+    let home: Vec<f64> = html
+        .split("var home = [")
+        .nth(1)
+        .unwrap()
+        .split(']')
+        .next()
+        .unwrap()
+        .split(", ")
+        .map(|v| v.parse().unwrap())
+        .collect();
+    // The scene's extent in the page's frame (y down) with the 5 % margin of the whole view.
+    let scene_json = json(&s);
+    let mut pts = Vec::new();
+    for f in scene_json["features"].as_array().unwrap() {
+        scene_points(&f["geometry"]["coordinates"], &mut pts);
+    }
+    let (x0, x1) = pts
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let (y0, y1) = pts
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(-p.1), b.max(-p.1)));
+    let m = 0.05 * (x1 - x0).max(y1 - y0) + 0.01;
+    assert!(home[0] >= x0 - m && home[0] + home[2] <= x1 + m, "{home:?}");
+    assert!(home[1] >= y0 - m && home[1] + home[3] <= y1 + m, "{home:?}");
+    // The turn (the corner at x = 3.5…15.5, y = 3.5…15.5) is in view, with room around it;
+    // the empty ground south of the south kerb (y = −3.5) is not, beyond the margin.
+    assert!(home[0] < 0.0 && home[0] + home[2] > 20.0, "{home:?}");
+    assert!(home[1] < -20.0 && home[1] + home[3] > 3.5, "{home:?}");
+    assert!(home[1] + home[3] <= 3.5 + m, "{home:?}");
+    // A clearance that rounds to zero is written 0.00 (the Nordic combination's tyres come
+    // within a millimetre of a kerb on the roundabout).
+    let out = dir.path().join("r");
+    let s = scene("roundabout.geojson");
+    let o = drive(
+        &[
+            s.to_str().unwrap(),
+            "--path",
+            "east-to-west",
+            "nordic-truck-dolly-semitrailer",
+        ],
+        &out,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let d = json(&out.join("drive.json"));
+    let tyres = d["vehicles"][0]["min_clearance_m"]["tyres"]
+        .as_f64()
+        .unwrap();
+    assert!(tyres < 0.0 && tyres > -0.005, "{tyres}");
+    let html = std::fs::read_to_string(out.join("drive.html")).unwrap();
+    assert!(html.contains(">0.00<") && !html.contains(">-0.00<"));
+}

@@ -215,8 +215,7 @@ impl Vehicle {
                 "load_factors: {k} must lie within 0.05 … 5 (multiples of the static load)"
             )));
         }
-        let reports =
-            roadtrain::tyre::inspect::inspect_at(&self.combination, mu, &load_factors);
+        let reports = roadtrain::tyre::inspect::inspect_at(&self.combination, mu, &load_factors);
         let text = serde_json::to_string(&reports).map_err(err)?;
         let records = py.import("json")?.call_method1("loads", (text,))?;
         py.import("pandas")?.getattr("DataFrame")?.call1((records,))

@@ -262,7 +262,7 @@ pub fn conflicts_geojson(scene: &Scene, entries: &[Entry]) -> Value {
 }
 
 /// A clearance to the centimetre; a value that rounds to zero is 0.00, not −0.00.
-fn metres(v: Option<f64>) -> String {
+pub(crate) fn metres(v: Option<f64>) -> String {
     v.map_or("—".into(), |v| {
         let s = format!("{v:.2}");
         if s == "-0.00" {

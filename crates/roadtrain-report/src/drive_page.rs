@@ -121,8 +121,8 @@ fn vehicle_data(e: &Entry) -> Option<Value> {
 }
 
 /// The first view \[x, y, w, h\] (SVG units, y down): where the driven path turns (its points
-/// whose heading changes by more than 2° over the 2 m either side), with 25 m around; the
-/// whole scene if it runs straight.
+/// whose heading changes by more than 2° over the 2 m either side), with 25 m around within
+/// the scene's extent; the whole scene if it runs straight.
 fn turning_view(scene: &Scene, driven: &str) -> Option<[f64; 4]> {
     let p = coords(&scene.path(driven)?.line);
     let mut s = vec![0.0];
@@ -150,13 +150,19 @@ fn turning_view(scene: &Scene, driven: &str) -> Option<[f64; 4]> {
         }
     }
     lo[0].is_finite().then(|| {
+        // 25 m around the turn, but no further than the scene's own extent (with its margin),
+        // so the first view is centred on what is drawn, not on empty ground beyond a kerb.
         let m = 25.0;
-        [
-            lo[0] - m,
-            lo[1] - m,
-            hi[0] - lo[0] + 2.0 * m,
-            hi[1] - lo[1] + 2.0 * m,
-        ]
+        let (x0, y0) = (lo[0] - m, lo[1] - m);
+        let (x1, y1) = (hi[0] + m, hi[1] + m);
+        let all = view_box(scene);
+        let (cx0, cy0) = (x0.max(all[0]), y0.max(all[1]));
+        let (cx1, cy1) = (x1.min(all[0] + all[2]), y1.min(all[1] + all[3]));
+        if cx1 - cx0 > 1.0 && cy1 - cy0 > 1.0 {
+            [cx0, cy0, cx1 - cx0, cy1 - cy0]
+        } else {
+            [x0, y0, x1 - x0, y1 - y0]
+        }
     })
 }
 
@@ -294,7 +300,7 @@ pub fn html(
             .ok()
             .and_then(|d| d.clearances.as_ref())
             .map_or((None, None), |c| c.least());
-        let m = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.2}"));
+        let m = crate::drive::metres;
         rows += &format!(
             "<tr><td class=\"n\">{}</td><td>{}</td><td class=\"{class}\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td>{}</td></tr>",
             i + 1,

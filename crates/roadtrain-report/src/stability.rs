@@ -350,7 +350,11 @@ pub fn root_locus_svg(c: &Combination, s: &Study) -> String {
     // upper half-plane only: the lower one mirrors it), so the locus reads in its direction.
     let mut notes = Vec::new();
     for a in [s.speeds.first(), s.speeds.last()].into_iter().flatten() {
-        for m in a.modes.iter().filter(|m| m.is_chain() && m.mode.eigenvalue.im >= 0.0) {
+        for m in a
+            .modes
+            .iter()
+            .filter(|m| m.is_chain() && m.mode.eigenvalue.im >= 0.0)
+        {
             let z = m.mode.eigenvalue;
             notes.push((z.re, z.im, format!("{} km/h", a.speed_kmh)));
         }

@@ -94,8 +94,7 @@ fn sliding_deceleration(c: &Combination, mu: f64, t: Option<(&Trajectory, usize,
         // The loads of this axle's tyres: static, or their means over the window of `t`.
         let loads: Vec<f64> = match t {
             None => {
-                let axle = &c.units.iter().find(|u| u.name == at.unit).unwrap().axles
-                    [at.axle - 1];
+                let axle = &c.units.iter().find(|u| u.name == at.unit).unwrap().axles[at.axle - 1];
                 vec![axle.static_load]
             }
             Some((t, k0, k1)) => t

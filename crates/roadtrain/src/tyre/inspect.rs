@@ -106,7 +106,11 @@ pub fn inspect_at(c: &Combination, road: f64, factors: &[f64]) -> Vec<TyreReport
     let axles = c.units.iter().flat_map(|u| u.axles.iter());
     for (a, at) in axles.zip(axle_tyres(c)) {
         let mut loads = vec![("static", Some(1.0), at.static_load)];
-        loads.extend(factors.iter().map(|&k| ("scaled", Some(k), k * at.static_load)));
+        loads.extend(
+            factors
+                .iter()
+                .map(|&k| ("scaled", Some(k), k * at.static_load)),
+        );
         if let Tyre::MagicFormula(mf) = at.tyre {
             loads.push(("nominal", None, mf.c.FNOMIN));
         }
