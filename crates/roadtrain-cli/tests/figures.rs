@@ -650,6 +650,80 @@ fn readme_and_docs_quote_the_programs_figures() {
             format!("| {v} | {d2} | {ot} |"),
         );
     }
+    // docs/layouts.md: the paragraph on the steering layouts quotes the comparison table.
+    let cell = |id: &str, v: &str| layout_cell(&header, &rows, id, v);
+    let ring = |v: &str| {
+        cell("eu_ring_inner_radius", v)
+            .replace("**", "")
+            .replace(" ✗", "")
+    };
+    let bare = |s: String| s.replace("**", "").replace(" ✗", "");
+    for claim in [
+        format!(
+            "only the truck + centre-axle trailer meets the EU ring (inner radius {} m); the 4x2 tractor–semitrailer just misses it ({} m against 5.30 m), the EMS is far off ({} m)",
+            ring("truck-centre-axle-trailer"),
+            ring("tractor-semitrailer"),
+            ring("ems-truck-dolly-semitrailer")
+        ),
+        format!(
+            "the steered dolly takes the EMS to {} m, the steered semitrailer axle to {} m; a self-steering rear axle takes the tractor–semitrailer from {} m to {} m",
+            ring("ems-steered-dolly"),
+            ring("ems-steered-semitrailer-axle"),
+            ring("tractor-semitrailer"),
+            ring("tractor-semitrailer-self-steering")
+        ),
+        format!(
+            "rearward amplification rises ({} → {} and {}), the steered semitrailer axle's HSTO fails ({} m) and its yaw damping drops below 0.15 ({})",
+            cell("rearward_amplification", "ems-truck-dolly-semitrailer"),
+            cell("rearward_amplification", "ems-steered-dolly"),
+            cell("rearward_amplification", "ems-steered-semitrailer-axle"),
+            bare(cell("hsto", "ems-steered-semitrailer-axle")),
+            bare(cell("yaw_damping", "ems-steered-semitrailer-axle"))
+        ),
+    ] {
+        c.check("docs/layouts.md", &layouts, claim);
+    }
+    // …and the self-steering tractor–semitrailer without its speed lock: the linear study,
+    // and the pulses (1° at 88 km/h; the assessment's, sized for 0.2 g at 100 km/h).
+    let unlocked_text = roadtrain::vehicle::presets::find("tractor-semitrailer-self-steering")
+        .unwrap()
+        .toml
+        .lines()
+        .filter(|l| !l.starts_with("steer_lock_speed_kmh"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let unlocked_file = d.join("self-steering-unlocked.toml");
+    std::fs::write(&unlocked_file, &unlocked_text).unwrap();
+    let unlocked_stab = d.join("unlocked-stability");
+    roadtrain(&[
+        "stability",
+        unlocked_file.to_str().unwrap(),
+        "--out",
+        unlocked_stab.to_str().unwrap(),
+    ]);
+    let us = json(&unlocked_stab.join("stability.json"));
+    let unlocked = roadtrain::vehicle::from_toml(&unlocked_text, "unlocked.toml").unwrap();
+    let pulse = |sets: &[(&str, f64)]| {
+        let m = roadtrain::manoeuvre::find("pulse-steer").unwrap();
+        let sets: Vec<(String, f64)> = sets.iter().map(|(k, v)| (k.to_string(), *v)).collect();
+        let t = m.run(&unlocked, &m.values(&sets).unwrap()).unwrap();
+        match roadtrain::measure::yaw_damping(&t, unlocked.units.len(), 1.3) {
+            Some(roadtrain::measure::Damping::Ratio(z)) => z,
+            other => panic!("pulse {sets:?}: {other:?}"),
+        }
+    };
+    c.check(
+        "docs/layouts.md",
+        &layouts,
+        format!(
+            "the tractor–semitrailer's sway damping at 88 km/h falls from {} to {:.2} (a 1° pulse at 88 km/h reads {:.3}; the assessment's pulse at 100 km/h, {:.3}) and `roadtrain stability` finds it snaking above {:.0} km/h",
+            cell("least_damping_88", "tractor-semitrailer-self-steering"),
+            us["least_damping"]["88"].as_f64().unwrap(),
+            pulse(&[("speed_kmh", 88.0), ("amplitude_deg", 1.0)]),
+            pulse(&[]),
+            us["critical_speed_kmh"].as_f64().unwrap().floor()
+        ),
+    );
     // Scenes: README's roundabout and docs/scenes.md's rankings, every shipped layout at the
     // default 10 km/h.
     let drives: Vec<(&str, &str)> = vec![
