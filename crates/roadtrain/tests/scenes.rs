@@ -624,3 +624,122 @@ fn the_ems_backs_into_the_loading_dock_without_a_conflict() {
     .to_string();
     assert!(e.contains("reversing"), "{e}");
 }
+
+/// A straight 7 m road along y = 0 (kerbs at y = ±3.5), driven 120 m east by the EMS, with
+/// `extra` features beside it.
+fn straight_road(extra: &[serde_json::Value]) -> Scene {
+    let path: Vec<[f64; 2]> = (0..=120).map(|k| [k as f64, 0.0]).collect();
+    let mut fs = vec![
+        json!({"type": "Feature", "id": "p1", "properties": {"kind": "path"},
+               "geometry": {"type": "LineString", "coordinates": path}}),
+        json!({"type": "Feature", "id": "south", "properties": {"kind": "kerb", "road_side": "left"},
+               "geometry": {"type": "LineString", "coordinates": [[-60.0, -3.5], [200.0, -3.5]]}}),
+        json!({"type": "Feature", "id": "north", "properties": {"kind": "kerb", "road_side": "right"},
+               "geometry": {"type": "LineString", "coordinates": [[-60.0, 3.5], [200.0, 3.5]]}}),
+    ];
+    fs.extend(extra.iter().cloned());
+    let text = json!({"type": "FeatureCollection", "frame": "local", "features": fs}).to_string();
+    geojson::read(&text, "straight.geojson").unwrap()
+}
+
+/// A kerb from `a` to `b` with the road on `side` (looking along it).
+fn kerb_feature(id: &str, a: [f64; 2], b: [f64; 2], side: Option<&str>) -> serde_json::Value {
+    let mut props = json!({"kind": "kerb"});
+    if let Some(s) = side {
+        props["road_side"] = json!(s);
+    }
+    json!({"type": "Feature", "id": id, "properties": props,
+           "geometry": {"type": "LineString", "coordinates": [a, b]}})
+}
+
+#[test]
+fn a_separate_road_far_away_does_not_change_the_verdict() {
+    let c = ems();
+    let mut s = spec(10.0);
+    s.reference = ReferencePoint::SteerAxleCentre;
+    let alone = drive(&c, &straight_road(&[]), &s).unwrap();
+    let (tyres, body) = alone.clearances.as_ref().unwrap().least();
+    assert_eq!(alone.fits(), Some(true), "{:?}", alone.clearances);
+    // A second road 20–27 m north, its kerbs' road sides facing into it: the driven road lies
+    // on their far side, but the vehicle never crosses them. (Before, "21.27 m into kerb s2".)
+    let far = [
+        kerb_feature("s2", [-60.0, 20.0], [200.0, 20.0], Some("left")),
+        kerb_feature("n2", [-60.0, 27.0], [200.0, 27.0], Some("right")),
+        // A service road's edge 40 m south, drawn the other way, and an island beyond it.
+        kerb_feature("service", [200.0, -40.0], [-60.0, -40.0], Some("right")),
+        json!({"type": "Feature", "id": "island", "properties": {"kind": "obstacle"},
+               "geometry": {"type": "Polygon", "coordinates": [[[50.0, -60.0], [60.0, -60.0], [60.0, -50.0], [50.0, -60.0]]]}}),
+    ];
+    let with = drive(&c, &straight_road(&far), &s).unwrap();
+    assert_eq!(
+        with.fits(),
+        Some(true),
+        "{:?}",
+        with.clearances.as_ref().unwrap().conflicts
+    );
+    assert_eq!(with.clearances.as_ref().unwrap().least(), (tyres, body));
+    // Moving any feature of the far road still farther away never changes the verdict or the
+    // clearances (a property over offsets from 5 m to 1 km).
+    for offset in [5.0, 30.0, 200.0, 1000.0] {
+        let moved = [
+            kerb_feature(
+                "s2",
+                [-60.0, 20.0 + offset],
+                [200.0, 20.0 + offset],
+                Some("left"),
+            ),
+            kerb_feature(
+                "n2",
+                [-60.0, 27.0 + offset],
+                [200.0, 27.0 + offset],
+                Some("right"),
+            ),
+            kerb_feature(
+                "service",
+                [200.0, -40.0 - offset],
+                [-60.0, -40.0 - offset],
+                Some("right"),
+            ),
+        ];
+        let d = drive(&c, &straight_road(&moved), &s).unwrap();
+        assert_eq!(d.fits(), Some(true));
+        assert_eq!(
+            d.clearances.unwrap().least(),
+            (tyres, body),
+            "offset {offset}"
+        );
+    }
+}
+
+#[test]
+fn a_kerb_crossed_and_driven_over_stays_a_conflict_while_beyond() {
+    let c = ems();
+    let mut s = spec(10.0);
+    s.reference = ReferencePoint::SteerAxleCentre;
+    // A kerb coming down across the lane's left half, from y = 2 at x = 30 to y = 0.5 at
+    // x = 50, then along y = 0.5 (road side south): the left tyres (y ≈ +1) cross it near
+    // x = 42 and then run wholly beyond it, touching it no more, to the end of the run.
+    let ledge = json!({"type": "Feature", "id": "ledge", "properties": {"kind": "kerb", "road_side": "right"},
+        "geometry": {"type": "LineString", "coordinates": [[30.0, 2.0], [50.0, 0.5], [200.0, 0.5]]}});
+    let d = drive(&c, &straight_road(&[ledge]), &s).unwrap();
+    let end = d.trajectory.stop_time;
+    let cl = d.clearances.unwrap();
+    let side = |part: &str| part.rsplit('_').next().unwrap().chars().next().unwrap();
+    let left: Vec<_> = cl
+        .conflicts
+        .iter()
+        .filter(|x| x.feature == "ledge" && x.part.starts_with("tyre") && side(&x.part) == 'l')
+        .collect();
+    // Every left tyre of every unit is in conflict from its crossing to the end.
+    let left_wheels = c.wheels.iter().filter(|w| side(&w.name) == 'l').count();
+    assert_eq!(left.len(), left_wheels, "{:?}", cl.conflicts);
+    for x in &left {
+        assert!(end - x.end_time < 0.05, "{x:?}: ends at {end}");
+        assert!(x.depth > 0.2 && x.depth < 1.0, "{x:?}");
+    }
+    // The right tyres (y ≈ −1) stay on the road side.
+    assert!(!cl
+        .conflicts
+        .iter()
+        .any(|x| x.part.starts_with("tyre") && side(&x.part) == 'r'));
+}

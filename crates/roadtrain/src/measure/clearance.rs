@@ -8,9 +8,12 @@
 //! - Clearance to a kerb is the least distance to the line while the outline stays on the
 //!   road side (the kerb's `road_side`, or the side the driven path is on where it passes
 //!   nearest the kerb). Crossing the line is a conflict whose depth is how far the outline
-//!   reaches beyond it, sought along the outline's edges (or, with no corner beyond, how far
-//!   the line's vertices reach into the outline). Bodies are checked against kerbs too unless
-//!   the kerb has `body_may_overhang`.
+//!   reaches beyond it — the signed distance to the nearest segment, the side from that
+//!   segment — sought along the outline's edges (or, with no corner beyond, how far the
+//!   line's vertices reach into the outline); it lasts while the outline meets the line or
+//!   stays beyond it after crossing. An outline on a kerb's far side that never crossed it
+//!   (on another road) is only at a distance from it. Bodies are checked against kerbs too
+//!   unless the kerb has `body_may_overhang`.
 //! - Clearance to an obstacle is the least distance to its outline; an overlap is a
 //!   conflict whose depth is how far the outline reaches into it (or it into the outline).
 //! - An overrun area is checked for tyres only and its use is reported, not a conflict.
@@ -513,8 +516,20 @@ impl<'a> PreparedKerb<'a> {
     }
 
     /// The approach of outline `q` (box `qb`); a clearance is sought only below `limit`.
-    fn approach(&self, q: &[Vec2; 4], qb: &Bounds, limit: f64) -> Approach {
-        if q.iter().any(|&p| self.signed(p) < 0.0) {
+    ///
+    /// Beyond is decided by crossing, locally: the outline is beyond the kerb while it meets
+    /// the line, or — if it was beyond at the sample before (`was_beyond`) — while any of its
+    /// corners lies on the kerb's far side of the nearest segment (a part driven wholly over
+    /// it). An outline that lies on a kerb's far side without ever having crossed it is on
+    /// another road (the far kerb of a separate carriageway, say): its clearance is its
+    /// distance to the line, however far, and never a conflict.
+    fn approach(&self, q: &[Vec2; 4], qb: &Bounds, limit: f64, was_beyond: bool) -> Approach {
+        let gap = self.line.gap(q, qb, limit);
+        // A line wholly inside the outline meets it too (no edges cross).
+        let contained =
+            qb.gap_to_point(self.line.points[0]) == 0.0 && in_quad(self.line.points[0], q);
+        let meets = contained || gap.is_some_and(|g| g.0 == 0.0);
+        if (meets || was_beyond) && q.iter().any(|&p| self.signed(p) < 0.0) {
             let (d, at) = deepest_along(q, |p| {
                 let s = self.signed(p);
                 if s < 0.0 {
@@ -530,14 +545,15 @@ impl<'a> PreparedKerb<'a> {
                 inside: true,
             };
         }
-        match self.line.gap(q, qb, limit) {
-            None => Approach::none(q[0]),
-            Some((d, at)) if d > 0.0 => Approach {
+        match gap {
+            None if !contained => Approach::none(q[0]),
+            Some((d, at)) if d > 0.0 && !contained => Approach {
                 clearance: d,
                 at,
                 inside: false,
             },
-            Some((_, at)) => {
+            _ => {
+                let at = gap.map_or(q[0], |g| g.1);
                 // The line enters the outline with no corner beyond it: the depth is how far
                 // its vertices reach in.
                 let (d, at) = self
@@ -804,13 +820,14 @@ pub fn clearances(
                 };
                 let key = part * n_features + f;
                 // A part gets beyond a kerb or into an area only by crossing its line, which
-                // the samples (5 cm of travel apart) see; so past the first sample a part with
+                // the samples (5 cm of travel apart) see (and a kerb is only ever counted
+                // crossed so: `PreparedKerb::approach`); so past the first sample a part with
                 // no open span whose box is farther than the limit can be skipped.
                 if k > 0 && open[key].is_none() && bounds.gap(&qb) > limit {
                     continue;
                 }
                 let a = if f < kerbs.len() {
-                    kerbs[f].approach(&outline, &qb, limit)
+                    kerbs[f].approach(&outline, &qb, limit, open[key].is_some())
                 } else {
                     areas[f - kerbs.len()].approach(&outline, &qb, limit)
                 };
