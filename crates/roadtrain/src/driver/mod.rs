@@ -11,7 +11,7 @@ pub mod speed;
 pub mod steer;
 
 pub use follow::{DriverOutput, PathFollower, ReferencePoint, SpeedProfile};
-pub use path::{Path, PathPoint, MAX_WAYPOINTS};
+pub use path::{Path, PathError, PathPoint, MAX_WAYPOINTS};
 pub use plan::{onto_line, PlanLimits};
 pub use reverse::{ReverseLaw, Reverser};
 pub use speed::{SpeedControl, SpeedController, SpeedLaw};

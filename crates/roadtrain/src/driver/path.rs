@@ -211,6 +211,53 @@ impl Path {
     /// A path through waypoints (x, y) \[m\]: the polyline's arc length, with heading and
     /// curvature from the circle through each point and its neighbours, tabulated.
     pub fn from_waypoints(points: &[(f64, f64)]) -> Result<Path, PathError> {
+        Path::from_waypoints_checked(points)?;
+        // Heading of each chord; curvature at each interior point: turn of the chords over
+        // the mean chord length.
+        let chord: Vec<(f64, f64)> = points
+            .windows(2)
+            .map(|w| {
+                let (dx, dy) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
+                (dy.atan2(dx), dx.hypot(dy))
+            })
+            .collect();
+        let mut s = vec![0.0];
+        for c in &chord {
+            s.push(s.last().unwrap() + c.1);
+        }
+        let mut kappa = vec![0.0; points.len()];
+        for k in 1..points.len() - 1 {
+            let turn = wrap(chord[k].0 - chord[k - 1].0);
+            kappa[k] = turn / (0.5 * (chord[k].1 + chord[k - 1].1));
+        }
+        let total = *s.last().unwrap();
+        let kappa_at = |q: f64| {
+            let k = s.partition_point(|&v| v <= q).clamp(1, s.len() - 1);
+            let f = (q - s[k - 1]) / (s[k] - s[k - 1]);
+            kappa[k - 1] + (kappa[k] - kappa[k - 1]) * f
+        };
+        let mut b = Path::builder(points[0].0, points[0].1, chord[0].0);
+        b.curve(total, kappa_at);
+        Ok(b.build())
+    }
+
+    /// A path through waypoints (x, y) \[m\] as drawn: the natural cubic spline through every
+    /// point (x and y each a C² cubic in the chord length, zero curvature at the ends), so its
+    /// curvature is continuous and it passes through each waypoint, cutting no corner; tabulated
+    /// at [`TABLE_STEP`] in arc length, each sample's position, heading and curvature from the
+    /// spline itself (no integration: no drift). Bounded as [`Path::from_waypoints`].
+    ///
+    /// A corner drawn sharp stays sharp: the spline turns through it at the waypoint, with a
+    /// small radius — a vehicle that cannot follow it shows it by departing from the drawing.
+    pub fn through_points(points: &[(f64, f64)]) -> Result<Path, PathError> {
+        Path::from_waypoints_checked(points)?;
+        let spline = Spline::through(points);
+        Ok(spline.tabulated())
+    }
+
+    /// The bounds and checks of a waypoint path: at least two, at most [`MAX_WAYPOINTS`], within
+    /// [`MAX_COORDINATE`], no two coinciding, at most [`MAX_LENGTH`] long.
+    fn from_waypoints_checked(points: &[(f64, f64)]) -> Result<(), PathError> {
         if points.len() < 2 {
             return Err(PathError("a path needs at least two waypoints".into()));
         }
@@ -232,29 +279,18 @@ impl Path {
                 short(MAX_COORDINATE)
             )));
         }
+        let mut length = 0.0;
         for (k, w) in points.windows(2).enumerate() {
-            if (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1) < 1e-6 {
+            let l = (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1);
+            if l < 1e-6 {
                 return Err(PathError(format!(
                     "waypoints {} and {} coincide",
                     k + 1,
                     k + 2
                 )));
             }
+            length += l;
         }
-        // Heading of each chord; curvature at each interior point: turn of the chords over
-        // the mean chord length.
-        let chord: Vec<(f64, f64)> = points
-            .windows(2)
-            .map(|w| {
-                let (dx, dy) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
-                (dy.atan2(dx), dx.hypot(dy))
-            })
-            .collect();
-        let mut s = vec![0.0];
-        for c in &chord {
-            s.push(s.last().unwrap() + c.1);
-        }
-        let length = s.last().copied().unwrap_or(0.0);
         if length > MAX_LENGTH {
             return Err(PathError(format!(
                 "the waypoints make a path {} km long; a path is at most {} km",
@@ -262,20 +298,7 @@ impl Path {
                 short(MAX_LENGTH / 1e3)
             )));
         }
-        let mut kappa = vec![0.0; points.len()];
-        for k in 1..points.len() - 1 {
-            let turn = wrap(chord[k].0 - chord[k - 1].0);
-            kappa[k] = turn / (0.5 * (chord[k].1 + chord[k - 1].1));
-        }
-        let total = *s.last().unwrap();
-        let kappa_at = |q: f64| {
-            let k = s.partition_point(|&v| v <= q).clamp(1, s.len() - 1);
-            let f = (q - s[k - 1]) / (s[k] - s[k - 1]);
-            kappa[k - 1] + (kappa[k] - kappa[k - 1]) * f
-        };
-        let mut b = Path::builder(points[0].0, points[0].1, chord[0].0);
-        b.curve(total, kappa_at);
-        Ok(b.build())
+        Ok(())
     }
 
     /// Length \[m\].
@@ -469,6 +492,147 @@ impl Path {
     }
 }
 
+/// A natural cubic spline through points, x(t) and y(t) in the chord length t
+/// ([`Path::through_points`]).
+struct Spline {
+    /// Knots: cumulative chord length \[m\].
+    t: Vec<f64>,
+    /// The points.
+    p: Vec<(f64, f64)>,
+    /// Second derivatives at the knots, of x and of y.
+    m: Vec<(f64, f64)>,
+}
+
+impl Spline {
+    /// The natural spline (zero second derivative at both ends) through `p`: the tridiagonal
+    /// system of the C² conditions solved by the Thomas algorithm, O(n).
+    fn through(p: &[(f64, f64)]) -> Spline {
+        let n = p.len();
+        let mut t = vec![0.0; n];
+        for k in 1..n {
+            t[k] = t[k - 1] + (p[k].0 - p[k - 1].0).hypot(p[k].1 - p[k - 1].1);
+        }
+        let mut m = vec![(0.0, 0.0); n];
+        if n > 2 {
+            // h_{k−1} M_{k−1} + 2 (h_{k−1} + h_k) M_k + h_k M_{k+1} = 6 (Δ_k − Δ_{k−1}).
+            let h = |k: usize| t[k + 1] - t[k];
+            let slope = |k: usize| {
+                let d = h(k);
+                ((p[k + 1].0 - p[k].0) / d, (p[k + 1].1 - p[k].1) / d)
+            };
+            let (mut c, mut d) = (vec![0.0; n], vec![(0.0, 0.0); n]);
+            for k in 1..n - 1 {
+                let (a, b, cc) = (h(k - 1), 2.0 * (h(k - 1) + h(k)), h(k));
+                let (s1, s0) = (slope(k), slope(k - 1));
+                let r = (6.0 * (s1.0 - s0.0), 6.0 * (s1.1 - s0.1));
+                let (cp, dp) = (c[k - 1], d[k - 1]);
+                let denom = b - a * cp;
+                c[k] = cc / denom;
+                d[k] = ((r.0 - a * dp.0) / denom, (r.1 - a * dp.1) / denom);
+            }
+            for k in (1..n - 1).rev() {
+                let next = m[k + 1];
+                m[k] = (d[k].0 - c[k] * next.0, d[k].1 - c[k] * next.1);
+            }
+        }
+        Spline {
+            t,
+            p: p.to_vec(),
+            m,
+        }
+    }
+
+    /// Position, first and second derivative in t at parameter `u` of interval `k`.
+    fn eval(&self, k: usize, u: f64) -> [(f64, f64); 3] {
+        let h = self.t[k + 1] - self.t[k];
+        let (a, b) = ((self.t[k + 1] - u) / h, (u - self.t[k]) / h);
+        let (p0, p1, m0, m1) = (self.p[k], self.p[k + 1], self.m[k], self.m[k + 1]);
+        let coord = |y0: f64, y1: f64, s0: f64, s1: f64| {
+            let v = a * y0 + b * y1 + ((a * a * a - a) * s0 + (b * b * b - b) * s1) * h * h / 6.0;
+            let d1 =
+                (y1 - y0) / h + ((1.0 - 3.0 * a * a) * s0 + (3.0 * b * b - 1.0) * s1) * h / 6.0;
+            let d2 = a * s0 + b * s1;
+            (v, d1, d2)
+        };
+        let x = coord(p0.0, p1.0, m0.0, m1.0);
+        let y = coord(p0.1, p1.1, m0.1, m1.1);
+        [(x.0, y.0), (x.1, y.1), (x.2, y.2)]
+    }
+
+    /// The point of interval `k` at `u`: position, heading and curvature.
+    fn point(&self, k: usize, u: f64) -> PathPoint {
+        let [r, d1, d2] = self.eval(k, u);
+        let speed2 = d1.0 * d1.0 + d1.1 * d1.1;
+        PathPoint {
+            x: r.0,
+            y: r.1,
+            heading: d1.1.atan2(d1.0),
+            curvature: (d1.0 * d2.1 - d1.1 * d2.0) / (speed2 * speed2.sqrt()),
+        }
+    }
+
+    /// Tabulated at [`TABLE_STEP`] in arc length: the arc length of each interval by
+    /// Gauss–Legendre on sub-steps, each table point found by inverting it.
+    fn tabulated(&self) -> Path {
+        // Sub-steps of about a tenth of the table step, the arc length at each by 3-point
+        // Gauss–Legendre on |r'(t)|.
+        let gauss = [
+            (-(0.6f64).sqrt(), 5.0 / 9.0),
+            (0.0, 8.0 / 9.0),
+            ((0.6f64).sqrt(), 5.0 / 9.0),
+        ];
+        let mut knots: Vec<(usize, f64, f64)> = vec![(0, self.t[0], 0.0)]; // (interval, u, s)
+        let mut s = 0.0;
+        for k in 0..self.t.len() - 1 {
+            let h = self.t[k + 1] - self.t[k];
+            let n = ((h / (0.1 * TABLE_STEP)).ceil() as usize).clamp(1, 1_000_000);
+            for j in 0..n {
+                let (u0, u1) = (
+                    self.t[k] + h * j as f64 / n as f64,
+                    self.t[k] + h * (j + 1) as f64 / n as f64,
+                );
+                let (mid, half) = (0.5 * (u0 + u1), 0.5 * (u1 - u0));
+                for (x, w) in gauss {
+                    let d1 = self.eval(k, mid + half * x)[1];
+                    s += w * half * d1.0.hypot(d1.1);
+                }
+                knots.push((k, u1, s));
+            }
+        }
+        let length = s;
+        let n = ((length / TABLE_STEP).ceil() as usize).max(1);
+        let ds = length / n as f64;
+        let mut points = Vec::with_capacity(n + 1);
+        let mut j = 0;
+        for i in 0..=n {
+            let target = i as f64 * ds;
+            while j + 2 < knots.len() && knots[j + 1].2 < target {
+                j += 1;
+            }
+            let (a, b) = (knots[j], knots[j + 1]);
+            // Interval and parameter: linear in s between the sub-steps (a tenth of the step).
+            let f = ((target - a.2) / (b.2 - a.2)).clamp(0.0, 1.0);
+            let (k, u) = if a.0 == b.0 {
+                (b.0, a.1 + f * (b.1 - a.1))
+            } else {
+                // `a` closes interval a.0 at its last knot; b lies in the next one.
+                (b.0, self.t[b.0] + f * (b.1 - self.t[b.0]))
+            };
+            let mut q = self.point(k, u);
+            // Headings unwrapped along the path, as an integrated table has them.
+            if let Some(prev) = points.last() {
+                let prev: &PathPoint = prev;
+                q.heading = prev.heading + wrap(q.heading - prev.heading);
+            }
+            points.push(q);
+        }
+        Path {
+            pieces: vec![(0.0, Piece::Table { ds, points })],
+            length,
+        }
+    }
+}
+
 /// An angle wrapped to [−π, π]: a − 2π·round(a/2π), odd in a and exact for |a| < π.
 pub fn wrap(a: f64) -> f64 {
     let tau = std::f64::consts::TAU;
@@ -479,6 +643,64 @@ pub fn wrap(a: f64) -> f64 {
 mod tests {
     use super::*;
     use std::f64::consts::{FRAC_PI_2, PI};
+
+    /// Least distance from (x, y) to the path's table (every sample) \[m\].
+    fn distance_to(p: &Path, x: f64, y: f64) -> f64 {
+        let n = (p.length() / 0.01).ceil() as usize;
+        (0..=n)
+            .map(|k| {
+                let q = p.at(p.length() * k as f64 / n as f64);
+                (q.x - x).hypot(q.y - y)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn a_path_through_points_passes_through_each_and_follows_a_drawn_circle() {
+        // A 90° corner drawn with three points: the path passes through the corner and ends at
+        // the last point (the smoothed polyline of `from_waypoints` cut it by metres).
+        let corner = [(0.0, 0.0), (100.0, 0.0), (100.0, 100.0)];
+        let p = Path::through_points(&corner).unwrap();
+        for &(x, y) in &corner {
+            assert!(distance_to(&p, x, y) < 0.01, "({x}, {y})");
+        }
+        let end = p.at(p.length());
+        assert!((end.x - 100.0).hypot(end.y - 100.0) < 1e-9, "{end:?}");
+        let smoothed = Path::from_waypoints(&corner).unwrap();
+        assert!(distance_to(&smoothed, 100.0, 0.0) > 10.0);
+        // A circle of R 20 m drawn every 2 m (chords whose sagitta is 25 mm): on the circle
+        // within 2 mm and curvature 1/R within 0.5 % six knots from the ends (the natural end
+        // condition's error decays by 2 − √3 a knot), within 1 cm at the ends
+        // (where the natural spline's curvature goes to zero), heading continuous.
+        let r = 20.0;
+        let n = (r * PI / 2.0).ceil() as usize;
+        let pts: Vec<(f64, f64)> = (0..=n)
+            .map(|k| {
+                let a = PI * k as f64 / n as f64;
+                (r * a.sin(), r * (1.0 - a.cos()))
+            })
+            .collect();
+        let c = Path::through_points(&pts).unwrap();
+        assert!((c.length() - PI * r).abs() < 0.01, "{}", c.length());
+        let mut last = c.at(0.0).heading;
+        for k in 0..=200 {
+            let q = c.at(c.length() * k as f64 / 200.0);
+            let off = ((q.x).hypot(q.y - r) - r).abs();
+            assert!(off < 0.01, "{q:?}");
+            if (40..=160).contains(&k) {
+                assert!(off < 2e-3, "{q:?}");
+                assert!((q.curvature * r - 1.0).abs() < 5e-3, "{q:?}");
+            }
+            assert!((q.heading - last).abs() < 0.05);
+            last = q.heading;
+        }
+        // A straight line is exact, and the bounds are those of the waypoint polyline.
+        let s = Path::through_points(&[(0.0, 0.0), (3.0, 4.0), (6.0, 8.0)]).unwrap();
+        assert!((s.length() - 10.0).abs() < 1e-9);
+        assert!(s.at(5.0).curvature.abs() < 1e-12);
+        assert!(Path::through_points(&[(0.0, 0.0), (0.0, 0.0)]).is_err());
+        assert!(Path::through_points(&[(0.0, 0.0)]).is_err());
+    }
 
     #[test]
     fn straight_arc_straight_is_continuous_and_exact() {

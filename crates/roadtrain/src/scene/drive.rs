@@ -84,10 +84,6 @@ impl Drive {
     }
 }
 
-/// Distance over which the first direction of a scene path is taken \[m\]: the chord from its
-/// first point to the first point at least this far away.
-const START_CHORD: f64 = 0.5;
-
 /// The rigid motion scene → driver frame of `path`, and the path in the driver's frame.
 pub fn driver_path(path: &ScenePath) -> Result<(Placement, Path), SceneError> {
     driver_path_facing(path, false)
@@ -98,11 +94,11 @@ pub fn driver_path(path: &ScenePath) -> Result<(Placement, Path), SceneError> {
 fn driver_path_facing(path: &ScenePath, backwards: bool) -> Result<(Placement, Path), SceneError> {
     let pts: Vec<[f64; 2]> = path.line.coords().map(|c| [c.x, c.y]).collect();
     let p0 = pts[0];
-    let ahead = pts
-        .iter()
-        .find(|p| (p[0] - p0[0]).hypot(p[1] - p0[1]) >= START_CHORD)
-        .unwrap_or(&pts[pts.len() - 1]);
-    let mut heading = (ahead[1] - p0[1]).atan2(ahead[0] - p0[0]);
+    let error = |e: crate::driver::PathError| SceneError(format!("path `{}`: {e}", path.id));
+    // The path's first direction: the tangent of the curve through the drawn points (which a
+    // rotation carries along: the spline of rotated points is the rotated spline).
+    let moved: Vec<(f64, f64)> = pts.iter().map(|p| (p[0] - p0[0], p[1] - p0[1])).collect();
+    let mut heading = Path::through_points(&moved).map_err(error)?.at(0.0).heading;
     if backwards {
         heading += std::f64::consts::PI;
     }
@@ -114,8 +110,7 @@ fn driver_path_facing(path: &ScenePath, backwards: bool) -> Result<(Placement, P
             (c * x + s * y, -s * x + c * y)
         })
         .collect();
-    let driver =
-        Path::from_waypoints(&local).map_err(|e| SceneError(format!("path `{}`: {e}", path.id)))?;
+    let driver = Path::through_points(&local).map_err(error)?;
     Ok((
         Placement {
             from: [0.0, 0.0],
