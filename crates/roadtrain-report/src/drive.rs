@@ -10,6 +10,7 @@ use std::path::Path;
 use anyhow::Result;
 use rayon::prelude::*;
 use roadtrain::measure::clearance::{Conflict, Nearest};
+use roadtrain::measure::departure::{Departure, TOLERANCE};
 use roadtrain::scene::drive::{drive, Drive, DriveSpec};
 use roadtrain::scene::projection::TangentPlane;
 use roadtrain::scene::{Frame, Scene};
@@ -42,11 +43,17 @@ impl Entry {
                         -t.unwrap_or(f64::INFINITY).min(b.unwrap_or(f64::INFINITY)),
                     )
                 }
+                (Some(_), _) if !d.followed_path() => (2, d.departure.map_or(0.0, |x| x.distance)),
                 (Some(c), _) => (1, deepest(&c.conflicts).map_or(0.0, |k| k.depth)),
-                _ => (2, 0.0),
+                _ => (3, 0.0),
             },
-            Err(_) => (3, 0.0),
+            Err(_) => (4, 0.0),
         }
+    }
+
+    /// The vehicle's largest departure from the drawn path, if it drove forwards to the end.
+    pub fn departure(&self) -> Option<Departure> {
+        self.drive.as_ref().ok().and_then(|d| d.departure)
     }
 
     /// What limits the vehicle, in words: its deepest conflict, or its nearest approach;
@@ -55,6 +62,12 @@ impl Entry {
         let Some(c) = self.drive.as_ref().ok().and_then(|d| d.clearances.as_ref()) else {
             return String::new();
         };
+        if let Some(x) = self.departure().filter(|x| !x.followed()) {
+            return format!(
+                "left the drawn path by {:.2} m at station {:.1} m (t = {:.1} s): it cannot follow it as drawn",
+                x.distance, x.station, x.time
+            );
+        }
         if let Some(k) = deepest(&c.conflicts) {
             return format!(
                 "{} {} {:.2} m into {} `{}` at station {:.1} m",
@@ -88,6 +101,7 @@ impl Entry {
         match &self.drive {
             Ok(d) => match d.fits() {
                 Some(true) => "fits".into(),
+                Some(false) if !d.followed_path() => "off the drawn path".into(),
                 Some(false) => "conflict".into(),
                 None => format!(
                     "did not complete: {} at t = {:.2} s",
@@ -187,6 +201,15 @@ pub fn json(scene_file: &str, scene: &Scene, spec: &DriveSpec, entries: &[Entry]
                     v["stop"] = json!(d.trajectory.stop.to_string());
                     v["stop_time_s"] = json!(d.trajectory.stop_time);
                     v["fits"] = json!(d.fits().unwrap_or(false));
+                    if let Some(x) = &d.departure {
+                        v["departure"] = json!({
+                            "distance_m": x.distance,
+                            "station_m": x.station,
+                            "time_s": x.time,
+                            "tolerance_m": TOLERANCE,
+                            "followed": x.followed(),
+                        });
+                    }
                     if let Some(c) = &d.clearances {
                         let (t, b) = c.least();
                         v["min_clearance_m"] = json!({"tyres": t, "body": b});
@@ -273,8 +296,9 @@ pub(crate) fn metres(v: Option<f64>) -> String {
     })
 }
 
-/// The ranking as a text table: verdict, least tyre and body clearance [m], and what limits
-/// each vehicle (the nearest approach, or the deepest conflict).
+/// The ranking as a text table: verdict, least tyre and body clearance [m], the largest
+/// departure from the drawn path [m], and what limits each vehicle (the nearest approach, the
+/// deepest conflict, or where it left the drawn path).
 pub fn table(entries: &[Entry]) -> String {
     let mut rows = vec![[
         "rank".to_string(),
@@ -282,6 +306,7 @@ pub fn table(entries: &[Entry]) -> String {
         "verdict".into(),
         "tyres [m]".into(),
         "body [m]".into(),
+        "off path [m]".into(),
         "limited by".into(),
     ]];
     for (i, e) in entries.iter().enumerate() {
@@ -293,21 +318,23 @@ pub fn table(entries: &[Entry]) -> String {
             None => ("—".into(), "—".into()),
         };
         let limit = e.limit();
+        let off = metres(e.departure().map(|x| x.distance));
         rows.push([
             (i + 1).to_string(),
             e.label.clone(),
             e.verdict(),
             tyres,
             body,
+            off,
             limit,
         ]);
     }
-    let widths: Vec<usize> = (0..6)
+    let widths: Vec<usize> = (0..7)
         .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
         .collect();
     let mut out = String::new();
     for r in &rows {
-        let line: Vec<String> = (0..6)
+        let line: Vec<String> = (0..7)
             .map(|c| format!("{:<w$}", r[c], w = widths[c]))
             .collect();
         out.push_str(line.join("  ").trim_end());

@@ -743,3 +743,74 @@ fn a_kerb_crossed_and_driven_over_stays_a_conflict_while_beyond() {
         .iter()
         .any(|x| x.part.starts_with("tyre") && side(&x.part) == 'r'));
 }
+
+#[test]
+fn a_corner_drawn_with_few_points_is_driven_through_them_or_reported_off_the_drawn_path() {
+    let c = ems();
+    // A 90° corner drawn with three points, and again with points every 20 m: the path driven
+    // passes through every point (the smoothed polyline of before passed 21.5 m and 5.3 m
+    // from the corner point and ended metres from the drawn end), and the run reports how far
+    // it left the drawing — beyond the tolerance, "off the drawn path", never "fits".
+    for (pts, label) in [
+        (vec![[-80.0, 0.0], [0.0, 0.0], [0.0, 80.0]], "three points"),
+        (
+            (0..=8)
+                .map(|k| {
+                    if k <= 4 {
+                        [-80.0 + 20.0 * k as f64, 0.0]
+                    } else {
+                        [0.0, 20.0 * (k - 4) as f64]
+                    }
+                })
+                .collect(),
+            "every 20 m",
+        ),
+    ] {
+        let scene = geojson::read(&scene_text(&pts, &[]), "corner.geojson").unwrap();
+        let d = drive(&c, &scene, &spec(10.0)).unwrap();
+        let x = d.departure.expect("a forward drive has a departure");
+        assert!(!x.followed() && x.distance > 1.0, "{label}: {x:?}");
+        assert!((x.station - 80.0).abs() < 30.0, "{label}: {x:?}");
+        assert_eq!(d.fits(), Some(false), "{label}");
+        // The driver's path goes through the drawn points and ends at the drawn end.
+        // (The driver's path is in the driver's frame, whose origin is the path's start.)
+        let driver_frame = roadtrain::measure::clearance::Placement {
+            from: [0.0, 0.0],
+            ..d.placement
+        };
+        let placed = |s: f64| {
+            let q = d.path.at(s);
+            driver_frame.place([q.x, q.y])
+        };
+        for p in &pts {
+            let nearest = (0..=4000)
+                .map(|k| {
+                    let q = placed(d.path.length() * k as f64 / 4000.0);
+                    (q[0] - p[0]).hypot(q[1] - p[1])
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                nearest < 0.05,
+                "{label}: {p:?} is {nearest} m from the path driven"
+            );
+        }
+        let end = placed(d.path.length());
+        assert!(
+            (end[0] - 0.0).hypot(end[1] - 80.0) < 1e-6,
+            "{label}: ends at {end:?}"
+        );
+    }
+    // The same corner drawn as a 15 m radius with points every metre is followed (the
+    // reference point within the tolerance all the way) and the verdict is the clearances'.
+    let mut pts: Vec<[f64; 2]> = (0..=65).map(|k| [-80.0 + k as f64, 0.0]).collect();
+    for k in 1..=24 {
+        let a = k as f64 / 24.0 * std::f64::consts::FRAC_PI_2;
+        pts.push([-15.0 + 15.0 * a.sin(), 15.0 * (1.0 - a.cos())]);
+    }
+    pts.extend((16..=80).map(|k| [0.0, k as f64]));
+    let scene = geojson::read(&scene_text(&pts, &[]), "corner.geojson").unwrap();
+    let d = drive(&c, &scene, &spec(10.0)).unwrap();
+    let x = d.departure.unwrap();
+    assert!(x.followed(), "{x:?}");
+    assert_eq!(d.fits(), Some(true));
+}

@@ -251,7 +251,7 @@ impl Path {
     /// small radius — a vehicle that cannot follow it shows it by departing from the drawing.
     pub fn through_points(points: &[(f64, f64)]) -> Result<Path, PathError> {
         Path::from_waypoints_checked(points)?;
-        let spline = Spline::through(points);
+        let spline = Spline::through(&graded(points));
         Ok(spline.tabulated())
     }
 
@@ -490,6 +490,47 @@ impl Path {
             length: self.length,
         }
     }
+}
+
+/// Growth of the spacing of the points [`graded`] adds along a long segment, from each end.
+const GRADING: f64 = 1.5;
+
+/// `points` with points added along every segment much longer than its neighbours: spaced
+/// like the neighbouring chord at each end, growing by [`GRADING`] towards the middle. A cubic
+/// spline through points a few metres apart at a curve and then one 60 m away swings metres
+/// off the straight between; through the graded points it keeps the straight straight (the
+/// points lie on it) and the curve as its own points draw it.
+fn graded(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let n = points.len();
+    let chord = |k: usize| (points[k + 1].0 - points[k].0).hypot(points[k + 1].1 - points[k].1);
+    let mut out = Vec::with_capacity(n);
+    for k in 0..n - 1 {
+        out.push(points[k]);
+        let l = chord(k);
+        let before = (k > 0).then(|| chord(k - 1));
+        let after = (k + 2 < n).then(|| chord(k + 1));
+        let start = before.or(after).unwrap_or(l);
+        let end = after.or(before).unwrap_or(l);
+        // Distances from this segment's start of the points added from each end.
+        let from = |first: f64| {
+            let (mut d, mut step, mut v) = (first, first, Vec::new());
+            while d < 0.5 * l - 0.5 * step {
+                v.push(d);
+                step *= GRADING;
+                d += step;
+            }
+            v
+        };
+        let mut at: Vec<f64> = from(start);
+        at.extend(from(end).into_iter().rev().map(|d| l - d));
+        let (a, b) = (points[k], points[k + 1]);
+        out.extend(
+            at.into_iter()
+                .map(|d| (a.0 + (b.0 - a.0) * d / l, a.1 + (b.1 - a.1) * d / l)),
+        );
+    }
+    out.push(points[n - 1]);
+    out
 }
 
 /// A natural cubic spline through points, x(t) and y(t) in the chord length t

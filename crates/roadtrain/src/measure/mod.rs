@@ -8,6 +8,7 @@ pub mod assessment;
 pub mod braking;
 pub mod clearance;
 mod damping;
+pub mod departure;
 mod gradients;
 pub mod levels;
 pub mod longitudinal;

@@ -19,6 +19,7 @@ use crate::driver::{
 use crate::kinematics::KinematicChain;
 use crate::manoeuvre::overall_length;
 use crate::measure::clearance::{clearances, Clearances, Placement};
+use crate::measure::departure::{departure, Departure, Drawn};
 use crate::measure::reversing::{reversing, Reversing};
 use crate::measure::Geometry;
 use crate::sim::{simulate, Inputs, Settings};
@@ -69,6 +70,10 @@ pub struct Drive {
     /// Backing along the path: the reversing measures (`measure/reversing.rs`), if the run
     /// completed.
     pub reversing: Option<Reversing>,
+    /// Driving forwards: the reference point's largest departure from the drawn path while on
+    /// it (`measure/departure.rs`), if the run completed. (Backing is judged by the reversing
+    /// measures' tracking error.)
+    pub departure: Option<Departure>,
 }
 
 impl Drive {
@@ -77,10 +82,19 @@ impl Drive {
         self.trajectory.stop == StopReason::EndTime
     }
 
-    /// The verdict: `Some(true)` when the run completed without a conflict, `None` when it did
-    /// not complete.
+    /// The verdict: `Some(true)` when the run completed, followed the drawn path (within
+    /// [`crate::measure::departure::TOLERANCE`]) and met no conflict, `None` when it did not
+    /// complete.
     pub fn fits(&self) -> Option<bool> {
-        self.clearances.as_ref().map(|c| c.conflicts.is_empty())
+        self.clearances
+            .as_ref()
+            .map(|c| c.conflicts.is_empty() && self.followed_path())
+    }
+
+    /// Whether the reference point stayed within the tolerance of the drawn path (a backing
+    /// run, or one that did not complete, has no departure: true).
+    pub fn followed_path(&self) -> bool {
+        self.departure.is_none_or(|d| d.followed())
     }
 }
 
@@ -254,16 +268,45 @@ pub fn drive(c: &Combination, scene: &Scene, spec: &DriveSpec) -> Result<Drive, 
         (None, Some(r)) => r.reverser.path,
         (None, None) => unreachable!("prepare sets a driver"),
     };
-    let clearances = (trajectory.stop == StopReason::EndTime).then(|| {
+    let scene_path = scene.path(&spec.path).expect("checked in prepare");
+    let clearances = completed.then(|| {
         let g = Geometry::new(c, &trajectory);
-        let scene_path = scene.path(&spec.path).expect("checked in prepare");
         clearances(&g, &placement, scene, scene_path, trajectory.get("t_s"))
     });
+    let departure = (completed && !spec.reverse)
+        .then(|| departure_of(&trajectory, &placement, scene_path, path.length()))
+        .flatten();
     Ok(Drive {
         placement,
         path,
         trajectory,
         clearances,
         reversing,
+        departure,
     })
+}
+
+/// The reference point's largest departure from the drawn `path` over the samples whose
+/// station lies on the driver's path (0 to `length`): past its end the driver runs on along
+/// the end tangent, which is not a departure.
+fn departure_of(
+    t: &Trajectory,
+    placement: &Placement,
+    path: &ScenePath,
+    length: f64,
+) -> Option<Departure> {
+    let (x, y, s) = (
+        t.column("driver_ref_x_m")?,
+        t.column("driver_ref_y_m")?,
+        t.column("driver_station_m")?,
+    );
+    let drawn: Vec<[f64; 2]> = path.line.coords().map(|c| [c.x, c.y]).collect();
+    let drawn = Drawn::new(&drawn);
+    let time = t.get("t_s");
+    departure(
+        &drawn,
+        (0..t.len())
+            .filter(|&k| (0.0..=length).contains(&s[k]))
+            .map(|k| (time[k], placement.place([x[k], y[k]]))),
+    )
 }
