@@ -814,3 +814,61 @@ fn a_corner_drawn_with_few_points_is_driven_through_them_or_reported_off_the_dra
     assert!(x.followed(), "{x:?}");
     assert_eq!(d.fits(), Some(true));
 }
+
+#[test]
+fn the_t_junction_gives_the_same_verdict_anywhere_on_earth() {
+    let c = ems();
+    let text = shipped("t-junction.geojson");
+    let local = geojson::read(&text, "t-junction.geojson").unwrap();
+    let mut s = spec(10.0);
+    s.path = "right-turn-wide".into();
+    let base = drive(&c, &local, &s).unwrap();
+    let base_least = base.clearances.as_ref().unwrap().least();
+    // Across the antimeridian (its points on both sides of 180°), in the southern and western
+    // hemispheres, just inside the polar limit, and on the equator at the prime meridian.
+    for at in [
+        (180.0, 30.0),
+        (-179.9995, -45.0),
+        (-70.65, -33.45),
+        (12.0, 89.3),
+        (0.0, 0.0),
+    ] {
+        let plane = TangentPlane::at(at);
+        let wgs_text = to_wgs84(&text, &plane);
+        let wgs = geojson::read(&wgs_text, "t-junction-wgs84.geojson")
+            .unwrap_or_else(|e| panic!("{at:?}: {e}"));
+        let roadtrain::scene::Frame::Wgs84 { origin } = wgs.frame else {
+            panic!("{at:?}: not read as WGS84")
+        };
+        let d = drive(&c, &wgs, &s).unwrap();
+        assert_eq!(d.fits(), base.fits(), "{at:?}");
+        let least = d.clearances.as_ref().unwrap().least();
+        for (a, b) in [(least.0, base_least.0), (least.1, base_least.1)] {
+            let (a, b) = (a.unwrap(), b.unwrap());
+            assert!(
+                (a - b).abs() < 1e-3,
+                "{at:?}: {a} m against {b} m in the local frame"
+            );
+        }
+        // Every point written back (nearest approaches, the scene's own corners) is valid
+        // WGS84 and lands where it came from.
+        let back = TangentPlane::at(origin);
+        for u in &d.clearances.as_ref().unwrap().units {
+            for n in [&u.tyres, &u.body].into_iter().flatten() {
+                let (lon, lat) = back.unproject(n.at[0], n.at[1]);
+                assert!(
+                    (-180.0..180.0).contains(&lon) && lat.abs() <= 90.0,
+                    "{at:?}: {lon} {lat}"
+                );
+                let (e, nn) = back.project(lon, lat);
+                assert!((e - n.at[0]).abs() < 1e-6 && (nn - n.at[1]).abs() < 1e-6);
+            }
+        }
+    }
+    // Beyond the polar limit: refused, naming the rule.
+    let polar = to_wgs84(&text, &TangentPlane::at((0.0, 89.9)));
+    let e = geojson::read(&polar, "polar.geojson")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("polar.geojson") && e.contains("89.5"), "{e}");
+}

@@ -8,8 +8,9 @@
 //! projected to the tangent plane at the centre of their bounding box
 //! ([`super::projection`]).
 
-use super::projection::TangentPlane;
+use super::projection::{centre_of, TangentPlane, MAX_LATITUDE};
 use super::{Area, Frame, Kerb, Kind, Scene, SceneError, ScenePath};
+use crate::number::short;
 use geo::{Coord, Line, LineString, Polygon, Validation};
 use serde_json::Value;
 
@@ -64,9 +65,32 @@ pub fn read(text: &str, file: &str) -> Result<Scene, SceneError> {
                 p.0, p.1
             )));
         }
-        let (lo, hi) = bounds(all());
-        let origin = (0.5 * (lo.0 + hi.0), 0.5 * (lo.1 + hi.1));
+        if let Some(p) = all().find(|p| p.1.abs() > MAX_LATITUDE) {
+            return Err(err(format!(
+                "({}, {}): latitudes beyond ±{MAX_LATITUDE}° (within about 55 km of a pole) \
+                 are not supported: give the scene in metres with \"frame\": \"local\"",
+                short(p.0),
+                short(p.1)
+            )));
+        }
+        // About the scene's own centre on the ellipsoid (longitudes need no unwrapping: the
+        // projection goes through Earth-centred coordinates).
+        let origin = centre_of(all().copied());
         let plane = TangentPlane::at(origin);
+        if let Some(p) = all().find(|p| {
+            let (e, n) = plane.project(p.0, p.1);
+            !(e.abs() <= MAX_LOCAL && n.abs() <= MAX_LOCAL)
+        }) {
+            return Err(err(format!(
+                "({}, {}) lies more than {} km from the scene's centre ({}, {}): a scene spans at most ±{} km",
+                short(p.0),
+                short(p.1),
+                short(MAX_LOCAL / 1e3),
+                short(origin.0),
+                short(origin.1),
+                short(MAX_LOCAL / 1e3)
+            )));
+        }
         (
             Frame::Wgs84 { origin },
             Box::new(move |p| plane.project(p.0, p.1)),
@@ -309,22 +333,6 @@ fn raw_feature(k: usize, value: &Value) -> Result<Raw, String> {
         body_may_overhang,
         road_on_left,
     })
-}
-
-/// Lower-left and upper-right corners of points.
-fn bounds<'a>(points: impl Iterator<Item = &'a (f64, f64)>) -> ((f64, f64), (f64, f64)) {
-    points.fold(
-        (
-            (f64::INFINITY, f64::INFINITY),
-            (f64::NEG_INFINITY, f64::NEG_INFINITY),
-        ),
-        |(lo, hi), p| {
-            (
-                (lo.0.min(p.0), lo.1.min(p.1)),
-                (hi.0.max(p.0), hi.1.max(p.1)),
-            )
-        },
-    )
 }
 
 /// The first pair of non-adjacent segments of `l` that meet, if any.

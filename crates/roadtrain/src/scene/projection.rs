@@ -31,6 +31,36 @@ fn ecef(lon: f64, lat: f64) -> [f64; 3] {
     [n * cl * co, n * cl * so, n * (1.0 - e2) * sl]
 }
 
+/// The latitude beyond which a scene is refused \[deg\]: within about 55 km of a pole
+/// longitude lines converge so fast that a scene's degrees and metres no longer map by one
+/// scale, which [`TangentPlane::unproject`] relies on.
+pub const MAX_LATITUDE: f64 = 89.5;
+
+/// The geodetic longitude, latitude \[deg\] of the point on the ellipsoid below the centroid
+/// of `points` (longitude, latitude \[deg\]) in Earth-centred coordinates: the centre of a
+/// scene anywhere on Earth — across the antimeridian, where the centre of the points'
+/// longitude range lies on the far side of the planet, and near a pole.
+pub fn centre_of(points: impl IntoIterator<Item = (f64, f64)>) -> (f64, f64) {
+    let (mut sum, mut n) = ([0.0; 3], 0usize);
+    for (lon, lat) in points {
+        let p = ecef(lon, lat);
+        (0..3).for_each(|i| sum[i] += p[i]);
+        n += 1;
+    }
+    let c = sum.map(|v| v / n.max(1) as f64);
+    let e2 = F * (2.0 - F);
+    // On the surface tan(geodetic latitude) = z / ((1 − e²)·ρ); the centroid lies a few
+    // metres below a small scene, which moves the latitude by far less than the scene.
+    let lon = c[1].atan2(c[0]).to_degrees();
+    let lat = c[2].atan2((1.0 - e2) * c[0].hypot(c[1])).to_degrees();
+    (lon, lat)
+}
+
+/// `lon` \[deg\] wrapped to \[−180°, 180°).
+pub fn wrap_longitude(lon: f64) -> f64 {
+    (lon + 180.0).rem_euclid(360.0) - 180.0
+}
+
 impl TangentPlane {
     /// The plane tangent to the ellipsoid at longitude, latitude `origin` \[deg\].
     pub fn at(origin: (f64, f64)) -> Self {
@@ -78,7 +108,7 @@ impl TangentPlane {
             lon += (east - e) / m_lon;
             lat += (north - n) / m_lat;
         }
-        (lon, lat)
+        (wrap_longitude(lon), lat)
     }
 }
 
@@ -110,6 +140,36 @@ mod tests {
             }
         }
         assert!(worst < 5e-8, "relative distance error {worst}");
+    }
+
+    #[test]
+    fn a_scene_across_the_antimeridian_or_near_a_pole_is_centred_on_itself() {
+        // Points 100 m either side of 180° at 30° N: the centre of their longitude range is
+        // 0°, on the far side of the Earth; the centroid is on the antimeridian.
+        let pts = [(179.999, 30.0), (-179.999, 30.0), (179.9995, 30.001)];
+        let (lon, lat) = centre_of(pts);
+        assert!(
+            (lon.abs() - 180.0).abs() < 1e-3 && (lat - 30.0003).abs() < 1e-3,
+            "{lon} {lat}"
+        );
+        let plane = TangentPlane::at((lon, lat));
+        let (a, b) = (plane.project(179.999, 30.0), plane.project(-179.999, 30.0));
+        // 0.002° of longitude at 30° N: 193 m.
+        assert!(
+            ((a.0 - b.0).abs() - 193.0).abs() < 1.0 && (a.1 - b.1).abs() < 1e-3,
+            "{a:?} {b:?}"
+        );
+        // Back to valid WGS84 on either side.
+        for p in pts {
+            let (e, n) = plane.project(p.0, p.1);
+            let (lo, la) = plane.unproject(e, n);
+            assert!((-180.0..180.0).contains(&lo) && la.abs() <= 90.0);
+            assert!((wrap_longitude(lo - p.0)).abs() < 1e-9 && (la - p.1).abs() < 1e-9);
+        }
+        // Near the south pole, a scene straddling the 0°/180° meridians.
+        let pts = [(0.0, -89.4), (180.0, -89.4), (90.0, -89.4), (-90.0, -89.4)];
+        let (_, lat) = centre_of(pts);
+        assert!(lat < -89.9, "{lat}");
     }
 
     #[test]
