@@ -981,7 +981,18 @@ fn drive_command(
     // table; what depends on the vehicle (its length, its axles) is checked per vehicle.
     roadtrain::scene::drive::driver_path(scene.require_path(&spec.path)?)?;
     let start = std::time::Instant::now();
-    let entries = roadtrain_report::drive::run(&loaded, &scene, &spec);
+    // Progress on a terminal, once the drives have taken more than two seconds.
+    let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let progress = |done: usize, of: usize| {
+        let t = start.elapsed().as_secs_f64();
+        if terminal && t > 2.0 {
+            eprint!("\r{done} of {of} vehicle(s) driven ({t:.1} s)");
+            if done == of {
+                eprintln!();
+            }
+        }
+    };
+    let entries = roadtrain_report::drive::run_with_progress(&loaded, &scene, &spec, &progress);
     if !every {
         if let Some(e) = entries.iter().find(|e| e.drive.is_err()) {
             bail!("{}: {}", e.label, e.drive.as_ref().err().unwrap());

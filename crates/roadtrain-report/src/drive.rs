@@ -119,12 +119,28 @@ fn deepest(conflicts: &[Conflict]) -> Option<&Conflict> {
 
 /// Drives every vehicle through `scene` by `spec`, in parallel; the entries ranked.
 pub fn run(vehicles: &[(String, Combination)], scene: &Scene, spec: &DriveSpec) -> Vec<Entry> {
+    run_with_progress(vehicles, scene, spec, &|_, _| {})
+}
+
+/// [`run`], calling `done(finished, of)` as each vehicle's drive finishes.
+pub fn run_with_progress(
+    vehicles: &[(String, Combination)],
+    scene: &Scene,
+    spec: &DriveSpec,
+    done: &(dyn Fn(usize, usize) + Sync),
+) -> Vec<Entry> {
+    let finished = std::sync::atomic::AtomicUsize::new(0);
     let mut entries: Vec<Entry> = vehicles
         .par_iter()
-        .map(|(label, c)| Entry {
-            label: label.clone(),
-            combination: c.clone(),
-            drive: drive(c, scene, spec).map_err(|e| e.to_string()),
+        .map(|(label, c)| {
+            let e = Entry {
+                label: label.clone(),
+                combination: c.clone(),
+                drive: drive(c, scene, spec).map_err(|e| e.to_string()),
+            };
+            let n = finished.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+            done(n, vehicles.len());
+            e
         })
         .collect();
     // A stable sort: equal keys keep the order given.

@@ -872,3 +872,69 @@ fn the_t_junction_gives_the_same_verdict_anywhere_on_earth() {
         .to_string();
     assert!(e.contains("polar.geojson") && e.contains("89.5"), "{e}");
 }
+
+#[test]
+fn scene_sizes_are_bounded_before_any_work_and_many_features_are_indexed() {
+    use roadtrain::scene::{MAX_FEATURES, MAX_FEATURE_VERTICES};
+    let pole = |k: usize, x: f64, y: f64| {
+        json!({"type": "Feature", "id": format!("pole{k}"), "properties": {"kind": "obstacle"},
+               "geometry": {"type": "Polygon", "coordinates": [[[x, y], [x + 0.3, y], [x + 0.3, y + 0.3], [x, y + 0.3], [x, y]]]}})
+    };
+    // One feature too many: refused at once, naming the bound.
+    let too_many: Vec<_> = (0..=MAX_FEATURES)
+        .map(|k| pole(k, 0.0, 10.0 + k as f64))
+        .collect();
+    let text =
+        json!({"type": "FeatureCollection", "frame": "local", "features": too_many}).to_string();
+    let e = geojson::read(&text, "many.geojson")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("many.geojson") && e.contains(&MAX_FEATURES.to_string()),
+        "{e}"
+    );
+    // A path of one vertex too many: refused before its self-intersection test (which is
+    // O(n log n) now; it was O(n²) and ran first, a minute for 2 × 10⁵ points).
+    let long: Vec<[f64; 2]> = (0..=MAX_FEATURE_VERTICES)
+        .map(|k| [k as f64 * 0.1, 0.0])
+        .collect();
+    let text = scene_text(&long, &[]);
+    let e = geojson::read(&text, "long.geojson")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("feature 0 (`p1`)") && e.contains("at most 100000"),
+        "{e}"
+    );
+    // A path that folds back across itself far from its start is found by the indexed test.
+    let mut folded: Vec<[f64; 2]> = (0..2000).map(|k| [k as f64 * 0.05, 0.0]).collect();
+    folded.extend([[100.0, 5.0], [50.0, 5.0], [50.0, -5.0]]);
+    let e = geojson::read(&scene_text(&folded, &[]), "folded.geojson")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("crosses itself (segments 999 and 2001)"), "{e}");
+    // 20 000 poles off the road, found through the index: the verdict and clearances are
+    // those of the road alone.
+    let c = ems();
+    let mut s = spec(10.0);
+    s.reference = ReferencePoint::SteerAxleCentre;
+    let alone = drive(&c, &straight_road(&[]), &s).unwrap();
+    let poles: Vec<_> = (0..20_000)
+        .map(|k| {
+            let (i, j) = ((k % 200) as f64, (k / 200) as f64);
+            pole(
+                k,
+                -50.0 + 1.5 * i,
+                if j < 50.0 {
+                    6.0 + 1.5 * j
+                } else {
+                    -6.3 - 1.5 * (j - 50.0)
+                },
+            )
+        })
+        .collect();
+    let with = drive(&c, &straight_road(&poles), &s).unwrap();
+    assert_eq!(with.fits(), alone.fits());
+    let (a, b) = (with.clearances.unwrap(), alone.clearances.unwrap());
+    assert_eq!(a.least(), b.least());
+}

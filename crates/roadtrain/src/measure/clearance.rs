@@ -784,6 +784,25 @@ pub fn clearances(
             at,
         });
     };
+    // The features' boxes in an R*-tree: past the first sample a part is checked against the
+    // features whose box lies within the clearance still worth seeking, and those it is inside
+    // of, in feature order (so the result is that of checking every feature).
+    let tree = {
+        use rstar::primitives::{GeomWithData, Rectangle};
+        let boxes = (0..n_features)
+            .map(|f| {
+                let b = if f < kerbs.len() {
+                    kerbs[f].line.bounds
+                } else {
+                    *areas[f - kerbs.len()].bounds()
+                };
+                GeomWithData::new(Rectangle::from_corners(b.lo, b.hi), f)
+            })
+            .collect();
+        rstar::RTree::bulk_load(boxes)
+    };
+    let mut inside_of: Vec<Vec<usize>> = vec![Vec::new(); n_parts];
+    let mut candidates: Vec<usize> = Vec::new();
     for k in 0..g.len() {
         for part in 0..n_parts {
             let (outline, body, unit) = if part < c.wheels.len() {
@@ -796,7 +815,32 @@ pub fn clearances(
             };
             let slot = usize::from(body);
             let qb = Bounds::of(outline);
-            for f in 0..n_features {
+            candidates.clear();
+            if k == 0 {
+                candidates.extend(0..n_features);
+            } else {
+                let reach = nearest[unit][slot]
+                    .as_ref()
+                    .map_or(f64::INFINITY, |n| n.clearance)
+                    .max(0.0);
+                if reach.is_finite() {
+                    let r = reach * (1.0 + 1e-12) + 1e-9;
+                    let envelope = rstar::AABB::from_corners(
+                        [qb.lo[0] - r, qb.lo[1] - r],
+                        [qb.hi[0] + r, qb.hi[1] + r],
+                    );
+                    candidates.extend(
+                        tree.locate_in_envelope_intersecting(envelope)
+                            .map(|b| b.data),
+                    );
+                } else {
+                    candidates.extend(0..n_features);
+                }
+                candidates.extend(inside_of[part].iter().copied());
+                candidates.sort_unstable();
+                candidates.dedup();
+            }
+            for &f in &candidates {
                 let (bounds, kind) = if f < kerbs.len() {
                     if body && !kerbs[f].body {
                         continue;
@@ -846,6 +890,9 @@ pub fn clearances(
                 }
                 if a.inside {
                     let depth = -a.clearance;
+                    if open[key].is_none() {
+                        inside_of[part].push(f);
+                    }
                     let span = open[key].get_or_insert(Span {
                         start_time: time[k],
                         end_time: time[k],
@@ -856,6 +903,7 @@ pub fn clearances(
                         span.deepest = (time[k], depth, a.at, corner);
                     }
                 } else if let Some(span) = open[key].take() {
+                    inside_of[part].retain(|&x| x != f);
                     close(
                         span,
                         part,

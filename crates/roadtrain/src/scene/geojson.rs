@@ -47,11 +47,28 @@ pub fn read(text: &str, file: &str) -> Result<Scene, SceneError> {
         .get("features")
         .and_then(Value::as_array)
         .ok_or_else(|| err("a FeatureCollection needs a `features` array".into()))?;
+    // Bounded before any work on a feature (the parts and vertices once they are read).
+    if features.len() > super::MAX_FEATURES {
+        return Err(err(format!(
+            "{} features: a scene has at most {}",
+            features.len(),
+            super::MAX_FEATURES
+        )));
+    }
     let raws = features
         .iter()
         .enumerate()
         .map(|(k, f)| raw_feature(k, f).map_err(err))
         .collect::<Result<Vec<_>, _>>()?;
+    super::check_size(raws.iter().enumerate().flat_map(|(k, r)| {
+        r.parts.iter().map(move |part| {
+            (
+                format!("feature {k} (`{}`)", r.id),
+                part.iter().map(Vec::len).sum::<usize>(),
+            )
+        })
+    }))
+    .map_err(err)?;
     if raws.is_empty() {
         return Err(err("the scene has no features".into()));
     }
@@ -335,24 +352,40 @@ fn raw_feature(k: usize, value: &Value) -> Result<Raw, String> {
     })
 }
 
-/// The first pair of non-adjacent segments of `l` that meet, if any.
+/// The first pair (by the earlier segment) of non-adjacent segments of `l` that meet, if any:
+/// each segment against those whose boxes meet its own, found in an R*-tree, O(n log n) for a
+/// path that does not fold on itself.
 fn self_intersection(l: &LineString<f64>) -> Option<(usize, usize)> {
+    use rstar::{primitives::GeomWithData, primitives::Rectangle, RTree, AABB};
     let segments: Vec<Line<f64>> = l.lines().collect();
-    for i in 0..segments.len() {
-        for j in i + 2..segments.len() {
-            let (a, b) = (segments[i], segments[j]);
-            // A quick rejection on the segments' boxes first.
-            if a.start.x.max(a.end.x) < b.start.x.min(b.end.x)
-                || b.start.x.max(b.end.x) < a.start.x.min(a.end.x)
-                || a.start.y.max(a.end.y) < b.start.y.min(b.end.y)
-                || b.start.y.max(b.end.y) < a.start.y.min(a.end.y)
-            {
+    let boxes: Vec<_> = segments
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            GeomWithData::new(
+                Rectangle::from_corners([s.start.x, s.start.y], [s.end.x, s.end.y]),
+                i,
+            )
+        })
+        .collect();
+    let tree = RTree::bulk_load(boxes);
+    let mut first: Option<(usize, usize)> = None;
+    for (i, a) in segments.iter().enumerate() {
+        let envelope = AABB::from_corners([a.start.x, a.start.y], [a.end.x, a.end.y]);
+        for b in tree.locate_in_envelope_intersecting(envelope) {
+            let j = b.data;
+            if j < i + 2 {
                 continue;
             }
-            if geo::algorithm::line_intersection::line_intersection(a, b).is_some() {
-                return Some((i, j));
+            if geo::algorithm::line_intersection::line_intersection(*a, segments[j]).is_some()
+                && first.is_none_or(|f| (i, j) < f)
+            {
+                first = Some((i, j));
             }
         }
+        if first.is_some_and(|f| f.0 == i) {
+            break;
+        }
     }
-    None
+    first
 }

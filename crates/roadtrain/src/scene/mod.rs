@@ -15,6 +15,39 @@ pub mod projection;
 
 use geo::{Coord, LineString, Polygon};
 
+/// The most features a scene may have (a MultiLineString or MultiPolygon counts each part).
+pub const MAX_FEATURES: usize = 100_000;
+/// The most vertices one feature may have (a path's: [`crate::driver::MAX_WAYPOINTS`]).
+pub const MAX_FEATURE_VERTICES: usize = crate::driver::MAX_WAYPOINTS;
+/// The most vertices a scene may have in all.
+pub const MAX_VERTICES: usize = 2_000_000;
+
+/// Checks a scene's size before any work on it: `features` yields each feature's name and
+/// vertex count. The error names the rule (and the feature over its own bound).
+pub fn check_size(features: impl IntoIterator<Item = (String, usize)>) -> Result<(), String> {
+    let (mut n, mut total) = (0usize, 0usize);
+    for (name, vertices) in features {
+        n += 1;
+        if n > MAX_FEATURES {
+            return Err(format!(
+                "more than {MAX_FEATURES} features: a scene has at most {MAX_FEATURES}"
+            ));
+        }
+        if vertices > MAX_FEATURE_VERTICES {
+            return Err(format!(
+                "{name}: {vertices} vertices: a feature has at most {MAX_FEATURE_VERTICES}"
+            ));
+        }
+        total += vertices;
+        if total > MAX_VERTICES {
+            return Err(format!(
+                "more than {MAX_VERTICES} vertices in all: a scene has at most {MAX_VERTICES}"
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// What a feature of a scene is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Kind {
