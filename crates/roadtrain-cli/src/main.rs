@@ -709,12 +709,19 @@ fn run(cli: Cli) -> Result<ExitCode> {
                 })
             };
             bar.finish_and_clear();
-            let summary = summary?;
+            let outcome = summary?;
             eprintln!(
-                "{summary} in {} ({:.1} s)",
+                "{} in {} ({:.1} s)",
+                outcome.summary,
                 out.display(),
                 start.elapsed().as_secs_f64()
             );
+            if outcome.run > 0 && outcome.failed == outcome.run {
+                eprintln!(
+                    "error: every case failed (the table's status column says why): no result"
+                );
+                return Ok(ExitCode::from(3));
+            }
             Ok(ExitCode::SUCCESS)
         }
         Command::Compare {
@@ -865,26 +872,73 @@ fn replayed(summary: &Path) -> Result<(VehicleSource, AssessSettings)> {
             )
         })
     };
+    let bad = |what: String| anyhow::anyhow!("`{}`: {what}", summary.display());
+    // The record's integrity: written by roadtrain, its vehicle text the one it hashed.
+    if string(&["program", "name"])? != "roadtrain" {
+        return Err(bad(
+            "program.name must be \"roadtrain\": not a roadtrain record".into(),
+        ));
+    }
+    let version = string(&["program", "version"])?;
+    let text = string(&["vehicle_file", "text"])?;
+    let recorded = string(&["vehicle_file", "sha256"])?;
+    let actual = roadtrain_report::assess::sha256_hex(&text);
+    if recorded != actual {
+        return Err(bad(format!(
+            "vehicle_file.sha256 is {recorded}, but the SHA-256 of vehicle_file.text is {actual}: \
+             the vehicle text was changed after the run, or the hash was; refusing to replay it"
+        )));
+    }
+    if version != env!("CARGO_PKG_VERSION") {
+        eprintln!(
+            "warning: `{}` was written by roadtrain {version}; this is {}: results may differ",
+            summary.display(),
+            env!("CARGO_PKG_VERSION")
+        );
+    }
     let rules = string(&["settings", "rules"])?;
     let direction = string(&["settings", "direction"])?;
+    // Settings typed as summary.json writes them, range-checked against their members.
+    let level = match field(&["settings", "level"])? {
+        serde_json::Value::Null => None,
+        v => Some(v.as_u64().filter(|l| (1..=4).contains(l)).ok_or_else(|| {
+            bad(format!(
+                "settings.level = {v}: must be null or a PBS level 1, 2, 3 or 4"
+            ))
+        })? as i64),
+    };
+    let (lo, hi) = roadtrain::ROAD_FRICTION_RANGE;
+    let mu = match field(&["settings", "mu"])? {
+        v @ serde_json::Value::Number(_) => {
+            let m = v.as_f64().unwrap_or(f64::NAN);
+            if !(lo..=hi).contains(&m) {
+                return Err(bad(format!(
+                    "settings.mu = {v}: the road's friction must lie within {lo} … {hi}"
+                )));
+            }
+            Some(m)
+        }
+        v => {
+            return Err(bad(format!(
+                "settings.mu = {v}: must be a number, the road's friction"
+            )))
+        }
+    };
     let judge = JudgeArgs {
-        rules: Some(RuleSet::parse(&rules).ok_or_else(|| {
-            anyhow::anyhow!(
-                "`{}`: settings.rules = `{rules}` is not a rule set",
-                summary.display()
-            )
-        })?),
-        level: field(&["settings", "level"])?.as_i64(),
-        mu: field(&["settings", "mu"])?.as_f64(),
+        rules: Some(
+            RuleSet::parse(&rules)
+                .ok_or_else(|| bad(format!("settings.rules = `{rules}` is not a rule set")))?,
+        ),
+        level,
+        mu,
         direction: Some(Direction::parse(&direction).ok_or_else(|| {
-            anyhow::anyhow!(
-                "`{}`: settings.direction = `{direction}` is not left, right or both",
-                summary.display()
-            )
+            bad(format!(
+                "settings.direction = `{direction}` is not left, right or both"
+            ))
         })?),
     };
     let source = VehicleSource {
-        text: string(&["vehicle_file", "text"])?,
+        text,
         file: string(&["vehicle_file", "file"])?,
         dir: Some(summary.parent().unwrap_or(Path::new(".")).to_path_buf()),
     };

@@ -474,6 +474,77 @@ fn an_assessment_records_its_settings_and_replays_identically_apart_from_the_dat
     ]);
     assert_eq!(code, Some(1));
     assert!(err.contains("--replay takes the settings"), "{err}");
+    // Tampered records are refused, naming the member, and nothing is written.
+    let tampered = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut t = s.clone();
+        edit(&mut t);
+        let file = dir.path().join("tampered.json");
+        std::fs::write(&file, t.to_string()).unwrap();
+        let out = dir.path().join("tampered-out");
+        let (code, err) = assess_with(&[
+            "--replay",
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        (code, err, out.exists())
+    };
+    let edited = |t: &mut serde_json::Value| {
+        let text = t["vehicle_file"]["text"]
+            .as_str()
+            .unwrap()
+            .replace("tractor", "Tractor");
+        t["vehicle_file"]["text"] = text.into();
+    };
+    for (edit, says) in [
+        (
+            &edited as &dyn Fn(&mut serde_json::Value),
+            "vehicle_file.sha256",
+        ),
+        (
+            &|t: &mut serde_json::Value| t["vehicle_file"]["sha256"] = "00ff".into(),
+            "vehicle_file.sha256",
+        ),
+        (
+            &|t: &mut serde_json::Value| {
+                t.as_object_mut().unwrap().remove("program");
+            },
+            "program",
+        ),
+        (
+            &|t: &mut serde_json::Value| t["settings"]["mu"] = "0.5".into(),
+            "settings.mu = \"0.5\"",
+        ),
+        (
+            &|t: &mut serde_json::Value| t["settings"]["mu"] = 5.0.into(),
+            "settings.mu = 5.0",
+        ),
+        (
+            &|t: &mut serde_json::Value| t["settings"]["level"] = "2".into(),
+            "settings.level",
+        ),
+        (
+            &|t: &mut serde_json::Value| t["settings"]["level"] = 1.5.into(),
+            "settings.level",
+        ),
+        (
+            &|t: &mut serde_json::Value| t["settings"]["level"] = true.into(),
+            "settings.level",
+        ),
+    ] {
+        let (code, err, wrote) = tampered(edit);
+        assert_eq!(code, Some(1), "{says}: {err}");
+        assert!(err.contains(says) && !err.contains("--mu"), "{says}: {err}");
+        assert!(!wrote, "{says}: output written");
+    }
+    // Another program version replays with a warning.
+    let (code, err, _) =
+        tampered(&|t: &mut serde_json::Value| t["program"]["version"] = "99.0.0".into());
+    assert_eq!(code, Some(0), "{err}");
+    assert!(
+        err.contains("written by roadtrain 99.0.0") && err.contains("results may differ"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -476,9 +476,21 @@ fn runaway_sweeps_are_refused_before_work_and_single_values_plot() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let values: String = (1..=300).map(|k| format!("{},", 20000 + k)).collect();
-    let key = format!("units.truck.mass_kg={}", values.trim_end_matches(','));
+    let keys: Vec<String> = [
+        "units.truck.mass_kg",
+        "units.dolly.mass_kg",
+        "units.semitrailer.mass_kg",
+        "units.truck.cog_x_m",
+        "units.dolly.cog_x_m",
+        "units.semitrailer.cog_x_m",
+        "units.truck.yaw_inertia_kgm2",
+        "units.semitrailer.yaw_inertia_kgm2",
+    ]
+    .iter()
+    .map(|k| format!("{k}={}", values.trim_end_matches(',')))
+    .collect();
     let mut args = vec!["sweep", "--manoeuvre", "pbs-lane-change", "--out", "sw"];
-    for _ in 0..8 {
+    for key in &keys {
         args.extend(["--vary", key.as_str()]);
     }
     let o = run(&args, d);
@@ -488,6 +500,59 @@ fn runaway_sweeps_are_refused_before_work_and_single_values_plot() {
         "{}",
         stderr(&o)
     );
+    // The same key twice: refused (its first values were dropped, its table showed both).
+    let o = run(
+        &[
+            "sweep",
+            "--vary",
+            "units.semitrailer.cog_height_m=1.8",
+            "--vary",
+            "units.semitrailer.cog_height_m=2.0",
+            "--manoeuvre",
+            "pbs-lane-change",
+            "--out",
+            "sw",
+        ],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("given twice"), "{}", stderr(&o));
+    // Draws that overflow: refused before any case runs (they wrote `inf` into sweep.csv).
+    for dist in ["uniform:-1e308:1e308", "normal:1e308:1e308"] {
+        let key = format!("units.semitrailer.cog_height_m={dist}");
+        let o = run(
+            &[
+                "sweep",
+                "--sample",
+                "4",
+                "--vary",
+                &key,
+                "--manoeuvre",
+                "pbs-lane-change",
+                "--out",
+                "sw",
+            ],
+            d,
+        );
+        assert_eq!(o.status.code(), Some(1), "{dist}");
+        assert!(stderr(&o).contains("overflow"), "{}", stderr(&o));
+    }
+    assert!(!d.join("sw").exists());
+    // Every case failed (every drawn CoG height refused by the vehicle file): not a success.
+    let o = run(
+        &[
+            "sweep",
+            "--vary",
+            "units.semitrailer.cog_height_m=-5,-4",
+            "--manoeuvre",
+            "pbs-lane-change",
+            "--out",
+            "failed",
+        ],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("every case failed"), "{}", stderr(&o));
     let o = run(
         &[
             "sweep",

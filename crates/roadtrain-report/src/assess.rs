@@ -51,17 +51,22 @@ pub struct Record {
     pub date: String,
 }
 
+/// SHA-256 of `text`, in lower-case hex (summary.json's `vehicle_file.sha256`).
+pub fn sha256_hex(text: &str) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
 impl Record {
     /// The record of an assessment of `text` (from `file`) with `settings`, run now.
     pub fn new(file: &str, text: &str, settings: AssessSettings) -> Self {
-        use sha2::{Digest, Sha256};
         Record {
             file: file.to_string(),
             text: text.to_string(),
-            sha256: Sha256::digest(text.as_bytes())
-                .iter()
-                .map(|b| format!("{b:02x}"))
-                .collect(),
+            sha256: sha256_hex(text),
             settings,
             date: chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true),
         }

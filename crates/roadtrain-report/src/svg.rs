@@ -263,34 +263,71 @@ pub fn chart_with_notes(
             ser.colour
         );
     }
-    // Each note right of its point (left of it in the plot's right third, so it stays
-    // inside), moved down a line at a time while it would cover a note already written.
-    let mut placed: Vec<(f64, f64, f64)> = Vec::new();
+    // Each note beside its point where its box covers no data and no other note: right of
+    // it, left, above or below, a little farther out if need be; a note with no free place
+    // is left out (the title names the speeds).
+    let boxes_meet =
+        |a: [f64; 4], b: [f64; 4]| a[0] < b[1] && b[0] < a[1] && a[2] < b[3] && b[2] < a[3];
+    let mut taken: Vec<[f64; 4]> = Vec::new();
+    for ser in markers {
+        for &(x, y) in ser
+            .points
+            .iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+        {
+            let (px, py) = (sx(x), sy(y));
+            taken.push([px - 3.0, px + 3.0, py - 3.0, py + 3.0]);
+        }
+    }
+    let segment_hits = |b: [f64; 4]| {
+        lines.iter().any(|ser| {
+            ser.points.windows(2).any(|w| {
+                let (a, c) = ((sx(w[0].0), sy(w[0].1)), (sx(w[1].0), sy(w[1].1)));
+                // Sampled every pixel or closer along the segment.
+                let n = ((c.0 - a.0).hypot(c.1 - a.1).ceil() as usize).clamp(1, 10_000);
+                (0..=n).any(|k| {
+                    let t = k as f64 / n as f64;
+                    let (x, y) = (a.0 + t * (c.0 - a.0), a.1 + t * (c.1 - a.1));
+                    x > b[0] && x < b[1] && y > b[2] && y < b[3]
+                })
+            })
+        })
+    };
+    let (x_lo, x_hi, y_lo, y_hi) = (l, w - r, t, h - b);
     for (x, y, text) in notes.iter().filter(|n| n.0.is_finite() && n.1.is_finite()) {
         let (px, py) = (sx(*x), sy(*y));
         let width = 5.5 * text.chars().count() as f64;
-        let (x_from, anchor) = if px > l + 0.67 * (w - l - r) {
-            (px - 5.0 - width, "end")
-        } else {
-            (px + 5.0, "start")
-        };
-        let mut ty = py - 4.0;
-        for _ in 0..4 {
-            let covers = placed
-                .iter()
-                .any(|&(a, b, y)| (y - ty).abs() < 11.0 && x_from < b && a < x_from + width);
-            if !covers {
-                break;
-            }
-            ty += 11.0;
+        // Candidate baselines (left edge, baseline y) around the point.
+        let mut spots = Vec::new();
+        for d in [5.0, 12.0, 20.0] {
+            spots.extend([
+                (px + d, py + 3.5),
+                (px - d - width, py + 3.5),
+                (px - width / 2.0, py - d),
+                (px - width / 2.0, py + d + 8.0),
+                (px + d, py - d),
+                (px - d - width, py - d),
+                (px + d, py + d + 8.0),
+                (px - d - width, py + d + 8.0),
+            ]);
         }
-        placed.push((x_from, x_from + width, ty));
-        let tx = if anchor == "end" { px - 5.0 } else { px + 5.0 };
-        let _ = write!(
-            s,
-            r#"<text x="{tx:.1}" y="{ty:.1}" class="tick" text-anchor="{anchor}">{}</text>"#,
-            esc(text)
-        );
+        let free = spots.into_iter().find(|&(tx, ty)| {
+            let bx = [tx - 1.0, tx + width + 1.0, ty - 9.0, ty + 3.5];
+            bx[0] >= x_lo
+                && bx[1] <= x_hi
+                && bx[2] >= y_lo
+                && bx[3] <= y_hi
+                && !taken.iter().any(|&o| boxes_meet(bx, o))
+                && !segment_hits(bx)
+        });
+        if let Some((tx, ty)) = free {
+            taken.push([tx - 1.0, tx + width + 1.0, ty - 9.0, ty + 3.5]);
+            let _ = write!(
+                s,
+                r#"<text x="{tx:.1}" y="{ty:.1}" class="tick">{}</text>"#,
+                esc(text)
+            );
+        }
     }
     s.push_str("</svg>");
     s

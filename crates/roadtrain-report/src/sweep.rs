@@ -381,9 +381,19 @@ fn statistics_csv(rows: &[std::result::Result<Row, String>], cols: &[String]) ->
     out
 }
 
-/// Runs the plan and writes its files into `dir`; returns a summary line (without the
-/// directory, which the caller names: `dir` may be a temporary one).
-pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<String> {
+/// What a sweep ran: its summary line, the cases run and how many of them failed.
+pub struct Outcome {
+    /// `N of M cases run, F failed; FILE` (without the directory, which the caller names:
+    /// it may be a temporary one).
+    pub summary: String,
+    /// Cases run.
+    pub run: usize,
+    /// Of them, failed.
+    pub failed: usize,
+}
+
+/// Runs the plan and writes its files into `dir`; returns what it ran.
+pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<Outcome> {
     let tyres = |f: &str| plan.source.tyre(f);
     sweep::check_keys(&plan.source.text, &plan.source.file, &tyres, &plan.vary)?;
     sweep::check_settings(&plan.vary, &plan.job)?;
@@ -437,12 +447,16 @@ pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<String> {
             _ => plots(dir, &plan.vary, &cases, &rows, &cols)?,
         }
     }
-    Ok(format!(
-        "{} of {total} cases run{}, {failed} failed; {name}",
-        cases.len(),
-        plan.shard
-            .map_or(String::new(), |(k, n)| format!(" (shard {k} of {n})")),
-    ))
+    Ok(Outcome {
+        summary: format!(
+            "{} of {total} cases run{}, {failed} failed; {name}",
+            cases.len(),
+            plan.shard
+                .map_or(String::new(), |(k, n)| format!(" (shard {k} of {n})")),
+        ),
+        run: cases.len(),
+        failed,
+    })
 }
 
 #[cfg(test)]

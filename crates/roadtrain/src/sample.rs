@@ -50,8 +50,12 @@ impl Distribution {
         match *self {
             Distribution::Uniform { low, high } => low + u * (high - low),
             Distribution::Normal { mean, sd } => {
-                // A validated sd > 0 always builds; the fallback keeps this total.
-                Normal::new(0.0, 1.0).map_or(f64::NAN, |n| mean + sd * n.inverse_cdf(u))
+                // A validated sd > 0 always builds; the fallback keeps this total. The stream's
+                // extreme uniforms (2⁻⁵⁴ from 0 or 1) are 8.3 standard deviations out; the
+                // clamp holds there, where the inverse CDF's own arithmetic gives out.
+                Normal::new(0.0, 1.0).map_or(f64::NAN, |n| {
+                    mean + sd * n.inverse_cdf(u).clamp(-Z_MAX, Z_MAX)
+                })
             }
         }
     }
@@ -125,6 +129,15 @@ impl Draw {
             Distribution::Normal { sd, .. } if sd <= 0.0 => {
                 Err(format!("normal: SD = {sd} must be positive"))
             }
+            // Every draw must be a finite number: the extreme quantiles the stream can give
+            // (u from 2⁻⁵⁴ to 1 − 2⁻⁵⁴, 8.3 standard deviations) must not overflow.
+            d if ![U_MIN, U_MAX].iter().all(|&u| d.quantile(u).is_finite()) => Err(format!(
+                "{}: its draws overflow (the extreme quantiles are not finite numbers)",
+                match d {
+                    Distribution::Uniform { .. } => "uniform",
+                    Distribution::Normal { .. } => "normal",
+                }
+            )),
             _ => Ok(()),
         }
     }
@@ -159,6 +172,13 @@ impl Design {
     }
 }
 
+/// The standard normal quantile of [`U_MIN`] in magnitude, rounded up: Φ⁻¹(2⁻⁵⁴) = −8.29.
+const Z_MAX: f64 = 8.3;
+/// The smallest uniform number the stream gives, (0 + ½)/2⁵³.
+const U_MIN: f64 = 0.5 / (1u64 << 53) as f64;
+/// The largest, (2⁵³ − ½)/2⁵³.
+const U_MAX: f64 = 1.0 - U_MIN;
+
 /// The next uniform number in (0, 1) of the stream.
 fn uniform(rng: &mut ChaCha8Rng) -> f64 {
     ((rng.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
@@ -189,6 +209,7 @@ pub fn sample(
         d.check()
             .map_err(|m| bad(format!("key `{}`: {m}", d.key)))?;
     }
+    crate::sweep::refuse_repeated(draws.iter().map(|d| d.key.as_str()))?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     // u[k][i]: the uniform of key k in case i.
     let u: Vec<Vec<f64>> = match design {
@@ -263,6 +284,30 @@ mod tests {
 
     fn column(cases: &[Case], k: usize) -> Vec<f64> {
         cases.iter().map(|c| c.values[k]).collect()
+    }
+
+    #[test]
+    fn draws_that_overflow_and_a_key_given_twice_are_refused() {
+        for spec in [
+            "k=uniform:-1e308:1e308",
+            "k=normal:1e308:1e308",
+            "k=normal:0:1e308",
+        ] {
+            let e = Draw::parse(spec).unwrap_err().to_string();
+            assert!(e.contains("overflow"), "{spec}: {e}");
+        }
+        // The largest that does not overflow still draws finite numbers only.
+        let wide = Draw::parse("k=uniform:-8e307:8e307").unwrap();
+        let cases = sample(&[wide], 1000, 1, Design::Random).unwrap();
+        assert!(cases.iter().all(|c| c.values[0].is_finite()));
+        let twice = [draws()[0].clone(), draws()[0].clone()];
+        let e = sample(&twice, 10, 1, Design::LatinHypercube)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("units.semitrailer.cog_z_m") && e.contains("twice"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -153,6 +153,7 @@ pub struct Case {
 /// # Errors
 /// [`SweepError::TooLarge`] beyond [`MAX_CASES`] (the product is checked, never wrapped).
 pub fn cases(vary: &[Vary]) -> Result<Vec<Case>, SweepError> {
+    refuse_repeated(vary.iter().map(|v| v.key.as_str()))?;
     let total = vary
         .iter()
         .try_fold(1usize, |n, v| n.checked_mul(v.values.len()))
@@ -176,6 +177,22 @@ pub fn cases(vary: &[Vary]) -> Result<Vec<Case>, SweepError> {
             Case { index, values }
         })
         .collect())
+}
+
+/// Refuses a key given twice: its second list would silently replace the first while the
+/// table still showed both.
+pub fn refuse_repeated<'a>(keys: impl IntoIterator<Item = &'a str>) -> Result<(), SweepError> {
+    let mut seen: Vec<&str> = Vec::new();
+    for k in keys {
+        if seen.contains(&k) {
+            return Err(SweepError::Spec {
+                spec: k.to_string(),
+                message: "the key is given twice: give each key once, with all its values".into(),
+            });
+        }
+        seen.push(k);
+    }
+    Ok(())
 }
 
 /// Shard `k` of `n` (1-based): every n-th case, starting with case k − 1.
@@ -530,6 +547,18 @@ pub fn columns(rows: &[Row]) -> Vec<String> {
 #[allow(clippy::indexing_slicing)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_key_given_twice_is_refused() {
+        let a = Vary::parse("units.semitrailer.cog_height_m=1.8,2.0").unwrap();
+        let b = Vary::parse("units.semitrailer.cog_height_m=2.2").unwrap();
+        let e = cases(&[a.clone(), b]).unwrap_err().to_string();
+        assert!(
+            e.contains("units.semitrailer.cog_height_m") && e.contains("twice"),
+            "{e}"
+        );
+        assert_eq!(cases(&[a]).unwrap().len(), 2);
+    }
 
     #[test]
     fn ranges_and_lists_parse() {
