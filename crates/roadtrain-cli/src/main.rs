@@ -1589,6 +1589,15 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
         .fold(f64::INFINITY, f64::min);
     let position = ["t_s", "unit0_x_m", "unit0_y_m"].map(|c| names.iter().position(|n| *n == c));
     let mut stopping = roadtrain::measure::braking::StoppingDistance::from(brake_start);
+    // Every refusal before the first file is written: the flags, and the files the run
+    // writes as one result (run.csv, its events, the animation).
+    if a.animation.is_some() && !channels.is_empty() {
+        bail!("--animation takes no --input channels");
+    }
+    let events = output::events_path(&a.out);
+    let mut outputs = vec![a.out.as_path(), events.as_path()];
+    outputs.extend(a.animation.as_deref());
+    output::check_outputs(&outputs)?;
     output::write_with(&a.out, |file| {
         let mut w = output::NumberCsv::new(
             std::io::BufWriter::new(file),
@@ -1630,11 +1639,7 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
             ),
         });
     }
-    let events = output::events_path(&a.out);
     output::write_events(&events, &trajectory)?;
-    if a.animation.is_some() && !channels.is_empty() {
-        bail!("--animation takes no --input channels");
-    }
     // The streamed run kept no samples: for the animation and a reversing run's measures,
     // the same run again in memory (bit-identical).
     let kept = (a.animation.is_some() || (inputs.reverse.is_some() && channels.is_empty()))

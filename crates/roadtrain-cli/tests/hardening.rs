@@ -585,3 +585,64 @@ fn runaway_sweeps_are_refused_before_work_and_single_values_plot() {
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(d.join("one/plots").exists() && d.join("one/sweep.csv").exists());
 }
+
+#[test]
+fn a_run_checks_all_its_outputs_before_writing_the_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // A flag combination refused: run.csv and its events never written (they were, and
+    // replaced an earlier run's).
+    std::fs::write(d.join("run.csv"), "earlier run\n").unwrap();
+    let o = run(
+        &[
+            "simulate",
+            "--speed",
+            "60",
+            "--duration",
+            "0.5",
+            "--out",
+            "run.csv",
+            "--input",
+            "steer_rad=0.01",
+            "--animation",
+            "a.svg",
+        ],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("--animation takes no --input"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("run.csv")).unwrap(),
+        "earlier run\n"
+    );
+    assert!(!d.join("run.events.csv").exists() && !d.join("a.svg").exists());
+    // The events file a symbolic link: refused before run.csv is replaced, so the pair on
+    // disk still belongs to one run.
+    std::os::unix::fs::symlink("/dev/null", d.join("run.events.csv")).unwrap();
+    let mut args = SHORT_RUN.to_vec();
+    args.push("run.csv");
+    let o = run(&args, d);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stderr(&o).contains("run.events.csv") && stderr(&o).contains("symbolic link"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("run.csv")).unwrap(),
+        "earlier run\n"
+    );
+    std::fs::remove_file(d.join("run.events.csv")).unwrap();
+    // Two outputs naming one file: refused (the SVG overwrote the CSV).
+    let mut args = SHORT_RUN.to_vec();
+    args.extend(["x.csv", "--animation", "./x.csv"]);
+    let o = run(&args, d);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("name the same file"), "{}", stderr(&o));
+    assert!(!d.join("x.csv").exists());
+    assert!(hidden(d).is_empty(), "{:?}", hidden(d));
+}

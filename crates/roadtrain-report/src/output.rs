@@ -98,6 +98,36 @@ fn check_replaceable(path: &Path) -> Result<()> {
     }
 }
 
+/// Checks, before anything is written, every file a command is about to write as one result:
+/// each may be replaced (a regular file with one link, or nothing yet), and no two name the
+/// same file (`x.csv` and `./x.csv` are one).
+pub fn check_outputs(paths: &[&Path]) -> Result<()> {
+    let mut seen: Vec<(PathBuf, &Path)> = Vec::new();
+    for &p in paths {
+        check_replaceable(p)?;
+        let dir = std::fs::canonicalize(parent_of(p)).with_context(|| {
+            format!(
+                "cannot write `{}`: no directory `{}`",
+                p.display(),
+                parent_of(p).display()
+            )
+        })?;
+        let name = p
+            .file_name()
+            .with_context(|| format!("`{}` names no file", p.display()))?;
+        let full = dir.join(name);
+        if let Some((_, other)) = seen.iter().find(|(q, _)| *q == full) {
+            bail!(
+                "`{}` and `{}` name the same file: give each output its own",
+                other.display(),
+                p.display()
+            );
+        }
+        seen.push((full, p));
+    }
+    Ok(())
+}
+
 fn parent_of(path: &Path) -> &Path {
     match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
@@ -145,29 +175,45 @@ pub struct OutDir {
     tmp: Option<tempfile::TempDir>,
 }
 
+/// Refuses `target` as a results directory if it is something other than a directory, or a
+/// directory roadtrain did not write that is not empty.
+fn refuse_foreign(target: &Path) -> Result<()> {
+    if let Ok(meta) = std::fs::symlink_metadata(target) {
+        if !meta.file_type().is_dir() {
+            bail!(
+                "`{}` exists and is not a directory: choose another --out",
+                target.display()
+            );
+        }
+        let ours = target.join(MARKER).is_file();
+        let empty = std::fs::read_dir(target)
+            .with_context(|| format!("cannot read `{}`", target.display()))?
+            .next()
+            .is_none();
+        if !ours && !empty {
+            bail!(
+                "`{}` is a directory roadtrain did not write (it has no {MARKER} file) and is not empty: choose another --out, or empty it",
+                target.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 impl OutDir {
     /// Starts a results directory at `target`: refused if `target` is something other than a
     /// directory, or a directory roadtrain did not write that is not empty.
     pub fn create(target: &Path) -> Result<Self> {
-        if let Ok(meta) = std::fs::symlink_metadata(target) {
-            if !meta.file_type().is_dir() {
-                bail!(
-                    "`{}` exists and is not a directory: choose another --out",
-                    target.display()
-                );
-            }
-            let ours = target.join(MARKER).is_file();
-            let empty = std::fs::read_dir(target)
-                .with_context(|| format!("cannot read `{}`", target.display()))?
-                .next()
-                .is_none();
-            if !ours && !empty {
-                bail!(
-                    "`{}` is a directory roadtrain did not write (it has no {MARKER} file) and is not empty: choose another --out, or empty it",
-                    target.display()
-                );
-            }
+        // `sub/.` and `sub/` are `sub` (the swap renames onto the name, which `.` is not).
+        let target: PathBuf = target.components().collect();
+        if target.file_name().is_none() {
+            bail!(
+                "`{}` names no directory of its own: give --out a name (e.g. `results`)",
+                target.display()
+            );
         }
+        let target = target.as_path();
+        refuse_foreign(target)?;
         let parent = parent_of(target);
         std::fs::create_dir_all(parent)
             .with_context(|| format!("cannot create `{}`", parent.display()))?;
@@ -191,6 +237,9 @@ impl OutDir {
 
     /// Swaps the finished directory in for the target (the old one, if any, is removed).
     pub fn commit(mut self) -> Result<()> {
+        // Checked again: a file saved meanwhile into the empty directory given is not ours to
+        // delete (the result is dropped instead, with the reason).
+        refuse_foreign(&self.target).context("the results were not written")?;
         let tmp = self.tmp.take().expect("not yet committed");
         write_text(&tmp.path().join(MARKER), "written by roadtrain\n")?;
         let built = tmp.keep();
@@ -334,7 +383,40 @@ pub fn write_events(path: &Path, trajectory: &Trajectory) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::NumberCsv;
+    use super::{write_text, NumberCsv, OutDir};
+
+    #[test]
+    fn a_directory_swap_keeps_what_it_did_not_write_and_takes_dot_names() {
+        let dir = tempfile::tempdir().unwrap();
+        // An empty directory given as --out, into which a file is saved during the run: the
+        // commit refuses rather than delete it.
+        let target = dir.path().join("empty");
+        std::fs::create_dir(&target).unwrap();
+        let out = OutDir::create(&target).unwrap();
+        write_text(&out.path().join("result.txt"), "ours").unwrap();
+        std::fs::write(target.join("notes.txt"), "theirs").unwrap();
+        let e = out.commit().unwrap_err();
+        assert!(format!("{e:#}").contains("did not write"), "{e:#}");
+        assert_eq!(
+            std::fs::read_to_string(target.join("notes.txt")).unwrap(),
+            "theirs"
+        );
+        assert!(!target.join("result.txt").exists());
+        let left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(
+            left,
+            vec![std::ffi::OsString::from("empty")],
+            "no temporary left"
+        );
+        // `sub/.` is `sub`.
+        let out = OutDir::create(&dir.path().join("sub/.")).unwrap();
+        write_text(&out.path().join("r.txt"), "x").unwrap();
+        out.commit().unwrap();
+        assert!(dir.path().join("sub/r.txt").is_file());
+    }
 
     #[test]
     fn number_rows_are_the_bytes_the_csv_crate_writes() {
