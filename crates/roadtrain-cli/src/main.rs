@@ -1184,6 +1184,39 @@ fn warn_about(c: &Combination) {
     }
 }
 
+/// The largest FMU binary packed \[bytes\] (the release build is about 5 MB).
+const MAX_FMU_BINARY: u64 = 256 << 20;
+
+/// The FMU binary at `path`: a regular file, at most [`MAX_FMU_BINARY`], an ELF shared object.
+fn fmu_binary(path: &Path) -> Result<Vec<u8>> {
+    let meta = std::fs::metadata(path)
+        .with_context(|| format!("cannot read the FMU binary `{}`", path.display()))?;
+    if !meta.is_file() {
+        bail!(
+            "--binary `{}` is not a regular file (a device, FIFO or directory): name the built libroadtrain_fmu.so",
+            path.display()
+        );
+    }
+    if meta.len() > MAX_FMU_BINARY {
+        bail!(
+            "--binary `{}` is {} MB: an FMU binary is at most {} MB",
+            path.display(),
+            meta.len() >> 20,
+            MAX_FMU_BINARY >> 20
+        );
+    }
+    let bytes = std::fs::read(path)
+        .with_context(|| format!("cannot read the FMU binary `{}`", path.display()))?;
+    // ELF, 64-bit, shared object (e_type 3 at byte 16, little-endian).
+    if !(bytes.len() > 18 && bytes.starts_with(b"\x7fELF") && bytes[4] == 2 && bytes[16] == 3) {
+        bail!(
+            "--binary `{}` is not a 64-bit ELF shared object: name the built libroadtrain_fmu.so",
+            path.display()
+        );
+    }
+    Ok(bytes)
+}
+
 /// `roadtrain fmu`: packs the vehicle, its tyre files and the FMU binary.
 fn fmu_command(
     vehicle: Option<&str>,
@@ -1227,8 +1260,9 @@ fn fmu_command(
                 })?
         }
     };
-    let bytes = std::fs::read(&binary)
-        .with_context(|| format!("cannot read the FMU binary `{}`", binary.display()))?;
+    let bytes = fmu_binary(&binary)?;
+    // The target checked before any work: only a regular file is replaced.
+    output::check_outputs(&[out])?;
     let date = chrono::Utc::now().format("%Y-%m-%dT%H:%M:%SZ").to_string();
     let contents = roadtrain_fmu::package::Contents {
         version: if fmi == 3 {
@@ -1241,7 +1275,12 @@ fn fmu_command(
         binary: &bytes,
         date: &date,
     };
-    roadtrain_fmu::package::write(&contents, out).map_err(anyhow::Error::msg)?;
+    let archive = roadtrain_fmu::package::bytes(&contents).map_err(anyhow::Error::msg)?;
+    output::write_with(out, |f| {
+        use std::io::Write;
+        f.write_all(&archive)?;
+        Ok(())
+    })?;
     say(&format!(
         "{}: FMI {fmi}.0 co-simulation FMU in {}\n",
         c.name,

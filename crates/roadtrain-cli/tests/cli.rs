@@ -1000,9 +1000,13 @@ fn the_readme_examples_run_on_the_files_shipped_in_examples() {
 fn fmu_packs_the_vehicle_its_description_and_the_binary() {
     use std::io::Read;
     let dir = tempfile::tempdir().unwrap();
-    // Any file stands in for the binary here; the FMU tests run the real one.
+    // An ELF header stands in for the binary here (64-bit, shared object); the FMU tests run
+    // the real one.
     let binary = dir.path().join("libroadtrain_fmu.so");
-    std::fs::write(&binary, b"not a real binary").unwrap();
+    let mut elf = vec![0u8; 64];
+    elf[..7].copy_from_slice(b"\x7fELF\x02\x01\x01");
+    elf[16] = 3;
+    std::fs::write(&binary, &elf).unwrap();
     for (fmi, platform) in [("2", "binaries/linux64"), ("3", "binaries/x86_64-linux")] {
         let out = dir.path().join(format!("ts{fmi}.fmu"));
         let o = roadtrain()
@@ -1043,6 +1047,56 @@ fn fmu_packs_the_vehicle_its_description_and_the_binary() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("/no/such/lib.so"));
     assert!(!dir.path().join("x.fmu").exists());
+    // Binaries that are not one: a text file, a device (which hung), a directory.
+    let text = dir.path().join("notes.txt");
+    std::fs::write(&text, "not a library\n").unwrap();
+    for (binary, says) in [
+        (text.to_str().unwrap(), "not a 64-bit ELF shared object"),
+        ("/dev/zero", "not a regular file"),
+        ("/tmp", "not a regular file"),
+    ] {
+        let o = roadtrain()
+            .args(["fmu", "--binary", binary, "--out"])
+            .arg(dir.path().join("x.fmu"))
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{binary}: {e}");
+        assert!(e.contains(says), "{binary}: {e}");
+    }
+    // Targets that are not a regular file are refused (as root, `--out /dev/null` turned
+    // /dev/null into a regular file), and nothing is left beside them.
+    let fifo = dir.path().join("fifo.fmu");
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let link = dir.path().join("link.fmu");
+    std::os::unix::fs::symlink(&text, &link).unwrap();
+    for target in [
+        fifo.as_path(),
+        link.as_path(),
+        std::path::Path::new("/dev/null"),
+    ] {
+        let o = roadtrain()
+            .args(["fmu", "--binary"])
+            .arg(&binary)
+            .arg("--out")
+            .arg(target)
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{}: {e}", target.display());
+        assert!(e.contains("roadtrain writes only regular files"), "{e}");
+    }
+    assert_eq!(std::fs::read_to_string(&text).unwrap(), "not a library\n");
+    let left: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.') || n.ends_with(".partial"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
 }
 
 #[test]

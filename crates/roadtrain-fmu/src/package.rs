@@ -85,42 +85,29 @@ impl Drop for TempDir {
     }
 }
 
-/// Writes the FMU to `out`: first to a temporary file beside it, renamed when complete.
-pub fn write(contents: &Contents, out: &Path) -> Result<(), String> {
+/// The FMU archive's bytes (a zip: modelDescription.xml, the binary, the vehicle and its tyre
+/// files), built in memory so that the caller writes it as any other result (the command line:
+/// to a temporary file beside the target, renamed when complete, removed on an error or a
+/// signal).
+pub fn bytes(contents: &Contents) -> Result<Vec<u8>, String> {
     let description = description_of(contents)?;
-    let tmp = out.with_extension("fmu.partial");
-    let result = (|| -> Result<(), String> {
-        let file = std::fs::File::create(&tmp)
-            .map_err(|e| format!("cannot create `{}`: {e}", tmp.display()))?;
-        let mut z = zip::ZipWriter::new(file);
-        let opts =
-            SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-        let mut add = |name: &str, bytes: &[u8]| -> Result<(), String> {
-            z.start_file(name, opts).map_err(|e| e.to_string())?;
-            z.write_all(bytes).map_err(|e| e.to_string())
-        };
-        add("modelDescription.xml", description.as_bytes())?;
-        add(
-            &format!("{}/{MODEL_IDENTIFIER}.so", binary_dir(contents.version)),
-            contents.binary,
-        )?;
-        add(
-            &format!("resources/{VEHICLE_FILE}"),
-            contents.vehicle_text.as_bytes(),
-        )?;
-        for (name, text) in &contents.tyre_files {
-            add(&format!("resources/{name}"), text.as_bytes())?;
-        }
-        z.finish().map_err(|e| e.to_string())?;
-        Ok(())
-    })();
-    match result {
-        Ok(()) => {
-            std::fs::rename(&tmp, out).map_err(|e| format!("cannot write `{}`: {e}", out.display()))
-        }
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
+    let mut z = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let opts = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let mut add = |name: &str, bytes: &[u8]| -> Result<(), String> {
+        z.start_file(name, opts).map_err(|e| e.to_string())?;
+        z.write_all(bytes).map_err(|e| e.to_string())
+    };
+    add("modelDescription.xml", description.as_bytes())?;
+    add(
+        &format!("{}/{MODEL_IDENTIFIER}.so", binary_dir(contents.version)),
+        contents.binary,
+    )?;
+    add(
+        &format!("resources/{VEHICLE_FILE}"),
+        contents.vehicle_text.as_bytes(),
+    )?;
+    for (name, text) in &contents.tyre_files {
+        add(&format!("resources/{name}"), text.as_bytes())?;
     }
+    Ok(z.finish().map_err(|e| e.to_string())?.into_inner())
 }
