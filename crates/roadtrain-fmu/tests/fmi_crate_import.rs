@@ -11,7 +11,7 @@ use fmi::traits::FmiImport;
 use roadtrain::simulator::{Simulator, SimulatorSettings};
 use roadtrain::vehicle::presets;
 use roadtrain_fmu::description::Version;
-use roadtrain_fmu::package::{write, Contents};
+use roadtrain_fmu::package::{bytes, Contents};
 
 /// The FMU binary cargo built with this test: the `fmu_binary` example (`cargo test` builds
 /// examples), or the library's own cdylib of a `cargo build`.
@@ -32,18 +32,16 @@ fn ems_fmu3(dir: &std::path::Path) -> Fmi3Import {
     assert!(lib.exists(), "no FMU binary at {}", lib.display());
     let fmu = dir.join("ems.fmu");
     let ems = presets::find(presets::DEFAULT).unwrap();
-    let bytes = std::fs::read(&lib).unwrap();
-    write(
-        &Contents {
-            version: Version::Fmi3,
-            vehicle_text: ems.toml,
-            tyre_files: Vec::new(),
-            binary: &bytes,
-            date: "2026-12-15T00:00:00Z",
-        },
-        &fmu,
-    )
+    let binary = std::fs::read(&lib).unwrap();
+    let archive = bytes(&Contents {
+        version: Version::Fmi3,
+        vehicle_text: ems.toml,
+        tyre_files: Vec::new(),
+        binary: &binary,
+        date: "2026-12-15T00:00:00Z",
+    })
     .unwrap();
+    std::fs::write(&fmu, archive).unwrap();
     fmi::import::from_path(&fmu).unwrap()
 }
 
