@@ -44,9 +44,59 @@ pub unsafe fn text(p: *const c_char) -> String {
     }
 }
 
-/// Runs `f` on the instance behind `c`, catching panics; a null instance is an error.
+/// The addresses of the live instances and saved states this library made: a pointer a host
+/// passes in is used only if it is one of them, so a freed, foreign or garbage pointer (an
+/// instance freed twice, stepped after being freed) is refused instead of dereferenced. FMI
+/// leaves such calls undefined; a host that makes them gets `fmi2Error`, not a crash.
+static LIVE: std::sync::Mutex<Vec<(usize, Handle)>> = std::sync::Mutex::new(Vec::new());
+
+/// What a registered address is.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Handle {
+    Instance,
+    State,
+}
+
+fn live() -> std::sync::MutexGuard<'static, Vec<(usize, Handle)>> {
+    LIVE.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn is_live(p: *mut c_void, h: Handle) -> bool {
+    live().contains(&(p as usize, h))
+}
+
+/// Unregisters `p`; whether it was live.
+fn release(p: *mut c_void, h: Handle) -> bool {
+    let mut l = live();
+    match l.iter().position(|&e| e == (p as usize, h)) {
+        Some(k) => {
+            l.swap_remove(k);
+            true
+        }
+        None => false,
+    }
+}
+
+/// An instance made by an instantiate function, registered and behind a pointer.
+pub fn register(inst: Instance) -> *mut c_void {
+    let p = Box::into_raw(Box::new(inst)) as *mut c_void;
+    live().push((p as usize, Handle::Instance));
+    p
+}
+
+/// Frees an instance from [`register`]; a null, freed or foreign pointer is left alone.
+pub fn free_instance(c: *mut c_void) {
+    if !c.is_null() && release(c, Handle::Instance) {
+        // SAFETY: `c` was registered by `register` (a Box of an Instance) and is freed once:
+        // its entry is gone.
+        drop(unsafe { Box::from_raw(c as *mut Instance) });
+    }
+}
+
+/// Runs `f` on the instance behind `c`, catching panics; a null, freed or foreign instance
+/// is an error.
 pub fn with(c: *mut c_void, f: impl FnOnce(&mut Instance) -> Code) -> Code {
-    if c.is_null() {
+    if c.is_null() || !is_live(c, Handle::Instance) {
         return ERROR;
     }
     // SAFETY: `c` came from this library's instantiate function and has not been freed (the
@@ -149,9 +199,16 @@ pub unsafe fn get_state(c: *mut c_void, state: *mut *mut c_void) -> Code {
         }
         let saved = Box::new(i.save());
         if !(*state).is_null() {
+            if !release(*state, Handle::State) {
+                return failed(
+                    i,
+                    "get FMU state: the state passed in is not one of this FMU's",
+                );
+            }
             drop(Box::from_raw(*state as *mut Saved));
         }
         *state = Box::into_raw(saved) as *mut c_void;
+        live().push((*state as usize, Handle::State));
         OK
     })
 }
@@ -165,6 +222,12 @@ pub unsafe fn set_state(c: *mut c_void, state: *mut c_void) -> Code {
         if state.is_null() {
             return failed(i, "set FMU state: a null state");
         }
+        if !is_live(state, Handle::State) {
+            return failed(
+                i,
+                "set FMU state: not a live state of this FMU (freed, or foreign)",
+            );
+        }
         let r = i.restore(&*(state as *const Saved));
         result(i, r)
     })
@@ -175,8 +238,14 @@ pub unsafe fn set_state(c: *mut c_void, state: *mut c_void) -> Code {
 /// # Safety
 /// `state` is null or points to a state pointer from [`get_state`] (or null).
 pub unsafe fn free_state(c: *mut c_void, state: *mut *mut c_void) -> Code {
-    with(c, |_| {
+    with(c, |i| {
         if !state.is_null() && !(*state).is_null() {
+            if !release(*state, Handle::State) {
+                return failed(
+                    i,
+                    "free FMU state: not a live state of this FMU (freed, or foreign)",
+                );
+            }
             drop(Box::from_raw(*state as *mut Saved));
             *state = std::ptr::null_mut();
         }

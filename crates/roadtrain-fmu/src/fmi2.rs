@@ -92,7 +92,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     match made {
         Ok(Ok(mut inst)) => {
             inst.logging_on = logging_on != 0;
-            Box::into_raw(Box::new(inst)) as Component
+            crate::ffi::register(inst) as Component
         }
         Ok(Err(e)) => {
             log(Status::Error, "logStatusError", &e);
@@ -106,9 +106,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 /// `c` from `fmi2Instantiate`, not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
-    if !c.is_null() {
-        drop(Box::from_raw(c as *mut Instance));
-    }
+    crate::ffi::free_instance(c as *mut std::ffi::c_void);
 }
 
 #[no_mangle]

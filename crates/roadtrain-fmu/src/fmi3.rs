@@ -75,7 +75,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     match made {
         Ok(Ok(mut inst)) => {
             inst.logging_on = logging_on;
-            Box::into_raw(Box::new(inst)) as Inst
+            crate::ffi::register(inst) as Inst
         }
         Ok(Err(e)) => {
             log(Status::Error, "logStatusError", &e);
@@ -89,9 +89,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
 /// `c` from `fmi3InstantiateCoSimulation`, not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(c: Inst) {
-    if !c.is_null() {
-        drop(Box::from_raw(c as *mut Instance));
-    }
+    crate::ffi::free_instance(c as *mut std::ffi::c_void);
 }
 
 #[no_mangle]

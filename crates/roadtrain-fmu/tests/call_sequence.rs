@@ -135,6 +135,33 @@ fn a_bad_call_sequence_returns_errors_with_reasons() {
         assert_eq!(fmi2Terminate(c), 0);
         assert_eq!(fmi2DoStep(c, 0.01, 0.01, 1), ERROR);
         assert_eq!(fmi2Terminate(c), ERROR);
+        // A state saved, freed, then used and freed again: refused, not dereferenced.
+        let mut state: *mut c_void = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), 0);
+        assert!(!state.is_null());
+        let stale = state;
+        assert_eq!(fmi2FreeFMUstate(c, &mut state), 0);
+        assert_eq!(fmi2SetFMUstate(c, stale), ERROR);
+        assert!(
+            last_message().contains("not a live state"),
+            "{}",
+            last_message()
+        );
+        let mut again = stale;
+        assert_eq!(fmi2FreeFMUstate(c, &mut again), ERROR);
         fmi2FreeInstance(c);
+        // The instance freed: stepped, read, or freed again, it is refused (it crashed the
+        // host: a use after free), and so is a pointer this FMU never made.
+        assert_eq!(fmi2DoStep(c, 0.01, 0.01, 1), ERROR);
+        assert_eq!(
+            fmi2GetReal(c, [VR_INPUTS].as_ptr(), 1, v.as_mut_ptr()),
+            ERROR
+        );
+        fmi2FreeInstance(c);
+        let mut foreign = [0u64; 64];
+        let garbage = foreign.as_mut_ptr() as *mut c_void;
+        assert_eq!(fmi2DoStep(garbage, 0.0, 0.01, 1), ERROR);
+        fmi2FreeInstance(garbage);
+        assert_eq!(foreign, [0u64; 64]);
     }
 }
