@@ -106,7 +106,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
 /// `c` from `fmi2Instantiate`, not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2FreeInstance(c: Component) {
-    crate::ffi::free_instance(c as *mut std::ffi::c_void);
+    crate::ffi::free_instance(c);
 }
 
 #[no_mangle]

@@ -89,7 +89,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
 /// `c` from `fmi3InstantiateCoSimulation`, not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(c: Inst) {
-    crate::ffi::free_instance(c as *mut std::ffi::c_void);
+    crate::ffi::free_instance(c);
 }
 
 #[no_mangle]
