@@ -1034,6 +1034,9 @@ fn drive_command(
     // The path is checked once, so a wrong id or a broken path is an error, not a row of the
     // table; what depends on the vehicle (its length, its axles) is checked per vehicle.
     roadtrain::scene::drive::driver_path(scene.require_path(&spec.path)?)?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
     let start = std::time::Instant::now();
     // Progress on a terminal, once the drives have taken more than two seconds.
     let terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
@@ -1080,9 +1083,9 @@ fn drive_command(
 fn jackknife_command(vehicle: Option<&str>, lock_deg: f64) -> Result<ExitCode> {
     use roadtrain::driver::{Path, ReverseLaw, Reverser};
     use roadtrain::kinematics::KinematicChain;
-    if !(lock_deg > 0.0 && lock_deg < 80.0) {
-        bail!("--lock-deg {lock_deg}: the lock must lie between 0 and 80°");
-    }
+    // A real steering lock: from 1° (below, the tightest radius is kilometres and the limits
+    // mean nothing) to 80°.
+    within("--lock-deg", lock_deg, (1.0, 80.0), "°")?;
     let c = load_vehicle(vehicle)?;
     let chain = KinematicChain::new(&c).map_err(anyhow::Error::msg)?;
     let mut reverser = Reverser::new(

@@ -1329,12 +1329,17 @@ fn jackknife_limits_are_printed_and_the_bay_is_reversed_into() {
             .unwrap_or_else(|| panic!("no hinge {} in {text}", j + 1));
         assert!(line.trim_end().ends_with(&want), "{line} against {want}");
     }
-    let bad = roadtrain()
-        .args(["jackknife", "--lock-deg", "95"])
-        .output()
-        .unwrap();
-    assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("--lock-deg"));
+    // Beyond a steering lock, and so small a lock that the radius printed was `inf m`.
+    for lock in ["95", "1e-300", "0.5"] {
+        let bad = roadtrain()
+            .args(["jackknife", "--lock-deg", lock])
+            .output()
+            .unwrap();
+        assert_eq!(bad.status.code(), Some(1), "{lock}");
+        let e = String::from_utf8_lossy(&bad.stderr);
+        assert!(e.contains("--lock-deg") && e.contains("1 … 80 °"), "{e}");
+        assert!(!String::from_utf8_lossy(&bad.stdout).contains("inf"));
+    }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("bay.csv");
     let o = roadtrain()

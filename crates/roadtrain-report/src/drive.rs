@@ -272,6 +272,7 @@ pub fn json(scene_file: &str, scene: &Scene, spec: &DriveSpec, entries: &[Entry]
         },
         "path": spec.path,
         "speed_m_s": spec.speed,
+        "warnings": scene.warnings,
         "vehicles": vehicles,
     })
 }

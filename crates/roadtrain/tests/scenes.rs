@@ -460,6 +460,57 @@ fn broken_opendrive_scenes_are_named_errors() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("no route from (1.75, 80) to (1.75, 30)"), "{e}");
+    // A service road whose curvature is not a number is left out — and the scene says so
+    // (the importer's warnings were discarded).
+    let extra = r#"<road name="service" length="50" id="90" junction="-1">
+    <planView><geometry s="0" x="0" y="-40" hdg="0" length="50"><arc curvature="NaN"/></geometry></planView>
+    <lanes><laneSection s="0">
+      <left><lane id="1" type="driving" level="false"><width sOffset="0" a="3.5" b="0" c="0" d="0"/></lane></left>
+      <center><lane id="0" type="none" level="false"/></center>
+    </laneSection></lanes>
+  </road>
+  <road name="west arm""#;
+    let text = shipped("t-junction.xodr").replacen(r#"<road name="west arm""#, extra, 1);
+    let scene =
+        roadtrain::scene::opendrive::read(&text, "service.xodr", "r", (90.0, 1.75), (1.75, 90.0))
+            .unwrap();
+    assert!(
+        scene
+            .warnings
+            .iter()
+            .any(|w| w.starts_with("service.xodr: ")),
+        "{:?}",
+        scene.warnings
+    );
+    let plain = roadtrain::scene::opendrive::read(
+        &shipped("t-junction.xodr"),
+        "t.xodr",
+        "r",
+        (90.0, 1.75),
+        (1.75, 90.0),
+    )
+    .unwrap();
+    assert!(plain.warnings.is_empty(), "{:?}", plain.warnings);
+    // The same service road drawn properly, 40 m south and unconnected: its edges are not in
+    // the way (they gave "36.02 m into road edge 0").
+    let service = extra.replace(r#"<arc curvature="NaN"/>"#, "<line/>");
+    let text = shipped("t-junction.xodr").replacen(r#"<road name="west arm""#, &service, 1);
+    let with = roadtrain::scene::opendrive::read(&text, "s.xodr", "r", (90.0, 1.75), (1.75, 90.0))
+        .unwrap();
+    let mut s = spec(10.0);
+    s.path = "r".into();
+    let c = ems();
+    let a = drive(&c, &plain, &s).unwrap();
+    let b = drive(&c, &with, &s).unwrap();
+    assert_eq!(a.fits(), b.fits());
+    // The same to rounding (the network's edges are traced in another order: 2e-15 m).
+    let (a, b) = (a.clearances.unwrap().least(), b.clearances.unwrap().least());
+    for (x, y) in [(a.0, b.0), (a.1, b.1)] {
+        assert!(
+            (x.unwrap() - y.unwrap()).abs() < 1e-9,
+            "{a:?} against {b:?}"
+        );
+    }
 }
 
 #[test]

@@ -123,6 +123,7 @@ pub fn read(text: &str, file: &str) -> Result<Scene, SceneError> {
     };
     let mut scene = Scene {
         frame,
+        warnings: Vec::new(),
         kerbs: Vec::new(),
         obstacles: Vec::new(),
         overruns: Vec::new(),

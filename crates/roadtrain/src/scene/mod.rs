@@ -153,6 +153,9 @@ pub struct Scene {
     pub overruns: Vec<Area>,
     /// Paths.
     pub paths: Vec<ScenePath>,
+    /// What the reader dropped or changed, in words (an OpenDRIVE road it could not read);
+    /// shown to the user and written into drive.json.
+    pub warnings: Vec<String>,
 }
 
 impl Scene {
@@ -185,6 +188,7 @@ impl Scene {
         };
         Scene {
             frame: self.frame,
+            warnings: self.warnings.clone(),
             kerbs: self
                 .kerbs
                 .iter()

@@ -92,7 +92,14 @@ pub fn read(
     to: (f64, f64),
 ) -> Result<Scene, SceneError> {
     let err = |m: String| SceneError(format!("{file}: {m}"));
-    let net = xodr::load_str(text).map_err(|e| err(e.to_string()))?;
+    let (net, provenance) = xodr::load_str_with_provenance(text).map_err(|e| err(e.to_string()))?;
+    // What the importer skipped (a road with a non-finite number, an include a string
+    // cannot read) reaches the user.
+    let mut warnings: Vec<String> = provenance
+        .warnings
+        .iter()
+        .map(|w| format!("{file}: {w}"))
+        .collect();
     let lanes: Vec<&xodr::Lane> = net.driving_lanes().collect();
     if lanes.is_empty() {
         return Err(err("the network has no driving lane".into()));
@@ -121,6 +128,10 @@ pub fn read(
             right.push([x - h * n[0], y - h * n[1]]);
         }
         if left.len() < 2 {
+            warnings.push(format!(
+                "{file}: a driving lane of {} points without a usable direction was left out",
+                pts.len()
+            ));
             continue;
         }
         let (c0, c1) = (
@@ -242,6 +253,7 @@ pub fn read(
     }
     Ok(Scene {
         frame: Frame::Local,
+        warnings,
         kerbs,
         obstacles: Vec::new(),
         overruns: Vec::new(),

@@ -120,9 +120,12 @@ impl TirFile {
                 continue;
             }
             let Some(sec) = section.as_deref() else {
+                // The text itself is not echoed: a file that does not start as a .tir file
+                // may be any file a vehicle text names (its content is not the user's input).
                 return Err(err(
                     line,
-                    format!("`{text}` comes before any [SECTION] header"),
+                    "text before any [SECTION] header: this is not a tyre property (.tir) file"
+                        .into(),
                 ));
             };
             if TABLE_SECTIONS.contains(&sec) {
@@ -298,5 +301,12 @@ mod tests {
         assert_eq!(e.line, Some(2));
         let e = TirFile::parse("[UNITS]\nLENGTH = 'furlong'\n").unwrap_err();
         assert!(e.to_string().contains("furlong"), "{e}");
+        // A file that is not a .tir file (a password file a tampered vehicle text names): its
+        // first line is not echoed.
+        let e = TirFile::parse("root:$6$secret:19000:0:99999:7:::\n").unwrap_err();
+        assert!(
+            !e.to_string().contains("secret") && e.to_string().contains("not a tyre property"),
+            "{e}"
+        );
     }
 }
