@@ -228,6 +228,49 @@ fn a_bad_powertrain_names_its_key_and_rule() {
         "{e}"
     );
     assert!(e.contains("ems.toml"), "{e}");
+    // Physically impossible engines are refused (they got PBS levels), a torque point of
+    // three values too (it was read as its first two).
+    let e = load("[1300, 2700]", "[1300, 1e9]");
+    assert!(
+        e.contains("torque_curve_rpm_n_m[3]") && e.contains("engine torque"),
+        "{e}"
+    );
+    let e = load("inertia_kg_m2 = 4.0", "inertia_kg_m2 = 1e12");
+    assert!(
+        e.contains("powertrain.inertia_kg_m2") && e.contains("engine inertia"),
+        "{e}"
+    );
+    let e = load("[600, 1300]", "[600, 1300, 5]");
+    assert!(
+        e.contains("torque_curve_rpm_n_m") && e.contains("3 values"),
+        "{e}"
+    );
+    let many: Vec<String> = (0..200)
+        .map(|k| format!("{}", 20.0 - 0.09 * k as f64))
+        .collect();
+    let e = load(
+        "gear_ratios = [16.69, 12.92, 9.93, 7.69, 5.90, 4.57, 3.66, 2.83, 2.17, 1.68, 1.29, 1.00]",
+        &format!("gear_ratios = [{}]", many.join(", ")),
+    );
+    assert!(e.contains("200 gears") && e.contains("at most 40"), "{e}");
+    // Unusual but possible: accepted with a warning.
+    let c = roadtrain::vehicle::from_toml_with(
+        &text.replacen("inertia_kg_m2 = 4.0", "inertia_kg_m2 = 40.0", 1),
+        "ems.toml",
+        &|f| {
+            presets::tyre_file(f)
+                .map(str::to_string)
+                .ok_or_else(|| f.to_string())
+        },
+    )
+    .unwrap();
+    assert!(
+        c.warnings
+            .iter()
+            .any(|w| w.to_string().contains("engine inertia")),
+        "{:?}",
+        c.warnings
+    );
 }
 
 /// Through the stepping simulator: a state saved in the middle of a shift, restored after the

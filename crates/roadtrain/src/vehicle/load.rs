@@ -475,6 +475,40 @@ fn validate_powertrain(spec: &VehicleSpec, p: &PowertrainSpec, ctx: &mut Checker
         rpm,
     );
     ctx.positive(&at("inertia_kg_m2"), p.inertia_kg_m2, "the engine inertia");
+    // Plausibility (docs/vehicle-format.md, "Plausibility"): a heavy-vehicle engine gives up
+    // to about 3 500 N·m and has 1–6 kg·m² with its flywheel; its gearbox up to 18 gears.
+    for (k, pt) in curve.iter().enumerate() {
+        ctx.plausible(
+            &format!("powertrain.torque_curve_rpm_n_m[{k}]"),
+            pt[1],
+            "the engine torque",
+            plausible((0.0, 1.0e5), (0.0, 5000.0), "N·m"),
+        );
+    }
+    ctx.plausible(
+        &at("inertia_kg_m2"),
+        p.inertia_kg_m2,
+        "the engine inertia",
+        plausible((1.0e-3, 1.0e3), (0.3, 20.0), "kg·m²"),
+    );
+    ctx.plausible(
+        &at("clutch_capacity_n_m"),
+        p.clutch_capacity_n_m,
+        "the clutch capacity",
+        plausible((0.0, 2.0e5), (0.0, 1.0e4), "N·m"),
+    );
+    let gears = p.gear_ratios.len();
+    if gears > 40 {
+        ctx.implausible(
+            &at("gear_ratios"),
+            format!(": {gears} gears: a gearbox has at most 40"),
+        );
+    } else if gears > 24 {
+        ctx.warn(
+            &at("gear_ratios"),
+            format!(": {gears} gears is unusual (usually 1 … 24)"),
+        );
+    }
     ctx.non_negative(&at("drag_torque_n_m"), p.drag_torque_n_m, "the drag torque");
     if let Some(t) = p.shift_brake_torque_n_m {
         ctx.non_negative(&at("shift_brake_torque_n_m"), t, "the shift brake torque");

@@ -87,6 +87,7 @@ impl BrakeDistribution {
 pub struct PowertrainSpec {
     /// Engine full-load curve: `[speed rpm, torque N·m]` pairs, speeds increasing; above the
     /// last speed the torque falls linearly to zero over 5 % of it (the governor's cut-off).
+    #[serde(deserialize_with = "pairs")]
     pub torque_curve_rpm_n_m: Vec<[f64; 2]>,
     /// Idle speed \[rpm\].
     pub idle_rpm: f64,
@@ -641,4 +642,21 @@ pub enum Differential {
     Open,
     /// Locked: the axle's hubs turn together (one spin degree of freedom).
     Locked,
+}
+
+/// `[[a, b], …]`, every point exactly two numbers (a point of three values was read as its
+/// first two).
+fn pairs<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
+    let rows: Vec<Vec<f64>> = Deserialize::deserialize(d)?;
+    rows.into_iter()
+        .enumerate()
+        .map(|(k, r)| match r.as_slice() {
+            [a, b] => Ok([*a, *b]),
+            _ => Err(serde::de::Error::custom(format!(
+                "point {} has {} values: each point is [rpm, N·m]",
+                k + 1,
+                r.len()
+            ))),
+        })
+        .collect()
 }
