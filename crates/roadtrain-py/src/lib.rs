@@ -15,6 +15,9 @@ use roadtrain::driver::{SpeedControl, SteerInput};
 use roadtrain::manoeuvre;
 use roadtrain::sim::{simulate_streaming, Inputs, Settings};
 use roadtrain::simulator::{self as stepping, SimulatorSettings, SimulatorState};
+
+/// The most samples a run records, as `roadtrain simulate` allows.
+const MAX_SAMPLES: f64 = 1e6;
 use roadtrain::trajectory::{StopReason, Trajectory};
 use roadtrain::vehicle::{edit, presets, Combination};
 use roadtrain_cli::spec;
@@ -448,6 +451,16 @@ fn simulate(
         return Err(err(format!("dt = {dt}: must lie within 0.0001 … 10 s")));
     }
     run_settings.output_interval = dt;
+    // The samples a run keeps in memory, bounded as the command line bounds them.
+    let samples = run_settings.duration / dt;
+    if samples > MAX_SAMPLES {
+        return Err(err(format!(
+            "duration_s = {} s at dt = {dt} s would record {} samples; at most {} (raise dt)",
+            roadtrain::number::short(run_settings.duration),
+            roadtrain::number::short(samples.ceil()),
+            roadtrain::number::short(MAX_SAMPLES)
+        )));
+    }
     if let Some(m) = mu {
         let (lo, hi) = roadtrain::ROAD_FRICTION_RANGE;
         if !(m.is_finite() && (lo..=hi).contains(&m)) {

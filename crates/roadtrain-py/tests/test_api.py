@@ -177,6 +177,31 @@ def test_the_simulator_steps_saves_and_restores():
     assert first == again
     with pytest.raises(roadtrain.RoadtrainError, match="steering lock"):
         sim.set_inputs(steer_rad=1.0)
+    # One call advances at most an hour (advance_to(1e308) ran for ever).
+    with pytest.raises(roadtrain.RoadtrainError, match="at most 3600 s"):
+        sim.advance_to(1e308)
+    # Used from another thread: a RoadtrainError, which `except Exception` catches (it was
+    # pyo3's PanicException, a BaseException).
+    caught = []
+
+    def other():
+        try:
+            sim.step(0.01)
+        except Exception as e:  # noqa: BLE001 - the point of the test
+            caught.append(e)
+
+    t = threading.Thread(target=other)
+    t.start()
+    t.join()
+    assert len(caught) == 1 and isinstance(caught[0], roadtrain.RoadtrainError), caught
+    assert "another thread" in str(caught[0])
+    sim.step(0.01)
+
+
+def test_a_run_is_bounded_in_samples_before_it_starts():
+    ems = roadtrain.Vehicle.preset(EMS)
+    with pytest.raises(roadtrain.RoadtrainError, match="at most 1e6"):
+        roadtrain.simulate(ems, speed_kmh=80, duration_s=10000, dt=1e-4)
 
 
 def test_long_calls_release_the_gil():

@@ -26,6 +26,10 @@ pub const STEER_LOCK: f64 = std::f64::consts::FRAC_PI_4;
 /// Largest drive or brake torque an input may ask for on one wheel \[N·m\].
 pub const MAX_WHEEL_TORQUE: f64 = 1.0e6;
 
+/// The most simulated time one [`Simulator::advance_to`] or [`Simulator::step`] call covers
+/// \[s\]: a host's call always returns (`advance_to(1e308)` ran for ever).
+pub const MAX_ADVANCE: f64 = 3600.0;
+
 /// The range of a road-friction scale input \[-\].
 pub const MU_SCALE_RANGE: (f64, f64) = (0.01, 3.0);
 
@@ -568,18 +572,30 @@ impl Simulator {
         let now = self.core.t();
         if let Some((reason, time)) = &self.stop {
             return Err(SimulatorError(format!(
-                "advance_to({t}): the run ended at t = {time:.6} s ({reason}); restore a saved state to go on"
+                "advance_to({}): the run ended at t = {time:.6} s ({reason}); restore a saved state to go on",
+                crate::number::short(t)
             )));
         }
         if !t.is_finite() || t < now {
             return Err(SimulatorError(format!(
-                "advance_to({t}): the time must be finite and not before the current t = {now} s"
+                "advance_to({}): the time must be finite and not before the current t = {} s",
+                crate::number::short(t),
+                crate::number::short(now)
             )));
         }
         if t > self.horizon {
             return Err(SimulatorError(format!(
-                "advance_to({t}): beyond the simulator's duration of {} s",
-                self.horizon
+                "advance_to({}): beyond the simulator's duration of {} s",
+                crate::number::short(t),
+                crate::number::short(self.horizon)
+            )));
+        }
+        if t - now > MAX_ADVANCE {
+            return Err(SimulatorError(format!(
+                "advance_to({}): {} s ahead of t = {} s; one call advances at most {MAX_ADVANCE} s of simulated time (call again to go on)",
+                crate::number::short(t),
+                crate::number::short(t - now),
+                crate::number::short(now)
             )));
         }
         if self.dirty {
@@ -646,7 +662,8 @@ impl Simulator {
     pub fn step(&mut self, h: f64) -> Result<Advance, SimulatorError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(SimulatorError(format!(
-                "step({h}): the step must be a positive number of seconds"
+                "step({}): the step must be a positive number of seconds",
+                crate::number::short(h)
             )));
         }
         self.advance_to(self.core.t() + h)

@@ -208,6 +208,16 @@ fn a_bad_input_channel_is_named() {
     assert_eq!(sim.input("steer_rad").unwrap(), None);
     sim.advance_to(0.5).unwrap();
     assert!(sim.advance_to(0.2).is_err());
+    // One call covers at most an hour of simulated time, and says so in short numbers (the
+    // calls below ran for ever).
+    for e in [
+        sim.advance_to(1e308).unwrap_err(),
+        sim.step(1e9).unwrap_err(),
+    ] {
+        let e = e.to_string();
+        assert!(e.contains("at most 3600 s") && e.len() < 200, "{e}");
+    }
+    assert_eq!(sim.time(), 0.5);
     // A batch with one bad value sets none of them.
     assert!(sim
         .set_inputs(&[("steer_rad", 0.01), ("target_speed_m_s", -10.0)])

@@ -17,10 +17,11 @@ file, field and rule messages as the CLI.
 
 from __future__ import annotations
 
-from typing import List
+import threading
+from typing import Any, List
 
 from . import _native
-from ._native import RoadtrainError, Simulator, State, Vehicle
+from ._native import RoadtrainError, State, Vehicle
 from .runs import Run, simulate
 from .study import Assessment, Stability, assess, stability
 from .sweeps import sample, sweep
@@ -41,6 +42,45 @@ __all__ = [
     "stability",
     "sweep",
 ]
+
+
+class Simulator:
+    """The stepping simulator (docs/cosimulation.md): `Simulator(vehicle, initial_speed_m_s,
+    mu_scale)`, then `set_inputs`, `advance_to`, `step`, `outputs`, `save` and `restore`.
+
+    A simulator belongs to the thread that made it: used from another, it raises
+    RoadtrainError (the native object would abort with a PanicException, which `except
+    Exception` does not catch). Make one simulator per thread.
+    """
+
+    __slots__ = ("_native", "_thread")
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        object.__setattr__(self, "_native", _native.Simulator(*args, **kwargs))
+        object.__setattr__(self, "_thread", threading.get_ident())
+
+    def _check(self) -> None:
+        if threading.get_ident() != self._thread:
+            raise RoadtrainError(
+                "this Simulator was made by another thread and is used only by it: "
+                "make one simulator per thread")
+
+    def __getattr__(self, name: str) -> Any:
+        self._check()
+        attr = getattr(self._native, name)
+        if not callable(attr):
+            return attr
+
+        def call(*args: Any, **kwargs: Any) -> Any:
+            self._check()
+            return attr(*args, **kwargs)
+
+        call.__name__ = name
+        call.__doc__ = attr.__doc__
+        return call
+
+    def __repr__(self) -> str:
+        return "Simulator()" if threading.get_ident() != self._thread else repr(self._native)
 
 
 def presets() -> List[str]:
