@@ -1729,7 +1729,8 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
             eprintln!(
                 "reversing: the last axle within {:.3} m of its path ({:.3} m at the end); {}; steer at most {:.1}°, {:.2} rad of travel",
                 r.tracking_error,
-                r.final_error,
+                // A miss that rounds to zero prints 0.000, not −0.000.
+                if r.final_error.abs() < 5e-4 { 0.0 } else { r.final_error },
                 hinges.join(", "),
                 r.peak_steer.to_degrees(),
                 r.steer_travel

@@ -439,6 +439,38 @@ fn readme_and_docs_quote_the_programs_figures() {
         format!("stopping distance {abs:.2} m against {locked:.2} m locked (μ 0.8)"),
     );
 
+    // docs/output-columns.md: the largest stable RK4 step of the EMS backing into the bay.
+    let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .args([
+            "simulate",
+            "--manoeuvre",
+            "reverse-90-bay",
+            "--method",
+            "rk4",
+            "--step",
+            "0.05",
+            "--out",
+        ])
+        .arg(d.join("rk4.csv"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(3));
+    let err = String::from_utf8_lossy(&o.stderr);
+    let limit: f64 = err
+        .split("RK4 holds it up to ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no RK4 limit in {err}"));
+    let columns_md = doc("docs/output-columns.md");
+    c.check(
+        "docs/output-columns.md",
+        &columns_md,
+        format!(
+            "the EMS backing at 2 m/s holds RK4 below {:.3} s",
+            (limit * 1000.0).floor() / 1000.0
+        ),
+    );
     let format_md = doc("docs/vehicle-format.md");
     c.check(
         "docs/vehicle-format.md",

@@ -2526,6 +2526,27 @@ fn run(core: &mut Core, settings: &Settings, sink: Option<Sink<'_>>) -> Trajecto
         stop = s;
         stop_time = 0.0;
     }
+    // A fixed step beyond RK4's stability for the run's damped modes at the start gives a run
+    // that stays finite and means nothing: it does not start.
+    if let (Method::Rk4 { h }, StopReason::EndTime) = (settings.method, &stop) {
+        let t0 = core.t();
+        if let Some((l, h_ok)) =
+            crate::integrate::rk4_limit::unstable_mode(&mut core.model, t0, &y0, h)
+        {
+            stop = StopReason::Diverged {
+                reason: format!(
+                    "numerically unstable at t = {}: the fixed RK4 step {} s amplifies the mode λ = {:.4} {} {:.4}i 1/s (RK4 holds it up to {:.3e} s; an adaptive method chooses its own)",
+                    crate::number::short(t0),
+                    crate::number::short(h),
+                    l.re,
+                    if l.im < 0.0 { '−' } else { '+' },
+                    l.im.abs(),
+                    h_ok
+                ),
+            };
+            stop_time = t0;
+        }
+    }
     let mut buf = vec![0.0; y0.len()];
     while matches!(stop, StopReason::EndTime) && core.t() < end {
         let step = match core.step(end) {

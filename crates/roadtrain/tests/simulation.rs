@@ -159,6 +159,33 @@ fn default_settings_are_accurate_on_the_lane_change() {
 }
 
 #[test]
+fn a_fixed_step_beyond_rk4s_stability_does_not_start() {
+    // The EMS backing into the bay at 2 m/s: RK4 at 0.05 s ran to the end, finite, through
+    // 10 646 events (tyres saturated everywhere, hubs at ±20 rad/s) and gave reversing measures;
+    // the hub mode's eigenvalue (λ ≈ −2.3 + 122i 1/s at the start) holds RK4 below 0.0235 s.
+    let c = ems();
+    let m = roadtrain::manoeuvre::find("reverse-90-bay").unwrap();
+    let run = m.prepare(&c, &m.values(&[]).unwrap()).unwrap();
+    let (inputs, mut settings) = (run.inputs, run.settings);
+    settings.method = Method::Rk4 { h: 0.05 };
+    let t = simulate(&c, &inputs, &settings);
+    match &t.stop {
+        StopReason::Diverged { reason } => {
+            assert!(
+                reason.contains("numerically unstable at t = 0") && reason.contains("RK4"),
+                "{reason}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(t.len(), 1);
+    // Inside the limit the run goes to the end and agrees with the adaptive default.
+    settings.method = Method::Rk4 { h: 0.02 };
+    let rk = simulate(&c, &inputs, &settings);
+    assert_eq!(rk.stop, StopReason::EndTime);
+}
+
+#[test]
 fn the_stiff_methods_agree_with_the_converged_run() {
     // ROS34PW2 at the default tolerances, and the switching method, on the lane change and on
     // the walking-speed circle where the wheel-spin modes are stiff.

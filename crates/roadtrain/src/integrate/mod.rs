@@ -6,6 +6,7 @@
 //! `new`; stepping allocates nothing.
 
 pub mod auto;
+pub mod rk4_limit;
 pub mod rosenbrock;
 pub use auto::Auto;
 pub use rosenbrock::Rosenbrock;
