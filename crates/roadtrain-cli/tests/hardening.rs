@@ -646,3 +646,42 @@ fn a_run_checks_all_its_outputs_before_writing_the_first() {
     assert!(!d.join("x.csv").exists());
     assert!(hidden(d).is_empty(), "{:?}", hidden(d));
 }
+
+#[test]
+fn a_signal_while_the_assessment_writes_its_files_leaves_nothing() {
+    // The race: the signal arrives while the workers are writing the results into the hidden
+    // directory (3 of 52 interrupts left it behind). Wait for the first file in it, then stop.
+    for round in 0..2 {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let child = roadtrain()
+            .args(["assess", "tractor-semitrailer", "--out", "a"])
+            .current_dir(d)
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let started = std::time::Instant::now();
+        let writing = || {
+            hidden(d)
+                .iter()
+                .any(|h| std::fs::read_dir(d.join(h)).is_ok_and(|mut r| r.next().is_some()))
+        };
+        while !writing() && started.elapsed().as_secs() < 300 {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        if round == 1 {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let _ = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status();
+        let out = child.wait_with_output().unwrap();
+        // Either it was stopped (130) or it had just finished (0): never a leftover.
+        assert!(
+            matches!(out.status.code(), Some(130) | Some(0)),
+            "{}",
+            stderr(&out)
+        );
+        assert!(hidden(d).is_empty(), "round {round}: {:?}", hidden(d));
+    }
+}

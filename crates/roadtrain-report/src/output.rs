@@ -38,17 +38,34 @@ fn untrack(path: &Path) {
     }
 }
 
+/// Set once a signal is being handled: no new output is started (the workers of a run may
+/// still be writing while the handler removes their directory).
+static STOPPING: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+fn stopping() -> bool {
+    STOPPING.load(std::sync::atomic::Ordering::SeqCst)
+}
+
 /// Installs the handler that removes the temporary output in progress on SIGINT, SIGTERM or
 /// SIGHUP and exits with status 130.
 pub fn on_signal_clean_up() {
     let installed = ctrlc::set_handler(|| {
+        STOPPING.store(true, std::sync::atomic::Ordering::SeqCst);
         if let Ok(v) = IN_PROGRESS.lock() {
             for p in v.iter() {
-                let _ = if p.is_dir() {
-                    std::fs::remove_dir_all(p)
-                } else {
-                    std::fs::remove_file(p)
-                };
+                // A worker may put a file into a directory while it is being removed: try
+                // again until it is gone (a few milliseconds; new writes are refused now).
+                for _ in 0..50 {
+                    let _ = if p.is_dir() {
+                        std::fs::remove_dir_all(p)
+                    } else {
+                        std::fs::remove_file(p)
+                    };
+                    if std::fs::symlink_metadata(p).is_err() {
+                        break;
+                    }
+                    std::thread::sleep(std::time::Duration::from_millis(2));
+                }
             }
         }
         eprintln!("roadtrain: interrupted; temporary output removed");
@@ -145,6 +162,9 @@ fn hidden_prefix(path: &Path) -> String {
 
 /// Writes `write` into a temporary file beside `path`, then renames it into place.
 pub fn write_with(path: &Path, write: impl FnOnce(&mut std::fs::File) -> Result<()>) -> Result<()> {
+    if stopping() {
+        bail!("interrupted: `{}` not written", path.display());
+    }
     check_replaceable(path)?;
     let dir = parent_of(path);
     let mut tmp = tempfile::Builder::new()
