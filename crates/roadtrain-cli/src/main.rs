@@ -1602,7 +1602,7 @@ fn simulate_command(a: SimulateArgs) -> Result<ExitCode> {
     let channels = a
         .input
         .iter()
-        .map(|kv| spec::key_value(kv).with_context(|| format!("--input {kv}: not NAME=VALUE")))
+        .map(|kv| spec::input_value(kv))
         .collect::<Result<Vec<_>>>()?;
     // Checked before anything is written: a bad channel leaves no file.
     if !channels.is_empty() {

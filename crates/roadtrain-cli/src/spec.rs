@@ -462,15 +462,22 @@ pub fn slope_table_from(text: &str, path: &str) -> Result<Profile> {
 
 /// A manoeuvre setting `KEY=VALUE` (a plain number in the key's unit).
 pub fn key_value(spec: &str) -> Result<(String, f64)> {
-    let (k, v) = spec.split_once('=').ok_or_else(|| {
-        anyhow!(
-            "--set `{}`: expected KEY=VALUE, e.g. speed_kmh=80",
-            clip(spec, 40)
-        )
-    })?;
+    key_value_of("--set", "KEY=VALUE, e.g. speed_kmh=80", spec)
+}
+
+/// `NAME=VALUE` of `--input`, the messages naming it.
+pub fn input_value(spec: &str) -> Result<(String, f64)> {
+    key_value_of("--input", "NAME=VALUE, e.g. steer_rad=0.01", spec)
+}
+
+/// `KEY=VALUE` of flag `flag` (`--set`, `--input`), `form` the expected form in words.
+fn key_value_of(flag: &str, form: &str, spec: &str) -> Result<(String, f64)> {
+    let (k, v) = spec
+        .split_once('=')
+        .ok_or_else(|| anyhow!("{flag} `{}`: expected {form}", clip(spec, 40)))?;
     let x: f64 = v.trim().parse().map_err(|_| {
         anyhow!(
-            "--set `{}`: `{}` is not a number (the unit is in the key's name)",
+            "{flag} `{}`: `{}` is not a number (the unit is in the name)",
             clip(spec, 40),
             clip(v, 40)
         )

@@ -603,6 +603,20 @@ fn stability_rejects_a_bad_speed_range() {
         "{err}"
     );
     assert!(!dir.path().join("s").exists(), "nothing is written");
+    // Absurd ranges: a count that wrapped to "0 speeds is too many", speeds beyond any road.
+    for (spec, says) in [
+        ("1e300:1e301:1", "≤ 400"),
+        ("20:140:1e-300", "1.2e302 speeds is too many"),
+    ] {
+        let o = roadtrain()
+            .args(["stability", "--speeds", spec, "--out"])
+            .arg(dir.path().join("s"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains(says), "{err}");
+    }
 }
 
 /// Runs `roadtrain sweep` with `args` into `out`; panics with its stderr on failure.
@@ -1137,6 +1151,15 @@ fn input_channels_hold_from_the_start_and_bad_ones_are_named() {
         ("wheel_truck_a9_l_brake_torque_n_m=1", "no such channel"),
         ("steer_rad=1", "steering lock"),
         ("wheel_truck_a1_l_mu_scale=nan", "finite"),
+        // A misspelt name gets the nearest ones; a malformed one speaks of --input.
+        ("steer_radd=0.01", "near it: steer_rad"),
+        ("steer_rad", "--input `steer_rad`: expected NAME=VALUE"),
+        ("steer_rad=x", "--input `steer_rad=x`"),
+        // Numbers in short form (this printed 300 digits).
+        (
+            "steer_rad=1e300",
+            "`steer_rad` = 1e300: beyond the steering lock",
+        ),
     ] {
         let o = roadtrain()
             .args([

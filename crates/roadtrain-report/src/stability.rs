@@ -78,16 +78,18 @@ pub fn parse_speeds(spec: &str) -> Result<Vec<f64>> {
         .collect::<std::result::Result<_, _>>()
         .with_context(bad)?;
     let (from, to, step) = (v[0], v[1], v[2]);
-    if !(from > 0.0 && to >= from && step > 0.0 && from.is_finite() && to.is_finite()) {
-        bail!("--speeds `{spec}`: needs 0 < FROM ≤ TO and STEP > 0 (km/h)");
+    if !(from > 0.0 && to >= from && to <= 400.0 && step > 0.0 && step.is_finite()) {
+        bail!("--speeds `{spec}`: needs 0 < FROM ≤ TO ≤ 400 and STEP > 0 (km/h)");
     }
-    let n = ((to - from) / step + 1e-9).floor() as usize;
-    if n > 1000 {
+    // Counted in floating point: the count of a tiny step does not wrap.
+    let count = ((to - from) / step + 1e-9).floor() + 1.0;
+    if count > 1001.0 {
         bail!(
             "--speeds `{spec}`: {} speeds is too many (at most 1001)",
-            n + 1
+            roadtrain::number::short(count)
         );
     }
+    let n = count as usize - 1;
     Ok((0..=n).map(|k| from + step * k as f64).collect())
 }
 

@@ -14,6 +14,7 @@
 //! of its centre of gravity).
 
 use crate::loads::GRAVITY;
+use crate::number::short;
 
 /// A slope along the road: constant, or a table against station.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,21 +52,25 @@ impl Profile {
         for (k, &(s, p)) in points.iter().enumerate() {
             if !s.is_finite() || !p.is_finite() {
                 return Err(ProfileError(format!(
-                    "point {}: station {s} m and slope {p} must be finite",
-                    k + 1
+                    "point {}: station {} m and slope {} must be finite",
+                    k + 1,
+                    short(s),
+                    short(p)
                 )));
             }
             if p.abs() > MAX_SLOPE {
                 return Err(ProfileError(format!(
-                    "point {}: slope {p} exceeds ±{MAX_SLOPE} (100 %)",
-                    k + 1
+                    "point {}: slope {} exceeds ±{MAX_SLOPE} (100 %)",
+                    k + 1,
+                    short(p)
                 )));
             }
             if k > 0 && s <= points[k - 1].0 {
                 return Err(ProfileError(format!(
-                    "point {}: station {s} m does not increase on {} m",
+                    "point {}: station {} m does not increase on {} m",
                     k + 1,
-                    points[k - 1].0
+                    short(s),
+                    short(points[k - 1].0)
                 )));
             }
         }
@@ -76,7 +81,8 @@ impl Profile {
     pub fn constant(p: f64) -> Result<Profile, ProfileError> {
         if !p.is_finite() || p.abs() > MAX_SLOPE {
             return Err(ProfileError(format!(
-                "slope {p} must be finite and within ±{MAX_SLOPE} (100 %)"
+                "slope {} must be finite and within ±{MAX_SLOPE} (100 %)",
+                short(p)
             )));
         }
         Ok(Profile::Constant(p))

@@ -317,7 +317,8 @@ impl Simulator {
         let v = inputs.initial_speed;
         if !(v.is_finite() && (0.0..=MAX_TARGET_SPEED).contains(&v)) {
             return Err(SimulatorError(format!(
-                "initial_speed_m_s = {v}: must lie within 0 … {MAX_TARGET_SPEED:.2} m/s"
+                "initial_speed_m_s = {}: must lie within 0 … {MAX_TARGET_SPEED:.2} m/s",
+                crate::number::short(v)
             )));
         }
         let model: Model = Model::new(combination, inputs, settings);
@@ -393,6 +394,22 @@ impl Simulator {
                     })
                     .take(6)
                     .collect();
+                // A misspelling of a name: the nearest names by edit distance.
+                let near = if near.is_empty() {
+                    let mut by: Vec<(usize, &str)> = self
+                        .channels
+                        .iter()
+                        .map(|c| (strsim::levenshtein(name, &c.name), c.name.as_str()))
+                        .collect();
+                    by.sort();
+                    by.into_iter()
+                        .take_while(|(d, _)| *d <= name.len().max(4) / 2)
+                        .take(3)
+                        .map(|(_, n)| n)
+                        .collect()
+                } else {
+                    near
+                };
                 SimulatorError(format!(
                     "input `{name}`: no such channel for `{}`{}",
                     self.core.model.combination().name,
@@ -411,7 +428,12 @@ impl Simulator {
     pub fn set_input(&mut self, name: &str, value: f64) -> Result<(), SimulatorError> {
         let k = self.channel(name)?;
         let c = &self.channels[k];
-        let bad = |rule: String| SimulatorError(format!("input `{name}` = {value}: {rule}"));
+        let bad = |rule: String| {
+            SimulatorError(format!(
+                "input `{name}` = {}: {rule}",
+                crate::number::short(value)
+            ))
+        };
         if !value.is_finite() {
             return Err(bad("must be a finite number".into()));
         }
