@@ -16,6 +16,21 @@ use roadtrain::manoeuvre;
 use roadtrain::sim::{simulate_streaming, Inputs, Settings};
 use roadtrain::simulator::{self as stepping, SimulatorSettings, SimulatorState};
 
+/// A message of the command line's parsers in this API's words: `--brake `…``, `--steer`,
+/// `--grade` and `--cross-slope` become the keyword arguments that carry them.
+fn python_names(message: &str) -> String {
+    [
+        ("brake: --brake ", "brake "),
+        ("steer: --steer ", "steer "),
+        ("--cross-slope", "cross_slope"),
+        ("--grade", "grade"),
+        ("--brake", "brake"),
+        ("--steer", "steer"),
+    ]
+    .iter()
+    .fold(message.to_string(), |m, (from, to)| m.replace(from, to))
+}
+
 /// The most samples a run records, as `roadtrain simulate` allows.
 const MAX_SAMPLES: f64 = 1e6;
 use roadtrain::trajectory::{StopReason, Trajectory};
@@ -34,12 +49,12 @@ create_exception!(
 );
 
 pub(crate) fn err(e: impl std::fmt::Display) -> PyErr {
-    RoadtrainError::new_err(e.to_string())
+    RoadtrainError::new_err(python_names(&e.to_string()))
 }
 
 /// An error with its whole chain of causes, as the CLI prints it.
 pub(crate) fn err_chain(e: anyhow::Error) -> PyErr {
-    RoadtrainError::new_err(format!("{e:#}"))
+    RoadtrainError::new_err(python_names(&format!("{e:#}")))
 }
 
 /// What a vehicle is rebuilt from: its text, its name and its tyre directory.

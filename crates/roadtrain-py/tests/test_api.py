@@ -252,3 +252,12 @@ def test_the_tyre_inspector_realises_the_road_and_matches_the_cli():
     assert [r["sliding_mu_x"] for r in cli] == list(heavy.sliding_mu_x)
     with pytest.raises(roadtrain.RoadtrainError, match="load_factors"):
         ems.tyres(load_factors=[0.0])
+
+
+def test_errors_speak_of_the_api_not_of_command_line_flags():
+    ems = roadtrain.Vehicle.preset(EMS)
+    for kwargs, name in [(dict(brake="all:9g@1s/0.3s"), "brake"), (dict(grade="1e300"), "grade")]:
+        with pytest.raises(roadtrain.RoadtrainError) as e:
+            roadtrain.simulate(ems, speed_kmh=80, duration_s=1, **kwargs)
+        assert name in str(e.value) and "--" not in str(e.value), str(e.value)
+        assert len(str(e.value)) < 200, str(e.value)

@@ -319,6 +319,21 @@ fn read_err(features: serde_json::Value) -> String {
 }
 
 #[test]
+fn a_crs_that_names_nothing_is_refused() {
+    // `crs: [1, 2]` was read as metres.
+    let doc = json!({"type": "FeatureCollection", "crs": [1, 2], "features": [
+        {"type": "Feature", "id": "p", "properties": {"kind": "path"},
+         "geometry": {"type": "LineString", "coordinates": [[0.0, 0.0], [50.0, 0.0]]}}]});
+    let e = geojson::read(&doc.to_string(), "crs.geojson")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("crs.geojson") && e.contains("`crs`") && e.contains("not a named CRS"),
+        "{e}"
+    );
+}
+
+#[test]
 fn broken_scenes_are_named_errors() {
     let e = read_err(
         json!([{"type": "Feature", "id": "island", "properties": {"kind": "obstacle"},

@@ -216,10 +216,14 @@ fn frame_is_wgs84(obj: &serde_json::Map<String, Value>) -> Result<bool, String> 
         };
     }
     if let Some(crs) = obj.get("crs") {
-        let name = crs
-            .pointer("/properties/name")
-            .and_then(Value::as_str)
-            .unwrap_or("");
+        // The legacy member is {"type": "name", "properties": {"name": "urn:ogc:def:crs:…"}};
+        // anything else is not a CRS this reader can tell apart (it was taken as metres).
+        let Some(name) = crs.pointer("/properties/name").and_then(Value::as_str) else {
+            return Err(format!(
+                "`crs` = {}: not a named CRS ({{\"type\": \"name\", \"properties\": {{\"name\": \"urn:ogc:def:crs:…\"}}}}); give \"frame\": \"local\" for metres or drop it for WGS84",
+                crate::number::clip(&crs.to_string(), 40)
+            ));
+        };
         let geographic = ["CRS84", "EPSG::4326", "EPSG:4326"]
             .iter()
             .any(|g| name.ends_with(g));
