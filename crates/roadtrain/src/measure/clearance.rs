@@ -750,7 +750,9 @@ pub fn clearances(
     // Open spans per (part index, feature index); parts are the wheels then the bodies.
     let n_parts = c.wheels.len() + n_units;
     let n_features = kerbs.len() + areas.len();
-    let mut open: Vec<Option<Span>> = (0..n_parts * n_features).map(|_| None).collect();
+    // Open spans by key part · n_features + feature: a map, not a table of every pair (100 000
+    // features and 50 parts made a table of 5 million entries).
+    let mut open: std::collections::BTreeMap<usize, Span> = std::collections::BTreeMap::new();
     let (mut conflicts, mut overrun_use) = (Vec::new(), Vec::new());
     let part_name = |part: usize, body_part: Option<&str>| -> (usize, String) {
         if part < c.wheels.len() {
@@ -867,11 +869,11 @@ pub fn clearances(
                 // the samples (5 cm of travel apart) see (and a kerb is only ever counted
                 // crossed so: `PreparedKerb::approach`); so past the first sample a part with
                 // no open span whose box is farther than the limit can be skipped.
-                if k > 0 && open[key].is_none() && bounds.gap(&qb) > limit {
+                if k > 0 && !open.contains_key(&key) && bounds.gap(&qb) > limit {
                     continue;
                 }
                 let a = if f < kerbs.len() {
-                    kerbs[f].approach(&outline, &qb, limit, open[key].is_some())
+                    kerbs[f].approach(&outline, &qb, limit, open.contains_key(&key))
                 } else {
                     areas[f - kerbs.len()].approach(&outline, &qb, limit)
                 };
@@ -890,10 +892,10 @@ pub fn clearances(
                 }
                 if a.inside {
                     let depth = -a.clearance;
-                    if open[key].is_none() {
+                    if !open.contains_key(&key) {
                         inside_of[part].push(f);
                     }
-                    let span = open[key].get_or_insert(Span {
+                    let span = open.entry(key).or_insert(Span {
                         start_time: time[k],
                         end_time: time[k],
                         deepest: (time[k], depth, a.at, corner),
@@ -902,7 +904,7 @@ pub fn clearances(
                     if depth > span.deepest.1 {
                         span.deepest = (time[k], depth, a.at, corner);
                     }
-                } else if let Some(span) = open[key].take() {
+                } else if let Some(span) = open.remove(&key) {
                     inside_of[part].retain(|&x| x != f);
                     close(
                         span,
@@ -918,16 +920,14 @@ pub fn clearances(
             }
         }
     }
-    for key in 0..open.len() {
-        if let Some(span) = open[key].take() {
-            let (part, f) = (key / n_features, key % n_features);
-            let out = if feature(f).1 == Kind::Overrun {
-                &mut overrun_use
-            } else {
-                &mut conflicts
-            };
-            close(span, part, f, out);
-        }
+    for (key, span) in std::mem::take(&mut open) {
+        let (part, f) = (key / n_features, key % n_features);
+        let out = if feature(f).1 == Kind::Overrun {
+            &mut overrun_use
+        } else {
+            &mut conflicts
+        };
+        close(span, part, f, out);
     }
     let order = |a: &Conflict, b: &Conflict| {
         a.start_time
