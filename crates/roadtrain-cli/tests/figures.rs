@@ -463,6 +463,34 @@ fn readme_and_docs_quote_the_programs_figures() {
         .and_then(|v| v.parse().ok())
         .unwrap_or_else(|| panic!("no RK4 limit in {err}"));
     let columns_md = doc("docs/output-columns.md");
+    let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .args([
+            "simulate",
+            "--manoeuvre",
+            "straight-braking",
+            "--set",
+            "decel_g=0.3",
+            "--method",
+            "rk4",
+            "--step",
+            "0.02",
+            "--out",
+        ])
+        .arg(d.join("rk4-stop.csv"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    let at: f64 = err
+        .split("numerically unstable at t = ")
+        .nth(1)
+        .and_then(|r| r.split(':').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no instability in {err}"));
+    c.check(
+        "docs/output-columns.md",
+        &columns_md,
+        format!("a 0.3 g stop from 80 km/h at 0.02 s ends so at {at:.1} s"),
+    );
     c.check(
         "docs/output-columns.md",
         &columns_md,

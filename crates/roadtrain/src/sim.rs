@@ -1899,6 +1899,28 @@ fn stepper_for(settings: &Settings, len: usize) -> Box<dyn Stepper + Send> {
     }
 }
 
+/// The stop of a run whose fixed RK4 step `h` \[s\] is beyond the stability region of one of
+/// its damped modes at its state `y` now ([`crate::integrate::rk4_limit`]), if it is.
+fn rk4_unstable(core: &mut Core, y: &[f64], h: f64) -> Option<StopReason> {
+    let t = core.t();
+    let (l, h_ok) = crate::integrate::rk4_limit::unstable_mode(&mut core.model, t, y, h)?;
+    Some(StopReason::Diverged {
+        reason: format!(
+            "numerically unstable at t = {}: the fixed RK4 step {} s amplifies the mode λ = {:.4} {} {:.4}i 1/s (RK4 holds it up to {:.3e} s; an adaptive method chooses its own)",
+            crate::number::short(t),
+            crate::number::short(h),
+            l.re,
+            if l.im < 0.0 { '−' } else { '+' },
+            l.im.abs(),
+            h_ok
+        ),
+    })
+}
+
+/// Below this speed a fixed-step RK4 run is not checked again for its stability \[m/s\]: the
+/// run ends at the stop speed soon after.
+const RK4_CHECK_MIN_SPEED: f64 = 0.5;
+
 /// Accepted ROS34PW2 steps between Jacobians when the run drives through the powertrain.
 /// Within one clutch phase the stiff part of the Jacobian changes — the launch clutch's
 /// capacity ramp meets its torque cap, the engine governor reaches full load — and a W-method
@@ -2526,25 +2548,15 @@ fn run(core: &mut Core, settings: &Settings, sink: Option<Sink<'_>>) -> Trajecto
         stop = s;
         stop_time = 0.0;
     }
-    // A fixed step beyond RK4's stability for the run's damped modes at the start gives a run
-    // that stays finite and means nothing: it does not start.
+    // A fixed step beyond RK4's stability for the run's damped modes gives a run that stays
+    // finite and means nothing: checked at the start, and again each time the speed has
+    // halved since the last check (the wheels' modes stiffen as the speed falls).
+    let vx = core.model.combination().n_units() + 2;
+    let mut checked_speed = y0[vx].abs();
     if let (Method::Rk4 { h }, StopReason::EndTime) = (settings.method, &stop) {
-        let t0 = core.t();
-        if let Some((l, h_ok)) =
-            crate::integrate::rk4_limit::unstable_mode(&mut core.model, t0, &y0, h)
-        {
-            stop = StopReason::Diverged {
-                reason: format!(
-                    "numerically unstable at t = {}: the fixed RK4 step {} s amplifies the mode λ = {:.4} {} {:.4}i 1/s (RK4 holds it up to {:.3e} s; an adaptive method chooses its own)",
-                    crate::number::short(t0),
-                    crate::number::short(h),
-                    l.re,
-                    if l.im < 0.0 { '−' } else { '+' },
-                    l.im.abs(),
-                    h_ok
-                ),
-            };
-            stop_time = t0;
+        if let Some(s) = rk4_unstable(core, &y0, h) {
+            stop = s;
+            stop_time = core.t();
         }
     }
     let mut buf = vec![0.0; y0.len()];
@@ -2571,6 +2583,18 @@ fn run(core: &mut Core, settings: &Settings, sink: Option<Sink<'_>>) -> Trajecto
         }
         if !matches!(stop, StopReason::EndTime) {
             break;
+        }
+        if let Method::Rk4 { h } = settings.method {
+            let v = core.stepper.y()[vx].abs();
+            if v < 0.5 * checked_speed && v > RK4_CHECK_MIN_SPEED {
+                checked_speed = v;
+                let y = core.stepper.y().to_vec();
+                if let Some(s) = rk4_unstable(core, &y, h) {
+                    stop = s;
+                    stop_time = core.t();
+                    break;
+                }
+            }
         }
         if let Some((te, which)) = step.stop {
             core.stepper.dense(te, &mut buf);

@@ -159,7 +159,7 @@ fn default_settings_are_accurate_on_the_lane_change() {
 }
 
 #[test]
-fn a_fixed_step_beyond_rk4s_stability_does_not_start() {
+fn a_fixed_step_beyond_rk4s_stability_ends_the_run_as_unstable() {
     // The EMS backing into the bay at 2 m/s: RK4 at 0.05 s ran to the end, finite, through
     // 10 646 events (tyres saturated everywhere, hubs at ±20 rad/s) and gave reversing measures;
     // the hub mode's eigenvalue (λ ≈ −2.3 + 122i 1/s at the start) holds RK4 below 0.0235 s.
@@ -183,6 +183,27 @@ fn a_fixed_step_beyond_rk4s_stability_does_not_start() {
     settings.method = Method::Rk4 { h: 0.02 };
     let rk = simulate(&c, &inputs, &settings);
     assert_eq!(rk.stop, StopReason::EndTime);
+    // A stop from 80 km/h: 0.02 s is stable at the start, not once the speed has halved (the
+    // wheels' modes stiffen as it falls): the run ends there, numerically unstable; 0.01 s
+    // stops the combination.
+    let m = roadtrain::manoeuvre::find("straight-braking").unwrap();
+    let run = m
+        .prepare(&c, &m.values(&[("decel_g".into(), 0.3)]).unwrap())
+        .unwrap();
+    let (inputs, mut settings) = (run.inputs, run.settings);
+    settings.method = Method::Rk4 { h: 0.02 };
+    let t = simulate(&c, &inputs, &settings);
+    match &t.stop {
+        StopReason::Diverged { reason } => assert!(
+            reason.contains("numerically unstable at t = ") && t.stop_time > 2.0,
+            "{reason} at {}",
+            t.stop_time
+        ),
+        other => panic!("{other:?}"),
+    }
+    settings.method = Method::Rk4 { h: 0.01 };
+    let t = simulate(&c, &inputs, &settings);
+    assert!(matches!(t.stop, StopReason::Stopped { .. }), "{:?}", t.stop);
 }
 
 #[test]
