@@ -183,7 +183,17 @@ for version in (2, 3):
         report.append(f"FMI {version}: unknown value reference refused: {' '.join(messages)!r}")
     t, _ = run(t + len(again) * STEP, t + len(again) * STEP + 0.1)
     slave.terminate()
+    # A careless host: the instance freed, then stepped and freed again through fmpy's
+    # low-level functions. The FMU refuses the stale pointer (it crashed the host).
+    free = slave.fmi2FreeInstance if version == 2 else slave.fmi3FreeInstance
+    free(slave.component)
+    try:
+        slave.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
+        failures.append(f"FMI {version}: a step after fmiFreeInstance was accepted")
+    except Exception:
+        report.append(f"FMI {version}: a step after fmiFreeInstance refused, the host alive")
     slave.freeInstance()
+    report.append(f"FMI {version}: the instance freed twice, the host alive")
 
     # The road parameters.
     kinds = {v.name: (v.causality, v.type) for v in md.modelVariables}
