@@ -269,7 +269,8 @@ pub fn chart_with_notes(
     let boxes_meet =
         |a: [f64; 4], b: [f64; 4]| a[0] < b[1] && b[0] < a[1] && a[2] < b[3] && b[2] < a[3];
     let mut taken: Vec<[f64; 4]> = Vec::new();
-    for ser in markers {
+    // (Without notes there is nothing to place: the markers' boxes are not needed.)
+    for ser in markers.iter().filter(|_| !notes.is_empty()) {
         for &(x, y) in ser
             .points
             .iter()

@@ -28,17 +28,7 @@ pub fn unstable_mode(
     sys.rhs(t, y, &mut f0);
     let mut jac = nalgebra::DMatrix::<f64>::zeros(n, n);
     let mut z = y.to_vec();
-    let eps = f64::EPSILON.sqrt();
-    for j in 0..n {
-        let yj = y[j];
-        z[j] = yj + eps * yj.abs().max(1e-3);
-        let d = z[j] - yj;
-        sys.rhs(t, &z, &mut f1);
-        for i in 0..n {
-            jac[(i, j)] = (f1[i] - f0[i]) / d;
-        }
-        z[j] = yj;
-    }
+    super::forward_jacobian(sys, t, &f0, &mut z, &mut f1, |i, j, v| jac[(i, j)] = v);
     let modes = crate::linear::eigenvalues(&jac).ok()?;
     let damped: Vec<Complex<f64>> = modes.into_iter().filter(|l| l.re < 0.0).collect();
     // The mode amplified most at h; allow a hair above 1 for the difference quotients.

@@ -223,17 +223,17 @@ impl Rosenbrock {
         let n = self.y.len();
         let eps = f64::EPSILON.sqrt();
         self.stage.copy_from_slice(&self.y);
-        for j in 0..n {
-            let yj = self.y[j];
-            let d = eps * yj.abs().max(1e-3);
-            self.stage[j] = yj + d;
-            let d = self.stage[j] - yj; // the step as represented
-            sys.rhs(self.t, &self.stage, &mut self.fx);
-            for i in 0..n {
-                self.jac[i * n + j] = (self.fx[i] - self.f[i]) / d;
-            }
-            self.stage[j] = yj;
-        }
+        let jac = &mut self.jac;
+        super::forward_jacobian(
+            sys,
+            self.t,
+            &self.f,
+            &mut self.stage,
+            &mut self.fx,
+            |i, j, v| {
+                jac[i * n + j] = v;
+            },
+        );
         let dt = eps * self.t.abs().max(1.0);
         sys.rhs(self.t + dt, &self.y, &mut self.fx);
         for i in 0..n {
