@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# Do two builds of roadtrain give the same outputs, to the byte?
+#
+#   scripts/diff-builds.sh OLD_ROADTRAIN NEW_ROADTRAIN [WORK_DIR]
+#
+# Runs the same commands with both binaries — the assessment of the default vehicle, its
+# stability study, a comparison of three presets, a drive through a scene, a sweep, the
+# longitudinal standards, the jackknife limits, the tyre inspector, and `simulate` of every
+# catalogue manoeuvre — each into a directory of its own, then compares the two trees file by
+# file. Exit 0 when every file is identical, 1 with the differing files listed otherwise.
+# Run it from the repository's root (it reads presets/ and scenes/).
+set -euo pipefail
+if [ $# -lt 2 ]; then
+  echo "usage: $0 OLD_ROADTRAIN NEW_ROADTRAIN [WORK_DIR]" >&2
+  exit 2
+fi
+work="${3:-$(mktemp -d)}"
+mkdir -p "$work/bin-old" "$work/bin-new"
+# Both binaries under the same name, so that usage lines and messages name them alike.
+cp "$1" "$work/bin-old/roadtrain"
+cp "$2" "$work/bin-new/roadtrain"
+old="$work/bin-old/roadtrain"
+new="$work/bin-new/roadtrain"
+
+repo="$PWD"
+# run BIN OUT_DIR: every command once, its outputs and its terminal text under OUT_DIR; the
+# outputs are named relative to OUT_DIR, so that messages naming them read alike.
+run() {
+  local bin="$1" out="$2"
+  rm -rf "$out"
+  mkdir -p "$out/simulate"
+  cd "$out"
+  out=.
+  # Each command's terminal output is kept (the tables are part of what a user reads).
+  "$bin" assess --out "$out/assess" >"$out/assess.txt" 2>&1
+  "$bin" stability --out "$out/stability" >"$out/stability.txt" 2>&1
+  "$bin" compare ems-truck-dolly-semitrailer tractor-semitrailer a-double --out "$out/compare" \
+    >"$out/compare.txt" 2>&1
+  "$bin" drive "$repo/scenes/t-junction.geojson" --path right-turn all --out "$out/drive" \
+    >"$out/drive.txt" 2>&1 || echo "drive exit $?" >>"$out/drive.txt"
+  "$bin" sweep --vary 'units.dolly.axles[0].x_m=2.8:3.4:0.3' --manoeuvre pbs-lane-change \
+    --out "$out/sweep" >"$out/sweep.txt" 2>&1
+  "$bin" longitudinal --out "$out/longitudinal.json" >"$out/longitudinal.txt" 2>&1
+  "$bin" jackknife >"$out/jackknife.txt" 2>&1
+  "$bin" tyre --out "$out/tyre" >"$out/tyre.txt" 2>&1
+  for m in $("$bin" manoeuvres | grep -E '^[a-z0-9-]+$'); do
+    "$bin" simulate --manoeuvre "$m" --out "$out/simulate/$m.csv" >"$out/simulate/$m.txt" 2>&1 \
+      || echo "exit $?" >>"$out/simulate/$m.txt"
+  done
+  # What may differ between two runs of one build: the date a record was made and the wall
+  # time a command took. Both are blanked; nothing else is touched.
+  find . -type f \( -name '*.txt' -o -name '*.json' -o -name '*.html' \) -exec sed -i -E \
+    -e 's/[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9]{2}:[0-9]{2}:[0-9]{2}Z/DATE/g' \
+    -e 's/ in [0-9]+(\.[0-9]+)? s([;,.])/ in T s\2/g' \
+    -e 's/ \([0-9]+(\.[0-9]+)? s\)$/ (T s)/' {} +
+  cd "$repo"
+}
+
+echo "old: $1 -> $work/old"
+run "$old" "$work/old"
+echo "new: $2 -> $work/new"
+run "$new" "$work/new"
+if diff -r -q "$work/old" "$work/new"; then
+  echo "identical: $(find "$work/old" -type f | wc -l) files, $(du -sh "$work/old" | cut -f1)"
+else
+  echo "the builds differ (above); the trees are in $work" >&2
+  exit 1
+fi
