@@ -419,7 +419,7 @@ impl LoadTransfer {
     /// Axle loads a tyre can carry: an axle whose quasi-static load would pull (N < 0: it
     /// lifts, pitching its unit) carries 0, and the unit's other axles share the difference in
     /// proportion to their loads, so each unit keeps its vertical balance (and ΣF_z = weight).
-    /// The lift itself is an event (`sim.rs`).
+    /// The lift itself is an event (`sim/events.rs`).
     pub fn effective_loads<T: Scalar>(&self, load: &[T], out: &mut [T]) {
         let scale = self.lift_scales(load);
         for ((a, &n), o) in self.axles.iter().zip(load).zip(out.iter_mut()) {
