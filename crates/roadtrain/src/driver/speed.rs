@@ -1,7 +1,7 @@
 //! Longitudinal control: a PI controller follows a speed profile (a constant target or a
 //! ramp) by commanding a total longitudinal force, which the right-hand side (`sim/rhs.rs`)
-//! turns into traction torque on the driven hubs or brake torque on the braked hubs (`drive.rs`); or the combination
-//! rolls freely (no drive, no brake).
+//! turns into traction torque on the driven hubs or brake torque on the braked hubs
+//! (`drive.rs`); or the combination rolls freely (no drive, no brake).
 
 use crate::scalar::Scalar;
 
