@@ -9,7 +9,7 @@ use roadtrain::measure::{swept_path, Geometry, PlacedPath};
 use roadtrain::scene::Scene;
 use serde_json::{json, Value};
 
-use crate::drive::Entry;
+use crate::drive_ranking::Entry;
 use crate::svg::esc;
 
 /// Time between animation frames \[s\].
@@ -300,7 +300,7 @@ pub fn html(
             .ok()
             .and_then(|d| d.clearances.as_ref())
             .map_or((None, None), |c| c.least());
-        let m = crate::drive::metres;
+        let m = crate::drive_ranking::metres;
         rows += &format!(
             "<tr><td class=\"n\">{}</td><td>{}</td><td class=\"{class}\">{}</td><td class=\"n\">{}</td><td class=\"n\">{}</td><td>{}</td></tr>",
             i + 1,

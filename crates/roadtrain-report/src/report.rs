@@ -4,13 +4,13 @@
 use std::fmt::Write;
 
 use roadtrain::chain::Vec2;
-use roadtrain::measure::assessment::{Assessment, Outcome};
+use roadtrain::measure::assessment::{Assessment, ManoeuvreRun as Done, Outcome};
 use roadtrain::measure::marks::{Figure, Mark};
 use roadtrain::measure::{Geometry, SweptPath};
 use roadtrain::trajectory::Trajectory;
 use roadtrain::vehicle::Combination;
 
-use crate::assess::{Done, Record};
+use crate::record::Record;
 use crate::svg::{esc, line_chart, Plan, Series, Swatch, COLOURS};
 
 type Pts = Vec<(f64, f64)>;

@@ -15,40 +15,9 @@
 
 use crate::chain::{zero, MAX_UNITS, V2};
 use crate::scalar::Scalar;
-use crate::vehicle::{Combination, CouplingKind, TyreLayout, Unit};
-
-/// How the normal loads follow the motion (the algebraic loop, `docs/model.md`, "Normal loads").
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum LoadSolve {
-    /// Static loads only: no transfer.
-    Static,
-    /// Each axle's load and side transfer are state variables that follow the quasi-static
-    /// values through a first-order lag of `time_constant` \[s\]; the tyres see the lagged
-    /// loads improved by `corrections` fixed-point passes (0: the lagged loads themselves).
-    Lagged {
-        /// Time constant \[s\].
-        time_constant: f64,
-        /// Fixed-point passes from the lagged loads in each evaluation.
-        corrections: usize,
-    },
-    /// Fixed-point iteration inside every right-hand-side evaluation until the loads change
-    /// by less than `tolerance` \[N\] (at most 100 passes): the reference the lag is tested
-    /// against.
-    Iterated {
-        /// Convergence tolerance on every axle load and transfer \[N\].
-        tolerance: f64,
-    },
-}
-
-impl Default for LoadSolve {
-    /// Lagged with τ = 20 ms and one correction pass.
-    fn default() -> Self {
-        LoadSolve::Lagged {
-            time_constant: 0.02,
-            corrections: 1,
-        }
-    }
-}
+pub use crate::vehicle::combination::LoadSolve;
+use crate::vehicle::combination::{Combination, Unit};
+use crate::vehicle::spec::{CouplingKind, TyreLayout};
 
 /// Standard gravity used throughout \[m/s²\] (the value of the equation-of-motion fixtures).
 pub const GRAVITY: f64 = 9.81;
