@@ -3,7 +3,7 @@
 #
 #   scripts/diff-builds.sh OLD_ROADTRAIN NEW_ROADTRAIN [WORK_DIR]
 #
-# Runs the same commands with both binaries — the assessment of the default vehicle, its
+# Runs the same commands with both binaries — every subcommand's help, the assessment of the default vehicle, its
 # stability study, a comparison of three presets, a drive through a scene, a sweep, the
 # longitudinal standards, the jackknife limits, the tyre inspector, and `simulate` of every
 # catalogue manoeuvre — each into a directory of its own, then compares the two trees file by
@@ -31,6 +31,12 @@ run() {
   mkdir -p "$out/simulate"
   cd "$out"
   out=.
+  # The command line itself: every subcommand's help.
+  "$bin" --help >"$out/help.txt" 2>&1
+  for c in simulate manoeuvres assess longitudinal stability sweep compare fmu drive jackknife \
+    tyre presets preset; do
+    "$bin" "$c" --help >"$out/help-$c.txt" 2>&1
+  done
   # Each command's terminal output is kept (the tables are part of what a user reads).
   "$bin" assess --out "$out/assess" >"$out/assess.txt" 2>&1
   "$bin" stability --out "$out/stability" >"$out/stability.txt" 2>&1
