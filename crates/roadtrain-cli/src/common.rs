@@ -1,0 +1,194 @@
+//! What the subcommands share: the assessment's settings flags, the stepper and reference
+//! point choices, the terminal (progress bars, standard output), loading vehicles, range
+//! checks, and the exit statuses.
+
+use anyhow::{bail, Context, Result};
+use clap::ValueEnum;
+use indicatif::{ProgressBar, ProgressStyle};
+use roadtrain::driver::ReferencePoint;
+use roadtrain::measure::assessment::{AssessSettings, Direction};
+use roadtrain::measure::rules::{RuleSet, Rules};
+use roadtrain::number::short;
+use roadtrain::vehicle::{presets, Combination, Side};
+use roadtrain_report::VehicleSource;
+
+/// Exit status of a run that diverged, or of an assessment or comparison with a manoeuvre that
+/// did not complete.
+pub const INCOMPLETE: u8 = 3;
+
+/// How an assessment is run and judged.
+#[derive(clap::Args)]
+pub struct JudgeArgs {
+    /// Rule set the measures are judged by: `pbs` (Australian PBS levels 1–4), `nordic-draft`
+    /// (the Swedish draft requirements) or `eu` (the EU turning circle) [default: pbs].
+    #[arg(long, value_parser = rules_parser())]
+    pub rules: Option<RuleSet>,
+    /// PBS level 1–4 the assessment aims at: level-graded measures pass when they meet it
+    /// [default: the best level each meets].
+    #[arg(long, allow_negative_numbers = true)]
+    pub level: Option<i64>,
+    /// The road's peak friction for every manoeuvre [-]: every tyre realises its
+    /// friction_coefficient × μ / 0.8 (the presets' tyres: μ) [default: 0.8, the dry road].
+    #[arg(long, allow_negative_numbers = true)]
+    pub mu: Option<f64>,
+    /// Which way the turns go; `both` runs each manoeuvre both ways and keeps the worse
+    /// [default: left].
+    #[arg(long, value_parser = direction_parser())]
+    pub direction: Option<Direction>,
+}
+
+/// `--rules`: the rule sets' names, as clap lists them.
+pub fn rules_parser() -> impl clap::builder::TypedValueParser<Value = RuleSet> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(RuleSet::ALL.map(RuleSet::name))
+        .map(|s| RuleSet::parse(&s).expect("one of the listed names"))
+}
+
+/// `--direction`: the directions' names, as clap lists them.
+pub fn direction_parser() -> impl clap::builder::TypedValueParser<Value = Direction> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(Direction::ALL.map(Direction::name))
+        .map(|s| Direction::parse(&s).expect("one of the listed names"))
+}
+
+impl JudgeArgs {
+    /// Whether any setting was given.
+    pub fn any(&self) -> bool {
+        self.rules.is_some()
+            || self.level.is_some()
+            || self.mu.is_some()
+            || self.direction.is_some()
+    }
+
+    /// The settings, validated.
+    pub fn settings(&self) -> Result<AssessSettings> {
+        let level = match self.level {
+            None => None,
+            // Rules::new checks 1–4; here only what a u8 cannot hold.
+            Some(l) => Some(
+                u8::try_from(l)
+                    .map_err(|_| anyhow::anyhow!("--level {l}: PBS levels are 1, 2, 3 and 4"))?,
+            ),
+        };
+        let rules =
+            Rules::new(self.rules.unwrap_or_default(), level).map_err(anyhow::Error::msg)?;
+        let mu = match self.mu {
+            None => roadtrain::DRY_ROAD_FRICTION,
+            Some(m) => within("--mu", m, roadtrain::ROAD_FRICTION_RANGE, "")?,
+        };
+        Ok(AssessSettings {
+            rules,
+            mu,
+            direction: self.direction.unwrap_or_default(),
+        })
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, ValueEnum)]
+pub enum MethodArg {
+    /// Adaptive Dormand–Prince 5(4).
+    Dp5,
+    /// Adaptive linearly implicit Rosenbrock–W ROS34PW2, order 3(2), for stiff runs.
+    Ros34pw2,
+    /// DP5 until the run proves stiff (DP5's stiffness test), then ROS34PW2.
+    Auto,
+    /// Fixed-step classic Runge–Kutta (step from --step).
+    Rk4,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+pub enum ReferenceArg {
+    /// Centre of the steer axle.
+    SteerAxle,
+    /// Outer edge of the right steer tyre (the outer one in a left turn).
+    RightTyreEdge,
+    /// Outer edge of the left steer tyre.
+    LeftTyreEdge,
+    /// Right front corner of the body.
+    RightFrontCorner,
+    /// Left front corner of the body.
+    LeftFrontCorner,
+}
+
+/// The follower's point for `--reference` (the steer axle's centre by default).
+pub fn reference_point(arg: Option<ReferenceArg>) -> ReferencePoint {
+    match arg.unwrap_or(ReferenceArg::SteerAxle) {
+        ReferenceArg::SteerAxle => ReferencePoint::SteerAxleCentre,
+        ReferenceArg::RightTyreEdge => ReferencePoint::OuterSteerTyreEdge { side: Side::Right },
+        ReferenceArg::LeftTyreEdge => ReferencePoint::OuterSteerTyreEdge { side: Side::Left },
+        ReferenceArg::RightFrontCorner => ReferencePoint::OuterFrontCorner { side: Side::Right },
+        ReferenceArg::LeftFrontCorner => ReferencePoint::OuterFrontCorner { side: Side::Left },
+    }
+}
+
+/// File format of the sweep's table.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum TableFormat {
+    /// Comma-separated text.
+    Csv,
+    /// Apache Parquet (needs the `parquet` cargo feature).
+    Parquet,
+}
+
+/// A progress bar on standard error for `n` units of work.
+pub fn progress(n: usize, template: &str) -> ProgressBar {
+    ProgressBar::new(n as u64).with_style(
+        ProgressStyle::with_template(template)
+            .expect("valid template")
+            .progress_chars("=> "),
+    )
+}
+
+/// Writes `text` to standard output; a closed pipe or a full disk is an error, not a panic.
+pub fn say(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())
+        .and_then(|()| out.flush())
+        .context("cannot write to standard output")
+}
+
+/// The shipped layouts `all` stands for (every preset but the test fixture).
+pub fn all_presets() -> Vec<String> {
+    presets::PRESETS
+        .iter()
+        .filter(|p| p.name != "seed-fixture")
+        .map(|p| p.name.to_string())
+        .collect()
+}
+
+/// A preset name or a path to a TOML file; what the loader found unusual is printed as
+/// warnings.
+pub fn load_vehicle(arg: Option<&str>) -> Result<Combination> {
+    let source = VehicleSource::open(arg)?;
+    let c = source.build(&source.text)?;
+    warn_about(&c);
+    Ok(c)
+}
+
+/// Prints the loader's warnings about `c`.
+pub fn warn_about(c: &Combination) {
+    for w in &c.warnings {
+        eprintln!("warning: {w}");
+    }
+}
+
+pub fn positive(what: &str, v: f64) -> Result<f64> {
+    if !(v.is_finite() && v > 0.0) {
+        bail!("{what} = {} must be a positive number", short(v));
+    }
+    Ok(v)
+}
+
+/// `v` if it lies within `lo … hi` (in `unit`).
+pub fn within(what: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64> {
+    if !(v.is_finite() && (lo..=hi).contains(&v)) {
+        let range = format!("{} … {} {unit}", short(lo), short(hi));
+        bail!(
+            "{what} = {}: must lie within {}",
+            short(v),
+            range.trim_end()
+        );
+    }
+    Ok(v)
+}
