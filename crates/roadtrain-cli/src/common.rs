@@ -12,9 +12,18 @@ use roadtrain::number::short;
 use roadtrain::vehicle::{presets, Combination, Side};
 use roadtrain_report::VehicleSource;
 
-/// Exit status of a run that diverged, or of an assessment or comparison with a manoeuvre that
-/// did not complete.
+// Exit statuses, the same for every subcommand (README, "Exit status"): 0 the work was done
+// (a verdict may be FAIL), 1 an error (bad input, a file that cannot be read or written), 2 a
+// usage error (clap's), 3 something did not complete, 4 a FAIL under --strict, 130 interrupted.
+
+/// Exit status of a run that did not complete (diverged, used up its step budget), of an
+/// assessment, comparison or drive with a run that did not complete or a measure beyond its
+/// physical bound, and of a sweep whose every case failed.
 pub const INCOMPLETE: u8 = 3;
+
+/// Exit status with `--strict` of an assessment, comparison or drive with a FAIL verdict (a
+/// measure beyond its limit, a vehicle that does not fit the scene).
+pub const FAILED_VERDICT: u8 = 4;
 
 /// How an assessment is run and judged.
 #[derive(clap::Args)]

@@ -653,11 +653,14 @@ fn the_drawings_keep_their_text_off_each_other_and_off_the_data() {
         .arg(dir.path().join("compare"))
         .output()
         .unwrap();
-    assert!(
-        o.status.code() != Some(2),
+    // The A-double FAILs the EU ring: a verdict, and the command's status is 0 all the same.
+    assert_eq!(
+        o.status.code(),
+        Some(0),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    assert!(String::from_utf8_lossy(&o.stdout).contains("FAIL"));
     let mut problems = Vec::new();
     for f in [
         "report.html",
@@ -717,4 +720,21 @@ fn a_double_that_folds_after_the_prescribed_ring_is_measured_and_fails() {
             "{why}"
         );
     }
+}
+
+#[test]
+fn strict_turns_a_fail_into_exit_status_4_and_still_writes_the_assessment() {
+    // Judged by the EU rules the 25.25 m EMS cannot keep inside the 12.5 m / 5.3 m ring.
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .args(["assess", "--rules", "eu", "--strict", "--out"])
+        .arg(dir.path().join("a"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(4), "{err}");
+    assert!(err.contains("FAIL (--strict): eu_ring_"), "{err}");
+    assert!(dir.path().join("a/summary.json").is_file());
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(table.contains("FAIL"), "{table}");
 }

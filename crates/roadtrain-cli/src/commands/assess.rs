@@ -29,6 +29,10 @@ pub struct Args {
     /// (no vehicle and no settings flags with it).
     #[arg(long, value_name = "SUMMARY_JSON", conflicts_with = "vehicle")]
     pub replay: Option<PathBuf>,
+    /// Exit with status 4 when a measure FAILs its limit, for pipelines that gate on verdicts
+    /// (without it a FAIL is a result, and the exit status is 0).
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// Runs `roadtrain assess`.
@@ -38,6 +42,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         out,
         judge,
         replay,
+        strict,
     } = a;
     let (source, settings) = match &replay {
         Some(summary) => {
@@ -81,6 +86,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if a.implausible() {
         eprintln!("error: a measure lies beyond its physical bound (see the table): a data or model error, not a verdict");
         return Ok(ExitCode::from(INCOMPLETE));
+    }
+    let failing: Vec<&str> = a.failing().map(|m| m.id).collect();
+    if strict && !failing.is_empty() {
+        eprintln!("FAIL (--strict): {}", failing.join(", "));
+        return Ok(ExitCode::from(FAILED_VERDICT));
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -23,6 +23,10 @@ pub struct Args {
     pub out: PathBuf,
     #[command(flatten)]
     pub judge: JudgeArgs,
+    /// Exit with status 4 when a vehicle FAILs a measure, for pipelines that gate on verdicts
+    /// (without it a FAIL is a result, and the exit status is 0).
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// Runs `roadtrain compare`.
@@ -31,6 +35,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         vehicles,
         out,
         judge,
+        strict,
     } = a;
     let settings = judge.settings()?;
     let names: Vec<String> = if vehicles.len() == 1 && vehicles[0] == "all" {
@@ -68,6 +73,15 @@ pub fn run(a: Args) -> Result<ExitCode> {
             incomplete.join(", ")
         );
         return Ok(ExitCode::from(INCOMPLETE));
+    }
+    let failing: Vec<&str> = entries
+        .iter()
+        .filter(|e| e.assessment.failing().next().is_some())
+        .map(|e| e.label.as_str())
+        .collect();
+    if strict && !failing.is_empty() {
+        eprintln!("FAIL (--strict): {}", failing.join(", "));
+        return Ok(ExitCode::from(FAILED_VERDICT));
     }
     Ok(ExitCode::SUCCESS)
 }

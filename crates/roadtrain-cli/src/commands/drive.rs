@@ -54,6 +54,10 @@ pub struct Args {
     /// Output directory.
     #[arg(long, default_value = "drive")]
     pub out: PathBuf,
+    /// Exit with status 4 when a vehicle does not fit (a conflict, or off the drawn path), for pipelines that gate on verdicts
+    /// (without it a FAIL is a result, and the exit status is 0).
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// Runs `roadtrain drive`.
@@ -69,6 +73,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         reverse,
         histories,
         out,
+        strict,
     } = a;
     if reverse && (lateral_acceleration.is_some() || reference.is_some()) {
         bail!("--reverse follows the path with the last unit's axle at --speed: --lateral-acceleration and --reference do not apply");
@@ -81,7 +86,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }),
     };
     drive_command(
-        &scene, path, &vehicles, speed, comfort, reference, reverse, histories, &out,
+        &scene, path, &vehicles, speed, comfort, reference, reverse, histories, &out, strict,
     )
 }
 
@@ -121,6 +126,7 @@ fn drive_command(
     reverse: bool,
     histories: bool,
     out: &Path,
+    strict: bool,
 ) -> Result<ExitCode> {
     let name = scene_file.to_string_lossy().to_string();
     let text = text::read(scene_file).with_context(|| format!("cannot read scene `{name}`"))?;
@@ -189,10 +195,18 @@ fn drive_command(
     let incomplete = entries
         .iter()
         .any(|e| e.drive.as_ref().is_ok_and(|d| !d.completed()));
-    Ok(if incomplete {
-        eprintln!("some runs did not complete: they have no verdict");
-        ExitCode::from(2)
-    } else {
-        ExitCode::SUCCESS
-    })
+    if incomplete {
+        eprintln!("error: some runs did not complete: they have no verdict");
+        return Ok(ExitCode::from(INCOMPLETE));
+    }
+    let failing: Vec<&str> = entries
+        .iter()
+        .filter(|e| e.drive.as_ref().is_ok_and(|d| d.fits() == Some(false)))
+        .map(|e| e.label.as_str())
+        .collect();
+    if strict && !failing.is_empty() {
+        eprintln!("FAIL (--strict): {}", failing.join(", "));
+        return Ok(ExitCode::from(FAILED_VERDICT));
+    }
+    Ok(ExitCode::SUCCESS)
 }
