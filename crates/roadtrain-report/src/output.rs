@@ -306,7 +306,7 @@ impl Drop for OutDir {
 /// shortest form that reads back bit-identical (Ryū: `0.1`, `1.0`, `1e-7`, `NaN`). The header
 /// goes through the csv crate, which quotes a name where it must; numbers never need quoting,
 /// so each row is built in one reused buffer and written with one call: the bytes the csv
-/// crate writes, a fifth faster (README, "Speed").
+/// crate writes, a fifth faster (docs/performance.md, `output/csv_all_232_columns`).
 pub struct NumberCsv<W: Write> {
     out: W,
     line: Vec<u8>,
