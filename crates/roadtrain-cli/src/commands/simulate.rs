@@ -122,10 +122,60 @@ pub struct Args {
     pub animation: Option<PathBuf>,
 }
 
-/// Runs `roadtrain simulate`.
+/// Runs `roadtrain simulate`: the run's inputs and settings from the flags, every refusal
+/// before the first file is written, the run streamed to the CSV, then its events, the
+/// animation and a reversing run's measures.
 pub fn run(a: Args) -> Result<ExitCode> {
     let combination = load_vehicle(a.vehicle.as_deref())?;
-    let (inputs, mut settings) = match &a.manoeuvre {
+    let (mut inputs, mut settings) = prepared(&a, &combination)?;
+    limits(&a, &mut settings)?;
+    settings.method = method(&a, settings.method)?;
+    fidelity(&a, &combination, &mut settings)?;
+    road_and_brakes(&a, &combination, &mut inputs)?;
+    let channels = channels(&a, &combination, &inputs, &settings)?;
+    let (trajectory, events) = streamed(&a, &combination, &inputs, &settings, &channels)?;
+    output::write_events(&events, &trajectory)?;
+    // The streamed run kept no samples: for the animation and a reversing run's measures,
+    // the same run again in memory (bit-identical).
+    let kept = (a.animation.is_some() || (inputs.reverse.is_some() && channels.is_empty()))
+        .then(|| roadtrain::sim::simulate(&combination, &inputs, &settings));
+    if let (Some(path), Some(t)) = (&a.animation, &kept) {
+        let title = format!(
+            "{}, {} ({:.1} s)",
+            combination.name,
+            a.manoeuvre.as_deref().unwrap_or("simulate"),
+            t.stop_time
+        );
+        output::write_text(
+            path,
+            &roadtrain_report::animation::animated_plan(&combination, t, &title, 720.0),
+        )?;
+    }
+    if let (Some(law), Some(t)) = (&inputs.reverse, &kept) {
+        reversing_measures(&combination, law, t);
+    }
+    eprintln!(
+        "{}: {} samples to {} ({}; t = {:.3} s, {} right-hand-side evaluations)",
+        combination.name,
+        trajectory.samples,
+        a.out.display(),
+        trajectory.stop,
+        trajectory.stop_time,
+        trajectory.n_rhs
+    );
+    for e in &trajectory.events {
+        eprintln!("  t = {:.3} s: {}", e.time, e.what);
+    }
+    Ok(match trajectory.stop {
+        StopReason::Diverged { .. } | StopReason::Budget { .. } => ExitCode::from(INCOMPLETE),
+        _ => ExitCode::SUCCESS,
+    })
+}
+
+/// The inputs and settings of the manoeuvre `--manoeuvre` names with its `--set` values, or of
+/// the open-loop run the other flags give.
+fn prepared(a: &Args, combination: &Combination) -> Result<(Inputs, Settings)> {
+    Ok(match &a.manoeuvre {
         Some(name) => {
             let m = manoeuvre::find(name).with_context(|| {
                 let names: Vec<&str> = manoeuvre::CATALOGUE.iter().map(|m| m.name).collect();
@@ -151,16 +201,21 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 .iter()
                 .map(|kv| spec::key_value(kv))
                 .collect::<Result<Vec<_>>>()?;
-            let run = m.prepare(&combination, &m.values(&sets)?)?;
+            let run = m.prepare(combination, &m.values(&sets)?)?;
             (run.inputs, run.settings)
         }
         None => {
             if !a.set.is_empty() {
                 bail!("--set applies to a --manoeuvre");
             }
-            open_loop_run(&a, &combination)?
+            open_loop_run(a, combination)?
         }
-    };
+    })
+}
+
+/// The run's end time, sample interval, jackknife limit and road friction from the flags,
+/// within their bounds (at most [`MAX_SAMPLES`] samples).
+fn limits(a: &Args, settings: &mut Settings) -> Result<()> {
     if let Some(d) = a.duration {
         settings.duration = within("--duration", d, MAX_DURATION, "s")?;
     }
@@ -179,7 +234,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
     if let Some(mu) = a.mu {
         settings.road_friction = within("--mu", mu, roadtrain::ROAD_FRICTION_RANGE, "")?;
     }
-    let own = match settings.method {
+    Ok(())
+}
+
+/// The time stepper `--method` asks for (the run's own by default), with its tolerances or
+/// fixed step.
+fn method(a: &Args, own_method: Method) -> Result<Method> {
+    let own = match own_method {
         Method::Auto { .. } => MethodArg::Auto,
         Method::Rosenbrock { .. } => MethodArg::Ros34pw2,
         Method::Rk4 { .. } => MethodArg::Rk4,
@@ -188,7 +249,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let method = a.method.unwrap_or(own);
     // The run's own error control (a manoeuvre's, or the defaults) unless another method is
     // asked for: then that method at the default tolerances and step limit.
-    let (own_rtol, own_atol, h_max) = match settings.method {
+    let (own_rtol, own_atol, h_max) = match own_method {
         Method::DormandPrince { rtol, atol, h_max }
         | Method::Auto { rtol, atol, h_max }
         | Method::Rosenbrock { rtol, atol, h_max }
@@ -198,7 +259,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
         _ => (1e-6, 1e-8, 0.05),
     };
-    settings.method = match method {
+    Ok(match method {
         MethodArg::Rk4 => {
             if a.rtol.is_some() || a.atol.is_some() {
                 bail!("--rtol and --atol set the error control of the adaptive methods (dp5, ros34pw2, auto); RK4 takes a fixed --step");
@@ -220,7 +281,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 _ => Method::Rosenbrock { rtol, atol, h_max },
             }
         }
-    };
+    })
+}
+
+/// `--powertrain` and `--abs`, refused for a vehicle without them.
+fn fidelity(a: &Args, combination: &Combination, settings: &mut Settings) -> Result<()> {
     if a.powertrain {
         if combination.powertrain.is_none() {
             bail!(
@@ -239,7 +304,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
         }
         settings.abs = true;
     }
-    let mut inputs = inputs;
+    Ok(())
+}
+
+/// The road's grade and cross-slope and the brake applications from the flags.
+fn road_and_brakes(a: &Args, combination: &Combination, inputs: &mut Inputs) -> Result<()> {
     if let Some(g) = &a.grade {
         inputs.road.grade = spec::slope(g, "--grade")?;
     }
@@ -247,8 +316,19 @@ pub fn run(a: Args) -> Result<ExitCode> {
         inputs.road.cross_slope = spec::slope(q, "--cross-slope")?;
     }
     for b in &a.brake {
-        inputs.brakes.push(spec::brake(b, &combination)?);
+        inputs.brakes.push(spec::brake(b, combination)?);
     }
+    Ok(())
+}
+
+/// The `--input` channels, each checked against a stepping simulator of the run before
+/// anything is written: a bad channel leaves no file.
+fn channels(
+    a: &Args,
+    combination: &Combination,
+    inputs: &Inputs,
+    settings: &Settings,
+) -> Result<Vec<(String, f64)>> {
     let channels = a
         .input
         .iter()
@@ -256,17 +336,29 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .collect::<Result<Vec<_>>>()?;
     // Checked before anything is written: a bad channel leaves no file.
     if !channels.is_empty() {
-        let mut probe =
-            roadtrain::simulator::Simulator::with_inputs(&combination, &inputs, &settings)
-                .map_err(|e| anyhow::anyhow!("--input: {e}"))?;
+        let mut probe = roadtrain::simulator::Simulator::with_inputs(combination, inputs, settings)
+            .map_err(|e| anyhow::anyhow!("--input: {e}"))?;
         for (name, value) in &channels {
             probe
                 .set_input(name, *value)
                 .map_err(|e| anyhow::anyhow!("--input: {e}"))?;
         }
     }
+    Ok(channels)
+}
+
+/// The run, its samples streamed to `--out` as it goes (memory does not grow with the
+/// duration), with a braking run's stopping distance among its events; and where its events
+/// go. Every refusal comes before the first file is written.
+fn streamed(
+    a: &Args,
+    combination: &Combination,
+    inputs: &Inputs,
+    settings: &Settings,
+    channels: &[(String, f64)],
+) -> Result<(roadtrain::trajectory::Trajectory, PathBuf)> {
     // The samples go to the file as the run goes: memory does not grow with the duration.
-    let columns = output_columns(&combination, &inputs, &settings);
+    let columns = output_columns(combination, inputs, settings);
     let names: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
     let selected = match &a.columns {
         Some(spec) => select_columns(spec, &names)?,
@@ -303,13 +395,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
                 .map_err(|e| e.to_string())
         };
         let t = if channels.is_empty() {
-            simulate_streaming(&combination, &inputs, &settings, &mut sink)
+            simulate_streaming(combination, inputs, settings, &mut sink)
         } else {
             roadtrain::simulator::simulate_with_channels(
-                &combination,
-                &inputs,
-                &settings,
-                &channels,
+                combination,
+                inputs,
+                settings,
+                channels,
                 &mut sink,
             )
             .map_err(|e| anyhow::anyhow!("--input: {e}"))?
@@ -331,91 +423,61 @@ pub fn run(a: Args) -> Result<ExitCode> {
             ),
         });
     }
-    output::write_events(&events, &trajectory)?;
-    // The streamed run kept no samples: for the animation and a reversing run's measures,
-    // the same run again in memory (bit-identical).
-    let kept = (a.animation.is_some() || (inputs.reverse.is_some() && channels.is_empty()))
-        .then(|| roadtrain::sim::simulate(&combination, &inputs, &settings));
-    if let (Some(path), Some(t)) = (&a.animation, &kept) {
-        let title = format!(
-            "{}, {} ({:.1} s)",
-            combination.name,
-            a.manoeuvre.as_deref().unwrap_or("simulate"),
-            t.stop_time
+    Ok((trajectory, events))
+}
+
+/// A completed reversing run's measures on the terminal: tracking, the hinges against their
+/// limits, the steering, and for a run that turns round the road it needs.
+fn reversing_measures(
+    combination: &Combination,
+    law: &roadtrain::driver::ReverseLaw,
+    t: &roadtrain::trajectory::Trajectory,
+) {
+    if t.stop != StopReason::EndTime {
+        eprintln!(
+            "reversing: no measures, the run did not complete ({} at t = {:.2} s)",
+            t.stop, t.stop_time
         );
-        output::write_text(
-            path,
-            &roadtrain_report::animation::animated_plan(&combination, t, &title, 720.0),
-        )?;
+        return;
     }
-    // Measures only from a run that completed.
-    let completed = kept
-        .as_ref()
-        .filter(|t| t.stop == roadtrain::trajectory::StopReason::EndTime);
-    if let (Some(_), Some(t)) = (&inputs.reverse, &kept) {
-        if completed.is_none() {
-            eprintln!(
-                "reversing: no measures, the run did not complete ({} at t = {:.2} s)",
-                t.stop, t.stop_time
-            );
-        }
-    }
-    if let (Some(law), Some(t)) = (&inputs.reverse, completed) {
-        let n = combination.n_units();
-        if let Some(r) = roadtrain::measure::reversing::reversing(t, &law.limits[..n - 1]) {
-            let hinges: Vec<String> = r
-                .articulation
-                .iter()
-                .enumerate()
-                .map(|(j, (peak, limit))| {
-                    format!(
-                        "hinge {} {:.1}° of {:.1}°",
-                        j + 1,
-                        peak.to_degrees(),
-                        limit.to_degrees()
-                    )
-                })
-                .collect();
-            eprintln!(
-                "reversing: the last axle within {:.3} m of its path ({:.3} m at the end); {}; steer at most {:.1}°, {:.2} rad of travel",
-                r.tracking_error,
-                // A miss that rounds to zero prints 0.000, not −0.000.
-                if r.final_error.abs() < 5e-4 { 0.0 } else { r.final_error },
-                hinges.join(", "),
-                r.peak_steer.to_degrees(),
-                r.steer_travel
-            );
-        }
-        // A run that turns round: the straight road it needs, and how far it turned.
-        if t.events
+    let n = combination.n_units();
+    if let Some(r) = roadtrain::measure::reversing::reversing(t, &law.limits[..n - 1]) {
+        let hinges: Vec<String> = r
+            .articulation
             .iter()
-            .any(|e| e.what.starts_with("direction of travel changed"))
-        {
-            let g = roadtrain::measure::Geometry::new(&combination, t);
-            let (width, _) = roadtrain::measure::reversing::road_width(&g);
-            let heading = t.get("unit0_heading_rad");
-            eprintln!(
-                "turning round: the bodies sweep a straight road {width:.2} m wide; the towing unit turned {:.1}°",
-                (heading[heading.len() - 1] - heading[0]).to_degrees()
-            );
-        }
+            .enumerate()
+            .map(|(j, (peak, limit))| {
+                format!(
+                    "hinge {} {:.1}° of {:.1}°",
+                    j + 1,
+                    peak.to_degrees(),
+                    limit.to_degrees()
+                )
+            })
+            .collect();
+        eprintln!(
+            "reversing: the last axle within {:.3} m of its path ({:.3} m at the end); {}; steer at most {:.1}°, {:.2} rad of travel",
+            r.tracking_error,
+            // A miss that rounds to zero prints 0.000, not −0.000.
+            if r.final_error.abs() < 5e-4 { 0.0 } else { r.final_error },
+            hinges.join(", "),
+            r.peak_steer.to_degrees(),
+            r.steer_travel
+        );
     }
-    eprintln!(
-        "{}: {} samples to {} ({}; t = {:.3} s, {} right-hand-side evaluations)",
-        combination.name,
-        trajectory.samples,
-        a.out.display(),
-        trajectory.stop,
-        trajectory.stop_time,
-        trajectory.n_rhs
-    );
-    for e in &trajectory.events {
-        eprintln!("  t = {:.3} s: {}", e.time, e.what);
+    // A run that turns round: the straight road it needs, and how far it turned.
+    if t.events
+        .iter()
+        .any(|e| e.what.starts_with("direction of travel changed"))
+    {
+        let g = roadtrain::measure::Geometry::new(combination, t);
+        let (width, _) = roadtrain::measure::reversing::road_width(&g);
+        let heading = t.get("unit0_heading_rad");
+        eprintln!(
+            "turning round: the bodies sweep a straight road {width:.2} m wide; the towing unit turned {:.1}°",
+            (heading[heading.len() - 1] - heading[0]).to_degrees()
+        );
     }
-    Ok(match trajectory.stop {
-        StopReason::Diverged { .. } | StopReason::Budget { .. } => ExitCode::from(INCOMPLETE),
-        _ => ExitCode::SUCCESS,
-    })
 }
 
 /// Inputs and settings of an open-loop run from --steer, --speed, --duration.

@@ -2,9 +2,10 @@
 
 use super::checker::*;
 use crate::number::short;
-
 use crate::vehicle::spec::{AxleSpec, SteeringKind, TyreLayout, TyreModelKind, TyreSpec};
 
+/// An axle: its place and track, its tyres' layout, its steering, its group, suspension and
+/// brakes, then its tyre.
 pub(super) fn validate_axle(
     p: &str,
     a: &AxleSpec,
@@ -13,6 +14,14 @@ pub(super) fn validate_axle(
     len: f64,
     ctx: &mut Checker,
 ) {
+    geometry(p, a, len, ctx);
+    steering(p, a, unit, n_units, ctx);
+    suspension_and_brakes(p, a, ctx);
+    validate_tyre(&format!("{p}.tyre"), &a.tyre.spec(), ctx);
+}
+
+/// The axle on the body, its half track and scrub radius, and its tyres' layout.
+fn geometry(p: &str, a: &AxleSpec, len: f64, ctx: &mut Checker) {
     ctx.on_body(&format!("{p}.x_m"), a.x_m, len, "axle");
     ctx.positive(
         &format!("{p}.half_track_m"),
@@ -70,6 +79,10 @@ pub(super) fn validate_axle(
             ),
         );
     }
+}
+
+/// The steering law: who may steer the axle, and the keys each law takes.
+fn steering(p: &str, a: &AxleSpec, unit: usize, n_units: usize, ctx: &mut Checker) {
     match a.steering {
         SteeringKind::Driver if unit > 0 => ctx.fail(
             &format!("{p}.steering"),
@@ -152,6 +165,10 @@ pub(super) fn validate_axle(
             "the steering wheelbase",
         );
     }
+}
+
+/// The load-sharing group, roll stiffness and roll centre, and the brakes.
+fn suspension_and_brakes(p: &str, a: &AxleSpec, ctx: &mut Checker) {
     match (&a.group, a.load_share) {
         (None, Some(s)) => ctx.fail(
             &format!("{p}.load_share"),
@@ -182,7 +199,6 @@ pub(super) fn validate_axle(
             "anti-lock braking needs brakes: the axle has braked = false".into(),
         );
     }
-    validate_tyre(&format!("{p}.tyre"), &a.tyre.spec(), ctx);
 }
 
 pub(super) fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {

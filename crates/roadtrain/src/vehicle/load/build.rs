@@ -14,8 +14,8 @@ use crate::vehicle::combination::{
     Aero, Axle, Body, Combination, Coupling, SelfSteering, Side, Steering, Unit, Wheel, WheelData,
 };
 use crate::vehicle::spec::{
-    CouplingSpec, LoadModelKind, LoadsSpec, SpeedLawKind, SteeringKind, TyreLayout, TyreModelKind,
-    TyreSpec, VehicleSpec,
+    AxleSpec, CouplingSpec, LoadModelKind, LoadsSpec, SpeedLawKind, SteeringKind, TyreLayout,
+    TyreModelKind, TyreSpec, VehicleSpec,
 };
 
 /// The run setting a validated `loads` table stands for.
@@ -138,13 +138,6 @@ pub(super) fn build(
     tyres: TyreSource,
     ctx: &mut Checker,
 ) -> Result<Combination, ()> {
-    let coupling = |c: &Option<CouplingSpec>, cog: f64| {
-        c.map(|c| Coupling {
-            kind: c.kind,
-            x: cog - c.x_m,
-            height: c.height_m,
-        })
-    };
     // Per unit, the file indices of its axles from front to rear.
     let orders: Vec<Vec<usize>> = spec
         .units
@@ -155,92 +148,7 @@ pub(super) fn build(
             order
         })
         .collect();
-    let mut units: Vec<Unit> = Vec::with_capacity(spec.units.len());
-    let mut statics = Vec::with_capacity(spec.units.len());
-    for (u, order) in spec.units.iter().zip(&orders) {
-        let cog = u.cog_x_m;
-        let mut group_names: Vec<&str> = Vec::new();
-        let mut axles = Vec::with_capacity(u.axles.len());
-        let mut support = Vec::with_capacity(u.axles.len());
-        for &k in order {
-            let a = &u.axles[k];
-            let id = match &a.group {
-                Some(g) => match group_names.iter().position(|n| n == g) {
-                    Some(p) => p,
-                    None => {
-                        group_names.push(g);
-                        group_names.len() - 1
-                    }
-                },
-                None => {
-                    group_names.push("");
-                    group_names.len() - 1
-                }
-            };
-            support.push((cog - a.x_m, id, a.load_share.unwrap_or(1.0)));
-            axles.push(Axle {
-                x: cog - a.x_m,
-                half_track: a.half_track_m,
-                layout: a.tyres,
-                dual_spacing: a.dual_spacing_m.unwrap_or(0.0),
-                steering: Steering::Fixed,
-                scrub_radius: a.scrub_radius_m,
-                driven: a.driven,
-                braked: a.braked,
-                abs: a.abs.unwrap_or(a.braked),
-                support_group: id,
-                load_share: a.load_share.unwrap_or(1.0),
-                differential: a.differential,
-                max_brake_torque: a.max_brake_torque_n_m.unwrap_or(f64::INFINITY),
-                roll_stiffness: a.roll_stiffness_n_m_per_rad,
-                roll_centre_height: a.roll_centre_height_m,
-                // Set once the static loads are known (a brush tyre's default nominal load).
-                tyre: Tyre::Linear(LinearTyre {
-                    cornering_stiffness: 0.0,
-                    longitudinal_stiffness: 0.0,
-                    friction_coefficient: 0.0,
-                    friction: LinearFriction::Circle,
-                }),
-                wheel: WheelData {
-                    rolling_radius: 0.5,
-                    width: 0.3,
-                    spin_inertia: 1.0,
-                    rolling_resistance: 0.0,
-                    relaxation_lateral: 0.0,
-                    relaxation_longitudinal: 0.0,
-                },
-                static_load: 0.0,
-            });
-        }
-        let front = coupling(&u.front_coupling, cog);
-        let rear = coupling(&u.rear_coupling, cog);
-        statics.push(UnitStatics {
-            mass: u.mass_kg,
-            front_support: front
-                .filter(|c| c.kind.carries_vertical_load())
-                .map(|c| c.x),
-            rear_coupling: rear.map(|c| c.x),
-            axles: support,
-        });
-        units.push(Unit {
-            name: u.name.clone(),
-            mass: u.mass_kg,
-            yaw_inertia: u.yaw_inertia_kg_m2,
-            cog_height: u.cog_height_m,
-            body: Body {
-                front: cog,
-                rear: cog - u.body.length_m,
-                half_width: u.body.width_m / 2.0,
-            },
-            front_coupling: front,
-            rear_coupling: rear,
-            axles,
-            aero: u.aero.map(|a| Aero {
-                coefficient: 0.5 * a.air_density_kg_m3 * a.drag_area_m2,
-                x: cog - a.x_m,
-            }),
-        });
-    }
+    let (mut units, statics) = units_and_statics(&spec, &orders);
     let loads = match static_loads(&statics) {
         Ok(l) => l,
         Err(e) => {
@@ -251,117 +159,8 @@ pub(super) fn build(
             return Err(());
         }
     };
-    // Loads given directly need not balance the weights (a peer's identified values): say so.
-    let given: f64 = spec
-        .units
-        .iter()
-        .flat_map(|u| &u.axles)
-        .filter_map(|a| a.static_load_n)
-        .sum();
-    let weight: f64 = spec.units.iter().map(|u| u.mass_kg).sum::<f64>() * GRAVITY;
-    if given > 0.0 && (given / weight - 1.0).abs() > 0.005 {
-        ctx.warn(
-            "units",
-            format!(
-                ": the given static axle loads sum to {:.2} kN, the weights to {:.2} kN ({:+.1} %); the tyres carry the given loads",
-                given / 1e3,
-                weight / 1e3,
-                100.0 * (given / weight - 1.0)
-            ),
-        );
-    }
-    // Tyres and steering laws need the static loads (brush nominal load, Ackermann wheelbase).
-    let mut parsed = BTreeMap::new();
-    let mut tyre_failed = false;
-    let mut self_steering = 0;
-    for (i, (u, order)) in spec.units.iter().zip(&orders).enumerate() {
-        let unit = &mut units[i];
-        for (slot, &k) in order.iter().enumerate() {
-            let axle = &mut unit.axles[slot];
-            axle.static_load = u.axles[k]
-                .static_load_n
-                .unwrap_or(loads.axle_loads[i][slot]);
-            let per_tyre = axle.static_load
-                / match axle.layout {
-                    TyreLayout::Dual => 4.0,
-                    TyreLayout::Single => 2.0,
-                    TyreLayout::Lumped => 1.0,
-                };
-            let path = format!("units[{i}].axles[{k}].tyre");
-            match build_tyre(
-                &path,
-                &u.axles[k].tyre.spec(),
-                per_tyre,
-                tyres,
-                &mut parsed,
-                ctx,
-            ) {
-                Some((t, w)) => {
-                    axle.tyre = t;
-                    axle.wheel = w;
-                }
-                None => tyre_failed = true,
-            }
-        }
-        // Load-weighted centre of the fixed axles: the default Ackermann reference.
-        let (sum_w, sum_wx) = order
-            .iter()
-            .zip(&unit.axles)
-            .filter(|(&k, _)| u.axles[k].steering == SteeringKind::Fixed)
-            .fold((0.0, 0.0), |(w, wx), (_, a)| {
-                (w + a.static_load, wx + a.static_load * a.x)
-            });
-        for (slot, &k) in order.iter().enumerate() {
-            let a = &u.axles[k];
-            unit.axles[slot].steering = match a.steering {
-                SteeringKind::Fixed => Steering::Fixed,
-                SteeringKind::Command => Steering::Command {
-                    hinge: a.command_hinge.unwrap_or(1),
-                    ratio: a.command_ratio.unwrap_or(0.0),
-                },
-                SteeringKind::SelfSteering => {
-                    self_steering += 1;
-                    Steering::SelfSteering(SelfSteering {
-                        index: self_steering - 1,
-                        trail: a.castor_trail_m.unwrap_or(0.15),
-                        stiffness: a.centring_stiffness_n_m_per_rad.unwrap_or(2.0e4),
-                        damping: a.steer_damping_n_m_s_per_rad.unwrap_or(5.0e3),
-                        lock: a.steer_lock_deg.unwrap_or(20.0).to_radians(),
-                        lock_speed: a.steer_lock_speed_kmh.map_or(f64::INFINITY, |v| v / 3.6),
-                    })
-                }
-                SteeringKind::Driver if !a.ackermann.unwrap_or(true) => Steering::Driver {
-                    ackermann_wheelbase: None,
-                },
-                SteeringKind::Driver => {
-                    let l = match a.steer_wheelbase_m {
-                        Some(l) => l,
-                        None if sum_w > 0.0 => unit.axles[slot].x - sum_wx / sum_w,
-                        None => {
-                            ctx.fail(
-                                &format!("units[{i}].axles[{k}].ackermann"),
-                                ": Ackermann steering needs steer_wheelbase_m when the unit has no fixed axle".into(),
-                            );
-                            return Err(());
-                        }
-                    };
-                    if l <= 0.0 {
-                        ctx.fail(
-                            &format!("units[{i}].axles[{k}].steer_wheelbase_m"),
-                            format!(" = {}: the Ackermann wheelbase must be positive (the steered axle must lie ahead of the fixed axles)", short(l)),
-                        );
-                        return Err(());
-                    }
-                    Steering::Driver {
-                        ackermann_wheelbase: Some(l),
-                    }
-                }
-            };
-        }
-    }
-    if tyre_failed {
-        return Err(());
-    }
+    warn_given_loads(&spec, ctx);
+    tyres_and_steering(&spec, &orders, &mut units, &loads.axle_loads, tyres, ctx)?;
     let wheels = wheels_of(&units);
     let load_model = spec.loads.map(load_model_of);
     let speed_law = spec.speed_control.map(|s| SpeedLaw {
@@ -394,6 +193,256 @@ pub(super) fn build(
         return Err(());
     }
     Ok(combination)
+}
+
+/// The units with their axles front to rear (`orders`: each unit's file indices of its axles in
+/// that order), tyres and steering still unset, and the statics that give their loads.
+fn units_and_statics(spec: &VehicleSpec, orders: &[Vec<usize>]) -> (Vec<Unit>, Vec<UnitStatics>) {
+    let coupling = |c: &Option<CouplingSpec>, cog: f64| {
+        c.map(|c| Coupling {
+            kind: c.kind,
+            x: cog - c.x_m,
+            height: c.height_m,
+        })
+    };
+    let mut units: Vec<Unit> = Vec::with_capacity(spec.units.len());
+    let mut statics = Vec::with_capacity(spec.units.len());
+    for (u, order) in spec.units.iter().zip(orders) {
+        let cog = u.cog_x_m;
+        let mut group_names: Vec<&str> = Vec::new();
+        let mut axles = Vec::with_capacity(u.axles.len());
+        let mut support = Vec::with_capacity(u.axles.len());
+        for &k in order {
+            let a = &u.axles[k];
+            let id = match &a.group {
+                Some(g) => match group_names.iter().position(|n| n == g) {
+                    Some(p) => p,
+                    None => {
+                        group_names.push(g);
+                        group_names.len() - 1
+                    }
+                },
+                None => {
+                    group_names.push("");
+                    group_names.len() - 1
+                }
+            };
+            support.push((cog - a.x_m, id, a.load_share.unwrap_or(1.0)));
+            axles.push(axle_of(a, cog, id));
+        }
+        let front = coupling(&u.front_coupling, cog);
+        let rear = coupling(&u.rear_coupling, cog);
+        statics.push(UnitStatics {
+            mass: u.mass_kg,
+            front_support: front
+                .filter(|c| c.kind.carries_vertical_load())
+                .map(|c| c.x),
+            rear_coupling: rear.map(|c| c.x),
+            axles: support,
+        });
+        units.push(Unit {
+            name: u.name.clone(),
+            mass: u.mass_kg,
+            yaw_inertia: u.yaw_inertia_kg_m2,
+            cog_height: u.cog_height_m,
+            body: Body {
+                front: cog,
+                rear: cog - u.body.length_m,
+                half_width: u.body.width_m / 2.0,
+            },
+            front_coupling: front,
+            rear_coupling: rear,
+            axles,
+            aero: u.aero.map(|a| Aero {
+                coefficient: 0.5 * a.air_density_kg_m3 * a.drag_area_m2,
+                x: cog - a.x_m,
+            }),
+        });
+    }
+    (units, statics)
+}
+
+/// An axle of a unit whose centre of gravity is at `cog` from its front \[m\], in support
+/// group `id`; its tyre and steering are set once the static loads are known.
+fn axle_of(a: &AxleSpec, cog: f64, id: usize) -> Axle {
+    Axle {
+        x: cog - a.x_m,
+        half_track: a.half_track_m,
+        layout: a.tyres,
+        dual_spacing: a.dual_spacing_m.unwrap_or(0.0),
+        steering: Steering::Fixed,
+        scrub_radius: a.scrub_radius_m,
+        driven: a.driven,
+        braked: a.braked,
+        abs: a.abs.unwrap_or(a.braked),
+        support_group: id,
+        load_share: a.load_share.unwrap_or(1.0),
+        differential: a.differential,
+        max_brake_torque: a.max_brake_torque_n_m.unwrap_or(f64::INFINITY),
+        roll_stiffness: a.roll_stiffness_n_m_per_rad,
+        roll_centre_height: a.roll_centre_height_m,
+        // Set once the static loads are known (a brush tyre's default nominal load).
+        tyre: Tyre::Linear(LinearTyre {
+            cornering_stiffness: 0.0,
+            longitudinal_stiffness: 0.0,
+            friction_coefficient: 0.0,
+            friction: LinearFriction::Circle,
+        }),
+        wheel: WheelData {
+            rolling_radius: 0.5,
+            width: 0.3,
+            spin_inertia: 1.0,
+            rolling_resistance: 0.0,
+            relaxation_lateral: 0.0,
+            relaxation_longitudinal: 0.0,
+        },
+        static_load: 0.0,
+    }
+}
+
+/// Loads given directly need not balance the weights (a peer's identified values): say so.
+fn warn_given_loads(spec: &VehicleSpec, ctx: &mut Checker) {
+    let given: f64 = spec
+        .units
+        .iter()
+        .flat_map(|u| &u.axles)
+        .filter_map(|a| a.static_load_n)
+        .sum();
+    let weight: f64 = spec.units.iter().map(|u| u.mass_kg).sum::<f64>() * GRAVITY;
+    if given > 0.0 && (given / weight - 1.0).abs() > 0.005 {
+        ctx.warn(
+            "units",
+            format!(
+                ": the given static axle loads sum to {:.2} kN, the weights to {:.2} kN ({:+.1} %); the tyres carry the given loads",
+                given / 1e3,
+                weight / 1e3,
+                100.0 * (given / weight - 1.0)
+            ),
+        );
+    }
+}
+
+/// Every axle's static load (given, or `axle_loads` from the statics), tyre and steering law:
+/// tyres and steering laws need the static loads (brush nominal load, Ackermann wheelbase).
+fn tyres_and_steering(
+    spec: &VehicleSpec,
+    orders: &[Vec<usize>],
+    units: &mut [Unit],
+    axle_loads: &[Vec<f64>],
+    tyres: TyreSource,
+    ctx: &mut Checker,
+) -> Result<(), ()> {
+    let mut parsed = BTreeMap::new();
+    let mut tyre_failed = false;
+    let mut self_steering = 0;
+    for (i, (u, order)) in spec.units.iter().zip(orders).enumerate() {
+        let unit = &mut units[i];
+        for (slot, &k) in order.iter().enumerate() {
+            let axle = &mut unit.axles[slot];
+            axle.static_load = u.axles[k].static_load_n.unwrap_or(axle_loads[i][slot]);
+            let per_tyre = axle.static_load
+                / match axle.layout {
+                    TyreLayout::Dual => 4.0,
+                    TyreLayout::Single => 2.0,
+                    TyreLayout::Lumped => 1.0,
+                };
+            let path = format!("units[{i}].axles[{k}].tyre");
+            match build_tyre(
+                &path,
+                &u.axles[k].tyre.spec(),
+                per_tyre,
+                tyres,
+                &mut parsed,
+                ctx,
+            ) {
+                Some((t, w)) => {
+                    axle.tyre = t;
+                    axle.wheel = w;
+                }
+                None => tyre_failed = true,
+            }
+        }
+        // Load-weighted centre of the fixed axles: the default Ackermann reference.
+        let (sum_w, sum_wx) = order
+            .iter()
+            .zip(&unit.axles)
+            .filter(|(&k, _)| u.axles[k].steering == SteeringKind::Fixed)
+            .fold((0.0, 0.0), |(w, wx), (_, a)| {
+                (w + a.static_load, wx + a.static_load * a.x)
+            });
+        for (slot, &k) in order.iter().enumerate() {
+            let a = &u.axles[k];
+            unit.axles[slot].steering = steering_of(
+                a,
+                &unit.axles[slot],
+                (i, k),
+                (sum_w, sum_wx),
+                &mut self_steering,
+                ctx,
+            )?;
+        }
+    }
+    if tyre_failed {
+        return Err(());
+    }
+    Ok(())
+}
+
+/// The steering law of axle `a` (its built form `axle`) of unit `i`, file index `k`; the
+/// unit's fixed axles' (Σ load, Σ load·x) give the default Ackermann reference, their
+/// load-weighted centre; `self_steering` counts the self-steering axles so far.
+fn steering_of(
+    a: &AxleSpec,
+    axle: &Axle,
+    (i, k): (usize, usize),
+    (sum_w, sum_wx): (f64, f64),
+    self_steering: &mut usize,
+    ctx: &mut Checker,
+) -> Result<Steering, ()> {
+    Ok(match a.steering {
+        SteeringKind::Fixed => Steering::Fixed,
+        SteeringKind::Command => Steering::Command {
+            hinge: a.command_hinge.unwrap_or(1),
+            ratio: a.command_ratio.unwrap_or(0.0),
+        },
+        SteeringKind::SelfSteering => {
+            *self_steering += 1;
+            Steering::SelfSteering(SelfSteering {
+                index: *self_steering - 1,
+                trail: a.castor_trail_m.unwrap_or(0.15),
+                stiffness: a.centring_stiffness_n_m_per_rad.unwrap_or(2.0e4),
+                damping: a.steer_damping_n_m_s_per_rad.unwrap_or(5.0e3),
+                lock: a.steer_lock_deg.unwrap_or(20.0).to_radians(),
+                lock_speed: a.steer_lock_speed_kmh.map_or(f64::INFINITY, |v| v / 3.6),
+            })
+        }
+        SteeringKind::Driver if !a.ackermann.unwrap_or(true) => Steering::Driver {
+            ackermann_wheelbase: None,
+        },
+        SteeringKind::Driver => {
+            let l = match a.steer_wheelbase_m {
+                Some(l) => l,
+                None if sum_w > 0.0 => axle.x - sum_wx / sum_w,
+                None => {
+                    ctx.fail(
+                        &format!("units[{i}].axles[{k}].ackermann"),
+                        ": Ackermann steering needs steer_wheelbase_m when the unit has no fixed axle".into(),
+                    );
+                    return Err(());
+                }
+            };
+            if l <= 0.0 {
+                ctx.fail(
+                    &format!("units[{i}].axles[{k}].steer_wheelbase_m"),
+                    format!(" = {}: the Ackermann wheelbase must be positive (the steered axle must lie ahead of the fixed axles)", short(l)),
+                );
+                return Err(());
+            }
+            Steering::Driver {
+                ackermann_wheelbase: Some(l),
+            }
+        }
+    })
 }
 
 /// Tyre positions of all units, as mirror pairs (outer pair first), with static loads.

@@ -3,7 +3,6 @@
 
 use super::parse::line_of;
 use crate::number::short;
-
 use crate::vehicle::error::VehicleError;
 
 pub(super) struct Checker<'a> {

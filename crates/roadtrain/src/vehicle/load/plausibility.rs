@@ -4,8 +4,7 @@
 use super::checker::*;
 use crate::chain::MAX_UNITS;
 use crate::number::short;
-
-use crate::vehicle::spec::VehicleSpec;
+use crate::vehicle::spec::{AxleSpec, TyreSpec, VehicleSpec};
 
 /// Physical ranges of every field, and the ratios between fields and units: impossible values
 /// are errors, unusual ones warnings.
@@ -98,149 +97,157 @@ pub(super) fn validate_plausibility(spec: &VehicleSpec, ctx: &mut Checker) {
             }
         }
         for (k, a) in u.axles.iter().enumerate() {
-            let p = format!("{p}.axles[{k}]");
+            axle(&format!("{p}.axles[{k}]"), a, ctx);
+        }
+    }
+}
+
+/// An axle's geometry, suspension, brakes and steering within their ranges, then its tyre's.
+fn axle(p: &str, a: &AxleSpec, ctx: &mut Checker) {
+    ctx.plausible(
+        &format!("{p}.half_track_m"),
+        a.half_track_m,
+        "the half track",
+        HALF_TRACK,
+    );
+    ctx.plausible(
+        &format!("{p}.scrub_radius_m"),
+        a.scrub_radius_m,
+        "the scrub radius",
+        SCRUB_RADIUS,
+    );
+    if let Some(d) = a.dual_spacing_m {
+        ctx.plausible(
+            &format!("{p}.dual_spacing_m"),
+            d,
+            "the twin spacing",
+            DUAL_SPACING,
+        );
+    }
+    ctx.plausible(
+        &format!("{p}.roll_stiffness_n_m_per_rad"),
+        a.roll_stiffness_n_m_per_rad,
+        "the roll stiffness",
+        ROLL_STIFFNESS,
+    );
+    ctx.plausible(
+        &format!("{p}.roll_centre_height_m"),
+        a.roll_centre_height_m,
+        "the roll-centre height",
+        ROLL_CENTRE,
+    );
+    let optional = [
+        (
+            "max_brake_torque_n_m",
+            a.max_brake_torque_n_m,
+            "the brake torque",
+            BRAKE_TORQUE,
+        ),
+        (
+            "steer_wheelbase_m",
+            a.steer_wheelbase_m,
+            "the steering wheelbase",
+            STEER_WHEELBASE,
+        ),
+        (
+            "command_ratio",
+            a.command_ratio,
+            "the command-steer ratio",
+            COMMAND_RATIO,
+        ),
+        (
+            "castor_trail_m",
+            a.castor_trail_m,
+            "the castor trail",
+            CASTOR_TRAIL,
+        ),
+        (
+            "centring_stiffness_n_m_per_rad",
+            a.centring_stiffness_n_m_per_rad,
+            "the centring stiffness",
+            CENTRING,
+        ),
+        (
+            "steer_damping_n_m_s_per_rad",
+            a.steer_damping_n_m_s_per_rad,
+            "the steering damper",
+            STEER_DAMPING,
+        ),
+        (
+            "steer_lock_speed_kmh",
+            a.steer_lock_speed_kmh,
+            "the lock speed",
+            LOCK_SPEED,
+        ),
+        ("load_share", a.load_share, "the load share", LOAD_SHARE),
+    ];
+    ctx.plausible_optional(p, &optional);
+    tyre(&format!("{p}.tyre"), &a.tyre.spec(), ctx);
+}
+
+/// A tyre's friction, stiffnesses, load, size, inertia, rolling resistance and relaxation
+/// lengths within their ranges.
+fn tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
+    ctx.plausible(
+        &format!("{p}.friction_coefficient"),
+        t.friction_coefficient,
+        "the friction coefficient",
+        FRICTION,
+    );
+    let optional = [
+        (
+            "cornering_stiffness_n_per_rad",
+            t.cornering_stiffness_n_per_rad,
+            "the cornering stiffness",
+            CORNERING,
+        ),
+        (
+            "longitudinal_stiffness_n",
+            t.longitudinal_stiffness_n,
+            "the slip stiffness",
+            SLIP_STIFFNESS,
+        ),
+        (
+            "nominal_load_n",
+            t.nominal_load_n,
+            "the nominal load",
+            NOMINAL_LOAD,
+        ),
+        (
+            "rolling_radius_m",
+            t.rolling_radius_m,
+            "the rolling radius",
+            ROLLING_RADIUS,
+        ),
+        ("width_m", t.width_m, "the tyre width", TYRE_WIDTH),
+    ];
+    ctx.plausible_optional(p, &optional);
+    ctx.plausible(
+        &format!("{p}.spin_inertia_kg_m2"),
+        t.spin_inertia_kg_m2,
+        "the spin inertia",
+        SPIN_INERTIA,
+    );
+    ctx.plausible(
+        &format!("{p}.rolling_resistance"),
+        t.rolling_resistance,
+        "the rolling resistance",
+        ROLLING_RESISTANCE,
+    );
+    for (key, v) in [
+        ("relaxation_length_lateral_m", t.relaxation_length_lateral_m),
+        (
+            "relaxation_length_longitudinal_m",
+            t.relaxation_length_longitudinal_m,
+        ),
+    ] {
+        if v != 0.0 {
             ctx.plausible(
-                &format!("{p}.half_track_m"),
-                a.half_track_m,
-                "the half track",
-                HALF_TRACK,
+                &format!("{p}.{key}"),
+                v,
+                "the relaxation length (0: none)",
+                RELAXATION,
             );
-            ctx.plausible(
-                &format!("{p}.scrub_radius_m"),
-                a.scrub_radius_m,
-                "the scrub radius",
-                SCRUB_RADIUS,
-            );
-            if let Some(d) = a.dual_spacing_m {
-                ctx.plausible(
-                    &format!("{p}.dual_spacing_m"),
-                    d,
-                    "the twin spacing",
-                    DUAL_SPACING,
-                );
-            }
-            ctx.plausible(
-                &format!("{p}.roll_stiffness_n_m_per_rad"),
-                a.roll_stiffness_n_m_per_rad,
-                "the roll stiffness",
-                ROLL_STIFFNESS,
-            );
-            ctx.plausible(
-                &format!("{p}.roll_centre_height_m"),
-                a.roll_centre_height_m,
-                "the roll-centre height",
-                ROLL_CENTRE,
-            );
-            let optional = [
-                (
-                    "max_brake_torque_n_m",
-                    a.max_brake_torque_n_m,
-                    "the brake torque",
-                    BRAKE_TORQUE,
-                ),
-                (
-                    "steer_wheelbase_m",
-                    a.steer_wheelbase_m,
-                    "the steering wheelbase",
-                    STEER_WHEELBASE,
-                ),
-                (
-                    "command_ratio",
-                    a.command_ratio,
-                    "the command-steer ratio",
-                    COMMAND_RATIO,
-                ),
-                (
-                    "castor_trail_m",
-                    a.castor_trail_m,
-                    "the castor trail",
-                    CASTOR_TRAIL,
-                ),
-                (
-                    "centring_stiffness_n_m_per_rad",
-                    a.centring_stiffness_n_m_per_rad,
-                    "the centring stiffness",
-                    CENTRING,
-                ),
-                (
-                    "steer_damping_n_m_s_per_rad",
-                    a.steer_damping_n_m_s_per_rad,
-                    "the steering damper",
-                    STEER_DAMPING,
-                ),
-                (
-                    "steer_lock_speed_kmh",
-                    a.steer_lock_speed_kmh,
-                    "the lock speed",
-                    LOCK_SPEED,
-                ),
-                ("load_share", a.load_share, "the load share", LOAD_SHARE),
-            ];
-            ctx.plausible_optional(&p, &optional);
-            let t = a.tyre.spec();
-            let p = format!("{p}.tyre");
-            ctx.plausible(
-                &format!("{p}.friction_coefficient"),
-                t.friction_coefficient,
-                "the friction coefficient",
-                FRICTION,
-            );
-            let optional = [
-                (
-                    "cornering_stiffness_n_per_rad",
-                    t.cornering_stiffness_n_per_rad,
-                    "the cornering stiffness",
-                    CORNERING,
-                ),
-                (
-                    "longitudinal_stiffness_n",
-                    t.longitudinal_stiffness_n,
-                    "the slip stiffness",
-                    SLIP_STIFFNESS,
-                ),
-                (
-                    "nominal_load_n",
-                    t.nominal_load_n,
-                    "the nominal load",
-                    NOMINAL_LOAD,
-                ),
-                (
-                    "rolling_radius_m",
-                    t.rolling_radius_m,
-                    "the rolling radius",
-                    ROLLING_RADIUS,
-                ),
-                ("width_m", t.width_m, "the tyre width", TYRE_WIDTH),
-            ];
-            ctx.plausible_optional(&p, &optional);
-            ctx.plausible(
-                &format!("{p}.spin_inertia_kg_m2"),
-                t.spin_inertia_kg_m2,
-                "the spin inertia",
-                SPIN_INERTIA,
-            );
-            ctx.plausible(
-                &format!("{p}.rolling_resistance"),
-                t.rolling_resistance,
-                "the rolling resistance",
-                ROLLING_RESISTANCE,
-            );
-            for (key, v) in [
-                ("relaxation_length_lateral_m", t.relaxation_length_lateral_m),
-                (
-                    "relaxation_length_longitudinal_m",
-                    t.relaxation_length_longitudinal_m,
-                ),
-            ] {
-                if v != 0.0 {
-                    ctx.plausible(
-                        &format!("{p}.{key}"),
-                        v,
-                        "the relaxation length (0: none)",
-                        RELAXATION,
-                    );
-                }
-            }
         }
     }
 }

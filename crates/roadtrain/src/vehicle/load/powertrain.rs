@@ -2,14 +2,27 @@
 
 use super::checker::*;
 use crate::number::short;
-
 use crate::vehicle::spec::{LongitudinalForces, PowertrainSpec, VehicleSpec};
 
 /// The `powertrain` table: a torque curve of increasing speeds, gears decreasing, speeds in
 /// order (idle < launch, downshift < upshift ≤ the curve's last speed), shift points that a
 /// gear step cannot cross at once, and driven axles to drive.
 pub(super) fn validate_powertrain(spec: &VehicleSpec, p: &PowertrainSpec, ctx: &mut Checker) {
-    let at = |key: &str| format!("powertrain.{key}");
+    torque_curve(p, ctx);
+    engine_clutch_and_final_drive(p, ctx);
+    shift_speeds(p, ctx);
+    gears(p, ctx);
+    driven(spec, ctx);
+}
+
+/// `powertrain.KEY`, the path of a key of the table.
+fn at(key: &str) -> String {
+    format!("powertrain.{key}")
+}
+
+/// The torque curve: at least two points, speeds positive and increasing, torques not
+/// negative.
+fn torque_curve(p: &PowertrainSpec, ctx: &mut Checker) {
     let curve = &p.torque_curve_rpm_n_m;
     if curve.len() < 2 {
         ctx.fail(
@@ -42,7 +55,12 @@ pub(super) fn validate_powertrain(spec: &VehicleSpec, p: &PowertrainSpec, ctx: &
             }
         }
     }
-    let max_rpm = curve.last().map_or(f64::INFINITY, |pt| pt[0]);
+}
+
+/// The engine's speeds, inertia and torques, the clutch, the shift's times and torque ramps and
+/// the final drive, each within its range.
+fn engine_clutch_and_final_drive(p: &PowertrainSpec, ctx: &mut Checker) {
+    let curve = &p.torque_curve_rpm_n_m;
     let rpm = plausible((1.0, 2.0e4), (300.0, 4000.0), "rpm");
     ctx.plausible(&at("idle_rpm"), p.idle_rpm, "the idle speed", rpm);
     ctx.plausible(&at("launch_rpm"), p.launch_rpm, "the launch speed", rpm);
@@ -132,6 +150,14 @@ pub(super) fn validate_powertrain(spec: &VehicleSpec, p: &PowertrainSpec, ctx: &
             plausible((0.5, 1.0), (0.85, 1.0), "-"),
         );
     }
+}
+
+/// The speeds in order: idle < launch, downshift < upshift ≤ the torque curve's last speed.
+fn shift_speeds(p: &PowertrainSpec, ctx: &mut Checker) {
+    let max_rpm = p
+        .torque_curve_rpm_n_m
+        .last()
+        .map_or(f64::INFINITY, |pt| pt[0]);
     if p.launch_rpm <= p.idle_rpm {
         ctx.fail(
             &at("launch_rpm"),
@@ -162,6 +188,11 @@ pub(super) fn validate_powertrain(spec: &VehicleSpec, p: &PowertrainSpec, ctx: &
             ),
         );
     }
+}
+
+/// The gears: at least one, decreasing, with steps an upshift cannot cross into a downshift;
+/// their efficiencies, traction control and the start gear.
+fn gears(p: &PowertrainSpec, ctx: &mut Checker) {
     let ratios = &p.gear_ratios;
     if ratios.is_empty() {
         ctx.fail(&at("gear_ratios"), ": needs at least one gear".into());
@@ -230,6 +261,10 @@ pub(super) fn validate_powertrain(spec: &VehicleSpec, p: &PowertrainSpec, ctx: &
             );
         }
     }
+}
+
+/// A powertrain needs driven axles with spinning hubs.
+fn driven(spec: &VehicleSpec, ctx: &mut Checker) {
     if !spec.units.iter().any(|u| u.axles.iter().any(|a| a.driven)) {
         ctx.fail(
             "powertrain",

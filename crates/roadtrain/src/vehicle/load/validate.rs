@@ -4,7 +4,6 @@
 use super::axle::validate_axle;
 use super::checker::*;
 use super::powertrain::validate_powertrain;
-
 use crate::vehicle::spec::{
     LoadModelKind, LoadsSpec, LongitudinalForces, SpeedControlSpec, SpeedLawKind, TyreModelKind,
     VehicleSpec,
