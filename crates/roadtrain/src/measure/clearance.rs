@@ -25,6 +25,7 @@
 use super::Geometry;
 use crate::chain::Vec2;
 use crate::scene::{Kerb, Kind, Scene, ScenePath};
+use crate::vehicle::Combination;
 use geo::{Contains, Coord, LineString, Point, Polygon};
 
 /// Height at which a tyre meets a kerb \[m\]: its footprint is the tread's chord there.
@@ -718,7 +719,8 @@ fn body_part(q: &[Vec2; 4], at: Vec2) -> &'static str {
     EDGE_NAMES[e]
 }
 
-/// The clearances of the trajectory `g`, placed in `scene` by `placement`, driving `path`.
+/// The clearances of the trajectory `g`, placed in `scene` by `placement`, driving `path`:
+/// every sample's tyre footprints and body outlines against the scene's features.
 pub fn clearances(
     g: &Geometry,
     placement: &Placement,
@@ -729,84 +731,10 @@ pub fn clearances(
     let c = g.combination;
     let path_points = coords(&path.line);
     let path_line = Polyline::new(path_points.clone());
-    let kerbs: Vec<PreparedKerb> = scene
-        .kerbs
-        .iter()
-        .map(|k| PreparedKerb::new(k, &path_line))
-        .collect();
-    let areas: Vec<PreparedArea> = scene
-        .obstacles
-        .iter()
-        .map(|a| PreparedArea::new(&a.id, Kind::Obstacle, &a.polygon))
-        .chain(
-            scene
-                .overruns
-                .iter()
-                .map(|a| PreparedArea::new(&a.id, Kind::Overrun, &a.polygon)),
-        )
-        .collect();
-    let n_units = c.n_units();
-    let mut nearest: Vec<[Option<Nearest>; 2]> = vec![[None, None]; n_units];
-    // Open spans per (part index, feature index); parts are the wheels then the bodies.
-    let n_parts = c.wheels.len() + n_units;
-    let n_features = kerbs.len() + areas.len();
-    // Open spans by key part · n_features + feature: a map, not a table of every pair (100 000
-    // features and 50 parts made a table of 5 million entries).
-    let mut open: std::collections::BTreeMap<usize, Span> = std::collections::BTreeMap::new();
-    let (mut conflicts, mut overrun_use) = (Vec::new(), Vec::new());
-    let part_name = |part: usize, body_part: Option<&str>| -> (usize, String) {
-        if part < c.wheels.len() {
-            (c.wheels[part].unit, format!("tyre {}", c.wheels[part].name))
-        } else {
-            let i = part - c.wheels.len();
-            (i, format!("body {}", body_part.unwrap_or("outline")))
-        }
-    };
-    let feature = |f: usize| -> (&str, Kind) {
-        if f < kerbs.len() {
-            (kerbs[f].id, Kind::Kerb)
-        } else {
-            (areas[f - kerbs.len()].id, areas[f - kerbs.len()].kind)
-        }
-    };
-    let close = |span: Span, part: usize, f: usize, out: &mut Vec<Conflict>| {
-        let (time, depth, at, corner) = span.deepest;
-        let (unit, name) = part_name(part, corner);
-        let (id, kind) = feature(f);
-        out.push(Conflict {
-            unit: c.units[unit].name.clone(),
-            part: name,
-            feature: id.to_string(),
-            kind,
-            start_time: span.start_time,
-            end_time: span.end_time,
-            time,
-            station: station_on(&path_points, at),
-            depth,
-            at,
-        });
-    };
-    // The features' boxes in an R*-tree: past the first sample a part is checked against the
-    // features whose box lies within the clearance still worth seeking, and those it is inside
-    // of, in feature order (so the result is that of checking every feature).
-    let tree = {
-        use rstar::primitives::{GeomWithData, Rectangle};
-        let boxes = (0..n_features)
-            .map(|f| {
-                let b = if f < kerbs.len() {
-                    kerbs[f].line.bounds
-                } else {
-                    *areas[f - kerbs.len()].bounds()
-                };
-                GeomWithData::new(Rectangle::from_corners(b.lo, b.hi), f)
-            })
-            .collect();
-        rstar::RTree::bulk_load(boxes)
-    };
-    let mut inside_of: Vec<Vec<usize>> = vec![Vec::new(); n_parts];
+    let mut search = Search::new(c, scene, &path_line, &path_points);
     let mut candidates: Vec<usize> = Vec::new();
     for k in 0..g.len() {
-        for part in 0..n_parts {
+        for part in 0..search.n_parts {
             let (outline, body, unit) = if part < c.wheels.len() {
                 let q = footprint(g, k, part).map(|p| placement.place(p));
                 (q, false, c.wheels[part].unit)
@@ -815,142 +743,297 @@ pub fn clearances(
                 let q = g.corners(i).map(|p| placement.place(g.point(k, i, p)));
                 (q, true, i)
             };
-            let slot = usize::from(body);
             let qb = Bounds::of(outline);
-            candidates.clear();
-            if k == 0 {
-                candidates.extend(0..n_features);
-            } else {
-                let reach = nearest[unit][slot]
-                    .as_ref()
-                    .map_or(f64::INFINITY, |n| n.clearance)
-                    .max(0.0);
-                if reach.is_finite() {
-                    let r = reach * (1.0 + 1e-12) + 1e-9;
-                    let envelope = rstar::AABB::from_corners(
-                        [qb.lo[0] - r, qb.lo[1] - r],
-                        [qb.hi[0] + r, qb.hi[1] + r],
-                    );
-                    candidates.extend(
-                        tree.locate_in_envelope_intersecting(envelope)
-                            .map(|b| b.data),
-                    );
-                } else {
-                    candidates.extend(0..n_features);
-                }
-                candidates.extend(inside_of[part].iter().copied());
-                candidates.sort_unstable();
-                candidates.dedup();
-            }
+            search.candidates(k, part, unit, usize::from(body), &qb, &mut candidates);
             for &f in &candidates {
-                let (bounds, kind) = if f < kerbs.len() {
-                    if body && !kerbs[f].body {
-                        continue;
-                    }
-                    (&kerbs[f].line.bounds, Kind::Kerb)
-                } else {
-                    let a = &areas[f - kerbs.len()];
-                    if body && a.kind == Kind::Overrun {
-                        continue;
-                    }
-                    (a.bounds(), a.kind)
-                };
-                let best_so_far = nearest[unit][slot]
-                    .as_ref()
-                    .map_or(f64::INFINITY, |n| n.clearance);
-                // The clearance worth seeking: below the best so far (overrun areas have none).
-                let limit = if kind == Kind::Overrun {
-                    0.0
-                } else {
-                    best_so_far.max(0.0)
-                };
-                let key = part * n_features + f;
-                // A part gets beyond a kerb or into an area only by crossing its line, which
-                // the samples (5 cm of travel apart) see (and a kerb is only ever counted
-                // crossed so: `PreparedKerb::approach`); so past the first sample a part with
-                // no open span whose box is farther than the limit can be skipped.
-                if k > 0 && !open.contains_key(&key) && bounds.gap(&qb) > limit {
-                    continue;
-                }
-                let a = if f < kerbs.len() {
-                    kerbs[f].approach(&outline, &qb, limit, open.contains_key(&key))
-                } else {
-                    areas[f - kerbs.len()].approach(&outline, &qb, limit)
-                };
-                let corner = body.then(|| body_part(&outline, a.at));
-                if kind != Kind::Overrun && a.clearance < best_so_far {
-                    nearest[unit][slot] = Some(Nearest {
-                        clearance: a.clearance,
-                        feature: feature(f).0.to_string(),
-                        kind,
-                        part: part_name(part, corner).1,
-                        time: time[k],
-                        // Found once the nearest approach is known, below.
-                        station: f64::NAN,
-                        at: a.at,
-                    });
-                }
-                if a.inside {
-                    let depth = -a.clearance;
-                    if !open.contains_key(&key) {
-                        inside_of[part].push(f);
-                    }
-                    let span = open.entry(key).or_insert(Span {
-                        start_time: time[k],
-                        end_time: time[k],
-                        deepest: (time[k], depth, a.at, corner),
-                    });
-                    span.end_time = time[k];
-                    if depth > span.deepest.1 {
-                        span.deepest = (time[k], depth, a.at, corner);
-                    }
-                } else if let Some(span) = open.remove(&key) {
-                    inside_of[part].retain(|&x| x != f);
-                    close(
-                        span,
-                        part,
-                        f,
-                        if kind == Kind::Overrun {
-                            &mut overrun_use
-                        } else {
-                            &mut conflicts
-                        },
-                    );
-                }
+                search.check(k, time[k], (part, unit, body), f, &outline, &qb);
             }
         }
     }
-    for (key, span) in std::mem::take(&mut open) {
-        let (part, f) = (key / n_features, key % n_features);
-        let out = if feature(f).1 == Kind::Overrun {
-            &mut overrun_use
-        } else {
-            &mut conflicts
+    search.finish()
+}
+
+/// The state of a clearance search: the prepared features in an R*-tree, every unit's nearest
+/// approach so far (tyres, body), the spans a part is inside a feature (open until it leaves),
+/// and the closed conflicts and overrun uses.
+struct Search<'a> {
+    c: &'a Combination,
+    path_points: &'a [Vec2],
+    kerbs: Vec<PreparedKerb<'a>>,
+    areas: Vec<PreparedArea<'a>>,
+    /// The features' boxes: past the first sample a part is checked against the features
+    /// whose box lies within the clearance still worth seeking, and those it is inside of,
+    /// in feature order (so the result is that of checking every feature).
+    tree: rstar::RTree<rstar::primitives::GeomWithData<rstar::primitives::Rectangle<Vec2>, usize>>,
+    /// Parts are the wheels, then the bodies.
+    n_parts: usize,
+    n_features: usize,
+    nearest: Vec<[Option<Nearest>; 2]>,
+    /// Open spans by key part · n_features + feature: a map, not a table of every pair
+    /// (100 000 features and 50 parts made a table of 5 million entries).
+    open: std::collections::BTreeMap<usize, Span>,
+    /// Per part, the features it is inside of.
+    inside_of: Vec<Vec<usize>>,
+    conflicts: Vec<Conflict>,
+    overrun_use: Vec<Conflict>,
+}
+
+impl<'a> Search<'a> {
+    /// A search of `c`'s parts against `scene`'s features, the driven path `path_line`
+    /// (`path_points`) deciding the kerbs' road sides.
+    fn new(
+        c: &'a Combination,
+        scene: &'a Scene,
+        path_line: &Polyline,
+        path_points: &'a [Vec2],
+    ) -> Self {
+        let kerbs: Vec<PreparedKerb> = scene
+            .kerbs
+            .iter()
+            .map(|k| PreparedKerb::new(k, path_line))
+            .collect();
+        let areas: Vec<PreparedArea> = scene
+            .obstacles
+            .iter()
+            .map(|a| PreparedArea::new(&a.id, Kind::Obstacle, &a.polygon))
+            .chain(
+                scene
+                    .overruns
+                    .iter()
+                    .map(|a| PreparedArea::new(&a.id, Kind::Overrun, &a.polygon)),
+            )
+            .collect();
+        let n_units = c.n_units();
+        let n_parts = c.wheels.len() + n_units;
+        let n_features = kerbs.len() + areas.len();
+        let tree = {
+            use rstar::primitives::{GeomWithData, Rectangle};
+            let boxes = (0..n_features)
+                .map(|f| {
+                    let b = if f < kerbs.len() {
+                        kerbs[f].line.bounds
+                    } else {
+                        *areas[f - kerbs.len()].bounds()
+                    };
+                    GeomWithData::new(Rectangle::from_corners(b.lo, b.hi), f)
+                })
+                .collect();
+            rstar::RTree::bulk_load(boxes)
         };
-        close(span, part, f, out);
+        Search {
+            c,
+            path_points,
+            kerbs,
+            areas,
+            tree,
+            n_parts,
+            n_features,
+            nearest: vec![[None, None]; n_units],
+            open: std::collections::BTreeMap::new(),
+            inside_of: vec![Vec::new(); n_parts],
+            conflicts: Vec::new(),
+            overrun_use: Vec::new(),
+        }
     }
-    let order = |a: &Conflict, b: &Conflict| {
-        a.start_time
-            .total_cmp(&b.start_time)
-            .then_with(|| a.unit.cmp(&b.unit))
-            .then_with(|| a.part.cmp(&b.part))
-    };
-    conflicts.sort_by(order);
-    overrun_use.sort_by(order);
-    for n in nearest.iter_mut().flatten().flatten() {
-        n.station = station_on(&path_points, n.at);
+
+    /// The unit and the name of `part` (a body's with the part of its outline).
+    fn part_name(&self, part: usize, body_part: Option<&str>) -> (usize, String) {
+        let c = self.c;
+        if part < c.wheels.len() {
+            (c.wheels[part].unit, format!("tyre {}", c.wheels[part].name))
+        } else {
+            let i = part - c.wheels.len();
+            (i, format!("body {}", body_part.unwrap_or("outline")))
+        }
     }
-    Clearances {
-        units: nearest
-            .into_iter()
-            .enumerate()
-            .map(|(i, [tyres, body])| UnitClearance {
-                unit: c.units[i].name.clone(),
-                tyres,
-                body,
-            })
-            .collect(),
-        conflicts,
-        overrun_use,
+
+    /// The id and kind of feature `f`.
+    fn feature(&self, f: usize) -> (&'a str, Kind) {
+        if f < self.kerbs.len() {
+            (self.kerbs[f].id, Kind::Kerb)
+        } else {
+            let a = &self.areas[f - self.kerbs.len()];
+            (a.id, a.kind)
+        }
+    }
+
+    /// Closes `span` of `part` inside feature `f`: a conflict, or an overrun area's use.
+    fn close(&mut self, span: Span, part: usize, f: usize) {
+        let (time, depth, at, corner) = span.deepest;
+        let (unit, name) = self.part_name(part, corner);
+        let (id, kind) = self.feature(f);
+        let conflict = Conflict {
+            unit: self.c.units[unit].name.clone(),
+            part: name,
+            feature: id.to_string(),
+            kind,
+            start_time: span.start_time,
+            end_time: span.end_time,
+            time,
+            station: station_on(self.path_points, at),
+            depth,
+            at,
+        };
+        if kind == Kind::Overrun {
+            self.overrun_use.push(conflict);
+        } else {
+            self.conflicts.push(conflict);
+        }
+    }
+
+    /// The features worth checking `part` (of `unit`, `slot` 0 tyres, 1 body, its outline's
+    /// box `qb`) against at sample `k`, in feature order: every feature at the first sample;
+    /// later those within the clearance still worth seeking, and those it is inside of.
+    fn candidates(
+        &self,
+        k: usize,
+        part: usize,
+        unit: usize,
+        slot: usize,
+        qb: &Bounds,
+        out: &mut Vec<usize>,
+    ) {
+        out.clear();
+        if k == 0 {
+            out.extend(0..self.n_features);
+            return;
+        }
+        let reach = self.nearest[unit][slot]
+            .as_ref()
+            .map_or(f64::INFINITY, |n| n.clearance)
+            .max(0.0);
+        if reach.is_finite() {
+            let r = reach * (1.0 + 1e-12) + 1e-9;
+            let envelope = rstar::AABB::from_corners(
+                [qb.lo[0] - r, qb.lo[1] - r],
+                [qb.hi[0] + r, qb.hi[1] + r],
+            );
+            out.extend(
+                self.tree
+                    .locate_in_envelope_intersecting(envelope)
+                    .map(|b| b.data),
+            );
+        } else {
+            out.extend(0..self.n_features);
+        }
+        out.extend(self.inside_of[part].iter().copied());
+        out.sort_unstable();
+        out.dedup();
+    }
+
+    /// `part` (of `unit`, a body or a tyre) with `outline` (box `qb`) at sample `k`, time `t`,
+    /// against feature `f`: its nearest approach, and the span it is inside the feature.
+    fn check(
+        &mut self,
+        k: usize,
+        t: f64,
+        (part, unit, body): (usize, usize, bool),
+        f: usize,
+        outline: &[Vec2; 4],
+        qb: &Bounds,
+    ) {
+        let slot = usize::from(body);
+        let n_kerbs = self.kerbs.len();
+        let (bounds, kind) = if f < n_kerbs {
+            if body && !self.kerbs[f].body {
+                return;
+            }
+            (&self.kerbs[f].line.bounds, Kind::Kerb)
+        } else {
+            let a = &self.areas[f - n_kerbs];
+            if body && a.kind == Kind::Overrun {
+                return;
+            }
+            (a.bounds(), a.kind)
+        };
+        let best_so_far = self.nearest[unit][slot]
+            .as_ref()
+            .map_or(f64::INFINITY, |n| n.clearance);
+        // The clearance worth seeking: below the best so far (overrun areas have none).
+        let limit = if kind == Kind::Overrun {
+            0.0
+        } else {
+            best_so_far.max(0.0)
+        };
+        let key = part * self.n_features + f;
+        // A part gets beyond a kerb or into an area only by crossing its line, which the
+        // samples (5 cm of travel apart) see (and a kerb is only ever counted crossed so:
+        // `PreparedKerb::approach`); so past the first sample a part with no open span whose
+        // box is farther than the limit can be skipped.
+        let was_open = self.open.contains_key(&key);
+        if k > 0 && !was_open && bounds.gap(qb) > limit {
+            return;
+        }
+        let a = if f < n_kerbs {
+            self.kerbs[f].approach(outline, qb, limit, was_open)
+        } else {
+            self.areas[f - n_kerbs].approach(outline, qb, limit)
+        };
+        let corner = body.then(|| body_part(outline, a.at));
+        if kind != Kind::Overrun && a.clearance < best_so_far {
+            self.nearest[unit][slot] = Some(Nearest {
+                clearance: a.clearance,
+                feature: self.feature(f).0.to_string(),
+                kind,
+                part: self.part_name(part, corner).1,
+                time: t,
+                // Found once the nearest approach is known, in `finish`.
+                station: f64::NAN,
+                at: a.at,
+            });
+        }
+        if a.inside {
+            let depth = -a.clearance;
+            if !was_open {
+                self.inside_of[part].push(f);
+            }
+            let span = self.open.entry(key).or_insert(Span {
+                start_time: t,
+                end_time: t,
+                deepest: (t, depth, a.at, corner),
+            });
+            span.end_time = t;
+            if depth > span.deepest.1 {
+                span.deepest = (t, depth, a.at, corner);
+            }
+        } else if let Some(span) = self.open.remove(&key) {
+            self.inside_of[part].retain(|&x| x != f);
+            self.close(span, part, f);
+        }
+    }
+
+    /// The spans still open closed at the run's end, conflicts in order of their start, the
+    /// nearest approaches' stations.
+    fn finish(mut self) -> Clearances {
+        for (key, span) in std::mem::take(&mut self.open) {
+            let (part, f) = (key / self.n_features, key % self.n_features);
+            self.close(span, part, f);
+        }
+        let order = |a: &Conflict, b: &Conflict| {
+            a.start_time
+                .total_cmp(&b.start_time)
+                .then_with(|| a.unit.cmp(&b.unit))
+                .then_with(|| a.part.cmp(&b.part))
+        };
+        self.conflicts.sort_by(order);
+        self.overrun_use.sort_by(order);
+        for n in self.nearest.iter_mut().flatten().flatten() {
+            n.station = station_on(self.path_points, n.at);
+        }
+        let c = self.c;
+        Clearances {
+            units: self
+                .nearest
+                .into_iter()
+                .enumerate()
+                .map(|(i, [tyres, body])| UnitClearance {
+                    unit: c.units[i].name.clone(),
+                    tyres,
+                    body,
+                })
+                .collect(),
+            conflicts: self.conflicts,
+            overrun_use: self.overrun_use,
+        }
     }
 }
