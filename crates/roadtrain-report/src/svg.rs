@@ -114,59 +114,123 @@ pub fn chart_with_notes(
     markers: &[Series],
     notes: &[Note],
 ) -> String {
-    // The legend stands in a column right of the plot, as wide as its longest entry
-    // (≈ 5.5 px a letter), so it never covers a curve; the plot keeps 560 px.
-    let longest = lines
-        .iter()
-        .chain(markers.iter())
-        .map(|s| s.name.chars().count())
-        .max()
-        .unwrap_or(0);
-    let legend_w = 34.0 + 5.5 * longest as f64;
-    let entries = lines.len() + markers.len();
-    let (l, t, b) = (64.0, 28.0, 44.0);
-    let r = 16.0 + legend_w;
-    let (w, h) = (
-        l + 560.0 + r,
-        (300.0f64).max(t + b + 14.0 * entries as f64 + 8.0),
-    );
-    let pts = lines
-        .iter()
-        .chain(markers.iter())
-        .flat_map(|s| s.points.iter());
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for &(x, y) in pts {
-        if x.is_finite() && y.is_finite() {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
+    let f = ChartFrame::of(lines, markers);
+    let mut s = open_chart(f.w, f.h, title);
+    chart_axes(&mut s, &f, title, x_label, y_label);
+    chart_series(&mut s, &f, lines, markers);
+    chart_notes(&mut s, &f, lines, markers, notes);
+    s.push_str("</svg>");
+    s
+}
+
+/// A line chart's frame: its margins and size \[px\] and the data ranges it shows.
+struct ChartFrame {
+    l: f64,
+    t: f64,
+    b: f64,
+    r: f64,
+    w: f64,
+    h: f64,
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+impl ChartFrame {
+    /// The frame of `lines` and `markers`: the legend stands in a column right of the plot,
+    /// as wide as its longest entry (≈ 5.5 px a letter), so it never covers a curve; the plot
+    /// keeps 560 px; the y range padded by 5 %, markers kept inside the frame.
+    fn of(lines: &[Series], markers: &[Series]) -> Self {
+        let longest = lines
+            .iter()
+            .chain(markers.iter())
+            .map(|s| s.name.chars().count())
+            .max()
+            .unwrap_or(0);
+        let legend_w = 34.0 + 5.5 * longest as f64;
+        let entries = lines.len() + markers.len();
+        let (l, t, b) = (64.0, 28.0, 44.0);
+        let r = 16.0 + legend_w;
+        let (w, h) = (
+            l + 560.0 + r,
+            (300.0f64).max(t + b + 14.0 * entries as f64 + 8.0),
+        );
+        let pts = lines
+            .iter()
+            .chain(markers.iter())
+            .flat_map(|s| s.points.iter());
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &(x, y) in pts {
+            if x.is_finite() && y.is_finite() {
+                x0 = x0.min(x);
+                x1 = x1.max(x);
+                y0 = y0.min(y);
+                y1 = y1.max(y);
+            }
+        }
+        if !x0.is_finite() {
+            (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+        }
+        if y1 - y0 < 1e-12 {
+            y0 -= 1.0;
+            y1 += 1.0;
+        }
+        let pad = 0.05 * (y1 - y0);
+        let (y0, y1) = (y0 - pad, y1 + pad);
+        // Markers at the extremes of x keep their whole dot inside the frame.
+        let (x0, x1) = if markers.is_empty() {
+            (x0, x1)
+        } else {
+            let pad = 0.03 * (x1 - x0).max(1e-12);
+            (x0 - pad, x1 + pad)
+        };
+        ChartFrame {
+            l,
+            t,
+            b,
+            r,
+            w,
+            h,
+            x0,
+            x1,
+            y0,
+            y1,
         }
     }
-    if !x0.is_finite() {
-        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+
+    /// The x pixel of data `x`.
+    fn sx(&self, x: f64) -> f64 {
+        self.l + (x - self.x0) / (self.x1 - self.x0).max(1e-12) * (self.w - self.l - self.r)
     }
-    if y1 - y0 < 1e-12 {
-        y0 -= 1.0;
-        y1 += 1.0;
+
+    /// The y pixel of data `y`.
+    fn sy(&self, y: f64) -> f64 {
+        self.h - self.b - (y - self.y0) / (self.y1 - self.y0) * (self.h - self.t - self.b)
     }
-    let pad = 0.05 * (y1 - y0);
-    let (y0, y1) = (y0 - pad, y1 + pad);
-    // Markers at the extremes of x keep their whole dot inside the frame.
-    let (x0, x1) = if markers.is_empty() {
-        (x0, x1)
-    } else {
-        let pad = 0.03 * (x1 - x0).max(1e-12);
-        (x0 - pad, x1 + pad)
-    };
-    let sx = |x: f64| l + (x - x0) / (x1 - x0).max(1e-12) * (w - l - r);
-    let sy = |y: f64| h - b - (y - y0) / (y1 - y0) * (h - t - b);
-    let mut s = open_chart(w, h, title);
+}
+
+/// The title, the grid with its ticks, the frame and the axis labels.
+fn chart_axes(s: &mut String, f: &ChartFrame, title: &str, x_label: &str, y_label: &str) {
+    let ChartFrame {
+        l,
+        t,
+        b,
+        r,
+        w,
+        h,
+        x0,
+        x1,
+        y0,
+        y1,
+        ..
+    } = *f;
+    let (sx, sy) = (|x| f.sx(x), |y| f.sy(y));
     let _ = write!(
         s,
         r#"<text x="{}" y="18" class="title">{}</text>"#,
@@ -214,6 +278,12 @@ pub fn chart_with_notes(
         (t + h - b) / 2.0,
         esc(y_label)
     );
+}
+
+/// The legend, and each series as a line (decimated to about 800 points) or as markers.
+fn chart_series(s: &mut String, f: &ChartFrame, lines: &[Series], markers: &[Series]) {
+    let (w, r, t) = (f.w, f.r, f.t);
+    let (sx, sy) = (|x| f.sx(x), |y| f.sy(y));
     let legend_x = w - r + 12.0;
     for (k, ser) in lines.iter().chain(markers.iter()).enumerate() {
         let is_marker = k >= lines.len();
@@ -263,9 +333,20 @@ pub fn chart_with_notes(
             ser.colour
         );
     }
-    // Each note beside its point where its box covers no data and no other note: right of
-    // it, left, above or below, a little farther out if need be; a note with no free place
-    // is left out (the title names the speeds).
+}
+
+/// Each note beside its point where its box covers no data and no other note: right of it,
+/// left, above or below, a little farther out if need be; a note with no free place is left
+/// out (the title names the speeds).
+fn chart_notes(
+    s: &mut String,
+    f: &ChartFrame,
+    lines: &[Series],
+    markers: &[Series],
+    notes: &[Note],
+) {
+    let (l, t, b, r, w, h) = (f.l, f.t, f.b, f.r, f.w, f.h);
+    let (sx, sy) = (|x| f.sx(x), |y| f.sy(y));
     let boxes_meet =
         |a: [f64; 4], b: [f64; 4]| a[0] < b[1] && b[0] < a[1] && a[2] < b[3] && b[2] < a[3];
     let mut taken: Vec<[f64; 4]> = Vec::new();
@@ -330,8 +411,6 @@ pub fn chart_with_notes(
             );
         }
     }
-    s.push_str("</svg>");
-    s
 }
 
 /// An open polyline of a plan: points, colour, stroke width, dashed.
@@ -512,6 +591,39 @@ impl Plan {
             s,
             r##"<rect x="{ml}" y="{mt}" width="{dw:.1}" height="{dh:.1}" fill="none" stroke="#999"/><g class="data" clip-path="url(#{id}-clip)">"##
         );
+        self.write_data(&mut s, id, &tx, &ty, (scale, yscale));
+        // Under the drawing: the scale bar on the left, the axis' name on the right.
+        let bar_m = ticks(0.0, 0.25 * (x1 - x0))
+            .into_iter()
+            .rfind(|&v| v > 0.0)
+            .unwrap_or(1.0);
+        let yb = mt + dh + 28.0;
+        let _ = write!(
+            s,
+            r##"<line x1="{ml}" y1="{yb:.1}" x2="{:.1}" y2="{yb:.1}" stroke="#333" stroke-width="3"/><text x="{:.1}" y="{:.1}" class="tick">{} m</text><text x="{:.1}" y="{:.1}" class="tick" text-anchor="end">x, y [m]</text>"##,
+            ml + bar_m * scale,
+            ml + bar_m * scale + 6.0,
+            yb + 3.5,
+            fmt_tick(bar_m),
+            ml + dw,
+            yb + 3.5
+        );
+        self.write_key(&mut s, id, &rows, ml, mt + dh + mb);
+        s.push_str("</svg>");
+        s
+    }
+
+    /// The drawing's data, clipped to the frame: polygons, lines, circles (ellipses under a
+    /// lateral exaggeration), dimension lines, then the labels; `tx`, `ty` map metres to
+    /// pixels at `scale` (x) and `yscale` (y) \[px/m\].
+    fn write_data(
+        &self,
+        s: &mut String,
+        id: &str,
+        tx: &dyn Fn(f64) -> f64,
+        ty: &dyn Fn(f64) -> f64,
+        (scale, yscale): (f64, f64),
+    ) {
         let pts = |v: &[(f64, f64)]| -> String {
             v.iter()
                 .filter(|p| p.0.is_finite() && p.1.is_finite())
@@ -568,24 +680,13 @@ impl Plan {
                 esc(text)
             );
         }
-        // Under the drawing: the scale bar on the left, the axis' name on the right.
-        let bar_m = ticks(0.0, 0.25 * (x1 - x0))
-            .into_iter()
-            .rfind(|&v| v > 0.0)
-            .unwrap_or(1.0);
-        let yb = mt + dh + 28.0;
-        let _ = write!(
-            s,
-            r##"<line x1="{ml}" y1="{yb:.1}" x2="{:.1}" y2="{yb:.1}" stroke="#333" stroke-width="3"/><text x="{:.1}" y="{:.1}" class="tick">{} m</text><text x="{:.1}" y="{:.1}" class="tick" text-anchor="end">x, y [m]</text>"##,
-            ml + bar_m * scale,
-            ml + bar_m * scale + 6.0,
-            yb + 3.5,
-            fmt_tick(bar_m),
-            ml + dw,
-            yb + 3.5
-        );
+    }
+
+    /// The key in `rows` (each entry's index and x offset) under the drawing, from `top`
+    /// \[px\], `ml` the left margin.
+    fn write_key(&self, s: &mut String, id: &str, rows: &[Vec<(usize, f64)>], ml: f64, top: f64) {
         for (r, row) in rows.iter().enumerate() {
-            let y = mt + dh + mb + KEY_ROW * r as f64 + 4.0;
+            let y = top + KEY_ROW * r as f64 + 4.0;
             for &(k, x) in row {
                 let (colour, text, swatch) = &self.key[k];
                 let x = ml + x;
@@ -621,8 +722,6 @@ impl Plan {
                 );
             }
         }
-        s.push_str("</svg>");
-        s
     }
 }
 

@@ -230,6 +230,13 @@ impl MagicFormula {
     /// make at its nominal load (radius, load, cornering stiffness per load, peak friction), so
     /// that a zero typed for a coefficient or a wrong `[UNITS]` is caught.
     fn check(&self, f: &TirFile) -> Result<(), TirError> {
+        self.check_signs(f)?;
+        self.check_nominal(f)?;
+        self.check_curves()
+    }
+
+    /// Every coefficient that must be positive, non-zero or finite is.
+    fn check_signs(&self, f: &TirFile) -> Result<(), TirError> {
         let c = &self.c;
         let fail = |key: &str, message: String| TirError {
             line: f.line(key),
@@ -352,6 +359,13 @@ impl MagicFormula {
                 return Err(fail(key, rule.into()));
             }
         }
+        Ok(())
+    }
+
+    /// The tyre at its nominal load lies in the range of road tyres: radius, load, realised
+    /// peak friction, cornering and slip stiffness per load.
+    fn check_nominal(&self, f: &TirFile) -> Result<(), TirError> {
+        let c = &self.c;
         let sane = |key: &str, what: &str, v: f64, (lo, hi): (f64, f64), unit: &str, hint: &str| {
             if v.is_finite() && (lo..=hi).contains(&v) {
                 Ok(())
@@ -420,8 +434,13 @@ impl MagicFormula {
             "",
             "",
         )?;
-        // The whole curve, not only its nominal point: combined slips at 0.25 … 2 × FNOMIN
-        // must give finite forces within the friction band.
+        Ok(())
+    }
+
+    /// The whole curve, not only its nominal point: combined slips at 0.25 … 2 × FNOMIN give
+    /// finite forces within the friction band and aligning moments of a road tyre's trail.
+    fn check_curves(&self) -> Result<(), TirError> {
+        let c = &self.c;
         let slips = [-1.0, -0.3, -0.1, -0.02, 0.0, 0.02, 0.1, 0.3, 1.0];
         for load in [0.25, 0.5, 1.0, 1.5, 2.0] {
             let fz = load * c.FNOMIN;
