@@ -23,6 +23,7 @@ old="$work/bin-old/roadtrain"
 new="$work/bin-new/roadtrain"
 
 repo="$PWD"
+fmu_binary="$(dirname "$(realpath "$2")")/libroadtrain_fmu.so"
 # run BIN OUT_DIR: every command once, its outputs and its terminal text under OUT_DIR; the
 # outputs are named relative to OUT_DIR, so that messages naming them read alike.
 run() {
@@ -53,13 +54,23 @@ run() {
   "$bin" longitudinal --out "$out/longitudinal.json" >"$out/longitudinal.txt" 2>&1
   "$bin" jackknife >"$out/jackknife.txt" 2>&1
   "$bin" tyre --out "$out/tyre" >"$out/tyre.txt" 2>&1
+  # The FMUs' model descriptions, with the FMU binary of the new build (if it is built beside
+  # it: cargo build --release -p roadtrain-fmu), unpacked from the archives.
+  if [ -f "$fmu_binary" ]; then
+    for v in 2 3; do
+      "$bin" fmu --fmi "$v" --binary "$fmu_binary" --out "$out/fmi$v.fmu" >"$out/fmu$v.txt" 2>&1
+      python3 -c 'import sys, zipfile; sys.stdout.buffer.write(zipfile.ZipFile(sys.argv[1]).read("modelDescription.xml"))' \
+        "$out/fmi$v.fmu" >"$out/fmi$v-modelDescription.xml"
+      rm "$out/fmi$v.fmu"
+    done
+  fi
   for m in $("$bin" manoeuvres | grep -E '^[a-z0-9-]+$'); do
     "$bin" simulate --manoeuvre "$m" --out "$out/simulate/$m.csv" >"$out/simulate/$m.txt" 2>&1 \
       || echo "exit $?" >>"$out/simulate/$m.txt"
   done
   # What may differ between two runs of one build: the date a record was made and the wall
   # time a command took. Both are blanked; nothing else is touched.
-  find . -type f \( -name '*.txt' -o -name '*.json' -o -name '*.html' \) -exec sed -i -E \
+  find . -type f \( -name '*.txt' -o -name '*.json' -o -name '*.html' -o -name '*.xml' \) -exec sed -i -E \
     -e 's/[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9]{2}:[0-9]{2}:[0-9]{2}Z/DATE/g' \
     -e 's/ in [0-9]+(\.[0-9]+)? s([;,.])/ in T s\2/g' \
     -e 's/ \([0-9]+(\.[0-9]+)? s\)$/ (T s)/' {} +

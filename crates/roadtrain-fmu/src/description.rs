@@ -86,7 +86,30 @@ pub fn model_description(
             );
         }
     }
-    // Units used, once each, in order of first use.
+    unit_definitions(&mut s, version, vars);
+    s.push_str("  <LogCategories>\n");
+    for (name, what) in LOG_CATEGORIES {
+        let _ = writeln!(
+            s,
+            r#"    <Category name="{name}" description="{}"/>"#,
+            esc(what)
+        );
+    }
+    s.push_str("  </LogCategories>\n");
+    s.push_str("  <DefaultExperiment startTime=\"0\" stopTime=\"10\" stepSize=\"0.01\"/>\n");
+    s.push_str("  <ModelVariables>\n");
+    for v in vars {
+        model_variable(&mut s, version, v);
+    }
+    s.push_str("  </ModelVariables>\n  <ModelStructure>\n");
+    model_structure(&mut s, version, vars);
+    s.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
+    s
+}
+
+/// The units the variables use, once each in order of first use, with their SI base units;
+/// in FMI 3 a type per quantity that carries the unit.
+fn unit_definitions(s: &mut String, version: Version, vars: &[Variable]) {
     let mut units: Vec<(&str, &str, [i32; 4])> = Vec::new();
     for v in vars {
         if let Some(u) = unit(v.unit) {
@@ -117,82 +140,76 @@ pub fn model_description(
         }
         s.push_str("  </TypeDefinitions>\n");
     }
-    s.push_str("  <LogCategories>\n");
-    for (name, what) in LOG_CATEGORIES {
-        let _ = writeln!(
-            s,
-            r#"    <Category name="{name}" description="{}"/>"#,
-            esc(what)
-        );
-    }
-    s.push_str("  </LogCategories>\n");
-    s.push_str("  <DefaultExperiment startTime=\"0\" stopTime=\"10\" stepSize=\"0.01\"/>\n");
-    s.push_str("  <ModelVariables>\n");
-    for v in vars {
-        let causality = match v.causality {
-            Causality::Independent => "independent",
-            Causality::Parameter => "parameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        };
-        let variability = match (v.causality, v.kind) {
-            (Causality::Parameter, _) => "fixed",
-            (_, Kind::Boolean | Kind::Integer) => "discrete",
-            _ => "continuous",
-        };
-        let initial = match v.causality {
-            Causality::Parameter => r#" initial="exact""#,
-            Causality::Output => r#" initial="calculated""#,
-            _ => "",
-        };
-        let unit_attr = unit(v.unit).map_or(String::new(), |u| format!(r#" unit="{}""#, u.0));
-        let start = v.start.map(|x| match v.kind {
-            Kind::Boolean => {
-                if x != 0.0 {
-                    "true".to_string()
-                } else {
-                    "false".to_string()
-                }
-            }
-            Kind::Integer => format!("{}", x as i64),
-            Kind::Real => number(x),
-        });
-        let start_attr = start.map_or(String::new(), |x| format!(r#" start="{x}""#));
-        let desc = esc(&v.description);
-        match version {
-            Version::Fmi2 => {
-                let element = match v.kind {
-                    Kind::Real => format!("<Real{unit_attr}{start_attr}/>"),
-                    Kind::Boolean => format!("<Boolean{start_attr}/>"),
-                    Kind::Integer => format!("<Integer{start_attr}/>"),
-                };
-                let _ = writeln!(
-                    s,
-                    r#"    <ScalarVariable name="{}" valueReference="{}" description="{desc}" causality="{causality}" variability="{variability}"{initial}>{element}</ScalarVariable>"#,
-                    esc(&v.name),
-                    v.vr
-                );
-            }
-            Version::Fmi3 => {
-                let tag = match v.kind {
-                    Kind::Real => "Float64",
-                    Kind::Boolean => "Boolean",
-                    Kind::Integer => "Int32",
-                };
-                let unit_attr = match unit(v.unit) {
-                    Some(u) if v.kind == Kind::Real => format!(r#" declaredType="{}""#, u.1),
-                    _ => String::new(),
-                };
-                let _ = writeln!(
-                    s,
-                    r#"    <{tag} name="{}" valueReference="{}" description="{desc}" causality="{causality}" variability="{variability}"{initial}{unit_attr}{start_attr}/>"#,
-                    esc(&v.name),
-                    v.vr
-                );
+}
+
+/// One variable: its causality, variability, initial, unit and start, as FMI 2 or 3 write it.
+fn model_variable(s: &mut String, version: Version, v: &Variable) {
+    let causality = match v.causality {
+        Causality::Independent => "independent",
+        Causality::Parameter => "parameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+    };
+    let variability = match (v.causality, v.kind) {
+        (Causality::Parameter, _) => "fixed",
+        (_, Kind::Boolean | Kind::Integer) => "discrete",
+        _ => "continuous",
+    };
+    let initial = match v.causality {
+        Causality::Parameter => r#" initial="exact""#,
+        Causality::Output => r#" initial="calculated""#,
+        _ => "",
+    };
+    let unit_attr = unit(v.unit).map_or(String::new(), |u| format!(r#" unit="{}""#, u.0));
+    let start = v.start.map(|x| match v.kind {
+        Kind::Boolean => {
+            if x != 0.0 {
+                "true".to_string()
+            } else {
+                "false".to_string()
             }
         }
+        Kind::Integer => format!("{}", x as i64),
+        Kind::Real => number(x),
+    });
+    let start_attr = start.map_or(String::new(), |x| format!(r#" start="{x}""#));
+    let desc = esc(&v.description);
+    match version {
+        Version::Fmi2 => {
+            let element = match v.kind {
+                Kind::Real => format!("<Real{unit_attr}{start_attr}/>"),
+                Kind::Boolean => format!("<Boolean{start_attr}/>"),
+                Kind::Integer => format!("<Integer{start_attr}/>"),
+            };
+            let _ = writeln!(
+                s,
+                r#"    <ScalarVariable name="{}" valueReference="{}" description="{desc}" causality="{causality}" variability="{variability}"{initial}>{element}</ScalarVariable>"#,
+                esc(&v.name),
+                v.vr
+            );
+        }
+        Version::Fmi3 => {
+            let tag = match v.kind {
+                Kind::Real => "Float64",
+                Kind::Boolean => "Boolean",
+                Kind::Integer => "Int32",
+            };
+            let unit_attr = match unit(v.unit) {
+                Some(u) if v.kind == Kind::Real => format!(r#" declaredType="{}""#, u.1),
+                _ => String::new(),
+            };
+            let _ = writeln!(
+                s,
+                r#"    <{tag} name="{}" valueReference="{}" description="{desc}" causality="{causality}" variability="{variability}"{initial}{unit_attr}{start_attr}/>"#,
+                esc(&v.name),
+                v.vr
+            );
+        }
     }
-    s.push_str("  </ModelVariables>\n  <ModelStructure>\n");
+}
+
+/// The outputs and the initial unknowns: every output.
+fn model_structure(s: &mut String, version: Version, vars: &[Variable]) {
     let outputs: Vec<(usize, &Variable)> = vars
         .iter()
         .enumerate()
@@ -219,6 +236,4 @@ pub fn model_description(
             }
         }
     }
-    s.push_str("  </ModelStructure>\n</fmiModelDescription>\n");
-    s
 }

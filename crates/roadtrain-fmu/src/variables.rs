@@ -104,120 +104,132 @@ fn left_out(name: &str) -> bool {
     name == "t_s" || name == "steer_rad"
 }
 
-/// The variables of a simulator's vehicle.
+/// The variables of a simulator's vehicle: time, the parameters and the run's state, then
+/// the input channels, then the output columns.
 pub fn variables(sim: &Simulator) -> Vec<Variable> {
     let mut v = vec![
-        Variable {
-            vr: VR_TIME,
-            name: "time".into(),
-            causality: Causality::Independent,
-            kind: Kind::Real,
-            unit: "s",
-            start: None,
-            description: "simulation time".into(),
-            column: None,
-            acts: Acts::None,
-        },
-        Variable {
-            vr: VR_INITIAL_SPEED,
-            name: "initial_speed_m_s".into(),
-            causality: Causality::Parameter,
-            kind: Kind::Real,
-            unit: "m/s",
-            start: Some(DEFAULT_INITIAL_SPEED),
-            description: "forward speed at the start, straight running; the speed controller holds it unless target_speed_m_s says otherwise".into(),
-            column: None,
-            acts: Acts::None,
-        },
-        Variable {
-            vr: VR_MU_SCALE,
-            name: "mu_scale".into(),
-            causality: Causality::Parameter,
-            kind: Kind::Real,
-            unit: "-",
-            start: Some(1.0),
-            description: "the road's friction over the dry road's (road friction = 0.8 × mu_scale; 1: the dry road, μ 0.8); each wheel's mu_scale input multiplies it".into(),
-            column: None,
-            acts: Acts::None,
-        },
-        Variable {
-            vr: VR_JACKKNIFE,
-            name: "jackknife_limit_rad".into(),
-            causality: Causality::Parameter,
-            kind: Kind::Real,
-            unit: "rad",
-            start: Some(std::f64::consts::FRAC_PI_2),
-            description: "articulation angle that ends the run as a jackknife or trailer swing".into(),
-            column: None,
-            acts: Acts::None,
-        },
-        Variable {
-            vr: VR_TOLERANCE,
-            name: "relative_tolerance".into(),
-            causality: Causality::Parameter,
-            kind: Kind::Real,
-            unit: "-",
-            start: Some(1e-6),
-            description: "relative error tolerance of the adaptive Dormand–Prince integrator (the absolute one is 1/100 of it)".into(),
-            column: None,
-            acts: Acts::None,
-        },
-        Variable {
-            vr: VR_ABS,
-            name: "abs".into(),
-            causality: Causality::Parameter,
-            kind: Kind::Boolean,
-            unit: "-",
-            start: Some(0.0),
-            description: "anti-lock braking on the axles fitted with it (the vehicle file's abs); false: braked wheels may lock".into(),
-            column: None,
-            acts: Acts::None,
-        },
-        Variable {
-            vr: VR_GRADE,
-            name: "grade_pct".into(),
-            causality: Causality::Parameter,
-            kind: Kind::Real,
-            unit: "%",
-            start: Some(0.0),
-            description: "road grade along the world x-axis, rising positive (uniform)".into(),
-            column: None,
-            acts: Acts::None,
-        },
-        Variable {
-            vr: VR_CROSS_SLOPE,
-            name: "cross_slope_pct".into(),
-            causality: Causality::Parameter,
-            kind: Kind::Real,
-            unit: "%",
-            start: Some(0.0),
-            description: "road cross-slope, falling to the right positive (uniform)".into(),
-            column: None,
-            acts: Acts::None,
-        },
-        Variable {
-            vr: VR_RUN_ENDED,
-            name: "run_ended".into(),
-            causality: Causality::Output,
-            kind: Kind::Boolean,
-            unit: "-",
-            start: None,
-            description: "true once the run has ended (jackknife, trailer swing, stop, divergence); the logger says why and when".into(),
-            column: None,
-            acts: Acts::None,
-        },
-        Variable {
-            vr: VR_EVENT_COUNT,
-            name: "event_count".into(),
-            causality: Causality::Output,
-            kind: Kind::Integer,
-            unit: "-",
-            start: None,
-            description: "events so far (wheel lift, tyre saturation, wheel lock and spin, the run's end); each is logged as it happens".into(),
-            column: None,
-            acts: Acts::None,
-        },
+        fixed(
+            VR_TIME,
+            "time",
+            Causality::Independent,
+            Kind::Real,
+            "s",
+            None,
+            "simulation time",
+        ),
+        fixed(
+            VR_INITIAL_SPEED,
+            "initial_speed_m_s",
+            Causality::Parameter,
+            Kind::Real,
+            "m/s",
+            Some(DEFAULT_INITIAL_SPEED),
+            "forward speed at the start, straight running; the speed controller holds it unless target_speed_m_s says otherwise",
+        ),
+        fixed(
+            VR_MU_SCALE,
+            "mu_scale",
+            Causality::Parameter,
+            Kind::Real,
+            "-",
+            Some(1.0),
+            "the road's friction over the dry road's (road friction = 0.8 × mu_scale; 1: the dry road, μ 0.8); each wheel's mu_scale input multiplies it",
+        ),
+        fixed(
+            VR_JACKKNIFE,
+            "jackknife_limit_rad",
+            Causality::Parameter,
+            Kind::Real,
+            "rad",
+            Some(std::f64::consts::FRAC_PI_2),
+            "articulation angle that ends the run as a jackknife or trailer swing",
+        ),
+        fixed(
+            VR_TOLERANCE,
+            "relative_tolerance",
+            Causality::Parameter,
+            Kind::Real,
+            "-",
+            Some(1e-6),
+            "relative error tolerance of the adaptive Dormand–Prince integrator (the absolute one is 1/100 of it)",
+        ),
+        fixed(
+            VR_ABS,
+            "abs",
+            Causality::Parameter,
+            Kind::Boolean,
+            "-",
+            Some(0.0),
+            "anti-lock braking on the axles fitted with it (the vehicle file's abs); false: braked wheels may lock",
+        ),
+        fixed(
+            VR_GRADE,
+            "grade_pct",
+            Causality::Parameter,
+            Kind::Real,
+            "%",
+            Some(0.0),
+            "road grade along the world x-axis, rising positive (uniform)",
+        ),
+        fixed(
+            VR_CROSS_SLOPE,
+            "cross_slope_pct",
+            Causality::Parameter,
+            Kind::Real,
+            "%",
+            Some(0.0),
+            "road cross-slope, falling to the right positive (uniform)",
+        ),
+        fixed(
+            VR_RUN_ENDED,
+            "run_ended",
+            Causality::Output,
+            Kind::Boolean,
+            "-",
+            None,
+            "true once the run has ended (jackknife, trailer swing, stop, divergence); the logger says why and when",
+        ),
+        fixed(
+            VR_EVENT_COUNT,
+            "event_count",
+            Causality::Output,
+            Kind::Integer,
+            "-",
+            None,
+            "events so far (wheel lift, tyre saturation, wheel lock and spin, the run's end); each is logged as it happens",
+        ),
     ];
+    inputs(sim, &mut v);
+    outputs(sim, &mut v);
+    v
+}
+
+/// A variable with a fixed value reference that neither reads a column nor acts on an input.
+fn fixed(
+    vr: u32,
+    name: &str,
+    causality: Causality,
+    kind: Kind,
+    unit: &'static str,
+    start: Option<f64>,
+    description: &str,
+) -> Variable {
+    Variable {
+        vr,
+        name: name.into(),
+        causality,
+        kind,
+        unit,
+        start,
+        description: description.into(),
+        column: None,
+        acts: Acts::None,
+    }
+}
+
+/// The input channels of `sim` from [`VR_INPUTS`] on: the speed controller's switch, the
+/// reversing speed before the target speed, each steerable axle's angle with its override.
+fn inputs(sim: &Simulator, v: &mut Vec<Variable>) {
     let mut vr = VR_INPUTS;
     for c in sim.inputs() {
         if c.name == "steering_wheel_rad" {
@@ -302,6 +314,11 @@ pub fn variables(sim: &Simulator) -> Vec<Variable> {
             vr += 1;
         }
     }
+}
+
+/// The output columns of `sim` (but time and the applied steer angle), at
+/// [`VR_OUTPUTS`] + their column index.
+fn outputs(sim: &Simulator, v: &mut Vec<Variable>) {
     for (k, col) in sim.output_columns().iter().enumerate() {
         if left_out(&col.name) {
             continue;
@@ -318,7 +335,6 @@ pub fn variables(sim: &Simulator) -> Vec<Variable> {
             acts: Acts::None,
         });
     }
-    v
 }
 
 /// The FMI unit name of a CSV unit (ASCII), the quantity it measures (the name of its FMI 3
