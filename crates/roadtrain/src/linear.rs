@@ -2,7 +2,7 @@
 //! critical (zero-damping) speed, ISO 14791's extrapolated zero-damping speed, and frequency
 //! responses of a state-space model ẋ = A x + B u, y = C x + D u.
 //!
-//! These work on any (A, B, C, D); `stability.rs` builds them from the road-train model.
+//! These work on any (A, B, C, D); `stability/` builds them from the road-train model.
 
 use nalgebra::{Complex, DMatrix, DVector, Schur};
 

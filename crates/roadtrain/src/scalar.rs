@@ -1,5 +1,5 @@
 //! The number type of the right-hand side. Simulations evaluate it in `f64`; the
-//! linearisation (`stability.rs`) evaluates the very same code in forward-mode dual numbers
+//! linearisation (`stability/`) evaluates the very same code in forward-mode dual numbers
 //! ([`Dual`], from the `num-dual` crate), which carry one exact directional derivative along
 //! with each value: one evaluation per state gives one column of the Jacobian, to rounding.
 //!
