@@ -47,6 +47,8 @@ run() {
     >"$out/drive.txt" 2>&1 || echo "drive exit $?" >>"$out/drive.txt"
   "$bin" drive "$repo/scenes/roundabout.geojson" --path east-to-west all --out "$out/drive-roundabout" \
     >"$out/drive-roundabout.txt" 2>&1 || echo "drive exit $?" >>"$out/drive-roundabout.txt"
+  "$bin" drive "$repo/scenes/t-junction.xodr" --path=-90,-1.75:1.75,90 all --out "$out/drive-xodr" \
+    >"$out/drive-xodr.txt" 2>&1 || echo "drive exit $?" >>"$out/drive-xodr.txt"
   "$bin" drive "$repo/scenes/loading-dock.geojson" --path reverse-into-bay --reverse --speed 5 \
     --out "$out/drive-dock" >"$out/drive-dock.txt" 2>&1 || echo "drive exit $?" >>"$out/drive-dock.txt"
   "$bin" sweep --vary 'units.dolly.axles[0].x_m=2.8:3.4:0.3' --manoeuvre pbs-lane-change \

@@ -72,55 +72,7 @@ pub fn read(text: &str, file: &str) -> Result<Scene, SceneError> {
     if raws.is_empty() {
         return Err(err("the scene has no features".into()));
     }
-    // Frame: WGS84 ranges checked, then the tangent plane at the bounding box's centre.
-    let all = || raws.iter().flat_map(|r| r.parts.iter().flatten().flatten());
-    let (frame, to_local): (Frame, ToLocal) = if wgs84 {
-        if let Some(p) = all().find(|p| !(p.0.abs() <= 180.0 && p.1.abs() <= 90.0)) {
-            return Err(err(format!(
-                "({}, {}) is not a WGS84 longitude, latitude: a scene in metres needs \
-                 \"frame\": \"local\" in the FeatureCollection",
-                p.0, p.1
-            )));
-        }
-        if let Some(p) = all().find(|p| p.1.abs() > MAX_LATITUDE) {
-            return Err(err(format!(
-                "({}, {}): latitudes beyond ±{MAX_LATITUDE}° (within about 55 km of a pole) \
-                 are not supported: give the scene in metres with \"frame\": \"local\"",
-                short(p.0),
-                short(p.1)
-            )));
-        }
-        // About the scene's own centre on the ellipsoid (longitudes need no unwrapping: the
-        // projection goes through Earth-centred coordinates).
-        let origin = centre_of(all().copied());
-        let plane = TangentPlane::at(origin);
-        if let Some(p) = all().find(|p| {
-            let (e, n) = plane.project(p.0, p.1);
-            !(e.abs() <= MAX_LOCAL && n.abs() <= MAX_LOCAL)
-        }) {
-            return Err(err(format!(
-                "({}, {}) lies more than {} km from the scene's centre ({}, {}): a scene spans at most ±{} km",
-                short(p.0),
-                short(p.1),
-                short(MAX_LOCAL / 1e3),
-                short(origin.0),
-                short(origin.1),
-                short(MAX_LOCAL / 1e3)
-            )));
-        }
-        (
-            Frame::Wgs84 { origin },
-            Box::new(move |p| plane.project(p.0, p.1)),
-        )
-    } else {
-        if let Some(p) = all().find(|p| !(p.0.abs() <= MAX_LOCAL && p.1.abs() <= MAX_LOCAL)) {
-            return Err(err(format!(
-                "({}, {}) m lies beyond ±{MAX_LOCAL} m of the local origin",
-                p.0, p.1
-            )));
-        }
-        (Frame::Local, Box::new(|p| p))
-    };
+    let (frame, to_local) = frame_of(&raws, wgs84).map_err(err)?;
     let mut scene = Scene {
         frame,
         warnings: Vec::new(),
@@ -130,76 +82,138 @@ pub fn read(text: &str, file: &str) -> Result<Scene, SceneError> {
         paths: Vec::new(),
     };
     for (k, raw) in raws.into_iter().enumerate() {
-        let name = format!("feature {k} (`{}`)", raw.id);
-        let line = |pts: &[(f64, f64)]| -> LineString<f64> {
-            let mut out: Vec<Coord<f64>> = Vec::with_capacity(pts.len());
-            for &p in pts {
-                let (x, y) = to_local(p);
-                if out.last().is_none_or(|q: &Coord<f64>| q.x != x || q.y != y) {
-                    out.push(Coord { x, y });
+        add_feature(&mut scene, k, raw, &to_local).map_err(err)?;
+    }
+    Ok(scene)
+}
+
+/// The scene's frame and the map of its coordinates to the plane: WGS84 ranges checked, then
+/// the tangent plane at the scene's own centre; or local metres within their bounds.
+fn frame_of(raws: &[Raw], wgs84: bool) -> Result<(Frame, ToLocal), String> {
+    // Frame: WGS84 ranges checked, then the tangent plane at the bounding box's centre.
+    let all = || raws.iter().flat_map(|r| r.parts.iter().flatten().flatten());
+    Ok(if wgs84 {
+        if let Some(p) = all().find(|p| !(p.0.abs() <= 180.0 && p.1.abs() <= 90.0)) {
+            return Err(format!(
+                "({}, {}) is not a WGS84 longitude, latitude: a scene in metres needs \
+                 \"frame\": \"local\" in the FeatureCollection",
+                p.0, p.1
+            ));
+        }
+        if let Some(p) = all().find(|p| p.1.abs() > MAX_LATITUDE) {
+            return Err(format!(
+                "({}, {}): latitudes beyond ±{MAX_LATITUDE}° (within about 55 km of a pole) \
+                 are not supported: give the scene in metres with \"frame\": \"local\"",
+                short(p.0),
+                short(p.1)
+            ));
+        }
+        // About the scene's own centre on the ellipsoid (longitudes need no unwrapping: the
+        // projection goes through Earth-centred coordinates).
+        let origin = centre_of(all().copied());
+        let plane = TangentPlane::at(origin);
+        if let Some(p) = all().find(|p| {
+            let (e, n) = plane.project(p.0, p.1);
+            !(e.abs() <= MAX_LOCAL && n.abs() <= MAX_LOCAL)
+        }) {
+            return Err(format!(
+                "({}, {}) lies more than {} km from the scene's centre ({}, {}): a scene spans at most ±{} km",
+                short(p.0),
+                short(p.1),
+                short(MAX_LOCAL / 1e3),
+                short(origin.0),
+                short(origin.1),
+                short(MAX_LOCAL / 1e3)
+            ));
+        }
+        (
+            Frame::Wgs84 { origin },
+            Box::new(move |p| plane.project(p.0, p.1)),
+        )
+    } else {
+        if let Some(p) = all().find(|p| !(p.0.abs() <= MAX_LOCAL && p.1.abs() <= MAX_LOCAL)) {
+            return Err(format!(
+                "({}, {}) m lies beyond ±{MAX_LOCAL} m of the local origin",
+                p.0, p.1
+            ));
+        }
+        (Frame::Local, Box::new(|p| p))
+    })
+}
+
+/// Feature `k` of the scene into `scene`, its coordinates mapped by `to_local`: kerbs and
+/// paths as lines (a path that crosses itself or repeats an id refused), obstacles and overrun
+/// areas as valid closed polygons.
+fn add_feature(scene: &mut Scene, k: usize, raw: Raw, to_local: &ToLocal) -> Result<(), String> {
+    let name = format!("feature {k} (`{}`)", raw.id);
+    let line = |pts: &[(f64, f64)]| -> LineString<f64> {
+        let mut out: Vec<Coord<f64>> = Vec::with_capacity(pts.len());
+        for &p in pts {
+            let (x, y) = to_local(p);
+            if out.last().is_none_or(|q: &Coord<f64>| q.x != x || q.y != y) {
+                out.push(Coord { x, y });
+            }
+        }
+        LineString::new(out)
+    };
+    let n_parts = raw.parts.len();
+    for (j, part) in raw.parts.iter().enumerate() {
+        let id = if n_parts > 1 {
+            format!("{}[{j}]", raw.id)
+        } else {
+            raw.id.clone()
+        };
+        match raw.kind {
+            Kind::Kerb | Kind::Path => {
+                let l = line(&part[0]);
+                if l.0.len() < 2 {
+                    return Err(format!("{name}: a line needs two distinct points"));
+                }
+                if raw.kind == Kind::Path {
+                    if let Some((a, b)) = self_intersection(&l) {
+                        return Err(format!(
+                            "{name}: the path crosses itself (segments {a} and {b})"
+                        ));
+                    }
+                    if scene.paths.iter().any(|p| p.id == id) {
+                        return Err(format!("{name}: a second path with id `{id}`"));
+                    }
+                    scene.paths.push(ScenePath { id, line: l });
+                } else {
+                    scene.kerbs.push(Kerb {
+                        id,
+                        line: l,
+                        body_may_overhang: raw.body_may_overhang,
+                        road_on_left: raw.road_on_left,
+                    });
                 }
             }
-            LineString::new(out)
-        };
-        let n_parts = raw.parts.len();
-        for (j, part) in raw.parts.iter().enumerate() {
-            let id = if n_parts > 1 {
-                format!("{}[{j}]", raw.id)
-            } else {
-                raw.id.clone()
-            };
-            match raw.kind {
-                Kind::Kerb | Kind::Path => {
-                    let l = line(&part[0]);
-                    if l.0.len() < 2 {
-                        return Err(err(format!("{name}: a line needs two distinct points")));
-                    }
-                    if raw.kind == Kind::Path {
-                        if let Some((a, b)) = self_intersection(&l) {
-                            return Err(err(format!(
-                                "{name}: the path crosses itself (segments {a} and {b})"
-                            )));
-                        }
-                        if scene.paths.iter().any(|p| p.id == id) {
-                            return Err(err(format!("{name}: a second path with id `{id}`")));
-                        }
-                        scene.paths.push(ScenePath { id, line: l });
-                    } else {
-                        scene.kerbs.push(Kerb {
-                            id,
-                            line: l,
-                            body_may_overhang: raw.body_may_overhang,
-                            road_on_left: raw.road_on_left,
-                        });
+            Kind::Obstacle | Kind::Overrun => {
+                for (r, ring) in part.iter().enumerate() {
+                    let (first, last) = (ring[0], ring[ring.len() - 1]);
+                    if first != last {
+                        return Err(format!(
+                            "{name}: unclosed polygon: ring {r} starts at ({}, {}) and \
+                             ends at ({}, {})",
+                            first.0, first.1, last.0, last.1
+                        ));
                     }
                 }
-                Kind::Obstacle | Kind::Overrun => {
-                    for (r, ring) in part.iter().enumerate() {
-                        let (first, last) = (ring[0], ring[ring.len() - 1]);
-                        if first != last {
-                            return Err(err(format!(
-                                "{name}: unclosed polygon: ring {r} starts at ({}, {}) and \
-                                 ends at ({}, {})",
-                                first.0, first.1, last.0, last.1
-                            )));
-                        }
-                    }
-                    let polygon =
-                        Polygon::new(line(&part[0]), part[1..].iter().map(|r| line(r)).collect());
-                    if let Err(e) = polygon.check_validation() {
-                        return Err(err(format!("{name}: invalid polygon: {e}")));
-                    }
-                    let area = Area { id, polygon };
-                    if raw.kind == Kind::Obstacle {
-                        scene.obstacles.push(area);
-                    } else {
-                        scene.overruns.push(area);
-                    }
+                let polygon =
+                    Polygon::new(line(&part[0]), part[1..].iter().map(|r| line(r)).collect());
+                if let Err(e) = polygon.check_validation() {
+                    return Err(format!("{name}: invalid polygon: {e}"));
+                }
+                let area = Area { id, polygon };
+                if raw.kind == Kind::Obstacle {
+                    scene.obstacles.push(area);
+                } else {
+                    scene.overruns.push(area);
                 }
             }
         }
     }
-    Ok(scene)
+    Ok(())
 }
 
 /// Whether the collection's coordinates are WGS84: its `frame` member if it has one, else a

@@ -104,10 +104,34 @@ pub fn read(
     if lanes.is_empty() {
         return Err(err("the network has no driving lane".into()));
     }
-    // Each lane's strip, and its two end cross-sections.
+    let (strips, ends) = lane_strips(&lanes, file, &mut warnings);
+    let kerbs = road_edges(&strips, &ends);
+    let path = route_path(&net, from, to).map_err(err)?;
+    Ok(Scene {
+        frame: Frame::Local,
+        warnings,
+        kerbs,
+        obstacles: Vec::new(),
+        overruns: Vec::new(),
+        paths: vec![ScenePath {
+            id: path_id.to_string(),
+            line: LineString::new(path),
+        }],
+    })
+}
+
+/// Each driving lane's strip (its centre line widened by half its width and [`OVERLAP`]), and
+/// its two end cross-sections (centre, left, right); a lane without a usable direction is left
+/// out with a warning.
+#[allow(clippy::type_complexity)]
+fn lane_strips(
+    lanes: &[&xodr::Lane],
+    file: &str,
+    warnings: &mut Vec<String>,
+) -> (Vec<Polygon<f64>>, Vec<([f64; 2], [f64; 2], [f64; 2])>) {
     let mut strips = Vec::new();
     let mut ends: Vec<([f64; 2], [f64; 2], [f64; 2])> = Vec::new(); // (centre, left, right)
-    for lane in &lanes {
+    for lane in lanes {
         let pts = lane.center.points();
         let tangents = lane.center.tangents();
         let half = |k: usize| {
@@ -151,6 +175,12 @@ pub fn read(
             .collect();
         strips.push(Polygon::new(LineString::new(ring), vec![]));
     }
+    (strips, ends)
+}
+
+/// The road's edges as kerbs: the rings of the lanes' union, the road on their inner side,
+/// without the cross-sections where the network stops (an end no other lane meets).
+fn road_edges(strips: &[Polygon<f64>], ends: &[([f64; 2], [f64; 2], [f64; 2])]) -> Vec<Kerb> {
     // An end no other lane meets is where the network stops.
     let open: Vec<([f64; 2], [f64; 2])> =
         ends.iter()
@@ -163,7 +193,7 @@ pub fn read(
             .map(|(_, e)| (e.1, e.2))
             .collect();
     let on_open_end = |p: [f64; 2]| open.iter().any(|c| to_segment(p, c.0, c.1) < ON_END);
-    let surface = geo::unary_union(&strips);
+    let surface = geo::unary_union(strips);
     let mut kerbs = Vec::new();
     for polygon in &surface {
         let rings = std::iter::once((polygon.exterior(), true))
@@ -184,30 +214,7 @@ pub fn read(
                     on_open_end(a) && on_open_end(b) && on_open_end(mid)
                 })
                 .collect();
-            let mut runs: Vec<Vec<[f64; 2]>> = Vec::new();
-            match dropped.iter().position(|&d| d) {
-                None => runs.push(pts.clone()),
-                Some(first) => {
-                    let mut run: Vec<[f64; 2]> = Vec::new();
-                    for k in 1..=n {
-                        let j = (first + k) % n;
-                        if dropped[j] {
-                            if run.len() >= 2 {
-                                runs.push(std::mem::take(&mut run));
-                            }
-                            run.clear();
-                        } else {
-                            if run.is_empty() {
-                                run.push(pts[j]);
-                            }
-                            run.push(pts[j + 1]);
-                        }
-                    }
-                    if run.len() >= 2 {
-                        runs.push(run);
-                    }
-                }
-            }
+            let runs = runs_kept(&pts, &dropped);
             for run in runs {
                 let id = format!("road edge {}", kerbs.len());
                 kerbs.push(Kerb {
@@ -219,17 +226,57 @@ pub fn read(
             }
         }
     }
+    kerbs
+}
+
+/// The runs of a closed ring `pts` (first point repeated last) between its `dropped` segments.
+fn runs_kept(pts: &[[f64; 2]], dropped: &[bool]) -> Vec<Vec<[f64; 2]>> {
+    let n = pts.len() - 1;
+    let mut runs: Vec<Vec<[f64; 2]>> = Vec::new();
+    match dropped.iter().position(|&d| d) {
+        None => runs.push(pts.to_vec()),
+        Some(first) => {
+            let mut run: Vec<[f64; 2]> = Vec::new();
+            for k in 1..=n {
+                let j = (first + k) % n;
+                if dropped[j] {
+                    if run.len() >= 2 {
+                        runs.push(std::mem::take(&mut run));
+                    }
+                    run.clear();
+                } else {
+                    if run.is_empty() {
+                        run.push(pts[j]);
+                    }
+                    run.push(pts[j + 1]);
+                }
+            }
+            if run.len() >= 2 {
+                runs.push(run);
+            }
+        }
+    }
+    runs
+}
+
+/// The route from `from` to `to` along the driving lanes, points at least 1 cm apart, long
+/// straights densified; at least two points.
+fn route_path(
+    net: &xodr::RoadNetwork,
+    from: (f64, f64),
+    to: (f64, f64),
+) -> Result<Vec<Coord<f64>>, String> {
     let route = net
         .route(
             xodr::Point::new(from.0 as f32, from.1 as f32, 0.0),
             xodr::Point::new(to.0 as f32, to.1 as f32, 0.0),
         )
         .ok_or_else(|| {
-            err(format!(
+            format!(
                 "no route from ({}, {}) to ({}, {}) along the driving lanes, in the direction \
                  of traffic",
                 from.0, from.1, to.0, to.1
-            ))
+            )
         })?;
     let mut path: Vec<Coord<f64>> = Vec::new();
     for p in route {
@@ -246,20 +293,10 @@ pub fn read(
     }
     let path = densify_straights(&path);
     if path.len() < 2 {
-        return Err(err(format!(
+        return Err(format!(
             "the route from ({}, {}) to ({}, {}) is a single point",
             from.0, from.1, to.0, to.1
-        )));
+        ));
     }
-    Ok(Scene {
-        frame: Frame::Local,
-        warnings,
-        kerbs,
-        obstacles: Vec::new(),
-        overruns: Vec::new(),
-        paths: vec![ScenePath {
-            id: path_id.to_string(),
-            line: LineString::new(path),
-        }],
-    })
+    Ok(path)
 }
