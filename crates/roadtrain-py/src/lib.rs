@@ -412,7 +412,32 @@ fn simulate(
     abs: bool,
 ) -> PyResult<Run> {
     let c = &vehicle.combination;
-    let (mut run_inputs, mut run_settings) = match manoeuvre {
+    let (mut run_inputs, mut run_settings) =
+        prepared(py, c, manoeuvre, steer, speed_kmh, duration_s, settings)?;
+    limits(&mut run_settings, duration_s, dt, mu)?;
+    road_and_brakes(c, &mut run_inputs, brake, grade, cross_slope)?;
+    fidelity(c, &mut run_settings, powertrain, abs)?;
+    let channels: Vec<(String, f64)> = inputs.unwrap_or_default().into_iter().collect();
+    let (trajectory, values) = recorded(py, c, &run_inputs, &run_settings, &channels)?;
+    let completed = match manoeuvre.and_then(manoeuvre::find) {
+        Some(m) => m.completed(&trajectory),
+        None => matches!(trajectory.stop, StopReason::EndTime),
+    };
+    Ok(Run::new(&trajectory, values, completed))
+}
+
+/// The inputs and settings of `manoeuvre` with its `settings`, or of the open-loop run that
+/// `steer`, `speed_kmh` and `duration_s` give.
+fn prepared(
+    py: Python<'_>,
+    c: &Combination,
+    manoeuvre: Option<&str>,
+    steer: Option<&Bound<'_, PyAny>>,
+    speed_kmh: Option<f64>,
+    duration_s: Option<f64>,
+    settings: Option<BTreeMap<String, f64>>,
+) -> PyResult<(Inputs, Settings)> {
+    Ok(match manoeuvre {
         Some(name) => {
             if steer.is_some() || speed_kmh.is_some() {
                 return Err(err("manoeuvre sets steer and speed itself: use settings={\"speed_kmh\": …} instead of steer or speed_kmh"));
@@ -453,7 +478,17 @@ fn simulate(
                 Settings::new(duration),
             )
         }
-    };
+    })
+}
+
+/// The run's duration, sample interval and road friction, within the command line's bounds
+/// (at most its samples).
+fn limits(
+    run_settings: &mut Settings,
+    duration_s: Option<f64>,
+    dt: f64,
+    mu: Option<f64>,
+) -> PyResult<()> {
     if let Some(d) = duration_s {
         if !(d.is_finite() && (1e-3..=1e4).contains(&d)) {
             return Err(err(format!(
@@ -485,12 +520,23 @@ fn simulate(
         }
         run_settings.road_friction = m;
     }
+    Ok(())
+}
+
+/// The brake applications, grade and cross-slope, as `roadtrain simulate --brake/--grade/
+/// --cross-slope` read them.
+fn road_and_brakes(
+    c: &Combination,
+    run_inputs: &mut Inputs,
+    brake: Option<Vec<String>>,
+    grade: Option<&str>,
+    cross_slope: Option<&str>,
+) -> PyResult<()> {
     for b in brake.unwrap_or_default() {
         run_inputs
             .brakes
             .push(spec::brake(&b, c).map_err(|e| err(format!("brake: {e:#}")))?);
     }
-    // As `roadtrain simulate --grade/--cross-slope/--powertrain/--abs`.
     if let Some(g) = grade {
         run_inputs.road.grade = spec::slope(g, "grade").map_err(|e| err(format!("{e:#}")))?;
     }
@@ -498,6 +544,16 @@ fn simulate(
         run_inputs.road.cross_slope =
             spec::slope(q, "cross_slope").map_err(|e| err(format!("{e:#}")))?;
     }
+    Ok(())
+}
+
+/// `powertrain` and `abs`, refused for a vehicle without them.
+fn fidelity(
+    c: &Combination,
+    run_settings: &mut Settings,
+    powertrain: bool,
+    abs: bool,
+) -> PyResult<()> {
     if powertrain {
         if c.powertrain.is_none() {
             return Err(err(format!(
@@ -516,7 +572,17 @@ fn simulate(
         }
         run_settings.abs = true;
     }
-    let channels: Vec<(String, f64)> = inputs.unwrap_or_default().into_iter().collect();
+    Ok(())
+}
+
+/// The run, every sample kept (the stepping simulator with `channels` held), as columns.
+fn recorded(
+    py: Python<'_>,
+    c: &Combination,
+    run_inputs: &Inputs,
+    run_settings: &Settings,
+    channels: &[(String, f64)],
+) -> PyResult<(roadtrain::trajectory::Trajectory, Vec<Vec<f64>>)> {
     let (trajectory, rows) = py
         .allow_threads(|| -> Result<_, String> {
             let mut rows: Vec<Vec<f64>> = Vec::new();
@@ -525,16 +591,10 @@ fn simulate(
                 Ok(())
             };
             let t = if channels.is_empty() {
-                simulate_streaming(c, &run_inputs, &run_settings, &mut sink)
+                simulate_streaming(c, run_inputs, run_settings, &mut sink)
             } else {
-                stepping::simulate_with_channels(
-                    c,
-                    &run_inputs,
-                    &run_settings,
-                    &channels,
-                    &mut sink,
-                )
-                .map_err(|e| e.to_string())?
+                stepping::simulate_with_channels(c, run_inputs, run_settings, channels, &mut sink)
+                    .map_err(|e| e.to_string())?
             };
             Ok((t, rows))
         })
@@ -546,11 +606,7 @@ fn simulate(
             values[k].push(*v);
         }
     }
-    let completed = match manoeuvre.and_then(manoeuvre::find) {
-        Some(m) => m.completed(&trajectory),
-        None => matches!(trajectory.stop, StopReason::EndTime),
-    };
-    Ok(Run::new(&trajectory, values, completed))
+    Ok((trajectory, values))
 }
 
 /// A saved simulator state (`Simulator.get_state()`), to restore with `set_state`.

@@ -285,6 +285,49 @@ pub fn html(
     data: &[Value],
 ) -> String {
     let vb = turning_view(scene, driven).unwrap_or_else(|| view_box(scene));
+    let (rows, options) = ranking_rows(entries, data);
+    let data_json = serde_json::to_string(&data)
+        .expect("JSON")
+        .replace("</", "<\\/");
+    format!(
+        r##"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>roadtrain drive — {title}</title>
+<style>{STYLE}</style></head><body>
+<h1>{title}: path <code>{path}</code> at {kmh:.1} km/h</h1>
+<table id="ranking"><tr><th>rank</th><th>vehicle</th><th>verdict</th><th>tyres [m]</th><th>body [m]</th><th>limited by</th></tr>
+{rows}</table>
+<p>Clearances are signed: negative values are the depth of an intrusion. Tyre envelope
+<span style="color:#e6550d">orange</span>, body envelope <span style="color:#6a51a3">purple, dashed</span>,
+conflicts <span style="color:#d7191c">red</span> at their deepest points (hover for details);
+the path driven <span style="color:#1f5fa8">dark blue, dashed</span>, the scene's other paths
+<span style="color:#8fb3d9">light blue, dashed</span>; kerbs black, obstacles grey, overrun
+areas <span style="color:#b8a77a">sand</span>.</p>
+<div id="controls"><label>vehicle <select id="vehicle">{options}</select></label>
+<button id="play" type="button">play</button><input id="time" type="range" min="0" max="0" value="0">
+<span id="clock">0.0 s</span>
+<button id="zoom-in" type="button">+</button><button id="zoom-out" type="button">−</button><button id="reset" type="button">reset view</button></div>
+<svg id="view" xmlns="http://www.w3.org/2000/svg" viewBox="{vx:.2} {vy:.2} {vw:.2} {vh:.2}" preserveAspectRatio="xMidYMid meet">
+<g id="scene">{scene_svg}</g>
+<g id="envelopes"></g><g id="hits"></g><g id="units"></g>
+<g id="overlay"></g>
+</svg>
+<script id="drive-data" type="application/json">{data_json}</script>
+{script}</body></html>
+"##,
+        title = esc(scene_file),
+        path = esc(driven),
+        kmh = speed * 3.6,
+        vx = vb[0],
+        vy = vb[1],
+        vw = vb[2],
+        vh = vb[3],
+        scene_svg = scene_svg(scene, driven),
+        script = viewer_script(vb),
+    )
+}
+
+/// The ranking's table rows and the vehicle picker's options (vehicles with a drawing).
+fn ranking_rows(entries: &[Entry], data: &[Value]) -> (String, String) {
     let mut rows = String::new();
     let mut options = String::new();
     for (i, e) in entries.iter().enumerate() {
@@ -314,33 +357,14 @@ pub fn html(
             options += &format!("<option value=\"{i}\">{}</option>", esc(&e.label));
         }
     }
-    let data_json = serde_json::to_string(&data)
-        .expect("JSON")
-        .replace("</", "<\\/");
+    (rows, options)
+}
+
+/// The page's viewer: pan and zoom from the view box `vb`, a scale bar and north arrow, the
+/// vehicle picker, the envelopes and conflicts, and the animation's clock.
+fn viewer_script(vb: [f64; 4]) -> String {
     format!(
-        r##"<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>roadtrain drive — {title}</title>
-<style>{STYLE}</style></head><body>
-<h1>{title}: path <code>{path}</code> at {kmh:.1} km/h</h1>
-<table id="ranking"><tr><th>rank</th><th>vehicle</th><th>verdict</th><th>tyres [m]</th><th>body [m]</th><th>limited by</th></tr>
-{rows}</table>
-<p>Clearances are signed: negative values are the depth of an intrusion. Tyre envelope
-<span style="color:#e6550d">orange</span>, body envelope <span style="color:#6a51a3">purple, dashed</span>,
-conflicts <span style="color:#d7191c">red</span> at their deepest points (hover for details);
-the path driven <span style="color:#1f5fa8">dark blue, dashed</span>, the scene's other paths
-<span style="color:#8fb3d9">light blue, dashed</span>; kerbs black, obstacles grey, overrun
-areas <span style="color:#b8a77a">sand</span>.</p>
-<div id="controls"><label>vehicle <select id="vehicle">{options}</select></label>
-<button id="play" type="button">play</button><input id="time" type="range" min="0" max="0" value="0">
-<span id="clock">0.0 s</span>
-<button id="zoom-in" type="button">+</button><button id="zoom-out" type="button">−</button><button id="reset" type="button">reset view</button></div>
-<svg id="view" xmlns="http://www.w3.org/2000/svg" viewBox="{vx:.2} {vy:.2} {vw:.2} {vh:.2}" preserveAspectRatio="xMidYMid meet">
-<g id="scene">{scene_svg}</g>
-<g id="envelopes"></g><g id="hits"></g><g id="units"></g>
-<g id="overlay"></g>
-</svg>
-<script id="drive-data" type="application/json">{data_json}</script>
-<script>
+        r##"<script>
 (function() {{
   var data = JSON.parse(document.getElementById('drive-data').textContent);
   var svg = document.getElementById('view');
@@ -416,16 +440,11 @@ areas <span style="color:#b8a77a">sand</span>.</p>
   setView(); show();
 }})();
 </script>
-</body></html>
 "##,
-        title = esc(scene_file),
-        path = esc(driven),
-        kmh = speed * 3.6,
         vx = vb[0],
         vy = vb[1],
         vw = vb[2],
         vh = vb[3],
-        scene_svg = scene_svg(scene, driven),
         interval = (FRAME * 1000.0) as u64,
     )
 }
