@@ -213,11 +213,7 @@ impl SweepPlan {
                 shard: None,
                 format: Format::Csv,
             };
-            let tyres = |f: &str| source.tyre(f);
-            roadtrain::sweep::check_keys(&source.text, &source.file, &tyres, &vary)?;
-            roadtrain::sweep::check_settings(&vary, &job)?;
-            let columns = report_sweep::measure_columns(&plan)?;
-            let cases = plan.all_cases()?;
+            let report_sweep::Prepared { columns, cases } = plan.prepare()?;
             Ok(SweepPlan {
                 source: source.clone(),
                 vary,

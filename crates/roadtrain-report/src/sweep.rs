@@ -75,6 +75,18 @@ impl Plan<'_> {
         })
     }
 
+    /// What every face checks before any case runs, in order: the keys against the vehicle
+    /// file, the manoeuvre's settings against the keys, the measure columns (the vehicle as
+    /// given, run once) and every case of the sweep.
+    pub fn prepare(&self) -> Result<Prepared> {
+        let tyres = |f: &str| self.source.tyre(f);
+        sweep::check_keys(&self.source.text, &self.source.file, &tyres, &self.vary)?;
+        sweep::check_settings(&self.vary, &self.job)?;
+        let columns = measure_columns(self)?;
+        let cases = self.all_cases()?;
+        Ok(Prepared { columns, cases })
+    }
+
     /// The cases this run runs: all of them, or its shard's.
     pub fn cases(&self) -> Result<Vec<Case>> {
         let cases = self.all_cases()?;
@@ -83,6 +95,14 @@ impl Plan<'_> {
             None => cases,
         })
     }
+}
+
+/// A checked sweep ([`Plan::prepare`]): its measure columns and every case.
+pub struct Prepared {
+    /// The measure columns.
+    pub columns: Vec<String>,
+    /// Every case (of every shard).
+    pub cases: Vec<Case>,
 }
 
 /// File format of the sweep's table.
@@ -394,12 +414,15 @@ pub struct Outcome {
 
 /// Runs the plan and writes its files into `dir`; returns what it ran.
 pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<Outcome> {
-    let tyres = |f: &str| plan.source.tyre(f);
-    sweep::check_keys(&plan.source.text, &plan.source.file, &tyres, &plan.vary)?;
-    sweep::check_settings(&plan.vary, &plan.job)?;
-    let cols = measure_columns(plan)?;
-    let total = plan.all_cases()?.len();
-    let cases = plan.cases()?;
+    let Prepared {
+        columns: cols,
+        cases: all,
+    } = plan.prepare()?;
+    let total = all.len();
+    let cases = match plan.shard {
+        Some((k, n)) => sweep::shard(all, k, n),
+        None => all,
+    };
     let rows = run(plan, &cases, tick);
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
     let failed = rows.iter().filter(|r| r.is_err()).count();

@@ -290,6 +290,34 @@ fn rms(squares: &mut [f64]) -> f64 {
     (squares.iter().sum::<f64>() / squares.len() as f64).sqrt()
 }
 
+/// HINIT's first guess of an initial step (Hairer, Nørsett & Wanner I, §II.4): with d0, d1 the
+/// weighted RMS norms of the state `y` and its rate `f` (weights atol + rtol·|y|),
+/// h0 = 0.01·d0/d1 (1e-6 when either is below 1e-10), at most `h_max`; returns (d1, h0).
+/// `squares` is scratch of the state's length.
+pub(crate) fn first_step_guess(
+    y: &[f64],
+    f: &[f64],
+    (atol, rtol, h_max): (f64, f64, f64),
+    squares: &mut [f64],
+) -> (f64, f64) {
+    let sk = |y: f64| atol + rtol * y.abs().max(y.abs());
+    for i in 0..y.len() {
+        squares[i] = (y[i] / sk(y[i])).powi(2);
+    }
+    let d0 = rms(squares);
+    for i in 0..y.len() {
+        squares[i] = (f[i] / sk(y[i])).powi(2);
+    }
+    let d1 = rms(squares);
+    let h0 = if d0 < 1e-10 || d1 < 1e-10 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    }
+    .min(h_max);
+    (d1, h0)
+}
+
 /// Adaptive Dormand–Prince 5(4) with error-per-step control on the mixed norm
 /// sqrt(mean((err_i / (atol + rtol·max|y_i|))²)) — summed in sorted order, so the norm does not
 /// depend on the order of the state components (a mirrored run, whose left and right wheel
@@ -372,24 +400,15 @@ impl DormandPrince {
         self.atol + self.rtol * a.abs().max(b.abs())
     }
 
-    /// Initial step size (Hairer's HINIT).
+    /// Initial step size (Hairer's HINIT): the first guess of [`first_step_guess`], then one
+    /// explicit Euler step to estimate the second derivative.
     fn initial_step(&mut self, sys: &mut dyn OdeSystem) -> f64 {
-        for i in 0..self.y.len() {
-            let sk = self.scale(self.y[i], self.y[i]);
-            self.squares[i] = (self.y[i] / sk).powi(2);
-        }
-        let d0 = rms(&mut self.squares);
-        for i in 0..self.y.len() {
-            let sk = self.scale(self.y[i], self.y[i]);
-            self.squares[i] = (self.k[0][i] / sk).powi(2);
-        }
-        let d1 = rms(&mut self.squares);
-        let h0 = if d0 < 1e-10 || d1 < 1e-10 {
-            1e-6
-        } else {
-            0.01 * d0 / d1
-        }
-        .min(self.h_max);
+        let (d1, h0) = first_step_guess(
+            &self.y,
+            &self.k[0],
+            (self.atol, self.rtol, self.h_max),
+            &mut self.squares,
+        );
         for i in 0..self.y.len() {
             self.tmp[i] = self.y[i] + h0 * self.k[0][i];
         }

@@ -21,7 +21,7 @@
 // The coefficients as published, digit for digit.
 #![allow(clippy::excessive_precision)]
 
-use super::{hermite, rms, OdeSystem, StepError, Stepper};
+use super::{first_step_guess, hermite, rms, OdeSystem, StepError, Stepper};
 
 /// Stages.
 const S: usize = 4;
@@ -316,24 +316,15 @@ impl Rosenbrock {
         }
     }
 
-    /// Initial step: a small fraction of the state's time scale, as DP5's HINIT first guess.
+    /// Initial step: a small fraction of the state's time scale, DP5's HINIT first guess.
     fn initial_step(&mut self) -> f64 {
-        for i in 0..self.y.len() {
-            let sk = self.atol + self.rtol * self.y[i].abs();
-            self.squares[i] = (self.y[i] / sk).powi(2);
-        }
-        let d0 = rms(&mut self.squares);
-        for i in 0..self.y.len() {
-            let sk = self.atol + self.rtol * self.y[i].abs();
-            self.squares[i] = (self.f[i] / sk).powi(2);
-        }
-        let d1 = rms(&mut self.squares);
-        let h = if d0 < 1e-10 || d1 < 1e-10 {
-            1e-6
-        } else {
-            0.01 * d0 / d1
-        };
-        h.min(self.h_max)
+        first_step_guess(
+            &self.y,
+            &self.f,
+            (self.atol, self.rtol, self.h_max),
+            &mut self.squares,
+        )
+        .1
     }
 }
 
