@@ -2,6 +2,8 @@
 //! point choices, the terminal (progress bars, standard output), loading vehicles, range
 //! checks, and the exit statuses.
 
+use std::process::ExitCode;
+
 use anyhow::{bail, Context, Result};
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -24,6 +26,17 @@ pub const INCOMPLETE: u8 = 3;
 /// Exit status with `--strict` of an assessment, comparison or drive with a FAIL verdict (a
 /// measure beyond its limit, a vehicle that does not fit the scene).
 pub const FAILED_VERDICT: u8 = 4;
+
+/// The exit status of a command whose work was done and whose verdicts FAIL for `failing`
+/// (measures, vehicles): [`FAILED_VERDICT`] with `--strict` (`failing` named on standard
+/// error), success otherwise.
+pub fn verdict_status(strict: bool, failing: &[&str]) -> ExitCode {
+    if strict && !failing.is_empty() {
+        eprintln!("FAIL (--strict): {}", failing.join(", "));
+        return ExitCode::from(FAILED_VERDICT);
+    }
+    ExitCode::SUCCESS
+}
 
 /// How an assessment is run and judged.
 #[derive(clap::Args)]

@@ -654,13 +654,11 @@ fn the_drawings_keep_their_text_off_each_other_and_off_the_data() {
         .output()
         .unwrap();
     // The A-double FAILs the EU ring: a verdict, and the command's status is 0 all the same.
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
     );
-    assert!(String::from_utf8_lossy(&o.stdout).contains("FAIL"));
+    assert!(o.status.success() && stdout.contains("FAIL"), "{stderr}");
     let mut problems = Vec::new();
     for f in [
         "report.html",
@@ -726,15 +724,12 @@ fn a_double_that_folds_after_the_prescribed_ring_is_measured_and_fails() {
 fn strict_turns_a_fail_into_exit_status_4_and_still_writes_the_assessment() {
     // Judged by the EU rules the 25.25 m EMS cannot keep inside the 12.5 m / 5.3 m ring.
     let dir = tempfile::tempdir().unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
-        .args(["assess", "--rules", "eu", "--strict", "--out"])
-        .arg(dir.path().join("a"))
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(4), "{err}");
+    let out = dir.path().join("a");
+    let (code, err) = assess_with(&["--rules", "eu", "--strict", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, Some(4), "{err}");
     assert!(err.contains("FAIL (--strict): eu_ring_"), "{err}");
-    assert!(dir.path().join("a/summary.json").is_file());
-    let table = String::from_utf8_lossy(&o.stdout);
-    assert!(table.contains("FAIL"), "{table}");
+    assert_eq!(
+        summary(&out)["measures"]["eu_ring_inner_radius"]["pass"],
+        false
+    );
 }

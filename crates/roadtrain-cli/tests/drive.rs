@@ -371,54 +371,43 @@ fn the_first_view_is_the_turn_within_the_scene_and_no_clearance_reads_minus_zero
 fn the_exit_status_is_3_for_a_run_that_did_not_complete_and_4_for_a_conflict_under_strict() {
     let dir = tempfile::tempdir().unwrap();
     let s = scene("t-junction.geojson");
-    let s = s.to_str().unwrap();
+    // Each drive into a directory of its own: (exit status, standard error).
+    let run = |name: &str, args: &[&str]| {
+        let o = drive(
+            &[&[s.to_str().unwrap()][..], args].concat(),
+            &dir.path().join(name),
+        );
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).to_string(),
+        )
+    };
     // A conflict is a verdict, not a failure of the command: exit 0, unless --strict.
     let conflict = ["--path", "right-turn-wide", "b-double"];
-    let o = drive(&[&[s][..], &conflict].concat(), &dir.path().join("a"));
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let o = drive(
-        &[&[s][..], &conflict, &["--strict"]].concat(),
-        &dir.path().join("b"),
-    );
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(4), "{err}");
+    assert_eq!(run("a", &conflict).0, Some(0));
+    let (code, err) = run("b", &[&conflict[..], &["--strict"]].concat());
+    assert_eq!(code, Some(4), "{err}");
     assert!(err.contains("FAIL (--strict): b-double"), "{err}");
     // A vehicle that fits passes --strict.
-    let o = drive(
-        &[
-            s,
-            "--path",
-            "right-turn-wide",
-            "ems-truck-dolly-semitrailer",
-            "--strict",
-        ],
-        &dir.path().join("c"),
-    );
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let fits = [
+        "--path",
+        "right-turn-wide",
+        "ems-truck-dolly-semitrailer",
+        "--strict",
+    ];
+    assert_eq!(run("c", &fits).0, Some(0));
     // At 40 km/h the tractor–semitrailer jackknifes in the turn: no verdict, status 3 (the
     // status of every command for work that did not complete; 2 is a usage error).
-    let o = drive(
+    let (code, err) = run(
+        "d",
         &[
-            s,
             "--path",
             "right-turn",
             "tractor-semitrailer",
             "--speed",
             "40",
         ],
-        &dir.path().join("d"),
     );
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert_eq!(code, Some(3), "{err}");
     assert!(err.contains("did not complete"), "{err}");
 }

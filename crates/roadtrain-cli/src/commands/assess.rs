@@ -88,11 +88,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         return Ok(ExitCode::from(INCOMPLETE));
     }
     let failing: Vec<&str> = a.failing().map(|m| m.id).collect();
-    if strict && !failing.is_empty() {
-        eprintln!("FAIL (--strict): {}", failing.join(", "));
-        return Ok(ExitCode::from(FAILED_VERDICT));
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(verdict_status(strict, &failing))
 }
 
 /// The vehicle text and settings recorded in an assessment's summary.json; tyre files are

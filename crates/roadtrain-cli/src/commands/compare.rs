@@ -79,9 +79,5 @@ pub fn run(a: Args) -> Result<ExitCode> {
         .filter(|e| e.assessment.failing().next().is_some())
         .map(|e| e.label.as_str())
         .collect();
-    if strict && !failing.is_empty() {
-        eprintln!("FAIL (--strict): {}", failing.join(", "));
-        return Ok(ExitCode::from(FAILED_VERDICT));
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(verdict_status(strict, &failing))
 }

@@ -204,9 +204,5 @@ fn drive_command(
         .filter(|e| e.drive.as_ref().is_ok_and(|d| d.fits() == Some(false)))
         .map(|e| e.label.as_str())
         .collect();
-    if strict && !failing.is_empty() {
-        eprintln!("FAIL (--strict): {}", failing.join(", "));
-        return Ok(ExitCode::from(FAILED_VERDICT));
-    }
-    Ok(ExitCode::SUCCESS)
+    Ok(verdict_status(strict, &failing))
 }
