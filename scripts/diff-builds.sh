@@ -54,6 +54,8 @@ run() {
   "$bin" sweep --vary 'units.dolly.axles[0].x_m=2.8:3.4:0.3' --manoeuvre pbs-lane-change \
     --out "$out/sweep" >"$out/sweep.txt" 2>&1
   "$bin" longitudinal --out "$out/longitudinal.json" >"$out/longitudinal.txt" 2>&1
+  "$bin" simulate --manoeuvre reverse-90-bay --out "$out/bay.csv" --animation "$out/bay.svg" \
+    >"$out/bay.txt" 2>&1
   "$bin" jackknife >"$out/jackknife.txt" 2>&1
   "$bin" tyre --out "$out/tyre" >"$out/tyre.txt" 2>&1
   # The FMUs' model descriptions, with the FMU binary of the new build (if it is built beside

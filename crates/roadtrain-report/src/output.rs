@@ -162,29 +162,85 @@ fn hidden_prefix(path: &Path) -> String {
 
 /// Writes `write` into a temporary file beside `path`, then renames it into place.
 pub fn write_with(path: &Path, write: impl FnOnce(&mut std::fs::File) -> Result<()>) -> Result<()> {
-    if stopping() {
-        bail!("interrupted: `{}` not written", path.display());
+    let mut staged = Staged::new();
+    staged.write(path, write)?;
+    staged.commit()
+}
+
+/// Files that make one result (a run's CSV, its events, its animation): each is written into
+/// a hidden temporary file beside its target ([`Staged::write`]), and [`Staged::commit`]
+/// renames them all into place only once every one is written; dropped without a commit (an
+/// error, a refusal), none is, and the temporaries are removed.
+pub struct Staged {
+    files: Vec<(PathBuf, tempfile::NamedTempFile)>,
+}
+
+impl Default for Staged {
+    fn default() -> Self {
+        Self::new()
     }
-    check_replaceable(path)?;
-    let dir = parent_of(path);
-    let mut tmp = tempfile::Builder::new()
-        .prefix(&hidden_prefix(path))
-        .suffix(".tmp")
-        .permissions(std::fs::Permissions::from_mode(0o666))
-        .tempfile_in(dir)
-        .with_context(|| format!("cannot create a file in `{}`", dir.display()))?;
-    track(tmp.path());
-    let result = write(tmp.as_file_mut())
-        .and_then(|()| Ok(tmp.as_file_mut().flush()?))
-        .with_context(|| format!("cannot write `{}`", path.display()));
-    let tmp_path = tmp.path().to_path_buf();
-    let result = result.and_then(|()| {
-        tmp.persist(path)
-            .map(|_| ())
-            .with_context(|| format!("cannot write `{}`", path.display()))
-    });
-    untrack(&tmp_path);
-    result
+}
+
+impl Staged {
+    /// Nothing written yet.
+    pub fn new() -> Self {
+        Staged { files: Vec::new() }
+    }
+
+    /// Writes `write` into a temporary file for `path` (only a regular file, or nothing, may
+    /// be there to replace).
+    pub fn write(
+        &mut self,
+        path: &Path,
+        write: impl FnOnce(&mut std::fs::File) -> Result<()>,
+    ) -> Result<()> {
+        if stopping() {
+            bail!("interrupted: `{}` not written", path.display());
+        }
+        check_replaceable(path)?;
+        let dir = parent_of(path);
+        let mut tmp = tempfile::Builder::new()
+            .prefix(&hidden_prefix(path))
+            .suffix(".tmp")
+            .permissions(std::fs::Permissions::from_mode(0o666))
+            .tempfile_in(dir)
+            .with_context(|| format!("cannot create a file in `{}`", dir.display()))?;
+        track(tmp.path());
+        let result = write(tmp.as_file_mut())
+            .and_then(|()| Ok(tmp.as_file_mut().flush()?))
+            .with_context(|| format!("cannot write `{}`", path.display()));
+        if result.is_err() {
+            untrack(tmp.path());
+            return result;
+        }
+        self.files.push((path.to_path_buf(), tmp));
+        Ok(())
+    }
+
+    /// Renames every file written into place, in the order written.
+    pub fn commit(mut self) -> Result<()> {
+        if stopping() {
+            bail!("interrupted: nothing replaced");
+        }
+        for (path, tmp) in std::mem::take(&mut self.files) {
+            let tmp_path = tmp.path().to_path_buf();
+            let persisted = tmp
+                .persist(&path)
+                .map(|_| ())
+                .with_context(|| format!("cannot write `{}`", path.display()));
+            untrack(&tmp_path);
+            persisted?;
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        for (_, tmp) in &self.files {
+            untrack(tmp.path());
+        }
+    }
 }
 
 /// A results directory being built: files go into [`OutDir::path`], a hidden sibling of the
@@ -380,30 +436,77 @@ pub fn events_path(out: &Path) -> std::path::PathBuf {
 
 /// Writes the run's events (time and what happened, the stop reason last) as CSV.
 pub fn write_events(path: &Path, trajectory: &Trajectory) -> Result<()> {
-    write_with(path, |file| {
-        let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
-        w.write_record(["t_s", "event"])?;
-        for e in &trajectory.events {
-            w.write_record([e.time.to_string(), e.what.clone()])?;
-        }
-        if trajectory
-            .events
-            .iter()
-            .all(|e| e.time != trajectory.stop_time)
-        {
-            w.write_record([
-                trajectory.stop_time.to_string(),
-                trajectory.stop.to_string(),
-            ])?;
-        }
-        w.flush()?;
-        Ok(())
-    })
+    write_with(path, |file| events_csv(file, trajectory))
+}
+
+/// The run's events as CSV into `file` (what [`write_events`] writes).
+pub fn events_csv(file: &mut std::fs::File, trajectory: &Trajectory) -> Result<()> {
+    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
+    w.write_record(["t_s", "event"])?;
+    for e in &trajectory.events {
+        w.write_record([e.time.to_string(), e.what.clone()])?;
+    }
+    if trajectory
+        .events
+        .iter()
+        .all(|e| e.time != trajectory.stop_time)
+    {
+        w.write_record([
+            trajectory.stop_time.to_string(),
+            trajectory.stop.to_string(),
+        ])?;
+    }
+    w.flush()?;
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{write_text, NumberCsv, OutDir};
+    use super::{write_text, NumberCsv, OutDir, Staged};
+
+    #[test]
+    fn a_staged_result_replaces_all_its_files_or_none() {
+        let dir = tempfile::tempdir().unwrap();
+        let (csv, events) = (
+            dir.path().join("run.csv"),
+            dir.path().join("run.events.csv"),
+        );
+        std::fs::write(&csv, "old run").unwrap();
+        std::fs::write(&events, "old events").unwrap();
+        let listing = || {
+            let mut names: Vec<String> = std::fs::read_dir(dir.path())
+                .unwrap()
+                .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+                .collect();
+            names.sort();
+            names
+        };
+        // The second file fails: neither is replaced, no temporary is left.
+        let mut staged = Staged::new();
+        staged
+            .write(&csv, |f| Ok(std::io::Write::write_all(f, b"new run")?))
+            .unwrap();
+        let e = staged
+            .write(&events, |_| anyhow::bail!("the disk is full"))
+            .unwrap_err();
+        assert!(format!("{e:#}").contains("the disk is full"), "{e:#}");
+        drop(staged);
+        assert_eq!(std::fs::read_to_string(&csv).unwrap(), "old run");
+        assert_eq!(std::fs::read_to_string(&events).unwrap(), "old events");
+        assert_eq!(listing(), ["run.csv", "run.events.csv"]);
+        // Both written: both replaced on commit, not before.
+        let mut staged = Staged::new();
+        for (path, text) in [(&csv, "new run"), (&events, "new events")] {
+            staged
+                .write(path, |f| Ok(std::io::Write::write_all(f, text.as_bytes())?))
+                .unwrap();
+        }
+        assert_eq!(std::fs::read_to_string(&csv).unwrap(), "old run");
+        staged.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&csv).unwrap(), "new run");
+        assert_eq!(std::fs::read_to_string(&events).unwrap(), "new events");
+        assert_eq!(listing(), ["run.csv", "run.events.csv"]);
+    }
 
     #[test]
     fn a_directory_swap_keeps_what_it_did_not_write_and_takes_dot_names() {

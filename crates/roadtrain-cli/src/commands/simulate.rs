@@ -133,8 +133,17 @@ pub fn run(a: Args) -> Result<ExitCode> {
     fidelity(&a, &combination, &mut settings)?;
     road_and_brakes(&a, &combination, &mut inputs)?;
     let channels = channels(&a, &combination, &inputs, &settings)?;
-    let (trajectory, events) = streamed(&a, &combination, &inputs, &settings, &channels)?;
-    output::write_events(&events, &trajectory)?;
+    // The result's files (the CSV, its events, the animation) are replaced together, once
+    // every one is written.
+    let mut result = output::Staged::new();
+    let (trajectory, events) = streamed(
+        &a,
+        &combination,
+        (&inputs, &settings),
+        &channels,
+        &mut result,
+    )?;
+    result.write(&events, |file| output::events_csv(file, &trajectory))?;
     // The streamed run kept no samples: for the animation and a reversing run's measures,
     // the same run again in memory (bit-identical).
     let kept = (a.animation.is_some() || (inputs.reverse.is_some() && channels.is_empty()))
@@ -146,11 +155,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
             a.manoeuvre.as_deref().unwrap_or("simulate"),
             t.stop_time
         );
-        output::write_text(
-            path,
-            &roadtrain_report::animation::animated_plan(&combination, t, &title, 720.0),
-        )?;
+        let svg = roadtrain_report::animation::animated_plan(&combination, t, &title, 720.0);
+        result.write(path, |file| {
+            Ok(std::io::Write::write_all(file, svg.as_bytes())?)
+        })?;
     }
+    result.commit()?;
     if let (Some(law), Some(t)) = (&inputs.reverse, &kept) {
         reversing_measures(&combination, law, t);
     }
@@ -347,15 +357,15 @@ fn channels(
     Ok(channels)
 }
 
-/// The run, its samples streamed to `--out` as it goes (memory does not grow with the
-/// duration), with a braking run's stopping distance among its events; and where its events
-/// go. Every refusal comes before the first file is written.
+/// The run, its samples streamed into `result`'s file for `--out` as it goes (memory does not
+/// grow with the duration), with a braking run's stopping distance among its events; and
+/// where its events go. Every refusal comes before the first file is written.
 fn streamed(
     a: &Args,
     combination: &Combination,
-    inputs: &Inputs,
-    settings: &Settings,
+    (inputs, settings): (&Inputs, &Settings),
     channels: &[(String, f64)],
+    result: &mut output::Staged,
 ) -> Result<(roadtrain::trajectory::Trajectory, PathBuf)> {
     // The samples go to the file as the run goes: memory does not grow with the duration.
     let columns = output_columns(combination, inputs, settings);
@@ -382,7 +392,7 @@ fn streamed(
     let mut outputs = vec![a.out.as_path(), events.as_path()];
     outputs.extend(a.animation.as_deref());
     output::check_outputs(&outputs)?;
-    output::write_with(&a.out, |file| {
+    result.write(&a.out, |file| {
         let mut w = output::NumberCsv::new(
             std::io::BufWriter::new(file),
             selected.iter().map(|&k| names[k]),
