@@ -3,7 +3,6 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::linearise::Abcd;
 use super::*;
 use crate::driver::{SpeedControl, SteerInput};
 use crate::scalar::{parts, variable, Dual, Scalar};
@@ -66,6 +65,9 @@ pub(super) fn state_scales<T: Scalar>(
         })
         .collect()
 }
+
+/// (A, B, C, D).
+pub(super) type Abcd = (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>);
 
 /// The exact (A, B, C, D): the model in dual numbers, seeded along one state (or δ) at a time.
 pub(super) struct Exact<'a> {

@@ -1,7 +1,5 @@
 //! The linear model ẋ = A x + B δ, y = C x + D δ about the steady state.
 
-use nalgebra::{DMatrix, DVector};
-
 use super::equilibrium::*;
 use super::jacobian::*;
 use super::*;
@@ -38,9 +36,6 @@ pub fn linearise_by_differences(
     let abcd = ev.jacobian(&y, point.steer, &steps, true);
     Ok(assemble(&probe, point, y, responses, kept, abcd))
 }
-
-/// (A, B, C, D).
-pub(super) type Abcd = (DMatrix<f64>, DVector<f64>, DMatrix<f64>, DVector<f64>);
 
 pub(super) fn assemble(
     model: &Model,
