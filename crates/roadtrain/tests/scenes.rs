@@ -454,6 +454,29 @@ fn the_geojson_and_opendrive_t_junctions_give_the_same_clearances() {
 }
 
 #[test]
+fn a_lane_that_loops_over_itself_is_refused_before_any_geometry() {
+    // A 5 km road coiled on a 10 m circle (80 turns): the union of its lane's strip, with its
+    // thousands of crossings, took over 2 minutes and 6 GB (a fuzzed file); the reader now
+    // refuses the lane before any geometry is built.
+    let extra = r#"<road name="coil" length="5000" id="91" junction="-1">
+    <planView><geometry s="0" x="0" y="-60" hdg="0" length="5000"><arc curvature="0.1"/></geometry></planView>
+    <lanes><laneSection s="0">
+      <left><lane id="1" type="driving" level="false"><width sOffset="0" a="3.5" b="0" c="0" d="0"/></lane></left>
+      <center><lane id="0" type="none" level="false"/></center>
+    </laneSection></lanes>
+  </road>
+  <road name="west arm""#;
+    let text = shipped("t-junction.xodr").replacen(r#"<road name="west arm""#, extra, 1);
+    let e = roadtrain::scene::opendrive::read(&text, "coil.xodr", "r", (90.0, 1.75), (1.75, 90.0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("coil.xodr: a driving lane from (") && e.contains("crosses itself"),
+        "{e}"
+    );
+}
+
+#[test]
 fn broken_opendrive_scenes_are_named_errors() {
     let read = |t: &str| {
         roadtrain::scene::opendrive::read(t, "bad.xodr", "r", (0.0, 0.0), (10.0, 0.0))

@@ -11,7 +11,7 @@
 use super::projection::{centre_of, TangentPlane, MAX_LATITUDE};
 use super::{Area, Frame, Kerb, Kind, Scene, SceneError, ScenePath};
 use crate::number::short;
-use geo::{Coord, Line, LineString, Polygon, Validation};
+use geo::{Coord, LineString, Polygon, Validation};
 use serde_json::Value;
 
 /// The largest coordinate of a local scene \[m\] (the driver's path has the same bound).
@@ -170,7 +170,7 @@ fn add_feature(scene: &mut Scene, k: usize, raw: Raw, to_local: &ToLocal) -> Res
                     return Err(format!("{name}: a line needs two distinct points"));
                 }
                 if raw.kind == Kind::Path {
-                    if let Some((a, b)) = self_intersection(&l) {
+                    if let Some((a, b)) = super::self_intersection(&l) {
                         return Err(format!(
                             "{name}: the path crosses itself (segments {a} and {b})"
                         ));
@@ -369,42 +369,4 @@ fn raw_feature(k: usize, value: &Value) -> Result<Raw, String> {
         body_may_overhang,
         road_on_left,
     })
-}
-
-/// The first pair (by the earlier segment) of non-adjacent segments of `l` that meet, if any:
-/// each segment against those whose boxes meet its own, found in an R*-tree, O(n log n) for a
-/// path that does not fold on itself.
-fn self_intersection(l: &LineString<f64>) -> Option<(usize, usize)> {
-    use rstar::{primitives::GeomWithData, primitives::Rectangle, RTree, AABB};
-    let segments: Vec<Line<f64>> = l.lines().collect();
-    let boxes: Vec<_> = segments
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            GeomWithData::new(
-                Rectangle::from_corners([s.start.x, s.start.y], [s.end.x, s.end.y]),
-                i,
-            )
-        })
-        .collect();
-    let tree = RTree::bulk_load(boxes);
-    let mut first: Option<(usize, usize)> = None;
-    for (i, a) in segments.iter().enumerate() {
-        let envelope = AABB::from_corners([a.start.x, a.start.y], [a.end.x, a.end.y]);
-        for b in tree.locate_in_envelope_intersecting(envelope) {
-            let j = b.data;
-            if j < i + 2 {
-                continue;
-            }
-            if geo::algorithm::line_intersection::line_intersection(*a, segments[j]).is_some()
-                && first.is_none_or(|f| (i, j) < f)
-            {
-                first = Some((i, j));
-            }
-        }
-        if first.is_some_and(|f| f.0 == i) {
-            break;
-        }
-    }
-    first
 }

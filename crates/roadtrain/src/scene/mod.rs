@@ -229,3 +229,41 @@ impl Scene {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
 pub struct SceneError(pub String);
+
+/// The first pair (by the earlier segment) of non-adjacent segments of `l` that meet, if any:
+/// each segment against those whose boxes meet its own, found in an R*-tree, O(n log n) for a
+/// path that does not fold on itself.
+pub(crate) fn self_intersection(l: &LineString<f64>) -> Option<(usize, usize)> {
+    use rstar::{primitives::GeomWithData, primitives::Rectangle, RTree, AABB};
+    let segments: Vec<geo::Line<f64>> = l.lines().collect();
+    let boxes: Vec<_> = segments
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            GeomWithData::new(
+                Rectangle::from_corners([s.start.x, s.start.y], [s.end.x, s.end.y]),
+                i,
+            )
+        })
+        .collect();
+    let tree = RTree::bulk_load(boxes);
+    let mut first: Option<(usize, usize)> = None;
+    for (i, a) in segments.iter().enumerate() {
+        let envelope = AABB::from_corners([a.start.x, a.start.y], [a.end.x, a.end.y]);
+        for b in tree.locate_in_envelope_intersecting(envelope) {
+            let j = b.data;
+            if j < i + 2 {
+                continue;
+            }
+            if geo::algorithm::line_intersection::line_intersection(*a, segments[j]).is_some()
+                && first.is_none_or(|f| (i, j) < f)
+            {
+                first = Some((i, j));
+            }
+        }
+        if first.is_some_and(|f| f.0 == i) {
+            break;
+        }
+    }
+    first
+}

@@ -11,8 +11,10 @@
 //!
 //! Coordinates are the map's own metres (its inertial frame, X east, Y north).
 
-use super::{Frame, Kerb, Scene, SceneError, ScenePath};
 use geo::{Coord, LineString, Polygon};
+
+use super::{Frame, Kerb, Scene, SceneError, ScenePath};
+use crate::number::short;
 
 /// How far each lane's strip is widened on each side \[m\].
 pub const OVERLAP: f64 = 0.001;
@@ -104,6 +106,7 @@ pub fn read(
     if lanes.is_empty() {
         return Err(err("the network has no driving lane".into()));
     }
+    check_lanes(&lanes).map_err(err)?;
     let (strips, ends) = lane_strips(&lanes, file, &mut warnings);
     let kerbs = road_edges(&strips, &ends);
     let path = route_path(&net, from, to).map_err(err)?;
@@ -118,6 +121,44 @@ pub fn read(
             line: LineString::new(path),
         }],
     })
+}
+
+/// The most points the driving lanes of a network may have together: about 50 km of lanes at
+/// the reader's spacing. The union of the lanes' strips grows with their crossings.
+const MAX_LANE_POINTS: usize = 200_000;
+
+/// The driving lanes are bounded (at most [`MAX_LANE_POINTS`] points) and none crosses itself:
+/// a lane that loops over itself (a road of many turns in a few metres, which an edited file
+/// can hold) has no road side, and the union of its strip's thousands of crossings would take
+/// minutes and gigabytes.
+fn check_lanes(lanes: &[&xodr::Lane]) -> Result<(), String> {
+    let total: usize = lanes.iter().map(|l| l.center.points().len()).sum();
+    if total > MAX_LANE_POINTS {
+        return Err(format!(
+            "the driving lanes have {total} points; a network has at most {MAX_LANE_POINTS} (about 50 km of lanes)"
+        ));
+    }
+    for lane in lanes {
+        let pts = lane.center.points();
+        let line = LineString::new(
+            pts.iter()
+                .map(|p| Coord {
+                    x: f64::from(p.x),
+                    y: f64::from(p.y),
+                })
+                .collect(),
+        );
+        if let Some((a, b)) = super::self_intersection(&line) {
+            let p = pts[0];
+            return Err(format!(
+                "a driving lane from ({}, {}) crosses itself (segments {a} and {b} of its {} points): a lane that loops over itself is not a road",
+                short(f64::from(p.x)),
+                short(f64::from(p.y)),
+                pts.len()
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Each driving lane's strip (its centre line widened by half its width and [`OVERLAP`]), and
