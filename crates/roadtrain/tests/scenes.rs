@@ -453,20 +453,28 @@ fn the_geojson_and_opendrive_t_junctions_give_the_same_clearances() {
     }
 }
 
-#[test]
-fn a_lane_that_loops_over_itself_is_refused_before_any_geometry() {
-    // A 5 km road coiled on a 10 m circle (80 turns): the union of its lane's strip, with its
-    // thousands of crossings, took over 2 minutes and 6 GB (a fuzzed file); the reader now
-    // refuses the lane before any geometry is built.
-    let extra = r#"<road name="coil" length="5000" id="91" junction="-1">
-    <planView><geometry s="0" x="0" y="-60" hdg="0" length="5000"><arc curvature="0.1"/></geometry></planView>
+/// The shipped T-junction with one more road: one lane `name` (`id`) of `length` [m] from
+/// (0, `y`) heading east, its plan-view `geometry` element as written in the file.
+fn with_road(name: &str, id: u32, y: f64, length: f64, geometry: &str) -> String {
+    let extra = format!(
+        r#"<road name="{name}" length="{length}" id="{id}" junction="-1">
+    <planView><geometry s="0" x="0" y="{y}" hdg="0" length="{length}">{geometry}</geometry></planView>
     <lanes><laneSection s="0">
       <left><lane id="1" type="driving" level="false"><width sOffset="0" a="3.5" b="0" c="0" d="0"/></lane></left>
       <center><lane id="0" type="none" level="false"/></center>
     </laneSection></lanes>
   </road>
-  <road name="west arm""#;
-    let text = shipped("t-junction.xodr").replacen(r#"<road name="west arm""#, extra, 1);
+  <road name="west arm""#
+    );
+    shipped("t-junction.xodr").replacen(r#"<road name="west arm""#, &extra, 1)
+}
+
+#[test]
+fn a_lane_that_loops_over_itself_is_refused_before_any_geometry() {
+    // A 5 km road coiled on a 10 m circle (80 turns): the union of its lane's strip, with its
+    // thousands of crossings, took over 2 minutes and 6 GB (a fuzzed file); the reader now
+    // refuses the lane before any geometry is built.
+    let text = with_road("coil", 91, -60.0, 5000.0, r#"<arc curvature="0.1"/>"#);
     let e = roadtrain::scene::opendrive::read(&text, "coil.xodr", "r", (90.0, 1.75), (1.75, 90.0))
         .unwrap_err()
         .to_string();
@@ -500,15 +508,7 @@ fn broken_opendrive_scenes_are_named_errors() {
     assert!(e.contains("no route from (1.75, 80) to (1.75, 30)"), "{e}");
     // A service road whose curvature is not a number is left out — and the scene says so
     // (the importer's warnings were discarded).
-    let extra = r#"<road name="service" length="50" id="90" junction="-1">
-    <planView><geometry s="0" x="0" y="-40" hdg="0" length="50"><arc curvature="NaN"/></geometry></planView>
-    <lanes><laneSection s="0">
-      <left><lane id="1" type="driving" level="false"><width sOffset="0" a="3.5" b="0" c="0" d="0"/></lane></left>
-      <center><lane id="0" type="none" level="false"/></center>
-    </laneSection></lanes>
-  </road>
-  <road name="west arm""#;
-    let text = shipped("t-junction.xodr").replacen(r#"<road name="west arm""#, extra, 1);
+    let text = with_road("service", 90, -40.0, 50.0, r#"<arc curvature="NaN"/>"#);
     let scene =
         roadtrain::scene::opendrive::read(&text, "service.xodr", "r", (90.0, 1.75), (1.75, 90.0))
             .unwrap();
@@ -531,8 +531,7 @@ fn broken_opendrive_scenes_are_named_errors() {
     assert!(plain.warnings.is_empty(), "{:?}", plain.warnings);
     // The same service road drawn properly, 40 m south and unconnected: its edges are not in
     // the way (they gave "36.02 m into road edge 0").
-    let service = extra.replace(r#"<arc curvature="NaN"/>"#, "<line/>");
-    let text = shipped("t-junction.xodr").replacen(r#"<road name="west arm""#, &service, 1);
+    let text = with_road("service", 90, -40.0, 50.0, "<line/>");
     let with = roadtrain::scene::opendrive::read(&text, "s.xodr", "r", (90.0, 1.75), (1.75, 90.0))
         .unwrap();
     let mut s = spec(10.0);

@@ -69,7 +69,7 @@ impl<T: Scalar> Model<T> {
 
     /// The load of `hub`'s axle over its static load \[-\], from the load states (the
     /// quasi-static normal share of its unit without them), as [`Self::traction_limit`] reads it.
-    pub(super) fn axle_load_ratio(&self, y: &[T], hub: &crate::drive::Hub) -> f64 {
+    pub(super) fn axle_load_ratio(&self, y: &[T], hub: &Hub) -> f64 {
         let k = self.transfer.wheel_axle(hub.wheels[0]);
         if matches!(self.load_solve, LoadSolve::Lagged { .. }) {
             y[self.layout.load + k].re() / self.transfer.static_load(k)
