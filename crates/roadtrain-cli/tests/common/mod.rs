@@ -16,7 +16,10 @@ pub fn chromium() -> Option<&'static str> {
             std::env::var_os("ROADTRAIN_REQUIRE_BROWSER").is_none(),
             "ROADTRAIN_REQUIRE_BROWSER is set but no Chromium was found"
         );
-        eprintln!(
+        // Straight to the terminal, past the test harness's capture.
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr(),
             "!!! SKIPPED: the report's browser test needs Chromium, which this machine lacks (apt-get install chromium); .ci/run requires it"
         );
     }
