@@ -44,64 +44,88 @@ pub unsafe fn text(p: *const c_char) -> String {
     }
 }
 
-/// The addresses of the live instances and saved states this library made: a pointer a host
-/// passes in is used only if it is one of them, so a freed, foreign or garbage pointer (an
-/// instance freed twice, stepped after being freed) is refused instead of dereferenced. FMI
-/// leaves such calls undefined; a host that makes them gets `fmi2Error`, not a crash.
-static LIVE: std::sync::Mutex<Vec<(usize, Handle)>> = std::sync::Mutex::new(Vec::new());
+/// The live instances and saved states this library made. A host holds a *handle*, never an
+/// address: a number this registry hands out once and never again (not even after the object
+/// is freed and its memory reused), looked up here on every call. So a freed, foreign or
+/// garbage pointer (an instance freed twice, stepped after being freed, or an old handle whose
+/// address a new instance now occupies) is refused instead of dereferenced. FMI leaves such
+/// calls undefined; a host that makes them gets an error, not a crash or another instance.
+static LIVE: std::sync::Mutex<Vec<Entry>> = std::sync::Mutex::new(Vec::new());
 
-/// What a registered address is.
+/// The last handle number handed out.
+static LAST: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// A registered object: its handle, what it is, and where it lives.
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct Entry {
+    handle: usize,
+    kind: Handle,
+    address: usize,
+}
+
+/// What a registered handle is.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Handle {
     Instance,
     State,
 }
 
-fn live() -> std::sync::MutexGuard<'static, Vec<(usize, Handle)>> {
+fn live() -> std::sync::MutexGuard<'static, Vec<Entry>> {
     LIVE.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-fn is_live(p: *mut c_void, h: Handle) -> bool {
-    live().contains(&(p as usize, h))
+/// Registers the object at `address`; its new handle, as the opaque pointer a host holds
+/// (non-null, 16-byte aligned, never handed out before).
+fn enter(address: usize, kind: Handle) -> *mut c_void {
+    let n = LAST.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+    let handle = n.wrapping_mul(16);
+    live().push(Entry {
+        handle,
+        kind,
+        address,
+    });
+    handle as *mut c_void
 }
 
-/// Unregisters `p`; whether it was live.
-fn release(p: *mut c_void, h: Handle) -> bool {
+/// The address behind a live handle of kind `kind`.
+fn address(p: *mut c_void, kind: Handle) -> Option<usize> {
+    live()
+        .iter()
+        .find(|e| e.handle == p as usize && e.kind == kind)
+        .map(|e| e.address)
+}
+
+/// Unregisters the handle `p`; the address it stood for, if it was live.
+fn release(p: *mut c_void, kind: Handle) -> Option<usize> {
     let mut l = live();
-    match l.iter().position(|&e| e == (p as usize, h)) {
-        Some(k) => {
-            l.swap_remove(k);
-            true
-        }
-        None => false,
-    }
+    let k = l
+        .iter()
+        .position(|e| e.handle == p as usize && e.kind == kind)?;
+    Some(l.swap_remove(k).address)
 }
 
-/// An instance made by an instantiate function, registered and behind a pointer.
+/// An instance made by an instantiate function, registered; its handle.
 pub fn register(inst: Instance) -> *mut c_void {
-    let p = Box::into_raw(Box::new(inst)) as *mut c_void;
-    live().push((p as usize, Handle::Instance));
-    p
+    enter(Box::into_raw(Box::new(inst)) as usize, Handle::Instance)
 }
 
-/// Frees an instance from [`register`]; a null, freed or foreign pointer is left alone.
+/// Frees an instance from [`register`]; a null, freed or foreign handle is left alone.
 pub fn free_instance(c: *mut c_void) {
-    if !c.is_null() && release(c, Handle::Instance) {
-        // SAFETY: `c` was registered by `register` (a Box of an Instance) and is freed once:
-        // its entry is gone.
-        drop(unsafe { Box::from_raw(c as *mut Instance) });
+    if let Some(a) = release(c, Handle::Instance) {
+        // SAFETY: `a` is the Box of an Instance that `register` made, freed once: its entry is
+        // gone.
+        drop(unsafe { Box::from_raw(a as *mut Instance) });
     }
 }
 
 /// Runs `f` on the instance behind `c`, catching panics; a null, freed or foreign instance
 /// is an error.
 pub fn with(c: *mut c_void, f: impl FnOnce(&mut Instance) -> Code) -> Code {
-    if c.is_null() || !is_live(c, Handle::Instance) {
+    let Some(a) = address(c, Handle::Instance) else {
         return ERROR;
-    }
-    // SAFETY: `c` came from this library's instantiate function and has not been freed (the
-    // FMI contract).
-    let inst = unsafe { &mut *(c as *mut Instance) };
+    };
+    // SAFETY: `a` is a live Instance that `register` made (its entry is still there).
+    let inst = unsafe { &mut *(a as *mut Instance) };
     match catch_unwind(AssertUnwindSafe(|| f(inst))) {
         Ok(s) => s,
         Err(_) => {
@@ -197,18 +221,16 @@ pub unsafe fn get_state(c: *mut c_void, state: *mut *mut c_void) -> Code {
         if state.is_null() {
             return failed(i, "get FMU state: a null state pointer");
         }
-        let saved = Box::new(i.save());
         if !(*state).is_null() {
-            if !release(*state, Handle::State) {
+            let Some(old) = release(*state, Handle::State) else {
                 return failed(
                     i,
                     "get FMU state: the state passed in is not one of this FMU's",
                 );
-            }
-            drop(Box::from_raw(*state as *mut Saved));
+            };
+            drop(Box::from_raw(old as *mut Saved));
         }
-        *state = Box::into_raw(saved) as *mut c_void;
-        live().push((*state as usize, Handle::State));
+        *state = enter(Box::into_raw(Box::new(i.save())) as usize, Handle::State);
         OK
     })
 }
@@ -222,13 +244,13 @@ pub unsafe fn set_state(c: *mut c_void, state: *mut c_void) -> Code {
         if state.is_null() {
             return failed(i, "set FMU state: a null state");
         }
-        if !is_live(state, Handle::State) {
+        let Some(a) = address(state, Handle::State) else {
             return failed(
                 i,
                 "set FMU state: not a live state of this FMU (freed, or foreign)",
             );
-        }
-        let r = i.restore(&*(state as *const Saved));
+        };
+        let r = i.restore(&*(a as *const Saved));
         result(i, r)
     })
 }
@@ -240,13 +262,13 @@ pub unsafe fn set_state(c: *mut c_void, state: *mut c_void) -> Code {
 pub unsafe fn free_state(c: *mut c_void, state: *mut *mut c_void) -> Code {
     with(c, |i| {
         if !state.is_null() && !(*state).is_null() {
-            if !release(*state, Handle::State) {
+            let Some(a) = release(*state, Handle::State) else {
                 return failed(
                     i,
                     "free FMU state: not a live state of this FMU (freed, or foreign)",
                 );
-            }
-            drop(Box::from_raw(*state as *mut Saved));
+            };
+            drop(Box::from_raw(a as *mut Saved));
             *state = std::ptr::null_mut();
         }
         OK

@@ -158,6 +158,20 @@ fn a_bad_call_sequence_returns_errors_with_reasons() {
             ERROR
         );
         fmi2FreeInstance(c);
+        // A new instance, whose memory may well be where the freed one was: the old handle
+        // still is not it.
+        let d = fmi2Instantiate(name.as_ptr(), 1, good.as_ptr(), location.as_ptr(), cb, 0, 1);
+        assert!(!d.is_null());
+        assert_ne!(d, c, "a handle is never handed out twice");
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), ERROR);
+        assert_eq!(fmi2SetupExperiment(d, 0, 0.0, 0.0, 0, 0.0), 0);
+        let mut fresh: *mut c_void = std::ptr::null_mut();
+        assert_eq!(fmi2GetFMUstate(d, &mut fresh), 0);
+        assert_ne!(fresh, stale);
+        assert_eq!(fmi2SetFMUstate(d, stale), ERROR);
+        assert_eq!(fmi2FreeFMUstate(d, &mut fresh), 0);
+        fmi2FreeInstance(d);
+        assert_eq!(fmi2SetupExperiment(d, 0, 0.0, 0.0, 0, 0.0), ERROR);
         let mut foreign = [0u64; 64];
         let garbage = foreign.as_mut_ptr() as *mut c_void;
         assert_eq!(fmi2DoStep(garbage, 0.0, 0.01, 1), ERROR);
