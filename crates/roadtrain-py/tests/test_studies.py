@@ -130,6 +130,10 @@ def test_sample_is_reproducible_and_matches_the_cli(tmp_path, ems):
     assert stats.set_index("measure").loc["srt_g", "cases"] == 8
     with pytest.raises(ValueError, match="must be below HIGH"):
         roadtrain.sample({"k": ("uniform", 2.0, 1.0)}, 4)
+    # A design whose tail leaves the key's range is refused before any case runs.
+    low = roadtrain.sample({"units.semitrailer.cog_height_m": ("normal", 1.0, 0.5)}, 50)
+    with pytest.raises(ValueError, match="smallest value .* must not be negative"):
+        roadtrain.sweep(ems, cases=low, manoeuvre="pbs-lane-change", settings=FAST)
 
 
 def test_sweep_errors_and_failed_cases(ems):

@@ -76,12 +76,16 @@ impl Plan<'_> {
     }
 
     /// What every face checks before any case runs, in order: the keys against the vehicle
-    /// file, the manoeuvre's settings against the keys, the measure columns (the vehicle as
+    /// file, the manoeuvre's settings against the keys, listed cases' extreme values
+    /// ([`sweep::check_extremes`]), the measure columns (the vehicle as
     /// given, run once) and every case of the sweep.
     pub fn prepare(&self) -> Result<Prepared> {
         let tyres = |f: &str| self.source.tyre(f);
         sweep::check_keys(&self.source.text, &self.source.file, &tyres, &self.vary)?;
         sweep::check_settings(&self.vary, &self.job)?;
+        if matches!(self.design, Cases::Listed(_)) {
+            sweep::check_extremes(&self.source.text, &self.source.file, &tyres, &self.vary)?;
+        }
         let columns = measure_columns(self)?;
         let cases = self.all_cases()?;
         Ok(Prepared { columns, cases })

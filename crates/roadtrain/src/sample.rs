@@ -34,8 +34,9 @@ pub enum Distribution {
         /// Upper end, in the key's unit.
         high: f64,
     },
-    /// Normal with a mean and a standard deviation (untruncated: a draw the vehicle file
-    /// rejects, e.g. a negative stiffness, fails its case with the file's message).
+    /// Normal with a mean and a standard deviation (untruncated: a design whose extreme draw
+    /// the vehicle file rejects, e.g. a negative stiffness, is refused before any case runs,
+    /// [`crate::sweep::check_extremes`]).
     Normal {
         /// Mean, in the key's unit.
         mean: f64,

@@ -343,6 +343,47 @@ pub fn check_keys(
     Ok(())
 }
 
+/// Checks listed cases (a sampled design, a table of cases) before any of them runs: each
+/// vehicle key's smallest and largest value, with every other key at the file's value, must
+/// make a vehicle the file's rules accept. So a distribution whose draws leave a key's physical
+/// range (a normal's unbounded tails under a positive key) is refused, naming the key, the
+/// value and the rule; a rule that joins several keys can still fail a single case's row.
+pub fn check_extremes(
+    src: &str,
+    file: &str,
+    tyres: &(dyn Fn(&str) -> Result<String, String> + Sync),
+    vary: &[Vary],
+) -> Result<(), SweepError> {
+    for v in vary.iter().filter(|v| setting_of(&v.key).is_none()) {
+        let lowest = v.values.iter().copied().fold(f64::INFINITY, f64::min);
+        let highest = v.values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        for (x, which) in [(lowest, "smallest"), (highest, "largest")] {
+            if !x.is_finite() {
+                continue;
+            }
+            let (text, _) = edit::set_number(src, &v.key, x)?;
+            if let Err(mut e) = from_toml_with(&text, file, tyres) {
+                for x in &mut e.0 {
+                    x.line = None;
+                    x.column = None;
+                }
+                return Err(SweepError::Key(KeyError {
+                    key: v.key.clone(),
+                    message: format!(
+                        "its {which} value (of {n} cases), {value}, makes a vehicle the file's rules refuse \
+                         ({e}); narrow its range (a normal distribution's tails are unbounded: \
+                         a smaller SD, or a uniform range)",
+                        n = v.values.len(),
+                        value = crate::number::short(x),
+                    ),
+                    suggestions: Vec::new(),
+                }));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Checks the keys that address manoeuvre parameters (`manoeuvre.KEY`): the job must run one
 /// manoeuvre, and it must have the parameter; the error lists the parameters it has. A value
 /// outside the parameter's range fails only its case.
@@ -608,6 +649,53 @@ mod tests {
         crate::vehicle::presets::tyre_file(f)
             .map(str::to_string)
             .ok_or_else(|| f.to_string())
+    }
+
+    #[test]
+    fn drawn_values_outside_a_keys_range_are_refused_before_any_case_runs() {
+        let ems = crate::vehicle::presets::find(crate::vehicle::presets::DEFAULT).unwrap();
+        let draws = |spec: &str| {
+            let d = vec![crate::sample::Draw::parse(spec).unwrap()];
+            let cases =
+                crate::sample::sample(&d, 200, 7, crate::sample::Design::LatinHypercube).unwrap();
+            crate::sample::as_vary(&d, &cases)
+        };
+        // A normal whose tails reach below zero: its smallest draw is refused with the rule.
+        let key = "units.semitrailer.cog_height_m";
+        let Err(SweepError::Key(e)) = check_extremes(
+            ems.toml,
+            "ems.toml",
+            &ems_tyres,
+            &draws(&format!("{key}=normal:1.0:0.5")),
+        ) else {
+            panic!("a draw below zero passed");
+        };
+        assert_eq!(e.key, key);
+        assert!(e.message.contains("smallest") && e.message.contains("must not be negative"));
+        // A mass whose largest uniform draw breaks no rule, and one far beyond: the file's
+        // rules decide, not the distribution's name.
+        check_extremes(
+            ems.toml,
+            "ems.toml",
+            &ems_tyres,
+            &draws(&format!("{key}=normal:1.8:0.1")),
+        )
+        .unwrap();
+        let Err(SweepError::Key(e)) = check_extremes(
+            ems.toml,
+            "ems.toml",
+            &ems_tyres,
+            &draws("units.semitrailer.mass_kg=uniform:-5000:30000"),
+        ) else {
+            panic!("a negative mass passed");
+        };
+        assert!(e.message.contains("smallest"), "{}", e.message);
+        // A manoeuvre parameter is the manoeuvre's to judge, case by case.
+        let setting = vec![Vary {
+            key: "manoeuvre.speed_kmh".into(),
+            values: vec![-1.0, 88.0],
+        }];
+        check_extremes(ems.toml, "ems.toml", &ems_tyres, &setting).unwrap();
     }
 
     #[test]
