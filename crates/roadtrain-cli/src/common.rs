@@ -195,13 +195,6 @@ pub fn warn_about(c: &Combination) {
     }
 }
 
-pub fn positive(what: &str, v: f64) -> Result<f64> {
-    if !(v.is_finite() && v > 0.0) {
-        bail!("{what} = {} must be a positive number", short(v));
-    }
-    Ok(v)
-}
-
 /// `v` if it lies within `lo … hi` (in `unit`).
 pub fn within(what: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Result<f64> {
     if !(v.is_finite() && (lo..=hi).contains(&v)) {

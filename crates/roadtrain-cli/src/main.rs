@@ -72,7 +72,10 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     output::on_signal_clean_up();
-    match run(cli) {
+    let result = run(cli);
+    // An interrupt ends the program from its handler, with status 130, once it has cleaned up.
+    output::let_an_interrupt_finish();
+    match result {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");

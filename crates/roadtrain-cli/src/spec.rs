@@ -280,8 +280,10 @@ pub fn steer_table_from(text: &str, path: &str) -> Result<SteerInput> {
 /// axle `.aK` (1 = front) and a side `-left` / `-right`; LEVEL = a deceleration `0.4g` or
 /// `3m/s2` (load-proportional torque per hub), a torque per hub `8000Nm`, or `lock`;
 /// START and RAMP are times (`2s`, `300ms`). Example: `semitrailer.a3-left:lock@1.5s`.
-pub fn brake(spec: &str, c: &Combination) -> Result<BrakeApplication> {
-    let fail = |why: String| anyhow!("--brake `{}`: {why}", clip(spec, 40));
+///
+/// `what` names the argument in messages (`--brake`, or Python's `brake`).
+pub fn brake(spec: &str, c: &Combination, what: &str) -> Result<BrakeApplication> {
+    let fail = |why: String| anyhow!("{what} `{}`: {why}", clip(spec, 40));
     let (target, rest) = spec
         .split_once(':')
         .ok_or_else(|| fail("expected TARGET:LEVEL@START, e.g. all:0.4g@2s".into()))?;
@@ -433,7 +435,8 @@ fn pairs_from(
 }
 
 /// A road slope (`--grade`, `--cross-slope`): a constant in percent (`6`, `6%`, `-3%`), or a
-/// CSV profile against station with columns `station_m` and `slope_pct`.
+/// CSV profile against station with columns `station_m` and `slope_pct`; `what` names the
+/// argument in messages.
 pub fn slope(spec: &str, what: &str) -> Result<Profile> {
     let number = spec.trim().trim_end_matches('%');
     if let Ok(pct) = number.parse::<f64>() {

@@ -605,11 +605,34 @@ fn stability_rejects_a_bad_speed_range() {
     assert!(!dir.path().join("s").exists(), "nothing is written");
     // Absurd ranges: a count that wrapped to "0 speeds is too many", speeds beyond any road.
     for (spec, says) in [
-        ("1e300:1e301:1", "≤ 400"),
+        ("1e300:1e301:1", "≤ 250"),
         ("20:140:1e-300", "1.2e302 speeds is too many"),
     ] {
         let o = roadtrain()
             .args(["stability", "--speeds", spec, "--out"])
+            .arg(dir.path().join("s"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{err}");
+        assert!(err.contains(says), "{err}");
+    }
+    // The response speed and a_y: in range, named, in short form (they printed 300 digits),
+    // and a tiny a_y is straight running to within round-off, not "no steady turn".
+    for (flag, value, says) in [
+        (
+            "--ay",
+            "1e300",
+            "--ay = 1e300: must lie within -20 … 20 m/s²",
+        ),
+        (
+            "--response-speed",
+            "1e-300",
+            "--response-speed = 1e-300: must lie within 1 … 250 km/h",
+        ),
+    ] {
+        let o = roadtrain()
+            .args(["stability", &format!("{flag}={value}"), "--out"])
             .arg(dir.path().join("s"))
             .output()
             .unwrap();

@@ -537,6 +537,38 @@ fn runaway_sweeps_are_refused_before_work_and_single_values_plot() {
         assert_eq!(o.status.code(), Some(1), "{dist}");
         assert!(stderr(&o).contains("overflow"), "{}", stderr(&o));
     }
+    // A normal whose tail leaves the key's range, and a design of no cases: refused before
+    // any case runs, in the words of the flag that is wrong.
+    for (n, dist, says) in [
+        (
+            "40",
+            "normal:1.0:0.5",
+            "--vary key `units.semitrailer.cog_height_m`: its smallest value (of 40 cases)",
+        ),
+        (
+            "0",
+            "uniform:1.6:2.0",
+            "--sample 0: the number of cases must lie within 1",
+        ),
+    ] {
+        let key = format!("units.semitrailer.cog_height_m={dist}");
+        let o = run(
+            &[
+                "sweep",
+                "--sample",
+                n,
+                "--vary",
+                &key,
+                "--manoeuvre",
+                "pbs-lane-change",
+                "--out",
+                "sw",
+            ],
+            d,
+        );
+        assert_eq!(o.status.code(), Some(1), "{dist}");
+        assert!(stderr(&o).contains(says), "{}", stderr(&o));
+    }
     assert!(!d.join("sw").exists());
     // Every case failed (every drawn CoG height refused by the vehicle file): not a success.
     let o = run(

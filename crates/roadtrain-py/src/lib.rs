@@ -15,21 +15,7 @@ use roadtrain::driver::{SpeedControl, SteerInput};
 use roadtrain::manoeuvre;
 use roadtrain::sim::{simulate_streaming, Inputs, Settings};
 use roadtrain::simulator::{self as stepping, SimulatorSettings, SimulatorState};
-
-/// A message of the command line's parsers in this API's words: `--brake `…``, `--steer`,
-/// `--grade` and `--cross-slope` become the keyword arguments that carry them.
-fn python_names(message: &str) -> String {
-    [
-        ("brake: --brake ", "brake "),
-        ("steer: --steer ", "steer "),
-        ("--cross-slope", "cross_slope"),
-        ("--grade", "grade"),
-        ("--brake", "brake"),
-        ("--steer", "steer"),
-    ]
-    .iter()
-    .fold(message.to_string(), |m, (from, to)| m.replace(from, to))
-}
+use roadtrain::sweep::SweepError;
 
 /// The most samples a run records, as `roadtrain simulate` allows.
 const MAX_SAMPLES: f64 = 1e6;
@@ -49,12 +35,30 @@ create_exception!(
 );
 
 pub(crate) fn err(e: impl std::fmt::Display) -> PyErr {
-    RoadtrainError::new_err(python_names(&e.to_string()))
+    RoadtrainError::new_err(e.to_string())
 }
 
-/// An error with its whole chain of causes, as the CLI prints it.
+/// An error with its whole chain of causes, as the CLI prints it; a sweep's in this API's
+/// words ([`sweep_words`]).
 pub(crate) fn err_chain(e: anyhow::Error) -> PyErr {
-    RoadtrainError::new_err(python_names(&format!("{e:#}")))
+    match e.downcast_ref::<SweepError>() {
+        Some(s) => RoadtrainError::new_err(sweep_words(s)),
+        None => RoadtrainError::new_err(format!("{e:#}")),
+    }
+}
+
+/// A sweep's error as this API names things: a key of the dict (not `--vary key`), the
+/// design's size `n` (not `--sample`).
+pub(crate) fn sweep_words(e: &SweepError) -> String {
+    match e {
+        SweepError::Spec { spec, message } => format!("`{spec}`: {message}"),
+        SweepError::Key(k) => format!("key `{}`: {k}", k.key),
+        SweepError::Repeated(k) => {
+            format!("key `{k}` is given twice: give each key once, with all its values")
+        }
+        SweepError::Count { n, message } => format!("n = {n}: {message}"),
+        other => other.to_string(),
+    }
 }
 
 /// What a vehicle is rebuilt from: its text, its name and its tyre directory.
@@ -535,7 +539,7 @@ fn road_and_brakes(
     for b in brake.unwrap_or_default() {
         run_inputs
             .brakes
-            .push(spec::brake(&b, c).map_err(|e| err(format!("brake: {e:#}")))?);
+            .push(spec::brake(&b, c, "brake").map_err(|e| err(format!("{e:#}")))?);
     }
     if let Some(g) = grade {
         run_inputs.road.grade = spec::slope(g, "grade").map_err(|e| err(format!("{e:#}")))?;

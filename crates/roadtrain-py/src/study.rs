@@ -187,20 +187,22 @@ fn stability(
     if speeds_kmh.is_empty() {
         return Err(err("speeds_kmh: give at least one speed"));
     }
+    let (lo, hi) = report_stability::SPEEDS_KMH;
     if let Some(v) = speeds_kmh
         .iter()
-        .find(|v| !(v.is_finite() && (1.0..=250.0).contains(*v)))
+        .find(|v| !(v.is_finite() && (lo..=hi).contains(*v)))
     {
-        return Err(err(format!("speeds_kmh: {v} must lie within 1 … 250 km/h")));
-    }
-    if !(response_speed_kmh.is_finite() && response_speed_kmh > 0.0) {
         return Err(err(format!(
-            "response_speed_kmh = {response_speed_kmh}: must be positive"
+            "speeds_kmh: {} must lie within {lo} … {hi} km/h",
+            roadtrain::number::short(*v)
         )));
     }
-    if !ay_m_s2.is_finite() {
-        return Err(err(format!("ay_m_s2 = {ay_m_s2}: must be a number (m/s²)")));
-    }
+    report_stability::check_point(
+        response_speed_kmh,
+        ay_m_s2,
+        ("response_speed_kmh", "ay_m_s2"),
+    )
+    .map_err(err_chain)?;
     let c = &vehicle.combination;
     let study = py
         .allow_threads(|| report_stability::study(c, &speeds_kmh, response_speed_kmh, ay_m_s2))

@@ -408,7 +408,7 @@ fn sample_design(
             Ok(d)
         })
         .collect::<PyResult<_>>()?;
-    let cases = sample::sample(&draws, n, seed, how).map_err(err)?;
+    let cases = sample::sample(&draws, n, seed, how).map_err(|e| err(crate::sweep_words(&e)))?;
     Ok((
         draws.into_iter().map(|d| d.key).collect(),
         cases.into_iter().map(|c| c.values).collect(),

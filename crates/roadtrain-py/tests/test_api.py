@@ -153,6 +153,18 @@ def test_errors_carry_the_clis_messages(tmp_path):
         ems.with_values({"units.semitrailer.mass": 1.0})
     with pytest.raises(roadtrain.RoadtrainError, match="no preset"):
         roadtrain.Vehicle.preset("nope")
+    # Messages name this API's arguments, not the command line's flags.
+    for call, says in [
+        (lambda: roadtrain.simulate(ems, speed_kmh=80, duration_s=1, brake="all:2x@1s"),
+         "brake `all:2x@1s`"),
+        (lambda: roadtrain.simulate(ems, speed_kmh=80, duration_s=1, grade="steep"), "grade: "),
+        (lambda: roadtrain.sample({"k": ("uniform", 1.0, 2.0)}, 0), "n = 0: "),
+        (lambda: roadtrain.sweep(ems, {"units.semitrailer.mass": [1.0]},
+                                 manoeuvre="pbs-lane-change"), "key `units.semitrailer.mass`"),
+    ]:
+        with pytest.raises(roadtrain.RoadtrainError) as e:
+            call()
+        assert says in str(e.value) and "--" not in str(e.value), str(e.value)
 
 
 def test_the_simulator_steps_saves_and_restores():

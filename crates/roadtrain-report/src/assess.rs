@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use rayon::prelude::*;
 use roadtrain::measure::assessment::{
     plan, AssessSettings, Assessment, ManoeuvreRun, MeasureValue, Outcome,
@@ -253,8 +253,7 @@ impl Assessed {
     pub fn write(&self, dir: &Path) -> Result<()> {
         let c = &self.combination;
         let (assessment, settings) = (&self.assessment, &self.record.settings);
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create `{}`", dir.display()))?;
+        output::create_dir(dir)?;
         // The time histories, the bulk of the bytes, one file per worker at a time.
         self.done.par_iter().try_for_each(|d| -> Result<()> {
             let stem = d.stem(settings);

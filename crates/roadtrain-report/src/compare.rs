@@ -403,7 +403,7 @@ pub fn html(entries: &[Entry]) -> String {
 
 /// Writes `compare.csv` and `compare.html` into `dir`.
 pub fn write(entries: &[Entry], dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+    output::create_dir(dir)?;
     output::write_text(&dir.join("compare.csv"), &csv(entries))?;
     output::write_text(&dir.join("compare.html"), &html(entries))?;
     Ok(())

@@ -9,8 +9,10 @@
 //!   sibling and swapped in whole ([`OutDir`]): a reader sees the old directory or the new one,
 //!   never a mix. An existing directory is replaced only if roadtrain wrote it (it holds
 //!   [`MARKER`]) or it is empty.
-//! - SIGINT, SIGTERM and SIGHUP remove the temporary files and directories in progress, then
-//!   end the program with status 130 ([`on_signal_clean_up`]).
+//! - SIGINT, SIGTERM and SIGHUP stop new output, wait for the writes in progress to finish,
+//!   remove the temporary files and directories, then end the program with status 130
+//!   ([`on_signal_clean_up`]). Workers make directories with [`create_dir`], which a signal
+//!   stops too.
 
 use std::io::Write;
 use std::os::unix::fs::{MetadataExt, PermissionsExt};
@@ -38,23 +40,58 @@ fn untrack(path: &Path) {
     }
 }
 
-/// Set once a signal is being handled: no new output is started (the workers of a run may
-/// still be writing while the handler removes their directory).
+/// Set once a signal is being handled: no new output is started.
 static STOPPING: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// How many threads are creating, writing or renaming output right now ([`Writing`]).
+static WRITING: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
 
 fn stopping() -> bool {
     STOPPING.load(std::sync::atomic::Ordering::SeqCst)
 }
 
-/// Installs the handler that removes the temporary output in progress on SIGINT, SIGTERM or
-/// SIGHUP and exits with status 130.
+/// One thread's piece of output work (a directory made, a file written, a rename) in
+/// progress. The signal handler waits until there is none before it removes what is in
+/// progress, so no worker recreates a directory or leaves a file behind it after removal.
+struct Writing;
+
+impl Writing {
+    /// Starts a piece of output work, unless a signal is being handled. The count goes up
+    /// before the flag is read: either the handler sees this work, or this work sees the flag.
+    fn begin(what: impl FnOnce() -> String) -> Result<Writing> {
+        WRITING.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        let work = Writing;
+        if stopping() {
+            bail!("interrupted: {}", what());
+        }
+        Ok(work)
+    }
+}
+
+impl Drop for Writing {
+    fn drop(&mut self) {
+        WRITING.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
+    }
+}
+
+/// How long the signal handler waits for output work in progress to finish (a write of a
+/// large table takes well under this).
+const STOP_WAIT: std::time::Duration = std::time::Duration::from_secs(10);
+
+/// Installs the handler that, on SIGINT, SIGTERM or SIGHUP, refuses new output work, waits
+/// for the work in progress to finish, removes the temporary output, and exits with status
+/// 130.
 pub fn on_signal_clean_up() {
     let installed = ctrlc::set_handler(|| {
         STOPPING.store(true, std::sync::atomic::Ordering::SeqCst);
+        let start = std::time::Instant::now();
+        while WRITING.load(std::sync::atomic::Ordering::SeqCst) > 0 && start.elapsed() < STOP_WAIT {
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
         if let Ok(v) = IN_PROGRESS.lock() {
             for p in v.iter() {
-                // A worker may put a file into a directory while it is being removed: try
-                // again until it is gone (a few milliseconds; new writes are refused now).
+                // The main thread may be removing the same directory as it unwinds from a
+                // refused write: try again until it is gone.
                 for _ in 0..50 {
                     let _ = if p.is_dir() {
                         std::fs::remove_dir_all(p)
@@ -76,6 +113,25 @@ pub fn on_signal_clean_up() {
             "warning: no signal handler ({e}): an interrupted run may leave hidden temporary files"
         );
     }
+}
+
+/// Once a signal is being handled, waits for the handler to finish its clean-up and end the
+/// program (status 130); otherwise returns at once. The main thread calls it before it exits,
+/// so that neither a refused write's error (status 1) nor a finished run (0) ends the
+/// program while the handler is still removing the temporary output.
+pub fn let_an_interrupt_finish() {
+    if stopping() {
+        loop {
+            std::thread::park_timeout(std::time::Duration::from_millis(100));
+        }
+    }
+}
+
+/// Creates the directory `dir` (and its parents) as output work: refused once a signal is
+/// being handled, so a worker never recreates a results directory the handler removed.
+pub fn create_dir(dir: &Path) -> Result<()> {
+    let _work = Writing::begin(|| format!("`{}` not created", dir.display()))?;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))
 }
 
 /// What kind of thing is at `path`, in words, if it is not a regular file.
@@ -194,9 +250,7 @@ impl Staged {
         path: &Path,
         write: impl FnOnce(&mut std::fs::File) -> Result<()>,
     ) -> Result<()> {
-        if stopping() {
-            bail!("interrupted: `{}` not written", path.display());
-        }
+        let _work = Writing::begin(|| format!("`{}` not written", path.display()))?;
         check_replaceable(path)?;
         let dir = parent_of(path);
         let mut tmp = tempfile::Builder::new()
@@ -219,9 +273,7 @@ impl Staged {
 
     /// Renames every file written into place, in the order written.
     pub fn commit(mut self) -> Result<()> {
-        if stopping() {
-            bail!("interrupted: nothing replaced");
-        }
+        let _work = Writing::begin(|| "nothing replaced".into())?;
         for (path, tmp) in std::mem::take(&mut self.files) {
             let tmp_path = tmp.path().to_path_buf();
             let persisted = tmp
@@ -289,6 +341,7 @@ impl OutDir {
             );
         }
         let target = target.as_path();
+        let _work = Writing::begin(|| format!("`{}` not written", target.display()))?;
         refuse_foreign(target)?;
         let parent = parent_of(target);
         std::fs::create_dir_all(parent)
@@ -313,6 +366,7 @@ impl OutDir {
 
     /// Swaps the finished directory in for the target (the old one, if any, is removed).
     pub fn commit(mut self) -> Result<()> {
+        let _work = Writing::begin(|| format!("`{}` not replaced", self.target.display()))?;
         // Checked again: a file saved meanwhile into the empty directory given is not ours to
         // delete (the result is dropped instead, with the reason).
         refuse_foreign(&self.target).context("the results were not written")?;

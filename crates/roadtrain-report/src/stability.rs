@@ -9,6 +9,7 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use rayon::prelude::*;
 use roadtrain::linear;
+use roadtrain::number::short;
 use roadtrain::stability::{
     self, least_damped, linearise, steady_state, Complex, Linearisation, ModeShape, OperatingPoint,
     SteadyState,
@@ -65,6 +66,35 @@ pub struct Study {
     pub steady: SteadyState,
 }
 
+/// The speeds a study linearises at \[km/h\]: from walking pace to beyond any road train's.
+pub const SPEEDS_KMH: (f64, f64) = (1.0, 250.0);
+/// The largest |a_y| a study linearises about \[m/s²\]: 2 g, beyond any road's friction.
+pub const MAX_AY: f64 = 20.0;
+
+/// Checks a study's response speed \[km/h\] and lateral acceleration \[m/s²\] against
+/// [`SPEEDS_KMH`] and [`MAX_AY`], naming them as `names` (the CLI's flags, Python's
+/// arguments).
+pub fn check_point(response_kmh: f64, ay: f64, names: (&str, &str)) -> Result<()> {
+    let (lo, hi) = SPEEDS_KMH;
+    if !(response_kmh.is_finite() && (lo..=hi).contains(&response_kmh)) {
+        bail!(
+            "{} = {}: must lie within {} … {} km/h",
+            names.0,
+            short(response_kmh),
+            short(lo),
+            short(hi)
+        );
+    }
+    if !(ay.is_finite() && ay.abs() <= MAX_AY) {
+        bail!(
+            "{} = {}: must lie within -{MAX_AY} … {MAX_AY} m/s² (no road holds a steady turn beyond 2 g)",
+            names.1,
+            short(ay)
+        );
+    }
+    Ok(())
+}
+
 /// Parses `FROM:TO:STEP` (km/h, inclusive) into the list of speeds.
 pub fn parse_speeds(spec: &str) -> Result<Vec<f64>> {
     let parts: Vec<&str> = spec.split(':').collect();
@@ -78,8 +108,9 @@ pub fn parse_speeds(spec: &str) -> Result<Vec<f64>> {
         .collect::<std::result::Result<_, _>>()
         .with_context(bad)?;
     let (from, to, step) = (v[0], v[1], v[2]);
-    if !(from > 0.0 && to >= from && to <= 400.0 && step > 0.0 && step.is_finite()) {
-        bail!("--speeds `{spec}`: needs 0 < FROM ≤ TO ≤ 400 and STEP > 0 (km/h)");
+    let (lo, hi) = SPEEDS_KMH;
+    if !(from >= lo && to >= from && to <= hi && step > 0.0 && step.is_finite()) {
+        bail!("--speeds `{spec}`: needs {lo} ≤ FROM ≤ TO ≤ {hi} and STEP > 0 (km/h)");
     }
     // Counted in floating point: the count of a tiny step does not wrap.
     let count = ((to - from) / step + 1e-9).floor() + 1.0;
@@ -94,7 +125,13 @@ pub fn parse_speeds(spec: &str) -> Result<Vec<f64>> {
 }
 
 fn modes_at(c: &Combination, kmh: f64, ay: f64) -> Result<Vec<ModeShape>> {
-    let at = || format!("linearising at {kmh} km/h, a_y = {ay} m/s²");
+    let at = || {
+        format!(
+            "linearising at {} km/h, a_y = {} m/s²",
+            short(kmh),
+            short(ay)
+        )
+    };
     let lin = OperatingPoint::turn(c, kmh / 3.6, ay)
         .and_then(|p| linearise(c, p))
         .with_context(at)?;
@@ -155,7 +192,13 @@ pub fn study(c: &Combination, speeds_kmh: &[f64], response_kmh: f64, ay: f64) ->
         .filter_map(|s| least_damped(&s.modes).map(|m| (s.speed_kmh, m.mode.damping)))
         .collect();
     let extrapolated_kmh = linear::extrapolated_zero_damping_speed(&points);
-    let at = || format!("the frequency response at {response_kmh} km/h, a_y = {ay} m/s²");
+    let at = || {
+        format!(
+            "the frequency response at {} km/h, a_y = {} m/s²",
+            short(response_kmh),
+            short(ay)
+        )
+    };
     let response_model = OperatingPoint::turn(c, response_kmh / 3.6, ay)
         .and_then(|p| linearise(c, p))
         .with_context(at)?;
@@ -453,7 +496,7 @@ pub fn rwa_svg(s: &Study) -> Result<String> {
 
 /// Writes the study's files into `dir`.
 pub fn write(c: &Combination, s: &Study, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+    output::create_dir(dir)?;
     output::write_text(&dir.join("eigenvalues.csv"), &eigenvalues_csv(c, s))?;
     output::write_text(&dir.join("frequency-response.csv"), &response_csv(s)?)?;
     output::write_text(&dir.join("root-locus.svg"), &root_locus_svg(c, s))?;
@@ -478,7 +521,7 @@ fn about(s: &Study) -> String {
     } else {
         format!(
             "steady turns at a_y = {} m/s² ({})",
-            s.lateral_acceleration,
+            short(s.lateral_acceleration),
             if s.lateral_acceleration > 0.0 {
                 "left"
             } else {

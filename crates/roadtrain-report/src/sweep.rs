@@ -265,7 +265,7 @@ fn plots(
     cols: &[String],
 ) -> Result<()> {
     let dir = dir.join("plots");
-    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+    output::create_dir(&dir)?;
     for col in cols {
         let mut series: Vec<Series> = Vec::new();
         for (case, row) in cases.iter().zip(rows) {
@@ -428,7 +428,7 @@ pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<Outcome> {
         None => all,
     };
     let rows = run(plan, &cases, tick);
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+    output::create_dir(dir)?;
     let failed = rows.iter().filter(|r| r.is_err()).count();
     let stem = match plan.shard {
         Some((k, n)) => format!("sweep-shard-{k}-of-{n}"),
@@ -452,8 +452,7 @@ pub fn sweep(plan: &Plan, dir: &Path, tick: Tick) -> Result<Outcome> {
         let (table, tornado) = sensitivity_csv(&plan.vary, &cases, &rows, &cols);
         output::write_text(&dir.join("sensitivity.csv"), &table)?;
         let tdir = dir.join("tornado");
-        std::fs::create_dir_all(&tdir)
-            .with_context(|| format!("cannot create `{}`", tdir.display()))?;
+        output::create_dir(&tdir)?;
         for (col, bars) in &tornado {
             output::write_text(
                 &tdir.join(format!("{col}.svg")),

@@ -192,10 +192,7 @@ pub fn sample(
     seed: u64,
     design: Design,
 ) -> Result<Vec<Case>, SweepError> {
-    let bad = |message: String| SweepError::Spec {
-        spec: format!("--sample {n}"),
-        message,
-    };
+    let bad = |message: String| SweepError::Count { n, message };
     if n == 0 || n > MAX_CASES {
         return Err(bad(format!(
             "the number of cases must lie within 1 … {MAX_CASES}"
@@ -207,8 +204,13 @@ pub fn sample(
         ));
     }
     for d in draws {
-        d.check()
-            .map_err(|m| bad(format!("key `{}`: {m}", d.key)))?;
+        d.check().map_err(|message| {
+            SweepError::Key(crate::vehicle::edit::KeyError {
+                key: d.key.clone(),
+                message,
+                suggestions: Vec::new(),
+            })
+        })?;
     }
     crate::sweep::refuse_repeated(draws.iter().map(|d| d.key.as_str()))?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);

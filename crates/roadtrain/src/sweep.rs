@@ -48,9 +48,23 @@ pub enum SweepError {
         /// What is wrong.
         message: String,
     },
-    /// A key that addresses no numeric field.
+    /// A key that addresses no numeric field, or whose values the vehicle file refuses.
     #[error("--vary key `{key}`: {error}", key = .0.key, error = .0)]
     Key(KeyError),
+    /// A key given twice.
+    #[error("--vary key `{0}` is given twice: give each key once, with all its values")]
+    Repeated(String),
+    /// A sampled design's number of cases out of range.
+    #[error("--sample {n}: {message}")]
+    Count {
+        /// The number asked for.
+        n: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A job's manoeuvre that the catalogue does not have.
+    #[error("no manoeuvre `{0}` (see `roadtrain manoeuvres`)")]
+    UnknownManoeuvre(String),
     /// The varied vehicle file is invalid.
     #[error("case {case} ({values}): {errors}")]
     Vehicle {
@@ -185,10 +199,7 @@ pub fn refuse_repeated<'a>(keys: impl IntoIterator<Item = &'a str>) -> Result<()
     let mut seen: Vec<&str> = Vec::new();
     for k in keys {
         if seen.contains(&k) {
-            return Err(SweepError::Spec {
-                spec: k.to_string(),
-                message: "the key is given twice: give each key once, with all its values".into(),
-            });
+            return Err(SweepError::Repeated(k.to_string()));
         }
         seen.push(k);
     }
@@ -405,10 +416,7 @@ pub fn check_settings(vary: &[Vary], job: &Job) -> Result<(), SweepError> {
                 Vec::new(),
             ));
         };
-        let m = manoeuvre::find(name).ok_or_else(|| SweepError::Spec {
-            spec: name.clone(),
-            message: "no such manoeuvre (see `roadtrain manoeuvres`)".into(),
-        })?;
+        let m = manoeuvre::find(name).ok_or_else(|| SweepError::UnknownManoeuvre(name.clone()))?;
         if !m.all_params().any(|p| p.key == param) {
             return Err(key_error(
                 format!("`{name}` has no parameter `{param}`"),
@@ -498,10 +506,8 @@ pub fn run_case(
             error,
         })?,
         Job::Manoeuvre { name, sets } => {
-            let m = manoeuvre::find(name).ok_or_else(|| SweepError::Spec {
-                spec: name.clone(),
-                message: "no such manoeuvre (see `roadtrain manoeuvres`)".into(),
-            })?;
+            let m =
+                manoeuvre::find(name).ok_or_else(|| SweepError::UnknownManoeuvre(name.clone()))?;
             // The job's settings, then the case's own manoeuvre parameters over them.
             let mut sets = sets.clone();
             for (v, &x) in vary.iter().zip(&case.values) {

@@ -487,6 +487,13 @@ fn a_steady_turn_is_found_for_a_lateral_acceleration() {
     // Mirror image: the right turn needs the opposite steer angle.
     let right = OperatingPoint::turn(&c, u, -2.0).unwrap();
     assert!((right.steer + point.steer).abs() < 1e-6 * point.steer);
+    // A vanishing a_y is straight running to within round-off: the linear guess, ay / gain,
+    // the steer per a_y of a 0.01 m/s² turn (it was "no steady turn": its 10⁻⁶ relative
+    // tolerance was finer than round-off).
+    let tiny = OperatingPoint::turn(&c, u, -1e-300).unwrap();
+    let small = OperatingPoint::turn(&c, u, 0.01).unwrap();
+    let ratio = (tiny.steer / -1e-300) / (small.steer / 0.01);
+    assert!((ratio - 1.0).abs() < 1e-3, "{ratio}");
 }
 
 #[test]

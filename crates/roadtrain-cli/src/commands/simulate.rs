@@ -326,7 +326,7 @@ fn road_and_brakes(a: &Args, combination: &Combination, inputs: &mut Inputs) -> 
         inputs.road.cross_slope = spec::slope(q, "--cross-slope")?;
     }
     for b in &a.brake {
-        inputs.brakes.push(spec::brake(b, combination)?);
+        inputs.brakes.push(spec::brake(b, combination, "--brake")?);
     }
     Ok(())
 }

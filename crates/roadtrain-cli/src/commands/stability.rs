@@ -8,7 +8,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use roadtrain::vehicle::presets;
 use roadtrain_report::{output, stability};
 
@@ -45,10 +45,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     } = a;
     let c = load_vehicle(vehicle.as_deref())?;
     let speeds = stability::parse_speeds(&speeds)?;
-    let response_speed = positive("--response-speed", response_speed)?;
-    if !ay.is_finite() {
-        bail!("--ay = {ay} must be a number (m/s²)");
-    }
+    stability::check_point(response_speed, ay, ("--response-speed", "--ay"))?;
     let start = std::time::Instant::now();
     let s = stability::study(&c, &speeds, response_speed, ay).with_context(|| {
         format!(

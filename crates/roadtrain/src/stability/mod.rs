@@ -63,7 +63,7 @@ impl OperatingPoint {
 
     /// The steady turn at `speed` \[m/s\] in which the towing unit's lateral acceleration is
     /// `ay` \[m/s²\] (positive: a left turn): the steer angle by the secant method on the
-    /// steady states, from the linear steady-state gain, to 10⁻⁶ relative.
+    /// steady states, from the linear steady-state gain, to 10⁻⁶ relative (or 10⁻⁹ m/s²).
     pub fn turn(c: &Combination, speed: f64, ay: f64) -> Result<Self, StabilityError> {
         if ay == 0.0 {
             return Ok(Self::straight(speed));
@@ -89,7 +89,9 @@ impl OperatingPoint {
         let (mut x0, mut x1) = (0.0, ay / gain);
         let (mut f0, mut f1) = (-ay, ay_at(x1)?);
         for _ in 0..30 {
-            if f1.abs() <= 1e-6 * ay.abs() {
+            // 10⁻⁶ relative, and no finer than 10⁻⁹ m/s² (a tiny a_y is straight running to
+            // within round-off).
+            if f1.abs() <= 1e-6 * ay.abs() + 1e-9 {
                 return Ok(OperatingPoint { speed, steer: x1 });
             }
             let x2 = x1 - f1 * (x1 - x0) / (f1 - f0);
@@ -101,7 +103,8 @@ impl OperatingPoint {
             f1 = ay_at(x1)?;
         }
         Err(fail(format!(
-            "no steady turn with a lateral acceleration of {ay} m/s² (the tyres may not hold it)"
+            "no steady turn with a lateral acceleration of {} m/s² (the tyres may not hold it)",
+            crate::number::short(ay)
         )))
     }
 }
@@ -110,7 +113,11 @@ impl OperatingPoint {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum StabilityError {
     /// Newton's method found no steady state.
-    #[error("no steady state at {speed_kmh:.1} km/h with {steer_deg:.3}° steer: {reason}")]
+    #[error(
+        "no steady state at {} km/h with {}° steer: {reason}",
+        crate::number::short(*speed_kmh),
+        crate::number::short(*steer_deg)
+    )]
     NoEquilibrium {
         /// Speed \[km/h\].
         speed_kmh: f64,
