@@ -19,7 +19,6 @@ Usage: python fmpy_check.py ROADTRAIN_BINARY OUT_DIR
 import contextlib
 import csv
 import io
-import math
 import os
 import subprocess
 import sys
@@ -30,54 +29,23 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
+from lane_change import COMPARED as compared, END, POINTS as points, STEP, U, check_doc, \
+    compare, pack, reference as lane_change_reference, steer
+
 roadtrain, out = sys.argv[1], sys.argv[2]
 os.makedirs(out, exist_ok=True)
-U = 80 / 3.6
-STEP = 0.01
-END = 10.0
-
-
-def steer(t):
-    """The single-sine lane change: 1.5° at 0.4 Hz from t = 1 s."""
-    if 1.0 <= t <= 1.0 + 1 / 0.4:
-        return math.radians(1.5) * math.sin(2 * math.pi * 0.4 * (t - 1.0))
-    return 0.0
-
-
-n = int(round(END / STEP))
-points = [k * STEP for k in range(n + 1)]
-
-# `simulate` of the held staircase the FMU sees.
-table = os.path.join(out, "staircase.csv")
-with open(table, "w") as f:
-    f.write("t_s,steer_rad\n")
-    for k, t in enumerate(points[:-1]):
-        a = steer(t)
-        f.write(f"{t if k == 0 else t + 1e-6!r},{a!r}\n{t + STEP!r},{a!r}\n")
-reference_csv = os.path.join(out, "reference.csv")
-subprocess.run(
-    [roadtrain, "simulate", "--steer", f"file:{table}", "--speed", "80", "--duration", str(END),
-     "--out", reference_csv],
-    check=True, capture_output=True)
-with open(reference_csv) as f:
-    rows = list(csv.DictReader(f))
+reference = lane_change_reference(roadtrain, out)
 graded_csv = os.path.join(out, "graded.csv")
 subprocess.run([roadtrain, "simulate", "--speed", "80", "--duration", "6", "--grade", "4",
                 "--out", graded_csv], check=True, capture_output=True)
 with open(graded_csv) as f:
     graded_rows = list(csv.DictReader(f))
 graded = {k: np.array([float(r[k]) for r in graded_rows]) for k in ("t_s", "unit0_x_m")}
-reference = {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
-
-compared = {"phi1_rad": 1e-6, "phi2_rad": 1e-6, "unit0_x_m": 1e-3, "unit0_y_m": 1e-3,
-            "unit2_x_m": 1e-3, "unit2_y_m": 1e-3}
 failures = []
 report = []
 
 for version in (2, 3):
-    fmu = os.path.join(out, f"ems-fmi{version}.fmu")
-    subprocess.run([roadtrain, "fmu", "--fmi", str(version), "--out", fmu], check=True,
-                   capture_output=True)
+    fmu = pack(roadtrain, out, version)
     problems = validate_fmu(fmu)
     report.append(f"FMI {version}: fmpy validation, {len(problems)} problems")
     if problems:
@@ -94,13 +62,8 @@ for version in (2, 3):
     unconnected = said.getvalue().count("missing input")
     report.append(f"FMI {version}: co-simulation at {STEP} s steps, steer_rad connected, "
                   f"{unconnected} inputs at their start values")
-    for name, tol in compared.items():
-        ours = np.interp(result["time"], reference["t_s"], reference[name])
-        err = float(np.max(np.abs(result[name] - ours)))
-        report.append(f"FMI {version}: {name} largest difference from simulate {err:.3e}"
-                      f" (tolerance {tol:g})")
-        if not err < tol:
-            failures.append(f"FMI {version}: {name} differs by {err} > {tol}")
+    errors = compare(f"FMI {version}", result["time"], result, reference, report, failures)
+    check_doc(f"fmpy, FMI {version}", errors, failures)
 
     # Save and restore.
     md = read_model_description(fmu)
