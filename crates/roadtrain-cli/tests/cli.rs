@@ -1088,7 +1088,10 @@ fn fmu_packs_the_vehicle_its_description_and_the_binary() {
     let text = dir.path().join("notes.txt");
     std::fs::write(&text, "not a library\n").unwrap();
     for (binary, says) in [
-        (text.to_str().unwrap(), "not a 64-bit ELF shared object"),
+        (
+            text.to_str().unwrap(),
+            "neither a 64-bit ELF shared object nor an x86-64 Windows DLL",
+        ),
         ("/dev/zero", "not a regular file"),
         ("/tmp", "not a regular file"),
     ] {
@@ -1101,6 +1104,79 @@ fn fmu_packs_the_vehicle_its_description_and_the_binary() {
         assert_eq!(o.status.code(), Some(1), "{binary}: {e}");
         assert!(e.contains(says), "{binary}: {e}");
     }
+    // A Windows DLL beside it (a PE header stands in: "MZ", the PE header at 0x40, machine
+    // x86-64, the DLL flag): both platforms packed, or the one named; a platform without a
+    // binary, or two binaries of one platform, refused.
+    let dll = dir.path().join("roadtrain_fmu.dll");
+    let mut pe = vec![0u8; 128];
+    pe[..2].copy_from_slice(b"MZ");
+    pe[0x3C] = 0x40;
+    pe[0x40..0x44].copy_from_slice(b"PE\0\0");
+    pe[0x44..0x46].copy_from_slice(&0x8664u16.to_le_bytes());
+    pe[0x56..0x58].copy_from_slice(&0x2022u16.to_le_bytes());
+    std::fs::write(&dll, &pe).unwrap();
+    for (fmi, platforms, want) in [
+        (
+            "2",
+            None,
+            vec![
+                "binaries/linux64/roadtrain.so",
+                "binaries/win64/roadtrain.dll",
+            ],
+        ),
+        (
+            "3",
+            Some("win64"),
+            vec!["binaries/x86_64-windows/roadtrain.dll"],
+        ),
+    ] {
+        let out = dir.path().join(format!("both{fmi}.fmu"));
+        let mut cmd = roadtrain();
+        cmd.args(["fmu", "--fmi", fmi, "--binary"])
+            .arg(&binary)
+            .arg("--binary")
+            .arg(&dll)
+            .arg("--out")
+            .arg(&out);
+        if let Some(p) = platforms {
+            cmd.args(["--platform", p]);
+        }
+        let o = cmd.output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let z = zip::ZipArchive::new(std::fs::File::open(&out).unwrap()).unwrap();
+        let mut names: Vec<&str> = z
+            .file_names()
+            .filter(|n| n.starts_with("binaries/"))
+            .collect();
+        names.sort();
+        assert_eq!(names, want);
+    }
+    for (args, says) in [
+        (
+            vec!["--platform", "win64"],
+            "--platform win64: no win64 binary",
+        ),
+        (vec!["--binary"], "are both linux64 binaries"),
+        (
+            vec!["--platform", "darwin64"],
+            "--platform `darwin64`: expected linux64 or win64",
+        ),
+    ] {
+        let mut cmd = roadtrain();
+        cmd.args(["fmu", "--binary"]).arg(&binary).args(&args);
+        if args == ["--binary"] {
+            cmd.arg(&binary);
+        }
+        let o = cmd
+            .arg("--out")
+            .arg(dir.path().join("y.fmu"))
+            .output()
+            .unwrap();
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {e}");
+        assert!(e.contains(says), "{args:?}: {e}");
+    }
+    assert!(!dir.path().join("y.fmu").exists());
     // Targets that are not a regular file are refused (as root, `--out /dev/null` turned
     // /dev/null into a regular file), and nothing is left beside them.
     let fifo = dir.path().join("fifo.fmu");

@@ -457,13 +457,26 @@ impl Instance {
 
     /// The FMU's resource directory from an FMI 2 `fmuResourceLocation` URI or an FMI 3
     /// resource path.
+    /// On Windows a file URI's path starts with the drive (`file:///C:/fmu/resources`): its
+    /// leading `/` is not part of the path.
     pub fn resource_dir(location: &str) -> PathBuf {
         let path = location
             .strip_prefix("file://localhost")
             .or_else(|| location.strip_prefix("file://"))
             .or_else(|| location.strip_prefix("file:"))
             .unwrap_or(location);
-        PathBuf::from(percent_decode(path))
+        let path = percent_decode(path);
+        PathBuf::from(without_slash_before_drive(&path, cfg!(windows)))
+    }
+}
+
+/// `/C:/fmu` as `C:/fmu` where `windows`; any other path as it is.
+fn without_slash_before_drive(path: &str, windows: bool) -> &str {
+    let b = path.as_bytes();
+    if windows && b.len() >= 3 && b[0] == b'/' && b[1].is_ascii_alphabetic() && b[2] == b':' {
+        &path[1..]
+    } else {
+        path
     }
 }
 
@@ -474,7 +487,9 @@ fn percent_decode(s: &str) -> String {
     let mut k = 0;
     while k < b.len() {
         if b[k] == b'%' && k + 2 < b.len() {
-            if let Ok(v) = u8::from_str_radix(&s[k + 1..k + 3], 16) {
+            // Two hex digits, read as bytes (a `%` before a multi-byte character is kept).
+            let hex = std::str::from_utf8(&b[k + 1..k + 3]).ok();
+            if let Some(v) = hex.and_then(|h| u8::from_str_radix(h, 16).ok()) {
                 out.push(v);
                 k += 3;
                 continue;
@@ -559,4 +574,32 @@ fn override_of(vars: &[Variable], values: &[f64], name: &str) -> bool {
     vars.iter()
         .position(|x| x.acts == Acts::AxleOverride(name.to_string()))
         .is_some_and(|j| values[j] != 0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn resource_uris_become_paths_on_both_systems() {
+        assert_eq!(
+            Instance::resource_dir("file:///tmp/a%20b/resources"),
+            PathBuf::from("/tmp/a b/resources")
+        );
+        assert_eq!(
+            Instance::resource_dir("file://localhost/tmp/x"),
+            PathBuf::from("/tmp/x")
+        );
+        assert_eq!(
+            without_slash_before_drive("/Z:/tmp/fmu", true),
+            "Z:/tmp/fmu"
+        );
+        assert_eq!(
+            without_slash_before_drive("/Z:/tmp/fmu", false),
+            "/Z:/tmp/fmu"
+        );
+        assert_eq!(without_slash_before_drive("/tmp/fmu", true), "/tmp/fmu");
+        // A `%` before a multi-byte character is kept (it split the character and panicked).
+        assert_eq!(percent_decode("/a%é/%41"), "/a%é/A");
+    }
 }

@@ -1,5 +1,5 @@
-//! Packs an FMU: `modelDescription.xml`, the binary for Linux x86-64 and the vehicle file (and
-//! any tyre files it names) as resources. The binary is the same for every vehicle: it reads
+//! Packs an FMU: `modelDescription.xml`, the binary for each platform (Linux x86-64, Windows
+//! x86-64) and the vehicle file (and any tyre files it names) as resources. The binary is the same for every vehicle: it reads
 //! its vehicle from the resources when instantiated, and the instantiation token ties the two.
 
 use std::io::Write as _;
@@ -20,17 +20,72 @@ pub struct Contents<'a> {
     pub vehicle_text: &'a str,
     /// Tyre files it names that are not shipped with roadtrain: name, text.
     pub tyre_files: Vec<(String, String)>,
-    /// The FMU binary (`libroadtrain_fmu.so`).
-    pub binary: &'a [u8],
+    /// The FMU binaries, one per platform (`libroadtrain_fmu.so`, `roadtrain_fmu.dll`).
+    pub binaries: Vec<(Platform, &'a [u8])>,
     /// Generation date and time, ISO 8601.
     pub date: &'a str,
 }
 
-/// The directory of the binary inside the FMU.
-pub fn binary_dir(version: Version) -> &'static str {
-    match version {
-        Version::Fmi2 => "binaries/linux64",
-        Version::Fmi3 => "binaries/x86_64-linux",
+/// A platform an FMU carries a binary for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Platform {
+    /// Linux on x86-64: an ELF shared object.
+    Linux64,
+    /// Windows on x86-64: a PE DLL (cross-built with the `x86_64-pc-windows-gnu` target).
+    Win64,
+}
+
+impl Platform {
+    /// Every platform, in the order of `--platform`'s list.
+    pub const ALL: [Platform; 2] = [Platform::Linux64, Platform::Win64];
+
+    /// Its name on the command line: FMI 2's name of its binaries directory.
+    pub fn name(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "linux64",
+            Platform::Win64 => "win64",
+        }
+    }
+
+    /// The platform named `name` (`linux64`, `win64`).
+    pub fn parse(name: &str) -> Option<Platform> {
+        Platform::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// The directory of its binary inside the FMU (FMI 2.0 §2.4.4, FMI 3.0 §2.5.1.1).
+    pub fn dir(self, version: Version) -> &'static str {
+        match (self, version) {
+            (Platform::Linux64, Version::Fmi2) => "binaries/linux64",
+            (Platform::Linux64, Version::Fmi3) => "binaries/x86_64-linux",
+            (Platform::Win64, Version::Fmi2) => "binaries/win64",
+            (Platform::Win64, Version::Fmi3) => "binaries/x86_64-windows",
+        }
+    }
+
+    /// The extension of its shared libraries.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Platform::Linux64 => "so",
+            Platform::Win64 => "dll",
+        }
+    }
+
+    /// The platform whose shared library `bytes` are: a 64-bit ELF shared object, or a PE
+    /// DLL for x86-64; `None` for anything else.
+    pub fn of_binary(bytes: &[u8]) -> Option<Platform> {
+        // ELF, 64-bit, shared object (e_type 3 at byte 16, little-endian).
+        if bytes.len() > 18 && bytes.starts_with(b"\x7fELF") && bytes[4] == 2 && bytes[16] == 3 {
+            return Some(Platform::Linux64);
+        }
+        // PE: "MZ", the PE header's offset at 0x3C, "PE\0\0", machine 0x8664 (x86-64), and the
+        // DLL flag (0x2000) in the characteristics.
+        let u16_at = |k: usize| Some(u16::from_le_bytes([*bytes.get(k)?, *bytes.get(k + 1)?]));
+        let pe = u32::from_le_bytes(bytes.get(0x3C..0x40)?.try_into().ok()?) as usize;
+        let is_pe = bytes.starts_with(b"MZ") && bytes.get(pe..pe + 4) == Some(b"PE\0\0");
+        if is_pe && u16_at(pe + 4)? == 0x8664 && u16_at(pe + 22)? & 0x2000 != 0 {
+            return Some(Platform::Win64);
+        }
+        None
     }
 }
 
@@ -98,10 +153,16 @@ pub fn bytes(contents: &Contents) -> Result<Vec<u8>, String> {
         z.write_all(bytes).map_err(|e| e.to_string())
     };
     add("modelDescription.xml", description.as_bytes())?;
-    add(
-        &format!("{}/{MODEL_IDENTIFIER}.so", binary_dir(contents.version)),
-        contents.binary,
-    )?;
+    if contents.binaries.is_empty() {
+        return Err("an FMU needs at least one binary".into());
+    }
+    for (platform, binary) in &contents.binaries {
+        let dir = platform.dir(contents.version);
+        add(
+            &format!("{dir}/{MODEL_IDENTIFIER}.{}", platform.extension()),
+            binary,
+        )?;
+    }
     add(
         &format!("resources/{VEHICLE_FILE}"),
         contents.vehicle_text.as_bytes(),

@@ -35,7 +35,7 @@ mod with_the_fmi_crate {
     use roadtrain::simulator::{Simulator, SimulatorSettings};
     use roadtrain::vehicle::presets;
     use roadtrain_fmu::description::Version;
-    use roadtrain_fmu::package::{bytes, Contents};
+    use roadtrain_fmu::package::{bytes, Contents, Platform};
 
     /// The FMU binary cargo built with this test: the `fmu_binary` example (`cargo test` builds
     /// examples), or the library's own cdylib of a `cargo build`.
@@ -61,7 +61,7 @@ mod with_the_fmi_crate {
             version: Version::Fmi3,
             vehicle_text: ems.toml,
             tyre_files: Vec::new(),
-            binary: &binary,
+            binaries: vec![(Platform::Linux64, &binary)],
             date: "2026-12-15T00:00:00Z",
         })
         .unwrap();

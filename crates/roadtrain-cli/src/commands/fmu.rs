@@ -1,7 +1,7 @@
 //! `roadtrain fmu`.
 //!
-//! Pack a vehicle as an FMI Co-Simulation FMU (2.0 or 3.0) for Linux x86-64: the vehicle
-//! file travels inside as a resource, so a changed vehicle needs a new FMU
+//! Pack a vehicle as an FMI Co-Simulation FMU (2.0 or 3.0) for Linux and Windows on x86-64:
+//! the vehicle file travels inside as a resource, so a changed vehicle needs a new FMU
 //! (docs/cosimulation.md).
 
 use std::path::{Path, PathBuf};
@@ -9,6 +9,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use roadtrain::vehicle;
+use roadtrain_fmu::package::Platform;
 use roadtrain_report::{output, VehicleSource};
 
 use crate::common::*;
@@ -21,10 +22,16 @@ pub struct Args {
     /// FMI version: 2 or 3.
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
     pub fmi: u8,
-    /// The FMU binary (libroadtrain_fmu.so) [default: beside this program, as
-    /// `cargo build --release -p roadtrain-fmu` leaves it].
+    /// An FMU binary: libroadtrain_fmu.so (Linux) or roadtrain_fmu.dll (Windows), told apart
+    /// by their contents; give it once per platform [default: where cargo leaves them beside
+    /// this program: `cargo build --release -p roadtrain-fmu`, and with
+    /// `--target x86_64-pc-windows-gnu` for Windows].
     #[arg(long)]
-    pub binary: Option<PathBuf>,
+    pub binary: Vec<PathBuf>,
+    /// Platforms to pack, comma-separated: linux64, win64 [default: every platform with a
+    /// binary].
+    #[arg(long, value_delimiter = ',')]
+    pub platform: Vec<String>,
     /// Output file.
     #[arg(long, default_value = "roadtrain.fmu")]
     pub out: PathBuf,
@@ -36,21 +43,114 @@ pub fn run(a: Args) -> Result<ExitCode> {
         vehicle,
         fmi,
         binary,
+        platform,
         out,
     } = a;
-    fmu_command(vehicle.as_deref(), fmi, binary, &out)
+    let platforms = platform
+        .iter()
+        .map(|p| {
+            Platform::parse(p.trim()).with_context(|| {
+                format!(
+                    "--platform `{}`: expected linux64 or win64",
+                    roadtrain::number::clip(p, 40)
+                )
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let binaries = binaries(&binary, &platforms)?;
+    fmu_command(vehicle.as_deref(), fmi, &binaries, &out)
+}
+
+/// The binaries to pack, one per platform: those given (each identified by its contents),
+/// else those found where cargo leaves them; only the `wanted` platforms if any are named,
+/// each of which must then have one.
+fn binaries(given: &[PathBuf], wanted: &[Platform]) -> Result<Vec<(Platform, PathBuf, Vec<u8>)>> {
+    let mut found: Vec<(Platform, PathBuf, Vec<u8>)> = Vec::new();
+    let add = |p: PathBuf, found: &mut Vec<(Platform, PathBuf, Vec<u8>)>| -> Result<()> {
+        let (platform, bytes) = fmu_binary(&p)?;
+        if let Some((_, other, _)) = found.iter().find(|(q, _, _)| *q == platform) {
+            bail!(
+                "--binary `{}` and `{}` are both {} binaries: give one per platform",
+                other.display(),
+                p.display(),
+                platform.name()
+            );
+        }
+        found.push((platform, p, bytes));
+        Ok(())
+    };
+    if given.is_empty() {
+        let exe = std::env::current_exe().context("cannot locate this program")?;
+        for p in default_binaries(&exe) {
+            if p.exists() {
+                add(p, &mut found)?;
+            }
+        }
+        if found.is_empty() {
+            bail!(
+                "no FMU binary libroadtrain_fmu.so beside `{}`: build it with `cargo build --release -p roadtrain-fmu`, or name it with --binary",
+                exe.display()
+            );
+        }
+    } else {
+        for p in given {
+            add(p.clone(), &mut found)?;
+        }
+    }
+    if !wanted.is_empty() {
+        if let Some(missing) = wanted
+            .iter()
+            .find(|w| !found.iter().any(|(p, _, _)| p == *w))
+        {
+            bail!(
+                "--platform {}: no {} binary (give it with --binary; for win64: cargo build --release -p roadtrain-fmu --target x86_64-pc-windows-gnu)",
+                missing.name(),
+                missing.name()
+            );
+        }
+        found.retain(|(p, _, _)| wanted.contains(p));
+    }
+    found.sort_by_key(|(p, _, _)| *p);
+    Ok(found)
+}
+
+/// Where cargo leaves the FMU binaries of a build whose `roadtrain` is `exe`: the Linux one
+/// beside it (or in `deps/`), the Windows one beside it or in the cross target's directory
+/// of the same profile (`target/x86_64-pc-windows-gnu/release/`). The first Linux one found
+/// is taken.
+fn default_binaries(exe: &Path) -> Vec<PathBuf> {
+    let dir = exe.parent().unwrap_or(Path::new("."));
+    let linux = [
+        dir.join("libroadtrain_fmu.so"),
+        dir.join("deps/libroadtrain_fmu.so"),
+    ]
+    .into_iter()
+    .find(|p| p.exists());
+    let mut out: Vec<PathBuf> = linux.into_iter().collect();
+    let mut windows = vec![dir.join("roadtrain_fmu.dll")];
+    if let (Some(target), Some(profile)) = (dir.parent(), dir.file_name()) {
+        windows.push(
+            target
+                .join("x86_64-pc-windows-gnu")
+                .join(profile)
+                .join("roadtrain_fmu.dll"),
+        );
+    }
+    out.extend(windows.into_iter().find(|p| p.exists()));
+    out
 }
 
 /// The largest FMU binary packed \[bytes\] (the release build is about 5 MB).
 const MAX_FMU_BINARY: u64 = 256 << 20;
 
-/// The FMU binary at `path`: a regular file, at most [`MAX_FMU_BINARY`], an ELF shared object.
-fn fmu_binary(path: &Path) -> Result<Vec<u8>> {
+/// The FMU binary at `path` and its platform: a regular file, at most [`MAX_FMU_BINARY`], a
+/// 64-bit ELF shared object or an x86-64 PE DLL.
+fn fmu_binary(path: &Path) -> Result<(Platform, Vec<u8>)> {
     let meta = std::fs::metadata(path)
         .with_context(|| format!("cannot read the FMU binary `{}`", path.display()))?;
     if !meta.is_file() {
         bail!(
-            "--binary `{}` is not a regular file (a device, FIFO or directory): name the built libroadtrain_fmu.so",
+            "--binary `{}` is not a regular file (a device, FIFO or directory): name the built libroadtrain_fmu.so or roadtrain_fmu.dll",
             path.display()
         );
     }
@@ -64,21 +164,20 @@ fn fmu_binary(path: &Path) -> Result<Vec<u8>> {
     }
     let bytes = std::fs::read(path)
         .with_context(|| format!("cannot read the FMU binary `{}`", path.display()))?;
-    // ELF, 64-bit, shared object (e_type 3 at byte 16, little-endian).
-    if !(bytes.len() > 18 && bytes.starts_with(b"\x7fELF") && bytes[4] == 2 && bytes[16] == 3) {
-        bail!(
-            "--binary `{}` is not a 64-bit ELF shared object: name the built libroadtrain_fmu.so",
+    let platform = Platform::of_binary(&bytes).with_context(|| {
+        format!(
+            "--binary `{}` is neither a 64-bit ELF shared object nor an x86-64 Windows DLL: name the built libroadtrain_fmu.so or roadtrain_fmu.dll",
             path.display()
-        );
-    }
-    Ok(bytes)
+        )
+    })?;
+    Ok((platform, bytes))
 }
 
 /// `roadtrain fmu`: packs the vehicle, its tyre files and the FMU binary.
 fn fmu_command(
     vehicle: Option<&str>,
     fmi: u8,
-    binary: Option<PathBuf>,
+    binaries: &[(Platform, PathBuf, Vec<u8>)],
     out: &Path,
 ) -> Result<ExitCode> {
     use roadtrain_fmu::description::Version;
@@ -101,23 +200,6 @@ fn fmu_command(
     let text = tyre_files.iter().fold(source.text.clone(), |t, (name, _)| {
         t.replace(&format!("tyres/{name}"), name)
     });
-    let binary = match binary {
-        Some(b) => b,
-        None => {
-            let exe = std::env::current_exe().context("cannot locate this program")?;
-            let dir = exe.parent().unwrap_or(Path::new("."));
-            [dir.join("libroadtrain_fmu.so"), dir.join("deps/libroadtrain_fmu.so")]
-                .into_iter()
-                .find(|p| p.exists())
-                .with_context(|| {
-                    format!(
-                        "no FMU binary libroadtrain_fmu.so beside `{}`: build it with `cargo build --release -p roadtrain-fmu`, or name it with --binary",
-                        exe.display()
-                    )
-                })?
-        }
-    };
-    let bytes = fmu_binary(&binary)?;
     // The target checked before any work: only a regular file is replaced.
     output::check_outputs(&[out])?;
     let date = chrono::Utc::now().format("%Y-%m-%dT%H:%M:%SZ").to_string();
@@ -129,7 +211,10 @@ fn fmu_command(
         },
         vehicle_text: &text,
         tyre_files,
-        binary: &bytes,
+        binaries: binaries
+            .iter()
+            .map(|(p, _, b)| (*p, b.as_slice()))
+            .collect(),
         date: &date,
     };
     let archive = roadtrain_fmu::package::bytes(&contents).map_err(anyhow::Error::msg)?;
@@ -138,10 +223,15 @@ fn fmu_command(
         f.write_all(&archive)?;
         Ok(())
     })?;
+    let packed: Vec<String> = binaries
+        .iter()
+        .map(|(p, path, _)| format!("{} ({})", p.name(), path.display()))
+        .collect();
     say(&format!(
-        "{}: FMI {fmi}.0 co-simulation FMU in {}\n",
+        "{}: FMI {fmi}.0 co-simulation FMU in {}, for {}\n",
         c.name,
-        out.display()
+        out.display(),
+        packed.join(", ")
     ))?;
     Ok(ExitCode::SUCCESS)
 }
