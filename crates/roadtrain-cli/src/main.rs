@@ -44,9 +44,9 @@ enum Command {
     /// compare.csv, and compare.html with the swept paths overlaid and a bar chart of each
     /// measure against its limit.
     Compare(commands::compare::Args),
-    /// Pack a vehicle as an FMI Co-Simulation FMU (2.0 or 3.0) for Linux x86-64: the vehicle
-    /// file travels inside as a resource, so a changed vehicle needs a new FMU
-    /// (docs/cosimulation.md).
+    /// Pack a vehicle as an FMI Co-Simulation FMU (2.0 or 3.0) for Linux and Windows on
+    /// x86-64: the vehicle file travels inside as a resource, so a changed vehicle needs a new
+    /// FMU (docs/cosimulation.md).
     Fmu(commands::fmu::Args),
     /// Drive one path of a scene (GeoJSON: kerbs, obstacles, overrun areas and paths) with one
     /// or more vehicles and check every clearance of their tyre and body envelopes; ranks the

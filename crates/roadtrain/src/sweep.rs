@@ -678,8 +678,8 @@ mod tests {
         };
         assert_eq!(e.key, key);
         assert!(e.message.contains("smallest") && e.message.contains("must not be negative"));
-        // A mass whose largest uniform draw breaks no rule, and one far beyond: the file's
-        // rules decide, not the distribution's name.
+        // A normal CoG height whose draws all stay above zero passes; a uniform mass that
+        // starts below zero is refused: the file's rules decide, not the distribution's kind.
         check_extremes(
             ems.toml,
             "ems.toml",
