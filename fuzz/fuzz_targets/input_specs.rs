@@ -33,7 +33,7 @@ fuzz_target!(|data: &[u8]| {
             }
         }
         1 => {
-            let _ = spec::brake(&text, ems());
+            let _ = spec::brake(&text, ems(), "--brake");
         }
         _ => {
             let _ = spec::key_value(&text);
