@@ -603,23 +603,11 @@ fn stability_rejects_a_bad_speed_range() {
         "{err}"
     );
     assert!(!dir.path().join("s").exists(), "nothing is written");
-    // Absurd ranges: a count that wrapped to "0 speeds is too many", speeds beyond any road.
-    for (spec, says) in [
-        ("1e300:1e301:1", "≤ 250"),
-        ("20:140:1e-300", "1.2e302 speeds is too many"),
-    ] {
-        let o = roadtrain()
-            .args(["stability", "--speeds", spec, "--out"])
-            .arg(dir.path().join("s"))
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(1), "{err}");
-        assert!(err.contains(says), "{err}");
-    }
-    // The response speed and a_y: in range, named, in short form (they printed 300 digits),
-    // and a tiny a_y is straight running to within round-off, not "no steady turn".
+    // Absurd ranges: a count that wrapped to "0 speeds is too many", speeds beyond any road;
+    // the response speed and a_y in range, named, in short form (they printed 300 digits).
     for (flag, value, says) in [
+        ("--speeds", "1e300:1e301:1", "≤ 250"),
+        ("--speeds", "20:140:1e-300", "1.2e302 speeds is too many"),
         (
             "--ay",
             "1e300",

@@ -517,29 +517,12 @@ fn runaway_sweeps_are_refused_before_work_and_single_values_plot() {
     );
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("given twice"), "{}", stderr(&o));
-    // Draws that overflow: refused before any case runs (they wrote `inf` into sweep.csv).
-    for dist in ["uniform:-1e308:1e308", "normal:1e308:1e308"] {
-        let key = format!("units.semitrailer.cog_height_m={dist}");
-        let o = run(
-            &[
-                "sweep",
-                "--sample",
-                "4",
-                "--vary",
-                &key,
-                "--manoeuvre",
-                "pbs-lane-change",
-                "--out",
-                "sw",
-            ],
-            d,
-        );
-        assert_eq!(o.status.code(), Some(1), "{dist}");
-        assert!(stderr(&o).contains("overflow"), "{}", stderr(&o));
-    }
-    // A normal whose tail leaves the key's range, and a design of no cases: refused before
-    // any case runs, in the words of the flag that is wrong.
+    // Draws that overflow (they wrote `inf` into sweep.csv), a normal whose tail leaves the
+    // key's range, and a design of no cases: refused before any case runs, in the words of the
+    // flag that is wrong.
     for (n, dist, says) in [
+        ("4", "uniform:-1e308:1e308", "overflow"),
+        ("4", "normal:1e308:1e308", "overflow"),
         (
             "40",
             "normal:1.0:0.5",

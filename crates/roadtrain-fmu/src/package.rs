@@ -1,6 +1,7 @@
 //! Packs an FMU: `modelDescription.xml`, the binary for each platform (Linux x86-64, Windows
-//! x86-64) and the vehicle file (and any tyre files it names) as resources. The binary is the same for every vehicle: it reads
-//! its vehicle from the resources when instantiated, and the instantiation token ties the two.
+//! x86-64) and the vehicle file (and any tyre files it names) as resources. The binary is the
+//! same for every vehicle: it reads its vehicle from the resources when instantiated, and the
+//! instantiation token ties the two.
 
 use std::io::Write as _;
 use std::path::Path;

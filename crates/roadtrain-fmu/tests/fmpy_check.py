@@ -17,7 +17,6 @@ Usage: python fmpy_check.py ROADTRAIN_BINARY OUT_DIR
 """
 
 import contextlib
-import csv
 import io
 import os
 import subprocess
@@ -30,7 +29,7 @@ from fmpy.fmi3 import FMU3Slave
 from fmpy.validation import validate_fmu
 
 from lane_change import COMPARED as compared, END, POINTS as points, STEP, U, check_doc, \
-    compare, pack, reference as lane_change_reference, steer
+    compare, finish, pack, read_csv, reference as lane_change_reference, steer
 
 roadtrain, out = sys.argv[1], sys.argv[2]
 os.makedirs(out, exist_ok=True)
@@ -38,9 +37,7 @@ reference = lane_change_reference(roadtrain, out)
 graded_csv = os.path.join(out, "graded.csv")
 subprocess.run([roadtrain, "simulate", "--speed", "80", "--duration", "6", "--grade", "4",
                 "--out", graded_csv], check=True, capture_output=True)
-with open(graded_csv) as f:
-    graded_rows = list(csv.DictReader(f))
-graded = {k: np.array([float(r[k]) for r in graded_rows]) for k in ("t_s", "unit0_x_m")}
+graded = read_csv(graded_csv)
 failures = []
 report = []
 
@@ -185,8 +182,4 @@ for version in (2, 3):
     if not (abs(vx + slow) < 0.01 and x[-1] < x.max() - 10):
         failures.append(f"FMI {version}: did not back up on reverse_speed_m_s ({vx} m/s)")
 
-print("\n".join(report))
-if failures:
-    print("FAILED:\n  " + "\n  ".join(failures))
-    sys.exit(1)
-print("fmpy checks passed")
+finish(report, failures, "fmpy checks passed")

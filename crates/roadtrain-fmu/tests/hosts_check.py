@@ -18,7 +18,8 @@ import sys
 import numpy as np
 from fmpy import read_model_description
 
-from lane_change import COMPARED, END, STEP, U, check_doc, compare, pack, reference, sci, steer
+from lane_change import COMPARED, END, STEP, U, check_doc, compare, finish, pack, reference, \
+    repo_text, sci, steer
 
 roadtrain, out = sys.argv[1], sys.argv[2]
 os.makedirs(out, exist_ok=True)
@@ -91,14 +92,7 @@ for name, host, version in [("libcosim, FMI 2", libcosim, 2), ("Ecos, FMI 2", ec
     largest_phi = max(largest_phi, errors["phi1_rad"], errors["phi2_rad"])
 
 # README's figure for the hosts.
-readme = os.path.join(os.path.dirname(__file__), "..", "..", "..", "README.md")
-with open(readme) as f:
-    said = " ".join(f.read().split())
-if f"within {sci(largest_phi)} rad of `simulate`" not in said:
+if f"within {sci(largest_phi)} rad of `simulate`" not in repo_text("README.md"):
     failures.append(f"README.md must say the hosts co-simulate within {sci(largest_phi)} rad")
 
-print("\n".join(report))
-if failures:
-    print("FAILED:\n  " + "\n  ".join(failures))
-    sys.exit(1)
-print("libcosim and Ecos checks passed")
+finish(report, failures, "libcosim and Ecos checks passed")

@@ -6,6 +6,7 @@ import csv
 import math
 import os
 import subprocess
+import sys
 
 import numpy as np
 
@@ -37,6 +38,11 @@ def reference(roadtrain, out):
     subprocess.run(
         [roadtrain, "simulate", "--steer", f"file:{table}", "--speed", "80", "--duration",
          str(END), "--out", path], check=True, capture_output=True)
+    return read_csv(path)
+
+
+def read_csv(path):
+    """A CSV of numbers with a header: its columns by name."""
     with open(path) as f:
         rows = list(csv.DictReader(f))
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
@@ -82,13 +88,33 @@ def doc_figures(row, errors):
             f"positions {sci(position)} m")
 
 
+def repo_file(name):
+    """The path of the repository's file `name` (`README.md`, `docs/cosimulation.md`)."""
+    return os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", name)
+
+
+def repo_text(name):
+    """The repository's file `name` with its runs of white space as single spaces, so a
+    figure's sentence is found however its lines wrap."""
+    with open(repo_file(name)) as f:
+        return " ".join(f.read().split())
+
+
 def check_doc(row, errors, failures):
     """The docs' figures for `row` are the ones measured now (every figure in the docs that
     the program computes is checked)."""
-    doc = os.path.join(os.path.dirname(__file__), "..", "..", "..", "docs", "cosimulation.md")
-    with open(doc) as f:
+    with open(repo_file("docs/cosimulation.md")) as f:
         lines = [line for line in f if line.startswith("|") and row in line]
     want = doc_figures(row, errors)
     if len(lines) != 1 or want not in lines[0]:
         failures.append(f"docs/cosimulation.md, the row of {row!r}, must say {want!r}: "
                         f"{lines}")
+
+
+def finish(report, failures, passed):
+    """Prints the report, then the failures and exits with status 1, or says `passed`."""
+    print("\n".join(report))
+    if failures:
+        print("FAILED:\n  " + "\n  ".join(failures))
+        sys.exit(1)
+    print(passed)

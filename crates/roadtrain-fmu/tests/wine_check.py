@@ -8,7 +8,6 @@ other hosts do (lane_change.py).
 Usage: python wine_check.py ROADTRAIN_BINARY OUT_DIR
 """
 
-import csv
 import os
 import subprocess
 import sys
@@ -17,7 +16,7 @@ import zipfile
 
 import numpy as np
 
-from lane_change import STEP, check_doc, compare, reference, sci
+from lane_change import STEP, finish, read_csv, reference, repo_text, sci
 
 roadtrain, out = sys.argv[1], os.path.abspath(sys.argv[2])
 os.makedirs(out, exist_ok=True)
@@ -79,13 +78,7 @@ if ran.returncode != 0:
     sys.exit(f"the Windows host under Wine failed ({ran.returncode}): {ran.stderr[-2000:]}")
 
 
-def read(path):
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
-
-
-linux, win = read(linux_csv), read(windows_csv)
+linux, win = read_csv(linux_csv), read_csv(windows_csv)
 if len(linux["t_s"]) != 1000 or len(win["t_s"]) != 1000:
     failures.append(f"{len(linux['t_s'])} Linux and {len(win['t_s'])} Windows steps, not 1000")
 else:
@@ -94,9 +87,7 @@ else:
                   f"angles within {largest:.3e} rad (tolerance 1e-9)")
     if not largest <= 1e-9:
         failures.append(f"the Windows binary differs from the Linux one by {largest} rad")
-    doc = os.path.join(here, "..", "..", "..", "docs", "cosimulation.md")
-    with open(doc) as f:
-        said = " ".join(f.read().split())
+    said = repo_text("docs/cosimulation.md")
     if f"within {sci(largest)} rad of the Linux binary" not in said and largest > 0:
         failures.append(f"docs/cosimulation.md must say the win64 binary runs within "
                         f"{sci(largest)} rad of the Linux binary")
@@ -113,8 +104,4 @@ else:
         if not err < 1e-6:
             failures.append(f"the project's host: {k} differs from simulate by {err}")
 
-print("\n".join(report))
-if failures:
-    print("FAILED:\n  " + "\n  ".join(failures))
-    sys.exit(1)
-print("Windows FMU checks passed")
+finish(report, failures, "Windows FMU checks passed")

@@ -315,6 +315,16 @@ pub fn case_source(src: &str, vary: &[Vary], case: &Case) -> Result<String, Swee
     Ok(text)
 }
 
+/// The errors of a varied copy of the vehicle file without their lines and columns, which
+/// would point into the copy, not the user's file.
+fn without_positions(mut errors: VehicleErrors) -> VehicleErrors {
+    for e in &mut errors.0 {
+        e.line = None;
+        e.column = None;
+    }
+    errors
+}
+
 /// Checks that every key addresses a field the vehicle file accepts: a key absent from the
 /// file is set to its first value, and the file must not call it an unknown field; the error
 /// names the nearest valid keys.
@@ -338,11 +348,8 @@ pub fn check_keys(
             let unknown =
                 |e: &VehicleErrors| e.0.iter().any(|x| x.message.contains("unknown field"));
             if let Err(e) = from_toml_with(&text, file, tyres).map_err(|e| (unknown(&e), e)) {
-                let (true, mut e) = e else { continue };
-                for x in &mut e.0 {
-                    x.line = None;
-                    x.column = None;
-                }
+                let (true, e) = e else { continue };
+                let e = without_positions(e);
                 return Err(SweepError::Key(KeyError {
                     key: v.key.clone(),
                     message: format!("not a field of the vehicle file ({e})"),
@@ -373,11 +380,8 @@ pub fn check_extremes(
                 continue;
             }
             let (text, _) = edit::set_number(src, &v.key, x)?;
-            if let Err(mut e) = from_toml_with(&text, file, tyres) {
-                for x in &mut e.0 {
-                    x.line = None;
-                    x.column = None;
-                }
+            if let Err(e) = from_toml_with(&text, file, tyres) {
+                let e = without_positions(e);
                 return Err(SweepError::Key(KeyError {
                     key: v.key.clone(),
                     message: format!(
@@ -483,12 +487,8 @@ pub fn run_case(
     job: &Job,
 ) -> Result<Row, SweepError> {
     let text = case_source(src, vary, case)?;
-    let c = from_toml_with(&text, file, tyres).map_err(|mut errors| {
-        // Line numbers would point into the varied copy, not the user's file.
-        for e in &mut errors.0 {
-            e.line = None;
-            e.column = None;
-        }
+    let c = from_toml_with(&text, file, tyres).map_err(|errors| {
+        let errors = without_positions(errors);
         SweepError::Vehicle {
             case: case.index,
             values: vary
