@@ -274,3 +274,51 @@ pub unsafe fn free_state(c: *mut c_void, state: *mut *mut c_void) -> Code {
         OK
     })
 }
+
+/// The `n` values at `p` as a slice: empty for none, `None` for a null pointer to some.
+///
+/// # Safety
+/// `p` points to `n` values that live through the call.
+pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
+    if n == 0 {
+        Some(&[])
+    } else if p.is_null() {
+        None
+    } else {
+        Some(std::slice::from_raw_parts(p, n))
+    }
+}
+
+/// The `n` values at `p` as a mutable slice: empty for none, `None` for a null pointer.
+///
+/// # Safety
+/// `p` points to `n` writable values that live through the call.
+pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
+    if n == 0 {
+        Some(&mut [])
+    } else if p.is_null() {
+        None
+    } else {
+        Some(std::slice::from_raw_parts_mut(p, n))
+    }
+}
+
+/// An out-array call: `f` fills the `n` values at `p`.
+///
+/// # Safety
+/// `p` points to `n` writable values.
+pub unsafe fn fill(
+    c: *mut c_void,
+    what: &str,
+    p: *mut f64,
+    n: usize,
+    f: impl FnOnce(&mut Instance, &mut [f64]) -> Result<(), String>,
+) -> Code {
+    with(c, |i| match slice_mut(p, n) {
+        Some(out) => {
+            let r = f(i, out);
+            result(i, r)
+        }
+        None => failed(i, &format!("{what}: a null array")),
+    })
+}

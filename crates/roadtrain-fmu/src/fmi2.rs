@@ -1,4 +1,5 @@
-//! The FMI 2.0 Co-Simulation functions (`fmi2Functions.h`), each a thin `extern "C"` shell
+//! The FMI 2.0 Co-Simulation and Model Exchange functions (`fmi2Functions.h`), each a thin
+//! `extern "C"` shell
 //! over [`Instance`]: arguments checked, panics caught, errors through the host's logger and
 //! returned as `fmi2Error` — a bad call sequence never aborts the host.
 
@@ -6,10 +7,10 @@ use std::ffi::{c_char, c_int, c_void, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::ffi::{
-    code, failed, free_state, get_state, get_values, none_of, result, set_state, set_values, text,
-    with, Code as Fmi2Status, DISCARD, OK,
+    code, failed, fill, free_state, get_state, get_values, none_of, result, set_state, set_values,
+    slice, slice_mut, text, with, Code as Fmi2Status, DISCARD, OK,
 };
-use crate::instance::{Instance, Mode, Status};
+use crate::instance::{Instance, Interface, Mode, Status};
 use crate::variables::Kind;
 
 type Component = *mut c_void;
@@ -80,14 +81,18 @@ pub unsafe extern "C" fn fmi2Instantiate(
         }
     };
     let made = catch_unwind(AssertUnwindSafe(|| {
-        if fmu_type != 1 {
-            return Err(
-                "this FMU is for co-simulation only (fmuType must be fmi2CoSimulation)".to_string(),
-            );
-        }
+        let interface = match fmu_type {
+            0 => Interface::ModelExchange,
+            1 => Interface::CoSimulation,
+            _ => {
+                return Err(format!(
+                    "fmuType {fmu_type}: must be fmi2ModelExchange (0) or fmi2CoSimulation (1)"
+                ))
+            }
+        };
         let dir = Instance::resource_dir(&text(resource_location));
         let g = text(guid);
-        Instance::new(&name, &dir, Some(&g), Box::new(log.clone()))
+        Instance::new(&name, interface, &dir, Some(&g), Box::new(log.clone()))
     }));
     match made {
         Ok(Ok(mut inst)) => {
@@ -334,18 +339,170 @@ pub extern "C" fn fmi2DeSerializeFMUstate(
     })
 }
 
+/// # Safety
+/// The arrays hold the numbers of values given.
 #[no_mangle]
-pub extern "C" fn fmi2GetDirectionalDerivative(
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: Component,
-    _u: *const u32,
-    _nu: usize,
-    _k: *const u32,
-    _nk: usize,
-    _dk: *const f64,
-    _du: *mut f64,
+    unknowns: *const u32,
+    n_unknowns: usize,
+    knowns: *const u32,
+    n_knowns: usize,
+    seed: *const f64,
+    out: *mut f64,
 ) -> Fmi2Status {
     with(c, |i| {
-        failed(i, "this FMU provides no directional derivatives")
+        let (Some(u), Some(k), Some(s), Some(o)) = (
+            slice(unknowns, n_unknowns),
+            slice(knowns, n_knowns),
+            slice(seed, n_knowns),
+            slice_mut(out, n_unknowns),
+        ) else {
+            return failed(i, "fmi2GetDirectionalDerivative: a null array");
+        };
+        let r = i.directional_derivative(u, k, s, o);
+        result(i, r)
+    })
+}
+
+/// `fmi2EventInfo`.
+#[repr(C)]
+pub struct EventInfo {
+    new_discrete_states_needed: c_int,
+    terminate_simulation: c_int,
+    nominals_of_continuous_states_changed: c_int,
+    values_of_continuous_states_changed: c_int,
+    next_event_time_defined: c_int,
+    next_event_time: f64,
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2EnterEventMode(c: Component) -> Fmi2Status {
+    with(c, |i| {
+        let r = i.enter_event_mode();
+        result(i, r)
+    })
+}
+
+/// # Safety
+/// `info` points to a writable `fmi2EventInfo`.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2NewDiscreteStates(c: Component, info: *mut EventInfo) -> Fmi2Status {
+    with(c, |i| {
+        if info.is_null() {
+            return failed(i, "fmi2NewDiscreteStates: a null fmi2EventInfo");
+        }
+        match i.update_discrete_states() {
+            Ok((end, changed, next)) => {
+                *info = EventInfo {
+                    new_discrete_states_needed: 0,
+                    terminate_simulation: c_int::from(end),
+                    nominals_of_continuous_states_changed: 0,
+                    values_of_continuous_states_changed: c_int::from(changed),
+                    next_event_time_defined: c_int::from(next.is_some()),
+                    next_event_time: next.unwrap_or(0.0),
+                };
+                OK
+            }
+            Err(e) => failed(i, &e),
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2EnterContinuousTimeMode(c: Component) -> Fmi2Status {
+    with(c, |i| {
+        let r = i.enter_continuous_time_mode();
+        result(i, r)
+    })
+}
+
+/// # Safety
+/// The out-pointers are writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+    c: Component,
+    _no_set_prior: c_int,
+    enter_event_mode: *mut c_int,
+    terminate: *mut c_int,
+) -> Fmi2Status {
+    with(c, |i| {
+        if enter_event_mode.is_null() || terminate.is_null() {
+            return failed(i, "fmi2CompletedIntegratorStep: a null pointer");
+        }
+        match i.completed_integrator_step() {
+            Ok((event, end)) => {
+                *enter_event_mode = c_int::from(event);
+                *terminate = c_int::from(end);
+                OK
+            }
+            Err(e) => failed(i, &e),
+        }
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi2SetTime(c: Component, t: f64) -> Fmi2Status {
+    with(c, |i| {
+        let r = i.set_time(t);
+        result(i, r)
+    })
+}
+
+/// # Safety
+/// `x` holds `n` values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2SetContinuousStates(
+    c: Component,
+    x: *const f64,
+    n: usize,
+) -> Fmi2Status {
+    with(c, |i| match slice(x, n) {
+        Some(x) => {
+            let r = i.set_states(x);
+            result(i, r)
+        }
+        None => failed(i, "fmi2SetContinuousStates: a null array"),
+    })
+}
+
+/// # Safety
+/// `dx` holds `n` values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetDerivatives(c: Component, dx: *mut f64, n: usize) -> Fmi2Status {
+    fill(c, "fmi2GetDerivatives", dx, n, |i, o| i.get_derivatives(o))
+}
+
+/// # Safety
+/// `z` holds `n` values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetEventIndicators(c: Component, z: *mut f64, n: usize) -> Fmi2Status {
+    fill(c, "fmi2GetEventIndicators", z, n, |i, o| {
+        i.get_indicators(o)
+    })
+}
+
+/// # Safety
+/// `x` holds `n` values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetContinuousStates(
+    c: Component,
+    x: *mut f64,
+    n: usize,
+) -> Fmi2Status {
+    fill(c, "fmi2GetContinuousStates", x, n, |i, o| i.get_states(o))
+}
+
+/// # Safety
+/// `x` holds `n` values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: Component,
+    x: *mut f64,
+    n: usize,
+) -> Fmi2Status {
+    fill(c, "fmi2GetNominalsOfContinuousStates", x, n, |i, o| {
+        i.get_nominals(o)
     })
 }
 

@@ -1,16 +1,16 @@
-//! The FMI 3.0 functions (`fmi3Functions.h`): Co-Simulation over [`Instance`], every other
-//! function of the standard present and answering `fmi3Error` with a logged reason (Model
-//! Exchange, Scheduled Execution, clocks, arrays of other types), so any importer can bind
-//! the binary.
+//! The FMI 3.0 functions (`fmi3Functions.h`): Co-Simulation and Model Exchange over
+//! [`Instance`], every other function of the standard present and answering `fmi3Error` with
+//! a logged reason (Scheduled Execution, clocks, arrays of other types), so any importer can
+//! bind the binary.
 
 use std::ffi::{c_char, c_int, c_void, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use crate::ffi::{
-    code, failed, free_state, get_state, none_of, result, set_state, text, with,
-    Code as Fmi3Status, OK,
+    code, failed, fill, free_state, get_state, none_of, result, set_state, slice, slice_mut, text,
+    with, Code as Fmi3Status, OK,
 };
-use crate::instance::{Instance, Mode, Status};
+use crate::instance::{Instance, Interface, Mode, Status};
 use crate::variables::Kind;
 
 type Inst = *mut c_void;
@@ -59,6 +59,50 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     log_message: LogMessage,
     _intermediate_update: *mut c_void,
 ) -> Inst {
+    instantiate(
+        Interface::CoSimulation,
+        instance_name,
+        token,
+        resource_path,
+        logging_on,
+        env,
+        log_message,
+    )
+}
+
+/// # Safety
+/// The arguments as `fmi3InstantiateModelExchange` takes them.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+    instance_name: *const c_char,
+    token: *const c_char,
+    resource_path: *const c_char,
+    _visible: bool,
+    logging_on: bool,
+    env: *mut c_void,
+    log_message: LogMessage,
+) -> Inst {
+    instantiate(
+        Interface::ModelExchange,
+        instance_name,
+        token,
+        resource_path,
+        logging_on,
+        env,
+        log_message,
+    )
+}
+
+/// An instance for `interface`, or null with the reason logged.
+unsafe fn instantiate(
+    interface: Interface,
+    instance_name: *const c_char,
+    token: *const c_char,
+    resource_path: *const c_char,
+    logging_on: bool,
+    env: *mut c_void,
+    log_message: LogMessage,
+) -> Inst {
     let name = text(instance_name);
     let log = move |status: Status, category: &str, message: &str| {
         if let Some(l) = log_message {
@@ -70,7 +114,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     let made = catch_unwind(AssertUnwindSafe(|| {
         let dir = Instance::resource_dir(&text(resource_path));
         let t = text(token);
-        Instance::new(&name, &dir, Some(&t), Box::new(log))
+        Instance::new(&name, interface, &dir, Some(&t), Box::new(log))
     }));
     match made {
         Ok(Ok(mut inst)) => {
@@ -86,7 +130,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
 }
 
 /// # Safety
-/// `c` from `fmi3InstantiateCoSimulation`, not used afterwards.
+/// `c` from an `fmi3Instantiate…`, not used afterwards.
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(c: Inst) {
     crate::ffi::free_instance(c);
@@ -420,7 +464,6 @@ not_provided! {
     fmi3SerializedFMUStateSize(s: *mut c_void, size: *mut usize) => "this FMU cannot serialise its state (canSerializeFMUState is false)";
     fmi3SerializeFMUState(s: *mut c_void, b: *mut u8, size: usize) => "this FMU cannot serialise its state (canSerializeFMUState is false)";
     fmi3DeserializeFMUState(b: *const u8, size: usize, s: *mut *mut c_void) => "this FMU cannot serialise its state (canSerializeFMUState is false)";
-    fmi3GetDirectionalDerivative(u: *const u32, nu: usize, k: *const u32, nk: usize, seed: *const f64, ns: usize, sens: *mut f64, nsens: usize) => "no directional derivatives";
     fmi3GetAdjointDerivative(u: *const u32, nu: usize, k: *const u32, nk: usize, seed: *const f64, ns: usize, sens: *mut f64, nsens: usize) => "no adjoint derivatives";
     fmi3EnterConfigurationMode() => "this FMU has no structural parameters";
     fmi3ExitConfigurationMode() => "this FMU has no structural parameters";
@@ -433,17 +476,6 @@ not_provided! {
     fmi3SetShiftDecimal(vr: *const u32, n: usize, shifts: *const f64) => "this FMU has no clocks";
     fmi3SetShiftFraction(vr: *const u32, n: usize, counters: *const u64, resolutions: *const u64) => "this FMU has no clocks";
     fmi3EvaluateDiscreteStates() => "this FMU has no event mode (hasEventMode is false)";
-    fmi3EnterEventMode() => "this FMU has no event mode (hasEventMode is false)";
-    fmi3EnterContinuousTimeMode() => "co-simulation only: no model exchange";
-    fmi3CompletedIntegratorStep(no_set: bool, enter: *mut bool, term: *mut bool) => "co-simulation only: no model exchange";
-    fmi3SetTime(t: f64) => "co-simulation only: no model exchange";
-    fmi3SetContinuousStates(x: *const f64, n: usize) => "co-simulation only: no model exchange";
-    fmi3GetContinuousStateDerivatives(dx: *mut f64, n: usize) => "co-simulation only: no model exchange";
-    fmi3GetEventIndicators(z: *mut f64, n: usize) => "co-simulation only: no model exchange";
-    fmi3GetContinuousStates(x: *mut f64, n: usize) => "co-simulation only: no model exchange";
-    fmi3GetNominalsOfContinuousStates(x: *mut f64, n: usize) => "co-simulation only: no model exchange";
-    fmi3GetNumberOfEventIndicators(n: *mut usize) => "co-simulation only: no model exchange";
-    fmi3GetNumberOfContinuousStates(n: *mut usize) => "co-simulation only: no model exchange";
     fmi3GetOutputDerivatives(vr: *const u32, n: usize, orders: *const i32, values: *mut f64, nv: usize) => "no output derivatives (maxOutputDerivativeOrder is 0)";
     fmi3ActivateModelPartition(clock: u32, t: f64) => "co-simulation only: no scheduled execution";
 }
@@ -458,23 +490,213 @@ pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
     nominals_changed: *mut bool,
     values_changed: *mut bool,
     next_event_defined: *mut bool,
-    _next_event: *mut f64,
+    next_event: *mut f64,
 ) -> Fmi3Status {
     with(c, |i| {
-        for p in [
-            need_update,
-            nominals_changed,
-            values_changed,
-            next_event_defined,
+        let (end, changed, next) = if i.interface == Interface::ModelExchange {
+            match i.update_discrete_states() {
+                Ok(u) => u,
+                Err(e) => return failed(i, &e),
+            }
+        } else {
+            (i.ended.is_some(), false, None)
+        };
+        for (p, v) in [
+            (need_update, false),
+            (nominals_changed, false),
+            (values_changed, changed),
+            (next_event_defined, next.is_some()),
+            (terminate, end),
         ] {
             if !p.is_null() {
-                *p = false;
+                *p = v;
             }
         }
-        if !terminate.is_null() {
-            *terminate = i.ended.is_some();
+        if let (false, Some(t)) = (next_event.is_null(), next) {
+            *next_event = t;
         }
         OK
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3EnterEventMode(c: Inst) -> Fmi3Status {
+    with(c, |i| {
+        if i.interface == Interface::CoSimulation {
+            return failed(i, "fmi3EnterEventMode: this co-simulation FMU has no event mode (hasEventMode is false)");
+        }
+        let r = i.enter_event_mode();
+        result(i, r)
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3EnterContinuousTimeMode(c: Inst) -> Fmi3Status {
+    with(c, |i| {
+        let r = i.enter_continuous_time_mode();
+        result(i, r)
+    })
+}
+
+/// # Safety
+/// The out-pointers are writable (or null).
+#[no_mangle]
+pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
+    c: Inst,
+    _no_set_prior: bool,
+    enter_event_mode: *mut bool,
+    terminate: *mut bool,
+) -> Fmi3Status {
+    with(c, |i| match i.completed_integrator_step() {
+        Ok((event, end)) => {
+            if !enter_event_mode.is_null() {
+                *enter_event_mode = event;
+            }
+            if !terminate.is_null() {
+                *terminate = end;
+            }
+            OK
+        }
+        Err(e) => failed(i, &e),
+    })
+}
+
+#[no_mangle]
+pub extern "C" fn fmi3SetTime(c: Inst, t: f64) -> Fmi3Status {
+    with(c, |i| {
+        let r = i.set_time(t);
+        result(i, r)
+    })
+}
+
+/// # Safety
+/// `x` holds `n` values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3SetContinuousStates(c: Inst, x: *const f64, n: usize) -> Fmi3Status {
+    with(c, |i| match slice(x, n) {
+        Some(x) => {
+            let r = i.set_states(x);
+            result(i, r)
+        }
+        None => failed(i, "fmi3SetContinuousStates: a null array"),
+    })
+}
+
+/// # Safety
+/// `dx` holds `n` values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
+    c: Inst,
+    dx: *mut f64,
+    n: usize,
+) -> Fmi3Status {
+    fill(c, "fmi3GetContinuousStateDerivatives", dx, n, |i, o| {
+        i.get_derivatives(o)
+    })
+}
+
+/// # Safety
+/// `z` holds `n` values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetEventIndicators(c: Inst, z: *mut f64, n: usize) -> Fmi3Status {
+    fill(c, "fmi3GetEventIndicators", z, n, |i, o| {
+        i.get_indicators(o)
+    })
+}
+
+/// # Safety
+/// `x` holds `n` values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetContinuousStates(c: Inst, x: *mut f64, n: usize) -> Fmi3Status {
+    fill(c, "fmi3GetContinuousStates", x, n, |i, o| i.get_states(o))
+}
+
+/// # Safety
+/// `x` holds `n` values.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
+    c: Inst,
+    x: *mut f64,
+    n: usize,
+) -> Fmi3Status {
+    fill(c, "fmi3GetNominalsOfContinuousStates", x, n, |i, o| {
+        i.get_nominals(o)
+    })
+}
+
+/// # Safety
+/// `n` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(c: Inst, n: *mut usize) -> Fmi3Status {
+    count(
+        c,
+        n,
+        "fmi3GetNumberOfEventIndicators",
+        Instance::indicator_count,
+    )
+}
+
+/// # Safety
+/// `n` is writable.
+#[no_mangle]
+pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: Inst, n: *mut usize) -> Fmi3Status {
+    count(
+        c,
+        n,
+        "fmi3GetNumberOfContinuousStates",
+        Instance::state_count,
+    )
+}
+
+/// A count call `what`: `f`'s number written to `n`.
+unsafe fn count(
+    c: Inst,
+    n: *mut usize,
+    what: &str,
+    f: fn(&mut Instance) -> Result<usize, String>,
+) -> Fmi3Status {
+    with(c, |i| match (f(i), n.is_null()) {
+        (Ok(k), false) => {
+            *n = k;
+            OK
+        }
+        (Err(e), _) => failed(i, &e),
+        (_, true) => failed(i, &format!("{what}: a null pointer")),
+    })
+}
+
+/// # Safety
+/// The arrays hold the numbers of values given.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
+    c: Inst,
+    unknowns: *const u32,
+    n_unknowns: usize,
+    knowns: *const u32,
+    n_knowns: usize,
+    seed: *const f64,
+    n_seed: usize,
+    sensitivity: *mut f64,
+    n_sensitivity: usize,
+) -> Fmi3Status {
+    with(c, |i| {
+        let (Some(u), Some(k), Some(s), Some(out)) = (
+            slice(unknowns, n_unknowns),
+            slice(knowns, n_knowns),
+            slice(seed, n_seed),
+            slice_mut(sensitivity, n_sensitivity),
+        ) else {
+            return failed(i, "fmi3GetDirectionalDerivative: a null array");
+        };
+        if s.len() != k.len() || out.len() != u.len() {
+            return failed(
+                i,
+                "fmi3GetDirectionalDerivative: one seed per known and one sensitivity per unknown (scalar variables)",
+            );
+        }
+        let r = i.directional_derivative(u, k, s, out);
+        result(i, r)
     })
 }
 
@@ -513,21 +735,6 @@ pub unsafe extern "C" fn fmi3DoStep(
         // FMI 3: the run's end inside the step is an early return asking to terminate.
         OK
     })
-}
-
-/// # Safety
-/// Never callable: this FMU has no model exchange.
-#[no_mangle]
-pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-    _instance_name: *const c_char,
-    _token: *const c_char,
-    _resource_path: *const c_char,
-    _visible: bool,
-    _logging_on: bool,
-    _env: *mut c_void,
-    _log: LogMessage,
-) -> Inst {
-    std::ptr::null_mut()
 }
 
 /// # Safety

@@ -6,17 +6,23 @@
 use std::io::Write as _;
 use std::path::Path;
 
-use roadtrain::simulator::{Simulator, SimulatorSettings};
 use zip::write::SimpleFileOptions;
 
-use crate::description::{model_description, Version, MODEL_IDENTIFIER};
-use crate::instance::{combination, token, VEHICLE_FILE};
-use crate::variables::{variables, DEFAULT_INITIAL_SPEED};
+use crate::description::{model_description, Header, Interfaces, Version, MODEL_IDENTIFIER};
+use crate::instance::{
+    combination, probe, read_manoeuvre, token_with, MANOEUVRE_FILE, VEHICLE_FILE,
+};
+use crate::variables::variables;
 
 /// What goes into an FMU.
 pub struct Contents<'a> {
     /// FMI version.
     pub version: Version,
+    /// The interfaces: Co-Simulation, Model Exchange or both.
+    pub interfaces: Interfaces,
+    /// The packed manoeuvre's text ([`crate::instance::manoeuvre_text`]), if any: the FMU
+    /// drives it (its driver, speed program and brakes) under the inputs.
+    pub manoeuvre: Option<String>,
     /// The vehicle file's text.
     pub vehicle_text: &'a str,
     /// Tyre files it names that are not shipped with roadtrain: name, text.
@@ -94,15 +100,34 @@ impl Platform {
 pub fn description_of(contents: &Contents) -> Result<String, String> {
     let dir = tempdir_with(&contents.tyre_files)?;
     let c = combination(contents.vehicle_text, VEHICLE_FILE, dir.path())?;
-    let probe = Simulator::new(&c, &SimulatorSettings::new(DEFAULT_INITIAL_SPEED))
-        .map_err(|e| e.to_string())?;
+    let manoeuvre = contents
+        .manoeuvre
+        .as_deref()
+        .map(read_manoeuvre)
+        .transpose()?;
+    let (probe, settings) = probe(&c, manoeuvre.as_ref())?;
+    let (description, stop_time) = match &manoeuvre {
+        Some((m, values)) => {
+            let run = m.prepare(&c, values).map_err(|e| e.to_string())?;
+            (
+                format!("{}; driving {}: {}", c.description, m.name, m.summary),
+                run.settings.duration,
+            )
+        }
+        None => (c.description.clone(), 10.0),
+    };
+    let header = Header {
+        version: contents.version,
+        interfaces: contents.interfaces,
+        model_name: &c.name,
+        model_description: &description,
+        token: &token_with(contents.vehicle_text, contents.manoeuvre.as_deref()),
+        date: contents.date,
+        stop_time,
+    };
     Ok(model_description(
-        contents.version,
-        &c.name,
-        &c.description,
-        &token(contents.vehicle_text),
-        contents.date,
-        &variables(&probe),
+        &header,
+        &variables(&probe, settings.as_ref()),
     ))
 }
 
@@ -170,6 +195,9 @@ pub fn bytes(contents: &Contents) -> Result<Vec<u8>, String> {
     )?;
     for (name, text) in &contents.tyre_files {
         add(&format!("resources/{name}"), text.as_bytes())?;
+    }
+    if let Some(m) = &contents.manoeuvre {
+        add(&format!("resources/{MANOEUVRE_FILE}"), m.as_bytes())?;
     }
     Ok(z.finish().map_err(|e| e.to_string())?.into_inner())
 }

@@ -2,8 +2,10 @@
 //! unit, start value and description. Inputs are the stepping simulator's channels (plus a
 //! Boolean per actively steerable axle that switches its angle input on); outputs its output
 //! columns; parameters the simulator's settings; two discrete outputs tell whether the run
-//! has ended and how many events it has had.
+//! has ended and how many events it has had. For Model Exchange, the continuous states,
+//! their derivatives and the event indicators are local variables.
 
+use roadtrain::sim::{Method, Settings};
 use roadtrain::simulator::Simulator;
 
 /// Value reference of the independent variable `time`.
@@ -31,6 +33,13 @@ pub const VR_INPUTS: u32 = 1000;
 /// First value reference of the outputs.
 pub const VR_OUTPUTS: u32 = 100_000;
 
+/// First value reference of the continuous states (Model Exchange).
+pub const VR_STATES: u32 = 200_000;
+/// First value reference of the states' derivatives.
+pub const VR_DERIVATIVES: u32 = 300_000;
+/// First value reference of the event indicators.
+pub const VR_INDICATORS: u32 = 400_000;
+
 /// Parameter defaults.
 pub const DEFAULT_INITIAL_SPEED: f64 = 80.0 / 3.6;
 
@@ -56,6 +65,21 @@ pub enum Causality {
     Input,
     /// An output.
     Output,
+    /// A local variable: a continuous state, a derivative or an event indicator.
+    Local,
+}
+
+/// What a local variable of Model Exchange is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Part {
+    /// Not one (time, parameters, inputs, outputs).
+    None,
+    /// Continuous state i.
+    State(usize),
+    /// The derivative of continuous state i.
+    Derivative(usize),
+    /// Event indicator k.
+    Indicator(usize),
 }
 
 /// What an input variable acts on.
@@ -69,8 +93,9 @@ pub enum Acts {
     ReverseSpeed,
     /// The speed controller's switch.
     SpeedControllerOn,
-    /// Whether the angle input of the steerable axle's channel of this name acts.
-    AxleOverride(String),
+    /// Whether the angle input of the channel of this name acts: a steerable axle's, or the
+    /// driver's with a packed manoeuvre (whose own driver steers otherwise).
+    Override(String),
     /// Nothing (time, parameters, outputs).
     None,
 }
@@ -96,6 +121,8 @@ pub struct Variable {
     pub column: Option<usize>,
     /// What it acts on (inputs).
     pub acts: Acts,
+    /// What it is in Model Exchange (states, derivatives, indicators).
+    pub part: Part,
 }
 
 /// The output columns the FMU leaves out: time is the independent variable, and the applied
@@ -105,8 +132,11 @@ fn left_out(name: &str) -> bool {
 }
 
 /// The variables of a simulator's vehicle: time, the parameters and the run's state, then
-/// the input channels, then the output columns.
-pub fn variables(sim: &Simulator) -> Vec<Variable> {
+/// the input channels, the output columns, and the local variables of Model Exchange. With a
+/// packed manoeuvre, the parameters it sets (speed, friction, road) are left out and its
+/// `settings` give the others their defaults (jackknife limit, tolerance, ABS).
+pub fn variables(sim: &Simulator, settings: Option<&Settings>) -> Vec<Variable> {
+    let manoeuvre = settings.is_some();
     let mut v = vec![
         fixed(
             VR_TIME,
@@ -151,7 +181,7 @@ pub fn variables(sim: &Simulator) -> Vec<Variable> {
             Kind::Real,
             "-",
             Some(1e-6),
-            "relative error tolerance of the adaptive Dormand–Prince integrator (the absolute one is 1/100 of it)",
+            "relative error tolerance of the adaptive integrator (Dormand–Prince; with a packed manoeuvre, its own method), the absolute one 1/100 of it; co-simulation only: in model exchange the host's solver integrates",
         ),
         fixed(
             VR_ABS,
@@ -199,8 +229,27 @@ pub fn variables(sim: &Simulator) -> Vec<Variable> {
             "events so far (wheel lift, tyre saturation, wheel lock and spin, the run's end); each is logged as it happens",
         ),
     ];
-    inputs(sim, &mut v);
+    if let Some(s) = settings {
+        // The manoeuvre sets the speed, the road and its friction.
+        v.retain(|x| ![VR_INITIAL_SPEED, VR_MU_SCALE, VR_GRADE, VR_CROSS_SLOPE].contains(&x.vr));
+        let rtol = match s.method {
+            Method::DormandPrince { rtol, .. }
+            | Method::Rosenbrock { rtol, .. }
+            | Method::Auto { rtol, .. } => Some(rtol),
+            Method::Rk4 { .. } => None,
+        };
+        for x in &mut v {
+            match x.vr {
+                VR_JACKKNIFE => x.start = Some(s.jackknife_limit),
+                VR_ABS => x.start = Some(f64::from(u8::from(s.abs))),
+                VR_TOLERANCE => x.start = rtol.or(x.start),
+                _ => {}
+            }
+        }
+    }
+    inputs(sim, manoeuvre, &mut v);
     outputs(sim, &mut v);
+    exchange(sim, &mut v);
     v
 }
 
@@ -224,12 +273,14 @@ fn fixed(
         description: description.into(),
         column: None,
         acts: Acts::None,
+        part: Part::None,
     }
 }
 
 /// The input channels of `sim` from [`VR_INPUTS`] on: the speed controller's switch, the
-/// reversing speed before the target speed, each steerable axle's angle with its override.
-fn inputs(sim: &Simulator, v: &mut Vec<Variable>) {
+/// reversing speed before the target speed, each steerable axle's angle with its override,
+/// and with a packed `manoeuvre` the driver's angle with its override.
+fn inputs(sim: &Simulator, manoeuvre: bool, v: &mut Vec<Variable>) {
     let mut vr = VR_INPUTS;
     for c in sim.inputs() {
         if c.name == "steering_wheel_rad" {
@@ -257,6 +308,7 @@ fn inputs(sim: &Simulator, v: &mut Vec<Variable>) {
                 description: "true: the speed controller drives and brakes to hold the target speed; false: only the wheel torques given drive and brake".into(),
                 column: None,
                 acts: Acts::SpeedControllerOn,
+                part: Part::None,
             });
             vr += 1;
             continue;
@@ -275,10 +327,11 @@ fn inputs(sim: &Simulator, v: &mut Vec<Variable>) {
                 ),
                 column: None,
                 acts: Acts::ReverseSpeed,
+                part: Part::None,
             });
             vr += 1;
         }
-        let is_axle = c.name.starts_with("axle_");
+        let is_axle = c.name.starts_with("axle_") || (manoeuvre && c.name == "steer_rad");
         v.push(Variable {
             vr,
             name: c.name.clone(),
@@ -290,30 +343,41 @@ fn inputs(sim: &Simulator, v: &mut Vec<Variable>) {
                 format!(
                     "{}; acts while {} is true",
                     description.replace("; not set: the law", ""),
-                    c.name.replace("_steer_rad", "_steer_override")
+                    override_name(&c.name)
                 )
             } else {
                 description
             },
             column: None,
             acts,
+            part: Part::None,
         });
         vr += 1;
         if is_axle {
             v.push(Variable {
                 vr,
-                name: c.name.replace("_steer_rad", "_steer_override"),
+                name: override_name(&c.name),
                 causality: Causality::Input,
                 kind: Kind::Boolean,
                 unit: "-",
                 start: Some(0.0),
-                description: format!("true: {} sets the axle's angle (active steering); false: the vehicle file's steering law", c.name),
+                description: if c.name == "steer_rad" {
+                    "true: steer_rad sets the driver's road-wheel angle; false: the manoeuvre's driver steers".into()
+                } else {
+                    format!("true: {} sets the axle's angle (active steering); false: the vehicle file's steering law", c.name)
+                },
                 column: None,
-                acts: Acts::AxleOverride(c.name.clone()),
+                acts: Acts::Override(c.name.clone()),
+                part: Part::None,
             });
             vr += 1;
         }
     }
+}
+
+/// The name of the Boolean that switches angle input `channel` on.
+fn override_name(channel: &str) -> String {
+    channel.replace("steer_rad", "steer_override")
 }
 
 /// The output columns of `sim` (but time and the applied steer angle), at
@@ -333,7 +397,86 @@ fn outputs(sim: &Simulator, v: &mut Vec<Variable>) {
             description: format!("as the CSV column {} [{}]", col.name, col.unit),
             column: Some(k),
             acts: Acts::None,
+            part: Part::None,
         });
+    }
+}
+
+/// The local variables of Model Exchange: each continuous state at [`VR_STATES`] + its
+/// index, its derivative at [`VR_DERIVATIVES`] + the index, each event indicator at
+/// [`VR_INDICATORS`] + its index.
+fn exchange(sim: &Simulator, v: &mut Vec<Variable>) {
+    let local =
+        |vr: u32, name: String, unit: &'static str, description: String, part: Part| Variable {
+            vr,
+            name,
+            causality: Causality::Local,
+            kind: Kind::Real,
+            unit,
+            start: None,
+            description,
+            column: None,
+            acts: Acts::None,
+            part,
+        };
+    let states = sim.continuous_state_names();
+    for (i, (name, _)) in states.iter().enumerate() {
+        v.push(local(
+            VR_STATES + i as u32,
+            format!("state.{name}"),
+            unit_of_name(name),
+            format!("continuous state {i}: {name}"),
+            Part::State(i),
+        ));
+    }
+    for (i, (name, _)) in states.iter().enumerate() {
+        v.push(local(
+            VR_DERIVATIVES + i as u32,
+            format!("der(state.{name})"),
+            rate_unit(unit_of_name(name)),
+            format!("time derivative of state.{name}"),
+            Part::Derivative(i),
+        ));
+    }
+    for k in 0..sim.event_indicator_count() {
+        v.push(local(
+            VR_INDICATORS + k as u32,
+            format!("event_indicator_{k}"),
+            "-",
+            "event indicator (docs/cosimulation.md, Model Exchange): positive while its event has not happened".into(),
+            Part::Indicator(k),
+        ));
+    }
+}
+
+/// The unit of a state from the unit at the end of its name.
+fn unit_of_name(name: &str) -> &'static str {
+    for (suffix, unit) in [
+        ("_rad_s", "rad/s"),
+        ("_m_s", "m/s"),
+        ("_rad", "rad"),
+        ("_n", "N"),
+        ("_m", "m"),
+    ] {
+        if name.ends_with(suffix) {
+            // ∫e dt of the driver is in m·s: no unit of its own here.
+            if name.ends_with("_integral_m_s") {
+                return "-";
+            }
+            return unit;
+        }
+    }
+    "-"
+}
+
+/// The unit of a quantity's rate.
+fn rate_unit(unit: &str) -> &'static str {
+    match unit {
+        "m" => "m/s",
+        "rad" => "rad/s",
+        "m/s" => "m/s²",
+        "rad/s" => "rad/s²",
+        _ => "-",
     }
 }
 
@@ -348,6 +491,7 @@ pub fn unit(csv: &str) -> Option<(&'static str, &'static str, [i32; 4])> {
         "rad/s" => ("rad/s", "AngularVelocity", [0, 0, -1, 1]),
         "m/s" => ("m/s", "Velocity", [0, 1, -1, 0]),
         "m/s²" => ("m/s2", "Acceleration", [0, 1, -2, 0]),
+        "rad/s²" => ("rad/s2", "AngularAcceleration", [0, 0, -2, 1]),
         "N" => ("N", "Force", [1, 1, -2, 0]),
         "N·m" => ("N.m", "Torque", [1, 2, -2, 0]),
         "J" => ("J", "Energy", [1, 2, -2, 0]),

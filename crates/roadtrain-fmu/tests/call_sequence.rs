@@ -77,11 +77,11 @@ fn a_bad_call_sequence_returns_errors_with_reasons() {
             "{}",
             last_message()
         );
-        // Model exchange is not offered.
+        // An fmuType that is neither model exchange (0) nor co-simulation (1).
         assert!(
-            fmi2Instantiate(name.as_ptr(), 0, good.as_ptr(), location.as_ptr(), cb, 0, 1).is_null()
+            fmi2Instantiate(name.as_ptr(), 7, good.as_ptr(), location.as_ptr(), cb, 0, 1).is_null()
         );
-        assert!(last_message().contains("co-simulation only"));
+        assert!(last_message().contains("fmuType 7"), "{}", last_message());
         // A resource directory without the vehicle file.
         let empty = tempfile::tempdir().unwrap();
         let nowhere = CString::new(format!("file://{}", empty.path().display())).unwrap();

@@ -34,7 +34,7 @@ mod with_the_fmi_crate {
     use fmi::traits::FmiImport;
     use roadtrain::simulator::{Simulator, SimulatorSettings};
     use roadtrain::vehicle::presets;
-    use roadtrain_fmu::description::Version;
+    use roadtrain_fmu::description::{Interfaces, Version};
     use roadtrain_fmu::package::{bytes, Contents, Platform};
 
     /// The FMU binary cargo built with this test: the `fmu_binary` example (`cargo test` builds
@@ -59,6 +59,11 @@ mod with_the_fmi_crate {
         let binary = std::fs::read(&lib).unwrap();
         let archive = bytes(&Contents {
             version: Version::Fmi3,
+            interfaces: Interfaces {
+                co_simulation: true,
+                model_exchange: true,
+            },
+            manoeuvre: None,
             vehicle_text: ems.toml,
             tyre_files: Vec::new(),
             binaries: vec![(Platform::Linux64, &binary)],

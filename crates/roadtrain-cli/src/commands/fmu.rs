@@ -1,8 +1,8 @@
 //! `roadtrain fmu`.
 //!
-//! Pack a vehicle as an FMI Co-Simulation FMU (2.0 or 3.0) for Linux and Windows on x86-64:
-//! the vehicle file travels inside as a resource, so a changed vehicle needs a new FMU
-//! (docs/cosimulation.md).
+//! Pack a vehicle as an FMU (FMI 2.0 or 3.0; Co-Simulation, Model Exchange or both) for Linux
+//! and Windows on x86-64: the vehicle file (and a manoeuvre for it to drive) travels inside
+//! as a resource, so a changed vehicle needs a new FMU (docs/cosimulation.md).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -32,9 +32,33 @@ pub struct Args {
     /// binary].
     #[arg(long, value_delimiter = ',')]
     pub platform: Vec<String>,
+    /// The FMU's interfaces: cs (Co-Simulation: the FMU integrates between communication
+    /// points), me (Model Exchange: the host's solver integrates its continuous states) or
+    /// both.
+    #[arg(long, value_enum, default_value_t = FmuKind::Both)]
+    pub kind: FmuKind,
+    /// A manoeuvre of the catalogue for the FMU to drive: its driver, speed program and
+    /// brakes act, the inputs on top of them (see `roadtrain manoeuvres`) [default: straight
+    /// running at initial_speed_m_s, steered by the inputs].
+    #[arg(long)]
+    pub manoeuvre: Option<String>,
+    /// Set a parameter of --manoeuvre, KEY=VALUE (repeatable), e.g. --set calibrate=0.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub sets: Vec<String>,
     /// Output file.
     #[arg(long, default_value = "roadtrain.fmu")]
     pub out: PathBuf,
+}
+
+/// The interfaces of an FMU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FmuKind {
+    /// Co-Simulation.
+    Cs,
+    /// Model Exchange.
+    Me,
+    /// Both.
+    Both,
 }
 
 /// Runs `roadtrain fmu`.
@@ -44,8 +68,18 @@ pub fn run(a: Args) -> Result<ExitCode> {
         fmi,
         binary,
         platform,
+        kind,
+        manoeuvre,
+        sets,
         out,
     } = a;
+    let manoeuvre = match manoeuvre {
+        Some(id) => Some(packed_manoeuvre(&id, &sets)?),
+        None if !sets.is_empty() => {
+            bail!("--set needs --manoeuvre: it sets a manoeuvre's parameter")
+        }
+        None => None,
+    };
     let platforms = platform
         .iter()
         .map(|p| {
@@ -58,7 +92,48 @@ pub fn run(a: Args) -> Result<ExitCode> {
         })
         .collect::<Result<Vec<_>>>()?;
     let binaries = binaries(&binary, &platforms)?;
-    fmu_command(vehicle.as_deref(), fmi, &binaries, &out)
+    let interfaces = roadtrain_fmu::description::Interfaces {
+        co_simulation: kind != FmuKind::Me,
+        model_exchange: kind != FmuKind::Cs,
+    };
+    fmu_command(
+        vehicle.as_deref(),
+        fmi,
+        interfaces,
+        manoeuvre,
+        &binaries,
+        &out,
+    )
+}
+
+/// The text of the packed manoeuvre `id` with `sets` (`KEY=VALUE`), each checked against the
+/// catalogue.
+fn packed_manoeuvre(id: &str, sets: &[String]) -> Result<String> {
+    let m = roadtrain::manoeuvre::find(id).with_context(|| {
+        format!(
+            "--manoeuvre `{}`: not a manoeuvre of the catalogue (see `roadtrain manoeuvres`)",
+            roadtrain::number::clip(id, 40)
+        )
+    })?;
+    let mut pairs = Vec::new();
+    for s in sets {
+        let (k, v) = s.split_once('=').with_context(|| {
+            format!(
+                "--set `{}`: expected KEY=VALUE",
+                roadtrain::number::clip(s, 40)
+            )
+        })?;
+        let v: f64 = v.trim().parse().with_context(|| {
+            format!(
+                "--set `{}`: the value is not a number",
+                roadtrain::number::clip(s, 40)
+            )
+        })?;
+        pairs.push((k.trim().to_string(), v));
+    }
+    m.values(&pairs)
+        .map_err(|e| anyhow::anyhow!("--set: {e}"))?;
+    Ok(roadtrain_fmu::instance::manoeuvre_text(m.name, &pairs))
 }
 
 /// The binaries to pack, one per platform: those given (each identified by its contents),
@@ -177,6 +252,8 @@ fn fmu_binary(path: &Path) -> Result<(Platform, Vec<u8>)> {
 fn fmu_command(
     vehicle: Option<&str>,
     fmi: u8,
+    interfaces: roadtrain_fmu::description::Interfaces,
+    manoeuvre: Option<String>,
     binaries: &[(Platform, PathBuf, Vec<u8>)],
     out: &Path,
 ) -> Result<ExitCode> {
@@ -209,6 +286,8 @@ fn fmu_command(
         } else {
             Version::Fmi2
         },
+        interfaces,
+        manoeuvre: manoeuvre.clone(),
         vehicle_text: &text,
         tyre_files,
         binaries: binaries
@@ -227,8 +306,17 @@ fn fmu_command(
         .iter()
         .map(|(p, path, _)| format!("{} ({})", p.name(), path.display()))
         .collect();
+    let kind = match (interfaces.co_simulation, interfaces.model_exchange) {
+        (true, true) => "co-simulation and model-exchange",
+        (false, true) => "model-exchange",
+        _ => "co-simulation",
+    };
+    let driving = manoeuvre
+        .as_deref()
+        .and_then(|m| m.lines().next())
+        .map_or(String::new(), |id| format!(" driving {id}"));
     say(&format!(
-        "{}: FMI {fmi}.0 co-simulation FMU in {}, for {}\n",
+        "{}: FMI {fmi}.0 {kind} FMU{driving} in {}, for {}\n",
         c.name,
         out.display(),
         packed.join(", ")

@@ -24,6 +24,7 @@
 //!
 //! [`crate::simulator::Simulator`] steps the same core from outside.
 
+mod discrete;
 mod events;
 mod follower;
 mod inputs;
@@ -35,6 +36,7 @@ mod settings;
 mod state;
 mod stepping;
 
+pub use self::discrete::INDICATOR_BOUND;
 pub use self::inputs::{External, Inputs};
 pub use self::model::Model;
 pub(crate) use self::recorder::Recorder;

@@ -127,6 +127,10 @@ pub struct Model<T = f64> {
     pub(super) delta: T,
     pub(super) drive_force: T,
     pub(super) singular: bool,
+    /// Model Exchange: per hub, whether it is held at rest by its resisting torque — a
+    /// discrete state switched at events (`discrete.rs`); `None`: the integrators' own
+    /// runs, where [`crate::drive::spin_acceleration`] switches on the spin itself.
+    pub(crate) held: Option<Vec<bool>>,
     /// Inputs set from outside ([`External`]).
     pub(super) external: External,
     /// Whether any wheel's steer angle is set from outside.
@@ -263,6 +267,7 @@ impl<T: Scalar> Model<T> {
             delta: zero,
             drive_force: zero,
             singular: false,
+            held: None,
             external: External::none(nh, nw),
             external_wheel_steer: false,
             transfer,
@@ -449,6 +454,91 @@ impl<T: Scalar> Model<T> {
         }
         debug_assert_eq!(k.len(), l.len);
         k
+    }
+
+    /// Name (with its unit) and nominal magnitude of every entry of the state vector, for a
+    /// solver outside that holds the state (`docs/cosimulation.md`, Model Exchange): the
+    /// nominal is the size at which the entry's absolute tolerance is the relative one.
+    pub fn state_names(&self) -> Vec<(String, f64)> {
+        let labels = super::recorder::axle_labels(&self.combination);
+        let hub = |h: usize| {
+            let hub = &self.driveline.hubs[h];
+            let side = match hub.side {
+                Some(crate::vehicle::Side::Left) => "_l",
+                Some(crate::vehicle::Side::Right) => "_r",
+                None => "",
+            };
+            format!(
+                "{}_a{}{side}",
+                self.combination.units[hub.unit].name,
+                hub.axle + 1
+            )
+        };
+        let mut out = Vec::with_capacity(self.layout.len);
+        let mut driver = 0;
+        for (i, kind) in self.state_kinds().into_iter().enumerate() {
+            let entry = match kind {
+                StateKind::Position => (format!("{}_m", ["x", "y"][i]), 100.0),
+                StateKind::Heading => ("psi_rad".into(), 1.0),
+                StateKind::Articulation(j) => (format!("phi{j}_rad"), 0.1),
+                StateKind::ForwardSpeed => ("u_m_s".into(), 10.0),
+                StateKind::LateralSpeed => ("v_m_s".into(), 1.0),
+                StateKind::YawRate => ("r_rad_s".into(), 0.1),
+                StateKind::ArticulationRate(j) => (format!("phi{j}_rate_rad_s"), 0.1),
+                StateKind::SpeedIntegral => ("speed_error_integral_m".into(), 1.0),
+                StateKind::WheelSpin(h) => (format!("hub_{}_omega_rad_s", hub(h)), 10.0),
+                StateKind::TyreDeflection(w) => {
+                    let along = if i == self.layout.deflection + 2 * w {
+                        "x"
+                    } else {
+                        "y"
+                    };
+                    let name = &self.combination.wheels[w].name;
+                    (format!("wheel_{name}_deflection_{along}_m"), 1e-3)
+                }
+                StateKind::AxleLoad(k) => (format!("axle_{}_load_n", labels[k]), 1e4),
+                StateKind::LoadTransfer(k) => (format!("axle_{}_transfer_n", labels[k]), 1e4),
+                StateKind::AxleSteer(k) => {
+                    let wheel = &self.combination.wheels[self.castors[k].1[0]];
+                    let unit = &self.combination.units[wheel.unit].name;
+                    (format!("axle_{unit}_a{}_castor_rad", wheel.axle + 1), 0.01)
+                }
+                StateKind::Driver => {
+                    driver += 1;
+                    match driver {
+                        1 => ("driver_station_m".into(), 100.0),
+                        2 => ("driver_error_integral_m_s".into(), 1.0),
+                        _ => ("driver_steer_rad".into(), 0.01),
+                    }
+                }
+                StateKind::EngineSpeed => ("engine_speed_rad_s".into(), 100.0),
+            };
+            out.push(entry);
+        }
+        out
+    }
+
+    /// The driver's states (path station, ∫e, road-wheel angle) when a path-following or
+    /// reversing driver steers: its law works on the values only, so their rates carry no
+    /// derivatives in dual numbers.
+    pub fn driver_states(&self) -> Option<std::ops::Range<usize>> {
+        let l = self.layout;
+        (self.follower.is_some() || self.reverser.is_some()).then_some(l.driver..l.engine)
+    }
+
+    /// Copies the discrete state and the inputs set from outside into `other`, a model of the
+    /// same vehicle, inputs and settings in another number type: the powertrain's mode, the
+    /// ABS caps, the direction of travel, the input breakpoint, the external inputs, the
+    /// speed controller's mode and the friction under every wheel.
+    pub fn copy_discrete_to<U: Scalar>(&self, other: &mut Model<U>) {
+        other.mode = self.mode;
+        other.abs.clone_from(&self.abs);
+        other.direction = self.direction;
+        other.input_time_limit = self.input_time_limit;
+        other.set_external_from(&self.external);
+        other.speed.control = self.speed.control;
+        other.friction.copy_from_slice(&self.friction);
+        other.held.clone_from(&self.held);
     }
 
     /// Which states these inputs and settings never change (their rate is identically zero):

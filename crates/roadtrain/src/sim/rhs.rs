@@ -637,6 +637,14 @@ impl<T: Scalar> Model<T> {
                 T::of(0.0)
             } else if locked && hub.driven && self.powertrain.is_some() {
                 (self.hub_drive[h] - fx * hub.radius - resist * self.direction) / hub.inertia
+            } else if let Some(held) = &self.held {
+                // Model Exchange: at rest (held by its resisting torque) or turning, switched
+                // at events (`discrete.rs`), so the rate is smooth between them.
+                if held[h] {
+                    T::of(0.0)
+                } else {
+                    (self.hub_drive[h] - fx * hub.radius - resist * self.direction) / hub.inertia
+                }
             } else {
                 spin_acceleration(
                     hub,
@@ -648,6 +656,23 @@ impl<T: Scalar> Model<T> {
                 )
             };
         }
+    }
+
+    /// Whether hub `h` spins by [`spin_acceleration`]'s law (free of the locked driveline and
+    /// of applied forces): only such a hub can be held at rest.
+    pub(super) fn may_be_held(&self, h: usize) -> bool {
+        let locked = self.mode.phase.clutch_closed();
+        self.applied.is_none()
+            && !(locked && self.driveline.hubs[h].driven && self.powertrain.is_some())
+    }
+
+    /// Of the last evaluation, by how much hub `h`'s net torque along the direction of travel
+    /// exceeds its resisting torque \[N·m\]: a hub at rest turns once this is positive
+    /// ([`spin_acceleration`]).
+    pub(super) fn hub_torque_margin(&self, h: usize) -> f64 {
+        let hub = &self.driveline.hubs[h];
+        let (fx, resist) = self.hub_load(h);
+        ((self.hub_drive[h] - fx * hub.radius) * self.direction - resist).re()
     }
 
     /// The tyres' relaxation rates and the lagged loads' first-order rates (`loads.rs`).

@@ -389,20 +389,36 @@ impl Core {
         switch
     }
 
-    /// The ABS sample due at the integrator's time, if any (`abs.rs`): every channel reads
-    /// its slip and demand from the model at the state, sets its cap for the next cycle, and
-    /// the integrator restarts on the new caps. A channel's first regulation is logged.
+    /// The ABS sample due at the integrator's time, if any (`abs.rs`), and the integrator
+    /// restarted on the new caps.
     fn abs_sample(&mut self) {
-        let Some(abs) = &self.model.abs else {
-            return;
-        };
         let t = self.stepper.t();
-        if abs.next_sample() - t > 1e-12 * t.abs().max(1.0) {
+        if !self.abs_due(t) {
             return;
         }
         let mut y = std::mem::take(&mut self.buf);
         y.copy_from_slice(self.stepper.y());
-        self.model.evaluate(t, &y, &mut self.rates);
+        self.abs_sample_at(t, &y);
+        self.buf = y;
+        self.stepper.restart(&mut self.model);
+    }
+
+    /// Whether an ABS sample is due at `t` \[s\].
+    pub(super) fn abs_due(&self, t: f64) -> bool {
+        self.model
+            .abs
+            .as_ref()
+            .is_some_and(|abs| abs.next_sample() - t <= 1e-12 * t.abs().max(1.0))
+    }
+
+    /// The ABS sample at `t` on the state `y`: every channel reads its slip and demand from
+    /// the model there and sets its cap for the next cycle. A channel's first regulation is
+    /// logged.
+    pub(super) fn abs_sample_at(&mut self, t: f64, y: &[f64]) {
+        if self.model.abs.is_none() {
+            return;
+        }
+        self.model.evaluate(t, y, &mut self.rates);
         let model = &mut self.model;
         let mut abs = model.abs.take().expect("checked above");
         let spin = model.layout.spin;
@@ -437,79 +453,21 @@ impl Core {
             });
         }
         model.abs = Some(abs);
-        self.buf = y;
-        self.stepper.restart(&mut self.model);
     }
 
     /// After a step without a stop: past an input breakpoint, restarts the integrator (the
     /// input jumps there).
     pub fn finish(&mut self, step: &Step) {
-        // A direction change: the combination has come to rest (or nearly) while the speed
-        // controller asks for the other direction; traction, braking and the hubs' resistance
-        // turn round with it.
         let u = self.stepper.y()[self.model.n + 2];
-        let dir = self.model.direction;
-        if step.switch.is_none()
-            && self.model.asks_other_direction(step.t1)
-            && u * dir <= DIRECTION_CHANGE_SPEED
-        {
-            self.set_direction(-dir);
-            self.events.armed = false;
-            self.log.push(Event {
-                time: step.t1,
-                what: format!(
-                    "direction of travel changed: now {} at {:.3} m/s",
-                    if dir > 0.0 { "backwards" } else { "forwards" },
-                    u
-                ),
-            });
+        if step.switch.is_none() && self.direction_change_due(step.t1, u) {
+            self.change_direction(step.t1, u);
             self.stepper.restart(&mut self.model);
             return;
         }
-        if let (Some((te, which)), Some(p)) = (step.switch, &self.model.powertrain) {
-            // Gear change, lock-up or slip: a new mode from the state at the switch.
+        if let Some((te, which)) = step.switch {
             let mut y = std::mem::take(&mut self.buf);
             self.stepper.dense(te, &mut y);
-            let before = self.model.mode;
-            let hub = self.model.driven_hub_speed(&y);
-            // The clutch's torque now: the hubs' share of the driveline torque back through the
-            // gears (where a shift's torque ramp starts).
-            let g = before.gear;
-            let clutch = self.model.driveline_torque.re() / (p.ratio(g) * p.efficiency(g));
-            let after = p.switch(before, which, te, hub, clutch);
-            if after.phase.clutch_closed() && !before.phase.clutch_closed() {
-                y[self.model.layout.engine] = p.ratio(after.gear) * hub;
-            }
-            let what = match (before.phase, after.phase) {
-                (Phase::Launch { .. }, _) => format!("clutch locked in gear {}", after.gear + 1),
-                (_, Phase::Unload { up, .. }) => format!(
-                    "torque ramping down for a shift {} from gear {} at {:.0} rpm",
-                    if up { "up" } else { "down" },
-                    before.gear + 1,
-                    y[self.model.layout.engine] / crate::powertrain::RPM
-                ),
-                (Phase::Engage { .. }, Phase::Locked) => {
-                    format!("torque back up in gear {}", after.gear + 1)
-                }
-                (Phase::Shift { .. }, Phase::Launch { .. }) => {
-                    format!("gear {} engaged, clutch slipping", after.gear + 1)
-                }
-                (Phase::Shift { .. }, _) => format!("gear {} engaged", after.gear + 1),
-                (_, Phase::Shift { .. }) => format!(
-                    "shift {} from gear {} to {} at {:.0} rpm",
-                    if after.gear > before.gear {
-                        "up"
-                    } else {
-                        "down"
-                    },
-                    before.gear + 1,
-                    after.gear + 1,
-                    y[self.model.layout.engine] / crate::powertrain::RPM
-                ),
-                _ => format!("clutch slips: engine below idle in gear {}", after.gear + 1),
-            };
-            self.log.push(Event { time: te, what });
-            self.model.mode = after;
+            self.switch_powertrain(te, which, &mut y);
             self.stepper.init(&mut self.model, te, &y);
             self.buf = y;
             return;
@@ -517,13 +475,87 @@ impl Core {
         let at_break = self.breaks.get(self.next_break) == Some(&step.limit);
         if step.t1 >= step.limit && at_break {
             self.next_break += 1;
-            self.model.input_time_limit = self
-                .breaks
-                .get(self.next_break)
-                .copied()
-                .unwrap_or(f64::INFINITY);
+            self.model.input_time_limit = self.next_break_time();
             self.stepper.restart(&mut self.model);
         }
+    }
+
+    /// Whether the direction of travel turns round at `t` with forward speed `u` \[m/s\]:
+    /// the combination has come to rest (or nearly) while the speed controller asks for the
+    /// other direction.
+    pub(super) fn direction_change_due(&self, t: f64, u: f64) -> bool {
+        self.model.asks_other_direction(t) && u * self.model.direction <= DIRECTION_CHANGE_SPEED
+    }
+
+    /// Turns the direction of travel round at `t` (traction, braking and the hubs' resistance
+    /// turn with it; the stop event is disarmed), logged with the speed `u` \[m/s\].
+    pub(super) fn change_direction(&mut self, t: f64, u: f64) {
+        let dir = self.model.direction;
+        self.set_direction(-dir);
+        self.events.armed = false;
+        self.log.push(Event {
+            time: t,
+            what: format!(
+                "direction of travel changed: now {} at {:.3} m/s",
+                if dir > 0.0 { "backwards" } else { "forwards" },
+                u
+            ),
+        });
+    }
+
+    /// The powertrain's switch `which` ([`Powertrain::events`]) at `te` on the state `y`: a
+    /// gear change, lock-up or slip, a new mode from the state there (the engine speed in `y`
+    /// set to the gearbox's when the clutch closes), logged. The model is evaluated at the
+    /// switch for the clutch's torque there.
+    pub(super) fn switch_powertrain(&mut self, te: f64, which: usize, y: &mut [f64]) {
+        if self.model.powertrain.is_none() {
+            return;
+        }
+        // The clutch's torque at the switch: the hubs' share of the driveline torque there
+        // back through the gears (where a shift's torque ramp starts).
+        let mut rates = std::mem::take(&mut self.rates);
+        self.model.evaluate(te, y, &mut rates);
+        self.rates = rates;
+        let Some(p) = &self.model.powertrain else {
+            return;
+        };
+        let before = self.model.mode;
+        let hub = self.model.driven_hub_speed(y);
+        let g = before.gear;
+        let clutch = self.model.driveline_torque.re() / (p.ratio(g) * p.efficiency(g));
+        let after = p.switch(before, which, te, hub, clutch);
+        if after.phase.clutch_closed() && !before.phase.clutch_closed() {
+            y[self.model.layout.engine] = p.ratio(after.gear) * hub;
+        }
+        let rpm = y[self.model.layout.engine] / crate::powertrain::RPM;
+        let what = match (before.phase, after.phase) {
+            (Phase::Launch { .. }, _) => format!("clutch locked in gear {}", after.gear + 1),
+            (_, Phase::Unload { up, .. }) => format!(
+                "torque ramping down for a shift {} from gear {} at {rpm:.0} rpm",
+                if up { "up" } else { "down" },
+                before.gear + 1,
+            ),
+            (Phase::Engage { .. }, Phase::Locked) => {
+                format!("torque back up in gear {}", after.gear + 1)
+            }
+            (Phase::Shift { .. }, Phase::Launch { .. }) => {
+                format!("gear {} engaged, clutch slipping", after.gear + 1)
+            }
+            (Phase::Shift { .. }, _) => format!("gear {} engaged", after.gear + 1),
+            (_, Phase::Shift { .. }) => format!(
+                "shift {} from gear {} to {} at {rpm:.0} rpm",
+                if after.gear > before.gear {
+                    "up"
+                } else {
+                    "down"
+                },
+                before.gear + 1,
+                after.gear + 1,
+            ),
+            _ => format!("clutch slips: engine below idle in gear {}", after.gear + 1),
+        };
+        self.log.push(Event { time: te, what });
+        self.model.mode = after;
     }
 
     /// Sets the direction of travel (±1) of the model and of the stop event.
@@ -610,6 +642,25 @@ impl Core {
                 }
             }
         }
+    }
+
+    /// The next input breakpoint \[s\] (∞ past the last).
+    pub(super) fn next_break_time(&self) -> f64 {
+        self.breaks
+            .get(self.next_break)
+            .copied()
+            .unwrap_or(f64::INFINITY)
+    }
+
+    /// The next input breakpoint and the time the inputs are read up to, for save and restore.
+    pub(crate) fn breaks(&self) -> (usize, f64) {
+        (self.next_break, self.model.input_time_limit)
+    }
+
+    /// Restores what [`Core::breaks`] saved.
+    pub(crate) fn set_breaks(&mut self, (next, limit): (usize, f64)) {
+        self.next_break = next;
+        self.model.input_time_limit = limit;
     }
 
     /// The wheel-lift flags (which sides are up), for save and restore.

@@ -12,12 +12,16 @@
 //! trailer swing, stop, wheel lift, tyre saturation, wheel lock and spin, divergence),
 //! located inside the step where they happen.
 
+mod exchange;
+
 use std::fmt;
 
 use crate::driver::{SpeedControl, SteerInput};
 use crate::sim::{Core, External, Inputs, Model, Recorder, Settings, Sink};
 use crate::trajectory::{Column, Event, StopReason, Trajectory};
 use crate::vehicle::{Combination, Steering};
+
+pub use self::exchange::Update;
 
 /// Largest road-wheel angle an input may ask for, driver's or towed axle's \[rad\] (45°, the
 /// path follower's lock).
@@ -148,6 +152,11 @@ pub struct SimulatorState {
     /// the stop event is armed.
     direction: f64,
     stop_armed: bool,
+    /// The next input breakpoint and the time the inputs are read up to.
+    breaks: (usize, f64),
+    /// A solver outside holds the state: the event indicators after the last event update,
+    /// and which hubs are held at rest.
+    exchange: Option<(Vec<f64>, Option<Vec<bool>>)>,
 }
 
 impl SimulatorState {
@@ -193,6 +202,10 @@ pub struct Simulator {
     /// The inputs as the model takes them, and the friction scale under every wheel.
     external: External,
     mu: Vec<f64>,
+    /// The inputs and settings it was built with.
+    setup: Box<(Inputs, Settings)>,
+    /// The state while a solver outside holds it (Model Exchange).
+    exchange: Option<exchange::Exchange>,
 }
 
 impl fmt::Debug for Simulator {
@@ -344,6 +357,8 @@ impl Simulator {
             external: External::none(core_hubs, combination.wheels.len()),
             mu: vec![1.0; combination.wheels.len()],
             y: y0,
+            setup: Box::new((inputs.clone(), *settings)),
+            exchange: None,
         })
     }
 
@@ -359,7 +374,7 @@ impl Simulator {
 
     /// The current time \[s\].
     pub fn time(&self) -> f64 {
-        self.core.t()
+        self.exchange.as_ref().map_or(self.core.t(), |e| e.t)
     }
 
     /// Why the run ended, and when, once it has.
@@ -591,6 +606,12 @@ impl Simulator {
     /// run are reported in [`Advance::events`]. `t` before the current time, or past the
     /// settings' duration, or a call after the run ended, is an error.
     pub fn advance_to(&mut self, t: f64) -> Result<Advance, SimulatorError> {
+        if self.exchange.is_some() {
+            return Err(SimulatorError(format!(
+                "advance_to({}): a solver outside holds the state (Model Exchange)",
+                crate::number::short(t)
+            )));
+        }
         let now = self.core.t();
         if let Some((reason, time)) = &self.stop {
             return Err(SimulatorError(format!(
@@ -693,8 +714,16 @@ impl Simulator {
 
     fn refresh(&mut self) -> Result<(), StopReason> {
         if !self.fresh {
-            self.y.copy_from_slice(self.core.stepper.y());
-            let t = self.core.t();
+            let t = match &self.exchange {
+                Some(e) => {
+                    self.y.copy_from_slice(&e.x);
+                    e.t
+                }
+                None => {
+                    self.y.copy_from_slice(self.core.stepper.y());
+                    self.core.t()
+                }
+            };
             self.recorder.record(&mut self.core.model, t, &self.y)?;
             self.fresh = true;
         }
@@ -719,8 +748,12 @@ impl Simulator {
     /// Everything the future depends on, to restore with [`Simulator::set_state`].
     pub fn state(&self) -> SimulatorState {
         SimulatorState {
-            t: self.core.t(),
-            y: self.core.stepper.y().to_vec(),
+            t: self.time(),
+            y: self
+                .exchange
+                .as_ref()
+                .map_or(self.core.stepper.y(), |e| &e.x)
+                .to_vec(),
             step_size: self.core.stepper.step_size(),
             regime: self.core.stepper.regime(),
             values: self.values.clone(),
@@ -732,6 +765,11 @@ impl Simulator {
             abs: self.core.model.abs.clone(),
             direction: self.core.model.direction(),
             stop_armed: self.core.stop_armed(),
+            breaks: self.core.breaks(),
+            exchange: self
+                .exchange
+                .as_ref()
+                .map(|e| (e.indicators(), self.core.model.held.clone())),
         }
     }
 
@@ -749,6 +787,7 @@ impl Simulator {
         self.core.model.abs.clone_from(&s.abs);
         self.core.set_direction(s.direction);
         self.core.set_stop_armed(s.stop_armed);
+        self.core.set_breaks(s.breaks);
         self.core.stepper.set_regime(s.regime);
         self.core.stepper.init(&mut self.core.model, s.t, &s.y);
         self.core.stepper.set_step_size(s.step_size);
@@ -762,6 +801,22 @@ impl Simulator {
         // `init` has evaluated the rates at the state: no restart is due.
         self.dirty = false;
         self.fresh = false;
+        match (&s.exchange, self.exchange.is_some()) {
+            (Some((before, held)), _) => {
+                self.enter_exchange();
+                self.exchange
+                    .as_mut()
+                    .expect("just entered")
+                    .restore(s.t, &s.y, before);
+                self.core.model.held.clone_from(held);
+            }
+            (None, true) => {
+                return Err(SimulatorError(
+                    "set_state: the state is of a stepping simulator, and a solver outside holds this one's".into(),
+                ))
+            }
+            (None, false) => {}
+        }
         Ok(())
     }
 }

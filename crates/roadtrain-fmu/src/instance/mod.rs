@@ -1,23 +1,70 @@
-//! One FMU instance, whichever FMI version calls it: the vehicle from the FMU's resources,
-//! the variables, the parameter and input values, the stepping simulator and the call
-//! sequence (instantiated → initialisation → stepping → terminated). Every error is a
+//! One FMU instance, whichever FMI version and interface call it: the vehicle (and a packed
+//! manoeuvre) from the FMU's resources, the variables, the parameter and input values, the
+//! stepping simulator and the call sequence (instantiated → initialisation → stepping, or
+//! event and continuous-time modes for Model Exchange → terminated). Every error is a
 //! message for the host's logger, worded as the library and the CLI word it.
+
+mod exchange;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use roadtrain::sim::Method;
+use roadtrain::manoeuvre::{self, Manoeuvre, Values};
+use roadtrain::sim::{Method, Settings};
 use roadtrain::simulator::{Simulator, SimulatorSettings, SimulatorState};
 use roadtrain::vehicle::{from_toml_with, presets, Combination};
 
 use crate::variables::{
-    variables, Acts, Causality, Kind, Variable, DEFAULT_INITIAL_SPEED, VR_ABS, VR_CROSS_SLOPE,
-    VR_EVENT_COUNT, VR_GRADE, VR_INITIAL_SPEED, VR_JACKKNIFE, VR_MU_SCALE, VR_RUN_ENDED, VR_TIME,
-    VR_TOLERANCE,
+    variables, Acts, Causality, Kind, Part, Variable, DEFAULT_INITIAL_SPEED, VR_ABS,
+    VR_CROSS_SLOPE, VR_EVENT_COUNT, VR_GRADE, VR_INITIAL_SPEED, VR_JACKKNIFE, VR_MU_SCALE,
+    VR_RUN_ENDED, VR_TIME, VR_TOLERANCE,
 };
 
 /// The vehicle file inside the FMU's `resources/`.
 pub const VEHICLE_FILE: &str = "vehicle.toml";
+
+/// The packed manoeuvre inside the FMU's `resources/`, if any: its catalogue id on the first
+/// line, then one `key = value` per parameter set.
+pub const MANOEUVRE_FILE: &str = "manoeuvre.txt";
+
+/// The interface a host instantiates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Interface {
+    /// Co-Simulation: the FMU integrates between communication points.
+    CoSimulation,
+    /// Model Exchange: the host's solver integrates the continuous states.
+    ModelExchange,
+}
+
+/// The text of a packed manoeuvre: `id`, then the parameters set.
+pub fn manoeuvre_text(id: &str, sets: &[(String, f64)]) -> String {
+    let mut s = format!("{id}\n");
+    for (k, v) in sets {
+        s.push_str(&format!("{k} = {v:?}\n"));
+    }
+    s
+}
+
+/// The manoeuvre and values of a packed manoeuvre's text.
+pub fn read_manoeuvre(text: &str) -> Result<(&'static Manoeuvre, Values), String> {
+    let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
+    let id = lines.next().unwrap_or("");
+    let m = manoeuvre::find(id)
+        .ok_or_else(|| format!("{MANOEUVRE_FILE}: `{id}` is not a manoeuvre of the catalogue"))?;
+    let mut sets = Vec::new();
+    for line in lines {
+        let (k, v) = line
+            .split_once('=')
+            .ok_or_else(|| format!("{MANOEUVRE_FILE}: `{line}` is not `key = value`"))?;
+        let v: f64 = v
+            .trim()
+            .parse()
+            .map_err(|_| format!("{MANOEUVRE_FILE}: `{line}`: the value is not a number"))?;
+        sets.push((k.trim().to_string(), v));
+    }
+    let values = m.values(&sets).map_err(|e| e.to_string())?;
+    Ok((m, values))
+}
 
 /// An FMI status, common to both versions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -41,8 +88,12 @@ pub enum Mode {
     Instantiated,
     /// In initialisation mode.
     Initialization,
-    /// Stepping.
+    /// Stepping (Co-Simulation).
     Step,
+    /// Event mode (Model Exchange).
+    Event,
+    /// Continuous-time mode (Model Exchange).
+    Continuous,
     /// After terminate.
     Terminated,
 }
@@ -53,11 +104,20 @@ pub type Logger = Box<dyn Fn(Status, &str, &str)>;
 /// The instantiation token (FMI 2 GUID) of a vehicle file: from the SHA-256 of its text and the
 /// program version, so an FMU's binary refuses resources that are not its own.
 pub fn token(vehicle_text: &str) -> String {
+    token_with(vehicle_text, None)
+}
+
+/// The instantiation token of a vehicle file and a packed manoeuvre's text.
+pub fn token_with(vehicle_text: &str, manoeuvre: Option<&str>) -> String {
     use sha2::{Digest, Sha256};
     let mut h = Sha256::new();
     h.update(env!("CARGO_PKG_VERSION").as_bytes());
     h.update([0u8]);
     h.update(vehicle_text.as_bytes());
+    if let Some(m) = manoeuvre {
+        h.update([0u8]);
+        h.update(m.as_bytes());
+    }
     let hex: String = h.finalize().iter().map(|b| format!("{b:02x}")).collect();
     format!(
         "{{{}-{}-{}-{}-{}}}",
@@ -97,7 +157,11 @@ pub struct Saved {
 pub struct Instance {
     /// The host's name for it.
     pub name: String,
+    /// The interface it was instantiated for.
+    pub interface: Interface,
     combination: Combination,
+    /// The packed manoeuvre, if any.
+    manoeuvre: Option<(&'static Manoeuvre, Values)>,
     vars: Vec<Variable>,
     index: HashMap<u32, usize>,
     /// Value of every variable that has one kept here (parameters, inputs).
@@ -111,6 +175,10 @@ pub struct Instance {
     start_time: f64,
     /// Why and when the run ended.
     pub ended: Option<(String, f64)>,
+    /// The derivatives and event indicators at the current time, state and inputs, once a
+    /// local variable has been read (a host that reads every variable at every step
+    /// evaluates the model once); cleared by every call that changes any of them.
+    locals: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 impl Instance {
@@ -118,6 +186,7 @@ impl Instance {
     /// instantiation token the host read in the modelDescription.
     pub fn new(
         name: &str,
+        interface: Interface,
         resources: &Path,
         expected_token: Option<&str>,
         logger: Logger,
@@ -129,8 +198,19 @@ impl Instance {
                 file.display()
             )
         })?;
+        let manoeuvre_file = resources.join(MANOEUVRE_FILE);
+        let manoeuvre_text = if manoeuvre_file.exists() {
+            Some(std::fs::read_to_string(&manoeuvre_file).map_err(|e| {
+                format!(
+                    "cannot read the FMU's manoeuvre `{}`: {e}",
+                    manoeuvre_file.display()
+                )
+            })?)
+        } else {
+            None
+        };
         if let Some(t) = expected_token {
-            let own = token(&text);
+            let own = token_with(&text, manoeuvre_text.as_deref());
             if t != own {
                 return Err(format!(
                     "the instantiation token {t} is not this FMU's ({own}): its resources belong to another vehicle or version"
@@ -138,14 +218,16 @@ impl Instance {
             }
         }
         let combination = combination(&text, VEHICLE_FILE, resources)?;
-        let probe = Simulator::new(&combination, &SimulatorSettings::new(DEFAULT_INITIAL_SPEED))
-            .map_err(|e| e.to_string())?;
-        let vars = variables(&probe);
+        let manoeuvre = manoeuvre_text.as_deref().map(read_manoeuvre).transpose()?;
+        let (probe, settings) = probe(&combination, manoeuvre.as_ref())?;
+        let vars = variables(&probe, settings.as_ref());
         let index = vars.iter().enumerate().map(|(k, v)| (v.vr, k)).collect();
         let values = vars.iter().map(|v| v.start.unwrap_or(0.0)).collect();
         Ok(Instance {
             name: name.to_string(),
+            interface,
             combination,
+            manoeuvre,
             vars,
             index,
             values,
@@ -155,6 +237,7 @@ impl Instance {
             logging_on: false,
             start_time: 0.0,
             ended: None,
+            locals: None,
         })
     }
 
@@ -193,48 +276,63 @@ impl Instance {
         self.index.get(&vr).map_or(0.0, |&k| self.values[k])
     }
 
-    /// The simulator, built from the parameters on first use.
+    /// The simulator, built from the parameters on first use (and handed to the host's
+    /// solver for Model Exchange).
     fn simulator(&mut self) -> Result<&mut Simulator, String> {
         if self.sim.is_none() {
-            let mut s = SimulatorSettings::new(self.value_of(VR_INITIAL_SPEED));
-            s.mu_scale = self.value_of(VR_MU_SCALE);
-            let limit = self.value_of(VR_JACKKNIFE);
-            if !(limit.is_finite() && limit > 0.0 && limit <= std::f64::consts::PI) {
-                return Err(format!(
-                    "jackknife_limit_rad = {limit}: must lie within 0 … π rad"
-                ));
-            }
-            s.run.jackknife_limit = limit;
-            s.run.abs = self.value_of(VR_ABS) != 0.0;
-            let (grade, cross) = (self.value_of(VR_GRADE), self.value_of(VR_CROSS_SLOPE));
-            for (name, p) in [("grade_pct", grade), ("cross_slope_pct", cross)] {
-                if !(p.is_finite() && p.abs() <= 100.0) {
-                    return Err(format!("{name} = {p}: must lie within −100 … 100 %"));
-                }
-            }
-            s.road = roadtrain::road::Road::uniform(grade / 100.0, cross / 100.0);
-            let rtol = self.value_of(VR_TOLERANCE);
-            if !(rtol.is_finite() && (1e-12..=1e-2).contains(&rtol)) {
-                return Err(format!(
-                    "relative_tolerance = {rtol}: must lie within 1e-12 … 0.01"
-                ));
-            }
-            if let Method::DormandPrince { h_max, .. } = s.run.method {
-                s.run.method = Method::DormandPrince {
-                    rtol,
-                    atol: rtol / 100.0,
-                    h_max,
-                };
-            }
-            let mut sim = Simulator::new(&self.combination, &s).map_err(|e| e.to_string())?;
+            let mut sim = self.build()?;
             for (k, v) in self.vars.iter().enumerate() {
                 if v.causality == Causality::Input {
                     apply(&mut sim, &self.vars, &self.values, k)?;
                 }
             }
+            if self.interface == Interface::ModelExchange {
+                sim.enter_exchange();
+            }
             self.sim = Some(sim);
         }
         Ok(self.sim.as_mut().expect("just built"))
+    }
+
+    /// A new simulator from the parameters: the packed manoeuvre's run, or straight running.
+    fn build(&self) -> Result<Simulator, String> {
+        let limit = self.value_of(VR_JACKKNIFE);
+        if !(limit.is_finite() && limit > 0.0 && limit <= std::f64::consts::PI) {
+            return Err(format!(
+                "jackknife_limit_rad = {limit}: must lie within 0 … π rad"
+            ));
+        }
+        let rtol = self.value_of(VR_TOLERANCE);
+        if !(rtol.is_finite() && (1e-12..=1e-2).contains(&rtol)) {
+            return Err(format!(
+                "relative_tolerance = {rtol}: must lie within 1e-12 … 0.01"
+            ));
+        }
+        let abs = self.value_of(VR_ABS) != 0.0;
+        if let Some((m, values)) = &self.manoeuvre {
+            let run = m
+                .prepare(&self.combination, values)
+                .map_err(|e| e.to_string())?;
+            let mut settings = run.settings;
+            settings.jackknife_limit = limit;
+            settings.abs = abs;
+            settings.method = with_tolerance(settings.method, rtol);
+            return Simulator::with_inputs(&self.combination, &run.inputs, &settings)
+                .map_err(|e| e.to_string());
+        }
+        let mut s = SimulatorSettings::new(self.value_of(VR_INITIAL_SPEED));
+        s.mu_scale = self.value_of(VR_MU_SCALE);
+        s.run.jackknife_limit = limit;
+        s.run.abs = abs;
+        let (grade, cross) = (self.value_of(VR_GRADE), self.value_of(VR_CROSS_SLOPE));
+        for (name, p) in [("grade_pct", grade), ("cross_slope_pct", cross)] {
+            if !(p.is_finite() && p.abs() <= 100.0) {
+                return Err(format!("{name} = {p}: must lie within −100 … 100 %"));
+            }
+        }
+        s.road = roadtrain::road::Road::uniform(grade / 100.0, cross / 100.0);
+        s.run.method = with_tolerance(s.run.method, rtol);
+        Simulator::new(&self.combination, &s).map_err(|e| e.to_string())
     }
 
     /// The time \[s\].
@@ -269,13 +367,19 @@ impl Instance {
             return Err("exit initialisation mode called outside initialisation mode".into());
         }
         self.simulator()?;
-        self.mode = Mode::Step;
+        self.mode = match self.interface {
+            Interface::CoSimulation => Mode::Step,
+            Interface::ModelExchange => Mode::Event,
+        };
         Ok(())
     }
 
     /// Terminates.
     pub fn terminate(&mut self) -> Result<(), String> {
-        if !matches!(self.mode, Mode::Step | Mode::Initialization) {
+        if !matches!(
+            self.mode,
+            Mode::Step | Mode::Initialization | Mode::Event | Mode::Continuous
+        ) {
             return Err("terminate called before initialisation or twice".into());
         }
         self.mode = Mode::Terminated;
@@ -284,6 +388,7 @@ impl Instance {
 
     /// Back to the state after instantiation.
     pub fn reset(&mut self) {
+        self.locals = None;
         self.sim = None;
         self.values = self.vars.iter().map(|v| v.start.unwrap_or(0.0)).collect();
         self.mode = Mode::Instantiated;
@@ -308,6 +413,10 @@ impl Instance {
         if vr == VR_EVENT_COUNT {
             return Ok(self.sim.as_ref().map_or(0, |s| s.events().len()) as f64);
         }
+        let part = self.vars[k].part;
+        if part != Part::None {
+            return self.local(part);
+        }
         match self.vars[k].column {
             Some(c) => {
                 let sim = self.simulator()?;
@@ -320,6 +429,7 @@ impl Instance {
     /// Sets variable `vr`: a parameter before stepping, an input any time before terminate.
     /// A bad value is refused with the channel and the rule, and nothing changes.
     pub fn set(&mut self, vr: u32, kind: Kind, value: f64) -> Result<(), String> {
+        self.locals = None;
         let k = self.var_of_kind(vr, kind)?;
         let v = &self.vars[k];
         match v.causality {
@@ -369,7 +479,7 @@ impl Instance {
                 }
                 Ok(())
             }
-            Causality::Output | Causality::Independent => Err(format!(
+            Causality::Output | Causality::Independent | Causality::Local => Err(format!(
                 "variable `{}` cannot be set: it is an {:?}",
                 v.name, v.causality
             )
@@ -380,6 +490,12 @@ impl Instance {
     /// One communication step from `t` (which must be the instance's time) by `h` \[s\]. The
     /// run ending inside it gives `Discard`, with the reason logged and `ended` set.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<Status, String> {
+        self.locals = None;
+        if self.interface == Interface::ModelExchange {
+            return Err(
+                "do step: this instance is for Model Exchange, where the host integrates".into(),
+            );
+        }
         if self.mode != Mode::Step {
             return Err("do step called outside step mode (after exit initialisation mode, before terminate)".into());
         }
@@ -421,6 +537,26 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// A local variable of Model Exchange: a state, a derivative, an event indicator (in
+    /// co-simulation, those of the FMU's own integrator).
+    fn local(&mut self, part: Part) -> Result<f64, String> {
+        if self.locals.is_none() {
+            let sim = self.simulator()?;
+            let mut dx = vec![0.0; sim.continuous_states().len()];
+            sim.derivatives(&mut dx);
+            let mut z = vec![0.0; sim.event_indicator_count()];
+            sim.event_indicators(&mut z);
+            self.locals = Some((dx, z));
+        }
+        let (dx, z) = self.locals.as_ref().expect("just computed");
+        Ok(match part {
+            Part::State(i) => self.simulator()?.continuous_states()[i],
+            Part::Derivative(i) => dx[i],
+            Part::Indicator(k) => z[k],
+            Part::None => unreachable!("only local variables"),
+        })
+    }
+
     /// Saves the state.
     pub fn save(&self) -> Saved {
         Saved {
@@ -434,6 +570,7 @@ impl Instance {
 
     /// Restores a saved state.
     pub fn restore(&mut self, s: &Saved) -> Result<(), String> {
+        self.locals = None;
         if s.values.len() != self.values.len() {
             return Err("the state is of another FMU".into());
         }
@@ -501,6 +638,37 @@ fn percent_decode(s: &str) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
+/// `method` at relative tolerance `rtol` (and an absolute one of 1/100 of it), if adaptive.
+fn with_tolerance(method: Method, rtol: f64) -> Method {
+    let atol = rtol / 100.0;
+    match method {
+        Method::DormandPrince { h_max, .. } => Method::DormandPrince { rtol, atol, h_max },
+        Method::Rosenbrock { h_max, .. } => Method::Rosenbrock { rtol, atol, h_max },
+        Method::Auto { h_max, .. } => Method::Auto { rtol, atol, h_max },
+        Method::Rk4 { h } => Method::Rk4 { h },
+    }
+}
+
+/// The simulator whose inputs and outputs make the variables: of the packed manoeuvre, or of
+/// straight running; with the manoeuvre's settings, which give the parameters' defaults.
+pub fn probe(
+    c: &Combination,
+    manoeuvre: Option<&(&'static Manoeuvre, Values)>,
+) -> Result<(Simulator, Option<Settings>), String> {
+    let e = |e: roadtrain::simulator::SimulatorError| e.to_string();
+    match manoeuvre {
+        Some((m, values)) => {
+            let run = m.prepare(c, values).map_err(|e| e.to_string())?;
+            let sim = Simulator::with_inputs(c, &run.inputs, &run.settings).map_err(e)?;
+            Ok((sim, Some(run.settings)))
+        }
+        None => Ok((
+            Simulator::new(c, &SimulatorSettings::new(DEFAULT_INITIAL_SPEED)).map_err(e)?,
+            None,
+        )),
+    }
+}
+
 /// Passes input `k`'s value to the simulator.
 fn apply(sim: &mut Simulator, vars: &[Variable], values: &[f64], k: usize) -> Result<(), String> {
     let v = &vars[k];
@@ -508,8 +676,8 @@ fn apply(sim: &mut Simulator, vars: &[Variable], values: &[f64], k: usize) -> Re
     let e = |e: roadtrain::simulator::SimulatorError| e.to_string();
     match &v.acts {
         Acts::Channel(name) => {
-            // An axle angle acts only while its override is on.
-            if name.starts_with("axle_") {
+            // An angle with an override acts only while it is on.
+            if has_override(vars, name) {
                 let on = override_of(vars, values, name);
                 if on {
                     sim.set_input(name, value).map_err(e)?;
@@ -554,7 +722,7 @@ fn apply(sim: &mut Simulator, vars: &[Variable], values: &[f64], k: usize) -> Re
         Acts::SpeedControllerOn => sim
             .set_input("speed_controller_on", if value != 0.0 { 1.0 } else { 0.0 })
             .map_err(e),
-        Acts::AxleOverride(channel) => {
+        Acts::Override(channel) => {
             if value != 0.0 {
                 let angle = vars
                     .iter()
@@ -569,10 +737,16 @@ fn apply(sim: &mut Simulator, vars: &[Variable], values: &[f64], k: usize) -> Re
     }
 }
 
-/// Whether the override of axle channel `name` is on.
+/// Whether channel `name` has an override.
+fn has_override(vars: &[Variable], name: &str) -> bool {
+    vars.iter()
+        .any(|x| x.acts == Acts::Override(name.to_string()))
+}
+
+/// Whether the override of channel `name` is on.
 fn override_of(vars: &[Variable], values: &[f64], name: &str) -> bool {
     vars.iter()
-        .position(|x| x.acts == Acts::AxleOverride(name.to_string()))
+        .position(|x| x.acts == Acts::Override(name.to_string()))
         .is_some_and(|j| values[j] != 0.0)
 }
 
