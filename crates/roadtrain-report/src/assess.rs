@@ -4,8 +4,6 @@
 //! the stability files and report.html ([`Assessed::write`]); the measures table for the
 //! terminal ([`table`]).
 
-use std::path::Path;
-
 use anyhow::Result;
 use rayon::prelude::*;
 use roadtrain::measure::assessment::{
@@ -17,9 +15,10 @@ use roadtrain::trajectory::Trajectory;
 use roadtrain::vehicle::Combination;
 use serde_json::{json, Map, Value};
 
+use crate::output::Sink;
 pub use crate::record::{sha256_hex, Record};
 use crate::stability::Study;
-use crate::{output, report, stability, svg, Tick};
+use crate::{report, stability, svg, Tick};
 
 /// One manoeuvre's run and result.
 pub type Done = ManoeuvreRun;
@@ -250,24 +249,30 @@ impl Assessed {
     /// Writes every file of the assessment directory into `dir` (created if missing): the
     /// runs' time histories and events, the swept paths (SVG, GeoJSON), the stability files,
     /// summary.json and report.html. Each file is written whole or not at all.
-    pub fn write(&self, dir: &Path) -> Result<()> {
+    #[cfg(unix)]
+    pub fn write(&self, dir: &std::path::Path) -> Result<()> {
+        crate::output::create_dir(dir)?;
+        self.write_to(&crate::output::Dir(dir))
+    }
+
+    /// Writes every file of the assessment (as [`Assessed::write`] lists them) into `out`.
+    pub fn write_to(&self, out: &dyn Sink) -> Result<()> {
         let c = &self.combination;
         let (assessment, settings) = (&self.assessment, &self.record.settings);
-        output::create_dir(dir)?;
         // The time histories, the bulk of the bytes, one file per worker at a time.
         self.done.par_iter().try_for_each(|d| -> Result<()> {
             let stem = d.stem(settings);
-            output::write_csv(&dir.join(format!("{stem}.csv")), &d.trajectory)?;
-            output::write_events(&dir.join(format!("{stem}.events.csv")), &d.trajectory)
+            out.csv(&format!("{stem}.csv"), &d.trajectory)?;
+            out.events(&format!("{stem}.events.csv"), &d.trajectory)
         })?;
         for (name, _, t) in &self.longitudinal_runs {
-            output::write_csv(&dir.join(format!("longitudinal-{name}.csv")), t)?;
-            output::write_events(&dir.join(format!("longitudinal-{name}.events.csv")), t)?;
+            out.csv(&format!("longitudinal-{name}.csv"), t)?;
+            out.events(&format!("longitudinal-{name}.events.csv"), t)?;
         }
         let pictured = self.pictured();
         for (name, swept) in &assessment.swept {
-            output::write_text(
-                &dir.join(format!("swept-path-{name}.svg")),
+            out.text(
+                &format!("swept-path-{name}.svg"),
                 &report::swept_svg(
                     c,
                     swept,
@@ -275,14 +280,14 @@ impl Assessed {
                     pictured.iter().find(|d| d.name == *name).copied(),
                 ),
             )?;
-            output::write_text(
-                &dir.join(format!("swept-path-{name}.geojson")),
+            out.text(
+                &format!("swept-path-{name}.geojson"),
                 &report::swept_geojson(swept),
             )?;
         }
         let section = match &self.study {
             Ok(s) => {
-                stability::write(c, s, dir)?;
+                stability::write_to(c, s, out)?;
                 stability::html_section(c, s)?
             }
             Err(e) => format!(
@@ -290,12 +295,12 @@ impl Assessed {
                 svg::esc(e)
             ),
         };
-        output::write_text(
-            &dir.join("summary.json"),
+        out.text(
+            "summary.json",
             &serde_json::to_string_pretty(&self.summary())?,
         )?;
-        output::write_text(
-            &dir.join("report.html"),
+        out.text(
+            "report.html",
             &report::html(
                 c,
                 assessment,

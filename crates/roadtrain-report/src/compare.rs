@@ -3,7 +3,6 @@
 //! measure against its limit.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use anyhow::{Context, Result};
 use rayon::prelude::*;
@@ -14,7 +13,7 @@ use roadtrain::stability::{least_damped, linearise, OperatingPoint};
 use roadtrain::vehicle::Combination;
 
 use crate::assess;
-use crate::output;
+use crate::output::Sink;
 use crate::report;
 use crate::report::STYLE;
 use crate::svg::{self, esc, Plan, Swatch, COLOURS};
@@ -401,10 +400,9 @@ pub fn html(entries: &[Entry]) -> String {
     s
 }
 
-/// Writes `compare.csv` and `compare.html` into `dir`.
-pub fn write(entries: &[Entry], dir: &Path) -> Result<()> {
-    output::create_dir(dir)?;
-    output::write_text(&dir.join("compare.csv"), &csv(entries))?;
-    output::write_text(&dir.join("compare.html"), &html(entries))?;
+/// Writes `compare.csv` and `compare.html` into `out`.
+pub fn write(entries: &[Entry], out: &dyn Sink) -> Result<()> {
+    out.text("compare.csv", &csv(entries))?;
+    out.text("compare.html", &html(entries))?;
     Ok(())
 }

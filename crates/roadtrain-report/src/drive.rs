@@ -5,8 +5,6 @@
 //! every conflict, in the scene file's own coordinates), the page of [`crate::drive_page`] and,
 //! when asked, the per-vehicle time histories.
 
-use std::path::Path;
-
 use anyhow::Result;
 use rayon::prelude::*;
 use roadtrain::measure::clearance::{Conflict, Nearest};
@@ -18,7 +16,7 @@ use roadtrain::vehicle::Combination;
 use serde_json::{json, Value};
 
 pub use crate::drive_ranking::{table, Entry};
-use crate::output;
+use crate::output::Sink;
 
 /// Drives every vehicle through `scene` by `spec`, in parallel; the entries ranked.
 pub fn run(vehicles: &[(String, Combination)], scene: &Scene, spec: &DriveSpec) -> Vec<Entry> {
@@ -205,9 +203,9 @@ pub fn conflicts_geojson(scene: &Scene, entries: &[Entry]) -> Value {
 }
 
 /// Writes drive.json, conflicts.geojson, drive.html, a drawing per vehicle (`<vehicle>.svg`)
-/// and, with `histories`, each vehicle's time history (`<vehicle>.csv`) into `dir`.
+/// and, with `histories`, each vehicle's time history (`<vehicle>.csv`) into `out`.
 pub fn write(
-    dir: &Path,
+    out: &dyn Sink,
     scene_file: &str,
     scene: &Scene,
     spec: &DriveSpec,
@@ -215,17 +213,17 @@ pub fn write(
     histories: bool,
 ) -> Result<()> {
     let pretty = |v: &Value| serde_json::to_string_pretty(v).expect("JSON") + "\n";
-    output::write_text(
-        &dir.join("drive.json"),
+    out.text(
+        "drive.json",
         &pretty(&json(scene_file, scene, spec, entries)),
     )?;
-    output::write_text(
-        &dir.join("conflicts.geojson"),
+    out.text(
+        "conflicts.geojson",
         &pretty(&conflicts_geojson(scene, entries)),
     )?;
     let drawings: Vec<Value> = entries.iter().map(crate::drive_page::drawing).collect();
-    output::write_text(
-        &dir.join("drive.html"),
+    out.text(
+        "drive.html",
         &crate::drive_page::html(
             scene_file, scene, &spec.path, spec.speed, entries, &drawings,
         ),
@@ -243,10 +241,10 @@ pub fn write(
             })
             .collect();
         if let Some(svg) = crate::drive_page::svg(scene, &spec.path, e, drawing) {
-            output::write_text(&dir.join(format!("{name}.svg")), &svg)?;
+            out.text(&format!("{name}.svg"), &svg)?;
         }
         if let (true, Ok(d)) = (histories, &e.drive) {
-            output::write_csv(&dir.join(format!("{name}.csv")), &d.trajectory)?;
+            out.csv(&format!("{name}.csv"), &d.trajectory)?;
         }
     }
     Ok(())

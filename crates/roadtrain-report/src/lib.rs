@@ -20,7 +20,9 @@ pub mod source;
 pub mod stability;
 pub mod svg;
 pub mod svg_check;
+#[cfg(unix)]
 pub mod sweep;
+#[cfg(unix)]
 pub mod table;
 pub mod text;
 pub mod tyre;

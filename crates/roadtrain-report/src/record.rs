@@ -29,14 +29,22 @@ pub fn sha256_hex(text: &str) -> String {
 }
 
 impl Record {
-    /// The record of an assessment of `text` (from `file`) with `settings`, run now.
+    /// The record of an assessment of `text` (from `file`) with `settings`, run now (by the
+    /// system clock, which the web build has not: it gives the browser's date to [`Record::dated`]).
     pub fn new(file: &str, text: &str, settings: AssessSettings) -> Self {
+        let now = chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true);
+        Self::dated(file, text, settings, now)
+    }
+
+    /// The record of an assessment of `text` (from `file`) with `settings`, run at `date`
+    /// (RFC 3339, UTC).
+    pub fn dated(file: &str, text: &str, settings: AssessSettings, date: String) -> Self {
         Record {
             file: file.to_string(),
             text: text.to_string(),
             sha256: sha256_hex(text),
             settings,
-            date: chrono::Utc::now().to_rfc3339_opts(chrono::SecondsFormat::Secs, true),
+            date,
         }
     }
 

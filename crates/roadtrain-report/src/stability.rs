@@ -4,7 +4,6 @@
 //! a section of the `assess` report.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 use rayon::prelude::*;
@@ -494,16 +493,23 @@ pub fn rwa_svg(s: &Study) -> Result<String> {
     ))
 }
 
-/// Writes the study's files into `dir`.
-pub fn write(c: &Combination, s: &Study, dir: &Path) -> Result<()> {
+/// Writes the study's files into `dir` (created if missing).
+#[cfg(unix)]
+pub fn write(c: &Combination, s: &Study, dir: &std::path::Path) -> Result<()> {
     output::create_dir(dir)?;
-    output::write_text(&dir.join("eigenvalues.csv"), &eigenvalues_csv(c, s))?;
-    output::write_text(&dir.join("frequency-response.csv"), &response_csv(s)?)?;
-    output::write_text(&dir.join("root-locus.svg"), &root_locus_svg(c, s))?;
-    output::write_text(&dir.join("damping.svg"), &damping_svg(c, s))?;
-    output::write_text(&dir.join("rwa.svg"), &rwa_svg(s)?)?;
-    output::write_text(
-        &dir.join("stability.json"),
+    write_to(c, s, &output::Dir(dir))
+}
+
+/// Writes the study's files into `out`: eigenvalues.csv, frequency-response.csv,
+/// root-locus.svg, damping.svg, rwa.svg and stability.json.
+pub fn write_to(c: &Combination, s: &Study, out: &dyn output::Sink) -> Result<()> {
+    out.text("eigenvalues.csv", &eigenvalues_csv(c, s))?;
+    out.text("frequency-response.csv", &response_csv(s)?)?;
+    out.text("root-locus.svg", &root_locus_svg(c, s))?;
+    out.text("damping.svg", &damping_svg(c, s))?;
+    out.text("rwa.svg", &rwa_svg(s)?)?;
+    out.text(
+        "stability.json",
         &serde_json::to_string_pretty(&json(c, s))?,
     )?;
     Ok(())

@@ -1,12 +1,11 @@
 //! The tyre inspector's outputs (`roadtrain tyre`): the table for the terminal, the JSON, and
 //! with `--out` the curves as CSV and SVG.
 
-use crate::output;
+use crate::output::Sink;
 use crate::svg::{self, Series};
 use anyhow::Result;
 use roadtrain::tyre::inspect::{curves, Curves, TyreReport, CURVE_LOADS, ENVELOPE_ANGLES_DEG};
 use std::fmt::Write as _;
-use std::path::Path;
 
 const COLOURS: [&str; 5] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"];
 
@@ -110,23 +109,23 @@ fn pure_svg(
     svg::line_chart(title, x, y, &series)
 }
 
-/// Writes the curves of each drawn tyre into `dir`: `NAME-fx.csv` (F_x(κ)), `NAME-fy.csv`
+/// Writes the curves of each drawn tyre into `out`: `NAME-fx.csv` (F_x(κ)), `NAME-fy.csv`
 /// (F_y(α)), `NAME-mz.csv` (M_z(α)) at 0.5, 1 and 1.5 × the load, `NAME-combined.csv` (the
 /// combined-slip envelope), and an SVG of each.
-pub fn write(drawn: &[Drawn], dir: &Path) -> Result<()> {
+pub fn write(drawn: &[Drawn], out: &dyn Sink) -> Result<()> {
     for d in drawn {
         let c = &d.curves;
         let n = &d.name;
-        let file = |ext: &str| dir.join(format!("{n}-{ext}"));
-        output::write_text(
+        let file = |ext: &str| format!("{n}-{ext}");
+        out.text(
             &file("fx.csv"),
             &pure_csv("slip_ratio_-", "fx_n", &c.fx, d.load),
         )?;
-        output::write_text(
+        out.text(
             &file("fy.csv"),
             &pure_csv("slip_angle_deg", "fy_n", &c.fy, d.load),
         )?;
-        output::write_text(
+        out.text(
             &file("mz.csv"),
             &pure_csv("slip_angle_deg", "mz_n_m", &c.mz, d.load),
         )?;
@@ -136,8 +135,8 @@ pub fn write(drawn: &[Drawn], dir: &Path) -> Result<()> {
                 writeln!(env, "{a},{k},{fx},{fy}").unwrap();
             }
         }
-        output::write_text(&file("combined.csv"), &env)?;
-        output::write_text(
+        out.text(&file("combined.csv"), &env)?;
+        out.text(
             &file("fx.svg"),
             &pure_svg(
                 &format!("{n}: longitudinal force, pure slip"),
@@ -148,7 +147,7 @@ pub fn write(drawn: &[Drawn], dir: &Path) -> Result<()> {
                 1e-3,
             ),
         )?;
-        output::write_text(
+        out.text(
             &file("fy.svg"),
             &pure_svg(
                 &format!("{n}: lateral force, pure slip"),
@@ -159,7 +158,7 @@ pub fn write(drawn: &[Drawn], dir: &Path) -> Result<()> {
                 1e-3,
             ),
         )?;
-        output::write_text(
+        out.text(
             &file("mz.svg"),
             &pure_svg(
                 &format!("{n}: aligning moment, pure slip"),
@@ -183,7 +182,7 @@ pub fn write(drawn: &[Drawn], dir: &Path) -> Result<()> {
                 colour: COLOURS[k % COLOURS.len()],
             })
             .collect();
-        output::write_text(
+        out.text(
             &file("combined.svg"),
             &svg::line_chart(
                 &format!("{n}: combined slip at F_z = {:.1} kN", d.load / 1e3),

@@ -53,7 +53,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let start = std::time::Instant::now();
     let entries = compare::run(&vehicles, &settings)?;
     let dir = output::OutDir::create(&out)?;
-    compare::write(&entries, dir.path())?;
+    compare::write(&entries, &output::Dir(dir.path()))?;
     dir.commit()?;
     say(&compare::table(&entries))?;
     eprintln!(

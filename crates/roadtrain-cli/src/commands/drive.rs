@@ -92,26 +92,12 @@ pub fn run(a: Args) -> Result<ExitCode> {
 
 /// An OpenDRIVE route's `--path`: `X1,Y1:X2,Y2` \[m\], from and to.
 fn route_ends(spec: &str) -> Result<((f64, f64), (f64, f64))> {
-    let bad = || {
+    roadtrain::scene::opendrive::route_ends(spec).ok_or_else(|| {
         anyhow::anyhow!(
             "--path `{spec}`: an OpenDRIVE scene's path is a route `X1,Y1:X2,Y2` [m] from one \
              point to another"
         )
-    };
-    let point = |t: &str| -> Result<(f64, f64)> {
-        let (x, y) = t.split_once(',').ok_or_else(bad)?;
-        let (x, y): (f64, f64) = (
-            x.trim().parse().map_err(|_| bad())?,
-            y.trim().parse().map_err(|_| bad())?,
-        );
-        if x.is_finite() && y.is_finite() {
-            Ok((x, y))
-        } else {
-            Err(bad())
-        }
-    };
-    let (a, b) = spec.split_once(':').ok_or_else(bad)?;
-    Ok((point(a)?, point(b)?))
+    })
 }
 
 /// `roadtrain drive`: every vehicle through one path of a scene, ranked by clearance.
@@ -182,7 +168,14 @@ fn drive_command(
         }
     }
     let dir = output::OutDir::create(out)?;
-    roadtrain_report::drive::write(dir.path(), &name, &scene, &spec, &entries, histories)?;
+    roadtrain_report::drive::write(
+        &output::Dir(dir.path()),
+        &name,
+        &scene,
+        &spec,
+        &entries,
+        histories,
+    )?;
     dir.commit()?;
     say(&roadtrain_report::drive::table(&entries))?;
     eprintln!(

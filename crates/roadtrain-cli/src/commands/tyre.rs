@@ -95,7 +95,7 @@ fn tyre_command(
     };
     if let Some(dir) = out {
         let d = output::OutDir::create(dir)?;
-        report::write(&drawn, d.path())?;
+        report::write(&drawn, &output::Dir(d.path()))?;
         d.commit()?;
     }
     if json {

@@ -84,6 +84,17 @@ fn densify_straights(p: &[Coord<f64>]) -> Vec<Coord<f64>> {
     out
 }
 
+/// A route as written `X1,Y1:X2,Y2` \[m\]: its two ends, if it is one (finite numbers).
+pub fn route_ends(spec: &str) -> Option<((f64, f64), (f64, f64))> {
+    let point = |t: &str| -> Option<(f64, f64)> {
+        let (x, y) = t.split_once(',')?;
+        let (x, y): (f64, f64) = (x.trim().parse().ok()?, y.trim().parse().ok()?);
+        (x.is_finite() && y.is_finite()).then_some((x, y))
+    };
+    let (a, b) = spec.split_once(':')?;
+    Some((point(a)?, point(b)?))
+}
+
 /// The scene of the OpenDRIVE `text` of file `file` (for messages), with the route from
 /// `from` to `to` (x, y \[m\]) as its one path, named `path_id`.
 pub fn read(

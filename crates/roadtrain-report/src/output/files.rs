@@ -1,4 +1,4 @@
-//! Writing results safely.
+//! Writing results to disk safely (Unix).
 //!
 //! - A file is written to a hidden temporary file beside the target and renamed into place only
 //!   when complete, so a failed run never leaves a half-written file. Only a regular file with
@@ -21,6 +21,8 @@ use std::sync::Mutex;
 
 use anyhow::{bail, Context, Result};
 use roadtrain::trajectory::Trajectory;
+
+use super::{events_csv, trajectory_csv, Sink};
 
 /// The file roadtrain leaves in every results directory it writes.
 pub const MARKER: &str = ".roadtrain";
@@ -412,66 +414,29 @@ impl Drop for OutDir {
     }
 }
 
-/// A CSV of numbers: a header line of column names, then one line per row, each number in the
-/// shortest form that reads back bit-identical (Ryū: `0.1`, `1.0`, `1e-7`, `NaN`). The header
-/// goes through the csv crate, which quotes a name where it must; numbers never need quoting,
-/// so each row is built in one reused buffer and written with one call: the bytes the csv
-/// crate writes, a fifth faster (docs/performance.md, `output/csv_all_232_columns`).
-pub struct NumberCsv<W: Write> {
-    out: W,
-    line: Vec<u8>,
-    ryu: ryu::Buffer,
-}
+/// A results directory on disk as a [`Sink`]: each file is written safely ([`write_with`]),
+/// a sub-folder made as needed ([`create_dir`]).
+pub struct Dir<'a>(pub &'a Path);
 
-impl<W: Write> NumberCsv<W> {
-    /// Writes the header line of `names` to `out`.
-    pub fn new<'a>(mut out: W, names: impl IntoIterator<Item = &'a str>) -> Result<Self> {
-        let mut header = csv::Writer::from_writer(Vec::new());
-        header.write_record(names)?;
-        out.write_all(&header.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?)?;
-        Ok(NumberCsv {
-            out,
-            line: Vec::new(),
-            ryu: ryu::Buffer::new(),
-        })
-    }
-
-    /// Writes one row (no allocation once the buffer has grown to a row's length).
-    pub fn row(&mut self, values: impl IntoIterator<Item = f64>) -> std::io::Result<()> {
-        self.line.clear();
-        for (k, v) in values.into_iter().enumerate() {
-            if k > 0 {
-                self.line.push(b',');
-            }
-            self.line.extend_from_slice(self.ryu.format(v).as_bytes());
+impl Sink for Dir<'_> {
+    fn put(&self, name: &str, write: &mut dyn FnMut(&mut dyn Write) -> Result<()>) -> Result<()> {
+        let path = self.0.join(name);
+        if let Some(parent) = Path::new(name)
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+        {
+            create_dir(&self.0.join(parent))?;
         }
-        self.line.push(b'\n');
-        self.out.write_all(&self.line)
-    }
-
-    /// Flushes the writer underneath.
-    pub fn flush(&mut self) -> std::io::Result<()> {
-        self.out.flush()
+        write_with(&path, |file| write(file))
     }
 }
 
-/// Writes the trajectory as CSV: one header line of column names (units in the names), one
-/// row per sample; numbers in the shortest form that reads back bit-identical.
+/// Writes the trajectory as CSV ([`trajectory_csv`]) to `path`, safely.
 pub fn write_csv(path: &Path, trajectory: &Trajectory) -> Result<()> {
-    write_with(path, |file| {
-        let mut w = NumberCsv::new(
-            std::io::BufWriter::new(file),
-            trajectory.columns.iter().map(|c| c.name.as_str()),
-        )?;
-        for k in 0..trajectory.len() {
-            w.row(trajectory.columns.iter().map(|c| c.values[k]))?;
-        }
-        w.flush()?;
-        Ok(())
-    })
+    write_with(path, |file| trajectory_csv(file, trajectory))
 }
 
-/// Writes a text file atomically.
+/// Writes a text file safely.
 pub fn write_text(path: &Path, text: &str) -> Result<()> {
     write_with(path, |file| {
         file.write_all(text.as_bytes())?;
@@ -479,44 +444,14 @@ pub fn write_text(path: &Path, text: &str) -> Result<()> {
     })
 }
 
-/// `run.csv` → `run.events.csv`.
-pub fn events_path(out: &Path) -> std::path::PathBuf {
-    let stem = out
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    out.with_file_name(format!("{stem}.events.csv"))
-}
-
-/// Writes the run's events (time and what happened, the stop reason last) as CSV.
+/// Writes the run's events ([`events_csv`]) to `path`, safely.
 pub fn write_events(path: &Path, trajectory: &Trajectory) -> Result<()> {
     write_with(path, |file| events_csv(file, trajectory))
 }
 
-/// The run's events as CSV into `file` (what [`write_events`] writes).
-pub fn events_csv(file: &mut std::fs::File, trajectory: &Trajectory) -> Result<()> {
-    let mut w = csv::Writer::from_writer(std::io::BufWriter::new(file));
-    w.write_record(["t_s", "event"])?;
-    for e in &trajectory.events {
-        w.write_record([e.time.to_string(), e.what.clone()])?;
-    }
-    if trajectory
-        .events
-        .iter()
-        .all(|e| e.time != trajectory.stop_time)
-    {
-        w.write_record([
-            trajectory.stop_time.to_string(),
-            trajectory.stop.to_string(),
-        ])?;
-    }
-    w.flush()?;
-    Ok(())
-}
-
 #[cfg(test)]
 mod tests {
-    use super::{write_text, NumberCsv, OutDir, Staged};
+    use super::{write_text, OutDir, Staged};
 
     #[test]
     fn a_staged_result_replaces_all_its_files_or_none() {
@@ -593,36 +528,5 @@ mod tests {
         write_text(&out.path().join("r.txt"), "x").unwrap();
         out.commit().unwrap();
         assert!(dir.path().join("sub/r.txt").is_file());
-    }
-
-    #[test]
-    fn number_rows_are_the_bytes_the_csv_crate_writes() {
-        // Names that need quoting, and numbers at every edge Ryū formats: signed zero,
-        // subnormals, the extremes, integers, non-finite values.
-        let names = ["t_s", "a,b", "say \"x\"", "plain"];
-        let rows = [
-            [0.0, -0.0, 0.1, 1.0],
-            [f64::MIN_POSITIVE / 3.0, f64::MAX, f64::MIN, 1e-7],
-            [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 123456789.0],
-            [-2.5e-300, 1e21, 0.30000000000000004, 5e-324],
-        ];
-        let mut reference = csv::Writer::from_writer(Vec::new());
-        reference.write_record(names).unwrap();
-        let mut buf = ryu::Buffer::new();
-        for row in &rows {
-            for v in row {
-                reference.write_field(buf.format(*v)).unwrap();
-            }
-            reference.write_record(None::<&[u8]>).unwrap();
-        }
-        let reference = reference.into_inner().unwrap();
-        let mut ours = NumberCsv::new(Vec::new(), names).unwrap();
-        for row in &rows {
-            ours.row(row.iter().copied()).unwrap();
-        }
-        assert_eq!(
-            String::from_utf8(ours.out).unwrap(),
-            String::from_utf8(reference).unwrap()
-        );
     }
 }
