@@ -63,6 +63,9 @@ enum Command {
     /// relaxation lengths — at its static load and at FNOMIN; with --out the curves as CSV
     /// and SVG (docs/vehicle-format.md, "Road friction").
     Tyre(commands::tyre::Args),
+    /// Serve the built web page (web/dist: the test bench in a browser, docs/web.md) on
+    /// 127.0.0.1.
+    Web(commands::web::Args),
     /// List the shipped presets, one line each.
     Presets,
     /// Print a preset's TOML (copy it to make your own vehicle file).
@@ -98,6 +101,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Drive(a) => commands::drive::run(a),
         Command::Jackknife(a) => commands::jackknife::run(a),
         Command::Tyre(a) => commands::tyre::run(a),
+        Command::Web(a) => commands::web::run(a),
         Command::Presets => commands::lists::presets(),
         Command::Preset(a) => commands::lists::preset(a),
     }

@@ -13,3 +13,4 @@ pub mod simulate;
 pub mod stability;
 pub mod sweep;
 pub mod tyre;
+pub mod web;
