@@ -104,7 +104,7 @@ fn the_wide_right_turn_ranks_the_layouts_and_writes_every_file() {
     for p in points {
         let c = p["geometry"]["coordinates"].as_array().unwrap();
         let (x, y) = (c[0].as_f64().unwrap(), c[1].as_f64().unwrap());
-        let r = (x - 15.5).hypot(y - 15.5);
+        let r = libm::hypot(x - 15.5, y - 15.5);
         assert!(
             r < 12.0 && r > 9.0,
             "({x}, {y}) at {r} m from the corner's centre"

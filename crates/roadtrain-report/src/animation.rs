@@ -32,7 +32,7 @@ pub fn animated_plan(c: &Combination, t: &Trajectory, title: &str, width: f64) -
             frames
                 .iter()
                 .map(|&k| {
-                    let (s, co) = h[k].sin_cos();
+                    let (s, co) = libm::sincos(h[k]);
                     let at = |px: f64, py: f64| (x[k] + co * px - s * py, y[k] + s * px + co * py);
                     [
                         at(b.front, b.half_width),

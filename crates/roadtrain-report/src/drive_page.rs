@@ -127,9 +127,9 @@ fn turning_view(scene: &Scene, driven: &str) -> Option<[f64; 4]> {
     let p = coords(&scene.path(driven)?.line);
     let mut s = vec![0.0];
     for w in p.windows(2) {
-        s.push(s.last().unwrap() + (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]));
+        s.push(s.last().unwrap() + libm::hypot(w[1][0] - w[0][0], w[1][1] - w[0][1]));
     }
-    let heading = |a: usize, b: usize| (p[b][1] - p[a][1]).atan2(p[b][0] - p[a][0]);
+    let heading = |a: usize, b: usize| libm::atan2(p[b][1] - p[a][1], p[b][0] - p[a][0]);
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     let (mut a, mut b) = (0, 0);
     for k in 0..p.len() {
@@ -221,7 +221,7 @@ pub fn svg(scene: &Scene, driven: &str, e: &Entry, d: &Value) -> Option<String> 
     }
     // Scale bar: 1, 2 or 5 × 10^k m near 120 px; north arrow top right.
     let raw = 120.0 * px;
-    let p10 = 10f64.powf(raw.log10().floor());
+    let p10 = libm::pow(10f64, libm::log10(raw).floor());
     let len = [5.0, 2.0, 1.0]
         .into_iter()
         .find(|m| m * p10 <= raw)

@@ -61,7 +61,7 @@ pub fn add_marks(p: &mut Plan, figure: &Figure, shift: Vec2) {
                 let colour = DIMENSION_COLOURS[dims % DIMENSION_COLOURS.len()];
                 dims += 1;
                 // A zero distance has no line, only its entry.
-                if (from[0] - to[0]).hypot(from[1] - to[1]) > 0.01 {
+                if libm::hypot(from[0] - to[0], from[1] - to[1]) > 0.01 {
                     p.dimensions
                         .push(((from[0], from[1]), (to[0], to[1]), colour.into()));
                 }

@@ -307,7 +307,7 @@ pub fn eigenvalues_csv(c: &Combination, s: &Study) -> String {
 fn frequencies() -> Vec<f64> {
     let (lo, hi) = RWA_RANGE_HZ;
     (0..=150)
-        .map(|k| lo * (hi / lo).powf(k as f64 / 150.0))
+        .map(|k| lo * libm::pow(hi / lo, k as f64 / 150.0))
         .collect()
 }
 

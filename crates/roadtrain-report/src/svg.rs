@@ -45,7 +45,7 @@ fn ticks(lo: f64, hi: f64) -> Vec<f64> {
     // that the step is resolvable at this magnitude.
     let span = (hi - lo).max(1e-9 * lo.abs().max(hi.abs()).max(1.0));
     let raw = span / 5.0;
-    let mag = 10f64.powf(raw.log10().floor());
+    let mag = libm::pow(10f64, libm::log10(raw).floor());
     let step = [1.0, 2.0, 5.0, 10.0]
         .iter()
         .map(|m| m * mag)
@@ -366,7 +366,7 @@ fn chart_notes(
             ser.points.windows(2).any(|w| {
                 let (a, c) = ((sx(w[0].0), sy(w[0].1)), (sx(w[1].0), sy(w[1].1)));
                 // Sampled every pixel or closer along the segment.
-                let n = ((c.0 - a.0).hypot(c.1 - a.1).ceil() as usize).clamp(1, 10_000);
+                let n = (libm::hypot(c.0 - a.0, c.1 - a.1).ceil() as usize).clamp(1, 10_000);
                 (0..=n).any(|k| {
                     let t = k as f64 / n as f64;
                     let (x, y) = (a.0 + t * (c.0 - a.0), a.1 + t * (c.1 - a.1));
@@ -744,7 +744,7 @@ pub fn tornado(title: &str, items: &[(String, f64, f64)]) -> String {
     // The axis ends at the next 1, 2, 2.5 or 5 × 10^k above the largest change, so that its
     // ticks read as round numbers.
     let largest = items.iter().map(|&i| size(i)).fold(1e-9, f64::max);
-    let mag = 10f64.powf(largest.log10().floor());
+    let mag = libm::pow(10f64, libm::log10(largest).floor());
     let span = [1.0, 2.0, 2.5, 5.0, 10.0]
         .iter()
         .map(|m| m * mag)

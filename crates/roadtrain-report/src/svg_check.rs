@@ -136,7 +136,7 @@ fn segments_of(tag: &str, out: &mut Vec<Segment>) {
             let p = (0..48)
                 .map(|k| {
                     let a = std::f64::consts::TAU * k as f64 / 48.0;
-                    (cx + rx * a.cos(), cy + ry * a.sin())
+                    (cx + rx * libm::cos(a), cy + ry * libm::sin(a))
                 })
                 .collect();
             polyline(p, true, out);

@@ -333,6 +333,9 @@ impl WheelForces<f64> {
         }
         let (mx, my) = self.tyre[w].peak_friction(st.fz / self.share[w]);
         let d = friction_scale * st.fz;
-        (st.forces.longitudinal / (mx * d)).hypot(st.forces.lateral / (my * d))
+        libm::hypot(
+            st.forces.longitudinal / (mx * d),
+            st.forces.lateral / (my * d),
+        )
     }
 }

@@ -177,7 +177,7 @@ impl KinematicChain {
         speed[0] = v0;
         yaw[0] = v0 * kappa0;
         for j in 1..self.n {
-            let (s, c) = phi[j - 1].sin_cos();
+            let (s, c) = libm::sincos(phi[j - 1]);
             let (m, l) = (self.rear[j - 1], self.front[j]);
             yaw[j] = (speed[j - 1] * s - m * yaw[j - 1] * c) / l;
             speed[j] = speed[j - 1] * c + m * yaw[j - 1] * s;
@@ -197,7 +197,7 @@ impl KinematicChain {
                 return None;
             }
             let ahead = kappa / rho.sqrt();
-            phi[j - 1] = (l * kappa).atan() + (m * ahead).atan();
+            phi[j - 1] = libm::atan(l * kappa) + libm::atan(m * ahead);
             kappa = ahead;
         }
         Some(kappa)
@@ -235,7 +235,7 @@ impl KinematicChain {
                 return None;
             }
             let behind = kappa / rho.sqrt();
-            phi[j - 1] = (l * behind).atan() + (m * kappa).atan();
+            phi[j - 1] = libm::atan(l * behind) + libm::atan(m * kappa);
             kappa = behind;
         }
         Some(kappa)
@@ -256,13 +256,13 @@ impl KinematicChain {
     pub fn jackknife_limits(&self, lock: f64) -> [f64; MAX_UNITS] {
         let right = std::f64::consts::FRAC_PI_2;
         let mut out = [0.0; MAX_UNITS];
-        let mut kappa = lock.tan().abs() / self.wheelbase;
+        let mut kappa = libm::tan(lock).abs() / self.wheelbase;
         for j in 1..self.n {
             let (m, l) = (self.rear[j - 1], self.front[j]);
             let critical = if kappa.is_finite() {
                 let s = kappa * l / (1.0 + kappa * kappa * m * m).sqrt();
                 if s < 1.0 {
-                    ((kappa * m).atan() + s.asin()).min(right)
+                    (libm::atan(kappa * m) + libm::asin(s)).min(right)
                 } else {
                     right
                 }
@@ -319,7 +319,7 @@ mod tests {
         let mut on = chain();
         on.rear[0] = 0.0;
         on.steady_for_towing(0.1, &mut phi).unwrap();
-        assert!((phi[0].sin() - 0.7).abs() < 1e-14);
+        assert!((libm::sin(phi[0]) - 0.7).abs() < 1e-14);
     }
 
     /// Reversing, an articulation just beyond the jackknife limit grows even at full lock,
@@ -331,10 +331,10 @@ mod tests {
         let limit = c.jackknife_limits(lock)[0];
         // With a steady state at full lock, the limit is its articulation.
         let mut phi = [0.0; 1];
-        c.steady_for_towing(lock.tan() / c.wheelbase, &mut phi)
+        c.steady_for_towing(libm::tan(lock) / c.wheelbase, &mut phi)
             .unwrap();
         assert!((phi[0] - limit).abs() < 1e-12, "{} vs {limit}", phi[0]);
-        let k = lock.tan() / c.wheelbase;
+        let k = libm::tan(lock) / c.wheelbase;
         let rate = |phi: f64| {
             let (mut yaw, mut speed) = ([0.0; MAX_UNITS], [0.0; MAX_UNITS]);
             // φ > 0 (folded to the left) is undone by reversing at full left lock, κ > 0.

@@ -404,7 +404,7 @@ mod tests {
         }
         // Balancing brings the row and column norms together.
         let (b, d) = balance(&scaled);
-        assert!(d.iter().all(|v| v.log2().fract() == 0.0));
+        assert!(d.iter().all(|v| libm::log2(*v).fract() == 0.0));
         let norms: Vec<f64> = (0..4)
             .map(|i| b.row(i).abs().sum() + b.column(i).abs().sum())
             .collect();

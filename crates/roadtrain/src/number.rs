@@ -11,7 +11,7 @@ pub fn short(v: f64) -> String {
         return "0".into();
     }
     if (1e-3..1e6).contains(&a) {
-        let decimals = (5 - a.log10().floor() as i32).max(0) as usize;
+        let decimals = (5 - libm::log10(a).floor() as i32).max(0) as usize;
         let s = format!("{v:.decimals$}");
         let s = if s.contains('.') {
             s.trim_end_matches('0').trim_end_matches('.')

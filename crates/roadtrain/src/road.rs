@@ -157,11 +157,11 @@ impl Road {
     /// Gravity at station `s` \[m\] (module documentation).
     pub fn gravity(&self, s: f64) -> Gravity {
         let (p, q) = (self.grade.at(s), self.cross_slope.at(s));
-        let (theta, beta) = (p.atan(), q.atan());
+        let (theta, beta) = (libm::atan(p), libm::atan(q));
         Gravity {
-            along: -GRAVITY * theta.sin(),
-            left: -GRAVITY * beta.sin(),
-            normal: theta.cos() * beta.cos(),
+            along: -GRAVITY * libm::sin(theta),
+            left: -GRAVITY * libm::sin(beta),
+            normal: libm::cos(theta) * libm::cos(beta),
         }
     }
 }
@@ -202,7 +202,7 @@ mod tests {
         assert_eq!(g.left, 0.0);
         assert!((g.normal - 1.0 / r).abs() < 1e-12);
         // Plane part and normal part make up g.
-        assert!(((g.along / GRAVITY).hypot(g.normal) - 1.0).abs() < 1e-12);
+        assert!((libm::hypot(g.along / GRAVITY, g.normal) - 1.0).abs() < 1e-12);
         let c = Road::uniform(0.0, 0.03).gravity(0.0);
         assert!(c.left < 0.0 && c.along == 0.0);
         assert!(Road::flat().is_flat());

@@ -133,23 +133,23 @@ impl Scalar for f64 {
     }
     #[inline]
     fn sin(self) -> Self {
-        f64::sin(self)
+        libm::sin(self)
     }
     #[inline]
     fn cos(self) -> Self {
-        f64::cos(self)
+        libm::cos(self)
     }
     #[inline]
     fn sin_cos(self) -> (Self, Self) {
-        f64::sin_cos(self)
+        libm::sincos(self)
     }
     #[inline]
     fn atan(self) -> Self {
-        f64::atan(self)
+        libm::atan(self)
     }
     #[inline]
     fn atan2(self, x: Self) -> Self {
-        f64::atan2(self, x)
+        libm::atan2(self, x)
     }
     #[inline]
     fn sqrt(self) -> Self {
@@ -157,15 +157,15 @@ impl Scalar for f64 {
     }
     #[inline]
     fn exp(self) -> Self {
-        f64::exp(self)
+        libm::exp(self)
     }
     #[inline]
     fn ln(self) -> Self {
-        f64::ln(self)
+        libm::log(self)
     }
     #[inline]
     fn powf(self, n: f64) -> Self {
-        f64::powf(self, n)
+        libm::pow(self, n)
     }
     #[inline]
     fn powi(self, n: i32) -> Self {
@@ -173,7 +173,7 @@ impl Scalar for f64 {
     }
     #[inline]
     fn tanh(self) -> Self {
-        f64::tanh(self)
+        libm::tanh(self)
     }
     #[inline]
     fn abs(self) -> Self {
@@ -185,7 +185,7 @@ impl Scalar for f64 {
     }
     #[inline]
     fn hypot(self, y: Self) -> Self {
-        f64::hypot(self, y)
+        libm::hypot(self, y)
     }
     #[inline]
     fn max(self, other: Self) -> Self {
@@ -213,6 +213,8 @@ impl Scalar for f64 {
     }
 }
 
+// The dual numbers' functions by the chain rule on libm's values (not num-dual's, which call
+// the platform's math library): the linearisation gives the same bits on every target.
 impl Scalar for Dual {
     fn of(v: f64) -> Self {
         Dual::from(v)
@@ -221,37 +223,53 @@ impl Scalar for Dual {
         self.re
     }
     fn sin(self) -> Self {
-        DualNum::sin(&self)
+        let (s, c) = libm::sincos(self.re);
+        Dual::new(s, c * self.eps)
     }
     fn cos(self) -> Self {
-        DualNum::cos(&self)
+        let (s, c) = libm::sincos(self.re);
+        Dual::new(c, -s * self.eps)
     }
     fn sin_cos(self) -> (Self, Self) {
-        DualNum::sin_cos(&self)
+        let (s, c) = libm::sincos(self.re);
+        (Dual::new(s, c * self.eps), Dual::new(c, -s * self.eps))
     }
     fn atan(self) -> Self {
-        DualNum::atan(&self)
+        Dual::new(libm::atan(self.re), self.eps / (1.0 + self.re * self.re))
     }
     fn atan2(self, x: Self) -> Self {
-        DualNum::atan2(&self, x)
+        // d atan2(y, x) = (x dy − y dx) / (x² + y²).
+        let (y, r2) = (self.re, x.re * x.re + self.re * self.re);
+        Dual::new(libm::atan2(y, x.re), (x.re * self.eps - y * x.eps) / r2)
     }
     fn sqrt(self) -> Self {
-        DualNum::sqrt(&self)
+        let r = self.re.sqrt();
+        Dual::new(r, 0.5 * self.eps / r)
     }
     fn exp(self) -> Self {
-        DualNum::exp(&self)
+        let e = libm::exp(self.re);
+        Dual::new(e, e * self.eps)
     }
     fn ln(self) -> Self {
-        DualNum::ln(&self)
+        Dual::new(libm::log(self.re), self.eps / self.re)
     }
     fn powf(self, n: f64) -> Self {
-        DualNum::powf(&self, n)
+        // Exact powers as num-dual takes them: x⁰ = 1, x¹ = x.
+        if n == 0.0 {
+            return Dual::from(1.0);
+        }
+        if n == 1.0 {
+            return self;
+        }
+        let p = libm::pow(self.re, n - 1.0);
+        Dual::new(p * self.re, n * p * self.eps)
     }
     fn powi(self, n: i32) -> Self {
         DualNum::powi(&self, n)
     }
     fn tanh(self) -> Self {
-        DualNum::tanh(&self)
+        let t = libm::tanh(self.re);
+        Dual::new(t, (1.0 - t * t) * self.eps)
     }
     fn abs(self) -> Self {
         if self.re < 0.0 {
@@ -296,25 +314,29 @@ mod tests {
         for x in [0.3, 1.7, -0.8] {
             check(
                 |x| x.sin() * x.cos() + x.atan(),
-                |x| x.sin() * x.cos() + x.atan(),
+                |x| libm::sin(x) * libm::cos(x) + libm::atan(x),
                 x,
             );
             check(
                 |x| (x * x + 1.0).sqrt().ln() + x.exp(),
-                |x| (x * x + 1.0).sqrt().ln() + x.exp(),
+                |x| libm::log((x * x + 1.0).sqrt()) + libm::exp(x),
                 x,
             );
             check(
                 |x| (x * 2.0).atan2(x * x + 1.0),
-                |x| (x * 2.0).atan2(x * x + 1.0),
+                |x| libm::atan2(x * 2.0, x * x + 1.0),
                 x,
             );
             check(
                 |x| x.abs().powf(1.5) + x.powi(3) + x.tanh(),
-                |x| x.abs().powf(1.5) + x.powi(3) + x.tanh(),
+                |x| libm::pow(x.abs(), 1.5) + x.powi(3) + libm::tanh(x),
                 x,
             );
-            check(|x| x.hypot(x * 3.0 - 1.0), |x| x.hypot(x * 3.0 - 1.0), x);
+            check(
+                |x| x.hypot(x * 3.0 - 1.0),
+                |x| libm::hypot(x, x * 3.0 - 1.0),
+                x,
+            );
         }
     }
 

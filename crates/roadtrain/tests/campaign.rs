@@ -314,7 +314,7 @@ fn generated_vehicle(rng: &mut Rng) -> String {
         // group, with some outside so that the static loads refuse a few.
         let front = if i == 0 { first } else { 0.5 };
         let cog = u(front - 0.3, last + 0.3).clamp(0.05 * len, 0.95 * len);
-        let mass = 10f64.powf(u(2.5, 4.7));
+        let mass = libm::pow(10f64, u(2.5, 4.7));
         s.push_str(&format!(
             "[[units]]\nname = \"u{i}\"\nmass_kg = {mass}\nyaw_inertia_kg_m2 = {}\ncog_x_m = {cog}\ncog_height_m = {}\nbody = {{ length_m = {len}, width_m = {} }}\n",
             mass * (u(0.1, 0.45) * len).powi(2),
@@ -339,7 +339,7 @@ fn generated_vehicle(rng: &mut Rng) -> String {
             s.push_str(&format!(
                 "[[units.axles]]\nx_m = {x}\nhalf_track_m = {}\nroll_stiffness_n_m_per_rad = {}\n",
                 u(0.5, 1.3),
-                10f64.powf(u(4.5, 6.5))
+                libm::pow(10f64, u(4.5, 6.5))
             ));
             if i == 0 && k == 0 {
                 s.push_str("steering = \"driver\"\n");
@@ -354,7 +354,7 @@ fn generated_vehicle(rng: &mut Rng) -> String {
             } else {
                 s.push_str(&format!(
                     "tyre = {{ model = \"brush\", cornering_stiffness_n_per_rad = {}, friction_coefficient = {} }}\n",
-                    10f64.powf(u(4.0, 6.0)),
+                    libm::pow(10f64, u(4.0, 6.0)),
                     u(0.1, 1.2)
                 ));
             }

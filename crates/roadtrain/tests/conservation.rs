@@ -44,7 +44,7 @@ impl FreeChain {
         dynamics
             .accelerations(&pose, s, &motion, &qv, &mut sdot)
             .unwrap();
-        let (sn, cs) = y[2].sin_cos();
+        let (sn, cs) = libm::sincos(y[2]);
         d[0] = s[0] * cs - s[1] * sn;
         d[1] = s[0] * sn + s[1] * cs;
         d[2] = s[2];
@@ -58,7 +58,7 @@ impl FreeChain {
         let (mut pose, mut motion) = blank_pose();
         dynamics.chain().pose(&y[3..N + 2], &mut pose);
         dynamics.chain().motion(&pose, &y[N + 2..], &mut motion);
-        let (sn, cs) = y[2].sin_cos();
+        let (sn, cs) = libm::sincos(y[2]);
         let world = |v: [f64; 2]| [cs * v[0] - sn * v[1], sn * v[0] + cs * v[1]];
         let (mut px, mut py, mut h) = (0.0, 0.0, 0.0);
         for i in 0..N {
@@ -125,10 +125,10 @@ fn run(
 fn rel_drift(sys: &FreeChain, y0: &[f64], y: &[f64]) -> [f64; 3] {
     let a = sys.invariants(y0);
     let b = sys.invariants(y);
-    let p0 = a[1].hypot(a[2]);
+    let p0 = libm::hypot(a[1], a[2]);
     [
         ((b[0] - a[0]) / a[0]).abs(),
-        (b[1] - a[1]).hypot(b[2] - a[2]) / p0,
+        libm::hypot(b[1] - a[1], b[2] - a[2]) / p0,
         ((b[3] - a[3]) / a[3]).abs(),
     ]
 }

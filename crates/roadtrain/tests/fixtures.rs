@@ -78,7 +78,7 @@ fn apply_forces(
             .iter()
             .find(|f| f["wheel"] == w.name.as_str())
             .unwrap();
-        let (sd, cd) = delta.sin_cos();
+        let (sd, cd) = libm::sincos(delta);
         let p = contact_point(w.pivot, w.offset, sd, cd);
         let rho = pose.point(w.unit, p);
         let heading = wheel_heading(pose, w.unit, sd, cd);

@@ -110,8 +110,8 @@ fn last(t: &Trajectory, name: &str) -> f64 {
 /// Lateral force of a wheel in its unit's frame from the recorded wheel-frame forces.
 fn unit_lateral(t: &Trajectory, wheel: &str) -> f64 {
     let d = last(t, &format!("wheel_{wheel}_steer_rad"));
-    last(t, &format!("wheel_{wheel}_fx_n")) * d.sin()
-        + last(t, &format!("wheel_{wheel}_fy_n")) * d.cos()
+    last(t, &format!("wheel_{wheel}_fx_n")) * libm::sin(d)
+        + last(t, &format!("wheel_{wheel}_fy_n")) * libm::cos(d)
 }
 
 #[test]
@@ -145,10 +145,15 @@ fn lateral_transfer_follows_the_roll_formula() {
             (delta - expected).abs() < 1e-6 * expected,
             "{a}: Δ {delta} vs formula {expected}"
         );
-        // And the tyres carry it: right minus left is 2Δ.
+        // And the tyres carry it: right minus left is the axle's 2Δ, at the same instant.
         let right = last(&t, &format!("wheel_{a}_r_fz_n"));
         let left = last(&t, &format!("wheel_{a}_l_fz_n"));
-        assert!((right - left - 2.0 * expected).abs() < 1e-6 * expected);
+        assert!(
+            (right - left - 2.0 * delta).abs() < 1e-9 * delta,
+            "{a}: right − left {} vs 2Δ {}",
+            right - left,
+            2.0 * delta
+        );
     }
     // Overturning balance of the whole vehicle about the ground: Σ Δ_k t_k = Σ m a_y h + m g d φ
     // holds when the lateral forces sum to m a_y (steady state).

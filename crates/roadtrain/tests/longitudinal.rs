@@ -75,8 +75,8 @@ fn engine_limit(c: &Combination) -> f64 {
     let r = c.units[0].axles[1].wheel.rolling_radius;
     let f = p.efficiency(0) * p.ratio(0) * 600.0 / r / (c.total_mass() * GRAVITY);
     // sin θ + f_r cos θ = f  ⇒  θ = asin(f/√(1+f_r²)) − atan(f_r).
-    let theta = (f / (1.0 + F_R * F_R).sqrt()).asin() - F_R.atan();
-    theta.tan()
+    let theta = libm::asin(f / (1.0 + F_R * F_R).sqrt()) - libm::atan(F_R);
+    libm::tan(theta)
 }
 
 /// The search finds the lower of the two limits, within its resolution and the little the
@@ -117,9 +117,9 @@ fn gradeability_b_is_the_steady_power_balance() {
     let p = c.powertrain.clone().unwrap();
     let r = c.units[0].axles[1].wheel.rolling_radius;
     let m = c.total_mass();
-    let theta = f64::atan(0.01);
+    let theta = libm::atan(0.01);
     let drive = p.efficiency(0) * p.ratio(0) * 600.0 / r;
-    let resist = m * GRAVITY * (theta.sin() + F_R * theta.cos());
+    let resist = m * GRAVITY * (libm::sin(theta) + F_R * libm::cos(theta));
     let v = ((drive - resist) / (0.5 * 1.225 * 6.0)).sqrt();
     let n_rpm = p.ratio(0) * v / r / roadtrain::powertrain::RPM;
     assert!((100.0..2000.0).contains(&n_rpm), "{n_rpm} rpm");

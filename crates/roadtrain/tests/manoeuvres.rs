@@ -148,7 +148,7 @@ fn low_speed_turn_reproduces_the_tractrix_integration() {
             t.get(&format!("unit{i}_x_m"))[k],
             t.get(&format!("unit{i}_y_m"))[k],
         );
-        [cx + x * h.cos(), cy + x * h.sin()]
+        [cx + x * libm::cos(h), cy + x * libm::sin(h)]
     };
     // Integrate the chain along the recorded steer-axle path (midpoint rule per sample).
     let n = t.len();
@@ -156,7 +156,7 @@ fn low_speed_turn_reproduces_the_tractrix_integration() {
     let mut worst = 0.0f64;
     let step = |theta: f64, p0: [f64; 2], p1: [f64; 2], l: f64| {
         let v = [p1[0] - p0[0], p1[1] - p0[1]];
-        let rate = |th: f64| (-v[0] * th.sin() + v[1] * th.cos()) / l;
+        let rate = |th: f64| (-v[0] * libm::sin(th) + v[1] * libm::cos(th)) / l;
         let mid = theta + 0.5 * rate(theta);
         theta + rate(mid)
     };
@@ -177,17 +177,23 @@ fn low_speed_turn_reproduces_the_tractrix_integration() {
                 p[1] + (q[1] - p[1]) * (j + 1) as f64 / sub as f64,
             ];
             th0 = step(th0, a, b, l0);
-            let h_new = [b[0] - (l0 + c0) * th0.cos(), b[1] - (l0 + c0) * th0.sin()];
+            let h_new = [
+                b[0] - (l0 + c0) * libm::cos(th0),
+                b[1] - (l0 + c0) * libm::sin(th0),
+            ];
             th1 = step(th1, hq, h_new, l1);
             hq = h_new;
         }
         p = q;
         hitch = hq;
-        let axle0 = [p[0] - l0 * th0.cos(), p[1] - l0 * th0.sin()];
-        let axle1 = [hitch[0] - l1 * th1.cos(), hitch[1] - l1 * th1.sin()];
+        let axle0 = [p[0] - l0 * libm::cos(th0), p[1] - l0 * libm::sin(th0)];
+        let axle1 = [
+            hitch[0] - l1 * libm::cos(th1),
+            hitch[1] - l1 * libm::sin(th1),
+        ];
         let (s0, s1) = (at(k, 0, rear_x), at(k, 1, trailer_x));
-        let d0 = (axle0[0] - s0[0]).hypot(axle0[1] - s0[1]);
-        let d1 = (axle1[0] - s1[0]).hypot(axle1[1] - s1[1]);
+        let d0 = libm::hypot(axle0[0] - s0[0], axle0[1] - s0[1]);
+        let d1 = libm::hypot(axle1[0] - s1[0], axle1[1] - s1[1]);
         worst = worst.max(d0).max(d1);
     }
     eprintln!("tractrix vs simulation, worst axle-centre distance over the turn: {worst:.4} m");
@@ -208,10 +214,13 @@ fn eu_ring_reaches_its_steady_state() {
     let centre = [u.body.front + entry, -u.body.half_width + 12.5];
     let radius = |k: usize| {
         let (x, y) = (t.get("unit2_x_m")[k], t.get("unit2_y_m")[k]);
-        (x - centre[0]).hypot(y - centre[1])
+        libm::hypot(x - centre[0], y - centre[1])
     };
     let corner = |k: usize| {
-        (t.get("driver_ref_x_m")[k] - centre[0]).hypot(t.get("driver_ref_y_m")[k] - centre[1])
+        libm::hypot(
+            t.get("driver_ref_x_m")[k] - centre[0],
+            t.get("driver_ref_y_m")[k] - centre[1],
+        )
     };
     // On the circle the reference corner runs at R within a few centimetres, and the
     // semitrailer's centre of gravity settles on a radius: compare two late quarter turns.

@@ -94,7 +94,7 @@ fn yaw_damping_of_a_damped_sinusoid() {
         let time: Vec<f64> = (0..4000).map(|k| k as f64 * 0.005).collect();
         let phi: Vec<f64> = time
             .iter()
-            .map(|&t| 0.1 * (-zeta * wn * t).exp() * (wd * t).sin())
+            .map(|&t| 0.1 * libm::exp(-zeta * wn * t) * libm::sin(wd * t))
             .collect();
         let peaks = measure::peaks_after(&time, &phi, 0.0, 0.05);
         let z = measure::yaw_damping_of(&peaks).unwrap();
@@ -116,7 +116,7 @@ fn a_vehicle_on_a_circle_sweeps_the_width_of_its_geometry() {
     let t = poses(
         &c,
         n,
-        |k| [r0 * theta(k).sin(), r0 - r0 * theta(k).cos()],
+        |k| [r0 * libm::sin(theta(k)), r0 - r0 * libm::cos(theta(k))],
         theta,
     );
     let g = Geometry::new(&c, &t);
@@ -130,7 +130,7 @@ fn a_vehicle_on_a_circle_sweeps_the_width_of_its_geometry() {
     };
     let s = measure::swept_path(&g, &placed, 1.0);
     // Tyres: x = ±3 (front 1 m from the body front → +3 from the CoG; rear −2), y = ±(1 ± 0.15).
-    let radius = |x: f64, y: f64| (r0 - y).hypot(x);
+    let radius = |x: f64, y: f64| libm::hypot(r0 - y, x);
     let outer = [radius(3.0, -1.15), radius(-2.0, -1.15)]
         .into_iter()
         .fold(0.0, f64::max);
@@ -145,9 +145,9 @@ fn a_vehicle_on_a_circle_sweeps_the_width_of_its_geometry() {
     );
     // The dimension line's ends are the widest section's: as long as the width, radial.
     let [a, b] = s.width_ends;
-    assert!(((a[0] - b[0]).hypot(a[1] - b[1]) - s.width).abs() < 1e-6);
-    let ra = (a[0]).hypot(a[1] - r0);
-    let rb = (b[0]).hypot(b[1] - r0);
+    assert!((libm::hypot(a[0] - b[0], a[1] - b[1]) - s.width).abs() < 1e-6);
+    let ra = libm::hypot(a[0], a[1] - r0);
+    let rb = libm::hypot(b[0], b[1] - r0);
     assert!(
         (ra - outer).abs() < 1e-6 && (rb - inner).abs() < 1e-6,
         "{ra} {rb}"
@@ -164,13 +164,16 @@ fn frontal_and_tail_swing_of_known_motions() {
     let rho: f64 = 10.0;
     let n = 100;
     let theta = |k: usize| 0.5 + 0.5 * k as f64 / n as f64;
-    let axle = |k: usize| [rho * theta(k).sin(), rho - rho * theta(k).cos()];
+    let axle = |k: usize| [rho * libm::sin(theta(k)), rho - rho * libm::cos(theta(k))];
     let t = poses(
         &c,
         n,
         |k| {
             let a = axle(k);
-            [a[0] + 2.0 * theta(k).cos(), a[1] + 2.0 * theta(k).sin()]
+            [
+                a[0] + 2.0 * libm::cos(theta(k)),
+                a[1] + 2.0 * libm::sin(theta(k)),
+            ]
         },
         theta,
     );
@@ -186,7 +189,7 @@ fn frontal_and_tail_swing_of_known_motions() {
         },
         1.0,
     );
-    let expected = (rho + 1.25).hypot(6.0) - 12.0;
+    let expected = libm::hypot(rho + 1.25, 6.0) - 12.0;
     assert!(
         (fs.prime_mover - expected).abs() < 1e-6,
         "{} vs {expected}",
@@ -195,7 +198,7 @@ fn frontal_and_tail_swing_of_known_motions() {
     assert_eq!(fs.mod_, None);
     // Its dimension line runs from the path (R 12 m) out to the corner.
     let [foot, corner] = fs.prime_mover_at;
-    let r = |p: [f64; 2]| p[0].hypot(p[1] - rho);
+    let r = |p: [f64; 2]| libm::hypot(p[0], p[1] - rho);
     assert!((r(foot) - 12.0).abs() < 1e-6 && (r(corner) - 12.0 - expected).abs() < 1e-6);
     // Tail swing of a pure rotation about the rear axle centre (CoG 2 m ahead of it): the rear
     // outer corner, 2 m behind the axle and 1.25 m out, swings out by √(2² + 1.25²) − 1.25.
@@ -205,11 +208,16 @@ fn frontal_and_tail_swing_of_known_motions() {
     let t = poses(
         &c,
         n,
-        |k| [pivot[0] + 2.0 * th(k).cos(), pivot[1] + 2.0 * th(k).sin()],
+        |k| {
+            [
+                pivot[0] + 2.0 * libm::cos(th(k)),
+                pivot[1] + 2.0 * libm::sin(th(k)),
+            ]
+        },
         th,
     );
     let ts = measure::tail_swing(&Geometry::new(&c, &t), 1.0);
-    let expected = 2.0f64.hypot(1.25) - 1.25;
+    let expected = libm::hypot(2.0f64, 1.25) - 1.25;
     assert!((ts[0] - expected).abs() < 1e-4, "{} vs {expected}", ts[0]);
     // Where: the corner beyond the initial outer side line y = −1.25, the foot on that line.
     let e = measure::tail_swing_at(&Geometry::new(&c, &t), 1.0)[0];
@@ -227,17 +235,17 @@ fn rearward_amplification_and_hsto_of_known_signals() {
     let w = 2.0 * PI * 0.4;
     let a_steer: Vec<f64> = time
         .iter()
-        .map(|&t| 1.47 * (w * t).sin() * (t < 2.5) as i32 as f64)
+        .map(|&t| 1.47 * libm::sin(w * t) * (t < 2.5) as i32 as f64)
         .collect();
     let a_last: Vec<f64> = time
         .iter()
-        .map(|&t| 1.8 * 1.47 * (w * (t - 0.4)).sin() * ((0.4..2.9).contains(&t)) as i32 as f64)
+        .map(|&t| 1.8 * 1.47 * libm::sin(w * (t - 0.4)) * ((0.4..2.9).contains(&t)) as i32 as f64)
         .collect();
     // The last unit's CoG: heading 0, lateral position rising to 1.464 + 0.3 m (at X ≈ 4.3 m,
     // where the steer axle ran at 1.464 m) then settling.
     let y_last: Vec<f64> = time
         .iter()
-        .map(|&t| 1.464 + 0.3 * (-(t - 8.0f64).powi(2)).exp())
+        .map(|&t| 1.464 + 0.3 * libm::exp(-(t - 8.0f64).powi(2)))
         .collect();
     let mut cols = vec![
         ("t_s", time.clone()),
@@ -245,11 +253,11 @@ fn rearward_amplification_and_hsto_of_known_signals() {
         ("unit1_ay_m_s2", a_last),
         (
             "unit0_yaw_rate_rad_s",
-            time.iter().map(|&t| 0.1 * (w * t).sin()).collect(),
+            time.iter().map(|&t| 0.1 * libm::sin(w * t)).collect(),
         ),
         (
             "unit1_yaw_rate_rad_s",
-            time.iter().map(|&t| 0.13 * (w * t).sin()).collect(),
+            time.iter().map(|&t| 0.13 * libm::sin(w * t)).collect(),
         ),
         ("steer_axle_y_m", vec![1.464; n]),
         ("steer_axle_x_m", time.iter().map(|t| t + 3.0).collect()),
@@ -335,19 +343,22 @@ fn ring_and_offtracking_of_a_unit_on_a_circle() {
     let rho: f64 = 8.0;
     let n = 720;
     let theta = |k: usize| 2.0 * PI * k as f64 / n as f64;
-    let axle = |k: usize| [rho * theta(k).sin(), rho - rho * theta(k).cos()];
+    let axle = |k: usize| [rho * libm::sin(theta(k)), rho - rho * libm::cos(theta(k))];
     let t = poses(
         &c,
         n,
         |k| {
             let a = axle(k);
-            [a[0] + 2.0 * theta(k).cos(), a[1] + 2.0 * theta(k).sin()]
+            [
+                a[0] + 2.0 * libm::cos(theta(k)),
+                a[1] + 2.0 * libm::sin(theta(k)),
+            ]
         },
         theta,
     );
     let g = Geometry::new(&c, &t);
     let centre = [0.0, rho];
-    let outer_corner = (rho + 1.25).hypot(6.0);
+    let outer_corner = libm::hypot(rho + 1.25, 6.0);
     let on = vec![true; n];
     // Guided on its own radius: nothing sticks out beyond the corner.
     let r = measure::eu_ring(&g, centre, -1.25, 1.0, &on, outer_corner);
@@ -358,7 +369,7 @@ fn ring_and_offtracking_of_a_unit_on_a_circle() {
     );
     assert!((r.outer_radius - outer_corner).abs() < 1e-9);
     // The nearest body point lies on the inner side, at the inner radius from the centre.
-    let d = (r.inner_at[0] - centre[0]).hypot(r.inner_at[1] - centre[1]);
+    let d = libm::hypot(r.inner_at[0] - centre[0], r.inner_at[1] - centre[1]);
     assert!((d - r.inner_radius).abs() < 1e-9, "{d}");
     assert!((r.annulus - (outer_corner - rho + 1.25)).abs() < 1e-9);
     // Off-tracking of a single unit: steer axle (5 m ahead of the axle) on √(ρ² + 5²).

@@ -53,11 +53,11 @@ fn steady_climb_balances_the_delivered_drive_force() {
     let p = c.powertrain.clone().unwrap();
     let (v, grade) = (40.0 / 3.6, 0.03);
     let t = run(&c, v, v, Road::uniform(grade, 0.0), 60.0);
-    let theta = f64::atan(grade);
+    let theta = libm::atan(grade);
     let m = c.total_mass();
     let drag = c.drag_coefficient();
     assert!(drag > 0.0, "the preset has drag");
-    let expected = m * GRAVITY * (theta.sin() + 0.006 * theta.cos()) + drag * v * v;
+    let expected = m * GRAVITY * (libm::sin(theta) + 0.006 * libm::cos(theta)) + drag * v * v;
     let r = c.units[0].axles[1].wheel.rolling_radius;
     let delivered = t.last("driveline_torque_n_m") / r;
     eprintln!(

@@ -419,7 +419,8 @@ fn a_three_point_turn_changes_direction_twice_and_completes() {
         .map(|i| {
             let b = &c.units[i].body;
             let theta = t.last(&format!("unit{i}_heading_rad"));
-            (b.front - b.rear) * theta.sin().abs() + 2.0 * b.half_width * theta.cos().abs()
+            (b.front - b.rear) * libm::sin(theta).abs()
+                + 2.0 * b.half_width * libm::cos(theta).abs()
         })
         .fold(0.0f64, f64::max);
     eprintln!(

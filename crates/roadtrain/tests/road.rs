@@ -69,11 +69,11 @@ fn drive_force_on_a_grade_balances_gravity_rolling_resistance_and_drag() {
     let c = rigid_truck();
     let (v, p) = (20.0, 0.06);
     let t = hold(&c, v, Road::uniform(p, 0.0), 60.0);
-    let theta = f64::atan(p);
+    let theta = libm::atan(p);
     let m = c.total_mass();
     let f_r = 0.006;
     let drag = 0.5 * 1.225 * 6.0 * v * v;
-    let expected = m * GRAVITY * (theta.sin() + f_r * theta.cos()) + drag;
+    let expected = m * GRAVITY * (libm::sin(theta) + f_r * libm::cos(theta)) + drag;
     let got = t.last("drive_force_n");
     eprintln!(
         "rigid truck, 6 %: drive force error {:.2e}",
@@ -96,11 +96,11 @@ fn grade_unloads_the_front_axle_by_m_g_sin_theta_h_over_l() {
     let c = rigid_truck();
     let p = 0.15;
     let t = hold(&c, 5.0, Road::uniform(p, 0.0), 40.0);
-    let theta = f64::atan(p);
+    let theta = libm::atan(p);
     let m = c.total_mass();
     let (b, h, l) = (3.0, 1.2, 5.0);
-    let front = m * GRAVITY * (b * theta.cos() - h * theta.sin()) / l;
-    let total = m * GRAVITY * theta.cos();
+    let front = m * GRAVITY * (b * libm::cos(theta) - h * libm::sin(theta)) / l;
+    let total = m * GRAVITY * libm::cos(theta);
     let got_front = t.last("axle_truck_a1_fz_n");
     let got_total = got_front + t.last("axle_truck_a2_fz_n");
     eprintln!(
@@ -121,11 +121,11 @@ fn ems_drive_force_on_a_grade() {
     let c = ems();
     let (v, p) = (60.0 / 3.6, 0.05);
     let t = hold(&c, v, Road::uniform(p, 0.0), 60.0);
-    let theta = f64::atan(p);
+    let theta = libm::atan(p);
     let m = c.total_mass();
     let drag = c.drag_coefficient();
     assert!(drag > 0.0, "the preset has drag");
-    let expected = m * GRAVITY * (theta.sin() + 0.006 * theta.cos()) + drag * v * v;
+    let expected = m * GRAVITY * (libm::sin(theta) + 0.006 * libm::cos(theta)) + drag * v * v;
     let got = t.last("drive_force_n");
     eprintln!("EMS, 5 %: drive force error {:.2e}", rel(got, expected));
     assert!(rel(got, expected) < 1e-3, "{got:.1} vs {expected:.1}");
@@ -135,7 +135,7 @@ fn ems_drive_force_on_a_grade() {
         .filter(|c| c.name.starts_with("axle_") && c.name.ends_with("_fz_n"))
         .map(|c| t.last(&c.name))
         .sum();
-    assert!(rel(axles, m * GRAVITY * theta.cos()) < 1e-6, "{axles}");
+    assert!(rel(axles, m * GRAVITY * libm::cos(theta)) < 1e-6, "{axles}");
 }
 
 /// Following a straight path across a 4 % cross-slope, the tyres hold the combination against
@@ -157,7 +157,7 @@ fn cross_slope_is_held_by_the_tyres_and_mirrors() {
         t
     };
     let (right, left) = (run(0.04), run(-0.04));
-    let beta = f64::atan(0.04);
+    let beta = libm::atan(0.04);
     let m = c.total_mass();
     let fy: f64 = right
         .columns
@@ -167,13 +167,13 @@ fn cross_slope_is_held_by_the_tyres_and_mirrors() {
         .sum();
     eprintln!(
         "EMS, 4 % cross-slope: side force error {:.2e}",
-        rel(fy, m * GRAVITY * beta.sin())
+        rel(fy, m * GRAVITY * libm::sin(beta))
     );
     // Straight and steady: every unit's tyres carry its share of m g sin β towards the high side.
     assert!(
-        rel(fy, m * GRAVITY * beta.sin()) < 1e-3,
+        rel(fy, m * GRAVITY * libm::sin(beta)) < 1e-3,
         "Σ F_y {fy:.1} N, m g sin β {:.1} N",
-        m * GRAVITY * beta.sin()
+        m * GRAVITY * libm::sin(beta)
     );
     let ltr = right.last("axle_semitrailer_a1_ltr");
     assert!(ltr > 0.0, "the low side carries more: LTR {ltr}");
@@ -193,9 +193,9 @@ fn grade_profile_follows_station() {
     };
     let t = hold(&c, 10.0, road, 60.0);
     let m = c.total_mass();
-    let theta = f64::atan(0.04);
+    let theta = libm::atan(0.04);
     let drag = 0.5 * 1.225 * 6.0 * 100.0;
-    let expected = m * GRAVITY * (theta.sin() + 0.006 * theta.cos()) + drag;
+    let expected = m * GRAVITY * (libm::sin(theta) + 0.006 * libm::cos(theta)) + drag;
     // From 400 m on the truck is on the 4 % grade.
     assert!(t.last("unit0_x_m") > 500.0);
     assert!(rel(t.last("drive_force_n"), expected) < 1e-3);

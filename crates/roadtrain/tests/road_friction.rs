@@ -43,7 +43,7 @@ fn the_realised_peak_is_the_curves_maximum_not_its_peak_factor() {
     let r = realised(&mf, fz, 1.0);
     // C_y = 0.548 < 1: the lateral curve rises towards D_y·sin(C_y·π/2) at 90° and never
     // reaches D_y; C_x = 1.4 > 1: the longitudinal curve peaks at D_x inside the slip range.
-    let asymptote = dy * (mf.c.PCY1 * std::f64::consts::FRAC_PI_2).sin();
+    let asymptote = dy * libm::sin(mf.c.PCY1 * std::f64::consts::FRAC_PI_2);
     assert!(
         (r.peak_mu_y / asymptote - 1.0).abs() < 0.01,
         "μy {} against D sin(Cπ/2) = {asymptote}",

@@ -31,7 +31,7 @@ fn path() -> Vec<[f64; 2]> {
     let n = 48;
     for k in 0..n {
         let a = k as f64 / n as f64 * std::f64::consts::FRAC_PI_2;
-        p.push([30.0 + 15.0 * a.sin(), 15.0 * (1.0 - a.cos())]);
+        p.push([30.0 + 15.0 * libm::sin(a), 15.0 * (1.0 - libm::cos(a))]);
     }
     p.extend((0..=80).map(|k| [45.0, 15.0 + k as f64 * 0.5]));
     p
@@ -186,7 +186,7 @@ fn generated_scenes_keep_their_verdicts_under_moves_and_projections() {
         let far = uniform(&mut rng, 1000.0, 5000.0);
         let angle = uniform(&mut rng, 0.0, std::f64::consts::TAU);
         let mut away = features.clone();
-        away[k] = moved(&features[k], far * angle.cos(), far * angle.sin());
+        away[k] = moved(&features[k], far * libm::cos(angle), far * libm::sin(angle));
         let mut without = features.clone();
         without.remove(k);
         let a = answer(&check(

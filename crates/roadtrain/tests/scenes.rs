@@ -29,13 +29,13 @@ fn turn_points(entry: f64, radius: f64, exit: f64, at: [f64; 2], rot: f64) -> Ve
     let m = (radius * std::f64::consts::FRAC_PI_2 / 0.25).ceil() as usize;
     for k in 0..m {
         let a = k as f64 / m as f64 * std::f64::consts::FRAC_PI_2;
-        p.push([entry + radius * a.sin(), radius * (1.0 - a.cos())]);
+        p.push([entry + radius * libm::sin(a), radius * (1.0 - libm::cos(a))]);
     }
     let n = (exit / 0.25).ceil() as usize;
     for k in 0..=n {
         p.push([entry + radius, radius + k as f64 * exit / n as f64]);
     }
-    let (s, c) = rot.sin_cos();
+    let (s, c) = libm::sincos(rot);
     p.into_iter()
         .map(|q| [at[0] + c * q[0] - s * q[1], at[1] + s * q[0] + c * q[1]])
         .collect()
@@ -63,7 +63,7 @@ fn arc(centre: [f64; 2], r: f64, a0: f64, a1: f64) -> serde_json::Value {
     let pts: Vec<[f64; 2]> = (0..=n)
         .map(|k| {
             let a = a0 + (a1 - a0) * k as f64 / n as f64;
-            [centre[0] + r * a.cos(), centre[1] + r * a.sin()]
+            [centre[0] + r * libm::cos(a), centre[1] + r * libm::sin(a)]
         })
         .collect();
     json!({"type": "LineString", "coordinates": pts})
@@ -121,7 +121,7 @@ fn to_segment(c: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let ab = [b[0] - a[0], b[1] - a[1]];
     let t = (((c[0] - a[0]) * ab[0] + (c[1] - a[1]) * ab[1]) / (ab[0] * ab[0] + ab[1] * ab[1]))
         .clamp(0.0, 1.0);
-    (c[0] - a[0] - t * ab[0]).hypot(c[1] - a[1] - t * ab[1])
+    libm::hypot(c[0] - a[0] - t * ab[0], c[1] - a[1] - t * ab[1])
 }
 
 /// Least radial clearance of the EMS's tyre footprints to a circle of radius `r` about the
@@ -140,7 +140,7 @@ fn radial_clearance(
             let (outer, inner) = g.tyre_edges(k, w);
             let mid = [0.5 * (outer[0] + inner[0]), 0.5 * (outer[1] + inner[1])];
             let axis = [outer[0] - inner[0], outer[1] - inner[1]];
-            let half_w = 0.5 * axis[0].hypot(axis[1]);
+            let half_w = 0.5 * libm::hypot(axis[0], axis[1]);
             let (ax, ay) = (axis[0] / (2.0 * half_w), axis[1] / (2.0 * half_w));
             let rr = c.axle_of(wheel).wheel.rolling_radius;
             let half_l = (2.0 * rr * KERB_HEIGHT - KERB_HEIGHT * KERB_HEIGHT).sqrt();
@@ -874,7 +874,7 @@ fn a_corner_drawn_with_few_points_is_driven_through_them_or_reported_off_the_dra
             let nearest = (0..=4000)
                 .map(|k| {
                     let q = placed(d.path.length() * k as f64 / 4000.0);
-                    (q[0] - p[0]).hypot(q[1] - p[1])
+                    libm::hypot(q[0] - p[0], q[1] - p[1])
                 })
                 .fold(f64::INFINITY, f64::min);
             assert!(
@@ -884,7 +884,7 @@ fn a_corner_drawn_with_few_points_is_driven_through_them_or_reported_off_the_dra
         }
         let end = placed(d.path.length());
         assert!(
-            (end[0] - 0.0).hypot(end[1] - 80.0) < 1e-6,
+            libm::hypot(end[0] - 0.0, end[1] - 80.0) < 1e-6,
             "{label}: ends at {end:?}"
         );
     }
@@ -893,7 +893,7 @@ fn a_corner_drawn_with_few_points_is_driven_through_them_or_reported_off_the_dra
     let mut pts: Vec<[f64; 2]> = (0..=65).map(|k| [-80.0 + k as f64, 0.0]).collect();
     for k in 1..=24 {
         let a = k as f64 / 24.0 * std::f64::consts::FRAC_PI_2;
-        pts.push([-15.0 + 15.0 * a.sin(), 15.0 * (1.0 - a.cos())]);
+        pts.push([-15.0 + 15.0 * libm::sin(a), 15.0 * (1.0 - libm::cos(a))]);
     }
     pts.extend((16..=80).map(|k| [0.0, k as f64]));
     let scene = geojson::read(&scene_text(&pts, &[]), "corner.geojson").unwrap();

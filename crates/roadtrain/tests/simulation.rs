@@ -317,7 +317,7 @@ fn world_point(t: &Trajectory, unit: usize, x: f64, k: usize) -> [f64; 2] {
     let cx = t.get(&format!("unit{unit}_x_m"))[k];
     let cy = t.get(&format!("unit{unit}_y_m"))[k];
     let h = t.get(&format!("unit{unit}_heading_rad"))[k];
-    [cx + x * h.cos(), cy + x * h.sin()]
+    [cx + x * libm::cos(h), cy + x * libm::sin(h)]
 }
 
 /// Kåsa circle fit: radius and centre of the points.
@@ -408,7 +408,7 @@ fn low_speed_offtracking_matches_the_sum_of_squares_formula() {
     let axle = trailer.axles[0].x;
     // R ≈ 25 m at the steer axle: δ = atan(L1 / ρ1).
     let l1 = front - rear;
-    let delta = (l1 / (25f64.powi(2) - l1 * l1).sqrt()).atan().to_degrees();
+    let delta = libm::atan(l1 / (25f64.powi(2) - l1 * l1).sqrt()).to_degrees();
     let t = drive_circle(&c, delta);
     let r1 = steady_radius(&t, 0, front);
     let rho_n = steady_radius(&t, 1, axle);
@@ -444,7 +444,7 @@ fn tridem_offtracking_lies_between_group_centre_and_effective_wheelbase() {
     let u = &c.units;
     let (front, rear) = (u[0].axles[0].x, u[0].axles[1].x);
     let l1 = front - rear;
-    let delta = (l1 / (25f64.powi(2) - l1 * l1).sqrt()).atan().to_degrees();
+    let delta = libm::atan(l1 / (25f64.powi(2) - l1 * l1).sqrt()).to_degrees();
     let t = drive_circle(&c, delta);
     let r1 = steady_radius(&t, 0, front);
     let kingpin = u[1].front_coupling.unwrap().x;

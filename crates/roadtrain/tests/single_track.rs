@@ -138,7 +138,7 @@ fn a_lumped_axle_is_one_tyre_on_the_centreline_at_the_axle_load() {
         let slip = SlipState {
             vx: u,
             slip_ratio: col("l", "slip_ratio"),
-            tan_slip_angle: alpha.tan(),
+            tan_slip_angle: libm::tan(alpha),
         };
         let tyre = &c.units[0].axles[axle].tyre;
         let whole = tyre.forces(&slip, fz_l + fz_r, 1.0).lateral;

@@ -182,7 +182,7 @@ fn a_trailer_whose_hitch_moves_straight_has_the_closed_form_yaw_mode() {
     let wn = (cy * l / ih).sqrt();
     // ζ = 0.68, 0.51, 0.34 (below 14 m/s this trailer's mode is overdamped).
     for u in [15.0, 20.0, 30.0] {
-        let zeta = l.powf(1.5) * cy.sqrt() / (2.0 * u * ih.sqrt());
+        let zeta = libm::pow(l, 1.5) * cy.sqrt() / (2.0 * u * ih.sqrt());
         let lin = linearise(&c, OperatingPoint::straight(u)).unwrap();
         let modes = lin.modes().unwrap();
         let trailer = modes
@@ -215,14 +215,14 @@ fn ems() -> Combination {
 /// returns (amplitude, phase) of the sinusoid.
 fn sine_fit(time: &[f64], x: &[f64], w: f64, t0: f64) -> (f64, f64) {
     let rows: Vec<usize> = (0..time.len()).filter(|&k| time[k] >= t0).collect();
-    let basis = |t: f64| [(w * t).sin(), (w * t).cos(), 1.0, t - t0];
+    let basis = |t: f64| [libm::sin(w * t), libm::cos(w * t), 1.0, t - t0];
     let m = DMatrix::from_fn(rows.len(), 4, |r, j| basis(time[rows[r]])[j]);
     let y = nalgebra::DVector::from_fn(rows.len(), |r, _| x[rows[r]]);
     let p = (m.transpose() * &m)
         .lu()
         .solve(&(m.transpose() * y))
         .unwrap();
-    (p[0].hypot(p[1]), p[1].atan2(p[0]))
+    (libm::hypot(p[0], p[1]), libm::atan2(p[1], p[0]))
 }
 
 #[test]

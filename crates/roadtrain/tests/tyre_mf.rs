@@ -55,16 +55,19 @@ impl Mf52 {
             * self.c("LEX");
         let kxk = fz
             * (self.c("PKX1") + self.c("PKX2") * dfz)
-            * (self.c("PKX3") * dfz).exp()
+            * libm::exp(self.c("PKX3") * dfz)
             * self.c("LKX");
         let bx = kxk / (cx * dx);
         let svx = fz * (self.c("PVX1") + self.c("PVX2") * dfz) * self.c("LVX") * self.c("LMUX");
-        dx * (cx * (bx * kx - ex * (bx * kx - (bx * kx).atan())).atan()).sin() + svx
+        dx * libm::sin(cx * libm::atan(bx * kx - ex * (bx * kx - libm::atan(bx * kx)))) + svx
     }
 
     fn ky(&self, fz: f64) -> f64 {
         let fz0 = self.c("FNOMIN") * self.c("LFZO");
-        self.c("PKY1") * fz0 * (2.0 * (fz / (self.c("PKY2") * fz0)).atan()).sin() * self.c("LKY")
+        self.c("PKY1")
+            * fz0
+            * libm::sin(2.0 * libm::atan(fz / (self.c("PKY2") * fz0)))
+            * self.c("LKY")
     }
 
     /// 4.E19–4.E30 (α* = tan α).
@@ -80,19 +83,22 @@ impl Mf52 {
             * self.c("LEY");
         let by = self.ky(fz) / (cy * dy);
         let svy = fz * (self.c("PVY1") + self.c("PVY2") * dfz) * self.c("LVY") * self.c("LMUY");
-        dy * (cy * (by * ay - ey * (by * ay - (by * ay).atan())).atan()).sin() + svy
+        dy * libm::sin(cy * libm::atan(by * ay - ey * (by * ay - libm::atan(by * ay)))) + svy
     }
 
     /// 4.E50–4.E57.
     fn fx(&self, kappa: f64, alpha: f64, fz: f64) -> f64 {
         let dfz = self.dfz(fz);
         let shxa = self.c("RHX1");
-        let bxa = self.c("RBX1") * (self.c("RBX2") * kappa).atan().cos() * self.c("LXAL");
+        let bxa = self.c("RBX1") * libm::cos(libm::atan(self.c("RBX2") * kappa)) * self.c("LXAL");
         let cxa = self.c("RCX1");
         let exa = self.c("REX1") + self.c("REX2") * dfz;
         let a_s = alpha + shxa;
-        let gxa0 = (cxa * (bxa * shxa - exa * (bxa * shxa - (bxa * shxa).atan())).atan()).cos();
-        let gxa = (cxa * (bxa * a_s - exa * (bxa * a_s - (bxa * a_s).atan())).atan()).cos() / gxa0;
+        let gxa0 =
+            libm::cos(cxa * libm::atan(bxa * shxa - exa * (bxa * shxa - libm::atan(bxa * shxa))));
+        let gxa =
+            libm::cos(cxa * libm::atan(bxa * a_s - exa * (bxa * a_s - libm::atan(bxa * a_s))))
+                / gxa0;
         gxa * self.fx0(kappa, fz)
     }
 
@@ -103,18 +109,20 @@ impl Mf52 {
         let dvyk = muy
             * fz
             * (self.c("RVY1") + self.c("RVY2") * dfz)
-            * (self.c("RVY4") * alpha).atan().cos();
+            * libm::cos(libm::atan(self.c("RVY4") * alpha));
         let svyk =
-            dvyk * (self.c("RVY5") * (self.c("RVY6") * kappa).atan()).sin() * self.c("LVYKA");
+            dvyk * libm::sin(self.c("RVY5") * libm::atan(self.c("RVY6") * kappa)) * self.c("LVYKA");
         let shyk = self.c("RHY1") + self.c("RHY2") * dfz;
         let ks = kappa + shyk;
         let byk = self.c("RBY1")
-            * (self.c("RBY2") * (alpha - self.c("RBY3"))).atan().cos()
+            * libm::cos(libm::atan(self.c("RBY2") * (alpha - self.c("RBY3"))))
             * self.c("LYKA");
         let cyk = self.c("RCY1");
         let eyk = self.c("REY1") + self.c("REY2") * dfz;
-        let g0 = (cyk * (byk * shyk - eyk * (byk * shyk - (byk * shyk).atan())).atan()).cos();
-        let g = (cyk * (byk * ks - eyk * (byk * ks - (byk * ks).atan())).atan()).cos() / g0;
+        let g0 =
+            libm::cos(cyk * libm::atan(byk * shyk - eyk * (byk * shyk - libm::atan(byk * shyk))));
+        let g =
+            libm::cos(cyk * libm::atan(byk * ks - eyk * (byk * ks - libm::atan(byk * ks)))) / g0;
         g * self.fy0(alpha, fz) + svyk
     }
 
@@ -133,19 +141,20 @@ impl Mf52 {
         let ar = alpha + shf;
         let kx = fz
             * (self.c("PKX1") + self.c("PKX2") * dfz)
-            * (self.c("PKX3") * dfz).exp()
+            * libm::exp(self.c("PKX3") * dfz)
             * self.c("LKX");
-        let at_eq = (at * at + (kx / ky).powi(2) * kappa * kappa).sqrt().atan() * at.signum();
-        let ar_eq = (ar * ar + (kx / ky).powi(2) * kappa * kappa).sqrt().atan() * ar.signum();
+        let at_eq = libm::atan((at * at + (kx / ky).powi(2) * kappa * kappa).sqrt()) * at.signum();
+        let ar_eq = libm::atan((ar * ar + (kx / ky).powi(2) * kappa * kappa).sqrt()) * ar.signum();
         let bt = (self.c("QBZ1") + self.c("QBZ2") * dfz + self.c("QBZ3") * dfz * dfz)
             * self.c("LKY")
             / self.c("LMUY");
         let ct = self.c("QCZ1");
         let dt = fz * (self.c("QDZ1") + self.c("QDZ2") * dfz) * self.c("LTR") * r0 / fz0;
         let et = (self.c("QEZ1") + self.c("QEZ2") * dfz + self.c("QEZ3") * dfz * dfz)
-            * (1.0 + self.c("QEZ4") * 2.0 / std::f64::consts::PI * (bt * ct * at).atan());
-        let t =
-            dt * (ct * (bt * at_eq - et * (bt * at_eq - (bt * at_eq).atan())).atan()).cos() * cos_a;
+            * (1.0 + self.c("QEZ4") * 2.0 / std::f64::consts::PI * libm::atan(bt * ct * at));
+        let t = dt
+            * libm::cos(ct * libm::atan(bt * at_eq - et * (bt * at_eq - libm::atan(bt * at_eq))))
+            * cos_a;
         let cy = self.c("PCY1") * self.c("LCY");
         let dy = (self.c("PDY1") + self.c("PDY2") * dfz) * self.c("LMUY") * fz;
         let br = self.c("QBZ9") * self.c("LKY") / self.c("LMUY")
@@ -156,7 +165,7 @@ impl Mf52 {
             * self.c("LRES")
             * self.c("LMUY")
             * cos_a;
-        let mzr = dr * (br * ar_eq).atan().cos();
+        let mzr = dr * libm::cos(libm::atan(br * ar_eq));
         let s = r0 * (self.c("SSZ1") + self.c("SSZ2") * fy / fz0) * self.c("LS");
         -t * (fy - svyk) + mzr + s * fx
     }
@@ -187,7 +196,7 @@ fn pure_slip_matches_the_published_equations() {
                 reference.fx0(kappa, fz),
                 "Fx0",
             );
-            let alpha = (k as f64 * 0.4f64).to_radians().tan();
+            let alpha = libm::tan((k as f64 * 0.4f64).to_radians());
             close(
                 mf.evaluate(0.0, alpha, fz, 1.0).lateral,
                 reference.fy0(alpha, fz),
@@ -205,7 +214,7 @@ fn combined_slip_matches_the_published_equations() {
         for k in -10..=10 {
             for a in -8..=8 {
                 let kappa = k as f64 * 0.05;
-                let alpha = (a as f64 * 1.5f64).to_radians().tan();
+                let alpha = libm::tan((a as f64 * 1.5f64).to_radians());
                 let f = mf.evaluate(kappa, alpha, fz, 1.0);
                 let fx = reference.fx(kappa, alpha, fz);
                 let fy = reference.fy(kappa, alpha, fz);
@@ -262,7 +271,8 @@ fn cornering_stiffness_is_the_pky_formula() {
     let c = coefficients();
     for fz in LOADS {
         let ky =
-            (c["PKY1"] * c["FNOMIN"] * (2.0 * (fz / (c["PKY2"] * c["FNOMIN"])).atan()).sin()).abs();
+            (c["PKY1"] * c["FNOMIN"] * libm::sin(2.0 * libm::atan(fz / (c["PKY2"] * c["FNOMIN"]))))
+                .abs();
         close(mf.cornering_stiffness(fz), ky, "K_y");
         // And it is the slope of the pure curve at its shifted origin.
         let mf = library(Combination::Uncombined);

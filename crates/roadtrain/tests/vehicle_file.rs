@@ -319,9 +319,9 @@ fn ackermann_angles_turn_the_inner_wheel_more() {
     assert!(left > 0.2 && right < 0.2);
     // Both wheel axes pass through one turn centre on the line of the reference axle.
     let y = 0.95;
-    let centre = l / 0.2f64.tan();
-    assert!((l / left.tan() - (centre - y)).abs() < 1e-9);
-    assert!((l / right.tan() - (centre + y)).abs() < 1e-9);
+    let centre = l / libm::tan(0.2f64);
+    assert!((l / libm::tan(left) - (centre - y)).abs() < 1e-9);
+    assert!((l / libm::tan(right) - (centre + y)).abs() < 1e-9);
     assert_eq!(ackermann_angle(-0.2, l, -y), -left);
 }
 

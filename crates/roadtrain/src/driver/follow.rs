@@ -213,20 +213,21 @@ impl PathFollower {
         y_p: f64,
     ) -> DriverOutput {
         let q = self.path.at(s);
-        let (c, sn) = (q.heading.cos(), q.heading.sin());
+        let (c, sn) = (libm::cos(q.heading), libm::sin(q.heading));
         let (dx, dy) = (p[0] - q.x, p[1] - q.y);
         let along = dx * c + dy * sn;
         let e = -dx * sn + dy * c;
-        let speed = v[0].hypot(v[1]);
+        let speed = libm::hypot(v[0], v[1]);
         let station_rate = (v[0] * c + v[1] * sn + self.projection_gain * along)
             / (1.0 - q.curvature * e).max(0.1);
         let ahead = self.path.at(s + speed * self.preview_time).heading;
         let chi = ahead
-            - ((self.lateral_gain * e + self.integral_gain * integral) / (speed + self.soft_speed))
-                .atan();
+            - libm::atan(
+                (self.lateral_gain * e + self.integral_gain * integral) / (speed + self.soft_speed),
+            );
         let theta = wrap(chi - heading);
-        let (st, ct) = theta.sin_cos();
-        let delta = (wheelbase * st).atan2(y_p * st + (wheelbase + x_p) * ct);
+        let (st, ct) = libm::sincos(theta);
+        let delta = libm::atan2(wheelbase * st, y_p * st + (wheelbase + x_p) * ct);
         DriverOutput {
             command: delta.clamp(-self.max_angle, self.max_angle),
             station_rate,

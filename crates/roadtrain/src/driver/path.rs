@@ -53,8 +53,8 @@ impl Piece {
                 let heading = a.heading + f * (a.curvature + 0.5 * (curvature - a.curvature));
                 let mid = 0.5 * (a.heading + heading);
                 PathPoint {
-                    x: a.x + f * mid.cos(),
-                    y: a.y + f * mid.sin(),
+                    x: a.x + f * libm::cos(mid),
+                    y: a.y + f * libm::sin(mid),
                     heading,
                     curvature,
                 }
@@ -68,11 +68,14 @@ fn along(p: &PathPoint, s: f64) -> PathPoint {
     let k = p.curvature;
     let heading = p.heading + k * s;
     let (x, y) = if k.abs() * s.abs() < 1e-9 {
-        (p.x + s * p.heading.cos(), p.y + s * p.heading.sin())
+        (
+            p.x + s * libm::cos(p.heading),
+            p.y + s * libm::sin(p.heading),
+        )
     } else {
         (
-            p.x + (heading.sin() - p.heading.sin()) / k,
-            p.y - (heading.cos() - p.heading.cos()) / k,
+            p.x + (libm::sin(heading) - libm::sin(p.heading)) / k,
+            p.y - (libm::cos(heading) - libm::cos(p.heading)) / k,
         )
     };
     PathPoint {
@@ -166,8 +169,8 @@ impl PathBuilder {
             // Heading by Simpson on κ; position by Simpson on (cos, sin) of the heading.
             let hm = p.heading + ds * (5.0 * k0 + 8.0 * km - k1) / 24.0;
             let h1 = p.heading + ds * (k0 + 4.0 * km + k1) / 6.0;
-            let x = p.x + ds * (p.heading.cos() + 4.0 * hm.cos() + h1.cos()) / 6.0;
-            let y = p.y + ds * (p.heading.sin() + 4.0 * hm.sin() + h1.sin()) / 6.0;
+            let x = p.x + ds * (libm::cos(p.heading) + 4.0 * libm::cos(hm) + libm::cos(h1)) / 6.0;
+            let y = p.y + ds * (libm::sin(p.heading) + 4.0 * libm::sin(hm) + libm::sin(h1)) / 6.0;
             p = PathPoint {
                 x,
                 y,
@@ -218,7 +221,7 @@ impl Path {
             .windows(2)
             .map(|w| {
                 let (dx, dy) = (w[1].0 - w[0].0, w[1].1 - w[0].1);
-                (dy.atan2(dx), dx.hypot(dy))
+                (libm::atan2(dy, dx), libm::hypot(dx, dy))
             })
             .collect();
         let mut s = vec![0.0];
@@ -281,7 +284,7 @@ impl Path {
         }
         let mut length = 0.0;
         for (k, w) in points.windows(2).enumerate() {
-            let l = (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1);
+            let l = libm::hypot(w[1].0 - w[0].0, w[1].1 - w[0].1);
             if l < 1e-6 {
                 return Err(PathError(format!(
                     "waypoints {} and {} coincide",
@@ -355,7 +358,7 @@ impl Path {
         for k in 0..=n {
             let s = hint - window + k as f64 * (2.0 * window / n as f64);
             let p = self.at(s);
-            let d = (x - p.x).hypot(y - p.y);
+            let d = libm::hypot(x - p.x, y - p.y);
             if d < best.1 {
                 best = (s, d);
             }
@@ -371,7 +374,7 @@ impl Path {
         for _ in 0..20 {
             let p = self.at(s);
             let (dx, dy) = (x - p.x, y - p.y);
-            let (sn, c) = p.heading.sin_cos();
+            let (sn, c) = libm::sincos(p.heading);
             let t = dx * c + dy * sn;
             let e = -dx * sn + dy * c;
             let step = t / (1.0 - p.curvature * e);
@@ -389,7 +392,7 @@ impl Path {
     /// Signed lateral offset (left positive) of (x, y) from the path's point at station `s`.
     fn offset_at(&self, x: f64, y: f64, s: f64) -> f64 {
         let p = self.at(s);
-        -(x - p.x) * p.heading.sin() + (y - p.y) * p.heading.cos()
+        -(x - p.x) * libm::sin(p.heading) + (y - p.y) * libm::cos(p.heading)
     }
 
     /// The parallel path at lateral offset `d` \[m\] (left positive): every point moved by d
@@ -405,8 +408,8 @@ impl Path {
                 )));
             }
             Ok(PathPoint {
-                x: p.x - d * p.heading.sin(),
-                y: p.y + d * p.heading.cos(),
+                x: p.x - d * libm::sin(p.heading),
+                y: p.y + d * libm::cos(p.heading),
                 heading: p.heading,
                 curvature: p.curvature / f,
             })
@@ -502,7 +505,8 @@ const GRADING: f64 = 1.5;
 /// points lie on it) and the curve as its own points draw it.
 fn graded(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     let n = points.len();
-    let chord = |k: usize| (points[k + 1].0 - points[k].0).hypot(points[k + 1].1 - points[k].1);
+    let chord =
+        |k: usize| libm::hypot(points[k + 1].0 - points[k].0, points[k + 1].1 - points[k].1);
     let mut out = Vec::with_capacity(n);
     for k in 0..n - 1 {
         out.push(points[k]);
@@ -551,7 +555,7 @@ impl Spline {
         let n = p.len();
         let mut t = vec![0.0; n];
         for k in 1..n {
-            t[k] = t[k - 1] + (p[k].0 - p[k - 1].0).hypot(p[k].1 - p[k - 1].1);
+            t[k] = t[k - 1] + libm::hypot(p[k].0 - p[k - 1].0, p[k].1 - p[k - 1].1);
         }
         let mut m = vec![(0.0, 0.0); n];
         if n > 2 {
@@ -607,7 +611,7 @@ impl Spline {
         PathPoint {
             x: r.0,
             y: r.1,
-            heading: d1.1.atan2(d1.0),
+            heading: libm::atan2(d1.1, d1.0),
             curvature: (d1.0 * d2.1 - d1.1 * d2.0) / (speed2 * speed2.sqrt()),
         }
     }
@@ -635,7 +639,7 @@ impl Spline {
                 let (mid, half) = (0.5 * (u0 + u1), 0.5 * (u1 - u0));
                 for (x, w) in gauss {
                     let d1 = self.eval(k, mid + half * x)[1];
-                    s += w * half * d1.0.hypot(d1.1);
+                    s += w * half * libm::hypot(d1.0, d1.1);
                 }
                 knots.push((k, u1, s));
             }
@@ -691,7 +695,7 @@ mod tests {
         (0..=n)
             .map(|k| {
                 let q = p.at(p.length() * k as f64 / n as f64);
-                (q.x - x).hypot(q.y - y)
+                libm::hypot(q.x - x, q.y - y)
             })
             .fold(f64::INFINITY, f64::min)
     }
@@ -706,7 +710,7 @@ mod tests {
             assert!(distance_to(&p, x, y) < 0.01, "({x}, {y})");
         }
         let end = p.at(p.length());
-        assert!((end.x - 100.0).hypot(end.y - 100.0) < 1e-9, "{end:?}");
+        assert!(libm::hypot(end.x - 100.0, end.y - 100.0) < 1e-9, "{end:?}");
         let smoothed = Path::from_waypoints(&corner).unwrap();
         assert!(distance_to(&smoothed, 100.0, 0.0) > 10.0);
         // A circle of R 20 m drawn every 2 m (chords whose sagitta is 25 mm): on the circle
@@ -718,7 +722,7 @@ mod tests {
         let pts: Vec<(f64, f64)> = (0..=n)
             .map(|k| {
                 let a = PI * k as f64 / n as f64;
-                (r * a.sin(), r * (1.0 - a.cos()))
+                (r * libm::sin(a), r * (1.0 - libm::cos(a)))
             })
             .collect();
         let c = Path::through_points(&pts).unwrap();
@@ -726,7 +730,7 @@ mod tests {
         let mut last = c.at(0.0).heading;
         for k in 0..=200 {
             let q = c.at(c.length() * k as f64 / 200.0);
-            let off = ((q.x).hypot(q.y - r) - r).abs();
+            let off = (libm::hypot(q.x, q.y - r) - r).abs();
             assert!(off < 0.01, "{q:?}");
             if (40..=160).contains(&k) {
                 assert!(off < 2e-3, "{q:?}");
@@ -755,7 +759,7 @@ mod tests {
         assert!((end.x - 22.5).abs() < 1e-12 && (end.y - 17.5).abs() < 1e-12);
         assert!((end.heading - FRAC_PI_2).abs() < 1e-12);
         let mid = p.at(10.0 + 12.5 * FRAC_PI_2 / 2.0);
-        let r = (mid.x - 10.0).hypot(mid.y - 12.5);
+        let r = libm::hypot(mid.x - 10.0, mid.y - 12.5);
         assert!((r - 12.5).abs() < 1e-12 && (mid.curvature - 0.08).abs() < 1e-15);
         // Past the end: on the tangent.
         let beyond = p.at(p.length() + 3.0);
@@ -771,7 +775,7 @@ mod tests {
         let end = p.at(p.length());
         assert!(end.x.abs() < 1e-7 && end.y.abs() < 1e-7, "{end:?}");
         let q = p.at(5.0 * PI + 0.013);
-        assert!(((q.x).hypot(q.y - 10.0) - 10.0).abs() < 1e-8);
+        assert!((libm::hypot(q.x, q.y - 10.0) - 10.0).abs() < 1e-8);
     }
 
     #[test]
@@ -791,7 +795,7 @@ mod tests {
             .build();
         // A point 0.3 m outside the arc halfway round.
         let a = FRAC_PI_2 / 2.0;
-        let (x, y) = (10.0 + 12.8 * a.sin(), 12.5 - 12.8 * a.cos());
+        let (x, y) = (10.0 + 12.8 * libm::sin(a), 12.5 - 12.8 * libm::cos(a));
         let (s, e) = p.project(x, y, 15.0, 10.0);
         assert!((s - (10.0 + 12.5 * a)).abs() < 1e-9, "{s}");
         assert!((e + 0.3).abs() < 1e-9, "{e}");
@@ -802,7 +806,7 @@ mod tests {
         let pts: Vec<(f64, f64)> = (0..=90)
             .map(|k| {
                 let a = (k as f64).to_radians();
-                (20.0 * a.sin(), 20.0 - 20.0 * a.cos())
+                (20.0 * libm::sin(a), 20.0 - 20.0 * libm::cos(a))
             })
             .collect();
         let p = Path::from_waypoints(&pts).unwrap();
@@ -829,7 +833,7 @@ mod tests {
         b.curve(10.0, |_| 0.1);
         let q = b.build().offset(-2.0).unwrap();
         let m = q.at(q.length() / 2.0);
-        assert!((m.x.hypot(m.y - 10.0) - 12.0).abs() < 1e-6, "{m:?}");
+        assert!((libm::hypot(m.x, m.y - 10.0) - 12.0).abs() < 1e-6, "{m:?}");
         assert!((m.curvature - 1.0 / 12.0).abs() < 1e-9);
     }
 

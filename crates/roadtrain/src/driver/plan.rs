@@ -77,8 +77,8 @@ impl Quintic {
     fn curvature(&self, xi: f64) -> (f64, f64) {
         let (d1, d2, d3) = self.derivatives(xi);
         let g = 1.0 + d1 * d1;
-        let kappa = d2 / g.powf(1.5);
-        let dkappa = d3 / g.powf(1.5) - 3.0 * d1 * d2 * d2 / g.powf(2.5);
+        let kappa = d2 / libm::pow(g, 1.5);
+        let dkappa = d3 / libm::pow(g, 1.5) - 3.0 * d1 * d2 * d2 / libm::pow(g, 2.5);
         (kappa, dkappa / g.sqrt())
     }
 }
@@ -106,7 +106,7 @@ pub fn onto_line(
     run_on: f64,
     limits: &PlanLimits,
 ) -> Result<Path, String> {
-    let (sin, cos) = heading.sin_cos();
+    let (sin, cos) = libm::sincos(heading);
     let (dx, dy) = (start.x - x, start.y - y);
     let eta = -dx * sin + dy * cos;
     let theta = wrap(start.heading - heading);
@@ -124,8 +124,8 @@ pub fn onto_line(
             1.0 / limits.max_curvature
         ));
     }
-    let slope = theta.tan();
-    let second = start.curvature * (1.0 + slope * slope).powf(1.5);
+    let slope = libm::tan(theta);
+    let second = start.curvature * libm::pow(1.0 + slope * slope, 1.5);
     let mut b = Path::builder(start.x, start.y, start.heading);
     if eta.abs() < 1e-9 && slope.abs() < 1e-9 && second.abs() < 1e-12 {
         b.straight(run_on);
@@ -194,7 +194,7 @@ mod tests {
             "{p0:?}"
         );
         let end = path.at(path.length());
-        let across = -(end.x - lx) * lh.sin() + (end.y - ly) * lh.cos();
+        let across = -(end.x - lx) * libm::sin(lh) + (end.y - ly) * libm::cos(lh);
         assert!(across.abs() < 1e-6, "{across} m off the line");
         assert!(wrap(end.heading - lh).abs() < 1e-7 && end.curvature.abs() < 1e-12);
         let n = (path.length() / 0.1) as usize;

@@ -131,8 +131,8 @@ fn rates_along(
     chain.rates(-1.0, kappa0, &x[2..n + 1], &mut yaw, &mut speed);
     let a = speed[n - 1].abs().max(1e-9);
     let (e, th) = (x[0], x[1]);
-    dx[0] = th.sin();
-    dx[1] = yaw[n - 1] / a - kappa_p * th.cos() / (1.0 - kappa_p * e);
+    dx[0] = libm::sin(th);
+    dx[1] = yaw[n - 1] / a - kappa_p * libm::cos(th) / (1.0 - kappa_p * e);
     for j in 1..n {
         dx[1 + j] = (yaw[j - 1] - yaw[j]) / a;
     }
@@ -145,7 +145,7 @@ impl ReverseLaw {
     /// If the path asks for a steady turn tighter than the last unit can hold reversing at
     /// full lock (it would pass the jackknife limit), naming the station.
     pub fn new(chain: KinematicChain, reverser: &Reverser) -> Result<Self, String> {
-        let k_lock = reverser.max_angle.tan() / chain.wheelbase;
+        let k_lock = libm::tan(reverser.max_angle) / chain.wheelbase;
         let limits = chain.jackknife_limits(reverser.max_angle);
         let max_curvature = max_curvature(&chain, k_lock, &limits);
         let path = &reverser.path;
@@ -221,7 +221,7 @@ impl ReverseLaw {
     pub fn command(&self, p: Vec2, v: Vec2, heading: f64, phi: &[f64], s: f64) -> DriverOutput {
         let r = &self.reverser;
         let q = r.path.at(s);
-        let (c, sn) = (q.heading.cos(), q.heading.sin());
+        let (c, sn) = (libm::cos(q.heading), libm::sin(q.heading));
         let (dx, dy) = (p[0] - q.x, p[1] - q.y);
         let along = dx * c + dy * sn;
         let e = -dx * sn + dy * c;
@@ -237,7 +237,7 @@ impl ReverseLaw {
         for j in 1..n {
             u -= gain[1 + j] * (phi[j - 1] - nominal[j - 1]);
         }
-        let delta = (self.chain.wheelbase * u).atan();
+        let delta = libm::atan(self.chain.wheelbase * u);
         DriverOutput {
             command: delta.clamp(-r.max_angle, r.max_angle),
             station_rate,

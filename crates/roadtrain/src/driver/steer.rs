@@ -142,7 +142,7 @@ impl SteerInput {
                 start,
             } => {
                 if t >= start {
-                    amplitude * (TAU * frequency * (t - start)).sin()
+                    amplitude * libm::sin(TAU * frequency * (t - start))
                 } else {
                     0.0
                 }
@@ -154,7 +154,7 @@ impl SteerInput {
             } => {
                 let tau = t - start;
                 if tau >= 0.0 && tau * frequency <= 1.0 {
-                    amplitude * (TAU * frequency * tau).sin()
+                    amplitude * libm::sin(TAU * frequency * tau)
                 } else {
                     0.0
                 }
@@ -172,7 +172,7 @@ impl SteerInput {
                     amplitude
                         * match shape {
                             PulseShape::Triangle => 1.0 - (2.0 * tau - 1.0).abs(),
-                            PulseShape::HalfSine => (std::f64::consts::PI * tau).sin(),
+                            PulseShape::HalfSine => libm::sin(std::f64::consts::PI * tau),
                         }
                 }
             }
@@ -187,7 +187,8 @@ impl SteerInput {
                 if !(0.0..=duration).contains(&tau) {
                     0.0
                 } else {
-                    amplitude * (TAU * (f0 * tau + (f1 - f0) * tau * tau / (2.0 * duration))).sin()
+                    amplitude
+                        * libm::sin(TAU * (f0 * tau + (f1 - f0) * tau * tau / (2.0 * duration)))
                 }
             }
             SteerInput::Random {
@@ -208,8 +209,8 @@ impl SteerInput {
                 let ratio = f_max / f_min;
                 let sum: f64 = (0..n)
                     .map(|k| {
-                        let f = f_min * ratio.powf(k as f64 / (n - 1) as f64);
-                        (TAU * (f * tau + splitmix(seed, k as u64))).sin()
+                        let f = f_min * libm::pow(ratio, k as f64 / (n - 1) as f64);
+                        libm::sin(TAU * (f * tau + splitmix(seed, k as u64)))
                     })
                     .sum();
                 let fade = (tau.min(duration - tau)).clamp(0.0, 1.0);

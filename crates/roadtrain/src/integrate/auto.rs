@@ -240,7 +240,7 @@ mod tests {
     impl OdeSystem for Pendulum {
         fn rhs(&mut self, _t: f64, y: &[f64], dydt: &mut [f64]) {
             dydt[0] = y[1];
-            dydt[1] = -y[0].sin();
+            dydt[1] = -libm::sin(y[0]);
         }
     }
 

@@ -422,7 +422,7 @@ impl DormandPrince {
         let h1 = if d1.max(d2) <= 1e-15 {
             (h0 * 1e-3).max(1e-6)
         } else {
-            (0.01 / d1.max(d2)).powf(0.2)
+            libm::pow(0.01 / d1.max(d2), 0.2)
         };
         (100.0 * h0).min(h1).min(self.h_max)
     }
@@ -541,8 +541,8 @@ impl Stepper for DormandPrince {
                 self.k.swap(0, 6);
                 self.t_prev = t;
                 self.t = t_new;
-                let fac =
-                    (0.9 * err.max(1e-10).powf(-0.17) * self.err_prev.powf(0.04)).clamp(0.2, 10.0);
+                let fac = (0.9 * libm::pow(err.max(1e-10), -0.17) * libm::pow(self.err_prev, 0.04))
+                    .clamp(0.2, 10.0);
                 self.err_prev = err.max(1e-4);
                 if !last || h >= self.h {
                     self.h = h * fac;
@@ -551,7 +551,7 @@ impl Stepper for DormandPrince {
                 return Ok(());
             }
             self.n_rejected += 1;
-            self.h = h * (0.9 * err.powf(-0.2)).max(0.2);
+            self.h = h * (0.9 * libm::pow(err, -0.2)).max(0.2);
         }
     }
 
@@ -666,10 +666,10 @@ mod tests {
             s.step(&mut Oscillator, 10.0).unwrap();
             let tm = 0.5 * (s.t_prev() + s.t());
             s.dense(tm, &mut out);
-            worst_dense = worst_dense.max((out[0] - tm.cos()).abs());
+            worst_dense = worst_dense.max((out[0] - libm::cos(tm)).abs());
         }
         assert_eq!(s.t(), 10.0);
-        assert!((s.y()[0] - 10f64.cos()).abs() < 1e-8);
+        assert!((s.y()[0] - libm::cos(10f64)).abs() < 1e-8);
         assert!(worst_dense < 1e-8, "dense error {worst_dense}");
     }
 
@@ -681,7 +681,7 @@ mod tests {
             while s.t() < 5.0 {
                 s.step(&mut Oscillator, 5.0).unwrap();
             }
-            (s.y()[0] - 5f64.cos()).abs()
+            (s.y()[0] - libm::cos(5f64)).abs()
         };
         let ratio = err(0.02) / err(0.01);
         assert!((ratio - 16.0).abs() < 1.0, "ratio {ratio}");
@@ -713,7 +713,7 @@ mod tests {
 
     #[test]
     fn root_location() {
-        let r = locate_root(0.0, 3.0, 1.0, 3f64.cos(), 1e-12, f64::cos);
+        let r = locate_root(0.0, 3.0, 1.0, libm::cos(3f64), 1e-12, libm::cos);
         assert!((r - std::f64::consts::FRAC_PI_2).abs() < 1e-11);
     }
 }

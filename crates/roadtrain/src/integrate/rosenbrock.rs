@@ -428,7 +428,7 @@ impl Stepper for Rosenbrock {
                     // No growth straight after a rejection (Hairer & Wanner II, §IV.8).
                     let most = if self.rejections > 0 { 1.0 } else { 6.0 };
                     self.rejections = 0;
-                    let fac = (0.9 * err.max(1e-10).powf(-1.0 / 3.0)).clamp(0.2, most);
+                    let fac = (0.9 * libm::pow(err.max(1e-10), -1.0 / 3.0)).clamp(0.2, most);
                     if !last || h >= self.h {
                         self.h = h * fac;
                     }
@@ -444,7 +444,7 @@ impl Stepper for Rosenbrock {
                 return Err(StepError::NonFinite { t });
             }
             self.h = if err.is_finite() {
-                h * (0.9 * err.powf(-1.0 / 3.0)).max(0.2)
+                h * (0.9 * libm::pow(err, -1.0 / 3.0)).max(0.2)
             } else {
                 h * 0.1
             };
@@ -505,9 +505,9 @@ mod tests {
     struct Forced;
     impl OdeSystem for Forced {
         fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
-            dydt[0] = -y[0] + t.sin();
+            dydt[0] = -y[0] + libm::sin(t);
             dydt[1] = y[2];
-            dydt[2] = -y[1].sin();
+            dydt[2] = -libm::sin(y[1]);
         }
     }
 
@@ -556,7 +556,7 @@ mod tests {
             };
             let e: Vec<f64> = [0.1, 0.05, 0.025, 0.0125].into_iter().map(error).collect();
             for w in e.windows(2) {
-                let p = (w[0] / w[1]).log2();
+                let p = libm::log2(w[0] / w[1]);
                 assert!(
                     (2.85..3.15).contains(&p),
                     "Jacobian every {every} steps: order {p} ({e:?})"

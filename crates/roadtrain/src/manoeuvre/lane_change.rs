@@ -64,7 +64,7 @@ fn pbs_lane_change(c: &Combination, v: &Values, name: &str) -> Result<Run, Manoe
         let mut b = Path::builder(0.0, 0.0, 0.0);
         b.straight(lead * speed)
             .curve(speed / f, |s| {
-                sign * a / (speed * speed) * (TAU * f * s / speed).sin()
+                sign * a / (speed * speed) * libm::sin(TAU * f * s / speed)
             })
             .straight((settle + 2.0) * speed);
         b.build()
@@ -133,7 +133,10 @@ fn pbs_lane_change(c: &Combination, v: &Values, name: &str) -> Result<Run, Manoe
             .enumerate()
             .map(|(k, d)| {
                 let q = nominal.at(k as f64 * WAYPOINT_SPACING);
-                (q.x - d * q.heading.sin(), q.y + d * q.heading.cos())
+                (
+                    q.x - d * libm::sin(q.heading),
+                    q.y + d * libm::cos(q.heading),
+                )
             })
             .collect();
         let driven = Path::from_waypoints(&points).map_err(|e| ManoeuvreError {

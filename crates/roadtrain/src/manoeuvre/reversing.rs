@@ -260,7 +260,7 @@ fn reverse_straight(c: &Combination, v: &Values, name: &str) -> Result<Run, Mano
     // `lateral_offset_m` to the `direction` side of it.
     let heading = PI - articulation.iter().sum::<f64>();
     let offset = dir * v.get("lateral_offset_m");
-    let (sin, cos) = heading.sin_cos();
+    let (sin, cos) = libm::sincos(heading);
     let (x, y) = (offset * sin, -offset * cos);
     let path = if switch(name, v, "planned", "the bare law", "a planned approach")? {
         // From where the reference point stands, on the curvature whose steady turn has the

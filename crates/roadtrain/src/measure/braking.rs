@@ -29,7 +29,7 @@ impl StoppingDistance {
         if let Some((t0, x0, y0)) = self.last {
             if t > self.start && t > t0 {
                 let share = ((t - self.start) / (t - t0)).min(1.0);
-                self.distance += share * (x - x0).hypot(y - y0);
+                self.distance += share * libm::hypot(x - x0, y - y0);
             }
         }
         self.last = Some((t, x, y));

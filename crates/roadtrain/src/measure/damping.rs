@@ -99,7 +99,7 @@ impl Damping {
 
 /// ζ of a half-period peak ratio `r`.
 fn zeta_of_ratio(r: f64) -> f64 {
-    let l = r.ln();
+    let l = libm::log(r);
     -l / (std::f64::consts::PI.powi(2) + l * l).sqrt()
 }
 
@@ -123,7 +123,7 @@ pub fn damping_of(time: &[f64], x: &[f64], t0: f64) -> Option<Damping> {
     }
     let half_periods = (cut.len() - i_top.min(cut.len())).max(1);
     Some(Damping::AtLeast {
-        zeta: zeta_of_ratio(0.05f64.powf(1.0 / half_periods as f64)),
+        zeta: zeta_of_ratio(libm::pow(0.05f64, 1.0 / half_periods as f64)),
         half_periods,
     })
 }
@@ -153,7 +153,7 @@ mod tests {
         let time: Vec<f64> = (0..4000).map(|k| k as f64 * 0.005).collect();
         let x = time
             .iter()
-            .map(|&t| (-zeta * w * t).exp() * (wd * t).cos())
+            .map(|&t| libm::exp(-zeta * w * t) * libm::cos(wd * t))
             .collect();
         (time, x)
     }

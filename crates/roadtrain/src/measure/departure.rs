@@ -51,7 +51,7 @@ impl Drawn {
         let mut stations = vec![0.0];
         for w in points.windows(2) {
             let last = *stations.last().expect("starts with 0");
-            stations.push(last + (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]));
+            stations.push(last + libm::hypot(w[1][0] - w[0][0], w[1][1] - w[0][1]));
         }
         Drawn {
             tree: RTree::bulk_load(segments),
@@ -69,7 +69,7 @@ impl Drawn {
         let k = seg.data;
         let a = self.points[k];
         let foot = seg.geom().nearest_point(&p);
-        let along = (foot[0] - a[0]).hypot(foot[1] - a[1]);
+        let along = libm::hypot(foot[0] - a[0], foot[1] - a[1]);
         (seg.distance_2(&p).sqrt(), self.stations[k] + along)
     }
 }

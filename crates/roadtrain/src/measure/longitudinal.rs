@@ -357,7 +357,7 @@ fn largest(
 /// The drive force against the road at `speed` \[m/s\] on `grade` \[-\]: m g sin θ, each
 /// axle's rolling resistance on its static load times cos θ, and every unit's drag \[N\].
 fn resistance(c: &Combination, grade: f64, speed: f64) -> f64 {
-    let theta = grade.atan();
+    let theta = libm::atan(grade);
     let m = c.total_mass();
     let rolling: f64 = c
         .units
@@ -371,7 +371,7 @@ fn resistance(c: &Combination, grade: f64, speed: f64) -> f64 {
         .filter_map(|u| u.aero)
         .map(|a| a.coefficient * speed * speed)
         .sum();
-    m * crate::loads::GRAVITY * theta.sin() + rolling * theta.cos() + drag
+    m * crate::loads::GRAVITY * libm::sin(theta) + rolling * libm::cos(theta) + drag
 }
 
 /// Where the grade searches start \[-\]: the steepest grade whose [`resistance`] at rest the

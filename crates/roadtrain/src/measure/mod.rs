@@ -80,7 +80,7 @@ impl<'a> Geometry<'a> {
 
     /// World position at sample `k` of the point `p` of unit `i` (unit frame, from its CoG).
     pub fn point(&self, k: usize, i: usize, p: Vec2) -> Vec2 {
-        let (s, c) = self.heading[i][k].sin_cos();
+        let (s, c) = libm::sincos(self.heading[i][k]);
         [
             self.x[i][k] + c * p[0] - s * p[1],
             self.y[i][k] + s * p[0] + c * p[1],
@@ -114,7 +114,7 @@ impl<'a> Geometry<'a> {
         let c = self.combination;
         let wheel = &c.wheels[w];
         let half = c.axle_of(wheel).wheel.width / 2.0;
-        let (sd, cd) = self.steer[w][k].sin_cos();
+        let (sd, cd) = libm::sincos(self.steer[w][k]);
         let axis = [-sd, cd];
         let sg = wheel.side.sign();
         let contact = [
@@ -163,7 +163,7 @@ impl PlacedPath<'_> {
     /// World left normal at station `s`.
     pub fn normal(&self, s: f64) -> Vec2 {
         let h = self.path.at(s).heading;
-        [-h.sin(), h.cos()]
+        [-libm::sin(h), libm::cos(h)]
     }
 }
 

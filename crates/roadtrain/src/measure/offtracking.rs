@@ -18,7 +18,7 @@ fn offtracking_at(g: &Geometry, k: usize, centre: Vec2) -> Option<f64> {
         .map(|a| a.x)
         .fold(f64::INFINITY, f64::min);
     let rear = g.point(k, last, [x_last, 0.0]);
-    let r = |p: Vec2| (p[0] - centre[0]).hypot(p[1] - centre[1]);
+    let r = |p: Vec2| libm::hypot(p[0] - centre[0], p[1] - centre[1]);
     Some(r(steer) - r(rear))
 }
 

@@ -38,7 +38,7 @@ fn distance_to_body(g: &Geometry, k: usize, i: usize, c: Vec2) -> (f64, Vec2) {
         ly.clamp(-b.half_width, b.half_width),
     );
     let nearest = [centre[0] + cx * nx - sx * ny, centre[1] + sx * nx + cx * ny];
-    ((lx - nx).hypot(ly - ny), nearest)
+    (libm::hypot(lx - nx, ly - ny), nearest)
 }
 
 /// Measures of a ring run: `centre` of the circle, `tangent_y` the world Y of the entry
@@ -78,8 +78,8 @@ pub fn eu_ring(
                 let p = g.point(k, i, corner);
                 if i == 0 && on_circle[k] {
                     let q = g.point(k, 0, guided);
-                    let r_guided = (q[0] - centre[0]).hypot(q[1] - centre[1]);
-                    let r = (p[0] - centre[0]).hypot(p[1] - centre[1]);
+                    let r_guided = libm::hypot(q[0] - centre[0], q[1] - centre[1]);
+                    let r = libm::hypot(p[0] - centre[0], p[1] - centre[1]);
                     outer = outer.max(r - r_guided + radius);
                 }
                 // Beyond the entry tangent, outwards, on the entry side of the circle.

@@ -116,7 +116,7 @@ fn driver_path_facing(path: &ScenePath, backwards: bool) -> Result<(Placement, P
     if backwards {
         heading += std::f64::consts::PI;
     }
-    let (s, c) = heading.sin_cos();
+    let (s, c) = libm::sincos(heading);
     let local: Vec<(f64, f64)> = pts
         .iter()
         .map(|p| {

@@ -40,7 +40,7 @@ fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     } else {
         0.0
     };
-    (p[0] - a[0] - t * ab[0]).hypot(p[1] - a[1] - t * ab[1])
+    libm::hypot(p[0] - a[0] - t * ab[0], p[1] - a[1] - t * ab[1])
 }
 
 /// Spacing of the points put on a route's straight pieces \[m\].
@@ -60,14 +60,14 @@ fn densify_straights(p: &[Coord<f64>]) -> Vec<Coord<f64>> {
             (p[k].x - p[k - 1].x, p[k].y - p[k - 1].y),
             (p[k + 1].x - p[k].x, p[k + 1].y - p[k].y),
         );
-        (a.0 * b.1 - a.1 * b.0).atan2(a.0 * b.0 + a.1 * b.1).abs()
+        libm::atan2(a.0 * b.1 - a.1 * b.0, a.0 * b.0 + a.1 * b.1).abs()
     };
     let mut out = vec![p[0]];
     for k in 0..p.len().saturating_sub(1) {
         let (a, b) = (p[k], p[k + 1]);
         let straight = turn(k) < 1e-6 || turn(k + 1) < 1e-6;
         let n = if straight {
-            ((b.x - a.x).hypot(b.y - a.y) / STRAIGHT_STEP)
+            (libm::hypot(b.x - a.x, b.y - a.y) / STRAIGHT_STEP)
                 .ceil()
                 .max(1.0) as usize
         } else {
@@ -194,7 +194,7 @@ fn lane_strips(
         for (k, p) in pts.iter().enumerate() {
             let t = tangents[k.min(tangents.len() - 1)];
             let (tx, ty) = (f64::from(t.x), f64::from(t.y));
-            let l = tx.hypot(ty);
+            let l = libm::hypot(tx, ty);
             if l.is_nan() || l <= 0.0 {
                 continue;
             }
@@ -234,16 +234,16 @@ fn lane_strips(
 /// without the cross-sections where the network stops (an end no other lane meets).
 fn road_edges(strips: &[Polygon<f64>], ends: &[([f64; 2], [f64; 2], [f64; 2])]) -> Vec<Kerb> {
     // An end no other lane meets is where the network stops.
-    let open: Vec<([f64; 2], [f64; 2])> =
-        ends.iter()
-            .enumerate()
-            .filter(|(i, e)| {
-                !ends.iter().enumerate().any(|(j, o)| {
-                    j / 2 != i / 2 && (o.0[0] - e.0[0]).hypot(o.0[1] - e.0[1]) < ON_END
-                })
+    let open: Vec<([f64; 2], [f64; 2])> = ends
+        .iter()
+        .enumerate()
+        .filter(|(i, e)| {
+            !ends.iter().enumerate().any(|(j, o)| {
+                j / 2 != i / 2 && libm::hypot(o.0[0] - e.0[0], o.0[1] - e.0[1]) < ON_END
             })
-            .map(|(_, e)| (e.1, e.2))
-            .collect();
+        })
+        .map(|(_, e)| (e.1, e.2))
+        .collect();
     let on_open_end = |p: [f64; 2]| open.iter().any(|c| to_segment(p, c.0, c.1) < ON_END);
     let surface = geo::unary_union(strips);
     let mut kerbs = Vec::new();
@@ -338,7 +338,7 @@ fn route_path(
         };
         if path
             .last()
-            .is_none_or(|q: &Coord<f64>| (q.x - c.x).hypot(q.y - c.y) > 0.01)
+            .is_none_or(|q: &Coord<f64>| libm::hypot(q.x - c.x, q.y - c.y) > 0.01)
         {
             path.push(c);
         }

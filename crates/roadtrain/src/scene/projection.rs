@@ -25,8 +25,8 @@ pub struct TangentPlane {
 /// Earth-centred Earth-fixed position \[m\] of longitude, latitude \[deg\] at zero height.
 fn ecef(lon: f64, lat: f64) -> [f64; 3] {
     let e2 = F * (2.0 - F);
-    let (sl, cl) = lat.to_radians().sin_cos();
-    let (so, co) = lon.to_radians().sin_cos();
+    let (sl, cl) = libm::sincos(lat.to_radians());
+    let (so, co) = libm::sincos(lon.to_radians());
     let n = A / (1.0 - e2 * sl * sl).sqrt();
     [n * cl * co, n * cl * so, n * (1.0 - e2) * sl]
 }
@@ -51,8 +51,8 @@ pub fn centre_of(points: impl IntoIterator<Item = (f64, f64)>) -> (f64, f64) {
     let e2 = F * (2.0 - F);
     // On the surface tan(geodetic latitude) = z / ((1 − e²)·ρ); the centroid lies a few
     // metres below a small scene, which moves the latitude by far less than the scene.
-    let lon = c[1].atan2(c[0]).to_degrees();
-    let lat = c[2].atan2((1.0 - e2) * c[0].hypot(c[1])).to_degrees();
+    let lon = libm::atan2(c[1], c[0]).to_degrees();
+    let lat = libm::atan2(c[2], (1.0 - e2) * libm::hypot(c[0], c[1])).to_degrees();
     (lon, lat)
 }
 
@@ -64,8 +64,8 @@ pub fn wrap_longitude(lon: f64) -> f64 {
 impl TangentPlane {
     /// The plane tangent to the ellipsoid at longitude, latitude `origin` \[deg\].
     pub fn at(origin: (f64, f64)) -> Self {
-        let (sin_lat, cos_lat) = origin.1.to_radians().sin_cos();
-        let (sin_lon, cos_lon) = origin.0.to_radians().sin_cos();
+        let (sin_lat, cos_lat) = libm::sincos(origin.1.to_radians());
+        let (sin_lon, cos_lon) = libm::sincos(origin.0.to_radians());
         TangentPlane {
             origin_ecef: ecef(origin.0, origin.1),
             sin_lat,
@@ -95,8 +95,8 @@ impl TangentPlane {
     pub fn unproject(&self, east: f64, north: f64) -> (f64, f64) {
         // Metres per degree at the origin, then Newton-like corrections with that scale.
         let (lon0, lat0) = (
-            self.sin_lon.atan2(self.cos_lon).to_degrees(),
-            self.sin_lat.atan2(self.cos_lat).to_degrees(),
+            libm::atan2(self.sin_lon, self.cos_lon).to_degrees(),
+            libm::atan2(self.sin_lat, self.cos_lat).to_degrees(),
         );
         let e2 = F * (2.0 - F);
         let w = (1.0 - e2 * self.sin_lat * self.sin_lat).sqrt();
@@ -123,7 +123,10 @@ mod tests {
         let plane = TangentPlane::at(origin);
         let mut worst = 0.0f64;
         // Corners and edge midpoints of a 1 km square about the origin, all pairs.
-        let (dlon, dlat) = (0.5 / (111.3 * 48.78f64.to_radians().cos()), 0.5 / 111.2);
+        let (dlon, dlat) = (
+            0.5 / (111.3 * libm::cos(48.78f64.to_radians())),
+            0.5 / 111.2,
+        );
         let pts: Vec<(f64, f64)> = (-1..=1)
             .flat_map(|i| (-1..=1).map(move |j| (i as f64, j as f64)))
             .map(|(i, j)| (origin.0 + i * dlon, origin.1 + j * dlat))
@@ -135,7 +138,7 @@ mod tests {
                 }
                 let geodesic = Geodesic.distance(Point::new(a.0, a.1), Point::new(b.0, b.1));
                 let (pa, pb) = (plane.project(a.0, a.1), plane.project(b.0, b.1));
-                let planar = (pa.0 - pb.0).hypot(pa.1 - pb.1);
+                let planar = libm::hypot(pa.0 - pb.0, pa.1 - pb.1);
                 worst = worst.max((planar - geodesic).abs() / geodesic);
             }
         }

@@ -73,7 +73,7 @@ impl Follower {
     /// The reference point in the unit frame for road-wheel angles `steer` (per wheel).
     pub(super) fn point<T: Scalar>(&self, steer: &[T]) -> Vec2 {
         if let Some((w, pivot, offset)) = self.edge {
-            let (sd, cd) = steer[w].re().sin_cos();
+            let (sd, cd) = libm::sincos(steer[w].re());
             crate::forces::contact_point(pivot, offset, sd, cd)
         } else if let Some(c) = self.corner {
             c

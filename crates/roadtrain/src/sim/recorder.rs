@@ -175,7 +175,7 @@ impl<'s> Recorder<'s> {
         d.com_accelerations(&model.pose, s, &model.sdot, &model.motion, &mut acc);
         let mut coupling = [[0.0; 2]; MAX_UNITS];
         d.coupling_forces(&acc, &model.loads, &mut coupling);
-        let (sin0, cos0) = y[2].sin_cos();
+        let (sin0, cos0) = libm::sincos(y[2]);
         let row = &mut self.row;
         row.clear();
         row.push(t);

@@ -31,7 +31,7 @@ impl<T: Scalar> Model<T> {
                 _ => ((y[0] + cos0 * com[0] - sin0 * com[1]).re(), 0.0),
             };
             let g = self.road.gravity(s);
-            let (sr, cr) = heading.sin_cos();
+            let (sr, cr) = libm::sincos(heading);
             let world = [g.along * cr - g.left * sr, g.along * sr + g.left * cr];
             self.gravity[i] = [
                 cos0 * world[0] + sin0 * world[1],
@@ -289,7 +289,7 @@ impl<T: Scalar> Model<T> {
             let rho = self.pose.point(0, rho);
             let v = self.motion.point_velocity(&self.pose, 0, rho);
             let (rho, v) = ([rho[0].re(), rho[1].re()], [v[0].re(), v[1].re()]);
-            let (sin, cos) = y[2].re().sin_cos();
+            let (sin, cos) = libm::sincos(y[2].re());
             let (x0, y0) = (y[0].re(), y[1].re());
             let world = [
                 x0 + cos * rho[0] - sin * rho[1],
@@ -321,7 +321,7 @@ impl<T: Scalar> Model<T> {
             let rho = self.pose.point(last, [T::of(*x), T::of(0.0)]);
             let v = self.motion.point_velocity(&self.pose, last, rho);
             let (rho, v) = ([rho[0].re(), rho[1].re()], [v[0].re(), v[1].re()]);
-            let (sin, cos) = y[2].re().sin_cos();
+            let (sin, cos) = libm::sincos(y[2].re());
             let world = [
                 y[0].re() + cos * rho[0] - sin * rho[1],
                 y[1].re() + sin * rho[0] + cos * rho[1],

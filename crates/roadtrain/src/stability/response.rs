@@ -24,7 +24,7 @@ pub type Peak = (f64, f64);
 pub(super) fn peak_grid(f_lo: f64, f_hi: f64) -> Vec<f64> {
     let k = 200;
     (0..=k)
-        .map(|i| f_lo * (f_hi / f_lo).powf(i as f64 / k as f64))
+        .map(|i| f_lo * libm::pow(f_hi / f_lo, i as f64 / k as f64))
         .collect()
 }
 

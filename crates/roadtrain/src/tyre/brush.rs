@@ -118,7 +118,7 @@ mod tests {
             let h = 1e-7;
             let fy = TYRE.forces(&slip(0.0, h), fz, 1.0).lateral;
             let fx = TYRE.forces(&slip(h, 0.0), fz, 1.0).longitudinal;
-            let k = (fz / 30e3).powf(0.8);
+            let k = libm::pow(fz / 30e3, 0.8);
             assert!((fy / h / (k * 200e3) - 1.0).abs() < 1e-5, "{fz}");
             // σ_x = κ/(1+κ): slope K_x at κ = 0.
             assert!((fx / h / (k * 190e3) - 1.0).abs() < 1e-5, "{fz}");
@@ -130,7 +130,7 @@ mod tests {
         let f = TYRE.forces(&slip(0.0, 1.0), 30e3, 1.0);
         assert_eq!(f.lateral, 0.8 * 30e3);
         let f = TYRE.forces(&slip(-1.0, 0.05), 30e3, 0.5);
-        assert!((f.longitudinal.hypot(f.lateral) - 0.4 * 30e3).abs() < 1e-9);
+        assert!((libm::hypot(f.longitudinal, f.lateral) - 0.4 * 30e3).abs() < 1e-9);
         // A locked wheel slides along its slip direction.
         assert!((f.lateral / f.longitudinal + 0.05).abs() < 1e-12);
     }
@@ -143,7 +143,7 @@ mod tests {
         ) {
             let f = TYRE.forces(&slip(kappa, tan_alpha), fz, mu / 0.8);
             let limit = mu * fz;
-            prop_assert!(f.longitudinal.hypot(f.lateral) <= limit * (1.0 + 1e-12));
+            prop_assert!(libm::hypot(f.longitudinal, f.lateral) <= limit * (1.0 + 1e-12));
             // And the force opposes the sliding: the same signs as the slips.
             prop_assert!(f.lateral * tan_alpha >= 0.0);
             prop_assert!(f.longitudinal * kappa >= 0.0);

@@ -47,7 +47,7 @@ fn mu_y<M: TyreModel>(tyre: &M, fz: f64, scale: f64, alpha: f64) -> f64 {
     let slip = SlipState {
         vx: 1.0,
         slip_ratio: 0.0,
-        tan_slip_angle: alpha.tan(),
+        tan_slip_angle: libm::tan(alpha),
     };
     (tyre.forces(&slip, fz, scale).lateral / fz).abs()
 }

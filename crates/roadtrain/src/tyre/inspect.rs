@@ -179,7 +179,7 @@ pub fn curves<M: TyreModel>(tyre: &M, load: f64, scale: f64) -> Curves {
             &SlipState {
                 vx: 1.0,
                 slip_ratio: kappa,
-                tan_slip_angle: alpha_deg.to_radians().tan(),
+                tan_slip_angle: libm::tan(alpha_deg.to_radians()),
             },
             fz,
             scale,

@@ -39,7 +39,7 @@ impl TyreModel for LinearTyre {
         let fy = slip.tan_slip_angle * self.cornering_stiffness;
         let (fx, fy) = match self.friction {
             // The resultant only where it limits (its derivative is undefined at zero slip).
-            LinearFriction::Circle if fx.re().hypot(fy.re()) > limit.re() => {
+            LinearFriction::Circle if libm::hypot(fx.re(), fy.re()) > limit.re() => {
                 let scale = limit / fx.hypot(fy);
                 (fx * scale, fy * scale)
             }
@@ -110,13 +110,13 @@ mod tests {
     fn friction_circle_bounds_the_resultant() {
         let s = SlipState::steady(5.0, -3.0, 6.0, 0.1);
         let f = TYRE.forces(&s, 30_000.0, 1.0);
-        let resultant = f.longitudinal.hypot(f.lateral);
+        let resultant = libm::hypot(f.longitudinal, f.lateral);
         assert!((resultant - 0.8 * 30_000.0).abs() < 1e-6);
         // Direction kept: the ratio of the components is the ratio of the linear forces.
         let ratio = (180_000.0 * 0.2) / (200_000.0 * 0.6);
         assert!((f.longitudinal / f.lateral - ratio).abs() < 1e-12);
         let f = TYRE.forces(&s, 30_000.0, 0.5);
-        assert!((f.longitudinal.hypot(f.lateral) - 0.4 * 30_000.0).abs() < 1e-6);
+        assert!((libm::hypot(f.longitudinal, f.lateral) - 0.4 * 30_000.0).abs() < 1e-6);
     }
 
     #[test]
@@ -131,7 +131,7 @@ mod tests {
         let f = free.forces(&s, 30_000.0, 1.0);
         assert!((f.longitudinal - 180_000.0 * 0.2).abs() < 1e-6);
         assert!((f.lateral - 200_000.0 * 0.6).abs() < 1e-6);
-        assert!(f.longitudinal.hypot(f.lateral) > 5.0 * 0.8 * 30_000.0);
+        assert!(libm::hypot(f.longitudinal, f.lateral) > 5.0 * 0.8 * 30_000.0);
         assert_eq!(free.peak_friction(30_000.0), (f64::INFINITY, f64::INFINITY));
     }
 

@@ -452,7 +452,7 @@ impl MagicFormula {
                         tan_slip_angle: tan_alpha,
                     };
                     let f = self.forces(&slip, fz, 1.0);
-                    let ratio = f.longitudinal.hypot(f.lateral) / fz;
+                    let ratio = libm::hypot(f.longitudinal, f.lateral) / fz;
                     let arm = f.aligning_moment.abs() / (fz * c.UNLOADED_RADIUS);
                     if arm.is_nan() || arm > 1.0 {
                         return Err(TirError {

@@ -214,7 +214,7 @@ fn no_steady_state(c: &Combination, g: &Geometry, centre: Vec2, on: &[bool]) -> 
         let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
         for &k in tail {
             let q = g.point(k, j, [hitch, 0.0]);
-            let r = (q[0] - centre[0]).hypot(q[1] - centre[1]);
+            let r = libm::hypot(q[0] - centre[0], q[1] - centre[1]);
             (lo, hi) = (lo.min(r), hi.max(r));
         }
         let l = chain.front[j];

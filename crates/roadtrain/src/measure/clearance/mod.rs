@@ -51,7 +51,7 @@ pub struct Placement {
 impl Placement {
     /// Scene point of simulation point `p`.
     pub fn place(&self, p: Vec2) -> Vec2 {
-        let (s, c) = self.heading.sin_cos();
+        let (s, c) = libm::sincos(self.heading);
         let (x, y) = (p[0] - self.from[0], p[1] - self.from[1]);
         [
             self.origin[0] + c * x - s * y,
