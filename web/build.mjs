@@ -57,6 +57,7 @@ const worker = fs.readFileSync(path.join(here, "src", "worker.js"), "utf8");
 
 // Written beside the target and renamed into place: a failed build leaves the old site.
 const tmp = fs.mkdtempSync(path.join(path.dirname(out), ".dist-"));
+fs.chmodSync(tmp, 0o755);
 try {
   for (const f of ["index.html", "app.js", "style.css"]) {
     fs.copyFileSync(path.join(here, "src", f), path.join(tmp, f));
