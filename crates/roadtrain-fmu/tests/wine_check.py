@@ -1,8 +1,8 @@
 """The Windows FMU binary, run where it will run (run by .ci/run): the FMI 2.0 FMU packed for
 linux64 and win64, then the project's own small host (host/fmi2_host.c) built twice from one
 source, natively and with mingw-w64, steps the lane change in each binary, the Windows one
-under Wine. The two runs' articulation angles agree within 1e-9 rad (the two builds' math
-libraries differ in the last bits), and the Linux run matches `roadtrain simulate` as the
+under Wine. The two runs' articulation angles agree within 1e-9 rad (the last bits of the two
+builds may differ), and the Linux run matches `roadtrain simulate` as the
 other hosts do (lane_change.py).
 
 Usage: python wine_check.py ROADTRAIN_BINARY OUT_DIR
