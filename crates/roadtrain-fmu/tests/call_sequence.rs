@@ -3,58 +3,22 @@
 //! instance) with a logged reason; nothing aborts the host.
 #![allow(unsafe_code)]
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
-use std::sync::Mutex;
+mod common;
 
+use std::ffi::{c_int, c_void, CString};
+
+use common::{last_message, resources, Callbacks};
 use roadtrain::vehicle::presets;
 use roadtrain_fmu::fmi2::*;
-use roadtrain_fmu::instance::{token, VEHICLE_FILE};
+use roadtrain_fmu::instance::token;
 use roadtrain_fmu::variables::{VR_INITIAL_SPEED, VR_INPUTS};
-
-static MESSAGES: Mutex<Vec<String>> = Mutex::new(Vec::new());
-
-/// The host's logger. FMI declares it variadic; like fmpy's, this one takes the fixed
-/// arguments only, which is all the FMU passes (its messages hold no `%`).
-unsafe extern "C" fn logger(
-    _env: *mut c_void,
-    _name: *const c_char,
-    _status: c_int,
-    _category: *const c_char,
-    message: *const c_char,
-) {
-    let m = unsafe { CStr::from_ptr(message) }
-        .to_string_lossy()
-        .into_owned();
-    MESSAGES.lock().unwrap().push(m);
-}
-
-#[repr(C)]
-struct Callbacks {
-    logger: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
-    allocate: *const c_void,
-    free: *const c_void,
-    step_finished: *const c_void,
-    env: *mut c_void,
-}
-
-fn last_message() -> String {
-    MESSAGES.lock().unwrap().last().cloned().unwrap_or_default()
-}
 
 #[test]
 fn a_bad_call_sequence_returns_errors_with_reasons() {
-    let dir = tempfile::tempdir().unwrap();
     let text = presets::find(presets::DEFAULT).unwrap().toml;
-    std::fs::write(dir.path().join(VEHICLE_FILE), text).unwrap();
-    let callbacks = Callbacks {
-        logger,
-        allocate: std::ptr::null(),
-        free: std::ptr::null(),
-        step_finished: std::ptr::null(),
-        env: std::ptr::null_mut(),
-    };
+    let (_dir, location) = resources(text);
+    let callbacks = Callbacks::with_logger();
     let name = CString::new("careless").unwrap();
-    let location = CString::new(format!("file://{}", dir.path().display())).unwrap();
     let good = CString::new(token(text)).unwrap();
     let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
     const ERROR: c_int = 3;

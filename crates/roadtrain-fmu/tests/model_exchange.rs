@@ -5,38 +5,16 @@
 //! with their reason.
 #![allow(unsafe_code)]
 
-use std::ffi::{c_char, c_int, c_void, CStr, CString};
-use std::sync::Mutex;
+mod common;
 
+use std::ffi::{c_int, CString};
+
+use common::{last_message, resources, Callbacks};
 use roadtrain::simulator::{Simulator, SimulatorSettings};
 use roadtrain::vehicle::presets;
 use roadtrain_fmu::fmi2::*;
-use roadtrain_fmu::instance::{token, VEHICLE_FILE};
+use roadtrain_fmu::instance::token;
 use roadtrain_fmu::variables::{DEFAULT_INITIAL_SPEED, VR_DERIVATIVES, VR_STATES};
-
-static MESSAGES: Mutex<Vec<String>> = Mutex::new(Vec::new());
-
-unsafe extern "C" fn logger(
-    _env: *mut c_void,
-    _name: *const c_char,
-    _status: c_int,
-    _category: *const c_char,
-    message: *const c_char,
-) {
-    let m = unsafe { CStr::from_ptr(message) }
-        .to_string_lossy()
-        .into_owned();
-    MESSAGES.lock().unwrap().push(m);
-}
-
-#[repr(C)]
-struct Callbacks {
-    logger: unsafe extern "C" fn(*mut c_void, *const c_char, c_int, *const c_char, *const c_char),
-    allocate: *const c_void,
-    free: *const c_void,
-    step_finished: *const c_void,
-    env: *mut c_void,
-}
 
 #[repr(C)]
 #[derive(Default)]
@@ -49,27 +27,15 @@ struct Info {
     next_event_time: f64,
 }
 
-fn last_message() -> String {
-    MESSAGES.lock().unwrap().last().cloned().unwrap_or_default()
-}
-
 const OK: c_int = 0;
 const ERROR: c_int = 3;
 
 #[test]
 fn a_host_solver_sees_the_librarys_model() {
-    let dir = tempfile::tempdir().unwrap();
     let text = presets::find(presets::DEFAULT).unwrap().toml;
-    std::fs::write(dir.path().join(VEHICLE_FILE), text).unwrap();
-    let callbacks = Callbacks {
-        logger,
-        allocate: std::ptr::null(),
-        free: std::ptr::null(),
-        step_finished: std::ptr::null(),
-        env: std::ptr::null_mut(),
-    };
+    let (_dir, location) = resources(text);
+    let callbacks = Callbacks::with_logger();
     let name = CString::new("me").unwrap();
-    let location = CString::new(format!("file://{}", dir.path().display())).unwrap();
     let guid = CString::new(token(text)).unwrap();
     // The library's own model at the same state, for comparison.
     let c = presets::load(presets::DEFAULT).unwrap().unwrap();

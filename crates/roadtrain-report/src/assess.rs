@@ -231,8 +231,7 @@ impl Assessed {
     /// The runs the pictures show: the first direction's (left turns unless only right ones
     /// ran).
     pub fn pictured(&self) -> Vec<&Done> {
-        let first = self.record.settings.direction.signs()[0];
-        self.done.iter().filter(|d| d.direction == first).collect()
+        pictured(&self.done, &self.record.settings)
     }
 
     /// The summary document (`docs/summary.schema.json`).
@@ -259,32 +258,13 @@ impl Assessed {
     pub fn write_to(&self, out: &dyn Sink) -> Result<()> {
         let c = &self.combination;
         let (assessment, settings) = (&self.assessment, &self.record.settings);
-        // The time histories, the bulk of the bytes, one file per worker at a time.
-        self.done.par_iter().try_for_each(|d| -> Result<()> {
-            let stem = d.stem(settings);
-            out.csv(&format!("{stem}.csv"), &d.trajectory)?;
-            out.events(&format!("{stem}.events.csv"), &d.trajectory)
-        })?;
+        write_histories(&self.done, settings, out)?;
         for (name, _, t) in &self.longitudinal_runs {
             out.csv(&format!("longitudinal-{name}.csv"), t)?;
             out.events(&format!("longitudinal-{name}.events.csv"), t)?;
         }
+        write_swept(c, assessment, &self.done, settings, out)?;
         let pictured = self.pictured();
-        for (name, swept) in &assessment.swept {
-            out.text(
-                &format!("swept-path-{name}.svg"),
-                &report::swept_svg(
-                    c,
-                    swept,
-                    assessment.figures.iter().find(|f| f.manoeuvre == *name),
-                    pictured.iter().find(|d| d.name == *name).copied(),
-                ),
-            )?;
-            out.text(
-                &format!("swept-path-{name}.geojson"),
-                &report::swept_geojson(swept),
-            )?;
-        }
         let section = match &self.study {
             Ok(s) => {
                 stability::write_to(c, s, out)?;
@@ -312,6 +292,50 @@ impl Assessed {
         )?;
         Ok(())
     }
+}
+
+/// The runs the pictures show: the first direction's of `settings`.
+fn pictured<'a>(done: &'a [Done], settings: &AssessSettings) -> Vec<&'a Done> {
+    let first = settings.direction.signs()[0];
+    done.iter().filter(|d| d.direction == first).collect()
+}
+
+/// Writes each run's time history (`<stem>.csv`) and events (`<stem>.events.csv`) into
+/// `out`: the bulk of the bytes, one file per worker at a time.
+pub fn write_histories(done: &[Done], settings: &AssessSettings, out: &dyn Sink) -> Result<()> {
+    done.par_iter().try_for_each(|d| -> Result<()> {
+        let stem = d.stem(settings);
+        out.csv(&format!("{stem}.csv"), &d.trajectory)?;
+        out.events(&format!("{stem}.events.csv"), &d.trajectory)
+    })
+}
+
+/// Writes each swept path of `assessment` into `out` as SVG (drawn over the first direction's
+/// run, with its figure's marks) and GeoJSON.
+pub fn write_swept(
+    c: &Combination,
+    assessment: &Assessment,
+    done: &[Done],
+    settings: &AssessSettings,
+    out: &dyn Sink,
+) -> Result<()> {
+    let pictured = pictured(done, settings);
+    for (name, swept) in &assessment.swept {
+        out.text(
+            &format!("swept-path-{name}.svg"),
+            &report::swept_svg(
+                c,
+                swept,
+                assessment.figures.iter().find(|f| f.manoeuvre == *name),
+                pictured.iter().find(|d| d.name == *name).copied(),
+            ),
+        )?;
+        out.text(
+            &format!("swept-path-{name}.geojson"),
+            &report::swept_geojson(swept),
+        )?;
+    }
+    Ok(())
 }
 
 /// The time a manoeuvre's default speed takes per metre \[s/m\]: its rank in the work

@@ -14,7 +14,7 @@ use roadtrain::scene::Scene;
 use roadtrain::vehicle::{edit, presets};
 use roadtrain_report::assess::{self, Record};
 use roadtrain_report::output::{Memory, Sink};
-use roadtrain_report::{animation, report, Tick};
+use roadtrain_report::{animation, Tick};
 use serde_json::{json, Value};
 
 use crate::outcome::Outcome;
@@ -124,35 +124,16 @@ pub fn run(request: &RunRequest, tick: Tick) -> Result<Outcome> {
                 tick();
             }
             let assessment = Assessment::judged(&c, &done, settings);
+            assess::write_histories(&done, settings, &files)?;
             for d in &done {
                 let stem = d.stem(settings);
-                files.csv(&format!("{stem}.csv"), &d.trajectory)?;
-                files.events(&format!("{stem}.events.csv"), &d.trajectory)?;
                 let title = format!("{} — {stem}", c.name);
                 files.text(
                     &format!("{stem}.animation.svg"),
                     &animation::animated_plan(&c, &d.trajectory, &title, 900.0),
                 )?;
             }
-            let first = settings.direction.signs()[0];
-            for (name, swept) in &assessment.swept {
-                let pictured = done
-                    .iter()
-                    .find(|d| d.name == *name && d.direction == first);
-                files.text(
-                    &format!("swept-path-{name}.svg"),
-                    &report::swept_svg(
-                        &c,
-                        swept,
-                        assessment.figures.iter().find(|f| f.manoeuvre == *name),
-                        pictured,
-                    ),
-                )?;
-                files.text(
-                    &format!("swept-path-{name}.geojson"),
-                    &report::swept_geojson(swept),
-                )?;
-            }
+            assess::write_swept(&c, &assessment, &done, settings, &files)?;
             let mut summary = assess::summary(&c, &assessment, &done, false, &record);
             // Only the measures this manoeuvre gives: the others were not run.
             if let Some(measures) = summary["measures"].as_object_mut() {
