@@ -62,6 +62,13 @@ try {
   for (const f of ["index.html", "app.js", "style.css"]) {
     fs.copyFileSync(path.join(here, "src", f), path.join(tmp, f));
   }
+  // The optional base map's library (npm's leaflet, BSD-2-Clause), with its licence.
+  const leaflet = path.join(here, "node_modules", "leaflet");
+  if (!fs.existsSync(path.join(leaflet, "dist", "leaflet.js"))) throw new Error("leaflet is missing: run npm ci in web/ first");
+  fs.mkdirSync(path.join(tmp, "leaflet", "images"), { recursive: true });
+  for (const f of ["leaflet.js", "leaflet.css"]) fs.copyFileSync(path.join(leaflet, "dist", f), path.join(tmp, "leaflet", f));
+  for (const f of fs.readdirSync(path.join(leaflet, "dist", "images"))) fs.copyFileSync(path.join(leaflet, "dist", "images", f), path.join(tmp, "leaflet", "images", f));
+  fs.copyFileSync(path.join(leaflet, "LICENSE"), path.join(tmp, "leaflet", "LICENSE"));
   fs.writeFileSync(
     path.join(tmp, "roadtrain-wasm.js"),
     `// roadtrain-web (wasm-bindgen ${version}): the WebAssembly module, base64.\nvar ROADTRAIN_WASM_BASE64 = "${bytes.toString("base64")}";\n`,

@@ -1,12 +1,13 @@
 // The page: picks a vehicle, runs a test or a drive in the worker, and shows the results.
-// Everything runs here; nothing is sent anywhere. Sections: the worker; the vehicle; the
-// test and its results (measures, plan view, time plots, animation, downloads); the scene
-// and its drive; deep links.
-/* global ROADTRAIN_WASM_BASE64, ROADTRAIN_WORKER_SOURCE */
+// Everything runs here; nothing is sent anywhere (the one request out is the optional base
+// map's tiles, when the user ticks it). Sections: the worker; the vehicle; the test and its
+// results (measures, plan view, time plots, animation, downloads); the scene, its waypoints,
+// base map and drive; deep links.
+/* global ROADTRAIN_WASM_BASE64, ROADTRAIN_WORKER_SOURCE, L */
 "use strict";
 
 const $ = (id) => document.getElementById(id);
-const state = { catalogue: null, vehicle: null, vehicleText: null, run: null, scene: null, drive: null };
+const state = { catalogue: null, vehicle: null, vehicleText: null, run: null, scene: null, sceneLocal: true, waypoints: [], drive: null, map: null };
 
 // ---- The worker --------------------------------------------------------------------------
 
@@ -296,7 +297,12 @@ function showPlan(files) {
   if (!name) return;
   const box = $("plan");
   box.innerHTML = files[name].replace(/^<\?xml[^>]*>\s*/, "");
-  const svg = box.querySelector("svg");
+  panZoom(box, box.querySelector("svg"), { in: $("zoom-in"), out: $("zoom-out"), reset: $("zoom-reset") });
+}
+
+// Pans (drag, arrow keys) and zooms (wheel, + and −, the buttons) `svg` in `box` through its
+// viewBox; a press that does not move (4 px) is a click, passed to `onClick` in SVG units.
+function panZoom(box, svg, buttons, onClick) {
   const base = svg.getAttribute("viewBox").split(/\s+/).map(Number);
   let view = [...base];
   const apply = () => svg.setAttribute("viewBox", view.map((v) => v.toFixed(2)).join(" "));
@@ -304,32 +310,40 @@ function showPlan(files) {
     view = [cx - (cx - view[0]) * f, cy - (cy - view[1]) * f, view[2] * f, view[3] * f];
     apply();
   };
-  $("zoom-in").onclick = () => zoom(1 / 1.25);
-  $("zoom-out").onclick = () => zoom(1.25);
-  $("zoom-reset").onclick = () => {
+  const toSvg = (e) => {
+    const p = new DOMPoint(e.clientX, e.clientY).matrixTransform(svg.getScreenCTM().inverse());
+    return [p.x, p.y];
+  };
+  buttons.in.onclick = () => zoom(1 / 1.25);
+  buttons.out.onclick = () => zoom(1.25);
+  buttons.reset.onclick = () => {
     view = [...base];
     apply();
   };
   svg.addEventListener("wheel", (e) => {
     e.preventDefault();
-    const r = svg.getBoundingClientRect();
-    const cx = view[0] + ((e.clientX - r.left) / r.width) * view[2];
-    const cy = view[1] + ((e.clientY - r.top) / r.height) * view[3];
+    const [cx, cy] = toSvg(e);
     zoom(e.deltaY < 0 ? 1 / 1.15 : 1.15, cx, cy);
   });
   let drag = null;
   svg.addEventListener("pointerdown", (e) => {
-    drag = { x: e.clientX, y: e.clientY, view: [...view] };
+    drag = { x: e.clientX, y: e.clientY, view: [...view], moved: false, at: toSvg(e) };
     svg.setPointerCapture(e.pointerId);
   });
   svg.addEventListener("pointermove", (e) => {
     if (!drag) return;
+    if (Math.hypot(e.clientX - drag.x, e.clientY - drag.y) > 4) drag.moved = true;
+    if (!drag.moved) return;
     const r = svg.getBoundingClientRect();
-    view[0] = drag.view[0] - ((e.clientX - drag.x) / r.width) * view[2];
-    view[1] = drag.view[1] - ((e.clientY - drag.y) / r.height) * view[3];
+    const scale = Math.max(view[2] / r.width, view[3] / r.height);
+    view[0] = drag.view[0] - (e.clientX - drag.x) * scale;
+    view[1] = drag.view[1] - (e.clientY - drag.y) * scale;
     apply();
   });
-  svg.addEventListener("pointerup", () => (drag = null));
+  svg.addEventListener("pointerup", () => {
+    if (drag && !drag.moved && onClick) onClick(drag.at);
+    drag = null;
+  });
   box.onkeydown = (e) => {
     const step = { ArrowLeft: [-1, 0], ArrowRight: [1, 0], ArrowUp: [0, -1], ArrowDown: [0, 1] }[e.key];
     if (step) {
@@ -421,8 +435,13 @@ function driveVehicles() {
 
 async function loadScene(file, text) {
   state.scene = { file, text };
+  state.drive = null;
+  state.waypoints = [];
+  $("waypoints").value = "";
   await refreshScene();
 }
+
+const WAYPOINTS = "@waypoints";
 
 async function refreshScene() {
   const errors = $("scene-errors");
@@ -438,28 +457,120 @@ async function refreshScene() {
     const sel = $("path");
     sel.replaceChildren();
     for (const p of value.paths) option(sel, p.id, `${p.id} (${p.length_m.toFixed(1)} m)`);
+    option(sel, WAYPOINTS, "the waypoints (clicked onto the scene or typed below)");
     $("scene-summary").textContent = `${value.file}: ${value.paths.length} path(s)${value.warnings.length ? `; warnings: ${value.warnings.join("; ")}` : ""}`;
+    state.sceneLocal = value.local;
+    showScene(value.drawing);
+    showBaseMap();
   } catch (e) {
     errors.hidden = false;
     errors.textContent = e.message;
   }
 }
 
+// The scene view: the scene to scale (SVG x east, y = −north), panned and zoomed; with
+// "click waypoints" on, a click adds a waypoint there.
+function showScene(drawing) {
+  $("scene-view-box").hidden = false;
+  const box = $("scene-view");
+  box.innerHTML = drawing;
+  const svg = box.querySelector("svg");
+  const layer = document.createElementNS("http://www.w3.org/2000/svg", "g");
+  layer.id = "waypoint-layer";
+  svg.append(layer);
+  panZoom(box, svg, { in: $("scene-zoom-in"), out: $("scene-zoom-out"), reset: $("scene-zoom-reset") }, (at) => {
+    if (!$("waypoint-mode").checked) return;
+    state.waypoints.push([Number(at[0].toFixed(2)), Number((-at[1]).toFixed(2))]);
+    writeWaypoints();
+  });
+  drawWaypoints();
+}
+
+function writeWaypoints() {
+  $("waypoints").value = state.waypoints.map((p) => `${p[0]},${p[1]}`).join("; ");
+  if (state.waypoints.length) $("path").value = WAYPOINTS;
+  drawWaypoints();
+}
+
+// The waypoints field, "X,Y; X,Y …" [m]; null and a message if it does not read.
+function readWaypoints() {
+  const text = $("waypoints").value.trim();
+  if (!text) return [];
+  const points = text.split(";").map((p) => p.split(",").map((v) => Number(v.trim())));
+  const bad = points.findIndex((p) => p.length !== 2 || !p.every(Number.isFinite));
+  if (bad >= 0) throw new Error(`waypoint ${bad} ("${text.split(";")[bad].trim()}"): write each as X,Y in metres, separated by ";"`);
+  return points;
+}
+
+function drawWaypoints() {
+  const layer = document.getElementById("waypoint-layer");
+  if (!layer) return;
+  const pts = state.waypoints.map((p) => `${p[0]},${-p[1]}`).join(" ");
+  layer.innerHTML = `<polyline class="waypoints" points="${pts}"/>` + state.waypoints.map((p, k) => `<circle class="waypoint" cx="${p[0]}" cy="${-p[1]}" r="0.6"><title>waypoint ${k}: (${p[0]}, ${p[1]}) m</title></circle>`).join("");
+}
+
+// The optional base map: Leaflet with the tiles of the URL given, for a WGS84 scene, only when
+// the user ticks it (the tiles come from the network); the scene file's features and the
+// drive's envelopes and conflicts on top.
+function showBaseMap() {
+  const wgs84 = state.scene && !state.sceneLocal && !state.scene.file.toLowerCase().endsWith(".xodr");
+  $("basemap").disabled = !wgs84 || !window.L;
+  $("basemap-note").textContent = !window.L ? "(the map library is missing from this build)" : wgs84 ? "" : "(for WGS84 GeoJSON scenes)";
+  const on = wgs84 && window.L && $("basemap").checked;
+  $("map").hidden = !on;
+  if (state.map) {
+    state.map.remove();
+    state.map = null;
+  }
+  if (!on) return;
+  const map = L.map("map");
+  state.map = map;
+  const tiles = L.tileLayer($("tile-url").value, { maxZoom: 21, maxNativeZoom: 19, attribution: "© OpenStreetMap contributors" });
+  tiles.on("tileerror", () => ($("basemap-note").textContent = "(some tiles could not be loaded: offline? the scene is drawn all the same)"));
+  tiles.on("tileload", () => (document.body.dataset.tilesLoaded = String(Number(document.body.dataset.tilesLoaded || 0) + 1)));
+  tiles.addTo(map);
+  const kinds = { kerb: { color: "#333", weight: 2 }, obstacle: { color: "#444", fillColor: "#8c8c8c", fillOpacity: 0.7, weight: 1 }, overrun: { color: "#b8a77a", fillColor: "#e5d9b6", fillOpacity: 0.6, weight: 1 }, path: { color: "#1f5fa8", weight: 2, dashArray: "6 4" } };
+  const sceneLayer = L.geoJSON(JSON.parse(state.scene.text), { style: (f) => kinds[f.properties && f.properties.kind] || {} }).addTo(map);
+  const overlays = [sceneLayer];
+  if (state.drive) {
+    const envelopes = state.drive.files["envelopes.geojson"];
+    if (envelopes) overlays.push(L.geoJSON(JSON.parse(envelopes), { style: (f) => (f.properties.envelope === "tyres" ? { color: "#e6550d", weight: 1, fillOpacity: 0.15 } : { color: "#6a51a3", weight: 1, dashArray: "4 3", fillOpacity: 0.05 }) }).addTo(map));
+    const conflicts = state.drive.files["conflicts.geojson"];
+    if (conflicts) overlays.push(L.geoJSON(JSON.parse(conflicts), { pointToLayer: (f, at) => L.circleMarker(at, { radius: 5, color: "#d7191c", fillOpacity: 0.8 }).bindTooltip(`${f.properties.vehicle}: ${f.properties.unit} ${f.properties.part}, ${f.properties.depth_m.toFixed(2)} m into ${f.properties.feature}`) }).addTo(map));
+  }
+  const bounds = L.featureGroup(overlays).getBounds();
+  if (bounds.isValid()) map.fitBounds(bounds);
+  document.body.dataset.mapFeatures = String(overlays.reduce((n, l) => n + l.getLayers().length, 0));
+}
+
 async function runDrive() {
   const chosen = [...$("drive-vehicles").querySelectorAll("input:checked")].map((i) => i.value);
   const vehicles = chosen.map((v) => (v.startsWith("file:") ? { file: state.vehicle.file, text: state.vehicle.text, tyres: state.vehicle.tyres } : { preset: v }));
-  const path = state.scene && state.scene.file.toLowerCase().endsWith(".xodr") ? $("route").value : $("path").value;
-  const request = { scene: state.scene, path, vehicles, speed_kmh: Number($("speed").value), reverse: $("reverse").checked };
+  const opendrive = state.scene && state.scene.file.toLowerCase().endsWith(".xodr");
+  const request = { scene: state.scene, path: opendrive ? $("route").value : $("path").value, vehicles, speed_kmh: Number($("speed").value), reverse: $("reverse").checked };
+  try {
+    if (request.path === WAYPOINTS || (opendrive && readWaypoints().length)) {
+      request.waypoints = readWaypoints();
+      request.path = "waypoints";
+      if (opendrive) request.route = $("route").value;
+    }
+  } catch (e) {
+    $("scene-errors").hidden = false;
+    $("scene-errors").textContent = e.message;
+    return;
+  }
   const bar = $("progress");
   bar.max = vehicles.length || 1;
   bar.value = 0;
   $("drive").disabled = true;
   $("cancel").disabled = false;
-  status(`Driving ${vehicles.length} vehicle(s) along ${path}…`);
+  status(`Driving ${vehicles.length} vehicle(s) along ${request.path}…`);
   try {
     const { value, ms } = await call("drive", request, (p) => (bar.value = p.done));
     state.drive = value;
+    $("scene-errors").hidden = true;
     showDrive(value);
+    showBaseMap();
     status(`Driven in ${(ms / 1000).toFixed(2)} s.`);
   } catch (e) {
     $("scene-errors").hidden = e.message === "cancelled";
@@ -494,7 +605,7 @@ function showDrive(value) {
   const list = $("drive-downloads");
   list.replaceChildren();
   download(list, "drive.zip", new Blob([value.zip], { type: "application/zip" }));
-  for (const n of ["drive.json", "conflicts.geojson", "drive.html"]) if (value.files[n]) download(list, n, value.files[n], mime(n));
+  for (const n of ["drive.json", "conflicts.geojson", "envelopes.geojson", "drive.html"]) if (value.files[n]) download(list, n, value.files[n], mime(n));
   $("drive-page").srcdoc = value.files["drive.html"] || "";
 }
 
@@ -536,6 +647,26 @@ async function start() {
     if (f) await loadScene(f.name, await readFile(f));
   };
   $("route").onchange = () => state.scene && refreshScene();
+  $("waypoints").onchange = () => {
+    try {
+      state.waypoints = readWaypoints();
+      $("scene-errors").hidden = true;
+      writeWaypoints();
+    } catch (e) {
+      $("scene-errors").hidden = false;
+      $("scene-errors").textContent = e.message;
+    }
+  };
+  $("waypoints-undo").onclick = () => {
+    state.waypoints.pop();
+    writeWaypoints();
+  };
+  $("waypoints-clear").onclick = () => {
+    state.waypoints = [];
+    writeWaypoints();
+  };
+  $("basemap").onchange = showBaseMap;
+  $("tile-url").onchange = showBaseMap;
   $("drive").onclick = runDrive;
   await choosePreset(value.default_preset);
   status(`Ready (the simulator loaded in ${state.initMs.toFixed(0)} ms).`);
@@ -543,7 +674,8 @@ async function start() {
   document.body.dataset.ready = "1";
 }
 
-// ?preset=NAME&manoeuvre=ID&run=1, and &scene=URL&path=ID&vehicles=A,B&drive=1.
+// ?preset=NAME&manoeuvre=ID&run=1, and &scene=URL&path=ID&vehicles=A,B&drive=1 (or
+// &waypoints=X,Y;X,Y… in metres for the path).
 async function deepLink(q) {
   if (q.get("preset")) await choosePreset(q.get("preset"));
   if (q.has("manoeuvre")) $("manoeuvre").value = q.get("manoeuvre");
@@ -553,6 +685,11 @@ async function deepLink(q) {
     const text = await (await fetch(url)).text();
     await loadScene(url.split("/").pop(), text);
     if (q.get("path")) $("path").value = q.get("path");
+    if (q.get("waypoints")) {
+      $("waypoints").value = q.get("waypoints");
+      state.waypoints = readWaypoints();
+      writeWaypoints();
+    }
     for (const v of (q.get("vehicles") || "").split(",").filter(Boolean)) {
       const box = $("drive-vehicles").querySelector(`input[value="${CSS.escape(v)}"]`);
       if (box) box.checked = true;

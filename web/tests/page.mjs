@@ -4,6 +4,8 @@
 //   2. the whole assessment: every measure equal to `roadtrain assess`'s (relative 1e-9);
 //   3. scenes/roundabout.geojson, path east-to-west, three presets: the verdicts and least
 //      clearances of `roadtrain drive` (1e-6 m);
+//   3b. waypoints clicked onto the scene, driven, against `roadtrain drive` on a file holding them;
+//   3c. the base map for a WGS84 scene: offline, then with tiles served by the test;
 //   4. a vehicle file with an error: the library's message, as the command line prints it;
 //   5. a run cancelled, then another run in the new worker;
 //   6. a deep link that opens and runs.
@@ -80,6 +82,15 @@ await context.route("**/*", (route) => {
   requests.push(url);
   return route.abort();
 });
+// The base map's tiles (step 3c): refused, then served from here (a one-pixel PNG), never
+// fetched from the network; counted apart from the requests that must not happen.
+let tilesServed = false;
+let tileRequests = 0;
+const PIXEL = Buffer.from("iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8/5+hHgAHggJ/PchI7wAAAABJRU5ErkJggg==", "base64");
+await context.route("https://tile.openstreetmap.org/**", (route) => {
+  tileRequests++;
+  return tilesServed ? route.fulfill({ status: 200, contentType: "image/png", body: PIXEL }) : route.abort();
+});
 const page = await context.newPage();
 const consoleErrors = [];
 page.on("pageerror", (e) => consoleErrors.push(String(e)));
@@ -144,6 +155,88 @@ for (const v of drive.vehicles) {
 const order = await page.$$eval("#ranking tbody tr", (rows) => rows.map((r) => r.dataset.vehicle));
 check(JSON.stringify(order) === JSON.stringify(drive.vehicles.map((v) => v.vehicle)), `the ranking's order: ${order.join(", ")}`);
 await page.screenshot({ path: path.join(out, "3-roundabout.png"), fullPage: true });
+
+// 3b. Waypoints clicked onto the scene along the east-to-west path, driven by one preset, and
+// the same points as a path of a scene file driven by `roadtrain drive`.
+const roundabout = JSON.parse(fs.readFileSync(path.join(root, "scenes", "roundabout.geojson"), "utf8"));
+const drawn = roundabout.features.find((f) => f.id === "east-to-west" || (f.properties && f.properties.id === "east-to-west"));
+const vertices = drawn.geometry.coordinates;
+// Aimed at the drawn path's vertices nearest every 4 m of its length, as a designer would
+// click along a lane (every 8 m is too sparse for the 11 m circle: the curve through the
+// points departs from the lane, and the tractor-semitrailer leaves it by 0.56 m).
+const stations = [0];
+for (let k = 1; k < vertices.length; k++) stations.push(stations[k - 1] + Math.hypot(vertices[k][0] - vertices[k - 1][0], vertices[k][1] - vertices[k - 1][1]));
+const length = stations[stations.length - 1];
+const picks = [];
+for (let s = 0; s <= length + 1e-9; s += length / Math.round(length / 4)) {
+  const k = stations.reduce((best, v, i) => (Math.abs(v - s) < Math.abs(stations[best] - s) ? i : best), 0);
+  if (!picks.includes(vertices[k])) picks.push(vertices[k]);
+}
+await page.check("#waypoint-mode");
+await page.$eval("#scene-view", (e) => e.scrollIntoView());
+for (const [x, y] of picks) {
+  const at = await page.$eval("#scene-view svg", (svg, p) => {
+    const q = new DOMPoint(p[0], -p[1]).matrixTransform(svg.getScreenCTM());
+    return [q.x, q.y];
+  }, [x, y]);
+  await page.mouse.click(at[0], at[1]);
+}
+const typed = await page.inputValue("#waypoints");
+const clicked = typed.split(";").map((p) => p.split(",").map(Number));
+const offset = Math.max(...clicked.map((p, k) => Math.hypot(p[0] - picks[k][0], p[1] - picks[k][1])));
+check(clicked.length === picks.length && offset < 0.5, `${clicked.length} waypoints clicked onto the scene, each within ${offset.toFixed(3)} m of the point aimed at`);
+check((await page.inputValue("#path")) === "@waypoints", "clicking waypoints picks them as the path");
+for (const p of presets) await page.uncheck(`#drive-vehicles input[value='${p}']`);
+await page.check("#drive-vehicles input[value='tractor-semitrailer']");
+await page.click("#drive");
+await page.waitForFunction(() => /Driven in|failed/.test(document.getElementById("status").textContent), null, { timeout: 600000 });
+const withPath = { ...roundabout, features: [...roundabout.features, { type: "Feature", id: "waypoints", properties: { kind: "path" }, geometry: { type: "LineString", coordinates: clicked } }] };
+const waypointScene = path.join(out, "roundabout-waypoints.geojson");
+fs.writeFileSync(waypointScene, JSON.stringify(withPath));
+const wpDir = path.join(out, "cli-waypoints");
+const wpCli = cli(["drive", waypointScene, "--path", "waypoints", "tractor-semitrailer", "--out", wpDir]);
+check(wpCli.status === 0 || wpCli.status === 4, `roadtrain drive ran the waypoints' path (status ${wpCli.status})`);
+const wpDrive = JSON.parse(fs.readFileSync(path.join(wpDir, "drive.json"), "utf8")).vehicles[0];
+const wpRow = "#ranking tr[data-vehicle='tractor-semitrailer']";
+check((await page.getAttribute(wpRow, "data-verdict")) === wpDrive.verdict, `along the waypoints: ${wpDrive.verdict}, as roadtrain drive says`);
+for (const [part, attr] of [["tyres", "data-min-clearance-tyres"], ["body", "data-min-clearance-body"]]) {
+  const got = Number(await page.getAttribute(wpRow, attr));
+  const want = wpDrive.min_clearance_m[part];
+  check(Math.abs(got - want) <= 1e-6, `along the waypoints, least clearance of the ${part} ${got} m, roadtrain drive ${want} m`);
+}
+// Clicked that close, the curve through them is the lane: the same verdict as the drawn path,
+// and the least clearances within 3 cm of it.
+const drawnTs = drive.vehicles.find((v) => v.vehicle === "tractor-semitrailer");
+const near = ["tyres", "body"].map((part) => Math.abs(wpDrive.min_clearance_m[part] - drawnTs.min_clearance_m[part]));
+check(wpDrive.verdict === drawnTs.verdict && Math.max(...near) < 0.03, `along the waypoints ${wpDrive.verdict}, along the drawn path ${drawnTs.verdict}; the least clearances ${near.map((d) => d.toFixed(3)).join(" m and ")} m apart`);
+await page.screenshot({ path: path.join(out, "3b-waypoints.png"), fullPage: true });
+await page.locator("#scene-view").screenshot({ path: path.join(out, "3b-scene-view.png") });
+
+// 3c. The base map, for the roundabout written in WGS84 (about a point in Stuttgart): with the
+// tiles refused the scene is drawn all the same; with tiles, they load under it, and a drive's
+// envelopes and conflicts join it.
+const [lon0, lat0, R] = [9.18, 48.78, 6371008.8];
+const toWgs = (c) => (typeof c[0] === "number" ? [lon0 + (c[0] / (R * Math.cos((lat0 * Math.PI) / 180))) * (180 / Math.PI), lat0 + (c[1] / R) * (180 / Math.PI)] : c.map(toWgs));
+const wgs = { ...roundabout, features: roundabout.features.map((f) => ({ ...f, geometry: { ...f.geometry, coordinates: toWgs(f.geometry.coordinates) } })) };
+delete wgs.frame;
+await page.setInputFiles("#scene-file", { name: "roundabout-wgs84.geojson", mimeType: "application/geo+json", buffer: Buffer.from(JSON.stringify(wgs)) });
+await page.waitForFunction(() => !document.getElementById("basemap").disabled);
+await page.check("#basemap");
+await page.waitForFunction(() => /could not be loaded/.test(document.getElementById("basemap-note").textContent), null, { timeout: 30000 });
+const offlineFeatures = Number(await page.getAttribute("body", "data-map-features"));
+check(offlineFeatures === roundabout.features.length, `offline, the base map still draws the scene's ${offlineFeatures} features (tiles refused)`);
+tilesServed = true;
+await page.uncheck("#basemap");
+await page.check("#basemap");
+await page.waitForFunction(() => Number(document.body.dataset.tilesLoaded || 0) > 0, null, { timeout: 30000 });
+await page.selectOption("#path", "east-to-west");
+await page.click("#drive");
+await page.waitForFunction(() => /Driven in|failed/.test(document.getElementById("status").textContent) && document.body.dataset.mapFeatures > 0, null, { timeout: 600000 });
+const mapFeatures = Number(await page.getAttribute("body", "data-map-features"));
+check(mapFeatures >= roundabout.features.length + 2, `with tiles served, the base map draws the scene and the drive's envelopes and conflicts: ${mapFeatures} features (${roundabout.features.length} of the scene); ${tileRequests} tile requests, none to the network`);
+await page.screenshot({ path: path.join(out, "3c-base-map.png"), fullPage: true });
+await page.locator("#map").screenshot({ path: path.join(out, "3c-map.png") });
+await page.uncheck("#basemap");
 
 // 4. A vehicle file with an error.
 await page.setInputFiles("#vehicle-files", broken);

@@ -50,7 +50,7 @@ enum Command {
     Fmu(commands::fmu::Args),
     /// Drive one path of a scene (GeoJSON: kerbs, obstacles, overrun areas and paths) with one
     /// or more vehicles and check every clearance of their tyre and body envelopes; ranks the
-    /// vehicles and writes drive.json, conflicts.geojson and the time histories into a
+    /// vehicles and writes drive.json, conflicts.geojson, envelopes.geojson and the time histories into a
     /// directory (docs/scenes.md).
     Drive(commands::drive::Args),
     /// Reversing limits of a vehicle: each hinge's jackknife (critical) angle at a steering

@@ -136,6 +136,7 @@ fn the_wide_right_turn_ranks_the_layouts_and_writes_every_file() {
     for f in [
         "drive.json",
         "conflicts.geojson",
+        "envelopes.geojson",
         "drive.html",
         "b-double.csv",
     ] {

@@ -2,13 +2,15 @@
 //! vehicle drives the path; the clearances of its tyre and body envelopes to the scene give
 //! its verdict, and the vehicles are ranked by how much room they leave (or how deep they
 //! cut). Writes drive.json (schema in docs/scenes.md), conflicts.geojson (the deepest point of
-//! every conflict, in the scene file's own coordinates), the page of [`crate::drive_page`] and,
+//! every conflict, in the scene file's own coordinates), envelopes.geojson (the areas each
+//! vehicle's tyres and bodies swept, likewise), the page of [`crate::drive_page`] and,
 //! when asked, the per-vehicle time histories.
 
 use anyhow::Result;
 use rayon::prelude::*;
 use roadtrain::measure::clearance::{Conflict, Nearest};
 use roadtrain::measure::departure::TOLERANCE;
+use roadtrain::measure::{swept_path, Geometry, PlacedPath};
 use roadtrain::scene::drive::{drive, DriveSpec};
 use roadtrain::scene::projection::TangentPlane;
 use roadtrain::scene::{Frame, Scene};
@@ -202,7 +204,47 @@ pub fn conflicts_geojson(scene: &Scene, entries: &[Entry]) -> Value {
     doc
 }
 
-/// Writes drive.json, conflicts.geojson, drive.html, a drawing per vehicle (`<vehicle>.svg`)
+/// envelopes.geojson: per vehicle that drove, the areas swept by its tyres and by its bodies
+/// (each a Polygon traced along the outer envelope and back along the inner one), in the scene
+/// file's coordinates, with the vehicle and the envelope (`tyres`, `body`) as properties.
+pub fn envelopes_geojson(scene: &Scene, entries: &[Entry]) -> Value {
+    let mut features = Vec::new();
+    for e in entries {
+        let Ok(d) = &e.drive else { continue };
+        let g = Geometry::new(&e.combination, &d.trajectory);
+        let placed = PlacedPath {
+            path: &d.path,
+            origin: d.placement.from,
+        };
+        let swept = swept_path(&g, &placed, 1.0);
+        for (envelope, outer, inner) in [
+            ("tyres", &swept.outer, &swept.inner),
+            ("body", &swept.body_outer, &swept.body_inner),
+        ] {
+            let mut ring: Vec<[f64; 2]> = outer
+                .iter()
+                .chain(inner.iter().rev())
+                .map(|&p| file_coordinates(scene, d.placement.place(p)))
+                .collect();
+            if ring.len() < 3 {
+                continue;
+            }
+            ring.push(ring[0]);
+            features.push(json!({
+                "type": "Feature",
+                "properties": {"vehicle": e.label, "envelope": envelope},
+                "geometry": {"type": "Polygon", "coordinates": [ring]},
+            }));
+        }
+    }
+    let mut doc = json!({"type": "FeatureCollection", "features": features});
+    if scene.frame == Frame::Local {
+        doc["frame"] = json!("local");
+    }
+    doc
+}
+
+/// Writes drive.json, conflicts.geojson, envelopes.geojson, drive.html, a drawing per vehicle (`<vehicle>.svg`)
 /// and, with `histories`, each vehicle's time history (`<vehicle>.csv`) into `out`.
 pub fn write(
     out: &dyn Sink,
@@ -220,6 +262,10 @@ pub fn write(
     out.text(
         "conflicts.geojson",
         &pretty(&conflicts_geojson(scene, entries)),
+    )?;
+    out.text(
+        "envelopes.geojson",
+        &pretty(&envelopes_geojson(scene, entries)),
     )?;
     let drawings: Vec<Value> = entries.iter().map(crate::drive_page::drawing).collect();
     out.text(

@@ -192,6 +192,26 @@ fn view_box(scene: &Scene) -> [f64; 4] {
     ]
 }
 
+/// The scene alone, to scale (metres; SVG x east, y = −north), its viewBox round every
+/// feature: the page's scene view, onto which waypoints are clicked (docs/web.md).
+pub fn scene_drawing(scene: &Scene) -> String {
+    let vb = view_box(scene);
+    format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"scene\" viewBox=\"{:.2} {:.2} {:.2} {:.2}\">\
+         <style>{SCENE_STYLE}</style><rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"#f7f7f2\"/>\
+         <g class=\"features\">{}</g></svg>\n",
+        vb[0],
+        vb[1],
+        vb[2],
+        vb[3],
+        vb[0] - vb[2],
+        vb[1] - vb[3],
+        3.0 * vb[2],
+        3.0 * vb[3],
+        scene_svg(scene, ""),
+    )
+}
+
 /// A static drawing of one vehicle's drive (`<vehicle>.svg`) from its [`drawing`] `d`: the
 /// scene, the vehicle's tyre and body envelopes and its conflicts, with a scale bar and a north
 /// arrow; `None` if the vehicle has no drive.
@@ -255,7 +275,7 @@ pub fn svg(scene: &Scene, driven: &str, e: &Entry, d: &Value) -> Option<String> 
     );
     Some(format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{:.0}\" viewBox=\"{:.2} {:.2} {:.2} {:.2}\">\
-         <style>{STYLE}</style><rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"#f7f7f2\"/>\
+         <style>{STYLE}{SCENE_STYLE}</style><rect x=\"{:.2}\" y=\"{:.2}\" width=\"{:.2}\" height=\"{:.2}\" fill=\"#f7f7f2\"/>\
          <title>{} on {}: {}</title>{}{body}{overlay}</svg>\n",
         width * vb[3] / vb[2],
         vb[0],
@@ -273,7 +293,10 @@ pub fn svg(scene: &Scene, driven: &str, e: &Entry, d: &Value) -> Option<String> 
     ))
 }
 
-const STYLE: &str = "body{font:14px system-ui,sans-serif;margin:1.5em;color:#222}table{border-collapse:collapse}td,th{padding:.2em .6em;border-bottom:1px solid #ddd;text-align:left}td.n{text-align:right}.fits{color:#1a7f37}.conflict{color:#b42318}#view{width:100%;height:70vh;border:1px solid #ccc;background:#f7f7f2;cursor:grab;touch-action:none}.kerb{fill:none;stroke:#333;stroke-width:.25}.obstacle{fill:#8c8c8c;stroke:#444;stroke-width:.1}.overrun{fill:#e5d9b6;stroke:#b8a77a;stroke-width:.1}.path{fill:none;stroke:#8fb3d9;stroke-width:.15;stroke-dasharray:.8 .6}.path.driven{stroke:#1f5fa8;stroke-width:.2}.tyres{fill:none;stroke:#e6550d;stroke-width:.15}.bodies{fill:none;stroke:#6a51a3;stroke-width:.12;stroke-dasharray:.5 .3}.hit{fill:#d7191c;fill-opacity:.8;stroke:#fff;stroke-width:.1}.unit{fill:rgba(230,85,13,.35);stroke:#a63603;stroke-width:.08}#controls{margin:.5em 0}#controls button{margin-right:.3em}";
+/// The scene's own rules: kerbs, obstacles, overrun areas, paths.
+const SCENE_STYLE: &str = ".kerb{fill:none;stroke:#333;stroke-width:.25}.obstacle{fill:#8c8c8c;stroke:#444;stroke-width:.1}.overrun{fill:#e5d9b6;stroke:#b8a77a;stroke-width:.1}.path{fill:none;stroke:#8fb3d9;stroke-width:.15;stroke-dasharray:.8 .6}.path.driven{stroke:#1f5fa8;stroke-width:.2}";
+
+const STYLE: &str = "body{font:14px system-ui,sans-serif;margin:1.5em;color:#222}table{border-collapse:collapse}td,th{padding:.2em .6em;border-bottom:1px solid #ddd;text-align:left}td.n{text-align:right}.fits{color:#1a7f37}.conflict{color:#b42318}#view{width:100%;height:70vh;border:1px solid #ccc;background:#f7f7f2;cursor:grab;touch-action:none}.tyres{fill:none;stroke:#e6550d;stroke-width:.15}.bodies{fill:none;stroke:#6a51a3;stroke-width:.12;stroke-dasharray:.5 .3}.hit{fill:#d7191c;fill-opacity:.8;stroke:#fff;stroke-width:.1}.unit{fill:rgba(230,85,13,.35);stroke:#a63603;stroke-width:.08}#controls{margin:.5em 0}#controls button{margin-right:.3em}";
 
 /// The page; `data` holds each entry's [`drawing`].
 pub fn html(
@@ -292,7 +315,7 @@ pub fn html(
     format!(
         r##"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>roadtrain drive — {title}</title>
-<style>{STYLE}</style></head><body>
+<style>{STYLE}{SCENE_STYLE}</style></head><body>
 <h1>{title}: path <code>{path}</code> at {kmh:.1} km/h</h1>
 <table id="ranking"><tr><th>rank</th><th>vehicle</th><th>verdict</th><th>tyres [m]</th><th>body [m]</th><th>limited by</th></tr>
 {rows}</table>

@@ -10,7 +10,7 @@ use roadtrain::manoeuvre::CATALOGUE;
 use roadtrain::measure::assessment::{Assessment, Direction, ManoeuvreRun, MANOEUVRES};
 use roadtrain::measure::rules::RuleSet;
 use roadtrain::scene::drive::{driver_path, DriveSpec};
-use roadtrain::scene::Scene;
+use roadtrain::scene::{Scene, ScenePath};
 use roadtrain::vehicle::{edit, presets};
 use roadtrain_report::assess::{self, Record};
 use roadtrain_report::output::{Memory, Sink};
@@ -156,12 +156,14 @@ fn read_scene(s: &SceneRequest, path: &str) -> Result<Scene> {
     })
 }
 
-/// A scene's paths (id, length \[m\]), its frame and its warnings, for the path picker; an
-/// OpenDRIVE scene has its route's one path (`route`, `X1,Y1:X2,Y2`).
+/// A scene's paths (id, length \[m\]), its frame, its warnings and its drawing (the scene view
+/// waypoints are clicked onto), for the path picker; an OpenDRIVE scene has its route's one
+/// path (`route`, `X1,Y1:X2,Y2`).
 pub fn scene(s: &SceneRequest, route: &str) -> Result<Value> {
     let scene = read_scene(s, route)?;
     Ok(json!({
         "file": s.file,
+        "drawing": roadtrain_report::drive_page::scene_drawing(&scene),
         "opendrive": s.is_opendrive(),
         "local": scene.frame == roadtrain::scene::Frame::Local,
         "paths": scene.paths.iter().map(|p| json!({"id": p.id, "length_m": p.length()})).collect::<Vec<_>>(),
@@ -169,10 +171,52 @@ pub fn scene(s: &SceneRequest, route: &str) -> Result<Value> {
     }))
 }
 
+/// The path `id` through `points` (scene metres): each finite and within the local scene's
+/// bound, repeated points dropped.
+fn waypoint_path(id: &str, points: &[[f64; 2]]) -> Result<ScenePath> {
+    use roadtrain::scene::MAX_LOCAL;
+    if id.trim().is_empty() {
+        anyhow::bail!("the waypoints' path needs a name");
+    }
+    if points.len() > roadtrain::scene::MAX_FEATURE_VERTICES {
+        anyhow::bail!(
+            "{} waypoints: a path has at most {}",
+            points.len(),
+            roadtrain::scene::MAX_FEATURE_VERTICES
+        );
+    }
+    let mut line: Vec<geo::Coord<f64>> = Vec::with_capacity(points.len());
+    for (k, &[x, y]) in points.iter().enumerate() {
+        if !(x.abs() <= MAX_LOCAL && y.abs() <= MAX_LOCAL) {
+            anyhow::bail!(
+                "waypoint {k} at ({x}, {y}) m: each must be finite and within ±{MAX_LOCAL} m of the scene's origin"
+            );
+        }
+        if line.last().is_none_or(|q| q.x != x || q.y != y) {
+            line.push(geo::Coord { x, y });
+        }
+    }
+    Ok(ScenePath {
+        id: id.to_string(),
+        line: geo::LineString::new(line),
+    })
+}
+
 /// Every vehicle of the request along its path, ranked by clearance: drive.json (the
-/// document), conflicts.geojson, drive.html and each vehicle's drawing.
+/// document), conflicts.geojson, envelopes.geojson, drive.html and each vehicle's drawing.
 pub fn drive(request: &DriveRequest, done: &(dyn Fn(usize, usize) + Sync)) -> Result<Outcome> {
-    let scene = read_scene(&request.scene, &request.path)?;
+    let scene = match &request.waypoints {
+        None => read_scene(&request.scene, &request.path)?,
+        Some(points) => {
+            // An OpenDRIVE scene's roads are read along its route (the page's route field).
+            let route = request.route.as_deref().unwrap_or("");
+            let mut scene = read_scene(&request.scene, route)?;
+            scene
+                .add_path(waypoint_path(&request.path, points)?)
+                .map_err(|e| anyhow::anyhow!("the waypoints: {e}"))?;
+            scene
+        }
+    };
     let speed_kmh = request.speed_kmh.unwrap_or(10.0);
     if !(0.5..=60.0).contains(&speed_kmh) {
         anyhow::bail!("speed {speed_kmh} km/h: it must be from 0.5 to 60 km/h");

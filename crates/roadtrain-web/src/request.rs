@@ -178,8 +178,17 @@ impl SceneRequest {
 pub struct DriveRequest {
     /// The scene.
     pub scene: SceneRequest,
-    /// The GeoJSON path's id, or for OpenDRIVE the route `X1,Y1:X2,Y2` \[m\].
+    /// The GeoJSON path's id, or for OpenDRIVE the route `X1,Y1:X2,Y2` \[m\]; with
+    /// `waypoints`, the name of the path they make.
     pub path: String,
+    /// Waypoints clicked onto the scene, in driving order (scene metres, X east, Y north):
+    /// the path driven, through them, instead of one of the file's.
+    #[serde(default)]
+    pub waypoints: Option<Vec<[f64; 2]>>,
+    /// With waypoints on an OpenDRIVE scene: the route `X1,Y1:X2,Y2` \[m\] its roads were read
+    /// along (the reader needs one).
+    #[serde(default)]
+    pub route: Option<String>,
     /// The vehicles, in the order given.
     pub vehicles: Vec<VehicleRequest>,
     /// The speed held \[km/h\] \[default: 10\].

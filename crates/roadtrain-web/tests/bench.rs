@@ -286,3 +286,141 @@ fn a_drive_ranks_the_vehicles_as_the_report_crate_does() {
     let e = bench::drive(&wrong, &|_, _| {}).err().expect("refused");
     assert!(format!("{e:#}").contains("nowhere"), "{e:#}");
 }
+
+#[test]
+fn waypoints_on_a_path_drive_as_that_path_and_bad_waypoints_are_refused() {
+    let text = scene_text("roundabout.geojson");
+    let scene = roadtrain::scene::geojson::read(&text, "roundabout.geojson").unwrap();
+    let drawn = scene.path("east-to-west").unwrap();
+    let points: Vec<[f64; 2]> = drawn.line.coords().map(|c| [c.x, c.y]).collect();
+    let request = |path: &str, waypoints: Option<&[[f64; 2]]>| {
+        let mut r = json!({
+            "scene": {"file": "roundabout.geojson", "text": text},
+            "path": path,
+            "vehicles": [{"preset": "tractor-semitrailer"}],
+        });
+        if let Some(w) = waypoints {
+            r["waypoints"] = json!(w);
+        }
+        parse::<DriveRequest>("drive", &r.to_string()).unwrap()
+    };
+    let named = bench::drive(&request("east-to-west", None), &|_, _| {}).unwrap();
+    let clicked = bench::drive(&request("clicked", Some(&points)), &|_, _| {}).unwrap();
+    // The same points make the same path: every figure of the drive is the same, only the
+    // path's name differs.
+    let mut a: Value = serde_json::from_str(&named.document()).unwrap();
+    let b: Value = serde_json::from_str(&clicked.document()).unwrap();
+    assert_eq!(b["path"], "clicked");
+    a["path"] = json!("clicked");
+    assert_eq!(a, b);
+    assert!(b["vehicles"][0]["min_clearance_m"]["tyres"].is_number());
+    // The areas swept, per vehicle and envelope, closed rings in the scene's local metres.
+    let env: Value = serde_json::from_str(&clicked.text("envelopes.geojson").unwrap()).unwrap();
+    assert_eq!(env["frame"], "local");
+    let features = env["features"].as_array().unwrap();
+    assert_eq!(features.len(), 2);
+    for f in features {
+        let ring = f["geometry"]["coordinates"][0].as_array().unwrap();
+        assert!(ring.len() > 20, "{} points", ring.len());
+        assert_eq!(ring.first(), ring.last());
+        assert_eq!(f["properties"]["vehicle"], "tractor-semitrailer");
+    }
+    // Refused, naming the rule: a crossing, a repeated name, a point out of bounds, one point.
+    let refused = |path: &str, w: &[[f64; 2]]| {
+        let e = bench::drive(&request(path, Some(w)), &|_, _| {})
+            .err()
+            .expect("refused");
+        format!("{e:#}")
+    };
+    let cross = refused("x", &[[0.0, 0.0], [40.0, 0.0], [40.0, 30.0], [20.0, -10.0]]);
+    assert!(cross.contains("crosses itself"), "{cross}");
+    let twice = refused("east-to-west", &points);
+    assert!(
+        twice.contains("a second path with id `east-to-west`"),
+        "{twice}"
+    );
+    let far = refused("x", &[[0.0, 0.0], [2.0e5, 0.0]]);
+    assert!(
+        far.contains("waypoint 1") && far.contains("within"),
+        "{far}"
+    );
+    let one = refused("x", &[[1.0, 1.0], [1.0, 1.0]]);
+    assert!(one.contains("two distinct points"), "{one}");
+    // The scene view's drawing: an SVG of the scene in metres.
+    let s = parse(
+        "scene",
+        &json!({"file": "roundabout.geojson", "text": text}).to_string(),
+    )
+    .unwrap();
+    let drawing = bench::scene(&s, "").unwrap()["drawing"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(drawing.starts_with("<svg") && drawing.contains("class=\"kerb\""));
+}
+
+/// The drawn path's vertices nearest every `spacing` metres of its length, as the browser test
+/// clicks them (web/tests/page.mjs).
+fn every(points: &[[f64; 2]], spacing: f64) -> Vec<[f64; 2]> {
+    let mut stations = vec![0.0];
+    for w in points.windows(2) {
+        stations.push(stations.last().unwrap() + libm::hypot(w[1][0] - w[0][0], w[1][1] - w[0][1]));
+    }
+    let length = *stations.last().unwrap();
+    let n = (length / spacing).round() as usize;
+    let mut picks: Vec<usize> = Vec::new();
+    for j in 0..=n {
+        let s = length * j as f64 / n as f64;
+        let k = (0..points.len())
+            .min_by(|&a, &b| (stations[a] - s).abs().total_cmp(&(stations[b] - s).abs()))
+            .unwrap();
+        if !picks.contains(&k) {
+            picks.push(k);
+        }
+    }
+    picks.into_iter().map(|k| points[k]).collect()
+}
+
+#[test]
+fn waypoints_close_on_a_tight_circle_drive_the_lane_and_sparse_ones_leave_it() {
+    let text = scene_text("roundabout.geojson");
+    let scene = roadtrain::scene::geojson::read(&text, "roundabout.geojson").unwrap();
+    let lane: Vec<[f64; 2]> = scene
+        .path("east-to-west")
+        .unwrap()
+        .line
+        .coords()
+        .map(|c| [c.x, c.y])
+        .collect();
+    let drive = |waypoints: Option<Vec<[f64; 2]>>| {
+        let mut r = json!({
+            "scene": {"file": "roundabout.geojson", "text": text},
+            "path": if waypoints.is_some() { "clicked" } else { "east-to-west" },
+            "vehicles": [{"preset": "tractor-semitrailer"}],
+        });
+        if let Some(w) = waypoints {
+            r["waypoints"] = json!(w);
+        }
+        let r: DriveRequest = parse("drive", &r.to_string()).unwrap();
+        let d: Value =
+            serde_json::from_str(&bench::drive(&r, &|_, _| {}).unwrap().document()).unwrap();
+        d["vehicles"][0].clone()
+    };
+    let drawn = drive(None);
+    let dense = drive(Some(every(&lane, 4.0)));
+    let sparse = drive(Some(every(&lane, 8.0)));
+    // Every 4 m: the drawn lane's verdict, its least clearances within 3 cm.
+    assert_eq!(dense["verdict"], drawn["verdict"]);
+    for part in ["tyres", "body"] {
+        let (a, b) = (
+            dense["min_clearance_m"][part].as_f64().unwrap(),
+            drawn["min_clearance_m"][part].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 0.03, "{part}: {a} m against {b} m");
+    }
+    // Every 8 m the curve through them leaves the 11 m circle's lane: the vehicle cannot
+    // follow it (docs/web.md gives the figure).
+    assert_eq!(sparse["verdict"], "off the drawn path");
+    let off = sparse["departure"]["distance_m"].as_f64().unwrap();
+    assert!((off - 0.56).abs() < 0.005, "{off} m off the drawn path");
+}

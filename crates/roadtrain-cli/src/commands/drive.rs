@@ -2,7 +2,7 @@
 //!
 //! Drive one path of a scene (GeoJSON: kerbs, obstacles, overrun areas and paths) with one
 //! or more vehicles and check every clearance of their tyre and body envelopes; ranks the
-//! vehicles and writes drive.json, conflicts.geojson and the time histories into a
+//! vehicles and writes drive.json, conflicts.geojson, envelopes.geojson and the time histories into a
 //! directory (docs/scenes.md).
 
 use std::path::{Path, PathBuf};
@@ -179,7 +179,7 @@ fn drive_command(
     dir.commit()?;
     say(&roadtrain_report::drive::table(&entries))?;
     eprintln!(
-        "{} vehicle(s) driven along `{}` in {:.1} s; drive.json, conflicts.geojson and drive.html in {}",
+        "{} vehicle(s) driven along `{}` in {:.1} s; drive.json, conflicts.geojson, envelopes.geojson and drive.html in {}",
         entries.len(),
         spec.path,
         start.elapsed().as_secs_f64(),

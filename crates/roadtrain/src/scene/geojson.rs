@@ -9,13 +9,10 @@
 //! ([`super::projection`]).
 
 use super::projection::{centre_of, TangentPlane, MAX_LATITUDE};
-use super::{Area, Frame, Kerb, Kind, Scene, SceneError, ScenePath};
+use super::{Area, Frame, Kerb, Kind, Scene, SceneError, ScenePath, MAX_LOCAL};
 use crate::number::short;
 use geo::{Coord, LineString, Polygon, Validation};
 use serde_json::Value;
-
-/// The largest coordinate of a local scene \[m\] (the driver's path has the same bound).
-const MAX_LOCAL: f64 = 1.0e5;
 
 /// A file's coordinates to the scene's local metres.
 type ToLocal = Box<dyn Fn((f64, f64)) -> (f64, f64)>;
@@ -170,15 +167,9 @@ fn add_feature(scene: &mut Scene, k: usize, raw: Raw, to_local: &ToLocal) -> Res
                     return Err(format!("{name}: a line needs two distinct points"));
                 }
                 if raw.kind == Kind::Path {
-                    if let Some((a, b)) = super::self_intersection(&l) {
-                        return Err(format!(
-                            "{name}: the path crosses itself (segments {a} and {b})"
-                        ));
-                    }
-                    if scene.paths.iter().any(|p| p.id == id) {
-                        return Err(format!("{name}: a second path with id `{id}`"));
-                    }
-                    scene.paths.push(ScenePath { id, line: l });
+                    scene
+                        .add_path(ScenePath { id, line: l })
+                        .map_err(|e| format!("{name}: {e}"))?;
                 } else {
                     scene.kerbs.push(Kerb {
                         id,

@@ -17,6 +17,8 @@ use geo::{Coord, LineString, Polygon};
 
 /// The most features a scene may have (a MultiLineString or MultiPolygon counts each part).
 pub const MAX_FEATURES: usize = 100_000;
+/// The largest coordinate of a local scene \[m\] (the driver's path has the same bound).
+pub const MAX_LOCAL: f64 = 1.0e5;
 /// The most vertices one feature may have (a path's: [`crate::driver::MAX_WAYPOINTS`]).
 pub const MAX_FEATURE_VERTICES: usize = crate::driver::MAX_WAYPOINTS;
 /// The most vertices a scene may have in all.
@@ -172,6 +174,22 @@ impl Scene {
                 self.path_ids().join(", ")
             ))
         })
+    }
+
+    /// Adds `path` to the scene's paths: refused (in words) if it has fewer than two
+    /// distinct points, crosses itself, or repeats an id.
+    pub fn add_path(&mut self, path: ScenePath) -> Result<(), String> {
+        if path.line.0.len() < 2 {
+            return Err("a path needs two distinct points".into());
+        }
+        if let Some((a, b)) = self_intersection(&path.line) {
+            return Err(format!("the path crosses itself (segments {a} and {b})"));
+        }
+        if self.path(&path.id).is_some() {
+            return Err(format!("a second path with id `{}`", path.id));
+        }
+        self.paths.push(path);
+        Ok(())
     }
 
     /// The ids of the paths, in file order.
