@@ -39,12 +39,12 @@ function check(ok, what) {
 }
 
 // The command line's results, timed.
-function cli(args) {
+function cli(args, env = process.env) {
   const start = process.hrtime.bigint();
   let stderr = "";
   let status = 0;
   try {
-    execFileSync(path.resolve(bin), args, { cwd: root, stdio: ["ignore", "ignore", "pipe"], encoding: "utf8" });
+    execFileSync(path.resolve(bin), args, { cwd: root, stdio: ["ignore", "ignore", "pipe"], encoding: "utf8", env });
   } catch (e) {
     stderr = e.stderr;
     status = e.status;
@@ -55,6 +55,9 @@ const assessDir = path.join(out, "cli-assess");
 const assessCli = cli(["assess", "--out", assessDir]);
 check(assessCli.status === 0, `roadtrain assess ran (${(assessCli.ms / 1000).toFixed(1)} s)`);
 const summary = JSON.parse(fs.readFileSync(path.join(assessDir, "summary.json"), "utf8"));
+// The page runs on one thread; so does this second assessment, for a like-for-like ratio.
+const assessCliOne = cli(["assess", "--out", path.join(out, "cli-assess-one-thread")], { ...process.env, RAYON_NUM_THREADS: "1" });
+check(assessCliOne.status === 0, `roadtrain assess on one thread ran (${(assessCliOne.ms / 1000).toFixed(1)} s)`);
 const turnCli = cli(["simulate", "--manoeuvre", "pbs-low-speed-turn", "--out", path.join(out, "cli-turn.csv")]);
 const driveDir = path.join(out, "cli-drive");
 const presets = ["ems-truck-dolly-semitrailer", "tractor-semitrailer", "tractor-semitrailer-self-steering"];
@@ -275,7 +278,7 @@ const timings = {
   first_ready_ms: firstReady,
   first_result_ms: firstResult,
   pbs_low_speed_turn_ms: { browser: turnMs, cli: turnCli.ms },
-  assessment_ms: { browser: assessMs, cli: assessCli.ms },
+  assessment_ms: { browser: assessMs, cli: assessCli.ms, cli_one_thread: assessCliOne.ms },
   assessment_worst_relative_difference: worst,
 };
 fs.writeFileSync(path.join(out, "timings.json"), JSON.stringify(timings, null, 2) + "\n");

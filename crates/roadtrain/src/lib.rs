@@ -35,6 +35,7 @@ pub mod measure;
 pub mod number;
 pub mod powertrain;
 pub mod road;
+pub mod roll;
 pub mod sample;
 pub mod scalar;
 pub mod scene;

@@ -38,6 +38,12 @@ pub enum StopReason {
         /// What lifted.
         detail: String,
     },
+    /// Dynamic roll: a roll-coupled group rolled over — every axle but a steer axle lifted
+    /// its wheels on one side, or a body's roll angle passed the limit.
+    Rollover {
+        /// Which group or body, and how.
+        detail: String,
+    },
     /// The towing unit's forward speed fell to the stop speed.
     Stopped {
         /// Stop speed \[m/s\].
@@ -77,6 +83,7 @@ impl std::fmt::Display for StopReason {
                 limit.to_degrees()
             ),
             StopReason::WheelLift { detail } => write!(f, "wheel lift: {detail}"),
+            StopReason::Rollover { detail } => write!(f, "rollover: {detail}"),
             StopReason::Stopped { speed } => {
                 write!(f, "stopped: forward speed fell to {speed} m/s")
             }

@@ -17,6 +17,7 @@ use crate::kinematics::KinematicChain;
 use crate::loads::{LoadSolve, LoadTransfer, UnitForces};
 use crate::powertrain::{Flow, Mode, Phase, Powertrain};
 use crate::road::Road;
+use crate::roll::DynamicRoll;
 use crate::scalar::Scalar;
 use crate::vehicle::spec::LongitudinalForces;
 use crate::vehicle::{Combination, SelfSteering, Steering};
@@ -31,6 +32,8 @@ pub struct Model<T = f64> {
     pub(super) dynamics: Dynamics,
     pub(super) wheels: WheelForces<T>,
     pub(super) transfer: LoadTransfer,
+    /// Dynamic roll (`roll.rs`), or `None`: the quasi-static transfer of `transfer`.
+    pub(super) roll_dynamics: Option<DynamicRoll>,
     pub(super) driveline: Driveline,
     pub(super) combination: Combination,
     pub(super) steer_input: SteerInput,
@@ -157,6 +160,9 @@ impl<T: Scalar> Model<T> {
             .collect();
         let static_loads: Vec<T> = (0..na).map(|k| T::of(transfer.static_load(k))).collect();
         let castors = self_steering_axles(combination);
+        let roll_dynamics = (settings.roll.unwrap_or(combination.spec.roll)
+            == crate::vehicle::spec::RollModel::Dynamic)
+            .then(|| DynamicRoll::new(combination));
         let zero = T::of(0.0);
         let follower = inputs
             .driver
@@ -188,7 +194,16 @@ impl<T: Scalar> Model<T> {
         };
         Model {
             n,
-            layout: Layout::new(n, nh, nw, na, castors.len(), powertrain.is_some()),
+            layout: Layout::new(
+                n,
+                nh,
+                nw,
+                na,
+                castors.len(),
+                powertrain.is_some(),
+                roll_dynamics.as_ref().map_or(0, DynamicRoll::n_states),
+            ),
+            roll_dynamics,
             dynamics,
             wheels,
             steer_input: inputs.steer.clone(),
@@ -446,11 +461,21 @@ impl<T: Scalar> Model<T> {
         k.extend((0..self.driveline.len()).map(StateKind::WheelSpin));
         k.extend((0..2 * self.wheels.len()).map(|i| StateKind::TyreDeflection(i / 2)));
         k.extend((0..self.transfer.n_axles()).map(StateKind::AxleLoad));
-        k.extend((0..self.transfer.n_axles()).map(StateKind::LoadTransfer));
+        if self.roll_dynamics.is_some() {
+            k.extend((0..self.transfer.n_axles()).map(StateKind::TyreRoll));
+        } else {
+            k.extend((0..self.transfer.n_axles()).map(StateKind::LoadTransfer));
+        }
         k.extend((0..self.castors.len()).map(StateKind::AxleSteer));
         k.extend([StateKind::Driver; 3]);
         if self.powertrain.is_some() {
             k.push(StateKind::EngineSpeed);
+        }
+        if let Some(r) = &self.roll_dynamics {
+            for b in 0..r.n_bodies() {
+                k.extend([StateKind::BodyRoll(b), StateKind::BodyRollRate(b)]);
+            }
+            k.extend((0..self.transfer.n_axles()).map(StateKind::AxleRollRate));
         }
         debug_assert_eq!(k.len(), l.len);
         k
@@ -497,7 +522,9 @@ impl<T: Scalar> Model<T> {
                     (format!("wheel_{name}_deflection_{along}_m"), 1e-3)
                 }
                 StateKind::AxleLoad(k) => (format!("axle_{}_load_n", labels[k]), 1e4),
-                StateKind::LoadTransfer(k) => (format!("axle_{}_transfer_n", labels[k]), 1e4),
+                StateKind::LoadTransfer(k) | StateKind::TyreRoll(k) => {
+                    (format!("axle_{}_transfer_n", labels[k]), 1e4)
+                }
                 StateKind::AxleSteer(k) => {
                     let wheel = &self.combination.wheels[self.castors[k].1[0]];
                     let unit = &self.combination.units[wheel.unit].name;
@@ -512,6 +539,9 @@ impl<T: Scalar> Model<T> {
                     }
                 }
                 StateKind::EngineSpeed => ("engine_speed_rad_s".into(), 100.0),
+                StateKind::BodyRoll(b) => (format!("roll_body{b}_rad"), 0.01),
+                StateKind::BodyRollRate(b) => (format!("roll_body{b}_rate_rad_s"), 0.1),
+                StateKind::AxleRollRate(k) => (format!("axle_{}_roll_rate_rad_s", labels[k]), 0.1),
             };
             out.push(entry);
         }

@@ -109,6 +109,15 @@ impl<'s> Recorder<'s> {
             cols.push((format!("roll_group{g}_ltr"), "-"));
             cols.push((format!("roll_group{g}_roll_rad"), "rad"));
         }
+        if let Some(r) = &model.roll_dynamics {
+            // Dynamic roll: each body's sprung roll, each axle's roll on its tyres.
+            for b in 0..r.n_bodies() {
+                cols.push((format!("roll_body{b}_rad"), "rad"));
+            }
+            for a in &labels {
+                cols.push((format!("axle_{a}_roll_rad"), "rad"));
+            }
+        }
         if model.steer_axle_x.is_some() {
             cols.push(("steer_axle_x_m".into(), "m"));
             cols.push(("steer_axle_y_m".into(), "m"));
@@ -234,6 +243,14 @@ impl<'s> Recorder<'s> {
         for (g, &(left, right)) in group.iter().enumerate().take(ng) {
             row.push(ltr(left, right));
             row.push(model.roll[g]);
+        }
+        if let Some(r) = &model.roll_dynamics {
+            for b in 0..r.n_bodies() {
+                row.push(r.body_roll(&y[l.roll..], b));
+            }
+            for k in 0..load.len() {
+                row.push(r.axle_roll(k, y[l.transfer + k]));
+            }
         }
         if let Some(x) = model.steer_axle_x {
             // The steer-axle centre: position, and lateral acceleration in the unit frame,

@@ -12,6 +12,7 @@ use crate::forces::{WheelForces, WheelInputs, LOW_SPEED};
 use crate::integrate::OdeSystem;
 use crate::loads::{LoadSolve, UnitForces};
 use crate::powertrain::{engine_torque_for_output, locked_output, Phase};
+use crate::roll::RollInputs;
 use crate::scalar::Scalar;
 use crate::vehicle::SelfSteering;
 
@@ -139,7 +140,7 @@ impl<T: Scalar> Model<T> {
             .dynamics
             .accelerations(&self.pose, s, &self.motion, &q, &mut self.sdot)
             .is_err();
-        if matches!(self.load_solve, LoadSolve::Static) {
+        if matches!(self.load_solve, LoadSolve::Static) && self.roll_dynamics.is_none() {
             return;
         }
         self.dynamics
@@ -185,6 +186,15 @@ impl<T: Scalar> Model<T> {
             &mut self.qs_transfer,
             &mut self.roll,
         );
+        if let Some(r) = &self.roll_dynamics {
+            // The side transfers are the roll states' (the tyres' deflections): the load
+            // iteration and the lag leave them as they are. A group's roll angle is its
+            // rearmost body's.
+            self.qs_transfer.copy_from_slice(&y[l.transfer..l.castor]);
+            for b in 0..r.n_bodies() {
+                self.roll[r.group_of(b)] = r.body_roll(&y[l.roll..], b);
+            }
+        }
     }
 }
 
@@ -514,6 +524,9 @@ impl<T: Scalar> Model<T> {
                 self.axle_transfer.copy_from_slice(&y[l.transfer..l.castor]);
             }
         }
+        if self.roll_dynamics.is_some() {
+            self.axle_transfer.copy_from_slice(&y[l.transfer..l.castor]);
+        }
         self.forces_and_accelerations(y);
         if let LoadSolve::Lagged { corrections, .. } = self.load_solve {
             for _ in 0..corrections {
@@ -689,6 +702,23 @@ impl<T: Scalar> Model<T> {
                 }
             }
             _ => dydt[l.load..l.castor].fill(T::of(0.0)),
+        }
+        if let Some(r) = &self.roll_dynamics {
+            let n = self.n;
+            let inputs = RollInputs {
+                units: &self.unit_forces[..n],
+                normal: &self.normal[..n],
+                axle_fy: &self.axle_fy,
+                axle_load: &self.axle_load,
+            };
+            let (head, d_roll) = dydt.split_at_mut(l.roll);
+            r.rates(
+                &y[l.roll..],
+                &y[l.transfer..l.castor],
+                &inputs,
+                d_roll,
+                &mut head[l.transfer..l.castor],
+            );
         }
     }
 

@@ -77,6 +77,11 @@ pub struct Settings {
     pub road_friction: f64,
     /// Normal-load model; `None`: the vehicle file's `loads`, else [`LoadSolve::default`].
     pub loads: Option<LoadSolve>,
+    /// Roll model; `None`: the vehicle file's `roll` (default quasi-static).
+    pub roll: Option<crate::vehicle::spec::RollModel>,
+    /// Dynamic roll: a body's roll angle that ends the run as a rollover \[rad\] (default
+    /// 20°: past it the small-angle roll model no longer holds).
+    pub rollover_angle: f64,
     /// End the run at the first wheel lift (otherwise it is recorded as an event).
     pub stop_on_wheel_lift: bool,
     /// Integration steps after which the run ends as [`StopReason::Budget`]: a stiff or
@@ -126,6 +131,8 @@ impl Settings {
             stop_speed: 0.1,
             road_friction: crate::DRY_ROAD_FRICTION,
             loads: None,
+            roll: None,
+            rollover_angle: 20f64.to_radians(),
             stop_on_wheel_lift: false,
             step_budget: 500_000,
             powertrain: false,

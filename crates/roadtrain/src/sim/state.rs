@@ -34,6 +34,15 @@ pub enum StateKind {
     Driver,
     /// Engine speed \[rad/s\] (with a powertrain).
     EngineSpeed,
+    /// Dynamic roll: lateral load transfer of axle k, from its tyres' roll deflection
+    /// (in the load-transfer block) \[N\].
+    TyreRoll(usize),
+    /// Dynamic roll: sprung roll angle of roll body b \[rad\].
+    BodyRoll(usize),
+    /// Dynamic roll: sprung roll rate of roll body b \[rad/s\].
+    BodyRollRate(usize),
+    /// Dynamic roll: roll rate of axle k on its tyres \[rad/s\].
+    AxleRollRate(usize),
 }
 
 /// Where each part of the state vector starts.
@@ -50,6 +59,8 @@ pub(super) struct Layout {
     pub(super) driver: usize,
     /// Engine speed (with a powertrain).
     pub(super) engine: usize,
+    /// Dynamic roll's states (`roll.rs`), to the end.
+    pub(super) roll: usize,
     pub(super) len: usize,
 }
 
@@ -61,6 +72,7 @@ impl Layout {
         axles: usize,
         castors: usize,
         engine: bool,
+        roll: usize,
     ) -> Self {
         let integral = 2 * n + 4;
         let spin = integral + 1;
@@ -77,7 +89,8 @@ impl Layout {
             castor,
             driver: castor + castors,
             engine: castor + castors + 3,
-            len: castor + castors + 3 + usize::from(engine),
+            roll: castor + castors + 3 + usize::from(engine),
+            len: castor + castors + 3 + usize::from(engine) + roll,
         }
     }
 }

@@ -2,7 +2,7 @@
 //! never crosses an input breakpoint, the events located in it, and what happens between steps
 //! (direction changes, the powertrain's switches, ABS samples, tyre flags).
 
-use super::events::Events;
+use super::events::{Events, Rollover, RolloverKind};
 use super::inputs::Inputs;
 use super::model::Model;
 use super::recorder::axle_labels;
@@ -146,6 +146,7 @@ impl Core {
             turning_back: false,
             through_zero: inputs.speed.control.changes_direction(),
             armed: model.direction * y0[n + 2] > settings.stop_speed,
+            rollover: rollover_events(&model, settings.rollover_angle),
         };
         model.input_time_limit = breaks.first().copied().unwrap_or(f64::INFINITY);
         // Whether braked wheels may lock, said once at the start of a run that brakes.
@@ -596,6 +597,30 @@ impl Core {
             StopReason::Stopped {
                 speed: self.stop_speed,
             }
+        } else if let Some(kind) = self.events.rollover(which) {
+            let names = |g: usize| {
+                let c = &self.model.combination;
+                let r = self.model.roll_dynamics.as_ref().expect("dynamic roll");
+                let units: Vec<&str> = (0..c.n_units())
+                    .filter(|&i| r.group_of(r.body_of(i)) == g)
+                    .map(|i| c.units[i].name.as_str())
+                    .collect();
+                units.join(" + ")
+            };
+            let r = self.model.roll_dynamics.as_ref().expect("dynamic roll");
+            StopReason::Rollover {
+                detail: match kind {
+                    RolloverKind::Lift { group, side } => format!(
+                        "every axle of {} but the steer axles lifted its {side} wheels",
+                        names(group)
+                    ),
+                    RolloverKind::Angle { body, limit } => format!(
+                        "the roll angle of {} passed ±{:.1}°",
+                        names(r.group_of(body)),
+                        limit.to_degrees()
+                    ),
+                },
+            }
         } else {
             let (k, side) = self.events.lift(which);
             StopReason::WheelLift {
@@ -672,4 +697,27 @@ impl Core {
     pub fn set_lifted(&mut self, lifted: &[bool]) {
         self.lifted.copy_from_slice(lifted);
     }
+}
+
+/// The rollover events of a run with dynamic roll (`events.rs`): per roll-coupled group its
+/// axles but those the driver steers; `None` with quasi-static roll.
+fn rollover_events(model: &Model, limit: f64) -> Option<Rollover> {
+    let r = model.roll_dynamics.as_ref()?;
+    let c = &model.combination;
+    let mut groups = vec![Vec::new(); model.transfer.n_groups()];
+    let mut k = 0;
+    for u in &c.units {
+        for a in &u.axles {
+            if !matches!(a.steering, crate::vehicle::Steering::Driver { .. }) {
+                groups[model.transfer.axle_group(k)].push(k);
+            }
+            k += 1;
+        }
+    }
+    Some(Rollover {
+        groups,
+        roll: model.layout.roll,
+        bodies: r.n_bodies(),
+        limit,
+    })
 }

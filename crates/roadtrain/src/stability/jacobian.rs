@@ -57,7 +57,9 @@ pub(super) fn state_scales<T: Scalar>(
                 StateKind::WheelSpin(_) | StateKind::EngineSpeed => 0.01 * y[i].abs().max(1.0),
                 StateKind::TyreDeflection(_) => 1e-3,
                 StateKind::AxleLoad(_) => 0.01 * y[i].abs().max(1e3),
-                StateKind::LoadTransfer(_) => 100.0,
+                StateKind::LoadTransfer(_) | StateKind::TyreRoll(_) => 100.0,
+                StateKind::BodyRoll(_) => 0.01,
+                StateKind::BodyRollRate(_) | StateKind::AxleRollRate(_) => 0.1,
                 StateKind::AxleSteer(_) => 0.01,
                 StateKind::Position | StateKind::Heading | StateKind::Driver => 1.0,
             };

@@ -148,6 +148,8 @@ pub enum Group {
     LoadLag,
     /// Self-steering axles' angles.
     SelfSteer,
+    /// Dynamic roll: the bodies' and axles' roll.
+    Roll,
 }
 
 impl Group {
@@ -160,6 +162,10 @@ impl Group {
             StateKind::TyreDeflection(_) => Group::TyreLag,
             StateKind::AxleLoad(_) | StateKind::LoadTransfer(_) => Group::LoadLag,
             StateKind::AxleSteer(_) => Group::SelfSteer,
+            StateKind::TyreRoll(_)
+            | StateKind::BodyRoll(_)
+            | StateKind::BodyRollRate(_)
+            | StateKind::AxleRollRate(_) => Group::Roll,
             StateKind::Position | StateKind::Heading | StateKind::Driver => {
                 unreachable!("ignorable or frozen states are not kept")
             }
@@ -180,6 +186,7 @@ impl Group {
             Group::WheelSpin => "wheel spin".into(),
             Group::TyreLag => "tyre lag".into(),
             Group::LoadLag => "load lag".into(),
+            Group::Roll => "roll".into(),
             Group::SelfSteer => "self-steering axle".into(),
         }
     }

@@ -86,6 +86,8 @@ pub struct Unit {
     pub axles: Vec<Axle>,
     /// Aerodynamic drag, if the vehicle file gives it.
     pub aero: Option<Aero>,
+    /// Dynamic roll: roll inertia of the sprung mass about its centre of gravity \[kg·m²\].
+    pub roll_inertia: f64,
 }
 
 /// Aerodynamic drag of a unit: F_x = −k·u|u| along the unit's axis at station `x`, with u the
@@ -118,6 +120,9 @@ pub struct Coupling {
     pub x: f64,
     /// Height above ground \[m\].
     pub height: f64,
+    /// Fifth wheel, dynamic roll: roll stiffness between the units \[N·m/rad\] and the free
+    /// play end to end \[rad\]; `None`: rigid in roll.
+    pub roll: Option<(f64, f64)>,
 }
 
 /// How an axle's road-wheel angles are set.
@@ -195,12 +200,30 @@ pub struct Axle {
     pub roll_stiffness: f64,
     /// Roll-centre height \[m\].
     pub roll_centre_height: f64,
+    /// Dynamic roll: the suspension's damping, the unsprung mass and the tyres' roll
+    /// stiffness.
+    pub roll: AxleRoll,
     /// The tyre on every wheel position of the axle.
     pub tyre: Tyre,
     /// Wheel data of that tyre (radius, inertia, rolling resistance, relaxation).
     pub wheel: WheelData,
     /// Static vertical load on the whole axle \[N\] (loads.rs).
     pub static_load: f64,
+}
+
+/// An axle's dynamic-roll data (`roll.rs`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxleRoll {
+    /// Roll damping of the suspension \[N·m·s/rad\].
+    pub damping: f64,
+    /// Unsprung mass \[kg\].
+    pub unsprung_mass: f64,
+    /// Height of the unsprung mass's centre \[m\].
+    pub unsprung_height: f64,
+    /// Roll inertia of the unsprung mass about its centre on the ground \[kg·m²\].
+    pub unsprung_inertia: f64,
+    /// Vertical stiffness of one tyre \[N/m\].
+    pub tyre_vertical_stiffness: f64,
 }
 
 /// Rotational and transient data of one tyre position.
@@ -212,6 +235,8 @@ pub struct WheelData {
     pub width: f64,
     /// Spin inertia \[kg·m²\].
     pub spin_inertia: f64,
+    /// Vertical stiffness of the tyre \[N/m\].
+    pub vertical_stiffness: f64,
     /// Rolling-resistance coefficient f_r \[-\].
     pub rolling_resistance: f64,
     /// Lateral relaxation length σ_α \[m\] (0: none).

@@ -40,6 +40,10 @@ pub struct VehicleSpec {
     /// of the moment (an electronic braking system's load-dependent distribution).
     #[serde(default, skip_serializing_if = "BrakeDistribution::is_default")]
     pub brake_distribution: BrakeDistribution,
+    /// How the units roll: `"quasi-static"` (default; the steady roll balance in every
+    /// evaluation, `loads.rs`) or `"dynamic"` (roll degrees of freedom, `roll.rs`).
+    #[serde(default, skip_serializing_if = "RollModel::is_default")]
+    pub roll: RollModel,
     /// Units from the front (towing unit) to the rear.
     pub units: Vec<UnitSpec>,
 }
@@ -78,6 +82,26 @@ pub enum BrakeDistribution {
 impl BrakeDistribution {
     fn is_default(&self) -> bool {
         *self == BrakeDistribution::Static
+    }
+}
+
+/// How the units roll (`docs/model.md`, "Roll").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum RollModel {
+    /// Each roll-coupled group's roll angle balances its roll moment in every evaluation,
+    /// the suspensions rigid in series with rigid tyres (the planar paper's level).
+    #[default]
+    #[serde(rename = "quasi-static", alias = "quasi_static")]
+    QuasiStatic,
+    /// The sprung mass of each roll body and every axle's unsprung mass roll as degrees of
+    /// freedom against the suspensions (stiffness, damping) and the tyres' vertical stiffness.
+    #[serde(rename = "dynamic")]
+    Dynamic,
+}
+
+impl RollModel {
+    fn is_default(&self) -> bool {
+        *self == RollModel::QuasiStatic
     }
 }
 
@@ -235,6 +259,11 @@ pub struct UnitSpec {
     /// Aerodynamic drag on the unit (none if absent).
     #[serde(default)]
     pub aero: Option<AeroSpec>,
+    /// Dynamic roll: roll moment of inertia of the unit's sprung mass about the longitudinal
+    /// axis through its centre of gravity \[kg·m²\] (default: a uniform box of the body's
+    /// width and twice the sprung centre's height above the roll axis).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_inertia_kg_m2: Option<f64>,
 }
 
 /// Aerodynamic drag of a unit: F = ½ ρ C_d A u|u| against the unit's forward air speed u (still
@@ -327,6 +356,14 @@ pub struct CouplingSpec {
     /// Height of the hinge above the ground \[m\] (used by load transfer).
     #[serde(default)]
     pub height_m: f64,
+    /// Fifth wheel, dynamic roll: the roll stiffness between the units it joins
+    /// \[N·m/rad\] (default: rigid in roll, the two units one roll body).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_stiffness_n_m_per_rad: Option<f64>,
+    /// Fifth wheel with a roll stiffness: the free play in roll, end to end \[deg\]
+    /// (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_lash_deg: Option<f64>,
 }
 
 /// Tyres on each side of an axle.
@@ -445,6 +482,21 @@ pub struct AxleSpec {
     /// Height of the axle's roll centre above the ground \[m\] (default 0.7).
     #[serde(default = "default_roll_centre")]
     pub roll_centre_height_m: f64,
+    /// Dynamic roll: the suspension's roll damping \[N·m·s/rad\] (default 4.0e4).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub roll_damping_n_m_s_per_rad: Option<f64>,
+    /// Dynamic roll: the axle's unsprung mass (axle, wheels, tyres, brakes) \[kg\]
+    /// (default 800 with single tyres, 1 100 with twins).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unsprung_mass_kg: Option<f64>,
+    /// Dynamic roll: height of the unsprung mass's centre \[m\] (default: the tyre's
+    /// rolling radius).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unsprung_cog_height_m: Option<f64>,
+    /// Dynamic roll: the unsprung mass's roll inertia about its centre on the ground
+    /// \[kg·m²\] (default: the unsprung mass × the half track squared).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub unsprung_roll_inertia_kg_m2: Option<f64>,
     /// The tyre fitted to every wheel position of this axle.
     pub tyre: TyreField,
 }
@@ -580,6 +632,10 @@ pub struct TyreSpec {
     /// (default 0.006).
     #[serde(default = "default_rolling_resistance")]
     pub rolling_resistance: f64,
+    /// Vertical stiffness of one tyre \[N/m\] (default: Magic Formula VERTICAL_STIFFNESS;
+    /// others 8.0e5). Dynamic roll: the axle's tyres roll on it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vertical_stiffness_n_per_m: Option<f64>,
     /// Lateral relaxation length σ_α \[m\] (default 0.6; 0 = no lag).
     #[serde(default = "default_sigma_lateral")]
     pub relaxation_length_lateral_m: f64,
@@ -603,6 +659,7 @@ impl TyreSpec {
             friction_scale: None,
             rolling_radius_m: None,
             width_m: None,
+            vertical_stiffness_n_per_m: None,
             spin_inertia_kg_m2: default_spin_inertia(),
             rolling_resistance: default_rolling_resistance(),
             relaxation_length_lateral_m: default_sigma_lateral(),

@@ -309,6 +309,7 @@ pub fn completion(name: &str, t: &Trajectory) -> Result<(), DidNotComplete> {
                 StopReason::Jackknife { .. }
                     | StopReason::TrailerSwing { .. }
                     | StopReason::WheelLift { .. }
+                    | StopReason::Rollover { .. }
                     | StopReason::Stopped { .. }
             ),
         });

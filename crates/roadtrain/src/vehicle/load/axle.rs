@@ -193,6 +193,30 @@ fn suspension_and_brakes(p: &str, a: &AxleSpec, ctx: &mut Checker) {
     if let Some(t) = a.max_brake_torque_n_m {
         ctx.non_negative(&format!("{p}.max_brake_torque_n_m"), t, "the brake torque");
     }
+    if let Some(c) = a.roll_damping_n_m_s_per_rad {
+        ctx.non_negative(
+            &format!("{p}.roll_damping_n_m_s_per_rad"),
+            c,
+            "the roll damping",
+        );
+    }
+    if let Some(m) = a.unsprung_mass_kg {
+        ctx.positive(&format!("{p}.unsprung_mass_kg"), m, "the unsprung mass");
+    }
+    if let Some(h) = a.unsprung_cog_height_m {
+        ctx.positive(
+            &format!("{p}.unsprung_cog_height_m"),
+            h,
+            "the unsprung centre's height",
+        );
+    }
+    if let Some(i) = a.unsprung_roll_inertia_kg_m2 {
+        ctx.positive(
+            &format!("{p}.unsprung_roll_inertia_kg_m2"),
+            i,
+            "the unsprung roll inertia",
+        );
+    }
     if a.abs == Some(true) && !a.braked {
         ctx.fail(
             &format!("{p}.abs"),
@@ -298,6 +322,13 @@ pub(super) fn validate_tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
         t.spin_inertia_kg_m2,
         "the spin inertia",
     );
+    if let Some(k) = t.vertical_stiffness_n_per_m {
+        ctx.positive(
+            &format!("{p}.vertical_stiffness_n_per_m"),
+            k,
+            "the vertical stiffness",
+        );
+    }
     ctx.non_negative(
         &format!("{p}.rolling_resistance"),
         t.rolling_resistance,

@@ -11,12 +11,17 @@ use crate::number::short;
 use crate::powertrain::Powertrain;
 use crate::tyre::{curve, BrushTyre, LinearFriction, LinearTyre, MagicFormula, Tyre};
 use crate::vehicle::combination::{
-    Aero, Axle, Body, Combination, Coupling, SelfSteering, Side, Steering, Unit, Wheel, WheelData,
+    Aero, Axle, AxleRoll, Body, Combination, Coupling, SelfSteering, Side, Steering, Unit, Wheel,
+    WheelData,
 };
 use crate::vehicle::spec::{
     AxleSpec, CouplingSpec, LoadModelKind, LoadsSpec, SpeedLawKind, SteeringKind, TyreLayout,
     TyreModelKind, TyreSpec, VehicleSpec,
 };
+
+/// Vertical stiffness of a tyre whose data do not give it \[N/m\] (a 315/80R22.5 at its
+/// rated pressure is 0.8–1.0e6).
+const DEFAULT_VERTICAL_STIFFNESS: f64 = 8.0e5;
 
 /// The run setting a validated `loads` table stands for.
 pub(super) fn load_model_of(l: LoadsSpec) -> LoadSolve {
@@ -45,6 +50,7 @@ pub(super) fn build_tyre(
 ) -> Option<(Tyre, WheelData)> {
     let mut radius = 0.5;
     let mut width = 0.3;
+    let mut vertical = DEFAULT_VERTICAL_STIFFNESS;
     let tyre = match t.model {
         TyreModelKind::Linear => {
             let c = t.cornering_stiffness_n_per_rad.unwrap_or(0.0);
@@ -113,6 +119,9 @@ pub(super) fn build_tyre(
                 mf.scale_friction(target / real.peak_mu_x, target / real.peak_mu_y);
             }
             radius = mf.default_rolling_radius();
+            if mf.c.VERTICAL_STIFFNESS > 0.0 {
+                vertical = mf.c.VERTICAL_STIFFNESS;
+            }
             if mf.c.WIDTH > 0.0 {
                 width = mf.c.WIDTH;
             }
@@ -125,6 +134,7 @@ pub(super) fn build_tyre(
             rolling_radius: t.rolling_radius_m.unwrap_or(radius),
             width: t.width_m.unwrap_or(width),
             spin_inertia: t.spin_inertia_kg_m2,
+            vertical_stiffness: t.vertical_stiffness_n_per_m.unwrap_or(vertical),
             rolling_resistance: t.rolling_resistance,
             relaxation_lateral: t.relaxation_length_lateral_m,
             relaxation_longitudinal: t.relaxation_length_longitudinal_m,
@@ -161,6 +171,7 @@ pub(super) fn build(
     };
     warn_given_loads(&spec, ctx);
     tyres_and_steering(&spec, &orders, &mut units, &loads.axle_loads, tyres, ctx)?;
+    roll_data(&spec, &orders, &mut units);
     let wheels = wheels_of(&units);
     let load_model = spec.loads.map(load_model_of);
     let speed_law = spec.speed_control.map(|s| SpeedLaw {
@@ -203,6 +214,9 @@ fn units_and_statics(spec: &VehicleSpec, orders: &[Vec<usize>]) -> (Vec<Unit>, V
             kind: c.kind,
             x: cog - c.x_m,
             height: c.height_m,
+            roll: c
+                .roll_stiffness_n_m_per_rad
+                .map(|k| (k, c.roll_lash_deg.unwrap_or(0.0).to_radians())),
         })
     };
     let mut units: Vec<Unit> = Vec::with_capacity(spec.units.len());
@@ -257,6 +271,8 @@ fn units_and_statics(spec: &VehicleSpec, orders: &[Vec<usize>]) -> (Vec<Unit>, V
                 coefficient: 0.5 * a.air_density_kg_m3 * a.drag_area_m2,
                 x: cog - a.x_m,
             }),
+            // Set once the tyres are known (`roll_data`).
+            roll_inertia: 0.0,
         });
     }
     (units, statics)
@@ -281,6 +297,14 @@ fn axle_of(a: &AxleSpec, cog: f64, id: usize) -> Axle {
         max_brake_torque: a.max_brake_torque_n_m.unwrap_or(f64::INFINITY),
         roll_stiffness: a.roll_stiffness_n_m_per_rad,
         roll_centre_height: a.roll_centre_height_m,
+        // Set once the tyres are known (`roll_data`).
+        roll: AxleRoll {
+            damping: 0.0,
+            unsprung_mass: 0.0,
+            unsprung_height: 0.0,
+            unsprung_inertia: 0.0,
+            tyre_vertical_stiffness: 0.0,
+        },
         // Set once the static loads are known (a brush tyre's default nominal load).
         tyre: Tyre::Linear(LinearTyre {
             cornering_stiffness: 0.0,
@@ -292,6 +316,7 @@ fn axle_of(a: &AxleSpec, cog: f64, id: usize) -> Axle {
             rolling_radius: 0.5,
             width: 0.3,
             spin_inertia: 1.0,
+            vertical_stiffness: DEFAULT_VERTICAL_STIFFNESS,
             rolling_resistance: 0.0,
             relaxation_lateral: 0.0,
             relaxation_longitudinal: 0.0,
@@ -484,4 +509,35 @@ pub(super) fn wheels_of(units: &[Unit]) -> Vec<Wheel> {
         }
     }
     wheels
+}
+
+/// The dynamic-roll data of every axle and unit, defaults where the file is silent
+/// (docs/vehicle-format.md, "Roll"): roll damping 4.0e4 N·m·s/rad; unsprung mass 800 kg
+/// (twins 1 100 kg) at the tyre's rolling radius, its roll inertia m_u·(half track)²; the
+/// sprung mass a uniform box of the body's width and twice its centre's height above the
+/// roll axis.
+fn roll_data(spec: &VehicleSpec, orders: &[Vec<usize>], units: &mut [Unit]) {
+    for ((u, order), unit) in spec.units.iter().zip(orders).zip(units.iter_mut()) {
+        for (&k, axle) in order.iter().zip(unit.axles.iter_mut()) {
+            let a = &u.axles[k];
+            let mass = a.unsprung_mass_kg.unwrap_or(match a.tyres {
+                TyreLayout::Dual => 1100.0,
+                _ => 800.0,
+            });
+            axle.roll = AxleRoll {
+                damping: a.roll_damping_n_m_s_per_rad.unwrap_or(4.0e4),
+                unsprung_mass: mass,
+                unsprung_height: a.unsprung_cog_height_m.unwrap_or(axle.wheel.rolling_radius),
+                unsprung_inertia: a
+                    .unsprung_roll_inertia_kg_m2
+                    .unwrap_or(mass * a.half_track_m * a.half_track_m),
+                tyre_vertical_stiffness: axle.wheel.vertical_stiffness,
+            };
+        }
+        unit.roll_inertia = u.roll_inertia_kg_m2.unwrap_or_else(|| {
+            let s = crate::roll::Sprung::of(unit);
+            let height = 2.0 * (s.height - s.roll_axis).max(0.0);
+            s.mass * (u.body.width_m * u.body.width_m + height * height) / 12.0
+        });
+    }
 }

@@ -180,6 +180,30 @@ fn axle(p: &str, a: &AxleSpec, ctx: &mut Checker) {
             LOCK_SPEED,
         ),
         ("load_share", a.load_share, "the load share", LOAD_SHARE),
+        (
+            "roll_damping_n_m_s_per_rad",
+            a.roll_damping_n_m_s_per_rad,
+            "the roll damping",
+            ROLL_DAMPING,
+        ),
+        (
+            "unsprung_mass_kg",
+            a.unsprung_mass_kg,
+            "the unsprung mass",
+            UNSPRUNG_MASS,
+        ),
+        (
+            "unsprung_cog_height_m",
+            a.unsprung_cog_height_m,
+            "the unsprung centre's height",
+            UNSPRUNG_HEIGHT,
+        ),
+        (
+            "unsprung_roll_inertia_kg_m2",
+            a.unsprung_roll_inertia_kg_m2,
+            "the unsprung roll inertia",
+            UNSPRUNG_INERTIA,
+        ),
     ];
     ctx.plausible_optional(p, &optional);
     tyre(&format!("{p}.tyre"), &a.tyre.spec(), ctx);
@@ -212,6 +236,12 @@ fn tyre(p: &str, t: &TyreSpec, ctx: &mut Checker) {
             t.nominal_load_n,
             "the nominal load",
             NOMINAL_LOAD,
+        ),
+        (
+            "vertical_stiffness_n_per_m",
+            t.vertical_stiffness_n_per_m,
+            "the vertical stiffness",
+            VERTICAL_STIFFNESS,
         ),
         (
             "rolling_radius_m",

@@ -4,9 +4,10 @@
 use super::axle::validate_axle;
 use super::checker::*;
 use super::powertrain::validate_powertrain;
+use crate::number::short;
 use crate::vehicle::spec::{
-    LoadModelKind, LoadsSpec, LongitudinalForces, SpeedControlSpec, SpeedLawKind, TyreModelKind,
-    VehicleSpec,
+    CouplingKind, CouplingSpec, LoadModelKind, LoadsSpec, LongitudinalForces, SpeedControlSpec,
+    SpeedLawKind, TyreModelKind, VehicleSpec,
 };
 
 pub(super) fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
@@ -126,6 +127,33 @@ pub(super) fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
                     &format!("{p}.{name}.height_m"),
                     c.height_m,
                     "the coupling height",
+                );
+                coupling_roll(&format!("{p}.{name}"), c, ctx);
+            }
+        }
+        if let Some(r) = u.roll_inertia_kg_m2 {
+            ctx.positive(&format!("{p}.roll_inertia_kg_m2"), r, "the roll inertia");
+            ctx.plausible(
+                &format!("{p}.roll_inertia_kg_m2"),
+                r,
+                "the roll inertia",
+                ROLL_INERTIA,
+            );
+        }
+        if spec.roll == crate::vehicle::spec::RollModel::Dynamic {
+            let unsprung: f64 = u
+                .axles
+                .iter()
+                .map(|a| a.unsprung_mass_kg.unwrap_or(800.0))
+                .sum();
+            if unsprung >= u.mass_kg {
+                ctx.fail(
+                    &format!("{p}.mass_kg"),
+                    format!(
+                        " = {}: dynamic roll needs a sprung mass, but the axles' unsprung masses add up to {} kg (unsprung_mass_kg; 800 kg per axle where not given)",
+                        short(u.mass_kg),
+                        short(unsprung)
+                    ),
                 );
             }
         }
@@ -310,6 +338,48 @@ pub(super) fn validate_couplings(spec: &VehicleSpec, i: usize, ctx: &mut Checker
                     );
             }
             _ => {}
+        }
+    }
+}
+
+/// A fifth wheel's roll stiffness and free play (dynamic roll): positive and not negative,
+/// on a fifth wheel only, the play only with a stiffness.
+fn coupling_roll(p: &str, c: &CouplingSpec, ctx: &mut Checker) {
+    if let Some(k) = c.roll_stiffness_n_m_per_rad {
+        if c.kind != CouplingKind::FifthWheel {
+            ctx.fail(
+                &format!("{p}.roll_stiffness_n_m_per_rad"),
+                format!(
+                    " = {}: only a fifth wheel couples roll (a drawbar, a hitch or a kingpin half has no roll stiffness; give it on the fifth_wheel half)",
+                    short(k)
+                ),
+            );
+        } else {
+            ctx.positive(
+                &format!("{p}.roll_stiffness_n_m_per_rad"),
+                k,
+                "the fifth wheel's roll stiffness",
+            );
+            ctx.plausible(
+                &format!("{p}.roll_stiffness_n_m_per_rad"),
+                k,
+                "the fifth wheel's roll stiffness",
+                FIFTH_WHEEL_ROLL,
+            );
+        }
+    }
+    if let Some(l) = c.roll_lash_deg {
+        if c.roll_stiffness_n_m_per_rad.is_none() {
+            ctx.fail(
+                &format!("{p}.roll_lash_deg"),
+                format!(
+                    " = {}: free play needs a roll stiffness (roll_stiffness_n_m_per_rad); without one the fifth wheel is rigid in roll",
+                    short(l)
+                ),
+            );
+        } else {
+            ctx.non_negative(&format!("{p}.roll_lash_deg"), l, "the free play");
+            ctx.plausible(&format!("{p}.roll_lash_deg"), l, "the free play", ROLL_LASH);
         }
     }
 }
