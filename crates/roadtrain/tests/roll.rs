@@ -24,6 +24,11 @@ const RADIUS: f64 = 0.5;
 /// stiffness is proportional to load (so the axles' side forces do not depend on the side
 /// transfer), tyres of vertical stiffness `kz` \[N/m\], roll centres `centres` \[m\].
 fn truck(kz: f64, centres: [f64; 2], unsprung: [f64; 2]) -> Combination {
+    truck_of_height(kz, centres, unsprung, HEIGHT)
+}
+
+/// [`truck`] with its centre of gravity `height` \[m\] high.
+fn truck_of_height(kz: f64, centres: [f64; 2], unsprung: [f64; 2], height: f64) -> Combination {
     let axle = |k: usize, x: f64, extra: &str| {
         let (stiffness, _, _) = AXLES[k];
         format!(
@@ -53,7 +58,7 @@ mass_kg = {MASS}
 yaw_inertia_kg_m2 = 90000.0
 roll_inertia_kg_m2 = 12000.0
 cog_x_m = 4.0
-cog_height_m = {HEIGHT}
+cog_height_m = {height}
 body = {{ length_m = 8.0, width_m = 2.55 }}
 {}{}"#,
         axle(0, 1.0, "steering = \"driver\"\nackermann = false"),
@@ -271,5 +276,45 @@ fn the_free_roll_is_the_linearisations_roll_mode() {
         (zeta - roll.mode.damping).abs() < 0.05 * roll.mode.damping,
         "free roll ζ {zeta}, the linearisation's {}",
         roll.mode.damping
+    );
+}
+
+/// A tall truck on a tightening circle rolls over: the lift of its one axle that the driver
+/// does not steer ends the run as a rollover, at that time; the quasi-static model records
+/// the lift and runs on.
+#[test]
+fn a_rollover_ends_the_run_with_its_time() {
+    let tall = truck_of_height(8.0e5, [0.5, 0.8], [700.0, 1100.0], 2.6);
+    let steer = SteerInput::Ramp {
+        angle: 0.2,
+        rate: 0.01,
+        start: 1.0,
+    };
+    let t = simulate(&tall, &hold(60.0, steer.clone()), &Settings::new(30.0));
+    let StopReason::Rollover { detail } = &t.stop else {
+        panic!("{:?}", t.stop);
+    };
+    assert!(
+        detail.contains("truck") && detail.contains("left wheels"),
+        "{detail}"
+    );
+    let lift = t
+        .events
+        .iter()
+        .find(|e| e.what.contains("wheel lift"))
+        .expect("a wheel lift before the rollover");
+    assert!(
+        lift.what.contains("truck_a2") && lift.time == t.stop_time && t.stop_time < 30.0,
+        "{lift:?} {}",
+        t.stop_time
+    );
+    let mut qs = Settings::new(t.stop_time + 1.0);
+    qs.roll = Some(roadtrain::vehicle::spec::RollModel::QuasiStatic);
+    let q = simulate(&tall, &hold(60.0, steer), &qs);
+    assert_eq!(q.stop, StopReason::EndTime);
+    assert!(
+        q.events.iter().any(|e| e.what.contains("wheel lift")),
+        "{:?}",
+        q.events
     );
 }

@@ -431,6 +431,66 @@ fn roll_data_is_validated() {
     assert!(e.contains("would roll over standing still"), "{e}");
 }
 
+/// The dynamic-roll keys: signs, the fifth wheel's roll on a fifth wheel only, its free play
+/// only with a stiffness, a sprung mass left over, and the ranges.
+#[test]
+fn dynamic_roll_data_is_validated() {
+    let cases = [
+        (
+            edit("x_m = 9.30", 0, "half_track_m = 1.025", "half_track_m = 1.025\nunsprung_mass_kg = -5.0"),
+            "unsprung_mass_kg = -5: the unsprung mass must be positive",
+        ),
+        (
+            edit("x_m = 9.30", 0, "half_track_m = 1.025", "half_track_m = 1.025\nroll_damping_n_m_s_per_rad = -1.0"),
+            "roll_damping_n_m_s_per_rad = -1: the roll damping must not be negative",
+        ),
+        (
+            BASE.replace(
+                r#"rear_coupling = { kind = "fifth_wheel", x_m = 4.75 }"#,
+                r#"rear_coupling = { kind = "fifth_wheel", x_m = 4.75, roll_lash_deg = 1.0 }"#,
+            ),
+            "roll_lash_deg = 1: free play needs a roll stiffness",
+        ),
+        (
+            BASE.replace(
+                r#"rear_coupling = { kind = "fifth_wheel", x_m = 4.75 }"#,
+                r#"rear_coupling = { kind = "fifth_wheel", x_m = 4.75, roll_stiffness_n_m_per_rad = 1e12 }"#,
+            ),
+            "roll_stiffness_n_m_per_rad = 1e12: the fifth wheel's roll stiffness must lie within",
+        ),
+        (
+            BASE.replacen("[[units]]", "roll = \"dynamic\"\n[[units]]", 1).replace(
+                "half_track_m = 0.95\n",
+                "half_track_m = 0.95\nunsprung_mass_kg = 7000.0\n",
+            ),
+            "dynamic roll needs a sprung mass",
+        ),
+        (
+            BASE.replacen("[[units]]", "roll = \"sideways\"\n[[units]]", 1),
+            "unknown variant `sideways`",
+        ),
+    ];
+    for (src, message) in cases {
+        let e = error(&src);
+        assert!(e.contains(message), "{e}");
+        assert!(e.contains("vehicle.toml:"), "no file and line: {e}");
+    }
+    // A kingpin half has no roll stiffness: it belongs on the fifth wheel.
+    let e = error(&BASE.replace(
+        r#"kind = "kingpin""#,
+        r#"kind = "kingpin", roll_stiffness_n_m_per_rad = 5e6"#,
+    ));
+    assert!(e.contains("only a fifth wheel couples roll"), "{e}");
+    // Both spellings of the default read, and a good dynamic file loads.
+    for roll in ["quasi-static", "quasi_static", "dynamic"] {
+        from_toml(
+            &BASE.replacen("[[units]]", &format!("roll = \"{roll}\"\n[[units]]"), 1),
+            "v.toml",
+        )
+        .unwrap();
+    }
+}
+
 #[test]
 fn the_load_model_is_checked_like_any_table() {
     let with =
