@@ -43,6 +43,7 @@ pub mod sim;
 pub mod simulator;
 pub mod stability;
 pub mod sweep;
+pub mod tilt;
 pub mod trajectory;
 pub mod tyre;
 pub mod vehicle;

@@ -85,6 +85,19 @@ impl Sprung {
     }
 }
 
+/// An axle's tyres' roll stiffness K_t = Σ k_z y² on a track `track` \[N·m/rad\]: single
+/// tyres 2 k_z (t/2)², twins 4 k_z ((t/2)² + (s/2)²), a lumped tyre k_z (t/2)².
+pub fn tyre_roll_stiffness(a: &crate::vehicle::combination::Axle, track: f64) -> f64 {
+    let half = 0.5 * track;
+    let s = 0.5 * a.dual_spacing;
+    let kz = a.roll.tyre_vertical_stiffness;
+    match a.layout {
+        TyreLayout::Single => 2.0 * kz * half * half,
+        TyreLayout::Dual => 4.0 * kz * (half * half + s * s),
+        TyreLayout::Lumped => kz * half * half,
+    }
+}
+
 /// The roll bodies, axles and compliant fifth wheels of a combination (module docs).
 #[derive(Debug, Clone)]
 pub struct DynamicRoll {
@@ -189,14 +202,7 @@ impl DynamicRoll {
         for (i, u) in c.units.iter().enumerate() {
             for (k, a) in u.axles.iter().enumerate() {
                 let track = c.track(i, k);
-                let half = 0.5 * track;
-                let s = 0.5 * a.dual_spacing;
-                let kz = a.roll.tyre_vertical_stiffness;
-                let tyre_stiffness = match a.layout {
-                    TyreLayout::Single => 2.0 * kz * half * half,
-                    TyreLayout::Dual => 4.0 * kz * (half * half + s * s),
-                    TyreLayout::Lumped => kz * half * half,
-                };
+                let tyre_stiffness = tyre_roll_stiffness(a, track);
                 axles.push(RollAxle {
                     unit: i,
                     stiffness: a.roll_stiffness,
