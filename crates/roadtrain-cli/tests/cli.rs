@@ -1639,3 +1639,46 @@ fn the_tyre_inspector_prints_json_and_writes_the_curves() {
         assert!(e.contains("--load-factor") && e.contains("0.05"), "{e}");
     }
 }
+
+/// `--roll dynamic` adds the roll states' columns and moves the load transfer; the default
+/// run is the quasi-static one, the same bytes as `--roll quasi-static`.
+#[test]
+fn roll_dynamic_is_a_run_setting() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |roll: Option<&str>, name: &str| {
+        let out = dir.path().join(name);
+        let mut cmd = roadtrain();
+        cmd.args([
+            "simulate",
+            "--steer",
+            "single-sine:amp=1.5deg,freq=0.4Hz,start=1s",
+            "--speed",
+            "80",
+            "--duration",
+            "5",
+            "--out",
+        ])
+        .arg(&out);
+        if let Some(r) = roll {
+            cmd.args(["--roll", r]);
+        }
+        assert!(cmd.status().unwrap().success(), "{roll:?}");
+        std::fs::read_to_string(&out).unwrap()
+    };
+    let default = run(None, "default.csv");
+    assert_eq!(default, run(Some("quasi-static"), "qs.csv"));
+    let dynamic = run(Some("dynamic"), "dynamic.csv");
+    let header: Vec<&str> = dynamic.lines().next().unwrap().split(',').collect();
+    for col in [
+        "roll_body0_rad",
+        "roll_body1_rad",
+        "axle_semitrailer_a1_roll_rad",
+    ] {
+        assert!(header.contains(&col), "missing column {col}");
+        assert!(
+            !default.lines().next().unwrap().contains(col),
+            "{col} in the default run"
+        );
+    }
+    assert_ne!(default.lines().last(), dynamic.lines().last());
+}

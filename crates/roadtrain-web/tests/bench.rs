@@ -174,7 +174,7 @@ fn a_form_edit_goes_through_the_files_checks() {
         .unwrap()
         .iter()
         .map(|f| f["key"].as_str().unwrap().to_string())
-        .find(|k| k.ends_with("mass_kg"))
+        .find(|k| k.ends_with(".mass_kg"))
         .unwrap();
     let heavier = bench::edit_vehicle(text, &key, 12345.0).unwrap();
     assert_eq!(

@@ -160,6 +160,17 @@ impl Table<'_> {
     }
 }
 
+/// Whether the vehicle file gives the dynamic roll data that have no physical default: every
+/// axle's `unsprung_mass_kg` and `roll_damping_n_m_s_per_rad` (the assessment then takes
+/// the tilt table's SRT; otherwise the quasi-static estimate).
+pub fn has_roll_data(c: &Combination) -> bool {
+    c.spec
+        .units
+        .iter()
+        .flat_map(|u| &u.axles)
+        .all(|a| a.unsprung_mass_kg.is_some() && a.roll_damping_n_m_s_per_rad.is_some())
+}
+
 /// The tilt-table SRT of `c` (module docs), on its dynamic roll data.
 pub fn tilt_table(c: &Combination) -> Result<TiltTable, String> {
     let statics: Vec<UnitStatics> = c.units.iter().map(UnitStatics::of).collect();

@@ -318,3 +318,46 @@ fn a_rollover_ends_the_run_with_its_time() {
         q.events
     );
 }
+
+/// The EMS in the PBS lane change (0.15 g at the steer axle, 0.4 Hz) on the dynamic roll
+/// model beside the planar one: the roll mode (0.81 Hz, ζ 0.08) amplifies the load transfer
+/// the 0.4 Hz input gives, so each group's peak LTR rises; RA and HSTO, planar measures,
+/// move little (docs/validation.md).
+#[test]
+fn the_lane_change_with_dynamic_roll() {
+    use roadtrain::measure::{hsto, rearward_amplification, Geometry};
+    let p = presets::find(presets::DEFAULT).unwrap();
+    let m = roadtrain::manoeuvre::find("pbs-lane-change").unwrap();
+    let v = m.values(&[]).unwrap();
+    let mut results = Vec::new();
+    for roll in ["quasi-static", "dynamic"] {
+        let src = p
+            .toml
+            .replacen("\nname = ", &format!("\nroll = \"{roll}\"\nname = "), 1);
+        let c = from_toml(&src, "ems.toml").unwrap();
+        let t = m.run(&c, &v).unwrap();
+        assert_eq!(t.stop, StopReason::EndTime, "{roll}");
+        let peak = |name: &str| {
+            t.column(name)
+                .unwrap()
+                .iter()
+                .fold(0.0f64, |a, v| a.max(v.abs()))
+        };
+        let ltr = [peak("roll_group0_ltr"), peak("roll_group1_ltr")];
+        let ra = rearward_amplification(&t, c.n_units());
+        let h = hsto(&Geometry::new(&c, &t), &t);
+        println!(
+            "{roll}: peak LTR truck {:.3}, dolly + semitrailer {:.3}; roll {:.4} rad; RA {ra:.3}; HSTO {h:.3} m",
+            ltr[0],
+            ltr[1],
+            peak("roll_group1_roll_rad")
+        );
+        results.push((ltr, ra, h));
+    }
+    let (planar, dynamic) = (results[0], results[1]);
+    for g in 0..2 {
+        assert!(dynamic.0[g] > planar.0[g], "group {g}: {results:?}");
+    }
+    assert!((dynamic.1 / planar.1 - 1.0).abs() < 0.1, "RA {results:?}");
+    assert!((dynamic.2 - planar.2).abs() < 0.1, "HSTO {results:?}");
+}

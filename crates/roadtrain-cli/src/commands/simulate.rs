@@ -113,6 +113,11 @@ pub struct Args {
     /// braked axle) [default: the manoeuvre's `abs`, else off: braked wheels may lock].
     #[arg(long)]
     pub abs: bool,
+    /// Roll model: `quasi-static` (the steady roll balance) or `dynamic` (roll degrees of
+    /// freedom of every body and axle; a rollover ends the run) [default: the vehicle file's
+    /// `roll`, else quasi-static].
+    #[arg(long, value_parser = ["quasi-static", "dynamic"])]
+    pub roll: Option<String>,
     /// Output CSV file.
     #[arg(long)]
     pub out: PathBuf,
@@ -313,6 +318,24 @@ fn fidelity(a: &Args, combination: &Combination, settings: &mut Settings) -> Res
             );
         }
         settings.abs = true;
+    }
+    settings.roll = a.roll.as_deref().map(|r| match r {
+        "dynamic" => roadtrain::vehicle::spec::RollModel::Dynamic,
+        _ => roadtrain::vehicle::spec::RollModel::QuasiStatic,
+    });
+    if settings.roll == Some(roadtrain::vehicle::spec::RollModel::Dynamic) {
+        if let Some(u) = combination
+            .units
+            .iter()
+            .find(|u| u.axles.iter().map(|a| a.roll.unsprung_mass).sum::<f64>() >= u.mass)
+        {
+            bail!(
+                "--roll dynamic: unit `{}` of `{}` weighs {} kg, no more than its axles' unsprung masses (unsprung_mass_kg; 800 kg per axle, 1 100 kg with twins, where not given): it has no sprung mass to roll",
+                u.name,
+                combination.name,
+                u.mass
+            );
+        }
     }
     Ok(())
 }

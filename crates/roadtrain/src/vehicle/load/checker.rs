@@ -166,6 +166,7 @@ pub(super) const SCRUB_RADIUS: Plausible = plausible((0.0, 0.5), (0.0, 0.2), "m"
 pub(super) const DUAL_SPACING: Plausible = plausible((0.05, 1.0), (0.25, 0.45), "m");
 pub(super) const ROLL_STIFFNESS: Plausible = plausible((1.0, 1.0e9), (1.0e4, 5.0e7), "N·m/rad");
 pub(super) const ROLL_CENTRE: Plausible = plausible((0.0, 3.0), (0.2, 1.5), "m");
+pub(super) const STATIC_AXLE_LOAD: Plausible = plausible((10.0, 1.0e6), (1.0e3, 2.0e5), "N");
 pub(super) const ROLL_DAMPING: Plausible = plausible((0.0, 1.0e7), (5.0e3, 5.0e5), "N·m·s/rad");
 pub(super) const UNSPRUNG_MASS: Plausible = plausible((10.0, 5.0e3), (300.0, 2.5e3), "kg");
 pub(super) const UNSPRUNG_HEIGHT: Plausible = plausible((0.05, 2.0), (0.3, 0.8), "m");

@@ -131,32 +131,7 @@ pub(super) fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
                 coupling_roll(&format!("{p}.{name}"), c, ctx);
             }
         }
-        if let Some(r) = u.roll_inertia_kg_m2 {
-            ctx.positive(&format!("{p}.roll_inertia_kg_m2"), r, "the roll inertia");
-            ctx.plausible(
-                &format!("{p}.roll_inertia_kg_m2"),
-                r,
-                "the roll inertia",
-                ROLL_INERTIA,
-            );
-        }
-        if spec.roll == crate::vehicle::spec::RollModel::Dynamic {
-            let unsprung: f64 = u
-                .axles
-                .iter()
-                .map(|a| a.unsprung_mass_kg.unwrap_or(800.0))
-                .sum();
-            if unsprung >= u.mass_kg {
-                ctx.fail(
-                    &format!("{p}.mass_kg"),
-                    format!(
-                        " = {}: dynamic roll needs a sprung mass, but the axles' unsprung masses add up to {} kg (unsprung_mass_kg; 800 kg per axle where not given)",
-                        short(u.mass_kg),
-                        short(unsprung)
-                    ),
-                );
-            }
-        }
+        unit_roll(spec, i, ctx);
 
         if u.axles.is_empty() {
             ctx.fail(
@@ -269,7 +244,10 @@ pub(super) fn validate_given_loads(spec: &VehicleSpec, ctx: &mut Checker) {
     }
     for (path, n) in axles() {
         match n {
-            Some(n) => ctx.positive(&path, n, "the static axle load"),
+            Some(n) => {
+                ctx.positive(&path, n, "the static axle load");
+                ctx.plausible(&path, n, "the static axle load", STATIC_AXLE_LOAD);
+            }
             None => ctx.fail(
                 &path,
                 ": missing: give every axle's static load, or none (then statics decide)".into(),
@@ -380,6 +358,44 @@ fn coupling_roll(p: &str, c: &CouplingSpec, ctx: &mut Checker) {
         } else {
             ctx.non_negative(&format!("{p}.roll_lash_deg"), l, "the free play");
             ctx.plausible(&format!("{p}.roll_lash_deg"), l, "the free play", ROLL_LASH);
+        }
+    }
+}
+
+/// A unit's dynamic-roll data: its roll inertia, and with `roll = "dynamic"` a sprung mass
+/// left over its axles' unsprung masses.
+fn unit_roll(spec: &VehicleSpec, i: usize, ctx: &mut Checker) {
+    let u = &spec.units[i];
+    let p = format!("units[{i}]");
+    if let Some(r) = u.roll_inertia_kg_m2 {
+        ctx.positive(&format!("{p}.roll_inertia_kg_m2"), r, "the roll inertia");
+        ctx.plausible(
+            &format!("{p}.roll_inertia_kg_m2"),
+            r,
+            "the roll inertia",
+            ROLL_INERTIA,
+        );
+    }
+    if spec.roll == crate::vehicle::spec::RollModel::Dynamic {
+        let unsprung: f64 = u
+            .axles
+            .iter()
+            .map(|a| {
+                a.unsprung_mass_kg.unwrap_or(match a.tyres {
+                    crate::vehicle::spec::TyreLayout::Dual => 1100.0,
+                    _ => 800.0,
+                })
+            })
+            .sum();
+        if unsprung >= u.mass_kg {
+            ctx.fail(
+                &format!("{p}.mass_kg"),
+                format!(
+                    " = {}: dynamic roll needs a sprung mass, but the axles' unsprung masses add up to {} kg (unsprung_mass_kg; 800 kg per axle, 1 100 kg with twins, where not given)",
+                    short(u.mass_kg),
+                    short(unsprung)
+                ),
+            );
         }
     }
 }
