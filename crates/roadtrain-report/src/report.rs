@@ -286,6 +286,53 @@ fn charts(c: &Combination, t: &Trajectory) -> String {
         "F_z [kN]",
         &series(axles, 1e-3),
     ));
+    if t.column("roll_body0_rad").is_some() {
+        // Dynamic roll: each body's roll and each roll-coupled group's load transfer ratio.
+        let r = roadtrain::roll::DynamicRoll::new(c);
+        let units_of = |keep: &dyn Fn(usize) -> bool| {
+            (0..n)
+                .filter(|&i| keep(i))
+                .map(|i| c.units[i].name.as_str())
+                .collect::<Vec<_>>()
+                .join(" + ")
+        };
+        let bodies = (0..r.n_bodies())
+            .map(|b| {
+                (
+                    format!("roll_body{b}_rad"),
+                    units_of(&|i| r.body_of(i) == b),
+                )
+            })
+            .collect();
+        s.push_str(&line_chart(
+            "roll angles (dynamic roll)",
+            "t [s]",
+            "roll [deg]",
+            &series(bodies, 57.29577951308232),
+        ));
+        let groups = (0..r.n_bodies())
+            .map(|b| r.group_of(b))
+            .fold(Vec::new(), |mut g, x| {
+                if !g.contains(&x) {
+                    g.push(x);
+                }
+                g
+            })
+            .into_iter()
+            .map(|g| {
+                (
+                    format!("roll_group{g}_ltr"),
+                    units_of(&|i| r.group_of(r.body_of(i)) == g),
+                )
+            })
+            .collect();
+        s.push_str(&line_chart(
+            "load transfer ratio per roll-coupled group",
+            "t [s]",
+            "LTR [-]",
+            &series(groups, 1.0),
+        ));
+    }
     s
 }
 
@@ -633,4 +680,40 @@ pub fn html(
     );
     let _ = writeln!(s, "<script>{SCRIPT}</script></body></html>");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use roadtrain::driver::{SpeedControl, SteerInput};
+    use roadtrain::sim::{simulate, Inputs, Settings};
+    use roadtrain::vehicle::spec::RollModel;
+
+    /// The roll charts appear with dynamic roll only: a quasi-static run's plots stay as
+    /// they were.
+    #[test]
+    fn dynamic_roll_adds_the_roll_and_ltr_charts() {
+        let c = roadtrain::vehicle::presets::load(roadtrain::vehicle::presets::DEFAULT)
+            .unwrap()
+            .unwrap();
+        let inputs = Inputs::new(
+            SteerInput::Constant { angle: 0.02 },
+            SpeedControl::Hold { target: 15.0 },
+            15.0,
+        );
+        let mut settings = Settings::new(2.0);
+        let planar = charts(&c, &simulate(&c, &inputs, &settings));
+        settings.roll = Some(RollModel::Dynamic);
+        let dynamic = charts(&c, &simulate(&c, &inputs, &settings));
+        for title in [
+            "roll angles (dynamic roll)",
+            "load transfer ratio per roll-coupled group",
+        ] {
+            assert!(
+                !planar.contains(title) && dynamic.contains(title),
+                "{title}"
+            );
+        }
+        assert!(dynamic.contains("dolly + semitrailer"));
+    }
 }
