@@ -361,3 +361,30 @@ fn the_lane_change_with_dynamic_roll() {
     assert!((dynamic.1 / planar.1 - 1.0).abs() < 0.1, "RA {results:?}");
     assert!((dynamic.2 - planar.2).abs() < 0.1, "HSTO {results:?}");
 }
+
+/// The stepping simulator runs the dynamic roll model from its run settings (the FMU and the
+/// Python package step it, and take it from a vehicle file's `roll = "dynamic"`): its outputs
+/// carry the bodies' roll and the groups' LTR, `simulate`'s at the same times.
+#[test]
+fn the_stepping_simulator_exposes_the_roll() {
+    use roadtrain::simulator::{Simulator, SimulatorSettings};
+    let c = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let mut s = SimulatorSettings::new(80.0 / 3.6);
+    s.run.roll = Some(roadtrain::vehicle::spec::RollModel::Dynamic);
+    s.steer = SteerInput::Constant { angle: 0.02 };
+    let mut sim = Simulator::new(&c, &s).unwrap();
+    sim.advance_to(3.0).unwrap();
+    let roll = sim.output("roll_body1_rad").expect("a roll output");
+    let ltr = sim.output("roll_group1_ltr").unwrap();
+    let mut run = Settings::new(3.0);
+    run.roll = s.run.roll;
+    let t = simulate(&c, &hold(80.0, SteerInput::Constant { angle: 0.02 }), &run);
+    println!(
+        "stepping: roll {roll} rad, LTR {ltr}; simulate: {} rad, {}",
+        t.last("roll_body1_rad"),
+        t.last("roll_group1_ltr")
+    );
+    assert!(roll > 0.005 && ltr > 0.05, "roll {roll} rad, LTR {ltr}");
+    assert!((roll - t.last("roll_body1_rad")).abs() < 1e-6 * roll.abs());
+    assert!((ltr - t.last("roll_group1_ltr")).abs() < 1e-6 * ltr.abs());
+}
