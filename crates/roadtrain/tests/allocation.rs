@@ -37,6 +37,16 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn rhs_and_steps_do_not_allocate() {
+    for roll in [
+        roadtrain::vehicle::spec::RollModel::QuasiStatic,
+        roadtrain::vehicle::spec::RollModel::Dynamic,
+    ] {
+        rhs_and_steps_do_not_allocate_with(roll);
+    }
+}
+
+/// The right-hand side and the steppers' steps with the roll model `roll`.
+fn rhs_and_steps_do_not_allocate_with(roll: roadtrain::vehicle::spec::RollModel) {
     let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
     let steer = SteerInput::Sine {
         amplitude: 0.03,
@@ -44,7 +54,9 @@ fn rhs_and_steps_do_not_allocate() {
         start: 0.0,
     };
     let inputs = Inputs::new(steer, SpeedControl::Hold { target: 20.0 }, 20.0);
-    let mut model: Model = Model::new(&ems, &inputs, &Settings::new(1.0));
+    let mut settings = Settings::new(1.0);
+    settings.roll = Some(roll);
+    let mut model: Model = Model::new(&ems, &inputs, &settings);
     let y0 = model.initial_state(20.0);
     let mut dy = vec![0.0; y0.len()];
     let mut dp = DormandPrince::new(y0.len(), 1e-6, 1e-8);
@@ -67,7 +79,7 @@ fn rhs_and_steps_do_not_allocate() {
     assert_eq!(
         after - before,
         0,
-        "the hot path allocated {} times",
+        "the hot path allocated {} times ({roll:?} roll)",
         after - before
     );
     assert!(dp.t() > 1.0 && rk.t() > 0.9);
