@@ -171,7 +171,7 @@ pub(super) const ROLL_DAMPING: Plausible = plausible((0.0, 1.0e7), (5.0e3, 5.0e5
 pub(super) const UNSPRUNG_MASS: Plausible = plausible((10.0, 5.0e3), (300.0, 2.5e3), "kg");
 pub(super) const UNSPRUNG_HEIGHT: Plausible = plausible((0.05, 2.0), (0.3, 0.8), "m");
 pub(super) const UNSPRUNG_INERTIA: Plausible = plausible((1.0, 1.0e4), (100.0, 3.0e3), "kg·m²");
-pub(super) const ROLL_INERTIA: Plausible = plausible((10.0, 1.0e6), (2.0e3, 2.0e5), "kg·m²");
+pub(super) const ROLL_INERTIA: Plausible = plausible((10.0, 1.0e6), (500.0, 2.0e5), "kg·m²");
 pub(super) const FIFTH_WHEEL_ROLL: Plausible =
     plausible((1.0e3, 1.0e10), (1.0e6, 1.0e8), "N·m/rad");
 pub(super) const ROLL_LASH: Plausible = plausible((0.0, 10.0), (0.0, 3.0), "°");
