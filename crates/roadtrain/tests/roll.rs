@@ -253,10 +253,16 @@ fn the_free_roll_is_the_linearisations_roll_mode() {
         t.column("t_s").unwrap(),
         t.column("roll_body1_rad").unwrap(),
     );
-    // Successive maxima: the period and the logarithmic decrement.
+    // Successive maxima, each the vertex of the parabola through its three samples: the
+    // period and the logarithmic decrement.
     let peaks: Vec<(f64, f64)> = (1..phi.len() - 1)
         .filter(|&i| phi[i] > phi[i - 1] && phi[i] >= phi[i + 1] && phi[i] > 0.0)
-        .map(|i| (time[i], phi[i]))
+        .map(|i| {
+            let (a, b, c) = (phi[i - 1], phi[i], phi[i + 1]);
+            let h = time[i + 1] - time[i];
+            let shift = 0.5 * (a - c) / (a - 2.0 * b + c);
+            (time[i] + shift * h, b - 0.25 * (a - c) * shift)
+        })
         .collect();
     assert!(peaks.len() >= 3, "{peaks:?}");
     let period = (peaks[2].0 - peaks[0].0) / 2.0;
@@ -320,7 +326,7 @@ fn a_rollover_ends_the_run_with_its_time() {
 }
 
 /// The EMS in the PBS lane change (0.15 g at the steer axle, 0.4 Hz) on the dynamic roll
-/// model beside the planar one: the roll mode (0.81 Hz, ζ 0.08) amplifies the load transfer
+/// model beside the planar one: the roll mode (0.82 Hz, ζ 0.08) amplifies the load transfer
 /// the 0.4 Hz input gives, so each group's peak LTR rises; RA and HSTO, planar measures,
 /// move little (docs/validation.md).
 #[test]
