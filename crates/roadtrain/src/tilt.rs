@@ -161,8 +161,9 @@ impl Table<'_> {
 }
 
 /// Whether the vehicle file gives the dynamic roll data that have no physical default: every
-/// axle's `unsprung_mass_kg` and `roll_damping_n_m_s_per_rad` (the assessment then takes
-/// the tilt table's SRT; otherwise the quasi-static estimate).
+/// axle's `unsprung_mass_kg` and `roll_damping_n_m_s_per_rad` (the rule by which the
+/// assessment is to take the tilt table's SRT once the table measures the rearmost group
+/// alone; today it reports the quasi-static estimate).
 pub fn has_roll_data(c: &Combination) -> bool {
     c.spec
         .units
