@@ -6,22 +6,21 @@ fn roadtrain() -> Command {
     Command::new(env!("CARGO_BIN_EXE_roadtrain"))
 }
 
+/// The README's 5 s lane change, its output file to follow.
+const LANE_CHANGE: [&str; 8] = [
+    "simulate",
+    "--steer",
+    "single-sine:amp=1.5deg,freq=0.4Hz,start=1s",
+    "--speed",
+    "80",
+    "--duration",
+    "5",
+    "--out",
+];
+
 /// The 5 s lane change of the README, written to `out`.
 fn lane_change_to(out: &std::path::Path) -> std::process::ExitStatus {
-    roadtrain()
-        .args([
-            "simulate",
-            "--steer",
-            "single-sine:amp=1.5deg,freq=0.4Hz,start=1s",
-            "--speed",
-            "80",
-            "--duration",
-            "5",
-            "--out",
-        ])
-        .arg(out)
-        .status()
-        .unwrap()
+    roadtrain().args(LANE_CHANGE).arg(out).status().unwrap()
 }
 
 #[test]
@@ -1648,17 +1647,7 @@ fn roll_dynamic_is_a_run_setting() {
     let run = |roll: Option<&str>, name: &str| {
         let out = dir.path().join(name);
         let mut cmd = roadtrain();
-        cmd.args([
-            "simulate",
-            "--steer",
-            "single-sine:amp=1.5deg,freq=0.4Hz,start=1s",
-            "--speed",
-            "80",
-            "--duration",
-            "5",
-            "--out",
-        ])
-        .arg(&out);
+        cmd.args(LANE_CHANGE).arg(&out);
         if let Some(r) = roll {
             cmd.args(["--roll", r]);
         }

@@ -501,6 +501,16 @@ pub struct AxleSpec {
     pub tyre: TyreField,
 }
 
+impl AxleSpec {
+    /// The axle's unsprung mass \[kg\]: the file's, else 800 kg (1 100 kg with twin tyres).
+    pub fn unsprung_mass(&self) -> f64 {
+        self.unsprung_mass_kg.unwrap_or(match self.tyres {
+            TyreLayout::Dual => 1100.0,
+            _ => 800.0,
+        })
+    }
+}
+
 fn yes() -> bool {
     true
 }

@@ -520,10 +520,7 @@ fn roll_data(spec: &VehicleSpec, orders: &[Vec<usize>], units: &mut [Unit]) {
     for ((u, order), unit) in spec.units.iter().zip(orders).zip(units.iter_mut()) {
         for (&k, axle) in order.iter().zip(unit.axles.iter_mut()) {
             let a = &u.axles[k];
-            let mass = a.unsprung_mass_kg.unwrap_or(match a.tyres {
-                TyreLayout::Dual => 1100.0,
-                _ => 800.0,
-            });
+            let mass = a.unsprung_mass();
             axle.roll = AxleRoll {
                 damping: a.roll_damping_n_m_s_per_rad.unwrap_or(4.0e4),
                 unsprung_mass: mass,

@@ -377,16 +377,7 @@ fn unit_roll(spec: &VehicleSpec, i: usize, ctx: &mut Checker) {
         );
     }
     if spec.roll == crate::vehicle::spec::RollModel::Dynamic {
-        let unsprung: f64 = u
-            .axles
-            .iter()
-            .map(|a| {
-                a.unsprung_mass_kg.unwrap_or(match a.tyres {
-                    crate::vehicle::spec::TyreLayout::Dual => 1100.0,
-                    _ => 800.0,
-                })
-            })
-            .sum();
+        let unsprung: f64 = u.axles.iter().map(|a| a.unsprung_mass()).sum();
         if unsprung >= u.mass_kg {
             ctx.fail(
                 &format!("{p}.mass_kg"),
