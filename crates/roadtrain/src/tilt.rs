@@ -6,6 +6,8 @@
 //! vertically (as in a steady turn, docs/validation.md C3). The table tilts until every axle
 //! of the rearmost roll-coupled group but those the driver steers has lifted its upper wheels,
 //! or no equilibrium is left (the group tips), or a body rolls past 30°; SRT = tan θ there.
+//! The units ahead of that group (behind a drawbar or turntable, which carry no roll moment)
+//! are held upright: the table measures the rearmost group alone, as the standard's does.
 //!
 //! The equilibrium at each angle is solved directly (Newton's method on the roll model's
 //! accelerations with every rate zero), so the result depends on no tilting speed.
@@ -53,6 +55,12 @@ struct Table<'a> {
     loads: Vec<f64>,
     couplings: Vec<f64>,
     n: usize,
+    /// The unknowns solved for (indices into bodies then axles): the rearmost group's. The
+    /// groups ahead stand upright: their roll couples to the rearmost group through no joint
+    /// (drawbars and turntables carry no roll moment), and on a real table they may be held
+    /// or need not tilt at all; left free, a drawbar truck that tips first would end the
+    /// table before the group it measures.
+    active: Vec<usize>,
     c: &'a Combination,
 }
 
@@ -100,38 +108,40 @@ impl Table<'_> {
         out[nb..].copy_from_slice(&d_roll[2 * nb..]);
     }
 
-    /// Newton's method from `start`; `None` where it finds no equilibrium (the group tips).
+    /// Newton's method from `start` on the active unknowns; `None` where it finds no
+    /// equilibrium (the group tips).
     fn solve(&self, theta: f64, start: &Equilibrium) -> Option<Equilibrium> {
         let nb = self.roll.n_bodies();
-        let na = self.loads.len();
-        let m = nb + na;
+        let m = nb + self.loads.len();
+        let act = &self.active;
         // Unknowns scaled to order one: radians, and transfers per 10 kN.
         let scale = |i: usize| if i < nb { 1.0 } else { 1.0e4 };
-        let mut x: Vec<f64> = start
-            .phi
-            .iter()
-            .chain(&start.transfer)
-            .enumerate()
-            .map(|(i, v)| v / scale(i))
-            .collect();
-        let eval = |x: &[f64], out: &mut [f64]| {
-            let phi: Vec<f64> = x[..nb].to_vec();
-            let transfer: Vec<f64> = x[nb..].iter().map(|v| v * 1.0e4).collect();
-            self.residual(theta, &phi, &transfer, out);
+        let mut full: Vec<f64> = start.phi.iter().chain(&start.transfer).copied().collect();
+        let mut x: Vec<f64> = act.iter().map(|&i| full[i] / scale(i)).collect();
+        let mut all = vec![0.0; m];
+        let mut eval = |x: &[f64], out: &mut [f64]| {
+            for (&i, v) in act.iter().zip(x) {
+                full[i] = v * scale(i);
+            }
+            self.residual(theta, &full[..nb], &full[nb..], &mut all);
+            for (o, &i) in out.iter_mut().zip(act) {
+                *o = all[i];
+            }
         };
-        let mut r = vec![0.0; m];
-        let mut probe = vec![0.0; m];
+        let n = act.len();
+        let mut r = vec![0.0; n];
+        let mut probe = vec![0.0; n];
         for _ in 0..50 {
             eval(&x, &mut r);
             let size = r.iter().fold(0.0f64, |a, v| a.max(v.abs()));
             // The model is piecewise linear: a one-sided difference is exact within a piece.
-            let mut jac = DMatrix::<f64>::zeros(m, m);
-            for j in 0..m {
+            let mut jac = DMatrix::<f64>::zeros(n, n);
+            for j in 0..n {
                 let h = 1e-7 * x[j].abs().max(1e-3);
                 let mut xp = x.clone();
                 xp[j] += h;
                 eval(&xp, &mut probe);
-                for i in 0..m {
+                for i in 0..n {
                     jac[(i, j)] = (probe[i] - r[i]) / h;
                 }
             }
@@ -139,20 +149,27 @@ impl Table<'_> {
                 // Only a stable equilibrium stands: every eigenvalue of the accelerations'
                 // Jacobian negative (ω² > 0); past the tipping point the ones left are not.
                 let stable = jac.complex_eigenvalues().iter().all(|l| l.re < 0.0);
-                let moved = x[..nb]
+                let mut eq = start.clone();
+                for (&i, v) in act.iter().zip(&x) {
+                    if i < nb {
+                        eq.phi[i] = *v;
+                    } else {
+                        eq.transfer[i - nb] = v * scale(i);
+                    }
+                }
+                let moved = eq
+                    .phi
                     .iter()
                     .zip(&start.phi)
                     .any(|(a, b)| (a - b).abs() > 0.1);
-                return (stable && !moved).then(|| Equilibrium {
-                    phi: x[..nb].to_vec(),
-                    transfer: x[nb..].iter().map(|v| v * 1.0e4).collect(),
-                });
+                return (stable && !moved).then_some(eq);
             }
             let step = jac.lu().solve(&DVector::from_column_slice(&r))?;
             for (xi, d) in x.iter_mut().zip(step.iter()) {
                 *xi -= d;
             }
-            if x.iter().any(|v| !v.is_finite()) || x[..nb].iter().any(|p| p.abs() > 1.0) {
+            let body_limit = act.iter().zip(&x).any(|(&i, v)| i < nb && v.abs() > 1.0);
+            if x.iter().any(|v| !v.is_finite()) || body_limit {
                 return None;
             }
         }
@@ -162,8 +179,7 @@ impl Table<'_> {
 
 /// Whether the vehicle file gives the dynamic roll data that have no physical default: every
 /// axle's `unsprung_mass_kg` and `roll_damping_n_m_s_per_rad` (the rule by which the
-/// assessment is to take the tilt table's SRT once the table measures the rearmost group
-/// alone; today it reports the quasi-static estimate).
+/// assessment takes the tilt table's SRT; without them, the quasi-static estimate).
 pub fn has_roll_data(c: &Combination) -> bool {
     c.spec
         .units
@@ -184,15 +200,29 @@ pub fn tilt_table(c: &Combination) -> Result<TiltTable, String> {
         .flat_map(|u| u.axles.iter().map(|a| a.static_load))
         .collect();
     let roll = DynamicRoll::new(c);
+    let last_group = roll.group_of(roll.body_of(c.n_units() - 1));
+    let nb = roll.n_bodies();
+    let mut active: Vec<usize> = (0..nb)
+        .filter(|&b| roll.group_of(b) == last_group)
+        .collect();
+    let mut k = 0;
+    for (i, u) in c.units.iter().enumerate() {
+        for _ in &u.axles {
+            if roll.group_of(roll.body_of(i)) == last_group {
+                active.push(nb + k);
+            }
+            k += 1;
+        }
+    }
     let table = Table {
         roll,
         loads,
         couplings,
         n: c.n_units(),
+        active,
         c,
     };
     let r = &table.roll;
-    let last_group = r.group_of(r.body_of(c.n_units() - 1));
     let first_unit = (0..c.n_units())
         .find(|&i| r.group_of(r.body_of(i)) == last_group)
         .unwrap_or(0);

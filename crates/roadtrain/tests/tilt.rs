@@ -118,3 +118,31 @@ fn the_tilt_table_agrees_with_winklers_formula() {
         assert!(t.criterion.contains("lifted"), "{name}: {}", t.criterion);
     }
 }
+
+/// The table measures the rearmost roll-coupled group alone: on the EMS, whose truck is a
+/// roll group of its own ahead of the drawbar, raising the semitrailer's centre of mass
+/// lowers the SRT at every step, however high it goes, and no truck axle is ever reported
+/// lifted (the truck is held upright; left free, it tipped first above 1.6 m and ended the
+/// table at the same 0.5187 g for every height).
+#[test]
+fn the_table_measures_the_rearmost_group_alone() {
+    let text = presets::find("ems-truck-dolly-semitrailer").unwrap().toml;
+    // The semitrailer's is the preset's last CoG height.
+    let at = text.rfind("cog_height_m = 1.95").unwrap();
+    let mut srts = Vec::new();
+    for h in [1.4, 1.6, 1.8, 2.0, 2.2] {
+        let src = format!("{}cog_height_m = {h:.2}{}", &text[..at], &text[at + 19..]);
+        let c = from_toml(&src, "ems.toml").unwrap();
+        let t = tilt_table(&c).unwrap();
+        let truck_axles = c.units[0].axles.len();
+        assert!(
+            t.lift_angles[..truck_axles].iter().all(Option::is_none),
+            "CoG {h} m: {:?}",
+            t.lift_angles
+        );
+        assert!(t.criterion.contains("semitrailer"), "{}", t.criterion);
+        srts.push(t.srt_g);
+    }
+    println!("EMS tilt SRT against the semitrailer's CoG height 1.4…2.2 m: {srts:?}");
+    assert!(srts.windows(2).all(|w| w[1] < w[0]), "{srts:?}");
+}

@@ -600,10 +600,35 @@ impl Assessment {
         if let Some((r, t)) = f.completed(&run, "pulse-steer") {
             f.pulse(c, r, t);
         }
-        let srt = static_rollover_threshold(c);
-        if let Some((sr, gi)) = srt {
-            f.push("srt", sr / GRAVITY, format!("quasi-static roll model: a_y at which every axle of the rearmost roll-coupled unit (from `{}`) has lifted its inner wheels", c.units[gi].name));
-        }
+        let quasi_static = static_rollover_threshold(c);
+        // The tilt table where the file gives the dynamic roll data, else the quasi-static
+        // estimate; the finding says which.
+        let tilt = crate::tilt::has_roll_data(c)
+            .then(|| crate::tilt::tilt_table(c).ok())
+            .flatten();
+        let srt = match (&tilt, quasi_static) {
+            (Some(t), _) => {
+                let also = quasi_static.map_or(String::new(), |(q, _)| {
+                    format!("; the quasi-static estimate {:.3} g", q / GRAVITY)
+                });
+                f.push(
+                    "srt",
+                    t.srt_g,
+                    format!(
+                        "tilt table on the dynamic roll model: tan θ at θ = {:.2}°, where {}; Winkler's compliant-vehicle formula {:.3} g{also}",
+                        t.angle.to_degrees(),
+                        t.criterion,
+                        crate::tilt::compliant_srt(c)
+                    ),
+                );
+                Some((t.srt_g * GRAVITY, t.first_unit))
+            }
+            (None, Some((sr, gi))) => {
+                f.push("srt", sr / GRAVITY, format!("quasi-static roll model: a_y at which every axle of the rearmost roll-coupled unit (from `{}`) has lifted its inner wheels", c.units[gi].name));
+                quasi_static
+            }
+            (None, None) => None,
+        };
         if let Some((r, t)) = f.completed(&run, "steady-circle") {
             f.steady_circle(c, r, t);
         }
