@@ -57,6 +57,11 @@ enum Command {
     /// lock and the tightest path radius its last axle can back along steadily
     /// (docs/driver.md, Jackknife limits).
     Jackknife(commands::jackknife::Args),
+    /// The static rollover threshold by every method side by side: the simulated tilt table
+    /// and the slowly increasing steady turn on the 100 m circle (dynamic roll model),
+    /// Winkler's compliant-vehicle formula, the quasi-static estimate and the rigid bound
+    /// T/(2h) (docs/measures.md, srt).
+    Rollover(commands::rollover::Args),
     /// The tyre inspector: for every axle of a vehicle (or a bare .tir file), what its tyre
     /// realises on the road — peak |F_x|/F_z and |F_y|/F_z over the whole slip curves, the
     /// slips at the peaks, locked-wheel friction, the values at 10° and 30°, stiffnesses and
@@ -100,6 +105,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Fmu(a) => commands::fmu::run(a),
         Command::Drive(a) => commands::drive::run(a),
         Command::Jackknife(a) => commands::jackknife::run(a),
+        Command::Rollover(a) => commands::rollover::run(a),
         Command::Tyre(a) => commands::tyre::run(a),
         Command::Web(a) => commands::web::run(a),
         Command::Presets => commands::lists::presets(),

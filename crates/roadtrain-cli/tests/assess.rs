@@ -733,3 +733,47 @@ fn strict_turns_a_fail_into_exit_status_4_and_still_writes_the_assessment() {
         false
     );
 }
+
+/// `roadtrain rollover` prints every SRT method's figure as the library computes it, and the
+/// assessment's `srt` is the tilt table's, saying so.
+#[test]
+fn rollover_prints_every_method_and_assess_takes_the_tilt_table() {
+    use roadtrain::vehicle::presets;
+    let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .arg("rollover")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8(o.stdout).unwrap();
+    let c = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let tilt = roadtrain::tilt::tilt_table(&c).unwrap();
+    let ramp =
+        roadtrain::measure::ramp_steer_srt(&c, roadtrain::measure::RAMP_STEER_RATE, true).unwrap();
+    let (qs, _) = roadtrain::measure::static_rollover_threshold(&c).unwrap();
+    for (label, value) in [
+        ("tilt table", tilt.srt_g),
+        ("ramp steer", ramp.srt_g.unwrap()),
+        ("Winkler", roadtrain::tilt::compliant_srt(&c)),
+        ("quasi-static", qs / roadtrain::loads::GRAVITY),
+    ] {
+        let line = text
+            .lines()
+            .find(|l| l.trim_start().starts_with(label))
+            .unwrap_or_else(|| panic!("no {label} in {text}"));
+        assert!(line.contains(&format!(" {value:.3}")), "{line}: {value}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    assess(None, dir.path());
+    let srt = &summary(dir.path())["measures"]["srt"];
+    assert_eq!(srt["value"].as_f64().unwrap(), tilt.srt_g, "{srt}");
+    assert!(
+        srt["how"].as_str().unwrap().starts_with("tilt table"),
+        "{srt}"
+    );
+    let bad = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
+        .args(["rollover", "--rate", "0"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--rate"));
+}

@@ -302,7 +302,7 @@ fn readme_and_docs_quote_the_programs_figures() {
     );
     r(
         &mut c,
-        format!("static rollover threshold of {:.2} g", m("srt")),
+        format!("SRT {:.2} g on a simulated tilt table", m("srt")),
     );
     r(
         &mut c,

@@ -146,3 +146,42 @@ fn the_table_measures_the_rearmost_group_alone() {
     println!("EMS tilt SRT against the semitrailer's CoG height 1.4…2.2 m: {srts:?}");
     assert!(srts.windows(2).all(|w| w[1] < w[0]), "{srts:?}");
 }
+
+/// The slowly increasing steady turn on the 100 m circle (`ramp_steer_srt`): on the EMS,
+/// with the drive axle's differential locked, the rearmost group's lateral acceleration at
+/// rollover settles as the speed ramp slows (each halving of the rate moves it less than
+/// 0.2 %), lies within 2 % of the tilt table and below the quasi-static estimate. With the
+/// open differential it does not settle. The tractor–semitrailer's single drive axle lifts
+/// and its wheels spin before the semitrailer rolls: no SRT, and the outcome says so.
+#[test]
+fn the_ramp_steer_srt_converges_beside_the_tilt_table() {
+    use roadtrain::measure::ramp_steer_srt;
+    let ems = presets::load("ems-truck-dolly-semitrailer")
+        .unwrap()
+        .unwrap();
+    let tilt = tilt_table(&ems).unwrap().srt_g;
+    let (qs, _) = static_rollover_threshold(&ems).unwrap();
+    let locked: Vec<f64> = [0.1, 0.05, 0.025]
+        .iter()
+        .map(|&r| ramp_steer_srt(&ems, r, true).unwrap().srt_g.unwrap())
+        .collect();
+    let open: Vec<f64> = [0.1, 0.05, 0.025]
+        .iter()
+        .map(|&r| ramp_steer_srt(&ems, r, false).unwrap().srt_g.unwrap())
+        .collect();
+    println!("EMS ramp-steer SRT, ramps 0.1 / 0.05 / 0.025 m/s²: locked {locked:?}, open {open:?}; tilt {tilt:.4} g, quasi-static {:.4} g", qs / GRAVITY);
+    let d1 = (locked[1] - locked[0]).abs();
+    let d2 = (locked[2] - locked[1]).abs();
+    assert!(d1 < 2e-3 * locked[1] && d2 < 2e-3 * locked[1], "{locked:?}");
+    assert!(
+        (locked[1] - tilt).abs() < 0.02 * tilt,
+        "ramp {locked:?}, tilt {tilt}"
+    );
+    assert!(locked.iter().all(|&s| s < qs / GRAVITY), "{locked:?}");
+    let ts = presets::load("tractor-semitrailer").unwrap().unwrap();
+    let r = ramp_steer_srt(&ts, 0.05, true).unwrap();
+    println!("tractor-semitrailer ramp-steer: {r:?}");
+    assert!(r.srt_g.is_none(), "{r:?}");
+    assert!(!r.outcome.contains("rollover"), "{r:?}");
+    assert!(r.reached_g > 0.4, "{r:?}");
+}

@@ -27,7 +27,7 @@ pub use gradients::{gradient, SteadyGradients};
 pub use offtracking::{high_speed_offtracking, low_speed_offtracking};
 pub use rearward::{hsto, rearward_amplification, rearward_amplification_yaw};
 pub use ring::{eu_ring, RingMeasures};
-pub use srt::static_rollover_threshold;
+pub use srt::{ramp_steer_srt, static_rollover_threshold, RampSteer, RAMP_STEER_RATE};
 pub use swept::{swept_path, SweptPath};
 pub use swing::{
     frontal_swing, steer_tyre_friction_demand, tail_swing, tail_swing_at, Excursion, FrontalSwing,
