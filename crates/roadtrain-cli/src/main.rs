@@ -62,6 +62,10 @@ enum Command {
     /// Winkler's compliant-vehicle formula, the quasi-static estimate and the rigid bound
     /// T/(2h) (docs/measures.md, srt).
     Rollover(commands::rollover::Args),
+    /// Write a two-track road profile of an ISO 8608 roughness class as CSV (station_m,
+    /// left_m, right_m), the format --road-profile reads; the shipped TASP road is its output
+    /// with the defaults (docs/standards.md, TASP).
+    RoadProfile(commands::road_profile::Args),
     /// The tyre inspector: for every axle of a vehicle (or a bare .tir file), what its tyre
     /// realises on the road — peak |F_x|/F_z and |F_y|/F_z over the whole slip curves, the
     /// slips at the peaks, locked-wheel friction, the values at 10° and 30°, stiffnesses and
@@ -106,6 +110,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Drive(a) => commands::drive::run(a),
         Command::Jackknife(a) => commands::jackknife::run(a),
         Command::Rollover(a) => commands::rollover::run(a),
+        Command::RoadProfile(a) => commands::road_profile::run(a),
         Command::Tyre(a) => commands::tyre::run(a),
         Command::Web(a) => commands::web::run(a),
         Command::Presets => commands::lists::presets(),

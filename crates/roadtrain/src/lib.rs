@@ -36,6 +36,7 @@ pub mod number;
 pub mod powertrain;
 pub mod road;
 pub mod roll;
+pub mod roughness;
 pub mod sample;
 pub mod scalar;
 pub mod scene;

@@ -122,6 +122,9 @@ pub struct Road {
     pub grade: Profile,
     /// Cross-slope, falling to the right of the road's direction positive \[-\].
     pub cross_slope: Profile,
+    /// The two wheel tracks' roughness, if the road is rough (`roughness.rs`); stations as
+    /// the grade's.
+    pub roughness: Option<std::sync::Arc<crate::roughness::TwoTrack>>,
 }
 
 /// Gravity on a unit where the road has grade p and cross-slope q.
@@ -146,12 +149,14 @@ impl Road {
         Road {
             grade: Profile::Constant(grade),
             cross_slope: Profile::Constant(cross_slope),
+            roughness: None,
         }
     }
 
-    /// Whether the road is level everywhere (the model then skips gravity altogether).
+    /// Whether the road is level and smooth everywhere (the model then skips gravity and the
+    /// road's roll altogether).
     pub fn is_flat(&self) -> bool {
-        self.grade.is_zero() && self.cross_slope.is_zero()
+        self.grade.is_zero() && self.cross_slope.is_zero() && self.roughness.is_none()
     }
 
     /// Gravity at station `s` \[m\] (module documentation).

@@ -152,6 +152,11 @@ pub struct RollInputs<'a, T> {
     pub axle_fy: &'a [T],
     /// Per axle: its load \[N\] (a pulling load counts as 0).
     pub axle_load: &'a [T],
+    /// Per axle: the road's roll angle under it φ_r \[rad\] (`roughness.rs`): the tyres
+    /// deflect by φ_k − φ_r.
+    pub road_roll: &'a [f64],
+    /// Per axle: dφ_r/dt \[rad/s\].
+    pub road_roll_rate: &'a [f64],
 }
 
 impl DynamicRoll {
@@ -246,7 +251,8 @@ impl DynamicRoll {
         self.group[body]
     }
 
-    /// Roll angle of axle k for its side transfer Δ_k: φ_k = t_k Δ_k / K_t,k \[rad\].
+    /// Roll angle of axle k on its tyres for its side transfer Δ_k: φ_k − φ_r = t_k Δ_k /
+    /// K_t,k \[rad\] (φ_r the road's roll under it, zero on a smooth road).
     pub fn axle_roll<T: Scalar>(&self, k: usize, transfer: T) -> T {
         let a = &self.axles[k];
         transfer * (a.track / a.tyre_stiffness)
@@ -285,7 +291,7 @@ impl DynamicRoll {
             let b = u.body;
             let ay = inputs.units[a.unit].acceleration[1];
             let gn = GRAVITY * inputs.normal[a.unit];
-            let phi_k = self.axle_roll(k, transfer[k]);
+            let phi_k = self.axle_roll(k, transfer[k]) + inputs.road_roll[k];
             let rate_k = roll[base + k];
             let suspension =
                 (roll[2 * b] - phi_k) * a.stiffness + (roll[2 * b + 1] - rate_k) * a.damping;
@@ -303,7 +309,7 @@ impl DynamicRoll {
                 + gravity
                 - ground)
                 / a.unsprung_inertia;
-            d_transfer[k] = rate_k * (a.tyre_stiffness / a.track);
+            d_transfer[k] = (rate_k - inputs.road_roll_rate[k]) * (a.tyre_stiffness / a.track);
         }
         for j in &self.joints {
             let x = roll[2 * j.ahead] - roll[2 * j.behind];
@@ -397,6 +403,8 @@ mod tests {
             normal: &normal,
             axle_fy: &fy,
             axle_load: &loads,
+            road_roll: &fy,
+            road_roll_rate: &fy,
         };
         let (nr, na) = (r.n_states(), loads.len());
         // State: the roll states, then the transfers. The semitrailer's body starts rolling.

@@ -61,6 +61,8 @@ struct Table<'a> {
     /// or need not tilt at all; left free, a drawbar truck that tips first would end the
     /// table before the group it measures.
     active: Vec<usize>,
+    /// Zero per axle: the table is smooth.
+    level: Vec<f64>,
     c: &'a Combination,
 }
 
@@ -92,6 +94,8 @@ impl Table<'_> {
             normal: &normal[..n],
             axle_fy: &fy,
             axle_load: &load,
+            road_roll: &self.level,
+            road_roll_rate: &self.level,
         };
         let nb = self.roll.n_bodies();
         let mut state = vec![0.0; self.roll.n_states()];
@@ -220,6 +224,7 @@ pub fn tilt_table(c: &Combination) -> Result<TiltTable, String> {
         couplings,
         n: c.n_units(),
         active,
+        level: vec![0.0; k],
         c,
     };
     let r = &table.roll;

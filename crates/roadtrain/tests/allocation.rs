@@ -41,19 +41,25 @@ fn rhs_and_steps_do_not_allocate() {
         roadtrain::vehicle::spec::RollModel::QuasiStatic,
         roadtrain::vehicle::spec::RollModel::Dynamic,
     ] {
-        rhs_and_steps_do_not_allocate_with(roll);
+        for rough in [false, true] {
+            rhs_and_steps_do_not_allocate_with(roll, rough);
+        }
     }
 }
 
-/// The right-hand side and the steppers' steps with the roll model `roll`.
-fn rhs_and_steps_do_not_allocate_with(roll: roadtrain::vehicle::spec::RollModel) {
+/// The right-hand side and the steppers' steps with the roll model `roll`, on the TASP road's
+/// two rough tracks when `rough`.
+fn rhs_and_steps_do_not_allocate_with(roll: roadtrain::vehicle::spec::RollModel, rough: bool) {
     let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
     let steer = SteerInput::Sine {
         amplitude: 0.03,
         frequency: 0.4,
         start: 0.0,
     };
-    let inputs = Inputs::new(steer, SpeedControl::Hold { target: 20.0 }, 20.0);
+    let mut inputs = Inputs::new(steer, SpeedControl::Hold { target: 20.0 }, 20.0);
+    if rough {
+        inputs.road.roughness = Some(roadtrain::manoeuvre::tasp::tasp_road());
+    }
     let mut settings = Settings::new(1.0);
     settings.roll = Some(roll);
     let mut model: Model = Model::new(&ems, &inputs, &settings);
@@ -68,21 +74,26 @@ fn rhs_and_steps_do_not_allocate_with(roll: roadtrain::vehicle::spec::RollModel)
 
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     COUNTING.with(|c| c.set(true));
-    for k in 0..200 {
+    // A second of each stepper (the rough road's excitation takes shorter adaptive steps).
+    for k in 0..2000 {
         model.rhs(k as f64 * 0.01, &y0, &mut dy);
-        dp.step(&mut model, 100.0).unwrap();
-        dp.dense(dp.t(), &mut out);
-        rk.step(&mut model, 100.0).unwrap();
+        if dp.t() <= 1.0 {
+            dp.step(&mut model, 100.0).unwrap();
+            dp.dense(dp.t(), &mut out);
+        }
+        if rk.t() <= 1.0 {
+            rk.step(&mut model, 100.0).unwrap();
+        }
     }
     COUNTING.with(|c| c.set(false));
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     assert_eq!(
         after - before,
         0,
-        "the hot path allocated {} times ({roll:?} roll)",
+        "the hot path allocated {} times ({roll:?} roll, rough road: {rough})",
         after - before
     );
-    assert!(dp.t() > 1.0 && rk.t() > 0.9);
+    assert!(dp.t() > 1.0 && rk.t() > 1.0);
 }
 
 #[test]

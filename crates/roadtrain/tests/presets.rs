@@ -42,6 +42,10 @@ fn expected_events(preset: &str) -> &'static [(&'static str, &'static str)] {
             ("steady-circle", "wheel spin"),
             ("steady-circle", "tyre saturation"),
         ],
+        // At 100 km/h the house driver holding the steer axle on TASP's line and this
+        // combination make an unstable loop (open loop its sway is damped, ζ = 0.20): the
+        // trailer sways up and rolls over (docs/layouts.md).
+        "truck-centre-axle-trailer" => &[("tasp", "wheel lift"), ("tasp", "rollover")],
         _ => &[],
     }
 }
@@ -129,10 +133,8 @@ fn every_preset_runs_the_assessment_with_only_the_events_its_layout_explains() {
                         bad.push(format!("{}: {m}: unexpected event `{e}`", p.name));
                     }
                 }
-                let jackknife_allowed = allowed.contains(&(*m, "jackknife"));
-                if stop != "reached the end time"
-                    && !(jackknife_allowed && stop.starts_with("jackknife"))
-                {
+                let stop_kind = stop.split(':').next().unwrap();
+                if stop != "reached the end time" && !allowed.contains(&(*m, stop_kind)) {
                     bad.push(format!("{}: {m} ended: {stop}", p.name));
                 }
             }

@@ -190,6 +190,7 @@ fn grade_profile_follows_station() {
     let road = Road {
         grade: Profile::table(vec![(0.0, 0.0), (200.0, 0.0), (300.0, 0.04)]).unwrap(),
         cross_slope: Profile::Constant(0.0),
+        roughness: None,
     };
     let t = hold(&c, 10.0, road, 60.0);
     let m = c.total_mass();

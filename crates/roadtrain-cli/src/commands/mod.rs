@@ -9,6 +9,7 @@ pub mod fmu;
 pub mod jackknife;
 pub mod lists;
 pub mod longitudinal;
+pub mod road_profile;
 pub mod rollover;
 pub mod simulate;
 pub mod stability;

@@ -11,6 +11,7 @@ mod low_speed;
 mod open_loop;
 mod reversing;
 mod steady_circle;
+pub mod tasp;
 
 use std::collections::BTreeMap;
 
@@ -138,6 +139,7 @@ pub const CATALOGUE: &[Manoeuvre] = &[
     lane_change::ISO14791_LANE_CHANGE,
     open_loop::PULSE_STEER,
     steady_circle::STEADY_CIRCLE,
+    tasp::TASP,
     open_loop::STEP_STEER,
     open_loop::SINE_SWEEP,
     open_loop::RANDOM_STEER,
@@ -224,7 +226,11 @@ impl Manoeuvre {
         let mut run = (self.build)(c, v, self.name)?;
         let (grade, cross) = (v.get("grade_pct"), v.get("cross_slope_pct"));
         if grade != 0.0 || cross != 0.0 {
-            run.inputs.road = Road::uniform(grade / 100.0, cross / 100.0);
+            let roughness = run.inputs.road.roughness.take();
+            run.inputs.road = Road {
+                roughness,
+                ..Road::uniform(grade / 100.0, cross / 100.0)
+            };
         }
         Ok(run)
     }

@@ -106,6 +106,9 @@ pub fn rearward_amplification(srt_g: f64) -> Limit {
 }
 /// PBS high-speed transient off-tracking, levels 1–4 \[m\] .
 pub const HSTO: Limit = Limit::LevelsAtMost([0.6, 0.8, 1.0, 1.2]);
+/// PBS tracking ability on a straight path, levels 1–4 \[m\] (level 4 at 90 km/h, the
+/// others at 100 km/h).
+pub const TASP: Limit = Limit::LevelsAtMost([2.9, 3.0, 3.1, 3.3]);
 /// PBS yaw damping coefficient \[-\] .
 pub const YAW_DAMPING: Limit = Limit::AtLeast(0.15);
 /// EU ring: inner radius \[m\] (97/27/EC).

@@ -21,6 +21,7 @@ pub mod rules;
 mod srt;
 mod swept;
 mod swing;
+mod tasp;
 
 pub use damping::{damping_of, peaks_after, yaw_damping, yaw_damping_of, Damping};
 pub use gradients::{gradient, SteadyGradients};
@@ -32,6 +33,7 @@ pub use swept::{swept_path, SweptPath};
 pub use swing::{
     frontal_swing, steer_tyre_friction_demand, tail_swing, tail_swing_at, Excursion, FrontalSwing,
 };
+pub use tasp::{straight_path_width, StraightPathWidth, Window};
 
 use crate::chain::Vec2;
 use crate::driver::Path;
@@ -150,8 +152,13 @@ impl PlacedPath<'_> {
     /// Station and signed lateral offset (left positive) of world point `p`, near station
     /// `hint`.
     pub fn project(&self, p: Vec2, hint: f64) -> (f64, f64) {
+        self.project_within(p, hint, 6.0)
+    }
+
+    /// As [`PlacedPath::project`], searched within `window` \[m\] of `hint`.
+    pub fn project_within(&self, p: Vec2, hint: f64, window: f64) -> (f64, f64) {
         self.path
-            .project(p[0] - self.origin[0], p[1] - self.origin[1], hint, 6.0)
+            .project(p[0] - self.origin[0], p[1] - self.origin[1], hint, window)
     }
 
     /// World point at station `s`.

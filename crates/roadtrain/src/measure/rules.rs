@@ -112,6 +112,7 @@ impl Rules {
                 "rearward_amplification" => srt_g.map(levels::rearward_amplification),
                 "hsto" => Some(levels::HSTO),
                 "yaw_damping" => Some(levels::YAW_DAMPING),
+                "tasp" => Some(levels::TASP),
                 // The assessment reports grades in percent and speeds in km/h.
                 "startability" => Some(levels::STARTABILITY.scaled(100.0)),
                 "gradeability_a" => Some(levels::GRADEABILITY_A.scaled(100.0)),
@@ -161,6 +162,8 @@ impl Rules {
         match (self.set, name) {
             // The draft puts the first unit's body edge, not the steer tyre, on the 12.5 m path.
             (RuleSet::NordicDraft, "pbs-low-speed-turn") => vec![("guide_body".into(), 1.0)],
+            // Level 4's TASP is driven at 90 km/h, the other levels' at 100 km/h.
+            (RuleSet::Pbs, "tasp") if self.level == Some(4) => vec![("speed_kmh".into(), 90.0)],
             _ => Vec::new(),
         }
     }

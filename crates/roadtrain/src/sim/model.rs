@@ -80,6 +80,14 @@ pub struct Model<T = f64> {
     pub(super) gravity: [V2<T>; MAX_UNITS],
     /// Per unit: the share of its weight normal to the road \[-\].
     pub(super) normal: [f64; MAX_UNITS],
+    /// Per unit: the road's left, tractor frame (on a rough road).
+    pub(super) road_left: [V2<T>; MAX_UNITS],
+    /// Per axle: the road's roll angle under it φ_r \[rad\] and its rate \[rad/s\]
+    /// (`roughness.rs`; zero on a smooth road).
+    pub(super) road_roll: Vec<f64>,
+    pub(super) road_roll_rate: Vec<f64>,
+    /// Per axle: that push's lateral part in the unit's frame \[N\].
+    pub(super) road_push: Vec<T>,
     /// Engine, clutch and gearbox, if the vehicle has them.
     pub(super) powertrain: Option<Powertrain>,
     /// The powertrain's gear and phase: held through a step, switched between steps by
@@ -242,6 +250,10 @@ impl<T: Scalar> Model<T> {
             road_offset,
             gravity: [[zero; 2]; MAX_UNITS],
             normal: [1.0; MAX_UNITS],
+            road_left: [[zero; 2]; MAX_UNITS],
+            road_roll: vec![0.0; na],
+            road_roll_rate: vec![0.0; na],
+            road_push: vec![zero; na],
             powertrain,
             mode,
             abs,

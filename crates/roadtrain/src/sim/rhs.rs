@@ -39,6 +39,42 @@ impl<T: Scalar> Model<T> {
                 -sin0 * world[0] + cos0 * world[1],
             ];
             self.normal[i] = g.normal;
+            if let Some(rough) = &self.road.roughness {
+                let left = [-sr, cr];
+                self.road_left[i] = [
+                    cos0 * left[0] + sin0 * left[1],
+                    -sin0 * left[0] + cos0 * left[1],
+                ];
+                let speed = y[self.n + 2].re();
+                let first: usize = self.combination.units[..i]
+                    .iter()
+                    .map(|u| u.axles.len())
+                    .sum();
+                for (k, a) in self.combination.units[i].axles.iter().enumerate() {
+                    let (phi, slope) = rough.roll_at(s + a.x);
+                    self.road_roll[first + k] = phi;
+                    self.road_roll_rate[first + k] = slope * speed;
+                }
+            }
+        }
+    }
+
+    /// The road's tilt under every axle of a rough road (`roughness.rs`): its load N pushes
+    /// it sideways by −N φ_r in the road plane, at the axle.
+    fn road_roll_forces(&mut self) {
+        let mut k = 0;
+        for (i, unit) in self.combination.units.iter().enumerate() {
+            for a in &unit.axles {
+                let push = self.axle_load[k].max(T::of(0.0)) * (-self.road_roll[k]);
+                let f = [self.road_left[i][0] * push, self.road_left[i][1] * push];
+                let at = self.pose.point(i, [T::of(a.x), T::of(0.0)]);
+                let l = &mut self.loads[i];
+                l.force[0] += f[0];
+                l.force[1] += f[1];
+                l.moment += cross(at, f);
+                self.road_push[k] = self.pose.to_unit(i, f)[1];
+                k += 1;
+            }
         }
     }
 
@@ -132,6 +168,9 @@ impl<T: Scalar> Model<T> {
                 l.force[1] += f[1];
                 l.moment += cross(self.pose.com[i], f);
             }
+            if self.road.roughness.is_some() {
+                self.road_roll_forces();
+            }
         }
         self.dynamics
             .generalised_forces(&self.pose, &self.loads, &mut self.q);
@@ -177,6 +216,11 @@ impl<T: Scalar> Model<T> {
                 .iter()
                 .fold(T::of(0.0), |sum, st| sum + st.unit_lateral);
             self.axle_fy[self.transfer.wheel_axle(2 * w)] += sum;
+        }
+        if self.road.roughness.is_some() {
+            for (f, push) in self.axle_fy.iter_mut().zip(&self.road_push) {
+                *f += *push;
+            }
         }
         self.transfer.quasi_static(
             &self.unit_forces[..n],
@@ -710,6 +754,8 @@ impl<T: Scalar> Model<T> {
                 normal: &self.normal[..n],
                 axle_fy: &self.axle_fy,
                 axle_load: &self.axle_load,
+                road_roll: &self.road_roll,
+                road_roll_rate: &self.road_roll_rate,
             };
             let (head, d_roll) = dydt.split_at_mut(l.roll);
             r.rates(

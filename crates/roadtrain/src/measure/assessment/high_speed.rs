@@ -1,6 +1,7 @@
 //! The high-speed families' measures: the PBS and ISO 14791 lane changes (rearward
 //! amplification, HSTO, the steer axle's path error), the pulse's yaw damping and the steady
-//! circle (high-speed off-tracking, understeer and articulation gradients).
+//! circle (high-speed off-tracking, understeer and articulation gradients), and the straight
+//! path's swept width (TASP).
 
 use super::findings::{Findings, Found};
 use super::low_speed::arc_centre;
@@ -8,10 +9,11 @@ use super::*;
 use crate::loads::GRAVITY;
 use crate::manoeuvre::{self, Run};
 use crate::measure::{
-    high_speed_offtracking, hsto, rearward_amplification, rearward_amplification_yaw, yaw_damping,
-    Damping, Geometry, SteadyGradients,
+    high_speed_offtracking, hsto, rearward_amplification, rearward_amplification_yaw,
+    straight_path_width, yaw_damping, Damping, Geometry, SteadyGradients,
 };
 use crate::trajectory::Trajectory;
+use crate::vehicle::spec::RollModel;
 use crate::vehicle::Combination;
 
 impl Findings {
@@ -137,5 +139,48 @@ impl Findings {
                 }
             }
         }
+    }
+
+    /// The straight path: the total swept width over the test length (TASP).
+    pub(super) fn tasp(&mut self, c: &Combination, r: &Run, t: &Trajectory) {
+        let Some(p) = placed(r, t) else { return };
+        let m = manoeuvre::find("tasp").expect("catalogue manoeuvre");
+        let (from, to) = manoeuvre::tasp::tasp_window(&m.values(&[]).expect("defaults"));
+        let g = Geometry::new(c, t);
+        match straight_path_width(&g, t.get("t_s"), &p, from, to) {
+            Ok(w) => {
+                let vx = t.get("unit0_vx_m_s");
+                let speed = vx.iter().sum::<f64>() / vx.len() as f64 * 3.6;
+                let roll = match r.settings.roll.unwrap_or(c.spec.roll) {
+                    RollModel::Dynamic => "dynamic",
+                    RollModel::QuasiStatic => "quasi-static",
+                };
+                self.push(
+                    "tasp",
+                    w.width,
+                    format!(
+                        "leftmost − rightmost body corner or tyre edge, {:+.3} … {:+.3} m from the line the steer axle follows (within {:.0} mm), while it covered {from:.0} … {to:.0} m at {speed:.1} km/h on a road falling {:.0} % to the right over {}; {roll} roll",
+                        w.left,
+                        w.right,
+                        w.steer_axle_error * 1000.0,
+                        r.inputs.road.cross_slope.at(0.0) * 100.0,
+                        road_words(r),
+                    ),
+                );
+            }
+            Err(e) => self.missed.push(("tasp", format!("{e}"))),
+        }
+    }
+}
+
+/// The rough road of a run, in words.
+fn road_words(r: &Run) -> String {
+    match &r.inputs.road.roughness {
+        Some(p) => format!(
+            "a two-track profile of rms elevation {:.1} mm and rms road roll {:.2}°",
+            p.elevation_rms().0 * 1000.0,
+            p.roll_rms().to_degrees()
+        ),
+        None => "a smooth road".into(),
     }
 }

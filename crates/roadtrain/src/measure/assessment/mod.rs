@@ -19,14 +19,19 @@ use crate::trajectory::{StopReason, Trajectory};
 use crate::vehicle::Combination;
 
 /// The manoeuvres an assessment runs, at their catalogue defaults.
-pub const MANOEUVRES: [&str; 6] = [
+pub const MANOEUVRES: [&str; 7] = [
     "pbs-low-speed-turn",
     "eu-turning-circle",
     "pbs-lane-change",
     "iso14791-lane-change",
     "pulse-steer",
     "steady-circle",
+    "tasp",
 ];
+
+/// The manoeuvres that do not turn: an assessment of both directions runs them once (the
+/// first direction's sign), since the other would repeat it.
+pub const ONE_WAY: [&str; 1] = ["tasp"];
 
 /// A measure the assessment knows: its stable ID, name, unit and the manoeuvre it reads
 /// (`static` for SRT, `longitudinal` for the searches of `measure/longitudinal.rs`).
@@ -59,7 +64,7 @@ const fn def(
 /// Every measure, in report order. A run of a manoeuvre yields each of its measures that
 /// applies to the combination — as a value, as "did not complete" or as "not measured".
 #[rustfmt::skip]
-pub const MEASURES: [MeasureDef; 33] = [
+pub const MEASURES: [MeasureDef; 34] = [
     def("lssp", "low-speed swept path", "m", "pbs-low-speed-turn"),
     def("frontal_swing", "frontal swing, prime mover", "m", "pbs-low-speed-turn"),
     def("frontal_swing_mod", "frontal swing, semitrailer MoD", "m", "pbs-low-speed-turn"),
@@ -79,6 +84,7 @@ pub const MEASURES: [MeasureDef; 33] = [
     def("rearward_amplification_yaw_iso", "rearward amplification (ISO 14791, yaw rate)", "-", "iso14791-lane-change"),
     def("hsto_iso", "high-speed transient off-tracking, ISO 14791", "m", "iso14791-lane-change"),
     def("yaw_damping", "yaw damping coefficient", "-", "pulse-steer"),
+    def("tasp", "tracking ability on a straight path", "m", "tasp"),
     def("srt", "static rollover threshold", "g", "static"),
     def("high_speed_offtracking", "high-speed steady off-tracking", "m", "steady-circle"),
     def("understeer_gradient", "understeer gradient", "deg/(m/s²)", "steady-circle"),
@@ -457,13 +463,19 @@ impl ManoeuvreRun {
     }
 }
 
-/// Every (manoeuvre, turn sign) an assessment with `settings` runs.
+/// Every (manoeuvre, turn sign) an assessment with `settings` runs (the [`ONE_WAY`] ones
+/// only with the first sign).
 pub fn plan(settings: &AssessSettings) -> Vec<(&'static str, f64)> {
-    settings
-        .direction
-        .signs()
+    let signs = settings.direction.signs();
+    signs
         .iter()
-        .flat_map(|&d| MANOEUVRES.iter().map(move |&m| (m, d)))
+        .enumerate()
+        .flat_map(|(j, &d)| {
+            MANOEUVRES
+                .iter()
+                .filter(move |m| j == 0 || !ONE_WAY.contains(m))
+                .map(move |&m| (m, d))
+        })
         .collect()
 }
 
@@ -631,6 +643,9 @@ impl Assessment {
         };
         if let Some((r, t)) = f.completed(&run, "steady-circle") {
             f.steady_circle(c, r, t);
+        }
+        if let Some((r, t)) = f.completed(&run, "tasp") {
+            f.tasp(c, r, t);
         }
         if let Some(l) = longitudinal {
             f.longitudinal(l, rules);
