@@ -105,6 +105,12 @@ pub struct Args {
     /// --grade [default: the manoeuvre's `cross_slope_pct`, else level].
     #[arg(long, allow_hyphen_values = true)]
     pub cross_slope: Option<String>,
+    /// A rough road: a CSV of the two wheel tracks' elevations (columns `station_m`, `left_m`,
+    /// `right_m` [m], a `# track_spacing_m = B` line for the tracks' distance, else 1.8 m),
+    /// stations as for --grade; it replaces a manoeuvre's own (TASP's shipped ISO 8608 class
+    /// C profile). `roadtrain road-profile` writes one; a measured profile loads the same way.
+    #[arg(long, value_name = "CSV")]
+    pub road_profile: Option<PathBuf>,
     /// Drive through the vehicle file's powertrain (engine torque curve, clutch, gears,
     /// shifts) instead of putting the speed controller's force on the driven hubs directly.
     #[arg(long)]
@@ -319,10 +325,13 @@ fn fidelity(a: &Args, combination: &Combination, settings: &mut Settings) -> Res
         }
         settings.abs = true;
     }
-    settings.roll = a.roll.as_deref().map(|r| match r {
+    // The flag overrides; without it the manoeuvre's choice (TASP: dynamic) or the file's.
+    if let Some(roll) = a.roll.as_deref().map(|r| match r {
         "dynamic" => roadtrain::vehicle::spec::RollModel::Dynamic,
         _ => roadtrain::vehicle::spec::RollModel::QuasiStatic,
-    });
+    }) {
+        settings.roll = Some(roll);
+    }
     if settings.roll == Some(roadtrain::vehicle::spec::RollModel::Dynamic) {
         if let Some(u) = combination
             .units
@@ -350,6 +359,12 @@ fn road_and_brakes(a: &Args, combination: &Combination, inputs: &mut Inputs) -> 
     }
     for b in &a.brake {
         inputs.brakes.push(spec::brake(b, combination, "--brake")?);
+    }
+    if let Some(file) = &a.road_profile {
+        let text = roadtrain_report::text::read(file)?;
+        let profile = roadtrain::roughness::TwoTrack::from_csv(&text, &file.display().to_string())
+            .map_err(anyhow::Error::msg)?;
+        inputs.road.roughness = Some(std::sync::Arc::new(profile));
     }
     Ok(())
 }
