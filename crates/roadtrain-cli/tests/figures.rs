@@ -158,16 +158,24 @@ fn layout_cell(header: &[String], rows: &[Vec<String>], id: &str, vehicle: &str)
         } else if let Some(bound) = note.strip_prefix("> ") {
             let b: f64 = bound.split(' ').next().unwrap().parse().unwrap();
             format!("> {b:.2}")
+        } else if verdict == "FAIL" {
+            // A physical failure in the window: what happened.
+            format!("**{}** ✗", note.split(':').next().unwrap())
         } else {
             verdict.clone()
         };
     }
     let v: f64 = value.parse().unwrap();
     let fails = verdict == "FAIL" || (id == "eu_ring_inner_radius" && v < 5.30);
+    // TASP with its PBS level.
+    let level = match &row[k + 3] {
+        l if id == "tasp" && !l.is_empty() => format!(" (L{l})"),
+        _ => String::new(),
+    };
     if fails {
         format!("**{v:.2}** ✗")
     } else {
-        format!("{v:.2}")
+        format!("{v:.2}{level}")
     }
 }
 
@@ -303,6 +311,10 @@ fn readme_and_docs_quote_the_programs_figures() {
     r(
         &mut c,
         format!("SRT {:.2} g on a simulated tilt table", m("srt")),
+    );
+    r(
+        &mut c,
+        format!("TASP {:.2} m (level {})", m("tasp"), level("tasp")),
     );
     r(
         &mut c,
@@ -680,6 +692,7 @@ fn readme_and_docs_quote_the_programs_figures() {
         "hsto",
         "yaw_damping",
         "srt",
+        "tasp",
         "least_damping_88",
     ];
     let vehicles: Vec<String> = header[3..].iter().step_by(5).cloned().collect();

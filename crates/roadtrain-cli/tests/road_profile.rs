@@ -22,7 +22,15 @@ fn the_shipped_tasp_road_is_the_generators_output() {
     let made = std::fs::read_to_string(&out).unwrap();
     assert_eq!(made, roadtrain::manoeuvre::tasp::TASP_ROAD_CSV);
     let said = String::from_utf8_lossy(&o.stdout);
-    assert!(said.contains("class C, seed 1, 2000 m at 0.5 m"), "{said}");
+    assert!(said.contains("class C, seed 1, 2000 m at 0.5 m; rms elevation 15.3 / 15.4 mm (left / right), rms road roll 0.320°"), "{said}");
+    // docs/standards.md states the same figures.
+    let doc = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../docs/standards.md"
+    ))
+    .unwrap();
+    assert!(doc
+        .contains("rms elevation of 15.3 / 15.4 mm (left / right) and an rms road roll of 0.32°"));
 }
 
 /// A rougher profile (class E for the shipped class C) makes the EMS's last unit sway more;

@@ -117,4 +117,6 @@ fn the_swept_width_converges_with_the_step_and_the_test_length() {
     assert!(w500.width <= w1000.width && w1000.width <= w1500.width);
     assert!(w1500.width - w1000.width <= w1000.width - w500.width);
     assert!(w1500.width - w1000.width < 0.02, "{w1000:?} vs {w1500:?}");
+    // The house driver holds the steer axle within about 20 mm of the line.
+    assert!(w1000.steer_axle_error < 0.025, "{w1000:?}");
 }
