@@ -13,6 +13,7 @@ use pyo3::types::PyDict;
 
 use roadtrain::driver::{SpeedControl, SteerInput};
 use roadtrain::manoeuvre;
+use roadtrain::roll::roll_model;
 use roadtrain::sim::{simulate_streaming, Inputs, Settings};
 use roadtrain::simulator::{self as stepping, SimulatorSettings, SimulatorState};
 use roadtrain::sweep::SweepError;
@@ -396,7 +397,7 @@ fn steer_of(steer: &Bound<'_, PyAny>) -> PyResult<SteerInput> {
 #[pyfunction]
 #[pyo3(signature = (vehicle, *, steer=None, speed_kmh=None, duration_s=None, manoeuvre=None,
     settings=None, brake=None, mu=None, inputs=None, dt=0.01, grade=None, cross_slope=None,
-    powertrain=false, abs=false))]
+    powertrain=false, abs=false, roll=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -414,6 +415,7 @@ fn simulate(
     cross_slope: Option<&str>,
     powertrain: bool,
     abs: bool,
+    roll: Option<&str>,
 ) -> PyResult<Run> {
     let c = &vehicle.combination;
     let (mut run_inputs, mut run_settings) =
@@ -421,6 +423,9 @@ fn simulate(
     limits(&mut run_settings, duration_s, dt, mu)?;
     road_and_brakes(c, &mut run_inputs, brake, grade, cross_slope)?;
     fidelity(c, &mut run_settings, powertrain, abs)?;
+    if let Some(r) = roll {
+        run_settings.roll = Some(roll_model(r, c).map_err(|e| err(format!("roll {e}")))?);
+    }
     let channels: Vec<(String, f64)> = inputs.unwrap_or_default().into_iter().collect();
     let (trajectory, values) = recorded(py, c, &run_inputs, &run_settings, &channels)?;
     let completed = match manoeuvre.and_then(manoeuvre::find) {
@@ -634,10 +639,19 @@ struct Simulator(stepping::Simulator);
 impl Simulator {
     /// A simulator of `vehicle` in straight running at `initial_speed_m_s`.
     #[new]
-    #[pyo3(signature = (vehicle, initial_speed_m_s = 80.0 / 3.6, mu_scale = 1.0))]
-    fn new(vehicle: &Vehicle, initial_speed_m_s: f64, mu_scale: f64) -> PyResult<Simulator> {
+    #[pyo3(signature = (vehicle, initial_speed_m_s = 80.0 / 3.6, mu_scale = 1.0, roll = None))]
+    fn new(
+        vehicle: &Vehicle,
+        initial_speed_m_s: f64,
+        mu_scale: f64,
+        roll: Option<&str>,
+    ) -> PyResult<Simulator> {
         let mut s = SimulatorSettings::new(initial_speed_m_s);
         s.mu_scale = mu_scale;
+        if let Some(r) = roll {
+            let c = &vehicle.combination;
+            s.run.roll = Some(roll_model(r, c).map_err(|e| err(format!("roll {e}")))?);
+        }
         Ok(Simulator(
             stepping::Simulator::new(&vehicle.combination, &s).map_err(err)?,
         ))

@@ -109,6 +109,25 @@ def test_abs_grades_and_the_powertrain_through_the_manoeuvres(tmp_path):
                            duration_s=1, powertrain=True)
 
 
+def test_the_dynamic_roll_model_in_runs_and_the_simulator(tmp_path):
+    ems = roadtrain.Vehicle.preset(EMS)
+    run = roadtrain.simulate(ems, steer=LANE_CHANGE, speed_kmh=80, duration_s=6, roll="dynamic")
+    cli = cli_csv(tmp_path, "--steer", LANE_CHANGE, "--speed", "80", "--duration", "6",
+                  "--roll", "dynamic")
+    assert run.columns == list(cli)
+    for name in ["roll_group0_ltr", "roll_group1_ltr", "roll_body1_rad", "unit2_y_m"]:
+        assert np.array_equal(run[name], cli[name]), name
+    assert "roll_body1_rad" not in roadtrain.simulate(
+        ems, steer=LANE_CHANGE, speed_kmh=80, duration_s=1).columns
+    sim = roadtrain.Simulator(ems, initial_speed_m_s=80 / 3.6, roll="dynamic")
+    sim.set_inputs(steer_rad=0.02)
+    sim.advance_to(3.0)
+    out = sim.outputs()
+    assert out["roll_body1_rad"] > 0.005 and out["roll_group1_ltr"] > 0.05, out
+    with pytest.raises(roadtrain.RoadtrainError, match="roll models are"):
+        roadtrain.simulate(ems, steer=LANE_CHANGE, speed_kmh=80, duration_s=1, roll="stiff")
+
+
 def test_reversing_backs_into_a_bay_and_through_standstill(tmp_path):
     ems = roadtrain.Vehicle.preset(EMS)
     limits = ems.jackknife_limits()

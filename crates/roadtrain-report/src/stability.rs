@@ -579,6 +579,20 @@ pub fn table(c: &Combination, s: &Study) -> String {
     for (kmh, z) in &s.least_damping {
         let _ = writeln!(out, "least damping at {kmh} km/h: {}", fmt_opt(*z, 3));
     }
+    // On the dynamic roll model: the least-damped roll mode at the report speeds swept.
+    for a in s
+        .speeds
+        .iter()
+        .filter(|a| REPORT_SPEEDS_KMH.contains(&a.speed_kmh))
+    {
+        if let Some(m) = stability::least_damped_roll(&a.modes) {
+            let _ = writeln!(
+                out,
+                "least-damped roll mode at {} km/h: {:.3} Hz, damping {:.3}",
+                a.speed_kmh, m.mode.frequency, m.mode.damping
+            );
+        }
+    }
     let _ = writeln!(
         out,
         "RWA peak at {} km/h, CoG to CoG (last unit / first unit): {:.3} at {:.3} Hz",

@@ -39,7 +39,37 @@ use crate::chain::MAX_UNITS;
 use crate::loads::{UnitForces, GRAVITY};
 use crate::scalar::Scalar;
 use crate::vehicle::combination::{Combination, Unit};
-use crate::vehicle::spec::{CouplingKind, TyreLayout};
+use crate::vehicle::spec::{CouplingKind, RollModel, TyreLayout};
+
+/// The roll model named `name` on the command line, in Python and in the vehicle file
+/// (`quasi-static`, `dynamic`), checked against `c`: the dynamic model needs every unit
+/// heavier than its axles' unsprung masses. The error says why, for a caller to prefix with
+/// its option's name.
+pub fn roll_model(name: &str, c: &Combination) -> Result<RollModel, String> {
+    let model = match name {
+        "quasi-static" => RollModel::QuasiStatic,
+        "dynamic" => RollModel::Dynamic,
+        other => {
+            return Err(format!(
+                "`{}`: the roll models are `quasi-static` and `dynamic`",
+                crate::number::clip(other, 40)
+            ))
+        }
+    };
+    if model == RollModel::Dynamic {
+        if let Some(u) = c
+            .units
+            .iter()
+            .find(|u| u.axles.iter().map(|a| a.roll.unsprung_mass).sum::<f64>() >= u.mass)
+        {
+            return Err(format!(
+                "dynamic: unit `{}` of `{}` weighs {} kg, no more than its axles' unsprung masses (unsprung_mass_kg; 800 kg per axle, 1 100 kg with twins, where not given): it has no sprung mass to roll",
+                u.name, c.name, u.mass
+            ));
+        }
+    }
+    Ok(model)
+}
 
 /// A unit's sprung mass: the unit less its axles' unsprung masses.
 #[derive(Debug, Clone, Copy, PartialEq)]

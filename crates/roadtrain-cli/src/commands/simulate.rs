@@ -326,25 +326,14 @@ fn fidelity(a: &Args, combination: &Combination, settings: &mut Settings) -> Res
         settings.abs = true;
     }
     // The flag overrides; without it the manoeuvre's choice (TASP: dynamic) or the file's.
-    if let Some(roll) = a.roll.as_deref().map(|r| match r {
-        "dynamic" => roadtrain::vehicle::spec::RollModel::Dynamic,
-        _ => roadtrain::vehicle::spec::RollModel::QuasiStatic,
-    }) {
-        settings.roll = Some(roll);
-    }
-    if settings.roll == Some(roadtrain::vehicle::spec::RollModel::Dynamic) {
-        if let Some(u) = combination
-            .units
-            .iter()
-            .find(|u| u.axles.iter().map(|a| a.roll.unsprung_mass).sum::<f64>() >= u.mass)
-        {
-            bail!(
-                "--roll dynamic: unit `{}` of `{}` weighs {} kg, no more than its axles' unsprung masses (unsprung_mass_kg; 800 kg per axle, 1 100 kg with twins, where not given): it has no sprung mass to roll",
-                u.name,
-                combination.name,
-                u.mass
-            );
-        }
+    if let Some(r) = a.roll.as_deref() {
+        settings.roll = Some(
+            roadtrain::roll::roll_model(r, combination)
+                .map_err(|e| anyhow::anyhow!("--roll {e}"))?,
+        );
+    } else if settings.roll == Some(roadtrain::vehicle::spec::RollModel::Dynamic) {
+        roadtrain::roll::roll_model("dynamic", combination)
+            .map_err(|e| anyhow::anyhow!("--manoeuvre's roll model, {e}"))?;
     }
     Ok(())
 }

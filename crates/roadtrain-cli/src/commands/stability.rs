@@ -29,6 +29,10 @@ pub struct Args {
     /// [m/s², positive left] instead of straight running.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub ay: f64,
+    /// Roll model: `quasi-static` or `dynamic` (the roll states join the linearisation, and
+    /// the least-damped roll mode is printed) [default: the vehicle file's `roll`].
+    #[arg(long, value_parser = ["quasi-static", "dynamic"])]
+    pub roll: Option<String>,
     /// Output directory.
     #[arg(long, default_value = "stability")]
     pub out: PathBuf,
@@ -41,9 +45,14 @@ pub fn run(a: Args) -> Result<ExitCode> {
         speeds,
         response_speed,
         ay,
+        roll,
         out,
     } = a;
-    let c = load_vehicle(vehicle.as_deref())?;
+    let mut c = load_vehicle(vehicle.as_deref())?;
+    if let Some(r) = roll.as_deref() {
+        c.spec.roll =
+            roadtrain::roll::roll_model(r, &c).map_err(|e| anyhow::anyhow!("--roll {e}"))?;
+    }
     let speeds = stability::parse_speeds(&speeds)?;
     stability::check_point(response_speed, ay, ("--response-speed", "--ay"))?;
     let start = std::time::Instant::now();

@@ -88,6 +88,7 @@ def simulate(
     cross_slope: Optional[str] = None,
     powertrain: bool = False,
     abs: bool = False,
+    roll: Optional[str] = None,
 ) -> Run:
     """Runs `vehicle` as `roadtrain simulate` does.
 
@@ -104,6 +105,8 @@ def simulate(
         the path of a CSV profile (columns station_m, slope_pct).
     powertrain: drive through the vehicle file's engine, clutch and gearbox (--powertrain).
     abs: brake with anti-lock braking on the axles fitted with it (--abs).
+    roll: the roll model, "quasi-static" or "dynamic" (--roll; default the manoeuvre's, else
+        the vehicle file's): dynamic adds every roll body's roll and each roll group's LTR.
     """
     if steer is not None and not isinstance(steer, str):
         t, a = steer
@@ -129,5 +132,6 @@ def simulate(
             cross_slope=cross_slope,
             powertrain=powertrain,
             abs=abs,
+            roll=roll,
         )
     )

@@ -33,7 +33,7 @@ mod response;
 pub use equilibrium::equilibrium;
 pub use jacobian::model;
 pub use linearise::{linearise, linearise_by_differences};
-pub use modes::{largest_growth_rate, least_damped};
+pub use modes::{largest_growth_rate, least_damped, least_damped_roll};
 pub use response::{critical_speed, steady_state, Peak, SteadyState};
 
 /// Complex numbers of the frequency responses and eigenvalues (nalgebra's, re-exported).

@@ -125,6 +125,14 @@ pub fn least_damped(modes: &[ModeShape]) -> Option<&ModeShape> {
         .min_by(|a, b| a.mode.damping.total_cmp(&b.mode.damping))
 }
 
+/// The least-damped oscillatory mode that the roll states dominate (dynamic roll), if any.
+pub fn least_damped_roll(modes: &[ModeShape]) -> Option<&ModeShape> {
+    modes
+        .iter()
+        .filter(|m| m.dominant == super::Group::Roll && m.mode.eigenvalue.im > 0.0)
+        .min_by(|a, b| a.mode.damping.total_cmp(&b.mode.damping))
+}
+
 /// The largest real part of the chain's eigenvalues \[1/s\]: negative while straight running
 /// is stable, zero at the critical speed (flutter or divergence alike).
 pub fn largest_growth_rate(modes: &[ModeShape]) -> f64 {
