@@ -32,7 +32,13 @@ fn stability_prints_the_least_damped_roll_mode() {
     }
     // Without it the EMS preset's quasi-static roll has no roll states.
     let o = Command::new(env!("CARGO_BIN_EXE_roadtrain"))
-        .args(["stability", "--speeds", "80:100:20", "--out", d.path().join("q").to_str().unwrap()])
+        .args([
+            "stability",
+            "--speeds",
+            "80:100:20",
+            "--out",
+            d.path().join("q").to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert!(!String::from_utf8_lossy(&o.stdout).contains("roll mode"));

@@ -49,7 +49,6 @@ fn tasp(c: &Combination, v: &Values, name: &str) -> Result<Run, ManoeuvreError> 
     let speed = positive(name, v, "speed_kmh")? / 3.6;
     let length = positive(name, v, "length_m")?;
     let lead = v.get("lead_m").max(0.0);
-    // The steer axle runs to the end of the test length; the path goes on beyond it.
     // The steer axle runs a little past the end of the test length (the speed controller's
     // lag must not cut the window short); the path goes on beyond it.
     let distance = lead + length + RUN_ON;

@@ -236,6 +236,13 @@ mod tests {
             (Some(3), Some(true), Some(13.7))
         );
         // A single threshold is the same at every level.
+        // Level 4's TASP runs at 90 km/h; the others' (and no aim) at the manoeuvre's 100.
+        let l4_tasp = Rules::new(RuleSet::Pbs, Some(4)).unwrap();
+        assert_eq!(
+            l4_tasp.manoeuvre_settings("tasp"),
+            vec![("speed_kmh".to_string(), 90.0)]
+        );
+        assert!(Rules::default().manoeuvre_settings("tasp").is_empty());
         let srt = Rules::new(RuleSet::Pbs, Some(1))
             .unwrap()
             .judge(levels::SRT, 0.34);

@@ -4,7 +4,7 @@
 //!
 //! Every body corner and every tyre's outer edge at every sample of the window is placed in
 //! Frenet coordinates of the prescribed path (lateral offset e, left positive); TASP is
-//! max_t e_max(t) − min_t e_min(t) (docs/standards.md §2.3, formula 5). The bodies are the
+//! max_t e_max(t) − min_t e_min(t), the standard's "total swept width". The bodies are the
 //! planar outlines: their roll (the top corners leaning out) is not in the width, as the
 //! vehicle files give no body height.
 
