@@ -33,7 +33,8 @@ fn the_shipped_tasp_road_is_the_generators_output() {
         .contains("rms elevation of 15.3 / 15.4 mm (left / right) and an rms road roll of 0.32°"));
 }
 
-/// A rougher profile (class E for the shipped class C) makes the EMS's last unit sway more;
+/// A rougher profile (class E for the shipped class C) makes the EMS's last unit sway more
+/// and widens its TASP;
 /// a malformed one names its file and line and leaves no output.
 #[test]
 fn a_road_profile_drives_the_run_and_a_bad_one_is_refused() {
@@ -63,10 +64,26 @@ fn a_road_profile_drives_the_run_and_a_bad_one_is_refused() {
         c.output().unwrap()
     };
     let (shipped_out, rough_out) = (d.path().join("c.csv"), d.path().join("e.csv"));
+    let mut widths = Vec::new();
     for (p, out) in [(None, &shipped_out), (Some(rough.as_path()), &rough_out)] {
         let o = run(p, out);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let said = String::from_utf8_lossy(&o.stderr).to_string();
+        assert!(o.status.success(), "{said}");
+        // simulate prints the run's TASP.
+        let w: f64 = said
+            .split("TASP ")
+            .nth(1)
+            .and_then(|r| r.split(' ').next())
+            .and_then(|x| x.parse().ok())
+            .unwrap_or_else(|| panic!("no TASP in {said}"));
+        widths.push(w);
     }
+    assert!(
+        widths[1] > widths[0],
+        "class C {} m, class E {} m",
+        widths[0],
+        widths[1]
+    );
     // The sway of the last unit about its mean, after the lead's transient, grows with the
     // road's class (each class doubles the elevations' rms; E's are four times C's).
     let sway = |f: &std::path::Path| {

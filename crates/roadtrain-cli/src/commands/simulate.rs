@@ -157,7 +157,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
     result.write(&events, |file| output::events_csv(file, &trajectory))?;
     // The streamed run kept no samples: for the animation and a reversing run's measures,
     // the same run again in memory (bit-identical).
-    let kept = (a.animation.is_some() || (inputs.reverse.is_some() && channels.is_empty()))
+    let tasp = a.manoeuvre.as_deref() == Some("tasp");
+    let measured = (inputs.reverse.is_some() || tasp) && channels.is_empty();
+    let kept = (a.animation.is_some() || measured)
         .then(|| roadtrain::sim::simulate(&combination, &inputs, &settings));
     if let (Some(path), Some(t)) = (&a.animation, &kept) {
         let title = format!(
@@ -174,6 +176,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
     result.commit()?;
     if let (Some(law), Some(t)) = (&inputs.reverse, &kept) {
         reversing_measures(&combination, law, t);
+    }
+    if let (true, Some(t)) = (tasp, &kept) {
+        tasp_measure(&a, &combination, &inputs, t)?;
     }
     eprintln!(
         "{}: {} samples to {} ({}; t = {:.3} s, {} right-hand-side evaluations)",
@@ -461,6 +466,50 @@ fn streamed(
         });
     }
     Ok((trajectory, events))
+}
+
+/// A TASP run's swept width on the terminal, judged by the PBS levels (`docs/measures.md`):
+/// the way to measure TASP on a road profile of one's own (`--road-profile`).
+fn tasp_measure(
+    a: &Args,
+    combination: &Combination,
+    inputs: &Inputs,
+    t: &roadtrain::trajectory::Trajectory,
+) -> Result<()> {
+    let m = manoeuvre::find("tasp").expect("catalogue manoeuvre");
+    let sets = a
+        .set
+        .iter()
+        .map(|kv| spec::key_value(kv))
+        .collect::<Result<Vec<_>>>()?;
+    let (from, to) = manoeuvre::tasp::tasp_window(&m.values(&sets)?);
+    let (Some(driver), Some(x0), Some(y0)) = (
+        &inputs.driver,
+        t.column("driver_ref_x_m"),
+        t.column("driver_ref_y_m"),
+    ) else {
+        return Ok(());
+    };
+    let path = roadtrain::measure::PlacedPath {
+        path: &driver.path,
+        origin: [x0[0], y0[0]],
+    };
+    let g = roadtrain::measure::Geometry::new(combination, t);
+    match roadtrain::measure::straight_path_width(&g, t.get("t_s"), &path, from, to) {
+        Ok(w) => {
+            let v = roadtrain::measure::levels::TASP.judge(w.width);
+            let level = v.level.map_or("none".into(), |l| format!("level {l}"));
+            eprintln!(
+                "TASP {:.3} m (PBS {level}): leftmost {:+.3} m, rightmost {:+.3} m from the line over {from:.0} … {to:.0} m, the steer axle within {:.0} mm of it",
+                w.width,
+                w.left,
+                w.right,
+                w.steer_axle_error * 1000.0
+            );
+        }
+        Err(e) => eprintln!("TASP: not measured: {e}"),
+    }
+    Ok(())
 }
 
 /// A completed reversing run's measures on the terminal: tracking, the hinges against their
