@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 use roadtrain::manoeuvre::{self, tasp::tasp_window};
-use roadtrain::measure::{straight_path_width, Geometry, PlacedPath, StraightPathWidth};
+use roadtrain::measure::StraightPathWidth;
 use roadtrain::sim::{simulate, Method};
 use roadtrain::vehicle::{presets, Combination};
 
@@ -28,13 +28,7 @@ fn tasp(
     }
     let t = simulate(c, &run.inputs, &run.settings);
     assert_eq!(t.stop.to_string(), "reached the end time", "{}", c.name);
-    let g = Geometry::new(c, &t);
-    let path = PlacedPath {
-        path: &run.inputs.driver.as_ref().unwrap().path,
-        origin: [t.get("driver_ref_x_m")[0], t.get("driver_ref_y_m")[0]],
-    };
-    let (from, to) = tasp_window(&v);
-    straight_path_width(&g, t.get("t_s"), &path, from, to).unwrap()
+    roadtrain::measure::tasp(c, &run.inputs, &t, tasp_window(&v)).unwrap()
 }
 
 /// The widest point of the outline across the units: body half-widths and the outer tyre

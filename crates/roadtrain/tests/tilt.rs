@@ -93,27 +93,21 @@ fn the_tilt_table_agrees_with_winklers_formula() {
         let t = tilt_table(&c).unwrap();
         let w = compliant_srt(&c);
         let (qs, first) = static_rollover_threshold(&c).unwrap();
-        let u = &c.units[first..];
-        let m: f64 = u.iter().map(|u| u.mass).sum();
-        let h = u.iter().map(|u| u.mass * u.cog_height).sum::<f64>() / m;
-        let half = u
-            .iter()
-            .flat_map(|u| u.axles.iter().map(|a| a.half_track))
-            .fold(0.0, f64::max);
+        let rigid = roadtrain::measure::rigid_srt_bound(&c, first).unwrap();
         println!(
             "{name}: tilt {:.4} g at {:.2}° ({}), Winkler {w:.4} g, quasi-static {:.4} g, T/(2h) {:.4} g",
             t.srt_g,
             t.angle.to_degrees(),
             t.criterion,
             qs / GRAVITY,
-            half / h
+            rigid
         );
         assert!(
             (t.srt_g - w).abs() < 0.02 * w,
             "{name}: tilt {} g, Winkler {w} g",
             t.srt_g
         );
-        assert!(t.srt_g < qs / GRAVITY && qs / GRAVITY <= half / h, "{name}");
+        assert!(t.srt_g < qs / GRAVITY && qs / GRAVITY <= rigid, "{name}");
         assert_eq!(t.first_unit, first, "{name}");
         assert!(t.criterion.contains("lifted"), "{name}: {}", t.criterion);
     }

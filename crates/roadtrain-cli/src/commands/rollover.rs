@@ -70,18 +70,13 @@ pub fn run(a: Args) -> Result<ExitCode> {
             s / GRAVITY,
             c.units[first].name
         ))?;
-        let units = &c.units[first..];
-        let m: f64 = units.iter().map(|u| u.mass).sum();
-        let h = units.iter().map(|u| u.mass * u.cog_height).sum::<f64>() / m;
-        let half = units
-            .iter()
-            .flat_map(|u| u.axles.iter().map(|a| a.half_track))
-            .fold(0.0, f64::max);
-        say(&format!(
-            "  {:<36}{:.3}  (h = {h:.3} m)\n",
-            "rigid bound T/(2h)",
-            half / h
-        ))?;
+        if let Some(bound) = roadtrain::measure::rigid_srt_bound(&c, first) {
+            say(&format!(
+                "  {:<36}{bound:.3}  (h = {:.3} m)\n",
+                "rigid bound T/(2h)",
+                roadtrain::measure::group_cog_height(&c, first)
+            ))?;
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -222,12 +222,7 @@ fn prepared(a: &Args, combination: &Combination) -> Result<(Inputs, Settings)> {
                     bail!("{flag} has no effect with --manoeuvre, which drives the vehicle itself");
                 }
             }
-            let sets = a
-                .set
-                .iter()
-                .map(|kv| spec::key_value(kv))
-                .collect::<Result<Vec<_>>>()?;
-            let run = m.prepare(combination, &m.values(&sets)?)?;
+            let run = m.prepare(combination, &m.values(&sets(a)?)?)?;
             (run.inputs, run.settings)
         }
         None => {
@@ -468,6 +463,11 @@ fn streamed(
     Ok((trajectory, events))
 }
 
+/// The `--set` parameters of the manoeuvre, as (key, value).
+fn sets(a: &Args) -> Result<Vec<(String, f64)>> {
+    a.set.iter().map(|kv| spec::key_value(kv)).collect()
+}
+
 /// A TASP run's swept width on the terminal, judged by the PBS levels (`docs/measures.md`):
 /// the way to measure TASP on a road profile of one's own (`--road-profile`).
 fn tasp_measure(
@@ -477,25 +477,8 @@ fn tasp_measure(
     t: &roadtrain::trajectory::Trajectory,
 ) -> Result<()> {
     let m = manoeuvre::find("tasp").expect("catalogue manoeuvre");
-    let sets = a
-        .set
-        .iter()
-        .map(|kv| spec::key_value(kv))
-        .collect::<Result<Vec<_>>>()?;
-    let (from, to) = manoeuvre::tasp::tasp_window(&m.values(&sets)?);
-    let (Some(driver), Some(x0), Some(y0)) = (
-        &inputs.driver,
-        t.column("driver_ref_x_m"),
-        t.column("driver_ref_y_m"),
-    ) else {
-        return Ok(());
-    };
-    let path = roadtrain::measure::PlacedPath {
-        path: &driver.path,
-        origin: [x0[0], y0[0]],
-    };
-    let g = roadtrain::measure::Geometry::new(combination, t);
-    match roadtrain::measure::straight_path_width(&g, t.get("t_s"), &path, from, to) {
+    let (from, to) = manoeuvre::tasp::tasp_window(&m.values(&sets(a)?)?);
+    match roadtrain::measure::tasp(combination, inputs, t, (from, to)) {
         Ok(w) => {
             let v = roadtrain::measure::levels::TASP.judge(w.width);
             let level = v.level.map_or("none".into(), |l| format!("level {l}"));

@@ -14,9 +14,6 @@ use crate::vehicle::Combination;
 pub const TASP_ROAD_CSV: &str =
     include_str!("../../../../presets/roads/iso8608-class-c-seed-1.csv");
 
-/// The shipped test road's generation: class, seed, length \[m\], spacing \[m\].
-pub const TASP_ROAD: (char, u64, f64, f64) = ('C', 1, 2000.0, 0.5);
-
 /// The shipped test road, read once.
 pub fn tasp_road() -> Arc<TwoTrack> {
     static ROAD: OnceLock<Arc<TwoTrack>> = OnceLock::new();

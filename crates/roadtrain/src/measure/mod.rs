@@ -28,15 +28,18 @@ pub use gradients::{gradient, SteadyGradients};
 pub use offtracking::{high_speed_offtracking, low_speed_offtracking};
 pub use rearward::{hsto, rearward_amplification, rearward_amplification_yaw};
 pub use ring::{eu_ring, RingMeasures};
-pub use srt::{ramp_steer_srt, static_rollover_threshold, RampSteer, RAMP_STEER_RATE};
+pub use srt::{
+    group_cog_height, ramp_steer_srt, rigid_srt_bound, static_rollover_threshold, RampSteer,
+    RAMP_STEER_RATE,
+};
 pub use swept::{swept_path, SweptPath};
 pub use swing::{
     frontal_swing, steer_tyre_friction_demand, tail_swing, tail_swing_at, Excursion, FrontalSwing,
 };
-pub use tasp::{straight_path_width, StraightPathWidth, Window};
+pub use tasp::{straight_path_width, tasp, StraightPathWidth, Window};
 
 use crate::chain::Vec2;
-use crate::driver::Path;
+use crate::driver::{Path, PathFollower};
 use crate::trajectory::Trajectory;
 use crate::vehicle::{Combination, Side};
 
@@ -148,7 +151,19 @@ pub struct PlacedPath<'a> {
     pub origin: Vec2,
 }
 
-impl PlacedPath<'_> {
+impl<'a> PlacedPath<'a> {
+    /// The path `driver` followed in trajectory `t`: its origin at the recorded reference
+    /// point at t = 0 (`None` for a run without a path follower).
+    pub fn of_driver(driver: Option<&'a PathFollower>, t: &Trajectory) -> Option<Self> {
+        Some(PlacedPath {
+            path: &driver?.path,
+            origin: [
+                t.column("driver_ref_x_m")?[0],
+                t.column("driver_ref_y_m")?[0],
+            ],
+        })
+    }
+
     /// Station and signed lateral offset (left positive) of world point `p`, near station
     /// `hint`.
     pub fn project(&self, p: Vec2, hint: f64) -> (f64, f64) {

@@ -72,6 +72,26 @@ pub fn static_rollover_threshold(c: &Combination) -> Option<(f64, usize)> {
     srt.map(|s| (s, first_unit))
 }
 
+/// Height of the combined centre of mass of the roll group whose first unit is `first` (the
+/// group runs to the last unit) \[m\].
+pub fn group_cog_height(c: &Combination, first: usize) -> f64 {
+    let units = &c.units[first..];
+    let m: f64 = units.iter().map(|u| u.mass).sum();
+    units.iter().map(|u| u.mass * u.cog_height).sum::<f64>() / m
+}
+
+/// The rigid-vehicle rollover bound T/(2h) of the roll group whose first unit is `first`:
+/// the widest half track of its axles over [`group_cog_height`] \[g\]. A rigid body on its
+/// widest track rolls over no later.
+pub fn rigid_srt_bound(c: &Combination, first: usize) -> Option<f64> {
+    let t = c.units[first..]
+        .iter()
+        .flat_map(|u| u.axles.iter().map(|a| a.half_track))
+        .fold(0.0f64, f64::max);
+    let h = group_cog_height(c, first);
+    (t > 0.0 && h > 0.0).then(|| t / h)
+}
+
 /// The ramp-steer SRT's result: the slowly increasing steady turn of the PBS rules, on the
 /// dynamic roll model.
 #[derive(Debug, Clone, PartialEq)]

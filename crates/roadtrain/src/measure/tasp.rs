@@ -9,6 +9,9 @@
 //! vehicle files give no body height.
 
 use super::{Geometry, PlacedPath};
+use crate::sim::Inputs;
+use crate::trajectory::Trajectory;
+use crate::vehicle::Combination;
 
 /// The swept width on a straight path.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,6 +41,21 @@ pub enum Window {
     },
     /// The combination has no driver-steered axle to place the window by.
     NoSteerAxle,
+    /// The run followed no path.
+    NoPath,
+}
+
+/// TASP of the run of `c` with `inputs` recorded in `t`, over the steer-axle stations
+/// `window` \[m\] of the path its driver followed.
+pub fn tasp(
+    c: &Combination,
+    inputs: &Inputs,
+    t: &Trajectory,
+    window: (f64, f64),
+) -> Result<StraightPathWidth, Window> {
+    let path = PlacedPath::of_driver(inputs.driver.as_ref(), t).ok_or(Window::NoPath)?;
+    let g = Geometry::new(c, t);
+    straight_path_width(&g, t.get("t_s"), &path, window.0, window.1)
 }
 
 /// The total swept width of geometry `g` about `path` while the steer-axle centre is between
@@ -124,6 +142,7 @@ impl std::fmt::Display for Window {
                 "the steer axle stopped at {station:.1} m, short of the test length's end"
             ),
             Window::NoSteerAxle => write!(f, "the combination has no driver-steered axle"),
+            Window::NoPath => write!(f, "the run followed no path"),
         }
     }
 }

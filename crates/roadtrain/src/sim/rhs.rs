@@ -22,6 +22,8 @@ impl<T: Scalar> Model<T> {
     pub(super) fn road_gravity(&mut self, y: &[T]) {
         let (sin0, cos0) = y[2].sin_cos();
         let station = self.follower.as_ref().map(|_| y[self.layout.driver].re());
+        // The axles in order along the combination (a rough road's roll under each).
+        let mut k = 0;
         for i in 0..self.n {
             let com = self.pose.com[i];
             let (s, heading) = match (station, &self.follower) {
@@ -46,14 +48,11 @@ impl<T: Scalar> Model<T> {
                     -sin0 * left[0] + cos0 * left[1],
                 ];
                 let speed = y[self.n + 2].re();
-                let first: usize = self.combination.units[..i]
-                    .iter()
-                    .map(|u| u.axles.len())
-                    .sum();
-                for (k, a) in self.combination.units[i].axles.iter().enumerate() {
+                for a in &self.combination.units[i].axles {
                     let (phi, slope) = rough.roll_at(s + a.x);
-                    self.road_roll[first + k] = phi;
-                    self.road_roll_rate[first + k] = slope * speed;
+                    self.road_roll[k] = phi;
+                    self.road_roll_rate[k] = slope * speed;
+                    k += 1;
                 }
             }
         }

@@ -6,6 +6,7 @@ use crate::loads::GRAVITY;
 use crate::manoeuvre::Run;
 use crate::measure::levels;
 use crate::measure::marks::Figure;
+use crate::measure::rigid_srt_bound;
 use crate::measure::rules::Rules;
 use crate::measure::SweptPath;
 use crate::trajectory::Trajectory;
@@ -197,20 +198,6 @@ pub(super) fn implausible(id: &str, value: f64, rigid_srt_g: Option<f64>) -> Opt
         }
         _ => None,
     }
-}
-
-/// The rigid-vehicle rollover bound of the roll group whose first unit is `first` (the group
-/// runs to the last unit): the widest half track of its axles over the height of its units'
-/// combined centre of mass \[g\]. A rigid body on its widest track rolls over no later.
-pub(super) fn rigid_srt_bound(c: &Combination, first: usize) -> Option<f64> {
-    let units = &c.units[first..];
-    let t = units
-        .iter()
-        .flat_map(|u| u.axles.iter().map(|a| a.half_track))
-        .fold(0.0f64, f64::max);
-    let m: f64 = units.iter().map(|u| u.mass).sum();
-    let h = units.iter().map(|u| u.mass * u.cog_height).sum::<f64>() / m;
-    (t > 0.0 && h > 0.0).then(|| t / h)
 }
 
 /// Why a measure of a completed run has no value.

@@ -9,8 +9,8 @@ use super::*;
 use crate::loads::GRAVITY;
 use crate::manoeuvre::{self, Run};
 use crate::measure::{
-    high_speed_offtracking, hsto, rearward_amplification, rearward_amplification_yaw,
-    straight_path_width, yaw_damping, Damping, Geometry, SteadyGradients,
+    high_speed_offtracking, hsto, rearward_amplification, rearward_amplification_yaw, tasp,
+    yaw_damping, Damping, Geometry, SteadyGradients,
 };
 use crate::trajectory::Trajectory;
 use crate::vehicle::spec::RollModel;
@@ -143,11 +143,9 @@ impl Findings {
 
     /// The straight path: the total swept width over the test length (TASP).
     pub(super) fn tasp(&mut self, c: &Combination, r: &Run, t: &Trajectory) {
-        let Some(p) = placed(r, t) else { return };
         let m = manoeuvre::find("tasp").expect("catalogue manoeuvre");
         let (from, to) = manoeuvre::tasp::tasp_window(&m.values(&[]).expect("defaults"));
-        let g = Geometry::new(c, t);
-        match straight_path_width(&g, t.get("t_s"), &p, from, to) {
+        match tasp(c, &r.inputs, t, (from, to)) {
             Ok(w) => {
                 let vx = t.get("unit0_vx_m_s");
                 let speed = vx.iter().sum::<f64>() / vx.len() as f64 * 3.6;

@@ -326,14 +326,7 @@ pub fn completion(name: &str, t: &Trajectory) -> Result<(), DidNotComplete> {
 /// The placed path of a path-following run: the path, its origin at the recorded reference
 /// point at t = 0.
 pub fn placed<'a>(run: &'a Run, t: &Trajectory) -> Option<PlacedPath<'a>> {
-    let path = &run.inputs.driver.as_ref()?.path;
-    Some(PlacedPath {
-        path,
-        origin: [
-            t.column("driver_ref_x_m")?[0],
-            t.column("driver_ref_y_m")?[0],
-        ],
-    })
+    PlacedPath::of_driver(run.inputs.driver.as_ref(), t)
 }
 
 /// Which way the assessment's turns go.
@@ -684,8 +677,9 @@ impl Assessment {
 
 #[cfg(test)]
 mod tests {
-    use super::findings::{implausible, rigid_srt_bound};
+    use super::findings::implausible;
     use super::*;
+    use crate::measure::rigid_srt_bound;
     use crate::vehicle::presets;
 
     #[test]
