@@ -11,6 +11,7 @@ use roadtrain::driver::ReferencePoint;
 use roadtrain::measure::assessment::{AssessSettings, Direction};
 use roadtrain::measure::rules::{RuleSet, Rules};
 use roadtrain::number::short;
+use roadtrain::vehicle::spec::WheelModel;
 use roadtrain::vehicle::{presets, Combination, Side};
 use roadtrain_report::VehicleSource;
 
@@ -57,6 +58,11 @@ pub struct JudgeArgs {
     /// [default: left].
     #[arg(long, value_parser = direction_parser())]
     pub direction: Option<Direction>,
+    /// Wheel model: `dynamic` (spinning wheels) or `quasi-static` (no spin, each hub's slip
+    /// from its torque balance: faster, for screening; the braking tests and the longitudinal
+    /// searches keep spinning wheels, which they need) [default: dynamic].
+    #[arg(long, value_parser = ["dynamic", "quasi-static"])]
+    pub wheels: Option<String>,
 }
 
 /// `--rules`: the rule sets' names, as clap lists them.
@@ -80,6 +86,7 @@ impl JudgeArgs {
             || self.level.is_some()
             || self.mu.is_some()
             || self.direction.is_some()
+            || self.wheels.is_some()
     }
 
     /// The settings, validated.
@@ -98,10 +105,15 @@ impl JudgeArgs {
             None => roadtrain::DRY_ROAD_FRICTION,
             Some(m) => within("--mu", m, roadtrain::ROAD_FRICTION_RANGE, "")?,
         };
+        let wheels = match self.wheels.as_deref() {
+            None => WheelModel::Dynamic,
+            Some(w) => WheelModel::parse(w).map_err(|e| anyhow::anyhow!("--wheels {e}"))?,
+        };
         Ok(AssessSettings {
             rules,
             mu,
             direction: self.direction.unwrap_or_default(),
+            wheels,
         })
     }
 }

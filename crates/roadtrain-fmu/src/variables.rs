@@ -24,6 +24,8 @@ pub const VR_ABS: u32 = 5;
 pub const VR_GRADE: u32 = 6;
 /// Value reference of the parameter `cross_slope_pct`.
 pub const VR_CROSS_SLOPE: u32 = 7;
+/// Value reference of the parameter `quasi_static_wheels`.
+pub const VR_WHEELS: u32 = 8;
 /// Value reference of the discrete output `run_ended`.
 pub const VR_RUN_ENDED: u32 = 50;
 /// Value reference of the discrete output `event_count`.
@@ -211,6 +213,15 @@ pub fn variables(sim: &Simulator, settings: Option<&Settings>) -> Vec<Variable> 
             "road cross-slope, falling to the right positive (uniform)",
         ),
         fixed(
+            VR_WHEELS,
+            "quasi_static_wheels",
+            Causality::Parameter,
+            Kind::Boolean,
+            "-",
+            Some(0.0),
+            "true: quasi-static wheels (no spin; each hub's slip from its torque balance, for speed); false: the vehicle file's wheels (spinning by default); refused where the run needs spin (ABS, a locking brake)",
+        ),
+        fixed(
             VR_RUN_ENDED,
             "run_ended",
             Causality::Output,
@@ -242,6 +253,10 @@ pub fn variables(sim: &Simulator, settings: Option<&Settings>) -> Vec<Variable> 
             match x.vr {
                 VR_JACKKNIFE => x.start = Some(s.jackknife_limit),
                 VR_ABS => x.start = Some(f64::from(u8::from(s.abs))),
+                VR_WHEELS => {
+                    let quasi = s.wheels == Some(roadtrain::vehicle::spec::WheelModel::QuasiStatic);
+                    x.start = Some(f64::from(u8::from(quasi)));
+                }
                 VR_TOLERANCE => x.start = rtol.or(x.start),
                 _ => {}
             }

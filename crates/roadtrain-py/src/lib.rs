@@ -17,6 +17,7 @@ use roadtrain::roll::roll_model;
 use roadtrain::sim::{simulate_streaming, Inputs, Settings};
 use roadtrain::simulator::{self as stepping, SimulatorSettings, SimulatorState};
 use roadtrain::sweep::SweepError;
+use roadtrain::vehicle::spec::WheelModel;
 
 /// The most samples a run records, as `roadtrain simulate` allows.
 const MAX_SAMPLES: f64 = 1e6;
@@ -397,7 +398,7 @@ fn steer_of(steer: &Bound<'_, PyAny>) -> PyResult<SteerInput> {
 #[pyfunction]
 #[pyo3(signature = (vehicle, *, steer=None, speed_kmh=None, duration_s=None, manoeuvre=None,
     settings=None, brake=None, mu=None, inputs=None, dt=0.01, grade=None, cross_slope=None,
-    powertrain=false, abs=false, roll=None))]
+    powertrain=false, abs=false, roll=None, wheels=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -416,6 +417,7 @@ fn simulate(
     powertrain: bool,
     abs: bool,
     roll: Option<&str>,
+    wheels: Option<&str>,
 ) -> PyResult<Run> {
     let c = &vehicle.combination;
     let (mut run_inputs, mut run_settings) =
@@ -425,6 +427,12 @@ fn simulate(
     fidelity(c, &mut run_settings, powertrain, abs)?;
     if let Some(r) = roll {
         run_settings.roll = Some(roll_model(r, c).map_err(|e| err(format!("roll {e}")))?);
+    }
+    if let Some(w) = wheels {
+        run_settings.wheels = Some(WheelModel::parse(w).map_err(|e| err(format!("wheels {e}")))?);
+    }
+    if let Some(why) = roadtrain::wheel_slip::refusal(c, &run_inputs, &run_settings) {
+        return Err(err(why));
     }
     let channels: Vec<(String, f64)> = inputs.unwrap_or_default().into_iter().collect();
     let (trajectory, values) = recorded(py, c, &run_inputs, &run_settings, &channels)?;
@@ -639,18 +647,22 @@ struct Simulator(stepping::Simulator);
 impl Simulator {
     /// A simulator of `vehicle` in straight running at `initial_speed_m_s`.
     #[new]
-    #[pyo3(signature = (vehicle, initial_speed_m_s = 80.0 / 3.6, mu_scale = 1.0, roll = None))]
+    #[pyo3(signature = (vehicle, initial_speed_m_s = 80.0 / 3.6, mu_scale = 1.0, roll = None, wheels = None))]
     fn new(
         vehicle: &Vehicle,
         initial_speed_m_s: f64,
         mu_scale: f64,
         roll: Option<&str>,
+        wheels: Option<&str>,
     ) -> PyResult<Simulator> {
         let mut s = SimulatorSettings::new(initial_speed_m_s);
         s.mu_scale = mu_scale;
         if let Some(r) = roll {
             let c = &vehicle.combination;
             s.run.roll = Some(roll_model(r, c).map_err(|e| err(format!("roll {e}")))?);
+        }
+        if let Some(w) = wheels {
+            s.run.wheels = Some(WheelModel::parse(w).map_err(|e| err(format!("wheels {e}")))?);
         }
         Ok(Simulator(
             stepping::Simulator::new(&vehicle.combination, &s).map_err(err)?,

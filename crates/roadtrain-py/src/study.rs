@@ -51,6 +51,7 @@ fn settings(
         rules,
         mu,
         direction,
+        ..AssessSettings::default()
     })
 }
 

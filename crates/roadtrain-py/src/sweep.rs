@@ -74,7 +74,9 @@ fn job_of(job: &Option<(String, Vec<(String, f64)>)>) -> Job {
             name: name.clone(),
             sets: sets.clone(),
         },
-        None => Job::Assess,
+        None => Job::Assess {
+            wheels: roadtrain::vehicle::spec::WheelModel::Dynamic,
+        },
     }
 }
 

@@ -128,6 +128,27 @@ def test_the_dynamic_roll_model_in_runs_and_the_simulator(tmp_path):
         roadtrain.simulate(ems, steer=LANE_CHANGE, speed_kmh=80, duration_s=1, roll="stiff")
 
 
+def test_quasi_static_wheels_in_runs_and_the_simulator(tmp_path):
+    ems = roadtrain.Vehicle.preset(EMS)
+    run = roadtrain.simulate(ems, steer=LANE_CHANGE, speed_kmh=80, duration_s=6,
+                             wheels="quasi-static")
+    cli = cli_csv(tmp_path, "--steer", LANE_CHANGE, "--speed", "80", "--duration", "6",
+                  "--wheels", "quasi-static")
+    for name in ["phi2_rad", "hub_truck_a2_l_omega_rad_s", "wheel_truck_a2_lo_fx_n"]:
+        assert np.array_equal(run[name], cli[name]), name
+    dynamic = roadtrain.simulate(ems, steer=LANE_CHANGE, speed_kmh=80, duration_s=6)
+    assert np.max(np.abs(run["phi2_rad"] - dynamic["phi2_rad"])) < 1e-3
+    sim = roadtrain.Simulator(ems, initial_speed_m_s=80 / 3.6, wheels="quasi-static")
+    sim.set_inputs(steer_rad=0.02)
+    sim.advance_to(2.0)
+    assert sim.outputs()["unit0_vx_m_s"] > 20
+    with pytest.raises(roadtrain.RoadtrainError, match="ABS"):
+        roadtrain.simulate(ems, speed_kmh=80, duration_s=4, brake="all:0.3g@1s/0.3s", abs=True,
+                           wheels="quasi-static")
+    with pytest.raises(roadtrain.RoadtrainError, match="not a wheel model"):
+        roadtrain.simulate(ems, speed_kmh=80, duration_s=1, wheels="rigid")
+
+
 def test_reversing_backs_into_a_bay_and_through_standstill(tmp_path):
     ems = roadtrain.Vehicle.preset(EMS)
     limits = ems.jackknife_limits()

@@ -51,11 +51,16 @@ impl Record {
     /// The settings as summary.json records them (what `--replay` reads back).
     pub fn settings_json(&self) -> Value {
         let s = &self.settings;
-        json!({
+        let mut v = json!({
             "rules": s.rules.set.name(),
             "level": s.rules.level,
             "mu": s.mu,
             "direction": s.direction.name(),
-        })
+        });
+        // The wheel model only when not the default: a default run's summary is unchanged.
+        if s.wheels == roadtrain::vehicle::spec::WheelModel::QuasiStatic {
+            v["wheels"] = json!("quasi-static");
+        }
+        v
     }
 }

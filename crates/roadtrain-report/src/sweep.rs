@@ -179,7 +179,7 @@ pub fn measure_columns(plan: &Plan) -> Result<Vec<String>> {
     let mut cols = sweep::columns(&[row]);
     let damping = sweep::measure_column("yaw_damping", "-");
     let has_pulse = match &plan.job {
-        Job::Assess => true,
+        Job::Assess { .. } => true,
         Job::Manoeuvre { name, .. } => name == "pulse-steer",
     };
     if has_pulse && !cols.contains(&damping) {

@@ -136,6 +136,7 @@ impl SettingsRequest {
             rules,
             mu,
             direction,
+            ..AssessSettings::default()
         })
     }
 }

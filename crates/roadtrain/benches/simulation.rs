@@ -1,10 +1,11 @@
-//! `rhs_ems`: one right-hand-side evaluation of the EMS preset (20 linear tyres), in a
-//! turning, articulated state. `lane_change_10s`: 10 s of an 80 km/h single-sine steer at the
-//! default integrator settings, 100 Hz output. `stability/linearise_ems` and `modes_ems`:
-//! the linear model of the EMS at 80 km/h and its modes. `cosimulation/step_1ms` and
-//! `step_10ms`: one communication step of the stepping simulator. `ghandriz_source_60s`: the
-//! source's default case on the `ghandriz-a-double` preset (their single-track model), 10 Hz
-//! output.
+//! `rhs_ems`: one right-hand-side evaluation of the EMS preset (20 Magic Formula tyres), in a
+//! turning, articulated state; `rhs_ems_quasi_static` the same on quasi-static wheels.
+//! `lane_change_10s_mf`: 10 s of an 80 km/h single-sine steer at the default integrator
+//! settings, 100 Hz output; `lane_change_10s_mf_quasi_static` on quasi-static wheels at rtol
+//! 1e-3. `stability/linearise_ems` and `modes_ems`: the linear model of the EMS at 80 km/h and
+//! its modes. `cosimulation/step_1ms` and `step_10ms`: one communication step of the stepping
+//! simulator. `ghandriz_source_60s`: the source's default case on the `ghandriz-a-double`
+//! preset (their single-track model), 10 Hz output.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use roadtrain::driver::{SpeedControl, SpeedController, SteerInput};
@@ -41,6 +42,21 @@ fn rhs_ems(c: &mut Criterion) {
             black_box(dy[5])
         })
     });
+    // The same state on quasi-static wheels: each hub's slip solved in the evaluation.
+    let mut settings = Settings::new(1.0);
+    settings.wheels = Some(roadtrain::vehicle::spec::WheelModel::QuasiStatic);
+    let mut model: Model = Model::new(
+        &ems,
+        &inputs(SteerInput::Constant { angle: 0.03 }),
+        &settings,
+    );
+    model.rhs(1.0, &y, &mut dy);
+    c.bench_function("rhs_ems_quasi_static", |b| {
+        b.iter(|| {
+            model.rhs(black_box(1.0), black_box(&y), &mut dy);
+            black_box(dy[5])
+        })
+    });
 }
 
 /// The 80 km/h single-sine lane change with the full force model (Magic Formula tyres, load
@@ -55,6 +71,28 @@ fn lane_change_10s_mf(c: &mut Criterion) {
     let inputs = inputs(steer);
     let settings = Settings::new(10.0);
     c.bench_function("lane_change_10s_mf", |b| {
+        b.iter(|| black_box(simulate(&ems, &inputs, &settings).n_rhs))
+    });
+}
+
+/// The same lane change on quasi-static wheels (`wheel_slip.rs`) at rtol 1e-3: the screening
+/// setting, within 1e-4 rad of the spinning wheels' articulation (tests/wheels.rs).
+fn lane_change_10s_mf_quasi_static(c: &mut Criterion) {
+    let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let steer = SteerInput::SingleSine {
+        amplitude: 1.5f64.to_radians(),
+        frequency: 0.4,
+        start: 1.0,
+    };
+    let inputs = inputs(steer);
+    let mut settings = Settings::new(10.0);
+    settings.wheels = Some(roadtrain::vehicle::spec::WheelModel::QuasiStatic);
+    settings.method = roadtrain::sim::Method::DormandPrince {
+        rtol: 1e-3,
+        atol: 1e-8,
+        h_max: 0.05,
+    };
+    c.bench_function("lane_change_10s_mf_quasi_static", |b| {
         b.iter(|| black_box(simulate(&ems, &inputs, &settings).n_rhs))
     });
 }
@@ -160,6 +198,7 @@ criterion_group!(
     benches,
     rhs_ems,
     lane_change_10s_mf,
+    lane_change_10s_mf_quasi_static,
     low_speed_circle_60s,
     ghandriz_source_60s,
     standard_suite,

@@ -46,6 +46,19 @@ pub struct Hub {
     pub rolling_resistance: f64,
 }
 
+impl Hub {
+    /// The hub's name in output columns and messages: its unit's name, its axle (from 1)
+    /// and side, e.g. `tractor_a2_l` (`_l`/`_r`; none for a locked axle's hub).
+    pub fn name(&self, c: &Combination) -> String {
+        let side = match self.side {
+            Some(Side::Left) => "_l",
+            Some(Side::Right) => "_r",
+            None => "",
+        };
+        format!("{}_a{}{side}", c.units[self.unit].name, self.axle + 1)
+    }
+}
+
 /// The hubs of a combination.
 #[derive(Debug, Clone)]
 pub struct Driveline {

@@ -27,6 +27,15 @@ impl<T: Scalar> Default for UnitLoad<T> {
     }
 }
 
+/// An inertia m \[kg\] that moves with the speed gᵀ s of the chain's generalised speeds s.
+#[derive(Debug, Clone, Copy)]
+pub struct AddedInertia<T = f64> {
+    /// The speed's coefficients g (a velocity's direction in the generalised speeds).
+    pub g: [T; MAX_DOF],
+    /// The inertia \[kg\].
+    pub mass: f64,
+}
+
 /// A mass matrix (n ≤ [`MAX_DOF`]), row-major in a fixed array.
 pub type MassMatrix<T = f64> = [[T; MAX_DOF]; MAX_DOF];
 
@@ -165,11 +174,33 @@ impl Dynamics {
         q: &[T],
         sdot: &mut [T],
     ) -> Result<(), SingularMassMatrix> {
+        self.accelerations_with(pose, s, motion, q, &[], sdot)
+    }
+
+    /// Solves (M + Σ_h m_h g_h g_hᵀ) ṡ = Q − b: the chain carrying `added` inertias m_h that
+    /// move with the speeds g_hᵀ s (a rolling wheel's spin, `wheel_slip.rs`; their bias terms
+    /// are the caller's, in Q).
+    pub fn accelerations_with<T: Scalar>(
+        &self,
+        pose: &Pose<T>,
+        s: &[T],
+        motion: &Motion<T>,
+        q: &[T],
+        added: &[AddedInertia<T>],
+        sdot: &mut [T],
+    ) -> Result<(), SingularMassMatrix> {
         let n = self.chain.n_dof();
         let mut b = [T::of(0.0); MAX_DOF];
         self.bias(pose, s, motion, &mut b);
         let mut m = [[T::of(0.0); MAX_DOF]; MAX_DOF];
         self.mass_matrix(pose, &mut m);
+        for x in added {
+            for a in 0..n {
+                for c in 0..n {
+                    m[a][c] += x.g[a] * x.g[c] * x.mass;
+                }
+            }
+        }
         for a in 0..n {
             sdot[a] = q[a] - b[a];
         }

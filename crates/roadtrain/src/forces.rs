@@ -8,7 +8,8 @@
 use crate::chain::{cross, zero, Motion, Pose, Vec2, MAX_UNITS, V2};
 use crate::dynamics::UnitLoad;
 use crate::scalar::Scalar;
-use crate::tyre::{SlipState, Tyre, TyreForces, TyreModel};
+use crate::tyre::magic_formula::LongitudinalCurve;
+use crate::tyre::{MagicFormula, SlipState, Tyre, TyreForces, TyreModel};
 use crate::vehicle::{Combination, Side};
 
 /// Speed below which slips without relaxation are referred to this speed instead of |V_x|
@@ -93,6 +94,9 @@ pub struct WheelInputs<'a, T = f64> {
     pub deflection: &'a [T],
     /// Road friction scale of each wheel \[-\].
     pub friction: &'a [f64],
+    /// Quasi-static wheels (`wheel_slip.rs`): the longitudinal slip is the steady one of
+    /// `rolling_speed` (solved from each hub's torque balance), no longitudinal relaxation.
+    pub steady_longitudinal: bool,
 }
 
 impl<T: Scalar> WheelForces<T> {
@@ -169,16 +173,16 @@ impl<T: Scalar> WheelForces<T> {
         }
     }
 
-    /// One wheel: returns its force (tractor frame) and moment about C0.
+    /// Wheel `w`'s contact this evaluation: (sin δ, cos δ), the contact point ρ and the
+    /// wheel's heading in the tractor frame, and the contact's velocity in the wheel frame.
     #[inline]
-    fn wheel(
-        &mut self,
+    fn contact(
+        &self,
         w: usize,
         pose: &Pose<T>,
         motion: &Motion<T>,
         inputs: &WheelInputs<T>,
-        deflection_rate: &mut [T],
-    ) -> (V2<T>, T) {
+    ) -> Contact<T> {
         let i = self.unit[w];
         let delta = inputs.steer[w];
         let (sd, cd) = if delta.is_zero_constant() {
@@ -190,34 +194,153 @@ impl<T: Scalar> WheelForces<T> {
         let v = motion.point_velocity(pose, i, rho);
         let heading = wheel_heading(pose, i, sd, cd);
         let [vx, vy] = rotate_into(heading, v);
+        Contact {
+            sd,
+            cd,
+            rho,
+            heading,
+            vx,
+            vy,
+        }
+    }
+
+    /// tan α of wheel `w` at contact velocities (vx, vy) and lateral deflection `dv`, and the
+    /// deflection's rate (relaxation, Pacejka 2006 §7.2: v̇ = −V_sy − |V_x| v/σ_α, tan α' = v/σ_α;
+    /// without relaxation the steady slip and rate 0).
+    #[inline]
+    fn lateral_slip(&self, w: usize, vx: T, vy: T, dv: T) -> (T, T) {
+        let sa = self.sigma_lat[w];
+        if sa > 0.0 {
+            let rate = -vy - vx.abs() * dv / sa;
+            ((dv + standstill_damping(vx) * rate) / sa, rate)
+        } else {
+            (-vy / vx.abs().max(T::of(LOW_SPEED)), T::of(0.0))
+        }
+    }
+
+    /// Wheel `w`'s contact and tan α this evaluation: what a quasi-static wheel's torque
+    /// balance needs before the forces (`wheel_slip.rs`).
+    pub fn contact_slip(
+        &self,
+        w: usize,
+        pose: &Pose<T>,
+        motion: &Motion<T>,
+        inputs: &WheelInputs<T>,
+    ) -> (Contact<T>, T) {
+        let c = self.contact(w, pose, motion, inputs);
+        let tan_alpha = self
+            .lateral_slip(w, c.vx, c.vy, inputs.deflection[2 * w + 1])
+            .0;
+        (c, tan_alpha)
+    }
+
+    /// Wheel `w`'s longitudinal force \[N\] at forward contact speed `vx`, slip `kappa`, tan α
+    /// `tan_alpha` and load `fz` on a road of friction scale `friction` (a lumped tyre's share).
+    #[inline]
+    pub fn longitudinal_force<D: Scalar>(
+        &self,
+        w: usize,
+        vx: D,
+        kappa: D,
+        tan_alpha: D,
+        fz: D,
+        friction: f64,
+    ) -> D {
+        let slip = SlipState {
+            vx,
+            slip_ratio: kappa,
+            tan_slip_angle: tan_alpha,
+        };
+        let share = self.share[w];
+        if share == 1.0 {
+            self.tyre[w].longitudinal_on_side(self.left[w], &slip, fz, friction)
+        } else {
+            self.tyre[w].longitudinal_on_side(self.left[w], &slip, fz / share, friction) * share
+        }
+    }
+
+    /// Wheel `w`'s longitudinal force as a function of its slip alone, at forward contact
+    /// speed `vx`, tan α `tan_alpha`, load `fz` and road `friction` (values only): what a
+    /// quasi-static wheel's Newton iteration evaluates (`wheel_slip.rs`).
+    pub fn longitudinal_curve(
+        &self,
+        w: usize,
+        vx: f64,
+        tan_alpha: f64,
+        fz: f64,
+        friction: f64,
+    ) -> WheelCurve<'_> {
+        let share = self.share[w];
+        let tyre = &self.tyre[w];
+        if fz <= 0.0 {
+            return WheelCurve::Unloaded;
+        }
+        match tyre {
+            Tyre::MagicFormula(mf) => {
+                // The MF's α* is −tan α on the left, the mirror image on the right.
+                let alpha = if self.left[w] { -tan_alpha } else { tan_alpha };
+                WheelCurve::MagicFormula {
+                    mf,
+                    curve: mf.longitudinal_curve(alpha, fz / share, friction),
+                    share,
+                }
+            }
+            _ => WheelCurve::Other {
+                tyre,
+                left: self.left[w],
+                slip: SlipState {
+                    vx,
+                    slip_ratio: 0.0,
+                    tan_slip_angle: tan_alpha,
+                },
+                fz: fz / share,
+                friction,
+                share,
+            },
+        }
+    }
+
+    /// One wheel: returns its force (tractor frame) and moment about C0.
+    #[inline]
+    fn wheel(
+        &mut self,
+        w: usize,
+        pose: &Pose<T>,
+        motion: &Motion<T>,
+        inputs: &WheelInputs<T>,
+        deflection_rate: &mut [T],
+    ) -> (V2<T>, T) {
+        let Contact {
+            sd,
+            cd,
+            rho,
+            heading,
+            vx,
+            vy,
+        } = self.contact(w, pose, motion, inputs);
+        let delta = inputs.steer[w];
         let rolling = inputs.rolling_speed[w];
         let (u, dv) = (inputs.deflection[2 * w], inputs.deflection[2 * w + 1]);
-        let steady = SlipState::steady(vx, vy, rolling, LOW_SPEED);
         // First-order relaxation (Pacejka 2006 §7.2): σ_κ u̇ … u̇ = −V_sx − |V_x| u/σ_κ,
         // v̇ = −V_sy − |V_x| v/σ_α; κ' = u/σ_κ, tan α' = v/σ_α.
-        let (sk, sa) = (self.sigma_long[w], self.sigma_lat[w]);
+        let sk = self.sigma_long[w];
         let slip_ratio = if let Some(applied) = inputs.applied {
             // κ = F / (share·K_x): the linear tyre then gives F before its friction law.
             deflection_rate[2 * w] = T::of(0.0);
             let share = self.share[w];
             let k = share * self.tyre[w].longitudinal_stiffness(inputs.fz[w].re() / share);
             applied[w] / k
-        } else if sk > 0.0 {
+        } else if sk > 0.0 && !inputs.steady_longitudinal {
             let rate = (rolling - vx) - vx.abs() * u / sk;
             deflection_rate[2 * w] = rate;
             (u + standstill_damping(vx) * rate) / sk
         } else {
+            // No relaxation, or a quasi-static wheel (its rolling speed solved for this slip).
             deflection_rate[2 * w] = T::of(0.0);
-            steady.slip_ratio
+            steady_slip_ratio(vx, rolling)
         };
-        let tan_slip_angle = if sa > 0.0 {
-            let rate = -vy - vx.abs() * dv / sa;
-            deflection_rate[2 * w + 1] = rate;
-            (dv + standstill_damping(vx) * rate) / sa
-        } else {
-            deflection_rate[2 * w + 1] = T::of(0.0);
-            steady.tan_slip_angle
-        };
+        let (tan_slip_angle, lateral_rate) = self.lateral_slip(w, vx, vy, dv);
+        deflection_rate[2 * w + 1] = lateral_rate;
         let slip = SlipState {
             vx,
             slip_ratio,
@@ -248,6 +371,100 @@ impl<T: Scalar> WheelForces<T> {
         };
         (force, cross(rho, force) + f.aligning_moment)
     }
+}
+
+/// One wheel's longitudinal force as a function of its slip ([`WheelForces::longitudinal_curve`]).
+#[derive(Debug, Clone, Copy)]
+pub enum WheelCurve<'a> {
+    /// No load, no force.
+    Unloaded,
+    /// A Magic Formula tyre, its load's factors computed once; `share` of the whole tyre.
+    MagicFormula {
+        /// The tyre.
+        mf: &'a MagicFormula,
+        /// Its curve at this load, slip angle and road.
+        curve: LongitudinalCurve,
+        /// The wheel's share of the tyre.
+        share: f64,
+    },
+    /// Any other model, evaluated whole.
+    Other {
+        /// The tyre.
+        tyre: &'a Tyre,
+        /// Fitted on the left.
+        left: bool,
+        /// The slip state but the slip ratio.
+        slip: SlipState<f64>,
+        /// The whole tyre's load \[N\].
+        fz: f64,
+        /// The road's friction scale.
+        friction: f64,
+        /// The wheel's share of the tyre.
+        share: f64,
+    },
+}
+
+impl WheelCurve<'_> {
+    /// F_x at slip `kappa` \[N\], in any number type (a dual number for its slope).
+    #[inline]
+    pub fn at<D: Scalar>(&self, kappa: D) -> D {
+        match self {
+            WheelCurve::Unloaded => D::of(0.0),
+            WheelCurve::MagicFormula { mf, curve, share } => curve.at(mf, kappa) * *share,
+            WheelCurve::Other {
+                tyre,
+                left,
+                slip,
+                fz,
+                friction,
+                share,
+            } => {
+                let slip = SlipState {
+                    vx: D::of(slip.vx),
+                    slip_ratio: kappa,
+                    tan_slip_angle: D::of(slip.tan_slip_angle),
+                };
+                tyre.longitudinal_on_side(*left, &slip, D::of(*fz), *friction) * *share
+            }
+        }
+    }
+}
+
+/// One wheel's contact in an evaluation ([`WheelForces::contact`]).
+#[derive(Debug, Clone, Copy)]
+pub struct Contact<T> {
+    /// sin δ, cos δ of the wheel's steer angle.
+    pub sd: T,
+    /// cos δ.
+    pub cd: T,
+    /// Contact point relative to C0, tractor frame \[m\].
+    pub rho: V2<T>,
+    /// (cos, sin) of the wheel's heading ψ_i + δ in the tractor frame.
+    pub heading: V2<T>,
+    /// The contact's velocity along the wheel's heading \[m/s\].
+    pub vx: T,
+    /// … and to its left \[m/s\].
+    pub vy: T,
+}
+
+impl<T: Scalar> Default for Contact<T> {
+    fn default() -> Self {
+        Contact {
+            sd: T::of(0.0),
+            cd: T::of(1.0),
+            rho: zero(),
+            heading: [T::of(1.0), T::of(0.0)],
+            vx: T::of(0.0),
+            vy: T::of(0.0),
+        }
+    }
+}
+
+/// Steady longitudinal slip κ = (Ω r − V_x)/max(|V_x|, [`LOW_SPEED`]) of a tyre whose contact
+/// moves at `vx` under a wheel rolling at `rolling` = Ω r \[m/s\] (`SlipState::steady`).
+#[inline]
+pub fn steady_slip_ratio<T: Scalar>(vx: T, rolling: T) -> T {
+    (rolling - vx) / vx.abs().max(T::of(LOW_SPEED))
 }
 
 /// Contact point in the unit frame: pivot + offset·(−sin δ, cos δ), given (sin δ, cos δ).

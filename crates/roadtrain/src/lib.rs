@@ -48,3 +48,4 @@ pub mod tilt;
 pub mod trajectory;
 pub mod tyre;
 pub mod vehicle;
+pub mod wheel_slip;

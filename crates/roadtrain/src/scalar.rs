@@ -43,6 +43,9 @@ pub trait Scalar:
     + Sync
     + 'static
 {
+    /// Whether the number carries a derivative (a [`Dual`]): an inner solve done on the
+    /// values then needs one Newton step in this type to pass the derivative on.
+    const DERIVATIVE: bool = false;
     /// A constant (zero derivative).
     fn of(v: f64) -> Self;
     /// The value.
@@ -216,6 +219,7 @@ impl Scalar for f64 {
 // The dual numbers' functions by the chain rule on libm's values (not num-dual's, which call
 // the platform's math library): the linearisation gives the same bits on every target.
 impl Scalar for Dual {
+    const DERIVATIVE: bool = true;
     fn of(v: f64) -> Self {
         Dual::from(v)
     }

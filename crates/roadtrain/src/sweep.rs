@@ -12,11 +12,12 @@
 
 use crate::manoeuvre::{self, ManoeuvreError};
 use crate::measure::assessment::{
-    completion, run_manoeuvres, AssessSettings, Assessment, Direction, ManoeuvreRun,
+    completion, run_with, AssessSettings, Assessment, Direction, ManoeuvreRun,
 };
 use crate::number::clip;
 use crate::trajectory::Trajectory;
 use crate::vehicle::edit::{self, KeyError};
+use crate::vehicle::spec::WheelModel;
 use crate::vehicle::{from_toml_with, Combination, VehicleErrors};
 
 /// A varied key with this prefix is a parameter of the job's manoeuvre, not a vehicle-file
@@ -257,7 +258,10 @@ pub enum Job {
         sets: Vec<(String, f64)>,
     },
     /// The assessment's manoeuvres and every measure.
-    Assess,
+    Assess {
+        /// The wheel model of the manoeuvres that can take it (`AssessSettings::wheels`).
+        wheels: WheelModel,
+    },
 }
 
 /// The result of one case: named values (units in the names) and the runs' stop reasons and
@@ -448,7 +452,7 @@ fn base_value(src: &str, key: &str, job: &Job) -> Option<f64> {
                     .find(|p| p.key == param)
                     .map(|p| p.default)
             }),
-        (Some(_), Job::Assess) => None,
+        (Some(_), Job::Assess { .. }) => None,
         (None, _) => edit::get_number(src, key),
     }
 }
@@ -501,7 +505,14 @@ pub fn run_case(
         }
     })?;
     let runs: Vec<ManoeuvreRun> = match job {
-        Job::Assess => run_manoeuvres(&c).map_err(|error| SweepError::Manoeuvre {
+        Job::Assess { wheels } => run_with(
+            &c,
+            &AssessSettings {
+                wheels: *wheels,
+                ..AssessSettings::default()
+            },
+        )
+        .map_err(|error| SweepError::Manoeuvre {
             case: case.index,
             error,
         })?,
@@ -757,6 +768,12 @@ mod tests {
             e.contains("has no parameter `spede_kmh`") && e.contains("manoeuvre.speed_kmh"),
             "{e}"
         );
-        assert!(check_settings(&vary, &Job::Assess).is_err());
+        assert!(check_settings(
+            &vary,
+            &Job::Assess {
+                wheels: WheelModel::Dynamic
+            }
+        )
+        .is_err());
     }
 }

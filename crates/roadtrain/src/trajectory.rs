@@ -60,6 +60,12 @@ pub enum StopReason {
         /// Which budget, in words.
         what: String,
     },
+    /// A run with quasi-static wheels asked for what only spinning wheels can do (a hub's
+    /// torque beyond its tyres' peak, or a device that works on the spin; `wheel_slip.rs`).
+    WheelModel {
+        /// What, when and where, in words.
+        reason: String,
+    },
     /// The caller stopped the run: its output sink failed (a full disk, a closed pipe) or a
     /// signal asked it to stop.
     Interrupted {
@@ -90,6 +96,7 @@ impl std::fmt::Display for StopReason {
             StopReason::Diverged { reason } => write!(f, "diverged: {reason}"),
             StopReason::Budget { what } => write!(f, "budget exhausted: {what}"),
             StopReason::Interrupted { reason } => write!(f, "interrupted: {reason}"),
+            StopReason::WheelModel { reason } => write!(f, "not for this wheel model: {reason}"),
         }
     }
 }

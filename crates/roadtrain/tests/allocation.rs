@@ -11,6 +11,7 @@ use roadtrain::driver::{SpeedControl, SteerInput};
 use roadtrain::integrate::{DormandPrince, OdeSystem, Rk4, Stepper};
 use roadtrain::sim::{Inputs, Model, Settings};
 use roadtrain::vehicle::presets;
+use roadtrain::vehicle::spec::WheelModel;
 
 struct Counting;
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
@@ -42,14 +43,23 @@ fn rhs_and_steps_do_not_allocate() {
         roadtrain::vehicle::spec::RollModel::Dynamic,
     ] {
         for rough in [false, true] {
-            rhs_and_steps_do_not_allocate_with(roll, rough);
+            rhs_and_steps_do_not_allocate_with(roll, rough, WheelModel::Dynamic);
         }
     }
+    rhs_and_steps_do_not_allocate_with(
+        roadtrain::vehicle::spec::RollModel::QuasiStatic,
+        false,
+        WheelModel::QuasiStatic,
+    );
 }
 
 /// The right-hand side and the steppers' steps with the roll model `roll`, on the TASP road's
-/// two rough tracks when `rough`.
-fn rhs_and_steps_do_not_allocate_with(roll: roadtrain::vehicle::spec::RollModel, rough: bool) {
+/// two rough tracks when `rough`, with the wheel model `wheels`.
+fn rhs_and_steps_do_not_allocate_with(
+    roll: roadtrain::vehicle::spec::RollModel,
+    rough: bool,
+    wheels: WheelModel,
+) {
     let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
     let steer = SteerInput::Sine {
         amplitude: 0.03,
@@ -62,6 +72,7 @@ fn rhs_and_steps_do_not_allocate_with(roll: roadtrain::vehicle::spec::RollModel,
     }
     let mut settings = Settings::new(1.0);
     settings.roll = Some(roll);
+    settings.wheels = Some(wheels);
     let mut model: Model = Model::new(&ems, &inputs, &settings);
     let y0 = model.initial_state(20.0);
     let mut dy = vec![0.0; y0.len()];
@@ -90,7 +101,7 @@ fn rhs_and_steps_do_not_allocate_with(roll: roadtrain::vehicle::spec::RollModel,
     assert_eq!(
         after - before,
         0,
-        "the hot path allocated {} times ({roll:?} roll, rough road: {rough})",
+        "the hot path allocated {} times ({roll:?} roll, rough road: {rough}, {wheels:?} wheels)",
         after - before
     );
     assert!(dp.t() > 1.0 && rk.t() > 1.0);

@@ -10,6 +10,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use roadtrain::measure::assessment::{plan, AssessSettings, Direction};
 use roadtrain::measure::rules::RuleSet;
+use roadtrain::vehicle::spec::WheelModel;
 use roadtrain_cli::text;
 use roadtrain_report::{assess, output, VehicleSource};
 
@@ -47,7 +48,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
     let (source, settings) = match &replay {
         Some(summary) => {
             if judge.any() {
-                bail!("--replay takes the settings recorded in `{}`: give no --rules, --level, --mu or --direction with it", summary.display());
+                bail!("--replay takes the settings recorded in `{}`: give no --rules, --level, --mu, --direction or --wheels with it", summary.display());
             }
             replayed(summary)?
         }
@@ -179,6 +180,16 @@ fn replayed(summary: &Path) -> Result<(VehicleSource, AssessSettings)> {
                 "settings.direction = `{direction}` is not left, right or both"
             ))
         })?),
+        // Recorded only when not the default.
+        wheels: match v.pointer("/settings/wheels") {
+            None => None,
+            Some(serde_json::Value::String(w)) if WheelModel::parse(w).is_ok() => Some(w.clone()),
+            Some(v) => {
+                return Err(bad(format!(
+                    "settings.wheels = {v}: must be \"dynamic\" or \"quasi-static\""
+                )))
+            }
+        },
     };
     let source = VehicleSource {
         text,

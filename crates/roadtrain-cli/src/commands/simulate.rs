@@ -124,6 +124,12 @@ pub struct Args {
     /// `roll`, else quasi-static].
     #[arg(long, value_parser = ["quasi-static", "dynamic"])]
     pub roll: Option<String>,
+    /// Wheel model: `dynamic` (every hub spins against its tyres) or `quasi-static` (no spin:
+    /// each hub's slip solved from its torque balance, the spin inertia rolling with the
+    /// contacts; faster, for screening; refused where a run needs spin) [default: the vehicle
+    /// file's `wheels`, else dynamic].
+    #[arg(long, value_parser = ["dynamic", "quasi-static"])]
+    pub wheels: Option<String>,
     /// Output CSV file.
     #[arg(long)]
     pub out: PathBuf,
@@ -143,6 +149,9 @@ pub fn run(a: Args) -> Result<ExitCode> {
     settings.method = method(&a, settings.method)?;
     fidelity(&a, &combination, &mut settings)?;
     road_and_brakes(&a, &combination, &mut inputs)?;
+    if let Some(why) = roadtrain::wheel_slip::refusal(&combination, &inputs, &settings) {
+        bail!("{why}");
+    }
     let channels = channels(&a, &combination, &inputs, &settings)?;
     // The result's files (the CSV, its events, the animation) are replaced together, once
     // every one is written.
@@ -334,6 +343,12 @@ fn fidelity(a: &Args, combination: &Combination, settings: &mut Settings) -> Res
     } else if settings.roll == Some(roadtrain::vehicle::spec::RollModel::Dynamic) {
         roadtrain::roll::roll_model("dynamic", combination)
             .map_err(|e| anyhow::anyhow!("--manoeuvre's roll model, {e}"))?;
+    }
+    if let Some(w) = a.wheels.as_deref() {
+        settings.wheels = Some(
+            roadtrain::vehicle::spec::WheelModel::parse(w)
+                .map_err(|e| anyhow::anyhow!("--wheels {e}"))?,
+        );
     }
     Ok(())
 }

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use roadtrain::manoeuvre;
+use roadtrain::vehicle::spec::WheelModel;
 use roadtrain_cli::spec;
 use roadtrain_report::{output, sweep, VehicleSource};
 
@@ -33,6 +34,11 @@ pub struct Args {
     /// Run the whole assessment per case.
     #[arg(long)]
     pub assess: bool,
+    /// Wheel model of every case: `dynamic` or `quasi-static` (no spin, each hub's slip from
+    /// its torque balance: the screening speed; with --manoeuvre it is the manoeuvre's
+    /// `quasi_static_wheels = 1`, with --assess the assessment's --wheels) [default: dynamic].
+    #[arg(long, value_parser = ["dynamic", "quasi-static"])]
+    pub wheels: Option<String>,
     /// One-at-a-time sensitivity: the base vehicle and each key at −10 % and +10 %.
     #[arg(long)]
     pub sensitivity: bool,
@@ -64,6 +70,7 @@ pub fn run(a: Args) -> Result<ExitCode> {
         manoeuvre,
         set,
         assess,
+        wheels,
         sensitivity,
         sample,
         seed,
@@ -72,6 +79,11 @@ pub fn run(a: Args) -> Result<ExitCode> {
         format,
         out,
     } = a;
+    let wheels = wheels
+        .as_deref()
+        .map(WheelModel::parse)
+        .transpose()
+        .map_err(|e| anyhow::anyhow!("--wheels {e}"))?;
     let source = VehicleSource::open(vehicle.as_deref())?;
     warn_about(&source.build(&source.text)?);
     let (vary, design) = match sample {
@@ -113,19 +125,22 @@ pub fn run(a: Args) -> Result<ExitCode> {
             if manoeuvre::find(&name).is_none() {
                 bail!("no manoeuvre `{name}` (see `roadtrain manoeuvres`)");
             }
-            roadtrain::sweep::Job::Manoeuvre {
-                name,
-                sets: set
-                    .iter()
-                    .map(|kv| spec::key_value(kv))
-                    .collect::<Result<Vec<_>>>()?,
+            let mut sets = set
+                .iter()
+                .map(|kv| spec::key_value(kv))
+                .collect::<Result<Vec<_>>>()?;
+            if wheels == Some(WheelModel::QuasiStatic) {
+                sets.push(("quasi_static_wheels".into(), 1.0));
             }
+            roadtrain::sweep::Job::Manoeuvre { name, sets }
         }
         _ => {
             if !set.is_empty() {
                 bail!("--set applies to a --manoeuvre");
             }
-            roadtrain::sweep::Job::Assess
+            roadtrain::sweep::Job::Assess {
+                wheels: wheels.unwrap_or_default(),
+            }
         }
     };
     let shard = shard.as_deref().map(sweep::parse_shard).transpose()?;

@@ -17,7 +17,7 @@ use roadtrain::vehicle::{from_toml_with, presets, Combination};
 use crate::variables::{
     variables, Acts, Causality, Kind, Part, Variable, DEFAULT_INITIAL_SPEED, VR_ABS,
     VR_CROSS_SLOPE, VR_EVENT_COUNT, VR_GRADE, VR_INITIAL_SPEED, VR_JACKKNIFE, VR_MU_SCALE,
-    VR_RUN_ENDED, VR_TIME, VR_TOLERANCE,
+    VR_RUN_ENDED, VR_TIME, VR_TOLERANCE, VR_WHEELS,
 };
 
 /// The vehicle file inside the FMU's `resources/`.
@@ -309,6 +309,8 @@ impl Instance {
             ));
         }
         let abs = self.value_of(VR_ABS) != 0.0;
+        let wheels = (self.value_of(VR_WHEELS) != 0.0)
+            .then_some(roadtrain::vehicle::spec::WheelModel::QuasiStatic);
         if let Some((m, values)) = &self.manoeuvre {
             let run = m
                 .prepare(&self.combination, values)
@@ -316,6 +318,7 @@ impl Instance {
             let mut settings = run.settings;
             settings.jackknife_limit = limit;
             settings.abs = abs;
+            settings.wheels = wheels.or(settings.wheels);
             settings.method = with_tolerance(settings.method, rtol);
             return Simulator::with_inputs(&self.combination, &run.inputs, &settings)
                 .map_err(|e| e.to_string());
@@ -324,6 +327,7 @@ impl Instance {
         s.mu_scale = self.value_of(VR_MU_SCALE);
         s.run.jackknife_limit = limit;
         s.run.abs = abs;
+        s.run.wheels = wheels;
         let (grade, cross) = (self.value_of(VR_GRADE), self.value_of(VR_CROSS_SLOPE));
         for (name, p) in [("grade_pct", grade), ("cross_slope_pct", cross)] {
             if !(p.is_finite() && p.abs() <= 100.0) {

@@ -46,7 +46,9 @@ __all__ = [
 
 class Simulator:
     """The stepping simulator (docs/cosimulation.md): `Simulator(vehicle, initial_speed_m_s,
-    mu_scale, roll)` (roll: "quasi-static" or "dynamic", default the vehicle file's), then `set_inputs`, `advance_to`, `step`, `outputs`, `save` and `restore`.
+    mu_scale, roll, wheels)` (roll: "quasi-static" or "dynamic"; wheels: "dynamic" or
+    "quasi-static"; each by default the vehicle file's), then `set_inputs`, `advance_to`,
+    `step`, `outputs`, `save` and `restore`.
 
     A simulator belongs to the thread that made it: used from another, it raises
     RoadtrainError (the native object would abort with a PanicException, which `except

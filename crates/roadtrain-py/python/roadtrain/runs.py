@@ -89,6 +89,7 @@ def simulate(
     powertrain: bool = False,
     abs: bool = False,
     roll: Optional[str] = None,
+    wheels: Optional[str] = None,
 ) -> Run:
     """Runs `vehicle` as `roadtrain simulate` does.
 
@@ -107,6 +108,9 @@ def simulate(
     abs: brake with anti-lock braking on the axles fitted with it (--abs).
     roll: the roll model, "quasi-static" or "dynamic" (--roll; default the manoeuvre's, else
         the vehicle file's): dynamic adds every roll body's roll and each roll group's LTR.
+    wheels: the wheel model, "dynamic" or "quasi-static" (--wheels; default the vehicle
+        file's): quasi-static wheels have no spin, each hub's slip solved from its torque
+        balance (faster; refused where the run needs spin).
     """
     if steer is not None and not isinstance(steer, str):
         t, a = steer
@@ -133,5 +137,6 @@ def simulate(
             powertrain=powertrain,
             abs=abs,
             roll=roll,
+            wheels=wheels,
         )
     )

@@ -20,6 +20,7 @@ use crate::number::short;
 use crate::road::Road;
 use crate::sim::{simulate, Inputs, Settings};
 use crate::trajectory::{StopReason, Trajectory};
+use crate::vehicle::spec::WheelModel;
 use crate::vehicle::{Combination, Side};
 
 /// One parameter of a manoeuvre.
@@ -104,7 +105,7 @@ pub enum End {
 }
 
 /// Parameters every manoeuvre shares.
-const COMMON: [Param; 4] = [
+const COMMON: [Param; 5] = [
     Param {
         key: "direction",
         unit: "-",
@@ -128,6 +129,12 @@ const COMMON: [Param; 4] = [
         unit: "%",
         default: 0.0,
         doc: "road cross-slope, falling to the right of the direction of travel positive",
+    },
+    Param {
+        key: "quasi_static_wheels",
+        unit: "-",
+        default: 0.0,
+        doc: "1: quasi-static wheels (no spin; each hub's slip from its torque balance, a fidelity level for screening, docs/model.md), 0: the vehicle file's wheels",
     },
 ];
 
@@ -223,7 +230,11 @@ impl Manoeuvre {
 
     /// The run for combination `c` with values `v`.
     pub fn prepare(&self, c: &Combination, v: &Values) -> Result<Run, ManoeuvreError> {
+        let quasi_static = switch(self.name, v, "quasi_static_wheels", "off", "on")?;
         let mut run = (self.build)(c, v, self.name)?;
+        if quasi_static {
+            run.settings.wheels = Some(WheelModel::QuasiStatic);
+        }
         let (grade, cross) = (v.get("grade_pct"), v.get("cross_slope_pct"));
         if grade != 0.0 || cross != 0.0 {
             let roughness = run.inputs.road.roughness.take();
@@ -259,7 +270,9 @@ fn param_range(key: &str) -> (f64, f64) {
         "direction" => (-1.0, 1.0),
         "mu" => crate::ROAD_FRICTION_RANGE,
         "seed" => (0.0, 9.0e15),
-        "half_sine" | "guide_body" | "calibrate" | "abs" | "planned" => (0.0, 1.0),
+        "half_sine" | "guide_body" | "calibrate" | "abs" | "planned" | "quasi_static_wheels" => {
+            (0.0, 1.0)
+        }
         "steady_turns" => (0.0, 10.0),
         "turn_deg" => (0.0, 3600.0),
         k if k.ends_with("_pct") => (-100.0, 100.0),
@@ -403,9 +416,14 @@ fn calibrated(
     make(v.get("direction") * amplitude)
 }
 
-/// Settings of `duration` s with the shared defaults and the road friction of `v`.
+/// Settings of `duration` s with the shared defaults, the road friction and the wheel model
+/// of `v`.
 fn settings(duration: f64, v: &Values) -> Settings {
     let mut s = Settings::new(duration);
     s.road_friction = v.get("mu");
+    if v.get("quasi_static_wheels") == 1.0 {
+        // The calibration runs too.
+        s.wheels = Some(WheelModel::QuasiStatic);
+    }
     s
 }

@@ -21,6 +21,7 @@ use crate::roll::DynamicRoll;
 use crate::scalar::Scalar;
 use crate::vehicle::spec::LongitudinalForces;
 use crate::vehicle::{Combination, SelfSteering, Steering};
+use crate::wheel_slip::QuasiStatic;
 
 /// The right-hand side: the vehicle, its inputs and all working memory. `T` is the number
 /// type of the state ([`Scalar`]): `f64` to simulate, [`crate::scalar::Dual`] for the exact
@@ -142,6 +143,10 @@ pub struct Model<T = f64> {
     /// discrete state switched at events (`discrete.rs`); `None`: the integrators' own
     /// runs, where [`crate::drive::spin_acceleration`] switches on the spin itself.
     pub(crate) held: Option<Vec<bool>>,
+    /// Quasi-static wheels' working memory (`wheel_slip.rs`); `None`: the hubs spin.
+    pub(super) quasi_static: Option<QuasiStatic<T>>,
+    /// Why this run cannot be done with its wheel model (`wheel_slip::refusal`).
+    pub(crate) wheel_refusal: Option<String>,
     /// Inputs set from outside ([`External`]).
     pub(super) external: External,
     /// Whether any wheel's steer angle is set from outside.
@@ -295,6 +300,8 @@ impl<T: Scalar> Model<T> {
             drive_force: zero,
             singular: false,
             held: None,
+            quasi_static: QuasiStatic::of(combination, settings, nh),
+            wheel_refusal: crate::wheel_slip::refusal(combination, inputs, settings),
             external: External::none(nh, nw),
             external_wheel_steer: false,
             transfer,
@@ -586,17 +593,19 @@ impl<T: Scalar> Model<T> {
     /// Which states these inputs and settings never change (their rate is identically zero):
     /// deflections of tyres without relaxation, the load states unless the loads lag, the
     /// driver's states without a path follower, the speed integral when rolling freely or
-    /// under a P law, the wheel spins when the longitudinal forces are applied.
+    /// under a P law, the wheel spins (and longitudinal deflections) when the longitudinal
+    /// forces are applied or the wheels are quasi-static.
     pub fn frozen_states(&self) -> Vec<bool> {
         let l = self.layout;
         let mut frozen = vec![false; l.len];
         // The speed integral moves nothing when rolling freely or under a P law (k_i = 0).
         frozen[l.integral] =
             matches!(self.speed.control, SpeedControl::FreeRolling) || self.speed.ki == 0.0;
-        frozen[l.spin..l.deflection].fill(self.applied.is_some());
+        let no_spin = self.applied.is_some() || self.quasi_static.is_some();
+        frozen[l.spin..l.deflection].fill(no_spin);
         for w in 0..self.wheels.len() {
             let (long, lat) = self.wheels.relaxes(w);
-            frozen[l.deflection + 2 * w] = !long;
+            frozen[l.deflection + 2 * w] = !long || self.quasi_static.is_some();
             frozen[l.deflection + 2 * w + 1] = !lat;
         }
         let lagged = matches!(self.load_solve, LoadSolve::Lagged { .. });

@@ -79,27 +79,9 @@ impl<'s> Recorder<'s> {
         }
         let labels = axle_labels(c);
         for h in &model.driveline.hubs {
-            let side = match h.side {
-                Some(crate::vehicle::Side::Left) => "_l",
-                Some(crate::vehicle::Side::Right) => "_r",
-                None => "",
-            };
-            cols.push((
-                format!(
-                    "hub_{}_a{}{side}_omega_rad_s",
-                    c.units[h.unit].name,
-                    h.axle + 1
-                ),
-                "rad/s",
-            ));
-            cols.push((
-                format!(
-                    "hub_{}_a{}{side}_brake_n_m",
-                    c.units[h.unit].name,
-                    h.axle + 1
-                ),
-                "N·m",
-            ));
+            let name = h.name(c);
+            cols.push((format!("hub_{name}_omega_rad_s"), "rad/s"));
+            cols.push((format!("hub_{name}_brake_n_m"), "N·m"));
         }
         for a in &labels {
             cols.push((format!("axle_{a}_fz_n"), "N"));
@@ -222,8 +204,12 @@ impl<'s> Recorder<'s> {
             row.push(use_);
         }
         let l = model.layout;
-        for h in 0..model.driveline.len() {
-            row.push(y[l.spin + h]);
+        for (h, hub) in model.driveline.hubs.iter().enumerate() {
+            // Quasi-static wheels spin at their solved rolling speed, not a state.
+            row.push(match model.quasi_static {
+                Some(_) => model.rolling_speed[hub.wheels[0]] / hub.radius,
+                None => y[l.spin + h],
+            });
             row.push(model.hub_brake[h]);
         }
         model
@@ -284,6 +270,7 @@ impl<'s> Recorder<'s> {
         row.push(model.drive_force);
         row.push(y[l.integral]);
         row.push(d.kinetic_energy(&model.motion));
+        wheels_balanced(model, t)?;
         if let Some(bad) = row.iter().position(|v| !v.is_finite()) {
             return Err(StopReason::Diverged {
                 reason: format!(
@@ -313,6 +300,20 @@ impl<'s> Recorder<'s> {
         self.samples += 1;
         self.last_t = t;
         Ok(())
+    }
+}
+
+/// Quasi-static wheels: the run ends where a hub's torque asks for more than its tyres can
+/// give (`wheel_slip.rs`).
+fn wheels_balanced(model: &Model, t: f64) -> Result<(), StopReason> {
+    match model.quasi_static.as_ref().and_then(|qs| qs.saturated) {
+        None => Ok(()),
+        Some(h) => Err(StopReason::WheelModel {
+            reason: format!(
+                "at t = {t:.6} s the torque on hub {} asks for more longitudinal force than its tyres can give (the wheel would lock or spin), which a quasi-static wheel cannot follow; run it with wheels = \"dynamic\"",
+                model.driveline.hubs[h].name(&model.combination)
+            ),
+        }),
     }
 }
 

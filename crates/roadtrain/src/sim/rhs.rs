@@ -15,6 +15,7 @@ use crate::powertrain::{engine_torque_for_output, locked_output, Phase};
 use crate::roll::RollInputs;
 use crate::scalar::Scalar;
 use crate::vehicle::SelfSteering;
+use crate::wheel_slip::{rolling_rate, HubBalance};
 
 impl<T: Scalar> Model<T> {
     /// Gravity on every unit where it stands on the road (`road.rs`): its in-plane part per
@@ -139,6 +140,9 @@ impl<T: Scalar> Model<T> {
         let s = &y[n + 2..2 * n + 4];
         self.transfer
             .wheel_loads(&self.axle_load, &self.axle_transfer, &mut self.fz);
+        if self.quasi_static.is_some() {
+            self.quasi_static_wheels(y);
+        }
         let inputs = WheelInputs {
             steer: &self.steer,
             fz: &self.fz,
@@ -146,6 +150,7 @@ impl<T: Scalar> Model<T> {
             applied: self.applied.as_deref(),
             deflection: &y[l.deflection..l.load],
             friction: &self.friction,
+            steady_longitudinal: self.quasi_static.is_some(),
         };
         self.wheels.evaluate(
             &self.pose,
@@ -173,11 +178,14 @@ impl<T: Scalar> Model<T> {
         }
         self.dynamics
             .generalised_forces(&self.pose, &self.loads, &mut self.q);
-        let q = self.q;
-        self.singular = self
-            .dynamics
-            .accelerations(&self.pose, s, &self.motion, &q, &mut self.sdot)
-            .is_err();
+        self.singular = if self.quasi_static.is_some() {
+            self.rolling_accelerations(s)
+        } else {
+            let q = self.q;
+            self.dynamics
+                .accelerations(&self.pose, s, &self.motion, &q, &mut self.sdot)
+                .is_err()
+        };
         if matches!(self.load_solve, LoadSolve::Static) && self.roll_dynamics.is_none() {
             return;
         }
@@ -236,6 +244,88 @@ impl<T: Scalar> Model<T> {
             self.qs_transfer.copy_from_slice(&y[l.transfer..l.castor]);
             for b in 0..r.n_bodies() {
                 self.roll[r.group_of(b)] = r.body_roll(&y[l.roll..], b);
+            }
+        }
+    }
+}
+
+impl<T: Scalar> Model<T> {
+    /// Quasi-static wheels: the accelerations with every hub's spin inertia rolling with its
+    /// contacts (`wheel_slip::rolling_rate`): (M + Σ m_h g_h g_hᵀ) ṡ = Q + Σ g_h m_h (a_h − c_h)
+    /// − b, where Q holds the tyres' forces of the balance that took the hub's rolling
+    /// acceleration as a_h; then each hub's a_h = g_hᵀ ṡ + c_h for the next pass. Whether the
+    /// mass matrix was singular.
+    fn rolling_accelerations(&mut self, s: &[T]) -> bool {
+        let qs = self.quasi_static.as_mut().expect("quasi-static wheels");
+        let chain = self.dynamics.chain();
+        let mut beta = [zero(); MAX_UNITS];
+        chain.bias_accelerations(&self.pose, s, &self.motion, &mut beta);
+        let n = chain.n_dof();
+        let mut q = self.q;
+        for (h, hub) in self.driveline.hubs.iter().enumerate() {
+            let (added, c) =
+                rolling_rate(hub, &qs.contacts, chain, &self.pose, &self.motion, &beta);
+            let push = (qs.acceleration[h] - c) * added.mass;
+            for a in 0..n {
+                q[a] += added.g[a] * push;
+            }
+            qs.inertia[h] = added;
+            qs.bias[h] = c;
+        }
+        let singular = self
+            .dynamics
+            .accelerations_with(&self.pose, s, &self.motion, &q, &qs.inertia, &mut self.sdot)
+            .is_err();
+        for (h, added) in qs.inertia.iter().enumerate() {
+            let mut a = qs.bias[h];
+            for k in 0..n {
+                a += added.g[k] * self.sdot[k];
+            }
+            qs.acceleration[h] = a;
+        }
+        singular
+    }
+
+    /// Quasi-static wheels: every hub's rolling speed from its torque balance at this
+    /// evaluation's loads (`wheel_slip.rs`), into `rolling_speed`; the first hub that cannot
+    /// balance into the workspace's `saturated`.
+    fn quasi_static_wheels(&mut self, y: &[T]) {
+        let l = self.layout;
+        let inputs = WheelInputs {
+            steer: &self.steer,
+            fz: &self.fz,
+            rolling_speed: &self.rolling_speed,
+            applied: None,
+            deflection: &y[l.deflection..l.load],
+            friction: &self.friction,
+            steady_longitudinal: true,
+        };
+        let qs = self.quasi_static.as_mut().expect("quasi-static wheels");
+        for w in 0..self.wheels.len() {
+            qs.contacts[w] = self
+                .wheels
+                .contact_slip(w, &self.pose, &self.motion, &inputs);
+        }
+        qs.saturated = None;
+        let pass = qs.pass.min(1);
+        qs.pass += 1;
+        for (h, hub) in self.driveline.hubs.iter().enumerate() {
+            let (_, resist) = hub_load(hub, &self.wheels, &self.fz, self.hub_brake[h]);
+            let balance = HubBalance {
+                hub,
+                drive: self.hub_drive[h],
+                resist,
+                inertia_torque: qs.acceleration[h] * (hub.inertia / hub.radius),
+                slips: &qs.contacts,
+                fz: &self.fz,
+                friction: &self.friction,
+            };
+            let (v, saturated) = balance.solve(&self.wheels, &mut qs.warm[h][pass]);
+            if saturated && qs.saturated.is_none() {
+                qs.saturated = Some(h);
+            }
+            for &w in &hub.wheels[..hub.n_wheels] {
+                self.rolling_speed[w] = v;
             }
         }
     }
@@ -570,6 +660,9 @@ impl<T: Scalar> Model<T> {
         if self.roll_dynamics.is_some() {
             self.axle_transfer.copy_from_slice(&y[l.transfer..l.castor]);
         }
+        if let Some(qs) = &mut self.quasi_static {
+            qs.start();
+        }
         self.forces_and_accelerations(y);
         if let LoadSolve::Lagged { corrections, .. } = self.load_solve {
             for _ in 0..corrections {
@@ -689,7 +782,7 @@ impl<T: Scalar> Model<T> {
         let locked = self.mode.phase.clutch_closed();
         for (h, hub) in self.driveline.hubs.iter().enumerate() {
             let (fx, resist) = self.hub_load(h);
-            dydt[l.spin + h] = if self.applied.is_some() {
+            dydt[l.spin + h] = if self.applied.is_some() || self.quasi_static.is_some() {
                 T::of(0.0)
             } else if locked && hub.driven && self.powertrain.is_some() {
                 (self.hub_drive[h] - fx * hub.radius - resist * self.direction) / hub.inertia
@@ -719,6 +812,7 @@ impl<T: Scalar> Model<T> {
     pub(super) fn may_be_held(&self, h: usize) -> bool {
         let locked = self.mode.phase.clutch_closed();
         self.applied.is_none()
+            && self.quasi_static.is_none()
             && !(locked && self.driveline.hubs[h].driven && self.powertrain.is_some())
     }
 

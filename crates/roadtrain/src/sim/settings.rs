@@ -79,6 +79,8 @@ pub struct Settings {
     pub loads: Option<LoadSolve>,
     /// Roll model; `None`: the vehicle file's `roll` (default quasi-static).
     pub roll: Option<crate::vehicle::spec::RollModel>,
+    /// Wheel model; `None`: the vehicle file's `wheels` (default dynamic).
+    pub wheels: Option<crate::vehicle::spec::WheelModel>,
     /// Dynamic roll: a body's roll angle that ends the run as a rollover \[rad\] (default
     /// 20°: past it the small-angle roll model no longer holds).
     pub rollover_angle: f64,
@@ -132,6 +134,7 @@ impl Settings {
             road_friction: crate::DRY_ROAD_FRICTION,
             loads: None,
             roll: None,
+            wheels: None,
             rollover_angle: 20f64.to_radians(),
             stop_on_wheel_lift: false,
             step_budget: 500_000,

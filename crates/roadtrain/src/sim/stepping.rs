@@ -195,6 +195,10 @@ impl Core {
     /// wheel lifts that start in it logged; an error ends the run (the step budget, a failed
     /// step, a state that is not finite or unbounded) with its time.
     pub fn step(&mut self, limit: f64) -> Result<Step, (StopReason, f64)> {
+        if let Some(reason) = &self.model.wheel_refusal {
+            let reason = reason.clone();
+            return Err((StopReason::WheelModel { reason }, self.stepper.t()));
+        }
         if self.n_steps >= self.step_budget {
             let t = self.stepper.t();
             return Err((

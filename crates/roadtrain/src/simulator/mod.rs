@@ -334,6 +334,9 @@ impl Simulator {
                 crate::number::short(v)
             )));
         }
+        if let Some(why) = crate::wheel_slip::refusal(combination, inputs, settings) {
+            return Err(SimulatorError(why));
+        }
         let model: Model = Model::new(combination, inputs, settings);
         let y0 = model.initial_state(v);
         let core = Core::new(combination, inputs, settings, &y0);

@@ -565,6 +565,59 @@ impl MagicFormula {
         l.dy * ((byx - ey * (byx - byx.atan())).atan() * l.cy).sin()
     }
 
+    /// The longitudinal force as a function of the slip alone at load `fz`, slip α* = `alpha`
+    /// and road `mu` ([`LongitudinalCurve`]): the load's factors computed once.
+    pub fn longitudinal_curve(&self, alpha: f64, fz: f64, mu: f64) -> LongitudinalCurve {
+        let c = &self.c;
+        let l = self.load(fz, mu);
+        let combined = match self.combination {
+            Combination::Uncombined => Curve::Pure,
+            Combination::Weighting => Curve::Weighted {
+                b1: c.RBX1 * c.LXAL,
+                b2: c.RBX2,
+                c: c.RCX1,
+                e: lin(c.REX1, c.REX2, l.dfz).min(1.0),
+                shift: c.RHX1,
+            },
+            Combination::FrictionEllipse => Curve::Ellipse { fz },
+        };
+        LongitudinalCurve {
+            kx: l.kx,
+            cx: l.cx,
+            dx: l.dx,
+            ex: l.ex,
+            pex4: c.PEX4,
+            shx: l.shx,
+            svx: l.svx,
+            alpha,
+            mu,
+            combined,
+        }
+    }
+
+    /// The longitudinal force alone, as [`MagicFormula::evaluate`] gives it (the same
+    /// operations, no lateral force or moment): what a quasi-static wheel's torque balance
+    /// iterates on (`wheel_slip.rs`).
+    pub fn longitudinal<T: Scalar>(&self, kappa: T, alpha: T, fz: T, mu: f64) -> T {
+        let c = &self.c;
+        let l = self.load(fz, mu);
+        match self.combination {
+            Combination::Uncombined => self.fx0_core(&l, kappa + l.shx) + l.svx,
+            Combination::Weighting => {
+                let weight = |b: T, cc: f64, e: T, x: T| -> T {
+                    let bx = b * x;
+                    ((bx - e * (bx - bx.atan())).atan() * cc).cos()
+                };
+                let fx0 = self.fx0_core(&l, kappa + l.shx) + l.svx;
+                let shxa = T::of(c.RHX1);
+                let bxa = cos_atan(kappa * c.RBX2) * (c.RBX1 * c.LXAL);
+                let exa = lin(c.REX1, c.REX2, l.dfz).min(T::of(1.0));
+                fx0 * weight(bxa, c.RCX1, exa, alpha + shxa) / weight(bxa, c.RCX1, exa, shxa)
+            }
+            Combination::FrictionEllipse => self.evaluate(kappa, alpha, fz, mu).longitudinal,
+        }
+    }
+
     /// Forces and moment in the MF convention: slip κ, α* = tan α_MF, load F_z, road μ.
     pub fn evaluate<T: Scalar>(&self, kappa: T, alpha: T, fz: T, mu: f64) -> TyreForces<T> {
         let c = &self.c;
@@ -681,6 +734,77 @@ impl MagicFormula {
     }
 }
 
+/// One tyre's longitudinal force F_x(κ) at a fixed load, slip angle and road
+/// ([`MagicFormula::longitudinal_curve`]; 4.E9–4.E18 and 4.E50–4.E57 of
+/// [`MagicFormula::evaluate`]).
+#[derive(Debug, Clone, Copy)]
+pub struct LongitudinalCurve {
+    kx: f64,
+    cx: f64,
+    dx: f64,
+    ex: f64,
+    pex4: f64,
+    shx: f64,
+    svx: f64,
+    alpha: f64,
+    mu: f64,
+    combined: Curve,
+}
+
+/// How a [`LongitudinalCurve`] combines with the slip angle.
+#[derive(Debug, Clone, Copy)]
+enum Curve {
+    /// No combination: F_x0.
+    Pure,
+    /// The weighting function G_xα: B_xα = b1 cos(atan(b2 κ)), C_xα = c, E_xα = e, S_Hxα.
+    Weighted {
+        b1: f64,
+        b2: f64,
+        c: f64,
+        e: f64,
+        shift: f64,
+    },
+    /// The friction ellipse, evaluated by the whole formula at load `fz`.
+    Ellipse { fz: f64 },
+}
+
+impl LongitudinalCurve {
+    /// F_x at slip `kappa` \[N\], in any number type (a dual number for its slope).
+    pub fn at<D: Scalar>(&self, mf: &MagicFormula, kappa: D) -> D {
+        let x = kappa + self.shx;
+        let ex = (1.0 - self.pex4 * x.signum()) * self.ex;
+        let ex = D::of(ex.min(1.0));
+        let bxx = x * (self.kx / (self.dx * self.cx));
+        let fx0 = ((bxx - ex * (bxx - bxx.atan())).atan() * self.cx).sin() * self.dx + self.svx;
+        match self.combined {
+            Curve::Pure => fx0,
+            Curve::Weighted {
+                b1,
+                b2,
+                c,
+                e,
+                shift,
+            } => {
+                let b = cos_atan(kappa * b2) * b1;
+                let weight = |y: f64| -> D {
+                    let by = b * y;
+                    ((by - (by - by.atan()) * e).atan() * c).cos()
+                };
+                if shift == 0.0 {
+                    // G_xα's denominator is cos(C atan 0) = 1.
+                    fx0 * weight(self.alpha)
+                } else {
+                    fx0 * weight(self.alpha + shift) / weight(shift)
+                }
+            }
+            Curve::Ellipse { fz } => {
+                mf.evaluate(kappa, D::of(self.alpha), D::of(fz), self.mu)
+                    .longitudinal
+            }
+        }
+    }
+}
+
 /// cos(atan(x)) = 1/√(1 + x²).
 #[inline]
 fn cos_atan<T: Scalar>(x: T) -> T {
@@ -700,6 +824,11 @@ impl TyreModel for MagicFormula {
         } else {
             f
         }
+    }
+
+    #[inline]
+    fn longitudinal<T: Scalar>(&self, slip: &SlipState<T>, fz: T, friction_scale: f64) -> T {
+        self.longitudinal(slip.slip_ratio, -slip.tan_slip_angle, fz, friction_scale)
     }
 
     fn longitudinal_stiffness(&self, fz: f64) -> f64 {

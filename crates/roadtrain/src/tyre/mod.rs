@@ -90,6 +90,13 @@ pub trait TyreModel {
     /// its `friction_coefficient`; the scale is μ / 0.8). Must not allocate.
     fn forces<T: Scalar>(&self, slip: &SlipState<T>, fz: T, friction_scale: f64) -> TyreForces<T>;
 
+    /// The longitudinal force of [`TyreModel::forces`] alone \[N\] (a model may skip the
+    /// rest). Must not allocate.
+    #[inline]
+    fn longitudinal<T: Scalar>(&self, slip: &SlipState<T>, fz: T, friction_scale: f64) -> T {
+        self.forces(slip, fz, friction_scale).longitudinal
+    }
+
     /// Longitudinal slip stiffness ∂F_x/∂κ at zero slip and load `fz` \[N\].
     fn longitudinal_stiffness(&self, fz: f64) -> f64;
 
@@ -142,6 +149,28 @@ impl Tyre {
     }
 }
 
+impl Tyre {
+    /// The longitudinal force of [`Tyre::forces_on_side`] alone \[N\].
+    #[inline]
+    pub fn longitudinal_on_side<T: Scalar>(
+        &self,
+        left: bool,
+        slip: &SlipState<T>,
+        fz: T,
+        friction_scale: f64,
+    ) -> T {
+        if left {
+            self.longitudinal(slip, fz, friction_scale)
+        } else {
+            let mirrored = SlipState {
+                tan_slip_angle: -slip.tan_slip_angle,
+                ..*slip
+            };
+            self.longitudinal(&mirrored, fz, friction_scale)
+        }
+    }
+}
+
 impl TyreModel for Tyre {
     #[inline]
     fn forces<T: Scalar>(&self, slip: &SlipState<T>, fz: T, friction_scale: f64) -> TyreForces<T> {
@@ -152,6 +181,18 @@ impl TyreModel for Tyre {
             Tyre::Linear(t) => t.forces(slip, fz, friction_scale),
             Tyre::Brush(t) => t.forces(slip, fz, friction_scale),
             Tyre::MagicFormula(t) => t.forces(slip, fz, friction_scale),
+        }
+    }
+
+    #[inline]
+    fn longitudinal<T: Scalar>(&self, slip: &SlipState<T>, fz: T, friction_scale: f64) -> T {
+        if fz <= 0.0 {
+            return T::of(0.0);
+        }
+        match self {
+            Tyre::Linear(t) => t.longitudinal(slip, fz, friction_scale),
+            Tyre::Brush(t) => t.longitudinal(slip, fz, friction_scale),
+            Tyre::MagicFormula(t) => TyreModel::longitudinal(&**t, slip, fz, friction_scale),
         }
     }
 

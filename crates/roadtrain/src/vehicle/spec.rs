@@ -44,6 +44,11 @@ pub struct VehicleSpec {
     /// evaluation, `loads.rs`) or `"dynamic"` (roll degrees of freedom, `roll.rs`).
     #[serde(default, skip_serializing_if = "RollModel::is_default")]
     pub roll: RollModel,
+    /// How the wheels turn: `"dynamic"` (default; every hub a spin degree of freedom, tyres
+    /// with longitudinal relaxation) or `"quasi-static"` (no spin: each hub's slip solved from
+    /// its torque balance, `wheel_slip.rs`; a fidelity level for screening studies).
+    #[serde(default, skip_serializing_if = "WheelModel::is_default")]
+    pub wheels: WheelModel,
     /// Units from the front (towing unit) to the rear.
     pub units: Vec<UnitSpec>,
 }
@@ -102,6 +107,37 @@ pub enum RollModel {
 impl RollModel {
     fn is_default(&self) -> bool {
         *self == RollModel::QuasiStatic
+    }
+}
+
+/// How the wheels turn (`docs/model.md`, "Quasi-static wheels").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum WheelModel {
+    /// Every hub spins against its tyres' longitudinal forces (I Ω̇ = T − r ΣF_x − T_resist).
+    #[default]
+    #[serde(rename = "dynamic")]
+    Dynamic,
+    /// No spin degree of freedom: each hub's rolling speed solved from its torque balance in
+    /// every evaluation, its spin inertia rolling with its contacts, rolling resistance on
+    /// the tyres' loads of the moment.
+    #[serde(rename = "quasi-static", alias = "quasi_static")]
+    QuasiStatic,
+}
+
+impl WheelModel {
+    fn is_default(&self) -> bool {
+        *self == WheelModel::Dynamic
+    }
+
+    /// The model a setting names: `dynamic` or `quasi-static` (also `quasi_static`).
+    pub fn parse(name: &str) -> Result<WheelModel, String> {
+        match name {
+            "dynamic" => Ok(WheelModel::Dynamic),
+            "quasi-static" | "quasi_static" => Ok(WheelModel::QuasiStatic),
+            other => Err(format!(
+                "`{other}` is not a wheel model: use `dynamic` or `quasi-static`"
+            )),
+        }
     }
 }
 

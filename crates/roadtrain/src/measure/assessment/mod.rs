@@ -16,6 +16,7 @@ use crate::loads::GRAVITY;
 use crate::manoeuvre::{self, ManoeuvreError, Run};
 use crate::measure::longitudinal::Searches;
 use crate::trajectory::{StopReason, Trajectory};
+use crate::vehicle::spec::WheelModel;
 use crate::vehicle::Combination;
 
 /// The manoeuvres an assessment runs, at their catalogue defaults.
@@ -378,6 +379,10 @@ pub struct AssessSettings {
     pub mu: f64,
     /// Turn direction.
     pub direction: Direction,
+    /// Wheel model of the manoeuvres that can take it: with quasi-static wheels the yaw-plane
+    /// manoeuvres run without wheel spin; the braking tests and the longitudinal searches keep
+    /// the spinning wheels they need ([`ManoeuvreRun::with`]).
+    pub wheels: WheelModel,
 }
 
 impl Default for AssessSettings {
@@ -386,6 +391,7 @@ impl Default for AssessSettings {
             rules: Rules::default(),
             mu: crate::DRY_ROAD_FRICTION,
             direction: Direction::Left,
+            wheels: WheelModel::Dynamic,
         }
     }
 }
@@ -435,7 +441,16 @@ impl ManoeuvreRun {
         sign: f64,
     ) -> Result<Self, ManoeuvreError> {
         let m = manoeuvre::find(name).expect("catalogue manoeuvre");
-        let run = m.prepare(c, &m.values(&settings.manoeuvre_settings(name, sign))?)?;
+        let mut run = m.prepare(c, &m.values(&settings.manoeuvre_settings(name, sign))?)?;
+        if settings.wheels == WheelModel::QuasiStatic && m.end == manoeuvre::End::EndTime {
+            // Quasi-static wheels where they can run: not the braking tests (a stop needs the
+            // wheels' stiction) nor what needs spin (wheel_slip::refusal).
+            let mut quasi_static = run.settings;
+            quasi_static.wheels = Some(WheelModel::QuasiStatic);
+            if crate::wheel_slip::refusal(c, &run.inputs, &quasi_static).is_none() {
+                run.settings = quasi_static;
+            }
+        }
         let trajectory = crate::sim::simulate(c, &run.inputs, &run.settings);
         Ok(ManoeuvreRun {
             name,

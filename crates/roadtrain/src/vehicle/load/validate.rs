@@ -43,6 +43,14 @@ pub(super) fn validate(spec: &VehicleSpec, ctx: &mut Checker) {
             }
         }
     }
+    if spec.wheels == crate::vehicle::spec::WheelModel::QuasiStatic
+        && spec.longitudinal_forces == LongitudinalForces::Applied
+    {
+        ctx.fail(
+            "wheels",
+            " = \"quasi-static\": longitudinal_forces = \"applied\" already has no wheel spin (it applies the hubs' torques as forces); give one of them".into(),
+        );
+    }
     if spec.units.is_empty() {
         ctx.fail("units", ": a combination needs at least one unit".into());
     }
