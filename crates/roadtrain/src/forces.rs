@@ -9,7 +9,7 @@ use crate::chain::{cross, zero, Motion, Pose, Vec2, MAX_UNITS, V2};
 use crate::dynamics::UnitLoad;
 use crate::scalar::Scalar;
 use crate::tyre::magic_formula::LongitudinalCurve;
-use crate::tyre::{MagicFormula, SlipState, Tyre, TyreForces, TyreModel};
+use crate::tyre::{SlipState, Tyre, TyreForces, TyreModel};
 use crate::vehicle::{Combination, Side};
 
 /// Speed below which slips without relaxation are referred to this speed instead of |V_x|
@@ -280,7 +280,6 @@ impl<T: Scalar> WheelForces<T> {
                 // The MF's α* is −tan α on the left, the mirror image on the right.
                 let alpha = if self.left[w] { -tan_alpha } else { tan_alpha };
                 WheelCurve::MagicFormula {
-                    mf,
                     curve: mf.longitudinal_curve(alpha, fz / share, friction),
                     share,
                 }
@@ -380,8 +379,6 @@ pub enum WheelCurve<'a> {
     Unloaded,
     /// A Magic Formula tyre, its load's factors computed once; `share` of the whole tyre.
     MagicFormula {
-        /// The tyre.
-        mf: &'a MagicFormula,
         /// Its curve at this load, slip angle and road.
         curve: LongitudinalCurve,
         /// The wheel's share of the tyre.
@@ -410,7 +407,7 @@ impl WheelCurve<'_> {
     pub fn at<D: Scalar>(&self, kappa: D) -> D {
         match self {
             WheelCurve::Unloaded => D::of(0.0),
-            WheelCurve::MagicFormula { mf, curve, share } => curve.at(mf, kappa) * *share,
+            WheelCurve::MagicFormula { curve, share } => curve.at(kappa) * *share,
             WheelCurve::Other {
                 tyre,
                 left,

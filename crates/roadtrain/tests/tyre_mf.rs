@@ -354,3 +354,46 @@ fn reader_reports_missing_coefficients_by_name() {
         .to_string();
     assert!(e.contains("MF_6.1"), "{e}");
 }
+
+/// What a quasi-static wheel iterates on — the longitudinal curve at a fixed slip angle, load
+/// and road, and the longitudinal force alone — is the whole formula's F_x to the bit, and
+/// in dual numbers value and slope are the whole formula's to rounding (the dual numbers' own
+/// division rounds differently from f64's; past the peak the slope is a small difference of
+/// terms of the force's size, so its rounding is the force's), in every way of combining
+/// slips, zero resultant slip included.
+#[test]
+fn the_longitudinal_curve_is_the_whole_formulas_force() {
+    use roadtrain::scalar::{Dual, Scalar};
+    for combination in [
+        Combination::Uncombined,
+        Combination::Weighting,
+        Combination::FrictionEllipse,
+    ] {
+        let mf = library(combination);
+        for &fz in &LOADS {
+            for &mu in &[0.3, 0.8, 1.0] {
+                for &alpha in &[0.0, 0.002, -0.03, 0.2] {
+                    let curve = mf.longitudinal_curve(alpha, fz, mu);
+                    for &kappa in &[0.0, 1e-4, -0.004, 0.05, -0.3, 0.9] {
+                        let what = format!("{combination:?} Fz {fz} μ {mu} α {alpha} κ {kappa}");
+                        let whole = mf.evaluate(kappa, alpha, fz, mu).longitudinal;
+                        let alone = mf.longitudinal(kappa, alpha, fz, mu);
+                        assert_eq!(curve.at(kappa).to_bits(), whole.to_bits(), "{what}");
+                        assert_eq!(alone.to_bits(), whole.to_bits(), "{what}");
+                        let along = curve.at(Dual::new(kappa, 1.0));
+                        assert!((along.re - whole).abs() <= 1e-15 * whole.abs(), "{what}");
+                        let slope = mf
+                            .evaluate(Dual::new(kappa, 1.0), Dual::of(alpha), Dual::of(fz), mu)
+                            .longitudinal
+                            .eps;
+                        assert!(
+                            (along.eps - slope).abs() <= 1e-14 * slope.abs().max(whole.abs()),
+                            "slope {} against {slope}, {what}",
+                            along.eps
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

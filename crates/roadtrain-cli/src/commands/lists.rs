@@ -43,11 +43,18 @@ pub fn preset(a: Args) -> Result<ExitCode> {
 /// `roadtrain manoeuvres`: the catalogue with every parameter, its unit and default.
 pub fn manoeuvres() -> Result<ExitCode> {
     let mut text = String::new();
+    // Keys in one column as wide as the longest.
+    let width = manoeuvre::CATALOGUE
+        .iter()
+        .flat_map(|m| m.all_params())
+        .map(|p| p.key.chars().count())
+        .max()
+        .unwrap_or(16);
     for m in manoeuvre::CATALOGUE {
         text.push_str(&format!("{}\n    {}\n", m.name, m.summary));
         for p in m.all_params() {
             text.push_str(&format!(
-                "    {:<16} {:>8} {:<5} {}\n",
+                "    {:<width$} {:>8} {:<5} {}\n",
                 p.key,
                 format!("{}", p.default),
                 p.unit,

@@ -579,7 +579,9 @@ impl MagicFormula {
                 e: lin(c.REX1, c.REX2, l.dfz).min(1.0),
                 shift: c.RHX1,
             },
-            Combination::FrictionEllipse => Curve::Ellipse { fz },
+            Combination::FrictionEllipse => Curve::Ellipse {
+                alpha_shifted: alpha + l.shy,
+            },
         };
         LongitudinalCurve {
             kx: l.kx,
@@ -590,7 +592,6 @@ impl MagicFormula {
             shx: l.shx,
             svx: l.svx,
             alpha,
-            mu,
             combined,
         }
     }
@@ -614,7 +615,16 @@ impl MagicFormula {
                 let exa = lin(c.REX1, c.REX2, l.dfz).min(T::of(1.0));
                 fx0 * weight(bxa, c.RCX1, exa, alpha + shxa) / weight(bxa, c.RCX1, exa, shxa)
             }
-            Combination::FrictionEllipse => self.evaluate(kappa, alpha, fz, mu).longitudinal,
+            Combination::FrictionEllipse => {
+                let k_s = kappa + l.shx;
+                let a_s = alpha + l.shy;
+                if k_s.re() == 0.0 && a_s.re() == 0.0 {
+                    l.svx + k_s * (l.kx)
+                } else {
+                    let rho = (k_s * k_s + a_s * a_s).sqrt();
+                    k_s.abs() / rho * self.fx0_core(&l, rho.copysign(k_s.signum())) + l.svx
+                }
+            }
         }
     }
 
@@ -747,7 +757,6 @@ pub struct LongitudinalCurve {
     shx: f64,
     svx: f64,
     alpha: f64,
-    mu: f64,
     combined: Curve,
 }
 
@@ -764,20 +773,17 @@ enum Curve {
         e: f64,
         shift: f64,
     },
-    /// The friction ellipse, evaluated by the whole formula at load `fz`.
-    Ellipse { fz: f64 },
+    /// The friction ellipse (the scaling of [`MagicFormula::evaluate`]) at the shifted slip
+    /// angle α* + S_Hy.
+    Ellipse { alpha_shifted: f64 },
 }
 
 impl LongitudinalCurve {
     /// F_x at slip `kappa` \[N\], in any number type (a dual number for its slope).
-    pub fn at<D: Scalar>(&self, mf: &MagicFormula, kappa: D) -> D {
+    pub fn at<D: Scalar>(&self, kappa: D) -> D {
         let x = kappa + self.shx;
-        let ex = (1.0 - self.pex4 * x.signum()) * self.ex;
-        let ex = D::of(ex.min(1.0));
-        let bxx = x * (self.kx / (self.dx * self.cx));
-        let fx0 = ((bxx - ex * (bxx - bxx.atan())).atan() * self.cx).sin() * self.dx + self.svx;
         match self.combined {
-            Curve::Pure => fx0,
+            Curve::Pure => self.core(x) + self.svx,
             Curve::Weighted {
                 b1,
                 b2,
@@ -785,6 +791,7 @@ impl LongitudinalCurve {
                 e,
                 shift,
             } => {
+                let fx0 = self.core(x) + self.svx;
                 let b = cos_atan(kappa * b2) * b1;
                 let weight = |y: f64| -> D {
                     let by = b * y;
@@ -797,11 +804,25 @@ impl LongitudinalCurve {
                     fx0 * weight(self.alpha + shift) / weight(shift)
                 }
             }
-            Curve::Ellipse { fz } => {
-                mf.evaluate(kappa, D::of(self.alpha), D::of(fz), self.mu)
-                    .longitudinal
+            Curve::Ellipse { alpha_shifted: a } => {
+                // As the whole formula has it: F_x = |κ_s|/ρ · F_x0(ρ sgn κ_s) + S_Vx, and at
+                // no resultant slip S_Vx + K_x κ_s.
+                if x.re() == 0.0 && a == 0.0 {
+                    return x * self.kx + self.svx;
+                }
+                let rho = (x * x + a * a).sqrt();
+                x.abs() / rho * self.core(rho.copysign(x.signum())) + self.svx
             }
         }
+    }
+
+    /// D_x sin(C_x atan(B_x x − E_x(B_x x − atan(B_x x)))) at shifted slip x
+    /// (`MagicFormula::fx0_core`, the same operations).
+    #[inline]
+    fn core<D: Scalar>(&self, x: D) -> D {
+        let ex = D::of(((1.0 - self.pex4 * x.signum()) * self.ex).min(1.0));
+        let bxx = x * (self.kx / (self.dx * self.cx));
+        ((bxx - ex * (bxx - bxx.atan())).atan() * self.cx).sin() * self.dx
     }
 }
 
