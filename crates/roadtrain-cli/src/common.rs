@@ -59,8 +59,9 @@ pub struct JudgeArgs {
     #[arg(long, value_parser = direction_parser())]
     pub direction: Option<Direction>,
     /// Wheel model: `dynamic` (spinning wheels) or `quasi-static` (no spin, each hub's slip
-    /// from its torque balance: faster, for screening; the braking tests and the longitudinal
-    /// searches keep spinning wheels, which they need) [default: dynamic].
+    /// from its torque balance: for screening, on the manoeuvres at speed it speeds up; the
+    /// braking tests and the longitudinal searches keep the spinning wheels they need, the
+    /// walking-speed turns and TASP the ones that run them faster) [default: dynamic].
     #[arg(long, value_parser = ["dynamic", "quasi-static"])]
     pub wheels: Option<String>,
 }

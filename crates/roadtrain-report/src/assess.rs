@@ -465,6 +465,10 @@ pub fn summary(
             "brakes": brakes,
             "powertrain": d.run.settings.powertrain,
             "abs": d.run.settings.abs,
+            "wheels": match d.run.settings.wheels.unwrap_or(c.spec.wheels) {
+                roadtrain::vehicle::spec::WheelModel::Dynamic => "dynamic",
+                roadtrain::vehicle::spec::WheelModel::QuasiStatic => "quasi-static",
+            },
         });
         manoeuvres.insert(
             stem.clone(),

@@ -380,8 +380,9 @@ pub struct AssessSettings {
     /// Turn direction.
     pub direction: Direction,
     /// Wheel model of the manoeuvres that can take it: with quasi-static wheels the yaw-plane
-    /// manoeuvres run without wheel spin; the braking tests and the longitudinal searches keep
-    /// the spinning wheels they need ([`ManoeuvreRun::with`]).
+    /// manoeuvres at speed run without wheel spin; the braking tests and the longitudinal
+    /// searches keep the spinning wheels they need, and the walking-speed turns and TASP the
+    /// ones that cost them less ([`ManoeuvreRun::with`]).
     pub wheels: WheelModel,
 }
 
@@ -405,6 +406,20 @@ impl AssessSettings {
         sets.push(("mu".into(), self.mu));
         sets
     }
+}
+
+/// Whether a manoeuvre of the assessment runs on quasi-static wheels when they are asked for:
+/// where the hubs' spin mode bounds the step — the runs at speed on DP5 over a smooth road.
+/// Not the braking tests (a stop needs the wheels' stiction), nor the walking-speed turns
+/// (ROS34PW2 steps over the hub mode, and the wheels' balance costs more per evaluation than
+/// it saves), nor TASP (its step follows the rough road): measured in docs/performance.md.
+fn quasi_static_pays(m: &manoeuvre::Manoeuvre, run: &Run) -> bool {
+    m.end == manoeuvre::End::EndTime
+        && matches!(
+            run.settings.method,
+            crate::sim::Method::DormandPrince { .. }
+        )
+        && run.inputs.road.roughness.is_none()
 }
 
 /// One manoeuvre of an assessment: its name, turn direction, inputs and settings, and
@@ -442,9 +457,9 @@ impl ManoeuvreRun {
     ) -> Result<Self, ManoeuvreError> {
         let m = manoeuvre::find(name).expect("catalogue manoeuvre");
         let mut run = m.prepare(c, &m.values(&settings.manoeuvre_settings(name, sign))?)?;
-        if settings.wheels == WheelModel::QuasiStatic && m.end == manoeuvre::End::EndTime {
-            // Quasi-static wheels where they can run: not the braking tests (a stop needs the
-            // wheels' stiction) nor what needs spin (wheel_slip::refusal).
+        if settings.wheels == WheelModel::QuasiStatic && quasi_static_pays(m, &run) {
+            // Quasi-static wheels where they can run and save time: not what needs spin
+            // (wheel_slip::refusal).
             let mut quasi_static = run.settings;
             quasi_static.wheels = Some(WheelModel::QuasiStatic);
             if crate::wheel_slip::refusal(c, &run.inputs, &quasi_static).is_none() {
