@@ -17,21 +17,23 @@ pub trait OdeSystem {
     fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]);
 }
 
-/// The forward-difference Jacobian ∂f/∂y of `sys` at (t, y), column by column: `f0` is f(t, y),
-/// `stage` and `fx` are scratch of y's length (`stage` holding y on entry and on return), and
-/// `put(i, j, ∂f_i/∂y_j)` receives each entry. The step of column j is √ε·max(|y_j|, 10⁻³), as
-/// represented. Used by ROS34PW2 and by the RK4 stability check.
+/// The forward-difference Jacobian ∂f/∂y of `sys` at (t, y), column by column for the
+/// `columns` asked for: `f0` is f(t, y), `stage` and `fx` are scratch of y's length (`stage`
+/// holding y on entry and on return), and `put(i, j, ∂f_i/∂y_j)` receives each entry. The step
+/// of column j is √ε·max(|y_j|, 10⁻³), as represented. Used by ROS34PW2 and by the RK4
+/// stability check.
 pub(crate) fn forward_jacobian(
     sys: &mut dyn OdeSystem,
     t: f64,
     f0: &[f64],
     stage: &mut [f64],
     fx: &mut [f64],
+    columns: impl IntoIterator<Item = usize>,
     mut put: impl FnMut(usize, usize, f64),
 ) {
     let n = stage.len();
     let eps = f64::EPSILON.sqrt();
-    for j in 0..n {
+    for j in columns {
         let yj = stage[j];
         let d = eps * yj.abs().max(1e-3);
         stage[j] = yj + d;

@@ -28,7 +28,9 @@ pub fn unstable_mode(
     sys.rhs(t, y, &mut f0);
     let mut jac = nalgebra::DMatrix::<f64>::zeros(n, n);
     let mut z = y.to_vec();
-    super::forward_jacobian(sys, t, &f0, &mut z, &mut f1, |i, j, v| jac[(i, j)] = v);
+    super::forward_jacobian(sys, t, &f0, &mut z, &mut f1, 0..n, |i, j, v| {
+        jac[(i, j)] = v
+    });
     let modes = crate::linear::eigenvalues(&jac).ok()?;
     let damped: Vec<Complex<f64>> = modes.into_iter().filter(|l| l.re < 0.0).collect();
     // The mode amplified most at h; allow a hair above 1 for the difference quotients.

@@ -7,7 +7,10 @@
 //! restart and every [`Rosenbrock::jacobian_every`] accepted steps — not every step.
 //!
 //! Each step solves 4 linear systems with one LU factorisation of (1/(hγ))·I − J (partial
-//! pivoting, in preallocated buffers: stepping allocates nothing). In the transformed form of
+//! pivoting, in preallocated buffers: stepping allocates nothing). States whose rate is
+//! identically zero ([`Rosenbrock::freeze`]: a model's frozen states) have a zero row in J and
+//! zero stages: the Jacobian's columns and the factorisation are formed for the others alone,
+//! which leaves every other number as the whole system gives it. In the transformed form of
 //! Hairer & Wanner (*Solving ODEs II*, §IV.7, eq. 7.25), with Γ the method's lower-triangular
 //! matrix (γ on the diagonal), A = (α_ij):
 //!
@@ -155,8 +158,12 @@ pub struct Rosenbrock {
     f_prev: Vec<f64>,
     ft: Vec<f64>,
     jac: Vec<f64>,
+    /// The states whose rate can change (all unless frozen), ascending.
+    active: Vec<usize>,
+    /// The factorisation of the active states' block, and a right-hand side of that size.
     lu: Vec<f64>,
     piv: Vec<usize>,
+    rhs_active: Vec<f64>,
     lu_h: f64,
     u: [Vec<f64>; S],
     stage: Vec<f64>,
@@ -199,8 +206,10 @@ impl Rosenbrock {
             f_prev: z.clone(),
             ft: z.clone(),
             jac: vec![0.0; n * n],
+            active: (0..n).collect(),
             lu: vec![0.0; n * n],
             piv: vec![0; n],
+            rhs_active: vec![0.0; n],
             lu_h: f64::NAN,
             u: std::array::from_fn(|_| z.clone()),
             stage: z.clone(),
@@ -218,7 +227,23 @@ impl Rosenbrock {
         }
     }
 
-    /// Forward-difference Jacobian ∂f/∂y (column by column) and ∂f/∂t at (t, y), f = `self.f`.
+    /// States whose rate is identically zero whatever the state (`frozen[k]`; before the
+    /// first step): their Jacobian columns are not formed and they stay out of the
+    /// factorisation. Their stages are then zero, as the whole system would give them.
+    pub fn freeze(&mut self, frozen: &[bool]) {
+        let n = self.y.len();
+        assert_eq!(frozen.len(), n, "one flag per state");
+        self.active = (0..n).filter(|&k| !frozen[k]).collect();
+        let m = self.active.len();
+        self.lu = vec![0.0; m * m];
+        self.piv = vec![0; m];
+        self.rhs_active = vec![0.0; m];
+        self.jac.fill(0.0);
+        self.lu_h = f64::NAN;
+    }
+
+    /// Forward-difference Jacobian ∂f/∂y (column by column, the active states' columns) and
+    /// ∂f/∂t at (t, y), f = `self.f`.
     fn jacobian(&mut self, sys: &mut dyn OdeSystem) {
         let n = self.y.len();
         let eps = f64::EPSILON.sqrt();
@@ -230,6 +255,7 @@ impl Rosenbrock {
             &self.f,
             &mut self.stage,
             &mut self.fx,
+            self.active.iter().copied(),
             |i, j, v| {
                 jac[i * n + j] = v;
             },
@@ -239,21 +265,24 @@ impl Rosenbrock {
         for i in 0..n {
             self.ft[i] = (self.fx[i] - self.f[i]) / dt;
         }
-        self.n_rhs += n + 1;
+        self.n_rhs += self.active.len() + 1;
         self.n_jacobians += 1;
         self.jac_age = 0;
         self.fresh = true;
         self.lu_h = f64::NAN;
     }
 
-    /// LU factorisation of (1/(hγ))·I − J with partial pivoting, in place; false if singular.
+    /// LU factorisation of (1/(hγ))·I − J on the active states, with partial pivoting, in
+    /// place; false if singular.
     fn factorise(&mut self, h: f64) -> bool {
-        let n = self.y.len();
+        let (n_all, n) = (self.y.len(), self.active.len());
         let diag = 1.0 / (h * GAMMA);
         self.n_factorisations += 1;
         self.lu_h = h;
-        for (l, j) in self.lu.iter_mut().zip(&self.jac) {
-            *l = -j;
+        for (row, &i) in self.lu.chunks_exact_mut(n).zip(&self.active) {
+            for (l, &j) in row.iter_mut().zip(&self.active) {
+                *l = -self.jac[i * n_all + j];
+            }
         }
         for i in 0..n {
             self.lu[i * n + i] += diag;
@@ -290,6 +319,31 @@ impl Rosenbrock {
             }
         }
         true
+    }
+
+    /// Solves ((1/(hγ))·I − J) x = b in place: the active states by the factorisation, a
+    /// frozen one (a row of J that is zero) as x_k = b_k·hγ's division, b_k/(1/(hγ)).
+    /// `scratch` holds the active states' right-hand side.
+    fn solve_stage(
+        (lu, piv, active): (&[f64], &[usize], &[usize]),
+        scratch: &mut [f64],
+        h: f64,
+        b: &mut [f64],
+    ) {
+        if active.len() == b.len() {
+            return Self::solve(lu, piv, b);
+        }
+        for (r, &k) in scratch.iter_mut().zip(active) {
+            *r = b[k];
+        }
+        Self::solve(lu, piv, scratch);
+        let diag = 1.0 / (h * GAMMA);
+        for x in b.iter_mut() {
+            *x /= diag;
+        }
+        for (r, &k) in scratch.iter().zip(active) {
+            b[k] = *r;
+        }
     }
 
     /// Solves (LU) x = b in place.
@@ -392,7 +446,12 @@ impl Stepper for Rosenbrock {
                     }
                     ui[k] = s;
                 }
-                Self::solve(&self.lu, &self.piv, ui);
+                Self::solve_stage(
+                    (&self.lu, &self.piv, &self.active),
+                    &mut self.rhs_active,
+                    h,
+                    ui,
+                );
             }
             let t_new = if last { t_limit } else { t + h };
             let mut finite = true;
@@ -563,6 +622,47 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// [`Forced`] with a stiff decay and two states whose rates are identically zero, one
+    /// between the others: what a model's frozen states look like to the integrator.
+    struct WithFrozen;
+    impl OdeSystem for WithFrozen {
+        fn rhs(&mut self, t: f64, y: &[f64], dydt: &mut [f64]) {
+            dydt[0] = -y[0] + libm::sin(t) + y[4];
+            dydt[1] = 0.0;
+            dydt[2] = y[3];
+            dydt[3] = -libm::sin(y[2]) - 200.0 * y[4];
+            dydt[4] = -500.0 * (y[4] - 0.01 * y[0]);
+            dydt[5] = 0.0;
+        }
+    }
+
+    #[test]
+    fn frozen_states_leave_the_solution_as_it_was_for_fewer_evaluations() {
+        // The factorisation of the live states alone gives every number the whole system's
+        // gives (its frozen rows and columns are an identity's), with two Jacobian columns
+        // fewer each time.
+        let y0 = [1.0, 0.3, 1.0, 0.0, 0.0, -2.0];
+        let solve = |frozen: Option<[bool; 6]>| {
+            let mut r = Rosenbrock::new(6, 1e-6, 1e-8);
+            r.jacobian_every = 3;
+            if let Some(f) = frozen {
+                r.freeze(&f);
+            }
+            let y = run(&mut r, &mut WithFrozen, &y0, 5.0);
+            (y, r.n_rhs(), r.n_jacobians, r.n_accepted)
+        };
+        let (whole, n_whole, jacobians, steps) = solve(None);
+        let (live, n_live, jacobians_live, steps_live) =
+            solve(Some([false, true, false, false, false, true]));
+        assert!(steps > 20, "{steps} steps");
+        assert_eq!((steps_live, jacobians_live), (steps, jacobians));
+        for (a, b) in live.iter().zip(&whole) {
+            assert_eq!(a.to_bits(), b.to_bits(), "{live:?} against {whole:?}");
+        }
+        assert_eq!((live[1], live[5]), (0.3, -2.0));
+        assert_eq!(n_whole - n_live, 2 * jacobians);
     }
 
     #[test]

@@ -15,8 +15,13 @@ use crate::scalar::Scalar;
 use crate::trajectory::{Event, StopReason};
 use crate::vehicle::Combination;
 
-/// The integrator a run's settings ask for, for a state of `len` entries.
-pub(super) fn stepper_for(settings: &Settings, len: usize) -> Box<dyn Stepper + Send> {
+/// The integrator a run's settings ask for, for a state of `len` entries of which those
+/// flagged in `frozen` never change (ROS34PW2 leaves them out of its linear algebra).
+pub(super) fn stepper_for(
+    settings: &Settings,
+    len: usize,
+    frozen: &[bool],
+) -> Box<dyn Stepper + Send> {
     match settings.method {
         Method::Rk4 { h } => Box::new(Rk4::new(len, h)),
         Method::DormandPrince { rtol, atol, h_max } => {
@@ -26,6 +31,7 @@ pub(super) fn stepper_for(settings: &Settings, len: usize) -> Box<dyn Stepper + 
         }
         Method::Auto { rtol, atol, h_max } => {
             let mut auto = Auto::new(len, rtol, atol, h_max);
+            auto.ros.freeze(frozen);
             if settings.powertrain {
                 auto.ros.jacobian_every = POWERTRAIN_JACOBIAN_EVERY;
             }
@@ -34,6 +40,7 @@ pub(super) fn stepper_for(settings: &Settings, len: usize) -> Box<dyn Stepper + 
         Method::Rosenbrock { rtol, atol, h_max } => {
             let mut ros = Rosenbrock::new(len, rtol, atol);
             ros.h_max = h_max;
+            ros.freeze(frozen);
             if settings.powertrain {
                 ros.jacobian_every = POWERTRAIN_JACOBIAN_EVERY;
             }
@@ -119,7 +126,11 @@ impl Core {
         let mut model: Model = Model::new(combination, inputs, settings);
         let len = model.state_len();
         assert_eq!(y0.len(), len, "the initial state has the wrong length");
-        let mut stepper = stepper_for(settings, len);
+        // The speed integral stays live: the stepping simulator may change the speed
+        // controller's mode during the run.
+        let mut frozen = model.frozen_states();
+        frozen[model.layout.integral] = false;
+        let mut stepper = stepper_for(settings, len, &frozen);
         let n = model.n;
         let end = settings.duration;
         let mut breaks: Vec<f64> = inputs.steer.breakpoints();
