@@ -70,7 +70,10 @@ pub struct QuasiStatic<T> {
     pub warm: Vec<[f64; 2]>,
     /// The pass of this evaluation (0: the first, without the hubs' rolling accelerations).
     pub pass: usize,
-    /// Per wheel, its contact and tan α in this pass.
+    /// Whether `contacts`, `inertia` and `bias` are this evaluation's: they follow from the
+    /// state alone, which every pass of an evaluation shares (only the loads change).
+    pub kinematics_ready: bool,
+    /// Per wheel, its contact and tan α in this evaluation.
     pub contacts: Vec<(Contact<T>, T)>,
     /// Per hub, its spin inertia as an inertia of the chain along its rolling speed, and the
     /// bias c of that speed's rate ([`rolling_rate`]).
@@ -91,6 +94,7 @@ impl<T: Scalar> QuasiStatic<T> {
         QuasiStatic {
             warm: vec![[f64::NAN; 2]; n_hubs],
             pass: 0,
+            kinematics_ready: false,
             contacts: vec![(Contact::default(), zero); n_wheels],
             inertia: vec![
                 AddedInertia {
@@ -116,6 +120,7 @@ impl<T: Scalar> QuasiStatic<T> {
     pub fn start(&mut self) {
         self.acceleration.fill(T::of(0.0));
         self.pass = 0;
+        self.kinematics_ready = false;
     }
 }
 

@@ -258,19 +258,25 @@ impl<T: Scalar> Model<T> {
     fn rolling_accelerations(&mut self, s: &[T]) -> bool {
         let qs = self.quasi_static.as_mut().expect("quasi-static wheels");
         let chain = self.dynamics.chain();
-        let mut beta = [zero(); MAX_UNITS];
-        chain.bias_accelerations(&self.pose, s, &self.motion, &mut beta);
         let n = chain.n_dof();
+        if !qs.kinematics_ready {
+            // Once per evaluation: the state, and so g_h and c_h, is every pass's.
+            let mut beta = [zero(); MAX_UNITS];
+            chain.bias_accelerations(&self.pose, s, &self.motion, &mut beta);
+            for (h, hub) in self.driveline.hubs.iter().enumerate() {
+                let (added, c) =
+                    rolling_rate(hub, &qs.contacts, chain, &self.pose, &self.motion, &beta);
+                qs.inertia[h] = added;
+                qs.bias[h] = c;
+            }
+            qs.kinematics_ready = true;
+        }
         let mut q = self.q;
-        for (h, hub) in self.driveline.hubs.iter().enumerate() {
-            let (added, c) =
-                rolling_rate(hub, &qs.contacts, chain, &self.pose, &self.motion, &beta);
-            let push = (qs.acceleration[h] - c) * added.mass;
+        for (h, added) in qs.inertia.iter().enumerate() {
+            let push = (qs.acceleration[h] - qs.bias[h]) * added.mass;
             for a in 0..n {
                 q[a] += added.g[a] * push;
             }
-            qs.inertia[h] = added;
-            qs.bias[h] = c;
         }
         let singular = self
             .dynamics
@@ -301,10 +307,12 @@ impl<T: Scalar> Model<T> {
             steady_longitudinal: true,
         };
         let qs = self.quasi_static.as_mut().expect("quasi-static wheels");
-        for w in 0..self.wheels.len() {
-            qs.contacts[w] = self
-                .wheels
-                .contact_slip(w, &self.pose, &self.motion, &inputs);
+        if !qs.kinematics_ready {
+            for w in 0..self.wheels.len() {
+                qs.contacts[w] = self
+                    .wheels
+                    .contact_slip(w, &self.pose, &self.motion, &inputs);
+            }
         }
         qs.saturated = None;
         let pass = qs.pass.min(1);
