@@ -59,16 +59,20 @@ fn rhs_ems(c: &mut Criterion) {
     });
 }
 
+/// The benchmarks' lane change: a 1.5°, 0.4 Hz single sine from t = 1 s.
+fn lane_change_inputs() -> Inputs {
+    inputs(SteerInput::SingleSine {
+        amplitude: 1.5f64.to_radians(),
+        frequency: 0.4,
+        start: 1.0,
+    })
+}
+
 /// The 80 km/h single-sine lane change with the full force model (Magic Formula tyres, load
 /// transfer, wheel spin, relaxation) at the default integrator settings.
 fn lane_change_10s_mf(c: &mut Criterion) {
     let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
-    let steer = SteerInput::SingleSine {
-        amplitude: 1.5f64.to_radians(),
-        frequency: 0.4,
-        start: 1.0,
-    };
-    let inputs = inputs(steer);
+    let inputs = lane_change_inputs();
     let settings = Settings::new(10.0);
     c.bench_function("lane_change_10s_mf", |b| {
         b.iter(|| black_box(simulate(&ems, &inputs, &settings).n_rhs))
@@ -79,12 +83,7 @@ fn lane_change_10s_mf(c: &mut Criterion) {
 /// setting, within 1e-4 rad of the spinning wheels' articulation (tests/wheels.rs).
 fn lane_change_10s_mf_quasi_static(c: &mut Criterion) {
     let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
-    let steer = SteerInput::SingleSine {
-        amplitude: 1.5f64.to_radians(),
-        frequency: 0.4,
-        start: 1.0,
-    };
-    let inputs = inputs(steer);
+    let inputs = lane_change_inputs();
     let mut settings = Settings::new(10.0);
     settings.wheels = Some(roadtrain::vehicle::spec::WheelModel::QuasiStatic);
     settings.method = roadtrain::sim::Method::DormandPrince {

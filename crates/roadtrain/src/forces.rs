@@ -94,9 +94,11 @@ pub struct WheelInputs<'a, T = f64> {
     pub deflection: &'a [T],
     /// Road friction scale of each wheel \[-\].
     pub friction: &'a [f64],
-    /// Quasi-static wheels (`wheel_slip.rs`): the longitudinal slip is the steady one of
-    /// `rolling_speed` (solved from each hub's torque balance), no longitudinal relaxation.
-    pub steady_longitudinal: bool,
+    /// Quasi-static wheels (`wheel_slip.rs`): every wheel's contact of this evaluation, as
+    /// the hubs' balance formed it ([`WheelForces::contact_slip`]); the longitudinal slip is
+    /// then the steady one of `rolling_speed` (solved from that balance), without relaxation.
+    /// `None`: spinning wheels.
+    pub solved_contacts: Option<&'a [(Contact<T>, T)]>,
 }
 
 impl<T: Scalar> WheelForces<T> {
@@ -316,7 +318,10 @@ impl<T: Scalar> WheelForces<T> {
             heading,
             vx,
             vy,
-        } = self.contact(w, pose, motion, inputs);
+        } = match inputs.solved_contacts {
+            Some(contacts) => contacts[w].0,
+            None => self.contact(w, pose, motion, inputs),
+        };
         let delta = inputs.steer[w];
         let rolling = inputs.rolling_speed[w];
         let (u, dv) = (inputs.deflection[2 * w], inputs.deflection[2 * w + 1]);
@@ -329,7 +334,7 @@ impl<T: Scalar> WheelForces<T> {
             let share = self.share[w];
             let k = share * self.tyre[w].longitudinal_stiffness(inputs.fz[w].re() / share);
             applied[w] / k
-        } else if sk > 0.0 && !inputs.steady_longitudinal {
+        } else if sk > 0.0 && inputs.solved_contacts.is_none() {
             let rate = (rolling - vx) - vx.abs() * u / sk;
             deflection_rate[2 * w] = rate;
             (u + standstill_damping(vx) * rate) / sk

@@ -157,30 +157,30 @@ impl<T: Scalar> HubBalance<'_, T> {
             fx += wheels.longitudinal_force(w, vx, kappa, *tan_alpha, self.fz[w], self.friction[w]);
             vx_sum += vx;
         }
-        let fade = (vx_sum / (hub.n_wheels as f64 * LOW_SPEED)).clamp(-1.0, 1.0);
-        self.drive - fx * hub.radius - self.resist * fade - self.inertia_torque
+        self.drive
+            - fx * hub.radius
+            - self.resist * fade(vx_sum, hub.n_wheels)
+            - self.inertia_torque
     }
 
     /// The residual g(V_r) \[N·m\] and its slope dg/dV_r on the values, from the hub's tyres'
-    /// `curves` (in the order of its wheels).
-    fn residual_slope(&self, curves: &[WheelCurve<'_>], v: f64) -> (f64, f64) {
+    /// `curves` (in the order of its wheels) and the resisting torque `resisting` (the faded
+    /// T_resist, which does not depend on V_r).
+    fn residual_slope(&self, curves: &[WheelCurve<'_>], resisting: f64, v: f64) -> (f64, f64) {
         let hub = self.hub;
-        let (mut fx, mut slope, mut vx_sum) = (0.0, 0.0, 0.0);
+        let (mut fx, mut slope) = (0.0, 0.0);
         for (k, &w) in hub.wheels[..hub.n_wheels].iter().enumerate() {
             let vx = self.slips[w].0.vx.re();
             let den = vx.abs().max(LOW_SPEED);
             let f = curves[k].at(Dual::new((v - vx) / den, 1.0));
             fx += f.re;
             slope += f.eps / den;
-            vx_sum += vx;
         }
-        let fade = (vx_sum / (hub.n_wheels as f64 * LOW_SPEED)).clamp(-1.0, 1.0);
-        let g =
-            self.drive.re() - fx * hub.radius - self.resist.re() * fade - self.inertia_torque.re();
+        let g = self.drive.re() - fx * hub.radius - resisting - self.inertia_torque.re();
         (g, -slope * hub.radius)
     }
 
-    /// The hub's mean contact speed \[m/s\] and the smallest slip reference speed
+    /// The sum of the hub's contact speeds \[m/s\] and the smallest slip reference speed
     /// max(|V_x|, V_low) of its tyres \[m/s\].
     fn speeds(&self) -> (f64, f64) {
         let hub = self.hub;
@@ -190,7 +190,7 @@ impl<T: Scalar> HubBalance<'_, T> {
             sum += vx;
             den = den.min(vx.abs().max(LOW_SPEED));
         }
-        (sum / hub.n_wheels as f64, den)
+        (sum, den)
     }
 
     /// Solves the balance for the rolling speed V_r \[m/s\], from `warm` (the slip of the
@@ -199,8 +199,10 @@ impl<T: Scalar> HubBalance<'_, T> {
     /// function's) and whether the hub is saturated (no root on the stable side of its tyres'
     /// peak: the best iterate is returned).
     pub fn solve(&self, wheels: &WheelForces<T>, warm: &mut f64) -> (T, bool) {
-        let (mean, den) = self.speeds();
         let hub = self.hub;
+        let (sum, den) = self.speeds();
+        let mean = sum / hub.n_wheels as f64;
+        let resisting = self.resist.re() * fade(sum, hub.n_wheels);
         // A hub without load passes no force: it rolls with its contacts.
         if hub.wheels[..hub.n_wheels]
             .iter()
@@ -231,7 +233,7 @@ impl<T: Scalar> HubBalance<'_, T> {
         let mut converged = false;
         for attempt in 0..2 {
             for _ in 0..MAX_ITERATIONS {
-                let (g, dg) = self.residual_slope(&curves[..hub.n_wheels], v);
+                let (g, dg) = self.residual_slope(&curves[..hub.n_wheels], resisting, v);
                 slope = dg;
                 if slope >= 0.0 || slope.is_nan() {
                     break;
@@ -262,6 +264,12 @@ impl<T: Scalar> HubBalance<'_, T> {
             (T::of(v), saturated)
         }
     }
+}
+
+/// clamp(V̄_x / V_low, −1, 1) from the sum of a hub's `n` contact speeds: how much of the
+/// resisting torque acts (against the motion, vanishing at rest).
+fn fade<S: Scalar>(vx_sum: S, n: usize) -> S {
+    (vx_sum / (n as f64 * LOW_SPEED)).clamp(-1.0, 1.0)
 }
 
 /// The hub's rolling speed V̄ (its tyres' mean V_x = h·v_P) as a speed of the chain, and the

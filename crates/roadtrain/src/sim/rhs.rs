@@ -150,7 +150,7 @@ impl<T: Scalar> Model<T> {
             applied: self.applied.as_deref(),
             deflection: &y[l.deflection..l.load],
             friction: &self.friction,
-            steady_longitudinal: self.quasi_static.is_some(),
+            solved_contacts: self.quasi_static.as_ref().map(|qs| &qs.contacts[..]),
         };
         self.wheels.evaluate(
             &self.pose,
@@ -304,7 +304,8 @@ impl<T: Scalar> Model<T> {
             applied: None,
             deflection: &y[l.deflection..l.load],
             friction: &self.friction,
-            steady_longitudinal: true,
+            // What the contacts are formed from: the steer, the motion, the deflections.
+            solved_contacts: None,
         };
         let qs = self.quasi_static.as_mut().expect("quasi-static wheels");
         if !qs.kinematics_ready {

@@ -596,20 +596,20 @@ impl MagicFormula {
         }
     }
 
-    /// The longitudinal force alone, as [`MagicFormula::evaluate`] gives it (the same
-    /// operations, no lateral force or moment): what a quasi-static wheel's torque balance
-    /// iterates on (`wheel_slip.rs`).
+    /// The longitudinal force alone, as [`MagicFormula::evaluate`] gives it: what a
+    /// quasi-static wheel's torque balance iterates on (`wheel_slip.rs`).
     pub fn longitudinal<T: Scalar>(&self, kappa: T, alpha: T, fz: T, mu: f64) -> T {
+        self.fx(&self.load(fz, mu), kappa, alpha)
+    }
+
+    /// F_x at the load's factors `l`, slip κ and α*: pure (4.E9–4.E18), weighted by G_xα
+    /// (4.E50–4.E57) or on the friction ellipse of the resultant slip.
+    fn fx<T: Scalar>(&self, l: &Load<T>, kappa: T, alpha: T) -> T {
         let c = &self.c;
-        let l = self.load(fz, mu);
         match self.combination {
-            Combination::Uncombined => self.fx0_core(&l, kappa + l.shx) + l.svx,
+            Combination::Uncombined => self.fx0_core(l, kappa + l.shx) + l.svx,
             Combination::Weighting => {
-                let weight = |b: T, cc: f64, e: T, x: T| -> T {
-                    let bx = b * x;
-                    ((bx - e * (bx - bx.atan())).atan() * cc).cos()
-                };
-                let fx0 = self.fx0_core(&l, kappa + l.shx) + l.svx;
+                let fx0 = self.fx0_core(l, kappa + l.shx) + l.svx;
                 let shxa = T::of(c.RHX1);
                 let bxa = cos_atan(kappa * c.RBX2) * (c.RBX1 * c.LXAL);
                 let exa = lin(c.REX1, c.REX2, l.dfz).min(T::of(1.0));
@@ -619,10 +619,12 @@ impl MagicFormula {
                 let k_s = kappa + l.shx;
                 let a_s = alpha + l.shy;
                 if k_s.re() == 0.0 && a_s.re() == 0.0 {
+                    // No resultant slip: the force is the vertical shift, and its slope the
+                    // pure-slip stiffness along the slip (|ρ| has no derivative here).
                     l.svx + k_s * (l.kx)
                 } else {
                     let rho = (k_s * k_s + a_s * a_s).sqrt();
-                    k_s.abs() / rho * self.fx0_core(&l, rho.copysign(k_s.signum())) + l.svx
+                    k_s.abs() / rho * self.fx0_core(l, rho.copysign(k_s.signum())) + l.svx
                 }
             }
         }
@@ -633,25 +635,14 @@ impl MagicFormula {
         let c = &self.c;
         let l = self.load(fz, mu);
         let zero = T::of(0.0);
-        // cos(C atan(B x − E(B x − atan(B x)))), the weighting functions' shape (4.E53, 4.E61).
-        let weight = |b: T, cc: f64, e: T, x: T| -> T {
-            let bx = b * x;
-            ((bx - e * (bx - bx.atan())).atan() * cc).cos()
-        };
-        let (fx, fy, fy0, svyk) = match self.combination {
+        let fx = self.fx(&l, kappa, alpha);
+        let (fy, fy0, svyk) = match self.combination {
             Combination::Uncombined => {
                 let fy0 = self.fy0_core(&l, alpha + l.shy) + l.svy;
-                (self.fx0_core(&l, kappa + l.shx) + l.svx, fy0, fy0, zero)
+                (fy0, fy0, zero)
             }
             Combination::Weighting => {
-                let fx0 = self.fx0_core(&l, kappa + l.shx) + l.svx;
                 let fy0 = self.fy0_core(&l, alpha + l.shy) + l.svy;
-                // 4.E50–4.E57: G_xα.
-                let shxa = T::of(c.RHX1);
-                let bxa = cos_atan(kappa * c.RBX2) * (c.RBX1 * c.LXAL);
-                let exa = lin(c.REX1, c.REX2, l.dfz).min(T::of(1.0));
-                let fx =
-                    fx0 * weight(bxa, c.RCX1, exa, alpha + shxa) / weight(bxa, c.RCX1, exa, shxa);
                 // 4.E58–4.E67: G_yκ and S_Vyκ.
                 let mu_y = l.dy / fz;
                 let dvyk = mu_y * fz * lin(c.RVY1, c.RVY2, l.dfz) * cos_atan(alpha * c.RVY4);
@@ -662,25 +653,18 @@ impl MagicFormula {
                 let fy = fy0 * weight(byk, c.RCY1, eyk, kappa + shyk)
                     / weight(byk, c.RCY1, eyk, shyk)
                     + svyk;
-                (fx, fy, fy0, svyk)
+                (fy, fy0, svyk)
             }
             Combination::FrictionEllipse => {
                 let k_s = kappa + l.shx;
                 let a_s = alpha + l.shy;
-                if k_s.re() == 0.0 && a_s.re() == 0.0 {
-                    // No resultant slip: the force is the vertical shift, and its slope the
-                    // pure-slip stiffness along each slip (|ρ| has no derivative here).
-                    let fx = l.svx + k_s * (l.kx);
-                    let fy = l.svy + a_s * (l.ky);
-                    (fx, fy, fy, zero)
+                let fy = if k_s.re() == 0.0 && a_s.re() == 0.0 {
+                    l.svy + a_s * (l.ky)
                 } else {
                     let rho = (k_s * k_s + a_s * a_s).sqrt();
-                    let fx =
-                        k_s.abs() / rho * self.fx0_core(&l, rho.copysign(k_s.signum())) + l.svx;
-                    let fy =
-                        a_s.abs() / rho * self.fy0_core(&l, rho.copysign(a_s.signum())) + l.svy;
-                    (fx, fy, fy, zero)
-                }
+                    a_s.abs() / rho * self.fy0_core(&l, rho.copysign(a_s.signum())) + l.svy
+                };
+                (fy, fy, zero)
             }
         };
         TyreForces {
@@ -793,15 +777,12 @@ impl LongitudinalCurve {
             } => {
                 let fx0 = self.core(x) + self.svx;
                 let b = cos_atan(kappa * b2) * b1;
-                let weight = |y: f64| -> D {
-                    let by = b * y;
-                    ((by - (by - by.atan()) * e).atan() * c).cos()
-                };
+                let g = |y: f64| weight(b, c, D::of(e), D::of(y));
                 if shift == 0.0 {
                     // G_xα's denominator is cos(C atan 0) = 1.
-                    fx0 * weight(self.alpha)
+                    fx0 * g(self.alpha)
                 } else {
-                    fx0 * weight(self.alpha + shift) / weight(shift)
+                    fx0 * g(self.alpha + shift) / g(shift)
                 }
             }
             Curve::Ellipse { alpha_shifted: a } => {
@@ -824,6 +805,13 @@ impl LongitudinalCurve {
         let bxx = x * (self.kx / (self.dx * self.cx));
         ((bxx - ex * (bxx - bxx.atan())).atan() * self.cx).sin() * self.dx
     }
+}
+
+/// cos(C atan(B x − E(B x − atan(B x)))), the weighting functions' shape (4.E53, 4.E61).
+#[inline]
+fn weight<T: Scalar>(b: T, c: f64, e: T, x: T) -> T {
+    let bx = b * x;
+    ((bx - e * (bx - bx.atan())).atan() * c).cos()
 }
 
 /// cos(atan(x)) = 1/√(1 + x²).

@@ -135,11 +135,7 @@ impl Tyre {
         if left {
             self.forces(slip, fz, friction_scale)
         } else {
-            let mirrored = SlipState {
-                tan_slip_angle: -slip.tan_slip_angle,
-                ..*slip
-            };
-            let f = self.forces(&mirrored, fz, friction_scale);
+            let f = self.forces(&mirrored(slip), fz, friction_scale);
             TyreForces {
                 longitudinal: f.longitudinal,
                 lateral: -f.lateral,
@@ -147,9 +143,7 @@ impl Tyre {
             }
         }
     }
-}
 
-impl Tyre {
     /// The longitudinal force of [`Tyre::forces_on_side`] alone \[N\].
     #[inline]
     pub fn longitudinal_on_side<T: Scalar>(
@@ -162,12 +156,17 @@ impl Tyre {
         if left {
             self.longitudinal(slip, fz, friction_scale)
         } else {
-            let mirrored = SlipState {
-                tan_slip_angle: -slip.tan_slip_angle,
-                ..*slip
-            };
-            self.longitudinal(&mirrored, fz, friction_scale)
+            self.longitudinal(&mirrored(slip), fz, friction_scale)
         }
+    }
+}
+
+/// The slip a right-hand tyre's left-hand description sees: α → −α.
+#[inline]
+fn mirrored<T: Scalar>(slip: &SlipState<T>) -> SlipState<T> {
+    SlipState {
+        tan_slip_angle: -slip.tan_slip_angle,
+        ..*slip
     }
 }
 
