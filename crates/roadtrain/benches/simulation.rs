@@ -1,5 +1,7 @@
 //! `rhs_ems`: one right-hand-side evaluation of the EMS preset (20 Magic Formula tyres), in a
 //! turning, articulated state; `rhs_ems_quasi_static` the same on quasi-static wheels.
+//! `tyre_mf_x4`: four Magic Formula tyres by the four-lane kernel, `tyre_mf_scalar_x4` by the
+//! scalar formula.
 //! `lane_change_10s_mf`: 10 s of an 80 km/h single-sine steer at the default integrator
 //! settings, 100 Hz output; `lane_change_10s_mf_quasi_static` on quasi-static wheels at rtol
 //! 1e-3. `stability/linearise_ems` and `modes_ems`: the linear model of the EMS at 80 km/h and
@@ -55,6 +57,43 @@ fn rhs_ems(c: &mut Criterion) {
         b.iter(|| {
             model.rhs(black_box(1.0), black_box(&y), &mut dy);
             black_box(dy[5])
+        })
+    });
+}
+
+/// `tyre_mf_x4`: four combined-slip Magic Formula tyres by the four-lane kernel;
+/// `tyre_mf_scalar_x4` the same four by the scalar formula.
+fn tyre_mf(c: &mut Criterion) {
+    use roadtrain::lanes::F4;
+    use roadtrain::tyre::magic_formula_x4::Friction4;
+    use roadtrain::tyre::MagicFormula;
+    let mf = MagicFormula::from_tir(presets::TYRE_FILES[0].1).unwrap();
+    let kappa = [0.01, -0.03, 0.002, 0.05];
+    let alpha = [0.02, -0.01, 0.06, -0.004];
+    let fz = [30e3, 25e3, 40e3, 35e3];
+    let friction = Friction4::of([&mf; 4], [1.0; 4]);
+    c.bench_function("tyre_mf_x4", |b| {
+        b.iter(|| {
+            let f = mf.evaluate_x4(
+                black_box(F4::from(kappa)),
+                black_box(F4::from(alpha)),
+                black_box(F4::from(fz)),
+                &friction,
+            );
+            black_box(f.aligning_moment)
+        })
+    });
+    c.bench_function("tyre_mf_scalar_x4", |b| {
+        b.iter(|| {
+            for j in 0..4 {
+                let f = mf.evaluate(
+                    black_box(kappa[j]),
+                    black_box(alpha[j]),
+                    black_box(fz[j]),
+                    1.0,
+                );
+                black_box(f.aligning_moment);
+            }
         })
     });
 }
@@ -196,6 +235,7 @@ fn cosimulation_step(c: &mut Criterion) {
 criterion_group!(
     benches,
     rhs_ems,
+    tyre_mf,
     lane_change_10s_mf,
     lane_change_10s_mf_quasi_static,
     low_speed_circle_60s,

@@ -189,9 +189,21 @@ impl Dynamics {
         added: &[AddedInertia<T>],
         sdot: &mut [T],
     ) -> Result<(), SingularMassMatrix> {
+        self.factor(pose, s, motion, added).solve(q, sdot)
+    }
+
+    /// The mass matrix with `added` inertias, factorised, and the bias b of state (pose, s):
+    /// what the load passes of one evaluation share, their forces Q apart.
+    pub fn factor<T: Scalar>(
+        &self,
+        pose: &Pose<T>,
+        s: &[T],
+        motion: &Motion<T>,
+        added: &[AddedInertia<T>],
+    ) -> FactoredMass<T> {
         let n = self.chain.n_dof();
-        let mut b = [T::of(0.0); MAX_DOF];
-        self.bias(pose, s, motion, &mut b);
+        let mut bias = [T::of(0.0); MAX_DOF];
+        self.bias(pose, s, motion, &mut bias);
         let mut m = [[T::of(0.0); MAX_DOF]; MAX_DOF];
         self.mass_matrix(pose, &mut m);
         for x in added {
@@ -201,10 +213,13 @@ impl Dynamics {
                 }
             }
         }
-        for a in 0..n {
-            sdot[a] = q[a] - b[a];
+        let positive = cholesky_factor(&mut m, n).is_ok();
+        FactoredMass {
+            l: m,
+            bias,
+            n,
+            positive,
         }
-        cholesky_solve(&mut m, n, sdot)
     }
 
     /// Accelerations of every centre of gravity, a_Ci = J_Ci ṡ + β_i (tractor frame).
@@ -261,11 +276,7 @@ impl Dynamics {
 /// Solves M x = b in place (`b` → x) by Cholesky factorisation of the leading n × n block
 /// of `m` (overwritten): M = L Lᵀ, then forward and back substitution. Fails unless M is
 /// positive definite.
-fn cholesky_solve<T: Scalar>(
-    m: &mut MassMatrix<T>,
-    n: usize,
-    b: &mut [T],
-) -> Result<(), SingularMassMatrix> {
+fn cholesky_factor<T: Scalar>(m: &mut MassMatrix<T>, n: usize) -> Result<(), SingularMassMatrix> {
     for j in 0..n {
         let mut d = m[j][j];
         for k in 0..j {
@@ -284,21 +295,56 @@ fn cholesky_solve<T: Scalar>(
             m[i][j] = v / d;
         }
     }
-    for i in 0..n {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= m[i][k] * b[k];
-        }
-        b[i] = v / m[i][i];
-    }
-    for i in (0..n).rev() {
-        let mut v = b[i];
-        for k in i + 1..n {
-            v -= m[k][i] * b[k];
-        }
-        b[i] = v / m[i][i];
-    }
     Ok(())
+}
+
+/// The chain's mass matrix as L Lᵀ and its bias at one state ([`Dynamics::factor`]).
+#[derive(Debug, Clone, Copy)]
+pub struct FactoredMass<T> {
+    l: MassMatrix<T>,
+    bias: [T; MAX_DOF],
+    n: usize,
+    positive: bool,
+}
+
+impl<T: Scalar> Default for FactoredMass<T> {
+    /// No chain yet: every solve is singular.
+    fn default() -> Self {
+        FactoredMass {
+            l: [[T::of(0.0); MAX_DOF]; MAX_DOF],
+            bias: [T::of(0.0); MAX_DOF],
+            n: 0,
+            positive: false,
+        }
+    }
+}
+
+impl<T: Scalar> FactoredMass<T> {
+    /// ṡ = (L Lᵀ)⁻¹ (Q − b) into `sdot`, by forward and back substitution.
+    pub fn solve(&self, q: &[T], sdot: &mut [T]) -> Result<(), SingularMassMatrix> {
+        let (m, n) = (&self.l, self.n);
+        for a in 0..n {
+            sdot[a] = q[a] - self.bias[a];
+        }
+        if !self.positive {
+            return Err(SingularMassMatrix);
+        }
+        for i in 0..n {
+            let mut v = sdot[i];
+            for k in 0..i {
+                v -= m[i][k] * sdot[k];
+            }
+            sdot[i] = v / m[i][i];
+        }
+        for i in (0..n).rev() {
+            let mut v = sdot[i];
+            for k in i + 1..n {
+                v -= m[k][i] * sdot[k];
+            }
+            sdot[i] = v / m[i][i];
+        }
+        Ok(())
+    }
 }
 
 /// Entry a of w_i, the angular-rate row of unit i: ω_i = ω0 − Σ_{j≤i} φ̇_j.

@@ -8,6 +8,7 @@
 use crate::chain::{cross, zero, Motion, Pose, Vec2, MAX_UNITS, V2};
 use crate::dynamics::UnitLoad;
 use crate::scalar::Scalar;
+use crate::tyre::batch::{LaneInput, TyreBatches};
 use crate::tyre::magic_formula::LongitudinalCurve;
 use crate::tyre::{SlipState, Tyre, TyreForces, TyreModel};
 use crate::vehicle::{Combination, Side};
@@ -74,6 +75,10 @@ pub struct WheelForces<T = f64> {
     tyre: Vec<Tyre>,
     sigma_long: Vec<f64>,
     sigma_lat: Vec<f64>,
+    /// The Magic Formula tyres evaluated four at a time in `f64` (`tyre/batch.rs`).
+    batches: TyreBatches,
+    /// Each wheel's contact in the last evaluation.
+    contacts: Vec<Contact<T>>,
     /// Results of the last [`WheelForces::evaluate`], one per wheel.
     pub state: Vec<WheelState<T>>,
 }
@@ -99,6 +104,11 @@ pub struct WheelInputs<'a, T = f64> {
     /// then the steady one of `rolling_speed` (solved from that balance), without relaxation.
     /// `None`: spinning wheels.
     pub solved_contacts: Option<&'a [(Contact<T>, T)]>,
+    /// The pose, motion, steer, spins and deflections are those of the previous
+    /// [`WheelForces::evaluate`], only the loads are new (the load correction's pass): the
+    /// contacts and slips are kept (unless a slip depends on the load: applied forces,
+    /// quasi-static wheels).
+    pub same_kinematics: bool,
 }
 
 impl<T: Scalar> WheelForces<T> {
@@ -121,6 +131,13 @@ impl<T: Scalar> WheelForces<T> {
                 .iter()
                 .map(|w| c.axle_of(w).wheel.relaxation_lateral)
                 .collect(),
+            batches: TyreBatches::new(
+                &c.wheels
+                    .iter()
+                    .map(|w| c.axle_of(w).tyre.clone())
+                    .collect::<Vec<_>>(),
+            ),
+            contacts: vec![Contact::default(); c.wheels.len()],
             state: vec![WheelState::default(); c.wheels.len()],
         }
     }
@@ -159,11 +176,21 @@ impl<T: Scalar> WheelForces<T> {
     ) {
         *loads = [UnitLoad::default(); MAX_UNITS];
         let n = self.len();
+        if inputs.same_kinematics && inputs.applied.is_none() && inputs.solved_contacts.is_none() {
+            for (s, &fz) in self.state.iter_mut().zip(inputs.fz) {
+                s.fz = fz;
+            }
+        } else {
+            for w in 0..n {
+                self.slip(w, pose, motion, inputs, deflection_rate);
+            }
+        }
+        self.tyre_forces(inputs.friction);
         let mut w = 0;
         while w < n {
-            let a = self.wheel(w, pose, motion, inputs, deflection_rate);
+            let a = self.resultant(w);
             let b = if w + 1 < n {
-                self.wheel(w + 1, pose, motion, inputs, deflection_rate)
+                self.resultant(w + 1)
             } else {
                 (zero(), T::of(0.0))
             };
@@ -172,6 +199,47 @@ impl<T: Scalar> WheelForces<T> {
             l.force[1] += a.0[1] + b.0[1];
             l.moment += a.1 + b.1;
             w += 2;
+        }
+    }
+
+    /// Every wheel's tyre forces from the slips and loads in `state`: in `f64` the batched
+    /// Magic Formula tyres four at a time (`tyre/batch.rs`), the rest (and every tyre in dual
+    /// numbers) one by one.
+    fn tyre_forces(&mut self, friction: &[f64]) {
+        if T::DERIVATIVE {
+            for w in 0..self.len() {
+                self.tyre_force(w, friction[w]);
+            }
+            return;
+        }
+        // `T` is f64 here: `re` and `of` are the identity.
+        for wheels in self.batches.batches() {
+            let q = wheels.map(|w| {
+                let s = &self.state[w];
+                LaneInput {
+                    slip: SlipState {
+                        vx: s.slip.vx.re(),
+                        slip_ratio: s.slip.slip_ratio.re(),
+                        tan_slip_angle: s.slip.tan_slip_angle.re(),
+                    },
+                    fz: s.fz.re() / self.share[w],
+                    friction: friction[w],
+                }
+            });
+            let f = TyreBatches::evaluate(&self.tyre, &self.left, wheels, q);
+            for (w, f) in wheels.into_iter().zip(f) {
+                let share = self.share[w];
+                let scaled = |x: f64| T::of(if share == 1.0 { x } else { x * share });
+                self.state[w].forces = TyreForces {
+                    longitudinal: scaled(f.longitudinal),
+                    lateral: scaled(f.lateral),
+                    aligning_moment: scaled(f.aligning_moment),
+                };
+            }
+        }
+        for k in 0..self.batches.scalar.len() {
+            let w = self.batches.scalar[k];
+            self.tyre_force(w, friction[w]);
         }
     }
 
@@ -301,28 +369,22 @@ impl<T: Scalar> WheelForces<T> {
         }
     }
 
-    /// One wheel: returns its force (tractor frame) and moment about C0.
+    /// Wheel `w`'s contact, slip and load into `contacts` and `state`, and its deflection
+    /// rates.
     #[inline]
-    fn wheel(
+    fn slip(
         &mut self,
         w: usize,
         pose: &Pose<T>,
         motion: &Motion<T>,
         inputs: &WheelInputs<T>,
         deflection_rate: &mut [T],
-    ) -> (V2<T>, T) {
-        let Contact {
-            sd,
-            cd,
-            rho,
-            heading,
-            vx,
-            vy,
-        } = match inputs.solved_contacts {
+    ) {
+        let contact = match inputs.solved_contacts {
             Some(contacts) => contacts[w].0,
             None => self.contact(w, pose, motion, inputs),
         };
-        let delta = inputs.steer[w];
+        let (vx, vy) = (contact.vx, contact.vy);
         let rolling = inputs.rolling_speed[w];
         let (u, dv) = (inputs.deflection[2 * w], inputs.deflection[2 * w + 1]);
         // First-order relaxation (Pacejka 2006 §7.2): σ_κ u̇ … u̇ = −V_sx − |V_x| u/σ_κ,
@@ -345,34 +407,52 @@ impl<T: Scalar> WheelForces<T> {
         };
         let (tan_slip_angle, lateral_rate) = self.lateral_slip(w, vx, vy, dv);
         deflection_rate[2 * w + 1] = lateral_rate;
-        let slip = SlipState {
+        self.contacts[w] = contact;
+        let state = &mut self.state[w];
+        state.steer = inputs.steer[w];
+        state.contact = contact.rho;
+        state.slip = SlipState {
             vx,
             slip_ratio,
             tan_slip_angle,
         };
-        let fz = inputs.fz[w];
+        state.fz = inputs.fz[w];
+    }
+
+    /// Wheel `w`'s tyre forces by the scalar formula, into `state`.
+    #[inline]
+    fn tyre_force(&mut self, w: usize, friction: f64) {
+        let state = &mut self.state[w];
+        let (slip, fz) = (&state.slip, state.fz);
         let share = self.share[w];
-        let f = if share == 1.0 {
-            self.tyre[w].forces_on_side(self.left[w], &slip, fz, inputs.friction[w])
+        state.forces = if share == 1.0 {
+            self.tyre[w].forces_on_side(self.left[w], slip, fz, friction)
         } else {
             // Part of a lumped tyre: the whole tyre at the load it would carry, its share.
-            let f =
-                self.tyre[w].forces_on_side(self.left[w], &slip, fz / share, inputs.friction[w]);
+            let f = self.tyre[w].forces_on_side(self.left[w], slip, fz / share, friction);
             TyreForces {
                 longitudinal: f.longitudinal * share,
                 lateral: f.lateral * share,
                 aligning_moment: f.aligning_moment * share,
             }
         };
+    }
+
+    /// Wheel `w`'s force (tractor frame) and moment about C0 from its tyre forces; its
+    /// lateral force in its unit's frame into `state`.
+    #[inline]
+    fn resultant(&mut self, w: usize) -> (V2<T>, T) {
+        let Contact {
+            sd,
+            cd,
+            rho,
+            heading,
+            ..
+        } = self.contacts[w];
+        let state = &mut self.state[w];
+        let f = state.forces;
         let force = rotate_out(heading, [f.longitudinal, f.lateral]);
-        self.state[w] = WheelState {
-            steer: delta,
-            contact: rho,
-            slip,
-            fz,
-            forces: f,
-            unit_lateral: f.longitudinal * sd + f.lateral * cd,
-        };
+        state.unit_lateral = f.longitudinal * sd + f.lateral * cd;
         (force, cross(rho, force) + f.aligning_moment)
     }
 }

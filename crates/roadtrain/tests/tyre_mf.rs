@@ -397,3 +397,63 @@ fn the_longitudinal_curve_is_the_whole_formulas_force() {
         }
     }
 }
+
+/// The simulation's `f64` right-hand side evaluates its Magic Formula tyres four at a time
+/// (`tyre/batch.rs`), the linearisation's dual numbers one by one: in a turning, articulated,
+/// slipping state of the EMS (20 MF tyres) and of the tractor–semitrailer, every rate agrees
+/// to rounding of its scale.
+#[test]
+fn the_batched_tyres_give_the_scalar_right_hand_side_to_rounding() {
+    use roadtrain::driver::{SpeedControl, SteerInput};
+    use roadtrain::scalar::{Dual, Scalar};
+    use roadtrain::sim::{Inputs, Model, Settings};
+    use roadtrain::vehicle::presets;
+    for name in [presets::DEFAULT, "tractor-semitrailer"] {
+        let c = presets::load(name).unwrap().unwrap();
+        let inputs = Inputs::new(
+            SteerInput::Constant { angle: 0.03 },
+            SpeedControl::Hold { target: 22.0 },
+            22.0,
+        );
+        let mut plain: Model = Model::new(&c, &inputs, &Settings::new(1.0));
+        let mut dual: Model<Dual> = Model::new(&c, &inputs, &Settings::new(1.0));
+        let mut y = plain.initial_state(22.0);
+        (y[3], y[4], y[6], y[7], y[8], y[9]) = (0.05, -0.03, 0.2, 0.1, 0.02, -0.01);
+        // Slip the hubs: every other one driven 2 % faster than its wheels roll …
+        let n = y.len();
+        let names: Vec<String> = plain.state_names().into_iter().map(|s| s.0).collect();
+        let hubs: Vec<usize> = (0..n)
+            .filter(|&k| names[k].ends_with("_omega_rad_s"))
+            .collect();
+        assert!(hubs.len() >= 6, "{name}: hub states {hubs:?} of {names:?}");
+        for &k in hubs.iter().step_by(2) {
+            y[k] *= 1.02;
+        }
+        // … and deflect the tyres both ways: combined slip on every tyre.
+        for k in 0..n {
+            if names[k].ends_with("_deflection_x_m") {
+                y[k] = if k % 4 == 1 { 4e-3 } else { -2e-3 };
+            } else if names[k].ends_with("_deflection_y_m") {
+                y[k] += if k % 4 == 0 { 1e-2 } else { -5e-3 };
+            }
+        }
+        let mut dy = vec![0.0; n];
+        plain.evaluate(1.0, &y, &mut dy);
+        let yd: Vec<Dual> = y.iter().map(|&v| Dual::of(v)).collect();
+        let mut dyd = vec![Dual::of(0.0); n];
+        dual.evaluate(1.0, &yd, &mut dyd);
+        let mut moved = 0;
+        for k in 0..n {
+            let (a, b) = (dy[k], dyd[k].re());
+            let scale = a.abs().max(b.abs()).max(1e-3);
+            assert!(
+                (a - b).abs() <= 1e-12 * scale,
+                "{name}: {} is {a} batched, {b} scalar",
+                names[k]
+            );
+            moved += usize::from(a != b);
+        }
+        assert!(n > 50, "{name}: {n} states");
+        eprintln!("{name}: {moved} of {n} rates differ in their last bits");
+    }
+}

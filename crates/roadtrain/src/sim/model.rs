@@ -136,6 +136,8 @@ pub struct Model<T = f64> {
     pub(super) coupling: [V2<T>; MAX_UNITS],
     pub(super) q: [T; MAX_DOF],
     pub(super) sdot: [T; MAX_DOF],
+    /// The factorised mass matrix of this evaluation's state, which its load passes share.
+    pub(super) mass: crate::dynamics::FactoredMass<T>,
     pub(super) delta: T,
     pub(super) drive_force: T,
     pub(super) singular: bool,
@@ -273,11 +275,7 @@ impl<T: Scalar> Model<T> {
             motion: Motion::default(),
             loads: [UnitLoad::default(); MAX_UNITS],
             steer: vec![zero; nw],
-            fz: combination
-                .wheels
-                .iter()
-                .map(|w| T::of(w.static_load))
-                .collect(),
+            fz: static_wheel_loads(combination),
             friction: vec![settings.friction_scale(); nw],
             rolling_speed: vec![zero; nw],
             applied: (combination.spec.longitudinal_forces == LongitudinalForces::Applied)
@@ -296,6 +294,7 @@ impl<T: Scalar> Model<T> {
             coupling: [[zero; 2]; MAX_UNITS],
             q: [zero; MAX_DOF],
             sdot: [zero; MAX_DOF],
+            mass: crate::dynamics::FactoredMass::default(),
             delta: zero,
             drive_force: zero,
             singular: false,
@@ -728,4 +727,13 @@ fn anti_lock<T: Scalar>(
         .map(|h| set_points(wheels, c, h, friction_scale))
         .collect();
     Abs::new(driveline, &fitted, &peaks)
+}
+
+/// Every wheel's static load \[N\]: the loads before the first evaluation.
+fn static_wheel_loads<T: Scalar>(combination: &Combination) -> Vec<T> {
+    combination
+        .wheels
+        .iter()
+        .map(|w| T::of(w.static_load))
+        .collect()
 }

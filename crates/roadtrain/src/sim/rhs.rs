@@ -134,7 +134,7 @@ impl<T: Scalar> Model<T> {
 
     /// Tyre forces for the current loads, then the accelerations and the quasi-static loads
     /// they imply (into `qs_load`, `qs_transfer`).
-    fn forces_and_accelerations(&mut self, y: &[T]) {
+    fn forces_and_accelerations(&mut self, y: &[T], same_kinematics: bool) {
         let n = self.n;
         let l = self.layout;
         let s = &y[n + 2..2 * n + 4];
@@ -151,6 +151,7 @@ impl<T: Scalar> Model<T> {
             deflection: &y[l.deflection..l.load],
             friction: &self.friction,
             solved_contacts: self.quasi_static.as_ref().map(|qs| &qs.contacts[..]),
+            same_kinematics,
         };
         self.wheels.evaluate(
             &self.pose,
@@ -179,12 +180,13 @@ impl<T: Scalar> Model<T> {
         self.dynamics
             .generalised_forces(&self.pose, &self.loads, &mut self.q);
         self.singular = if self.quasi_static.is_some() {
-            self.rolling_accelerations(s)
+            self.rolling_accelerations(s, same_kinematics)
         } else {
+            if !same_kinematics {
+                self.mass = self.dynamics.factor(&self.pose, s, &self.motion, &[]);
+            }
             let q = self.q;
-            self.dynamics
-                .accelerations(&self.pose, s, &self.motion, &q, &mut self.sdot)
-                .is_err()
+            self.mass.solve(&q, &mut self.sdot).is_err()
         };
         if matches!(self.load_solve, LoadSolve::Static) && self.roll_dynamics.is_none() {
             return;
@@ -255,7 +257,7 @@ impl<T: Scalar> Model<T> {
     /// − b, where Q holds the tyres' forces of the balance that took the hub's rolling
     /// acceleration as a_h; then each hub's a_h = g_hᵀ ṡ + c_h for the next pass. Whether the
     /// mass matrix was singular.
-    fn rolling_accelerations(&mut self, s: &[T]) -> bool {
+    fn rolling_accelerations(&mut self, s: &[T], same_kinematics: bool) -> bool {
         let qs = self.quasi_static.as_mut().expect("quasi-static wheels");
         let chain = self.dynamics.chain();
         let n = chain.n_dof();
@@ -278,10 +280,12 @@ impl<T: Scalar> Model<T> {
                 q[a] += added.g[a] * push;
             }
         }
-        let singular = self
-            .dynamics
-            .accelerations_with(&self.pose, s, &self.motion, &q, &qs.inertia, &mut self.sdot)
-            .is_err();
+        if !same_kinematics {
+            self.mass = self
+                .dynamics
+                .factor(&self.pose, s, &self.motion, &qs.inertia);
+        }
+        let singular = self.mass.solve(&q, &mut self.sdot).is_err();
         for (h, added) in qs.inertia.iter().enumerate() {
             let mut a = qs.bias[h];
             for k in 0..n {
@@ -306,6 +310,7 @@ impl<T: Scalar> Model<T> {
             friction: &self.friction,
             // What the contacts are formed from: the steer, the motion, the deflections.
             solved_contacts: None,
+            same_kinematics: false,
         };
         let qs = self.quasi_static.as_mut().expect("quasi-static wheels");
         if !qs.kinematics_ready {
@@ -672,12 +677,13 @@ impl<T: Scalar> Model<T> {
         if let Some(qs) = &mut self.quasi_static {
             qs.start();
         }
-        self.forces_and_accelerations(y);
+        self.forces_and_accelerations(y, false);
+        // The passes below change the loads alone.
         if let LoadSolve::Lagged { corrections, .. } = self.load_solve {
             for _ in 0..corrections {
                 self.axle_load.copy_from_slice(&self.qs_load);
                 self.axle_transfer.copy_from_slice(&self.qs_transfer);
-                self.forces_and_accelerations(y);
+                self.forces_and_accelerations(y, true);
             }
         }
         if let LoadSolve::Iterated { tolerance } = self.load_solve {
@@ -693,7 +699,7 @@ impl<T: Scalar> Model<T> {
                 }
                 self.axle_load.copy_from_slice(&self.qs_load);
                 self.axle_transfer.copy_from_slice(&self.qs_transfer);
-                self.forces_and_accelerations(y);
+                self.forces_and_accelerations(y, true);
             }
         }
     }

@@ -9,11 +9,13 @@
 //! defined at a standstill too. Every model is odd in α for a tyre that is its own mirror image;
 //! a measured tyre is mirrored for the other side of the vehicle by [`Tyre::forces_on_side`].
 
+pub mod batch;
 mod brush;
 pub mod curve;
 pub mod inspect;
 mod linear;
 pub mod magic_formula;
+pub mod magic_formula_x4;
 pub mod tir;
 
 pub use brush::BrushTyre;
