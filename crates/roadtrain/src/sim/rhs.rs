@@ -133,7 +133,9 @@ impl<T: Scalar> Model<T> {
     }
 
     /// Tyre forces for the current loads, then the accelerations and the quasi-static loads
-    /// they imply (into `qs_load`, `qs_transfer`).
+    /// they imply (into `qs_load`, `qs_transfer`). `same_kinematics`: a later load pass of
+    /// this evaluation, in which only the loads changed: the first pass's contacts, slips and
+    /// factorised mass matrix are kept (the same numbers, computed once).
     fn forces_and_accelerations(&mut self, y: &[T], same_kinematics: bool) {
         let n = self.n;
         let l = self.layout;
