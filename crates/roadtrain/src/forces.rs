@@ -114,13 +114,15 @@ pub struct WheelInputs<'a, T = f64> {
 impl<T: Scalar> WheelForces<T> {
     /// Workspace for the wheels of a combination.
     pub fn new(c: &Combination) -> Self {
+        let tyre: Vec<Tyre> = c.wheels.iter().map(|w| c.axle_of(w).tyre.clone()).collect();
         WheelForces {
             unit: c.wheels.iter().map(|w| w.unit).collect(),
             pivot: c.wheels.iter().map(|w| w.pivot).collect(),
             offset: c.wheels.iter().map(|w| w.lateral_offset).collect(),
             left: c.wheels.iter().map(|w| w.side == Side::Left).collect(),
             share: c.wheels.iter().map(|w| w.share).collect(),
-            tyre: c.wheels.iter().map(|w| c.axle_of(w).tyre.clone()).collect(),
+            batches: TyreBatches::new(&tyre),
+            tyre,
             sigma_long: c
                 .wheels
                 .iter()
@@ -131,12 +133,6 @@ impl<T: Scalar> WheelForces<T> {
                 .iter()
                 .map(|w| c.axle_of(w).wheel.relaxation_lateral)
                 .collect(),
-            batches: TyreBatches::new(
-                &c.wheels
-                    .iter()
-                    .map(|w| c.axle_of(w).tyre.clone())
-                    .collect::<Vec<_>>(),
-            ),
             contacts: vec![Contact::default(); c.wheels.len()],
             state: vec![WheelState::default(); c.wheels.len()],
         }
