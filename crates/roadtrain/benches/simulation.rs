@@ -1,10 +1,11 @@
 //! `rhs_ems`: one right-hand-side evaluation of the EMS preset (20 Magic Formula tyres), in a
-//! turning, articulated state; `rhs_ems_quasi_static` the same on quasi-static wheels.
-//! `tyre_mf_x4`: four Magic Formula tyres by the four-lane kernel, `tyre_mf_scalar_x4` by the
-//! scalar formula.
+//! turning, articulated state; `rhs_ems_quasi_static` the same on quasi-static wheels,
+//! `rhs_ems_linearised` with the load correction linearised (one tyre evaluation).
+//! `tyre_mf_x4`: four Magic Formula tyres by the four-lane kernel, `tyre_mf_x4_load_slopes`
+//! with the forces' slopes in the load, `tyre_mf_scalar_x4` by the scalar formula.
 //! `lane_change_10s_mf`: 10 s of an 80 km/h single-sine steer at the default integrator
-//! settings, 100 Hz output; `lane_change_10s_mf_quasi_static` on quasi-static wheels at rtol
-//! 1e-3. `stability/linearise_ems` and `modes_ems`: the linear model of the EMS at 80 km/h and
+//! settings, 100 Hz output; `lane_change_10s_mf_linearised` with the load correction
+//! linearised; `lane_change_10s_mf_quasi_static` on quasi-static wheels at rtol 1e-3. `stability/linearise_ems` and `modes_ems`: the linear model of the EMS at 80 km/h and
 //! its modes. `cosimulation/step_1ms` and `step_10ms`: one communication step of the stepping
 //! simulator. `ghandriz_source_60s`: the source's default case on the `ghandriz-a-double`
 //! preset (their single-track model), 10 Hz output.
@@ -12,6 +13,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use roadtrain::driver::{SpeedControl, SpeedController, SteerInput};
 use roadtrain::integrate::OdeSystem;
+use roadtrain::loads::{LoadCorrection, LoadSolve};
 use roadtrain::sim::{simulate, Inputs, Model, Settings};
 use roadtrain::stability::{linearise, OperatingPoint};
 use roadtrain::vehicle::presets;
@@ -19,6 +21,17 @@ use std::hint::black_box;
 
 fn inputs(steer: SteerInput) -> Inputs {
     Inputs::new(steer, SpeedControl::Hold { target: 80.0 / 3.6 }, 80.0 / 3.6)
+}
+
+/// Run settings of `end` s with the default lagged loads, their correction linearised.
+fn linearised(end: f64) -> Settings {
+    let mut settings = Settings::new(end);
+    settings.loads = Some(LoadSolve::Lagged {
+        time_constant: 0.02,
+        corrections: 1,
+        correction: LoadCorrection::Linearised,
+    });
+    settings
 }
 
 fn rhs_ems(c: &mut Criterion) {
@@ -39,6 +52,18 @@ fn rhs_ems(c: &mut Criterion) {
     y[9] = -0.01;
     let mut dy = vec![0.0; y.len()];
     c.bench_function("rhs_ems", |b| {
+        b.iter(|| {
+            model.rhs(black_box(1.0), black_box(&y), &mut dy);
+            black_box(dy[5])
+        })
+    });
+    // The same state with the load correction on the tyres' load lines.
+    let mut model: Model = Model::new(
+        &ems,
+        &inputs(SteerInput::Constant { angle: 0.03 }),
+        &linearised(1.0),
+    );
+    c.bench_function("rhs_ems_linearised", |b| {
         b.iter(|| {
             model.rhs(black_box(1.0), black_box(&y), &mut dy);
             black_box(dy[5])
@@ -83,6 +108,17 @@ fn tyre_mf(c: &mut Criterion) {
             black_box(f.aligning_moment)
         })
     });
+    c.bench_function("tyre_mf_x4_load_slopes", |b| {
+        b.iter(|| {
+            let (f, s) = mf.evaluate_x4_with_load_slopes(
+                black_box(F4::from(kappa)),
+                black_box(F4::from(alpha)),
+                black_box(F4::from(fz)),
+                &friction,
+            );
+            black_box((f.aligning_moment, s.aligning_moment))
+        })
+    });
     c.bench_function("tyre_mf_scalar_x4", |b| {
         b.iter(|| {
             for j in 0..4 {
@@ -114,6 +150,17 @@ fn lane_change_10s_mf(c: &mut Criterion) {
     let inputs = lane_change_inputs();
     let settings = Settings::new(10.0);
     c.bench_function("lane_change_10s_mf", |b| {
+        b.iter(|| black_box(simulate(&ems, &inputs, &settings).n_rhs))
+    });
+}
+
+/// The same lane change with the load correction linearised (one tyre evaluation per
+/// right-hand side).
+fn lane_change_10s_mf_linearised(c: &mut Criterion) {
+    let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
+    let inputs = lane_change_inputs();
+    let settings = linearised(10.0);
+    c.bench_function("lane_change_10s_mf_linearised", |b| {
         b.iter(|| black_box(simulate(&ems, &inputs, &settings).n_rhs))
     });
 }
@@ -237,6 +284,7 @@ criterion_group!(
     rhs_ems,
     tyre_mf,
     lane_change_10s_mf,
+    lane_change_10s_mf_linearised,
     lane_change_10s_mf_quasi_static,
     low_speed_circle_60s,
     ghandriz_source_60s,

@@ -64,6 +64,31 @@ impl<T: Scalar> Default for WheelState<T> {
     }
 }
 
+/// One wheel's tyre forces as a straight line in its load: through its forces at load `fz`
+/// with their slopes ∂/∂F_z (`WheelForces::linearise_load_correction`).
+#[derive(Debug, Clone, Copy, Default)]
+struct LoadLine {
+    /// The load of the first pass \[N\].
+    fz: f64,
+    /// The wheel's forces there (wheel frame) \[N, N·m\].
+    forces: TyreForces<f64>,
+    /// Their slopes in the wheel's load \[N/N, N·m/N\].
+    slope: TyreForces<f64>,
+}
+
+impl LoadLine {
+    /// The forces at load `fz` \[N\].
+    #[inline]
+    fn at(&self, fz: f64) -> TyreForces<f64> {
+        let dfz = fz - self.fz;
+        TyreForces {
+            longitudinal: self.forces.longitudinal + self.slope.longitudinal * dfz,
+            lateral: self.forces.lateral + self.slope.lateral * dfz,
+            aligning_moment: self.forces.aligning_moment + self.slope.aligning_moment * dfz,
+        }
+    }
+}
+
 /// Wheel data laid out for the hot loop, and the per-wheel results.
 #[derive(Debug, Clone)]
 pub struct WheelForces<T = f64> {
@@ -79,6 +104,9 @@ pub struct WheelForces<T = f64> {
     batches: TyreBatches,
     /// Each wheel's contact in the last evaluation.
     contacts: Vec<Contact<T>>,
+    /// The load correction on a straight line ([`WheelForces::linearise_load_correction`]):
+    /// each batched wheel's line from its first pass; `None`: the tyres evaluated again.
+    load_lines: Option<Vec<LoadLine>>,
     /// Results of the last [`WheelForces::evaluate`], one per wheel.
     pub state: Vec<WheelState<T>>,
 }
@@ -134,8 +162,18 @@ impl<T: Scalar> WheelForces<T> {
                 .map(|w| c.axle_of(w).wheel.relaxation_lateral)
                 .collect(),
             contacts: vec![Contact::default(); c.wheels.len()],
+            load_lines: None,
             state: vec![WheelState::default(); c.wheels.len()],
         }
+    }
+
+    /// Whether a pass that changes the loads alone (`WheelInputs::same_kinematics`) takes the
+    /// batched tyres' forces from the straight line through the first pass's forces with
+    /// their slopes in the load (`LoadCorrection::Linearised`, `docs/model.md` "Normal
+    /// loads"), instead of evaluating them again. In dual numbers the tyres are evaluated
+    /// again regardless.
+    pub fn linearise_load_correction(&mut self, on: bool) {
+        self.load_lines = on.then(|| vec![LoadLine::default(); self.len()]);
     }
 
     /// Number of wheels.
@@ -172,7 +210,9 @@ impl<T: Scalar> WheelForces<T> {
     ) {
         *loads = [UnitLoad::default(); MAX_UNITS];
         let n = self.len();
-        if inputs.same_kinematics && inputs.applied.is_none() && inputs.solved_contacts.is_none() {
+        let same_slips =
+            inputs.same_kinematics && inputs.applied.is_none() && inputs.solved_contacts.is_none();
+        if same_slips {
             for (s, &fz) in self.state.iter_mut().zip(inputs.fz) {
                 s.fz = fz;
             }
@@ -181,7 +221,7 @@ impl<T: Scalar> WheelForces<T> {
                 self.slip(w, pose, motion, inputs, deflection_rate);
             }
         }
-        self.tyre_forces(inputs.friction);
+        self.tyre_forces(inputs.friction, same_slips);
         let mut w = 0;
         while w < n {
             let a = self.resultant(w);
@@ -199,9 +239,10 @@ impl<T: Scalar> WheelForces<T> {
     }
 
     /// Every wheel's tyre forces from the slips and loads in `state`: in `f64` the batched
-    /// Magic Formula tyres four at a time (`tyre/batch.rs`), the rest (and every tyre in dual
-    /// numbers) one by one.
-    fn tyre_forces(&mut self, friction: &[f64]) {
+    /// Magic Formula tyres four at a time (`tyre/batch.rs`), or on their load lines when only
+    /// the loads changed (`same_slips`) and the correction is linearised; the rest (and every
+    /// tyre in dual numbers) one by one.
+    fn tyre_forces(&mut self, friction: &[f64], same_slips: bool) {
         if T::DERIVATIVE {
             for w in 0..self.len() {
                 self.tyre_force(w, friction[w]);
@@ -210,6 +251,21 @@ impl<T: Scalar> WheelForces<T> {
         }
         // `T` is f64 here: `re` and `of` are the identity.
         for wheels in self.batches.batches() {
+            if let Some(lines) = &self.load_lines {
+                // A lane that gains or loses its load leaves the line: evaluate again.
+                let on_line = |w: usize| (lines[w].fz > 0.0) == (self.state[w].fz.re() > 0.0);
+                if same_slips && wheels.iter().all(|&w| on_line(w)) {
+                    for w in wheels {
+                        let forces = lines[w].at(self.state[w].fz.re());
+                        self.state[w].forces = TyreForces {
+                            longitudinal: T::of(forces.longitudinal),
+                            lateral: T::of(forces.lateral),
+                            aligning_moment: T::of(forces.aligning_moment),
+                        };
+                    }
+                    continue;
+                }
+            }
             let q = wheels.map(|w| {
                 let s = &self.state[w];
                 LaneInput {
@@ -222,14 +278,37 @@ impl<T: Scalar> WheelForces<T> {
                     friction: friction[w],
                 }
             });
-            let f = TyreBatches::evaluate(&self.tyre, &self.left, wheels, q);
-            for (w, f) in wheels.into_iter().zip(f) {
+            let (f, slopes) = match (&self.load_lines, same_slips) {
+                (Some(_), false) => {
+                    let (f, s) =
+                        TyreBatches::evaluate_with_load_slopes(&self.tyre, &self.left, wheels, q);
+                    (f, Some(s))
+                }
+                _ => (
+                    TyreBatches::evaluate(&self.tyre, &self.left, wheels, q),
+                    None,
+                ),
+            };
+            for (j, (w, f)) in wheels.into_iter().zip(f).enumerate() {
                 let share = self.share[w];
-                let scaled = |x: f64| T::of(if share == 1.0 { x } else { x * share });
-                self.state[w].forces = TyreForces {
+                let scaled = |x: f64| if share == 1.0 { x } else { x * share };
+                let forces = TyreForces {
                     longitudinal: scaled(f.longitudinal),
                     lateral: scaled(f.lateral),
                     aligning_moment: scaled(f.aligning_moment),
+                };
+                if let (Some(lines), Some(slopes)) = (&mut self.load_lines, &slopes) {
+                    // The wheel carries share·f(F_z/share): its slope in its own load is f′.
+                    lines[w] = LoadLine {
+                        fz: self.state[w].fz.re(),
+                        forces,
+                        slope: slopes[j],
+                    };
+                }
+                self.state[w].forces = TyreForces {
+                    longitudinal: T::of(forces.longitudinal),
+                    lateral: T::of(forces.lateral),
+                    aligning_moment: T::of(forces.aligning_moment),
                 };
             }
         }

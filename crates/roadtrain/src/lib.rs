@@ -28,6 +28,7 @@ pub mod dynamics;
 pub mod forces;
 pub mod integrate;
 pub mod kinematics;
+pub mod lane_dual;
 pub mod lanes;
 pub mod linear;
 pub mod loads;

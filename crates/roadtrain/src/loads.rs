@@ -15,8 +15,8 @@
 
 use crate::chain::{zero, MAX_UNITS, V2};
 use crate::scalar::Scalar;
-pub use crate::vehicle::combination::LoadSolve;
 use crate::vehicle::combination::{Combination, Unit};
+pub use crate::vehicle::combination::{LoadCorrection, LoadSolve};
 use crate::vehicle::spec::{CouplingKind, TyreLayout};
 
 /// Standard gravity used throughout \[m/s²\] (the value of the equation-of-motion fixtures).

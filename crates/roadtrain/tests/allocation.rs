@@ -43,22 +43,31 @@ fn rhs_and_steps_do_not_allocate() {
         roadtrain::vehicle::spec::RollModel::Dynamic,
     ] {
         for rough in [false, true] {
-            rhs_and_steps_do_not_allocate_with(roll, rough, WheelModel::Dynamic);
+            rhs_and_steps_do_not_allocate_with(roll, rough, WheelModel::Dynamic, false);
         }
     }
     rhs_and_steps_do_not_allocate_with(
         roadtrain::vehicle::spec::RollModel::QuasiStatic,
         false,
         WheelModel::QuasiStatic,
+        false,
+    );
+    rhs_and_steps_do_not_allocate_with(
+        roadtrain::vehicle::spec::RollModel::QuasiStatic,
+        false,
+        WheelModel::Dynamic,
+        true,
     );
 }
 
 /// The right-hand side and the steppers' steps with the roll model `roll`, on the TASP road's
-/// two rough tracks when `rough`, with the wheel model `wheels`.
+/// two rough tracks when `rough`, with the wheel model `wheels`, the load correction on the
+/// tyres' load lines when `linearised`.
 fn rhs_and_steps_do_not_allocate_with(
     roll: roadtrain::vehicle::spec::RollModel,
     rough: bool,
     wheels: WheelModel,
+    linearised: bool,
 ) {
     let ems = presets::load(presets::DEFAULT).unwrap().unwrap();
     let steer = SteerInput::Sine {
@@ -73,6 +82,13 @@ fn rhs_and_steps_do_not_allocate_with(
     let mut settings = Settings::new(1.0);
     settings.roll = Some(roll);
     settings.wheels = Some(wheels);
+    if linearised {
+        settings.loads = Some(roadtrain::loads::LoadSolve::Lagged {
+            time_constant: 0.02,
+            corrections: 1,
+            correction: roadtrain::loads::LoadCorrection::Linearised,
+        });
+    }
     let mut model: Model = Model::new(&ems, &inputs, &settings);
     let y0 = model.initial_state(20.0);
     let mut dy = vec![0.0; y0.len()];
@@ -101,7 +117,7 @@ fn rhs_and_steps_do_not_allocate_with(
     assert_eq!(
         after - before,
         0,
-        "the hot path allocated {} times ({roll:?} roll, rough road: {rough}, {wheels:?} wheels)",
+        "the hot path allocated {} times ({roll:?} roll, rough road: {rough}, {wheels:?} wheels, linearised: {linearised})",
         after - before
     );
     assert!(dp.t() > 1.0 && rk.t() > 1.0);

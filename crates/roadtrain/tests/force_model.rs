@@ -645,3 +645,105 @@ fn brake_torque_limits_and_lock_events() {
     assert_eq!(t.last("hub_semitrailer_a1_l_brake_n_m"), 2000.0);
     assert!(t.last("wheel_semitrailer_a1_l_slip_ratio") > -0.1);
 }
+
+/// The load correction on the tyres' load lines (`LoadCorrection::Linearised`: one tyre
+/// evaluation per right-hand side) against the correction pass that evaluates the tyres again
+/// and against loads iterated to 0.1 mN, on the 80 km/h lane change: the articulation stays as
+/// close to the iterated loads as the evaluated pass keeps it (measured: closer), and the
+/// vehicle file's `correction` gives the same run. Quasi-static wheels solve their slip at
+/// the corrected loads, so the setting leaves them alone.
+#[test]
+fn a_linearised_load_correction_keeps_the_iterated_loads_as_closely_as_an_evaluated_one() {
+    use roadtrain::loads::LoadCorrection;
+    let c = ems();
+    let inputs = hold(
+        80.0,
+        SteerInput::SingleSine {
+            amplitude: 0.03,
+            frequency: 0.4,
+            start: 1.0,
+        },
+    );
+    let with = |correction: LoadCorrection| {
+        let mut s = Settings::new(10.0);
+        s.loads = Some(LoadSolve::Lagged {
+            time_constant: 0.02,
+            corrections: 1,
+            correction,
+        });
+        s
+    };
+    let evaluated = simulate(&c, &inputs, &with(LoadCorrection::Evaluated));
+    let linearised = simulate(&c, &inputs, &with(LoadCorrection::Linearised));
+    let mut s = Settings::new(10.0);
+    s.loads = Some(LoadSolve::Iterated { tolerance: 1e-4 });
+    let iterated = simulate(&c, &inputs, &s);
+    // Sampled at the same output times: the largest difference over the run.
+    let apart = |a: &Trajectory, b: &Trajectory, col: &str| {
+        assert_eq!(a.get("t_s"), b.get("t_s"));
+        a.get(col)
+            .iter()
+            .zip(b.get(col))
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+    };
+    let mut figures = Vec::new();
+    for col in ["phi1_rad", "phi2_rad", "unit2_y_m", "roll_group1_ltr"] {
+        let (lin, ev) = (
+            apart(&linearised, &iterated, col),
+            apart(&evaluated, &iterated, col),
+        );
+        figures.push((lin, ev));
+        let between = apart(&linearised, &evaluated, col);
+        eprintln!(
+            "{col}: linearised {lin:.3e}, evaluated {ev:.3e} from iterated; {between:.3e} apart"
+        );
+        assert!(
+            lin <= ev,
+            "{col}: linearised {lin:e} against evaluated {ev:e}"
+        );
+        assert!(
+            between > 0.0,
+            "{col}: the linearised correction changed nothing"
+        );
+    }
+    assert!(linearised.n_rhs < evaluated.n_rhs + evaluated.n_rhs / 20);
+    // docs/model.md quotes the articulation figures.
+    let claim = format!(
+        "φ1, φ2 within {:.1e}, {:.1e} rad (the evaluated pass: {:.1e}, {:.1e} rad;",
+        figures[0].0, figures[1].0, figures[0].1, figures[1].1
+    );
+    let fold = |t: &str| t.split_whitespace().collect::<Vec<_>>().join(" ");
+    let model_md = std::fs::read_to_string("../../docs/model.md").unwrap();
+    assert!(
+        fold(&model_md).contains(&fold(&claim)),
+        "docs/model.md: «{claim}»"
+    );
+    let text = presets::find(presets::DEFAULT).unwrap().toml;
+    let by_file = from_toml_with(
+        &text.replacen(
+            "\n[powertrain]",
+            "\nloads = { model = \"lagged\", correction = \"linearised\" }\n\n[powertrain]",
+            1,
+        ),
+        "ems.toml",
+        &|f| {
+            presets::tyre_file(f)
+                .map(str::to_string)
+                .ok_or_else(|| f.to_string())
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        simulate(&by_file, &inputs, &Settings::new(10.0)),
+        linearised
+    );
+    let quasi_static = |correction| {
+        let mut s = with(correction);
+        s.wheels = Some(roadtrain::vehicle::spec::WheelModel::QuasiStatic);
+        simulate(&c, &inputs, &s)
+    };
+    assert_eq!(
+        quasi_static(LoadCorrection::Linearised),
+        quasi_static(LoadCorrection::Evaluated)
+    );
+}

@@ -504,7 +504,8 @@ fn the_load_model_is_checked_like_any_table() {
         c.load_model,
         Some(roadtrain::loads::LoadSolve::Lagged {
             time_constant: 0.05,
-            corrections: 1
+            corrections: 1,
+            correction: roadtrain::loads::LoadCorrection::Evaluated,
         })
     );
     for (table, rule) in [

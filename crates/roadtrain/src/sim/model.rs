@@ -14,12 +14,12 @@ use crate::driver::{DriverOutput, SpeedControl, SpeedController, SteerInput};
 use crate::dynamics::{Dynamics, UnitLoad};
 use crate::forces::WheelForces;
 use crate::kinematics::KinematicChain;
-use crate::loads::{LoadSolve, LoadTransfer, UnitForces};
+use crate::loads::{LoadCorrection, LoadSolve, LoadTransfer, UnitForces};
 use crate::powertrain::{Flow, Mode, Phase, Powertrain};
 use crate::road::Road;
 use crate::roll::DynamicRoll;
 use crate::scalar::Scalar;
-use crate::vehicle::spec::LongitudinalForces;
+use crate::vehicle::spec::{LongitudinalForces, WheelModel};
 use crate::vehicle::{Combination, SelfSteering, Steering};
 use crate::wheel_slip::QuasiStatic;
 
@@ -201,7 +201,7 @@ impl<T: Scalar> Model<T> {
             },
             |p| p.initial(inputs.initial_speed / drive_radius).0,
         );
-        let wheels = WheelForces::new(combination);
+        let wheels = wheel_forces(combination, settings);
         let abs = if settings.abs {
             anti_lock(combination, &driveline, &wheels, settings.friction_scale())
         } else {
@@ -226,10 +226,7 @@ impl<T: Scalar> Model<T> {
                 Some(law) => inputs.speed.with_law(law),
                 None => inputs.speed,
             },
-            load_solve: settings
-                .loads
-                .or(combination.load_model)
-                .unwrap_or_default(),
+            load_solve: load_solve_of(combination, settings),
             total_mass: combination.total_mass(),
             brakes,
             load_sensing: combination.spec.brake_distribution
@@ -645,6 +642,30 @@ impl<T: Scalar> Model<T> {
         let x = self.steer_axle_x.unwrap_or(0.0);
         out[3 * n - 1] = acc[0][1] + self.sdot[2] * x;
     }
+}
+
+/// The load model of a run: its setting, else the vehicle file's, else the default.
+fn load_solve_of(combination: &Combination, settings: &Settings) -> LoadSolve {
+    settings
+        .loads
+        .or(combination.load_model)
+        .unwrap_or_default()
+}
+
+/// The wheels' workspace, its load correction linearised where the run's load model asks for
+/// it and the wheels spin (a quasi-static wheel solves its slip again at the corrected loads).
+fn wheel_forces<T: Scalar>(combination: &Combination, settings: &Settings) -> WheelForces<T> {
+    let mut wheels = WheelForces::new(combination);
+    let linearised = matches!(
+        load_solve_of(combination, settings),
+        LoadSolve::Lagged {
+            correction: LoadCorrection::Linearised,
+            ..
+        }
+    );
+    let spinning = settings.wheels.unwrap_or(combination.spec.wheels) == WheelModel::Dynamic;
+    wheels.linearise_load_correction(linearised && spinning);
+    wheels
 }
 
 /// The direction of travel of a run (+1 forwards, −1 backwards): backwards when it starts

@@ -5,7 +5,7 @@
 //! a tyre's wheels beyond whole batches of four, are left to the scalar formula (a part-filled
 //! batch costs the whole four lanes).
 
-use super::magic_formula_x4::Friction4;
+use super::magic_formula_x4::{Forces4, Friction4};
 use super::{MagicFormula, SlipState, Tyre, TyreForces};
 use crate::lanes::{lanes, F4};
 
@@ -80,7 +80,48 @@ impl TyreBatches {
         wheels: [usize; 4],
         q: [LaneInput; 4],
     ) -> [TyreForces<f64>; 4] {
-        let mf = |w: usize| -> &MagicFormula {
+        let lanes = Lanes::of(tyres, left, wheels, &q);
+        let f = lanes
+            .head
+            .evaluate_x4(lanes.kappa, lanes.alpha, lanes.fz, &lanes.friction);
+        lanes.mirrored(&q, f)
+    }
+
+    /// [`TyreBatches::evaluate`] and each lane's forces' derivatives in its load, ∂/∂F_z
+    /// (N/N, N·m/N; mirrored as the forces are; 0 on a lane without load): the load
+    /// correction's straight line (`forces.rs`). The forces have `evaluate`'s bits.
+    pub fn evaluate_with_load_slopes(
+        tyres: &[Tyre],
+        left: &[bool],
+        wheels: [usize; 4],
+        q: [LaneInput; 4],
+    ) -> ([TyreForces<f64>; 4], [TyreForces<f64>; 4]) {
+        let lanes = Lanes::of(tyres, left, wheels, &q);
+        let (f, slope) = lanes.head.evaluate_x4_with_load_slopes(
+            lanes.kappa,
+            lanes.alpha,
+            lanes.fz,
+            &lanes.friction,
+        );
+        (lanes.mirrored(&q, f), lanes.mirrored(&q, slope))
+    }
+}
+
+/// One batch's inputs laid out on four lanes in the Magic Formula's convention.
+struct Lanes<'a> {
+    head: &'a MagicFormula,
+    side: [f64; 4],
+    loaded: [bool; 4],
+    kappa: F4,
+    alpha: F4,
+    fz: F4,
+    friction: Friction4,
+}
+
+impl<'a> Lanes<'a> {
+    #[inline(always)]
+    fn of(tyres: &'a [Tyre], left: &[bool], wheels: [usize; 4], q: &[LaneInput; 4]) -> Self {
+        let mf = |w: usize| -> &'a MagicFormula {
             let Tyre::MagicFormula(mf) = &tyres[w] else {
                 unreachable!("batches hold Magic Formula tyres only")
             };
@@ -91,27 +132,35 @@ impl TyreBatches {
         let side = wheels.map(|w| if left[w] { -1.0 } else { 1.0 });
         let loaded = q.map(|q| q.fz > 0.0);
         let lane = |f: &dyn Fn(usize) -> f64| F4::from(std::array::from_fn::<f64, 4, _>(f));
-        let f = head.evaluate_x4(
-            lane(&|j| q[j].slip.slip_ratio),
-            lane(&|j| side[j] * q[j].slip.tan_slip_angle),
+        Lanes {
+            head,
+            side,
+            loaded,
+            kappa: lane(&|j| q[j].slip.slip_ratio),
+            alpha: lane(&|j| side[j] * q[j].slip.tan_slip_angle),
             // An unloaded lane is evaluated at the nominal load and its result dropped.
-            lane(&|j| if loaded[j] { q[j].fz } else { head.c.FNOMIN }),
-            &Friction4::of(lanes_tyres, q.map(|q| q.friction)),
-        );
+            fz: lane(&|j| if loaded[j] { q[j].fz } else { head.c.FNOMIN }),
+            friction: Friction4::of(lanes_tyres, q.map(|q| q.friction)),
+        }
+    }
+
+    /// The lanes' results `f` (or their slopes) in the wheels' frames.
+    #[inline(always)]
+    fn mirrored(&self, q: &[LaneInput; 4], f: Forces4) -> [TyreForces<f64>; 4] {
         let (fx, fy, mz) = (
             lanes(f.longitudinal),
             lanes(f.lateral),
             lanes(f.aligning_moment),
         );
         std::array::from_fn(|j| {
-            if loaded[j] {
+            if self.loaded[j] {
                 // Rolling backwards the trail lies ahead of the contact (sgn V_x, 4.E42); the
                 // right side's lateral force and moment are the mirror image's.
                 let backwards = if q[j].slip.vx < 0.0 { -1.0 } else { 1.0 };
                 TyreForces {
                     longitudinal: fx[j],
-                    lateral: -side[j] * fy[j],
-                    aligning_moment: -side[j] * backwards * mz[j],
+                    lateral: -self.side[j] * fy[j],
+                    aligning_moment: -self.side[j] * backwards * mz[j],
                 }
             } else {
                 TyreForces::default()

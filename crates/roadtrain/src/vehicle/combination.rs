@@ -3,6 +3,7 @@
 //! paper's letters).
 
 use super::error::VehicleError;
+pub use super::spec::LoadCorrection;
 use super::spec::{CouplingKind, Differential, TyreLayout, VehicleSpec};
 use crate::scalar::Scalar;
 use crate::tyre::Tyre;
@@ -45,6 +46,8 @@ pub enum LoadSolve {
         time_constant: f64,
         /// Fixed-point passes from the lagged loads in each evaluation.
         corrections: usize,
+        /// How a correction pass finds the tyre forces at the corrected loads.
+        correction: LoadCorrection,
     },
     /// Fixed-point iteration inside every right-hand-side evaluation until the loads change
     /// by less than `tolerance` \[N\] (at most 100 passes): the reference the lag is tested
@@ -61,6 +64,7 @@ impl Default for LoadSolve {
         LoadSolve::Lagged {
             time_constant: 0.02,
             corrections: 1,
+            correction: LoadCorrection::default(),
         }
     }
 }

@@ -215,6 +215,11 @@ pub struct LoadsSpec {
     /// Lagged: fixed-point passes from the lagged loads in each evaluation (default 1).
     #[serde(default)]
     pub corrections: Option<usize>,
+    /// Lagged: how a correction pass finds the tyre forces at its loads, `evaluated` (the
+    /// tyres again, the default) or `linearised` (on the line through the first pass's forces
+    /// and their slopes in the load).
+    #[serde(default)]
+    pub correction: Option<LoadCorrection>,
     /// Iterated: convergence tolerance on every axle load and transfer \[N\] (default 0.001).
     #[serde(default)]
     pub tolerance_n: Option<f64>,
@@ -254,6 +259,22 @@ pub enum SpeedLawKind {
     Pi,
     /// Proportional only.
     P,
+}
+
+/// How a load correction pass finds the tyre forces at its loads (`docs/model.md`, "Normal
+/// loads").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LoadCorrection {
+    /// The tyres evaluated again at the corrected loads.
+    #[default]
+    Evaluated,
+    /// The Magic Formula tyres evaluated four at a time take their forces from the straight
+    /// line through the first pass's forces with their slopes in the load (computed with
+    /// them, forward mode): F(N₁) + ∂F/∂F_z·(N₁ − N₀). One tyre evaluation per right-hand
+    /// side; it differs from `Evaluated` by the second-order term in the load change.
+    #[serde(alias = "linearized")]
+    Linearised,
 }
 
 /// Normal-load model names.

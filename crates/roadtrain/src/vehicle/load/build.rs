@@ -30,6 +30,7 @@ pub(super) fn load_model_of(l: LoadsSpec) -> LoadSolve {
         LoadModelKind::Lagged => LoadSolve::Lagged {
             time_constant: l.time_constant_s.unwrap_or(0.02),
             corrections: l.corrections.unwrap_or(1),
+            correction: l.correction.unwrap_or_default(),
         },
         LoadModelKind::Iterated => LoadSolve::Iterated {
             tolerance: l.tolerance_n.unwrap_or(1e-3),

@@ -171,6 +171,7 @@ pub(super) fn validate_loads(l: &LoadsSpec, ctx: &mut Checker) {
             l.corrections.is_some(),
             LoadModelKind::Lagged,
         ),
+        ("correction", l.correction.is_some(), LoadModelKind::Lagged),
         (
             "tolerance_n",
             l.tolerance_n.is_some(),
