@@ -905,3 +905,83 @@ fn readme_and_docs_quote_the_programs_figures() {
         c.missing.join("\n")
     );
 }
+
+/// docs/performance.md's load-correction table, the PBS lane change's row: φ1, φ2 from the
+/// loads iterated to 1 mN, the evaluated and the linearised correction pass (the EMS file
+/// with each `loads` table), the largest difference over the run.
+#[test]
+fn the_load_correction_table_quotes_its_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string("../../presets/ems-truck-dolly-semitrailer.toml").unwrap();
+    let run = |name: &str, table: &str| -> (Vec<[f64; 2]>, String) {
+        let file = dir.path().join(format!("{name}.toml"));
+        let with = text.replacen(
+            "\n[powertrain]",
+            &format!("\nloads = {table}\n\n[powertrain]"),
+            1,
+        );
+        std::fs::write(&file, with).unwrap();
+        let out = dir.path().join(format!("{name}.csv"));
+        let o = roadtrain(&[
+            "simulate",
+            file.to_str().unwrap(),
+            "--manoeuvre",
+            "pbs-lane-change",
+            "--set",
+            "calibrate=0",
+            "--columns",
+            "phi1_rad,phi2_rad",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        // "…, 4082 right-hand-side evaluations)" on stderr: the count, thousands spaced as the doc's.
+        let said = String::from_utf8_lossy(&o.stderr).to_string();
+        let n: usize = said
+            .split(" right-hand-side evaluations")
+            .next()
+            .and_then(|h| h.rsplit(' ').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("no evaluation count in {said:?}"));
+        let count = if n >= 1000 {
+            format!("{} {:03}", n / 1000, n % 1000)
+        } else {
+            n.to_string()
+        };
+        let phi = std::fs::read_to_string(&out)
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+                [v[1], v[2]]
+            })
+            .collect();
+        (phi, count)
+    };
+    let (iterated, _) = run("iterated", r#"{ model = "iterated" }"#);
+    let apart = |a: &[[f64; 2]], k: usize| {
+        assert_eq!(a.len(), iterated.len());
+        a.iter()
+            .zip(&iterated)
+            .fold(0.0f64, |m, (x, y)| m.max((x[k] - y[k]).abs()))
+    };
+    let text = doc("docs/performance.md");
+    let mut c = Claims { missing: vec![] };
+    let (evaluated, n_evaluated) = run("evaluated", r#"{ model = "lagged" }"#);
+    let (linearised, n_linearised) = run(
+        "linearised",
+        r#"{ model = "lagged", correction = "linearised" }"#,
+    );
+    c.check(
+        "docs/performance.md",
+        &text,
+        format!(
+            "| PBS lane change (`calibrate = 0`) | {:.2e}, {:.2e} rad; {n_evaluated} | {:.2e}, {:.2e} rad; {n_linearised} |",
+            apart(&evaluated, 0),
+            apart(&evaluated, 1),
+            apart(&linearised, 0),
+            apart(&linearised, 1)
+        ),
+    );
+    assert!(c.missing.is_empty(), "{:#?}", c.missing);
+}
