@@ -271,7 +271,7 @@ pub enum LoadCorrection {
     Evaluated,
     /// The Magic Formula tyres evaluated four at a time take their forces from the straight
     /// line through the first pass's forces with their slopes in the load (computed with
-    /// them, forward mode): F(N₁) + ∂F/∂F_z·(N₁ − N₀). One tyre evaluation per right-hand
+    /// them, forward mode): F(N₀) + ∂F/∂F_z·(N₁ − N₀). One tyre evaluation per right-hand
     /// side; it differs from `Evaluated` by the second-order term in the load change.
     #[serde(alias = "linearized")]
     Linearised,
