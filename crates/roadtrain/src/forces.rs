@@ -74,6 +74,9 @@ struct LoadLine {
     forces: TyreForces<f64>,
     /// Their slopes in the wheel's load \[N/N, N·m/N\].
     slope: TyreForces<f64>,
+    /// Whether the slopes are finite (a tyre whose coefficients overflow the derivative but
+    /// not the value is evaluated again instead).
+    finite: bool,
 }
 
 impl LoadLine {
@@ -253,7 +256,9 @@ impl<T: Scalar> WheelForces<T> {
         for wheels in self.batches.batches() {
             if let Some(lines) = &self.load_lines {
                 // A lane that gains or loses its load leaves the line: evaluate again.
-                let on_line = |w: usize| (lines[w].fz > 0.0) == (self.state[w].fz.re() > 0.0);
+                let on_line = |w: usize| {
+                    lines[w].finite && (lines[w].fz > 0.0) == (self.state[w].fz.re() > 0.0)
+                };
                 if same_slips && wheels.iter().all(|&w| on_line(w)) {
                     for w in wheels {
                         let forces = lines[w].at(self.state[w].fz.re());
@@ -299,10 +304,14 @@ impl<T: Scalar> WheelForces<T> {
                 };
                 if let (Some(lines), Some(slopes)) = (&mut self.load_lines, &slopes) {
                     // The wheel carries share·f(F_z/share): its slope in its own load is f′.
+                    let slope = slopes[j];
                     lines[w] = LoadLine {
                         fz: self.state[w].fz.re(),
                         forces,
-                        slope: slopes[j],
+                        slope,
+                        finite: slope.longitudinal.is_finite()
+                            && slope.lateral.is_finite()
+                            && slope.aligning_moment.is_finite(),
                     };
                 }
                 self.state[w].forces = TyreForces {

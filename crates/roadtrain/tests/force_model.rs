@@ -747,3 +747,48 @@ fn a_linearised_load_correction_keeps_the_iterated_loads_as_closely_as_an_evalua
         quasi_static(LoadCorrection::Evaluated)
     );
 }
+
+/// A tyre whose coefficients overflow the load slopes but not the forces (QHZ2 = 1e300, a
+/// file the loader accepts: the campaign's mutation) runs on the linearised correction as on
+/// the evaluated one: a batch whose slopes are not finite is evaluated again, never
+/// extrapolated on a NaN.
+#[test]
+fn a_tyre_that_overflows_its_load_slopes_is_evaluated_again() {
+    use roadtrain::loads::LoadCorrection;
+    let text = presets::find(presets::DEFAULT).unwrap().toml;
+    let tyre = |f: &str| -> Result<String, String> {
+        let t = presets::tyre_file(f).ok_or_else(|| f.to_string())?;
+        let line = t.lines().find(|l| l.starts_with("QHZ2")).unwrap();
+        Ok(t.replacen(line, "QHZ2 = 1e300", 1))
+    };
+    let c = from_toml_with(text, "ems.toml", &tyre).unwrap();
+    let inputs = hold(
+        80.0,
+        SteerInput::SingleSine {
+            amplitude: 0.03,
+            frequency: 0.4,
+            start: 0.5,
+        },
+    );
+    let run = |correction| {
+        let mut s = Settings::new(3.0);
+        s.loads = Some(LoadSolve::Lagged {
+            time_constant: 0.02,
+            corrections: 1,
+            correction,
+        });
+        simulate(&c, &inputs, &s)
+    };
+    let (evaluated, linearised) = (
+        run(LoadCorrection::Evaluated),
+        run(LoadCorrection::Linearised),
+    );
+    assert_eq!(evaluated.stop, StopReason::EndTime);
+    assert_eq!(
+        linearised.stop,
+        StopReason::EndTime,
+        "{:?}",
+        linearised.stop
+    );
+    assert_eq!(linearised, evaluated);
+}
