@@ -522,6 +522,14 @@ fn the_load_model_is_checked_like_any_table() {
             "loads.corrections = 50: at most 10 correction passes",
         ),
         (r#"{ model = "quasi" }"#, "unknown variant `quasi`"),
+        (
+            r#"{ model = "iterated", correction = "linearised" }"#,
+            "loads.correction: does not apply to model = \"iterated\"",
+        ),
+        (
+            r#"{ model = "lagged", correction = "extrapolated" }"#,
+            "unknown variant `extrapolated`",
+        ),
     ] {
         let e = error(&with(table));
         assert!(e.contains(rule), "{table}: {e}");
