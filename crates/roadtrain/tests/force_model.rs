@@ -411,17 +411,41 @@ fn traction_on_a_low_friction_drive_axle_is_capped_by_friction() {
     assert!(t.last("unit0_vx_m_s") > 5.5);
 }
 
-#[test]
-fn lagged_loads_stay_within_a_tenth_of_a_percent_of_the_iterated_solution() {
-    let c = ems();
-    let inputs = hold(
+/// The 80 km/h single-sine lane change (0.03 rad at 0.4 Hz from t = 1 s) of the load tests.
+fn lane_change_80() -> Inputs {
+    hold(
         80.0,
         SteerInput::SingleSine {
             amplitude: 0.03,
             frequency: 0.4,
             start: 1.0,
         },
-    );
+    )
+}
+
+/// The EMS preset with the vehicle file's `loads` table set to `table`.
+fn ems_with_loads(table: &str) -> Combination {
+    let text = presets::find(presets::DEFAULT).unwrap().toml;
+    from_toml_with(
+        &text.replacen(
+            "\n[powertrain]",
+            &format!("\nloads = {table}\n\n[powertrain]"),
+            1,
+        ),
+        "ems.toml",
+        &|f| {
+            presets::tyre_file(f)
+                .map(str::to_string)
+                .ok_or_else(|| f.to_string())
+        },
+    )
+    .unwrap()
+}
+
+#[test]
+fn lagged_loads_stay_within_a_tenth_of_a_percent_of_the_iterated_solution() {
+    let c = ems();
+    let inputs = lane_change_80();
     let lagged = simulate(&c, &inputs, &Settings::new(10.0));
     let mut s = Settings::new(10.0);
     s.loads = Some(LoadSolve::Iterated { tolerance: 1e-4 });
@@ -449,23 +473,7 @@ fn lagged_loads_stay_within_a_tenth_of_a_percent_of_the_iterated_solution() {
     assert!((peak(&fixed, "phi2_rad") / peak(&iterated, "phi2_rad") - 1.0).abs() > 3e-3);
     // The vehicle file can ask for either model itself (`loads`): the same runs, bit for bit;
     // a run setting still overrides it.
-    let text = presets::find(presets::DEFAULT).unwrap().toml;
-    let with = |table: &str| {
-        from_toml_with(
-            &text.replacen(
-                "\n[powertrain]",
-                &format!("\nloads = {table}\n\n[powertrain]"),
-                1,
-            ),
-            "ems.toml",
-            &|f| {
-                presets::tyre_file(f)
-                    .map(str::to_string)
-                    .ok_or_else(|| f.to_string())
-            },
-        )
-        .unwrap()
-    };
+    let with = ems_with_loads;
     let by_file = simulate(
         &with(r#"{ model = "iterated", tolerance_n = 1e-4 }"#),
         &inputs,
@@ -656,14 +664,7 @@ fn brake_torque_limits_and_lock_events() {
 fn a_linearised_load_correction_keeps_the_iterated_loads_as_closely_as_an_evaluated_one() {
     use roadtrain::loads::LoadCorrection;
     let c = ems();
-    let inputs = hold(
-        80.0,
-        SteerInput::SingleSine {
-            amplitude: 0.03,
-            frequency: 0.4,
-            start: 1.0,
-        },
-    );
+    let inputs = lane_change_80();
     let with = |correction: LoadCorrection| {
         let mut s = Settings::new(10.0);
         s.loads = Some(LoadSolve::Lagged {
@@ -718,21 +719,7 @@ fn a_linearised_load_correction_keeps_the_iterated_loads_as_closely_as_an_evalua
         fold(&model_md).contains(&fold(&claim)),
         "docs/model.md: «{claim}»"
     );
-    let text = presets::find(presets::DEFAULT).unwrap().toml;
-    let by_file = from_toml_with(
-        &text.replacen(
-            "\n[powertrain]",
-            "\nloads = { model = \"lagged\", correction = \"linearised\" }\n\n[powertrain]",
-            1,
-        ),
-        "ems.toml",
-        &|f| {
-            presets::tyre_file(f)
-                .map(str::to_string)
-                .ok_or_else(|| f.to_string())
-        },
-    )
-    .unwrap();
+    let by_file = ems_with_loads(r#"{ model = "lagged", correction = "linearised" }"#);
     assert_eq!(
         simulate(&by_file, &inputs, &Settings::new(10.0)),
         linearised
